@@ -1,0 +1,110 @@
+/* controller.h - the coil controller: modes, six-axis feedback, and the hand-over to the
+ * allocator.
+ *
+ * Control law (docs/architecture.md): with e = q_est - q_ref on each axis,
+ *   a = a_ref - kd (v_est - v_ref) - kp e - ki int(e)
+ *   w = M a + K q_est + D v_est - (B bias + gravity)
+ * so that, on the model, every axis behaves as a triple pole at its bandwidth w_c
+ * (kp = 3 w_c^2, kd = 3 w_c, ki = w_c^3), including theta, which the model says is
+ * unstable. w goes through the allocator to the coils.
+ *
+ * Modes: idle (coils off, on the pads) -> lift-off (currents ramped in with the reference
+ * held at the landed pose, then a smooth rise to the goal) -> hold (tracks goals) ->
+ * landing (smooth descent onto the pads, currents ramped out) -> idle. A latched fault
+ * (sensors, backend, e-stop, tracking) starts a landing and blocks lift-off until reset.
+ */
+#ifndef MAGLEV_CONTROLLER_H
+#define MAGLEV_CONTROLLER_H
+
+#include "maglev/alloc.h"
+#include "maglev/estimator.h"
+#include "maglev/hw.h"
+#include "maglev/model.h"
+#include "maglev/traj.h"
+
+struct ctl_config {
+	double bandwidth_trans_hz, bandwidth_rot_hz;
+	double observer_bandwidth_hz;
+	double workspace_trans_m, workspace_rot_rad;
+	double speed_trans_m_s, speed_rot_rad_s;
+	double accel_trans_m_s2, accel_rot_rad_s2;
+	double liftoff_ramp_s;
+	double landing_speed_m_s;
+	double landing_press_m;   /* the landing reference ends this far into the pads */
+	double landed_dwell_s;
+	double max_error_trans_m, max_error_rot_rad; /* beyond: tracking fault */
+	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2;
+};
+
+enum ctl_mode {
+	CTL_IDLE = 0,
+	CTL_LIFTOFF = 1,
+	CTL_HOLD = 2,
+	CTL_LANDING = 3,
+};
+
+enum ctl_request {
+	CTL_REQ_NONE = 0,
+	CTL_REQ_LEVITATE,
+	CTL_REQ_LAND,
+	CTL_REQ_ESTOP,
+	CTL_REQ_RESET,
+};
+
+enum ctl_fault {
+	CTL_FAULT_SENSOR = 1u << 0,   /* the valid readings do not determine the pose */
+	CTL_FAULT_BACKEND = 1u << 1,  /* the backend failed to read or write */
+	CTL_FAULT_ESTOP = 1u << 2,    /* an e-stop was requested */
+	CTL_FAULT_TRACKING = 1u << 3, /* the pose error exceeded its limit */
+};
+
+/* What the node asks of the loop. Each field group has its own sequence number, so a
+ * request and a goal posted between two cycles are both seen. */
+struct ctl_command {
+	uint32_t request_seq;
+	int32_t request;        /* enum ctl_request */
+	uint32_t goal_seq;
+	double goal[AX_COUNT];  /* platform pose in maglev_base */
+};
+
+struct controller {
+	struct ctl_config cfg;
+	const struct lin_model *lin;
+	struct alloc alloc;
+	double dt_s;
+	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];
+	struct traj_limits lim, landing_lim;
+	/* state */
+	enum ctl_mode mode;
+	int phase;
+	uint32_t faults;
+	double t_phase_s;
+	double gain;
+	double integ[AX_COUNT];
+	struct traj traj;
+	double goal[AX_COUNT];
+	double ref[AX_COUNT], ref_v[AX_COUNT], ref_a[AX_COUNT];
+	double err[AX_COUNT];
+	double wrench[AX_COUNT];
+	double current_a[MAGLEV_MAX_COILS];
+	bool saturated;
+	double landed_z_m;
+	uint32_t last_request_seq, last_goal_seq;
+	uint64_t goals_accepted, goals_rejected, requests_refused;
+};
+
+/* Gains from the model and the configured bandwidths. Start-up only. */
+int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
+	     const struct lin_model *lin, double dt_s, char *err, size_t errlen);
+
+/* One cycle at time t_s: take the command, update mode and reference, compute the coil
+ * currents into out. backend_ok: the last read and write succeeded. RT: every cycle. */
+void ctl_step(struct controller *c, double t_s, const struct est_state *est,
+	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out);
+
+/* Whether a goal is finite and inside the configured workspace. RT-safe. */
+bool ctl_goal_ok(const struct ctl_config *cfg, const double goal[AX_COUNT]);
+
+const char *ctl_mode_name(int mode);
+
+#endif

@@ -1,0 +1,50 @@
+/* estimator.h - the platform's pose and velocity from the gap sensors.
+ *
+ * Each cycle: a Gauss-Newton solve of the exact sensor geometry (rig_sensor_gap_m) over the
+ * valid readings, in the least-squares sense when there are more than six, started from the
+ * previous solution; then a model-aided alpha-beta observer per axis that predicts with the
+ * acceleration the model expects from the applied currents and corrects with the measured
+ * pose, so the velocity is available without differentiating noise.
+ */
+#ifndef MAGLEV_ESTIMATOR_H
+#define MAGLEV_ESTIMATOR_H
+
+#include "maglev/hw.h"
+#include "maglev/rig.h"
+
+struct est_state {
+	bool valid;                   /* the valid readings determine all six axes */
+	int n_used;                   /* readings used this cycle */
+	uint32_t used_mask;
+	double q_meas[AX_COUNT];      /* pose solved from this cycle's readings */
+	double q[AX_COUNT];           /* filtered pose */
+	double v[AX_COUNT];           /* filtered velocity */
+	double residual_rms_m;        /* RMS of the gap residuals at the solution */
+	uint64_t invalid_cycles;      /* cycles without a valid solution */
+};
+
+struct estimator {
+	const struct rig *rig;
+	double dt_s;
+	double alpha, beta;
+	bool started;
+	struct est_state out;
+};
+
+/* dt_s: loop period; bw_hz: observer bandwidth. Start-up only. */
+int est_init(struct estimator *e, const struct rig *rig, double dt_s, double bw_hz);
+
+/* Forget the filter state; the next valid sample restarts it. RT-safe. */
+void est_reset(struct estimator *e);
+
+/* One cycle. accel_pred: generalised acceleration the model predicts over the last period
+ * (NULL for none). RT: every cycle. */
+void est_step(struct estimator *e, const struct hw_sample *s, const double accel_pred[AX_COUNT]);
+
+/* Solve the pose from gap readings (mask of valid readings) by Gauss-Newton from q_start.
+ * Returns the number of readings used, or a negative code when they do not determine the
+ * pose. RT-safe. */
+int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
+		   const double q_start[AX_COUNT], double q_out[AX_COUNT], double *rms_m);
+
+#endif

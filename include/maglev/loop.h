@@ -1,0 +1,78 @@
+/* loop.h - the real-time loop: owns the clock and the cycle
+ *
+ *     backend read -> estimate pose -> control -> allocate currents -> backend write
+ *
+ * and hands its state to the ROS side, and takes commands from it, through seqlock
+ * mailboxes. The loop runs in a thread of its own at the configured rate on absolute
+ * CLOCK_MONOTONIC deadlines, with SCHED_FIFO and locked memory when permitted (a flag in the
+ * state says when not). Loop time advances by exactly one period per cycle, so the
+ * simulated rig's time and the controller's time agree whatever the host's scheduling.
+ */
+#ifndef MAGLEV_LOOP_H
+#define MAGLEV_LOOP_H
+
+#include "maglev/controller.h"
+#include "maglev/hw.h"
+#include "maglev/hw_sim.h"
+
+struct loop_config {
+	double rate_hz;
+	double rt_priority;   /* SCHED_FIFO priority; 0: normal scheduling */
+	double lock_memory;   /* nonzero: mlockall() */
+};
+
+/* Everything the node hands over to the loop; the loop does not own these. */
+struct loop_parts {
+	struct hw *hw;
+	struct hw_sim *sim;         /* the simulated backend, for ground truth; NULL otherwise */
+	const struct rig *rig;
+	const struct lin_model *lin;
+	struct ctl_config ctl;
+};
+
+/* The loop's state as it hands it over, once per cycle. */
+struct maglev_snapshot {
+	uint64_t cycle;
+	double t_s;
+	int32_t mode;
+	uint32_t faults;
+	int32_t n_coils, n_sensors;
+	int32_t est_valid, saturated;
+	double pose[AX_COUNT], vel[AX_COUNT];
+	double ref[AX_COUNT], goal[AX_COUNT], err[AX_COUNT];
+	double truth_pose[AX_COUNT];  /* simulated rig only; NAN otherwise */
+	double current_a[MAGLEV_MAX_COILS];
+	double current_max_abs_a;
+	double gap_m[MAGLEV_MAX_SENSORS];
+	uint32_t gap_valid_mask;
+	uint32_t est_used_mask;
+	uint64_t goals_accepted, goals_rejected, requests_refused;
+	uint64_t overruns, clamped;
+	double loop_rate_hz;          /* measured over the last second */
+	double wake_latency_max_s;    /* since start */
+	double cycle_time_max_s;      /* compute time of one cycle, since start */
+	int32_t rt_sched, mlocked;
+};
+
+struct maglev_loop;
+
+int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
+		const struct loop_config *cfg, char *err, size_t errlen);
+void loop_destroy(struct maglev_loop *lp);
+
+/* Start the loop thread / stop it (the backend is stopped safely). Start-up/shutdown. */
+int loop_start(struct maglev_loop *lp);
+void loop_stop(struct maglev_loop *lp);
+
+/* One cycle, without the thread: tests and batch runs step the loop themselves. */
+void loop_cycle(struct maglev_loop *lp);
+
+/* Post a command (only one thread may post). Any time. */
+void loop_post(struct maglev_loop *lp, const struct ctl_command *cmd);
+
+/* The latest state; false when none yet (or a write raced: try again). Any thread. */
+bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out);
+
+double loop_period_s(const struct maglev_loop *lp);
+
+#endif

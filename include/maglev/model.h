@@ -1,0 +1,58 @@
+/* model.h - the rig's dynamics about its operating point, and the `paper` plant.
+ *
+ * struct lin_model is what the controller and estimator know of the rig: the generalised
+ * inertia, the stiffness of each coil's magnet pair, the wrench per ampere of each coil, the
+ * bias currents that carry the weight, and the current limits. model_paper_build() derives
+ * it from the rig geometry with the paper's spring and force constants (Table 3, eqs.
+ * (48)-(53) as corrected in PAPER_NOTES.md); a later field model fills the same struct from
+ * its own linearisation.
+ *
+ * Wrenches are generalised forces in the paper's coordinates (N on X, Y, Z; N m on psi, phi,
+ * theta); the model is the small-angle one of the paper.
+ */
+#ifndef MAGLEV_MODEL_H
+#define MAGLEV_MODEL_H
+
+#include "maglev/common.h"
+#include "maglev/rig.h"
+
+struct lin_model {
+	int n_coils;
+	double inertia[AX_COUNT];                     /* kg (X, Y, Z); kg m^2 (psi, phi, theta) */
+	double damping[AX_COUNT];                     /* N s/m; N m s */
+	double K_coil[MAGLEV_MAX_COILS][AX_COUNT][AX_COUNT]; /* stiffness of coil j at its bias */
+	double K[AX_COUNT][AX_COUNT];                 /* sum of K_coil: wrench = -K q */
+	double B[AX_COUNT][MAGLEV_MAX_COILS];         /* wrench per ampere of coil j */
+	double bias_a[MAGLEV_MAX_COILS];              /* operating-point currents */
+	double limit_a[MAGLEV_MAX_COILS];             /* |current| never exceeds this */
+	double gravity_w[AX_COUNT];                   /* weight as a generalised wrench */
+	double bias_residual_w[AX_COUNT];             /* B bias + gravity: ~0 when balanced */
+};
+
+/* Derive the paper's linear model from the rig. Start-up only. */
+int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen);
+
+/* The magnetic and gravity wrench of the model at pose q (small angles) and coil currents:
+ *   w = sum_j (i_j / bias_j) (-K_coil_j q) + B i + gravity - damping * v
+ * (a coil's stiffness scales with its current; a coil without bias has none). RT-safe. */
+void model_wrench(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
+		  const double current_a[], double w_out[AX_COUNT]);
+
+/* Generalised acceleration the model predicts (contact not included). RT-safe. */
+void model_accel(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
+		 const double current_a[], double a_out[AX_COUNT]);
+
+/* Natural frequency (rad/s, > 0) or growth rate (rad/s, returned negative) of each decoupled
+ * axis from the diagonal of K / inertia; used for the reports and tests. */
+double model_axis_rate(const struct lin_model *m, int axis);
+
+/* The wrench of the landing pads on the platform at pose q, velocity v (spring-damper
+ * normal force with regularised Coulomb friction at each pad). RT-safe. */
+void model_contact_wrench(const struct rig *rig, const double q[AX_COUNT],
+			  const double v[AX_COUNT], double w_out[AX_COUNT]);
+
+/* Pose at which the platform rests on its pads with zero load (Z of the highest pad
+ * contact; other axes zero). */
+double model_landed_z_m(const struct rig *rig);
+
+#endif

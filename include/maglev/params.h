@@ -1,0 +1,69 @@
+/* params.h - loading and checking the configuration from a key/value source.
+ *
+ * Each configuration struct has one table (in params.c) that names every field's key, unit,
+ * default and permitted range; the same table serves the ROS node (whose source reads ROS
+ * parameters), the command-line tools and the tests (whose source reads the YAML files under
+ * config/ with libyaml). A value that is missing without a default, not a number, not finite
+ * or out of range is an error that names the key. Start-up only.
+ */
+#ifndef MAGLEV_PARAMS_H
+#define MAGLEV_PARAMS_H
+
+#include "maglev/common.h"
+
+/* Where values come from. get() returns 0 and the value, MAGLEV_ENOENT when the key is
+ * absent, or MAGLEV_EINVAL when present but not a number. Keys are '/'-separated paths
+ * relative to the source's root, for example "rig/levitating/turns". */
+struct param_source {
+	void *ctx;
+	int (*get)(void *ctx, const char *key, double *out);
+	/* Optional: a string value into buf; same return codes. */
+	int (*get_str)(void *ctx, const char *key, char *buf, size_t buflen);
+};
+
+struct param_desc {
+	const char *key;
+	size_t offset;  /* of a double in the target struct */
+	double def;     /* NAN: required */
+	double min, max;
+	const char *unit;
+};
+
+struct param_table {
+	const char *name;
+	const struct param_desc *desc;
+	size_t n;
+};
+
+/* The tables of the configuration structs (rig_params, ctl_config, sim_config,
+ * loop_config, node_config). */
+extern const struct param_table params_rig_table;
+extern const struct param_table params_ctl_table;
+extern const struct param_table params_sim_table;
+extern const struct param_table params_loop_table;
+
+/* Fill obj from src through table: defaults first, then the source, then range checks.
+ * On error writes "key: reason" into err. */
+int params_load(const struct param_table *table, void *obj, const struct param_source *src,
+		char *err, size_t errlen);
+
+/* A flat store of "path" -> scalar text, read from YAML files (libyaml); implements
+ * struct param_source. Several files may be merged; a later one overrides. */
+#define PARAMS_STORE_MAX 256
+struct params_store {
+	int n;
+	char key[PARAMS_STORE_MAX][96];
+	char val[PARAMS_STORE_MAX][64];
+};
+
+void params_store_init(struct params_store *st);
+/* Merge a YAML file's scalars under prefix ("" for none). */
+int params_store_load_yaml(struct params_store *st, const char *path, const char *prefix,
+			   char *err, size_t errlen);
+/* Merge YAML text held in memory (used by the fuzz target and tests). */
+int params_store_load_yaml_text(struct params_store *st, const char *text, size_t len,
+				const char *prefix, char *err, size_t errlen);
+int params_store_set(struct params_store *st, const char *key, const char *val);
+struct param_source params_store_source(struct params_store *st);
+
+#endif

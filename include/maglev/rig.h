@@ -1,0 +1,122 @@
+/* rig.h - the rig description: where the coils, magnets, gap sensors and landing pads are
+ * (from the URDF only) and what they are made of (from the rig parameters only).
+ *
+ * The ROS node (or a tool) turns the URDF into a list of named frames, struct rig_frame,
+ * each with its pose in maglev_base (base-fixed parts) or maglev_platform (platform-fixed
+ * parts); rig_build() recognises the parts by their link names:
+ *   coil_<kind>_<id>     on the base,     origin = coil centre, +z = coil axis
+ *   magnet_<kind>_<id>   on the platform, origin = magnet centre, +z = magnetisation
+ *   gap_sensor_<n>       on the base,     origin = sensor face, +z = measuring axis
+ *   gap_target_<n>       on the platform, origin = target surface point, +z = its normal
+ *   landing_pad_<n>      on the base,     origin = pad contact surface
+ *   landing_foot_<n>     on the platform, origin = the platform point above that pad
+ * with kind one of centering, stabilizing, levitating. A coil and a magnet pair by id.
+ * No position is written anywhere else: this is the only way positions enter the core.
+ * Start-up only.
+ */
+#ifndef MAGLEV_RIG_H
+#define MAGLEV_RIG_H
+
+#include "maglev/common.h"
+
+enum rig_coil_kind {
+	RIG_CENTERING = 0,
+	RIG_STABILIZING,
+	RIG_LEVITATING,
+	RIG_KIND_COUNT
+};
+
+enum rig_parent {
+	RIG_ON_BASE = 0,
+	RIG_ON_PLATFORM
+};
+
+/* One named frame from the URDF, expressed in its parent body (base or platform). */
+struct rig_frame {
+	char name[MAGLEV_NAME_LEN];
+	enum rig_parent parent;
+	double pos_m[3];
+	double R[3][3]; /* columns are the frame's axes in the parent body */
+};
+
+/* The rigid platform's inertial properties, from the URDF's maglev_platform link. */
+struct rig_body {
+	double mass_kg;
+	double com_m[3];
+	double inertia_kg_m2[3][3]; /* about the centre of mass, in platform axes */
+};
+
+/* What a coil/magnet pair of one kind is made of (rig parameters). The paper_* constants
+ * are Table 3's spring and force constants, used only by the `paper` plant model. */
+struct rig_kind_params {
+	double turns;
+	double coil_outer_d_m, coil_inner_d_m, coil_length_m;
+	double magnet_d_m, magnet_length_m;
+	double current_limit_a;
+	double bias_current_a;         /* < 0: solve for weight balance (levitating coils) */
+	double paper_k_axial_n_per_m;  /* restoring stiffness along the coil axis */
+	double paper_k_radial_n_per_m; /* destabilising stiffness across the axis */
+	double paper_k_force_n_per_a;  /* force per ampere along the coil axis */
+};
+
+struct rig_params {
+	struct rig_kind_params kind[RIG_KIND_COUNT];
+	double magnet_br_t;
+	double damping_trans_n_s_per_m;
+	double damping_rot_n_m_s;
+	double gravity_m_s2;
+	double sensor_range_min_m, sensor_range_max_m;
+	double sensor_noise_m; /* standard deviation of each gap reading */
+	double pad_stiffness_n_per_m, pad_damping_n_s_per_m, pad_friction;
+};
+
+struct rig_coil {
+	char name[MAGLEV_NAME_LEN];
+	enum rig_coil_kind kind;
+	double pos_m[3];  /* coil centre in maglev_base */
+	double axis[3];   /* unit coil axis in maglev_base */
+	double magnet_pos_m[3]; /* paired magnet centre in maglev_platform */
+	double magnet_axis[3];  /* its unit magnetisation in maglev_platform */
+};
+
+struct rig_sensor {
+	char name[MAGLEV_NAME_LEN];
+	double pos_m[3];          /* sensor face in maglev_base */
+	double axis[3];           /* unit measuring axis in maglev_base */
+	double target_m[3];       /* target surface point in maglev_platform */
+	double target_normal[3];  /* unit target normal in maglev_platform */
+	double nominal_gap_m;     /* gap at the nominal pose (all zero) */
+};
+
+struct rig_pad {
+	double pad_m[3];  /* contact surface in maglev_base */
+	double foot_m[3]; /* platform point above it, in maglev_platform */
+};
+
+struct rig {
+	int n_coils;
+	struct rig_coil coil[MAGLEV_MAX_COILS];
+	int n_sensors;
+	struct rig_sensor sensor[MAGLEV_MAX_SENSORS];
+	int n_pads;
+	struct rig_pad pad[MAGLEV_MAX_PADS];
+	struct rig_body body;
+	struct rig_params params;
+};
+
+/* Build the rig from URDF frames, the platform's inertia and the parameters. Checks every
+ * input: finite numbers, unit axes, paired coils and magnets, at least 6 sensors whose
+ * geometry determines all six axes, positive mass and a positive-definite inertia. On error
+ * writes a reason naming the offending part into err (errlen bytes) and leaves *rig zeroed.
+ * Start-up only. */
+int rig_build(struct rig *rig, const struct rig_frame *frames, int n_frames,
+	      const struct rig_body *body, const struct rig_params *params, char *err,
+	      size_t errlen);
+
+const char *rig_kind_name(enum rig_coil_kind kind);
+
+/* Gap reading of sensor s with the platform at pose (exact: the sensor's beam meets the
+ * target's plane as the platform has moved it). RT-safe. */
+double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT]);
+
+#endif

@@ -1,0 +1,35 @@
+/* common.c - error texts and axis names (see common.h). */
+#include "maglev/common.h"
+
+const char *maglev_strerror(int err)
+{
+	switch (err) {
+	case MAGLEV_OK:
+		return "success";
+	case MAGLEV_EINVAL:
+		return "invalid argument or configuration";
+	case MAGLEV_ERANGE:
+		return "value out of range";
+	case MAGLEV_ENOENT:
+		return "required item missing";
+	case MAGLEV_ESINGULAR:
+		return "singular matrix";
+	case MAGLEV_EIO:
+		return "backend input/output error";
+	case MAGLEV_ESYS:
+		return "operating-system call failed";
+	case MAGLEV_EBUSY:
+		return "already running";
+	case MAGLEV_ENOTSUP:
+		return "not supported";
+	default:
+		return "unknown error";
+	}
+}
+
+const char *maglev_axis_name(int axis)
+{
+	static const char *const names[AX_COUNT] = {"x", "y", "z", "psi", "phi", "theta"};
+
+	return (axis >= 0 && axis < AX_COUNT) ? names[axis] : "?";
+}

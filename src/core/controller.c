@@ -1,0 +1,284 @@
+/* controller.c - modes, six-axis feedback and allocation (see controller.h). */
+#include "maglev/controller.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+enum {
+	PHASE_RAMP = 0, /* lift-off: currents ramping in; landing: ramping out */
+	PHASE_MOVE,     /* lift-off: rising; landing: descending */
+	PHASE_DWELL,    /* landing: resting on the pads before the ramp-out */
+};
+
+static const char *const mode_names[] = {"idle", "liftoff", "hold", "landing"};
+
+const char *ctl_mode_name(int mode)
+{
+	return (mode >= 0 && mode < (int)MAGLEV_ARRAY_SIZE(mode_names)) ? mode_names[mode]
+									 : "unknown";
+}
+
+bool ctl_goal_ok(const struct ctl_config *cfg, const double goal[AX_COUNT])
+{
+	for (int a = 0; a < AX_COUNT; a++) {
+		double lim = a < 3 ? cfg->workspace_trans_m : cfg->workspace_rot_rad;
+		if (!isfinite(goal[a]) || fabs(goal[a]) > lim * (1.0 + 1e-9))
+			return false;
+	}
+	return true;
+}
+
+int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
+	     const struct lin_model *lin, double dt_s, char *err, size_t errlen)
+{
+	int rc;
+
+	memset(c, 0, sizeof(*c));
+	if (!(dt_s > 0.0)) {
+		snprintf(err, errlen, "controller: loop period must be > 0");
+		return MAGLEV_EINVAL;
+	}
+	/* The loop delays the current by up to a period and the observer lags; keep the
+	 * bandwidth well below the loop rate. */
+	if (cfg->bandwidth_trans_hz * dt_s > 0.05 || cfg->bandwidth_rot_hz * dt_s > 0.05) {
+		snprintf(err, errlen,
+			 "controller/bandwidth_*_hz: must be below 1/20 of the loop rate (%.0f Hz)",
+			 0.05 / dt_s);
+		return MAGLEV_ERANGE;
+	}
+	c->cfg = *cfg;
+	c->lin = lin;
+	c->dt_s = dt_s;
+	rc = alloc_init(&c->alloc, lin);
+	if (rc) {
+		snprintf(err, errlen, "controller: the coils cannot produce every wrench");
+		return rc;
+	}
+	for (int a = 0; a < AX_COUNT; a++) {
+		bool trans = a < 3;
+		double w = 2.0 * MAGLEV_PI * (trans ? cfg->bandwidth_trans_hz : cfg->bandwidth_rot_hz);
+		c->kp[a] = 3.0 * w * w;
+		c->kd[a] = 3.0 * w;
+		c->ki[a] = w * w * w;
+		c->int_limit[a] =
+			(trans ? cfg->integral_limit_trans_m_s2 : cfg->integral_limit_rot_rad_s2) /
+			c->ki[a];
+		c->lim.speed[a] = trans ? cfg->speed_trans_m_s : cfg->speed_rot_rad_s;
+		c->lim.accel[a] = trans ? cfg->accel_trans_m_s2 : cfg->accel_rot_rad_s2;
+	}
+	c->lim.min_duration_s = 0.05;
+	c->landing_lim = c->lim;
+	c->landing_lim.speed[AX_Z] = cfg->landing_speed_m_s;
+	c->landing_lim.min_duration_s = 0.1;
+	c->landed_z_m = model_landed_z_m(rig);
+	c->mode = CTL_IDLE;
+	traj_hold(&c->traj, 0.0, c->goal);
+	return 0;
+}
+
+static void enter(struct controller *c, enum ctl_mode mode, int phase, double t_s)
+{
+	c->mode = mode;
+	c->phase = phase;
+	c->t_phase_s = t_s;
+}
+
+static void start_landing(struct controller *c, double t_s)
+{
+	double target[AX_COUNT] = {0};
+
+	if (c->mode == CTL_IDLE || c->mode == CTL_LANDING)
+		return;
+	target[AX_Z] = c->landed_z_m - c->cfg.landing_press_m;
+	traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, target, &c->landing_lim);
+	memset(c->integ, 0, sizeof(c->integ));
+	enter(c, CTL_LANDING, PHASE_MOVE, t_s);
+}
+
+static void take_request(struct controller *c, double t_s, const struct est_state *est,
+			 const struct ctl_command *cmd)
+{
+	if (cmd->request_seq == c->last_request_seq)
+		return;
+	c->last_request_seq = cmd->request_seq;
+	switch (cmd->request) {
+	case CTL_REQ_LEVITATE:
+		if (c->faults || !est->valid || c->mode != CTL_IDLE) {
+			c->requests_refused++;
+			break;
+		}
+		memcpy(c->ref, est->q, sizeof(c->ref));
+		traj_hold(&c->traj, t_s, c->ref);
+		memset(c->integ, 0, sizeof(c->integ));
+		c->gain = 0.0;
+		enter(c, CTL_LIFTOFF, PHASE_RAMP, t_s);
+		break;
+	case CTL_REQ_LAND:
+		if (c->mode == CTL_IDLE || c->mode == CTL_LANDING)
+			c->requests_refused++;
+		else
+			start_landing(c, t_s);
+		break;
+	case CTL_REQ_ESTOP:
+		c->faults |= CTL_FAULT_ESTOP;
+		break;
+	case CTL_REQ_RESET:
+		/* Clearing a fault resets integrators and holds the reference where it is. */
+		c->faults = 0;
+		memset(c->integ, 0, sizeof(c->integ));
+		break;
+	default:
+		c->requests_refused++;
+		break;
+	}
+}
+
+static void take_goal(struct controller *c, double t_s, const struct ctl_command *cmd)
+{
+	if (cmd->goal_seq == c->last_goal_seq)
+		return;
+	c->last_goal_seq = cmd->goal_seq;
+	if (!ctl_goal_ok(&c->cfg, cmd->goal)) {
+		c->goals_rejected++;
+		return;
+	}
+	c->goals_accepted++;
+	memcpy(c->goal, cmd->goal, sizeof(c->goal));
+	if (c->mode == CTL_HOLD || (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE))
+		traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, c->goal, &c->lim);
+}
+
+static double smoothstep(double x)
+{
+	if (x <= 0.0)
+		return 0.0;
+	if (x >= 1.0)
+		return 1.0;
+	return x * x * (3.0 - 2.0 * x);
+}
+
+/* Advance the mode machine and the gain ramp; may change the reference. */
+static void update_mode(struct controller *c, double t_s, const struct est_state *est)
+{
+	double dt = t_s - c->t_phase_s;
+
+	switch (c->mode) {
+	case CTL_IDLE:
+		c->gain = 0.0;
+		break;
+	case CTL_LIFTOFF:
+		if (c->phase == PHASE_RAMP) {
+			c->gain = smoothstep(dt / c->cfg.liftoff_ramp_s);
+			if (dt >= c->cfg.liftoff_ramp_s) {
+				c->gain = 1.0;
+				traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, c->goal,
+					   &c->lim);
+				enter(c, CTL_LIFTOFF, PHASE_MOVE, t_s);
+			}
+		} else if (traj_done(&c->traj, t_s)) {
+			enter(c, CTL_HOLD, 0, t_s);
+		}
+		break;
+	case CTL_HOLD:
+		break;
+	case CTL_LANDING:
+		if (c->phase == PHASE_MOVE && traj_done(&c->traj, t_s)) {
+			enter(c, CTL_LANDING, PHASE_DWELL, t_s);
+		} else if (c->phase == PHASE_DWELL && dt >= c->cfg.landed_dwell_s) {
+			enter(c, CTL_LANDING, PHASE_RAMP, t_s);
+		} else if (c->phase == PHASE_RAMP) {
+			c->gain = 1.0 - smoothstep(dt / c->cfg.liftoff_ramp_s);
+			if (dt >= c->cfg.liftoff_ramp_s) {
+				c->gain = 0.0;
+				memcpy(c->ref, est->q, sizeof(c->ref));
+				traj_hold(&c->traj, t_s, c->ref);
+				enter(c, CTL_IDLE, 0, t_s);
+			}
+		}
+		break;
+	}
+}
+
+static bool integrating(const struct controller *c)
+{
+	if (c->saturated)
+		return false;
+	return c->mode == CTL_HOLD || (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE);
+}
+
+void ctl_step(struct controller *c, double t_s, const struct est_state *est,
+	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out)
+{
+	const struct lin_model *m = c->lin;
+
+	take_request(c, t_s, est, cmd);
+	take_goal(c, t_s, cmd);
+	if (!backend_ok)
+		c->faults |= CTL_FAULT_BACKEND;
+	if (!est->valid && c->mode != CTL_IDLE)
+		c->faults |= CTL_FAULT_SENSOR;
+	if (c->faults && (c->mode == CTL_LIFTOFF || c->mode == CTL_HOLD))
+		start_landing(c, t_s);
+	update_mode(c, t_s, est);
+
+	out->n_coils = m->n_coils;
+	if (c->mode == CTL_IDLE) {
+		out->enable = false;
+		memset(out->current_a, 0, sizeof(out->current_a));
+		memset(c->current_a, 0, sizeof(c->current_a));
+		memset(c->err, 0, sizeof(c->err));
+		memset(c->ref_v, 0, sizeof(c->ref_v));
+		memset(c->ref_a, 0, sizeof(c->ref_a));
+		if (est->valid)
+			memcpy(c->ref, est->q, sizeof(c->ref));
+		c->saturated = false;
+		return;
+	}
+	if (!est->valid) {
+		/* Without a pose there is nothing to stabilise with: ramp the currents out
+		 * from where they are so the platform settles onto its pads. */
+		double g_prev = c->gain;
+		c->gain -= c->dt_s / c->cfg.liftoff_ramp_s;
+		if (c->gain < 0.0)
+			c->gain = 0.0;
+		double f = g_prev > 0.0 ? c->gain / g_prev : 0.0;
+		for (int j = 0; j < m->n_coils; j++)
+			out->current_a[j] = c->current_a[j] * f;
+		memcpy(c->current_a, out->current_a, sizeof(c->current_a));
+		if (c->gain == 0.0)
+			enter(c, CTL_IDLE, 0, t_s);
+		out->enable = c->gain > 0.0;
+		return;
+	}
+
+	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
+	bool integ_on = integrating(c);
+	for (int a = 0; a < AX_COUNT; a++) {
+		double e = est->q[a] - c->ref[a];
+		double ev = est->v[a] - c->ref_v[a];
+		c->err[a] = e;
+		if (integ_on) {
+			c->integ[a] += e * c->dt_s;
+			if (c->integ[a] > c->int_limit[a])
+				c->integ[a] = c->int_limit[a];
+			if (c->integ[a] < -c->int_limit[a])
+				c->integ[a] = -c->int_limit[a];
+		}
+		double acc = c->ref_a[a] - c->kd[a] * ev - c->kp[a] * e - c->ki[a] * c->integ[a];
+		double w = m->inertia[a] * acc + m->damping[a] * est->v[a] - m->bias_residual_w[a];
+		for (int b = 0; b < AX_COUNT; b++)
+			w += m->K[a][b] * est->q[b];
+		c->wrench[a] = w;
+	}
+	if (c->mode == CTL_HOLD) {
+		for (int a = 0; a < AX_COUNT; a++) {
+			double lim = a < 3 ? c->cfg.max_error_trans_m : c->cfg.max_error_rot_rad;
+			if (fabs(c->err[a]) > lim)
+				c->faults |= CTL_FAULT_TRACKING;
+		}
+	}
+	c->saturated = alloc_currents(&c->alloc, c->wrench, c->gain, out->current_a);
+	memcpy(c->current_a, out->current_a, sizeof(c->current_a));
+	out->enable = true;
+}

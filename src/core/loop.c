@@ -1,0 +1,281 @@
+/* loop.c - the real-time loop (see loop.h). */
+#define _GNU_SOURCE
+#include "maglev/loop.h"
+
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include "maglev/mailbox.h"
+
+struct maglev_loop {
+	struct loop_parts parts;
+	struct loop_config cfg;
+	double period_s;
+	int64_t period_ns;
+	struct estimator est;
+	struct controller ctl;
+	struct ctl_command cmd;        /* latest command seen by the cycle */
+	double accel_pred[AX_COUNT];
+	struct hw_sample sample;
+	struct hw_command hwcmd;
+	struct maglev_snapshot snap;
+	uint64_t cycle;
+	bool backend_ok, write_ok;
+	/* timing, written by the loop thread only */
+	uint64_t overruns;
+	double wake_latency_max_s, cycle_time_max_s, rate_hz;
+	uint64_t rate_cycles;
+	int64_t rate_t0_ns;
+	bool rt_sched, mlocked;
+	/* hand-over */
+	struct mbox state_box;
+	struct mbox cmd_box;
+	pthread_t thread;
+	atomic_bool running;
+	bool thread_started;
+};
+
+_Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
+_Static_assert(sizeof(struct ctl_command) <= MBOX_MAX_BYTES, "command too large");
+
+static void fill_snapshot(struct maglev_loop *lp);
+
+static int64_t now_ns(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
+		const struct loop_config *cfg, char *err, size_t errlen)
+{
+	struct maglev_loop *lp;
+	int rc;
+
+	*out = NULL;
+	if (!(cfg->rate_hz >= 1.0 && cfg->rate_hz <= 20000.0)) {
+		snprintf(err, errlen, "loop/rate_hz: must be within 1 .. 20000 Hz");
+		return MAGLEV_ERANGE;
+	}
+	lp = calloc(1, sizeof(*lp));
+	if (!lp) {
+		snprintf(err, errlen, "loop: out of memory");
+		return MAGLEV_ESYS;
+	}
+	lp->parts = *parts;
+	lp->cfg = *cfg;
+	lp->period_s = 1.0 / cfg->rate_hz;
+	lp->period_ns = (int64_t)llround(1e9 / cfg->rate_hz);
+	rc = est_init(&lp->est, parts->rig, lp->period_s, parts->ctl.observer_bandwidth_hz);
+	if (rc) {
+		snprintf(err, errlen, "controller/observer_bandwidth_hz: invalid");
+		goto out_free;
+	}
+	rc = ctl_init(&lp->ctl, &parts->ctl, parts->rig, parts->lin, lp->period_s, err, errlen);
+	if (rc)
+		goto out_free;
+	mbox_init(&lp->state_box, sizeof(struct maglev_snapshot));
+	mbox_init(&lp->cmd_box, sizeof(struct ctl_command));
+	atomic_init(&lp->running, false);
+	lp->backend_ok = true;
+	lp->write_ok = true;
+	lp->hwcmd.n_coils = parts->lin->n_coils;
+	/* a first snapshot, so the node has a state before the thread starts */
+	if (hw_read(lp->parts.hw, &lp->sample) != 0)
+		lp->backend_ok = false;
+	est_step(&lp->est, &lp->sample, NULL);
+	fill_snapshot(lp);
+	mbox_write(&lp->state_box, &lp->snap);
+	*out = lp;
+	return 0;
+
+out_free:
+	free(lp);
+	return rc;
+}
+
+void loop_destroy(struct maglev_loop *lp)
+{
+	if (!lp)
+		return;
+	loop_stop(lp);
+	free(lp);
+}
+
+static void fill_snapshot(struct maglev_loop *lp)
+{
+	struct maglev_snapshot *s = &lp->snap;
+	const struct controller *c = &lp->ctl;
+	double truth_v[AX_COUNT];
+
+	s->cycle = lp->cycle;
+	s->t_s = (double)lp->cycle * lp->period_s;
+	s->mode = (int32_t)c->mode;
+	s->faults = c->faults;
+	s->n_coils = lp->parts.lin->n_coils;
+	s->n_sensors = lp->sample.n_sensors;
+	s->est_valid = lp->est.out.valid;
+	s->saturated = c->saturated;
+	memcpy(s->pose, lp->est.out.q, sizeof(s->pose));
+	memcpy(s->vel, lp->est.out.v, sizeof(s->vel));
+	memcpy(s->ref, c->ref, sizeof(s->ref));
+	memcpy(s->goal, c->goal, sizeof(s->goal));
+	memcpy(s->err, c->err, sizeof(s->err));
+	if (lp->parts.sim) {
+		hw_sim_truth(lp->parts.sim, s->truth_pose, truth_v);
+	} else {
+		for (int a = 0; a < AX_COUNT; a++)
+			s->truth_pose[a] = NAN;
+	}
+	s->current_max_abs_a = 0.0;
+	for (int j = 0; j < s->n_coils; j++) {
+		s->current_a[j] = lp->hwcmd.enable ? lp->hwcmd.current_a[j] : 0.0;
+		if (fabs(s->current_a[j]) > s->current_max_abs_a)
+			s->current_max_abs_a = fabs(s->current_a[j]);
+	}
+	memcpy(s->gap_m, lp->sample.gap_m, sizeof(s->gap_m));
+	s->gap_valid_mask = lp->sample.gap_valid_mask;
+	s->est_used_mask = lp->est.out.used_mask;
+	s->goals_accepted = c->goals_accepted;
+	s->goals_rejected = c->goals_rejected;
+	s->requests_refused = c->requests_refused;
+	s->overruns = lp->overruns;
+	s->clamped = lp->parts.hw->clamped_count;
+	s->loop_rate_hz = lp->rate_hz;
+	s->wake_latency_max_s = lp->wake_latency_max_s;
+	s->cycle_time_max_s = lp->cycle_time_max_s;
+	s->rt_sched = lp->rt_sched;
+	s->mlocked = lp->mlocked;
+}
+
+/* RT: every cycle. */
+void loop_cycle(struct maglev_loop *lp)
+{
+	double t_s = (double)lp->cycle * lp->period_s;
+	struct ctl_command cmd;
+
+	/* the backend is healthy this cycle if this read and the last write succeeded */
+	lp->backend_ok = hw_read(lp->parts.hw, &lp->sample) == 0 && lp->write_ok;
+	est_step(&lp->est, &lp->sample, lp->accel_pred);
+	if (mbox_try_read(&lp->cmd_box, &cmd))
+		lp->cmd = cmd;
+	ctl_step(&lp->ctl, t_s, &lp->est.out, &lp->cmd, lp->backend_ok, &lp->hwcmd);
+	/* what the model expects the platform to do over the coming period */
+	if (lp->hwcmd.enable)
+		model_accel(lp->parts.lin, lp->est.out.q, lp->est.out.v, lp->hwcmd.current_a,
+			    lp->accel_pred);
+	else
+		memset(lp->accel_pred, 0, sizeof(lp->accel_pred));
+	lp->write_ok = hw_write(lp->parts.hw, &lp->hwcmd) == 0;
+	lp->cycle++;
+	fill_snapshot(lp);
+	mbox_write(&lp->state_box, &lp->snap);
+}
+
+static void *loop_thread(void *arg)
+{
+	struct maglev_loop *lp = arg;
+	struct timespec next;
+	int64_t next_ns;
+
+	lp->rate_t0_ns = now_ns();
+	next_ns = lp->rate_t0_ns;
+	while (atomic_load_explicit(&lp->running, memory_order_acquire)) {
+		next_ns += lp->period_ns;
+		next.tv_sec = (time_t)(next_ns / 1000000000LL);
+		next.tv_nsec = (long)(next_ns % 1000000000LL);
+		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL) == EINTR)
+			;
+		int64_t woke = now_ns();
+		double lat = (double)(woke - next_ns) * 1e-9;
+		if (lat > lp->wake_latency_max_s)
+			lp->wake_latency_max_s = lat;
+		loop_cycle(lp);
+		int64_t done = now_ns();
+		double ct = (double)(done - woke) * 1e-9;
+		if (ct > lp->cycle_time_max_s)
+			lp->cycle_time_max_s = ct;
+		if (done > next_ns + lp->period_ns) {
+			/* missed at least one deadline: count them and resynchronise */
+			int64_t missed = (done - next_ns) / lp->period_ns;
+			lp->overruns += (uint64_t)missed;
+			next_ns += missed * lp->period_ns;
+		}
+		lp->rate_cycles++;
+		if (done - lp->rate_t0_ns >= 1000000000LL) {
+			lp->rate_hz = (double)lp->rate_cycles * 1e9 / (double)(done - lp->rate_t0_ns);
+			lp->rate_cycles = 0;
+			lp->rate_t0_ns = done;
+		}
+	}
+	hw_safe_stop(lp->parts.hw);
+	return NULL;
+}
+
+int loop_start(struct maglev_loop *lp)
+{
+	pthread_attr_t attr;
+	struct sched_param sp;
+	int rc;
+
+	if (lp->thread_started)
+		return MAGLEV_EBUSY;
+	if (lp->cfg.lock_memory != 0.0)
+		lp->mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+	atomic_store(&lp->running, true);
+	rc = -1;
+	if (lp->cfg.rt_priority > 0.0) {
+		pthread_attr_init(&attr);
+		pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+		pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+		memset(&sp, 0, sizeof(sp));
+		sp.sched_priority = (int)lp->cfg.rt_priority;
+		pthread_attr_setschedparam(&attr, &sp);
+		rc = pthread_create(&lp->thread, &attr, loop_thread, lp);
+		pthread_attr_destroy(&attr);
+		lp->rt_sched = rc == 0;
+	}
+	if (rc != 0)
+		rc = pthread_create(&lp->thread, NULL, loop_thread, lp);
+	if (rc != 0) {
+		atomic_store(&lp->running, false);
+		return MAGLEV_ESYS;
+	}
+	pthread_setname_np(lp->thread, "maglev_loop");
+	lp->thread_started = true;
+	return 0;
+}
+
+void loop_stop(struct maglev_loop *lp)
+{
+	if (!lp->thread_started)
+		return;
+	atomic_store(&lp->running, false);
+	pthread_join(lp->thread, NULL);
+	lp->thread_started = false;
+}
+
+void loop_post(struct maglev_loop *lp, const struct ctl_command *cmd)
+{
+	mbox_write(&lp->cmd_box, cmd);
+}
+
+bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
+{
+	return mbox_try_read(&lp->state_box, out);
+}
+
+double loop_period_s(const struct maglev_loop *lp)
+{
+	return lp->period_s;
+}

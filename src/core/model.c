@@ -1,0 +1,235 @@
+/* model.c - the paper's linear model of the rig (eqs. (48)-(53), Table 3), built from the
+ * rig's geometry, and the landing-pad contact.
+ *
+ * Each coil j and its magnet contribute, for a small displacement d_j = J_j q of the magnet
+ * (J_j = [I, -[r_j]x], r_j its position on the platform), the force
+ *   F_j = -k_a (n.d) n + k_r (d - (n.d) n) + k_i i_j n
+ * with n the coil axis (a positive current pushes the magnet along +n), k_a the axial
+ * restoring stiffness, k_r the radial destabilising stiffness and k_i the force constant.
+ * Summing J_j^T F_j over the 14 pairs gives exactly (48)-(53) for the paper's geometry; a
+ * unit test checks this against the printed formulas.
+ */
+#include "maglev/model.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/linalg.h"
+
+static int fail(char *err, size_t errlen, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (err && errlen) {
+		va_start(ap, fmt);
+		vsnprintf(err, errlen, fmt, ap);
+		va_end(ap);
+	}
+	return MAGLEV_EINVAL;
+}
+
+/* J (3 x 6): displacement of platform point r for a small change of q. */
+static void point_jacobian(const double r[3], double J[3][AX_COUNT])
+{
+	memset(J, 0, sizeof(double) * 3 * AX_COUNT);
+	for (int i = 0; i < 3; i++)
+		J[i][i] = 1.0;
+	/* dOmega x r = -[r]x dOmega */
+	J[0][AX_PHI] = r[2];
+	J[0][AX_THETA] = -r[1];
+	J[1][AX_PSI] = -r[2];
+	J[1][AX_THETA] = r[0];
+	J[2][AX_PSI] = r[1];
+	J[2][AX_PHI] = -r[0];
+}
+
+int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen)
+{
+	const struct rig_params *p = &rig->params;
+	double lev_lift_per_a = 0.0;
+	double P[MAGLEV_MAX_COILS * AX_COUNT];
+
+	memset(m, 0, sizeof(*m));
+	m->n_coils = rig->n_coils;
+	m->inertia[AX_X] = m->inertia[AX_Y] = m->inertia[AX_Z] = rig->body.mass_kg;
+	m->inertia[AX_PSI] = rig->body.inertia_kg_m2[0][0];
+	m->inertia[AX_PHI] = rig->body.inertia_kg_m2[1][1];
+	m->inertia[AX_THETA] = rig->body.inertia_kg_m2[2][2];
+	for (int a = 0; a < 3; a++) {
+		m->damping[a] = p->damping_trans_n_s_per_m;
+		m->damping[a + 3] = p->damping_rot_n_m_s;
+	}
+	m->gravity_w[AX_Z] = -rig->body.mass_kg * p->gravity_m_s2;
+	/* weight acting at the centre of mass: torque r_com x F */
+	m->gravity_w[AX_PSI] = rig->body.com_m[1] * m->gravity_w[AX_Z];
+	m->gravity_w[AX_PHI] = -rig->body.com_m[0] * m->gravity_w[AX_Z];
+
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct rig_coil *c = &rig->coil[j];
+		const struct rig_kind_params *kp = &p->kind[c->kind];
+		double J[3][AX_COUNT];
+		double S[3][3];
+		const double *n = c->axis;
+
+		point_jacobian(c->magnet_pos_m, J);
+		/* S: force = -S d  (axial restoring, radial destabilising) */
+		for (int r = 0; r < 3; r++)
+			for (int s = 0; s < 3; s++) {
+				double nn = n[r] * n[s];
+				double id = (r == s) ? 1.0 : 0.0;
+				S[r][s] = kp->paper_k_axial_n_per_m * nn -
+					  kp->paper_k_radial_n_per_m * (id - nn);
+			}
+		for (int a = 0; a < AX_COUNT; a++) {
+			for (int b = 0; b < AX_COUNT; b++) {
+				double sum = 0.0;
+				for (int r = 0; r < 3; r++)
+					for (int s = 0; s < 3; s++)
+						sum += J[r][a] * S[r][s] * J[s][b];
+				m->K_coil[j][a][b] = sum;
+				m->K[a][b] += sum;
+			}
+			double bsum = 0.0;
+			for (int r = 0; r < 3; r++)
+				bsum += J[r][a] * n[r];
+			m->B[a][j] = kp->paper_k_force_n_per_a * bsum;
+		}
+		m->limit_a[j] = kp->current_limit_a;
+		if (kp->bias_current_a >= 0.0)
+			m->bias_a[j] = kp->bias_current_a;
+		else
+			lev_lift_per_a += m->B[AX_Z][j];
+	}
+
+	/* Coils whose bias is "solve": one common current that carries the weight. */
+	if (lev_lift_per_a != 0.0) {
+		double w_other = m->gravity_w[AX_Z];
+		for (int j = 0; j < rig->n_coils; j++)
+			if (p->kind[rig->coil[j].kind].bias_current_a >= 0.0)
+				w_other += m->B[AX_Z][j] * m->bias_a[j];
+		double i_lev = -w_other / lev_lift_per_a;
+		for (int j = 0; j < rig->n_coils; j++) {
+			if (p->kind[rig->coil[j].kind].bias_current_a >= 0.0)
+				continue;
+			if (!(fabs(i_lev) < m->limit_a[j]))
+				return fail(err, errlen,
+					    "%s: the weight needs %.3f A, above its %.3f A limit",
+					    rig->coil[j].name, i_lev, m->limit_a[j]);
+			m->bias_a[j] = i_lev;
+		}
+	}
+	for (int j = 0; j < rig->n_coils; j++) {
+		bool has_k = false;
+		for (int a = 0; a < AX_COUNT; a++)
+			has_k = has_k || m->K_coil[j][a][a] != 0.0;
+		if (has_k && m->bias_a[j] == 0.0)
+			return fail(err, errlen,
+				    "%s: the paper constants give it stiffness but it has no bias "
+				    "current",
+				    rig->coil[j].name);
+	}
+	for (int a = 0; a < AX_COUNT; a++) {
+		double s = m->gravity_w[a];
+		for (int j = 0; j < rig->n_coils; j++)
+			s += m->B[a][j] * m->bias_a[j];
+		m->bias_residual_w[a] = s;
+	}
+	{
+		double Bp[AX_COUNT * MAGLEV_MAX_COILS];
+		for (int a = 0; a < AX_COUNT; a++)
+			for (int j = 0; j < rig->n_coils; j++)
+				Bp[a * rig->n_coils + j] = m->B[a][j];
+		if (la_pinv_right(AX_COUNT, rig->n_coils, Bp, P) != 0)
+			return fail(err, errlen, "the coils cannot produce a wrench on every axis");
+	}
+	return 0;
+}
+
+void model_wrench(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
+		  const double current_a[], double w[AX_COUNT])
+{
+	for (int a = 0; a < AX_COUNT; a++)
+		w[a] = m->gravity_w[a] - m->damping[a] * v[a];
+	for (int j = 0; j < m->n_coils; j++) {
+		double scale = (m->bias_a[j] != 0.0) ? current_a[j] / m->bias_a[j] : 0.0;
+		for (int a = 0; a < AX_COUNT; a++) {
+			double kq = 0.0;
+			if (scale != 0.0)
+				for (int b = 0; b < AX_COUNT; b++)
+					kq += m->K_coil[j][a][b] * q[b];
+			w[a] += m->B[a][j] * current_a[j] - scale * kq;
+		}
+	}
+}
+
+void model_accel(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
+		 const double current_a[], double a_out[AX_COUNT])
+{
+	double w[AX_COUNT];
+
+	model_wrench(m, q, v, current_a, w);
+	for (int a = 0; a < AX_COUNT; a++)
+		a_out[a] = w[a] / m->inertia[a];
+}
+
+double model_axis_rate(const struct lin_model *m, int axis)
+{
+	double k = m->K[axis][axis] / m->inertia[axis];
+
+	return k >= 0.0 ? sqrt(k) : -sqrt(-k);
+}
+
+void model_contact_wrench(const struct rig *rig, const double q[AX_COUNT],
+			  const double v[AX_COUNT], double w[AX_COUNT])
+{
+	const struct rig_params *p = &rig->params;
+	const double v_slip_m_s = 1e-3; /* friction regularisation: full Coulomb above this */
+	double R[3][3];
+
+	memset(w, 0, sizeof(double) * AX_COUNT);
+	la_pose_rotation(q, R);
+	for (int k = 0; k < rig->n_pads; k++) {
+		const struct rig_pad *pad = &rig->pad[k];
+		double r[3], pw[3], vel[3], F[3], tau[3];
+		double omega[3] = {v[AX_PSI], v[AX_PHI], v[AX_THETA]};
+
+		for (int i = 0; i < 3; i++)
+			r[i] = R[i][0] * pad->foot_m[0] + R[i][1] * pad->foot_m[1] +
+			       R[i][2] * pad->foot_m[2];
+		for (int i = 0; i < 3; i++)
+			pw[i] = q[i] + r[i];
+		double pen = pad->pad_m[2] - pw[2];
+		if (pen <= 0.0)
+			continue;
+		la_cross(omega, r, vel);
+		for (int i = 0; i < 3; i++)
+			vel[i] += v[i];
+		double N = p->pad_stiffness_n_per_m * pen - p->pad_damping_n_s_per_m * vel[2];
+		if (N <= 0.0)
+			continue;
+		double vt = sqrt(vel[0] * vel[0] + vel[1] * vel[1]);
+		double ft = p->pad_friction * N / sqrt(vt * vt + v_slip_m_s * v_slip_m_s);
+		F[0] = -ft * vel[0];
+		F[1] = -ft * vel[1];
+		F[2] = N;
+		la_cross(r, F, tau);
+		for (int i = 0; i < 3; i++) {
+			w[i] += F[i];
+			w[3 + i] += tau[i];
+		}
+	}
+}
+
+double model_landed_z_m(const struct rig *rig)
+{
+	double z = -INFINITY;
+
+	for (int k = 0; k < rig->n_pads; k++) {
+		double zk = rig->pad[k].pad_m[2] - rig->pad[k].foot_m[2];
+		if (zk > z)
+			z = zk;
+	}
+	return z;
+}

@@ -1,0 +1,226 @@
+/* params_yaml.c - a flat key/value store read from YAML files with libyaml, used as a
+ * parameter source by the tools and tests (the ROS node reads ROS parameters instead).
+ *
+ * Only mappings and scalars are taken: nested mapping keys become '/'-separated paths
+ * ("rig/levitating/turns"); sequences, aliases and anchors are refused. Start-up only.
+ */
+#include "maglev/params.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+void params_store_init(struct params_store *st)
+{
+	memset(st, 0, sizeof(*st));
+}
+
+int params_store_set(struct params_store *st, const char *key, const char *val)
+{
+	int i;
+
+	if (strlen(key) >= sizeof(st->key[0]) || strlen(val) >= sizeof(st->val[0]))
+		return MAGLEV_ERANGE;
+	for (i = 0; i < st->n; i++)
+		if (strcmp(st->key[i], key) == 0)
+			break;
+	if (i == st->n) {
+		if (st->n >= PARAMS_STORE_MAX)
+			return MAGLEV_ERANGE;
+		st->n++;
+	}
+	snprintf(st->key[i], sizeof(st->key[i]), "%s", key);
+	snprintf(st->val[i], sizeof(st->val[i]), "%s", val);
+	return 0;
+}
+
+static const char *store_find(const struct params_store *st, const char *key)
+{
+	for (int i = 0; i < st->n; i++)
+		if (strcmp(st->key[i], key) == 0)
+			return st->val[i];
+	return NULL;
+}
+
+static int store_get(void *ctx, const char *key, double *out)
+{
+	const char *v = store_find(ctx, key);
+	char *end;
+	double d;
+
+	if (!v)
+		return MAGLEV_ENOENT;
+	if (strcmp(v, "true") == 0) {
+		*out = 1.0;
+		return 0;
+	}
+	if (strcmp(v, "false") == 0) {
+		*out = 0.0;
+		return 0;
+	}
+	errno = 0;
+	d = strtod(v, &end);
+	if (end == v || *end != '\0' || errno == ERANGE)
+		return MAGLEV_EINVAL;
+	*out = d;
+	return 0;
+}
+
+static int store_get_str(void *ctx, const char *key, char *buf, size_t buflen)
+{
+	const char *v = store_find(ctx, key);
+
+	if (!v)
+		return MAGLEV_ENOENT;
+	if (strlen(v) >= buflen)
+		return MAGLEV_ERANGE;
+	snprintf(buf, buflen, "%s", v);
+	return 0;
+}
+
+struct param_source params_store_source(struct params_store *st)
+{
+	struct param_source s = {st, store_get, store_get_str};
+
+	return s;
+}
+
+#define YAML_MAX_DEPTH 8
+
+static int parse(struct params_store *st, yaml_parser_t *p, const char *prefix, char *err,
+		 size_t errlen)
+{
+	char path[YAML_MAX_DEPTH + 1][96];
+	bool have_key[YAML_MAX_DEPTH + 1];
+	int depth = -1;
+	int rc = 0;
+	bool done = false;
+
+	memset(have_key, 0, sizeof(have_key));
+	while (!done && rc == 0) {
+		yaml_event_t ev;
+
+		if (!yaml_parser_parse(p, &ev)) {
+			snprintf(err, errlen, "YAML: %s at line %zu",
+				 p->problem ? p->problem : "syntax error", p->problem_mark.line + 1);
+			return MAGLEV_EINVAL;
+		}
+		switch (ev.type) {
+		case YAML_STREAM_END_EVENT:
+			done = true;
+			break;
+		case YAML_MAPPING_START_EVENT:
+			if (depth >= 0 && !have_key[depth]) {
+				snprintf(err, errlen, "YAML: a mapping cannot be a key (line %zu)",
+					 ev.start_mark.line + 1);
+				rc = MAGLEV_EINVAL;
+				break;
+			}
+			if (depth + 1 >= YAML_MAX_DEPTH) {
+				snprintf(err, errlen, "YAML: nested too deeply (line %zu)",
+					 ev.start_mark.line + 1);
+				rc = MAGLEV_EINVAL;
+				break;
+			}
+			depth++;
+			have_key[depth] = false;
+			break;
+		case YAML_MAPPING_END_EVENT:
+			depth--;
+			if (depth >= 0)
+				have_key[depth] = false; /* the mapping was that key's value */
+			break;
+		case YAML_SCALAR_EVENT: {
+			const char *text = (const char *)ev.data.scalar.value;
+			if (depth < 0) {
+				snprintf(err, errlen, "YAML: the document must be a mapping");
+				rc = MAGLEV_EINVAL;
+				break;
+			}
+			if (!have_key[depth]) {
+				const char *base = depth == 0 ? prefix : path[depth - 1];
+				int n;
+				if (strchr(text, '/')) {
+					snprintf(err, errlen, "YAML: key '%s' contains '/'", text);
+					rc = MAGLEV_EINVAL;
+					break;
+				}
+				n = snprintf(path[depth], sizeof(path[depth]), "%s%s%s", base,
+					     base[0] ? "/" : "", text);
+				if (n < 0 || (size_t)n >= sizeof(path[depth])) {
+					snprintf(err, errlen, "YAML: key path too long at '%s'", text);
+					rc = MAGLEV_ERANGE;
+					break;
+				}
+				have_key[depth] = true;
+			} else {
+				if (params_store_set(st, path[depth], text) != 0) {
+					snprintf(err, errlen, "YAML: %s: value too long or too many keys",
+						 path[depth]);
+					rc = MAGLEV_ERANGE;
+					break;
+				}
+				have_key[depth] = false;
+			}
+			break;
+		}
+		case YAML_SEQUENCE_START_EVENT:
+		case YAML_ALIAS_EVENT:
+			snprintf(err, errlen, "YAML: sequences and aliases are not supported (line %zu)",
+				 ev.start_mark.line + 1);
+			rc = MAGLEV_EINVAL;
+			break;
+		default:
+			break;
+		}
+		yaml_event_delete(&ev);
+	}
+	return rc;
+}
+
+int params_store_load_yaml_text(struct params_store *st, const char *text, size_t len,
+				const char *prefix, char *err, size_t errlen)
+{
+	yaml_parser_t p;
+	int rc;
+
+	if (!yaml_parser_initialize(&p)) {
+		snprintf(err, errlen, "YAML: cannot initialise the parser");
+		return MAGLEV_ESYS;
+	}
+	yaml_parser_set_input_string(&p, (const unsigned char *)text, len);
+	rc = parse(st, &p, prefix ? prefix : "", err, errlen);
+	yaml_parser_delete(&p);
+	return rc;
+}
+
+int params_store_load_yaml(struct params_store *st, const char *path, const char *prefix,
+			   char *err, size_t errlen)
+{
+	yaml_parser_t p;
+	FILE *f;
+	int rc;
+
+	f = fopen(path, "rb");
+	if (!f) {
+		snprintf(err, errlen, "%s: %s", path, strerror(errno));
+		return MAGLEV_ENOENT;
+	}
+	if (!yaml_parser_initialize(&p)) {
+		fclose(f);
+		snprintf(err, errlen, "YAML: cannot initialise the parser");
+		return MAGLEV_ESYS;
+	}
+	yaml_parser_set_input_file(&p, f);
+	rc = parse(st, &p, prefix ? prefix : "", err, errlen);
+	if (rc) {
+		size_t l = strlen(err);
+		if (l + 4 < errlen)
+			snprintf(err + l, errlen - l, " (%s)", path);
+	}
+	yaml_parser_delete(&p);
+	fclose(f);
+	return rc;
+}

@@ -1,0 +1,381 @@
+/* rig.c - builds and checks the rig description from URDF frames and parameters. */
+#include "maglev/rig.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "maglev/linalg.h"
+
+static const char *const kind_names[RIG_KIND_COUNT] = {"centering", "stabilizing",
+						       "levitating"};
+
+const char *rig_kind_name(enum rig_coil_kind kind)
+{
+	return (kind >= 0 && kind < RIG_KIND_COUNT) ? kind_names[kind] : "unknown";
+}
+
+static int fail(char *err, size_t errlen, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (err && errlen) {
+		va_start(ap, fmt);
+		vsnprintf(err, errlen, fmt, ap);
+		va_end(ap);
+	}
+	return MAGLEV_EINVAL;
+}
+
+static bool finite3(const double v[3])
+{
+	return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+static bool frame_is_finite(const struct rig_frame *f)
+{
+	if (!finite3(f->pos_m))
+		return false;
+	for (int i = 0; i < 3; i++)
+		if (!finite3(f->R[i]))
+			return false;
+	return true;
+}
+
+static void frame_z_axis(const struct rig_frame *f, double axis[3])
+{
+	for (int i = 0; i < 3; i++)
+		axis[i] = f->R[i][2];
+}
+
+/* "coil_levitating_G" -> kind, id. Returns false when the name does not parse. */
+static bool parse_kind_id(const char *name, const char *prefix, enum rig_coil_kind *kind,
+			  const char **id)
+{
+	size_t pl = strlen(prefix);
+
+	if (strncmp(name, prefix, pl) != 0)
+		return false;
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		size_t kl = strlen(kind_names[k]);
+		if (strncmp(name + pl, kind_names[k], kl) == 0 && name[pl + kl] == '_' &&
+		    name[pl + kl + 1] != '\0') {
+			*kind = (enum rig_coil_kind)k;
+			*id = name + pl + kl + 1;
+			return true;
+		}
+	}
+	return false;
+}
+
+static const struct rig_frame *find_frame(const struct rig_frame *frames, int n,
+					  const char *name)
+{
+	for (int i = 0; i < n; i++)
+		if (strcmp(frames[i].name, name) == 0)
+			return &frames[i];
+	return NULL;
+}
+
+/* Parse "gap_sensor_7" style names; returns the number or -1. */
+static int parse_index(const char *name, const char *prefix)
+{
+	size_t pl = strlen(prefix);
+	char *end;
+	long v;
+
+	if (strncmp(name, prefix, pl) != 0 || name[pl] == '\0')
+		return -1;
+	v = strtol(name + pl, &end, 10);
+	if (*end != '\0' || v < 0 || v > 9999)
+		return -1;
+	return (int)v;
+}
+
+static int check_params(const struct rig_params *p, char *err, size_t errlen)
+{
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct rig_kind_params *kp = &p->kind[k];
+		const char *n = kind_names[k];
+		if (!(kp->current_limit_a > 0.0) || !isfinite(kp->current_limit_a))
+			return fail(err, errlen, "rig/%s/current_limit_a must be > 0", n);
+		if (!isfinite(kp->bias_current_a) ||
+		    fabs(kp->bias_current_a) > kp->current_limit_a)
+			return fail(err, errlen,
+				    "rig/%s/bias_current_a must be finite and within the limit", n);
+		if (!isfinite(kp->paper_k_axial_n_per_m) || !isfinite(kp->paper_k_radial_n_per_m) ||
+		    !isfinite(kp->paper_k_force_n_per_a) || kp->paper_k_force_n_per_a <= 0.0)
+			return fail(err, errlen, "rig/%s/paper_* constants must be finite, force > 0",
+				    n);
+	}
+	if (!(p->damping_trans_n_s_per_m >= 0.0) || !(p->damping_rot_n_m_s >= 0.0) ||
+	    !isfinite(p->damping_trans_n_s_per_m) || !isfinite(p->damping_rot_n_m_s))
+		return fail(err, errlen, "rig/damping_* must be finite and >= 0");
+	if (!(p->gravity_m_s2 >= 0.0) || !isfinite(p->gravity_m_s2))
+		return fail(err, errlen, "rig/gravity_m_s2 must be finite and >= 0");
+	if (!(p->sensor_range_min_m >= 0.0) || !(p->sensor_range_max_m > p->sensor_range_min_m) ||
+	    !isfinite(p->sensor_range_max_m))
+		return fail(err, errlen, "rig/sensor/range_* must satisfy 0 <= min < max");
+	if (!(p->sensor_noise_m >= 0.0) || !isfinite(p->sensor_noise_m))
+		return fail(err, errlen, "rig/sensor/noise_m must be finite and >= 0");
+	if (!(p->pad_stiffness_n_per_m > 0.0) || !(p->pad_damping_n_s_per_m >= 0.0) ||
+	    !(p->pad_friction >= 0.0) || !isfinite(p->pad_stiffness_n_per_m) ||
+	    !isfinite(p->pad_damping_n_s_per_m) || !isfinite(p->pad_friction))
+		return fail(err, errlen, "rig/pads/* must be finite, stiffness > 0");
+	return 0;
+}
+
+static int check_body(const struct rig_body *b, char *err, size_t errlen)
+{
+	double I[9];
+	double x[3], one[3] = {1.0, 1.0, 1.0};
+
+	if (!(b->mass_kg > 0.0) || !isfinite(b->mass_kg))
+		return fail(err, errlen, "maglev_platform: mass must be finite and > 0");
+	if (!finite3(b->com_m))
+		return fail(err, errlen, "maglev_platform: centre of mass is not finite");
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++) {
+			I[i * 3 + j] = b->inertia_kg_m2[i][j];
+			if (!isfinite(I[i * 3 + j]))
+				return fail(err, errlen, "maglev_platform: inertia is not finite");
+		}
+	if (la_solve_spd(3, I, one, x) != 0)
+		return fail(err, errlen, "maglev_platform: inertia is not positive definite");
+	return 0;
+}
+
+static int add_coil(struct rig *rig, const struct rig_frame *f, const struct rig_frame *frames,
+		    int n_frames, char *err, size_t errlen)
+{
+	enum rig_coil_kind kind;
+	const char *id;
+	char mname[MAGLEV_NAME_LEN + 16];
+	const struct rig_frame *m;
+	struct rig_coil *c;
+
+	if (!parse_kind_id(f->name, "coil_", &kind, &id))
+		return fail(err, errlen, "%s: coil names must be coil_<kind>_<id>", f->name);
+	if (f->parent != RIG_ON_BASE)
+		return fail(err, errlen, "%s: coils must be fixed to maglev_base", f->name);
+	if (rig->n_coils >= MAGLEV_MAX_COILS)
+		return fail(err, errlen, "too many coils (at most %d)", MAGLEV_MAX_COILS);
+	snprintf(mname, sizeof(mname), "magnet_%s_%s", kind_names[kind], id);
+	m = find_frame(frames, n_frames, mname);
+	if (!m)
+		return fail(err, errlen, "%s: no paired magnet %s", f->name, mname);
+	if (m->parent != RIG_ON_PLATFORM)
+		return fail(err, errlen, "%s: magnets must be fixed to maglev_platform", mname);
+	if (!frame_is_finite(m))
+		return fail(err, errlen, "%s: pose is not finite", mname);
+	c = &rig->coil[rig->n_coils++];
+	snprintf(c->name, sizeof(c->name), "%s", f->name);
+	c->kind = kind;
+	memcpy(c->pos_m, f->pos_m, sizeof(c->pos_m));
+	frame_z_axis(f, c->axis);
+	memcpy(c->magnet_pos_m, m->pos_m, sizeof(c->magnet_pos_m));
+	frame_z_axis(m, c->magnet_axis);
+	if (fabs(la_norm3(c->axis) - 1.0) > 1e-6 || fabs(la_norm3(c->magnet_axis) - 1.0) > 1e-6)
+		return fail(err, errlen, "%s: axis is not a unit vector", f->name);
+	return 0;
+}
+
+static int add_sensor(struct rig *rig, const struct rig_frame *f, int idx,
+		      const struct rig_frame *frames, int n_frames, char *err, size_t errlen)
+{
+	char tname[MAGLEV_NAME_LEN + 16];
+	const struct rig_frame *t;
+	struct rig_sensor *s;
+	double zero[AX_COUNT] = {0};
+
+	if (f->parent != RIG_ON_BASE)
+		return fail(err, errlen, "%s: gap sensors must be fixed to maglev_base", f->name);
+	if (rig->n_sensors >= MAGLEV_MAX_SENSORS)
+		return fail(err, errlen, "too many gap sensors (at most %d)", MAGLEV_MAX_SENSORS);
+	snprintf(tname, sizeof(tname), "gap_target_%d", idx);
+	t = find_frame(frames, n_frames, tname);
+	if (!t)
+		return fail(err, errlen, "%s: no target %s", f->name, tname);
+	if (t->parent != RIG_ON_PLATFORM)
+		return fail(err, errlen, "%s: gap targets must be fixed to maglev_platform", tname);
+	if (!frame_is_finite(t))
+		return fail(err, errlen, "%s: pose is not finite", tname);
+	s = &rig->sensor[rig->n_sensors++];
+	snprintf(s->name, sizeof(s->name), "%s", f->name);
+	memcpy(s->pos_m, f->pos_m, sizeof(s->pos_m));
+	frame_z_axis(f, s->axis);
+	memcpy(s->target_m, t->pos_m, sizeof(s->target_m));
+	frame_z_axis(t, s->target_normal);
+	if (fabs(la_norm3(s->axis) - 1.0) > 1e-6 || fabs(la_norm3(s->target_normal) - 1.0) > 1e-6)
+		return fail(err, errlen, "%s: measuring axis is not a unit vector", f->name);
+	if (la_dot3(s->axis, s->target_normal) > -0.5)
+		return fail(err, errlen, "%s: target %s does not face the sensor", f->name, tname);
+	s->nominal_gap_m = rig_sensor_gap_m(s, zero);
+	if (!(s->nominal_gap_m > rig->params.sensor_range_min_m) ||
+	    !(s->nominal_gap_m < rig->params.sensor_range_max_m))
+		return fail(err, errlen, "%s: nominal gap %.6g m is outside the sensor range",
+			    f->name, s->nominal_gap_m);
+	return 0;
+}
+
+static int add_pad(struct rig *rig, const struct rig_frame *f, int idx,
+		   const struct rig_frame *frames, int n_frames, char *err, size_t errlen)
+{
+	char fname[MAGLEV_NAME_LEN + 16];
+	const struct rig_frame *foot;
+	struct rig_pad *p;
+
+	if (f->parent != RIG_ON_BASE)
+		return fail(err, errlen, "%s: landing pads must be fixed to maglev_base", f->name);
+	if (rig->n_pads >= MAGLEV_MAX_PADS)
+		return fail(err, errlen, "too many landing pads (at most %d)", MAGLEV_MAX_PADS);
+	snprintf(fname, sizeof(fname), "landing_foot_%d", idx);
+	foot = find_frame(frames, n_frames, fname);
+	if (!foot || foot->parent != RIG_ON_PLATFORM || !frame_is_finite(foot))
+		return fail(err, errlen, "%s: needs a finite %s on maglev_platform", f->name, fname);
+	p = &rig->pad[rig->n_pads++];
+	memcpy(p->pad_m, f->pos_m, sizeof(p->pad_m));
+	memcpy(p->foot_m, foot->pos_m, sizeof(p->foot_m));
+	if (!(p->foot_m[2] > p->pad_m[2]))
+		return fail(err, errlen, "%s: the foot must sit above the pad at the nominal pose",
+			    f->name);
+	return 0;
+}
+
+/* The six axes must be observable: the sensors' Jacobian at the nominal pose has rank 6. */
+static int check_observable(const struct rig *rig, char *err, size_t errlen)
+{
+	double H[MAGLEV_MAX_SENSORS * AX_COUNT];
+	double N[AX_COUNT * AX_COUNT], b[AX_COUNT] = {1, 1, 1, 1, 1, 1}, x[AX_COUNT];
+	const double h = 1e-7;
+
+	if (rig->n_sensors < AX_COUNT)
+		return fail(err, errlen, "%d gap sensors: at least %d are needed", rig->n_sensors,
+			    AX_COUNT);
+	for (int s = 0; s < rig->n_sensors; s++)
+		for (int a = 0; a < AX_COUNT; a++) {
+			double p[AX_COUNT] = {0}, m[AX_COUNT] = {0};
+			p[a] = h;
+			m[a] = -h;
+			H[s * AX_COUNT + a] = (rig_sensor_gap_m(&rig->sensor[s], p) -
+					       rig_sensor_gap_m(&rig->sensor[s], m)) /
+					      (2 * h);
+		}
+	/* Gram matrix of the unit-normalised columns: its inverse stays moderate only if no
+	 * combination of axes leaves every gap unchanged. */
+	for (int a = 0; a < AX_COUNT; a++) {
+		double n2 = 0.0;
+		for (int s = 0; s < rig->n_sensors; s++)
+			n2 += H[s * AX_COUNT + a] * H[s * AX_COUNT + a];
+		if (!(n2 > 0.0))
+			return fail(err, errlen, "no gap sensor sees axis %s", maglev_axis_name(a));
+		for (int s = 0; s < rig->n_sensors; s++)
+			H[s * AX_COUNT + a] /= sqrt(n2);
+	}
+	for (int i = 0; i < AX_COUNT; i++)
+		for (int j = 0; j < AX_COUNT; j++) {
+			double sum = 0.0;
+			for (int s = 0; s < rig->n_sensors; s++)
+				sum += H[s * AX_COUNT + i] * H[s * AX_COUNT + j];
+			N[i * AX_COUNT + j] = sum;
+		}
+	if (la_solve_spd(AX_COUNT, N, b, x) != 0 || !(la_norm3(x) + la_norm3(x + 3) < 1e6))
+		return fail(err, errlen, "the gap sensors do not determine all six axes");
+	return 0;
+}
+
+int rig_build(struct rig *rig, const struct rig_frame *frames, int n_frames,
+	      const struct rig_body *body, const struct rig_params *params, char *err,
+	      size_t errlen)
+{
+	int rc;
+
+	memset(rig, 0, sizeof(*rig));
+	if (!frames || n_frames < 0 || !body || !params)
+		return fail(err, errlen, "rig_build: missing input");
+	rc = check_params(params, err, errlen);
+	if (rc)
+		goto out_clear;
+	rc = check_body(body, err, errlen);
+	if (rc)
+		goto out_clear;
+	rig->params = *params;
+	rig->body = *body;
+
+	for (int i = 0; i < n_frames && rc == 0; i++) {
+		const struct rig_frame *f = &frames[i];
+		int idx;
+
+		if (strncmp(f->name, "coil_", 5) != 0 && strncmp(f->name, "gap_sensor_", 11) != 0 &&
+		    strncmp(f->name, "landing_pad_", 12) != 0)
+			continue;
+		if (!frame_is_finite(f)) {
+			rc = fail(err, errlen, "%s: pose is not finite", f->name);
+			break;
+		}
+		if (strncmp(f->name, "coil_", 5) == 0) {
+			rc = add_coil(rig, f, frames, n_frames, err, errlen);
+		} else if ((idx = parse_index(f->name, "gap_sensor_")) >= 0) {
+			rc = add_sensor(rig, f, idx, frames, n_frames, err, errlen);
+		} else if ((idx = parse_index(f->name, "landing_pad_")) >= 0) {
+			rc = add_pad(rig, f, idx, frames, n_frames, err, errlen);
+		} else {
+			rc = fail(err, errlen, "%s: cannot parse the part's number", f->name);
+		}
+	}
+	if (rc)
+		goto out_clear;
+	/* every magnet must have a coil */
+	for (int i = 0; i < n_frames; i++) {
+		enum rig_coil_kind kind;
+		const char *id;
+		bool found = false;
+		if (!parse_kind_id(frames[i].name, "magnet_", &kind, &id))
+			continue;
+		for (int c = 0; c < rig->n_coils; c++)
+			if (strcmp(rig->coil[c].name + 5, frames[i].name + 7) == 0)
+				found = true;
+		if (!found) {
+			rc = fail(err, errlen, "%s: no paired coil", frames[i].name);
+			goto out_clear;
+		}
+	}
+	if (rig->n_coils < AX_COUNT) {
+		rc = fail(err, errlen, "%d coils: at least %d are needed", rig->n_coils, AX_COUNT);
+		goto out_clear;
+	}
+	if (rig->n_pads < 3) {
+		rc = fail(err, errlen, "%d landing pads: at least 3 are needed", rig->n_pads);
+		goto out_clear;
+	}
+	rc = check_observable(rig, err, errlen);
+	if (rc)
+		goto out_clear;
+	return 0;
+
+out_clear:
+	memset(rig, 0, sizeof(*rig));
+	return rc;
+}
+
+double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT])
+{
+	double R[3][3];
+	double t_w[3], n_w[3], d[3];
+	double denom;
+
+	la_pose_rotation(pose, R);
+	la_pose_apply(pose, s->target_m, t_w);
+	for (int i = 0; i < 3; i++)
+		n_w[i] = R[i][0] * s->target_normal[0] + R[i][1] * s->target_normal[1] +
+			 R[i][2] * s->target_normal[2];
+	for (int i = 0; i < 3; i++)
+		d[i] = t_w[i] - s->pos_m[i];
+	/* beam p + g * axis meets the plane (x - t_w) . n_w = 0 */
+	denom = la_dot3(s->axis, n_w);
+	if (fabs(denom) < 1e-9)
+		return NAN;
+	return la_dot3(d, n_w) / denom;
+}

@@ -1,0 +1,187 @@
+/* hw_sim.c - the simulated rig backend (see hw_sim.h). */
+#include "maglev/hw_sim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* xorshift64* and Box-Muller: deterministic Gaussian sensor noise without libc state. */
+static double sim_uniform(struct hw_sim *s)
+{
+	s->rng ^= s->rng >> 12;
+	s->rng ^= s->rng << 25;
+	s->rng ^= s->rng >> 27;
+	return ((s->rng * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double sim_gauss(struct hw_sim *s)
+{
+	double u1, u2, r;
+
+	if (s->spare_valid) {
+		s->spare_valid = false;
+		return s->spare;
+	}
+	do
+		u1 = sim_uniform(s);
+	while (u1 <= 1e-300);
+	u2 = sim_uniform(s);
+	r = sqrt(-2.0 * log(u1));
+	s->spare = r * sin(2.0 * MAGLEV_PI * u2);
+	s->spare_valid = true;
+	return r * cos(2.0 * MAGLEV_PI * u2);
+}
+
+static void sim_deriv(const struct hw_sim *s, const double q[AX_COUNT],
+		      const double v[AX_COUNT], double dq[AX_COUNT], double dv[AX_COUNT])
+{
+	double w[AX_COUNT], wc[AX_COUNT];
+
+	model_wrench(&s->plant, q, v, s->current_a, w);
+	model_contact_wrench(s->rig, q, v, wc);
+	for (int a = 0; a < AX_COUNT; a++) {
+		dq[a] = v[a];
+		dv[a] = (w[a] + wc[a]) / s->plant.inertia[a];
+	}
+}
+
+/* One RK4 step of dt_s with the currents held. RT-safe. */
+static void sim_rk4(struct hw_sim *s, double dt)
+{
+	double k1q[AX_COUNT], k1v[AX_COUNT], k2q[AX_COUNT], k2v[AX_COUNT];
+	double k3q[AX_COUNT], k3v[AX_COUNT], k4q[AX_COUNT], k4v[AX_COUNT];
+	double tq[AX_COUNT], tv[AX_COUNT];
+
+	sim_deriv(s, s->q, s->v, k1q, k1v);
+	for (int a = 0; a < AX_COUNT; a++) {
+		tq[a] = s->q[a] + 0.5 * dt * k1q[a];
+		tv[a] = s->v[a] + 0.5 * dt * k1v[a];
+	}
+	sim_deriv(s, tq, tv, k2q, k2v);
+	for (int a = 0; a < AX_COUNT; a++) {
+		tq[a] = s->q[a] + 0.5 * dt * k2q[a];
+		tv[a] = s->v[a] + 0.5 * dt * k2v[a];
+	}
+	sim_deriv(s, tq, tv, k3q, k3v);
+	for (int a = 0; a < AX_COUNT; a++) {
+		tq[a] = s->q[a] + dt * k3q[a];
+		tv[a] = s->v[a] + dt * k3v[a];
+	}
+	sim_deriv(s, tq, tv, k4q, k4v);
+	for (int a = 0; a < AX_COUNT; a++) {
+		s->q[a] += dt / 6.0 * (k1q[a] + 2 * k2q[a] + 2 * k3q[a] + k4q[a]);
+		s->v[a] += dt / 6.0 * (k1v[a] + 2 * k2v[a] + 2 * k3v[a] + k4v[a]);
+	}
+}
+
+static int sim_read(struct hw *hw, struct hw_sample *out)
+{
+	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
+	const struct rig_params *p = &s->rig->params;
+
+	out->seq = s->seq;
+	out->t_s = s->t_s;
+	out->n_sensors = s->rig->n_sensors;
+	out->gap_valid_mask = 0;
+	for (int k = 0; k < s->rig->n_sensors; k++) {
+		double g = rig_sensor_gap_m(&s->rig->sensor[k], s->q);
+		if (s->noise_m > 0.0)
+			g += s->noise_m * sim_gauss(s);
+		out->gap_m[k] = g;
+		if (isfinite(g) && g >= p->sensor_range_min_m && g <= p->sensor_range_max_m)
+			out->gap_valid_mask |= 1u << k;
+	}
+	out->n_coils = s->rig->n_coils;
+	memcpy(out->current_a, s->current_a, sizeof(double) * (size_t)s->rig->n_coils);
+	return 0;
+}
+
+static int sim_write(struct hw *hw, const struct hw_command *cmd)
+{
+	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
+	double dt = s->period_s / s->substeps;
+
+	for (int j = 0; j < s->rig->n_coils; j++)
+		s->current_a[j] = cmd->enable ? cmd->current_a[j] : 0.0;
+	for (int k = 0; k < s->substeps; k++)
+		sim_rk4(s, dt);
+	s->t_s += s->period_s;
+	s->seq++;
+	return 0;
+}
+
+static void sim_safe_stop(struct hw *hw)
+{
+	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
+
+	memset(s->current_a, 0, sizeof(s->current_a));
+}
+
+static void sim_close(struct hw *hw)
+{
+	sim_safe_stop(hw);
+}
+
+static const struct hw_ops sim_ops = {
+	.name = "sim",
+	.read = sim_read,
+	.write = sim_write,
+	.safe_stop = sim_safe_stop,
+	.close = sim_close,
+};
+
+int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_config *cfg,
+		double loop_period_s, char *err, size_t errlen)
+{
+	int rc;
+	double n_sub;
+
+	memset(sim, 0, sizeof(*sim));
+	if (!(loop_period_s > 0.0) || !(cfg->rate_hz > 0.0)) {
+		snprintf(err, errlen, "sim: loop period and sim/rate_hz must be > 0");
+		return MAGLEV_EINVAL;
+	}
+	if ((int)cfg->plant != SIM_PLANT_PAPER) {
+		snprintf(err, errlen, "sim/plant: only the paper model exists in this version");
+		return MAGLEV_ENOTSUP;
+	}
+	rc = model_paper_build(rig, &sim->plant, err, errlen);
+	if (rc)
+		return rc;
+	for (int j = 0; j < rig->n_coils; j++) {
+		for (int a = 0; a < AX_COUNT; a++) {
+			sim->plant.B[a][j] *= cfg->force_scale;
+			for (int b = 0; b < AX_COUNT; b++)
+				sim->plant.K_coil[j][a][b] *= cfg->stiffness_scale;
+		}
+	}
+	for (int a = 0; a < AX_COUNT; a++)
+		for (int b = 0; b < AX_COUNT; b++)
+			sim->plant.K[a][b] *= cfg->stiffness_scale;
+	sim->rig = rig;
+	sim->period_s = loop_period_s;
+	n_sub = ceil(cfg->rate_hz * loop_period_s - 1e-9);
+	sim->substeps = n_sub < 1.0 ? 1 : (int)n_sub;
+	sim->noise_m = rig->params.sensor_noise_m * cfg->noise_scale;
+	sim->rng = 0x9E3779B97F4A7C15ULL ^ (uint64_t)cfg->seed;
+	if (sim->rng == 0)
+		sim->rng = 1;
+	/* resting on the pads, compressed by the weight */
+	sim->q[AX_Z] = model_landed_z_m(rig) -
+		       rig->body.mass_kg * rig->params.gravity_m_s2 /
+			       (rig->n_pads * rig->params.pad_stiffness_n_per_m);
+	hw_init(&sim->hw, &sim_ops, rig->n_coils, sim->plant.limit_a);
+	return 0;
+}
+
+void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUNT])
+{
+	memcpy(q, sim->q, sizeof(sim->q));
+	memcpy(v, sim->v, sizeof(sim->v));
+}
+
+void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT])
+{
+	memcpy(sim->q, q, sizeof(sim->q));
+	memcpy(sim->v, v, sizeof(sim->v));
+}

@@ -1,0 +1,237 @@
+/* test_controller.c - closed loop on the simulated rig (paper model, sensor noise), stepped
+ * cycle by cycle without the real-time thread: lift-off, hold, the unstable theta mode,
+ * a goal step, current limits, landing, bad goals and plant errors. */
+#include <string.h>
+
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+#include "testlib.h"
+
+struct bench {
+	struct rig rig;
+	struct lin_model lin;
+	struct hw_sim sim;
+	struct maglev_loop *loop;
+	struct ctl_command cmd;
+	struct maglev_snapshot snap;
+	double max_current_ratio; /* max over cycles of |i| / limit */
+	double rate_hz;
+};
+
+static struct bench B;
+
+static void bench_open(double stiffness_scale, double force_scale)
+{
+	struct ctl_config ctl;
+	struct sim_config simcfg;
+	struct loop_config lc = {0};
+	struct loop_parts parts;
+	char err[256];
+
+	memset(&B, 0, sizeof(B));
+	test_load_rig(&B.rig);
+	test_load_ctl(&ctl, &B.rate_hz);
+	test_load_sim(&simcfg);
+	simcfg.stiffness_scale = stiffness_scale;
+	simcfg.force_scale = force_scale;
+	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	CHECK(hw_sim_open(&B.sim, &B.rig, &simcfg, 1.0 / B.rate_hz, err, sizeof(err)) == 0);
+	lc.rate_hz = B.rate_hz;
+	parts.hw = &B.sim.hw;
+	parts.sim = &B.sim;
+	parts.rig = &B.rig;
+	parts.lin = &B.lin;
+	parts.ctl = ctl;
+	int rc = loop_create(&B.loop, &parts, &lc, err, sizeof(err));
+	if (rc)
+		fprintf(stderr, "loop_create: %s\n", err);
+	CHECK(rc == 0);
+}
+
+static void bench_close(void)
+{
+	loop_destroy(B.loop);
+	B.loop = NULL;
+}
+
+static void run_s(double seconds)
+{
+	long n = lround(seconds * B.rate_hz);
+
+	for (long k = 0; k < n; k++) {
+		loop_cycle(B.loop);
+		CHECK(loop_snapshot(B.loop, &B.snap));
+		for (int j = 0; j < B.snap.n_coils; j++) {
+			double r = fabs(B.snap.current_a[j]) / B.lin.limit_a[j];
+			if (r > B.max_current_ratio)
+				B.max_current_ratio = r;
+		}
+	}
+}
+
+static void request(int req)
+{
+	B.cmd.request_seq++;
+	B.cmd.request = req;
+	loop_post(B.loop, &B.cmd);
+}
+
+static void goal(const double g[AX_COUNT])
+{
+	B.cmd.goal_seq++;
+	memcpy(B.cmd.goal, g, sizeof(B.cmd.goal));
+	loop_post(B.loop, &B.cmd);
+}
+
+static double truth(int ax)
+{
+	double q[AX_COUNT], v[AX_COUNT];
+
+	hw_sim_truth(&B.sim, q, v);
+	return q[ax];
+}
+
+static void levitate(void)
+{
+	request(CTL_REQ_LEVITATE);
+	run_s(1.5);
+}
+
+TEST(lifts_off_and_holds_the_nominal_pose)
+{
+	bench_open(1.0, 1.0);
+	CHECK(B.snap.mode == CTL_IDLE || B.snap.cycle == 0);
+	CHECK(truth(AX_Z) < -1.4e-3); /* resting on the pads */
+	levitate();
+	CHECK(B.snap.mode == CTL_HOLD);
+	run_s(0.5);
+	for (int ax = 0; ax < 3; ax++)
+		CHECK_NEAR(truth(ax), 0.0, 2e-6);
+	for (int ax = 3; ax < AX_COUNT; ax++)
+		CHECK_NEAR(truth(ax), 0.0, 2e-5);
+	CHECK(B.snap.faults == 0);
+	CHECK(B.max_current_ratio <= 1.0);
+	bench_close();
+}
+
+TEST(stabilises_the_unstable_theta_mode)
+{
+	double q[AX_COUNT], v[AX_COUNT];
+
+	bench_open(1.0, 1.0);
+	levitate();
+	hw_sim_truth(&B.sim, q, v);
+	q[AX_THETA] += 2e-3; /* kick theta by 2 mrad, which grows at 30 /s open loop */
+	v[AX_THETA] += 0.05;
+	hw_sim_set_state(&B.sim, q, v);
+	run_s(1.0);
+	CHECK_NEAR(truth(AX_THETA), 0.0, 1e-5);
+	CHECK(B.snap.mode == CTL_HOLD);
+	bench_close();
+}
+
+TEST(reaches_a_half_millimetre_x_goal_within_one_second)
+{
+	double g[AX_COUNT] = {0.5e-3, 0, 0, 0, 0, 0};
+
+	bench_open(1.0, 1.0);
+	levitate();
+	goal(g);
+	run_s(1.0);
+	CHECK_NEAR(truth(AX_X), 0.5e-3, 5e-6);
+	CHECK_NEAR(B.snap.pose[AX_X], 0.5e-3, 5e-6);
+	CHECK_NEAR(truth(AX_Y), 0.0, 5e-6);
+	CHECK(B.snap.goals_accepted == 1);
+	bench_close();
+}
+
+TEST(rejects_bad_goals_in_the_core_too)
+{
+	double g[AX_COUNT] = {NAN, 0, 0, 0, 0, 0};
+	double x0;
+
+	bench_open(1.0, 1.0);
+	levitate();
+	x0 = truth(AX_X);
+	goal(g);
+	run_s(0.2);
+	g[AX_X] = 2e-3; /* outside the +-1 mm workspace */
+	goal(g);
+	run_s(0.2);
+	CHECK(B.snap.goals_rejected == 2);
+	CHECK(B.snap.goals_accepted == 0);
+	CHECK_NEAR(truth(AX_X), x0, 1e-6);
+	bench_close();
+}
+
+TEST(currents_never_exceed_limits)
+{
+	double q[AX_COUNT] = {0.9e-3, -0.9e-3, 0.8e-3, 0.015, -0.015, 0.015};
+	double v[AX_COUNT] = {0.05, -0.05, 0.05, 1, -1, 1};
+
+	bench_open(1.0, 1.0);
+	levitate();
+	hw_sim_set_state(&B.sim, q, v); /* a violent disturbance */
+	run_s(0.5);
+	CHECK(B.max_current_ratio <= 1.0);
+	CHECK(B.max_current_ratio > 0.99); /* the test did drive the limits */
+	bench_close();
+}
+
+TEST(lands_gently_and_switches_off)
+{
+	double q[AX_COUNT], v[AX_COUNT], v_touch = 0.0;
+	bool touched = false;
+	double land_z = model_landed_z_m(&B.rig);
+
+	bench_open(1.0, 1.0);
+	land_z = model_landed_z_m(&B.rig);
+	levitate();
+	request(CTL_REQ_LAND);
+	for (int k = 0; k < 3000; k++) {
+		loop_cycle(B.loop);
+		hw_sim_truth(&B.sim, q, v);
+		if (!touched && q[AX_Z] <= land_z) {
+			touched = true;
+			v_touch = v[AX_Z];
+		}
+	}
+	CHECK(loop_snapshot(B.loop, &B.snap));
+	CHECK(touched);
+	CHECK(fabs(v_touch) < 5e-3);
+	printf("touchdown speed %.3g m/s\n", fabs(v_touch));
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(B.snap.current_max_abs_a == 0.0);
+	CHECK(truth(AX_Z) < land_z);
+	bench_close();
+}
+
+TEST(holds_with_plant_off_by_20_percent)
+{
+	const double scales[4][2] = {{1.2, 1.0}, {0.8, 1.0}, {1.0, 1.2}, {1.0, 0.8}};
+
+	for (int s = 0; s < 4; s++) {
+		double g[AX_COUNT] = {0, 0.3e-3, 0, 0, 0, 0.005};
+		bench_open(scales[s][0], scales[s][1]);
+		levitate();
+		goal(g);
+		run_s(1.5);
+		CHECK(B.snap.mode == CTL_HOLD);
+		CHECK(B.snap.faults == 0);
+		CHECK_NEAR(truth(AX_Y), 0.3e-3, 5e-6);
+		CHECK_NEAR(truth(AX_THETA), 0.005, 2e-5);
+		bench_close();
+	}
+}
+
+static const struct test_case cases[] = {
+	{"lifts_off_and_holds_the_nominal_pose", test_lifts_off_and_holds_the_nominal_pose},
+	{"stabilises_the_unstable_theta_mode", test_stabilises_the_unstable_theta_mode},
+	{"reaches_a_half_millimetre_x_goal_within_one_second",
+	 test_reaches_a_half_millimetre_x_goal_within_one_second},
+	{"rejects_bad_goals_in_the_core_too", test_rejects_bad_goals_in_the_core_too},
+	{"currents_never_exceed_limits", test_currents_never_exceed_limits},
+	{"lands_gently_and_switches_off", test_lands_gently_and_switches_off},
+	{"holds_with_plant_off_by_20_percent", test_holds_with_plant_off_by_20_percent},
+};
+TEST_MAIN(cases)

@@ -1,0 +1,81 @@
+/* test_mailbox.c - the seqlock hand-over: round trip, no torn reads under concurrency. */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <string.h>
+
+#include "maglev/mailbox.h"
+#include "testlib.h"
+
+struct payload {
+	uint64_t v[100];
+	uint8_t tail[3]; /* a size that is not a multiple of 8 */
+};
+
+static struct mbox mb;
+static atomic_bool stop;
+
+TEST(round_trip)
+{
+	struct payload in, out;
+
+	CHECK(mbox_init(&mb, sizeof(in)) == 0);
+	CHECK(!mbox_try_read(&mb, &out)); /* nothing written yet */
+	memset(&in, 0xA5, sizeof(in));
+	in.tail[2] = 7;
+	mbox_write(&mb, &in);
+	CHECK(mbox_try_read(&mb, &out));
+	CHECK(memcmp(&in, &out, sizeof(in)) == 0);
+	CHECK(mbox_version(&mb) == 1);
+	CHECK(mbox_init(&mb, MBOX_MAX_BYTES + 1) != 0);
+}
+
+static void *writer(void *arg)
+{
+	struct payload p;
+
+	(void)arg;
+	for (uint64_t k = 1; k <= 200000; k++) {
+		for (int i = 0; i < 100; i++)
+			p.v[i] = k;
+		memset(p.tail, (int)(k & 0xFF), sizeof(p.tail));
+		mbox_write(&mb, &p);
+	}
+	atomic_store(&stop, true);
+	return NULL;
+}
+
+TEST(no_torn_reads_under_concurrency)
+{
+	pthread_t th;
+	struct payload p;
+	uint64_t reads = 0, last = 0;
+	bool torn = false, backwards = false;
+
+	CHECK(mbox_init(&mb, sizeof(p)) == 0);
+	atomic_store(&stop, false);
+	CHECK(pthread_create(&th, NULL, writer, NULL) == 0);
+	while (!atomic_load(&stop)) {
+		if (!mbox_try_read(&mb, &p))
+			continue;
+		reads++;
+		for (int i = 1; i < 100; i++)
+			if (p.v[i] != p.v[0])
+				torn = true;
+		if (p.tail[0] != (uint8_t)(p.v[0] & 0xFF))
+			torn = true;
+		if (p.v[0] < last)
+			backwards = true;
+		last = p.v[0];
+	}
+	pthread_join(th, NULL);
+	CHECK(!torn);
+	CHECK(!backwards);
+	CHECK(reads > 0);
+	CHECK(mbox_try_read(&mb, &p) && p.v[0] == 200000);
+}
+
+static const struct test_case cases[] = {
+	{"round_trip", test_round_trip},
+	{"no_torn_reads_under_concurrency", test_no_torn_reads_under_concurrency},
+};
+TEST_MAIN(cases)

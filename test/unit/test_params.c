@@ -1,0 +1,126 @@
+/* test_params.c - configuration from YAML: the package's files load; a missing, non-
+ * numeric or out-of-range value is refused with its key named. */
+#include <string.h>
+
+#include "maglev/controller.h"
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+#include "maglev/params.h"
+#include "testlib.h"
+
+static struct params_store st;
+static char err[256];
+
+static void load_package_files(void)
+{
+	const char *files[] = {"config/rig.yaml", "config/controller.yaml", "config/sim.yaml"};
+	char path[512];
+
+	params_store_init(&st);
+	for (int i = 0; i < 3; i++) {
+		snprintf(path, sizeof(path), "%s/%s", MAGLEV_SOURCE_DIR, files[i]);
+		CHECK(params_store_load_yaml(&st, path, "", err, sizeof(err)) == 0);
+	}
+}
+
+TEST(the_package_files_load)
+{
+	struct rig_params rp;
+	struct ctl_config cc;
+	struct sim_config sc;
+	struct loop_config lc;
+	char plant[32];
+
+	load_package_files();
+	struct param_source src = params_store_source(&st);
+	CHECK(params_load(&params_rig_table, &rp, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&params_ctl_table, &cc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&params_sim_table, &sc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&params_loop_table, &lc, &src, err, sizeof(err)) == 0);
+	CHECK_NEAR(rp.kind[RIG_LEVITATING].paper_k_force_n_per_a, 0.79, 0);
+	CHECK_NEAR(rp.kind[RIG_CENTERING].turns, 1000, 0);
+	CHECK_NEAR(cc.workspace_trans_m, 1e-3, 0);
+	CHECK_NEAR(lc.rate_hz, 1000, 0);
+	CHECK_NEAR(lc.lock_memory, 1.0, 0);
+	CHECK(src.get_str(src.ctx, "sim/plant", plant, sizeof(plant)) == 0);
+	CHECK(strcmp(plant, "paper") == 0);
+}
+
+static bool rig_load_fails_with(const char *text)
+{
+	struct rig_params rp;
+	struct param_source src = params_store_source(&st);
+	int rc = params_load(&params_rig_table, &rp, &src, err, sizeof(err));
+
+	if (rc == 0 || !strstr(err, text)) {
+		fprintf(stderr, "expected '%s', got %d '%s'\n", text, rc, err);
+		return false;
+	}
+	return true;
+}
+
+TEST(bad_values_are_named)
+{
+	load_package_files();
+	CHECK(params_store_set(&st, "rig/levitating/current_limit_a", "-2") == 0);
+	CHECK(rig_load_fails_with("rig/levitating/current_limit_a: -2 is outside"));
+	load_package_files();
+	CHECK(params_store_set(&st, "rig/centering/turns", "many") == 0);
+	CHECK(rig_load_fails_with("rig/centering/turns: not a number"));
+	load_package_files();
+	CHECK(params_store_set(&st, "rig/magnet_br_t", "nan") == 0);
+	CHECK(rig_load_fails_with("rig/magnet_br_t: must be finite"));
+}
+
+TEST(a_missing_required_value_is_named)
+{
+	char path[512];
+
+	params_store_init(&st);
+	snprintf(path, sizeof(path), "%s/config/controller.yaml", MAGLEV_SOURCE_DIR);
+	CHECK(params_store_load_yaml(&st, path, "", err, sizeof(err)) == 0);
+	CHECK(rig_load_fails_with("rig/centering/turns: missing"));
+}
+
+TEST(malformed_yaml_is_refused)
+{
+	const char *bad[] = {
+		"rig: [1, 2, 3]\n",             /* sequence */
+		"rig:\n  a: 1\n b: :\n",        /* syntax */
+		"- 1\n- 2\n",                   /* not a mapping */
+		"a: &x 1\nb: *x\n",             /* alias */
+		"a/b: 1\n",                     /* '/' in a key */
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		params_store_init(&st);
+		err[0] = '\0';
+		CHECK(params_store_load_yaml_text(&st, bad[i], strlen(bad[i]), "", err,
+						  sizeof(err)) != 0);
+		CHECK(strncmp(err, "YAML", 4) == 0);
+	}
+	params_store_init(&st);
+	CHECK(params_store_load_yaml(&st, "/nonexistent/x.yaml", "", err, sizeof(err)) != 0);
+}
+
+TEST(nested_keys_become_paths)
+{
+	const char *y = "a:\n  b:\n    c: 1.5\n  d: 2\ne: 3\n";
+	double v;
+
+	params_store_init(&st);
+	CHECK(params_store_load_yaml_text(&st, y, strlen(y), "", err, sizeof(err)) == 0);
+	struct param_source src = params_store_source(&st);
+	CHECK(src.get(src.ctx, "a/b/c", &v) == 0 && v == 1.5);
+	CHECK(src.get(src.ctx, "a/d", &v) == 0 && v == 2);
+	CHECK(src.get(src.ctx, "e", &v) == 0 && v == 3);
+	CHECK(src.get(src.ctx, "a/b", &v) == MAGLEV_ENOENT);
+}
+
+static const struct test_case cases[] = {
+	{"the_package_files_load", test_the_package_files_load},
+	{"bad_values_are_named", test_bad_values_are_named},
+	{"a_missing_required_value_is_named", test_a_missing_required_value_is_named},
+	{"malformed_yaml_is_refused", test_malformed_yaml_is_refused},
+	{"nested_keys_become_paths", test_nested_keys_become_paths},
+};
+TEST_MAIN(cases)

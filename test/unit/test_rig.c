@@ -1,0 +1,151 @@
+/* test_rig.c - the rig description from the URDF, and bad URDFs refused with a reason. */
+#include <string.h>
+
+#include "maglev/params.h"
+#include "maglev/rig_urdf.h"
+#include "testlib.h"
+
+static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
+static int n_frames;
+static struct rig_body body;
+static struct rig_params params;
+static struct rig rig;
+static char err[256];
+
+static void load(void)
+{
+	char path[512];
+	struct rig good;
+
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", MAGLEV_SOURCE_DIR);
+	CHECK(rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &n_frames, &body, err,
+				  sizeof(err)) == 0);
+	test_load_rig(&good);
+	params = good.params;
+}
+
+static int find(const char *name)
+{
+	for (int i = 0; i < n_frames; i++)
+		if (strcmp(frames[i].name, name) == 0)
+			return i;
+	return -1;
+}
+
+static void drop(const char *name)
+{
+	int i = find(name);
+
+	CHECK(i >= 0);
+	frames[i] = frames[--n_frames];
+}
+
+static bool build_fails_with(const char *text)
+{
+	int rc = rig_build(&rig, frames, n_frames, &body, &params, err, sizeof(err));
+
+	if (rc == 0 || !strstr(err, text)) {
+		fprintf(stderr, "expected an error with '%s', got rc %d '%s'\n", text, rc, err);
+		return false;
+	}
+	return rig.n_coils == 0; /* nothing half-built is left */
+}
+
+TEST(the_package_urdf_builds_the_paper_rig)
+{
+	load();
+	CHECK(rig_build(&rig, frames, n_frames, &body, &params, err, sizeof(err)) == 0);
+	CHECK(rig.n_coils == 14);
+	CHECK(rig.n_sensors == 8);
+	CHECK(rig.n_pads == 4);
+	CHECK_NEAR(rig.body.mass_kg, 0.22, 0);
+	CHECK_NEAR(rig.body.inertia_kg_m2[2][2], 3.24e-4, 1e-15);
+	int kinds[RIG_KIND_COUNT] = {0};
+	for (int j = 0; j < rig.n_coils; j++)
+		kinds[rig.coil[j].kind]++;
+	CHECK(kinds[RIG_CENTERING] == 8 && kinds[RIG_STABILIZING] == 2 &&
+	      kinds[RIG_LEVITATING] == 4);
+}
+
+TEST(a_missing_magnet_is_named)
+{
+	load();
+	drop("magnet_centering_Cp");
+	CHECK(build_fails_with("coil_centering_Cp: no paired magnet"));
+}
+
+TEST(a_missing_coil_is_named)
+{
+	load();
+	drop("coil_levitating_H");
+	CHECK(build_fails_with("magnet_levitating_H: no paired coil"));
+}
+
+TEST(a_non_finite_position_is_refused)
+{
+	load();
+	frames[find("coil_stabilizing_E")].pos_m[1] = NAN;
+	CHECK(build_fails_with("coil_stabilizing_E: pose is not finite"));
+}
+
+TEST(a_sensor_without_an_axis_is_refused)
+{
+	load();
+	memset(frames[find("gap_sensor_3")].R, 0, sizeof(frames[0].R));
+	CHECK(build_fails_with("gap_sensor_3"));
+}
+
+TEST(too_few_or_unobserving_sensors_are_refused)
+{
+	load();
+	drop("gap_sensor_5");
+	drop("gap_sensor_6"); /* nothing sees X any more, six sensors remain */
+	CHECK(build_fails_with("no gap sensor sees axis x"));
+	load();
+	drop("gap_sensor_1");
+	drop("gap_sensor_2");
+	drop("gap_sensor_3");
+	CHECK(build_fails_with("at least 6"));
+}
+
+TEST(bad_inertia_is_refused)
+{
+	load();
+	body.mass_kg = NAN;
+	CHECK(build_fails_with("mass"));
+	load();
+	body.inertia_kg_m2[1][1] = -1e-4;
+	CHECK(build_fails_with("positive definite"));
+}
+
+TEST(bad_urdf_text_is_refused)
+{
+	struct rig_body b;
+	int n;
+
+	CHECK(rig_urdf_parse("this is not xml", frames, RIG_URDF_MAX_FRAMES, &n, &b, err,
+			     sizeof(err)) != 0);
+	CHECK(rig_urdf_parse("<robot name='r'><link name='maglev_base'/></robot>", frames,
+			     RIG_URDF_MAX_FRAMES, &n, &b, err, sizeof(err)) != 0);
+	CHECK(strstr(err, "maglev_platform") != NULL);
+	CHECK(rig_urdf_parse("<robot name='r'><link name='maglev_base'/>"
+			     "<link name='maglev_platform'><inertial><mass value='0.2'/>"
+			     "<inertia ixx='1' iyy='1' izz='1' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+			     "<joint name='j' type='fixed'><parent link='maglev_base'/>"
+			     "<child link='maglev_platform'/></joint></robot>",
+			     frames, RIG_URDF_MAX_FRAMES, &n, &b, err, sizeof(err)) != 0);
+	CHECK(strstr(err, "floating") != NULL);
+}
+
+static const struct test_case cases[] = {
+	{"the_package_urdf_builds_the_paper_rig", test_the_package_urdf_builds_the_paper_rig},
+	{"a_missing_magnet_is_named", test_a_missing_magnet_is_named},
+	{"a_missing_coil_is_named", test_a_missing_coil_is_named},
+	{"a_non_finite_position_is_refused", test_a_non_finite_position_is_refused},
+	{"a_sensor_without_an_axis_is_refused", test_a_sensor_without_an_axis_is_refused},
+	{"too_few_or_unobserving_sensors_are_refused",
+	 test_too_few_or_unobserving_sensors_are_refused},
+	{"bad_inertia_is_refused", test_bad_inertia_is_refused},
+	{"bad_urdf_text_is_refused", test_bad_urdf_text_is_refused},
+};
+TEST_MAIN(cases)

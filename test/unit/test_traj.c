@@ -1,0 +1,79 @@
+/* test_traj.c - quintic moves: end points, limits, and preemption without a jump. */
+#include <string.h>
+
+#include "maglev/traj.h"
+#include "testlib.h"
+
+static struct traj_limits limits(void)
+{
+	struct traj_limits l;
+
+	for (int a = 0; a < AX_COUNT; a++) {
+		l.speed[a] = a < 3 ? 0.01 : 0.2;
+		l.accel[a] = a < 3 ? 0.5 : 10.0;
+	}
+	l.min_duration_s = 0.05;
+	return l;
+}
+
+TEST(rest_to_rest_within_limits)
+{
+	struct traj tr;
+	struct traj_limits l = limits();
+	double p0[AX_COUNT] = {0}, z[AX_COUNT] = {0};
+	double g[AX_COUNT] = {1e-3, -1e-3, 0.5e-3, 0.0175, 0, -0.0175};
+	double p[AX_COUNT], v[AX_COUNT], a[AX_COUNT];
+	double vmax[AX_COUNT] = {0}, amax[AX_COUNT] = {0};
+
+	traj_start(&tr, 1.0, p0, z, z, g, &l);
+	for (double t = 1.0; t <= 1.0 + tr.duration_s + 0.01; t += 1e-4) {
+		traj_sample(&tr, t, p, v, a);
+		for (int k = 0; k < AX_COUNT; k++) {
+			if (fabs(v[k]) > vmax[k])
+				vmax[k] = fabs(v[k]);
+			if (fabs(a[k]) > amax[k])
+				amax[k] = fabs(a[k]);
+		}
+	}
+	traj_sample(&tr, 1.0 + tr.duration_s, p, v, a);
+	for (int k = 0; k < AX_COUNT; k++) {
+		CHECK_NEAR(p[k], g[k], 1e-15);
+		CHECK_NEAR(v[k], 0.0, 0.0);
+		CHECK(vmax[k] <= l.speed[k] * (1 + 1e-6));
+		CHECK(amax[k] <= l.accel[k] * (1 + 1e-3));
+	}
+	traj_sample(&tr, 1.0, p, v, a);
+	CHECK_NEAR(p[AX_X], 0.0, 1e-18);
+	CHECK(traj_done(&tr, 1.0 + tr.duration_s));
+}
+
+TEST(preemption_is_continuous)
+{
+	struct traj tr;
+	struct traj_limits l = limits();
+	double z[AX_COUNT] = {0}, g1[AX_COUNT] = {1e-3, 0, 0, 0, 0, 0};
+	double g2[AX_COUNT] = {-1e-3, 0.5e-3, 0, 0, 0, 0.01};
+	double p[AX_COUNT], v[AX_COUNT], a[AX_COUNT];
+	double p2[AX_COUNT], v2[AX_COUNT], a2[AX_COUNT];
+
+	traj_start(&tr, 0.0, z, z, z, g1, &l);
+	double tc = 0.4 * tr.duration_s;
+	traj_sample(&tr, tc, p, v, a);
+	CHECK(fabs(v[AX_X]) > 1e-3); /* preempted while moving fast */
+	traj_start(&tr, tc, p, v, a, g2, &l);
+	traj_sample(&tr, tc, p2, v2, a2);
+	for (int k = 0; k < AX_COUNT; k++) {
+		CHECK_NEAR(p2[k], p[k], 1e-15);
+		CHECK_NEAR(v2[k], v[k], 1e-15);
+		CHECK_NEAR(a2[k], a[k], 1e-12);
+	}
+	traj_sample(&tr, tc + tr.duration_s, p2, v2, a2);
+	for (int k = 0; k < AX_COUNT; k++)
+		CHECK_NEAR(p2[k], g2[k], 1e-15);
+}
+
+static const struct test_case cases[] = {
+	{"rest_to_rest_within_limits", test_rest_to_rest_within_limits},
+	{"preemption_is_continuous", test_preemption_is_continuous},
+};
+TEST_MAIN(cases)

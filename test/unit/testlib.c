@@ -1,0 +1,103 @@
+/* testlib.c - the unit-test harness and the helpers that load the package's rig. */
+#include "testlib.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+#include "maglev/params.h"
+#include "maglev/rig_urdf.h"
+
+int test_failures;
+
+int test_run(const struct test_case *cases, int n, int argc, char **argv)
+{
+	int ran = 0;
+
+	for (int i = 0; i < n; i++) {
+		if (argc > 1 && strcmp(argv[1], cases[i].name) != 0)
+			continue;
+		int before = test_failures;
+		cases[i].fn();
+		printf("%s %s\n", test_failures == before ? "PASS" : "FAIL", cases[i].name);
+		ran++;
+	}
+	if (ran == 0) {
+		fprintf(stderr, "no test named %s\n", argc > 1 ? argv[1] : "(any)");
+		return 2;
+	}
+	return test_failures ? 1 : 0;
+}
+
+static void die(const char *what, const char *err)
+{
+	fprintf(stderr, "test setup: %s: %s\n", what, err);
+	exit(2);
+}
+
+static void load_store(struct params_store *st)
+{
+	char err[256];
+	static const char *const files[] = {"config/rig.yaml", "config/controller.yaml",
+					    "config/sim.yaml"};
+
+	params_store_init(st);
+	for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++) {
+		char path[512];
+		snprintf(path, sizeof(path), "%s/%s", MAGLEV_SOURCE_DIR, files[i]);
+		if (params_store_load_yaml(st, path, "", err, sizeof(err)))
+			die(path, err);
+	}
+}
+
+void test_load_rig(struct rig *rig)
+{
+	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
+	static struct params_store st;
+	struct rig_params params;
+	struct rig_body body;
+	struct param_source src;
+	char err[256], path[512];
+	int n;
+
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", MAGLEV_SOURCE_DIR);
+	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &n, &body, err, sizeof(err)))
+		die(path, err);
+	load_store(&st);
+	src = params_store_source(&st);
+	if (params_load(&params_rig_table, &params, &src, err, sizeof(err)))
+		die("rig parameters", err);
+	if (rig_build(rig, frames, n, &body, &params, err, sizeof(err)))
+		die("rig_build", err);
+}
+
+void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz)
+{
+	static struct params_store st;
+	struct loop_config loop;
+	struct param_source src;
+	char err[256];
+
+	load_store(&st);
+	src = params_store_source(&st);
+	if (params_load(&params_ctl_table, ctl, &src, err, sizeof(err)))
+		die("controller parameters", err);
+	if (params_load(&params_loop_table, &loop, &src, err, sizeof(err)))
+		die("loop parameters", err);
+	if (loop_rate_hz)
+		*loop_rate_hz = loop.rate_hz;
+}
+
+void test_load_sim(struct sim_config *sim)
+{
+	static struct params_store st;
+	struct param_source src;
+	char err[256];
+
+	load_store(&st);
+	src = params_store_source(&st);
+	if (params_load(&params_sim_table, sim, &src, err, sizeof(err)))
+		die("sim parameters", err);
+	sim->plant = SIM_PLANT_PAPER;
+}

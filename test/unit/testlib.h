@@ -1,0 +1,59 @@
+/* testlib.h - a small table-driven test harness for the C unit tests (libuv style).
+ *
+ * A test file defines its cases with TEST(name) at the start of a line (CMake registers
+ * each one as a CTest test), lists them in a table and ends with TEST_MAIN(table). Run
+ * `test_x NAME` for one case or `test_x` for all. CHECK*() record a failure and go on.
+ */
+#ifndef MAGLEV_TESTLIB_H
+#define MAGLEV_TESTLIB_H
+
+#include <math.h>
+#include <stdio.h>
+
+#include "maglev/controller.h"
+#include "maglev/rig.h"
+
+#define TEST(name) static void test_##name(void)
+
+struct test_case {
+	const char *name;
+	void (*fn)(void);
+};
+
+extern int test_failures;
+
+#define CHECK(cond)                                                                   \
+	do {                                                                          \
+		if (!(cond)) {                                                        \
+			fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
+			test_failures++;                                              \
+		}                                                                     \
+	} while (0)
+
+#define CHECK_NEAR(a, b, tol)                                                          \
+	do {                                                                           \
+		double a_ = (a), b_ = (b), t_ = (tol);                                 \
+		if (!(fabs(a_ - b_) <= t_)) {                                          \
+			fprintf(stderr, "%s:%d: CHECK_NEAR failed: %s = %.12g, %s = %.12g, tol %.3g\n", \
+				__FILE__, __LINE__, #a, a_, #b, b_, t_);               \
+			test_failures++;                                               \
+		}                                                                      \
+	} while (0)
+
+int test_run(const struct test_case *cases, int n, int argc, char **argv);
+
+#define TEST_MAIN(table)                                                             \
+	int main(int argc, char **argv)                                              \
+	{                                                                            \
+		return test_run(table, (int)(sizeof(table) / sizeof(table[0])), argc, argv); \
+	}
+
+/* The package's own rig: urdf/maglev.urdf with config/rig.yaml. Aborts the test on error. */
+void test_load_rig(struct rig *rig);
+/* config/controller.yaml's controller and loop sections. */
+void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz);
+/* config/sim.yaml's sim section. */
+struct sim_config;
+void test_load_sim(struct sim_config *sim);
+
+#endif
