@@ -75,4 +75,7 @@ bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out);
 
 double loop_period_s(const struct maglev_loop *lp);
 
+/* What loop_start() obtained: SCHED_FIFO, locked memory. The starting thread only. */
+void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked);
+
 #endif

@@ -279,3 +279,9 @@ double loop_period_s(const struct maglev_loop *lp)
 {
 	return lp->period_s;
 }
+
+void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked)
+{
+	*rt_sched = lp->rt_sched;
+	*mlocked = lp->mlocked;
+}

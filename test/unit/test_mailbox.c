@@ -1,7 +1,10 @@
 /* test_mailbox.c - the seqlock hand-over: round trip, no torn reads under concurrency. */
+#define _POSIX_C_SOURCE 200809L
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <string.h>
+#include <time.h>
 
 #include "maglev/mailbox.h"
 #include "testlib.h"
@@ -29,18 +32,23 @@ TEST(round_trip)
 	CHECK(mbox_init(&mb, MBOX_MAX_BYTES + 1) != 0);
 }
 
+static atomic_ulong writes;
+
+/* Writes ever-increasing payloads until the reader has seen enough. */
 static void *writer(void *arg)
 {
 	struct payload p;
 
 	(void)arg;
-	for (uint64_t k = 1; k <= 200000; k++) {
+	for (uint64_t k = 1; !atomic_load(&stop); k++) {
 		for (int i = 0; i < 100; i++)
 			p.v[i] = k;
 		memset(p.tail, (int)(k & 0xFF), sizeof(p.tail));
 		mbox_write(&mb, &p);
+		atomic_store(&writes, k);
+		if ((k & 63) == 0)
+			sched_yield(); /* let a reader on the same core in */
 	}
-	atomic_store(&stop, true);
 	return NULL;
 }
 
@@ -48,30 +56,44 @@ TEST(no_torn_reads_under_concurrency)
 {
 	pthread_t th;
 	struct payload p;
-	uint64_t reads = 0, last = 0;
+	uint64_t reads = 0, last = 0, attempts = 0;
 	bool torn = false, backwards = false;
+	struct timespec t0, t;
 
 	CHECK(mbox_init(&mb, sizeof(p)) == 0);
 	atomic_store(&stop, false);
+	atomic_store(&writes, 0);
 	CHECK(pthread_create(&th, NULL, writer, NULL) == 0);
-	while (!atomic_load(&stop)) {
-		if (!mbox_try_read(&mb, &p))
-			continue;
-		reads++;
-		for (int i = 1; i < 100; i++)
-			if (p.v[i] != p.v[0])
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	/* until 20000 good reads concurrent with at least 200000 writes, or 20 s */
+	for (;;) {
+		attempts++;
+		if (mbox_try_read(&mb, &p)) {
+			reads++;
+			for (int i = 1; i < 100; i++)
+				if (p.v[i] != p.v[0])
+					torn = true;
+			if (p.tail[0] != (uint8_t)(p.v[0] & 0xFF))
 				torn = true;
-		if (p.tail[0] != (uint8_t)(p.v[0] & 0xFF))
-			torn = true;
-		if (p.v[0] < last)
-			backwards = true;
-		last = p.v[0];
+			if (p.v[0] < last)
+				backwards = true;
+			last = p.v[0];
+		}
+		if (reads >= 20000 && atomic_load(&writes) >= 200000)
+			break;
+		clock_gettime(CLOCK_MONOTONIC, &t);
+		if (t.tv_sec - t0.tv_sec > 20)
+			break;
 	}
+	atomic_store(&stop, true);
 	pthread_join(th, NULL);
+	printf("%llu good reads of %llu attempts during %lu writes\n", (unsigned long long)reads,
+	       (unsigned long long)attempts, (unsigned long)atomic_load(&writes));
 	CHECK(!torn);
 	CHECK(!backwards);
-	CHECK(reads > 0);
-	CHECK(mbox_try_read(&mb, &p) && p.v[0] == 200000);
+	CHECK(reads >= 20000);
+	CHECK(atomic_load(&writes) >= 200000);
+	CHECK(mbox_try_read(&mb, &p) && p.v[0] == atomic_load(&writes));
 }
 
 static const struct test_case cases[] = {

@@ -1,0 +1,41 @@
+<!-- The simulated maglev bench, headless by default.
+     roslaunch maglev_bench bench.launch [rviz:=true] [print_status:=true] [ns:=maglev]
+  Arguments:
+    rviz           start rviz with rviz/maglev.rviz (default false)
+    print_status   print a one-line status every second on the console (default false)
+    auto_levitate  lift off as soon as the bench is up (default true)
+    loop_rate_hz   real-time loop rate, Hz (default 1000)
+    tf_rate_hz     base -> platform tf broadcast rate, Hz (default 100)
+    state_rate_hz  ~/state publish rate, Hz (default 50)
+    ns             namespace of the bench's topics and parameters (default maglev) -->
+<launch>
+  <arg name="rviz" default="false"/>
+  <arg name="print_status" default="false"/>
+  <arg name="auto_levitate" default="true"/>
+  <arg name="loop_rate_hz" default="1000"/>
+  <arg name="tf_rate_hz" default="100"/>
+  <arg name="state_rate_hz" default="50"/>
+  <arg name="ns" default="maglev"/>
+
+  <group ns="$(arg ns)">
+    <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
+    <rosparam file="$(find maglev_bench)/config/rig.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
+    <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
+
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+    <node pkg="maglev_bench" type="maglev_node" name="maglev_node" output="screen"
+          required="true">
+      <param name="backend" value="sim"/>
+      <param name="print_status" value="$(arg print_status)"/>
+      <param name="auto_levitate" value="$(arg auto_levitate)"/>
+      <param name="tf_rate_hz" value="$(arg tf_rate_hz)" type="double"/>
+      <param name="state_rate_hz" value="$(arg state_rate_hz)" type="double"/>
+    </node>
+
+    <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+          args="-d $(find maglev_bench)/rviz/maglev.rviz"/>
+  </group>
+</launch>

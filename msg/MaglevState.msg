@@ -1,0 +1,43 @@
+# State of a maglev bench, from the real-time loop's latest snapshot.
+# Units are SI (REP 103); poses are of maglev_platform in maglev_base.
+
+uint8 MODE_IDLE = 0        # coils off, platform resting on its landing pads
+uint8 MODE_LIFTOFF = 1     # currents ramping in, then rising to the goal
+uint8 MODE_HOLD = 2        # levitating, tracking goals
+uint8 MODE_LANDING = 3     # controlled descent onto the pads, currents ramping out
+
+uint32 FAULT_SENSOR = 1    # the valid gap readings no longer determine the pose
+uint32 FAULT_BACKEND = 2   # the backend failed to read or write
+uint32 FAULT_ESTOP = 4     # an e-stop was requested
+uint32 FAULT_TRACKING = 8  # the pose error exceeded its limit
+
+Header header                  # stamp: when published; frame_id: the base frame
+float64 loop_time_s            # the loop's clock (simulated time on the sim backend)
+uint64 cycle                   # loop cycles since start
+uint8 mode
+string mode_name
+uint32 faults                  # latched FAULT_* bits; cleared by a reset
+
+geometry_msgs/Pose pose        # estimated platform pose
+geometry_msgs/Twist twist      # estimated velocity (m/s; rad/s as small-angle rates)
+geometry_msgs/Pose goal        # the goal being tracked
+float64[6] reference           # x y z (m), psi phi theta (rad): trajectory now
+float64[6] pose_error          # estimate minus reference, same units
+
+string[] coil_names
+float64[] coil_current_a       # setpoints sent to the backend (always within limits)
+float64 coil_current_max_abs_a
+bool currents_saturated        # the allocator had to clamp a current this cycle
+
+string[] sensor_names
+float64[] gap_m                # latest gap readings
+uint32 gap_valid_mask          # bit k: reading k is valid and used
+
+uint64 goals_accepted          # by the node and the core
+uint64 goals_rejected          # with the reason in a ROS warning
+float64 loop_rate_hz           # measured over the last second
+uint64 loop_overruns           # deadlines missed since start
+float64 loop_wake_latency_max_s
+float64 loop_cycle_time_max_s
+bool realtime_scheduling       # SCHED_FIFO was granted
+bool memory_locked             # mlockall succeeded

@@ -1,0 +1,40 @@
+// maglev_node.cpp - the bench server's ROS 1 node: configure the core, start the loop,
+// publish until SIGINT/SIGTERM, then land the platform and exit.
+#include <csignal>
+
+#include <ros/ros.h>
+
+#include "ros_bridge.h"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+} // namespace
+
+int main(int argc, char **argv)
+{
+	// Our own SIGINT handler: Ctrl-C must land the platform before the node goes away.
+	ros::init(argc, argv, "maglev_node", ros::init_options::NoSigintHandler);
+	std::signal(SIGINT, on_signal);
+	std::signal(SIGTERM, on_signal);
+	ros::NodeHandle nh, pnh("~");
+
+	maglev::Bench bench(nh, pnh);
+	if (!bench.start()) {
+		ROS_FATAL("maglev bench not started, nothing energised: %s", bench.error().c_str());
+		return 1;
+	}
+	ros::WallRate rate(500.0);
+	while (ros::ok() && !g_stop) {
+		ros::spinOnce();
+		rate.sleep();
+	}
+	ROS_INFO("maglev bench: landing before shutdown");
+	if (bench.land_and_wait(10.0))
+		ROS_INFO("maglev bench: landed, coils off");
+	else
+		ROS_ERROR("maglev bench: landing did not finish in time; coils switched off");
+	bench.stop();
+	ros::shutdown();
+	return 0;
+}

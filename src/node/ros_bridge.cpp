@@ -1,0 +1,446 @@
+// ros_bridge.cpp - the roscpp side of the bench (see ros_bridge.h).
+#include "ros_bridge.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include "maglev_bench/MaglevState.h"
+
+extern "C" {
+#include "maglev/linalg.h"
+#include "maglev/params.h"
+#include "maglev/rig_urdf.h"
+}
+
+namespace maglev {
+
+namespace {
+
+// struct param_source over ROS parameters below a node handle's namespace: the key
+// "rig/levitating/turns" is the parameter <ns>/rig/levitating/turns.
+int ros_get(void *ctx, const char *key, double *out)
+{
+	auto *nh = static_cast<ros::NodeHandle *>(ctx);
+	XmlRpc::XmlRpcValue v;
+	if (!nh->getParam(key, v))
+		return MAGLEV_ENOENT;
+	switch (v.getType()) {
+	case XmlRpc::XmlRpcValue::TypeDouble:
+		*out = static_cast<double>(v);
+		return 0;
+	case XmlRpc::XmlRpcValue::TypeInt:
+		*out = static_cast<int>(v);
+		return 0;
+	case XmlRpc::XmlRpcValue::TypeBoolean:
+		*out = static_cast<bool>(v) ? 1.0 : 0.0;
+		return 0;
+	default:
+		return MAGLEV_EINVAL;
+	}
+}
+
+int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen)
+{
+	auto *nh = static_cast<ros::NodeHandle *>(ctx);
+	std::string s;
+	if (!nh->getParam(key, s))
+		return nh->hasParam(key) ? MAGLEV_EINVAL : MAGLEV_ENOENT;
+	if (s.size() >= buflen)
+		return MAGLEV_ERANGE;
+	std::snprintf(buf, buflen, "%s", s.c_str());
+	return 0;
+}
+
+geometry_msgs::Pose to_pose(const double q[AX_COUNT])
+{
+	geometry_msgs::Pose p;
+	double quat[4];
+	la_pose_to_quat(q, quat);
+	p.position.x = q[AX_X];
+	p.position.y = q[AX_Y];
+	p.position.z = q[AX_Z];
+	p.orientation.x = quat[0];
+	p.orientation.y = quat[1];
+	p.orientation.z = quat[2];
+	p.orientation.w = quat[3];
+	return p;
+}
+
+std::string fmt(const char *f, double a, double b)
+{
+	char buf[160];
+	std::snprintf(buf, sizeof(buf), f, a, b);
+	return buf;
+}
+
+} // namespace
+
+Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
+{
+	std::memset(&rig_, 0, sizeof(rig_));
+	std::memset(&lin_, 0, sizeof(lin_));
+	std::memset(&sim_, 0, sizeof(sim_));
+}
+
+Bench::~Bench()
+{
+	stop();
+}
+
+bool Bench::load_node_config()
+{
+	pnh_.param("base_frame", cfg_.base_frame, cfg_.base_frame);
+	pnh_.param("platform_frame", cfg_.platform_frame, cfg_.platform_frame);
+	pnh_.param("backend", cfg_.backend, cfg_.backend);
+	pnh_.param("tf_rate_hz", cfg_.tf_rate_hz, cfg_.tf_rate_hz);
+	pnh_.param("state_rate_hz", cfg_.state_rate_hz, cfg_.state_rate_hz);
+	pnh_.param("quaternion_tolerance", cfg_.quaternion_tolerance, cfg_.quaternion_tolerance);
+	pnh_.param("status_period_s", cfg_.status_period_s, cfg_.status_period_s);
+	pnh_.param("print_status", cfg_.print_status, cfg_.print_status);
+	pnh_.param("auto_levitate", cfg_.auto_levitate, cfg_.auto_levitate);
+	if (!(cfg_.tf_rate_hz > 0.0 && cfg_.tf_rate_hz <= 1000.0)) {
+		error_ = "~tf_rate_hz: must be within 0 .. 1000 Hz";
+		return false;
+	}
+	if (!(cfg_.state_rate_hz > 0.0 && cfg_.state_rate_hz <= 1000.0)) {
+		error_ = "~state_rate_hz: must be within 0 .. 1000 Hz";
+		return false;
+	}
+	if (!(cfg_.quaternion_tolerance > 0.0 && cfg_.quaternion_tolerance < 0.5)) {
+		error_ = "~quaternion_tolerance: must be within 0 .. 0.5";
+		return false;
+	}
+	if (!(cfg_.status_period_s > 0.0)) {
+		error_ = "~status_period_s: must be > 0";
+		return false;
+	}
+	if (cfg_.backend != "sim") {
+		error_ = "~backend: '" + cfg_.backend +
+			 "' is not available in this version (only 'sim'; SocketCAN comes with "
+			 "issue 5)";
+		return false;
+	}
+	return true;
+}
+
+bool Bench::build_core()
+{
+	char err[256] = "";
+	std::string urdf;
+	if (!nh_.getParam("robot_description", urdf)) {
+		error_ = "robot_description: missing (load urdf/maglev.urdf)";
+		return false;
+	}
+	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
+	struct rig_body body;
+	int n = 0;
+	if (rig_urdf_parse(urdf.c_str(), frames, RIG_URDF_MAX_FRAMES, &n, &body, err,
+			   sizeof(err))) {
+		error_ = std::string("robot_description: ") + err;
+		return false;
+	}
+
+	struct param_source src = {&nh_, ros_get, ros_get_str};
+	struct rig_params rp;
+	struct sim_config sc;
+	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)) ||
+	    params_load(&params_ctl_table, &ctl_cfg_, &src, err, sizeof(err)) ||
+	    params_load(&params_loop_table, &loop_cfg_, &src, err, sizeof(err)) ||
+	    params_load(&params_sim_table, &sc, &src, err, sizeof(err))) {
+		error_ = std::string("parameter ") + nh_.getNamespace() + "/" + err;
+		return false;
+	}
+	char plant[32] = "paper";
+	int rc = ros_get_str(&nh_, "sim/plant", plant, sizeof(plant));
+	if (rc != 0 && rc != MAGLEV_ENOENT) {
+		error_ = "parameter sim/plant: must be a string";
+		return false;
+	}
+	if (std::string(plant) != "paper") {
+		error_ = std::string("parameter sim/plant: '") + plant +
+			 "' is not available in this version (only 'paper'; 'field' comes with "
+			 "issue 3)";
+		return false;
+	}
+	sc.plant = SIM_PLANT_PAPER;
+
+	if (rig_build(&rig_, frames, n, &body, &rp, err, sizeof(err))) {
+		error_ = std::string("rig: ") + err;
+		return false;
+	}
+	if (model_paper_build(&rig_, &lin_, err, sizeof(err))) {
+		error_ = std::string("model: ") + err;
+		return false;
+	}
+	if (hw_sim_open(&sim_, &rig_, &sc, 1.0 / loop_cfg_.rate_hz, err, sizeof(err))) {
+		error_ = std::string("sim backend: ") + err;
+		return false;
+	}
+	struct loop_parts parts;
+	parts.hw = &sim_.hw;
+	parts.sim = &sim_;
+	parts.rig = &rig_;
+	parts.lin = &lin_;
+	parts.ctl = ctl_cfg_;
+	if (loop_create(&loop_, &parts, &loop_cfg_, err, sizeof(err))) {
+		error_ = err;
+		return false;
+	}
+	return true;
+}
+
+bool Bench::start()
+{
+	if (!load_node_config() || !build_core())
+		return false;
+	tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
+	state_pub_ = nh_.advertise<maglev_bench::MaglevState>("state", 10);
+	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
+	if (loop_start(loop_) != 0) {
+		error_ = "could not start the loop thread";
+		return false;
+	}
+	bool rt = false, locked = false;
+	loop_realtime(loop_, &rt, &locked);
+	if (!rt && loop_cfg_.rt_priority > 0.0)
+		ROS_WARN("real-time scheduling (SCHED_FIFO %.0f) was not granted: the loop runs "
+			 "with normal priority (see docs/user-guide.md)",
+			 loop_cfg_.rt_priority);
+	if (!locked && loop_cfg_.lock_memory != 0.0)
+		ROS_WARN("mlockall failed: the loop's memory may be paged out");
+	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s, plant paper",
+		 rig_.n_coils, rig_.n_sensors, loop_cfg_.rate_hz, cfg_.backend.c_str());
+	tf_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.tf_rate_hz),
+					&Bench::on_tf_timer, this);
+	state_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.state_rate_hz),
+					   &Bench::on_state_timer, this);
+	if (cfg_.print_status)
+		status_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.status_period_s),
+						    &Bench::on_status_timer, this);
+	if (cfg_.auto_levitate)
+		request(CTL_REQ_LEVITATE);
+	return true;
+}
+
+void Bench::post(const ctl_command &cmd)
+{
+	loop_post(loop_, &cmd);
+}
+
+void Bench::request(int req)
+{
+	std::lock_guard<std::mutex> lock(cmd_mutex_);
+	cmd_.request_seq++;
+	cmd_.request = req;
+	post(cmd_);
+}
+
+bool Bench::snapshot(maglev_snapshot *out)
+{
+	// A failed try means the loop was writing at that instant; it writes for well under a
+	// microsecond, so a few retries always succeed.
+	for (int i = 0; i < 1000; i++)
+		if (loop_snapshot(loop_, out))
+			return true;
+	return false;
+}
+
+std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
+{
+	const auto &p = msg.pose.position;
+	const auto &o = msg.pose.orientation;
+	if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+		return "the position has a NaN or infinite value";
+	if (!std::isfinite(o.x) || !std::isfinite(o.y) || !std::isfinite(o.z) ||
+	    !std::isfinite(o.w))
+		return "the orientation has a NaN or infinite value";
+	double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
+	if (std::fabs(qn - 1.0) > cfg_.quaternion_tolerance)
+		return fmt("the orientation quaternion has length %.6g, not 1 (tolerance %.3g)", qn,
+			   cfg_.quaternion_tolerance);
+	if (msg.header.frame_id.empty())
+		return "the goal has no frame_id";
+
+	geometry_msgs::PoseStamped in = msg, goal;
+	in.pose.orientation.x /= qn;
+	in.pose.orientation.y /= qn;
+	in.pose.orientation.z /= qn;
+	in.pose.orientation.w /= qn;
+	std::string frame = in.header.frame_id;
+	if (!frame.empty() && frame[0] == '/')
+		frame = frame.substr(1);
+	if (frame == cfg_.base_frame) {
+		goal = in;
+	} else {
+		std::string why;
+		if (!tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0), &why))
+			return "unknown frame '" + frame + "': no transform to " + cfg_.base_frame +
+			       (why.empty() ? "" : " (" + why + ")");
+		try {
+			geometry_msgs::TransformStamped t =
+				tf_buffer_.lookupTransform(cfg_.base_frame, frame, ros::Time(0));
+			tf2::doTransform(in, goal, t);
+		} catch (const tf2::TransformException &e) {
+			return std::string("cannot transform from '") + frame + "': " + e.what();
+		}
+	}
+
+	double q[AX_COUNT], quat[4] = {goal.pose.orientation.x, goal.pose.orientation.y,
+				       goal.pose.orientation.z, goal.pose.orientation.w};
+	q[AX_X] = goal.pose.position.x;
+	q[AX_Y] = goal.pose.position.y;
+	q[AX_Z] = goal.pose.position.z;
+	la_quat_to_angles(quat, &q[AX_PSI], &q[AX_PHI], &q[AX_THETA]);
+	for (int a = 0; a < AX_COUNT; a++) {
+		bool trans = a < 3;
+		double lim = trans ? ctl_cfg_.workspace_trans_m : ctl_cfg_.workspace_rot_rad;
+		if (!std::isfinite(q[a]) || std::fabs(q[a]) > lim) {
+			double k = trans ? 1e3 : 180.0 / MAGLEV_PI;
+			return std::string("outside the workspace: ") + maglev_axis_name(a) + " = " +
+			       fmt(trans ? "%.4g mm (limit +-%.4g mm)" : "%.4g deg (limit +-%.4g deg)",
+				   q[a] * k, lim * k);
+		}
+	}
+	std::lock_guard<std::mutex> lock(cmd_mutex_);
+	cmd_.goal_seq++;
+	std::memcpy(cmd_.goal, q, sizeof(cmd_.goal));
+	post(cmd_);
+	return "";
+}
+
+void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
+{
+	std::string why = take_goal(*msg);
+	if (!why.empty()) {
+		node_goals_rejected_++;
+		ROS_WARN("pose goal rejected: %s; the platform stays where it is", why.c_str());
+	}
+}
+
+void Bench::on_tf_timer(const ros::WallTimerEvent &)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	ros::Time stamp = ros::Time::now();
+	if (stamp <= last_tf_stamp_)
+		stamp = last_tf_stamp_ + ros::Duration(0, 1000); // never the same stamp twice
+	last_tf_stamp_ = stamp;
+	geometry_msgs::TransformStamped t;
+	geometry_msgs::Pose p = to_pose(s.pose);
+	t.header.stamp = stamp;
+	t.header.frame_id = cfg_.base_frame;
+	t.child_frame_id = cfg_.platform_frame;
+	t.transform.translation.x = p.position.x;
+	t.transform.translation.y = p.position.y;
+	t.transform.translation.z = p.position.z;
+	t.transform.rotation = p.orientation;
+	tf_broadcaster_.sendTransform(t);
+}
+
+void Bench::on_state_timer(const ros::WallTimerEvent &)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	maglev_bench::MaglevState m;
+	m.header.stamp = ros::Time::now();
+	m.header.frame_id = cfg_.base_frame;
+	m.loop_time_s = s.t_s;
+	m.cycle = s.cycle;
+	m.mode = static_cast<uint8_t>(s.mode);
+	m.mode_name = ctl_mode_name(s.mode);
+	m.faults = s.faults;
+	m.pose = to_pose(s.pose);
+	m.twist.linear.x = s.vel[AX_X];
+	m.twist.linear.y = s.vel[AX_Y];
+	m.twist.linear.z = s.vel[AX_Z];
+	m.twist.angular.x = s.vel[AX_PSI];
+	m.twist.angular.y = s.vel[AX_PHI];
+	m.twist.angular.z = s.vel[AX_THETA];
+	m.goal = to_pose(s.goal);
+	for (int a = 0; a < AX_COUNT; a++) {
+		m.reference[a] = s.ref[a];
+		m.pose_error[a] = s.err[a];
+	}
+	for (int j = 0; j < s.n_coils; j++) {
+		m.coil_names.push_back(rig_.coil[j].name);
+		m.coil_current_a.push_back(s.current_a[j]);
+	}
+	m.coil_current_max_abs_a = s.current_max_abs_a;
+	m.currents_saturated = s.saturated != 0;
+	for (int k = 0; k < s.n_sensors; k++) {
+		m.sensor_names.push_back(rig_.sensor[k].name);
+		m.gap_m.push_back(s.gap_m[k]);
+	}
+	m.gap_valid_mask = s.est_used_mask;
+	m.goals_accepted = s.goals_accepted;
+	m.goals_rejected = s.goals_rejected + node_goals_rejected_;
+	m.loop_rate_hz = s.loop_rate_hz;
+	m.loop_overruns = s.overruns;
+	m.loop_wake_latency_max_s = s.wake_latency_max_s;
+	m.loop_cycle_time_max_s = s.cycle_time_max_s;
+	m.realtime_scheduling = s.rt_sched != 0;
+	m.memory_locked = s.mlocked != 0;
+	state_pub_.publish(m);
+}
+
+void Bench::on_status_timer(const ros::WallTimerEvent &)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	double et = std::sqrt(s.err[0] * s.err[0] + s.err[1] * s.err[1] + s.err[2] * s.err[2]);
+	double er = std::sqrt(s.err[3] * s.err[3] + s.err[4] * s.err[4] + s.err[5] * s.err[5]);
+	std::ostringstream faults;
+	if (!s.faults)
+		faults << "none";
+	if (s.faults & CTL_FAULT_SENSOR)
+		faults << "sensor ";
+	if (s.faults & CTL_FAULT_BACKEND)
+		faults << "backend ";
+	if (s.faults & CTL_FAULT_ESTOP)
+		faults << "estop ";
+	if (s.faults & CTL_FAULT_TRACKING)
+		faults << "tracking ";
+	std::printf("maglev t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
+		    "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s\n",
+		    s.t_s, ctl_mode_name(s.mode), et * 1e6, er * 1e6, s.pose[AX_Z] * 1e3,
+		    s.current_max_abs_a, s.loop_rate_hz, (unsigned long long)s.overruns,
+		    faults.str().c_str());
+	std::fflush(stdout);
+}
+
+bool Bench::land_and_wait(double timeout_s)
+{
+	if (!loop_)
+		return true;
+	request(CTL_REQ_LAND);
+	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+	maglev_snapshot s;
+	// give the loop a few cycles to take the request
+	ros::WallDuration(0.05).sleep();
+	while (ros::WallTime::now() < end) {
+		if (snapshot(&s) && s.mode == CTL_IDLE)
+			return true;
+		ros::spinOnce();
+		ros::WallDuration(0.01).sleep();
+	}
+	return false;
+}
+
+void Bench::stop()
+{
+	if (loop_) {
+		loop_destroy(loop_); // stops the thread; the backend is stopped safely
+		loop_ = nullptr;
+		hw_close(&sim_.hw);
+	}
+}
+
+} // namespace maglev

@@ -1,0 +1,94 @@
+// ros_bridge.h - the roscpp side of the bench: configures the C core from ROS parameters
+// and the URDF, starts the real-time loop, and converts between ROS messages and the core's
+// structs. It never runs inside the cycle: it reads the loop's snapshots and posts commands.
+#ifndef MAGLEV_ROS_BRIDGE_H
+#define MAGLEV_ROS_BRIDGE_H
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <geometry_msgs/PoseStamped.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+extern "C" {
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+#include "maglev/model.h"
+#include "maglev/rig.h"
+}
+
+namespace maglev {
+
+// Node-level settings (private parameters ~name).
+struct NodeConfig {
+	std::string base_frame = "maglev_base";
+	std::string platform_frame = "maglev_platform";
+	std::string backend = "sim";
+	double tf_rate_hz = 100.0;
+	double state_rate_hz = 50.0;
+	double quaternion_tolerance = 0.01; // | |q| - 1 | beyond this: rejected
+	double status_period_s = 1.0;
+	bool print_status = false;
+	bool auto_levitate = true;
+};
+
+class Bench {
+public:
+	Bench(ros::NodeHandle nh, ros::NodeHandle pnh);
+	~Bench();
+
+	// Read parameters and the URDF, build the core, start the loop. On failure the reason
+	// is in error() and nothing is energised.
+	bool start();
+	const std::string &error() const { return error_; }
+
+	// Ask the loop to land and wait (spinning ROS) until idle or timeout_s.
+	bool land_and_wait(double timeout_s);
+	void stop();
+
+	// The goal validation, exposed for the message callback. Returns "" when accepted.
+	std::string take_goal(const geometry_msgs::PoseStamped &msg);
+
+private:
+	bool load_node_config();
+	bool build_core();
+	void post(const ctl_command &cmd);
+	void request(int req);
+	void on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg);
+	void on_tf_timer(const ros::WallTimerEvent &);
+	void on_state_timer(const ros::WallTimerEvent &);
+	void on_status_timer(const ros::WallTimerEvent &);
+	bool snapshot(maglev_snapshot *out);
+
+	ros::NodeHandle nh_, pnh_;
+	NodeConfig cfg_;
+	std::string error_;
+
+	// core (owned here, configured once at start-up)
+	struct rig rig_;
+	struct lin_model lin_;
+	struct hw_sim sim_;
+	struct ctl_config ctl_cfg_;
+	struct loop_config loop_cfg_;
+	struct maglev_loop *loop_ = nullptr;
+
+	std::mutex cmd_mutex_; // one poster at a time: the loop's mailbox is single-producer
+	ctl_command cmd_{};
+
+	tf2_ros::Buffer tf_buffer_;
+	std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+	tf2_ros::TransformBroadcaster tf_broadcaster_;
+	ros::Subscriber goal_sub_;
+	ros::Publisher state_pub_;
+	ros::WallTimer tf_timer_, state_timer_, status_timer_;
+	ros::Time last_tf_stamp_;
+	uint64_t node_goals_rejected_ = 0;
+};
+
+} // namespace maglev
+
+#endif
