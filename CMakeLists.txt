@@ -67,6 +67,12 @@ target_include_directories(maglev_urdf PUBLIC include ${urdfdom_INCLUDE_DIRS})
 target_compile_options(maglev_urdf PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 
+# ---- benchmark (not a test: rerun it and compare with docs/benchmarks.md) -----------
+add_executable(maglev_bench_cycle bench/bench_cycle.c)
+target_compile_options(maglev_bench_cycle PRIVATE ${MAGLEV_WARNINGS})
+target_link_libraries(maglev_bench_cycle PRIVATE maglev_urdf maglev_core)
+set_target_properties(maglev_bench_cycle PROPERTIES LINKER_LANGUAGE CXX)
+
 # ---- C unit tests (CTest); each TEST(name) in a file is one CTest test --------------
 include(CTest)
 if(BUILD_TESTING)

@@ -1,0 +1,170 @@
+/* bench_cycle.c - how long one control cycle takes to compute, on this machine.
+ *
+ *   maglev_bench_cycle [SOURCE_DIR] [CYCLES]
+ *
+ * Runs the package's rig (urdf/ + config/) levitating in hold and times loop_cycle()
+ * without the real-time thread: (a) with the simulated rig, whose plant integration
+ * (10 RK4 steps per cycle) is part of every cycle, and (b) with a replay backend that hands
+ * back a recorded sample and drops the write, which leaves only what the real rig's cycle
+ * computes (estimator, controller, allocator, hand-over). Prints median, 99th percentile
+ * and maximum per cycle. Results and the machine they came from: docs/benchmarks.md.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+#include "maglev/params.h"
+#include "maglev/rig_urdf.h"
+
+static struct rig rig;
+static struct lin_model lin;
+static struct hw_sim sim;
+
+/* A backend that returns one recorded sample and accepts every write. */
+struct hw_replay {
+	struct hw hw;
+	struct hw_sample sample;
+};
+
+static int replay_read(struct hw *hw, struct hw_sample *out)
+{
+	struct hw_replay *r = maglev_container_of(hw, struct hw_replay, hw);
+
+	*out = r->sample;
+	r->sample.seq++;
+	return 0;
+}
+
+static int replay_write(struct hw *hw, const struct hw_command *cmd)
+{
+	(void)hw;
+	(void)cmd;
+	return 0;
+}
+
+static void replay_stop(struct hw *hw)
+{
+	(void)hw;
+}
+
+static const struct hw_ops replay_ops = {"replay", replay_read, replay_write, replay_stop,
+					 replay_stop};
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int cmp(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+static void die(const char *what, const char *err)
+{
+	fprintf(stderr, "%s: %s\n", what, err);
+	exit(1);
+}
+
+static void report(const char *name, double *t, long n)
+{
+	qsort(t, (size_t)n, sizeof(double), cmp);
+	printf("%-34s median %6.2f us   p99 %6.2f us   max %7.2f us   (%ld cycles)\n", name,
+	       t[n / 2] * 1e6, t[(long)(n * 0.99)] * 1e6, t[n - 1] * 1e6, n);
+}
+
+int main(int argc, char **argv)
+{
+	const char *dir = argc > 1 ? argv[1] : ".";
+	long n = argc > 2 ? atol(argv[2]) : 100000;
+	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
+	static struct params_store st;
+	struct rig_params rp;
+	struct rig_body body;
+	struct ctl_config ctl;
+	struct sim_config sc;
+	struct loop_config lc;
+	struct param_source src;
+	char err[256], path[1024];
+	int nf;
+
+	if (n < 100)
+		n = 100;
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
+	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &nf, &body, err, sizeof(err)))
+		die(path, err);
+	params_store_init(&st);
+	const char *files[] = {"rig.yaml", "controller.yaml", "sim.yaml"};
+	for (int i = 0; i < 3; i++) {
+		snprintf(path, sizeof(path), "%s/config/%s", dir, files[i]);
+		if (params_store_load_yaml(&st, path, "", err, sizeof(err)))
+			die(path, err);
+	}
+	src = params_store_source(&st);
+	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)))
+		die("parameters", err);
+	if (params_load(&params_ctl_table, &ctl, &src, err, sizeof(err)))
+		die("parameters", err);
+	if (params_load(&params_sim_table, &sc, &src, err, sizeof(err)))
+		die("parameters", err);
+	if (params_load(&params_loop_table, &lc, &src, err, sizeof(err)))
+		die("parameters", err);
+	sc.plant = SIM_PLANT_PAPER;
+	if (rig_build(&rig, frames, nf, &body, &rp, err, sizeof(err)) ||
+	    model_paper_build(&rig, &lin, err, sizeof(err)) ||
+	    hw_sim_open(&sim, &rig, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
+		die("rig", err);
+
+	struct loop_parts parts = {&sim.hw, &sim, &rig, &lin, ctl};
+	struct maglev_loop *lp = NULL;
+	struct ctl_command cmd = {0};
+	double *t = malloc(sizeof(double) * (size_t)n);
+	if (!t)
+		die("bench", "out of memory");
+	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
+		die("loop", err);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	for (int k = 0; k < (int)(2.0 * lc.rate_hz); k++) /* lift off, settle in hold */
+		loop_cycle(lp);
+	for (long k = 0; k < n; k++) {
+		double t0 = now_s();
+		loop_cycle(lp);
+		t[k] = now_s() - t0;
+	}
+	report("cycle with the simulated rig", t, n);
+
+	/* replay: the same controller state, a recorded sample, no plant */
+	static struct hw_replay rep;
+	hw_init(&rep.hw, &replay_ops, rig.n_coils, lin.limit_a);
+	if (hw_read(&sim.hw, &rep.sample))
+		die("sample", "read failed");
+	loop_destroy(lp);
+	parts.hw = &rep.hw;
+	parts.sim = NULL;
+	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
+		die("loop", err);
+	loop_post(lp, &cmd);
+	for (int k = 0; k < 1000; k++)
+		loop_cycle(lp);
+	for (long k = 0; k < n; k++) {
+		double t0 = now_s();
+		loop_cycle(lp);
+		t[k] = now_s() - t0;
+	}
+	report("cycle without plant (replay)", t, n);
+	printf("loop period at %.0f Hz: %.1f us\n", lc.rate_hz, 1e6 / lc.rate_hz);
+	loop_destroy(lp);
+	free(t);
+	return 0;
+}
