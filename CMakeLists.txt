@@ -83,6 +83,13 @@ if(BUILD_TESTING)
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
     target_link_libraries(test_${t} PRIVATE maglev_urdf maglev_core)
     set_target_properties(test_${t} PROPERTIES LINKER_LANGUAGE CXX)
+    if(t STREQUAL "loop")
+      # count every allocation the core makes (test_loop.c: the cycle never allocates)
+      target_link_options(test_${t} PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc
+        -Wl,--wrap=realloc -Wl,--wrap=free)
+    endif()
+    # re-scan the cases whenever the file changes
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS test/unit/test_${t}.c)
     file(STRINGS test/unit/test_${t}.c cases REGEX "^TEST\\(([a-z0-9_]+)\\)")
     foreach(c ${cases})
       string(REGEX REPLACE "^TEST\\(([a-z0-9_]+)\\).*" "\\1" name "${c}")

@@ -48,6 +48,6 @@ rig:
     range_max_m: 0.004
     noise_m: 2.0e-7              # standard deviation of one reading
   pads:                          # landing pads: stiff spring-damper contact
-    stiffness_n_per_m: 1.0e+5     # per pad
+    stiffness_n_per_m: 1.0e+5    # per pad (write exponents with a sign: YAML 1.1)
     damping_n_s_per_m: 150.0
     friction: 0.3

@@ -46,6 +46,11 @@ enum maglev_err {
 /* A static, human-readable text for an error code. Any thread. */
 const char *maglev_strerror(int err);
 
+/* Write a formatted reason into err (errlen bytes; err may be NULL) and return code.
+ * Start-up only (it formats with vsnprintf). */
+int maglev_errf(char *err, size_t errlen, int code, const char *fmt, ...)
+	__attribute__((format(printf, 4, 5)));
+
 /* Axis name for messages ("x", "psi", ...). Any thread. */
 const char *maglev_axis_name(int axis);
 

@@ -79,7 +79,8 @@ struct controller {
 	int phase;
 	uint32_t faults;
 	double t_phase_s;
-	double gain;
+	double gain;               /* scales every current: ramps at lift-off and landing */
+	double gain_ramp_from;
 	double integ[AX_COUNT];
 	struct traj traj;
 	double goal[AX_COUNT];
@@ -102,8 +103,9 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out);
 
-/* Whether a goal is finite and inside the configured workspace. RT-safe. */
-bool ctl_goal_ok(const struct ctl_config *cfg, const double goal[AX_COUNT]);
+/* -1 when a goal is finite and inside the configured workspace, else the first axis that
+ * is not. RT-safe. */
+int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT]);
 
 const char *ctl_mode_name(int mode);
 

@@ -28,6 +28,7 @@ struct estimator {
 	double dt_s;
 	double alpha, beta;
 	bool started;
+	bool restart;               /* readings were lost: restart from the next measurement */
 	struct est_state out;
 };
 

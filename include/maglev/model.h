@@ -38,10 +38,6 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 void model_wrench(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
 		  const double current_a[], double w_out[AX_COUNT]);
 
-/* Generalised acceleration the model predicts (contact not included). RT-safe. */
-void model_accel(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
-		 const double current_a[], double a_out[AX_COUNT]);
-
 /* Natural frequency (rad/s, > 0) or growth rate (rad/s, returned negative) of each decoupled
  * axis from the diagonal of K / inertia; used for the reports and tests. */
 double model_axis_rate(const struct lin_model *m, int axis);

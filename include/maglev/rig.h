@@ -119,4 +119,8 @@ const char *rig_kind_name(enum rig_coil_kind kind);
  * target's plane as the platform has moved it). RT-safe. */
 double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT]);
 
+/* d gap / d pose of sensor s at pose (forward differences). RT-safe. */
+void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT],
+			 double row[AX_COUNT]);
+
 #endif

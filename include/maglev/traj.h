@@ -1,9 +1,10 @@
 /* traj.h - smooth reference trajectories for the six axes.
  *
- * A move is a quintic per axis from the present reference position, velocity and
- * acceleration to the goal at rest, all axes sharing one duration chosen so that no axis
- * exceeds its speed or acceleration limit on a move from rest. Starting a new move from the
- * reference of the old one preempts it without a jump in position, velocity or acceleration.
+ * A move is a rest-to-rest quintic per axis to the goal, all axes sharing one duration
+ * chosen so that no axis exceeds its speed or acceleration limit. A move started while the
+ * reference is moving (a preemption) first brakes it to rest with a quintic that starts
+ * from the present position, velocity and acceleration, so there is no jump in any of them
+ * and the reference never runs past the old goal.
  */
 #ifndef MAGLEV_TRAJ_H
 #define MAGLEV_TRAJ_H
@@ -16,9 +17,16 @@ struct traj_limits {
 	double min_duration_s;
 };
 
+struct traj_segment {
+	double duration_s;
+	double c[AX_COUNT][6]; /* polynomial coefficients in time since the segment's start */
+};
+
+/* A move: an optional braking segment (when it preempted a moving reference), then a
+ * rest-to-rest quintic to the goal. */
 struct traj {
-	double t0_s, duration_s;
-	double c[AX_COUNT][6]; /* polynomial coefficients in (t - t0) */
+	double t0_s, brake_s, duration_s;
+	struct traj_segment brake, move;
 	double goal[AX_COUNT];
 };
 

@@ -1,6 +1,9 @@
 /* common.c - error texts and axis names (see common.h). */
 #include "maglev/common.h"
 
+#include <stdarg.h>
+#include <stdio.h>
+
 const char *maglev_strerror(int err)
 {
 	switch (err) {
@@ -32,4 +35,16 @@ const char *maglev_axis_name(int axis)
 	static const char *const names[AX_COUNT] = {"x", "y", "z", "psi", "phi", "theta"};
 
 	return (axis >= 0 && axis < AX_COUNT) ? names[axis] : "?";
+}
+
+int maglev_errf(char *err, size_t errlen, int code, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (err && errlen) {
+		va_start(ap, fmt);
+		vsnprintf(err, errlen, fmt, ap);
+		va_end(ap);
+	}
+	return code;
 }

@@ -9,6 +9,7 @@ enum {
 	PHASE_RAMP = 0, /* lift-off: currents ramping in; landing: ramping out */
 	PHASE_MOVE,     /* lift-off: rising; landing: descending */
 	PHASE_DWELL,    /* landing: resting on the pads before the ramp-out */
+	PHASE_DROP,     /* landing without a pose: currents ramped out open loop */
 };
 
 static const char *const mode_names[] = {"idle", "liftoff", "hold", "landing"};
@@ -19,14 +20,14 @@ const char *ctl_mode_name(int mode)
 									 : "unknown";
 }
 
-bool ctl_goal_ok(const struct ctl_config *cfg, const double goal[AX_COUNT])
+int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT])
 {
 	for (int a = 0; a < AX_COUNT; a++) {
 		double lim = a < 3 ? cfg->workspace_trans_m : cfg->workspace_rot_rad;
 		if (!isfinite(goal[a]) || fabs(goal[a]) > lim * (1.0 + 1e-9))
-			return false;
+			return a;
 	}
-	return true;
+	return -1;
 }
 
 int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
@@ -84,6 +85,14 @@ static void enter(struct controller *c, enum ctl_mode mode, int phase, double t_
 	c->t_phase_s = t_s;
 }
 
+/* A new move starts from where the reference is at t_s, so it continues without a jump. */
+static void move_to(struct controller *c, double t_s, const double goal[AX_COUNT],
+		    const struct traj_limits *lim)
+{
+	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
+	traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, goal, lim);
+}
+
 static void start_landing(struct controller *c, double t_s)
 {
 	double target[AX_COUNT] = {0};
@@ -91,7 +100,7 @@ static void start_landing(struct controller *c, double t_s)
 	if (c->mode == CTL_IDLE || c->mode == CTL_LANDING)
 		return;
 	target[AX_Z] = c->landed_z_m - c->cfg.landing_press_m;
-	traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, target, &c->landing_lim);
+	move_to(c, t_s, target, &c->landing_lim);
 	memset(c->integ, 0, sizeof(c->integ));
 	enter(c, CTL_LANDING, PHASE_MOVE, t_s);
 }
@@ -139,14 +148,14 @@ static void take_goal(struct controller *c, double t_s, const struct ctl_command
 	if (cmd->goal_seq == c->last_goal_seq)
 		return;
 	c->last_goal_seq = cmd->goal_seq;
-	if (!ctl_goal_ok(&c->cfg, cmd->goal)) {
+	if (ctl_goal_check(&c->cfg, cmd->goal) >= 0) {
 		c->goals_rejected++;
 		return;
 	}
 	c->goals_accepted++;
 	memcpy(c->goal, cmd->goal, sizeof(c->goal));
 	if (c->mode == CTL_HOLD || (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE))
-		traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, c->goal, &c->lim);
+		move_to(c, t_s, c->goal, &c->lim);
 }
 
 static double smoothstep(double x)
@@ -172,8 +181,7 @@ static void update_mode(struct controller *c, double t_s, const struct est_state
 			c->gain = smoothstep(dt / c->cfg.liftoff_ramp_s);
 			if (dt >= c->cfg.liftoff_ramp_s) {
 				c->gain = 1.0;
-				traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, c->goal,
-					   &c->lim);
+				move_to(c, t_s, c->goal, &c->lim);
 				enter(c, CTL_LIFTOFF, PHASE_MOVE, t_s);
 			}
 		} else if (traj_done(&c->traj, t_s)) {
@@ -186,9 +194,10 @@ static void update_mode(struct controller *c, double t_s, const struct est_state
 		if (c->phase == PHASE_MOVE && traj_done(&c->traj, t_s)) {
 			enter(c, CTL_LANDING, PHASE_DWELL, t_s);
 		} else if (c->phase == PHASE_DWELL && dt >= c->cfg.landed_dwell_s) {
+			c->gain_ramp_from = c->gain; /* < 1 if the lift-off was interrupted */
 			enter(c, CTL_LANDING, PHASE_RAMP, t_s);
 		} else if (c->phase == PHASE_RAMP) {
-			c->gain = 1.0 - smoothstep(dt / c->cfg.liftoff_ramp_s);
+			c->gain = c->gain_ramp_from * (1.0 - smoothstep(dt / c->cfg.liftoff_ramp_s));
 			if (dt >= c->cfg.liftoff_ramp_s) {
 				c->gain = 0.0;
 				memcpy(c->ref, est->q, sizeof(c->ref));
@@ -216,8 +225,11 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	take_goal(c, t_s, cmd);
 	if (!backend_ok)
 		c->faults |= CTL_FAULT_BACKEND;
-	if (!est->valid && c->mode != CTL_IDLE)
+	if (!est->valid && c->mode != CTL_IDLE) {
 		c->faults |= CTL_FAULT_SENSOR;
+		if (c->mode != CTL_LANDING || c->phase != PHASE_DROP)
+			enter(c, CTL_LANDING, PHASE_DROP, t_s);
+	}
 	if (c->faults && (c->mode == CTL_LIFTOFF || c->mode == CTL_HOLD))
 		start_landing(c, t_s);
 	update_mode(c, t_s, est);
@@ -235,9 +247,10 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		c->saturated = false;
 		return;
 	}
-	if (!est->valid) {
-		/* Without a pose there is nothing to stabilise with: ramp the currents out
-		 * from where they are so the platform settles onto its pads. */
+	if (c->mode == CTL_LANDING && c->phase == PHASE_DROP) {
+		/* Without a pose there is nothing to stabilise with (this version has no
+		 * reduced-sensor mode): ramp the last currents out, which lowers the platform
+		 * onto its pads, and finish that even if readings come back. */
 		double g_prev = c->gain;
 		c->gain -= c->dt_s / c->cfg.liftoff_ramp_s;
 		if (c->gain < 0.0)
@@ -246,9 +259,9 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		for (int j = 0; j < m->n_coils; j++)
 			out->current_a[j] = c->current_a[j] * f;
 		memcpy(c->current_a, out->current_a, sizeof(c->current_a));
+		out->enable = c->gain > 0.0;
 		if (c->gain == 0.0)
 			enter(c, CTL_IDLE, 0, t_s);
-		out->enable = c->gain > 0.0;
 		return;
 	}
 

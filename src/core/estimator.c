@@ -37,7 +37,6 @@ int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
 	double H[MAGLEV_MAX_SENSORS * AX_COUNT], r[MAGLEV_MAX_SENSORS], dq[AX_COUNT];
 	int idx[MAGLEV_MAX_SENSORS];
 	int m = 0;
-	const double h = 1e-7;
 	double ss = 0.0;
 
 	for (int k = 0; k < rig->n_sensors; k++)
@@ -49,14 +48,8 @@ int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
 	for (int it = 0; it < EST_ITERATIONS; it++) {
 		for (int i = 0; i < m; i++) {
 			const struct rig_sensor *s = &rig->sensor[idx[i]];
-			double g0 = rig_sensor_gap_m(s, q);
-			r[i] = gap_m[idx[i]] - g0;
-			for (int a = 0; a < AX_COUNT; a++) {
-				double qp[AX_COUNT];
-				memcpy(qp, q, sizeof(qp));
-				qp[a] += h;
-				H[i * AX_COUNT + a] = (rig_sensor_gap_m(s, qp) - g0) / h;
-			}
+			r[i] = gap_m[idx[i]] - rig_sensor_gap_m(s, q);
+			rig_sensor_jacobian(s, q, &H[i * AX_COUNT]);
 		}
 		int rc = la_lstsq(m, AX_COUNT, H, r, NULL, dq);
 		if (rc)
@@ -86,20 +79,34 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 
 	n = est_solve_pose(e->rig, s->gap_m, s->gap_valid_mask, o->q_meas, qm, &o->residual_rms_m);
 	if (n < 0) {
+		/* No pose this cycle: dead-reckon with the model so that the velocity does not
+		 * jump when readings return; the filter restarts from the next measurement. */
 		o->valid = false;
 		o->n_used = 0;
 		o->used_mask = 0;
 		o->invalid_cycles++;
+		if (e->started) {
+			for (int a = 0; a < AX_COUNT; a++) {
+				double acc = accel_pred ? accel_pred[a] : 0.0;
+				o->q[a] += o->v[a] * dt + 0.5 * acc * dt * dt;
+				o->v[a] += acc * dt;
+			}
+			e->restart = true;
+		}
 		return;
 	}
 	o->valid = true;
 	o->n_used = n;
 	o->used_mask = s->gap_valid_mask;
 	memcpy(o->q_meas, qm, sizeof(qm));
-	if (!e->started) {
+	if (!e->started || e->restart) {
+		/* first sample, or back after a dropout: take the measured pose, keep the
+		 * (dead-reckoned) velocity */
+		if (!e->started)
+			memset(o->v, 0, sizeof(o->v));
 		memcpy(o->q, qm, sizeof(qm));
-		memset(o->v, 0, sizeof(o->v));
 		e->started = true;
+		e->restart = false;
 		return;
 	}
 	for (int a = 0; a < AX_COUNT; a++) {

@@ -46,7 +46,7 @@ struct maglev_loop {
 _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
 _Static_assert(sizeof(struct ctl_command) <= MBOX_MAX_BYTES, "command too large");
 
-static void fill_snapshot(struct maglev_loop *lp);
+static void fill_snapshot(struct maglev_loop *lp, double t_s);
 
 static int64_t now_ns(void)
 {
@@ -94,7 +94,7 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 	if (hw_read(lp->parts.hw, &lp->sample) != 0)
 		lp->backend_ok = false;
 	est_step(&lp->est, &lp->sample, NULL);
-	fill_snapshot(lp);
+	fill_snapshot(lp, 0.0);
 	mbox_write(&lp->state_box, &lp->snap);
 	*out = lp;
 	return 0;
@@ -112,14 +112,29 @@ void loop_destroy(struct maglev_loop *lp)
 	free(lp);
 }
 
-static void fill_snapshot(struct maglev_loop *lp)
+/* What the model expects the platform to do over the coming period, for the observer:
+ * the coils' and the weight's wrench, and the pads' while it rests on them. RT-safe. */
+static void predict(struct maglev_loop *lp)
+{
+	const struct est_state *e = &lp->est.out;
+	double w[AX_COUNT], wc[AX_COUNT];
+	const double zero[MAGLEV_MAX_COILS] = {0};
+
+	model_wrench(lp->parts.lin, e->q, e->v, lp->hwcmd.enable ? lp->hwcmd.current_a : zero,
+		     w);
+	model_contact_wrench(lp->parts.rig, e->q, e->v, wc);
+	for (int a = 0; a < AX_COUNT; a++)
+		lp->accel_pred[a] = (w[a] + wc[a]) / lp->parts.lin->inertia[a];
+}
+
+static void fill_snapshot(struct maglev_loop *lp, double t_s)
 {
 	struct maglev_snapshot *s = &lp->snap;
 	const struct controller *c = &lp->ctl;
 	double truth_v[AX_COUNT];
 
 	s->cycle = lp->cycle;
-	s->t_s = (double)lp->cycle * lp->period_s;
+	s->t_s = t_s;
 	s->mode = (int32_t)c->mode;
 	s->faults = c->faults;
 	s->n_coils = lp->parts.lin->n_coils;
@@ -166,19 +181,17 @@ void loop_cycle(struct maglev_loop *lp)
 
 	/* the backend is healthy this cycle if this read and the last write succeeded */
 	lp->backend_ok = hw_read(lp->parts.hw, &lp->sample) == 0 && lp->write_ok;
-	est_step(&lp->est, &lp->sample, lp->accel_pred);
+	if (lp->backend_ok)
+		est_step(&lp->est, &lp->sample, lp->accel_pred);
 	if (mbox_try_read(&lp->cmd_box, &cmd))
 		lp->cmd = cmd;
 	ctl_step(&lp->ctl, t_s, &lp->est.out, &lp->cmd, lp->backend_ok, &lp->hwcmd);
-	/* what the model expects the platform to do over the coming period */
-	if (lp->hwcmd.enable)
-		model_accel(lp->parts.lin, lp->est.out.q, lp->est.out.v, lp->hwcmd.current_a,
-			    lp->accel_pred);
-	else
-		memset(lp->accel_pred, 0, sizeof(lp->accel_pred));
+	predict(lp);
+	/* the snapshot describes time t_s: taken before the write advances a simulated rig */
+	fill_snapshot(lp, t_s);
 	lp->write_ok = hw_write(lp->parts.hw, &lp->hwcmd) == 0;
+	lp->snap.clamped = lp->parts.hw->clamped_count;
 	lp->cycle++;
-	fill_snapshot(lp);
 	mbox_write(&lp->state_box, &lp->snap);
 }
 
@@ -241,12 +254,15 @@ int loop_start(struct maglev_loop *lp)
 		memset(&sp, 0, sizeof(sp));
 		sp.sched_priority = (int)lp->cfg.rt_priority;
 		pthread_attr_setschedparam(&attr, &sp);
+		/* set before the thread exists: it reads the flag into its snapshots */
+		lp->rt_sched = true;
 		rc = pthread_create(&lp->thread, &attr, loop_thread, lp);
 		pthread_attr_destroy(&attr);
-		lp->rt_sched = rc == 0;
 	}
-	if (rc != 0)
+	if (rc != 0) {
+		lp->rt_sched = false;
 		rc = pthread_create(&lp->thread, NULL, loop_thread, lp);
+	}
 	if (rc != 0) {
 		atomic_store(&lp->running, false);
 		return MAGLEV_ESYS;

@@ -12,23 +12,10 @@
 #include "maglev/model.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "maglev/linalg.h"
-
-static int fail(char *err, size_t errlen, const char *fmt, ...)
-{
-	va_list ap;
-
-	if (err && errlen) {
-		va_start(ap, fmt);
-		vsnprintf(err, errlen, fmt, ap);
-		va_end(ap);
-	}
-	return MAGLEV_EINVAL;
-}
 
 /* J (3 x 6): displacement of platform point r for a small change of q. */
 static void point_jacobian(const double r[3], double J[3][AX_COUNT])
@@ -49,7 +36,6 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 {
 	const struct rig_params *p = &rig->params;
 	double lev_lift_per_a = 0.0;
-	double P[MAGLEV_MAX_COILS * AX_COUNT];
 
 	memset(m, 0, sizeof(*m));
 	m->n_coils = rig->n_coils;
@@ -61,10 +47,9 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 		m->damping[a] = p->damping_trans_n_s_per_m;
 		m->damping[a + 3] = p->damping_rot_n_m_s;
 	}
+	/* the weight acts at the platform origin (rig_build() requires the centre of mass
+	 * there) */
 	m->gravity_w[AX_Z] = -rig->body.mass_kg * p->gravity_m_s2;
-	/* weight acting at the centre of mass: torque r_com x F */
-	m->gravity_w[AX_PSI] = rig->body.com_m[1] * m->gravity_w[AX_Z];
-	m->gravity_w[AX_PHI] = -rig->body.com_m[0] * m->gravity_w[AX_Z];
 
 	for (int j = 0; j < rig->n_coils; j++) {
 		const struct rig_coil *c = &rig->coil[j];
@@ -114,7 +99,7 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 			if (p->kind[rig->coil[j].kind].bias_current_a >= 0.0)
 				continue;
 			if (!(fabs(i_lev) < m->limit_a[j]))
-				return fail(err, errlen,
+				return maglev_errf(err, errlen, MAGLEV_ERANGE,
 					    "%s: the weight needs %.3f A, above its %.3f A limit",
 					    rig->coil[j].name, i_lev, m->limit_a[j]);
 			m->bias_a[j] = i_lev;
@@ -125,7 +110,7 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 		for (int a = 0; a < AX_COUNT; a++)
 			has_k = has_k || m->K_coil[j][a][a] != 0.0;
 		if (has_k && m->bias_a[j] == 0.0)
-			return fail(err, errlen,
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
 				    "%s: the paper constants give it stiffness but it has no bias "
 				    "current",
 				    rig->coil[j].name);
@@ -135,14 +120,6 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 		for (int j = 0; j < rig->n_coils; j++)
 			s += m->B[a][j] * m->bias_a[j];
 		m->bias_residual_w[a] = s;
-	}
-	{
-		double Bp[AX_COUNT * MAGLEV_MAX_COILS];
-		for (int a = 0; a < AX_COUNT; a++)
-			for (int j = 0; j < rig->n_coils; j++)
-				Bp[a * rig->n_coils + j] = m->B[a][j];
-		if (la_pinv_right(AX_COUNT, rig->n_coils, Bp, P) != 0)
-			return fail(err, errlen, "the coils cannot produce a wrench on every axis");
 	}
 	return 0;
 }
@@ -162,16 +139,6 @@ void model_wrench(const struct lin_model *m, const double q[AX_COUNT], const dou
 			w[a] += m->B[a][j] * current_a[j] - scale * kq;
 		}
 	}
-}
-
-void model_accel(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
-		 const double current_a[], double a_out[AX_COUNT])
-{
-	double w[AX_COUNT];
-
-	model_wrench(m, q, v, current_a, w);
-	for (int a = 0; a < AX_COUNT; a++)
-		a_out[a] = w[a] / m->inertia[a];
 }
 
 double model_axis_rate(const struct lin_model *m, int axis)

@@ -111,7 +111,7 @@ int params_load(const struct param_table *table, void *obj, const struct param_s
 			}
 			v = d->def;
 		} else if (rc != 0) {
-			snprintf(err, errlen, "%s: not a number (note: YAML 1.1 reads 1e5 as text; write 1.0e+5)", d->key);
+			snprintf(err, errlen, "%s: not a number", d->key);
 			return MAGLEV_EINVAL;
 		}
 		if (!isfinite(v)) {

@@ -2,7 +2,6 @@
 #include "maglev/rig.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,17 +16,7 @@ const char *rig_kind_name(enum rig_coil_kind kind)
 	return (kind >= 0 && kind < RIG_KIND_COUNT) ? kind_names[kind] : "unknown";
 }
 
-static int fail(char *err, size_t errlen, const char *fmt, ...)
-{
-	va_list ap;
-
-	if (err && errlen) {
-		va_start(ap, fmt);
-		vsnprintf(err, errlen, fmt, ap);
-		va_end(ap);
-	}
-	return MAGLEV_EINVAL;
-}
+#define fail(err, errlen, ...) maglev_errf(err, errlen, MAGLEV_EINVAL, __VA_ARGS__)
 
 static bool finite3(const double v[3])
 {
@@ -144,6 +133,16 @@ static int check_body(const struct rig_body *b, char *err, size_t errlen)
 		}
 	if (la_solve_spd(3, I, one, x) != 0)
 		return fail(err, errlen, "maglev_platform: inertia is not positive definite");
+	/* The paper's model takes the platform frame as principal axes through the centre of
+	 * mass; a URDF that says otherwise would be silently misread, so it is refused. */
+	double tr = I[0] + I[4] + I[8];
+	if (fabs(I[1]) + fabs(I[2]) + fabs(I[5]) > 1e-9 * tr)
+		return fail(err, errlen,
+			    "maglev_platform: products of inertia must be zero (principal axes "
+			    "along the platform frame)");
+	if (la_norm3(b->com_m) > 1e-9)
+		return fail(err, errlen,
+			    "maglev_platform: the centre of mass must be the link origin");
 	return 0;
 }
 
@@ -249,20 +248,14 @@ static int check_observable(const struct rig *rig, char *err, size_t errlen)
 {
 	double H[MAGLEV_MAX_SENSORS * AX_COUNT];
 	double N[AX_COUNT * AX_COUNT], b[AX_COUNT] = {1, 1, 1, 1, 1, 1}, x[AX_COUNT];
-	const double h = 1e-7;
 
 	if (rig->n_sensors < AX_COUNT)
 		return fail(err, errlen, "%d gap sensors: at least %d are needed", rig->n_sensors,
 			    AX_COUNT);
-	for (int s = 0; s < rig->n_sensors; s++)
-		for (int a = 0; a < AX_COUNT; a++) {
-			double p[AX_COUNT] = {0}, m[AX_COUNT] = {0};
-			p[a] = h;
-			m[a] = -h;
-			H[s * AX_COUNT + a] = (rig_sensor_gap_m(&rig->sensor[s], p) -
-					       rig_sensor_gap_m(&rig->sensor[s], m)) /
-					      (2 * h);
-		}
+	for (int s = 0; s < rig->n_sensors; s++) {
+		double zero[AX_COUNT] = {0};
+		rig_sensor_jacobian(&rig->sensor[s], zero, &H[s * AX_COUNT]);
+	}
 	/* Gram matrix of the unit-normalised columns: its inverse stays moderate only if no
 	 * combination of axes leaves every gap unchanged. */
 	for (int a = 0; a < AX_COUNT; a++) {
@@ -378,4 +371,18 @@ double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT])
 	if (fabs(denom) < 1e-9)
 		return NAN;
 	return la_dot3(d, n_w) / denom;
+}
+
+void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT],
+			 double row[AX_COUNT])
+{
+	const double h = 1e-7; /* m or rad: ~1e-9 relative error for 1e-3 gaps */
+	double g0 = rig_sensor_gap_m(s, pose);
+
+	for (int a = 0; a < AX_COUNT; a++) {
+		double p[AX_COUNT];
+		memcpy(p, pose, sizeof(p));
+		p[a] += h;
+		row[a] = (rig_sensor_gap_m(s, p) - g0) / h;
+	}
 }

@@ -7,10 +7,44 @@
 #include "maglev/loop.h"
 #include "testlib.h"
 
+/* A backend wrapped around the simulated rig that can fail reads and hide sensors. */
+struct hw_fault {
+	struct hw hw;
+	struct hw_sim *sim;
+	bool fail_reads;
+	uint32_t hide_mask; /* readings reported invalid */
+};
+
+static int fault_read(struct hw *hw, struct hw_sample *out)
+{
+	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
+	int rc = hw_read(&f->sim->hw, out);
+
+	out->gap_valid_mask &= ~f->hide_mask;
+	return f->fail_reads ? MAGLEV_EIO : rc;
+}
+
+static int fault_write(struct hw *hw, const struct hw_command *cmd)
+{
+	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
+
+	return hw_write(&f->sim->hw, cmd);
+}
+
+static void fault_stop(struct hw *hw)
+{
+	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
+
+	hw_safe_stop(&f->sim->hw);
+}
+
+static const struct hw_ops fault_ops = {"fault", fault_read, fault_write, fault_stop, fault_stop};
+
 struct bench {
 	struct rig rig;
 	struct lin_model lin;
 	struct hw_sim sim;
+	struct hw_fault fault;
 	struct maglev_loop *loop;
 	struct ctl_command cmd;
 	struct maglev_snapshot snap;
@@ -37,7 +71,9 @@ static void bench_open(double stiffness_scale, double force_scale)
 	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
 	CHECK(hw_sim_open(&B.sim, &B.rig, &simcfg, 1.0 / B.rate_hz, err, sizeof(err)) == 0);
 	lc.rate_hz = B.rate_hz;
-	parts.hw = &B.sim.hw;
+	hw_init(&B.fault.hw, &fault_ops, B.rig.n_coils, B.lin.limit_a);
+	B.fault.sim = &B.sim;
+	parts.hw = &B.fault.hw;
 	parts.sim = &B.sim;
 	parts.rig = &B.rig;
 	parts.lin = &B.lin;
@@ -100,7 +136,8 @@ static void levitate(void)
 TEST(lifts_off_and_holds_the_nominal_pose)
 {
 	bench_open(1.0, 1.0);
-	CHECK(B.snap.mode == CTL_IDLE || B.snap.cycle == 0);
+	CHECK(loop_snapshot(B.loop, &B.snap));
+	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(truth(AX_Z) < -1.4e-3); /* resting on the pads */
 	levitate();
 	CHECK(B.snap.mode == CTL_HOLD);
@@ -182,7 +219,7 @@ TEST(lands_gently_and_switches_off)
 {
 	double q[AX_COUNT], v[AX_COUNT], v_touch = 0.0;
 	bool touched = false;
-	double land_z = model_landed_z_m(&B.rig);
+	double land_z;
 
 	bench_open(1.0, 1.0);
 	land_z = model_landed_z_m(&B.rig);
@@ -198,7 +235,7 @@ TEST(lands_gently_and_switches_off)
 	}
 	CHECK(loop_snapshot(B.loop, &B.snap));
 	CHECK(touched);
-	CHECK(fabs(v_touch) < 5e-3);
+	CHECK(fabs(v_touch) < 1e-3); /* the limit is 5 mm/s; the descent peaks at 2 mm/s */
 	printf("touchdown speed %.3g m/s\n", fabs(v_touch));
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(B.snap.current_max_abs_a == 0.0);
@@ -224,6 +261,132 @@ TEST(holds_with_plant_off_by_20_percent)
 	}
 }
 
+/* The largest jump of the reference between two cycles while a goal preempts a move. */
+TEST(a_new_goal_preempts_without_a_jump)
+{
+	double g1[AX_COUNT] = {0.8e-3, 0, 0, 0, 0, 0}, g2[AX_COUNT] = {-0.5e-3, 0, 0, 0, 0, 0};
+	double prev = 0.0, max_step = 0.0, max_v = 0.0;
+
+	bench_open(1.0, 1.0);
+	levitate();
+	goal(g1);
+	for (int k = 0; k < 1500; k++) {
+		if (k == 60)
+			goal(g2); /* mid-move, at speed */
+		loop_cycle(B.loop);
+		CHECK(loop_snapshot(B.loop, &B.snap));
+		double step = fabs(B.snap.ref[AX_X] - prev);
+		if (k > 0 && step > max_step)
+			max_step = step;
+		if (fabs(B.snap.vel[AX_X]) > max_v)
+			max_v = fabs(B.snap.vel[AX_X]);
+		prev = B.snap.ref[AX_X];
+	}
+	printf("largest reference step %.3g m, peak speed %.3g m/s\n", max_step, max_v);
+	/* at most the speed limit times one period: no jump at the preemption */
+	CHECK(max_step <= 0.01 * 1e-3 * 1.01);
+	CHECK(max_v > 1e-3); /* it was moving fast when preempted */
+	CHECK_NEAR(truth(AX_X), -0.5e-3, 5e-6);
+	bench_close();
+}
+
+TEST(losing_the_pose_ramps_the_coils_out_onto_the_pads)
+{
+	bench_open(1.0, 1.0);
+	levitate();
+	B.fault.hide_mask = 0x07; /* three sensors: five readings cannot determine six axes */
+	run_s(0.05);
+	CHECK(B.snap.faults & CTL_FAULT_SENSOR);
+	CHECK(B.snap.mode == CTL_LANDING);
+	B.fault.hide_mask = 0; /* readings return: the ramp-out still finishes */
+	run_s(1.0);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(B.snap.current_max_abs_a == 0.0);
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	CHECK(B.max_current_ratio <= 1.0);
+	/* latched: no lift-off until reset */
+	request(CTL_REQ_LEVITATE);
+	run_s(0.5);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(B.snap.requests_refused == 1);
+	request(CTL_REQ_RESET);
+	run_s(0.01);
+	CHECK(B.snap.faults == 0);
+	levitate();
+	CHECK(B.snap.mode == CTL_HOLD);
+	bench_close();
+}
+
+TEST(one_lost_sensor_is_tolerated)
+{
+	bench_open(1.0, 1.0);
+	levitate();
+	B.fault.hide_mask = 0x10; /* one of the two X sensors */
+	double g[AX_COUNT] = {0.3e-3, 0, 0, 0, 0, 0};
+	goal(g);
+	run_s(1.0);
+	CHECK(B.snap.mode == CTL_HOLD);
+	CHECK(B.snap.faults == 0);
+	CHECK(B.snap.est_used_mask == 0xEF);
+	CHECK_NEAR(truth(AX_X), 0.3e-3, 5e-6);
+	bench_close();
+}
+
+TEST(estop_lands_and_reset_allows_a_new_lift_off)
+{
+	bench_open(1.0, 1.0);
+	levitate();
+	request(CTL_REQ_ESTOP);
+	run_s(2.0);
+	CHECK(B.snap.faults == CTL_FAULT_ESTOP);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	request(CTL_REQ_RESET);
+	run_s(0.01);
+	levitate();
+	CHECK(B.snap.mode == CTL_HOLD);
+	CHECK(B.snap.faults == 0);
+	bench_close();
+}
+
+TEST(an_estop_during_lift_off_ramps_out_from_where_it_was)
+{
+	double max_ratio_after = 0.0;
+
+	bench_open(1.0, 1.0);
+	request(CTL_REQ_LEVITATE);
+	run_s(0.1); /* in the current ramp */
+	CHECK(B.snap.mode == CTL_LIFTOFF);
+	double i_at_estop = B.snap.current_max_abs_a;
+	request(CTL_REQ_ESTOP);
+	for (int k = 0; k < 2000; k++) {
+		loop_cycle(B.loop);
+		CHECK(loop_snapshot(B.loop, &B.snap));
+		if (B.snap.current_max_abs_a > max_ratio_after)
+			max_ratio_after = B.snap.current_max_abs_a;
+	}
+	CHECK(B.snap.mode == CTL_IDLE);
+	/* the currents never came back to full strength on the way out */
+	CHECK(max_ratio_after < i_at_estop + 0.3);
+	CHECK(max_ratio_after < 0.9);
+	bench_close();
+}
+
+TEST(a_backend_failure_latches_a_fault_and_lands)
+{
+	bench_open(1.0, 1.0);
+	levitate();
+	B.fault.fail_reads = true;
+	run_s(0.01);
+	CHECK(B.snap.faults & CTL_FAULT_BACKEND);
+	CHECK(B.snap.mode == CTL_LANDING);
+	B.fault.fail_reads = false;
+	run_s(2.0);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	bench_close();
+}
+
 static const struct test_case cases[] = {
 	{"lifts_off_and_holds_the_nominal_pose", test_lifts_off_and_holds_the_nominal_pose},
 	{"stabilises_the_unstable_theta_mode", test_stabilises_the_unstable_theta_mode},
@@ -233,5 +396,15 @@ static const struct test_case cases[] = {
 	{"currents_never_exceed_limits", test_currents_never_exceed_limits},
 	{"lands_gently_and_switches_off", test_lands_gently_and_switches_off},
 	{"holds_with_plant_off_by_20_percent", test_holds_with_plant_off_by_20_percent},
+	{"a_new_goal_preempts_without_a_jump", test_a_new_goal_preempts_without_a_jump},
+	{"losing_the_pose_ramps_the_coils_out_onto_the_pads",
+	 test_losing_the_pose_ramps_the_coils_out_onto_the_pads},
+	{"one_lost_sensor_is_tolerated", test_one_lost_sensor_is_tolerated},
+	{"estop_lands_and_reset_allows_a_new_lift_off",
+	 test_estop_lands_and_reset_allows_a_new_lift_off},
+	{"an_estop_during_lift_off_ramps_out_from_where_it_was",
+	 test_an_estop_during_lift_off_ramps_out_from_where_it_was},
+	{"a_backend_failure_latches_a_fault_and_lands",
+	 test_a_backend_failure_latches_a_fault_and_lands},
 };
 TEST_MAIN(cases)

@@ -13,6 +13,43 @@ static struct rig rig;
 static struct lin_model lin;
 static struct hw_sim sim;
 
+/* Allocation counters: the test is linked with -Wl,--wrap=malloc (and calloc, realloc,
+ * free), so every call from the core's objects comes through here. */
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t n, size_t m);
+void *__real_realloc(void *p, size_t n);
+void __real_free(void *p);
+void *__wrap_malloc(size_t n);
+void *__wrap_calloc(size_t n, size_t m);
+void *__wrap_realloc(void *p, size_t n);
+void __wrap_free(void *p);
+static bool counting;
+static long allocations;
+
+void *__wrap_malloc(size_t n)
+{
+	allocations += counting;
+	return __real_malloc(n);
+}
+
+void *__wrap_calloc(size_t n, size_t m)
+{
+	allocations += counting;
+	return __real_calloc(n, m);
+}
+
+void *__wrap_realloc(void *p, size_t n)
+{
+	allocations += counting;
+	return __real_realloc(p, n);
+}
+
+void __wrap_free(void *p)
+{
+	allocations += counting && p;
+	__real_free(p);
+}
+
 static double now_s(void)
 {
 	struct timespec ts;
@@ -106,8 +143,57 @@ TEST(bad_loop_rates_are_refused)
 	CHECK(strstr(err, "bandwidth") != NULL);
 }
 
+/* No allocation or release in the cycle: lift-off, hold, goals, a preemption, a bad goal,
+ * an e-stop and the landing, 6000 cycles in all, with every allocation counted. */
+TEST(the_cycle_never_allocates)
+{
+	struct ctl_config ctl;
+	struct sim_config sc;
+	struct loop_config lc = {0};
+	struct loop_parts parts;
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	double rate;
+	char err[256];
+
+	test_load_rig(&rig);
+	test_load_ctl(&ctl, &rate);
+	test_load_sim(&sc);
+	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
+	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
+	lc.rate_hz = rate;
+	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl};
+	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	counting = true;
+	for (int k = 0; k < 6000; k++) {
+		if (k == 0 || k == 4000) {
+			cmd.request_seq++;
+			cmd.request = k == 0 ? CTL_REQ_LEVITATE : CTL_REQ_ESTOP;
+			loop_post(lp, &cmd);
+		}
+		if (k == 1500 || k == 1550 || k == 2500) {
+			cmd.goal_seq++;
+			cmd.goal[AX_X] = k == 1500 ? 0.8e-3 : k == 1550 ? -0.5e-3 : NAN;
+			loop_post(lp, &cmd);
+		}
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s));
+	}
+	counting = false;
+	CHECK(allocations == 0);
+	CHECK(s.goals_accepted == 2 && s.goals_rejected == 1);
+	CHECK(s.mode == CTL_IDLE && s.faults == CTL_FAULT_ESTOP);
+	/* the counter works: allocations outside the cycle are seen */
+	counting = true;
+	loop_destroy(lp);
+	counting = false;
+	CHECK(allocations == 1);
+}
+
 static const struct test_case cases[] = {
 	{"thread_levitates_lands_and_stops", test_thread_levitates_lands_and_stops},
 	{"bad_loop_rates_are_refused", test_bad_loop_rates_are_refused},
+	{"the_cycle_never_allocates", test_the_cycle_never_allocates},
 };
 TEST_MAIN(cases)

@@ -50,39 +50,41 @@ TEST(stiffness_matches_eqs_48_53)
 				CHECK_NEAR(m.K[i][j], 0.0, 1e-12);
 }
 
+/* Every entry of the 6 x 14 wrench-per-ampere matrix, read off the right-hand sides of
+ * (48)-(53): each coil's coefficient on X, Y, Z, psi, phi, theta. */
 TEST(force_constants_match_eqs_48_53)
 {
+	const struct {
+		const char *coil;
+		double w[AX_COUNT];
+	} rhs[] = {
+		{"coil_centering_A", {0, -Kcai, 0, e * Kcai, 0, 0}},
+		{"coil_centering_Ap", {0, -Kcai, 0, -e * Kcai, 0, 0}},
+		{"coil_centering_B", {-Kcai, 0, 0, 0, -e * Kcai, 0}},
+		{"coil_centering_Bp", {-Kcai, 0, 0, 0, e * Kcai, 0}},
+		{"coil_centering_C", {0, Kcai, 0, -e * Kcai, 0, 0}},
+		{"coil_centering_Cp", {0, Kcai, 0, e * Kcai, 0, 0}},
+		{"coil_centering_D", {Kcai, 0, 0, 0, e * Kcai, 0}},
+		{"coil_centering_Dp", {Kcai, 0, 0, 0, -e * Kcai, 0}},
+		{"coil_stabilizing_E", {0, -Ksai, 0, 0, 0, b * Ksai}},
+		{"coil_stabilizing_F", {0, Ksai, 0, 0, 0, b * Ksai}},
+		{"coil_levitating_G", {0, 0, Klai, c * Klai, -c * Klai, 0}},
+		{"coil_levitating_H", {0, 0, Klai, -c * Klai, -c * Klai, 0}},
+		{"coil_levitating_I", {0, 0, Klai, -c * Klai, c * Klai, 0}},
+		{"coil_levitating_J", {0, 0, Klai, c * Klai, c * Klai, 0}},
+	};
+
 	setup();
-	/* (48) X: Kcai(-IB - IB' + ID + ID') */
-	CHECK_NEAR(m.B[AX_X][coil("coil_centering_B")], -Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_X][coil("coil_centering_Bp")], -Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_X][coil("coil_centering_D")], Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_X][coil("coil_centering_A")], 0.0, 1e-12);
-	/* (49) Y: Kcai(-IA - IA' + IC + IC') + Ksai(-IE + IF) */
-	CHECK_NEAR(m.B[AX_Y][coil("coil_centering_A")], -Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_Y][coil("coil_centering_Cp")], Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_Y][coil("coil_stabilizing_E")], -Ksai, 1e-12);
-	CHECK_NEAR(m.B[AX_Y][coil("coil_stabilizing_F")], Ksai, 1e-12);
-	/* (50) Z: Klai(IG + IH + II + IJ) */
-	CHECK_NEAR(m.B[AX_Z][coil("coil_levitating_G")], Klai, 1e-12);
-	CHECK_NEAR(m.B[AX_Z][coil("coil_levitating_I")], Klai, 1e-12);
-	CHECK_NEAR(m.B[AX_Z][coil("coil_centering_A")], 0.0, 1e-12);
-	/* (51) psi: e Kcai(IA - IA' - IC + IC') + c Klai(IG - IH - II + IJ) */
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_centering_A")], e * Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_centering_Ap")], -e * Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_centering_C")], -e * Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_levitating_G")], c * Klai, 1e-12);
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_levitating_H")], -c * Klai, 1e-12);
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_levitating_J")], c * Klai, 1e-12);
-	/* (52) phi: e Kcai(-IB + IB' + ID - ID') + c Klai(-IG - IH + II + IJ) */
-	CHECK_NEAR(m.B[AX_PHI][coil("coil_centering_B")], -e * Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_PHI][coil("coil_centering_Bp")], e * Kcai, 1e-12);
-	CHECK_NEAR(m.B[AX_PHI][coil("coil_levitating_G")], -c * Klai, 1e-12);
-	CHECK_NEAR(m.B[AX_PHI][coil("coil_levitating_I")], c * Klai, 1e-12);
-	/* (53) theta: b Ksai(IE + IF) */
-	CHECK_NEAR(m.B[AX_THETA][coil("coil_stabilizing_E")], b * Ksai, 1e-12);
-	CHECK_NEAR(m.B[AX_THETA][coil("coil_stabilizing_F")], b * Ksai, 1e-12);
-	CHECK_NEAR(m.B[AX_THETA][coil("coil_centering_A")], 0.0, 1e-12);
+	CHECK(rig.n_coils == (int)(sizeof(rhs) / sizeof(rhs[0])));
+	for (size_t k = 0; k < sizeof(rhs) / sizeof(rhs[0]); k++) {
+		int j = coil(rhs[k].coil);
+		for (int ax = 0; ax < AX_COUNT; ax++)
+			CHECK_NEAR(m.B[ax][j], rhs[k].w[ax], 1e-12);
+	}
+	/* the printed (57): psi'' + 400 psi = 68.1 (I_G - I_H - I_I + I_J) per ampere */
+	CHECK_NEAR(m.B[AX_PSI][coil("coil_levitating_G")] / m.inertia[AX_PSI], 68.1, 0.1);
+	/* (59): 17.7 (I_E + I_F) */
+	CHECK_NEAR(m.B[AX_THETA][coil("coil_stabilizing_E")] / m.inertia[AX_THETA], 17.7, 0.05);
 }
 
 TEST(only_theta_is_unstable_and_rates_match_the_paper)
@@ -105,8 +107,6 @@ TEST(only_theta_is_unstable_and_rates_match_the_paper)
 	CHECK(fabs(m.K[AX_X][AX_X] / m.inertia[AX_X] / 118.2 - 1.0) < 0.05);
 	CHECK(fabs(m.K[AX_PSI][AX_PSI] / m.inertia[AX_PSI] / 400.0 - 1.0) < 0.05);
 	CHECK(fabs(-m.K[AX_THETA][AX_THETA] / m.inertia[AX_THETA] / 936.7 - 1.0) < 0.05);
-	/* the right-hand side of (57) is c Klai / Ix = 68.1 per ampere */
-	CHECK_NEAR(m.B[AX_PSI][coil("coil_levitating_G")] / m.inertia[AX_PSI], 68.1, 0.1);
 }
 
 TEST(bias_currents_carry_the_weight)

@@ -70,6 +70,15 @@ TEST(preemption_is_continuous)
 	traj_sample(&tr, tc + tr.duration_s, p2, v2, a2);
 	for (int k = 0; k < AX_COUNT; k++)
 		CHECK_NEAR(p2[k], g2[k], 1e-15);
+	/* the braking never runs past the old goal, and the limits hold throughout */
+	for (double t = tc; t <= tc + tr.duration_s; t += 1e-4) {
+		traj_sample(&tr, t, p2, v2, a2);
+		CHECK(p2[AX_X] <= g1[AX_X] + 1e-12);
+		for (int k = 0; k < AX_COUNT; k++) {
+			CHECK(fabs(v2[k]) <= l.speed[k] * 1.01);
+			CHECK(fabs(a2[k]) <= l.accel[k] * 1.01);
+		}
+	}
 }
 
 static const struct test_case cases[] = {
