@@ -1,18 +1,22 @@
 #!/usr/bin/env python3
 """Count test results honestly from the runners' own XML and print one summary line.
 
-  count_results.py [--expect-rostests N] RESULTS_DIR
+  count_results.py --suites "unit-gcc ... rostest run-smoke" --rostest-dir test/ros RESULTS_DIR
 
-RESULTS_DIR/*.xml are CTest JUnit files (one per suite: unit-gcc, unit-asan-ubsan, ...);
-RESULTS_DIR/rostest/ holds catkin's rostest-*.xml (one wrapper case per .test file) and
-rosunit-*.xml (the test cases the test nodes ran). Each test case counts once; a .test
-whose wrapper failed without a failing case (a launch error, a crash, a timeout) counts as
-one failure, and so does an expected .test without a result file. The last line printed
-is "N passed, N failed" (", N skipped" when any were skipped). Exit status 1 on failure.
+RESULTS_DIR/<suite>.xml are JUnit files (CTest's --output-junit, or one written by the
+`maglev` script for a stage that could not build or run); RESULTS_DIR/rostest/ holds
+catkin's rostest-*.xml (one wrapper case per .test file) and rosunit-<test-name>.xml (the
+cases the test node ran). Every case counts once. These count as failures, never as
+skips: a case CTest did not run ("Not Run", e.g. a missing executable), an expected suite
+without a results file, a .test file without results, a rostest whose wrapper failed
+without a failing case (launch error, crash, time limit), a test node that ran no case.
+The last line printed is "N passed, N failed" (", N skipped" when a test skipped itself).
+Exit status 1 when anything failed or nothing passed.
 """
 import argparse
 import glob
 import os
+import re
 import sys
 import xml.etree.ElementTree as ET
 
@@ -23,62 +27,96 @@ def cases(path):
     names = []
     try:
         root = ET.parse(path).getroot()
-    except ET.ParseError as e:
+    except (ET.ParseError, OSError) as e:
         return 0, 1, 0, ["%s: unreadable (%s)" % (os.path.basename(path), e)]
     for tc in root.iter("testcase"):
-        name = "%s.%s" % (tc.get("classname", ""), tc.get("name", ""))
+        name = tc.get("name", "")
+        if tc.get("classname") and tc.get("classname") != name:
+            name = "%s.%s" % (tc.get("classname"), name)
         status = tc.get("status", "run")
+        skipped = tc.find("skipped")
         if tc.find("failure") is not None or tc.find("error") is not None or status == "fail":
             f += 1
             names.append(name)
-        elif tc.find("skipped") is not None or status in ("notrun", "disabled"):
+        elif skipped is not None and status == "notrun" and \
+                "skip" not in (skipped.get("message", "") + (skipped.text or "")).lower():
+            f += 1  # CTest "Not Run": could not be executed
+            names.append(name + " (not run)")
+        elif skipped is not None or status in ("notrun", "disabled"):
             s += 1
         else:
             p += 1
     return p, f, s, names
 
 
+def test_names(rostest_dir):
+    """{file stem: test-name} of every .test file."""
+    out = {}
+    for path in sorted(glob.glob(os.path.join(rostest_dir, "*.test"))):
+        with open(path) as fh:
+            m = re.search(r'<test\b[^>]*\btest-name="([^"]+)"', fh.read())
+        out[os.path.splitext(os.path.basename(path))[0]] = m.group(1) if m else None
+    return out
+
+
+def rostests(rdir, rostest_dir):
+    p = f = s = 0
+    failed = []
+    for stem, name in test_names(rostest_dir).items():
+        wrapper = glob.glob(os.path.join(rdir, "rostest-*%s.xml" % stem))
+        unit = os.path.join(rdir, "rosunit-%s.xml" % name) if name else None
+        if not name:
+            f, failed = f + 1, failed + ["%s.test has no <test test-name=...>" % stem]
+            continue
+        if not wrapper:
+            f, failed = f + 1, failed + ["%s: no result (rostest did not run it)" % stem]
+            continue
+        up = uf = us = 0
+        names = []
+        if os.path.exists(unit):
+            up, uf, us, names = cases(unit)
+            if up + uf + us == 0:
+                uf, names = 1, ["%s: the test node ran no test case" % name]
+        _, wf, _, _ = cases(wrapper[0])
+        if wf and not uf:
+            uf, names = uf + 1, names + ["%s: did not run to completion (launch error, crash "
+                                         "or time limit)" % name]
+        if not os.path.exists(unit) and not wf:
+            uf, names = 1, ["%s: wrote no test results" % name]
+        p, f, s = p + up, f + uf, s + us
+        failed += names
+    return p, f, s, failed
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("results")
-    ap.add_argument("--expect-rostests", type=int, default=0)
+    ap.add_argument("--suites", default="", help="suites that must have results")
+    ap.add_argument("--rostest-dir", default="", help="the package's .test files")
     a = ap.parse_args()
-    total_p = total_f = total_s = 0
+    tp = tf = ts = 0
     failed = []
+    suites = a.suites.split()
     for path in sorted(glob.glob(os.path.join(a.results, "*.xml"))):
-        p, f, s, names = cases(path)
-        suite = os.path.splitext(os.path.basename(path))[0]
+        name = os.path.splitext(os.path.basename(path))[0]
+        if name not in suites:
+            suites.append(name)
+    for suite in suites:
+        if suite == "rostest":
+            p, f, s, names = rostests(os.path.join(a.results, "rostest"), a.rostest_dir)
+        else:
+            path = os.path.join(a.results, suite + ".xml")
+            if os.path.exists(path):
+                p, f, s, names = cases(path)
+            else:
+                p, f, s, names = 0, 1, 0, ["no results"]
         print("%-18s %4d passed, %d failed%s" % (suite, p, f, ", %d skipped" % s if s else ""))
-        total_p, total_f, total_s = total_p + p, total_f + f, total_s + s
+        tp, tf, ts = tp + p, tf + f, ts + s
         failed += ["%s: %s" % (suite, n) for n in names]
-    rdir = os.path.join(a.results, "rostest")
-    wrappers = sorted(glob.glob(os.path.join(rdir, "rostest-*.xml")))
-    rp = rf = rs = 0
-    for w in wrappers:
-        test = os.path.basename(w)[len("rostest-"):-4]
-        unit = glob.glob(os.path.join(rdir, "rosunit-%s.xml" % test.split("_ros_")[-1]))
-        up = uf = us = 0
-        names = []
-        for u in unit:
-            up, uf, us, names = cases(u)
-        wp, wf, _, _ = cases(w)
-        if wf and not uf:
-            uf, names = 1, ["%s did not run to completion (launch error or crash)" % test]
-        if not unit and not wf:
-            uf, names = 1, ["%s wrote no test results" % test]
-        rp, rf, rs = rp + up, rf + uf, rs + us
-        failed += ["rostest: %s" % n for n in names]
-    missing = a.expect_rostests - len(wrappers)
-    if missing > 0:
-        rf += missing
-        failed.append("rostest: %d .test files produced no result" % missing)
-    if a.expect_rostests or wrappers:
-        print("%-18s %4d passed, %d failed%s" % ("rostest", rp, rf, ", %d skipped" % rs if rs else ""))
-    total_p, total_f, total_s = total_p + rp, total_f + rf, total_s + rs
     for n in failed:
         print("FAILED: %s" % n)
-    print("%d passed, %d failed%s" % (total_p, total_f, ", %d skipped" % total_s if total_s else ""))
-    return 1 if total_f or total_p == 0 else 0
+    print("%d passed, %d failed%s" % (tp, tf, ", %d skipped" % ts if ts else ""))
+    return 1 if tf or tp == 0 else 0
 
 
 if __name__ == "__main__":

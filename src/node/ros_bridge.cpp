@@ -209,7 +209,7 @@ bool Bench::start()
 	loop_realtime(loop_, &rt, &locked);
 	if (!rt && loop_cfg_.rt_priority > 0.0)
 		ROS_WARN("real-time scheduling (SCHED_FIFO %.0f) was not granted: the loop runs "
-			 "with normal priority (see docs/user-guide.md)",
+			 "with normal priority (see README.md, Real-time)",
 			 loop_cfg_.rt_priority);
 	if (!locked && loop_cfg_.lock_memory != 0.0)
 		ROS_WARN("mlockall failed: the loop's memory may be paged out");
@@ -296,15 +296,14 @@ std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
 	q[AX_Y] = goal.pose.position.y;
 	q[AX_Z] = goal.pose.position.z;
 	la_quat_to_angles(quat, &q[AX_PSI], &q[AX_PHI], &q[AX_THETA]);
-	for (int a = 0; a < AX_COUNT; a++) {
-		bool trans = a < 3;
+	int bad = ctl_goal_check(&ctl_cfg_, q); // the core's own check, named here
+	if (bad >= 0) {
+		bool trans = bad < 3;
 		double lim = trans ? ctl_cfg_.workspace_trans_m : ctl_cfg_.workspace_rot_rad;
-		if (!std::isfinite(q[a]) || std::fabs(q[a]) > lim) {
-			double k = trans ? 1e3 : 180.0 / MAGLEV_PI;
-			return std::string("outside the workspace: ") + maglev_axis_name(a) + " = " +
-			       fmt(trans ? "%.4g mm (limit +-%.4g mm)" : "%.4g deg (limit +-%.4g deg)",
-				   q[a] * k, lim * k);
-		}
+		double k = trans ? 1e3 : 180.0 / MAGLEV_PI;
+		return std::string("outside the workspace: ") + maglev_axis_name(bad) + " = " +
+		       fmt(trans ? "%.4g mm (limit +-%.4g mm)" : "%.4g deg (limit +-%.4g deg)",
+			   q[bad] * k, lim * k);
 	}
 	std::lock_guard<std::mutex> lock(cmd_mutex_);
 	cmd_.goal_seq++;

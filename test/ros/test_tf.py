@@ -10,6 +10,8 @@ import rostest
 import tf2_ros
 from tf2_msgs.msg import TFMessage
 
+# rostest starts this node together with the bench's nodes; its import is the closest
+# mark of "launch" this process has (it is later than the launch, so the test is strict).
 START = time.monotonic()
 
 
@@ -18,7 +20,7 @@ class TfTest(unittest.TestCase):
         self.buf = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buf)
 
-    def test_platform_tf_within_5_s_of_launch(self):
+    def test_1_platform_tf_within_5_s_of_launch(self):
         ok = False
         while time.monotonic() - START < 5.0:
             if self.buf.can_transform("maglev_base", "maglev_platform", rospy.Time(0)):
@@ -27,7 +29,7 @@ class TfTest(unittest.TestCase):
             time.sleep(0.01)
         self.assertTrue(ok, "no maglev_base -> maglev_platform within 5 s of launch")
 
-    def test_fixed_frames_from_robot_state_publisher(self):
+    def test_2_fixed_frames_from_robot_state_publisher(self):
         for frame, parent in (("coil_levitating_G", "maglev_base"),
                               ("gap_sensor_5", "maglev_base"),
                               ("magnet_centering_A", "maglev_platform"),
@@ -38,7 +40,7 @@ class TfTest(unittest.TestCase):
         t = self.buf.lookup_transform("maglev_base", "coil_levitating_G", rospy.Time(0))
         self.assertAlmostEqual(t.transform.translation.z, 0.015, places=9)
 
-    def test_rate_and_unique_stamps(self):
+    def test_3_rate_and_unique_stamps(self):
         stamps = []
 
         def cb(msg):
