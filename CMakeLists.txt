@@ -74,8 +74,9 @@ target_link_libraries(maglev_bench_cycle PRIVATE maglev_urdf maglev_core)
 set_target_properties(maglev_bench_cycle PROPERTIES LINKER_LANGUAGE CXX)
 
 # ---- C unit tests (CTest); each TEST(name) in a file is one CTest test --------------
+# (the catkin build of the node leaves them to the core builds of ./maglev test)
 include(CTest)
-if(BUILD_TESTING)
+if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
   foreach(t model integrator estimator traj controller mailbox loop rig params)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
@@ -116,13 +117,14 @@ endif()
 
 # ---- the ROS 1 node (catkin) ---------------------------------------------------------
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs geometry_msgs message_generation tf2 tf2_ros tf2_geometry_msgs)
+  roscpp std_msgs std_srvs geometry_msgs message_generation tf2 tf2_ros tf2_geometry_msgs)
 
 add_message_files(FILES MaglevState.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
-  CATKIN_DEPENDS roscpp std_msgs geometry_msgs message_runtime tf2 tf2_ros tf2_geometry_msgs)
+  CATKIN_DEPENDS roscpp std_msgs std_srvs geometry_msgs message_runtime tf2 tf2_ros
+  tf2_geometry_msgs)
 
 add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
@@ -133,10 +135,17 @@ add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPO
 install(TARGETS maglev_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch urdf config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
+# rostest is a test dependency: without it the bench still builds (./maglev run installs
+# only what it needs), and ./maglev test counts every .test file without a result as failed.
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
+  find_package(rostest QUIET)
+endif()
+if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_tf.test)
   add_rostest(test/ros/bench_goal.test)
   add_rostest(test/ros/bench_bad_goals.test)
   add_rostest(test/ros/bench_state_rate.test)
+  add_rostest(test/ros/bench_services.test)
+elseif(CATKIN_ENABLE_TESTING)
+  message(STATUS "rostest is not installed: the rostests are not built")
 endif()

@@ -35,6 +35,7 @@ uint32 gap_valid_mask          # bit k: reading k is valid and used
 
 uint64 goals_accepted          # by the node and the core
 uint64 goals_rejected          # with the reason in a ROS warning
+uint64 requests_refused        # levitate/land requests the loop could not act on
 float64 loop_rate_hz           # measured over the last second
 uint64 loop_overruns           # deadlines missed since start
 float64 loop_wake_latency_max_s

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
@@ -69,6 +68,20 @@ geometry_msgs::Pose to_pose(const double q[AX_COUNT])
 	p.orientation.z = quat[2];
 	p.orientation.w = quat[3];
 	return p;
+}
+
+std::string fault_names(uint32_t f)
+{
+	std::string s;
+	if (f & CTL_FAULT_SENSOR)
+		s += " sensor";
+	if (f & CTL_FAULT_BACKEND)
+		s += " backend";
+	if (f & CTL_FAULT_ESTOP)
+		s += " estop";
+	if (f & CTL_FAULT_TRACKING)
+		s += " tracking";
+	return s.empty() ? "none" : s.substr(1);
 }
 
 std::string fmt(const char *f, double a, double b)
@@ -201,6 +214,10 @@ bool Bench::start()
 	tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
 	state_pub_ = nh_.advertise<maglev_bench::MaglevState>("state", 10);
 	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
+	levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
+	land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
+	estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
+	reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
 	if (loop_start(loop_) != 0) {
 		error_ = "could not start the loop thread";
 		return false;
@@ -380,6 +397,7 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.gap_valid_mask = s.est_used_mask;
 	m.goals_accepted = s.goals_accepted;
 	m.goals_rejected = s.goals_rejected + node_goals_rejected_;
+	m.requests_refused = s.requests_refused;
 	m.loop_rate_hz = s.loop_rate_hz;
 	m.loop_overruns = s.overruns;
 	m.loop_wake_latency_max_s = s.wake_latency_max_s;
@@ -389,6 +407,111 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	state_pub_.publish(m);
 }
 
+template <typename Pred>
+bool Bench::request_and_wait(int req, Pred done, maglev_snapshot *s)
+{
+	request(req);
+	// the loop takes a request within a cycle or two; 0.5 s covers a loaded machine
+	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
+	while (ros::WallTime::now() < end) {
+		if (snapshot(s) && done(*s))
+			return true;
+		ros::WallDuration(0.002).sleep();
+	}
+	return false;
+}
+
+bool Bench::on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s)) {
+		res.message = "no state from the loop";
+		return true;
+	}
+	if (s.faults) {
+		res.message = "not lifting off: latched fault (" + fault_names(s.faults) +
+			      "); call reset first";
+	} else if (s.mode != CTL_IDLE) {
+		res.message = std::string("already up (mode ") + ctl_mode_name(s.mode) + ")";
+	} else if (request_and_wait(
+			   CTL_REQ_LEVITATE, [](const maglev_snapshot &x) { return x.mode != CTL_IDLE; },
+			   &s)) {
+		res.success = true;
+		res.message = "lifting off";
+	} else {
+		res.message = "the loop refused the lift-off (the pose may be unknown)";
+	}
+	return true;
+}
+
+bool Bench::on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s)) {
+		res.message = "no state from the loop";
+		return true;
+	}
+	if (s.mode == CTL_IDLE) {
+		res.success = true;
+		res.message = "already landed, coils off";
+	} else if (s.mode == CTL_LANDING) {
+		res.success = true;
+		res.message = "already landing";
+	} else if (request_and_wait(
+			   CTL_REQ_LAND,
+			   [](const maglev_snapshot &x) {
+				   return x.mode == CTL_LANDING || x.mode == CTL_IDLE;
+			   },
+			   &s)) {
+		res.success = true;
+		res.message = "landing";
+	} else {
+		res.message = "the loop did not start the landing";
+	}
+	return true;
+}
+
+bool Bench::on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
+{
+	maglev_snapshot s;
+	if (request_and_wait(
+		    CTL_REQ_ESTOP, [](const maglev_snapshot &x) { return x.faults & CTL_FAULT_ESTOP; },
+		    &s)) {
+		res.success = true;
+		res.message = s.mode == CTL_IDLE ? "e-stop latched; coils are off"
+						 : "e-stop latched; landing";
+	} else {
+		res.message = "the loop did not take the e-stop";
+	}
+	return true;
+}
+
+bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s)) {
+		res.message = "no state from the loop";
+		return true;
+	}
+	if (!s.faults) {
+		res.success = true;
+		res.message = "no latched fault";
+		return true;
+	}
+	std::string was = fault_names(s.faults);
+	request_and_wait(CTL_REQ_RESET, [](const maglev_snapshot &x) { return x.faults == 0; }, &s);
+	// a cause that persists latches again at once: look a few cycles later
+	ros::WallDuration(0.02).sleep();
+	snapshot(&s);
+	if (s.faults) {
+		res.message = "cleared " + was + ", but it latched again: " + fault_names(s.faults);
+	} else {
+		res.success = true;
+		res.message = "cleared: " + was;
+	}
+	return true;
+}
+
 void Bench::on_status_timer(const ros::WallTimerEvent &)
 {
 	maglev_snapshot s;
@@ -396,22 +519,11 @@ void Bench::on_status_timer(const ros::WallTimerEvent &)
 		return;
 	double et = std::sqrt(s.err[0] * s.err[0] + s.err[1] * s.err[1] + s.err[2] * s.err[2]);
 	double er = std::sqrt(s.err[3] * s.err[3] + s.err[4] * s.err[4] + s.err[5] * s.err[5]);
-	std::ostringstream faults;
-	if (!s.faults)
-		faults << "none";
-	if (s.faults & CTL_FAULT_SENSOR)
-		faults << "sensor ";
-	if (s.faults & CTL_FAULT_BACKEND)
-		faults << "backend ";
-	if (s.faults & CTL_FAULT_ESTOP)
-		faults << "estop ";
-	if (s.faults & CTL_FAULT_TRACKING)
-		faults << "tracking ";
 	std::printf("maglev t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
 		    "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s\n",
 		    s.t_s, ctl_mode_name(s.mode), et * 1e6, er * 1e6, s.pose[AX_Z] * 1e3,
 		    s.current_max_abs_a, s.loop_rate_hz, (unsigned long long)s.overruns,
-		    faults.str().c_str());
+		    fault_names(s.faults).c_str());
 	std::fflush(stdout);
 }
 

@@ -10,6 +10,7 @@
 
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
@@ -63,6 +64,12 @@ private:
 	void on_state_timer(const ros::WallTimerEvent &);
 	void on_status_timer(const ros::WallTimerEvent &);
 	bool snapshot(maglev_snapshot *out);
+	// Post a request and wait (bounded) until the loop's state satisfies done().
+	template <typename Pred> bool request_and_wait(int req, Pred done, maglev_snapshot *s);
+	bool on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
+	bool on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
+	bool on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
+	bool on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 
 	ros::NodeHandle nh_, pnh_;
 	NodeConfig cfg_;
@@ -83,6 +90,7 @@ private:
 	std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 	tf2_ros::TransformBroadcaster tf_broadcaster_;
 	ros::Subscriber goal_sub_;
+	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_;
 	ros::Time last_tf_stamp_;
