@@ -72,27 +72,35 @@ static bool wait_mode(struct maglev_loop *lp, int mode, double timeout_s,
 	return false;
 }
 
-TEST(thread_levitates_lands_and_stops)
+/* The package's rig on the simulated backend; the loop at rate_hz (0: the configured
+ * rate), with normal scheduling so the tests need no privileges. */
+static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t errlen)
 {
 	struct ctl_config ctl;
 	struct sim_config sc;
 	struct loop_config lc = {0};
 	struct loop_parts parts;
-	struct maglev_loop *lp;
-	struct ctl_command cmd = {0};
-	struct maglev_snapshot s;
 	double rate;
-	char err[256];
 
 	test_load_rig(&rig);
 	test_load_ctl(&ctl, &rate);
 	test_load_sim(&sc);
-	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
-	lc.rate_hz = rate;
-	lc.rt_priority = 0; /* normal scheduling: the test must not need privileges */
+	CHECK(model_paper_build(&rig, &lin, err, errlen) == 0);
+	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, errlen) == 0);
+	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
 	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl};
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	*lp = NULL;
+	return loop_create(lp, &parts, &lc, err, errlen);
+}
+
+TEST(thread_levitates_lands_and_stops)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_IDLE);
 	CHECK(loop_start(lp) == 0);
 	CHECK(loop_start(lp) == MAGLEV_EBUSY);
@@ -122,49 +130,27 @@ TEST(thread_levitates_lands_and_stops)
 
 TEST(bad_loop_rates_are_refused)
 {
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {0};
-	struct loop_parts parts;
 	struct maglev_loop *lp = NULL;
 	char err[256];
 
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, NULL);
-	test_load_sim(&sc);
-	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1e-3, err, sizeof(err)) == 0);
-	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl};
-	lc.rate_hz = 0.0;
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(make_loop(0.5, &lp, err, sizeof(err)) == MAGLEV_ERANGE);
 	CHECK(lp == NULL);
-	lc.rate_hz = 100.0; /* the 15 Hz bandwidth needs at least 300 Hz */
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == MAGLEV_ERANGE);
+	/* the 15 Hz bandwidth needs at least 300 Hz */
+	CHECK(make_loop(100.0, &lp, err, sizeof(err)) == MAGLEV_ERANGE);
 	CHECK(strstr(err, "bandwidth") != NULL);
+	CHECK(lp == NULL);
 }
 
 /* No allocation or release in the cycle: lift-off, hold, goals, a preemption, a bad goal,
  * an e-stop and the landing, 6000 cycles in all, with every allocation counted. */
 TEST(the_cycle_never_allocates)
 {
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {0};
-	struct loop_parts parts;
 	struct maglev_loop *lp;
 	struct ctl_command cmd = {0};
 	struct maglev_snapshot s;
-	double rate;
 	char err[256];
 
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
-	lc.rate_hz = rate;
-	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl};
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
 	counting = true;
 	for (int k = 0; k < 6000; k++) {
 		if (k == 0 || k == 4000) {
