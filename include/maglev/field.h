@@ -1,0 +1,72 @@
+/* field.h - magnetic field of the rig's air-core coils and the force and torque on its
+ * permanent magnets, from first principles (issue 3, first part).
+ *
+ * A coil is a thick solenoid: its field is the sum of exact circular-loop fields (complete
+ * elliptic integrals) over a Gauss-Legendre quadrature of the winding cross-section, with
+ * the turns spread uniformly over it. A magnet is a dipole, or a stack of thin dipole layers
+ * along its axis (the paper's method), with the moment Br V / mu0. The force on a dipole m
+ * is grad(m . B) = G m (G_ij = dB_i/dx_j, symmetric since curl B = 0) and its torque m x B.
+ * Coordinates of a coil are its own frame: z along the coil axis, origin at its centre.
+ * Everything is SI. The evaluation functions allocate nothing and may run in the cycle.
+ */
+#ifndef MAGLEV_FIELD_H
+#define MAGLEV_FIELD_H
+
+#include "maglev/common.h"
+
+#define FIELD_MU0 (4e-7 * MAGLEV_PI) /* T m / A (the paper's value) */
+#define FIELD_MAX_QUAD 32
+#define FIELD_MAX_LAYERS 32
+
+/* Complete elliptic integrals K(m) and E(m) of parameter m = k^2, 0 <= m < 1 (AGM). */
+void field_ellip_ke(double m, double *K, double *E);
+
+/* Field (T) of one circular loop of radius a_m carrying current_a, at (rho_m, z_m) in the
+ * loop's cylindrical coordinates (loop in the plane z = 0, centred on the axis). */
+void field_loop(double a_m, double current_a, double rho_m, double z_m, double *brho_t,
+		double *bz_t);
+
+/* A thick solenoid and its quadrature. */
+struct field_coil {
+	double r_in_m, r_out_m, length_m, turns;
+	int nr, nz;
+	double r_m[FIELD_MAX_QUAD], wr[FIELD_MAX_QUAD];  /* radial nodes and weights */
+	double z_m[FIELD_MAX_QUAD], wz[FIELD_MAX_QUAD];  /* axial nodes and weights */
+};
+
+/* inner/outer diameter, length, turns; nr x nz quadrature nodes (1..FIELD_MAX_QUAD).
+ * Start-up only. */
+int field_coil_init(struct field_coil *c, double inner_d_m, double outer_d_m, double length_m,
+		    double turns, int nr, int nz);
+
+/* Field (T) at point p_m (coil frame, Cartesian) for current_a. */
+void field_coil_b(const struct field_coil *c, double current_a, const double p_m[3],
+		  double b_t[3]);
+
+/* Field and its gradient G_ij = dB_i/dx_j (T/m) at p_m, by central differences of step
+ * h_m (0: a default of 1e-6 m, well inside the smooth region off the winding). */
+void field_coil_grad(const struct field_coil *c, double current_a, const double p_m[3],
+		     double h_m, double b_t[3], double G[3][3]);
+
+/* On-axis field of the solenoid by the paper's eq. (7), with its misprint corrected
+ * (PAPER_NOTES.md item 5: the second logarithm has l - 2z). */
+double field_coil_axis_bz_eq7(const struct field_coil *c, double current_a, double z_m);
+
+/* A cylindrical magnet: n_layers dipoles along its axis, each at the centre of an equal
+ * slice (1 layer: a single dipole at the centre). */
+struct field_magnet {
+	double moment_am2; /* total Br V / mu0 */
+	int n_layers;
+	double layer_pos_m[FIELD_MAX_LAYERS]; /* along the magnet axis from its centre */
+};
+
+int field_magnet_init(struct field_magnet *mg, double diameter_m, double length_m, double br_t,
+		      int n_layers);
+
+/* Force (N) and torque about the magnet's centre (N m) on magnet mg with centre p_m and
+ * unit axis u (both in coil c's frame) from coil c carrying current_a. */
+void field_magnet_wrench(const struct field_coil *c, double current_a,
+			 const struct field_magnet *mg, const double p_m[3], const double u[3],
+			 double force_n[3], double torque_n_m[3]);
+
+#endif
