@@ -12,6 +12,7 @@ rig:
     coil_outer_d_m: 0.018
     coil_inner_d_m: 0.008
     coil_length_m: 0.010
+    wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
     magnet_d_m: 0.004
     magnet_length_m: 0.004
     current_limit_a: 2.0
@@ -24,6 +25,7 @@ rig:
     coil_outer_d_m: 0.018
     coil_inner_d_m: 0.008
     coil_length_m: 0.010
+    wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
     magnet_d_m: 0.004
     magnet_length_m: 0.004
     current_limit_a: 2.0
@@ -36,6 +38,7 @@ rig:
     coil_outer_d_m: 0.030
     coil_inner_d_m: 0.015
     coil_length_m: 0.040
+    wire_d_m: 0.00045            # 25 AWG
     magnet_d_m: 0.010
     magnet_length_m: 0.010       # the text's choice; Table 2 prints 8 mm
     current_limit_a: 2.0
@@ -47,6 +50,12 @@ rig:
     range_min_m: 0.0002
     range_max_m: 0.004
     noise_m: 2.0e-7              # standard deviation of one reading
+    resolution_m: 2.0e-8         # quantisation step (20 nm)
+    rate_hz: 10000               # sampling rate
+    latency_s: 1.0e-4            # from sampling to the loop
+  amplifier:                     # coil amplifiers: current sources
+    bandwidth_hz: 2000           # current-loop bandwidth
+    supply_v: 24.0               # bounds L di/dt + R i
   pads:                          # landing pads: stiff spring-damper contact
     stiffness_n_per_m: 1.0e+5    # per pad (write exponents with a sign: YAML 1.1)
     damping_n_s_per_m: 150.0

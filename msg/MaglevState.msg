@@ -26,6 +26,7 @@ float64[6] pose_error          # estimate minus reference, same units
 
 string[] coil_names
 float64[] coil_current_a       # setpoints sent to the backend (always within limits)
+float64[] coil_current_measured_a  # as the backend measured them (the sim: its amplifiers)
 float64 coil_current_max_abs_a
 bool currents_saturated        # the allocator had to clamp a current this cycle
 

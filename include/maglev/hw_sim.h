@@ -1,9 +1,12 @@
 /* hw_sim.h - the simulated rig backend: a plant model integrated in lock-step with the
  * control loop, with simulated gap sensors and ideal current amplifiers.
  *
- * Every hw_write() applies the setpoints and advances the plant by one loop period (zero-
- * order hold) in substeps at the simulation rate, with RK4; hw_read() returns the gap
- * readings at the new time. Simulated time therefore advances by exactly one period per
+ * Every hw_write() hands the setpoints to simulated amplifiers and advances the plant by
+ * one loop period in substeps at the simulation rate, with RK4. The amplifiers are current
+ * sources with a first-order current loop of the configured bandwidth, slew-limited by
+ * their supply voltage across each coil's inductance and resistance (from its winding).
+ * The gap sensors sample at their own rate, with Gaussian noise and quantisation, and
+ * reach the loop after their latency; hw_read() returns the newest reading that has. Simulated time therefore advances by exactly one period per
  * cycle, whatever the host's scheduling. The plant is chosen by sim_config.plant; only the
  * `paper` model (PAPER_NOTES.md) exists in this version, and the swap to a field model
  * touches nothing outside this backend.
@@ -37,8 +40,20 @@ struct hw_sim {
 	double t_s;
 	uint64_t seq;
 	double q[AX_COUNT], v[AX_COUNT];
-	double current_a[MAGLEV_MAX_COILS];
+	double current_a[MAGLEV_MAX_COILS];     /* in the coils */
+	double setpoint_a[MAGLEV_MAX_COILS];    /* at the amplifiers */
+	double resistance_ohm[MAGLEV_MAX_COILS], inductance_h[MAGLEV_MAX_COILS];
+	double amp_alpha;                       /* 1 - exp(-w dt) of a substep */
 	double noise_m;
+	/* sensor samples in flight: a ring, newest at head */
+#define HW_SIM_RING 64
+	struct {
+		double t_s;
+		double gap_m[MAGLEV_MAX_SENSORS];
+		uint32_t valid_mask;
+	} ring[HW_SIM_RING];
+	int ring_head, ring_count;
+	double next_sample_s, sample_period_s;
 	uint64_t rng;
 	bool spare_valid;
 	double spare;
@@ -51,6 +66,12 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 
 /* The simulated platform's true pose and velocity (for tests and the bench's ground truth). */
 void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUNT]);
+
+/* The currents in the simulated coils (what the amplifiers delivered). */
+void hw_sim_currents(const struct hw_sim *sim, double current_a[]);
+
+/* Set the coils' currents and the amplifiers' setpoints at once (tests). */
+void hw_sim_set_currents(struct hw_sim *sim, const double current_a[]);
 
 /* Place the simulated platform (tests). */
 void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT]);

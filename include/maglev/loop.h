@@ -41,7 +41,8 @@ struct maglev_snapshot {
 	double pose[AX_COUNT], vel[AX_COUNT];
 	double ref[AX_COUNT], goal[AX_COUNT], err[AX_COUNT];
 	double truth_pose[AX_COUNT];  /* simulated rig only; NAN otherwise */
-	double current_a[MAGLEV_MAX_COILS];
+	double current_a[MAGLEV_MAX_COILS];       /* setpoints sent this cycle */
+	double current_meas_a[MAGLEV_MAX_COILS];  /* as the backend measured them */
 	double current_max_abs_a;
 	double gap_m[MAGLEV_MAX_SENSORS];
 	uint32_t gap_valid_mask;

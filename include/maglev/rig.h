@@ -51,6 +51,7 @@ struct rig_body {
 struct rig_kind_params {
 	double turns;
 	double coil_outer_d_m, coil_inner_d_m, coil_length_m;
+	double wire_d_m;               /* bare copper diameter: gives R and L of the winding */
 	double magnet_d_m, magnet_length_m;
 	double current_limit_a;
 	double bias_current_a;         /* < 0: solve for weight balance (levitating coils) */
@@ -66,7 +67,12 @@ struct rig_params {
 	double damping_rot_n_m_s;
 	double gravity_m_s2;
 	double sensor_range_min_m, sensor_range_max_m;
-	double sensor_noise_m; /* standard deviation of each gap reading */
+	double sensor_noise_m;      /* standard deviation of each gap reading */
+	double sensor_resolution_m; /* quantisation step of a reading (0: none) */
+	double sensor_rate_hz;      /* sampling rate of the gap sensors */
+	double sensor_latency_s;    /* from sampling to the reading reaching the loop */
+	double amp_bandwidth_hz;    /* current loop of the coil amplifiers */
+	double amp_supply_v;        /* their supply: bounds L di/dt + R i */
 	double pad_stiffness_n_per_m, pad_damping_n_s_per_m, pad_friction;
 };
 
@@ -114,6 +120,11 @@ int rig_build(struct rig *rig, const struct rig_frame *frames, int n_frames,
 	      size_t errlen);
 
 const char *rig_kind_name(enum rig_coil_kind kind);
+
+/* DC resistance (copper at 20 C) and inductance (Wheeler's multilayer formula) of a coil
+ * of this kind, from its winding. Start-up only. */
+double rig_coil_resistance_ohm(const struct rig_kind_params *kp);
+double rig_coil_inductance_h(const struct rig_kind_params *kp);
 
 /* Gap reading of sensor s with the platform at pose (exact: the sensor's beam meets the
  * target's plane as the platform has moved it). RT-safe. */

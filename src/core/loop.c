@@ -158,6 +158,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 		if (fabs(s->current_a[j]) > s->current_max_abs_a)
 			s->current_max_abs_a = fabs(s->current_a[j]);
 	}
+	memcpy(s->current_meas_a, lp->sample.current_a, sizeof(s->current_meas_a));
 	memcpy(s->gap_m, lp->sample.gap_m, sizeof(s->gap_m));
 	s->gap_valid_mask = lp->sample.gap_valid_mask;
 	s->est_used_mask = lp->est.out.used_mask;

@@ -23,6 +23,7 @@
 	RIG(name "/coil_outer_d_m", kind[k].coil_outer_d_m, 1e-4, 1, "m"),                 \
 	RIG(name "/coil_inner_d_m", kind[k].coil_inner_d_m, 0, 1, "m"),                    \
 	RIG(name "/coil_length_m", kind[k].coil_length_m, 1e-4, 1, "m"),                   \
+	RIG(name "/wire_d_m", kind[k].wire_d_m, 1e-5, 0.01, "m"),                          \
 	RIG(name "/magnet_d_m", kind[k].magnet_d_m, 1e-4, 1, "m"),                         \
 	RIG(name "/magnet_length_m", kind[k].magnet_length_m, 1e-4, 1, "m"),               \
 	RIG(name "/current_limit_a", kind[k].current_limit_a, 1e-3, 100, "A"),             \
@@ -43,6 +44,11 @@ static const struct param_desc rig_desc[] = {
 	RIG("sensor/range_min_m", sensor_range_min_m, 0, 0.1, "m"),
 	RIG("sensor/range_max_m", sensor_range_max_m, 0, 0.1, "m"),
 	RIG("sensor/noise_m", sensor_noise_m, 0, 1e-3, "m"),
+	RIG("sensor/resolution_m", sensor_resolution_m, 0, 1e-4, "m"),
+	RIG("sensor/rate_hz", sensor_rate_hz, 10, 1e6, "Hz"),
+	RIG("sensor/latency_s", sensor_latency_s, 0, 0.01, "s"),
+	RIG("amplifier/bandwidth_hz", amp_bandwidth_hz, 1, 1e6, "Hz"),
+	RIG("amplifier/supply_v", amp_supply_v, 0.1, 1000, "V"),
 	RIG("pads/stiffness_n_per_m", pad_stiffness_n_per_m, 1, 1e8, "N/m"),
 	RIG("pads/damping_n_s_per_m", pad_damping_n_s_per_m, 0, 1e5, "N s/m"),
 	RIG("pads/friction", pad_friction, 0, 5, "1"),

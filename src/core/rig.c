@@ -90,6 +90,11 @@ static int check_params(const struct rig_params *p, char *err, size_t errlen)
 		const char *n = kind_names[k];
 		if (!(kp->current_limit_a > 0.0) || !isfinite(kp->current_limit_a))
 			return fail(err, errlen, "rig/%s/current_limit_a must be > 0", n);
+		if (!(kp->coil_inner_d_m < kp->coil_outer_d_m))
+			return fail(err, errlen, "rig/%s: coil_inner_d_m must be below coil_outer_d_m",
+				    n);
+		if (!(kp->wire_d_m < 0.5 * (kp->coil_outer_d_m - kp->coil_inner_d_m)))
+			return fail(err, errlen, "rig/%s/wire_d_m: thicker than the winding", n);
 		if (!isfinite(kp->bias_current_a) ||
 		    fabs(kp->bias_current_a) > kp->current_limit_a)
 			return fail(err, errlen,
@@ -109,6 +114,15 @@ static int check_params(const struct rig_params *p, char *err, size_t errlen)
 		return fail(err, errlen, "rig/sensor/range_* must satisfy 0 <= min < max");
 	if (!(p->sensor_noise_m >= 0.0) || !isfinite(p->sensor_noise_m))
 		return fail(err, errlen, "rig/sensor/noise_m must be finite and >= 0");
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct rig_kind_params *kp = &p->kind[k];
+		double r = rig_coil_resistance_ohm(kp);
+		if (!(r * kp->current_limit_a < p->amp_supply_v))
+			return fail(err, errlen,
+				    "rig/amplifier/supply_v: %.3g V cannot drive %s coils (%.3g ohm) to "
+				    "their %.3g A limit",
+				    p->amp_supply_v, kind_names[k], r, kp->current_limit_a);
+	}
 	if (!(p->pad_stiffness_n_per_m > 0.0) || !(p->pad_damping_n_s_per_m >= 0.0) ||
 	    !(p->pad_friction >= 0.0) || !isfinite(p->pad_stiffness_n_per_m) ||
 	    !isfinite(p->pad_damping_n_s_per_m) || !isfinite(p->pad_friction))
@@ -385,4 +399,24 @@ void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT]
 		p[a] += h;
 		row[a] = (rig_sensor_gap_m(s, p) - g0) / h;
 	}
+}
+
+double rig_coil_resistance_ohm(const struct rig_kind_params *kp)
+{
+	const double rho_cu_ohm_m = 1.72e-8;
+	double mean_d_m = 0.5 * (kp->coil_inner_d_m + kp->coil_outer_d_m);
+	double wire_len_m = kp->turns * MAGLEV_PI * mean_d_m;
+	double area_m2 = 0.25 * MAGLEV_PI * kp->wire_d_m * kp->wire_d_m;
+
+	return rho_cu_ohm_m * wire_len_m / area_m2;
+}
+
+double rig_coil_inductance_h(const struct rig_kind_params *kp)
+{
+	/* Wheeler: L = 31.6e-6 N^2 a^2 / (6 a + 9 b + 10 c), a mean radius, b length, c depth */
+	double a = 0.25 * (kp->coil_inner_d_m + kp->coil_outer_d_m);
+	double b = kp->coil_length_m;
+	double c = 0.5 * (kp->coil_outer_d_m - kp->coil_inner_d_m);
+
+	return 31.6e-6 * kp->turns * kp->turns * a * a / (6.0 * a + 9.0 * b + 10.0 * c);
 }

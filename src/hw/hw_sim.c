@@ -74,26 +74,65 @@ static void sim_rk4(struct hw_sim *s, double dt)
 	}
 }
 
-static int sim_read(struct hw *hw, struct hw_sample *out)
+/* Sample every gap sensor now (noise, quantisation, range) into the ring. RT-safe. */
+static void sim_sample(struct hw_sim *s)
 {
-	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
 	const struct rig_params *p = &s->rig->params;
+	int i = (s->ring_head + 1) % HW_SIM_RING;
 
-	out->seq = s->seq;
-	out->t_s = s->t_s;
-	out->n_sensors = s->rig->n_sensors;
-	out->gap_valid_mask = 0;
+	s->ring[i].t_s = s->t_s;
+	s->ring[i].valid_mask = 0;
 	for (int k = 0; k < s->rig->n_sensors; k++) {
 		double g = rig_sensor_gap_m(&s->rig->sensor[k], s->q);
 		if (s->noise_m > 0.0)
 			g += s->noise_m * sim_gauss(s);
-		out->gap_m[k] = g;
+		if (p->sensor_resolution_m > 0.0)
+			g = p->sensor_resolution_m * nearbyint(g / p->sensor_resolution_m);
+		s->ring[i].gap_m[k] = g;
 		if (isfinite(g) && g >= p->sensor_range_min_m && g <= p->sensor_range_max_m)
-			out->gap_valid_mask |= 1u << k;
+			s->ring[i].valid_mask |= 1u << k;
 	}
+	s->ring_head = i;
+	if (s->ring_count < HW_SIM_RING)
+		s->ring_count++;
+}
+
+static int sim_read(struct hw *hw, struct hw_sample *out)
+{
+	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
+	double due = s->t_s - s->rig->params.sensor_latency_s + 1e-12;
+	int i = s->ring_head;
+
+	/* the newest sample old enough to have arrived (the oldest at start-up) */
+	for (int n = 1; n < s->ring_count && s->ring[i].t_s > due; n++)
+		i = (i - 1 + HW_SIM_RING) % HW_SIM_RING;
+	out->seq = s->seq;
+	out->t_s = s->ring[i].t_s;
+	out->n_sensors = s->rig->n_sensors;
+	out->gap_valid_mask = s->ring[i].valid_mask;
+	memcpy(out->gap_m, s->ring[i].gap_m, sizeof(double) * (size_t)s->rig->n_sensors);
 	out->n_coils = s->rig->n_coils;
 	memcpy(out->current_a, s->current_a, sizeof(double) * (size_t)s->rig->n_coils);
 	return 0;
+}
+
+/* The amplifiers over one substep: first-order towards the setpoint, no faster than the
+ * supply allows across the coil (L di/dt = V - R i, |V| <= supply). RT-safe. */
+static void sim_amplifiers(struct hw_sim *s, double dt)
+{
+	double vs = s->rig->params.amp_supply_v;
+
+	for (int j = 0; j < s->rig->n_coils; j++) {
+		double i = s->current_a[j];
+		double di = (s->setpoint_a[j] - i) * s->amp_alpha;
+		double up = (vs - s->resistance_ohm[j] * i) / s->inductance_h[j] * dt;
+		double dn = (-vs - s->resistance_ohm[j] * i) / s->inductance_h[j] * dt;
+		if (di > up)
+			di = up;
+		if (di < dn)
+			di = dn;
+		s->current_a[j] = i + di;
+	}
 }
 
 static int sim_write(struct hw *hw, const struct hw_command *cmd)
@@ -102,24 +141,37 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 	double dt = s->period_s / s->substeps;
 
 	for (int j = 0; j < s->rig->n_coils; j++)
-		s->current_a[j] = cmd->enable ? cmd->current_a[j] : 0.0;
-	for (int k = 0; k < s->substeps; k++)
+		s->setpoint_a[j] = cmd->enable ? cmd->current_a[j] : 0.0;
+	for (int k = 0; k < s->substeps; k++) {
+		sim_amplifiers(s, dt);
 		sim_rk4(s, dt);
-	s->t_s += s->period_s;
+		s->t_s += dt;
+		if (s->t_s + 1e-12 >= s->next_sample_s) {
+			sim_sample(s);
+			s->next_sample_s += s->sample_period_s;
+		}
+	}
+	/* keep loop time exact: the substeps' sum drifts by rounding */
 	s->seq++;
+	s->t_s = s->seq * s->period_s;
 	return 0;
 }
 
+/* The amplifiers are switched off: the setpoints go to zero (the coils' currents decay
+ * through the amplifiers as the simulation goes on). */
 static void sim_safe_stop(struct hw *hw)
 {
 	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
 
-	memset(s->current_a, 0, sizeof(s->current_a));
+	memset(s->setpoint_a, 0, sizeof(s->setpoint_a));
 }
 
 static void sim_close(struct hw *hw)
 {
+	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
+
 	sim_safe_stop(hw);
+	memset(s->current_a, 0, sizeof(s->current_a));
 }
 
 static const struct hw_ops sim_ops = {
@@ -166,10 +218,20 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 	sim->rng = 0x9E3779B97F4A7C15ULL ^ (uint64_t)cfg->seed;
 	if (sim->rng == 0)
 		sim->rng = 1;
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct rig_kind_params *kp = &rig->params.kind[rig->coil[j].kind];
+		sim->resistance_ohm[j] = rig_coil_resistance_ohm(kp);
+		sim->inductance_h[j] = rig_coil_inductance_h(kp);
+	}
+	sim->amp_alpha = 1.0 - exp(-2.0 * MAGLEV_PI * rig->params.amp_bandwidth_hz *
+				   loop_period_s / sim->substeps);
+	sim->sample_period_s = 1.0 / rig->params.sensor_rate_hz;
 	/* resting on the pads, compressed by the weight */
 	sim->q[AX_Z] = model_landed_z_m(rig) -
 		       rig->body.mass_kg * rig->params.gravity_m_s2 /
 			       (rig->n_pads * rig->params.pad_stiffness_n_per_m);
+	sim_sample(sim);
+	sim->next_sample_s = sim->sample_period_s;
 	hw_init(&sim->hw, &sim_ops, rig->n_coils, sim->plant.limit_a);
 	return 0;
 }
@@ -184,4 +246,15 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 {
 	memcpy(sim->q, q, sizeof(sim->q));
 	memcpy(sim->v, v, sizeof(sim->v));
+}
+
+void hw_sim_currents(const struct hw_sim *sim, double current_a[])
+{
+	memcpy(current_a, sim->current_a, sizeof(double) * (size_t)sim->rig->n_coils);
+}
+
+void hw_sim_set_currents(struct hw_sim *sim, const double current_a[])
+{
+	memcpy(sim->current_a, current_a, sizeof(double) * (size_t)sim->rig->n_coils);
+	memcpy(sim->setpoint_a, current_a, sizeof(double) * (size_t)sim->rig->n_coils);
 }

@@ -387,6 +387,7 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	for (int j = 0; j < s.n_coils; j++) {
 		m.coil_names.push_back(rig_.coil[j].name);
 		m.coil_current_a.push_back(s.current_a[j]);
+		m.coil_current_measured_a.push_back(s.current_meas_a[j]);
 	}
 	m.coil_current_max_abs_a = s.current_max_abs_a;
 	m.currents_saturated = s.saturated != 0;

@@ -19,6 +19,7 @@ static void run_open_loop(double period_s, double seconds)
 	cmd.n_coils = rig.n_coils;
 	cmd.enable = true;
 	memcpy(cmd.current_a, sim.plant.bias_a, sizeof(cmd.current_a));
+	hw_sim_set_currents(&sim, sim.plant.bias_a); /* no amplifier transient */
 	for (long k = 0; k < n; k++) {
 		CHECK(hw_read(&sim.hw, &s) == 0);
 		CHECK(hw_write(&sim.hw, &cmd) == 0);

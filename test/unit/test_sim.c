@@ -1,0 +1,126 @@
+/* test_sim.c - the simulated rig's electrics and sensors: the coils' resistance and
+ * inductance from their winding, amplifiers with a bandwidth and a supply limit, gap sensors
+ * with quantisation and latency. */
+#include <string.h>
+
+#include "maglev/hw_sim.h"
+#include "testlib.h"
+
+static struct rig rig;
+static struct hw_sim sim;
+
+static void open_sim(double latency_s)
+{
+	struct sim_config cfg;
+	char err[256];
+
+	test_load_rig(&rig);
+	test_load_sim(&cfg);
+	cfg.noise_scale = 0.0;
+	rig.params.sensor_latency_s = latency_s;
+	CHECK(hw_sim_open(&sim, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+}
+
+static int coil(const char *name)
+{
+	for (int j = 0; j < rig.n_coils; j++)
+		if (strcmp(rig.coil[j].name, name) == 0)
+			return j;
+	fprintf(stderr, "no coil %s\n", name);
+	test_failures++;
+	return 0;
+}
+
+TEST(winding_resistance_and_inductance)
+{
+	open_sim(1e-4);
+	const struct rig_kind_params *lev = &rig.params.kind[RIG_LEVITATING];
+	/* 960 turns of 0.45 mm copper on a 22.5 mm mean diameter */
+	double r = 1.72e-8 * 960 * MAGLEV_PI * 0.0225 / (MAGLEV_PI * 0.225e-3 * 0.225e-3);
+	CHECK_NEAR(rig_coil_resistance_ohm(lev), r, 1e-9 * r);
+	CHECK_NEAR(rig_coil_resistance_ohm(lev), 7.34, 0.01);
+	/* Wheeler: 31.6e-6 N^2 a^2 / (6a + 9b + 10c), a = 11.25 mm, b = 40 mm, c = 7.5 mm */
+	CHECK_NEAR(rig_coil_inductance_h(lev),
+		   31.6e-6 * 960.0 * 960 * 0.01125 * 0.01125 / (6 * 0.01125 + 9 * 0.04 + 10 * 0.0075),
+		   1e-12);
+	CHECK(rig_coil_inductance_h(lev) > 5e-3 && rig_coil_inductance_h(lev) < 10e-3);
+}
+
+static void write_once(const double setpoint_a[])
+{
+	struct hw_command cmd;
+
+	cmd.n_coils = rig.n_coils;
+	cmd.enable = true;
+	memcpy(cmd.current_a, setpoint_a, sizeof(cmd.current_a));
+	CHECK(hw_write(&sim.hw, &cmd) == 0);
+}
+
+TEST(amplifiers_follow_with_their_bandwidth_and_slew_limit)
+{
+	double sp[MAGLEV_MAX_COILS] = {0}, i[MAGLEV_MAX_COILS];
+
+	open_sim(1e-4);
+	int g = coil("coil_levitating_G");
+	CHECK(g != coil("coil_centering_A"));
+	/* a small step: first order, time constant 1 / (2 pi 2 kHz) = 80 us: done in 1 ms */
+	sp[g] = 0.01;
+	write_once(sp);
+	hw_sim_currents(&sim, i);
+	CHECK_NEAR(i[g], 0.01 * (1 - exp(-2 * MAGLEV_PI * 2000 * 1e-3)), 1e-9);
+	/* a large step: slew-limited by the 24 V supply across L (R i reduces it) */
+	sp[g] = 2.0;
+	write_once(sp);
+	hw_sim_currents(&sim, i);
+	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
+	CHECK(i[g] - 0.01 <= 24.0 / L * 1e-3 * 1.0001);
+	CHECK(i[g] - 0.01 > 0.9 * (24.0 - 7.34 * 2.0) / L * 1e-3);
+	for (int k = 0; k < 10; k++)
+		write_once(sp);
+	hw_sim_currents(&sim, i);
+	CHECK_NEAR(i[g], 2.0, 1e-6);
+	CHECK_NEAR(i[coil("coil_centering_A")], 0.0, 0.0);
+}
+
+TEST(gap_readings_are_quantised_and_late)
+{
+	double sp[MAGLEV_MAX_COILS] = {0}, q[AX_COUNT] = {0}, v[AX_COUNT] = {0};
+	struct hw_sample s;
+	double res = rig.params.sensor_resolution_m;
+
+	open_sim(2.5e-3);
+	res = rig.params.sensor_resolution_m;
+	CHECK(res > 0.0);
+	/* at the nominal pose (every gap 2 mm), held there by the bias currents */
+	memcpy(sp, sim.plant.bias_a, sizeof(sp));
+	hw_sim_set_currents(&sim, sp);
+	hw_sim_set_state(&sim, q, v);
+	write_once(sp);
+	write_once(sp);
+	write_once(sp);
+	CHECK(hw_read(&sim.hw, &s) == 0);
+	CHECK_NEAR(s.gap_m[0], 0.002, res);
+	for (int k = 0; k < rig.n_sensors; k++)
+		CHECK_NEAR(s.gap_m[k] / res, nearbyint(s.gap_m[k] / res), 1e-6);
+	q[AX_Z] = 0.3e-3; /* move up: the vertical gaps grow at once, the readings 2.5 ms later */
+	hw_sim_set_state(&sim, q, v);
+	/* (the paper model's stiffness pulls it back by ~1 um in 3 ms: tolerance below) */
+	double t_move = sim.t_s;
+	write_once(sp);
+	write_once(sp);
+	CHECK(hw_read(&sim.hw, &s) == 0);
+	CHECK(s.t_s <= sim.t_s - 2.5e-3 + 1e-9);
+	CHECK_NEAR(s.gap_m[0], 0.002, res); /* 2 ms after the move: not yet */
+	write_once(sp);
+	CHECK(hw_read(&sim.hw, &s) == 0);
+	CHECK(s.t_s > t_move);
+	CHECK_NEAR(s.gap_m[0], 0.0023, 2e-6); /* 3 ms after: there */
+}
+
+static const struct test_case cases[] = {
+	{"winding_resistance_and_inductance", test_winding_resistance_and_inductance},
+	{"amplifiers_follow_with_their_bandwidth_and_slew_limit",
+	 test_amplifiers_follow_with_their_bandwidth_and_slew_limit},
+	{"gap_readings_are_quantised_and_late", test_gap_readings_are_quantised_and_late},
+};
+TEST_MAIN(cases)
