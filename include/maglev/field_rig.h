@@ -1,0 +1,45 @@
+/* field_rig.h - the whole rig from first principles: the wrench of every coil on every
+ * magnet (all 14 x 14 pairs) at the platform's actual pose, and the linearisation of that
+ * model at any pose and currents (issue 3).
+ *
+ * This version evaluates the fields directly (field.c), which is exact but slow (about
+ * 0.1 s for the full wrench matrix): it serves the linearisation, the tools and the tests.
+ * The simulated `field` plant needs the interpolated tables that come next.
+ */
+#ifndef MAGLEV_FIELD_RIG_H
+#define MAGLEV_FIELD_RIG_H
+
+#include "maglev/field.h"
+#include "maglev/model.h"
+#include "maglev/rig.h"
+
+struct field_rig {
+	const struct rig *rig;
+	struct field_coil coil[RIG_KIND_COUNT];
+	struct field_magnet magnet[RIG_KIND_COUNT];
+	double coil_R[MAGLEV_MAX_COILS][3][3]; /* coil frame axes in maglev_base (z = axis) */
+};
+
+/* Quadrature nr x nz per coil, n_layers dipole layers per magnet. Start-up only. */
+int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, int n_layers,
+		   char *err, size_t errlen);
+
+/* Wrench per ampere of each coil on the platform at pose (X Y Z psi phi theta): force in
+ * maglev_base (N/A), torque about the platform origin in maglev_base (N m/A). W is 6 x n_coils,
+ * stored with stride MAGLEV_MAX_COILS. */
+void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_COUNT],
+			     double W[AX_COUNT][MAGLEV_MAX_COILS]);
+
+/* The linear model of the field model at pose q0 with the weight carried as in
+ * model_paper_build() (centering coils at their configured bias, levitating coils solved):
+ * B = W(q0), and each coil's stiffness K_coil_j = -d(W_j i0_j)/dq by central differences
+ * of step h (m and rad). Start-up only (slow). */
+int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], double h,
+		      struct lin_model *m, char *err, size_t errlen);
+
+/* Eigenvalues (ascending) of M^-1/2 K M^-1/2: each mode's squared natural frequency (rad^2/s^2),
+ * negative for an unstable mode. Jacobi rotations. */
+void model_mode_eigenvalues(const struct lin_model *m, double lambda[AX_COUNT],
+			    double modes[AX_COUNT][AX_COUNT]);
+
+#endif

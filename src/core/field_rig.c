@@ -1,0 +1,216 @@
+/* field_rig.c - the rig's wrench from first principles and its linearisation (see
+ * field_rig.h). */
+#include "maglev/field_rig.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/linalg.h"
+
+int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, int n_layers,
+		   char *err, size_t errlen)
+{
+	memset(fr, 0, sizeof(*fr));
+	fr->rig = rig;
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct rig_kind_params *kp = &rig->params.kind[k];
+		if (field_coil_init(&fr->coil[k], kp->coil_inner_d_m, kp->coil_outer_d_m,
+				    kp->coil_length_m, kp->turns, nr, nz) ||
+		    field_magnet_init(&fr->magnet[k], kp->magnet_d_m, kp->magnet_length_m,
+				      rig->params.magnet_br_t, n_layers))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "field model: bad %s coil or magnet dimensions",
+					   rig_kind_name((enum rig_coil_kind)k));
+	}
+	for (int j = 0; j < rig->n_coils; j++) {
+		/* any right-handed frame with z along the axis: the coil is axisymmetric */
+		const double *z = rig->coil[j].axis;
+		double x[3], y[3], t[3] = {1, 0, 0};
+		if (fabs(z[0]) > 0.9) {
+			t[0] = 0;
+			t[1] = 1;
+		}
+		la_cross(t, z, y);
+		double n = la_norm3(y);
+		for (int i = 0; i < 3; i++)
+			y[i] /= n;
+		la_cross(y, z, x);
+		for (int i = 0; i < 3; i++) {
+			fr->coil_R[j][i][0] = x[i];
+			fr->coil_R[j][i][1] = y[i];
+			fr->coil_R[j][i][2] = z[i];
+		}
+	}
+	return 0;
+}
+
+void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_COUNT],
+			     double W[AX_COUNT][MAGLEV_MAX_COILS])
+{
+	const struct rig *rig = fr->rig;
+	double R[3][3];
+
+	la_pose_rotation(pose, R);
+	for (int c = 0; c < rig->n_coils; c++) {
+		const struct rig_coil *cc = &rig->coil[c];
+		const double(*Rc)[3] = fr->coil_R[c];
+		double wsum[AX_COUNT] = {0};
+
+		for (int j = 0; j < rig->n_coils; j++) {
+			const struct rig_coil *mj = &rig->coil[j]; /* magnet j rides with coil j's entry */
+			double P[3], u[3], d[3], pl[3], ul[3], fl[3], tl[3], F[3], T[3], arm[3], tf[3];
+			la_pose_apply(pose, mj->magnet_pos_m, P);
+			for (int i = 0; i < 3; i++)
+				u[i] = R[i][0] * mj->magnet_axis[0] + R[i][1] * mj->magnet_axis[1] +
+				       R[i][2] * mj->magnet_axis[2];
+			for (int i = 0; i < 3; i++)
+				d[i] = P[i] - cc->pos_m[i];
+			for (int i = 0; i < 3; i++) {
+				pl[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
+				ul[i] = Rc[0][i] * u[0] + Rc[1][i] * u[1] + Rc[2][i] * u[2];
+			}
+			field_magnet_wrench(&fr->coil[cc->kind], 1.0, &fr->magnet[mj->kind], pl, ul,
+					    fl, tl);
+			for (int i = 0; i < 3; i++) {
+				F[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
+				T[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
+				arm[i] = P[i] - pose[i];
+			}
+			la_cross(arm, F, tf);
+			for (int i = 0; i < 3; i++) {
+				wsum[i] += F[i];
+				wsum[3 + i] += T[i] + tf[i];
+			}
+		}
+		for (int a = 0; a < AX_COUNT; a++)
+			W[a][c] = wsum[a];
+	}
+}
+
+int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], double h,
+		      struct lin_model *m, char *err, size_t errlen)
+{
+	const struct rig *rig = fr->rig;
+	static double Wp[AX_COUNT][AX_COUNT][MAGLEV_MAX_COILS], Wm[AX_COUNT][AX_COUNT][MAGLEV_MAX_COILS];
+	double W0[AX_COUNT][MAGLEV_MAX_COILS];
+	double lev_lift_per_a = 0.0, w_other;
+	int rc;
+
+	/* inertia, damping, gravity and limits as in the paper model; the rest from fields */
+	rc = model_paper_build(rig, m, err, errlen);
+	if (rc)
+		return rc;
+	memset(m->K, 0, sizeof(m->K));
+	memset(m->K_coil, 0, sizeof(m->K_coil));
+	field_rig_wrench_matrix(fr, q0, W0);
+	for (int b = 0; b < AX_COUNT; b++) {
+		double qp[AX_COUNT], qm[AX_COUNT];
+		memcpy(qp, q0, sizeof(qp));
+		memcpy(qm, q0, sizeof(qm));
+		qp[b] += h;
+		qm[b] -= h;
+		field_rig_wrench_matrix(fr, qp, Wp[b]);
+		field_rig_wrench_matrix(fr, qm, Wm[b]);
+	}
+	for (int a = 0; a < AX_COUNT; a++)
+		for (int j = 0; j < rig->n_coils; j++)
+			m->B[a][j] = W0[a][j];
+	/* bias: centering (and any configured) coils as given; "solve" coils share one current */
+	w_other = m->gravity_w[AX_Z];
+	for (int j = 0; j < rig->n_coils; j++) {
+		double cfg = rig->params.kind[rig->coil[j].kind].bias_current_a;
+		if (cfg >= 0.0) {
+			m->bias_a[j] = cfg;
+			w_other += m->B[AX_Z][j] * cfg;
+		} else {
+			lev_lift_per_a += m->B[AX_Z][j];
+		}
+	}
+	if (lev_lift_per_a <= 0.0)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "field model: the levitating coils do not lift the platform");
+	for (int j = 0; j < rig->n_coils; j++) {
+		if (rig->params.kind[rig->coil[j].kind].bias_current_a >= 0.0)
+			continue;
+		m->bias_a[j] = -w_other / lev_lift_per_a;
+		if (!(fabs(m->bias_a[j]) < m->limit_a[j]))
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "%s: the weight needs %.3f A, above its %.3f A limit",
+					   rig->coil[j].name, m->bias_a[j], m->limit_a[j]);
+	}
+	for (int j = 0; j < rig->n_coils; j++)
+		for (int a = 0; a < AX_COUNT; a++)
+			for (int b = 0; b < AX_COUNT; b++) {
+				double k = -(Wp[b][a][j] - Wm[b][a][j]) / (2.0 * h) * m->bias_a[j];
+				m->K_coil[j][a][b] = k;
+				m->K[a][b] += k;
+			}
+	for (int a = 0; a < AX_COUNT; a++) {
+		double s = m->gravity_w[a];
+		for (int j = 0; j < rig->n_coils; j++)
+			s += m->B[a][j] * m->bias_a[j];
+		m->bias_residual_w[a] = s;
+	}
+	return 0;
+}
+
+void model_mode_eigenvalues(const struct lin_model *m, double lambda[AX_COUNT],
+			    double V[AX_COUNT][AX_COUNT])
+{
+	double A[AX_COUNT][AX_COUNT];
+
+	/* symmetrised M^-1/2 K M^-1/2 */
+	for (int i = 0; i < AX_COUNT; i++)
+		for (int j = 0; j < AX_COUNT; j++)
+			A[i][j] = 0.5 * (m->K[i][j] + m->K[j][i]) /
+				  sqrt(m->inertia[i] * m->inertia[j]);
+	for (int i = 0; i < AX_COUNT; i++)
+		for (int j = 0; j < AX_COUNT; j++)
+			V[i][j] = i == j;
+	for (int sweep = 0; sweep < 100; sweep++) {
+		double off = 0.0;
+		for (int p = 0; p < AX_COUNT; p++)
+			for (int q = p + 1; q < AX_COUNT; q++)
+				off += A[p][q] * A[p][q];
+		if (off < 1e-30)
+			break;
+		for (int p = 0; p < AX_COUNT; p++)
+			for (int q = p + 1; q < AX_COUNT; q++) {
+				if (fabs(A[p][q]) < 1e-300)
+					continue;
+				double th = 0.5 * atan2(2.0 * A[p][q], A[q][q] - A[p][p]);
+				double c = cos(th), s = sin(th);
+				for (int k = 0; k < AX_COUNT; k++) {
+					double akp = A[k][p], akq = A[k][q];
+					A[k][p] = c * akp - s * akq;
+					A[k][q] = s * akp + c * akq;
+				}
+				for (int k = 0; k < AX_COUNT; k++) {
+					double apk = A[p][k], aqk = A[q][k];
+					A[p][k] = c * apk - s * aqk;
+					A[q][k] = s * apk + c * aqk;
+				}
+				for (int k = 0; k < AX_COUNT; k++) {
+					double vkp = V[k][p], vkq = V[k][q];
+					V[k][p] = c * vkp - s * vkq;
+					V[k][q] = s * vkp + c * vkq;
+				}
+			}
+	}
+	for (int i = 0; i < AX_COUNT; i++)
+		lambda[i] = A[i][i];
+	/* ascending, columns of V alongside */
+	for (int i = 0; i < AX_COUNT; i++)
+		for (int j = i + 1; j < AX_COUNT; j++)
+			if (lambda[j] < lambda[i]) {
+				double t = lambda[i];
+				lambda[i] = lambda[j];
+				lambda[j] = t;
+				for (int k = 0; k < AX_COUNT; k++) {
+					t = V[k][i];
+					V[k][i] = V[k][j];
+					V[k][j] = t;
+				}
+			}
+}

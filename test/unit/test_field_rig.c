@@ -1,0 +1,140 @@
+/* test_field_rig.c - the whole rig from first principles (all 14 x 14 coil-magnet pairs):
+ * Earnshaw for the rig, the linearisation against finite differences of the full model,
+ * symmetry, weight balance, and more unstable modes than the paper's one. */
+#include <string.h>
+
+#include "maglev/field_rig.h"
+#include "testlib.h"
+
+static struct rig rig;
+static struct field_rig fr;
+static struct lin_model fm;
+static bool built;
+
+static void setup(void)
+{
+	char err[256];
+	double q0[AX_COUNT] = {0};
+
+	if (built)
+		return;
+	test_load_rig(&rig);
+	CHECK(field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) == 0);
+	CHECK(model_field_build(&fr, q0, 1e-6, &fm, err, sizeof(err)) == 0);
+	built = true;
+}
+
+static int coil(const char *name)
+{
+	for (int j = 0; j < rig.n_coils; j++)
+		if (strcmp(rig.coil[j].name, name) == 0)
+			return j;
+	fprintf(stderr, "no coil %s\n", name);
+	test_failures++;
+	return 0;
+}
+
+static double kmax(const double K[AX_COUNT][AX_COUNT])
+{
+	double m = 0.0;
+	for (int a = 0; a < 3; a++)
+		m = fabs(K[a][a]) > m ? fabs(K[a][a]) : m;
+	return m;
+}
+
+TEST(earnshaw_for_the_whole_rig)
+{
+	char err[256];
+	static struct lin_model off;
+	double q1[AX_COUNT] = {0.4e-3, -0.3e-3, 0.5e-3, 0.005, -0.008, 0.01};
+
+	setup();
+	/* at fixed currents the translational stiffnesses of the rigid platform sum to zero */
+	double tr = fm.K[0][0] + fm.K[1][1] + fm.K[2][2];
+	printf("nominal: K_xx %.4f K_yy %.4f K_zz %.4f N/m, sum %.2e\n", fm.K[0][0], fm.K[1][1],
+	       fm.K[2][2], tr);
+	CHECK(fabs(tr) < 1e-4 * kmax(fm.K));
+	CHECK(model_field_build(&fr, q1, 1e-6, &off, err, sizeof(err)) == 0);
+	tr = off.K[0][0] + off.K[1][1] + off.K[2][2];
+	CHECK(fabs(tr) < 1e-4 * kmax(off.K));
+}
+
+/* K is built with 1 um / 1 urad central differences; here the full model is differenced
+ * over 20 um / 0.2 mrad, where truncation and round-off are quite different: the two agree
+ * if the linearisation is right. (One-sided, the second-order terms of this rig are a few
+ * percent of the first-order ones already at 20 um: Z's stiffness is a near-cancellation of
+ * the levitating pairs' +200 N/m and the centering pairs' -200 N/m.) */
+TEST(linearisation_matches_finite_differences_of_the_full_model)
+{
+	static double Wp[AX_COUNT][MAGLEV_MAX_COILS], Wm[AX_COUNT][MAGLEV_MAX_COILS];
+
+	setup();
+	for (int b = 0; b < AX_COUNT; b++) {
+		double qp[AX_COUNT] = {0}, qm[AX_COUNT] = {0}, dw[AX_COUNT], scale = 0.0;
+		double step = b < 3 ? 2e-5 : 2e-4;
+		qp[b] = step;
+		qm[b] = -step;
+		field_rig_wrench_matrix(&fr, qp, Wp);
+		field_rig_wrench_matrix(&fr, qm, Wm);
+		for (int a = 0; a < AX_COUNT; a++) {
+			dw[a] = 0.0;
+			for (int j = 0; j < rig.n_coils; j++)
+				dw[a] += 0.5 * (Wp[a][j] - Wm[a][j]) * fm.bias_a[j];
+			scale += fabs(fm.K[a][b] * step);
+		}
+		for (int a = 0; a < AX_COUNT; a++)
+			CHECK_NEAR(dw[a], -fm.K[a][b] * step, 1e-3 * scale);
+	}
+}
+
+TEST(opposite_coils_mirror_each_other)
+{
+	setup();
+	int A = coil("coil_centering_A"), C = coil("coil_centering_C");
+	int B = coil("coil_centering_B"), D = coil("coil_centering_D");
+	int G = coil("coil_levitating_G"), I = coil("coil_levitating_I");
+	CHECK(fm.B[AX_Y][A] < 0.0); /* push: coil A at +y pushes toward -y */
+	CHECK_NEAR(fm.B[AX_Y][A], -fm.B[AX_Y][C], 1e-9);
+	CHECK_NEAR(fm.B[AX_X][B], -fm.B[AX_X][D], 1e-9);
+	CHECK_NEAR(fm.B[AX_Z][G], fm.B[AX_Z][I], 1e-9);
+	CHECK_NEAR(fm.B[AX_PSI][G], -fm.B[AX_PSI][I], 1e-9);
+	CHECK(fm.B[AX_Z][G] > 0.0); /* levitating coils lift */
+}
+
+TEST(the_weight_is_carried_and_more_than_theta_is_unstable)
+{
+	double lam[AX_COUNT], V[AX_COUNT][AX_COUNT];
+	int unstable = 0;
+	char err[256];
+	static struct lin_model pm;
+
+	setup();
+	int G = coil("coil_levitating_G");
+	printf("levitating bias %.4f A (paper: 0.9 A)\n", fm.bias_a[G]);
+	CHECK(fm.bias_a[G] > 0.5 && fm.bias_a[G] < 1.0);
+	CHECK_NEAR(fm.bias_residual_w[AX_Z], 0.0, 1e-12);
+	model_mode_eigenvalues(&fm, lam, V);
+	for (int i = 0; i < AX_COUNT; i++) {
+		printf("mode %d: %s %.3f %s\n", i, lam[i] < 0 ? "grows at" : "vibrates at",
+		       lam[i] < 0 ? sqrt(-lam[i]) : sqrt(lam[i]) / (2 * MAGLEV_PI),
+		       lam[i] < 0 ? "/s" : "Hz");
+		unstable += lam[i] < 0.0;
+	}
+	CHECK(unstable > 1); /* Earnshaw: the paper's "only theta" cannot hold */
+	CHECK(model_paper_build(&rig, &pm, err, sizeof(err)) == 0);
+	model_mode_eigenvalues(&pm, lam, V);
+	int paper_unstable = 0;
+	for (int i = 0; i < AX_COUNT; i++)
+		paper_unstable += lam[i] < 0.0;
+	CHECK(paper_unstable == 1);
+}
+
+static const struct test_case cases[] = {
+	{"earnshaw_for_the_whole_rig", test_earnshaw_for_the_whole_rig},
+	{"linearisation_matches_finite_differences_of_the_full_model",
+	 test_linearisation_matches_finite_differences_of_the_full_model},
+	{"opposite_coils_mirror_each_other", test_opposite_coils_mirror_each_other},
+	{"the_weight_is_carried_and_more_than_theta_is_unstable",
+	 test_the_weight_is_carried_and_more_than_theta_is_unstable},
+};
+TEST_MAIN(cases)
