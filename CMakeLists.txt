@@ -57,6 +57,7 @@ add_library(maglev_core STATIC
   src/core/params_yaml.c
   src/core/field.c
   src/core/field_rig.c
+  src/core/body.c
   src/hw/hw.c
   src/hw/hw_sim.c)
 target_include_directories(maglev_core PUBLIC include)
@@ -80,7 +81,7 @@ set_target_properties(maglev_bench_cycle PROPERTIES LINKER_LANGUAGE CXX)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig sim)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig sim body)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
