@@ -58,6 +58,7 @@ add_library(maglev_core STATIC
   src/core/field.c
   src/core/field_rig.c
   src/core/body.c
+  src/core/field_table.c
   src/hw/hw.c
   src/hw/hw_sim.c)
 target_include_directories(maglev_core PUBLIC include)
@@ -75,13 +76,16 @@ add_executable(maglev_bench_cycle bench/bench_cycle.c)
 target_compile_options(maglev_bench_cycle PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_bench_cycle PRIVATE maglev_urdf maglev_core)
 set_target_properties(maglev_bench_cycle PROPERTIES LINKER_LANGUAGE CXX)
+add_executable(maglev_bench_field bench/bench_field.c)
+target_compile_options(maglev_bench_field PRIVATE ${MAGLEV_WARNINGS})
+target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 
 # ---- C unit tests (CTest); each TEST(name) in a file is one CTest test --------------
 # (the catkin build of the node leaves them to the core builds of ./maglev test)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig sim body)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table sim body)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
