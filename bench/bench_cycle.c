@@ -1,6 +1,6 @@
 /* bench_cycle.c - how long one control cycle takes to compute, on this machine.
  *
- *   maglev_bench_cycle [SOURCE_DIR] [CYCLES]
+ *   maglev_bench_cycle [SOURCE_DIR] [CYCLES] [paper|field]
  *
  * Runs the package's rig (urdf/ + config/) levitating in hold and times loop_cycle()
  * without the real-time thread: (a) with the simulated rig, whose plant integration
@@ -118,11 +118,16 @@ int main(int argc, char **argv)
 		die("parameters", err);
 	if (params_load(&params_loop_table, &lc, &src, err, sizeof(err)))
 		die("parameters", err);
-	sc.plant = SIM_PLANT_PAPER;
+	sc.plant = (argc > 3 && strcmp(argv[3], "field") == 0) ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
 	if (rig_build(&rig, frames, nf, &body, &rp, err, sizeof(err)) ||
-	    model_paper_build(&rig, &lin, err, sizeof(err)) ||
 	    hw_sim_open(&sim, &rig, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
 		die("rig", err);
+	if (sc.plant == SIM_PLANT_FIELD)
+		lin = sim.plant; /* the field model's own linearisation */
+	else if (model_paper_build(&rig, &lin, err, sizeof(err)))
+		die("model", err);
+	printf("plant: %s, simulated at %.0f Hz (%d substeps per cycle)\n",
+	       sc.plant == SIM_PLANT_FIELD ? "field" : "paper", sc.rate_hz, sim.substeps);
 
 	struct loop_parts parts = {&sim.hw, &sim, &rig, &lin, ctl};
 	struct maglev_loop *lp = NULL;

@@ -7,7 +7,10 @@
     loop_rate_hz   real-time loop rate, Hz (default 1000)
     tf_rate_hz     base -> platform tf broadcast rate, Hz (default 100)
     state_rate_hz  ~/state publish rate, Hz (default 50)
-    ns             namespace of the bench's topics and parameters (default maglev) -->
+    ns             namespace of the bench's topics and parameters (default maglev)
+    plant          simulated plant: paper (Table 3 in (48)-(53)) or field (first principles)
+    sim_rate_hz    plant integration rate, Hz (default 10000; the field plant needs about
+                   1.2 ms of CPU per 1 ms at 10 kHz on a 2-core VM: use 2000 for real time) -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
@@ -16,6 +19,8 @@
   <arg name="tf_rate_hz" default="100"/>
   <arg name="state_rate_hz" default="50"/>
   <arg name="ns" default="maglev"/>
+  <arg name="plant" default="paper"/>
+  <arg name="sim_rate_hz" default="10000"/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
@@ -23,6 +28,8 @@
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
+    <param name="sim/plant" value="$(arg plant)"/>
+    <param name="sim/rate_hz" value="$(arg sim_rate_hz)" type="double"/>
 
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
 

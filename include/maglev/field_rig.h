@@ -10,6 +10,7 @@
 #define MAGLEV_FIELD_RIG_H
 
 #include "maglev/field.h"
+#include "maglev/field_table.h"
 #include "maglev/model.h"
 #include "maglev/rig.h"
 
@@ -18,11 +19,28 @@ struct field_rig {
 	struct field_coil coil[RIG_KIND_COUNT];
 	struct field_magnet magnet[RIG_KIND_COUNT];
 	double coil_R[MAGLEV_MAX_COILS][3][3]; /* coil frame axes in maglev_base (z = axis) */
+	/* fast evaluation: tables per coil type; a coil's own magnet with all its layers, the
+	 * other 13 magnets as one dipole each (their fields there are 1e-2 .. 1e-4 of the
+	 * own pair's, and the layering changes them by ~(l/r)^2) */
+	bool tables;
+	struct field_table table[RIG_KIND_COUNT];
+	struct field_magnet dipole[RIG_KIND_COUNT];
+	uint64_t table_misses; /* points outside the tables, evaluated directly */
 };
 
 /* Quadrature nr x nz per coil, n_layers dipole layers per magnet. Start-up only. */
 int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, int n_layers,
 		   char *err, size_t errlen);
+
+/* Build the tables (about 1 s). Start-up only; field_rig_free() releases them. */
+int field_rig_build_tables(struct field_rig *fr, char *err, size_t errlen);
+void field_rig_free(struct field_rig *fr);
+
+/* Force (maglev_base, N) and torque about the platform origin (maglev_base, N m) of all
+ * coils at currents current_a on all magnets, the platform at position p_m with rotation R
+ * (platform -> base), from the tables. RT-safe. */
+void field_rig_wrench_fast(struct field_rig *fr, const double p_m[3], const double R[3][3],
+			   const double current_a[], double force_n[3], double torque_n_m[3]);
 
 /* Wrench per ampere of each coil on the platform at pose (X Y Z psi phi theta): force in
  * maglev_base (N/A), torque about the platform origin in maglev_base (N m/A). W is 6 x n_coils,

@@ -14,27 +14,36 @@
 #ifndef MAGLEV_HW_SIM_H
 #define MAGLEV_HW_SIM_H
 
+#include "maglev/body.h"
+#include "maglev/field_rig.h"
 #include "maglev/hw.h"
 #include "maglev/model.h"
 #include "maglev/rig.h"
 
 enum sim_plant {
-	SIM_PLANT_PAPER = 0,
+	SIM_PLANT_PAPER = 0, /* the paper's linear model (48)-(53), Table 3 */
+	SIM_PLANT_FIELD = 1, /* first principles: fields of all 14 x 14 pairs, rigid body */
 };
 
 struct sim_config {
 	double rate_hz;          /* integration rate (substeps of the loop period) */
 	double seed;             /* sensor-noise generator seed */
 	double noise_scale;      /* multiplies rig/sensor/noise_m */
-	double stiffness_scale;  /* plant stiffness relative to the model the controller knows */
-	double force_scale;      /* plant force constants relative to that model */
+	double stiffness_scale;  /* paper plant: stiffness relative to the controller's model */
+	double force_scale;      /* plant force constants (field plant: all magnetic forces) */
 	double plant;            /* enum sim_plant */
 };
 
 struct hw_sim {
 	struct hw hw;
 	const struct rig *rig;
-	struct lin_model plant;     /* the simulated rig (possibly perturbed) */
+	int plant_kind;             /* enum sim_plant */
+	struct lin_model plant;     /* paper plant: the simulated rig (possibly perturbed);
+				     * field plant: its linearisation at the nominal pose */
+	struct field_rig *field;    /* field plant only (allocated at open) */
+	double field_scale;
+	struct body body;
+	struct body_state bs;
 	double period_s;
 	int substeps;
 	double t_s;
@@ -63,6 +72,10 @@ struct hw_sim {
  * Start-up only. */
 int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_config *cfg,
 		double loop_period_s, char *err, size_t errlen);
+
+/* Field plant: the field model the simulation uses (its tables), for a controller that
+ * wants the same linearisation. NULL for the paper plant. */
+const struct field_rig *hw_sim_field(const struct hw_sim *sim);
 
 /* The simulated platform's true pose and velocity (for tests and the bench's ground truth). */
 void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUNT]);

@@ -214,3 +214,95 @@ void model_mode_eigenvalues(const struct lin_model *m, double lambda[AX_COUNT],
 				}
 			}
 }
+
+int field_rig_build_tables(struct field_rig *fr, char *err, size_t errlen)
+{
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct field_coil *c = &fr->coil[k];
+		double ro = c->r_out_m, hl = 0.5 * c->length_m;
+		const struct rig_kind_params *kp = &fr->rig->params.kind[k];
+		/* fine around the coil and its own magnet, coarse over the whole rig */
+		if (field_table_build(&fr->table[k], c, ro + 0.016, hl + 0.025, 2.5e-4, 0.2, 0.2,
+				      2e-3) ||
+		    field_magnet_init(&fr->dipole[k], kp->magnet_d_m, kp->magnet_length_m,
+				      fr->rig->params.magnet_br_t, 1)) {
+			field_rig_free(fr);
+			return maglev_errf(err, errlen, MAGLEV_ESYS,
+					   "field model: cannot build the %s coil's tables",
+					   rig_kind_name((enum rig_coil_kind)k));
+		}
+	}
+	fr->tables = true;
+	return 0;
+}
+
+void field_rig_free(struct field_rig *fr)
+{
+	for (int k = 0; k < RIG_KIND_COUNT; k++)
+		field_table_free(&fr->table[k]);
+	fr->tables = false;
+}
+
+void field_rig_wrench_fast(struct field_rig *fr, const double p[3], const double R[3][3],
+			   const double current_a[], double force[3], double torque[3])
+{
+	const struct rig *rig = fr->rig;
+
+	memset(force, 0, 3 * sizeof(double));
+	memset(torque, 0, 3 * sizeof(double));
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct rig_coil *mj = &rig->coil[j];
+		double P[3], u[3];
+		for (int i = 0; i < 3; i++) {
+			P[i] = p[i] + R[i][0] * mj->magnet_pos_m[0] + R[i][1] * mj->magnet_pos_m[1] +
+			       R[i][2] * mj->magnet_pos_m[2];
+			u[i] = R[i][0] * mj->magnet_axis[0] + R[i][1] * mj->magnet_axis[1] +
+			       R[i][2] * mj->magnet_axis[2];
+		}
+		/* field and gradient at each layer of magnet j, summed over the coils (world) */
+		const struct field_magnet *own = &fr->magnet[mj->kind];
+		double F[3] = {0}, T[3] = {0};
+		for (int c = 0; c < rig->n_coils; c++) {
+			double I = current_a[c];
+			if (I == 0.0)
+				continue;
+			const struct rig_coil *cc = &rig->coil[c];
+			const double(*Rc)[3] = fr->coil_R[c];
+			const struct field_magnet *mg = c == j ? own : &fr->dipole[mj->kind];
+			double ml = mg->moment_am2 / mg->n_layers;
+			for (int k = 0; k < mg->n_layers; k++) {
+				double s = mg->layer_pos_m[k], d[3], pl[3], ul[3], b[3], G[3][3];
+				for (int i = 0; i < 3; i++)
+					d[i] = P[i] + s * u[i] - cc->pos_m[i];
+				for (int i = 0; i < 3; i++) {
+					pl[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
+					ul[i] = Rc[0][i] * u[0] + Rc[1][i] * u[1] + Rc[2][i] * u[2];
+				}
+				if (!field_table_eval(&fr->table[cc->kind], pl, b, G)) {
+					fr->table_misses++;
+					field_coil_grad(&fr->coil[cc->kind], 1.0, pl, 0.0, b, G);
+				}
+				/* per ampere, coil frame: f = G^T m, t = m x B (+ arm x f) */
+				double m[3] = {I * ml * ul[0], I * ml * ul[1], I * ml * ul[2]};
+				double fl[3], tl[3], fw[3], tw[3], arm[3], tf[3];
+				for (int q = 0; q < 3; q++)
+					fl[q] = m[0] * G[0][q] + m[1] * G[1][q] + m[2] * G[2][q];
+				la_cross(m, b, tl);
+				for (int i = 0; i < 3; i++) {
+					fw[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
+					tw[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
+					arm[i] = P[i] + s * u[i] - p[i];
+				}
+				la_cross(arm, fw, tf);
+				for (int i = 0; i < 3; i++) {
+					F[i] += fw[i];
+					T[i] += tw[i] + tf[i];
+				}
+			}
+		}
+		for (int i = 0; i < 3; i++) {
+			force[i] += F[i];
+			torque[i] += T[i];
+		}
+	}
+}

@@ -1,9 +1,13 @@
 /* hw_sim.c - the simulated rig backend (see hw_sim.h). */
 #include "maglev/hw_sim.h"
 
+#include <stdlib.h>
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+
+#include "maglev/linalg.h"
 
 /* xorshift64* and Box-Muller: deterministic Gaussian sensor noise without libc state. */
 static double sim_uniform(struct hw_sim *s)
@@ -45,9 +49,32 @@ static void sim_deriv(const struct hw_sim *s, const double q[AX_COUNT],
 	}
 }
 
+/* The field plant's wrench on the rigid body: coils (tables), weight, damping, pads. */
+static void field_wrench(void *ctx, const struct body_state *st, double f[3], double t[3])
+{
+	struct hw_sim *s = ctx;
+	const struct rig_params *p = &s->rig->params;
+	double pose[AX_COUNT], rate[AX_COUNT], R[3][3], wc[AX_COUNT];
+
+	body_to_pose(st, pose, rate);
+	la_pose_rotation(pose, R);
+	field_rig_wrench_fast(s->field, st->p_m, R, s->current_a, f, t);
+	model_contact_wrench(s->rig, pose, rate, wc);
+	for (int i = 0; i < 3; i++) {
+		f[i] = s->field_scale * f[i] - p->damping_trans_n_s_per_m * rate[i] + wc[i];
+		t[i] = s->field_scale * t[i] - p->damping_rot_n_m_s * rate[3 + i] + wc[3 + i];
+	}
+	f[2] -= s->rig->body.mass_kg * p->gravity_m_s2;
+}
+
 /* One RK4 step of dt_s with the currents held. RT-safe. */
 static void sim_rk4(struct hw_sim *s, double dt)
 {
+	if (s->plant_kind == SIM_PLANT_FIELD) {
+		body_step(&s->body, &s->bs, dt, field_wrench, s);
+		body_to_pose(&s->bs, s->q, s->v);
+		return;
+	}
 	double k1q[AX_COUNT], k1v[AX_COUNT], k2q[AX_COUNT], k2v[AX_COUNT];
 	double k3q[AX_COUNT], k3v[AX_COUNT], k4q[AX_COUNT], k4v[AX_COUNT];
 	double tq[AX_COUNT], tv[AX_COUNT];
@@ -172,6 +199,11 @@ static void sim_close(struct hw *hw)
 
 	sim_safe_stop(hw);
 	memset(s->current_a, 0, sizeof(s->current_a));
+	if (s->field) {
+		field_rig_free(s->field);
+		free(s->field);
+		s->field = NULL;
+	}
 }
 
 static const struct hw_ops sim_ops = {
@@ -193,21 +225,43 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 		snprintf(err, errlen, "sim: loop period and sim/rate_hz must be > 0");
 		return MAGLEV_EINVAL;
 	}
-	if ((int)cfg->plant != SIM_PLANT_PAPER) {
-		snprintf(err, errlen, "sim/plant: only the paper model exists in this version");
-		return MAGLEV_ENOTSUP;
+	sim->plant_kind = (int)cfg->plant;
+	if (sim->plant_kind == SIM_PLANT_FIELD) {
+		double q0[AX_COUNT] = {0};
+		sim->field = calloc(1, sizeof(*sim->field));
+		if (!sim->field)
+			return maglev_errf(err, errlen, MAGLEV_ESYS, "sim: out of memory");
+		rc = field_rig_init(sim->field, rig, 6, 16, 8, err, errlen);
+		if (!rc)
+			rc = field_rig_build_tables(sim->field, err, errlen);
+		if (!rc)
+			rc = model_field_build(sim->field, q0, 1e-6, &sim->plant, err, errlen);
+		if (!rc)
+			rc = body_init(&sim->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
+		if (rc) {
+			field_rig_free(sim->field);
+			free(sim->field);
+			sim->field = NULL;
+			return rc;
+		}
+		sim->field_scale = cfg->force_scale;
+	} else if (sim->plant_kind == SIM_PLANT_PAPER) {
+		rc = model_paper_build(rig, &sim->plant, err, errlen);
+		if (rc)
+			return rc;
+	} else {
+		return maglev_errf(err, errlen, MAGLEV_ENOTSUP, "sim/plant: unknown plant %d",
+				   sim->plant_kind);
 	}
-	rc = model_paper_build(rig, &sim->plant, err, errlen);
-	if (rc)
-		return rc;
-	for (int j = 0; j < rig->n_coils; j++) {
+	/* deliberate model errors of the paper plant (the field plant scales its forces) */
+	for (int j = 0; j < rig->n_coils && sim->plant_kind == SIM_PLANT_PAPER; j++) {
 		for (int a = 0; a < AX_COUNT; a++) {
 			sim->plant.B[a][j] *= cfg->force_scale;
 			for (int b = 0; b < AX_COUNT; b++)
 				sim->plant.K_coil[j][a][b] *= cfg->stiffness_scale;
 		}
 	}
-	for (int a = 0; a < AX_COUNT; a++)
+	for (int a = 0; a < AX_COUNT && sim->plant_kind == SIM_PLANT_PAPER; a++)
 		for (int b = 0; b < AX_COUNT; b++)
 			sim->plant.K[a][b] *= cfg->stiffness_scale;
 	sim->rig = rig;
@@ -230,6 +284,7 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 	sim->q[AX_Z] = model_landed_z_m(rig) -
 		       rig->body.mass_kg * rig->params.gravity_m_s2 /
 			       (rig->n_pads * rig->params.pad_stiffness_n_per_m);
+	body_from_pose(&sim->bs, sim->q, sim->v);
 	sim_sample(sim);
 	sim->next_sample_s = sim->sample_period_s;
 	hw_init(&sim->hw, &sim_ops, rig->n_coils, sim->plant.limit_a);
@@ -246,6 +301,12 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 {
 	memcpy(sim->q, q, sizeof(sim->q));
 	memcpy(sim->v, v, sizeof(sim->v));
+	body_from_pose(&sim->bs, q, v);
+}
+
+const struct field_rig *hw_sim_field(const struct hw_sim *sim)
+{
+	return sim->field;
 }
 
 void hw_sim_currents(const struct hw_sim *sim, double current_a[])

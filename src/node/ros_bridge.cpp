@@ -174,24 +174,31 @@ bool Bench::build_core()
 		error_ = "parameter sim/plant: must be a string";
 		return false;
 	}
-	if (std::string(plant) != "paper") {
+	if (std::string(plant) == "paper") {
+		sc.plant = SIM_PLANT_PAPER;
+	} else if (std::string(plant) == "field") {
+		sc.plant = SIM_PLANT_FIELD;
+	} else {
 		error_ = std::string("parameter sim/plant: '") + plant +
-			 "' is not available in this version (only 'paper'; 'field' comes with "
-			 "issue 3)";
+			 "' is not a plant (paper or field)";
 		return false;
 	}
-	sc.plant = SIM_PLANT_PAPER;
+	plant_ = plant;
 
 	if (rig_build(&rig_, frames, n, &body, &rp, err, sizeof(err))) {
 		error_ = std::string("rig: ") + err;
 		return false;
 	}
-	if (model_paper_build(&rig_, &lin_, err, sizeof(err))) {
-		error_ = std::string("model: ") + err;
-		return false;
-	}
 	if (hw_sim_open(&sim_, &rig_, &sc, 1.0 / loop_cfg_.rate_hz, err, sizeof(err))) {
 		error_ = std::string("sim backend: ") + err;
+		return false;
+	}
+	// The controller is designed on the model of the plant it drives: the paper's linear
+	// model, or the field model's own linearisation at the nominal pose.
+	if (sc.plant == SIM_PLANT_FIELD) {
+		lin_ = sim_.plant;
+	} else if (model_paper_build(&rig_, &lin_, err, sizeof(err))) {
+		error_ = std::string("model: ") + err;
 		return false;
 	}
 	struct loop_parts parts;
@@ -230,8 +237,9 @@ bool Bench::start()
 			 loop_cfg_.rt_priority);
 	if (!locked && loop_cfg_.lock_memory != 0.0)
 		ROS_WARN("mlockall failed: the loop's memory may be paged out");
-	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s, plant paper",
-		 rig_.n_coils, rig_.n_sensors, loop_cfg_.rate_hz, cfg_.backend.c_str());
+	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s, plant %s",
+		 rig_.n_coils, rig_.n_sensors, loop_cfg_.rate_hz, cfg_.backend.c_str(),
+		 plant_.c_str());
 	tf_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.tf_rate_hz),
 					&Bench::on_tf_timer, this);
 	state_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.state_rate_hz),

@@ -74,6 +74,7 @@ private:
 	ros::NodeHandle nh_, pnh_;
 	NodeConfig cfg_;
 	std::string error_;
+	std::string plant_ = "paper";
 
 	// core (owned here, configured once at start-up)
 	struct rig rig_;

@@ -54,7 +54,7 @@ struct bench {
 
 static struct bench B;
 
-static void bench_open(double stiffness_scale, double force_scale)
+static void bench_open_plant(int plant, double stiffness_scale, double force_scale)
 {
 	struct ctl_config ctl;
 	struct sim_config simcfg;
@@ -68,8 +68,16 @@ static void bench_open(double stiffness_scale, double force_scale)
 	test_load_sim(&simcfg);
 	simcfg.stiffness_scale = stiffness_scale;
 	simcfg.force_scale = force_scale;
-	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	simcfg.plant = plant;
 	CHECK(hw_sim_open(&B.sim, &B.rig, &simcfg, 1.0 / B.rate_hz, err, sizeof(err)) == 0);
+	if (plant == SIM_PLANT_FIELD) {
+		/* the controller knows the field model's linearisation at the nominal pose */
+		double q0[AX_COUNT] = {0};
+		CHECK(model_field_build(hw_sim_field(&B.sim), q0, 1e-6, &B.lin, err,
+					sizeof(err)) == 0);
+	} else {
+		CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	}
 	lc.rate_hz = B.rate_hz;
 	hw_init(&B.fault.hw, &fault_ops, B.rig.n_coils, B.lin.limit_a);
 	B.fault.sim = &B.sim;
@@ -84,10 +92,16 @@ static void bench_open(double stiffness_scale, double force_scale)
 	CHECK(rc == 0);
 }
 
+static void bench_open(double stiffness_scale, double force_scale)
+{
+	bench_open_plant(SIM_PLANT_PAPER, stiffness_scale, force_scale);
+}
+
 static void bench_close(void)
 {
 	loop_destroy(B.loop);
 	B.loop = NULL;
+	hw_close(&B.sim.hw);
 }
 
 static void run_s(double seconds)
@@ -387,6 +401,38 @@ TEST(a_backend_failure_latches_a_fault_and_lands)
 	bench_close();
 }
 
+/* The first-principles plant (all 14 x 14 pairs, rigid body, four unstable modes) with
+ * the controller designed on its linearisation: lift-off, hold, a goal, a landing. */
+TEST(holds_and_moves_the_field_plant)
+{
+	double g[AX_COUNT] = {0.3e-3, 0, 0.2e-3, 0, 0, 0.005};
+
+	bench_open_plant(SIM_PLANT_FIELD, 1.0, 1.0);
+	levitate();
+	run_s(0.5);
+	printf("field plant in hold: x %.3g y %.3g z %.3g m, psi %.3g phi %.3g theta %.3g rad\n",
+	       truth(AX_X), truth(AX_Y), truth(AX_Z), truth(AX_PSI), truth(AX_PHI),
+	       truth(AX_THETA));
+	CHECK(B.snap.mode == CTL_HOLD);
+	CHECK(B.snap.faults == 0);
+	for (int ax = 0; ax < 3; ax++)
+		CHECK_NEAR(truth(ax), 0.0, 5e-6);
+	for (int ax = 3; ax < AX_COUNT; ax++)
+		CHECK_NEAR(truth(ax), 0.0, 5e-5);
+	goal(g);
+	run_s(1.0);
+	CHECK_NEAR(truth(AX_X), 0.3e-3, 5e-6);
+	CHECK_NEAR(truth(AX_Z), 0.2e-3, 5e-6);
+	CHECK_NEAR(truth(AX_THETA), 0.005, 5e-5);
+	request(CTL_REQ_LAND); /* 1.75 mm at up to 2 mm/s, a dwell and the ramp-out */
+	run_s(2.5);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	CHECK(B.max_current_ratio <= 1.0);
+	CHECK(B.sim.field->table_misses == 0);
+	bench_close();
+}
+
 static const struct test_case cases[] = {
 	{"lifts_off_and_holds_the_nominal_pose", test_lifts_off_and_holds_the_nominal_pose},
 	{"stabilises_the_unstable_theta_mode", test_stabilises_the_unstable_theta_mode},
@@ -406,5 +452,6 @@ static const struct test_case cases[] = {
 	 test_an_estop_during_lift_off_ramps_out_from_where_it_was},
 	{"a_backend_failure_latches_a_fault_and_lands",
 	 test_a_backend_failure_latches_a_fault_and_lands},
+	{"holds_and_moves_the_field_plant", test_holds_and_moves_the_field_plant},
 };
 TEST_MAIN(cases)

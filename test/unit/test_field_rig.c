@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "maglev/field_rig.h"
+#include "maglev/linalg.h"
 #include "testlib.h"
 
 static struct rig rig;
@@ -129,6 +130,46 @@ TEST(the_weight_is_carried_and_more_than_theta_is_unstable)
 	CHECK(paper_unstable == 1);
 }
 
+/* The fast wrench (tables; far magnets as one dipole) against the direct model over the
+ * workspace, at the bias currents with a spread added. */
+TEST(fast_wrench_matches_the_direct_model)
+{
+	char err[256];
+	static double W[AX_COUNT][MAGLEV_MAX_COILS];
+	const double poses[][AX_COUNT] = {{0, 0, 0, 0, 0, 0},
+					  {1e-3, -1e-3, 0.8e-3, 0.017, -0.017, 0.017},
+					  {-0.7e-3, 0.4e-3, -1e-3, -0.01, 0.012, -0.017}};
+	double cur[MAGLEV_MAX_COILS];
+
+	setup();
+	CHECK(field_rig_build_tables(&fr, err, sizeof(err)) == 0);
+	for (int j = 0; j < rig.n_coils; j++)
+		cur[j] = fm.bias_a[j] + 0.2 * sin(1.7 * j + 0.3);
+	for (size_t k = 0; k < sizeof(poses) / sizeof(poses[0]); k++) {
+		double R[3][3], f[3], t[3], fe[3] = {0}, te[3] = {0};
+		la_pose_rotation(poses[k], R);
+		field_rig_wrench_fast(&fr, poses[k], R, cur, f, t);
+		field_rig_wrench_matrix(&fr, poses[k], W);
+		for (int j = 0; j < rig.n_coils; j++)
+			for (int i = 0; i < 3; i++) {
+				fe[i] += W[i][j] * cur[j];
+				te[i] += W[3 + i][j] * cur[j];
+			}
+		double fs = la_norm3(fe), ts = la_norm3(te);
+		printf("pose %zu: |F| %.4f N, error %.2e N; |T| %.3e N m, error %.2e N m\n", k, fs,
+		       sqrt((f[0] - fe[0]) * (f[0] - fe[0]) + (f[1] - fe[1]) * (f[1] - fe[1]) +
+			    (f[2] - fe[2]) * (f[2] - fe[2])),
+		       ts,
+		       sqrt((t[0] - te[0]) * (t[0] - te[0]) + (t[1] - te[1]) * (t[1] - te[1]) +
+			    (t[2] - te[2]) * (t[2] - te[2])));
+		for (int i = 0; i < 3; i++) {
+			CHECK_NEAR(f[i], fe[i], 2e-3 * fs);
+			CHECK_NEAR(t[i], te[i], 2e-3 * fs * 0.05); /* torque scale: force x 50 mm */
+		}
+	}
+	CHECK(fr.table_misses == 0);
+}
+
 static const struct test_case cases[] = {
 	{"earnshaw_for_the_whole_rig", test_earnshaw_for_the_whole_rig},
 	{"linearisation_matches_finite_differences_of_the_full_model",
@@ -136,5 +177,6 @@ static const struct test_case cases[] = {
 	{"opposite_coils_mirror_each_other", test_opposite_coils_mirror_each_other},
 	{"the_weight_is_carried_and_more_than_theta_is_unstable",
 	 test_the_weight_is_carried_and_more_than_theta_is_unstable},
+	{"fast_wrench_matches_the_direct_model", test_fast_wrench_matches_the_direct_model},
 };
 TEST_MAIN(cases)
