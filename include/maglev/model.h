@@ -32,6 +32,10 @@ struct lin_model {
 /* Derive the paper's linear model from the rig. Start-up only. */
 int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen);
 
+/* Bias currents from m->B: configured ones as given, the coils whose configured bias is -1
+ * sharing the current that carries the weight; then bias_residual_w. Start-up only. */
+int model_solve_bias(const struct rig *rig, struct lin_model *m, char *err, size_t errlen);
+
 /* The magnetic and gravity wrench of the model at pose q (small angles) and coil currents:
  *   w = sum_j (i_j / bias_j) (-K_coil_j q) + B i + gravity - damping * v
  * (a coil's stiffness scales with its current; a coil without bias has none). RT-safe. */

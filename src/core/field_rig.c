@@ -94,7 +94,6 @@ int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], dou
 	const struct rig *rig = fr->rig;
 	static double Wp[AX_COUNT][AX_COUNT][MAGLEV_MAX_COILS], Wm[AX_COUNT][AX_COUNT][MAGLEV_MAX_COILS];
 	double W0[AX_COUNT][MAGLEV_MAX_COILS];
-	double lev_lift_per_a = 0.0, w_other;
 	int rc;
 
 	/* inertia, damping, gravity and limits as in the paper model; the rest from fields */
@@ -116,29 +115,9 @@ int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], dou
 	for (int a = 0; a < AX_COUNT; a++)
 		for (int j = 0; j < rig->n_coils; j++)
 			m->B[a][j] = W0[a][j];
-	/* bias: centering (and any configured) coils as given; "solve" coils share one current */
-	w_other = m->gravity_w[AX_Z];
-	for (int j = 0; j < rig->n_coils; j++) {
-		double cfg = rig->params.kind[rig->coil[j].kind].bias_current_a;
-		if (cfg >= 0.0) {
-			m->bias_a[j] = cfg;
-			w_other += m->B[AX_Z][j] * cfg;
-		} else {
-			lev_lift_per_a += m->B[AX_Z][j];
-		}
-	}
-	if (lev_lift_per_a <= 0.0)
-		return maglev_errf(err, errlen, MAGLEV_ERANGE,
-				   "field model: the levitating coils do not lift the platform");
-	for (int j = 0; j < rig->n_coils; j++) {
-		if (rig->params.kind[rig->coil[j].kind].bias_current_a >= 0.0)
-			continue;
-		m->bias_a[j] = -w_other / lev_lift_per_a;
-		if (!(fabs(m->bias_a[j]) < m->limit_a[j]))
-			return maglev_errf(err, errlen, MAGLEV_ERANGE,
-					   "%s: the weight needs %.3f A, above its %.3f A limit",
-					   rig->coil[j].name, m->bias_a[j], m->limit_a[j]);
-	}
+	rc = model_solve_bias(rig, m, err, errlen);
+	if (rc)
+		return rc;
 	for (int j = 0; j < rig->n_coils; j++)
 		for (int a = 0; a < AX_COUNT; a++)
 			for (int b = 0; b < AX_COUNT; b++) {
@@ -146,12 +125,6 @@ int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], dou
 				m->K_coil[j][a][b] = k;
 				m->K[a][b] += k;
 			}
-	for (int a = 0; a < AX_COUNT; a++) {
-		double s = m->gravity_w[a];
-		for (int j = 0; j < rig->n_coils; j++)
-			s += m->B[a][j] * m->bias_a[j];
-		m->bias_residual_w[a] = s;
-	}
 	return 0;
 }
 

@@ -45,26 +45,17 @@ static int grid_build(struct field_grid *g, const struct field_coil *c, double r
 			int I = i + 2, J = j + 2;
 			double *nd = &g->node[8 * ((size_t)i * nz + j)];
 			for (int k = 0; k < 2; k++) {
-				/* fourth-order central differences */
-				double dr = (-F(k, I + 2, J) + 8 * F(k, I + 1, J) - 8 * F(k, I - 1, J) +
-					     F(k, I - 2, J)) /
-					    (12 * h);
+				/* fourth-order central differences: along rho at rows J-2..J+2, then
+				 * those along z for the cross derivative */
+#define D4R(jj) ((-F(k, I + 2, jj) + 8 * F(k, I + 1, jj) - 8 * F(k, I - 1, jj) + \
+		  F(k, I - 2, jj)) / (12 * h))
+				double dr = D4R(J);
 				double dz = (-F(k, I, J + 2) + 8 * F(k, I, J + 1) - 8 * F(k, I, J - 1) +
 					     F(k, I, J - 2)) /
 					    (12 * h);
-				double d_zp1 = (-F(k, I + 2, J + 1) + 8 * F(k, I + 1, J + 1) -
-						8 * F(k, I - 1, J + 1) + F(k, I - 2, J + 1)) /
-					       (12 * h);
-				double d_zm1 = (-F(k, I + 2, J - 1) + 8 * F(k, I + 1, J - 1) -
-						8 * F(k, I - 1, J - 1) + F(k, I - 2, J - 1)) /
-					       (12 * h);
-				double d_zp2 = (-F(k, I + 2, J + 2) + 8 * F(k, I + 1, J + 2) -
-						8 * F(k, I - 1, J + 2) + F(k, I - 2, J + 2)) /
-					       (12 * h);
-				double d_zm2 = (-F(k, I + 2, J - 2) + 8 * F(k, I + 1, J - 2) -
-						8 * F(k, I - 1, J - 2) + F(k, I - 2, J - 2)) /
-					       (12 * h);
-				double drz = (-d_zp2 + 8 * d_zp1 - 8 * d_zm1 + d_zm2) / (12 * h);
+				double drz = (-D4R(J + 2) + 8 * D4R(J + 1) - 8 * D4R(J - 1) + D4R(J - 2)) /
+					     (12 * h);
+#undef D4R
 				nd[4 * k + 0] = F(k, I, J);
 				nd[4 * k + 1] = dr;
 				nd[4 * k + 2] = dz;

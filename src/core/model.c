@@ -35,7 +35,6 @@ static void point_jacobian(const double r[3], double J[3][AX_COUNT])
 int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen)
 {
 	const struct rig_params *p = &rig->params;
-	double lev_lift_per_a = 0.0;
 
 	memset(m, 0, sizeof(*m));
 	m->n_coils = rig->n_coils;
@@ -82,29 +81,10 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 			m->B[a][j] = kp->paper_k_force_n_per_a * bsum;
 		}
 		m->limit_a[j] = kp->current_limit_a;
-		if (kp->bias_current_a >= 0.0)
-			m->bias_a[j] = kp->bias_current_a;
-		else
-			lev_lift_per_a += m->B[AX_Z][j];
 	}
-
-	/* Coils whose bias is "solve": one common current that carries the weight. */
-	if (lev_lift_per_a != 0.0) {
-		double w_other = m->gravity_w[AX_Z];
-		for (int j = 0; j < rig->n_coils; j++)
-			if (p->kind[rig->coil[j].kind].bias_current_a >= 0.0)
-				w_other += m->B[AX_Z][j] * m->bias_a[j];
-		double i_lev = -w_other / lev_lift_per_a;
-		for (int j = 0; j < rig->n_coils; j++) {
-			if (p->kind[rig->coil[j].kind].bias_current_a >= 0.0)
-				continue;
-			if (!(fabs(i_lev) < m->limit_a[j]))
-				return maglev_errf(err, errlen, MAGLEV_ERANGE,
-					    "%s: the weight needs %.3f A, above its %.3f A limit",
-					    rig->coil[j].name, i_lev, m->limit_a[j]);
-			m->bias_a[j] = i_lev;
-		}
-	}
+	int rc = model_solve_bias(rig, m, err, errlen);
+	if (rc)
+		return rc;
 	for (int j = 0; j < rig->n_coils; j++) {
 		bool has_k = false;
 		for (int a = 0; a < AX_COUNT; a++)
@@ -114,6 +94,37 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 				    "%s: the paper constants give it stiffness but it has no bias "
 				    "current",
 				    rig->coil[j].name);
+	}
+	return 0;
+}
+
+int model_solve_bias(const struct rig *rig, struct lin_model *m, char *err, size_t errlen)
+{
+	double lift_per_a = 0.0, w_other = m->gravity_w[AX_Z];
+
+	/* coils with a configured bias keep it; the "solve" ones share the current that makes
+	 * the vertical force carry the weight */
+	for (int j = 0; j < rig->n_coils; j++) {
+		double cfg = rig->params.kind[rig->coil[j].kind].bias_current_a;
+		if (cfg >= 0.0) {
+			m->bias_a[j] = cfg;
+			w_other += m->B[AX_Z][j] * cfg;
+		} else {
+			lift_per_a += m->B[AX_Z][j];
+		}
+	}
+	for (int j = 0; j < rig->n_coils; j++) {
+		if (rig->params.kind[rig->coil[j].kind].bias_current_a >= 0.0)
+			continue;
+		if (!(lift_per_a > 0.0))
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "%s: the coils to solve for the weight do not lift",
+					   rig->coil[j].name);
+		m->bias_a[j] = -w_other / lift_per_a;
+		if (!(fabs(m->bias_a[j]) < m->limit_a[j]))
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "%s: the weight needs %.3f A, above its %.3f A limit",
+					   rig->coil[j].name, m->bias_a[j], m->limit_a[j]);
 	}
 	for (int a = 0; a < AX_COUNT; a++) {
 		double s = m->gravity_w[a];
