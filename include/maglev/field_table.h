@@ -4,8 +4,10 @@
  * the whole rig; outside both, the caller evaluates directly.
  *
  * The nodal derivatives come from fourth-order differences of the exact field on the grid
- * (B_rho is odd and B_z even in rho, which extends the grid across the axis). The
- * interpolant is C1, so the gradient it gives is continuous. Near the winding itself the
+ * (B_rho is odd and B_z even in rho, which extends the grid across the axis). Within a
+ * grid the interpolant is C1, so the gradient it gives is continuous; at the seam between
+ * the fine and the coarse grid it jumps by about 1e-4 of itself (the rig keeps magnets
+ * away from it). Near the winding itself the
  * field is not smooth (its derivative jumps at the winding's surface) and the error grows;
  * magnets never go there. Building allocates (start-up only); evaluation does not.
  */

@@ -1,5 +1,5 @@
 /* hw_sim.h - the simulated rig backend: a plant model integrated in lock-step with the
- * control loop, with simulated gap sensors and ideal current amplifiers.
+ * control loop, with simulated gap sensors and coil amplifiers.
  *
  * Every hw_write() hands the setpoints to simulated amplifiers and advances the plant by
  * one loop period in substeps at the simulation rate, with RK4. The amplifiers are current
@@ -7,9 +7,9 @@
  * their supply voltage across each coil's inductance and resistance (from its winding).
  * The gap sensors sample at their own rate, with Gaussian noise and quantisation, and
  * reach the loop after their latency; hw_read() returns the newest reading that has. Simulated time therefore advances by exactly one period per
- * cycle, whatever the host's scheduling. The plant is chosen by sim_config.plant; only the
- * `paper` model (PAPER_NOTES.md) exists in this version, and the swap to a field model
- * touches nothing outside this backend.
+ * cycle, whatever the host's scheduling. The plant is chosen by sim_config.plant: `paper`
+ * (the paper's linear model, PAPER_NOTES.md) or `field` (first principles, docs/physics.md);
+ * nothing outside this backend knows which runs.
  */
 #ifndef MAGLEV_HW_SIM_H
 #define MAGLEV_HW_SIM_H

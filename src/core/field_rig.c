@@ -18,7 +18,9 @@ int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, 
 		if (field_coil_init(&fr->coil[k], kp->coil_inner_d_m, kp->coil_outer_d_m,
 				    kp->coil_length_m, kp->turns, nr, nz) ||
 		    field_magnet_init(&fr->magnet[k], kp->magnet_d_m, kp->magnet_length_m,
-				      rig->params.magnet_br_t, n_layers))
+				      rig->params.magnet_br_t, n_layers) ||
+		    field_magnet_init(&fr->dipole[k], kp->magnet_d_m, kp->magnet_length_m,
+				      rig->params.magnet_br_t, 1))
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
 					   "field model: bad %s coil or magnet dimensions",
 					   rig_kind_name((enum rig_coil_kind)k));
@@ -193,12 +195,11 @@ int field_rig_build_tables(struct field_rig *fr, char *err, size_t errlen)
 	for (int k = 0; k < RIG_KIND_COUNT; k++) {
 		const struct field_coil *c = &fr->coil[k];
 		double ro = c->r_out_m, hl = 0.5 * c->length_m;
-		const struct rig_kind_params *kp = &fr->rig->params.kind[k];
-		/* fine around the coil and its own magnet, coarse over the whole rig */
-		if (field_table_build(&fr->table[k], c, ro + 0.016, hl + 0.025, 2.5e-4, 0.2, 0.2,
-				      2e-3) ||
-		    field_magnet_init(&fr->dipole[k], kp->magnet_d_m, kp->magnet_length_m,
-				      fr->rig->params.magnet_br_t, 1)) {
+		/* fine around the coil and its own magnet, coarse over the whole rig; the fine
+		 * box reaches 40 mm past the coil's ends so that no magnet crosses the seam
+		 * between the grids in its travel */
+		if (field_table_build(&fr->table[k], c, ro + 0.016, hl + 0.040, 2.5e-4, 0.2, 0.2,
+				      2e-3)) {
 			field_rig_free(fr);
 			return maglev_errf(err, errlen, MAGLEV_ESYS,
 					   "field model: cannot build the %s coil's tables",

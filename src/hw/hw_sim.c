@@ -102,12 +102,12 @@ static void sim_rk4(struct hw_sim *s, double dt)
 }
 
 /* Sample every gap sensor now (noise, quantisation, range) into the ring. RT-safe. */
-static void sim_sample(struct hw_sim *s)
+static void sim_sample(struct hw_sim *s, double t_s)
 {
 	const struct rig_params *p = &s->rig->params;
 	int i = (s->ring_head + 1) % HW_SIM_RING;
 
-	s->ring[i].t_s = s->t_s;
+	s->ring[i].t_s = t_s;
 	s->ring[i].valid_mask = 0;
 	for (int k = 0; k < s->rig->n_sensors; k++) {
 		double g = rig_sensor_gap_m(&s->rig->sensor[k], s->q);
@@ -150,10 +150,12 @@ static void sim_amplifiers(struct hw_sim *s, double dt)
 	double vs = s->rig->params.amp_supply_v;
 
 	for (int j = 0; j < s->rig->n_coils; j++) {
-		double i = s->current_a[j];
+		double i = s->current_a[j], R = s->resistance_ohm[j];
 		double di = (s->setpoint_a[j] - i) * s->amp_alpha;
-		double up = (vs - s->resistance_ohm[j] * i) / s->inductance_h[j] * dt;
-		double dn = (-vs - s->resistance_ohm[j] * i) / s->inductance_h[j] * dt;
+		/* the exact RL response to +-supply over dt bounds the change */
+		double e = 1.0 - exp(-R * dt / s->inductance_h[j]);
+		double up = (vs / R - i) * e;
+		double dn = (-vs / R - i) * e;
 		if (di > up)
 			di = up;
 		if (di < dn)
@@ -173,8 +175,10 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 		sim_amplifiers(s, dt);
 		sim_rk4(s, dt);
 		s->t_s += dt;
-		if (s->t_s + 1e-12 >= s->next_sample_s) {
-			sim_sample(s);
+		/* every sample instant within this substep (several when the sensors are faster
+		 * than the integration; they then see the same pose with their own noise) */
+		while (s->t_s + 1e-12 >= s->next_sample_s) {
+			sim_sample(s, s->next_sample_s);
 			s->next_sample_s += s->sample_period_s;
 		}
 	}
@@ -186,6 +190,16 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 
 /* The amplifiers are switched off: the setpoints go to zero (the coils' currents decay
  * through the amplifiers as the simulation goes on). */
+/* Release what hw_sim_open() allocated (the field model), on a failed open. */
+static void hw_close_partial(struct hw_sim *sim)
+{
+	if (sim->field) {
+		field_rig_free(sim->field);
+		free(sim->field);
+		sim->field = NULL;
+	}
+}
+
 static void sim_safe_stop(struct hw *hw)
 {
 	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
@@ -199,11 +213,7 @@ static void sim_close(struct hw *hw)
 
 	sim_safe_stop(hw);
 	memset(s->current_a, 0, sizeof(s->current_a));
-	if (s->field) {
-		field_rig_free(s->field);
-		free(s->field);
-		s->field = NULL;
-	}
+	hw_close_partial(s);
 }
 
 static const struct hw_ops sim_ops = {
@@ -280,12 +290,20 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 	sim->amp_alpha = 1.0 - exp(-2.0 * MAGLEV_PI * rig->params.amp_bandwidth_hz *
 				   loop_period_s / sim->substeps);
 	sim->sample_period_s = 1.0 / rig->params.sensor_rate_hz;
+	if (rig->params.sensor_latency_s * rig->params.sensor_rate_hz > HW_SIM_RING - 2) {
+		hw_close_partial(sim);
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "rig/sensor/latency_s: %.3g s at %.0f Hz is more than the %d "
+				   "samples the simulated sensors keep in flight",
+				   rig->params.sensor_latency_s, rig->params.sensor_rate_hz,
+				   HW_SIM_RING - 2);
+	}
 	/* resting on the pads, compressed by the weight */
 	sim->q[AX_Z] = model_landed_z_m(rig) -
 		       rig->body.mass_kg * rig->params.gravity_m_s2 /
 			       (rig->n_pads * rig->params.pad_stiffness_n_per_m);
 	body_from_pose(&sim->bs, sim->q, sim->v);
-	sim_sample(sim);
+	sim_sample(sim, 0.0);
 	sim->next_sample_s = sim->sample_period_s;
 	hw_init(&sim->hw, &sim_ops, rig->n_coils, sim->plant.limit_a);
 	return 0;

@@ -110,11 +110,39 @@ TEST(poses_convert_both_ways)
 	}
 }
 
+static void world_torque(void *ctx, const struct body_state *s, double f[3], double t[3])
+{
+	(void)s;
+	memset(f, 0, 3 * sizeof(double));
+	memcpy(t, ctx, 3 * sizeof(double));
+}
+
+/* A torque given in maglev_base at a large attitude: the world angular momentum grows by
+ * exactly tau t (a body-frame slip, R tau for R^T tau, would turn it). */
+TEST(world_torque_at_a_large_attitude)
+{
+	struct body b;
+	struct body_state s;
+	const double I[3][3] = {{1e-4, 0, 0}, {0, 2e-4, 0}, {0, 0, 3e-4}};
+	double pose[AX_COUNT] = {0, 0, 0, 0.7, -0.4, 1.1}, rate[AX_COUNT] = {0, 0, 0, 1, -2, 3};
+	double tau[3] = {2e-4, -1e-4, 3e-4}, L0[3], L1[3];
+
+	CHECK(body_init(&b, 0.22, I) == 0);
+	body_from_pose(&s, pose, rate);
+	body_angular_momentum(&b, &s, L0);
+	for (int k = 0; k < 5000; k++)
+		body_step(&b, &s, 1e-4, world_torque, tau);
+	body_angular_momentum(&b, &s, L1);
+	for (int i = 0; i < 3; i++)
+		CHECK_NEAR(L1[i] - L0[i], tau[i] * 0.5, 1e-12);
+}
+
 static const struct test_case cases[] = {
 	{"torque_free_tumbling_conserves_energy_and_momentum",
 	 test_torque_free_tumbling_conserves_energy_and_momentum},
 	{"constant_force_gives_the_parabola", test_constant_force_gives_the_parabola},
 	{"small_rotation_obeys_the_linear_model", test_small_rotation_obeys_the_linear_model},
 	{"poses_convert_both_ways", test_poses_convert_both_ways},
+	{"world_torque_at_a_large_attitude", test_world_torque_at_a_large_attitude},
 };
 TEST_MAIN(cases)

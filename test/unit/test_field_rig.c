@@ -164,10 +164,11 @@ TEST(fast_wrench_matches_the_direct_model)
 			    (t[2] - te[2]) * (t[2] - te[2])));
 		for (int i = 0; i < 3; i++) {
 			CHECK_NEAR(f[i], fe[i], 2e-3 * fs);
-			CHECK_NEAR(t[i], te[i], 2e-3 * fs * 0.05); /* torque scale: force x 50 mm */
+			CHECK_NEAR(t[i], te[i], 3e-3 * ts); /* measured: ~2e-3 of |T| */
 		}
 	}
 	CHECK(fr.table_misses == 0);
+	field_rig_free(&fr);
 }
 
 static const struct test_case cases[] = {

@@ -9,16 +9,22 @@
 static struct rig rig;
 static struct hw_sim sim;
 
-static void open_sim(double latency_s)
+static int open_sim_period(double latency_s, double period_s, char *err, size_t errlen)
 {
 	struct sim_config cfg;
-	char err[256];
 
 	test_load_rig(&rig);
 	test_load_sim(&cfg);
 	cfg.noise_scale = 0.0;
 	rig.params.sensor_latency_s = latency_s;
-	CHECK(hw_sim_open(&sim, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+	return hw_sim_open(&sim, &rig, &cfg, period_s, err, errlen);
+}
+
+static void open_sim(double latency_s)
+{
+	char err[256];
+
+	CHECK(open_sim_period(latency_s, 1e-3, err, sizeof(err)) == 0);
 }
 
 static int coil(const char *name)
@@ -68,14 +74,20 @@ TEST(amplifiers_follow_with_their_bandwidth_and_slew_limit)
 	write_once(sp);
 	hw_sim_currents(&sim, i);
 	CHECK_NEAR(i[g], 0.01 * (1 - exp(-2 * MAGLEV_PI * 2000 * 1e-3)), 1e-9);
-	/* a large step: slew-limited by the 24 V supply across L (R i reduces it) */
+	/* a large step: slew-limited by the 24 V supply across L and R. One 0.1 ms substep
+	 * (a loop period of 0.1 ms): the first-order loop alone would make 1.43 A of it, the
+	 * supply allows the RL response to 24 V, (24/R - i)(1 - exp(-R dt/L)) = 0.33 A. */
+	char err[256];
+	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
+	CHECK(sim.substeps == 1);
+	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
+	double R = rig_coil_resistance_ohm(&rig.params.kind[RIG_LEVITATING]);
 	sp[g] = 2.0;
 	write_once(sp);
 	hw_sim_currents(&sim, i);
-	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
-	CHECK(i[g] - 0.01 <= 24.0 / L * 1e-3 * 1.0001);
-	CHECK(i[g] - 0.01 > 0.9 * (24.0 - 7.34 * 2.0) / L * 1e-3);
-	for (int k = 0; k < 10; k++)
+	CHECK_NEAR(i[g], 24.0 / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
+	CHECK(i[g] < 0.4);
+	for (int k = 0; k < 100; k++)
 		write_once(sp);
 	hw_sim_currents(&sim, i);
 	CHECK_NEAR(i[g], 2.0, 1e-6);
@@ -117,10 +129,33 @@ TEST(gap_readings_are_quantised_and_late)
 	CHECK_NEAR(s.gap_m[0], 0.0023, 2e-6); /* 3 ms after: there */
 }
 
+TEST(sensors_faster_than_the_integration_and_too_much_latency)
+{
+	struct sim_config cfg;
+	char err[256];
+	double sp[MAGLEV_MAX_COILS] = {0};
+
+	/* 10 kHz sensors on a 2 kHz integration: still 10 samples per 1 ms, none lost */
+	test_load_rig(&rig);
+	test_load_sim(&cfg);
+	cfg.rate_hz = 2000;
+	CHECK(hw_sim_open(&sim, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+	for (int k = 0; k < 5; k++)
+		write_once(sp);
+	CHECK_NEAR(sim.next_sample_s, 5e-3 + 1e-4, 1e-9);
+	CHECK(sim.ring_count == 51);
+	hw_close(&sim.hw);
+	/* more latency than the simulated sensors can hold in flight: refused, named */
+	CHECK(open_sim_period(0.0099, 1e-3, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "rig/sensor/latency_s") != NULL);
+}
+
 static const struct test_case cases[] = {
 	{"winding_resistance_and_inductance", test_winding_resistance_and_inductance},
 	{"amplifiers_follow_with_their_bandwidth_and_slew_limit",
 	 test_amplifiers_follow_with_their_bandwidth_and_slew_limit},
 	{"gap_readings_are_quantised_and_late", test_gap_readings_are_quantised_and_late},
+	{"sensors_faster_than_the_integration_and_too_much_latency",
+	 test_sensors_faster_than_the_integration_and_too_much_latency},
 };
 TEST_MAIN(cases)
