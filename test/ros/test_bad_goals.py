@@ -75,8 +75,11 @@ class BadGoalTest(unittest.TestCase):
         for k in range(3):
             self.assertLess(abs(after[k] - before[k]), 1e-6,
                             "the platform moved by %.3g m on axis %d" % (after[k] - before[k], k))
-        for k in range(3, 6):  # quaternion components: ~half the angle, 1 urad scale
-            self.assertLess(abs(after[k] - before[k]), 1e-6)
+        # rotations: 1 um at the platform's 50 mm lever arm is 20 urad, a quaternion
+        # component of 1e-5 (the estimate's own noise is a few urad)
+        for k in range(3, 6):
+            self.assertLess(abs(after[k] - before[k]), 1e-5,
+                            "the platform turned by %.3g rad" % (2 * (after[k] - before[k])))
         self.assertEqual(watch.get().mode_name, "hold")
 
 
