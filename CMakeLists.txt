@@ -71,6 +71,12 @@ target_include_directories(maglev_urdf PUBLIC include ${urdfdom_INCLUDE_DIRS})
 target_compile_options(maglev_urdf PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 
+# ---- tools -----------------------------------------------------------------------
+add_executable(maglev_model src/tools/maglev_model.c)
+target_compile_options(maglev_model PRIVATE ${MAGLEV_WARNINGS})
+target_link_libraries(maglev_model PRIVATE maglev_urdf maglev_core)
+set_target_properties(maglev_model PROPERTIES LINKER_LANGUAGE CXX)
+
 # ---- benchmark (not a test: rerun it and compare with docs/benchmarks.md) -----------
 add_executable(maglev_bench_cycle bench/bench_cycle.c)
 target_compile_options(maglev_bench_cycle PRIVATE ${MAGLEV_WARNINGS})
@@ -116,6 +122,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   endif()
   add_test(NAME urdf.check_urdf COMMAND ${CHECK_URDF_EXE} urdf/maglev.urdf
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # the model tool runs on the package's rig and reports Earnshaw's zero for the field model
+  add_test(NAME tools.maglev_model_reports_the_paper_and_field_models
+    COMMAND maglev_model ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(tools.maglev_model_reports_the_paper_and_field_models PROPERTIES
+    PASS_REGULAR_EXPRESSION "field model +-?[0-9.]+e-0[5-9]" TIMEOUT 300)
 endif()
 
 if(MAGLEV_CORE_ONLY)
@@ -139,7 +150,7 @@ target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-co
 target_link_libraries(maglev_node maglev_urdf maglev_core ${catkin_LIBRARIES})
 add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
-install(TARGETS maglev_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS maglev_node maglev_model RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch urdf config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # rostest is a test dependency: without it the bench still builds (./maglev run installs

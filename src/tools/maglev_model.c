@@ -1,0 +1,171 @@
+/* maglev_model.c - the rig's model side by side with the paper (issue 3, first version):
+ * Table 3's constants computed from the coil and magnet geometry, the coefficients of
+ * (48)-(53), each mode's frequency or growth rate, the weight balance and the Earnshaw
+ * check, for the paper model and the first-principles field model.
+ *
+ *   maglev_model [SOURCE_DIR]     (default: the current directory; reads urdf/ and config/)
+ *
+ * Still to come (issue 3): the force curves of Figs. 5-8 and the free-vibration experiment
+ * of Fig. 10 as CSV and PNG.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/field_rig.h"
+#include "maglev/params.h"
+#include "maglev/rig_urdf.h"
+
+static struct rig rig;
+static struct field_rig fr;
+static struct lin_model pm, fm;
+
+static int load(const char *dir, char *err, size_t errlen)
+{
+	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
+	static struct params_store st;
+	struct rig_params rp;
+	struct rig_body body;
+	struct param_source src;
+	char path[1024];
+	int n, rc;
+
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
+	rc = rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &n, &body, err, errlen);
+	if (rc)
+		return rc;
+	params_store_init(&st);
+	snprintf(path, sizeof(path), "%s/config/rig.yaml", dir);
+	rc = params_store_load_yaml(&st, path, "", err, errlen);
+	if (rc)
+		return rc;
+	src = params_store_source(&st);
+	rc = params_load(&params_rig_table, &rp, &src, err, errlen);
+	if (rc)
+		return rc;
+	return rig_build(&rig, frames, n, &body, &rp, err, errlen);
+}
+
+/* One coil-magnet pair of a kind at its nominal relative position and current: force
+ * along the axis per ampere, axial and radial stiffness (restoring positive). */
+static void pair_constants(enum rig_coil_kind kind, double current_a, double *k_force,
+			   double *k_axial, double *k_radial)
+{
+	int j = 0;
+	while (j < rig.n_coils && rig.coil[j].kind != kind)
+		j++;
+	const struct rig_coil *c = &rig.coil[j];
+	const double(*Rc)[3] = fr.coil_R[j];
+	double d[3], p[3], u[3], f[3], t[3];
+	for (int i = 0; i < 3; i++)
+		d[i] = c->magnet_pos_m[i] - c->pos_m[i];
+	for (int i = 0; i < 3; i++) {
+		p[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
+		u[i] = Rc[0][i] * c->magnet_axis[0] + Rc[1][i] * c->magnet_axis[1] +
+		       Rc[2][i] * c->magnet_axis[2];
+	}
+	field_magnet_wrench(&fr.coil[kind], 1.0, &fr.magnet[kind], p, u, f, t);
+	*k_force = f[2];
+	const double h = 2e-5;
+	double fp[3], fm_[3];
+	for (int ax = 0; ax < 2; ax++) {
+		double pp[3] = {p[0], p[1], p[2]}, pm_[3] = {p[0], p[1], p[2]};
+		int i = ax == 0 ? 2 : 0;
+		pp[i] += h;
+		pm_[i] -= h;
+		field_magnet_wrench(&fr.coil[kind], current_a, &fr.magnet[kind], pp, u, fp, t);
+		field_magnet_wrench(&fr.coil[kind], current_a, &fr.magnet[kind], pm_, u, fm_, t);
+		double k = -(fp[i] - fm_[i]) / (2 * h);
+		if (ax == 0)
+			*k_axial = k;
+		else
+			*k_radial = -k; /* the paper's K_r destabilises: report its sign that way */
+	}
+}
+
+static void modes(const char *name, const struct lin_model *m)
+{
+	double lam[AX_COUNT], V[AX_COUNT][AX_COUNT];
+
+	model_mode_eigenvalues(m, lam, V);
+	printf("\n%s model: modes (largest component of each shape)\n", name);
+	for (int i = 0; i < AX_COUNT; i++) {
+		int big = 0;
+		for (int k = 1; k < AX_COUNT; k++)
+			if (fabs(V[k][i]) > fabs(V[big][i]))
+				big = k;
+		if (lam[i] < 0)
+			printf("  %-6s unstable, grows at %8.3f /s\n", maglev_axis_name(big),
+			       sqrt(-lam[i]));
+		else
+			printf("  %-6s vibrates at     %8.3f Hz\n", maglev_axis_name(big),
+			       sqrt(lam[i]) / (2 * MAGLEV_PI));
+	}
+}
+
+int main(int argc, char **argv)
+{
+	const char *dir = argc > 1 ? argv[1] : ".";
+	char err[256];
+	double q0[AX_COUNT] = {0};
+
+	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
+	    field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) ||
+	    model_field_build(&fr, q0, 1e-6, &fm, err, sizeof(err))) {
+		fprintf(stderr, "maglev_model: %s\n", err);
+		return 1;
+	}
+	const struct rig_params *p = &rig.params;
+	double cf, ca, cr, lf, la, lr;
+	pair_constants(RIG_CENTERING, p->kind[RIG_CENTERING].bias_current_a, &cf, &ca, &cr);
+	pair_constants(RIG_LEVITATING, 0.9, &lf, &la, &lr);
+	printf("Table 3 constants: paper (config/rig.yaml) vs one coil-magnet pair of the field "
+	       "model\n");
+	printf("  %-44s %10s %10s\n", "", "paper", "field");
+	printf("  %-44s %10.3f %10.3f\n", "K_ca  centering axial stiffness (N/m, 1 A)",
+	       p->kind[RIG_CENTERING].paper_k_axial_n_per_m, ca);
+	printf("  %-44s %10.3f %10.3f\n", "K_cr  centering radial, destabilising (N/m)",
+	       p->kind[RIG_CENTERING].paper_k_radial_n_per_m, cr);
+	printf("  %-44s %10.3f %10.3f\n", "K_la  levitating axial stiffness (N/m, 0.9 A)",
+	       p->kind[RIG_LEVITATING].paper_k_axial_n_per_m, la);
+	printf("  %-44s %10.3f %10.3f\n", "K_lr  levitating radial, destabilising (N/m)",
+	       p->kind[RIG_LEVITATING].paper_k_radial_n_per_m, lr);
+	printf("  %-44s %10.3f %10.3f\n", "K_cai centering force constant (N/A)",
+	       p->kind[RIG_CENTERING].paper_k_force_n_per_a, cf);
+	printf("  %-44s %10.3f %10.3f\n", "K_lai levitating force constant (N/A)",
+	       p->kind[RIG_LEVITATING].paper_k_force_n_per_a, lf);
+	printf("  (a pair obeys Earnshaw when radial = axial / 2: field %.4f vs %.4f, %.4f vs "
+	       "%.4f)\n",
+	       cr, ca / 2, lr, la / 2);
+
+	printf("\nCoefficients of (48)-(53): stiffness / inertia (1/s^2), paper model vs field "
+	       "model (diagonal)\n");
+	const double printed[AX_COUNT] = {118.2, 118.2, 672.7, 400.0, 392.7, -936.7};
+	for (int a = 0; a < AX_COUNT; a++)
+		printf("  %-6s printed %8.1f   paper model %8.1f   field model %8.1f\n",
+		       maglev_axis_name(a), printed[a], pm.K[a][a] / pm.inertia[a],
+		       fm.K[a][a] / fm.inertia[a]);
+	modes("paper", &pm);
+	modes("field", &fm);
+
+	int g = 0;
+	while (g < rig.n_coils && rig.coil[g].kind != RIG_LEVITATING)
+		g++;
+	double weight = rig.body.mass_kg * p->gravity_m_s2;
+	printf("\nWeight balance (weight %.4f N)\n", weight);
+	printf("  levitating bias: paper model %.4f A, field model %.4f A (the paper: 0.9 A)\n",
+	       pm.bias_a[g], fm.bias_a[g]);
+	double lift_paper = 0, lift_field = 0;
+	for (int j = 0; j < rig.n_coils; j++)
+		if (rig.coil[j].kind == RIG_LEVITATING) {
+			lift_paper += pm.B[AX_Z][j] * 0.9;
+			lift_field += fm.B[AX_Z][j] * 0.9;
+		}
+	printf("  lift of the levitating coils at 0.9 A: paper %.4f N (%.3f x), field %.4f N "
+	       "(%.3f x)\n",
+	       lift_paper, lift_paper / weight, lift_field, lift_field / weight);
+	printf("\nEarnshaw: sum of the translational stiffnesses (N/m)\n");
+	printf("  paper model %10.4f   field model %12.3e (zero for any static magnetic field)\n",
+	       pm.K[0][0] + pm.K[1][1] + pm.K[2][2], fm.K[0][0] + fm.K[1][1] + fm.K[2][2]);
+	return 0;
+}
