@@ -24,11 +24,7 @@ static void setup(void)
 
 static int coil(const char *name)
 {
-	for (int j = 0; j < rig.n_coils; j++)
-		if (strcmp(rig.coil[j].name, name) == 0)
-			return j;
-	fprintf(stderr, "no coil %s\n", name);
-	return 0;
+	return test_coil(&rig, name);
 }
 
 TEST(stiffness_matches_eqs_48_53)

@@ -29,12 +29,7 @@ static void open_sim(double latency_s)
 
 static int coil(const char *name)
 {
-	for (int j = 0; j < rig.n_coils; j++)
-		if (strcmp(rig.coil[j].name, name) == 0)
-			return j;
-	fprintf(stderr, "no coil %s\n", name);
-	test_failures++;
-	return 0;
+	return test_coil(&rig, name);
 }
 
 TEST(winding_resistance_and_inductance)

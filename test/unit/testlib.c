@@ -30,6 +30,16 @@ int test_run(const struct test_case *cases, int n, int argc, char **argv)
 	return test_failures ? 1 : 0;
 }
 
+int test_coil(const struct rig *rig, const char *name)
+{
+	for (int j = 0; j < rig->n_coils; j++)
+		if (strcmp(rig->coil[j].name, name) == 0)
+			return j;
+	fprintf(stderr, "no coil %s\n", name);
+	test_failures++;
+	return 0;
+}
+
 static void die(const char *what, const char *err)
 {
 	fprintf(stderr, "test setup: %s: %s\n", what, err);

@@ -48,6 +48,9 @@ int test_run(const struct test_case *cases, int n, int argc, char **argv);
 		return test_run(table, (int)(sizeof(table) / sizeof(table[0])), argc, argv); \
 	}
 
+/* Index of the coil named name in rig (a failure, and 0, when there is none). */
+int test_coil(const struct rig *rig, const char *name);
+
 /* The package's own rig: urdf/maglev.urdf with config/rig.yaml. Aborts the test on error. */
 void test_load_rig(struct rig *rig);
 /* config/controller.yaml's controller and loop sections. */
