@@ -82,6 +82,19 @@ static void report(const char *name, double *t, long n)
 	       t[n / 2] * 1e6, t[(long)(n * 0.99)] * 1e6, t[n - 1] * 1e6, n);
 }
 
+/* Run warmup cycles, then time n cycles one by one and report them. */
+static void measure(struct maglev_loop *lp, long warmup, double *t, long n, const char *name)
+{
+	for (long k = 0; k < warmup; k++)
+		loop_cycle(lp);
+	for (long k = 0; k < n; k++) {
+		double t0 = now_s();
+		loop_cycle(lp);
+		t[k] = now_s() - t0;
+	}
+	report(name, t, n);
+}
+
 int main(int argc, char **argv)
 {
 	const char *dir = argc > 1 ? argv[1] : ".";
@@ -140,14 +153,8 @@ int main(int argc, char **argv)
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
 	loop_post(lp, &cmd);
-	for (int k = 0; k < (int)(2.0 * lc.rate_hz); k++) /* lift off, settle in hold */
-		loop_cycle(lp);
-	for (long k = 0; k < n; k++) {
-		double t0 = now_s();
-		loop_cycle(lp);
-		t[k] = now_s() - t0;
-	}
-	report("cycle with the simulated rig", t, n);
+	/* lift off and settle in hold, then time */
+	measure(lp, (long)(2.0 * lc.rate_hz), t, n, "cycle with the simulated rig");
 
 	/* replay: the same controller state, a recorded sample, no plant */
 	static struct hw_replay rep;
@@ -160,14 +167,7 @@ int main(int argc, char **argv)
 	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
 		die("loop", err);
 	loop_post(lp, &cmd);
-	for (int k = 0; k < 1000; k++)
-		loop_cycle(lp);
-	for (long k = 0; k < n; k++) {
-		double t0 = now_s();
-		loop_cycle(lp);
-		t[k] = now_s() - t0;
-	}
-	report("cycle without plant (replay)", t, n);
+	measure(lp, 1000, t, n, "cycle without plant (replay)");
 	printf("loop period at %.0f Hz: %.1f us\n", lc.rate_hz, 1e6 / lc.rate_hz);
 	loop_destroy(lp);
 	free(t);
