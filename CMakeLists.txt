@@ -59,9 +59,13 @@ add_library(maglev_core STATIC
   src/core/field_rig.c
   src/core/body.c
   src/core/field_table.c
+  src/core/field_poly.c
   src/hw/hw.c
   src/hw/hw_sim.c)
 target_include_directories(maglev_core PUBLIC include)
+# the field plant's inner loops (axpy and dot products over the monomials) are worth the
+# vectoriser's full cost model, which -O2 does not use
+set_source_files_properties(src/core/field_poly.c PROPERTIES COMPILE_OPTIONS -O3)
 target_compile_options(maglev_core PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_core PUBLIC PkgConfig::YAML Threads::Threads m)
 
@@ -78,10 +82,14 @@ target_link_libraries(maglev_model PRIVATE maglev_urdf maglev_core)
 set_target_properties(maglev_model PROPERTIES LINKER_LANGUAGE CXX)
 
 # ---- benchmark (not a test: rerun it and compare with docs/benchmarks.md) -----------
-add_executable(maglev_bench_cycle bench/bench_cycle.c)
+add_executable(maglev_bench_cycle bench/bench_cycle.c bench/bench_common.c)
 target_compile_options(maglev_bench_cycle PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_bench_cycle PRIVATE maglev_urdf maglev_core)
 set_target_properties(maglev_bench_cycle PROPERTIES LINKER_LANGUAGE CXX)
+add_executable(maglev_bench_plant bench/bench_plant.c bench/bench_common.c)
+target_compile_options(maglev_bench_plant PRIVATE ${MAGLEV_WARNINGS})
+target_link_libraries(maglev_bench_plant PRIVATE maglev_urdf maglev_core)
+set_target_properties(maglev_bench_plant PROPERTIES LINKER_LANGUAGE CXX)
 add_executable(maglev_bench_field bench/bench_field.c)
 target_compile_options(maglev_bench_field PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_bench_field PRIVATE maglev_core)
@@ -91,7 +99,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table sim body)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly sim body)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")

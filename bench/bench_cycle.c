@@ -15,12 +15,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "maglev/hw_sim.h"
-#include "maglev/loop.h"
-#include "maglev/params.h"
-#include "maglev/rig_urdf.h"
+#include "bench_common.h"
 
-static struct rig rig;
 static struct lin_model lin;
 static struct hw_sim sim;
 
@@ -54,25 +50,11 @@ static void replay_stop(struct hw *hw)
 static const struct hw_ops replay_ops = {"replay", replay_read, replay_write, replay_stop,
 					 replay_stop};
 
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 static int cmp(const void *a, const void *b)
 {
 	double x = *(const double *)a, y = *(const double *)b;
 
 	return (x > y) - (x < y);
-}
-
-static void die(const char *what, const char *err)
-{
-	fprintf(stderr, "%s: %s\n", what, err);
-	exit(1);
 }
 
 static void report(const char *name, double *t, long n)
@@ -88,9 +70,9 @@ static void measure(struct maglev_loop *lp, long warmup, double *t, long n, cons
 	for (long k = 0; k < warmup; k++)
 		loop_cycle(lp);
 	for (long k = 0; k < n; k++) {
-		double t0 = now_s();
+		double t0 = bench_now_s();
 		loop_cycle(lp);
-		t[k] = now_s() - t0;
+		t[k] = bench_now_s() - t0;
 	}
 	report(name, t, n);
 }
@@ -99,57 +81,34 @@ int main(int argc, char **argv)
 {
 	const char *dir = argc > 1 ? argv[1] : ".";
 	long n = argc > 2 ? atol(argv[2]) : 100000;
-	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
-	static struct params_store st;
-	struct rig_params rp;
-	struct rig_body body;
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc;
-	struct param_source src;
-	char err[256], path[1024];
-	int nf;
+	static struct bench_setup b;
+	char err[256];
 
 	if (n < 100)
 		n = 100;
-	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
-	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &nf, &body, err, sizeof(err)))
-		die(path, err);
-	params_store_init(&st);
-	const char *files[] = {"rig.yaml", "controller.yaml", "sim.yaml"};
-	for (int i = 0; i < 3; i++) {
-		snprintf(path, sizeof(path), "%s/config/%s", dir, files[i]);
-		if (params_store_load_yaml(&st, path, "", err, sizeof(err)))
-			die(path, err);
-	}
-	src = params_store_source(&st);
-	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)))
-		die("parameters", err);
-	if (params_load(&params_ctl_table, &ctl, &src, err, sizeof(err)))
-		die("parameters", err);
-	if (params_load(&params_sim_table, &sc, &src, err, sizeof(err)))
-		die("parameters", err);
-	if (params_load(&params_loop_table, &lc, &src, err, sizeof(err)))
-		die("parameters", err);
+	bench_load(dir, &b);
+	struct rig *rigp = &b.rig;
+	struct sim_config sc = b.sim;
+	struct loop_config lc = b.loop;
+	struct ctl_config ctl = b.ctl;
 	sc.plant = (argc > 3 && strcmp(argv[3], "field") == 0) ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
-	if (rig_build(&rig, frames, nf, &body, &rp, err, sizeof(err)) ||
-	    hw_sim_open(&sim, &rig, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
-		die("rig", err);
+	if (hw_sim_open(&sim, rigp, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
+		bench_die("rig", err);
 	if (sc.plant == SIM_PLANT_FIELD)
 		lin = sim.plant; /* the field model's own linearisation */
-	else if (model_paper_build(&rig, &lin, err, sizeof(err)))
-		die("model", err);
+	else if (model_paper_build(rigp, &lin, err, sizeof(err)))
+		bench_die("model", err);
 	printf("plant: %s, simulated at %.0f Hz (%d substeps per cycle)\n",
 	       sc.plant == SIM_PLANT_FIELD ? "field" : "paper", sc.rate_hz, sim.substeps);
 
-	struct loop_parts parts = {&sim.hw, &sim, &rig, &lin, ctl};
+	struct loop_parts parts = {&sim.hw, &sim, rigp, &lin, ctl};
 	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	double *t = malloc(sizeof(double) * (size_t)n);
 	if (!t)
-		die("bench", "out of memory");
+		bench_die("bench", "out of memory");
 	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
-		die("loop", err);
+		bench_die("loop", err);
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
 	loop_post(lp, &cmd);
@@ -158,14 +117,14 @@ int main(int argc, char **argv)
 
 	/* replay: the same controller state, a recorded sample, no plant */
 	static struct hw_replay rep;
-	hw_init(&rep.hw, &replay_ops, rig.n_coils, lin.limit_a);
+	hw_init(&rep.hw, &replay_ops, rigp->n_coils, lin.limit_a);
 	if (hw_read(&sim.hw, &rep.sample))
-		die("sample", "read failed");
+		bench_die("sample", "read failed");
 	loop_destroy(lp);
 	parts.hw = &rep.hw;
 	parts.sim = NULL;
 	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
-		die("loop", err);
+		bench_die("loop", err);
 	loop_post(lp, &cmd);
 	measure(lp, 1000, t, n, "cycle without plant (replay)");
 	printf("loop period at %.0f Hz: %.1f us\n", lc.rate_hz, 1e6 / lc.rate_hz);

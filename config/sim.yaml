@@ -6,3 +6,7 @@ sim:
   noise_scale: 1.0               # x rig/sensor/noise_m
   stiffness_scale: 1.0           # plant vs. the model the controller knows
   force_scale: 1.0
+  field_degree: 4                # field plant: forces as degree-4 pose polynomials, fitted
+                                 # at start-up to the tables (0: tables at every step, slow)
+  field_box_trans_m: 0.0012      # the polynomial's box: +-1.2 mm (Z: from below the pads)
+  field_box_rot_rad: 0.022       # +-1.26 degrees; outside it, the tables

@@ -2,9 +2,10 @@
  * magnet (all 14 x 14 pairs) at the platform's actual pose, and the linearisation of that
  * model at any pose and currents (issue 3).
  *
- * This version evaluates the fields directly (field.c), which is exact but slow (about
- * 0.1 s for the full wrench matrix): it serves the linearisation, the tools and the tests.
- * The simulated `field` plant needs the interpolated tables that come next.
+ * Direct evaluation (field.c) is exact but slow (about 0.1 s for the full wrench matrix):
+ * it serves the linearisation, the tools and the tests. The tables (field_table.h) bring
+ * one evaluation of all pairs to about 30 us; the plant uses a pose polynomial fitted to
+ * them (field_poly.h).
  */
 #ifndef MAGLEV_FIELD_RIG_H
 #define MAGLEV_FIELD_RIG_H
@@ -41,6 +42,10 @@ void field_rig_free(struct field_rig *fr);
  * (platform -> base), from the tables. RT-safe. */
 void field_rig_wrench_fast(struct field_rig *fr, const double p_m[3], const double R[3][3],
 			   const double current_a[], double force_n[3], double torque_n_m[3]);
+
+/* As field_rig_wrench_matrix(), from the tables. RT-safe. */
+void field_rig_wrench_matrix_fast(struct field_rig *fr, const double pose[AX_COUNT],
+				  double W[AX_COUNT][MAGLEV_MAX_COILS]);
 
 /* Wrench per ampere of each coil on the platform at pose (X Y Z psi phi theta): force in
  * maglev_base (N/A), torque about the platform origin in maglev_base (N m/A). W is 6 x n_coils,

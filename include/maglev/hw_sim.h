@@ -17,6 +17,7 @@
 #include "maglev/body.h"
 #include "maglev/field_rig.h"
 #include "maglev/hw.h"
+#include "maglev/field_poly.h"
 #include "maglev/model.h"
 #include "maglev/rig.h"
 
@@ -32,6 +33,11 @@ struct sim_config {
 	double stiffness_scale;  /* paper plant: stiffness relative to the controller's model */
 	double force_scale;      /* plant force constants (field plant: all magnetic forces) */
 	double plant;            /* enum sim_plant */
+	/* field plant: the forces' pose polynomial (field_poly.h) and its box, +-trans in X, Y
+	 * and up in Z (down to 0.3 mm below the landed height), +-rot on the angles */
+	double field_degree;     /* 0: the tables at every RK4 stage (slow, for reference) */
+	double field_box_trans_m;
+	double field_box_rot_rad;
 };
 
 struct hw_sim {
@@ -41,6 +47,9 @@ struct hw_sim {
 	struct lin_model plant;     /* paper plant: the simulated rig (possibly perturbed);
 				     * field plant: its linearisation at the nominal pose */
 	struct field_rig *field;    /* field plant only (allocated at open) */
+	struct field_poly *poly;    /* field plant with field_degree > 0 */
+	int poly_rebind_every, poly_substep; /* substeps between binds of the currents */
+	uint64_t poly_misses;       /* RK4 stages outside the box (evaluated with the tables) */
 	double field_scale;
 	struct body body;
 	struct body_state bs;
@@ -76,6 +85,8 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 /* Field plant: the field model the simulation uses (its tables), for a controller that
  * wants the same linearisation. NULL for the paper plant. */
 const struct field_rig *hw_sim_field(const struct hw_sim *sim);
+/* The field plant's force polynomial (NULL for the paper plant or field_degree 0). */
+const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim);
 
 /* The simulated platform's true pose and velocity (for tests and the bench's ground truth). */
 void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUNT]);

@@ -129,6 +129,10 @@ double rig_coil_inductance_h(const struct rig_kind_params *kp);
 /* Gap reading of sensor s with the platform at pose (exact: the sensor's beam meets the
  * target's plane as the platform has moved it). RT-safe. */
 double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT]);
+/* The same with the platform's rotation R already computed from pose (the simulated
+ * sensors sample all of them at one pose). */
+double rig_sensor_gap_rot_m(const struct rig_sensor *s, const double pose[AX_COUNT],
+			    const double R[3][3]);
 
 /* d gap / d pose of sensor s at pose (forward differences). RT-safe. */
 void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT],

@@ -217,6 +217,62 @@ void field_rig_free(struct field_rig *fr)
 	fr->tables = false;
 }
 
+/* Force and torque about the platform origin p (maglev_base, per ampere) of coil c on
+ * magnet j, whose centre is P and axis u, from the tables; added to F and T. RT-safe. */
+static void pair_wrench_fast(struct field_rig *fr, int c, int j, const double p[3],
+			     const double P[3], const double u[3], double F[3], double T[3])
+{
+	const struct rig *rig = fr->rig;
+	const struct rig_coil *mj = &rig->coil[j];
+	const struct rig_coil *cc = &rig->coil[c];
+	const double(*Rc)[3] = fr->coil_R[c];
+	/* a coil's own magnet with all its layers, the others as one dipole */
+	const struct field_magnet *mg = c == j ? &fr->magnet[mj->kind] : &fr->dipole[mj->kind];
+	double ml = mg->moment_am2 / mg->n_layers;
+
+	for (int k = 0; k < mg->n_layers; k++) {
+		double s = mg->layer_pos_m[k], d[3], pl[3], ul[3], b[3], G[3][3];
+		for (int i = 0; i < 3; i++)
+			d[i] = P[i] + s * u[i] - cc->pos_m[i];
+		for (int i = 0; i < 3; i++) {
+			pl[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
+			ul[i] = Rc[0][i] * u[0] + Rc[1][i] * u[1] + Rc[2][i] * u[2];
+		}
+		if (!field_table_eval(&fr->table[cc->kind], pl, b, G)) {
+			fr->table_misses++;
+			field_coil_grad(&fr->coil[cc->kind], 1.0, pl, 0.0, b, G);
+		}
+		/* coil frame: f = G^T m, t = m x B (+ arm x f) */
+		double m[3] = {ml * ul[0], ml * ul[1], ml * ul[2]};
+		double fl[3], tl[3], fw[3], tw[3], arm[3], tf[3];
+		for (int q = 0; q < 3; q++)
+			fl[q] = m[0] * G[0][q] + m[1] * G[1][q] + m[2] * G[2][q];
+		la_cross(m, b, tl);
+		for (int i = 0; i < 3; i++) {
+			fw[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
+			tw[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
+			arm[i] = P[i] + s * u[i] - p[i];
+		}
+		la_cross(arm, fw, tf);
+		for (int i = 0; i < 3; i++) {
+			F[i] += fw[i];
+			T[i] += tw[i] + tf[i];
+		}
+	}
+}
+
+/* Centre and axis (maglev_base) of magnet j with the platform at p, R. */
+static void magnet_place(const struct rig_coil *mj, const double p[3], const double R[3][3],
+			 double P[3], double u[3])
+{
+	for (int i = 0; i < 3; i++) {
+		P[i] = p[i] + R[i][0] * mj->magnet_pos_m[0] + R[i][1] * mj->magnet_pos_m[1] +
+		       R[i][2] * mj->magnet_pos_m[2];
+		u[i] = R[i][0] * mj->magnet_axis[0] + R[i][1] * mj->magnet_axis[1] +
+		       R[i][2] * mj->magnet_axis[2];
+	}
+}
+
 void field_rig_wrench_fast(struct field_rig *fr, const double p[3], const double R[3][3],
 			   const double current_a[], double force[3], double torque[3])
 {
@@ -225,58 +281,37 @@ void field_rig_wrench_fast(struct field_rig *fr, const double p[3], const double
 	memset(force, 0, 3 * sizeof(double));
 	memset(torque, 0, 3 * sizeof(double));
 	for (int j = 0; j < rig->n_coils; j++) {
-		const struct rig_coil *mj = &rig->coil[j];
 		double P[3], u[3];
-		for (int i = 0; i < 3; i++) {
-			P[i] = p[i] + R[i][0] * mj->magnet_pos_m[0] + R[i][1] * mj->magnet_pos_m[1] +
-			       R[i][2] * mj->magnet_pos_m[2];
-			u[i] = R[i][0] * mj->magnet_axis[0] + R[i][1] * mj->magnet_axis[1] +
-			       R[i][2] * mj->magnet_axis[2];
-		}
-		/* field and gradient at each layer of magnet j, summed over the coils (world) */
-		const struct field_magnet *own = &fr->magnet[mj->kind];
-		double F[3] = {0}, T[3] = {0};
+		magnet_place(&rig->coil[j], p, R, P, u);
 		for (int c = 0; c < rig->n_coils; c++) {
-			double I = current_a[c];
+			double I = current_a[c], F[3] = {0}, T[3] = {0};
 			if (I == 0.0)
 				continue;
-			const struct rig_coil *cc = &rig->coil[c];
-			const double(*Rc)[3] = fr->coil_R[c];
-			const struct field_magnet *mg = c == j ? own : &fr->dipole[mj->kind];
-			double ml = mg->moment_am2 / mg->n_layers;
-			for (int k = 0; k < mg->n_layers; k++) {
-				double s = mg->layer_pos_m[k], d[3], pl[3], ul[3], b[3], G[3][3];
-				for (int i = 0; i < 3; i++)
-					d[i] = P[i] + s * u[i] - cc->pos_m[i];
-				for (int i = 0; i < 3; i++) {
-					pl[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
-					ul[i] = Rc[0][i] * u[0] + Rc[1][i] * u[1] + Rc[2][i] * u[2];
-				}
-				if (!field_table_eval(&fr->table[cc->kind], pl, b, G)) {
-					fr->table_misses++;
-					field_coil_grad(&fr->coil[cc->kind], 1.0, pl, 0.0, b, G);
-				}
-				/* per ampere, coil frame: f = G^T m, t = m x B (+ arm x f) */
-				double m[3] = {I * ml * ul[0], I * ml * ul[1], I * ml * ul[2]};
-				double fl[3], tl[3], fw[3], tw[3], arm[3], tf[3];
-				for (int q = 0; q < 3; q++)
-					fl[q] = m[0] * G[0][q] + m[1] * G[1][q] + m[2] * G[2][q];
-				la_cross(m, b, tl);
-				for (int i = 0; i < 3; i++) {
-					fw[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
-					tw[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
-					arm[i] = P[i] + s * u[i] - p[i];
-				}
-				la_cross(arm, fw, tf);
-				for (int i = 0; i < 3; i++) {
-					F[i] += fw[i];
-					T[i] += tw[i] + tf[i];
-				}
+			pair_wrench_fast(fr, c, j, p, P, u, F, T);
+			for (int i = 0; i < 3; i++) {
+				force[i] += I * F[i];
+				torque[i] += I * T[i];
 			}
 		}
-		for (int i = 0; i < 3; i++) {
-			force[i] += F[i];
-			torque[i] += T[i];
-		}
 	}
+}
+
+void field_rig_wrench_matrix_fast(struct field_rig *fr, const double pose[AX_COUNT],
+				  double W[AX_COUNT][MAGLEV_MAX_COILS])
+{
+	const struct rig *rig = fr->rig;
+	double R[3][3], F[MAGLEV_MAX_COILS][3] = {{0}}, T[MAGLEV_MAX_COILS][3] = {{0}};
+
+	la_pose_rotation(pose, R);
+	for (int j = 0; j < rig->n_coils; j++) {
+		double P[3], u[3];
+		magnet_place(&rig->coil[j], pose, R, P, u);
+		for (int c = 0; c < rig->n_coils; c++)
+			pair_wrench_fast(fr, c, j, pose, P, u, F[c], T[c]);
+	}
+	for (int c = 0; c < rig->n_coils; c++)
+		for (int i = 0; i < 3; i++) {
+			W[i][c] = F[c][i];
+			W[3 + i][c] = T[c][i];
+		}
 }

@@ -370,14 +370,23 @@ out_clear:
 double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT])
 {
 	double R[3][3];
+
+	la_pose_rotation(pose, R);
+	return rig_sensor_gap_rot_m(s, pose, R);
+}
+
+double rig_sensor_gap_rot_m(const struct rig_sensor *s, const double pose[AX_COUNT],
+			    const double R[3][3])
+{
 	double t_w[3], n_w[3], d[3];
 	double denom;
 
-	la_pose_rotation(pose, R);
-	la_pose_apply(pose, s->target_m, t_w);
-	for (int i = 0; i < 3; i++)
+	for (int i = 0; i < 3; i++) {
+		t_w[i] = pose[i] + R[i][0] * s->target_m[0] + R[i][1] * s->target_m[1] +
+			 R[i][2] * s->target_m[2];
 		n_w[i] = R[i][0] * s->target_normal[0] + R[i][1] * s->target_normal[1] +
 			 R[i][2] * s->target_normal[2];
+	}
 	for (int i = 0; i < 3; i++)
 		d[i] = t_w[i] - s->pos_m[i];
 	/* beam p + g * axis meets the plane (x - t_w) . n_w = 0 */

@@ -57,8 +57,12 @@ static void field_wrench(void *ctx, const struct body_state *st, double f[3], do
 	double pose[AX_COUNT], rate[AX_COUNT], R[3][3], wc[AX_COUNT];
 
 	body_to_pose(st, pose, rate);
-	la_pose_rotation(pose, R);
-	field_rig_wrench_fast(s->field, st->p_m, R, s->current_a, f, t);
+	if (!s->poly || !field_poly_wrench(s->poly, pose, s->current_a, f, t)) {
+		if (s->poly)
+			s->poly_misses++;
+		la_pose_rotation(pose, R);
+		field_rig_wrench_fast(s->field, st->p_m, R, s->current_a, f, t);
+	}
 	model_contact_wrench(s->rig, pose, rate, wc);
 	for (int i = 0; i < 3; i++) {
 		f[i] = s->field_scale * f[i] - p->damping_trans_n_s_per_m * rate[i] + wc[i];
@@ -71,6 +75,10 @@ static void field_wrench(void *ctx, const struct body_state *st, double f[3], do
 static void sim_rk4(struct hw_sim *s, double dt)
 {
 	if (s->plant_kind == SIM_PLANT_FIELD) {
+		/* the polynomial holds the currents of its last bind; their change since enters
+		 * linearly, so a bind every millisecond or so is enough (field_poly.h) */
+		if (s->poly && s->poly_substep++ % s->poly_rebind_every == 0)
+			field_poly_bind(s->poly, s->q, s->current_a);
 		body_step(&s->body, &s->bs, dt, field_wrench, s);
 		body_to_pose(&s->bs, s->q, s->v);
 		return;
@@ -106,11 +114,13 @@ static void sim_sample(struct hw_sim *s, double t_s)
 {
 	const struct rig_params *p = &s->rig->params;
 	int i = (s->ring_head + 1) % HW_SIM_RING;
+	double R[3][3];
 
+	la_pose_rotation(s->q, R);
 	s->ring[i].t_s = t_s;
 	s->ring[i].valid_mask = 0;
 	for (int k = 0; k < s->rig->n_sensors; k++) {
-		double g = rig_sensor_gap_m(&s->rig->sensor[k], s->q);
+		double g = rig_sensor_gap_rot_m(&s->rig->sensor[k], s->q, R);
 		if (s->noise_m > 0.0)
 			g += s->noise_m * sim_gauss(s);
 		if (p->sensor_resolution_m > 0.0)
@@ -193,6 +203,11 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 /* Release what hw_sim_open() allocated (the field model), on a failed open. */
 static void hw_close_partial(struct hw_sim *sim)
 {
+	if (sim->poly) {
+		field_poly_free(sim->poly);
+		free(sim->poly);
+		sim->poly = NULL;
+	}
 	if (sim->field) {
 		field_rig_free(sim->field);
 		free(sim->field);
@@ -248,10 +263,27 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 			rc = model_field_build(sim->field, q0, 1e-6, &sim->plant, err, errlen);
 		if (!rc)
 			rc = body_init(&sim->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
+		if (!rc && cfg->field_degree > 0) {
+			double bt = cfg->field_box_trans_m, br = cfg->field_box_rot_rad;
+			double lo[AX_COUNT] = {-bt, -bt, model_landed_z_m(rig) - 3e-4, -br, -br, -br};
+			double hi[AX_COUNT] = {bt, bt, bt, br, br, br};
+			sim->poly = calloc(1, sizeof(*sim->poly));
+			if (!sim->poly)
+				rc = maglev_errf(err, errlen, MAGLEV_ESYS, "sim: out of memory");
+			else
+				/* 100 check poses: the fit's error is always measured (6 ms) */
+				rc = field_poly_build(sim->poly, sim->field, (int)cfg->field_degree,
+						      q0, lo, hi, 0, 100, sim->plant.bias_a, err,
+						      errlen);
+			if (rc) {
+				free(sim->poly);
+				sim->poly = NULL;
+			}
+			double every = nearbyint(1e-3 * cfg->rate_hz);
+			sim->poly_rebind_every = every < 1.0 ? 1 : (int)every;
+		}
 		if (rc) {
-			field_rig_free(sim->field);
-			free(sim->field);
-			sim->field = NULL;
+			hw_close_partial(sim);
 			return rc;
 		}
 		sim->field_scale = cfg->force_scale;
@@ -320,11 +352,17 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 	memcpy(sim->q, q, sizeof(sim->q));
 	memcpy(sim->v, v, sizeof(sim->v));
 	body_from_pose(&sim->bs, q, v);
+	sim->poly_substep = 0; /* bind again at the new pose */
 }
 
 const struct field_rig *hw_sim_field(const struct hw_sim *sim)
 {
 	return sim->field;
+}
+
+const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim)
+{
+	return sim->poly;
 }
 
 void hw_sim_currents(const struct hw_sim *sim, double current_a[])

@@ -1,0 +1,54 @@
+/* bench_common.c - see bench_common.h. */
+#define _POSIX_C_SOURCE 200809L
+#include "bench_common.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "maglev/params.h"
+#include "maglev/rig_urdf.h"
+
+double bench_now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+void bench_die(const char *what, const char *err)
+{
+	fprintf(stderr, "%s: %s\n", what, err);
+	exit(1);
+}
+
+void bench_load(const char *dir, struct bench_setup *b)
+{
+	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
+	static struct params_store st;
+	struct rig_params rp;
+	struct rig_body body;
+	struct param_source src;
+	char err[256], path[1024];
+	int nf;
+
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
+	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &nf, &body, err, sizeof(err)))
+		bench_die(path, err);
+	params_store_init(&st);
+	const char *files[] = {"rig.yaml", "controller.yaml", "sim.yaml"};
+	for (int i = 0; i < 3; i++) {
+		snprintf(path, sizeof(path), "%s/config/%s", dir, files[i]);
+		if (params_store_load_yaml(&st, path, "", err, sizeof(err)))
+			bench_die(path, err);
+	}
+	src = params_store_source(&st);
+	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)) ||
+	    params_load(&params_ctl_table, &b->ctl, &src, err, sizeof(err)) ||
+	    params_load(&params_sim_table, &b->sim, &src, err, sizeof(err)) ||
+	    params_load(&params_loop_table, &b->loop, &src, err, sizeof(err)))
+		bench_die("parameters", err);
+	if (rig_build(&b->rig, frames, nf, &body, &rp, err, sizeof(err)))
+		bench_die("rig", err);
+}

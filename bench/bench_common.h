@@ -1,0 +1,21 @@
+/* bench_common.h - what the benchmarks share: the package's rig and configuration loaded as
+ * the node loads them (urdf/maglev.urdf, config/{rig,controller,sim}.yaml), and a monotonic clock. */
+#ifndef MAGLEV_BENCH_COMMON_H
+#define MAGLEV_BENCH_COMMON_H
+
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+
+struct bench_setup {
+	struct rig rig;
+	struct ctl_config ctl;
+	struct sim_config sim;
+	struct loop_config loop;
+};
+
+/* Load dir/urdf/maglev.urdf and dir/config/{rig,controller,sim}.yaml; exits on error. */
+void bench_load(const char *dir, struct bench_setup *b);
+double bench_now_s(void);
+void bench_die(const char *what, const char *err);
+
+#endif

@@ -1,0 +1,147 @@
+/* bench_plant.c - the cost of one physics step of the simulated rig's `field` plant (all
+ * 14 x 14 coil-magnet pairs, rigid body, amplifiers, sensors), on this machine.
+ *
+ *   maglev_bench_plant [SOURCE_DIR] [CYCLES] [DEGREE|tables]
+ *
+ * The package's rig (urdf/ + config/) levitates under its controller; after 2 s of hold,
+ * every plant advance (hw_write: one loop period of sim/rate_hz substeps, each amplifiers,
+ * one RK4 step and the sensor samples) is timed. Prints the time per physics step and how
+ * much faster than real time the plant runs. DEGREE overrides sim/field_degree; `tables`
+ * evaluates the tables at every RK4 stage (the reference the polynomial is fitted to).
+ *
+ * Instructions per step, independent of the machine's load:
+ *   valgrind --tool=callgrind --toggle-collect=measured_write maglev_bench_plant . 2000
+ * then Ir of measured_write / (CYCLES x substeps); the program prints the divisor.
+ * Results and the machine they came from: docs/benchmarks.md.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench_common.h"
+
+static struct bench_setup b;
+static struct hw_sim sim;
+static struct lin_model lin;
+
+/* A backend in front of the simulated one that times its writes once `measuring`. */
+struct hw_timed {
+	struct hw hw;
+	bool measuring;
+	double *t;
+	long n, cap;
+};
+
+static int timed_read(struct hw *hw, struct hw_sample *out)
+{
+	(void)hw;
+	return hw_read(&sim.hw, out);
+}
+
+/* Not static and not inlined, so that callgrind can count it alone. */
+__attribute__((noinline)) int measured_write(const struct hw_command *cmd);
+__attribute__((noinline)) int measured_write(const struct hw_command *cmd)
+{
+	return hw_write(&sim.hw, cmd);
+}
+
+static int timed_write(struct hw *hw, const struct hw_command *cmd)
+{
+	struct hw_timed *tw = maglev_container_of(hw, struct hw_timed, hw);
+
+	if (!tw->measuring || tw->n >= tw->cap)
+		return hw_write(&sim.hw, cmd);
+	double t0 = bench_now_s();
+	int rc = measured_write(cmd);
+	tw->t[tw->n++] = bench_now_s() - t0;
+	return rc;
+}
+
+static void timed_stop(struct hw *hw)
+{
+	(void)hw;
+	hw_safe_stop(&sim.hw);
+}
+
+static const struct hw_ops timed_ops = {"timed-sim", timed_read, timed_write, timed_stop,
+					timed_stop};
+
+static int cmp(const void *x, const void *y)
+{
+	double p = *(const double *)x, q = *(const double *)y;
+
+	return (p > q) - (p < q);
+}
+
+int main(int argc, char **argv)
+{
+	const char *dir = argc > 1 ? argv[1] : ".";
+	long n = argc > 2 ? atol(argv[2]) : 20000;
+	static struct hw_timed tw;
+	char err[256];
+
+	if (n < 100)
+		n = 100;
+	bench_load(dir, &b);
+	b.sim.plant = SIM_PLANT_FIELD;
+	if (argc > 3)
+		b.sim.field_degree = strcmp(argv[3], "tables") == 0 ? 0 : atof(argv[3]);
+	double t0 = bench_now_s();
+	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
+		bench_die("sim", err);
+	double t_open = bench_now_s() - t0;
+	lin = sim.plant;
+	const struct field_poly *fp = hw_sim_field_poly(&sim);
+	printf("field plant at %.0f Hz (%d substeps per %.0f Hz loop period), set up in %.2f s\n",
+	       b.sim.rate_hz, sim.substeps, b.loop.rate_hz, t_open);
+	if (fp)
+		printf("forces: degree-%d pose polynomial (%d monomials), fitted to the tables at %d "
+		       "poses;\n  on %s: RMS error %.2e of the forces, largest %.2e N/A, "
+		       "%.2e N m/A\n",
+		       fp->degree, fp->n_mono, fp->fit.n_fit,
+		       fp->fit.n_check ? "other poses" : "(no check poses)", fp->fit.rms_rel,
+		       fp->fit.max_force_n_per_a, fp->fit.max_torque_n_m_per_a);
+	else
+		printf("forces: tables at every RK4 stage\n");
+
+	tw.t = malloc(sizeof(double) * (size_t)n);
+	tw.cap = n;
+	if (!tw.t)
+		bench_die("bench", "out of memory");
+	hw_init(&tw.hw, &timed_ops, b.rig.n_coils, lin.limit_a);
+	struct loop_parts parts = {&tw.hw, &sim, &b.rig, &lin, b.ctl};
+	struct maglev_loop *lp = NULL;
+	struct ctl_command cmd = {0};
+	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
+		bench_die("loop", err);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < (long)(2.0 * b.loop.rate_hz); k++)
+		loop_cycle(lp);
+	uint64_t misses0 = sim.poly_misses;
+	tw.measuring = true;
+	while (tw.n < n)
+		loop_cycle(lp);
+	tw.measuring = false;
+
+	struct maglev_snapshot snap;
+	loop_snapshot(lp, &snap);
+	double sum = 0.0;
+	for (long k = 0; k < n; k++)
+		sum += tw.t[k];
+	qsort(tw.t, (size_t)n, sizeof(double), cmp);
+	double steps = (double)sim.substeps, period = 1.0 / b.loop.rate_hz;
+	printf("physics step: mean %7.0f ns   median %7.0f ns   p99 %7.0f ns   (%ld x %d steps)\n",
+	       sum / n / steps * 1e9, tw.t[n / 2] / steps * 1e9, tw.t[(long)(n * 0.99)] / steps * 1e9,
+	       n, sim.substeps);
+	printf("faster than real time: %.1f x (mean), %.1f x (median)\n", period / (sum / n),
+	       period / tw.t[n / 2]);
+	printf("mode at the end: %s; RK4 stages outside the polynomial's box: %llu\n",
+	       ctl_mode_name(snap.mode), (unsigned long long)(sim.poly_misses - misses0));
+	printf("callgrind divisor (measured steps): %ld\n", n * (long)sim.substeps);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+	free(tw.t);
+	return 0;
+}
