@@ -1,6 +1,6 @@
 /* bench_cycle.c - how long one control cycle takes to compute, on this machine.
  *
- *   maglev_bench_cycle [SOURCE_DIR] [CYCLES] [paper|field]
+ *   maglev_bench_cycle [SOURCE_DIR] [CYCLES] [field|paper]   (default field)
  *
  * Runs the package's rig (urdf/ + config/) levitating in hold and times loop_cycle()
  * without the real-time thread: (a) with the simulated rig, whose plant integration
@@ -91,7 +91,7 @@ int main(int argc, char **argv)
 	struct sim_config sc = b.sim;
 	struct loop_config lc = b.loop;
 	struct ctl_config ctl = b.ctl;
-	sc.plant = (argc > 3 && strcmp(argv[3], "field") == 0) ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+	sc.plant = (argc > 3 && strcmp(argv[3], "paper") == 0) ? SIM_PLANT_PAPER : SIM_PLANT_FIELD;
 	if (hw_sim_open(&sim, rigp, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
 		bench_die("rig", err);
 	if (sc.plant == SIM_PLANT_FIELD)

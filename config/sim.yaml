@@ -1,6 +1,7 @@
 # The simulated rig.
 sim:
-  plant: paper                   # the paper's linear model (48)-(53) with Table 3
+  plant: field                   # first principles (all 14 x 14 pairs, rigid body); or
+                                 # paper: the paper's linear model (48)-(53), Table 3
   rate_hz: 10000                 # RK4 substeps of each loop period
   seed: 1                        # sensor-noise generator
   noise_scale: 1.0               # x rig/sensor/noise_m

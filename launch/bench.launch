@@ -8,9 +8,10 @@
     tf_rate_hz     base -> platform tf broadcast rate, Hz (default 100)
     state_rate_hz  ~/state publish rate, Hz (default 50)
     ns             namespace of the bench's topics and parameters (default maglev)
-    plant          simulated plant: paper (Table 3 in (48)-(53)) or field (first principles)
-    sim_rate_hz    plant integration rate, Hz (default 10000; the field plant needs about
-                   1.2 ms of CPU per 1 ms at 10 kHz on a 2-core VM: use 2000 for real time) -->
+    plant          simulated plant: field (first principles, the default) or paper (Table 3
+                   in (48)-(53))
+    sim_rate_hz    plant integration rate, Hz (default 10000; the field plant runs about
+                   30 times faster than real time at 10 kHz, docs/benchmarks.md) -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
@@ -19,7 +20,7 @@
   <arg name="tf_rate_hz" default="100"/>
   <arg name="state_rate_hz" default="50"/>
   <arg name="ns" default="maglev"/>
-  <arg name="plant" default="paper"/>
+  <arg name="plant" default="field"/>
   <arg name="sim_rate_hz" default="10000"/>
 
   <group ns="$(arg ns)">

@@ -168,7 +168,7 @@ bool Bench::build_core()
 		error_ = std::string("parameter ") + nh_.getNamespace() + "/" + err;
 		return false;
 	}
-	char plant[32] = "paper";
+	char plant[32] = "field";
 	int rc = ros_get_str(&nh_, "sim/plant", plant, sizeof(plant));
 	if (rc != 0 && rc != MAGLEV_ENOENT) {
 		error_ = "parameter sim/plant: must be a string";

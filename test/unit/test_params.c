@@ -43,7 +43,7 @@ TEST(the_package_files_load)
 	CHECK_NEAR(lc.rate_hz, 1000, 0);
 	CHECK_NEAR(lc.lock_memory, 1.0, 0);
 	CHECK(src.get_str(src.ctx, "sim/plant", plant, sizeof(plant)) == 0);
-	CHECK(strcmp(plant, "paper") == 0);
+	CHECK(strcmp(plant, "field") == 0);
 }
 
 static bool rig_load_fails_with(const char *text)
