@@ -60,6 +60,7 @@ add_library(maglev_core STATIC
   src/core/body.c
   src/core/field_table.c
   src/core/field_poly.c
+  src/core/freevib.c
   src/hw/hw.c
   src/hw/hw_sim.c)
 target_include_directories(maglev_core PUBLIC include)
@@ -76,7 +77,7 @@ target_compile_options(maglev_urdf PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 
 # ---- tools -----------------------------------------------------------------------
-add_executable(maglev_model src/tools/maglev_model.c)
+add_executable(maglev_model src/tools/maglev_model.c src/tools/model_figures.c)
 target_compile_options(maglev_model PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_model PRIVATE maglev_urdf maglev_core)
 set_target_properties(maglev_model PROPERTIES LINKER_LANGUAGE CXX)
@@ -99,7 +100,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly sim body)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
@@ -135,6 +136,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND maglev_model ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(tools.maglev_model_reports_the_paper_and_field_models PROPERTIES
     PASS_REGULAR_EXPRESSION "field model +-?[0-9.]+e-0[5-9]" TIMEOUT 300)
+  # with --out: Figs. 5-8 and 10 as CSV + PNG (gnuplot), Table 3 from the free vibration
+  add_test(NAME tools.maglev_model_writes_the_figures
+    COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_model_figures.py
+      $<TARGET_FILE:maglev_model> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(tools.maglev_model_writes_the_figures PROPERTIES TIMEOUT 600)
 endif()
 
 if(MAGLEV_CORE_ONLY)

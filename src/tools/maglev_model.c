@@ -1,12 +1,13 @@
-/* maglev_model.c - the rig's model side by side with the paper (issue 3, first version):
- * Table 3's constants computed from the coil and magnet geometry, the coefficients of
- * (48)-(53), each mode's frequency or growth rate, the weight balance and the Earnshaw
- * check, for the paper model and the first-principles field model.
+/* maglev_model.c - the rig's model side by side with the paper (issue 3): Table 3's
+ * constants computed from the coil and magnet geometry, the coefficients of (48)-(53),
+ * each mode's frequency or growth rate, the weight balance and the Earnshaw check, for the
+ * paper model and the first-principles field model; with --out, the paper's force curves
+ * (Figs. 5-8) and its free-vibration experiment (Fig. 10) on both simulated plants, as CSV
+ * and PNG (gnuplot), with the frequencies and damping by logarithmic decrement.
  *
- *   maglev_model [SOURCE_DIR]     (default: the current directory; reads urdf/ and config/)
+ *   maglev_model [SOURCE_DIR] [--out DIR]
  *
- * Still to come (issue 3): the force curves of Figs. 5-8 and the free-vibration experiment
- * of Fig. 10 as CSV and PNG.
+ * SOURCE_DIR (default: the current directory) holds urdf/ and config/.
  */
 #include <math.h>
 #include <stdio.h>
@@ -15,10 +16,12 @@
 #include "maglev/field_rig.h"
 #include "maglev/params.h"
 #include "maglev/rig_urdf.h"
+#include "model_figures.h"
 
 static struct rig rig;
 static struct field_rig fr;
 static struct lin_model pm, fm;
+static struct sim_config simcfg;
 
 static int load(const char *dir, char *err, size_t errlen)
 {
@@ -35,12 +38,16 @@ static int load(const char *dir, char *err, size_t errlen)
 	if (rc)
 		return rc;
 	params_store_init(&st);
-	snprintf(path, sizeof(path), "%s/config/rig.yaml", dir);
-	rc = params_store_load_yaml(&st, path, "", err, errlen);
-	if (rc)
-		return rc;
+	for (int i = 0; i < 2; i++) {
+		snprintf(path, sizeof(path), "%s/config/%s", dir, i ? "sim.yaml" : "rig.yaml");
+		rc = params_store_load_yaml(&st, path, "", err, errlen);
+		if (rc)
+			return rc;
+	}
 	src = params_store_source(&st);
 	rc = params_load(&params_rig_table, &rp, &src, err, errlen);
+	if (!rc)
+		rc = params_load(&params_sim_table, &simcfg, &src, err, errlen);
 	if (rc)
 		return rc;
 	return rig_build(&rig, frames, n, &body, &rp, err, errlen);
@@ -103,11 +110,70 @@ static void modes(const char *name, const struct lin_model *m)
 	}
 }
 
+/* Fig. 10 on one plant: release each of `axes` from its amplitude and compare. */
+static int free_vibration(const char *out, int plant, const int *axes, int n_axes)
+{
+	static struct hw_sim sim;
+	char err[256], name[64];
+	struct sim_config sc = simcfg;
+	const char *pname = plant == SIM_PLANT_PAPER ? "paper" : "field";
+
+	sc.plant = plant;
+	sc.noise_scale = 0.0;
+	if (hw_sim_open(&sim, &rig, &sc, 1e-3, err, sizeof(err))) {
+		fprintf(stderr, "maglev_model: %s plant: %s\n", pname, err);
+		return -1;
+	}
+	printf("\nFree vibration (Fig. 10), %s plant: the unstable modes under feedback, the "
+	       "axis released\n", pname);
+	for (int i = 0; i < n_axes; i++) {
+		int a = axes[i];
+		double amp = a < 3 ? 0.5e-3 : 0.005; /* 0.5 mm or 5 mrad */
+		struct model_freevib r;
+		snprintf(name, sizeof(name), "fig10_%s_%s", pname, maglev_axis_name(a));
+		if (model_free_vibration(out, name, &sim, &rig, a, amp, &r)) {
+			fprintf(stderr, "maglev_model: free vibration of %s failed\n",
+				maglev_axis_name(a));
+			hw_close(&sim.hw);
+			return -1;
+		}
+		if (r.released_unstable) {
+			printf("  %-6s cannot vibrate freely: its mode is unstable (grows at %.2f /s), "
+			       "so it is under feedback too\n",
+			       maglev_axis_name(a), sqrt(-r.mode_lambda));
+			continue;
+		}
+		const struct lin_model *m = &sim.plant;
+		double f_diag = m->K[a][a] > 0 ? sqrt(m->K[a][a] / m->inertia[a]) / (2 * MAGLEV_PI)
+					       : NAN;
+		printf("  %-6s from %g %s: log decrement %.4f Hz, zeta %.4f, damping %.4g %s\n",
+		       maglev_axis_name(a), amp, a < 3 ? "m" : "rad", r.f_hz, r.zeta, r.damping,
+		       a < 3 ? "N s/m" : "N m s");
+		printf("         model: mode %.4f Hz (sqrt(K/I) of the axis %.4f Hz), damping %.4g "
+		       "configured: f %+.2f %%, damping %+.2f %%  -> %s.csv/.png\n",
+		       r.model_f_hz, f_diag, m->damping[a],
+		       100.0 * (r.f_hz / r.model_f_hz - 1.0), 100.0 * (r.damping / m->damping[a] - 1.0),
+		       name);
+	}
+	hw_close(&sim.hw);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
-	const char *dir = argc > 1 ? argv[1] : ".";
+	const char *dir = ".", *out = NULL;
 	char err[256];
 	double q0[AX_COUNT] = {0};
+
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
+			out = argv[++i];
+		else if (argv[i][0] == '-') {
+			fprintf(stderr, "usage: maglev_model [SOURCE_DIR] [--out DIR]\n");
+			return 2;
+		} else
+			dir = argv[i];
+	}
 
 	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
 	    field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) ||
@@ -167,5 +233,17 @@ int main(int argc, char **argv)
 	printf("\nEarnshaw: sum of the translational stiffnesses (N/m)\n");
 	printf("  paper model %10.4f   field model %12.3e (zero for any static magnetic field)\n",
 	       pm.K[0][0] + pm.K[1][1] + pm.K[2][2], fm.K[0][0] + fm.K[1][1] + fm.K[2][2]);
+	if (!out)
+		return 0;
+
+	if (model_write_force_figures(out, &rig))
+		return 1;
+	printf("\nForce curves (Figs. 5-8): %s/fig{5,6,7,8}_*.csv and .png\n", out);
+	/* the paper's experiment: Z and psi released, theta (its only unstable mode) held; on
+	 * the field plant Z and psi are unstable themselves, and X and Y are what can vibrate */
+	const int paper_axes[2] = {AX_Z, AX_PSI}, field_axes[4] = {AX_Z, AX_PSI, AX_X, AX_Y};
+	if (free_vibration(out, SIM_PLANT_PAPER, paper_axes, 2) ||
+	    free_vibration(out, SIM_PLANT_FIELD, field_axes, 4))
+		return 1;
 	return 0;
 }

@@ -1,0 +1,60 @@
+/* freevib.c - logarithmic decrement of a free vibration (see freevib.h). */
+#include "maglev/freevib.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "maglev/common.h"
+
+#define FREEVIB_MAX_EXTREMA 512
+
+int freevib_estimate(const double *t, const double *x, size_t n, double inertia,
+		     struct freevib_result *out)
+{
+	double te[FREEVIB_MAX_EXTREMA], xe[FREEVIB_MAX_EXTREMA];
+	int ne = 0;
+
+	memset(out, 0, sizeof(*out));
+	for (size_t k = 1; k + 1 < n && ne < FREEVIB_MAX_EXTREMA; k++) {
+		double a = x[k - 1], b = x[k], c = x[k + 1];
+		if (!((b > a && b >= c) || (b < a && b <= c)))
+			continue;
+		/* the parabola through the three samples (uniform spacing assumed locally) */
+		double den = a - 2.0 * b + c, s = 0.0;
+		if (fabs(den) > 0.0)
+			s = 0.5 * (a - c) / den;
+		if (s > 0.5 || s < -0.5)
+			s = 0.0;
+		double h = 0.5 * (t[k + 1] - t[k - 1]);
+		te[ne] = t[k] + s * h;
+		xe[ne] = b - 0.25 * (a - c) * s;
+		ne++;
+	}
+	out->n_extrema = ne;
+	if (ne < 4)
+		return -1;
+	/* half peak-to-peak amplitudes at the midpoints between turning points */
+	double sx = 0, sy = 0, sxx = 0, sxy = 0;
+	int m = ne - 1;
+	for (int k = 0; k < m; k++) {
+		double amp = 0.5 * fabs(xe[k + 1] - xe[k]);
+		double tm = 0.5 * (te[k] + te[k + 1]);
+		if (!(amp > 0.0))
+			return -1;
+		double y = log(amp);
+		sx += tm;
+		sy += y;
+		sxx += tm * tm;
+		sxy += tm * y;
+	}
+	double slope = (m * sxy - sx * sy) / (m * sxx - sx * sx); /* -zeta omega_n */
+	/* two turning points per period */
+	out->period_s = 2.0 * (te[ne - 1] - te[0]) / (ne - 1);
+	out->decrement = -slope * out->period_s;
+	double d = out->decrement;
+	out->zeta = d / sqrt(4.0 * MAGLEV_PI * MAGLEV_PI + d * d);
+	out->f_damped_hz = 1.0 / out->period_s;
+	out->f_natural_hz = out->f_damped_hz / sqrt(1.0 - out->zeta * out->zeta);
+	out->damping = 2.0 * out->zeta * 2.0 * MAGLEV_PI * out->f_natural_hz * inertia;
+	return 0;
+}

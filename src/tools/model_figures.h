@@ -1,0 +1,27 @@
+/* model_figures.h - the files maglev_model writes (see model_figures.c). */
+#ifndef MAGLEV_MODEL_FIGURES_H
+#define MAGLEV_MODEL_FIGURES_H
+
+#include "maglev/hw_sim.h"
+#include "maglev/rig.h"
+
+/* Figs. 5-8 as CSV + PNG into dir. 0 or -1 (a message on stderr). */
+int model_write_force_figures(const char *dir, const struct rig *rig);
+
+struct model_freevib {
+	unsigned unstable_mask;  /* modes (ascending eigenvalue) put under feedback */
+	bool released_unstable;  /* the axis's dominant mode is unstable: nothing to release */
+	double mode_lambda;      /* that mode's eigenvalue (1/s^2) */
+	double model_f_hz;       /* its natural frequency from the model */
+	double f_hz, zeta, damping, decrement; /* from the log decrement of the run */
+};
+
+/* Fig. 10 on the simulated rig sim (any plant): the unstable modes of sim->plant under
+ * modal feedback from the true state, the platform released from `amplitude` (m or rad)
+ * on `axis` along that axis's dominant mode, 4 s recorded into dir/name.csv (+ .png), and
+ * the frequency and damping estimated by logarithmic decrement. */
+int model_free_vibration(const char *dir, const char *name, struct hw_sim *sim,
+			 const struct rig *rig, int axis, double amplitude,
+			 struct model_freevib *out);
+
+#endif
