@@ -33,6 +33,14 @@ void field_loop(double a, double current_a, double rho, double z, double *brho_t
 	double m = 4.0 * a * rho / beta2;
 	double K, E;
 
+	/* On the filament itself the field is infinite. Such a point lies inside a winding,
+	 * where no magnet can be, but a NaN there would poison every sum it enters: give 0
+	 * (within a millionth of the radius of the wire's line). */
+	if (alpha2 < 1e-12 * a * a) {
+		*brho_t = 0.0;
+		*bz_t = 0.0;
+		return;
+	}
 	field_ellip_ke(m, &K, &E);
 	*bz_t = k0 / beta * (K + (a * a - rho * rho - z * z) / alpha2 * E);
 	if (rho < 1e-4 * a) {

@@ -154,18 +154,23 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 }
 
 /* The amplifiers over one substep: first-order towards the setpoint, no faster than the
- * supply allows across the coil (L di/dt = V - R i, |V| <= supply). RT-safe. */
+ * supply allows across the coil, L di/dt = V - R i - e with |V| <= supply, where e is the
+ * back-EMF of the moving magnets, B_j . (pose rates) per coil (the mechanical power the
+ * coil's force does is i e: the same constant). RT-safe. */
 static void sim_amplifiers(struct hw_sim *s, double dt)
 {
 	double vs = s->rig->params.amp_supply_v;
 
 	for (int j = 0; j < s->rig->n_coils; j++) {
-		double i = s->current_a[j], R = s->resistance_ohm[j];
+		double i = s->current_a[j], R = s->resistance_ohm[j], emf = 0.0;
+		for (int a = 0; a < AX_COUNT; a++)
+			emf += s->plant.B[a][j] * s->v[a];
+		emf *= s->plant_kind == SIM_PLANT_FIELD ? s->field_scale : 1.0; /* paper: in B */
 		double di = (s->setpoint_a[j] - i) * s->amp_alpha;
 		/* the exact RL response to +-supply over dt bounds the change */
 		double e = 1.0 - exp(-R * dt / s->inductance_h[j]);
-		double up = (vs / R - i) * e;
-		double dn = (-vs / R - i) * e;
+		double up = ((vs - emf) / R - i) * e;
+		double dn = ((-vs - emf) / R - i) * e;
 		if (di > up)
 			di = up;
 		if (di < dn)

@@ -187,7 +187,56 @@ TEST(levitating_pair_reproduces_table_3_axial_stiffness)
 	CHECK_NEAR(f2[2], 2 * f[2], 1e-9 * f[2]);
 }
 
+/* The winding's quadrature converges: the field and gradient with nr x nz nodes against
+ * 16 x 32 nodes, at the magnets' places (the own magnet of a centering coil, 9 mm on the
+ * axis; one 1 mm off the outer surface, the nearest a neighbour comes), with the rig's
+ * 6 x 16 well converged. */
+TEST(winding_quadrature_converges)
+{
+	const int nr[4] = {2, 3, 6, 10}, nz[4] = {4, 8, 16, 24};
+	const double pts[2][3] = {{0.0, 0.0, 0.009}, {0.010, 0.0, 0.002}};
+	struct field_coil ref, c;
+	double b_ref[3], G_ref[3][3], b[3], G[3][3];
+
+	CHECK(field_coil_init(&ref, 0.008, 0.018, 0.010, 1000, 16, 32) == 0);
+	for (int p = 0; p < 2; p++) {
+		double prev = INFINITY;
+		field_coil_grad(&ref, 1.0, pts[p], 0.0, b_ref, G_ref);
+		double scale = la_norm3(b_ref);
+		for (int q = 0; q < 4; q++) {
+			CHECK(field_coil_init(&c, 0.008, 0.018, 0.010, 1000, nr[q], nz[q]) == 0);
+			field_coil_grad(&c, 1.0, pts[p], 0.0, b, G);
+			double e = 0.0;
+			for (int i = 0; i < 3; i++)
+				e = fmax(e, fabs(b[i] - b_ref[i]) / scale);
+			printf("point %d, %2d x %2d nodes: relative error of B %.2e\n", p, nr[q], nz[q], e);
+			CHECK(e < prev || e < 1e-12); /* each refinement helps */
+			prev = e;
+			if (nr[q] == 6) /* the rig's quadrature */
+				CHECK(e < (p == 0 ? 1e-7 : 1e-3));
+		}
+	}
+}
+
+TEST(a_point_on_a_filament_gives_no_nan)
+{
+	double br, bz, b[3];
+	struct field_coil c;
+
+	field_loop(0.005, 1.0, 0.005, 0.0, &br, &bz);
+	CHECK(br == 0.0 && bz == 0.0);
+	field_loop(0.005, 1.0, 0.005 + 1e-6, 0.0, &br, &bz); /* 1 um off: finite and large */
+	CHECK(isfinite(br) && isfinite(bz) && fabs(bz) > 0.1);
+	/* a solenoid's quadrature node, hit exactly */
+	CHECK(field_coil_init(&c, 0.008, 0.018, 0.010, 1000, 6, 16) == 0);
+	double p[3] = {c.r_m[2], 0.0, c.z_m[5]};
+	field_coil_b(&c, 1.0, p, b);
+	CHECK(isfinite(b[0]) && isfinite(b[1]) && isfinite(b[2]));
+}
+
 static const struct test_case cases[] = {
+	{"winding_quadrature_converges", test_winding_quadrature_converges},
+	{"a_point_on_a_filament_gives_no_nan", test_a_point_on_a_filament_gives_no_nan},
 	{"elliptic_integrals", test_elliptic_integrals},
 	{"loop_field_matches_biot_savart", test_loop_field_matches_biot_savart},
 	{"solenoid_on_axis_matches_corrected_eq_7", test_solenoid_on_axis_matches_corrected_eq_7},

@@ -1,5 +1,6 @@
 /* test_sim.c - the simulated rig's electrics and sensors: the coils' resistance and
- * inductance from their winding, amplifiers with a bandwidth and a supply limit, gap sensors
+ * inductance from their winding, amplifiers with a bandwidth and a supply limit (less the
+ * back-EMF of the moving magnets), gap sensors
  * with quantisation and latency. */
 #include <string.h>
 
@@ -89,6 +90,37 @@ TEST(amplifiers_follow_with_their_bandwidth_and_slew_limit)
 	CHECK_NEAR(i[coil("coil_centering_A")], 0.0, 0.0);
 }
 
+/* The moving magnets induce a voltage in the coils that takes (or gives) supply headroom:
+ * with the platform rising at 0.5 m/s (far beyond its travel; the rig's own speeds make
+ * millivolts) the levitating coil's first-substep slew changes by e / R. */
+TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
+{
+	char err[256];
+	double sp[MAGLEV_MAX_COILS] = {0}, i[MAGLEV_MAX_COILS], q[AX_COUNT], v[AX_COUNT] = {0};
+
+	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
+	int g = coil("coil_levitating_G");
+	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
+	double R = rig_coil_resistance_ohm(&rig.params.kind[RIG_LEVITATING]);
+	hw_sim_truth(&sim, q, v);
+	v[AX_Z] = 0.5;
+	hw_sim_set_state(&sim, q, v);
+	double emf = sim.plant.B[AX_Z][g] * 0.5; /* V: N/A x m/s */
+	CHECK(fabs(emf) > 0.2);
+	sp[g] = 2.0;
+	write_once(sp);
+	hw_sim_currents(&sim, i);
+	CHECK_NEAR(i[g], (24.0 - emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
+	/* the other way: the same headroom lost or gained with the sign of the motion */
+	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
+	v[AX_Z] = -0.5;
+	hw_sim_set_state(&sim, q, v);
+	sp[g] = -2.0;
+	write_once(sp);
+	hw_sim_currents(&sim, i);
+	CHECK_NEAR(i[g], (-24.0 + emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
+}
+
 TEST(gap_readings_are_quantised_and_late)
 {
 	double sp[MAGLEV_MAX_COILS] = {0}, q[AX_COUNT] = {0}, v[AX_COUNT] = {0};
@@ -147,6 +179,8 @@ TEST(sensors_faster_than_the_integration_and_too_much_latency)
 
 static const struct test_case cases[] = {
 	{"winding_resistance_and_inductance", test_winding_resistance_and_inductance},
+	{"back_emf_of_the_moving_platform_takes_supply_headroom",
+	 test_back_emf_of_the_moving_platform_takes_supply_headroom},
 	{"amplifiers_follow_with_their_bandwidth_and_slew_limit",
 	 test_amplifiers_follow_with_their_bandwidth_and_slew_limit},
 	{"gap_readings_are_quantised_and_late", test_gap_readings_are_quantised_and_late},
