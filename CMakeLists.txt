@@ -164,6 +164,9 @@ target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-co
 target_link_libraries(maglev_node maglev_urdf maglev_core ${catkin_LIBRARIES})
 add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
+# the model tool was defined before catkin_package(): put it where rosrun looks too
+set_target_properties(maglev_model PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS maglev_node maglev_model RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch urdf config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
