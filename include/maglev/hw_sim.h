@@ -36,6 +36,7 @@ struct sim_config {
 	/* field plant: the forces' pose polynomial (field_poly.h) and its box, +-trans in X, Y
 	 * and up in Z (down to 0.3 mm below the landed height), +-rot on the angles */
 	double field_degree;     /* 0: the tables at every RK4 stage (slow, for reference) */
+	double field_magnet_layers; /* dipole layers of a coil's own magnet (1: a dipole) */
 	double field_box_trans_m;
 	double field_box_rot_rad;
 };

@@ -85,6 +85,7 @@ static const struct param_desc sim_desc[] = {
 	SIM("stiffness_scale", stiffness_scale, 1, 0, 10, "1"),
 	SIM("force_scale", force_scale, 1, 0.01, 10, "1"),
 	SIM("field_degree", field_degree, 4, 0, 5, "1, 0: tables at every stage"),
+	SIM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
 	SIM("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
 	SIM("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
 };

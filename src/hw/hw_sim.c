@@ -261,7 +261,8 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 		sim->field = calloc(1, sizeof(*sim->field));
 		if (!sim->field)
 			return maglev_errf(err, errlen, MAGLEV_ESYS, "sim: out of memory");
-		rc = field_rig_init(sim->field, rig, 6, 16, 8, err, errlen);
+		rc = field_rig_init(sim->field, rig, 6, 16, (int)cfg->field_magnet_layers, err,
+				    errlen);
 		if (!rc)
 			rc = field_rig_build_tables(sim->field, err, errlen);
 		if (!rc)

@@ -121,6 +121,32 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	CHECK_NEAR(i[g], (-24.0 + emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
 }
 
+/* The field plant's magnets are thin dipole layers or single dipoles, by a parameter: the
+ * same rig then needs a (slightly) different levitating current for its weight. */
+TEST(field_plant_magnets_as_layers_or_dipoles)
+{
+	static struct hw_sim s1, s8;
+	struct sim_config cfg;
+	char err[256];
+
+	test_load_rig(&rig);
+	test_load_sim(&cfg);
+	cfg.plant = SIM_PLANT_FIELD;
+	cfg.field_magnet_layers = 1;
+	CHECK(hw_sim_open(&s1, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+	cfg.field_magnet_layers = 8;
+	CHECK(hw_sim_open(&s8, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+	int g = coil("coil_levitating_G");
+	printf("levitating bias: dipoles %.5f A, 8 layers %.5f A\n", s1.plant.bias_a[g],
+	       s8.plant.bias_a[g]);
+	CHECK(s1.field->magnet[RIG_LEVITATING].n_layers == 1);
+	CHECK(s8.field->magnet[RIG_LEVITATING].n_layers == 8);
+	CHECK(fabs(s1.plant.bias_a[g] - s8.plant.bias_a[g]) > 1e-4);
+	CHECK(fabs(s1.plant.bias_a[g] - s8.plant.bias_a[g]) < 0.05 * fabs(s8.plant.bias_a[g]));
+	hw_close(&s1.hw);
+	hw_close(&s8.hw);
+}
+
 TEST(gap_readings_are_quantised_and_late)
 {
 	double sp[MAGLEV_MAX_COILS] = {0}, q[AX_COUNT] = {0}, v[AX_COUNT] = {0};
@@ -179,6 +205,7 @@ TEST(sensors_faster_than_the_integration_and_too_much_latency)
 
 static const struct test_case cases[] = {
 	{"winding_resistance_and_inductance", test_winding_resistance_and_inductance},
+	{"field_plant_magnets_as_layers_or_dipoles", test_field_plant_magnets_as_layers_or_dipoles},
 	{"back_emf_of_the_moving_platform_takes_supply_headroom",
 	 test_back_emf_of_the_moving_platform_takes_supply_headroom},
 	{"amplifiers_follow_with_their_bandwidth_and_slew_limit",
