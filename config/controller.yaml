@@ -5,10 +5,12 @@ controller:
   observer_bandwidth_hz: 120
   workspace_trans_m: 0.001       # goals beyond +-1 mm are rejected
   workspace_rot_rad: 0.017453292519943295   # +-1 degree
-  speed_trans_m_s: 0.01
-  speed_rot_rad_s: 0.2
-  accel_trans_m_s2: 0.5
-  accel_rot_rad_s2: 10.0
+  speed_trans_m_s: 0.025         # trajectory limits: a 1 mm move takes 84 ms (jerk-
+  speed_rot_rad_s: 0.5           # limited), 1 degree 81 ms
+  accel_trans_m_s2: 1.0
+  accel_rot_rad_s2: 20.0
+  jerk_trans_m_s3: 100.0
+  jerk_rot_rad_s3: 2000.0
   liftoff_ramp_s: 0.3            # coil currents ramp in (and out after landing)
   landing_speed_m_s: 0.002       # peak descent speed; touchdown is slower
   landing_press_m: 5.0e-5        # landing reference ends this far into the pads
@@ -18,6 +20,6 @@ controller:
   integral_limit_trans_m_s2: 3.0
   integral_limit_rot_rad_s2: 100.0
 loop:
-  rate_hz: 1000
+  rate_hz: 2000                  # 1 to 10 kHz
   rt_priority: 80                # SCHED_FIFO when permitted; 0 for normal scheduling
   lock_memory: true

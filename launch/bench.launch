@@ -4,7 +4,7 @@
     rviz           start rviz with rviz/maglev.rviz (default false)
     print_status   print a one-line status every second on the console (default false)
     auto_levitate  lift off as soon as the bench is up (default true)
-    loop_rate_hz   real-time loop rate, Hz (default 1000)
+    loop_rate_hz   real-time loop rate, Hz (default 2000; 1000 to 10000)
     tf_rate_hz     base -> platform tf broadcast rate, Hz (default 100)
     state_rate_hz  ~/state publish rate, Hz (default 50)
     ns             namespace of the bench's topics and parameters (default maglev)
@@ -16,7 +16,7 @@
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
   <arg name="auto_levitate" default="true"/>
-  <arg name="loop_rate_hz" default="1000"/>
+  <arg name="loop_rate_hz" default="2000"/>
   <arg name="tf_rate_hz" default="100"/>
   <arg name="state_rate_hz" default="50"/>
   <arg name="ns" default="maglev"/>

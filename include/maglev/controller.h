@@ -28,6 +28,7 @@ struct ctl_config {
 	double workspace_trans_m, workspace_rot_rad;
 	double speed_trans_m_s, speed_rot_rad_s;
 	double accel_trans_m_s2, accel_rot_rad_s2;
+	double jerk_trans_m_s3, jerk_rot_rad_s3;
 	double liftoff_ramp_s;
 	double landing_speed_m_s;
 	double landing_press_m;   /* the landing reference ends this far into the pads */

@@ -1,7 +1,8 @@
 /* traj.h - smooth reference trajectories for the six axes.
  *
  * A move is a rest-to-rest quintic per axis to the goal, all axes sharing one duration
- * chosen so that no axis exceeds its speed or acceleration limit. A move started while the
+ * chosen so that no axis exceeds its speed, acceleration or jerk limit (a quintic's peaks
+ * are 1.875 d/T, 5.7735 d/T^2 and 60 d/T^3). A move started while the
  * reference is moving (a preemption) first brakes it to rest with a quintic that starts
  * from the present position, velocity and acceleration, so there is no jump in any of them
  * and the reference never runs past the old goal.
@@ -14,6 +15,7 @@
 struct traj_limits {
 	double speed[AX_COUNT]; /* m/s or rad/s */
 	double accel[AX_COUNT]; /* m/s^2 or rad/s^2 */
+	double jerk[AX_COUNT];  /* m/s^3 or rad/s^3 */
 	double min_duration_s;
 };
 

@@ -67,6 +67,7 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 			c->ki[a];
 		c->lim.speed[a] = trans ? cfg->speed_trans_m_s : cfg->speed_rot_rad_s;
 		c->lim.accel[a] = trans ? cfg->accel_trans_m_s2 : cfg->accel_rot_rad_s2;
+		c->lim.jerk[a] = trans ? cfg->jerk_trans_m_s3 : cfg->jerk_rot_rad_s3;
 	}
 	c->lim.min_duration_s = 0.05;
 	c->landing_lim = c->lim;

@@ -66,6 +66,8 @@ static const struct param_desc ctl_desc[] = {
 	CTL("speed_rot_rad_s", speed_rot_rad_s, 0.2, 1e-6, 10, "rad/s"),
 	CTL("accel_trans_m_s2", accel_trans_m_s2, 0.5, 1e-6, 50, "m/s^2"),
 	CTL("accel_rot_rad_s2", accel_rot_rad_s2, 10, 1e-6, 1000, "rad/s^2"),
+	CTL("jerk_trans_m_s3", jerk_trans_m_s3, 100, 1e-3, 1e5, "m/s^3"),
+	CTL("jerk_rot_rad_s3", jerk_rot_rad_s3, 2000, 1e-3, 1e6, "rad/s^3"),
 	CTL("liftoff_ramp_s", liftoff_ramp_s, 0.3, 0.01, 10, "s"),
 	CTL("landing_speed_m_s", landing_speed_m_s, 0.002, 1e-5, 0.005, "m/s"),
 	CTL("landing_press_m", landing_press_m, 5e-5, 0, 1e-3, "m"),
@@ -93,7 +95,7 @@ static const struct param_desc sim_desc[] = {
 #define LOOP(key, field, def, min, max, unit) \
 	{"loop/" key, offsetof(struct loop_config, field), def, min, max, unit}
 static const struct param_desc loop_desc[] = {
-	LOOP("rate_hz", rate_hz, 1000, 1, 20000, "Hz"),
+	LOOP("rate_hz", rate_hz, 2000, 1000, 10000, "Hz"),
 	LOOP("rt_priority", rt_priority, 80, 0, 99, "SCHED_FIFO priority, 0: none"),
 	LOOP("lock_memory", lock_memory, 1, 0, 1, "bool"),
 };

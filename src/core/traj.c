@@ -46,8 +46,12 @@ void traj_start(struct traj *tr, double t_s, const double p[AX_COUNT],
 	if (moving) {
 		Tb = lim->min_duration_s;
 		for (int a = 0; a < AX_COUNT; a++) {
-			/* the braking quintic's peak deceleration is 1.875 v / Tb: 0.94 a_max */
+			/* the braking quintic's peak deceleration is 1.875 v / Tb: 0.94 a_max; its
+			 * jerk at the start is -(6 v / Tb^2 + 4 acc / Tb): half the limit each */
 			double t_b = 2.0 * fabs(v[a]) / lim->accel[a];
+			double t_jv = sqrt(12.0 * fabs(v[a]) / lim->jerk[a]);
+			double t_ja = 8.0 * fabs(acc[a]) / lim->jerk[a];
+			t_b = fmax(t_b, fmax(t_jv, t_ja));
 			if (t_b > Tb)
 				Tb = t_b;
 		}
@@ -62,15 +66,14 @@ void traj_start(struct traj *tr, double t_s, const double p[AX_COUNT],
 	} else {
 		memcpy(stop, p, sizeof(stop));
 	}
-	/* Rest-to-rest quintic: peak speed 1.875 d / T, peak acceleration 5.7735 d / T^2. */
+	/* Rest-to-rest quintic: peak speed 1.875 d / T, peak acceleration 5.7735 d / T^2, peak
+	 * jerk 60 d / T^3 (at both ends). */
 	for (int a = 0; a < AX_COUNT; a++) {
 		double d = fabs(goal[a] - stop[a]);
 		double t_v = 1.875 * d / lim->speed[a];
 		double t_a = sqrt(5.7735 * d / lim->accel[a]);
-		if (t_v > T)
-			T = t_v;
-		if (t_a > T)
-			T = t_a;
+		double t_j = cbrt(60.0 * d / lim->jerk[a]);
+		T = fmax(T, fmax(t_v, fmax(t_a, t_j)));
 	}
 	tr->t0_s = t_s;
 	tr->brake_s = Tb;
@@ -97,7 +100,7 @@ void traj_sample(const struct traj *tr, double t_s, double p[AX_COUNT], double v
 
 	if (t < 0.0)
 		t = 0.0;
-	if (t >= tr->duration_s) {
+	if (t >= tr->duration_s - 1e-12) { /* as traj_done() */
 		for (int a = 0; a < AX_COUNT; a++) {
 			p[a] = tr->goal[a];
 			v[a] = 0.0;
@@ -112,5 +115,6 @@ void traj_sample(const struct traj *tr, double t_s, double p[AX_COUNT], double v
 
 bool traj_done(const struct traj *tr, double t_s)
 {
-	return t_s - tr->t0_s >= tr->duration_s;
+	/* with a tolerance for the rounding of t0 + duration - t0 */
+	return t_s - tr->t0_s >= tr->duration_s - 1e-12;
 }

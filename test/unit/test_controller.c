@@ -239,7 +239,7 @@ TEST(lands_gently_and_switches_off)
 	land_z = model_landed_z_m(&B.rig);
 	levitate();
 	request(CTL_REQ_LAND);
-	for (int k = 0; k < 3000; k++) {
+	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) { /* 3 s */
 		loop_cycle(B.loop);
 		hw_sim_truth(&B.sim, q, v);
 		if (!touched && q[AX_Z] <= land_z) {
@@ -280,13 +280,15 @@ TEST(a_new_goal_preempts_without_a_jump)
 {
 	double g1[AX_COUNT] = {0.8e-3, 0, 0, 0, 0, 0}, g2[AX_COUNT] = {-0.5e-3, 0, 0, 0, 0, 0};
 	double prev = 0.0, max_step = 0.0, max_v = 0.0;
+	struct ctl_config ctl;
 
 	bench_open(1.0, 1.0);
+	test_load_ctl(&ctl, NULL);
 	levitate();
 	goal(g1);
-	for (int k = 0; k < 1500; k++) {
-		if (k == 60)
-			goal(g2); /* mid-move, at speed */
+	for (long k = 0; k < lround(1.5 * B.rate_hz); k++) {
+		if (k == lround(0.03 * B.rate_hz))
+			goal(g2); /* mid-move (30 ms into a 0.8 mm move of ~80 ms), at speed */
 		loop_cycle(B.loop);
 		CHECK(loop_snapshot(B.loop, &B.snap));
 		double step = fabs(B.snap.ref[AX_X] - prev);
@@ -298,7 +300,7 @@ TEST(a_new_goal_preempts_without_a_jump)
 	}
 	printf("largest reference step %.3g m, peak speed %.3g m/s\n", max_step, max_v);
 	/* at most the speed limit times one period: no jump at the preemption */
-	CHECK(max_step <= 0.01 * 1e-3 * 1.01);
+	CHECK(max_step <= ctl.speed_trans_m_s / B.rate_hz * 1.01);
 	CHECK(max_v > 1e-3); /* it was moving fast when preempted */
 	CHECK_NEAR(truth(AX_X), -0.5e-3, 5e-6);
 	bench_close();

@@ -150,17 +150,24 @@ TEST(the_cycle_never_allocates)
 	struct maglev_snapshot s;
 	char err[256];
 
+	struct ctl_config ctl;
+	double rate;
+
+	test_load_ctl(&ctl, &rate);
 	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	/* in milliseconds of loop time: lift-off, two goals (the second preempts), a NaN
+	 * goal, an e-stop at 4 s and the landing it causes; 6 s in all */
+	const long ms = lround(rate / 1000.0);
 	counting = true;
-	for (int k = 0; k < 6000; k++) {
-		if (k == 0 || k == 4000) {
+	for (long k = 0; k < 6000 * ms; k++) {
+		if (k == 0 || k == 4000 * ms) {
 			cmd.request_seq++;
 			cmd.request = k == 0 ? CTL_REQ_LEVITATE : CTL_REQ_ESTOP;
 			loop_post(lp, &cmd);
 		}
-		if (k == 1500 || k == 1550 || k == 2500) {
+		if (k == 1500 * ms || k == 1530 * ms || k == 2500 * ms) {
 			cmd.goal_seq++;
-			cmd.goal[AX_X] = k == 1500 ? 0.8e-3 : k == 1550 ? -0.5e-3 : NAN;
+			cmd.goal[AX_X] = k == 1500 * ms ? 0.8e-3 : k == 1530 * ms ? -0.5e-3 : NAN;
 			loop_post(lp, &cmd);
 		}
 		loop_cycle(lp);

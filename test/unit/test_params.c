@@ -40,7 +40,7 @@ TEST(the_package_files_load)
 	CHECK_NEAR(rp.kind[RIG_LEVITATING].paper_k_force_n_per_a, 0.79, 0);
 	CHECK_NEAR(rp.kind[RIG_CENTERING].turns, 1000, 0);
 	CHECK_NEAR(cc.workspace_trans_m, 1e-3, 0);
-	CHECK_NEAR(lc.rate_hz, 1000, 0);
+	CHECK_NEAR(lc.rate_hz, 2000, 0);
 	CHECK_NEAR(lc.lock_memory, 1.0, 0);
 	CHECK(src.get_str(src.ctx, "sim/plant", plant, sizeof(plant)) == 0);
 	CHECK(strcmp(plant, "field") == 0);
