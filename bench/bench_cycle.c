@@ -94,14 +94,15 @@ int main(int argc, char **argv)
 	sc.plant = (argc > 3 && strcmp(argv[3], "paper") == 0) ? SIM_PLANT_PAPER : SIM_PLANT_FIELD;
 	if (hw_sim_open(&sim, rigp, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
 		bench_die("rig", err);
-	if (sc.plant == SIM_PLANT_FIELD)
-		lin = sim.plant; /* the field model's own linearisation */
-	else if (model_paper_build(rigp, &lin, err, sizeof(err)))
+	static struct field_poly wmap;
+	int rc;
+	struct field_poly *wm = hw_sim_controller_model(&sim, &sc, &lin, &wmap, err, sizeof(err), &rc);
+	if (rc)
 		bench_die("model", err);
 	printf("plant: %s, simulated at %.0f Hz (%d substeps per cycle)\n",
 	       sc.plant == SIM_PLANT_FIELD ? "field" : "paper", sc.rate_hz, sim.substeps);
 
-	struct loop_parts parts = {&sim.hw, &sim, rigp, &lin, ctl};
+	struct loop_parts parts = {&sim.hw, &sim, rigp, &lin, ctl, wm};
 	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	double *t = malloc(sizeof(double) * (size_t)n);

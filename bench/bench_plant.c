@@ -90,7 +90,11 @@ int main(int argc, char **argv)
 	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
 		bench_die("sim", err);
 	double t_open = bench_now_s() - t0;
-	lin = sim.plant;
+	static struct field_poly wmap;
+	int rc;
+	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err, sizeof(err), &rc);
+	if (rc)
+		bench_die("model", err);
 	const struct field_poly *fp = hw_sim_field_poly(&sim);
 	printf("field plant at %.0f Hz (%d substeps per %.0f Hz loop period), set up in %.2f s\n",
 	       b.sim.rate_hz, sim.substeps, b.loop.rate_hz, t_open);
@@ -109,7 +113,7 @@ int main(int argc, char **argv)
 	if (!tw.t)
 		bench_die("bench", "out of memory");
 	hw_init(&tw.hw, &timed_ops, b.rig.n_coils, lin.limit_a);
-	struct loop_parts parts = {&tw.hw, &sim, &b.rig, &lin, b.ctl};
+	struct loop_parts parts = {&tw.hw, &sim, &b.rig, &lin, b.ctl, wm};
 	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))

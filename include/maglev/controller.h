@@ -1,12 +1,14 @@
 /* controller.h - the coil controller: modes, six-axis feedback, and the hand-over to the
- * allocator.
+ * allocator. The design: docs/control.md.
  *
- * Control law (docs/architecture.md): with e = q_est - q_ref on each axis,
+ * Control law: with e = q_est - q_ref on each axis,
  *   a = a_ref - kd (v_est - v_ref) - kp e - ki int(e)
- *   w = M a + K q_est + D v_est - (B bias + gravity)
- * so that, on the model, every axis behaves as a triple pole at its bandwidth w_c
- * (kp = 3 w_c^2, kd = 3 w_c, ki = w_c^3), including theta, which the model says is
- * unstable. w goes through the allocator to the coils.
+ *   w = M a + D v_est - (W(q_est) bias + gravity)
+ * where W(q) bias is the model's magnetic wrench of the bias currents at the present pose
+ * (with the linear model: B bias - K q), so that, on the model, every axis behaves as a
+ * triple pole at its bandwidth w_c (kp = 3 w_c^2, kd = 3 w_c, ki = w_c^3), including the
+ * axes the model says are unstable. w goes through the allocator to the coils, with the
+ * current-to-wrench map at the present pose when the model has one (ctl_set_wrench_map).
  *
  * Modes: idle (coils off, on the pads) -> lift-off (currents ramped in with the reference
  * held at the landed pose, then a smooth rise to the goal) -> hold (tracks goals) ->
@@ -35,6 +37,8 @@ struct ctl_config {
 	double landed_dwell_s;
 	double max_error_trans_m, max_error_rot_rad; /* beyond: tracking fault */
 	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2;
+	/* per axis, overriding the derived gains when > 0 */
+	double kp_override[AX_COUNT], kd_override[AX_COUNT], ki_override[AX_COUNT];
 };
 
 enum ctl_mode {
@@ -68,9 +72,14 @@ struct ctl_command {
 	double goal[AX_COUNT];  /* platform pose in maglev_base */
 };
 
+struct field_poly;
+
 struct controller {
 	struct ctl_config cfg;
 	const struct lin_model *lin;
+	struct field_poly *wmap;   /* the model's W(q), or NULL: the linear model */
+	double weight_n;
+	uint64_t wmap_misses;      /* cycles outside wmap's box (the linear model used) */
 	struct alloc alloc;
 	double dt_s;
 	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];
@@ -98,6 +107,11 @@ struct controller {
 /* Gains from the model and the configured bandwidths. Start-up only. */
 int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
 	     const struct lin_model *lin, double dt_s, char *err, size_t errlen);
+
+/* Use W(q) of a field model (field_poly.h) for the bias wrench and the allocation at the
+ * present pose. The controller evaluates it every cycle (a few us); it must be the
+ * controller's own (not shared with another thread). Start-up only. */
+void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap);
 
 /* One cycle at time t_s: take the command, update mode and reference, compute the coil
  * currents into out. backend_ok: the last read and write succeeded. RT: every cycle. */

@@ -71,6 +71,13 @@ int field_poly_build(struct field_poly *fp, struct field_rig *fr, int degree,
 		     int n_check, const double *bias_a, char *err, size_t errlen);
 void field_poly_free(struct field_poly *fp);
 
+/* The rig's usual box around the nominal pose: +-box_trans_m in X and Y and up in Z, down
+ * to 0.3 mm below the landed height, +-box_rot_rad on the angles; 100 check poses at the
+ * bias currents. Start-up only. */
+int field_poly_build_rig(struct field_poly *fp, struct field_rig *fr, int degree,
+			 double box_trans_m, double box_rot_rad, const double *bias_a, char *err,
+			 size_t errlen);
+
 /* True when pose lies in the box. */
 bool field_poly_contains(const struct field_poly *fp, const double pose[AX_COUNT]);
 

@@ -85,7 +85,17 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 
 /* Field plant: the field model the simulation uses (its tables), for a controller that
  * wants the same linearisation. NULL for the paper plant. */
-const struct field_rig *hw_sim_field(const struct hw_sim *sim);
+struct field_rig *hw_sim_field(struct hw_sim *sim);
+/* The model a controller of this simulated rig is designed on, as it would build it for
+ * the real rig from the same URDF and parameters: for the paper plant the paper's linear
+ * model (wmap left empty); for the field plant the field model's linearisation at the
+ * nominal pose and the controller's own W(q) polynomial (fitted to the same tables, of
+ * the configured degree and box). Returns wmap, or NULL when there is none. Start-up
+ * only; field_poly_free(wmap) releases it. */
+struct field_poly *hw_sim_controller_model(struct hw_sim *sim, const struct sim_config *cfg,
+					   struct lin_model *lin, struct field_poly *wmap,
+					   char *err, size_t errlen, int *rc);
+
 /* The field plant's force polynomial (NULL for the paper plant or field_degree 0). */
 const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim);
 

@@ -28,6 +28,7 @@ struct loop_parts {
 	const struct rig *rig;
 	const struct lin_model *lin;
 	struct ctl_config ctl;
+	struct field_poly *wmap;    /* the controller's W(q) (ctl_set_wrench_map), or NULL */
 };
 
 /* The loop's state as it hands it over, once per cycle. */

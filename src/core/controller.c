@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "maglev/field_poly.h"
+
 enum {
 	PHASE_RAMP = 0, /* lift-off: currents ramping in; landing: ramping out */
 	PHASE_MOVE,     /* lift-off: rising; landing: descending */
@@ -51,7 +53,8 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	c->cfg = *cfg;
 	c->lin = lin;
 	c->dt_s = dt_s;
-	rc = alloc_init(&c->alloc, lin);
+	c->weight_n = rig->body.mass_kg * rig->params.gravity_m_s2;
+	rc = alloc_init(&c->alloc, lin, 0);
 	if (rc) {
 		snprintf(err, errlen, "controller: the coils cannot produce every wrench");
 		return rc;
@@ -59,9 +62,9 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	for (int a = 0; a < AX_COUNT; a++) {
 		bool trans = a < 3;
 		double w = 2.0 * MAGLEV_PI * (trans ? cfg->bandwidth_trans_hz : cfg->bandwidth_rot_hz);
-		c->kp[a] = 3.0 * w * w;
-		c->kd[a] = 3.0 * w;
-		c->ki[a] = w * w * w;
+		c->kp[a] = cfg->kp_override[a] > 0.0 ? cfg->kp_override[a] : 3.0 * w * w;
+		c->kd[a] = cfg->kd_override[a] > 0.0 ? cfg->kd_override[a] : 3.0 * w;
+		c->ki[a] = cfg->ki_override[a] > 0.0 ? cfg->ki_override[a] : w * w * w;
 		c->int_limit[a] =
 			(trans ? cfg->integral_limit_trans_m_s2 : cfg->integral_limit_rot_rad_s2) /
 			c->ki[a];
@@ -77,6 +80,11 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	c->mode = CTL_IDLE;
 	traj_hold(&c->traj, 0.0, c->goal);
 	return 0;
+}
+
+void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap)
+{
+	c->wmap = wmap;
 }
 
 static void enter(struct controller *c, enum ctl_mode mode, int phase, double t_s)
@@ -267,6 +275,27 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	}
 
 	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
+	/* the bias currents' wrench and the current-to-wrench map at the present pose */
+	double W[AX_COUNT][MAGLEV_MAX_COILS], wbias[AX_COUNT];
+	bool at_pose = c->wmap && field_poly_matrix(c->wmap, est->q, W) &&
+		       alloc_update(&c->alloc, W) == 0;
+	if (at_pose) {
+		for (int a = 0; a < AX_COUNT; a++) {
+			wbias[a] = a == AX_Z ? -c->weight_n : 0.0;
+			for (int j = 0; j < m->n_coils; j++)
+				wbias[a] += W[a][j] * m->bias_a[j];
+		}
+	} else {
+		if (c->wmap) {
+			c->wmap_misses++;
+			alloc_update(&c->alloc, m->B);
+		}
+		for (int a = 0; a < AX_COUNT; a++) {
+			wbias[a] = m->bias_residual_w[a];
+			for (int b = 0; b < AX_COUNT; b++)
+				wbias[a] -= m->K[a][b] * est->q[b];
+		}
+	}
 	bool integ_on = integrating(c);
 	for (int a = 0; a < AX_COUNT; a++) {
 		double e = est->q[a] - c->ref[a];
@@ -280,10 +309,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 				c->integ[a] = -c->int_limit[a];
 		}
 		double acc = c->ref_a[a] - c->kd[a] * ev - c->kp[a] * e - c->ki[a] * c->integ[a];
-		double w = m->inertia[a] * acc + m->damping[a] * est->v[a] - m->bias_residual_w[a];
-		for (int b = 0; b < AX_COUNT; b++)
-			w += m->K[a][b] * est->q[b];
-		c->wrench[a] = w;
+		c->wrench[a] = m->inertia[a] * acc + m->damping[a] * est->v[a] - wbias[a];
 	}
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {

@@ -395,6 +395,16 @@ out:
 	return rc;
 }
 
+int field_poly_build_rig(struct field_poly *fp, struct field_rig *fr, int degree,
+			 double bt, double br, const double *bias_a, char *err, size_t errlen)
+{
+	const double q0[AX_COUNT] = {0};
+	double lo[AX_COUNT] = {-bt, -bt, model_landed_z_m(fr->rig) - 3e-4, -br, -br, -br};
+	double hi[AX_COUNT] = {bt, bt, bt, br, br, br};
+
+	return field_poly_build(fp, fr, degree, q0, lo, hi, 0, 100, bias_a, err, errlen);
+}
+
 void field_poly_free(struct field_poly *fp)
 {
 	free(fp->parent);

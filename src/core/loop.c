@@ -82,6 +82,8 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 		goto out_free;
 	}
 	rc = ctl_init(&lp->ctl, &parts->ctl, parts->rig, parts->lin, lp->period_s, err, errlen);
+	if (!rc && parts->wmap)
+		ctl_set_wrench_map(&lp->ctl, parts->wmap);
 	if (rc)
 		goto out_free;
 	mbox_init(&lp->state_box, sizeof(struct maglev_snapshot));

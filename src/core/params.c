@@ -62,10 +62,10 @@ static const struct param_desc ctl_desc[] = {
 	CTL("observer_bandwidth_hz", observer_bandwidth_hz, 120, 1, 5000, "Hz"),
 	CTL("workspace_trans_m", workspace_trans_m, 1e-3, 1e-6, 5e-3, "m"),
 	CTL("workspace_rot_rad", workspace_rot_rad, 0.017453292519943295, 1e-6, 0.1, "rad"),
-	CTL("speed_trans_m_s", speed_trans_m_s, 0.01, 1e-6, 1, "m/s"),
-	CTL("speed_rot_rad_s", speed_rot_rad_s, 0.2, 1e-6, 10, "rad/s"),
-	CTL("accel_trans_m_s2", accel_trans_m_s2, 0.5, 1e-6, 50, "m/s^2"),
-	CTL("accel_rot_rad_s2", accel_rot_rad_s2, 10, 1e-6, 1000, "rad/s^2"),
+	CTL("speed_trans_m_s", speed_trans_m_s, 0.025, 1e-6, 1, "m/s"),
+	CTL("speed_rot_rad_s", speed_rot_rad_s, 0.5, 1e-6, 10, "rad/s"),
+	CTL("accel_trans_m_s2", accel_trans_m_s2, 1.0, 1e-6, 50, "m/s^2"),
+	CTL("accel_rot_rad_s2", accel_rot_rad_s2, 20, 1e-6, 1000, "rad/s^2"),
 	CTL("jerk_trans_m_s3", jerk_trans_m_s3, 100, 1e-3, 1e5, "m/s^3"),
 	CTL("jerk_rot_rad_s3", jerk_rot_rad_s3, 2000, 1e-3, 1e6, "rad/s^3"),
 	CTL("liftoff_ramp_s", liftoff_ramp_s, 0.3, 0.01, 10, "s"),
@@ -76,6 +76,14 @@ static const struct param_desc ctl_desc[] = {
 	CTL("max_error_rot_rad", max_error_rot_rad, 0.01, 1e-6, 0.2, "rad"),
 	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),
 	CTL("integral_limit_rot_rad_s2", integral_limit_rot_rad_s2, 100, 0, 1e4, "rad/s^2"),
+	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */
+#define GAINS(ax, i)                                                                     \
+	CTL("gains/kp_" ax, kp_override[i], 0, 0, 1e9, "1/s^2 (acceleration per error)"),  \
+	CTL("gains/kd_" ax, kd_override[i], 0, 0, 1e6, "1/s"),                              \
+	CTL("gains/ki_" ax, ki_override[i], 0, 0, 1e12, "1/s^3")
+	GAINS("x", 0), GAINS("y", 1), GAINS("z", 2), GAINS("psi", 3), GAINS("phi", 4),
+	GAINS("theta", 5),
+#undef GAINS
 };
 
 #define SIM(key, field, def, min, max, unit) \

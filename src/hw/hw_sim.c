@@ -270,17 +270,13 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 		if (!rc)
 			rc = body_init(&sim->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
 		if (!rc && cfg->field_degree > 0) {
-			double bt = cfg->field_box_trans_m, br = cfg->field_box_rot_rad;
-			double lo[AX_COUNT] = {-bt, -bt, model_landed_z_m(rig) - 3e-4, -br, -br, -br};
-			double hi[AX_COUNT] = {bt, bt, bt, br, br, br};
 			sim->poly = calloc(1, sizeof(*sim->poly));
 			if (!sim->poly)
 				rc = maglev_errf(err, errlen, MAGLEV_ESYS, "sim: out of memory");
-			else
-				/* 100 check poses: the fit's error is always measured (6 ms) */
-				rc = field_poly_build(sim->poly, sim->field, (int)cfg->field_degree,
-						      q0, lo, hi, 0, 100, sim->plant.bias_a, err,
-						      errlen);
+			else /* with 100 check poses: the fit's error is always measured */
+				rc = field_poly_build_rig(sim->poly, sim->field, (int)cfg->field_degree,
+							  cfg->field_box_trans_m, cfg->field_box_rot_rad,
+							  sim->plant.bias_a, err, errlen);
 			if (rc) {
 				free(sim->poly);
 				sim->poly = NULL;
@@ -361,9 +357,28 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 	sim->poly_substep = 0; /* bind again at the new pose */
 }
 
-const struct field_rig *hw_sim_field(const struct hw_sim *sim)
+struct field_rig *hw_sim_field(struct hw_sim *sim)
 {
 	return sim->field;
+}
+
+struct field_poly *hw_sim_controller_model(struct hw_sim *sim, const struct sim_config *cfg,
+					   struct lin_model *lin, struct field_poly *wmap,
+					   char *err, size_t errlen, int *rc)
+{
+	memset(wmap, 0, sizeof(*wmap));
+	if (sim->plant_kind != SIM_PLANT_FIELD) {
+		*rc = model_paper_build(sim->rig, lin, err, errlen);
+		return NULL;
+	}
+	*lin = sim->plant; /* model_field_build() at the nominal pose, unperturbed */
+	*rc = 0;
+	if (!(cfg->field_degree > 0))
+		return NULL;
+	*rc = field_poly_build_rig(wmap, sim->field, (int)cfg->field_degree,
+				   cfg->field_box_trans_m, cfg->field_box_rot_rad, lin->bias_a, err,
+				   errlen);
+	return *rc ? NULL : wmap;
 }
 
 const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim)

@@ -97,6 +97,7 @@ Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
 {
 	std::memset(&rig_, 0, sizeof(rig_));
 	std::memset(&lin_, 0, sizeof(lin_));
+	std::memset(&wmap_, 0, sizeof(wmap_));
 	std::memset(&sim_, 0, sizeof(sim_));
 }
 
@@ -194,19 +195,26 @@ bool Bench::build_core()
 		return false;
 	}
 	// The controller is designed on the model of the plant it drives: the paper's linear
-	// model, or the field model's own linearisation at the nominal pose.
-	if (sc.plant == SIM_PLANT_FIELD) {
-		lin_ = sim_.plant;
-	} else if (model_paper_build(&rig_, &lin_, err, sizeof(err))) {
+	// model, or the field model's linearisation at the nominal pose and its own W(q).
+	rc = 0;
+	struct field_poly *wm =
+		hw_sim_controller_model(&sim_, &sc, &lin_, &wmap_, err, sizeof(err), &rc);
+	if (rc) {
 		error_ = std::string("model: ") + err;
 		return false;
 	}
+	if (const struct field_poly *fp = hw_sim_field_poly(&sim_))
+		ROS_INFO("maglev bench: field plant forces as degree-%d pose polynomials, fitted to "
+			 "the tables: RMS error %.2g, largest %.3g N/A, %.3g N at the bias currents",
+			 fp->degree, fp->fit.rms_rel, fp->fit.max_force_n_per_a,
+			 fp->fit.max_wrench_n);
 	struct loop_parts parts;
 	parts.hw = &sim_.hw;
 	parts.sim = &sim_;
 	parts.rig = &rig_;
 	parts.lin = &lin_;
 	parts.ctl = ctl_cfg_;
+	parts.wmap = wm;
 	if (loop_create(&loop_, &parts, &loop_cfg_, err, sizeof(err))) {
 		error_ = err;
 		return false;
@@ -560,6 +568,7 @@ void Bench::stop()
 		loop_destroy(loop_); // stops the thread; the backend is stopped safely
 		loop_ = nullptr;
 		hw_close(&sim_.hw);
+		field_poly_free(&wmap_);
 	}
 }
 

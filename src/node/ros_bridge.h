@@ -79,6 +79,7 @@ private:
 	// core (owned here, configured once at start-up)
 	struct rig rig_;
 	struct lin_model lin_;
+	struct field_poly wmap_; // the controller's W(q) with the field plant
 	struct hw_sim sim_;
 	struct ctl_config ctl_cfg_;
 	struct loop_config loop_cfg_;

@@ -43,6 +43,7 @@ static const struct hw_ops fault_ops = {"fault", fault_read, fault_write, fault_
 struct bench {
 	struct rig rig;
 	struct lin_model lin;
+	struct field_poly wmap; /* the controller's W(q) with the field plant */
 	struct hw_sim sim;
 	struct hw_fault fault;
 	struct maglev_loop *loop;
@@ -70,14 +71,12 @@ static void bench_open_plant(int plant, double stiffness_scale, double force_sca
 	simcfg.force_scale = force_scale;
 	simcfg.plant = plant;
 	CHECK(hw_sim_open(&B.sim, &B.rig, &simcfg, 1.0 / B.rate_hz, err, sizeof(err)) == 0);
-	if (plant == SIM_PLANT_FIELD) {
-		/* the controller knows the field model's linearisation at the nominal pose */
-		double q0[AX_COUNT] = {0};
-		CHECK(model_field_build(hw_sim_field(&B.sim), q0, 1e-6, &B.lin, err,
-					sizeof(err)) == 0);
-	} else {
-		CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
-	}
+	/* the controller knows the paper model, or the field model's linearisation at the
+	 * nominal pose and its W(q) */
+	int rc;
+	struct field_poly *wm =
+		hw_sim_controller_model(&B.sim, &simcfg, &B.lin, &B.wmap, err, sizeof(err), &rc);
+	CHECK(rc == 0);
 	lc.rate_hz = B.rate_hz;
 	hw_init(&B.fault.hw, &fault_ops, B.rig.n_coils, B.lin.limit_a);
 	B.fault.sim = &B.sim;
@@ -86,7 +85,8 @@ static void bench_open_plant(int plant, double stiffness_scale, double force_sca
 	parts.rig = &B.rig;
 	parts.lin = &B.lin;
 	parts.ctl = ctl;
-	int rc = loop_create(&B.loop, &parts, &lc, err, sizeof(err));
+	parts.wmap = wm;
+	rc = loop_create(&B.loop, &parts, &lc, err, sizeof(err));
 	if (rc)
 		fprintf(stderr, "loop_create: %s\n", err);
 	CHECK(rc == 0);
@@ -102,6 +102,7 @@ static void bench_close(void)
 	loop_destroy(B.loop);
 	B.loop = NULL;
 	hw_close(&B.sim.hw);
+	field_poly_free(&B.wmap);
 }
 
 static void run_s(double seconds)

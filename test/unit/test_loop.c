@@ -88,7 +88,7 @@ static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t 
 	CHECK(model_paper_build(&rig, &lin, err, errlen) == 0);
 	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, errlen) == 0);
 	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
-	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl};
+	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl, NULL};
 	*lp = NULL;
 	return loop_create(lp, &parts, &lc, err, errlen);
 }
