@@ -21,7 +21,9 @@
  * 6-output polynomial) and evaluates only that at each RK4 stage (n_mono x 6), with the
  * currents' change since the bind entering through Q at the bind pose.
  * Outside the box field_poly_*() return false and the caller falls back to the tables.
- * Building allocates (start-up only); binding and evaluation are RT-safe.
+ * Building allocates (start-up only); binding and evaluation are RT-safe, and use the
+ * object's scratch: one caller (thread) per object, the plant and the controller each
+ * have their own.
  */
 #ifndef MAGLEV_FIELD_POLY_H
 #define MAGLEV_FIELD_POLY_H
@@ -49,7 +51,6 @@ struct field_poly {
 	int *parent, *var;         /* force monomial k = monomial parent[k] x u[var[k]] */
 	int *pot_parent, *pot_var; /* the same for the potential's monomials */
 	double *pot;   /* n_coils x n_pot: each coil's potential per ampere (J/A) */
-	double *pot_mono;
 	double *cm;    /* (AX_COUNT x MAX_COILS) x n_pad: Q_v of coil c = -dU_c/dq_v */
 	double *bound; /* AX_COUNT x n_pad: cm contracted with the bound currents */
 	double *mono;  /* n_pad scratch */

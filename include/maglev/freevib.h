@@ -18,11 +18,14 @@ struct freevib_result {
 };
 
 /* x[k] at t[k] (n samples, t increasing): a decaying oscillation about a constant offset.
- * The turning points are found (parabolic refinement), the half peak-to-peak amplitudes
- * between successive ones taken (which removes the offset), and the decrement fitted by
- * least squares to their logarithms against time. inertia_kg (or kg m^2) turns zeta into a
- * damping coefficient. Returns 0, or -1 with fewer than 4 turning points. */
+ * The turning points are found with a hysteresis of min_swing (a turning point counts only
+ * once the signal has gone back by more than that; set it to a few times the noise of a
+ * measured signal, 0 for a clean one), refined by a parabola, the half peak-to-peak
+ * amplitudes between successive ones taken (which removes the offset), and the decrement
+ * fitted by least squares to their logarithms against time. inertia (kg or kg m^2) turns
+ * zeta into a damping coefficient. Returns 0, or -1 with fewer than 4 turning points or
+ * two equal ones in a row. */
 int freevib_estimate(const double *t_s, const double *x, size_t n, double inertia,
-		     struct freevib_result *out);
+		     double min_swing, struct freevib_result *out);
 
 #endif

@@ -245,7 +245,6 @@ int field_poly_build(struct field_poly *fp, struct field_rig *fr, int degree,
 	fp->pot_parent = calloc((size_t)fp->n_pot, sizeof(int));
 	fp->pot_var = calloc((size_t)fp->n_pot, sizeof(int));
 	fp->pot = calloc((size_t)fp->n_pot * MAGLEV_MAX_COILS, sizeof(double));
-	fp->pot_mono = calloc((size_t)fp->n_pot, sizeof(double));
 	fp->cm = calloc((size_t)fp->n_pad * FIELD_POLY_OUT, sizeof(double));
 	fp->bound = calloc((size_t)fp->n_pad * AX_COUNT, sizeof(double));
 	fp->mono = calloc((size_t)fp->n_pad, sizeof(double));
@@ -255,7 +254,7 @@ int field_poly_build(struct field_poly *fp, struct field_rig *fr, int degree,
 	A = malloc(sizeof(double) * (size_t)rows * n_hi);
 	B = calloc((size_t)rows * MAGLEV_MAX_COILS, sizeof(double));
 	if (!fp->parent || !fp->var || !fp->pot_parent || !fp->pot_var || !fp->pot ||
-	    !fp->pot_mono || !fp->cm || !fp->bound || !fp->mono || !ep || !ef || !didx || !A ||
+	    !fp->cm || !fp->bound || !fp->mono || !ep || !ef || !didx || !A ||
 	    !B) {
 		rc = maglev_errf(err, errlen, MAGLEV_ESYS, "field poly: out of memory");
 		goto out;
@@ -276,9 +275,9 @@ int field_poly_build(struct field_poly *fp, struct field_rig *fr, int degree,
 	pot = fp->pot; /* pot[c * n_pot + k]: U_c (J/A) over the potential's monomials */
 
 	/* Degrees 1 and 2 of each coil's potential from the generalised forces at q_ref and
-	 * their central differences over 10 um and 0.1 mrad (which average over the tables'
-	 * cells, 0.25 mm): the slope and the stiffness there are the tables', so the plant's
-	 * linearisation at the reference is the one the controller is designed on. */
+	 * their central differences over 10 um and 0.1 mrad (large against rounding, small
+	 * against the 0.25 mm cells of the tables): the slope and the stiffness there are the
+	 * tables'. */
 	double H[MAGLEV_MAX_COILS][AX_COUNT][AX_COUNT];
 	poly_sample_q(fr, fp->mid, Q);
 	for (int c = 0; c < nc; c++)
@@ -412,7 +411,6 @@ void field_poly_free(struct field_poly *fp)
 	free(fp->pot_parent);
 	free(fp->pot_var);
 	free(fp->pot);
-	free(fp->pot_mono);
 	free(fp->cm);
 	free(fp->bound);
 	free(fp->mono);
@@ -514,7 +512,7 @@ double field_poly_energy(const struct field_poly *fp, const double pose[AX_COUNT
 			 const double current_a[])
 {
 	double u[AX_COUNT], e = 0.0;
-	double *m = fp->pot_mono;
+	double m[FIELD_POLY_MAX_MONO]; /* its own scratch: fp is not written */
 
 	for (int v = 0; v < AX_COUNT; v++)
 		u[v] = (pose[v] - fp->mid[v]) * fp->inv_half[v];

@@ -8,27 +8,45 @@
 
 #define FREEVIB_MAX_EXTREMA 512
 
+/* Refine the turning point at sample k by the parabola through k-1, k, k+1. */
+static void refine(const double *t, const double *x, size_t k, double *te, double *xe)
+{
+	double a = x[k - 1], b = x[k], c = x[k + 1];
+	double den = a - 2.0 * b + c, s = 0.0;
+
+	if (fabs(den) > 0.0)
+		s = 0.5 * (a - c) / den;
+	if (s > 0.5 || s < -0.5)
+		s = 0.0;
+	*te = t[k] + s * 0.5 * (t[k + 1] - t[k - 1]);
+	*xe = b - 0.25 * (a - c) * s;
+}
+
 int freevib_estimate(const double *t, const double *x, size_t n, double inertia,
-		     struct freevib_result *out)
+		     double min_swing, struct freevib_result *out)
 {
 	double te[FREEVIB_MAX_EXTREMA], xe[FREEVIB_MAX_EXTREMA];
 	int ne = 0;
 
 	memset(out, 0, sizeof(*out));
-	for (size_t k = 1; k + 1 < n && ne < FREEVIB_MAX_EXTREMA; k++) {
-		double a = x[k - 1], b = x[k], c = x[k + 1];
-		if (!((b > a && b >= c) || (b < a && b <= c)))
-			continue;
-		/* the parabola through the three samples (uniform spacing assumed locally) */
-		double den = a - 2.0 * b + c, s = 0.0;
-		if (fabs(den) > 0.0)
-			s = 0.5 * (a - c) / den;
-		if (s > 0.5 || s < -0.5)
-			s = 0.0;
-		double h = 0.5 * (t[k + 1] - t[k - 1]);
-		te[ne] = t[k] + s * h;
-		xe[ne] = b - 0.25 * (a - c) * s;
-		ne++;
+	if (n < 3)
+		return -1;
+	/* Turning points with hysteresis: a maximum counts once the signal has fallen
+	 * min_swing below it (and a minimum once it has risen that much), so noise smaller
+	 * than min_swing makes no turning points of its own. */
+	int dir = x[1] >= x[0] ? 1 : -1; /* +1: looking for a maximum */
+	size_t best = 0;
+	for (size_t k = 1; k < n && ne < FREEVIB_MAX_EXTREMA; k++) {
+		if ((dir > 0 && x[k] > x[best]) || (dir < 0 && x[k] < x[best]))
+			best = k;
+		else if (dir * (x[best] - x[k]) > min_swing) {
+			if (best > 0 && best + 1 < n) {
+				refine(t, x, best, &te[ne], &xe[ne]);
+				ne++;
+			}
+			dir = -dir;
+			best = k;
+		}
 	}
 	out->n_extrema = ne;
 	if (ne < 4)
@@ -39,7 +57,7 @@ int freevib_estimate(const double *t, const double *x, size_t n, double inertia,
 	for (int k = 0; k < m; k++) {
 		double amp = 0.5 * fabs(xe[k + 1] - xe[k]);
 		double tm = 0.5 * (te[k] + te[k + 1]);
-		if (!(amp > 0.0))
+		if (!(amp > 0.0)) /* two equal turning points: no decay to measure */
 			return -1;
 		double y = log(amp);
 		sx += tm;

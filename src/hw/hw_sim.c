@@ -77,8 +77,10 @@ static void sim_rk4(struct hw_sim *s, double dt)
 	if (s->plant_kind == SIM_PLANT_FIELD) {
 		/* the polynomial holds the currents of its last bind; their change since enters
 		 * linearly, so a bind every millisecond or so is enough (field_poly.h) */
-		if (s->poly && s->poly_substep++ % s->poly_rebind_every == 0)
+		if (s->poly && s->poly_substep-- <= 0) {
+			s->poly_substep = s->poly_rebind_every - 1;
 			field_poly_bind(s->poly, s->q, s->current_a);
+		}
 		body_step(&s->body, &s->bs, dt, field_wrench, s);
 		body_to_pose(&s->bs, s->q, s->v);
 		return;
@@ -269,6 +271,12 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 			rc = model_field_build(sim->field, q0, 1e-6, &sim->plant, err, errlen);
 		if (!rc)
 			rc = body_init(&sim->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
+		if (!rc && (cfg->field_degree != floor(cfg->field_degree) ||
+			    cfg->field_magnet_layers != floor(cfg->field_magnet_layers)))
+			rc = maglev_errf(err, errlen, MAGLEV_EINVAL,
+					 "sim/field_degree and sim/field_magnet_layers must be whole "
+					 "numbers (%g, %g)",
+					 cfg->field_degree, cfg->field_magnet_layers);
 		if (!rc && cfg->field_degree > 0) {
 			sim->poly = calloc(1, sizeof(*sim->poly));
 			if (!sim->poly)
@@ -277,6 +285,18 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 				rc = field_poly_build_rig(sim->poly, sim->field, (int)cfg->field_degree,
 							  cfg->field_box_trans_m, cfg->field_box_rot_rad,
 							  sim->plant.bias_a, err, errlen);
+			/* a box too large for the degree would simulate a different rig: refuse a
+			 * force error above 5 % of the weight (the default fit: 0.4 %) */
+			double weight = rig->body.mass_kg * rig->params.gravity_m_s2;
+			if (!rc && sim->poly->fit.max_wrench_n > 0.05 * weight) {
+				rc = maglev_errf(err, errlen, MAGLEV_ERANGE,
+						 "sim/field_box_*: the degree-%d force polynomial is "
+						 "%.3g N off the tables in that box (weight %.3g N): "
+						 "use a smaller box or a higher sim/field_degree",
+						 (int)cfg->field_degree, sim->poly->fit.max_wrench_n,
+						 weight);
+				field_poly_free(sim->poly);
+			}
 			if (rc) {
 				free(sim->poly);
 				sim->poly = NULL;
@@ -354,7 +374,7 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 	memcpy(sim->q, q, sizeof(sim->q));
 	memcpy(sim->v, v, sizeof(sim->v));
 	body_from_pose(&sim->bs, q, v);
-	sim->poly_substep = 0; /* bind again at the new pose */
+	sim->poly_substep = 0; /* bind again at the new pose, on the next substep */
 }
 
 struct field_rig *hw_sim_field(struct hw_sim *sim)

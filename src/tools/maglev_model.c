@@ -146,9 +146,10 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
 		const struct lin_model *m = &sim.plant;
 		double f_diag = m->K[a][a] > 0 ? sqrt(m->K[a][a] / m->inertia[a]) / (2 * MAGLEV_PI)
 					       : NAN;
-		printf("  %-6s from %g %s: log decrement %.4f Hz, zeta %.4f, damping %.4g %s\n",
-		       maglev_axis_name(a), amp, a < 3 ? "m" : "rad", r.f_hz, r.zeta, r.damping,
-		       a < 3 ? "N s/m" : "N m s");
+		printf("  %-6s from %g %s, by log decrement (%.4f per period): f %.4f Hz, zeta "
+		       "%.4f, damping %.4g %s\n",
+		       maglev_axis_name(a), amp, a < 3 ? "m" : "rad", r.decrement, r.f_hz, r.zeta,
+		       r.damping, a < 3 ? "N s/m" : "N m s");
 		printf("         model: mode %.4f Hz (sqrt(K/I) of the axis %.4f Hz), damping %.4g "
 		       "configured: f %+.2f %%, damping %+.2f %%  -> %s.csv/.png\n",
 		       r.model_f_hz, f_diag, m->damping[a],

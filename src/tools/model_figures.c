@@ -198,6 +198,11 @@ static int fig8(const char *dir, const struct rig_kind_params *lev, double br)
 
 int model_write_force_figures(const char *dir, const struct rig *rig)
 {
+	/* the directory goes into gnuplot scripts and a shell command between quotes */
+	if (strchr(dir, '\'') || strchr(dir, '"') || strchr(dir, '\\')) {
+		fprintf(stderr, "maglev_model: --out %s: no quotes or backslashes, please\n", dir);
+		return -1;
+	}
 	const struct rig_kind_params *cen = &rig->params.kind[RIG_CENTERING];
 	const struct rig_kind_params *lev = &rig->params.kind[RIG_LEVITATING];
 	const double cen_len[6] = {0.001, 0.002, 0.003, 0.004, 0.005, 0.006};
@@ -310,7 +315,7 @@ int model_free_vibration(const char *dir, const char *name, struct hw_sim *sim,
 	}
 	fclose(f);
 	struct freevib_result r;
-	int rc = freevib_estimate(t_s, x, (size_t)n, m->inertia[axis], &r);
+	int rc = freevib_estimate(t_s, x, (size_t)n, m->inertia[axis], 0.0, &r); /* no noise */
 	free(t_s);
 	free(x);
 	if (rc)

@@ -79,8 +79,8 @@ def main():
 
     # the paper plant's free vibration: Table 3's frequencies and the configured damping
     for axis in ("z", "psi"):
-        m = re.search(r"^  %s +from .*? log decrement ([0-9.]+) Hz.*damping ([0-9.e+-]+) "
-                      % axis, run.stdout, re.M)
+        m = re.search(r"^  %s +from .*? by log decrement .*?: f ([0-9.]+) Hz.*damping "
+                      r"([0-9.e+-]+) " % axis, run.stdout, re.M)
         check(m is not None, "paper %s: an estimate is printed" % axis)
         if not m:
             continue

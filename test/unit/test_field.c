@@ -206,14 +206,23 @@ TEST(winding_quadrature_converges)
 		for (int q = 0; q < 4; q++) {
 			CHECK(field_coil_init(&c, 0.008, 0.018, 0.010, 1000, nr[q], nz[q]) == 0);
 			field_coil_grad(&c, 1.0, pts[p], 0.0, b, G);
-			double e = 0.0;
+			double e = 0.0, eg = 0.0, gscale = 0.0;
 			for (int i = 0; i < 3; i++)
+				for (int j = 0; j < 3; j++)
+					gscale = fmax(gscale, fabs(G_ref[i][j]));
+			for (int i = 0; i < 3; i++) {
 				e = fmax(e, fabs(b[i] - b_ref[i]) / scale);
-			printf("point %d, %2d x %2d nodes: relative error of B %.2e\n", p, nr[q], nz[q], e);
+				for (int j = 0; j < 3; j++)
+					eg = fmax(eg, fabs(G[i][j] - G_ref[i][j]) / gscale);
+			}
+			printf("point %d, %2d x %2d nodes: relative error of B %.2e, of grad B %.2e\n",
+			       p, nr[q], nz[q], e, eg);
 			CHECK(e < prev || e < 1e-12); /* each refinement helps */
 			prev = e;
-			if (nr[q] == 6) /* the rig's quadrature */
+			if (nr[q] == 6) { /* the rig's quadrature; the forces come from grad B */
 				CHECK(e < (p == 0 ? 1e-7 : 1e-3));
+				CHECK(eg < (p == 0 ? 1e-6 : 1e-2));
+			}
 		}
 	}
 }

@@ -58,12 +58,13 @@ TEST(fit_error_on_unseen_poses_is_bounded)
 	       fp.degree, fp.fit.n_fit, fp.fit.rms_rel, fp.fit.max_force_n_per_a,
 	       fp.fit.max_torque_n_m_per_a, fp.fit.max_wrench_n, fp.fit.max_wrench_n_m);
 	CHECK(fp.fit.n_check == 300);
-	/* measured: RMS 1.0e-3, 8.4e-3 N/A, 4.3e-4 N m/A; 6.4 mN and 4.1e-4 N m at the bias,
-	 * the largest at the box's corners (weight 2.16 N) */
+	/* measured: RMS 1.19e-3, 8.1e-3 N/A, 3.6e-4 N m/A; 8.1 mN and 2.5e-4 N m at the
+	 * bias, the largest at the box's corners (weight 2.16 N); the bounds leave ~1.5 x */
 	CHECK(fp.fit.rms_rel < 2e-3);
 	CHECK(fp.fit.max_force_n_per_a < 0.015);
-	CHECK(fp.fit.max_wrench_n < 0.01);
-	CHECK(fp.fit.max_wrench_n_m < 1e-3);
+	CHECK(fp.fit.max_torque_n_m_per_a < 6e-4);
+	CHECK(fp.fit.max_wrench_n < 0.012);
+	CHECK(fp.fit.max_wrench_n_m < 5e-4);
 	/* and an independent look: within 1 mm / 0.5 degree of the reference the errors are
 	 * far smaller than at the corners */
 	double worst = 0.0;
@@ -118,7 +119,9 @@ TEST(force_and_stiffness_at_the_reference_are_the_tables)
 }
 
 /* Generalised forces from the wrench: Q_angles = E^T torque (E: Euler rates to world
- * angular velocity), by the same Euler convention as la_pose_rotation(). */
+ * angular velocity), by the same Euler convention as la_pose_rotation(). This restates
+ * field_poly.c's E, so this test checks the polynomial's gradient, not E; E is checked by
+ * the energy test below (a wrong E would not conserve energy). */
 static void wrench_to_q(const double q[AX_COUNT], const double f[3], const double t[3],
 			double Q[AX_COUNT])
 {
