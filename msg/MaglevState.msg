@@ -40,6 +40,9 @@ uint64 requests_refused        # levitate/land requests the loop could not act o
 float64 loop_rate_hz           # measured over the last second
 uint64 loop_overruns           # deadlines missed since start
 float64 loop_wake_latency_max_s
+# wake-up latencies of the loop thread since start, counts per bin: bin 0 below 1 us,
+# bin k (1..15) from 2^(k-1) to 2^k us, bin 16 from 32.768 ms up
+uint64[17] loop_wake_latency_histogram
 float64 loop_cycle_time_max_s
 bool realtime_scheduling       # SCHED_FIFO was granted
 bool memory_locked             # mlockall succeeded

@@ -30,8 +30,10 @@ struct sim_config {
 	double rate_hz;          /* integration rate (substeps of the loop period) */
 	double seed;             /* sensor-noise generator seed */
 	double noise_scale;      /* multiplies rig/sensor/noise_m */
-	double stiffness_scale;  /* paper plant: stiffness relative to the controller's model */
-	double force_scale;      /* plant force constants (field plant: all magnetic forces) */
+	double stiffness_scale;  /* plant stiffness relative to the controller's model (field
+				  * plant: (scale - 1) of the nominal stiffness added) */
+	double force_scale;      /* plant force constants (field plant: all magnetic forces,
+				  * so its stiffness too) */
 	double plant;            /* enum sim_plant */
 	/* field plant: the forces' pose polynomial (field_poly.h) and its box, +-trans in X, Y
 	 * and up in Z (down to 0.3 mm below the landed height), +-rot on the angles */
@@ -51,7 +53,8 @@ struct hw_sim {
 	struct field_poly *poly;    /* field plant with field_degree > 0 */
 	int poly_rebind_every, poly_substep; /* substeps between binds of the currents */
 	uint64_t poly_misses;       /* RK4 stages outside the box (evaluated with the tables) */
-	double field_scale;
+	double field_scale;         /* force_scale: every magnetic force */
+	double field_stiffness_extra; /* stiffness_scale - 1, of the nominal stiffness */
 	struct body body;
 	struct body_state bs;
 	double period_s;
@@ -95,6 +98,10 @@ struct field_rig *hw_sim_field(struct hw_sim *sim);
 struct field_poly *hw_sim_controller_model(struct hw_sim *sim, const struct sim_config *cfg,
 					   struct lin_model *lin, struct field_poly *wmap,
 					   char *err, size_t errlen, int *rc);
+
+/* Field plant: change its deliberate model errors (as sim/stiffness_scale, force_scale)
+ * without opening it again. Start-up only (between runs). */
+int hw_sim_set_model_error(struct hw_sim *sim, double stiffness_scale, double force_scale);
 
 /* The field plant's force polynomial (NULL for the paper plant or field_degree 0). */
 const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim);

@@ -52,6 +52,10 @@ struct maglev_snapshot {
 	uint64_t overruns, clamped;
 	double loop_rate_hz;          /* measured over the last second */
 	double wake_latency_max_s;    /* since start */
+	/* wake-up latencies since start: bin 0 below 1 us, bin k in [2^(k-1), 2^k) us, the
+	 * last one everything from 2^(LOOP_LATENCY_BINS-2) us (32 ms) up */
+#define LOOP_LATENCY_BINS 17
+	uint64_t wake_latency_hist[LOOP_LATENCY_BINS];
 	double cycle_time_max_s;      /* compute time of one cycle, since start */
 	int32_t rt_sched, mlocked;
 };
@@ -65,6 +69,9 @@ void loop_destroy(struct maglev_loop *lp);
 /* Start the loop thread / stop it (the backend is stopped safely). Start-up/shutdown. */
 int loop_start(struct maglev_loop *lp);
 void loop_stop(struct maglev_loop *lp);
+
+/* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */
+int loop_latency_bin(int64_t latency_ns);
 
 /* One cycle, without the thread: tests and batch runs step the loop themselves. */
 void loop_cycle(struct maglev_loop *lp);

@@ -32,6 +32,7 @@ struct maglev_loop {
 	/* timing, written by the loop thread only */
 	uint64_t overruns;
 	double wake_latency_max_s, cycle_time_max_s, rate_hz;
+	uint64_t latency_hist[LOOP_LATENCY_BINS];
 	uint64_t rate_cycles;
 	int64_t rate_t0_ns;
 	bool rt_sched, mlocked;
@@ -171,6 +172,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->clamped = lp->parts.hw->clamped_count;
 	s->loop_rate_hz = lp->rate_hz;
 	s->wake_latency_max_s = lp->wake_latency_max_s;
+	memcpy(s->wake_latency_hist, lp->latency_hist, sizeof(s->wake_latency_hist));
 	s->cycle_time_max_s = lp->cycle_time_max_s;
 	s->rt_sched = lp->rt_sched;
 	s->mlocked = lp->mlocked;
@@ -198,6 +200,19 @@ void loop_cycle(struct maglev_loop *lp)
 	mbox_write(&lp->state_box, &lp->snap);
 }
 
+int loop_latency_bin(int64_t latency_ns)
+{
+	int bin = 0;
+	int64_t us = latency_ns / 1000;
+
+	/* bin 0: below 1 us; then one bin per power of two */
+	while (us > 0 && bin < LOOP_LATENCY_BINS - 1) {
+		us >>= 1;
+		bin++;
+	}
+	return bin;
+}
+
 static void *loop_thread(void *arg)
 {
 	struct maglev_loop *lp = arg;
@@ -216,6 +231,7 @@ static void *loop_thread(void *arg)
 		double lat = (double)(woke - next_ns) * 1e-9;
 		if (lat > lp->wake_latency_max_s)
 			lp->wake_latency_max_s = lat;
+		lp->latency_hist[loop_latency_bin(woke - next_ns)]++;
 		loop_cycle(lp);
 		int64_t done = now_ns();
 		double ct = (double)(done - woke) * 1e-9;

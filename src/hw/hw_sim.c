@@ -64,9 +64,17 @@ static void field_wrench(void *ctx, const struct body_state *st, double f[3], do
 		field_rig_wrench_fast(s->field, st->p_m, R, s->current_a, f, t);
 	}
 	model_contact_wrench(s->rig, pose, rate, wc);
+	/* a deliberate stiffness error: (scale - 1) of the nominal stiffness at the bias, on
+	 * top of the field's own (which force_scale scales with everything magnetic) */
+	double ws[AX_COUNT] = {0};
+	if (s->field_stiffness_extra != 0.0)
+		for (int a = 0; a < AX_COUNT; a++)
+			for (int b = 0; b < AX_COUNT; b++)
+				ws[a] -= s->field_stiffness_extra * s->plant.K[a][b] * pose[b];
 	for (int i = 0; i < 3; i++) {
-		f[i] = s->field_scale * f[i] - p->damping_trans_n_s_per_m * rate[i] + wc[i];
-		t[i] = s->field_scale * t[i] - p->damping_rot_n_m_s * rate[3 + i] + wc[3 + i];
+		f[i] = s->field_scale * (f[i] + ws[i]) - p->damping_trans_n_s_per_m * rate[i] + wc[i];
+		t[i] = s->field_scale * (t[i] + ws[3 + i]) - p->damping_rot_n_m_s * rate[3 + i] +
+		       wc[3 + i];
 	}
 	f[2] -= s->rig->body.mass_kg * p->gravity_m_s2;
 }
@@ -309,6 +317,7 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 			return rc;
 		}
 		sim->field_scale = cfg->force_scale;
+		sim->field_stiffness_extra = cfg->stiffness_scale - 1.0;
 	} else if (sim->plant_kind == SIM_PLANT_PAPER) {
 		rc = model_paper_build(rig, &sim->plant, err, errlen);
 		if (rc)
@@ -317,7 +326,8 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 		return maglev_errf(err, errlen, MAGLEV_ENOTSUP, "sim/plant: unknown plant %d",
 				   sim->plant_kind);
 	}
-	/* deliberate model errors of the paper plant (the field plant scales its forces) */
+	/* deliberate model errors of the paper plant (the field plant's are applied in
+	 * field_wrench()) */
 	for (int j = 0; j < rig->n_coils && sim->plant_kind == SIM_PLANT_PAPER; j++) {
 		for (int a = 0; a < AX_COUNT; a++) {
 			sim->plant.B[a][j] *= cfg->force_scale;
@@ -399,6 +409,16 @@ struct field_poly *hw_sim_controller_model(struct hw_sim *sim, const struct sim_
 				   cfg->field_box_trans_m, cfg->field_box_rot_rad, lin->bias_a, err,
 				   errlen);
 	return *rc ? NULL : wmap;
+}
+
+int hw_sim_set_model_error(struct hw_sim *sim, double stiffness_scale, double force_scale)
+{
+	if (sim->plant_kind != SIM_PLANT_FIELD || !(force_scale > 0.0) ||
+	    !isfinite(stiffness_scale))
+		return MAGLEV_EINVAL;
+	sim->field_scale = force_scale;
+	sim->field_stiffness_extra = stiffness_scale - 1.0;
+	return 0;
 }
 
 const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim)

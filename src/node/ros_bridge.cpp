@@ -418,6 +418,9 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.loop_rate_hz = s.loop_rate_hz;
 	m.loop_overruns = s.overruns;
 	m.loop_wake_latency_max_s = s.wake_latency_max_s;
+	static_assert(LOOP_LATENCY_BINS == 17, "MaglevState.msg has 17 latency bins");
+	for (int k = 0; k < LOOP_LATENCY_BINS; k++)
+		m.loop_wake_latency_histogram[k] = s.wake_latency_hist[k];
 	m.loop_cycle_time_max_s = s.cycle_time_max_s;
 	m.realtime_scheduling = s.rt_sched != 0;
 	m.memory_locked = s.mlocked != 0;

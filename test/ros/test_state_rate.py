@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """rostest: /maglev/state arrives at its configured rate (~expected_rate_hz) and carries
-the 14 coil currents within their limits."""
+the 14 coil currents within their limits, and the loop's latency histogram."""
 import os
 import sys
 import unittest
@@ -31,6 +31,11 @@ class StateRateTest(unittest.TestCase):
         stamps = [s.header.stamp.to_sec() for _, s in samples]
         for a, b in zip(stamps, stamps[1:]):
             self.assertGreater(b, a)
+        # the loop thread's wake-up latency histogram counts every wake-up: the cycle
+        # after k + 1 of them is cycle k
+        hist = m.loop_wake_latency_histogram
+        self.assertEqual(len(hist), 17)
+        self.assertEqual(sum(hist), m.cycle + 1)
 
 
 if __name__ == "__main__":

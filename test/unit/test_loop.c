@@ -121,11 +121,33 @@ TEST(thread_levitates_lands_and_stops)
 	CHECK(wait_mode(lp, CTL_IDLE, 30.0, &s));
 	CHECK(s.cycle > c1);
 	CHECK(s.current_max_abs_a == 0.0);
+	/* every wake-up of the thread is in the latency histogram: the snapshot of cycle k
+	 * (counted from 0) comes after k + 1 wake-ups */
+	uint64_t wakes = 0;
+	for (int k = 0; k < LOOP_LATENCY_BINS; k++)
+		wakes += s.wake_latency_hist[k];
+	if (wakes != s.cycle + 1)
+		fprintf(stderr, "wakes %llu, cycle %llu\n", (unsigned long long)wakes,
+			(unsigned long long)s.cycle);
+	CHECK(wakes == s.cycle + 1);
 	loop_stop(lp);
 	loop_stop(lp); /* stopping twice is harmless */
 	for (int j = 0; j < rig.n_coils; j++)
 		CHECK(sim.setpoint_a[j] == 0.0); /* the backend was stopped safely */
 	loop_destroy(lp);
+}
+
+TEST(latency_histogram_bins_are_powers_of_two)
+{
+	CHECK(loop_latency_bin(0) == 0);
+	CHECK(loop_latency_bin(999) == 0);       /* < 1 us */
+	CHECK(loop_latency_bin(1000) == 1);      /* [1, 2) us */
+	CHECK(loop_latency_bin(1999) == 1);
+	CHECK(loop_latency_bin(2000) == 2);      /* [2, 4) us */
+	CHECK(loop_latency_bin(50000) == 6);     /* 50 us in [32, 64) */
+	CHECK(loop_latency_bin(-5000) == 0);     /* early (cannot happen): the first bin */
+	CHECK(loop_latency_bin(INT64_MAX) == LOOP_LATENCY_BINS - 1);
+	CHECK(loop_latency_bin(40000000) == LOOP_LATENCY_BINS - 1); /* 40 ms: the last */
 }
 
 TEST(bad_loop_rates_are_refused)
@@ -185,6 +207,7 @@ TEST(the_cycle_never_allocates)
 }
 
 static const struct test_case cases[] = {
+	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},
 	{"thread_levitates_lands_and_stops", test_thread_levitates_lands_and_stops},
 	{"bad_loop_rates_are_refused", test_bad_loop_rates_are_refused},
 	{"the_cycle_never_allocates", test_the_cycle_never_allocates},
