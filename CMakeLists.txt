@@ -140,6 +140,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND maglev_model ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(tools.maglev_model_reports_the_paper_and_field_models PROPERTIES
     PASS_REGULAR_EXPRESSION "field model +-?[0-9.]+e-0[5-9]" TIMEOUT 300)
+  # the cycle's objects call no allocator, lock or blocking I/O (by their symbols)
+  add_test(NAME rt.cycle_objects_call_no_allocator_lock_or_io
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_cycle_symbols.sh
+      "$<TARGET_OBJECTS:maglev_core>")
   # with --out: Figs. 5-8 and 10 as CSV + PNG (gnuplot), Table 3 from the free vibration
   add_test(NAME tools.maglev_model_writes_the_figures
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_model_figures.py

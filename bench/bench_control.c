@@ -268,8 +268,8 @@ static void robust(void)
 		       r.settle_s * 1e3, r.current_ratio, ok ? "holds and steps" : "FAILS");
 	}
 	printf("  margins (the other at 1; holds and settles a 1 mm step within 0.6 s):\n");
-	printf("    stiffness from x %.3f to x %.3f (searched 0 .. 4)\n", margin(0, 0.0),
-	       margin(0, 4.0));
+	printf("    stiffness from x %.3f to x %.3f (searched -20 .. 100)\n", margin(0, -20.0),
+	       margin(0, 100.0));
 	printf("    force constants from x %.3f to x %.3f (searched 0.2 .. 3)\n", margin(1, 0.2),
 	       margin(1, 3.0));
 }

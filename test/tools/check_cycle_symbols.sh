@@ -1,0 +1,39 @@
+#!/bin/sh
+# check_cycle_symbols.sh OBJECT... - the objects whose code runs in the real-time cycle
+# call no allocator, no lock, no blocking or printing I/O: their undefined symbols (nm -u)
+# must not name any. The loop's own object may create its thread and lock memory at
+# start-up (pthread_create, mlockall, sched_setscheduler, clock_nanosleep) but nothing
+# else on the list. Which objects: those of the cycle's modules among the arguments (the
+# build passes all of libmaglev_core's); the allocation-counting test covers the calls.
+set -eu
+cycle_modules="estimator controller alloc traj mailbox linalg body loop field_poly hw hw_sim"
+forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|pthread_mutex_.*|pthread_cond_.*|pthread_rwlock_.*|sem_wait|sem_timedwait|fopen|fclose|fread|fwrite|fflush|printf|fprintf|puts|fputs|putchar|perror|syslog|usleep|sleep|nanosleep|read|write|poll|select|open|close)$'
+# start-up code in these objects that is allowed to allocate: listed per object, with why
+allowed_field_poly='^(malloc|calloc|free)$'   # field_poly_build/free, start-up only
+allowed_hw_sim='^(calloc|free)$'               # hw_sim_open/close: the field model
+allowed_hw=''
+allowed_loop='^(calloc|free)$'              # loop_create/destroy, start-up only
+fail=0
+checked=0
+# CTest hands the generator expression's list over as one ;-separated argument
+objs=$(printf '%s\n' "$@" | tr ';' ' ')
+for obj in $objs; do
+	base=$(basename "$obj")
+	mod=${base%%.c.o}
+	mod=${mod%%.o}
+	case " $cycle_modules " in *" $mod "*) ;; *) continue ;; esac
+	checked=$((checked + 1))
+	eval "allow=\${allowed_$mod:-}"
+	for sym in $(nm -u "$obj" | awk '{print $NF}' | sed 's/@.*//'); do
+		if echo "$sym" | grep -Eq "$forbidden"; then
+			if [ -n "$allow" ] && echo "$sym" | grep -Eq "$allow"; then
+				continue
+			fi
+			echo "FAIL $base calls $sym"
+			fail=1
+		fi
+	done
+done
+echo "checked $checked objects of the cycle's modules"
+[ "$checked" -ge 9 ] || { echo "FAIL expected the cycle's objects"; exit 1; }
+exit $fail
