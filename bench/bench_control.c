@@ -3,6 +3,8 @@
  * amplifiers, under the package's controller at its configured rates (issue 4).
  *
  *   maglev_bench_control [SOURCE_DIR] [all|hold|steps|robust]
+ *   maglev_bench_control SOURCE_DIR plant STIFFNESS FORCE [STIFFNESS FORCE ...]
+ *                        (robustness runs with the plant's scales, one after the other)
  *
  * hold:   RMS error of the true pose per axis over 5 s of hold, against the floor that the
  *         sensor noise alone imposes through the estimator: the static least-squares pose
@@ -300,6 +302,16 @@ int main(int argc, char **argv)
 		steps();
 	if (!strcmp(what, "all") || !strcmp(what, "robust"))
 		robust();
+	/* runs one after the other: plant STIFFNESS FORCE [STIFFNESS FORCE ...] */
+	for (int k = 3; !strcmp(what, "plant") && k + 1 < argc; k += 2) {
+		struct step_result r = {0};
+		double s = atof(argv[k]), f = atof(argv[k + 1]);
+		bool ok = try_plant(s, f, &r);
+		printf("stiffness x %g, force x %g: %s; X step settles in %.1f ms, mode %s, faults "
+		       "%u\n",
+		       s, f, ok ? "holds and steps" : "FAILS", r.settle_s * 1e3,
+		       ctl_mode_name(snap.mode), snap.faults);
+	}
 	loop_destroy(lp);
 	hw_close(&sim.hw);
 	field_poly_free(&wmap);
