@@ -51,6 +51,10 @@ static void new_loop(void)
 	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
 		bench_die("loop", err);
 	memset(&cmd, 0, sizeof(cmd));
+	/* the readings in flight (0.1 ms) are of the previous run's end, which may have been
+	 * a blow-up: let the sensors see the new state before anything is asked */
+	for (int k = 0; k < 20; k++)
+		loop_cycle(lp);
 }
 
 static void post_request(int request)

@@ -385,9 +385,6 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 	memcpy(sim->v, v, sizeof(sim->v));
 	body_from_pose(&sim->bs, q, v);
 	sim->poly_substep = 0; /* bind again at the new pose, on the next substep */
-	/* readings in flight are of the old state: the sensors see the new one from now */
-	sim->ring_count = 0;
-	sim_sample(sim, sim->t_s);
 }
 
 struct field_rig *hw_sim_field(struct hw_sim *sim)
