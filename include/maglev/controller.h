@@ -33,6 +33,8 @@ struct ctl_config {
 	double jerk_trans_m_s3, jerk_rot_rad_s3;
 	double liftoff_ramp_s;
 	double landing_speed_m_s;
+	double landing_lost_speed_m_s; /* the landing on a degraded pose: quicker */
+	double lost_ramp_s;        /* no reading at all: the currents ramp out over this */
 	double landing_press_m;   /* the landing reference ends this far into the pads */
 	double landed_dwell_s;
 	double max_error_trans_m, max_error_rot_rad; /* beyond: tracking fault */
@@ -83,7 +85,7 @@ struct controller {
 	struct alloc alloc;
 	double dt_s;
 	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];
-	struct traj_limits lim, landing_lim;
+	struct traj_limits lim, landing_lim, lost_landing_lim;
 	/* state */
 	enum ctl_mode mode;
 	int phase;

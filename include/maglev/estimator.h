@@ -5,6 +5,11 @@
  * previous solution; then a model-aided alpha-beta observer per axis that predicts with the
  * acceleration the model expects from the applied currents and corrects with the measured
  * pose, so the velocity is available without differentiating noise.
+ *
+ * When the valid readings no longer determine the pose (fewer than six, or a geometry
+ * that leaves a direction unseen) the estimate is not valid, but a degraded one goes on:
+ * the prediction corrected by what the remaining readings do see (a regularised solve,
+ * the prediction as the prior), so that the controller can still land the platform.
  */
 #ifndef MAGLEV_ESTIMATOR_H
 #define MAGLEV_ESTIMATOR_H
@@ -14,6 +19,9 @@
 
 struct est_state {
 	bool valid;                   /* the valid readings determine all six axes */
+	bool degraded;                /* not valid, but a best estimate: the readings left
+				       * (fewer than six, or not determining the pose) blended
+				       * with the model's prediction; none: the prediction */
 	int n_used;                   /* readings used this cycle */
 	uint32_t used_mask;
 	double q_meas[AX_COUNT];      /* pose solved from this cycle's readings */
@@ -47,5 +55,11 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
  * pose. RT-safe. */
 int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
 		   const double q_start[AX_COUNT], double q_out[AX_COUNT], double *rms_m);
+
+/* The degraded correction: dq minimising the residuals of the valid readings at q_pred plus
+ * a prior that keeps dq small (its scale: 1 um, 20 urad), linearised at
+ * q_pred. Returns the readings used (0: dq = 0). RT-safe. */
+int est_degraded_update(const struct rig *rig, const double gap_m[], uint32_t mask,
+			const double q_pred[AX_COUNT], double dq[AX_COUNT]);
 
 #endif

@@ -76,6 +76,8 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	c->landing_lim = c->lim;
 	c->landing_lim.speed[AX_Z] = cfg->landing_speed_m_s;
 	c->landing_lim.min_duration_s = 0.1;
+	c->lost_landing_lim = c->landing_lim;
+	c->lost_landing_lim.speed[AX_Z] = cfg->landing_lost_speed_m_s;
 	c->landed_z_m = model_landed_z_m(rig);
 	c->mode = CTL_IDLE;
 	traj_hold(&c->traj, 0.0, c->goal);
@@ -102,16 +104,22 @@ static void move_to(struct controller *c, double t_s, const double goal[AX_COUNT
 	traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, goal, lim);
 }
 
-static void start_landing(struct controller *c, double t_s)
+static void start_landing_with(struct controller *c, double t_s,
+			       const struct traj_limits *lim)
 {
 	double target[AX_COUNT] = {0};
 
 	if (c->mode == CTL_IDLE || c->mode == CTL_LANDING)
 		return;
 	target[AX_Z] = c->landed_z_m - c->cfg.landing_press_m;
-	move_to(c, t_s, target, &c->landing_lim);
+	move_to(c, t_s, target, lim);
 	memset(c->integ, 0, sizeof(c->integ));
 	enter(c, CTL_LANDING, PHASE_MOVE, t_s);
+}
+
+static void start_landing(struct controller *c, double t_s)
+{
+	start_landing_with(c, t_s, &c->landing_lim);
 }
 
 static void take_request(struct controller *c, double t_s, const struct est_state *est,
@@ -236,8 +244,13 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		c->faults |= CTL_FAULT_BACKEND;
 	if (!est->valid && c->mode != CTL_IDLE) {
 		c->faults |= CTL_FAULT_SENSOR;
-		if (c->mode != CTL_LANDING || c->phase != PHASE_DROP)
+		if (est->degraded) {
+			/* a pose from what is left and the model: land on it, quickly (a landing
+			 * already under way goes on) */
+			start_landing_with(c, t_s, &c->lost_landing_lim);
+		} else if (c->mode != CTL_LANDING || c->phase != PHASE_DROP) {
 			enter(c, CTL_LANDING, PHASE_DROP, t_s);
+		}
 	}
 	if (c->faults && (c->mode == CTL_LIFTOFF || c->mode == CTL_HOLD))
 		start_landing(c, t_s);
@@ -257,11 +270,12 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		return;
 	}
 	if (c->mode == CTL_LANDING && c->phase == PHASE_DROP) {
-		/* Without a pose there is nothing to stabilise with (this version has no
-		 * reduced-sensor mode): ramp the last currents out, which lowers the platform
-		 * onto its pads, and finish that even if readings come back. */
+		/* Without any reading there is nothing to stabilise with (a landing on the
+		 * model alone tilts the platform by a tenth of a radian before it lands): ramp
+		 * the last currents out, which lowers it nearly level onto its pads, and finish
+		 * that even if readings come back. */
 		double g_prev = c->gain;
-		c->gain -= c->dt_s / c->cfg.liftoff_ramp_s;
+		c->gain -= c->dt_s / c->cfg.lost_ramp_s;
 		if (c->gain < 0.0)
 			c->gain = 0.0;
 		double f = g_prev > 0.0 ? c->gain / g_prev : 0.0;

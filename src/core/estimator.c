@@ -70,6 +70,48 @@ int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
 	return m;
 }
 
+/* Prior of the degraded solve: the scale of the prediction's error per cycle (1 um, and
+ * 20 urad, 1 um at the 50 mm lever). Against the readings' 0.2 um the directions the
+ * readings see follow them (the prior weighs 1/25 of one reading), those they do not stay
+ * where the model predicts. */
+#define EST_PRIOR_TRANS_M 1e-6
+#define EST_PRIOR_ROT_RAD 2e-5
+
+int est_degraded_update(const struct rig *rig, const double gap_m[], uint32_t mask,
+			const double q_pred[AX_COUNT], double dq[AX_COUNT])
+{
+	double N[AX_COUNT * AX_COUNT] = {0}, g[AX_COUNT] = {0};
+	double sigma = rig->params.sensor_noise_m > 0.0 ? rig->params.sensor_noise_m : 1e-7;
+	int m = 0;
+
+	memset(dq, 0, sizeof(double) * AX_COUNT);
+	for (int k = 0; k < rig->n_sensors; k++) {
+		if (!(mask & (1u << k)) || !isfinite(gap_m[k]))
+			continue;
+		double row[AX_COUNT], r = gap_m[k] - rig_sensor_gap_m(&rig->sensor[k], q_pred);
+		if (!isfinite(r))
+			continue;
+		rig_sensor_jacobian(&rig->sensor[k], q_pred, row);
+		for (int i = 0; i < AX_COUNT; i++) {
+			g[i] += row[i] * r;
+			for (int j = 0; j < AX_COUNT; j++)
+				N[i * AX_COUNT + j] += row[i] * row[j];
+		}
+		m++;
+	}
+	if (m == 0)
+		return 0;
+	for (int a = 0; a < AX_COUNT; a++) {
+		double p = a < 3 ? EST_PRIOR_TRANS_M : EST_PRIOR_ROT_RAD;
+		N[a * AX_COUNT + a] += (sigma / p) * (sigma / p);
+	}
+	if (la_solve_spd(AX_COUNT, N, g, dq)) {
+		memset(dq, 0, sizeof(double) * AX_COUNT);
+		return 0;
+	}
+	return m;
+}
+
 void est_step(struct estimator *e, const struct hw_sample *s, const double accel_pred[AX_COUNT])
 {
 	struct est_state *o = &e->out;
@@ -79,22 +121,35 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 
 	n = est_solve_pose(e->rig, s->gap_m, s->gap_valid_mask, o->q_meas, qm, &o->residual_rms_m);
 	if (n < 0) {
-		/* No pose this cycle: dead-reckon with the model so that the velocity does not
-		 * jump when readings return; the filter restarts from the next measurement. */
+		/* No pose this cycle: predict with the model and correct with what the readings
+		 * left still see, so that the velocity does not jump when readings return (the
+		 * filter restarts from the next full measurement) and a landing has a pose. */
 		o->valid = false;
+		o->invalid_cycles++;
+		o->degraded = e->started && (s->gap_valid_mask & ((1u << e->rig->n_sensors) - 1)) != 0;
 		o->n_used = 0;
 		o->used_mask = 0;
-		o->invalid_cycles++;
 		if (e->started) {
+			double qp[AX_COUNT], vp[AX_COUNT], dq[AX_COUNT];
 			for (int a = 0; a < AX_COUNT; a++) {
 				double acc = accel_pred ? accel_pred[a] : 0.0;
-				o->q[a] += o->v[a] * dt + 0.5 * acc * dt * dt;
-				o->v[a] += acc * dt;
+				qp[a] = o->q[a] + o->v[a] * dt + 0.5 * acc * dt * dt;
+				vp[a] = o->v[a] + acc * dt;
+			}
+			int m = est_degraded_update(e->rig, s->gap_m, s->gap_valid_mask, qp, dq);
+			for (int a = 0; a < AX_COUNT; a++) {
+				o->q[a] = qp[a] + e->alpha * dq[a];
+				o->v[a] = vp[a] + e->beta / dt * dq[a];
+			}
+			if (m > 0) {
+				o->n_used = m;
+				o->used_mask = s->gap_valid_mask;
 			}
 			e->restart = true;
 		}
 		return;
 	}
+	o->degraded = false;
 	o->valid = true;
 	o->n_used = n;
 	o->used_mask = s->gap_valid_mask;

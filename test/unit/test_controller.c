@@ -307,7 +307,7 @@ TEST(a_new_goal_preempts_without_a_jump)
 	bench_close();
 }
 
-TEST(losing_the_pose_ramps_the_coils_out_onto_the_pads)
+TEST(losing_the_pose_lands_on_what_is_left)
 {
 	bench_open(1.0, 1.0);
 	levitate();
@@ -315,8 +315,8 @@ TEST(losing_the_pose_ramps_the_coils_out_onto_the_pads)
 	run_s(0.05);
 	CHECK(B.snap.faults & CTL_FAULT_SENSOR);
 	CHECK(B.snap.mode == CTL_LANDING);
-	B.fault.hide_mask = 0; /* readings return: the ramp-out still finishes */
-	run_s(1.0);
+	B.fault.hide_mask = 0; /* readings return: the landing still finishes */
+	run_s(2.0);
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(B.snap.current_max_abs_a == 0.0);
 	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
@@ -332,6 +332,83 @@ TEST(losing_the_pose_ramps_the_coils_out_onto_the_pads)
 	levitate();
 	CHECK(B.snap.mode == CTL_HOLD);
 	bench_close();
+}
+
+/* On the field plant (four unstable modes), sensors lost in hold: the degraded estimate
+ * (the readings left, the model for the rest) lands the platform, touchdown under the
+ * 5 mm/s limit, no current over its limit. Returns the touchdown speed and tilt. */
+static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double *v_touch,
+					    double *tilt)
+{
+	double q[AX_COUNT], v[AX_COUNT], land_z;
+	bool touched = false;
+
+	bench_open_plant(SIM_PLANT_FIELD, 1.0, 1.0);
+	land_z = model_landed_z_m(&B.rig);
+	levitate();
+	double g[AX_COUNT] = {0, 0, z_goal, 0, 0, 0};
+	goal(g);
+	run_s(0.5);
+	CHECK(B.snap.mode == CTL_HOLD);
+	B.fault.hide_mask = mask;
+	*v_touch = 0.0;
+	*tilt = 0.0;
+	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
+		loop_cycle(B.loop);
+		CHECK(loop_snapshot(B.loop, &B.snap));
+		hw_sim_truth(&B.sim, q, v);
+		for (int a = AX_PSI; a <= AX_THETA && !touched; a++)
+			*tilt = fmax(*tilt, fabs(q[a]));
+		if (!touched && q[AX_Z] <= land_z) {
+			touched = true;
+			*v_touch = fabs(v[AX_Z]);
+		}
+		double i[MAGLEV_MAX_COILS];
+		hw_sim_currents(&B.sim, i);
+		for (int j = 0; j < B.rig.n_coils; j++)
+			CHECK(fabs(i[j]) <= B.lin.limit_a[j] + 1e-12);
+	}
+	CHECK(touched);
+	CHECK(B.snap.faults & CTL_FAULT_SENSOR);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(truth(AX_Z) < land_z);
+	bench_close();
+}
+
+TEST(field_plant_three_vertical_sensors_lost_lands_gently)
+{
+	double v_touch, tilt;
+
+	/* the four vertical sensors see Z, psi and phi: with one left, psi and phi (unstable
+	 * at 18 /s) are the model's during the 0.75 s descent from the nominal height; they
+	 * tilt by about 9 mrad (0.2 mm across the pads) before the pads take the platform */
+	lose_sensors_on_the_field_plant(0x07, 0.0, &v_touch, &tilt);
+	printf("three vertical sensors lost at the nominal height: touchdown %.3g m/s, largest "
+	       "tilt %.3g rad\n",
+	       v_touch, tilt);
+	CHECK(v_touch < 5e-3);
+	CHECK(tilt < 0.02);
+}
+
+/* Losses that leave unstable modes unseen for longer, or everything: the platform ends on
+ * its pads with the coils off and no current over its limit (what the helper checks), but
+ * the touchdown is not always gentle. The figures are printed (docs/control.md): this
+ * test does not claim the 5 mm/s there. */
+TEST(field_plant_losses_beyond_what_the_rest_can_see_end_on_the_pads)
+{
+	const struct {
+		uint32_t mask;
+		double z;
+		const char *what;
+	} cases_[3] = {{0x07, 1e-3, "three vertical sensors lost 1 mm up"},
+		       {0xFF, 0.0, "every sensor lost at the nominal height"},
+		       {0xFF, 1e-3, "every sensor lost 1 mm up"}};
+	for (int k = 0; k < 3; k++) {
+		double v_touch, tilt;
+		lose_sensors_on_the_field_plant(cases_[k].mask, cases_[k].z, &v_touch, &tilt);
+		printf("%s: touchdown %.3g m/s, largest tilt %.3g rad\n", cases_[k].what, v_touch,
+		       tilt);
+	}
 }
 
 TEST(one_lost_sensor_is_tolerated)
@@ -446,8 +523,11 @@ static const struct test_case cases[] = {
 	{"lands_gently_and_switches_off", test_lands_gently_and_switches_off},
 	{"holds_with_plant_off_by_20_percent", test_holds_with_plant_off_by_20_percent},
 	{"a_new_goal_preempts_without_a_jump", test_a_new_goal_preempts_without_a_jump},
-	{"losing_the_pose_ramps_the_coils_out_onto_the_pads",
-	 test_losing_the_pose_ramps_the_coils_out_onto_the_pads},
+	{"losing_the_pose_lands_on_what_is_left", test_losing_the_pose_lands_on_what_is_left},
+	{"field_plant_three_vertical_sensors_lost_lands_gently",
+	 test_field_plant_three_vertical_sensors_lost_lands_gently},
+	{"field_plant_losses_beyond_what_the_rest_can_see_end_on_the_pads",
+	 test_field_plant_losses_beyond_what_the_rest_can_see_end_on_the_pads},
 	{"one_lost_sensor_is_tolerated", test_one_lost_sensor_is_tolerated},
 	{"estop_lands_and_reset_allows_a_new_lift_off",
 	 test_estop_lands_and_reset_allows_a_new_lift_off},
