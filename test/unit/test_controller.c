@@ -5,6 +5,7 @@
 
 #include "maglev/hw_sim.h"
 #include "maglev/loop.h"
+#include "maglev/params.h"
 #include "testlib.h"
 
 /* A backend wrapped around the simulated rig that can fail reads and hide sensors. */
@@ -513,7 +514,39 @@ TEST(holds_and_moves_the_field_plant)
 	bench_close();
 }
 
+/* The gains come from the bandwidths (a triple pole) unless a parameter overrides them. */
+TEST(gains_are_derived_or_overridden_per_axis)
+{
+	static struct controller c;
+	struct ctl_config ctl;
+	double rate;
+	char err[256];
+
+	test_load_rig(&B.rig);
+	test_load_ctl(&ctl, &rate);
+	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	ctl.kp_override[AX_Z] = 12345.0;
+	ctl.kd_override[AX_THETA] = 77.0;
+	ctl.ki_override[AX_PSI] = 9.0e5;
+	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == 0);
+	double w = 2.0 * MAGLEV_PI * ctl.bandwidth_trans_hz;
+	CHECK_NEAR(c.kp[AX_X], 3.0 * w * w, 1e-9);
+	CHECK_NEAR(c.kd[AX_X], 3.0 * w, 1e-12);
+	CHECK_NEAR(c.ki[AX_X], w * w * w, 1e-6);
+	CHECK_NEAR(c.kp[AX_Z], 12345.0, 0.0);
+	CHECK_NEAR(c.kd[AX_Z], 3.0 * w, 1e-12); /* the others of that axis stay derived */
+	CHECK_NEAR(c.kd[AX_THETA], 77.0, 0.0);
+	CHECK_NEAR(c.ki[AX_PSI], 9.0e5, 0.0);
+	/* and the parameters exist under their documented names */
+	CHECK(strcmp(params_ctl_table.desc[0].key, "controller/bandwidth_trans_hz") == 0);
+	bool found = false;
+	for (size_t k = 0; k < params_ctl_table.n; k++)
+		found = found || strcmp(params_ctl_table.desc[k].key, "controller/gains/kp_theta") == 0;
+	CHECK(found);
+}
+
 static const struct test_case cases[] = {
+	{"gains_are_derived_or_overridden_per_axis", test_gains_are_derived_or_overridden_per_axis},
 	{"lifts_off_and_holds_the_nominal_pose", test_lifts_off_and_holds_the_nominal_pose},
 	{"stabilises_the_unstable_theta_mode", test_stabilises_the_unstable_theta_mode},
 	{"reaches_a_half_millimetre_x_goal_within_one_second",
