@@ -17,6 +17,13 @@ double bench_now_s(void)
 	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+int bench_cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
 void bench_die(const char *what, const char *err)
 {
 	fprintf(stderr, "%s: %s\n", what, err);

@@ -16,6 +16,8 @@ struct bench_setup {
 /* Load dir/urdf/maglev.urdf and dir/config/{rig,controller,sim}.yaml; exits on error. */
 void bench_load(const char *dir, struct bench_setup *b);
 double bench_now_s(void);
+/* qsort() order of doubles, ascending. */
+int bench_cmp_double(const void *a, const void *b);
 void bench_die(const char *what, const char *err);
 
 #endif

@@ -50,16 +50,9 @@ static void replay_stop(struct hw *hw)
 static const struct hw_ops replay_ops = {"replay", replay_read, replay_write, replay_stop,
 					 replay_stop};
 
-static int cmp(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
-
 static void report(const char *name, double *t, long n)
 {
-	qsort(t, (size_t)n, sizeof(double), cmp);
+	qsort(t, (size_t)n, sizeof(double), bench_cmp_double);
 	printf("%-34s median %6.2f us   p99 %6.2f us   max %7.2f us   (%ld cycles)\n", name,
 	       t[n / 2] * 1e6, t[(long)(n * 0.99)] * 1e6, t[n - 1] * 1e6, n);
 }

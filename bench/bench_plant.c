@@ -66,13 +66,6 @@ static void timed_stop(struct hw *hw)
 static const struct hw_ops timed_ops = {"timed-sim", timed_read, timed_write, timed_stop,
 					timed_stop};
 
-static int cmp(const void *x, const void *y)
-{
-	double p = *(const double *)x, q = *(const double *)y;
-
-	return (p > q) - (p < q);
-}
-
 int main(int argc, char **argv)
 {
 	const char *dir = argc > 1 ? argv[1] : ".";
@@ -134,7 +127,7 @@ int main(int argc, char **argv)
 	double sum = 0.0;
 	for (long k = 0; k < n; k++)
 		sum += tw.t[k];
-	qsort(tw.t, (size_t)n, sizeof(double), cmp);
+	qsort(tw.t, (size_t)n, sizeof(double), bench_cmp_double);
 	double steps = (double)sim.substeps, period = 1.0 / b.loop.rate_hz;
 	printf("physics step: mean %7.0f ns   median %7.0f ns   p99 %7.0f ns   (%ld x %d steps)\n",
 	       sum / n / steps * 1e9, tw.t[n / 2] / steps * 1e9, tw.t[(long)(n * 0.99)] / steps * 1e9,
