@@ -13,7 +13,8 @@ controller:
   jerk_rot_rad_s3: 2000.0
   liftoff_ramp_s: 0.3            # coil currents ramp in (and out after landing)
   landing_speed_m_s: 0.002       # peak descent speed; touchdown is slower
-  landing_lost_speed_m_s: 0.004  # the same when the pose is lost (a degraded estimate)
+  landing_lost_speed_m_s: 0.008  # the same on a degraded pose: quick, before the unseen
+                                 # unstable modes grow (touchdown is far slower)
   lost_ramp_s: 0.7               # no reading left at all: currents ramp out open loop
   landing_press_m: 5.0e-5        # landing reference ends this far into the pads
   landed_dwell_s: 0.1

@@ -70,7 +70,7 @@ static const struct param_desc ctl_desc[] = {
 	CTL("jerk_rot_rad_s3", jerk_rot_rad_s3, 2000, 1e-3, 1e6, "rad/s^3"),
 	CTL("liftoff_ramp_s", liftoff_ramp_s, 0.3, 0.01, 10, "s"),
 	CTL("landing_speed_m_s", landing_speed_m_s, 0.002, 1e-5, 0.005, "m/s"),
-	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.004, 1e-5, 0.008,
+	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.008, 1e-5, 0.01,
 	    "m/s, peak; touchdown is slower"),
 	CTL("lost_ramp_s", lost_ramp_s, 0.7, 0.01, 10, "s"),
 	CTL("landing_press_m", landing_press_m, 5e-5, 0, 1e-3, "m"),

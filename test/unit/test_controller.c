@@ -381,34 +381,30 @@ TEST(field_plant_three_vertical_sensors_lost_lands_gently)
 	double v_touch, tilt;
 
 	/* the four vertical sensors see Z, psi and phi: with one left, psi and phi (unstable
-	 * at 18 /s) are the model's during the 0.75 s descent from the nominal height; they
-	 * tilt by about 9 mrad (0.2 mm across the pads) before the pads take the platform */
-	lose_sensors_on_the_field_plant(0x07, 0.0, &v_touch, &tilt);
-	printf("three vertical sensors lost at the nominal height: touchdown %.3g m/s, largest "
-	       "tilt %.3g rad\n",
-	       v_touch, tilt);
-	CHECK(v_touch < 5e-3);
-	CHECK(tilt < 0.02);
+	 * at 18 /s) are the model's during the descent (quick: 8 mm/s at the most), and tilt
+	 * by a few mrad before the pads take the platform */
+	for (int k = 0; k < 2; k++) {
+		double z = k ? 1e-3 : 0.0;
+		lose_sensors_on_the_field_plant(0x07, z, &v_touch, &tilt);
+		printf("three vertical sensors lost %.0f mm up: touchdown %.3g m/s, largest tilt "
+		       "%.3g rad\n",
+		       z * 1e3, v_touch, tilt);
+		CHECK(v_touch < 5e-3);
+		CHECK(tilt < 0.02);
+	}
 }
 
-/* Losses that leave unstable modes unseen for longer, or everything: the platform ends on
- * its pads with the coils off and no current over its limit (what the helper checks), but
- * the touchdown is not always gentle. The figures are printed (docs/control.md): this
- * test does not claim the 5 mm/s there. */
-TEST(field_plant_losses_beyond_what_the_rest_can_see_end_on_the_pads)
+/* With no reading left nothing unstable can be held: the currents ramp out open loop and
+ * the platform ends on its pads with the coils off and no current over its limit (what
+ * the helper checks), but the touchdown is not gentle. The figures are printed
+ * (docs/control.md): this test does not claim the 5 mm/s there. */
+TEST(field_plant_every_sensor_lost_ends_on_the_pads)
 {
-	const struct {
-		uint32_t mask;
-		double z;
-		const char *what;
-	} cases_[3] = {{0x07, 1e-3, "three vertical sensors lost 1 mm up"},
-		       {0xFF, 0.0, "every sensor lost at the nominal height"},
-		       {0xFF, 1e-3, "every sensor lost 1 mm up"}};
-	for (int k = 0; k < 3; k++) {
-		double v_touch, tilt;
-		lose_sensors_on_the_field_plant(cases_[k].mask, cases_[k].z, &v_touch, &tilt);
-		printf("%s: touchdown %.3g m/s, largest tilt %.3g rad\n", cases_[k].what, v_touch,
-		       tilt);
+	for (int k = 0; k < 2; k++) {
+		double v_touch, tilt, z = k ? 1e-3 : 0.0;
+		lose_sensors_on_the_field_plant(0xFF, z, &v_touch, &tilt);
+		printf("every sensor lost %.0f mm up: touchdown %.3g m/s, largest tilt %.3g rad\n",
+		       z * 1e3, v_touch, tilt);
 	}
 }
 
@@ -559,8 +555,8 @@ static const struct test_case cases[] = {
 	{"losing_the_pose_lands_on_what_is_left", test_losing_the_pose_lands_on_what_is_left},
 	{"field_plant_three_vertical_sensors_lost_lands_gently",
 	 test_field_plant_three_vertical_sensors_lost_lands_gently},
-	{"field_plant_losses_beyond_what_the_rest_can_see_end_on_the_pads",
-	 test_field_plant_losses_beyond_what_the_rest_can_see_end_on_the_pads},
+	{"field_plant_every_sensor_lost_ends_on_the_pads",
+	 test_field_plant_every_sensor_lost_ends_on_the_pads},
 	{"one_lost_sensor_is_tolerated", test_one_lost_sensor_is_tolerated},
 	{"estop_lands_and_reset_allows_a_new_lift_off",
 	 test_estop_lands_and_reset_allows_a_new_lift_off},
