@@ -97,13 +97,14 @@ static bool levitate(void)
 	return false;
 }
 
+/* The largest setpoint of this cycle against its limit, as the controller sent it (before
+ * hw_write() would clamp it, so a value above 1 would show). */
 static double max_current_ratio(void)
 {
-	double i[MAGLEV_MAX_COILS], r = 0.0;
+	double r = 0.0;
 
-	hw_sim_currents(&sim, i);
 	for (int j = 0; j < b.rig.n_coils; j++)
-		r = fmax(r, fabs(i[j]) / lin.limit_a[j]);
+		r = fmax(r, fabs(snap.current_a[j]) / lin.limit_a[j]);
 	return r;
 }
 
@@ -191,16 +192,17 @@ static void hold(void)
 	}
 	printf("\nHold, 5 s (sensor noise %.3g m, quantisation %.3g m, %d sensors):\n",
 	       b.rig.params.sensor_noise_m * b.sim.noise_scale, res, ns);
-	printf("  %-6s %14s %14s %14s %8s\n", "axis", "RMS true error", "noise floor",
-	       "RMS estimate", "ratio");
+	printf("  %-6s %14s %14s %14s %8s %8s\n", "axis", "RMS true error", "noise floor",
+	       "RMS estimate", "ratio", "ratio2");
 	for (int a = 0; a < AX_COUNT; a++) {
 		double rms = sqrt(se[a] / n), rme = sqrt(ee[a] / n);
-		printf("  %-6s %11.3g %-2s %11.3g %-2s %11.3g %-2s %8.2f\n", maglev_axis_name(a),
-		       rms, a < 3 ? "m" : "rad", floor_[a], a < 3 ? "m" : "rad", rme,
-		       a < 3 ? "m" : "rad", rms / floor_[a]);
+		printf("  %-6s %11.3g %-2s %11.3g %-2s %11.3g %-2s %8.2f %8.2f\n",
+		       maglev_axis_name(a), rms, a < 3 ? "m" : "rad", floor_[a], a < 3 ? "m" : "rad",
+		       rme, a < 3 ? "m" : "rad", rms / floor_[a], rms / rme);
 	}
-	printf("  (ratio: RMS true error / floor; the issue's target is at most 1.5; mode %s, "
-	       "faults %u, overruns %llu)\n",
+	printf("  (ratio: RMS true error / the static floor; ratio2: / the RMS error of the\n"
+	       "  filtered estimate, the floor the estimator actually reaches; the issue's\n"
+	       "  target is at most 1.5; mode %s, faults %u, overruns %llu)\n",
 	       ctl_mode_name(snap.mode), snap.faults, (unsigned long long)snap.overruns);
 }
 

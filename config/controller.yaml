@@ -15,7 +15,8 @@ controller:
   landing_speed_m_s: 0.002       # peak descent speed; touchdown is slower
   landing_lost_speed_m_s: 0.008  # the same on a degraded pose: quick, before the unseen
                                  # unstable modes grow (touchdown is far slower)
-  lost_ramp_s: 0.7               # no reading left at all: currents ramp out open loop
+  lost_ramp_s: 0.5               # no reading left at all: currents ramp out open loop
+                                 # (longer lets the unstable tilt throw the paper plant off)
   landing_press_m: 5.0e-5        # landing reference ends this far into the pads
   landed_dwell_s: 0.1
   max_error_trans_m: 5.0e-4      # tracking error beyond this latches a fault

@@ -39,6 +39,7 @@ struct maglev_snapshot {
 	uint32_t faults;
 	int32_t n_coils, n_sensors;
 	int32_t est_valid, saturated;
+	int32_t est_degraded;         /* not valid, landing on the degraded estimate */
 	double pose[AX_COUNT], vel[AX_COUNT];
 	double ref[AX_COUNT], goal[AX_COUNT], err[AX_COUNT];
 	double truth_pose[AX_COUNT];  /* simulated rig only; NAN otherwise */

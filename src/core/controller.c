@@ -65,6 +65,14 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 		c->kp[a] = cfg->kp_override[a] > 0.0 ? cfg->kp_override[a] : 3.0 * w * w;
 		c->kd[a] = cfg->kd_override[a] > 0.0 ? cfg->kd_override[a] : 3.0 * w;
 		c->ki[a] = cfg->ki_override[a] > 0.0 ? cfg->ki_override[a] : w * w * w;
+		/* overridden gains obey the same bound as the bandwidths: the triple pole's
+		 * bandwidth each gain would stand for */
+		double w_eq = fmax(c->kd[a] / 3.0, fmax(sqrt(c->kp[a] / 3.0), cbrt(c->ki[a])));
+		if (w_eq / (2.0 * MAGLEV_PI) * dt_s > 0.05)
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "controller/gains/*_%s: gains of a %.0f Hz loop, above 1/20 "
+					   "of the loop rate (%.0f Hz)",
+					   maglev_axis_name(a), w_eq / (2.0 * MAGLEV_PI), 0.05 / dt_s);
 		c->int_limit[a] =
 			(trans ? cfg->integral_limit_trans_m_s2 : cfg->integral_limit_rot_rad_s2) /
 			c->ki[a];

@@ -126,7 +126,7 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 		 * filter restarts from the next full measurement) and a landing has a pose. */
 		o->valid = false;
 		o->invalid_cycles++;
-		o->degraded = e->started && (s->gap_valid_mask & ((1u << e->rig->n_sensors) - 1)) != 0;
+		o->degraded = false;
 		o->n_used = 0;
 		o->used_mask = 0;
 		if (e->started) {
@@ -141,7 +141,10 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 				o->q[a] = qp[a] + e->alpha * dq[a];
 				o->v[a] = vp[a] + e->beta / dt * dq[a];
 			}
+			/* degraded only while some reading is used: on the prediction alone the
+			 * controller ramps out instead */
 			if (m > 0) {
+				o->degraded = true;
 				o->n_used = m;
 				o->used_mask = s->gap_valid_mask;
 			}

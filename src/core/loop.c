@@ -143,6 +143,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->n_coils = lp->parts.lin->n_coils;
 	s->n_sensors = lp->sample.n_sensors;
 	s->est_valid = lp->est.out.valid;
+	s->est_degraded = lp->est.out.degraded;
 	s->saturated = c->saturated;
 	memcpy(s->pose, lp->est.out.q, sizeof(s->pose));
 	memcpy(s->vel, lp->est.out.v, sizeof(s->vel));

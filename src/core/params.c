@@ -72,7 +72,7 @@ static const struct param_desc ctl_desc[] = {
 	CTL("landing_speed_m_s", landing_speed_m_s, 0.002, 1e-5, 0.005, "m/s"),
 	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.008, 1e-5, 0.01,
 	    "m/s, peak; touchdown is slower"),
-	CTL("lost_ramp_s", lost_ramp_s, 0.7, 0.01, 10, "s"),
+	CTL("lost_ramp_s", lost_ramp_s, 0.5, 0.01, 10, "s"),
 	CTL("landing_press_m", landing_press_m, 5e-5, 0, 1e-3, "m"),
 	CTL("landed_dwell_s", landed_dwell_s, 0.1, 0, 10, "s"),
 	CTL("max_error_trans_m", max_error_trans_m, 5e-4, 1e-6, 1e-2, "m"),

@@ -217,6 +217,7 @@ bool Bench::build_core()
 	parts.wmap = wm;
 	if (loop_create(&loop_, &parts, &loop_cfg_, err, sizeof(err))) {
 		error_ = err;
+		field_poly_free(&wmap_);
 		return false;
 	}
 	return true;

@@ -7,7 +7,8 @@
 # build passes all of libmaglev_core's); the allocation-counting test covers the calls.
 set -eu
 cycle_modules="estimator controller alloc traj mailbox linalg body loop field_poly hw hw_sim"
-forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|pthread_mutex_.*|pthread_cond_.*|pthread_rwlock_.*|sem_wait|sem_timedwait|fopen|fclose|fread|fwrite|fflush|printf|fprintf|puts|fputs|putchar|perror|syslog|usleep|sleep|nanosleep|read|write|poll|select|open|close)$'
+# (with the _FORTIFY_SOURCE names: __printf_chk, __read_chk, ...)
+forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|pthread_mutex_.*|pthread_cond_.*|pthread_rwlock_.*|sem_wait|sem_timedwait|fopen|fclose|fread|fwrite|fflush|printf|fprintf|puts|fputs|putchar|perror|syslog|usleep|sleep|nanosleep|read|write|poll|select|open|openat|open64|close|mmap|munmap|__.*printf_chk|__read_chk|__open.*)$'
 # start-up code in these objects that is allowed to allocate: listed per object, with why
 allowed_field_poly='^(malloc|calloc|free)$'   # field_poly_build/free, start-up only
 allowed_hw_sim='^(calloc|free)$'               # hw_sim_open/close: the field model
@@ -24,7 +25,8 @@ for obj in $objs; do
 	case " $cycle_modules " in *" $mod "*) ;; *) continue ;; esac
 	checked=$((checked + 1))
 	eval "allow=\${allowed_$mod:-}"
-	for sym in $(nm -u "$obj" | awk '{print $NF}' | sed 's/@.*//'); do
+	syms=$(nm -u "$obj") || { echo "FAIL nm $obj"; fail=1; continue; }
+	for sym in $(printf '%s\n' "$syms" | awk '{print $NF}' | sed 's/@.*//'); do
 		if echo "$sym" | grep -Eq "$forbidden"; then
 			if [ -n "$allow" ] && echo "$sym" | grep -Eq "$allow"; then
 				continue

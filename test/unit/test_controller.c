@@ -8,38 +8,6 @@
 #include "maglev/params.h"
 #include "testlib.h"
 
-/* A backend wrapped around the simulated rig that can fail reads and hide sensors. */
-struct hw_fault {
-	struct hw hw;
-	struct hw_sim *sim;
-	bool fail_reads;
-	uint32_t hide_mask; /* readings reported invalid */
-};
-
-static int fault_read(struct hw *hw, struct hw_sample *out)
-{
-	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
-	int rc = hw_read(&f->sim->hw, out);
-
-	out->gap_valid_mask &= ~f->hide_mask;
-	return f->fail_reads ? MAGLEV_EIO : rc;
-}
-
-static int fault_write(struct hw *hw, const struct hw_command *cmd)
-{
-	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
-
-	return hw_write(&f->sim->hw, cmd);
-}
-
-static void fault_stop(struct hw *hw)
-{
-	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
-
-	hw_safe_stop(&f->sim->hw);
-}
-
-static const struct hw_ops fault_ops = {"fault", fault_read, fault_write, fault_stop, fault_stop};
 
 struct bench {
 	struct rig rig;
@@ -79,8 +47,7 @@ static void bench_open_plant(int plant, double stiffness_scale, double force_sca
 		hw_sim_controller_model(&B.sim, &simcfg, &B.lin, &B.wmap, err, sizeof(err), &rc);
 	CHECK(rc == 0);
 	lc.rate_hz = B.rate_hz;
-	hw_init(&B.fault.hw, &fault_ops, B.rig.n_coils, B.lin.limit_a);
-	B.fault.sim = &B.sim;
+	test_fault_init(&B.fault, &B.sim, B.lin.limit_a);
 	parts.hw = &B.fault.hw;
 	parts.sim = &B.sim;
 	parts.rig = &B.rig;
@@ -316,6 +283,8 @@ TEST(losing_the_pose_lands_on_what_is_left)
 	run_s(0.05);
 	CHECK(B.snap.faults & CTL_FAULT_SENSOR);
 	CHECK(B.snap.mode == CTL_LANDING);
+	CHECK(B.snap.est_degraded); /* a landing on the five readings and the model */
+	CHECK(B.snap.ref[AX_Z] < -1e-5); /* descending, closed loop */
 	B.fault.hide_mask = 0; /* readings return: the landing still finishes */
 	run_s(2.0);
 	CHECK(B.snap.mode == CTL_IDLE);
@@ -364,14 +333,16 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 			touched = true;
 			*v_touch = fabs(v[AX_Z]);
 		}
-		double i[MAGLEV_MAX_COILS];
-		hw_sim_currents(&B.sim, i);
+		/* what the controller sent, before hw_write() would clamp it */
 		for (int j = 0; j < B.rig.n_coils; j++)
-			CHECK(fabs(i[j]) <= B.lin.limit_a[j] + 1e-12);
+			CHECK(fabs(B.snap.current_a[j]) <= B.lin.limit_a[j]);
+		if (mask != 0xFF && k < lround(0.01 * B.rate_hz) && B.snap.mode == CTL_LANDING)
+			CHECK(B.snap.est_degraded); /* landing on what is left, not ramping out */
 	}
 	CHECK(touched);
 	CHECK(B.snap.faults & CTL_FAULT_SENSOR);
 	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(B.snap.clamped == 0); /* nothing ever reached the backend over a limit */
 	CHECK(truth(AX_Z) < land_z);
 	bench_close();
 }
@@ -533,6 +504,10 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	CHECK_NEAR(c.kd[AX_Z], 3.0 * w, 1e-12); /* the others of that axis stay derived */
 	CHECK_NEAR(c.kd[AX_THETA], 77.0, 0.0);
 	CHECK_NEAR(c.ki[AX_PSI], 9.0e5, 0.0);
+	/* an override that stands for a loop too fast for the loop rate is refused */
+	ctl.kd_override[AX_Y] = 3.0 * 2.0 * MAGLEV_PI * 0.075 * rate; /* a rate/13 triple pole */
+	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "gains/*_y") != NULL);
 	/* and the parameters exist under their documented names */
 	CHECK(strcmp(params_ctl_table.desc[0].key, "controller/bandwidth_trans_hz") == 0);
 	bool found = false;
@@ -541,7 +516,42 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	CHECK(found);
 }
 
+/* The paper plant (theta unstable), every sensor lost in hold: the open-loop ramp-out must
+ * leave the platform on its pads, level and where it was (the review found a ramp long
+ * enough for theta to throw it off). */
+TEST(paper_plant_every_sensor_lost_stays_on_the_pads)
+{
+	double q[AX_COUNT], v[AX_COUNT], v_touch = 0.0;
+	bool touched = false;
+
+	bench_open(1.0, 1.0);
+	double land_z = model_landed_z_m(&B.rig);
+	levitate();
+	B.fault.hide_mask = 0xFF;
+	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
+		loop_cycle(B.loop);
+		hw_sim_truth(&B.sim, q, v);
+		if (!touched && q[AX_Z] <= land_z) {
+			touched = true;
+			v_touch = fabs(v[AX_Z]);
+		}
+	}
+	CHECK(loop_snapshot(B.loop, &B.snap));
+	printf("paper plant, every sensor lost: touchdown %.3g m/s; at rest x %.3g y %.3g m, "
+	       "psi %.3g phi %.3g theta %.3g rad\n",
+	       v_touch, q[AX_X], q[AX_Y], q[AX_PSI], q[AX_PHI], q[AX_THETA]);
+	CHECK(touched);
+	CHECK(B.snap.mode == CTL_IDLE);
+	CHECK(q[AX_Z] < land_z);
+	CHECK(fabs(q[AX_X]) < 1e-3 && fabs(q[AX_Y]) < 1e-3);
+	for (int a = AX_PSI; a <= AX_THETA; a++)
+		CHECK(fabs(q[a]) < 0.02);
+	bench_close();
+}
+
 static const struct test_case cases[] = {
+	{"paper_plant_every_sensor_lost_stays_on_the_pads",
+	 test_paper_plant_every_sensor_lost_stays_on_the_pads},
 	{"gains_are_derived_or_overridden_per_axis", test_gains_are_derived_or_overridden_per_axis},
 	{"lifts_off_and_holds_the_nominal_pose", test_lifts_off_and_holds_the_nominal_pose},
 	{"stabilises_the_unstable_theta_mode", test_stabilises_the_unstable_theta_mode},

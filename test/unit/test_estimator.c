@@ -86,7 +86,42 @@ TEST(observer_tracks_a_ramp_with_its_velocity)
 	CHECK(e.out.invalid_cycles == 1);
 }
 
+/* The degraded correction with five readings (three vertical sensors lost): what the five
+ * see follows them, what they do not see stays at the prediction. */
+TEST(degraded_update_follows_what_is_seen_and_keeps_the_rest)
+{
+	double truth[AX_COUNT] = {2e-6, -1e-6, 0, 0, 0, 20e-6}, pred[AX_COUNT] = {0};
+	double gap[MAGLEV_MAX_SENSORS], dq[AX_COUNT];
+
+	test_load_rig(&rig);
+	gaps_at(truth, gap);
+	/* the lateral sensors (5..8) see X, Y and theta; one vertical sensor sees a mixture
+	 * of Z, psi and phi */
+	CHECK(est_degraded_update(&rig, gap, 0xF8, pred, dq) == 5);
+	/* within 10 %: the prior pulls a little (theta by 6 %, its lever is short) */
+	CHECK_NEAR(dq[AX_X], truth[AX_X], 0.1 * fabs(truth[AX_X]));
+	CHECK_NEAR(dq[AX_Y], truth[AX_Y], 0.1 * fabs(truth[AX_Y]));
+	CHECK_NEAR(dq[AX_THETA], truth[AX_THETA], 0.1 * fabs(truth[AX_THETA]));
+	for (int a = AX_Z; a <= AX_PHI; a++)
+		CHECK(fabs(dq[a]) < 1e-8); /* truth 0, nothing to pull them */
+	/* a reading of the unseen directions moves them only by what the one vertical
+	 * sensor says, spread by the prior: never a jump */
+	double up[AX_COUNT] = {0, 0, 1e-6, 0, 0, 0};
+	gaps_at(up, gap);
+	CHECK(est_degraded_update(&rig, gap, 0xF8, pred, dq) == 5);
+	CHECK(dq[AX_Z] > 0.0 && dq[AX_Z] <= 1e-6);
+	/* no reading: no correction */
+	CHECK(est_degraded_update(&rig, gap, 0, pred, dq) == 0);
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(dq[a] == 0.0);
+	/* non-finite readings are not used */
+	gap[7] = NAN;
+	CHECK(est_degraded_update(&rig, gap, 0xF8, pred, dq) == 4);
+}
+
 static const struct test_case cases[] = {
+	{"degraded_update_follows_what_is_seen_and_keeps_the_rest",
+	 test_degraded_update_follows_what_is_seen_and_keeps_the_rest},
 	{"recovers_large_poses_exactly", test_recovers_large_poses_exactly},
 	{"the_sensors_read_their_nominal_gap", test_the_sensors_read_their_nominal_gap},
 	{"works_without_one_redundant_sensor_and_refuses_with_five",

@@ -6,6 +6,7 @@
 #include <time.h>
 
 #include "maglev/hw_sim.h"
+#include "maglev/field_poly.h"
 #include "maglev/loop.h"
 #include "testlib.h"
 
@@ -206,7 +207,77 @@ TEST(the_cycle_never_allocates)
 	CHECK(allocations == 1);
 }
 
+/* The same on the field plant, with the controller's W(q) at every cycle, and through the
+ * sensor-loss paths: a landing on a degraded estimate and an open-loop ramp-out. */
+TEST(the_field_cycle_never_allocates_even_losing_sensors)
+{
+	static struct hw_sim fs;
+	static struct lin_model flin;
+	static struct field_poly wmap;
+	static struct hw_fault fault;
+	struct ctl_config ctl;
+	struct sim_config sc;
+	struct loop_config lc = {0};
+	struct maglev_loop *lp = NULL;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+	double rate;
+	int rc;
+
+	test_load_rig(&rig);
+	test_load_ctl(&ctl, &rate);
+	test_load_sim(&sc);
+	sc.plant = SIM_PLANT_FIELD;
+	CHECK(hw_sim_open(&fs, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
+	struct field_poly *wm = hw_sim_controller_model(&fs, &sc, &flin, &wmap, err, sizeof(err), &rc);
+	CHECK(rc == 0 && wm != NULL);
+	test_fault_init(&fault, &fs, flin.limit_a);
+	lc.rate_hz = rate;
+	struct loop_parts parts = {&fault.hw, &fs, &rig, &flin, ctl, wm};
+	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	const long ms = lround(rate / 1000.0);
+	bool degraded_seen = false;
+	allocations = 0;
+	counting = true;
+	for (long k = 0; k < 9000 * ms; k++) {
+		if (k == 0 || k == 5000 * ms) { /* lift off; again after the reset */
+			cmd.request_seq++;
+			cmd.request = CTL_REQ_LEVITATE;
+			loop_post(lp, &cmd);
+		}
+		if (k == 1500 * ms) {
+			cmd.goal_seq++;
+			cmd.goal[AX_PSI] = 0.01;
+			loop_post(lp, &cmd);
+		}
+		if (k == 2500 * ms)
+			fault.hide_mask = 0x07; /* three vertical sensors: a degraded landing */
+		if (k == 4800 * ms) {
+			fault.hide_mask = 0;
+			cmd.request_seq++;
+			cmd.request = CTL_REQ_RESET;
+			loop_post(lp, &cmd);
+		}
+		if (k == 7500 * ms)
+			fault.hide_mask = 0xFF; /* every sensor: the open-loop ramp-out */
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s));
+		degraded_seen = degraded_seen || s.est_degraded;
+	}
+	counting = false;
+	CHECK(allocations == 0);
+	CHECK(degraded_seen);
+	CHECK(s.mode == CTL_IDLE && (s.faults & CTL_FAULT_SENSOR));
+	CHECK(lp != NULL);
+	loop_destroy(lp);
+	hw_close(&fs.hw);
+	field_poly_free(&wmap);
+}
+
 static const struct test_case cases[] = {
+	{"the_field_cycle_never_allocates_even_losing_sensors",
+	 test_the_field_cycle_never_allocates_even_losing_sensors},
 	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},
 	{"thread_levitates_lands_and_stops", test_thread_levitates_lands_and_stops},
 	{"bad_loop_rates_are_refused", test_bad_loop_rates_are_refused},

@@ -111,3 +111,35 @@ void test_load_sim(struct sim_config *sim)
 		die("sim parameters", err);
 	sim->plant = SIM_PLANT_PAPER;
 }
+
+static int fault_read(struct hw *hw, struct hw_sample *out)
+{
+	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
+	int rc = hw_read(&f->sim->hw, out);
+
+	out->gap_valid_mask &= ~f->hide_mask;
+	return f->fail_reads ? MAGLEV_EIO : rc;
+}
+
+static int fault_write(struct hw *hw, const struct hw_command *cmd)
+{
+	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
+
+	return hw_write(&f->sim->hw, cmd);
+}
+
+static void fault_stop(struct hw *hw)
+{
+	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
+
+	hw_safe_stop(&f->sim->hw);
+}
+
+static const struct hw_ops fault_ops = {"fault", fault_read, fault_write, fault_stop, fault_stop};
+
+void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_a[])
+{
+	memset(f, 0, sizeof(*f));
+	f->sim = sim;
+	hw_init(&f->hw, &fault_ops, sim->rig->n_coils, limit_a);
+}

@@ -59,4 +59,14 @@ void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz);
 struct sim_config;
 void test_load_sim(struct sim_config *sim);
 
+/* A backend wrapped around the simulated rig that can fail reads and hide sensors. */
+#include "maglev/hw_sim.h"
+struct hw_fault {
+	struct hw hw;
+	struct hw_sim *sim;
+	bool fail_reads;
+	uint32_t hide_mask; /* readings reported invalid */
+};
+void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_a[]);
+
 #endif
