@@ -19,6 +19,7 @@ controller:
                                  # (longer lets the unstable tilt throw the paper plant off)
   landing_press_m: 5.0e-5        # landing reference ends this far into the pads
   landed_dwell_s: 0.1
+  touchdown_speed_max_m_s: 0.005 # landings must reach the pads slower (checked at start)
   max_error_trans_m: 5.0e-4      # tracking error beyond this latches a fault
   max_error_rot_rad: 0.01
   integral_limit_trans_m_s2: 3.0

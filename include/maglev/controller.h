@@ -37,6 +37,7 @@ struct ctl_config {
 	double lost_ramp_s;        /* no reading at all: the currents ramp out over this */
 	double landing_press_m;   /* the landing reference ends this far into the pads */
 	double landed_dwell_s;
+	double touchdown_speed_max_m_s; /* the landing reference reaches the pads slower */
 	double max_error_trans_m, max_error_rot_rad; /* beyond: tracking fault */
 	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2;
 	/* per axis, overriding the derived gains when > 0 */
@@ -114,6 +115,11 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
  * present pose. The controller evaluates it every cycle (a few us); it must be the
  * controller's own (not shared with another thread). Start-up only. */
 void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap);
+
+/* The largest speed at which a landing reference with limits lim reaches the pads, from
+ * any height up to z_top_m. Start-up only. */
+double ctl_landing_contact_speed(const struct controller *c, const struct traj_limits *lim,
+				 double z_top_m);
 
 /* One cycle at time t_s: take the command, update mode and reference, compute the coil
  * currents into out. backend_ok: the last read and write succeeded. RT: every cycle. */

@@ -87,9 +87,44 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	c->lost_landing_lim = c->landing_lim;
 	c->lost_landing_lim.speed[AX_Z] = cfg->landing_lost_speed_m_s;
 	c->landed_z_m = model_landed_z_m(rig);
+	/* The landing reference must reach the pads slower than the touchdown limit, from any
+	 * height it can start at (the nearer, the faster it arrives: shorter moves are not
+	 * slower in proportion), for both kinds of landing. Start-up only. */
+	for (int kind = 0; kind < 2; kind++) {
+		const struct traj_limits *lim = kind ? &c->lost_landing_lim : &c->landing_lim;
+		double v_contact = ctl_landing_contact_speed(c, lim, cfg->workspace_trans_m);
+		if (!(v_contact <= cfg->touchdown_speed_max_m_s))
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "controller/%s: the landing reaches the pads at up to "
+					   "%.3g m/s, above touchdown_speed_max_m_s (%.3g m/s)",
+					   kind ? "landing_lost_speed_m_s" : "landing_speed_m_s",
+					   v_contact, cfg->touchdown_speed_max_m_s);
+	}
 	c->mode = CTL_IDLE;
 	traj_hold(&c->traj, 0.0, c->goal);
 	return 0;
+}
+
+double ctl_landing_contact_speed(const struct controller *c, const struct traj_limits *lim,
+				 double z_top_m)
+{
+	double worst = 0.0, target[AX_COUNT] = {0}, zero[AX_COUNT] = {0};
+
+	target[AX_Z] = c->landed_z_m - c->cfg.landing_press_m;
+	for (int h = 1; h <= 40; h++) {
+		double start[AX_COUNT] = {0}, p[AX_COUNT], v[AX_COUNT], a[AX_COUNT];
+		struct traj tr;
+		start[AX_Z] = c->landed_z_m + (z_top_m - c->landed_z_m) * h / 40.0;
+		traj_start(&tr, 0.0, start, zero, zero, target, lim);
+		for (int k = 0; k <= 4000; k++) { /* the first sample at or below the pads */
+			traj_sample(&tr, tr.duration_s * k / 4000.0, p, v, a);
+			if (p[AX_Z] <= c->landed_z_m) {
+				worst = fmax(worst, fabs(v[AX_Z]));
+				break;
+			}
+		}
+	}
+	return worst;
 }
 
 void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap)

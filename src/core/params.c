@@ -75,6 +75,7 @@ static const struct param_desc ctl_desc[] = {
 	CTL("lost_ramp_s", lost_ramp_s, 0.5, 0.01, 10, "s"),
 	CTL("landing_press_m", landing_press_m, 5e-5, 0, 1e-3, "m"),
 	CTL("landed_dwell_s", landed_dwell_s, 0.1, 0, 10, "s"),
+	CTL("touchdown_speed_max_m_s", touchdown_speed_max_m_s, 0.005, 1e-4, 0.05, "m/s"),
 	CTL("max_error_trans_m", max_error_trans_m, 5e-4, 1e-6, 1e-2, "m"),
 	CTL("max_error_rot_rad", max_error_rot_rad, 0.01, 1e-6, 0.2, "rad"),
 	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),

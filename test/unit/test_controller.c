@@ -549,7 +549,34 @@ TEST(paper_plant_every_sensor_lost_stays_on_the_pads)
 	bench_close();
 }
 
+/* Every landing reference reaches the pads below the touchdown limit, from any height;
+ * a configuration that would not is refused at start-up. */
+TEST(landing_references_reach_the_pads_below_the_touchdown_limit)
+{
+	static struct controller c;
+	struct ctl_config ctl;
+	double rate;
+	char err[256];
+
+	test_load_rig(&B.rig);
+	test_load_ctl(&ctl, &rate);
+	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == 0);
+	double v_normal = ctl_landing_contact_speed(&c, &c.landing_lim, ctl.workspace_trans_m);
+	double v_lost = ctl_landing_contact_speed(&c, &c.lost_landing_lim, ctl.workspace_trans_m);
+	printf("landing references reach the pads at up to %.3g m/s (normal), %.3g m/s (on a "
+	       "degraded pose); limit %.3g m/s\n",
+	       v_normal, v_lost, ctl.touchdown_speed_max_m_s);
+	CHECK(v_normal > 0.0 && v_normal <= ctl.touchdown_speed_max_m_s);
+	CHECK(v_lost > 0.0 && v_lost <= ctl.touchdown_speed_max_m_s);
+	ctl.touchdown_speed_max_m_s = 0.5 * v_lost;
+	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "touchdown_speed_max_m_s") != NULL);
+}
+
 static const struct test_case cases[] = {
+	{"landing_references_reach_the_pads_below_the_touchdown_limit",
+	 test_landing_references_reach_the_pads_below_the_touchdown_limit},
 	{"paper_plant_every_sensor_lost_stays_on_the_pads",
 	 test_paper_plant_every_sensor_lost_stays_on_the_pads},
 	{"gains_are_derived_or_overridden_per_axis", test_gains_are_derived_or_overridden_per_axis},
