@@ -53,6 +53,7 @@ rig:
     resolution_m: 2.0e-8         # quantisation step (20 nm)
     rate_hz: 10000               # sampling rate
     latency_s: 1.0e-4            # from sampling to the loop
+    silent_after_s: 1.0e-3       # a reading not renewed for this long is left out
   amplifier:                     # coil amplifiers: current sources
     bandwidth_hz: 2000           # current-loop bandwidth
     supply_v: 24.0               # bounds L di/dt + R i

@@ -72,8 +72,10 @@ struct hw_sim {
 	struct {
 		double t_s;
 		double gap_m[MAGLEV_MAX_SENSORS];
+		double sampled_s[MAGLEV_MAX_SENSORS]; /* when each value was really measured */
 		uint32_t valid_mask;
 	} ring[HW_SIM_RING];
+	uint32_t silent_mask;       /* sensors that have stopped (fault injection) */
 	int ring_head, ring_count;
 	double next_sample_s, sample_period_s;
 	uint64_t rng;
@@ -114,6 +116,11 @@ void hw_sim_currents(const struct hw_sim *sim, double current_a[]);
 
 /* Set the coils' currents and the amplifiers' setpoints at once (tests). */
 void hw_sim_set_currents(struct hw_sim *sim, const double current_a[]);
+
+/* Fault injection: the sensors in mask stop renewing their readings (they keep the last
+ * value, as a sensor whose frames no longer arrive); after rig/sensor/silent_after_s the
+ * backend reports them not fresh, so invalid. 0 restores them. */
+void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask);
 
 /* Place the simulated platform (tests). */
 void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT]);

@@ -71,6 +71,7 @@ struct rig_params {
 	double sensor_resolution_m; /* quantisation step of a reading (0: none) */
 	double sensor_rate_hz;      /* sampling rate of the gap sensors */
 	double sensor_latency_s;    /* from sampling to the reading reaching the loop */
+	double sensor_silent_after_s; /* a reading older than this is not fresh: excluded */
 	double amp_bandwidth_hz;    /* current loop of the coil amplifiers */
 	double amp_supply_v;        /* their supply: bounds L di/dt + R i */
 	double pad_stiffness_n_per_m, pad_damping_n_s_per_m, pad_friction;

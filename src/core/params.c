@@ -47,6 +47,7 @@ static const struct param_desc rig_desc[] = {
 	RIG("sensor/resolution_m", sensor_resolution_m, 0, 1e-4, "m"),
 	RIG("sensor/rate_hz", sensor_rate_hz, 10, 1e6, "Hz"),
 	RIG("sensor/latency_s", sensor_latency_s, 0, 0.01, "s"),
+	RIG("sensor/silent_after_s", sensor_silent_after_s, 1e-4, 0.1, "s"),
 	RIG("amplifier/bandwidth_hz", amp_bandwidth_hz, 1, 1e6, "Hz"),
 	RIG("amplifier/supply_v", amp_supply_v, 0.1, 1000, "V"),
 	RIG("pads/stiffness_n_per_m", pad_stiffness_n_per_m, 1, 1e8, "N/m"),

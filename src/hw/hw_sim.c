@@ -130,6 +130,16 @@ static void sim_sample(struct hw_sim *s, double t_s)
 	s->ring[i].t_s = t_s;
 	s->ring[i].valid_mask = 0;
 	for (int k = 0; k < s->rig->n_sensors; k++) {
+		if ((s->silent_mask & (1u << k)) && s->ring_count > 0) {
+			/* silent: the last value stays, and so does its time */
+			const int prev = s->ring_head;
+			s->ring[i].gap_m[k] = s->ring[prev].gap_m[k];
+			s->ring[i].sampled_s[k] = s->ring[prev].sampled_s[k];
+			if (s->ring[prev].valid_mask & (1u << k))
+				s->ring[i].valid_mask |= 1u << k;
+			continue;
+		}
+		s->ring[i].sampled_s[k] = t_s;
 		double g = rig_sensor_gap_rot_m(&s->rig->sensor[k], s->q, R);
 		if (s->noise_m > 0.0)
 			g += s->noise_m * sim_gauss(s);
@@ -157,6 +167,11 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	out->t_s = s->ring[i].t_s;
 	out->n_sensors = s->rig->n_sensors;
 	out->gap_valid_mask = s->ring[i].valid_mask;
+	/* a reading not renewed for silent_after_s is not fresh: the backend's timeout */
+	for (int k = 0; k < s->rig->n_sensors; k++)
+		if (s->ring[i].t_s - s->ring[i].sampled_s[k] >
+		    s->rig->params.sensor_silent_after_s + 1e-12)
+			out->gap_valid_mask &= ~(1u << k);
 	memcpy(out->gap_m, s->ring[i].gap_m, sizeof(double) * (size_t)s->rig->n_sensors);
 	out->n_coils = s->rig->n_coils;
 	memcpy(out->current_a, s->current_a, sizeof(double) * (size_t)s->rig->n_coils);
@@ -377,6 +392,11 @@ void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUN
 {
 	memcpy(q, sim->q, sizeof(sim->q));
 	memcpy(v, sim->v, sizeof(sim->v));
+}
+
+void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
+{
+	sim->silent_mask = mask;
 }
 
 void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT])

@@ -308,7 +308,7 @@ TEST(losing_the_pose_lands_on_what_is_left)
  * (the readings left, the model for the rest) lands the platform, touchdown under the
  * 5 mm/s limit, no current over its limit. Returns the touchdown speed and tilt. */
 static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double *v_touch,
-					    double *tilt)
+					    double *tilt, bool silent)
 {
 	double q[AX_COUNT], v[AX_COUNT], land_z;
 	bool touched = false;
@@ -320,7 +320,10 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 	goal(g);
 	run_s(0.5);
 	CHECK(B.snap.mode == CTL_HOLD);
-	B.fault.hide_mask = mask;
+	if (silent)
+		hw_sim_set_silent(&B.sim, mask); /* they stop renewing: the backend times them out */
+	else
+		B.fault.hide_mask = mask;       /* reported invalid at once */
 	*v_touch = 0.0;
 	*tilt = 0.0;
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
@@ -336,7 +339,8 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 		/* what the controller sent, before hw_write() would clamp it */
 		for (int j = 0; j < B.rig.n_coils; j++)
 			CHECK(fabs(B.snap.current_a[j]) <= B.lin.limit_a[j]);
-		if (mask != 0xFF && k < lround(0.01 * B.rate_hz) && B.snap.mode == CTL_LANDING)
+		if (mask != 0xFF && k < lround(0.01 * B.rate_hz) && B.snap.mode == CTL_LANDING &&
+		    !silent)
 			CHECK(B.snap.est_degraded); /* landing on what is left, not ramping out */
 	}
 	CHECK(touched);
@@ -356,7 +360,7 @@ TEST(field_plant_three_vertical_sensors_lost_lands_gently)
 	 * by a few mrad before the pads take the platform */
 	for (int k = 0; k < 2; k++) {
 		double z = k ? 1e-3 : 0.0;
-		lose_sensors_on_the_field_plant(0x07, z, &v_touch, &tilt);
+		lose_sensors_on_the_field_plant(0x07, z, &v_touch, &tilt, false);
 		printf("three vertical sensors lost %.0f mm up: touchdown %.3g m/s, largest tilt "
 		       "%.3g rad\n",
 		       z * 1e3, v_touch, tilt);
@@ -373,7 +377,7 @@ TEST(field_plant_every_sensor_lost_ends_on_the_pads)
 {
 	for (int k = 0; k < 2; k++) {
 		double v_touch, tilt, z = k ? 1e-3 : 0.0;
-		lose_sensors_on_the_field_plant(0xFF, z, &v_touch, &tilt);
+		lose_sensors_on_the_field_plant(0xFF, z, &v_touch, &tilt, false);
 		printf("every sensor lost %.0f mm up: touchdown %.3g m/s, largest tilt %.3g rad\n",
 		       z * 1e3, v_touch, tilt);
 	}
@@ -574,7 +578,39 @@ TEST(landing_references_reach_the_pads_below_the_touchdown_limit)
 	CHECK(strstr(err, "touchdown_speed_max_m_s") != NULL);
 }
 
+/* Sensors that go silent (their readings stop being renewed) are timed out by the backend
+ * after rig/sensor/silent_after_s and left out: one is tolerated, three vertical ones
+ * land the field plant on the degraded estimate. */
+TEST(silent_sensors_are_detected_and_left_out)
+{
+	double v_touch, tilt;
+
+	bench_open(1.0, 1.0);
+	levitate();
+	hw_sim_set_silent(&B.sim, 0x10); /* one of the two X sensors */
+	double g[AX_COUNT] = {0.3e-3, 0, 0, 0, 0, 0};
+	goal(g);
+	run_s(0.005);
+	CHECK(B.snap.est_used_mask == 0xEF); /* out after 1 ms */
+	run_s(1.0);
+	CHECK(B.snap.mode == CTL_HOLD);
+	CHECK(B.snap.faults == 0);
+	CHECK(B.snap.est_used_mask == 0xEF);
+	CHECK_NEAR(truth(AX_X), 0.3e-3, 5e-6);
+	hw_sim_set_silent(&B.sim, 0); /* it speaks again: used again */
+	run_s(0.01);
+	CHECK(B.snap.est_used_mask == 0xFF);
+	bench_close();
+
+	lose_sensors_on_the_field_plant(0x07, 0.0, &v_touch, &tilt, true);
+	printf("three vertical sensors silent: touchdown %.3g m/s, largest tilt %.3g rad\n",
+	       v_touch, tilt);
+	CHECK(v_touch < 5e-3);
+	CHECK(tilt < 0.02);
+}
+
 static const struct test_case cases[] = {
+	{"silent_sensors_are_detected_and_left_out", test_silent_sensors_are_detected_and_left_out},
 	{"landing_references_reach_the_pads_below_the_touchdown_limit",
 	 test_landing_references_reach_the_pads_below_the_touchdown_limit},
 	{"paper_plant_every_sensor_lost_stays_on_the_pads",
