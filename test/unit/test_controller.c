@@ -485,6 +485,16 @@ TEST(holds_and_moves_the_field_plant)
 	bench_close();
 }
 
+/* The package's rig, its paper model and controller configuration, for ctl_init() alone. */
+static void load_for_init(struct ctl_config *ctl, double *rate)
+{
+	char err[256];
+
+	test_load_rig(&B.rig);
+	test_load_ctl(ctl, rate);
+	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+}
+
 /* The gains come from the bandwidths (a triple pole) unless a parameter overrides them. */
 TEST(gains_are_derived_or_overridden_per_axis)
 {
@@ -493,9 +503,7 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	double rate;
 	char err[256];
 
-	test_load_rig(&B.rig);
-	test_load_ctl(&ctl, &rate);
-	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	load_for_init(&ctl, &rate);
 	ctl.kp_override[AX_Z] = 12345.0;
 	ctl.kd_override[AX_THETA] = 77.0;
 	ctl.ki_override[AX_PSI] = 9.0e5;
@@ -562,9 +570,7 @@ TEST(landing_references_reach_the_pads_below_the_touchdown_limit)
 	double rate;
 	char err[256];
 
-	test_load_rig(&B.rig);
-	test_load_ctl(&ctl, &rate);
-	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	load_for_init(&ctl, &rate);
 	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == 0);
 	double v_normal = ctl_landing_contact_speed(&c, &c.landing_lim, ctl.workspace_trans_m);
 	double v_lost = ctl_landing_contact_speed(&c, &c.lost_landing_lim, ctl.workspace_trans_m);
