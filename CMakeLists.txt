@@ -61,6 +61,7 @@ add_library(maglev_core STATIC
   src/core/field_table.c
   src/core/field_poly.c
   src/core/freevib.c
+  src/core/can_proto.c
   src/hw/hw.c
   src/hw/hw_sim.c)
 target_include_directories(maglev_core PUBLIC include)
@@ -85,6 +86,7 @@ function(maglev_program name)
   set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
 endfunction()
 maglev_program(maglev_model src/tools/maglev_model.c src/tools/model_figures.c)
+maglev_program(maglev_can_dbc src/tools/maglev_can_dbc.c)
 maglev_program(maglev_bench_cycle bench/bench_cycle.c bench/bench_common.c)
 maglev_program(maglev_bench_plant bench/bench_plant.c bench/bench_common.c)
 maglev_program(maglev_bench_control bench/bench_control.c bench/bench_common.c)
@@ -97,7 +99,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc can_proto)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
@@ -133,6 +135,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND maglev_model ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(tools.maglev_model_reports_the_paper_and_field_models PROPERTIES
     PASS_REGULAR_EXPRESSION "field model +-?[0-9.]+e-0[5-9]" TIMEOUT 300)
+  # the DBC file and the message reference are what the CAN message table gives
+  add_test(NAME can.dbc_file_matches_the_message_table
+    COMMAND maglev_can_dbc dbc --check ${CMAKE_CURRENT_SOURCE_DIR}/config/maglev.dbc)
+  add_test(NAME can.message_reference_matches_the_message_table
+    COMMAND maglev_can_dbc markdown --check ${CMAKE_CURRENT_SOURCE_DIR}/docs/can-messages.md)
   # the cycle's objects call no allocator, lock or blocking I/O (by their symbols)
   add_test(NAME rt.cycle_objects_call_no_allocator_lock_or_io
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_cycle_symbols.sh

@@ -1,0 +1,141 @@
+/* can_proto.h - the rig's CAN protocol: one message table from which the codec, the DBC
+ * file (maglev_can_dbc, config/maglev.dbc) and docs/can-protocol.md derive (issue 5, first
+ * part: the table and the codec).
+ *
+ * Every signal is little-endian ("Intel", DBC @1+ / @1-), physical = raw * scale; signed
+ * signals are two's complement. A message is a group of frames with consecutive ids; each
+ * frame carries items_per_frame items (coils or sensors: item i of frame f is number
+ * f * items_per_frame + i) and frame-level signals (counters, flags). The codec is pure
+ * functions over struct can_raw (no socket, no Linux header): the SocketCAN backend and the
+ * rig emulator wrap it. A frame that is not exactly as the table says (unknown id, wrong
+ * length, a counter that does not follow, a value outside its signal's range) is rejected
+ * with a code, counted, and changes nothing.
+ */
+#ifndef MAGLEV_CAN_PROTO_H
+#define MAGLEV_CAN_PROTO_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "maglev/common.h"
+
+#define CAN_MAX_DATA 64
+#define CAN_GAPS 8
+#define CAN_COILS 14 /* the rig's: the layout has room for 16 setpoints, 14 statuses */
+
+struct can_raw {
+	uint32_t id;   /* 11-bit standard id */
+	uint8_t len;   /* data bytes */
+	uint8_t data[CAN_MAX_DATA];
+};
+
+struct can_signal {
+	const char *name;   /* with item >= 0: "<item_name>_<n>_<name>" in the DBC */
+	int8_t item;        /* index of the item within the frame, -1: of the frame */
+	uint16_t start_bit;
+	uint8_t bits;
+	uint8_t is_signed;
+	double scale;
+	double min, max;    /* physical range; outside it a received frame is rejected */
+	const char *unit;
+};
+
+enum can_sender { CAN_FROM_HOST = 0, CAN_FROM_RIG = 1 };
+
+struct can_message {
+	const char *name;
+	uint32_t id;          /* of the first frame */
+	uint8_t n_frames;
+	uint8_t len;          /* data bytes of each frame */
+	uint8_t fd;           /* 1: a CAN FD frame */
+	uint8_t sender;       /* enum can_sender */
+	uint8_t items_per_frame, n_items;
+	const char *item_name;
+	double per_cycle;     /* groups per loop cycle (0: at rate_hz) */
+	double rate_hz;
+	const struct can_signal *signals;
+	int n_signals;
+	const char *comment;
+};
+
+enum can_msg_index {
+	CANM_SYNC = 0,
+	CANM_SETPOINT,
+	CANM_GAP,
+	CANM_AMP_STATUS,
+	CANM_HOST_HB,
+	CANM_AMP_HB,
+	CANM_COUNT
+};
+
+extern const struct can_message can_messages[CANM_COUNT];
+
+enum can_error {
+	CAN_OK = 0,
+	CAN_E_UNKNOWN_ID = 1,
+	CAN_E_LENGTH = 2,
+	CAN_E_COUNTER = 3,
+	CAN_E_RANGE = 4,
+	CAN_E_COUNT
+};
+const char *can_error_name(int code);
+
+/* Raw bits, little-endian order (bit b is bit b % 8 of byte b / 8). RT-safe. */
+uint64_t can_get_bits(const uint8_t *data, int start_bit, int bits);
+void can_put_bits(uint8_t *data, int start_bit, int bits, uint64_t value);
+
+/* A signal's physical value in a frame, and the raw value for a physical one (rounded,
+ * clamped to the signal's range and raw width; NaN gives 0). RT-safe. */
+double can_signal_get(const struct can_signal *s, const uint8_t *data);
+void can_signal_put(const struct can_signal *s, uint8_t *data, double value);
+
+/* The message of an id and its frame index; NULL when the id is not in the table. */
+const struct can_message *can_message_of(uint32_t id, int *frame);
+
+/* ---- host side --------------------------------------------------------------------- */
+
+void can_encode_sync(uint8_t counter, struct can_raw *out);
+/* The cycle's SETPOINT frames for n currents (out[0 .. n_frames-1]); returns the count. */
+int can_encode_setpoints(const double current_a[], int n, uint8_t counter, int enable,
+			 struct can_raw out[]);
+
+/* What the host has received from the rig, and what it rejected. */
+struct can_rx {
+	double gap_m[CAN_GAPS];
+	uint32_t gap_valid_mask;     /* as the sensors sent them, for gap_counter */
+	uint32_t gap_frame_mask;     /* GAP frames received for gap_counter */
+	uint8_t gap_counter;         /* the SYNC counter these gaps answer */
+	int gap_started;
+	double current_meas_a[MAGLEV_MAX_COILS];
+	double temperature_c[MAGLEV_MAX_COILS];
+	uint8_t amp_faults[MAGLEV_MAX_COILS];
+	uint8_t amp_hb_counter, amp_hb_state;
+	int amp_hb_started;
+	uint64_t amp_hb_count;
+	uint64_t accepted;
+	uint64_t rejected[CAN_E_COUNT]; /* by code */
+};
+
+/* Decode one frame from the rig into rx. Returns CAN_OK or the code it was rejected with
+ * (counted in rx->rejected; nothing else in rx changes). GAP frames: a counter other than
+ * gap_counter starts a new group when it is newer (within 127), is stale otherwise; an
+ * AMP_HB counter must be the last one + 1 (a rejected one resynchronises the next).
+ * RT-safe. */
+int can_decode_rx(const struct can_raw *f, struct can_rx *rx);
+
+/* ---- rig side (the emulator; tests) -------------------------------------------------- */
+
+int can_encode_gaps(const double gap_m[], uint32_t valid_mask, uint8_t counter,
+		    struct can_raw out[]);
+
+/* ---- bus load ---------------------------------------------------------------------------- */
+
+/* Bits on the bus of one classic data frame with a standard id and len data bytes, with
+ * worst-case bit stuffing and the 3-bit interframe space. */
+int can_frame_bits(int len);
+
+/* Fraction of a classic bus at bitrate_bps that the table's traffic takes with the loop
+ * exchanging frames at exchange_hz (worst-case stuffing). */
+double can_bus_load(double exchange_hz, double bitrate_bps);
+
+#endif

@@ -1,0 +1,169 @@
+/* maglev_can_dbc.c - the CAN protocol's DBC file and message reference, written from the
+ * one message table in the core (can_proto.c), so that candump, SavvyCAN or cantools can
+ * decode a capture and the documentation cannot drift from the code.
+ *
+ *   maglev_can_dbc dbc|markdown            print it
+ *   maglev_can_dbc dbc|markdown --check F  exit 1 (saying where) if F differs from it
+ *
+ * The package keeps the output as config/maglev.dbc and docs/can-messages.md; a CTest
+ * checks both.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "maglev/can_proto.h"
+
+struct out {
+	char *buf;
+	size_t len, cap;
+};
+
+static void put(struct out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void put(struct out *o, const char *fmt, ...)
+{
+	va_list ap;
+	for (;;) {
+		va_start(ap, fmt);
+		int n = vsnprintf(o->buf + o->len, o->cap - o->len, fmt, ap);
+		va_end(ap);
+		if (n < 0)
+			exit(2);
+		if (o->len + (size_t)n < o->cap) {
+			o->len += (size_t)n;
+			return;
+		}
+		o->cap = 2 * o->cap + (size_t)n + 1024;
+		o->buf = realloc(o->buf, o->cap);
+		if (!o->buf)
+			exit(2);
+	}
+}
+
+static void signal_name(const struct can_message *m, const struct can_signal *s, int frame,
+			char *name, size_t n)
+{
+	if (s->item >= 0)
+		snprintf(name, n, "%s_%d_%s", m->item_name, frame * m->items_per_frame + s->item,
+			 s->name);
+	else
+		snprintf(name, n, "%s", s->name);
+}
+
+/* an item beyond the rig's n_items is a spare: not in the DBC or the reference */
+static int spare(const struct can_message *m, const struct can_signal *s, int frame)
+{
+	return s->item >= 0 && frame * m->items_per_frame + s->item >= m->n_items;
+}
+
+static void dbc(struct out *o)
+{
+	put(o, "VERSION \"maglev_bench 1\"\n\nNS_ :\n\tCM_\n\nBS_:\n\nBU_: HOST RIG\n\n");
+	for (int k = 0; k < CANM_COUNT; k++) {
+		const struct can_message *m = &can_messages[k];
+		const char *tx = m->sender == CAN_FROM_HOST ? "HOST" : "RIG";
+		const char *rx = m->sender == CAN_FROM_HOST ? "RIG" : "HOST";
+		for (int f = 0; f < m->n_frames; f++) {
+			char mname[64], sname[96];
+			if (m->n_frames > 1)
+				snprintf(mname, sizeof(mname), "%s_%d", m->name, f);
+			else
+				snprintf(mname, sizeof(mname), "%s", m->name);
+			put(o, "BO_ %u %s: %u %s\n", (unsigned)(m->id + (uint32_t)f), mname, m->len, tx);
+			for (int i = 0; i < m->n_signals; i++) {
+				const struct can_signal *s = &m->signals[i];
+				if (spare(m, s, f))
+					continue;
+				signal_name(m, s, f, sname, sizeof(sname));
+				put(o, " SG_ %s : %u|%u@1%c (%.10g,0) [%.10g|%.10g] \"%s\" %s\n", sname,
+				    s->start_bit, s->bits, s->is_signed ? '-' : '+', s->scale, s->min,
+				    s->max, s->unit, rx);
+			}
+			put(o, "\n");
+		}
+	}
+	for (int k = 0; k < CANM_COUNT; k++) {
+		const struct can_message *m = &can_messages[k];
+		for (int f = 0; f < m->n_frames; f++)
+			put(o, "CM_ BO_ %u \"%s\";\n", (unsigned)(m->id + (uint32_t)f), m->comment);
+	}
+}
+
+static void markdown(struct out *o)
+{
+	put(o, "# CAN messages (generated)\n\n"
+	       "Written by `maglev_can_dbc markdown` from the message table in "
+	       "`src/core/can_proto.c`;\n"
+	       "a CTest checks that this file is up to date. The protocol around it: "
+	       "[can-protocol.md](can-protocol.md).\n"
+	       "Signals are little-endian (Intel); physical = raw x scale; signed ones are two's "
+	       "complement.\n\n");
+	for (int k = 0; k < CANM_COUNT; k++) {
+		const struct can_message *m = &can_messages[k];
+		put(o, "## %s: 0x%03X", m->name, (unsigned)m->id);
+		if (m->n_frames > 1)
+			put(o, "-0x%03X (%d frames)", (unsigned)(m->id + m->n_frames - 1),
+			    m->n_frames);
+		put(o, ", %d bytes, from the %s\n\n%s", m->len,
+		    m->sender == CAN_FROM_HOST ? "host" : "rig", m->comment);
+		if (m->per_cycle > 0)
+			put(o, " (%g per exchange).", m->per_cycle);
+		else
+			put(o, " (%g Hz).", m->rate_hz);
+		if (m->items_per_frame)
+			put(o, " Frame f carries %s f * %d + i.", m->item_name, m->items_per_frame);
+		put(o, "\n\n| signal | start bit | bits | signed | scale | range | unit |\n"
+		       "|---|---|---|---|---|---|---|\n");
+		for (int i = 0; i < m->n_signals; i++) {
+			const struct can_signal *s = &m->signals[i];
+			char name[96];
+			if (s->item >= 0)
+				snprintf(name, sizeof(name), "%s i = %d: %s", m->item_name, s->item,
+					 s->name);
+			else
+				snprintf(name, sizeof(name), "%s", s->name);
+			put(o, "| %s | %u | %u | %s | %.10g | %.10g .. %.10g | %s |\n", name,
+			    s->start_bit, s->bits, s->is_signed ? "yes" : "no", s->scale, s->min,
+			    s->max, s->unit);
+		}
+		put(o, "\n");
+	}
+}
+
+int main(int argc, char **argv)
+{
+	struct out o = {malloc(4096), 0, 4096};
+
+	if (!o.buf || argc < 2 || (strcmp(argv[1], "dbc") && strcmp(argv[1], "markdown"))) {
+		fprintf(stderr, "usage: maglev_can_dbc dbc|markdown [--check FILE]\n");
+		return 2;
+	}
+	if (!strcmp(argv[1], "dbc"))
+		dbc(&o);
+	else
+		markdown(&o);
+	if (argc == 4 && !strcmp(argv[2], "--check")) {
+		FILE *f = fopen(argv[3], "rb");
+		if (!f) {
+			fprintf(stderr, "maglev_can_dbc: cannot read %s\n", argv[3]);
+			return 1;
+		}
+		char *b = malloc(o.len + 2);
+		size_t n = b ? fread(b, 1, o.len + 1, f) : 0;
+		fclose(f);
+		int same = b && n == o.len && !memcmp(b, o.buf, o.len);
+		free(b);
+		if (!same) {
+			fprintf(stderr, "maglev_can_dbc: %s is not what the message table gives; "
+					"regenerate it with: maglev_can_dbc %s > %s\n",
+				argv[3], argv[1], argv[3]);
+			return 1;
+		}
+		printf("%s matches the message table\n", argv[3]);
+	} else {
+		fwrite(o.buf, 1, o.len, stdout);
+	}
+	free(o.buf);
+	return 0;
+}

@@ -1,0 +1,196 @@
+/* test_can_proto.c - the CAN protocol's table and codec: bit order, scaling and clamping,
+ * round trips, every kind of rejection (counted, nothing changed), and the bus load. */
+#include <string.h>
+
+#include "maglev/can_proto.h"
+#include "testlib.h"
+
+TEST(bits_are_little_endian_and_signed_values_sign_extend)
+{
+	uint8_t d[8] = {0};
+	const struct can_signal s12 = {"x", 0, 12, 12, 1, 1e-3, -2.048, 2.047, "A"};
+
+	can_put_bits(d, 4, 12, 0xABC);
+	CHECK(d[0] == 0xC0 && d[1] == 0xAB);
+	CHECK(can_get_bits(d, 4, 12) == 0xABC);
+	memset(d, 0, sizeof(d));
+	can_signal_put(&s12, d, -1.5);
+	CHECK_NEAR(can_signal_get(&s12, d), -1.5, 1e-12);
+	can_signal_put(&s12, d, 5.0); /* beyond the range: clamped, never wrapped */
+	CHECK_NEAR(can_signal_get(&s12, d), 2.047, 1e-12);
+	can_signal_put(&s12, d, NAN);
+	CHECK_NEAR(can_signal_get(&s12, d), 0.0, 0.0);
+	/* neighbours are untouched */
+	CHECK(can_get_bits(d, 0, 12) == 0 && can_get_bits(d, 24, 40) == 0);
+}
+
+TEST(the_table_is_consistent)
+{
+	for (int m = 0; m < CANM_COUNT; m++) {
+		const struct can_message *msg = &can_messages[m];
+		uint8_t used[CAN_MAX_DATA * 8] = {0};
+		for (int k = 0; k < msg->n_signals; k++) {
+			const struct can_signal *s = &msg->signals[k];
+			CHECK(s->start_bit + s->bits <= 8 * msg->len); /* inside the frame */
+			for (int b = s->start_bit; b < s->start_bit + s->bits; b++) {
+				CHECK(!used[b]); /* no two signals share a bit */
+				used[b] = 1;
+			}
+			CHECK(s->item < msg->items_per_frame);
+			/* the range fits the raw width */
+			double lo = s->is_signed ? -ldexp(1.0, s->bits - 1) : 0.0;
+			double hi = s->is_signed ? ldexp(1.0, s->bits - 1) - 1 : ldexp(1.0, s->bits) - 1;
+			CHECK(s->min >= lo * s->scale - 1e-12 && s->max <= hi * s->scale + 1e-12);
+		}
+		CHECK(msg->n_items <= msg->n_frames * msg->items_per_frame);
+		for (int o = m + 1; o < CANM_COUNT; o++) /* id ranges do not overlap */
+			CHECK(msg->id + msg->n_frames <= can_messages[o].id ||
+			      can_messages[o].id + can_messages[o].n_frames <= msg->id);
+	}
+}
+
+TEST(setpoints_round_trip_within_one_step)
+{
+	double i[MAGLEV_MAX_COILS];
+	struct can_raw f[8];
+	const struct can_message *m = &can_messages[CANM_SETPOINT];
+
+	for (int j = 0; j < MAGLEV_MAX_COILS; j++)
+		i[j] = 1.9 * sin(1.3 * j + 0.2);
+	/* more than the rig's 14 are cut at 14: the last frame's two spare items stay 0 */
+	CHECK(can_encode_setpoints(i, MAGLEV_MAX_COILS, 42, 1, f) == 4);
+	for (int fr = 0; fr < 4; fr++) {
+		CHECK(f[fr].id == 0x100u + (uint32_t)fr && f[fr].len == 8);
+		CHECK_NEAR(can_signal_get(&m->signals[4], f[fr].data), 42, 0);
+		CHECK_NEAR(can_signal_get(&m->signals[5], f[fr].data), 1, 0);
+		for (int k = 0; k < 4; k++) {
+			int j = 4 * fr + k;
+			double got = can_signal_get(&m->signals[k], f[fr].data);
+			CHECK_NEAR(got, j < CAN_COILS ? i[j] : 0.0, 0.5e-3 + 1e-12);
+		}
+	}
+}
+
+TEST(gaps_round_trip_and_make_one_group)
+{
+	double g[CAN_GAPS];
+	struct can_raw f[4];
+	struct can_rx rx;
+
+	memset(&rx, 0, sizeof(rx));
+	for (int k = 0; k < CAN_GAPS; k++)
+		g[k] = 0.002 + 1.234567e-6 * k;
+	CHECK(can_encode_gaps(g, 0xB7, 9, f) == 4);
+	for (int fr = 0; fr < 4; fr++)
+		CHECK(can_decode_rx(&f[fr], &rx) == CAN_OK);
+	CHECK(rx.gap_counter == 9 && rx.gap_frame_mask == 0xF);
+	CHECK(rx.gap_valid_mask == 0xB7);
+	for (int k = 0; k < CAN_GAPS; k++)
+		CHECK_NEAR(rx.gap_m[k], g[k], 0.5e-9 + 1e-15); /* 1 nm steps */
+	/* the next exchange starts a new group */
+	CHECK(can_encode_gaps(g, 0xFF, 10, f) == 4);
+	CHECK(can_decode_rx(&f[1], &rx) == CAN_OK);
+	CHECK(rx.gap_counter == 10 && rx.gap_frame_mask == 0x2);
+	CHECK(rx.accepted == 5);
+}
+
+TEST(malformed_frames_are_rejected_counted_and_change_nothing)
+{
+	double g[CAN_GAPS] = {0.002, 0.002, 0.002, 0.002, 0.002, 0.002, 0.002, 0.002};
+	struct can_raw f[4], bad;
+	struct can_rx rx, before;
+
+	memset(&rx, 0, sizeof(rx));
+	can_encode_gaps(g, 0xFF, 100, f);
+	CHECK(can_decode_rx(&f[0], &rx) == CAN_OK);
+	memcpy(&before, &rx, sizeof(rx));
+
+	bad = f[0];
+	bad.id = 0x555; /* unknown */
+	CHECK(can_decode_rx(&bad, &rx) == CAN_E_UNKNOWN_ID);
+	bad = f[0];
+	bad.id = 0x100; /* a host frame coming from the rig */
+	CHECK(can_decode_rx(&bad, &rx) == CAN_E_UNKNOWN_ID);
+	bad = f[0];
+	bad.len = 7;
+	CHECK(can_decode_rx(&bad, &rx) == CAN_E_LENGTH);
+	can_encode_gaps(g, 0xFF, 99, f); /* an older exchange */
+	CHECK(can_decode_rx(&f[1], &rx) == CAN_E_COUNTER);
+	bad = f[0];
+	can_put_bits(bad.data, 0, 24, 0xFFFFFF); /* 16.7 mm: beyond the 10 mm range */
+	CHECK(can_decode_rx(&bad, &rx) == CAN_E_RANGE);
+
+	CHECK(rx.rejected[CAN_E_UNKNOWN_ID] == 2 && rx.rejected[CAN_E_LENGTH] == 1 &&
+	      rx.rejected[CAN_E_COUNTER] == 1 && rx.rejected[CAN_E_RANGE] == 1);
+	/* apart from the counts, rx is as it was */
+	memcpy(before.rejected, rx.rejected, sizeof(rx.rejected));
+	CHECK(memcmp(&before, &rx, sizeof(rx)) == 0);
+}
+
+TEST(amplifier_heartbeats_must_follow_each_other)
+{
+	struct can_rx rx;
+	struct can_raw hb = {0x701, 2, {0}};
+
+	memset(&rx, 0, sizeof(rx));
+	for (int c = 250; c < 260; c++) { /* through the wrap at 255 */
+		hb.data[0] = (uint8_t)c;
+		hb.data[1] = 1;
+		CHECK(can_decode_rx(&hb, &rx) == CAN_OK);
+	}
+	CHECK(rx.amp_hb_count == 10 && rx.amp_hb_state == 1);
+	hb.data[0] = 10; /* 4 skipped: rejected, and the next one follows it again */
+	CHECK(can_decode_rx(&hb, &rx) == CAN_E_COUNTER);
+	CHECK(rx.amp_hb_count == 10);
+	hb.data[0] = 11;
+	CHECK(can_decode_rx(&hb, &rx) == CAN_OK);
+	CHECK(rx.amp_hb_count == 11);
+}
+
+TEST(amplifier_status_decodes_current_temperature_and_faults)
+{
+	const struct can_message *m = &can_messages[CANM_AMP_STATUS];
+	struct can_raw f = {0x203, 8, {0}};
+	struct can_rx rx;
+
+	memset(&rx, 0, sizeof(rx));
+	can_signal_put(&m->signals[0], f.data, -1.2345);
+	can_signal_put(&m->signals[1], f.data, 41.5);
+	can_signal_put(&m->signals[2], f.data, 2);
+	can_signal_put(&m->signals[3], f.data, 0.5);
+	CHECK(can_decode_rx(&f, &rx) == CAN_OK);
+	CHECK_NEAR(rx.current_meas_a[6], -1.2345, 0.5e-4);
+	CHECK_NEAR(rx.temperature_c[6], 41.5, 0);
+	CHECK(rx.amp_faults[6] == 2);
+	CHECK_NEAR(rx.current_meas_a[7], 0.5, 0.5e-4);
+}
+
+/* docs/can-protocol.md's figures: worst-case stuffed frames, 1 Mbit/s classic CAN */
+TEST(bus_load_of_the_classic_layout)
+{
+	CHECK(can_frame_bits(8) == 135);
+	CHECK(can_frame_bits(1) == 65);
+	CHECK(can_frame_bits(2) == 75);
+	double l500 = can_bus_load(500.0, 1e6), l1k = can_bus_load(1000.0, 1e6);
+	printf("classic CAN at 1 Mbit/s: %.1f %% at a 500 Hz exchange, %.1f %% at 1 kHz\n",
+	       100 * l500, 100 * l1k);
+	CHECK(l500 < 0.70); /* the bound */
+	CHECK(l1k > 1.0);   /* a 1 kHz exchange does not fit: CAN FD or a slower exchange */
+	CHECK_NEAR(l500, (500.0 * (65 + 8 * 135) + 50.0 * 7 * 135 + 200.0 * 75) / 1e6, 1e-12);
+}
+
+static const struct test_case cases[] = {
+	{"bits_are_little_endian_and_signed_values_sign_extend",
+	 test_bits_are_little_endian_and_signed_values_sign_extend},
+	{"the_table_is_consistent", test_the_table_is_consistent},
+	{"setpoints_round_trip_within_one_step", test_setpoints_round_trip_within_one_step},
+	{"gaps_round_trip_and_make_one_group", test_gaps_round_trip_and_make_one_group},
+	{"malformed_frames_are_rejected_counted_and_change_nothing",
+	 test_malformed_frames_are_rejected_counted_and_change_nothing},
+	{"amplifier_heartbeats_must_follow_each_other",
+	 test_amplifier_heartbeats_must_follow_each_other},
+	{"amplifier_status_decodes_current_temperature_and_faults",
+	 test_amplifier_status_decodes_current_temperature_and_faults},
+	{"bus_load_of_the_classic_layout", test_bus_load_of_the_classic_layout},
+};
+TEST_MAIN(cases)
