@@ -7,9 +7,12 @@
  * frame carries items_per_frame items (coils or sensors: item i of frame f is number
  * f * items_per_frame + i) and frame-level signals (counters, flags). The codec is pure
  * functions over struct can_raw (no socket, no Linux header): the SocketCAN backend and the
- * rig emulator wrap it. A frame that is not exactly as the table says (unknown id, wrong
- * length, a counter that does not follow, a value outside its signal's range) is rejected
- * with a code, counted, and changes nothing.
+ * rig emulator wrap it. A frame with an unknown id, the wrong length, a counter that does
+ * not follow, or a value outside its signal's range is rejected with a code and counted,
+ * and changes no data (a heartbeat's resynchronisation point excepted, see
+ * can_decode_rx()); unused bits are not checked. The caller passes the id as received:
+ * extended-id, RTR and error frames, whose flag bits are part of a SocketCAN can_id, then
+ * match nothing and are rejected as unknown.
  */
 #ifndef MAGLEV_CAN_PROTO_H
 #define MAGLEV_CAN_PROTO_H
@@ -100,12 +103,19 @@ int can_encode_setpoints(const double current_a[], int n, uint8_t counter, int e
 			 struct can_raw out[]);
 
 /* What the host has received from the rig, and what it rejected. */
+#define CAN_GAP_WINDOW 2 /* GAP frames may answer the last SYNC or the two before it */
 struct can_rx {
-	double gap_m[CAN_GAPS];
+	uint8_t sync_counter;        /* the host sets it to the last SYNC it sent */
+	double gap_m[CAN_GAPS];      /* the group being received */
 	uint32_t gap_valid_mask;     /* as the sensors sent them, for gap_counter */
 	uint32_t gap_frame_mask;     /* GAP frames received for gap_counter */
 	uint8_t gap_counter;         /* the SYNC counter these gaps answer */
 	int gap_started;
+	/* the newest complete group: what the backend hands to the loop */
+	double gap_complete_m[CAN_GAPS];
+	uint32_t gap_complete_valid_mask;
+	uint8_t gap_complete_counter;
+	uint64_t gap_complete_count;
 	double current_meas_a[MAGLEV_MAX_COILS];
 	double temperature_c[MAGLEV_MAX_COILS];
 	uint8_t amp_faults[MAGLEV_MAX_COILS];
@@ -117,10 +127,13 @@ struct can_rx {
 };
 
 /* Decode one frame from the rig into rx. Returns CAN_OK or the code it was rejected with
- * (counted in rx->rejected; nothing else in rx changes). GAP frames: a counter other than
- * gap_counter starts a new group when it is newer (within 127), is stale otherwise; an
- * AMP_HB counter must be the last one + 1 (a rejected one resynchronises the next).
- * RT-safe. */
+ * (counted in rx->rejected; no data in rx changes). GAP frames must answer sync_counter or
+ * one of the CAN_GAP_WINDOW SYNCs before it (else bad counter); a newer counter than the
+ * group's starts a new group; a group with all its frames becomes the complete one. A
+ * gap whose valid bit is clear is not range-checked (a failed sensor may send anything)
+ * and its value is not taken. An AMP_HB counter must be the last one + 1; a rejected one
+ * still becomes the point the next must follow (so that one lost heartbeat costs one
+ * rejection, not all that follow). RT-safe. */
 int can_decode_rx(const struct can_raw *f, struct can_rx *rx);
 
 /* ---- rig side (the emulator; tests) -------------------------------------------------- */

@@ -164,7 +164,10 @@ static int encode_items(const struct can_message *m, const double *item_value,
 			if (s->item < 0)
 				v = !strcmp(s->name, "counter") ? counter : flag;
 			else if (item_flag && !strcmp(s->name, "valid"))
-				v = item < n ? (double)((*item_flag >> item) & 1u) : 0.0;
+				/* a value that had to be clamped is not a valid reading */
+				v = item < n && ((*item_flag >> item) & 1u) &&
+				    item_value[item] >= m->signals[s->item].min &&
+				    item_value[item] <= m->signals[s->item].max;
 			else
 				v = item < n ? item_value[item] : 0.0;
 			can_signal_put(s, out[f].data, v);
@@ -202,17 +205,24 @@ int can_decode_rx(const struct can_raw *f, struct can_rx *rx)
 		return reject(rx, CAN_E_UNKNOWN_ID);
 	if (f->len != m->len)
 		return reject(rx, CAN_E_LENGTH);
-	/* every signal within its range before anything is taken */
+	const int is_gap = m == &can_messages[CANM_GAP];
+	/* every signal within its range before anything is taken (a gap marked invalid may
+	 * carry anything: it is not taken) */
 	for (int k = 0; k < m->n_signals; k++) {
-		double v = can_signal_get(&m->signals[k], f->data);
-		if (!(v >= m->signals[k].min - 1e-12 && v <= m->signals[k].max + 1e-12))
+		const struct can_signal *sg = &m->signals[k];
+		if (is_gap && sg->item >= 0 && !strcmp(sg->name, "gap") &&
+		    can_signal_get(&m->signals[3 + sg->item], f->data) < 0.5)
+			continue;
+		double v = can_signal_get(sg, f->data);
+		if (!(v >= sg->min - 1e-12 && v <= sg->max + 1e-12))
 			return reject(rx, CAN_E_RANGE);
 	}
-	if (m == &can_messages[CANM_GAP]) {
+	if (is_gap) {
 		uint8_t c = (uint8_t)can_signal_get(&m->signals[2], f->data);
+		if ((uint8_t)(rx->sync_counter - c) > CAN_GAP_WINDOW)
+			return reject(rx, CAN_E_COUNTER); /* answers no recent SYNC */
 		if (rx->gap_started && c != rx->gap_counter) {
-			uint8_t ahead = (uint8_t)(c - rx->gap_counter);
-			if (ahead > 127)
+			if ((uint8_t)(c - rx->gap_counter) > 127)
 				return reject(rx, CAN_E_COUNTER); /* older than the group */
 			rx->gap_frame_mask = 0; /* a newer exchange starts */
 			rx->gap_valid_mask = 0;
@@ -221,13 +231,20 @@ int can_decode_rx(const struct can_raw *f, struct can_rx *rx)
 		rx->gap_counter = c;
 		for (int i = 0; i < m->items_per_frame; i++) {
 			int item = frame * m->items_per_frame + i;
-			rx->gap_m[item] = can_signal_get(&m->signals[i], f->data);
-			if (can_signal_get(&m->signals[3 + i], f->data) > 0.5)
+			if (can_signal_get(&m->signals[3 + i], f->data) > 0.5) {
+				rx->gap_m[item] = can_signal_get(&m->signals[i], f->data);
 				rx->gap_valid_mask |= 1u << item;
-			else
+			} else {
 				rx->gap_valid_mask &= ~(1u << item);
+			}
 		}
 		rx->gap_frame_mask |= 1u << frame;
+		if (rx->gap_frame_mask == (1u << m->n_frames) - 1) {
+			memcpy(rx->gap_complete_m, rx->gap_m, sizeof(rx->gap_complete_m));
+			rx->gap_complete_valid_mask = rx->gap_valid_mask;
+			rx->gap_complete_counter = c;
+			rx->gap_complete_count++;
+		}
 	} else if (m == &can_messages[CANM_AMP_STATUS]) {
 		for (int i = 0; i < m->items_per_frame; i++) {
 			int item = frame * m->items_per_frame + i;

@@ -152,17 +152,25 @@ int main(int argc, char **argv)
 		char *b = malloc(o.len + 2);
 		size_t n = b ? fread(b, 1, o.len + 1, f) : 0;
 		fclose(f);
-		int same = b && n == o.len && !memcmp(b, o.buf, o.len);
-		free(b);
-		if (!same) {
-			fprintf(stderr, "maglev_can_dbc: %s is not what the message table gives; "
+		if (!b || n != o.len || memcmp(b, o.buf, o.len)) {
+			/* the first line that differs */
+			size_t i = 0, line = 1;
+			while (b && i < n && i < o.len && b[i] == o.buf[i])
+				line += b[i++] == '\n';
+			fprintf(stderr, "maglev_can_dbc: %s differs from the message table at line %zu; "
 					"regenerate it with: maglev_can_dbc %s > %s\n",
-				argv[3], argv[1], argv[3]);
+				argv[3], line, argv[1], argv[3]);
+			free(b);
 			return 1;
 		}
+		free(b);
 		printf("%s matches the message table\n", argv[3]);
-	} else {
+	} else if (argc == 2) {
 		fwrite(o.buf, 1, o.len, stdout);
+	} else {
+		fprintf(stderr, "usage: maglev_can_dbc dbc|markdown [--check FILE]\n");
+		free(o.buf);
+		return 2;
 	}
 	free(o.buf);
 	return 0;

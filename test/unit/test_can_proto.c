@@ -37,6 +37,7 @@ TEST(the_table_is_consistent)
 				used[b] = 1;
 			}
 			CHECK(s->item < msg->items_per_frame);
+			CHECK(s->bits >= 1 && s->bits <= 63); /* what the bit access supports */
 			/* the range fits the raw width */
 			double lo = s->is_signed ? -ldexp(1.0, s->bits - 1) : 0.0;
 			double hi = s->is_signed ? ldexp(1.0, s->bits - 1) - 1 : ldexp(1.0, s->bits) - 1;
@@ -80,27 +81,41 @@ TEST(gaps_round_trip_and_make_one_group)
 	memset(&rx, 0, sizeof(rx));
 	for (int k = 0; k < CAN_GAPS; k++)
 		g[k] = 0.002 + 1.234567e-6 * k;
+	rx.sync_counter = 9; /* the host sent SYNC 9 */
 	CHECK(can_encode_gaps(g, 0xB7, 9, f) == 4);
 	for (int fr = 0; fr < 4; fr++)
 		CHECK(can_decode_rx(&f[fr], &rx) == CAN_OK);
 	CHECK(rx.gap_counter == 9 && rx.gap_frame_mask == 0xF);
-	CHECK(rx.gap_valid_mask == 0xB7);
+	CHECK(rx.gap_complete_count == 1 && rx.gap_complete_counter == 9);
+	CHECK(rx.gap_complete_valid_mask == 0xB7);
 	for (int k = 0; k < CAN_GAPS; k++)
-		CHECK_NEAR(rx.gap_m[k], g[k], 0.5e-9 + 1e-15); /* 1 nm steps */
-	/* the next exchange starts a new group */
+		if (0xB7 & (1u << k)) /* invalid ones are not taken */
+			CHECK_NEAR(rx.gap_complete_m[k], g[k], 0.5e-9 + 1e-15); /* 1 nm steps */
+	/* the next exchange starts a new group; the complete one stays until it completes */
+	rx.sync_counter = 10;
 	CHECK(can_encode_gaps(g, 0xFF, 10, f) == 4);
 	CHECK(can_decode_rx(&f[1], &rx) == CAN_OK);
 	CHECK(rx.gap_counter == 10 && rx.gap_frame_mask == 0x2);
+	CHECK(rx.gap_complete_counter == 9 && rx.gap_complete_count == 1);
 	CHECK(rx.accepted == 5);
+	/* a sensor's reading beyond the range goes out invalid, and is not taken */
+	double g2[CAN_GAPS];
+	memcpy(g2, g, sizeof(g2));
+	g2[0] = 0.02;
+	rx.sync_counter = 11;
+	can_encode_gaps(g2, 0xFF, 11, f);
+	CHECK(can_decode_rx(&f[0], &rx) == CAN_OK);
+	CHECK(!(rx.gap_valid_mask & 1u) && (rx.gap_valid_mask & 2u));
 }
 
 TEST(malformed_frames_are_rejected_counted_and_change_nothing)
 {
 	double g[CAN_GAPS] = {0.002, 0.002, 0.002, 0.002, 0.002, 0.002, 0.002, 0.002};
-	struct can_raw f[4], bad;
+	struct can_raw f[4], old[4], bad;
 	struct can_rx rx, before;
 
 	memset(&rx, 0, sizeof(rx));
+	rx.sync_counter = 100;
 	can_encode_gaps(g, 0xFF, 100, f);
 	CHECK(can_decode_rx(&f[0], &rx) == CAN_OK);
 	memcpy(&before, &rx, sizeof(rx));
@@ -112,16 +127,21 @@ TEST(malformed_frames_are_rejected_counted_and_change_nothing)
 	bad.id = 0x100; /* a host frame coming from the rig */
 	CHECK(can_decode_rx(&bad, &rx) == CAN_E_UNKNOWN_ID);
 	bad = f[0];
+	bad.id |= 0x80000000u; /* SocketCAN's extended-id flag: not a frame of the table */
+	CHECK(can_decode_rx(&bad, &rx) == CAN_E_UNKNOWN_ID);
+	bad = f[0];
 	bad.len = 7;
 	CHECK(can_decode_rx(&bad, &rx) == CAN_E_LENGTH);
-	can_encode_gaps(g, 0xFF, 99, f); /* an older exchange */
-	CHECK(can_decode_rx(&f[1], &rx) == CAN_E_COUNTER);
-	bad = f[0];
-	can_put_bits(bad.data, 0, 24, 0xFFFFFF); /* 16.7 mm: beyond the 10 mm range */
+	can_encode_gaps(g, 0xFF, 97, old); /* answers a SYNC three before the last */
+	CHECK(can_decode_rx(&old[1], &rx) == CAN_E_COUNTER);
+	can_encode_gaps(g, 0xFF, 101, old); /* answers a SYNC not yet sent */
+	CHECK(can_decode_rx(&old[1], &rx) == CAN_E_COUNTER);
+	bad = f[1];
+	can_put_bits(bad.data, 0, 24, 0xFFFFFF); /* 16.7 mm, marked valid: beyond 10 mm */
 	CHECK(can_decode_rx(&bad, &rx) == CAN_E_RANGE);
 
-	CHECK(rx.rejected[CAN_E_UNKNOWN_ID] == 2 && rx.rejected[CAN_E_LENGTH] == 1 &&
-	      rx.rejected[CAN_E_COUNTER] == 1 && rx.rejected[CAN_E_RANGE] == 1);
+	CHECK(rx.rejected[CAN_E_UNKNOWN_ID] == 3 && rx.rejected[CAN_E_LENGTH] == 1 &&
+	      rx.rejected[CAN_E_COUNTER] == 2 && rx.rejected[CAN_E_RANGE] == 1);
 	/* apart from the counts, rx is as it was */
 	memcpy(before.rejected, rx.rejected, sizeof(rx.rejected));
 	CHECK(memcmp(&before, &rx, sizeof(rx)) == 0);
@@ -140,8 +160,9 @@ TEST(amplifier_heartbeats_must_follow_each_other)
 	}
 	CHECK(rx.amp_hb_count == 10 && rx.amp_hb_state == 1);
 	hb.data[0] = 10; /* 4 skipped: rejected, and the next one follows it again */
+	hb.data[1] = 7;
 	CHECK(can_decode_rx(&hb, &rx) == CAN_E_COUNTER);
-	CHECK(rx.amp_hb_count == 10);
+	CHECK(rx.amp_hb_count == 10 && rx.amp_hb_state == 1); /* its state not taken */
 	hb.data[0] = 11;
 	CHECK(can_decode_rx(&hb, &rx) == CAN_OK);
 	CHECK(rx.amp_hb_count == 11);
