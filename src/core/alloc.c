@@ -8,32 +8,20 @@
 
 int alloc_update(struct alloc *al, const double B[AX_COUNT][MAGLEV_MAX_COILS])
 {
-	/* P = W B^T (B W B^T)^-1 with W = diag(limit^2) */
-	double A[AX_COUNT * AX_COUNT], X[AX_COUNT][AX_COUNT];
+	/* P = L^2 B^T (B L^2 B^T)^-1 with L = diag(limits): the plain right inverse of B L,
+	 * scaled back by L */
+	double BL[AX_COUNT * MAGLEV_MAX_COILS], Q[MAGLEV_MAX_COILS * AX_COUNT];
 	const int n = al->n_coils;
 
 	for (int a = 0; a < AX_COUNT; a++)
-		for (int b = 0; b < AX_COUNT; b++) {
-			double s = 0.0;
-			for (int j = 0; j < n; j++)
-				s += B[a][j] * al->limit_a[j] * al->limit_a[j] * B[b][j];
-			A[a * AX_COUNT + b] = s;
-		}
-	for (int b = 0; b < AX_COUNT; b++) {
-		double e[AX_COUNT] = {0}, x[AX_COUNT];
-		e[b] = 1.0;
-		if (la_solve_spd(AX_COUNT, A, e, x))
-			return MAGLEV_ESINGULAR;
-		for (int a = 0; a < AX_COUNT; a++)
-			X[a][b] = x[a];
-	}
+		for (int j = 0; j < n; j++)
+			BL[a * n + j] = B[a][j] * al->limit_a[j];
+	int rc = la_pinv_right(AX_COUNT, n, BL, Q);
+	if (rc)
+		return rc;
 	for (int j = 0; j < n; j++)
-		for (int b = 0; b < AX_COUNT; b++) {
-			double s = 0.0;
-			for (int a = 0; a < AX_COUNT; a++)
-				s += B[a][j] * X[a][b];
-			al->P[j][b] = al->limit_a[j] * al->limit_a[j] * s;
-		}
+		for (int b = 0; b < AX_COUNT; b++)
+			al->P[j][b] = al->limit_a[j] * Q[j * AX_COUNT + b];
 	return 0;
 }
 
