@@ -83,6 +83,7 @@ struct controller {
 	struct field_poly *wmap;   /* the model's W(q), or NULL: the linear model */
 	double weight_n;
 	uint64_t wmap_misses;      /* cycles outside wmap's box (the linear model used) */
+	bool alloc_linear;         /* the allocator holds the linear model's P */
 	struct alloc alloc;
 	double dt_s;
 	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];

@@ -55,6 +55,7 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	c->dt_s = dt_s;
 	c->weight_n = rig->body.mass_kg * rig->params.gravity_m_s2;
 	rc = alloc_init(&c->alloc, lin, 0);
+	c->alloc_linear = true;
 	if (rc) {
 		snprintf(err, errlen, "controller: the coils cannot produce every wrench");
 		return rc;
@@ -337,6 +338,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	bool at_pose = c->wmap && field_poly_matrix(c->wmap, est->q, W) &&
 		       alloc_update(&c->alloc, W) == 0;
 	if (at_pose) {
+		c->alloc_linear = false;
 		for (int a = 0; a < AX_COUNT; a++) {
 			wbias[a] = a == AX_Z ? -c->weight_n : 0.0;
 			for (int j = 0; j < m->n_coils; j++)
@@ -345,7 +347,9 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	} else {
 		if (c->wmap) {
 			c->wmap_misses++;
-			alloc_update(&c->alloc, m->B);
+			/* back to the linear model's P, once (it does not change) */
+			if (!c->alloc_linear)
+				c->alloc_linear = alloc_update(&c->alloc, m->B) == 0;
 		}
 		for (int a = 0; a < AX_COUNT; a++) {
 			wbias[a] = m->bias_residual_w[a];
