@@ -189,18 +189,25 @@ int main(int argc, char **argv)
 	printf("Table 3 constants: paper (config/rig.yaml) vs one coil-magnet pair of the field "
 	       "model\n");
 	printf("  %-44s %10s %10s\n", "", "paper", "field");
-	printf("  %-44s %10.3f %10.3f\n", "K_ca  centering axial stiffness (N/m, 1 A)",
-	       p->kind[RIG_CENTERING].paper_k_axial_n_per_m, ca);
-	printf("  %-44s %10.3f %10.3f\n", "K_cr  centering radial, destabilising (N/m)",
-	       p->kind[RIG_CENTERING].paper_k_radial_n_per_m, cr);
-	printf("  %-44s %10.3f %10.3f\n", "K_la  levitating axial stiffness (N/m, 0.9 A)",
-	       p->kind[RIG_LEVITATING].paper_k_axial_n_per_m, la);
-	printf("  %-44s %10.3f %10.3f\n", "K_lr  levitating radial, destabilising (N/m)",
-	       p->kind[RIG_LEVITATING].paper_k_radial_n_per_m, lr);
-	printf("  %-44s %10.3f %10.3f\n", "K_cai centering force constant (N/A)",
-	       p->kind[RIG_CENTERING].paper_k_force_n_per_a, cf);
-	printf("  %-44s %10.3f %10.3f\n", "K_lai levitating force constant (N/A)",
-	       p->kind[RIG_LEVITATING].paper_k_force_n_per_a, lf);
+	const struct {
+		const char *what;
+		double paper, field;
+	} rows[] = {
+		{"K_ca  centering axial stiffness (N/m, 1 A)",
+		 p->kind[RIG_CENTERING].paper_k_axial_n_per_m, ca},
+		{"K_cr  centering radial, destabilising (N/m)",
+		 p->kind[RIG_CENTERING].paper_k_radial_n_per_m, cr},
+		{"K_la  levitating axial stiffness (N/m, 0.9 A)",
+		 p->kind[RIG_LEVITATING].paper_k_axial_n_per_m, la},
+		{"K_lr  levitating radial, destabilising (N/m)",
+		 p->kind[RIG_LEVITATING].paper_k_radial_n_per_m, lr},
+		{"K_cai centering force constant (N/A)",
+		 p->kind[RIG_CENTERING].paper_k_force_n_per_a, cf},
+		{"K_lai levitating force constant (N/A)",
+		 p->kind[RIG_LEVITATING].paper_k_force_n_per_a, lf},
+	};
+	for (size_t r = 0; r < sizeof(rows) / sizeof(rows[0]); r++)
+		printf("  %-44s %10.3f %10.3f\n", rows[r].what, rows[r].paper, rows[r].field);
 	printf("  (a pair obeys Earnshaw when radial = axial / 2: field %.4f vs %.4f, %.4f vs "
 	       "%.4f)\n",
 	       cr, ca / 2, lr, la / 2);
