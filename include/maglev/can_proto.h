@@ -1,6 +1,9 @@
 /* can_proto.h - the rig's CAN protocol: one message table from which the codec, the DBC
- * file (maglev_can_dbc, config/maglev.dbc) and docs/can-protocol.md derive (issue 5, first
- * part: the table and the codec).
+ * file (maglev_can_dbc, config/maglev.dbc) and docs/can-protocol.md derive.
+ *
+ * Two layouts of the same content: classic CAN (8-byte frames; a 1 Mbit/s bus carries an
+ * exchange at up to 500 Hz) and CAN FD (one frame per message; 2 kHz at 1 / 5 Mbit/s).
+ * SYNC and the heartbeats are classic frames in both.
  *
  * Every signal is little-endian ("Intel", DBC @1+ / @1-), physical = raw * scale; signed
  * signals are two's complement. A message is a group of frames with consecutive ids; each
@@ -27,10 +30,16 @@
 #define CAN_COILS 14 /* the rig's: the layout has room for 16 setpoints, 14 statuses */
 
 struct can_raw {
-	uint32_t id;   /* 11-bit standard id */
+	uint32_t id;   /* 11-bit standard id (SocketCAN's flag bits make it unknown) */
 	uint8_t len;   /* data bytes */
+	uint8_t fd;    /* 1: a CAN FD frame */
 	uint8_t data[CAN_MAX_DATA];
 };
+
+enum can_layout { CAN_LAYOUT_CLASSIC = 0, CAN_LAYOUT_FD = 1 };
+#define CAN_IN_CLASSIC (1u << CAN_LAYOUT_CLASSIC)
+#define CAN_IN_FD (1u << CAN_LAYOUT_FD)
+const char *can_layout_name(int layout);
 
 struct can_signal {
 	const char *name;   /* with item >= 0: "<item_name>_<n>_<name>" in the DBC */
@@ -45,12 +54,29 @@ struct can_signal {
 
 enum can_sender { CAN_FROM_HOST = 0, CAN_FROM_RIG = 1 };
 
+/* What a message carries. The signals of a message with items are in this order:
+ *   CAN_KIND_SETPOINT: current_0 .. current_{k-1}, counter, enable
+ *   CAN_KIND_GAP:      gap_0 .. gap_{k-1}, counter, valid_0 .. valid_{k-1}
+ *   CAN_KIND_AMP:      (current_meas_i, temperature_i, faults_i) for i < k
+ * with k = items_per_frame; SYNC: counter; heartbeats: counter, state. */
+enum can_kind { CAN_KIND_SYNC, CAN_KIND_SETPOINT, CAN_KIND_GAP, CAN_KIND_AMP, CAN_KIND_HB };
+
+/* AMP_STATUS fault flags */
+enum {
+	CAN_AMP_OVERTEMP = 1u << 0,
+	CAN_AMP_OVERCURRENT = 1u << 1,
+	CAN_AMP_SUPPLY = 1u << 2,
+	CAN_AMP_WATCHDOG = 1u << 3, /* no setpoint in time: the amplifier switched off */
+};
+
 struct can_message {
 	const char *name;
 	uint32_t id;          /* of the first frame */
 	uint8_t n_frames;
 	uint8_t len;          /* data bytes of each frame */
 	uint8_t fd;           /* 1: a CAN FD frame */
+	uint8_t layouts;      /* CAN_IN_CLASSIC | CAN_IN_FD: the layouts it belongs to */
+	uint8_t kind;         /* enum can_kind */
 	uint8_t sender;       /* enum can_sender */
 	uint8_t items_per_frame, n_items;
 	const char *item_name;
@@ -66,6 +92,9 @@ enum can_msg_index {
 	CANM_SETPOINT,
 	CANM_GAP,
 	CANM_AMP_STATUS,
+	CANM_SETPOINT_FD,
+	CANM_GAP_FD,
+	CANM_AMP_STATUS_FD,
 	CANM_HOST_HB,
 	CANM_AMP_HB,
 	CANM_COUNT
@@ -79,6 +108,7 @@ enum can_error {
 	CAN_E_LENGTH = 2,
 	CAN_E_COUNTER = 3,
 	CAN_E_RANGE = 4,
+	CAN_E_FORMAT = 5, /* an FD frame where a classic one belongs, or the other layout's */
 	CAN_E_COUNT
 };
 const char *can_error_name(int code);
@@ -94,17 +124,24 @@ void can_signal_put(const struct can_signal *s, uint8_t *data, double value);
 
 /* The message of an id and its frame index; NULL when the id is not in the table. */
 const struct can_message *can_message_of(uint32_t id, int *frame);
+/* The layout's message of a kind (SETPOINT, GAP, AMP; SYNC and the heartbeats: the one). */
+const struct can_message *can_message_for(int layout, int kind, int sender);
 
 /* ---- host side --------------------------------------------------------------------- */
 
 void can_encode_sync(uint8_t counter, struct can_raw *out);
-/* The cycle's SETPOINT frames for n currents (out[0 .. n_frames-1]); returns the count. */
-int can_encode_setpoints(const double current_a[], int n, uint8_t counter, int enable,
-			 struct can_raw out[]);
+/* The cycle's SETPOINT frames of the layout for n currents (out[0 .. n_frames-1], at most
+ * CAN_MAX_FRAMES); returns the count. */
+#define CAN_MAX_FRAMES 8
+int can_encode_setpoints(int layout, const double current_a[], int n, uint8_t counter,
+			 int enable, struct can_raw out[]);
+/* A heartbeat (CANM_HOST_HB or CANM_AMP_HB). */
+void can_encode_heartbeat(int msg, uint8_t counter, uint8_t state, struct can_raw *out);
 
 /* What the host has received from the rig, and what it rejected. */
 #define CAN_GAP_WINDOW 2 /* GAP frames may answer the last SYNC or the two before it */
 struct can_rx {
+	int layout;                  /* enum can_layout: the other layout's frames are refused */
 	uint8_t sync_counter;        /* the host sets it to the last SYNC it sent */
 	double gap_m[CAN_GAPS];      /* the group being received */
 	uint32_t gap_valid_mask;     /* as the sensors sent them, for gap_counter */
@@ -136,19 +173,54 @@ struct can_rx {
  * rejection, not all that follow). RT-safe. */
 int can_decode_rx(const struct can_raw *f, struct can_rx *rx);
 
+/* Start receiving in a layout (everything else zero). */
+void can_rx_init(struct can_rx *rx, int layout);
+
 /* ---- rig side (the emulator; tests) -------------------------------------------------- */
 
-int can_encode_gaps(const double gap_m[], uint32_t valid_mask, uint8_t counter,
+int can_encode_gaps(int layout, const double gap_m[], uint32_t valid_mask, uint8_t counter,
 		    struct can_raw out[]);
+int can_encode_amp_status(int layout, const double current_a[], const double temperature_c[],
+			  const uint8_t faults[], struct can_raw out[]);
+
+/* What the rig has received from the host. */
+struct can_host_rx {
+	int layout;
+	uint8_t sync_counter;        /* of the last SYNC */
+	uint64_t sync_count;
+	double setpoint_a[CAN_COILS];          /* the group being received */
+	uint8_t setpoint_enable, setpoint_counter;
+	uint32_t setpoint_frame_mask;
+	int setpoint_started;
+	double setpoint_complete_a[CAN_COILS]; /* the newest complete group */
+	uint8_t setpoint_complete_enable, setpoint_complete_counter;
+	uint64_t setpoint_complete_count;
+	uint8_t host_hb_counter, host_hb_state;
+	int host_hb_started;
+	uint64_t host_hb_count;
+	uint64_t accepted;
+	uint64_t rejected[CAN_E_COUNT];
+};
+void can_host_rx_init(struct can_host_rx *rx, int layout);
+/* Decode one frame from the host; *msg is set to its message index (CANM_*) when
+ * accepted. A SETPOINT frame of an older exchange than the group being received is a bad
+ * counter; a group with all its frames becomes the complete one. Same rules as
+ * can_decode_rx() otherwise. RT-safe. */
+int can_decode_host(const struct can_raw *f, struct can_host_rx *rx, int *msg);
 
 /* ---- bus load ---------------------------------------------------------------------------- */
 
 /* Bits on the bus of one classic data frame with a standard id and len data bytes, with
  * worst-case bit stuffing and the 3-bit interframe space. */
 int can_frame_bits(int len);
+/* One CAN FD frame (standard id, bit-rate switch) of len bytes, worst-case stuffing: bits
+ * at the nominal (arbitration) rate and at the data rate. */
+void can_fd_frame_bits(int len, int *nominal_bits, int *data_bits);
+/* Seconds on the bus of one frame of message m. */
+double can_frame_time_s(const struct can_message *m, double nominal_bps, double data_bps);
 
-/* Fraction of a classic bus at bitrate_bps that the table's traffic takes with the loop
- * exchanging frames at exchange_hz (worst-case stuffing). */
-double can_bus_load(double exchange_hz, double bitrate_bps);
+/* Fraction of the bus that a layout's traffic takes with the loop exchanging frames at
+ * exchange_hz (worst-case stuffing; data_bps is used by CAN FD frames only). */
+double can_bus_load(int layout, double exchange_hz, double nominal_bps, double data_bps);
 
 #endif

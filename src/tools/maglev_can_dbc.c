@@ -88,6 +88,17 @@ static void dbc(struct out *o)
 		for (int f = 0; f < m->n_frames; f++)
 			put(o, "CM_ BO_ %u \"%s\";\n", (unsigned)(m->id + (uint32_t)f), m->comment);
 	}
+	/* the frame format, as Vector's tools and cantools read it (CAN FD frames: 14) */
+	put(o, "BA_DEF_ BO_ \"VFrameFormat\" ENUM \"StandardCAN\",\"ExtendedCAN\","
+	       "\"reserved\",\"J1939PG\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
+	       "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
+	       "\"StandardCAN_FD\",\"ExtendedCAN_FD\";\n");
+	put(o, "BA_DEF_DEF_ \"VFrameFormat\" \"StandardCAN\";\n");
+	for (int k = 0; k < CANM_COUNT; k++) {
+		const struct can_message *m = &can_messages[k];
+		for (int f = 0; m->fd && f < m->n_frames; f++)
+			put(o, "BA_ \"VFrameFormat\" BO_ %u 14;\n", (unsigned)(m->id + (uint32_t)f));
+	}
 }
 
 static void markdown(struct out *o)
@@ -105,8 +116,12 @@ static void markdown(struct out *o)
 		if (m->n_frames > 1)
 			put(o, "-0x%03X (%d frames)", (unsigned)(m->id + m->n_frames - 1),
 			    m->n_frames);
-		put(o, ", %d bytes, from the %s\n\n%s", m->len,
-		    m->sender == CAN_FROM_HOST ? "host" : "rig", m->comment);
+		put(o, ", %d bytes%s, from the %s, layout %s\n\n%s", m->len, m->fd ? " (CAN FD)" : "",
+		    m->sender == CAN_FROM_HOST ? "host" : "rig",
+		    m->layouts == (CAN_IN_CLASSIC | CAN_IN_FD) ? "classic and fd"
+		    : m->layouts == CAN_IN_FD		      ? "fd"
+							      : "classic",
+		    m->comment);
 		if (m->per_cycle > 0)
 			put(o, " (%g per exchange).", m->per_cycle);
 		else
