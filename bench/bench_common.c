@@ -30,10 +30,16 @@ void bench_die(const char *what, const char *err)
 	exit(1);
 }
 
+static struct params_store st;
+
+struct params_store *bench_store(void)
+{
+	return &st;
+}
+
 void bench_load(const char *dir, struct bench_setup *b)
 {
 	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
-	static struct params_store st;
 	struct rig_params rp;
 	struct rig_body body;
 	struct param_source src;
@@ -44,8 +50,8 @@ void bench_load(const char *dir, struct bench_setup *b)
 	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &nf, &body, err, sizeof(err)))
 		bench_die(path, err);
 	params_store_init(&st);
-	const char *files[] = {"rig.yaml", "controller.yaml", "sim.yaml"};
-	for (int i = 0; i < 3; i++) {
+	const char *files[] = {"rig.yaml", "controller.yaml", "sim.yaml", "can.yaml"};
+	for (int i = 0; i < 4; i++) {
 		snprintf(path, sizeof(path), "%s/config/%s", dir, files[i]);
 		if (params_store_load_yaml(&st, path, "", err, sizeof(err)))
 			bench_die(path, err);

@@ -5,6 +5,7 @@
 
 #include "maglev/hw_sim.h"
 #include "maglev/loop.h"
+#include "maglev/params.h"
 
 struct bench_setup {
 	struct rig rig;
@@ -13,8 +14,10 @@ struct bench_setup {
 	struct loop_config loop;
 };
 
-/* Load dir/urdf/maglev.urdf and dir/config/{rig,controller,sim}.yaml; exits on error. */
+/* Load dir/urdf/maglev.urdf and dir/config/{rig,controller,sim,can}.yaml; exits on error. */
 void bench_load(const char *dir, struct bench_setup *b);
+/* The parameters bench_load() read (for more tables: params_store_source()). */
+struct params_store *bench_store(void);
 double bench_now_s(void);
 /* qsort() order of doubles, ascending. */
 int bench_cmp_double(const void *a, const void *b);

@@ -12,8 +12,19 @@
 
 #include "maglev/common.h"
 
+/* Faults a backend latches (hw_sample.faults); any of them makes the controller land. */
+enum hw_fault_bits {
+	HW_FAULT_SENSOR_TIMEOUT = 1u << 0, /* no sensor readings in time */
+	HW_FAULT_AMP_TIMEOUT = 1u << 1,    /* the amplifiers' heartbeat stopped */
+	HW_FAULT_AMP = 1u << 2,            /* an amplifier reported a fault */
+	HW_FAULT_BUS = 1u << 3,            /* bus-off, controller restart, TX timeout */
+	HW_FAULT_LINK = 1u << 4,           /* the interface went away or down */
+	HW_FAULT_BITS = 5
+};
+
 struct hw_sample {
 	uint64_t seq;                         /* increments with every fresh sample */
+	uint32_t faults;                      /* enum hw_fault_bits, latched by the backend */
 	double t_s;                           /* backend time of the sample */
 	int n_sensors;
 	double gap_m[MAGLEV_MAX_SENSORS];

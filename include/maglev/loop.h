@@ -37,6 +37,7 @@ struct maglev_snapshot {
 	double t_s;
 	int32_t mode;
 	uint32_t faults;
+	uint32_t hw_faults;           /* the backend's latched faults (enum hw_fault_bits) */
 	int32_t n_coils, n_sensors;
 	int32_t est_valid, saturated;
 	int32_t est_degraded;         /* not valid, landing on the degraded estimate */

@@ -140,6 +140,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->t_s = t_s;
 	s->mode = (int32_t)c->mode;
 	s->faults = c->faults;
+	s->hw_faults = lp->sample.faults;
 	s->n_coils = lp->parts.lin->n_coils;
 	s->n_sensors = lp->sample.n_sensors;
 	s->est_valid = lp->est.out.valid;
@@ -185,9 +186,11 @@ void loop_cycle(struct maglev_loop *lp)
 	double t_s = (double)lp->cycle * lp->period_s;
 	struct ctl_command cmd;
 
-	/* the backend is healthy this cycle if this read and the last write succeeded */
-	lp->backend_ok = hw_read(lp->parts.hw, &lp->sample) == 0 && lp->write_ok;
-	if (lp->backend_ok)
+	/* the backend is healthy this cycle if this read and the last write succeeded and it
+	 * reports no fault; a fault makes the controller land, on what the sensors still say */
+	const bool read_ok = hw_read(lp->parts.hw, &lp->sample) == 0;
+	lp->backend_ok = read_ok && lp->write_ok && lp->sample.faults == 0;
+	if (read_ok)
 		est_step(&lp->est, &lp->sample, lp->accel_pred);
 	if (mbox_try_read(&lp->cmd_box, &cmd))
 		lp->cmd = cmd;

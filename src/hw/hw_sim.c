@@ -164,6 +164,7 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	for (int n = 1; n < s->ring_count && s->ring[i].t_s > due; n++)
 		i = (i - 1 + HW_SIM_RING) % HW_SIM_RING;
 	out->seq = s->seq;
+	out->faults = 0;
 	out->t_s = s->ring[i].t_s;
 	out->n_sensors = s->rig->n_sensors;
 	out->gap_valid_mask = s->ring[i].valid_mask;

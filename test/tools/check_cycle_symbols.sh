@@ -6,7 +6,7 @@
 # else on the list. Which objects: those of the cycle's modules among the arguments (the
 # build passes all of libmaglev_core's); the allocation-counting test covers the calls.
 set -eu
-cycle_modules="estimator controller alloc traj mailbox linalg body loop field_poly hw hw_sim can_proto"
+cycle_modules="estimator controller alloc traj mailbox linalg body loop field_poly hw hw_sim can_proto cansock hw_socketcan"
 # (with the _FORTIFY_SOURCE names: __printf_chk, __read_chk, ...)
 forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|pthread_mutex_.*|pthread_cond_.*|pthread_rwlock_.*|sem_wait|sem_timedwait|fopen|fclose|fread|fwrite|fflush|printf|fprintf|puts|fputs|putchar|perror|syslog|usleep|sleep|nanosleep|read|write|poll|select|open|openat|open64|close|mmap|munmap|__.*printf_chk|__read_chk|__open.*)$'
 # start-up code in these objects that is allowed to allocate: listed per object, with why
@@ -14,6 +14,10 @@ allowed_field_poly='^(malloc|calloc|free)$'   # field_poly_build/free, start-up 
 allowed_hw_sim='^(calloc|free)$'               # hw_sim_open/close: the field model
 allowed_hw=''
 allowed_loop='^(calloc|free)$'              # loop_create/destroy, start-up only
+allowed_cansock='^(close)$'                  # cansock_close, start-up/shutdown only; the
+                                             # cycle's send/recv are MSG_DONTWAIT
+allowed_hw_socketcan='^(nanosleep)$'         # hw_socketcan_open's wait for the rig and
+                                             # hw_socketcan_recover (a service thread)
 fail=0
 checked=0
 # CTest hands the generator expression's list over as one ;-separated argument
@@ -37,5 +41,5 @@ for obj in $objs; do
 	done
 done
 echo "checked $checked objects of the cycle's modules"
-[ "$checked" -ge 12 ] || { echo "FAIL expected the cycle's objects"; exit 1; }
+[ "$checked" -ge 14 ] || { echo "FAIL expected the cycle's objects"; exit 1; }
 exit $fail

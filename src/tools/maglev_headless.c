@@ -1,0 +1,281 @@
+/* maglev_headless.c - the bench server's core without ROS: the same real-time loop,
+ * controller and backends as the node, driven from the command line. For hardware-in-the-
+ * loop runs against maglev_rig_emulator (test/vm/), for a rig without a ROS install, and
+ * for scripts.
+ *
+ *   maglev_headless [--dir DIR] [--backend sim|socketcan] [--interface IF]
+ *                   [--layout fd|classic] [--rate-hz HZ] [--duration S] [--hold-from S]
+ *                   [--no-levitate] [--no-land] [--rt-priority P] [--status-period S]
+ *                   [--plant field|paper] [--set KEY=VALUE]...   (any parameter, e.g.
+ *                   --set can/startup_timeout_s=30)
+ *
+ * Levitates (unless --no-levitate), holds for --duration seconds, lands (unless
+ * --no-land: then exits with the platform up, as if killed), and prints a status line
+ * every --status-period and one summary line "headless: ..." with the estimated pose
+ * error over the hold (from --hold-from s after start) and the backend's counters. Exit
+ * status 0 when it ran; 1 on a start-up error (nothing energised); 3 when a fault
+ * latched.
+ */
+#define _GNU_SOURCE
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../../bench/bench_common.h"
+#include "maglev/hw_socketcan.h"
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig)
+{
+	(void)sig;
+	g_stop = 1;
+}
+
+static void sleep_s(double s)
+{
+	struct timespec ts = {(time_t)s, (long)((s - floor(s)) * 1e9)};
+	nanosleep(&ts, NULL);
+}
+
+static void usage(void)
+{
+	fprintf(stderr, "usage: maglev_headless [--backend sim|socketcan] [--interface IF] "
+			"[--layout fd|classic] [--rate-hz HZ] [--duration S] ... (see the source)\n");
+	exit(2);
+}
+
+static void print_stats(const struct hw_socketcan_stats *s)
+{
+	printf(" | can: exchanges %llu rx %llu tx %llu dropped %llu groups %llu missed %llu "
+	       "refused",
+	       (unsigned long long)s->exchanges, (unsigned long long)s->frames_rx,
+	       (unsigned long long)s->frames_tx, (unsigned long long)s->tx_dropped,
+	       (unsigned long long)s->gap_groups, (unsigned long long)s->gap_missed);
+	for (int k = 1; k < CAN_E_COUNT; k++)
+		printf(" %s=%llu", can_error_name(k), (unsigned long long)s->rejected[k]);
+	printf(" errframes");
+	for (int c = 0; c < CANSOCK_ERR_CLASSES; c++)
+		if (s->error_frames[c])
+			printf(" %s=%llu", cansock_err_class_name(c),
+			       (unsigned long long)s->error_frames[c]);
+	printf(" hwfaults 0x%x", s->faults);
+}
+
+int main(int argc, char **argv)
+{
+	static struct bench_setup b;
+	static struct hw_sim sim;
+	static struct hw_socketcan can;
+	static struct lin_model lin;
+	static struct field_poly wmap;
+	const char *dir = MAGLEV_SOURCE_DIR, *backend = "sim", *iface = NULL, *layout = NULL;
+	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
+	int levitate = 1, land = 1, plant = SIM_PLANT_FIELD, n_set = 0;
+	const char *sets[32];
+	char err[512];
+
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+#define OPT(name) (!strcmp(a, name) && v && (i++, 1))
+		if (OPT("--dir")) dir = v;
+		else if (OPT("--backend")) backend = v;
+		else if (OPT("--interface")) iface = v;
+		else if (OPT("--layout")) layout = v;
+		else if (OPT("--rate-hz")) rate = atof(v);
+		else if (OPT("--duration")) duration = atof(v);
+		else if (OPT("--hold-from")) hold_from = atof(v);
+		else if (OPT("--status-period")) status_period = atof(v);
+		else if (OPT("--rt-priority")) rt_prio = atof(v);
+		else if (OPT("--plant")) {
+			if (!strcmp(v, "field")) plant = SIM_PLANT_FIELD;
+			else if (!strcmp(v, "paper")) plant = SIM_PLANT_PAPER;
+			else usage();
+		} else if (OPT("--set")) {
+			if (n_set == 32 || !strchr(v, '=')) usage();
+			sets[n_set++] = v;
+		} else if (!strcmp(a, "--no-levitate")) levitate = 0;
+		else if (!strcmp(a, "--no-land")) land = 0;
+		else usage();
+#undef OPT
+	}
+	if (strcmp(backend, "sim") && strcmp(backend, "socketcan"))
+		usage();
+	bench_load(dir, &b);
+	struct params_store *st = bench_store();
+	if (iface && params_store_set(st, "can/interface", iface))
+		usage();
+	if (layout && params_store_set(st, "can/layout", layout))
+		usage();
+	for (int k = 0; k < n_set; k++) {
+		char key[96];
+		const char *eq = strchr(sets[k], '=');
+		snprintf(key, sizeof(key), "%.*s", (int)(eq - sets[k]), sets[k]);
+		if (params_store_set(st, key, eq + 1))
+			bench_die("--set", sets[k]);
+	}
+	if (n_set) { /* the tables again, with the values set */
+		struct param_source src = params_store_source(st);
+		if (params_load(&params_ctl_table, &b.ctl, &src, err, sizeof(err)) ||
+		    params_load(&params_loop_table, &b.loop, &src, err, sizeof(err)) ||
+		    params_load(&params_sim_table, &b.sim, &src, err, sizeof(err)))
+			bench_die("parameters", err);
+	}
+	b.sim.plant = plant;
+	if (rate > 0)
+		b.loop.rate_hz = rate;
+	if (rt_prio >= 0)
+		b.loop.rt_priority = rt_prio;
+	const double period_s = 1.0 / b.loop.rate_hz;
+
+	/* the controller's model, as the node builds it (from the same URDF and parameters) */
+	if (hw_sim_open(&sim, &b.rig, &b.sim, period_s, err, sizeof(err)))
+		bench_die("model", err);
+	int rc = 0;
+	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
+							 sizeof(err), &rc);
+	if (rc)
+		bench_die("model", err);
+	struct loop_parts parts = {0};
+	parts.rig = &b.rig;
+	parts.lin = &lin;
+	parts.ctl = b.ctl;
+	parts.wmap = wm;
+	if (!strcmp(backend, "socketcan")) {
+		struct hw_socketcan_config cc;
+		struct param_source src = params_store_source(st);
+		double limit[MAGLEV_MAX_COILS];
+		for (int j = 0; j < b.rig.n_coils; j++)
+			limit[j] = sim.hw.limit_a[j]; /* the rig's, by coil kind */
+		if (b.rig.n_sensors != CAN_GAPS)
+			bench_die("socketcan", "the protocol carries 8 gap sensors");
+		if (hw_socketcan_load_config(&cc, &src, err, sizeof(err)) ||
+		    hw_socketcan_open(&can, &cc, b.rig.n_coils, limit, period_s, err, sizeof(err))) {
+			fprintf(stderr, "headless: not started, nothing energised: %s\n", err);
+			return 1;
+		}
+		printf("headless: socketcan backend on %s, %s layout, loop %.0f Hz, bus load %.1f %%\n",
+		       cc.interface, can_layout_name((int)cc.layout), b.loop.rate_hz,
+		       100 * can.st.bus_load);
+		parts.hw = &can.hw;
+	} else {
+		parts.hw = &sim.hw;
+		parts.sim = &sim;
+		printf("headless: simulated rig, loop %.0f Hz\n", b.loop.rate_hz);
+	}
+	fflush(stdout);
+	struct maglev_loop *lp;
+	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
+		bench_die("loop", err);
+	signal(SIGINT, on_signal);
+	signal(SIGTERM, on_signal);
+	if (loop_start(lp))
+		bench_die("loop", "could not start the thread");
+	struct ctl_command cmd = {0};
+	if (levitate) {
+		cmd.request_seq = 1;
+		cmd.request = CTL_REQ_LEVITATE;
+		loop_post(lp, &cmd);
+	}
+	const double t0 = bench_now_s();
+	double next_status = t0 + status_period, sum2[AX_COUNT] = {0}, maxe[AX_COUNT] = {0};
+	long n_hold = 0;
+	uint64_t hold_cycles_outside = 0;
+	struct maglev_snapshot s;
+	struct hw_socketcan_stats cs;
+	memset(&cs, 0, sizeof(cs));
+	uint32_t faults_seen = 0, hw_faults_seen = 0;
+	while (!g_stop && bench_now_s() - t0 < duration) {
+		sleep_s(0.005);
+		if (!loop_snapshot(lp, &s))
+			continue;
+		faults_seen |= s.faults;
+		hw_faults_seen |= s.hw_faults;
+		if (bench_now_s() - t0 >= hold_from && s.mode == CTL_HOLD) {
+			for (int a = 0; a < AX_COUNT; a++) {
+				double e = s.pose[a] - s.goal[a];
+				sum2[a] += e * e;
+				maxe[a] = fmax(maxe[a], fabs(e));
+			}
+			n_hold++;
+		} else if (bench_now_s() - t0 >= hold_from) {
+			hold_cycles_outside++;
+		}
+		if (bench_now_s() >= next_status) {
+			next_status += status_period;
+			printf("t=%5.1f s mode %-8s z %+8.2f um err x %+7.2f y %+7.2f z %+7.2f um "
+			       "faults 0x%x hw 0x%x overruns %llu",
+			       bench_now_s() - t0, ctl_mode_name(s.mode), 1e6 * s.pose[2],
+			       1e6 * s.err[0], 1e6 * s.err[1], 1e6 * s.err[2], s.faults, s.hw_faults,
+			       (unsigned long long)s.overruns);
+			if (parts.hw == &can.hw && hw_socketcan_stats(&can, &cs))
+				print_stats(&cs);
+			printf("\n");
+			fflush(stdout);
+		}
+	}
+	if (!land) { /* as if killed: the platform stays up, the amplifiers' watchdog acts */
+		printf("headless: exiting without landing\n");
+		fflush(stdout);
+		_exit(0);
+	}
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_LAND;
+	loop_post(lp, &cmd);
+	for (int i = 0; i < 2000; i++) {
+		sleep_s(0.005);
+		if (loop_snapshot(lp, &s) && s.mode == CTL_IDLE && i > 10)
+			break;
+	}
+	loop_snapshot(lp, &s);
+	if (parts.hw == &can.hw)
+		hw_socketcan_stats(&can, &cs);
+	printf("headless: hold samples %ld (outside hold %llu), estimated error RMS x %.3f y %.3f "
+	       "z %.3f um phi %.3f theta %.3f psi %.3f urad, max x %.3f y %.3f z %.3f um, "
+	       "faults 0x%x hw 0x%x, final mode %s, overruns %llu",
+	       n_hold, (unsigned long long)hold_cycles_outside,
+	       1e6 * sqrt(sum2[0] / (n_hold ? n_hold : 1)), 1e6 * sqrt(sum2[1] / (n_hold ? n_hold : 1)),
+	       1e6 * sqrt(sum2[2] / (n_hold ? n_hold : 1)), 1e6 * sqrt(sum2[3] / (n_hold ? n_hold : 1)),
+	       1e6 * sqrt(sum2[4] / (n_hold ? n_hold : 1)), 1e6 * sqrt(sum2[5] / (n_hold ? n_hold : 1)),
+	       1e6 * maxe[0], 1e6 * maxe[1], 1e6 * maxe[2], faults_seen, hw_faults_seen,
+	       ctl_mode_name(s.mode), (unsigned long long)s.overruns);
+	if (parts.hw == &can.hw)
+		print_stats(&cs);
+	printf("\n");
+	/* the same, for scripts (test/vm/hil_test.py) */
+	printf("headless-json: {\"hold_samples\": %ld, \"rms\": [", n_hold);
+	for (int a = 0; a < AX_COUNT; a++)
+		printf("%s%.6g", a ? ", " : "", sqrt(sum2[a] / (n_hold ? n_hold : 1)));
+	printf("], \"max\": [");
+	for (int a = 0; a < AX_COUNT; a++)
+		printf("%s%.6g", a ? ", " : "", maxe[a]);
+	printf("], \"faults\": %u, \"hw_faults\": %u, \"final_mode\": \"%s\", \"overruns\": %llu",
+	       faults_seen, hw_faults_seen, ctl_mode_name(s.mode), (unsigned long long)s.overruns);
+	if (parts.hw == &can.hw) {
+		printf(", \"can\": {\"exchanges\": %llu, \"frames_rx\": %llu, \"frames_tx\": %llu, "
+		       "\"tx_dropped\": %llu, \"gap_groups\": %llu, \"gap_missed\": %llu, "
+		       "\"recoveries\": %llu, \"rejected\": {",
+		       (unsigned long long)cs.exchanges, (unsigned long long)cs.frames_rx,
+		       (unsigned long long)cs.frames_tx, (unsigned long long)cs.tx_dropped,
+		       (unsigned long long)cs.gap_groups, (unsigned long long)cs.gap_missed,
+		       (unsigned long long)cs.recoveries);
+		for (int k = 1; k < CAN_E_COUNT; k++)
+			printf("%s\"%s\": %llu", k > 1 ? ", " : "", can_error_name(k),
+			       (unsigned long long)cs.rejected[k]);
+		printf("}, \"error_frames\": {");
+		for (int c = 0; c < CANSOCK_ERR_CLASSES; c++)
+			printf("%s\"%s\": %llu", c ? ", " : "", cansock_err_class_name(c),
+			       (unsigned long long)cs.error_frames[c]);
+		printf("}}");
+	}
+	printf("}\n");
+	fflush(stdout);
+	loop_destroy(lp);
+	hw_close(parts.hw);
+	if (parts.hw != &sim.hw)
+		hw_close(&sim.hw);
+	field_poly_free(&wmap);
+	return faults_seen ? 3 : 0;
+}

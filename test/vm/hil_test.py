@@ -1,0 +1,319 @@
+#!/usr/bin/env python3
+"""Hardware in the loop over a real kernel CAN stack (vcan0): maglev_headless (the server's
+core on the socketcan backend) and maglev_rig_emulator (the rig), two processes.
+
+  hil_test.py CASE HEADLESS EMULATOR SOURCE_DIR
+
+Cases: closed_loop_levitation_for_10_s, watchdog_lands_when_the_server_is_killed,
+malformed_frames_from_cansend_change_nothing, candump_capture_decodes_with_the_dbc.
+Run as root on a Linux with vcan0 up (CAN FD MTU): ./maglev test runs them in a qemu guest
+(tools/can-vm.sh). The guest is emulated in software (about ten times slower than the
+host), so the loop runs at 500 Hz on the paper plant (the field plant's physics does not keep
+real time there; on a real machine hil.launch runs it) with a sensor timeout of 50
+exchanges; everything else is as configured in config/.
+
+Hold tolerance in the guest (docs/can-protocol.md): the emulator's true pose within 30 um of
+the goal on X, Y, Z and 0.5 mrad on the angles at every logged instant (100 Hz) of the
+hold, RMS under 3 um and 50 urad. This is looser than the simulated rig's hold (0.1 um) by
+what the emulated CPU costs: the guest runs about 30 times slower than the host, the loop
+overruns 1-3 % of its cycles, and starting a process (cansend) stalls it for milliseconds.
+"""
+import csv
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+TOL_TRANS_M, TOL_ROT_RAD = 30e-6, 500e-6
+RMS_TRANS_M, RMS_ROT_RAD = 3e-6, 50e-6
+GUEST_ARGS = ["--plant", "paper", "--rate-hz", os.environ.get("HIL_RATE_HZ", "500"),
+              "--rt-priority", os.environ.get("HIL_RT_PRIORITY", "0"),
+              "--set", "can/startup_timeout_s=60", "--set", "can/sensor_timeout_exchanges=50",
+              "--set", "can/amp_timeout_s=0.2"]
+EMU_ARGS = ["--plant", "paper", "--tick-hz", "1000", "--sim-rate-hz", "2000"]
+
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+
+
+class Emulator:
+    def __init__(self, exe, src, tmp, extra=()):
+        self.log = os.path.join(tmp, "emu.csv")
+        self.out = open(os.path.join(tmp, "emu.out"), "w+")
+        self.p = subprocess.Popen([exe, "--dir", src, "--log", self.log] + EMU_ARGS + list(extra),
+                                  stdout=self.out, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            time.sleep(0.2)
+            self.out.seek(0)
+            if "emulator: the rig on" in self.out.read():
+                return
+            if self.p.poll() is not None:
+                break
+        raise SystemExit("the emulator did not start:\n" + self.text())
+
+    def text(self):
+        self.out.seek(0)
+        return self.out.read()
+
+    def stop(self):
+        self.p.send_signal(signal.SIGTERM)
+        self.p.wait(60)
+        t = self.text()
+        print(t, end="")
+        m = re.search(r"^emulator-json: (.*)$", t, re.M)
+        return json.loads(m.group(1)) if m else None
+
+    def rows(self):
+        with open(self.log) as f:
+            return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def headless(exe, src, *args, wait=True):
+    cmd = [exe, "--dir", src, "--backend", "socketcan"] + GUEST_ARGS + list(args)
+    if not wait:
+        return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    return r.returncode, r.stdout
+
+
+def summary(text):
+    m = re.search(r"^headless-json: (.*)$", text, re.M)
+    return json.loads(m.group(1)) if m else None
+
+
+def hold_error(rows, t0, t1):
+    """Largest and RMS true-pose error over the emulator's log rows within [t0, t1]."""
+    sel = [r for r in rows if t0 <= r["mono_s"] <= t1]
+    keys = ["x_m", "y_m", "z_m", "phi_rad", "theta_rad", "psi_rad"]
+    mx = [max(abs(r[k]) for r in sel) for k in keys] if sel else [math.inf] * 6
+    rms = [math.sqrt(sum(r[k] ** 2 for r in sel) / len(sel)) for k in keys] if sel else [math.inf] * 6
+    return len(sel), mx, rms
+
+
+def check_hold(rows, t0, t1, what):
+    n, mx, rms = hold_error(rows, t0, t1)
+    print("  %s: %d samples over %.1f s; max error %s um / %s urad; RMS %s um / %s urad" % (
+        what, n, t1 - t0, " ".join("%.3f" % (1e6 * v) for v in mx[:3]),
+        " ".join("%.2f" % (1e6 * v) for v in mx[3:]), " ".join("%.3f" % (1e6 * v) for v in rms[:3]),
+        " ".join("%.2f" % (1e6 * v) for v in rms[3:])))
+    check(n >= 0.5 * 100 * (t1 - t0), "%s: the emulator logged the hold (%d rows)" % (what, n))
+    check(all(v <= TOL_TRANS_M for v in mx[:3]) and all(v <= TOL_ROT_RAD for v in mx[3:]),
+          "%s: the true pose stays within 30 um / 0.5 mrad" % what)
+    check(all(v <= RMS_TRANS_M for v in rms[:3]) and all(v <= RMS_ROT_RAD for v in rms[3:]),
+          "%s: RMS error under 3 um / 50 urad" % what)
+
+
+def case_closed_loop(hl, emu_exe, src, tmp):
+    emu = Emulator(emu_exe, src, tmp)
+    t_start = time.monotonic()
+    rc, out = headless(hl, src, "--duration", "16", "--hold-from", "5")
+    t_end = time.monotonic()
+    js = emu.stop()
+    print(out, end="")
+    s = summary(out)
+    check(rc == 0 and s is not None, "the server's core ran and exited 0 (rc %d)" % rc)
+    if not s:
+        return
+    check(s["faults"] == 0 and s["hw_faults"] == 0, "no fault latched")
+    check(s["final_mode"] == "idle", "it landed at the end")
+    check(s["hold_samples"] * 0.005 >= 10.0, "held for at least 10 s (%d samples of 5 ms)"
+          % s["hold_samples"])
+    c = s["can"]
+    check(c["gap_groups"] >= 0.9 * c["exchanges"],
+          "gap groups answered %d of %d exchanges" % (c["gap_groups"], c["exchanges"]))
+    check(js is not None and js["watchdog_trips"] == 0 or (js and js["first_trip_mono_s"] > t_end - 0.5),
+          "the amplifiers' watchdog did not trip while the server ran")
+    # the hold window in the emulator's clock: from 5 s after the start to the landing
+    rows = emu.rows()
+    check_hold(rows, t_start + 6.0, t_start + 15.5, "closed loop")
+
+
+def case_watchdog(hl, emu_exe, src, tmp):
+    emu = Emulator(emu_exe, src, tmp)
+    t_start = time.monotonic()
+    p = headless(hl, src, "--duration", "60", wait=False)
+    time.sleep(7.0)
+    t_kill = time.monotonic()
+    p.kill()  # SIGKILL: no landing, no last frame
+    p.wait()
+    time.sleep(2.5)
+    js = emu.stop()
+    check(js is not None, "the emulator reported")
+    if not js:
+        return
+    rows = emu.rows()
+    up = [r for r in rows if t_kill - 1.0 <= r["mono_s"] <= t_kill]
+    check(up and all(abs(r["z_m"]) < TOL_TRANS_M for r in up), "levitating before the kill")
+    check(js["watchdog_trips"] == 1, "the watchdog tripped once (%d)" % js["watchdog_trips"])
+    silent = js["first_trip_mono_s"] - js["last_setpoint_at_trip_mono_s"]
+    print("  killed at +%.3f s; last setpoint %.1f ms before the kill; tripped %.1f ms after "
+          "the last setpoint (watchdog %.0f ms)" % (
+              t_kill - t_start, 1e3 * (t_kill - js["last_setpoint_at_trip_mono_s"]),
+              1e3 * silent, 1e3 * js["watchdog_s"]))
+    check(js["watchdog_s"] <= silent <= js["watchdog_s"] + 0.010,
+          "tripped within 10 ms after the watchdog time")
+    check(js["first_trip_mono_s"] - t_kill < js["watchdog_s"] + 0.1, "tripped after the kill")
+    after = [r for r in rows if r["mono_s"] >= js["first_trip_mono_s"] + 1.0]
+    landed_z = js["final_pose"][2]
+    check(after and all(r["current_max_a"] < 1e-3 for r in after), "coil currents are zero")
+    check(after and all(abs(r["z_m"] - landed_z) < 2e-5 and abs(r["vz_m_s"]) < 1e-3 for r in after),
+          "the platform rests on its stops (z %.3f mm)" % (1e3 * landed_z))
+    check(landed_z < -1e-3, "the stops are below the levitation height")
+
+
+# frames a rig could never send, as cansend writes them; what the decoder must call them
+MALFORMED = [
+    ("190##1" + "00" * 24, "wrong length"),                 # GAP_FD of 24 bytes
+    ("190#" + "00" * 8, "wrong format"),                     # GAP_FD's id in a classic frame
+    ("180#" + "00" * 8, None),                               # the classic layout's GAP:
+                                                             # not in the fd layout's filters
+    ("190##1" + "FFFFFF" + "00" * 21 + "00" + "01" + "00" * 6, "out of range"),  # 16.7 mm, valid
+    ("701#0000", "bad counter"),                             # a heartbeat out of sequence
+    ("00000190#0000000000000000", None),                     # extended id: filtered out
+    ("190#R", None),                                         # remote frame: filtered out
+    ("555#01", None),                                        # not the rig's: filtered out
+]
+
+
+def case_malformed(hl, emu_exe, src, tmp):
+    emu = Emulator(emu_exe, src, tmp)
+    t_start = time.monotonic()
+    p = headless(hl, src, "--duration", "14", "--hold-from", "5", wait=False)
+    time.sleep(8.0)
+    t_inj = time.monotonic()
+    for frame, _ in MALFORMED:
+        r = subprocess.run(["cansend", "vcan0", frame], capture_output=True, text=True)
+        check(r.returncode == 0, "cansend vcan0 %s" % frame)
+    out, _ = p.communicate(timeout=120)
+    emu.stop()
+    print(out, end="")
+    s = summary(out)
+    check(p.returncode == 0 and s is not None, "the server's core ran and exited 0")
+    if not s:
+        return
+    rej = s["can"]["rejected"]
+    want = {}
+    for _, code in MALFORMED:
+        if code:
+            want[code] = want.get(code, 0) + 1
+    for code in ("wrong length", "wrong format", "out of range"):
+        check(rej[code] == want[code], "%s: %d refused (%d sent)" % (code, rej[code], want[code]))
+    check(rej["bad counter"] >= want["bad counter"], "bad counter: %d refused" % rej["bad counter"])
+    check(rej["unknown id"] == 0, "the kernel filters kept foreign ids away (unknown id %d)"
+          % rej["unknown id"])
+    check(s["faults"] == 0 and s["hw_faults"] == 0 and s["final_mode"] == "idle",
+          "no fault; held, then landed as asked")
+    check_hold(emu.rows(), t_inj - 1.0, t_start + 13.5, "during and after the injection")
+
+
+def parse_dbc(path):
+    msgs, fd_ids = {}, set()
+    cur = None
+    for line in open(path):
+        m = re.match(r"BO_ (\d+) (\w+): (\d+) (\w+)", line)
+        if m:
+            cur = {"name": m.group(2), "len": int(m.group(3)), "signals": {}}
+            msgs[int(m.group(1))] = cur
+            continue
+        m = re.match(r" SG_ (\w+) : (\d+)\|(\d+)@1([+-]) \(([^,]+),([^)]+)\) \[([^|]+)\|([^\]]+)\]", line)
+        if m and cur is not None:
+            cur["signals"][m.group(1)] = dict(start=int(m.group(2)), bits=int(m.group(3)),
+                                              signed=m.group(4) == "-", scale=float(m.group(5)),
+                                              offset=float(m.group(6)), min=float(m.group(7)),
+                                              max=float(m.group(8)))
+        m = re.match(r'BA_ "VFrameFormat" BO_ (\d+) 14;', line)
+        if m:
+            fd_ids.add(int(m.group(1)))
+    return msgs, fd_ids
+
+
+def decode(sig, data):
+    raw = int.from_bytes(data, "little") >> sig["start"] & ((1 << sig["bits"]) - 1)
+    if sig["signed"] and raw >> (sig["bits"] - 1):
+        raw -= 1 << sig["bits"]
+    return raw * sig["scale"] + sig["offset"]
+
+
+def case_candump(hl, emu_exe, src, tmp):
+    cap = os.path.join(tmp, "capture.log")
+    dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"))
+    time.sleep(0.5)
+    emu = Emulator(emu_exe, src, tmp)
+    rc, out = headless(hl, src, "--duration", "4", "--hold-from", "3")
+    emu.stop()
+    time.sleep(0.3)
+    dump.send_signal(signal.SIGINT)
+    dump.wait(10)
+    print(out, end="")
+    check(rc == 0, "the session ran (rc %d)" % rc)
+    msgs, fd_ids = parse_dbc(os.path.join(src, "config", "maglev.dbc"))
+    check(len(msgs) >= 20 and fd_ids, "the DBC has %d frames, %d of them CAN FD" % (len(msgs), len(fd_ids)))
+    n, seen, bad = 0, {}, []
+    last = {}
+    for line in open(cap):
+        m = re.match(r"\(\d+\.\d+\) vcan0 ([0-9A-F]+)#(#[0-9A-F])?([0-9A-F]*)$", line.strip())
+        if not m:
+            bad.append("unparsed: " + line.strip())
+            continue
+        n += 1
+        cid, is_fd, data = int(m.group(1), 16), m.group(2) is not None, bytes.fromhex(m.group(3))
+        msg = msgs.get(cid)
+        if msg is None:
+            bad.append("id 0x%X not in the DBC" % cid)
+            continue
+        if len(data) != msg["len"] or is_fd != (cid in fd_ids):
+            bad.append("%s: %d bytes, fd %s (DBC: %d, fd %s)" % (msg["name"], len(data), is_fd,
+                                                              msg["len"], cid in fd_ids))
+            continue
+        seen[msg["name"]] = seen.get(msg["name"], 0) + 1
+        vals = {k: decode(s, data) for k, s in msg["signals"].items()}
+        for k, v in vals.items():
+            s = msg["signals"][k]
+            if k.endswith("_gap") and vals.get(k[:-4] + "_valid", 1) < 0.5:
+                continue  # an invalid reading may carry anything
+            if not s["min"] - 1e-9 <= v <= s["max"] + 1e-9:
+                bad.append("%s.%s = %g outside its range" % (msg["name"], k, v))
+        if msg["name"] in ("SYNC", "HOST_HB", "AMP_HB"):
+            c = int(vals["counter"])
+            if msg["name"] in last and c != (last[msg["name"]] + 1) % 256:
+                bad.append("%s counter %d after %d" % (msg["name"], c, last[msg["name"]]))
+            last[msg["name"]] = c
+    print("  %d frames captured: %s" % (n, ", ".join("%s %d" % kv for kv in sorted(seen.items()))))
+    for b in bad[:10]:
+        print("  " + b)
+    check(n > 1000, "a capture of the session (%d frames)" % n)
+    check(not bad, "every frame has a DBC id and length, and its signals decode in range (%d bad)" % len(bad))
+    for name in ("SYNC", "SETPOINT_FD", "GAP_FD", "AMP_STATUS_FD", "HOST_HB", "AMP_HB"):
+        check(seen.get(name, 0) > 0, "%s is in the capture" % name)
+
+
+CASES = {
+    "closed_loop_levitation_for_10_s": case_closed_loop,
+    "watchdog_lands_when_the_server_is_killed": case_watchdog,
+    "malformed_frames_from_cansend_change_nothing": case_malformed,
+    "candump_capture_decodes_with_the_dbc": case_candump,
+}
+
+
+def main():
+    if len(sys.argv) != 5 or sys.argv[1] not in CASES:
+        sys.exit(__doc__)
+    with tempfile.TemporaryDirectory() as tmp:
+        CASES[sys.argv[1]](sys.argv[2], sys.argv[3], sys.argv[4], tmp)
+    print("%d check(s) failed" % len(failures) if failures else "all checks passed")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
