@@ -17,6 +17,12 @@ uint64 cycle                   # loop cycles since start
 uint8 mode
 string mode_name
 uint32 faults                  # latched FAULT_* bits; cleared by a reset
+uint32 BACKEND_SENSOR_TIMEOUT = 1  # no gap readings in time
+uint32 BACKEND_AMP_TIMEOUT = 2     # the amplifiers' heartbeat stopped
+uint32 BACKEND_AMP_FAULT = 4       # an amplifier reported a fault
+uint32 BACKEND_BUS = 8             # bus-off, controller restart, TX timeout
+uint32 BACKEND_LINK = 16           # the interface went away or down
+uint32 backend_faults          # the backend's latched BACKEND_* bits (reset recovers it)
 
 geometry_msgs/Pose pose        # estimated platform pose
 geometry_msgs/Twist twist      # estimated velocity (m/s; rad/s as small-angle rates)

@@ -16,7 +16,7 @@
 # Env: CAN_VM_DIR (cache, default /var/tmp/can-vm), CAN_VM_MEM (MiB, 1024), CAN_VM_SMP (2)
 set -euo pipefail
 VM=${CAN_VM_DIR:-/var/tmp/can-vm}
-STAMP=v2 # change when the initramfs changes
+STAMP=v3 # change when the initramfs changes
 
 as_root() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
 
@@ -81,7 +81,7 @@ ip link add dev vcan0 type vcan && ip link set dev vcan0 up || echo "CAN-VM: vca
 ip link set dev lo up; hostname localhost
 dir=$(sed -n 's/.*can_vm_dir=\([^ ]*\).*/\1/p' /proc/cmdline)
 P9=trans=virtio,version=9p2000.L,msize=512000
-mount -t 9p -o $P9,ro hostusr /usr || echo "CAN-VM: /usr mount failed"
+mount -t 9p -o $P9,ro,cache=loose hostusr /usr || echo "CAN-VM: /usr mount failed"
 rc=125
 if [ -n "$dir" ] && mkdir -p "$dir" && mount -t 9p -o $P9 host0 "$dir" && [ -f "$dir/.can-vm/cmd" ]; then
 	cd "$dir"

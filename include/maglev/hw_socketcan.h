@@ -20,12 +20,9 @@
 #ifndef MAGLEV_HW_SOCKETCAN_H
 #define MAGLEV_HW_SOCKETCAN_H
 
-#include <stdatomic.h>
-
 #include "maglev/can_proto.h"
 #include "maglev/cansock.h"
 #include "maglev/hw.h"
-#include "maglev/mailbox.h"
 #include "maglev/params.h"
 
 struct hw_socketcan_config {
@@ -60,37 +57,22 @@ struct hw_socketcan_stats {
 	uint8_t amp_faults[MAGLEV_MAX_COILS];
 };
 
-struct hw_socketcan {
-	struct hw hw;
-	struct hw_socketcan_config cfg;
-	struct cansock_open_args open_args;
-	uint32_t rx_ids[32];
-	int layout;
-	int fd;
-	_Atomic int pending_fd, retired_fd;  /* hw_socketcan_recover() <-> the cycle */
-	double period_s, t_s;
-	uint64_t cycle;
-	struct can_rx rx;
-	uint8_t sync_counter, hb_counter;
-	double next_hb_s;
-	uint64_t last_gap_count, last_hb_count;
-	double last_hb_s;
-	int exchanges_without_gaps, tx_fail_run;
-	bool have_status;
-	uint64_t seq;
-	struct hw_sample last;
-	double setpoint_a[MAGLEV_MAX_COILS];
-	struct hw_socketcan_stats st;
-	struct mbox stats_box;
-};
+/* The backend's state (opaque: it holds a socket and C11 atomics). */
+struct hw_socketcan;
 
 /* Open the interface (checks: it exists, is CAN, is up, has CAN FD for the fd layout; the
  * configuration's bus load is under max_bus_load) and wait up to startup_timeout_s for
  * the rig to answer (an AMP_HB). Nothing is energised: the amplifiers get enable = 0
  * until the controller lifts off. Start-up only. */
-int hw_socketcan_open(struct hw_socketcan *b, const struct hw_socketcan_config *cfg,
+int hw_socketcan_open(struct hw_socketcan **out, const struct hw_socketcan_config *cfg,
 		      int n_coils, const double limit_a[], double loop_period_s, char *err,
 		      size_t errlen);
+/* Its struct hw, for the loop (hw_read/hw_write/hw_close). */
+struct hw *hw_socketcan_hw(struct hw_socketcan *b);
+/* hw_close() and free. Shutdown only. */
+void hw_socketcan_destroy(struct hw_socketcan *b);
+/* The bus load of the configuration (fraction), as computed at open. */
+double hw_socketcan_bus_load(const struct hw_socketcan *b);
 
 /* Re-open the socket and, at the next cycle, swap it in and clear the latched faults.
  * Waits up to timeout_s for the loop to take it. Not RT: a service thread. */

@@ -1,12 +1,39 @@
 /* hw_socketcan.c - the rig's backend over SocketCAN (see hw_socketcan.h). */
 #define _POSIX_C_SOURCE 200809L /* nanosleep, clock_gettime */
 #include "maglev/hw_socketcan.h"
+#include "maglev/mailbox.h"
 
 #include <errno.h>
 #include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+
+struct hw_socketcan {
+	struct hw hw;
+	struct hw_socketcan_config cfg;
+	struct cansock_open_args open_args;
+	uint32_t rx_ids[32];
+	int layout;
+	int fd;
+	_Atomic int pending_fd, retired_fd;  /* hw_socketcan_recover() <-> the cycle */
+	double period_s, t_s;
+	uint64_t cycle;
+	struct can_rx rx;
+	uint8_t sync_counter, hb_counter;
+	double next_hb_s;
+	uint64_t last_gap_count, last_hb_count;
+	double last_hb_s;
+	int exchanges_without_gaps, tx_fail_run;
+	bool have_status;
+	uint64_t seq;
+	struct hw_sample last;
+	double setpoint_a[MAGLEV_MAX_COILS];
+	struct hw_socketcan_stats st;
+	struct mbox stats_box;
+};
 
 static const struct param_desc can_desc[] = {
 	{"can/nominal_bitrate_bps", offsetof(struct hw_socketcan_config, nominal_bitrate_bps),
@@ -285,9 +312,9 @@ static int open_socket(struct hw_socketcan *b, char *err, size_t errlen)
 	return cansock_open(&b->open_args, err, errlen);
 }
 
-int hw_socketcan_open(struct hw_socketcan *b, const struct hw_socketcan_config *cfg,
-		      int n_coils, const double limit_a[], double loop_period_s, char *err,
-		      size_t errlen)
+static int open_backend(struct hw_socketcan *b, const struct hw_socketcan_config *cfg,
+			int n_coils, const double limit_a[], double loop_period_s, char *err,
+			size_t errlen)
 {
 	memset(b, 0, sizeof(*b));
 	b->fd = -1;
@@ -388,6 +415,44 @@ int hw_socketcan_open(struct hw_socketcan *b, const struct hw_socketcan_config *
 	b->st.faults = 0;
 	b->tx_fail_run = 0;
 	return 0;
+}
+
+int hw_socketcan_open(struct hw_socketcan **out, const struct hw_socketcan_config *cfg,
+		      int n_coils, const double limit_a[], double loop_period_s, char *err,
+		      size_t errlen)
+{
+	struct hw_socketcan *b = calloc(1, sizeof(*b));
+
+	*out = NULL;
+	if (!b) {
+		snprintf(err, errlen, "socketcan backend: out of memory");
+		return MAGLEV_ESYS;
+	}
+	int rc = open_backend(b, cfg, n_coils, limit_a, loop_period_s, err, errlen);
+	if (rc) {
+		free(b);
+		return rc;
+	}
+	*out = b;
+	return 0;
+}
+
+struct hw *hw_socketcan_hw(struct hw_socketcan *b)
+{
+	return &b->hw;
+}
+
+double hw_socketcan_bus_load(const struct hw_socketcan *b)
+{
+	return b->st.bus_load;
+}
+
+void hw_socketcan_destroy(struct hw_socketcan *b)
+{
+	if (!b)
+		return;
+	hw_close(&b->hw);
+	free(b);
 }
 
 int hw_socketcan_recover(struct hw_socketcan *b, double timeout_s, char *err, size_t errlen)

@@ -84,6 +84,16 @@ std::string fault_names(uint32_t f)
 	return s.empty() ? "none" : s.substr(1);
 }
 
+// " (backend: sensor timeout, bus fault)" for the backend's latched faults, "" for none
+std::string backend_fault_names(uint32_t f)
+{
+	std::string s;
+	for (int b = 0; b < HW_FAULT_BITS; b++)
+		if (f & (1u << b))
+			s += std::string(s.empty() ? "" : ", ") + hw_fault_name(b);
+	return s.empty() ? "" : " (backend: " + s + ")";
+}
+
 std::string fmt(const char *f, double a, double b)
 {
 	char buf[160];
@@ -133,10 +143,8 @@ bool Bench::load_node_config()
 		error_ = "~status_period_s: must be > 0";
 		return false;
 	}
-	if (cfg_.backend != "sim") {
-		error_ = "~backend: '" + cfg_.backend +
-			 "' is not available in this version (only 'sim'; SocketCAN comes with "
-			 "issue 5)";
+	if (cfg_.backend != "sim" && cfg_.backend != "socketcan") {
+		error_ = "~backend: '" + cfg_.backend + "' is not a backend (sim or socketcan)";
 		return false;
 	}
 	return true;
@@ -211,6 +219,29 @@ bool Bench::build_core()
 	struct loop_parts parts;
 	parts.hw = &sim_.hw;
 	parts.sim = &sim_;
+	if (cfg_.backend == "socketcan") {
+		// the rig over CAN; the simulated rig above only gave the controller its model
+		struct hw_socketcan_config cc;
+		if (rig_.n_sensors != CAN_GAPS) {
+			error_ = "socketcan backend: the protocol carries " + std::to_string(CAN_GAPS) +
+				 " gap sensors, the URDF has " + std::to_string(rig_.n_sensors);
+			return false;
+		}
+		if (hw_socketcan_load_config(&cc, &src, err, sizeof(err))) {
+			error_ = std::string("parameter ") + nh_.getNamespace() + "/" + err;
+			return false;
+		}
+		if (hw_socketcan_open(&can_, &cc, rig_.n_coils, sim_.hw.limit_a,
+				      1.0 / loop_cfg_.rate_hz, err, sizeof(err))) {
+			error_ = std::string("socketcan backend: ") + err;
+			return false;
+		}
+		ROS_INFO("maglev bench: socketcan backend on %s, %s layout, bus load %.1f %%",
+			 cc.interface, can_layout_name((int)cc.layout),
+			 100.0 * hw_socketcan_bus_load(can_));
+		parts.hw = hw_socketcan_hw(can_);
+		parts.sim = nullptr;
+	}
 	parts.rig = &rig_;
 	parts.lin = &lin_;
 	parts.ctl = ctl_cfg_;
@@ -389,6 +420,7 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.mode = static_cast<uint8_t>(s.mode);
 	m.mode_name = ctl_mode_name(s.mode);
 	m.faults = s.faults;
+	m.backend_faults = s.hw_faults;
 	m.pose = to_pose(s.pose);
 	m.twist.linear.x = s.vel[AX_X];
 	m.twist.linear.y = s.vel[AX_Y];
@@ -520,15 +552,26 @@ bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &
 		return true;
 	}
 	std::string was = fault_names(s.faults);
+	std::string backend_note;
+	if (can_ && s.hw_faults) {
+		// the backend's faults first: a new socket, swapped in by the loop
+		char err[256] = "";
+		if (hw_socketcan_recover(can_, 2.0, err, sizeof(err))) {
+			res.message = std::string("the CAN backend could not be recovered: ") + err;
+			return true;
+		}
+		backend_note = " (CAN socket re-opened)";
+	}
 	request_and_wait(CTL_REQ_RESET, [](const maglev_snapshot &x) { return x.faults == 0; }, &s);
 	// a cause that persists latches again at once: look a few cycles later
 	ros::WallDuration(0.02).sleep();
 	snapshot(&s);
 	if (s.faults) {
-		res.message = "cleared " + was + ", but it latched again: " + fault_names(s.faults);
+		res.message = "cleared " + was + backend_note + ", but it latched again: " +
+			      fault_names(s.faults) + backend_fault_names(s.hw_faults);
 	} else {
 		res.success = true;
-		res.message = "cleared: " + was;
+		res.message = "cleared: " + was + backend_note;
 	}
 	return true;
 }
@@ -544,7 +587,7 @@ void Bench::on_status_timer(const ros::WallTimerEvent &)
 		    "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s\n",
 		    s.t_s, ctl_mode_name(s.mode), et * 1e6, er * 1e6, s.pose[AX_Z] * 1e3,
 		    s.current_max_abs_a, s.loop_rate_hz, (unsigned long long)s.overruns,
-		    fault_names(s.faults).c_str());
+		    (fault_names(s.faults) + backend_fault_names(s.hw_faults)).c_str());
 	std::fflush(stdout);
 }
 
@@ -571,6 +614,8 @@ void Bench::stop()
 	if (loop_) {
 		loop_destroy(loop_); // stops the thread; the backend is stopped safely
 		loop_ = nullptr;
+		hw_socketcan_destroy(can_);
+		can_ = nullptr;
 		hw_close(&sim_.hw);
 		field_poly_free(&wmap_);
 	}

@@ -17,6 +17,7 @@
 
 extern "C" {
 #include "maglev/hw_sim.h"
+#include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
 #include "maglev/model.h"
 #include "maglev/rig.h"
@@ -80,7 +81,8 @@ private:
 	struct rig rig_;
 	struct lin_model lin_;
 	struct field_poly wmap_; // the controller's W(q) with the field plant
-	struct hw_sim sim_;
+	struct hw_sim sim_;          // the simulated rig; with socketcan: the controller's model
+	struct hw_socketcan *can_ = nullptr; // the rig over SocketCAN (~backend: socketcan)
 	struct ctl_config ctl_cfg_;
 	struct loop_config loop_cfg_;
 	struct maglev_loop *loop_ = nullptr;

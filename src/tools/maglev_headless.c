@@ -6,7 +6,8 @@
  *   maglev_headless [--dir DIR] [--backend sim|socketcan] [--interface IF]
  *                   [--layout fd|classic] [--rate-hz HZ] [--duration S] [--hold-from S]
  *                   [--no-levitate] [--no-land] [--rt-priority P] [--status-period S]
- *                   [--plant field|paper] [--set KEY=VALUE]...   (any parameter, e.g.
+ *                   [--levitate-after S] [--plant field|paper] [--set KEY=VALUE]...
+ *                   (--set: any parameter of the controller, loop, sim or can tables, e.g.
  *                   --set can/startup_timeout_s=30)
  *
  * Levitates (unless --no-levitate), holds for --duration seconds, lands (unless
@@ -68,11 +69,12 @@ int main(int argc, char **argv)
 {
 	static struct bench_setup b;
 	static struct hw_sim sim;
-	static struct hw_socketcan can;
+	struct hw_socketcan *can = NULL;
 	static struct lin_model lin;
 	static struct field_poly wmap;
 	const char *dir = MAGLEV_SOURCE_DIR, *backend = "sim", *iface = NULL, *layout = NULL;
 	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
+	double levitate_after = 0;
 	int levitate = 1, land = 1, plant = SIM_PLANT_FIELD, n_set = 0;
 	const char *sets[32];
 	char err[512];
@@ -87,6 +89,7 @@ int main(int argc, char **argv)
 		else if (OPT("--rate-hz")) rate = atof(v);
 		else if (OPT("--duration")) duration = atof(v);
 		else if (OPT("--hold-from")) hold_from = atof(v);
+		else if (OPT("--levitate-after")) levitate_after = atof(v);
 		else if (OPT("--status-period")) status_period = atof(v);
 		else if (OPT("--rt-priority")) rt_prio = atof(v);
 		else if (OPT("--plant")) {
@@ -158,8 +161,8 @@ int main(int argc, char **argv)
 		}
 		printf("headless: socketcan backend on %s, %s layout, loop %.0f Hz, bus load %.1f %%\n",
 		       cc.interface, can_layout_name((int)cc.layout), b.loop.rate_hz,
-		       100 * can.st.bus_load);
-		parts.hw = &can.hw;
+		       100 * hw_socketcan_bus_load(can));
+		parts.hw = hw_socketcan_hw(can);
 	} else {
 		parts.hw = &sim.hw;
 		parts.sim = &sim;
@@ -174,14 +177,11 @@ int main(int argc, char **argv)
 	if (loop_start(lp))
 		bench_die("loop", "could not start the thread");
 	struct ctl_command cmd = {0};
-	if (levitate) {
-		cmd.request_seq = 1;
-		cmd.request = CTL_REQ_LEVITATE;
-		loop_post(lp, &cmd);
-	}
 	const double t0 = bench_now_s();
+	bool levitate_sent = false;
 	double next_status = t0 + status_period, sum2[AX_COUNT] = {0}, maxe[AX_COUNT] = {0};
 	long n_hold = 0;
+	double hold_first_s = -1, hold_last_s = -1; /* since start, of the hold's samples */
 	uint64_t hold_cycles_outside = 0;
 	struct maglev_snapshot s;
 	struct hw_socketcan_stats cs;
@@ -189,11 +189,20 @@ int main(int argc, char **argv)
 	uint32_t faults_seen = 0, hw_faults_seen = 0;
 	while (!g_stop && bench_now_s() - t0 < duration) {
 		sleep_s(0.005);
+		if (levitate && !levitate_sent && bench_now_s() - t0 >= levitate_after) {
+			cmd.request_seq++;
+			cmd.request = CTL_REQ_LEVITATE;
+			loop_post(lp, &cmd);
+			levitate_sent = true;
+		}
 		if (!loop_snapshot(lp, &s))
 			continue;
 		faults_seen |= s.faults;
 		hw_faults_seen |= s.hw_faults;
 		if (bench_now_s() - t0 >= hold_from && s.mode == CTL_HOLD) {
+			if (hold_first_s < 0)
+				hold_first_s = bench_now_s() - t0;
+			hold_last_s = bench_now_s() - t0;
 			for (int a = 0; a < AX_COUNT; a++) {
 				double e = s.pose[a] - s.goal[a];
 				sum2[a] += e * e;
@@ -210,7 +219,7 @@ int main(int argc, char **argv)
 			       bench_now_s() - t0, ctl_mode_name(s.mode), 1e6 * s.pose[2],
 			       1e6 * s.err[0], 1e6 * s.err[1], 1e6 * s.err[2], s.faults, s.hw_faults,
 			       (unsigned long long)s.overruns);
-			if (parts.hw == &can.hw && hw_socketcan_stats(&can, &cs))
+			if (can && hw_socketcan_stats(can, &cs))
 				print_stats(&cs);
 			printf("\n");
 			fflush(stdout);
@@ -230,8 +239,8 @@ int main(int argc, char **argv)
 			break;
 	}
 	loop_snapshot(lp, &s);
-	if (parts.hw == &can.hw)
-		hw_socketcan_stats(&can, &cs);
+	if (can)
+		hw_socketcan_stats(can, &cs);
 	printf("headless: hold samples %ld (outside hold %llu), estimated error RMS x %.3f y %.3f "
 	       "z %.3f um phi %.3f theta %.3f psi %.3f urad, max x %.3f y %.3f z %.3f um, "
 	       "faults 0x%x hw 0x%x, final mode %s, overruns %llu",
@@ -241,11 +250,14 @@ int main(int argc, char **argv)
 	       1e6 * sqrt(sum2[4] / (n_hold ? n_hold : 1)), 1e6 * sqrt(sum2[5] / (n_hold ? n_hold : 1)),
 	       1e6 * maxe[0], 1e6 * maxe[1], 1e6 * maxe[2], faults_seen, hw_faults_seen,
 	       ctl_mode_name(s.mode), (unsigned long long)s.overruns);
-	if (parts.hw == &can.hw)
+	if (can)
 		print_stats(&cs);
 	printf("\n");
 	/* the same, for scripts (test/vm/hil_test.py) */
-	printf("headless-json: {\"hold_samples\": %ld, \"rms\": [", n_hold);
+	printf("headless-json: {\"hold_samples\": %ld, \"hold_s\": %.3f, \"outside_hold\": %llu, "
+	       "\"rms\": [",
+	       n_hold, hold_first_s >= 0 ? hold_last_s - hold_first_s : 0.0,
+	       (unsigned long long)hold_cycles_outside);
 	for (int a = 0; a < AX_COUNT; a++)
 		printf("%s%.6g", a ? ", " : "", sqrt(sum2[a] / (n_hold ? n_hold : 1)));
 	printf("], \"max\": [");
@@ -253,7 +265,7 @@ int main(int argc, char **argv)
 		printf("%s%.6g", a ? ", " : "", maxe[a]);
 	printf("], \"faults\": %u, \"hw_faults\": %u, \"final_mode\": \"%s\", \"overruns\": %llu",
 	       faults_seen, hw_faults_seen, ctl_mode_name(s.mode), (unsigned long long)s.overruns);
-	if (parts.hw == &can.hw) {
+	if (can) {
 		printf(", \"can\": {\"exchanges\": %llu, \"frames_rx\": %llu, \"frames_tx\": %llu, "
 		       "\"tx_dropped\": %llu, \"gap_groups\": %llu, \"gap_missed\": %llu, "
 		       "\"recoveries\": %llu, \"rejected\": {",
@@ -273,9 +285,8 @@ int main(int argc, char **argv)
 	printf("}\n");
 	fflush(stdout);
 	loop_destroy(lp);
-	hw_close(parts.hw);
-	if (parts.hw != &sim.hw)
-		hw_close(&sim.hw);
+	hw_socketcan_destroy(can);
+	hw_close(&sim.hw);
 	field_poly_free(&wmap);
 	return faults_seen ? 3 : 0;
 }

@@ -261,6 +261,12 @@ static int parse_class(const char *s)
 	return -1;
 }
 
+/* JSON has no NaN: a non-finite value (a platform thrown off its pads) is reported as 1e300 */
+static double fin(double x)
+{
+	return isfinite(x) ? x : 1e300;
+}
+
 static void usage(void)
 {
 	fprintf(stderr, "usage: maglev_rig_emulator [--interface IF] [--layout fd|classic] "
@@ -460,7 +466,8 @@ int main(int argc, char **argv)
 	       "\"syncs\": %llu, \"watchdog_trips\": %llu, \"first_trip_mono_s\": %.6f, "
 	       "\"last_setpoint_at_trip_mono_s\": %.6f, \"watchdog_s\": %g, \"dropped\": %llu, "
 	       "\"duplicated\": %llu, \"corrupted\": %llu, \"delayed\": %llu, "
-	       "\"final_pose\": [%.9g, %.9g, %.9g, %.9g, %.9g, %.9g], \"final_vz\": %.6g}\n",
+	       "\"final_pose\": [%.9g, %.9g, %.9g, %.9g, %.9g, %.9g], \"final_vz\": %.6g, "
+	       "\"finite\": %s}\n",
 	       (unsigned long long)ticks, (unsigned long long)late,
 	       (unsigned long long)e.rx_frames, (unsigned long long)e.tx,
 	       (unsigned long long)(e.rx_frames - e.rx.accepted),
@@ -468,7 +475,8 @@ int main(int argc, char **argv)
 	       (unsigned long long)e.rx.sync_count, (unsigned long long)e.trips, e.first_trip_s,
 	       e.last_setpoint_at_trip_s, e.watchdog_s, (unsigned long long)e.dropped,
 	       (unsigned long long)e.duplicated, (unsigned long long)e.corrupted,
-	       (unsigned long long)e.delayed_n, q[0], q[1], q[2], q[3], q[4], q[5], v[2]);
+	       (unsigned long long)e.delayed_n, fin(q[0]), fin(q[1]), fin(q[2]), fin(q[3]), fin(q[4]),
+	       fin(q[5]), fin(v[2]), isfinite(q[2]) && isfinite(v[2]) ? "true" : "false");
 	fflush(stdout);
 	if (e.log)
 		fclose(e.log);

@@ -16,8 +16,8 @@ allowed_hw=''
 allowed_loop='^(calloc|free)$'              # loop_create/destroy, start-up only
 allowed_cansock='^(close)$'                  # cansock_close, start-up/shutdown only; the
                                              # cycle's send/recv are MSG_DONTWAIT
-allowed_hw_socketcan='^(nanosleep)$'         # hw_socketcan_open's wait for the rig and
-                                             # hw_socketcan_recover (a service thread)
+allowed_hw_socketcan='^(nanosleep|calloc|free)$' # hw_socketcan_open (allocates, waits for
+                                             # the rig), _destroy, _recover (a service thread)
 fail=0
 checked=0
 # CTest hands the generator expression's list over as one ;-separated argument

@@ -8,7 +8,8 @@ Cases: closed_loop_levitation_for_10_s, watchdog_lands_when_the_server_is_killed
 malformed_frames_from_cansend_change_nothing, candump_capture_decodes_with_the_dbc.
 Run as root on a Linux with vcan0 up (CAN FD MTU): ./maglev test runs them in a qemu guest
 (tools/can-vm.sh). The guest is emulated in software (about ten times slower than the
-host), so the loop runs at 500 Hz on the paper plant (the field plant's physics does not keep
+host, and translates code the first time it runs: the first second is slow), so the loop
+runs at 500 Hz on the paper plant and lifts off 2 s after it starts (the field plant's physics does not keep
 real time there; on a real machine hil.launch runs it) with a sensor timeout of 50
 exchanges; everything else is as configured in config/.
 
@@ -32,9 +33,9 @@ import time
 TOL_TRANS_M, TOL_ROT_RAD = 30e-6, 500e-6
 RMS_TRANS_M, RMS_ROT_RAD = 3e-6, 50e-6
 GUEST_ARGS = ["--plant", "paper", "--rate-hz", os.environ.get("HIL_RATE_HZ", "500"),
-              "--rt-priority", os.environ.get("HIL_RT_PRIORITY", "0"),
+              "--rt-priority", os.environ.get("HIL_RT_PRIORITY", "60"),
               "--set", "can/startup_timeout_s=60", "--set", "can/sensor_timeout_exchanges=50",
-              "--set", "can/amp_timeout_s=0.2"]
+              "--set", "can/amp_timeout_s=0.2", "--levitate-after", "2"]
 EMU_ARGS = ["--plant", "paper", "--tick-hz", "1000", "--sim-rate-hz", "2000"]
 
 failures = []
@@ -50,7 +51,9 @@ class Emulator:
     def __init__(self, exe, src, tmp, extra=()):
         self.log = os.path.join(tmp, "emu.csv")
         self.out = open(os.path.join(tmp, "emu.out"), "w+")
-        self.p = subprocess.Popen([exe, "--dir", src, "--log", self.log] + EMU_ARGS + list(extra),
+        # real-time priority below the server's loop (60), above candump and this script
+        self.p = subprocess.Popen(["chrt", "-f", "50", exe, "--dir", src, "--log", self.log] +
+                                  EMU_ARGS + list(extra),
                                   stdout=self.out, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
@@ -127,8 +130,8 @@ def case_closed_loop(hl, emu_exe, src, tmp):
         return
     check(s["faults"] == 0 and s["hw_faults"] == 0, "no fault latched")
     check(s["final_mode"] == "idle", "it landed at the end")
-    check(s["hold_samples"] * 0.005 >= 10.0, "held for at least 10 s (%d samples of 5 ms)"
-          % s["hold_samples"])
+    check(s["hold_s"] >= 10.0 and s["outside_hold"] == 0,
+          "held for %.2f s without leaving the hold (at least 10 s)" % s["hold_s"])
     c = s["can"]
     check(c["gap_groups"] >= 0.9 * c["exchanges"],
           "gap groups answered %d of %d exchanges" % (c["gap_groups"], c["exchanges"]))
@@ -189,11 +192,15 @@ MALFORMED = [
 def case_malformed(hl, emu_exe, src, tmp):
     emu = Emulator(emu_exe, src, tmp)
     t_start = time.monotonic()
+    # one cansend first, so that the injection does not also load it from the host's /usr
+    subprocess.run(["cansend", "vcan0", "555#00"], check=True)
     p = headless(hl, src, "--duration", "14", "--hold-from", "5", wait=False)
     time.sleep(8.0)
     t_inj = time.monotonic()
     for frame, _ in MALFORMED:
-        r = subprocess.run(["cansend", "vcan0", frame], capture_output=True, text=True)
+        # niced: in the emulated guest, starting a process stalls the other two otherwise
+        r = subprocess.run(["nice", "-n", "19", "cansend", "vcan0", frame], capture_output=True,
+                           text=True)
         check(r.returncode == 0, "cansend vcan0 %s" % frame)
     out, _ = p.communicate(timeout=120)
     emu.stop()
@@ -250,7 +257,7 @@ def case_candump(hl, emu_exe, src, tmp):
     dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"))
     time.sleep(0.5)
     emu = Emulator(emu_exe, src, tmp)
-    rc, out = headless(hl, src, "--duration", "4", "--hold-from", "3")
+    rc, out = headless(hl, src, "--duration", "6", "--hold-from", "5")
     emu.stop()
     time.sleep(0.3)
     dump.send_signal(signal.SIGINT)

@@ -11,4 +11,5 @@ fi
 ip link set vcan0 mtu 72 2>/dev/null || true
 ulimit -r unlimited 2>/dev/null || true
 echo "in the guest: $(uname -r), $(nproc) CPUs"
-ctest --test-dir "$build" -L vcan --output-on-failure --output-junit "$xml" "$@"
+ctest --test-dir "$build" -L vcan --output-on-failure --test-output-size-passed 100000 \
+	--test-output-size-failed 400000 --output-junit "$xml" "$@"

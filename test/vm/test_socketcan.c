@@ -163,7 +163,7 @@ TEST(start_up_checks_name_the_problem_and_send_nothing)
 		CHECK(fd < 0 && strstr(err, bad[k].says));
 	}
 	/* the backend refuses them the same way, and a configuration the bus cannot carry */
-	struct hw_socketcan b;
+	struct hw_socketcan *b = NULL;
 	struct hw_socketcan_config cfg;
 	struct params_store st;
 	params_store_init(&st);
@@ -265,7 +265,7 @@ static void mini_rig_stop(struct mini_rig *r)
 	cansock_close(r->fd);
 }
 
-static void open_backend(struct hw_socketcan *b, int layout, double rate_hz)
+static void open_backend(struct hw_socketcan **b, int layout, double rate_hz)
 {
 	char err[256];
 	struct hw_socketcan_config cfg;
@@ -284,50 +284,53 @@ static void open_backend(struct hw_socketcan *b, int layout, double rate_hz)
 }
 
 /* cycles of the backend in real time (the loop's part, without a controller) */
+static struct hw_socketcan_stats g_st; /* the counters after the last cycles() */
+
 static void cycles(struct hw_socketcan *b, int n, double period_ms, struct hw_sample *s)
 {
 	struct hw_command cmd = {.n_coils = CAN_COILS, .enable = false};
 	for (int k = 0; k < n; k++) {
-		CHECK(hw_read(&b->hw, s) == 0);
-		CHECK(hw_write(&b->hw, &cmd) == 0);
+		CHECK(hw_read(hw_socketcan_hw(b), s) == 0);
+		CHECK(hw_write(hw_socketcan_hw(b), &cmd) == 0);
 		sleep_ms(period_ms);
 	}
+	CHECK(hw_socketcan_stats(b, &g_st));
 }
 
 TEST(backend_exchanges_with_a_rig_and_latches_timeouts)
 {
 	for (int layout = CAN_LAYOUT_CLASSIC; layout <= CAN_LAYOUT_FD; layout++) {
 		struct mini_rig r;
-		static struct hw_socketcan b;
+		struct hw_socketcan *b = NULL;
 		struct hw_sample s;
 		mini_rig_start(&r, layout);
 		open_backend(&b, layout, 500.0);
-		cycles(&b, 100, 2.0, &s);
+		cycles(b, 100, 2.0, &s);
 		CHECK(s.faults == 0 && s.gap_valid_mask == 0xFF);
 		CHECK_NEAR(s.gap_m[5], 0.0015, 1e-9);
-		CHECK(b.st.gap_groups > 80);          /* nearly every exchange answered */
+		CHECK(g_st.gap_groups > 80);          /* nearly every exchange answered */
 		CHECK(atomic_load(&r.enabled_setpoints) == 0); /* nothing energised */
 		/* the sensors stop: a fault after the timeout, the readings invalid */
 		atomic_store(&r.send_gaps, 0);
-		cycles(&b, 40, 2.0, &s);
+		cycles(b, 40, 2.0, &s);
 		CHECK((s.faults & HW_FAULT_SENSOR_TIMEOUT) && s.gap_valid_mask == 0);
 		/* they answer again: the readings are valid, the fault stays latched */
 		atomic_store(&r.send_gaps, 1);
-		cycles(&b, 20, 2.0, &s);
+		cycles(b, 20, 2.0, &s);
 		CHECK((s.faults & HW_FAULT_SENSOR_TIMEOUT) && s.gap_valid_mask == 0xFF);
 		/* the amplifiers' heartbeat stops */
 		atomic_store(&r.send_hb, 0);
-		cycles(&b, 60, 2.0, &s);
+		cycles(b, 60, 2.0, &s);
 		CHECK(s.faults & HW_FAULT_AMP_TIMEOUT);
 		/* an amplifier reports over-temperature */
 		atomic_store(&r.send_hb, 1);
 		atomic_store(&r.amp_fault, CAN_AMP_OVERTEMP);
-		cycles(&b, 30, 2.0, &s);
+		cycles(b, 30, 2.0, &s);
 		CHECK(s.faults & HW_FAULT_AMP);
 		struct hw_socketcan_stats st;
-		CHECK(hw_socketcan_stats(&b, &st) && st.amp_faults[3] == CAN_AMP_OVERTEMP);
+		CHECK(hw_socketcan_stats(b, &st) && st.amp_faults[3] == CAN_AMP_OVERTEMP);
 		CHECK_NEAR(st.temperature_c[3], 30.0, 0.5);
-		hw_close(&b.hw);
+		hw_socketcan_destroy(b);
 		mini_rig_stop(&r);
 	}
 }
@@ -348,7 +351,7 @@ TEST(error_frames_are_classified_and_recovery_clears_the_fault)
 {
 	char err[256];
 	struct mini_rig r;
-	static struct hw_socketcan b;
+	struct hw_socketcan *b = NULL;
 	struct hw_sample s;
 	mini_rig_start(&r, CAN_LAYOUT_FD);
 	open_backend(&b, CAN_LAYOUT_FD, 500.0);
@@ -362,33 +365,33 @@ TEST(error_frames_are_classified_and_recovery_clears_the_fault)
 		ef.id = cansock_err_flag() | minor[k];
 		CHECK(cansock_send(inj, &ef) == 0);
 	}
-	cycles(&b, 20, 2.0, &s);
+	cycles(b, 20, 2.0, &s);
 	CHECK(s.faults == 0);
-	CHECK(b.st.error_frames[CANSOCK_ERR_LOSTARB] == 1 && b.st.error_frames[CANSOCK_ERR_PROT] == 1 &&
-	      b.st.error_frames[CANSOCK_ERR_TRX] == 1);
+	CHECK(g_st.error_frames[CANSOCK_ERR_LOSTARB] == 1 && g_st.error_frames[CANSOCK_ERR_PROT] == 1 &&
+	      g_st.error_frames[CANSOCK_ERR_TRX] == 1);
 	/* bus-off is fatal */
 	ef.id = cansock_err_flag() | 0x40;
 	CHECK(cansock_send(inj, &ef) == 0);
-	cycles(&b, 10, 2.0, &s);
+	cycles(b, 10, 2.0, &s);
 	CHECK(s.faults & HW_FAULT_BUS);
-	CHECK(b.st.error_frames[CANSOCK_ERR_BUSOFF] == 1);
+	CHECK(g_st.error_frames[CANSOCK_ERR_BUSOFF] == 1);
 	/* recovery from another thread while the cycle runs: a new socket, the fault gone */
-	struct recover_arg a = {&b, -99};
+	struct recover_arg a = {b, -99};
 	pthread_t th;
 	CHECK(pthread_create(&th, NULL, recover_thread, &a) == 0);
-	cycles(&b, 200, 2.0, &s);
+	cycles(b, 200, 2.0, &s);
 	pthread_join(th, NULL);
-	CHECK(a.rc == 0 && b.st.recoveries == 1);
+	CHECK(a.rc == 0 && g_st.recoveries == 1);
 	CHECK(s.faults == 0 && s.gap_valid_mask == 0xFF);
 	/* a malformed frame from the bus is refused and counted; nothing changes */
 	struct can_raw bad = {0};
 	bad.id = 0x190; /* GAP_FD of the wrong length */
 	bad.fd = 1;
 	bad.len = 24;
-	uint64_t before = b.st.rejected[CAN_E_LENGTH];
+	uint64_t before = g_st.rejected[CAN_E_LENGTH];
 	CHECK(cansock_send(inj, &bad) == 0);
-	cycles(&b, 10, 2.0, &s);
-	CHECK(b.st.rejected[CAN_E_LENGTH] == before + 1 && s.faults == 0);
+	cycles(b, 10, 2.0, &s);
+	CHECK(g_st.rejected[CAN_E_LENGTH] == before + 1 && s.faults == 0);
 	/* the classifier itself: restarted and TX timeout are fatal too */
 	int fatal = 0;
 	CHECK(cansock_classify_error(cansock_err_flag() | 0x100, &fatal) ==
@@ -398,7 +401,7 @@ TEST(error_frames_are_classified_and_recovery_clears_the_fault)
 	cansock_classify_error(cansock_err_flag() | 0x4, &fatal);
 	CHECK(!fatal);
 	cansock_close(inj);
-	hw_close(&b.hw);
+	hw_socketcan_destroy(b);
 	mini_rig_stop(&r);
 }
 
@@ -407,7 +410,7 @@ TEST(backend_without_a_rig_is_a_start_up_error)
 	char err[256];
 	struct hw_socketcan_config cfg;
 	struct params_store st;
-	static struct hw_socketcan b;
+	struct hw_socketcan *b = NULL;
 	params_store_init(&st);
 	struct param_source src = params_store_source(&st);
 	double lim[CAN_COILS];

@@ -1,0 +1,55 @@
+<!-- The server on the real rig: coil amplifiers and gap sensors on a CAN bus
+     (docs/can-protocol.md).
+     roslaunch maglev_bench rig.launch [interface:=can0] [layout:=fd] [rviz:=true]
+  The interface must be up with the bus's bit rates, e.g.
+    sudo ip link set can0 up type can bitrate 1000000 dbitrate 5000000 fd on
+  Start-up fails with a clear message, nothing energised, when the interface is missing,
+  down, not CAN, without CAN FD for layout fd, when the bus load would exceed 70 %, or when
+  the rig does not answer. auto_levitate is false here: lift off with
+  rosservice call /maglev/levitate.
+  Arguments:
+    interface         CAN interface (default can0)
+    layout            fd (default) or classic
+    loop_rate_hz      the loop (default 2000)
+    exchange_divider  one CAN exchange every N loop cycles (default 1)
+    plant             the controller's model: field (default) or paper
+    startup_timeout_s how long the rig may take to answer at start-up (default 2)
+    rviz, print_status, auto_levitate (default false), ns: as in bench.launch -->
+<launch>
+  <arg name="interface" default="can0"/>
+  <arg name="layout" default="fd"/>
+  <arg name="loop_rate_hz" default="2000"/>
+  <arg name="exchange_divider" default="1"/>
+  <arg name="plant" default="field"/>
+  <arg name="startup_timeout_s" default="2.0"/>
+  <arg name="rviz" default="false"/>
+  <arg name="print_status" default="false"/>
+  <arg name="auto_levitate" default="false"/>
+  <arg name="ns" default="maglev"/>
+
+  <group ns="$(arg ns)">
+    <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
+    <rosparam file="$(find maglev_bench)/config/rig.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/can.yaml" command="load"/>
+    <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
+    <param name="sim/plant" value="$(arg plant)"/>
+    <param name="can/interface" value="$(arg interface)" type="str"/>
+    <param name="can/layout" value="$(arg layout)" type="str"/>
+    <param name="can/exchange_divider" value="$(arg exchange_divider)" type="double"/>
+    <param name="can/startup_timeout_s" value="$(arg startup_timeout_s)" type="double"/>
+
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+    <node pkg="maglev_bench" type="maglev_node" name="maglev_node" output="screen"
+          required="true">
+      <param name="backend" value="socketcan"/>
+      <param name="print_status" value="$(arg print_status)"/>
+      <param name="auto_levitate" value="$(arg auto_levitate)"/>
+    </node>
+
+    <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+          args="-d $(find maglev_bench)/rviz/maglev.rviz"/>
+  </group>
+</launch>
