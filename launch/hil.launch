@@ -14,6 +14,7 @@
     emulator_args  more emulator options, e.g. its fault injection (the options are listed
                    in src/tools/maglev_rig_emulator.c)
                    (see maglev_rig_emulator's source header)
+    sensor_timeout_exchanges, amp_timeout_s, rt_priority: as in rig.launch
     rviz, print_status, auto_levitate, ns: as in bench.launch -->
 <launch>
   <arg name="interface" default="vcan0"/>
@@ -23,6 +24,9 @@
   <arg name="plant" default="field"/>
   <arg name="watchdog_s" default="0.020"/>
   <arg name="emulator_args" default=""/>
+  <arg name="sensor_timeout_exchanges" default="20"/>
+  <arg name="amp_timeout_s" default="0.05"/>
+  <arg name="rt_priority" default="80"/>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
   <arg name="auto_levitate" default="true"/>
@@ -42,6 +46,9 @@
     <arg name="print_status" value="$(arg print_status)"/>
     <arg name="auto_levitate" value="$(arg auto_levitate)"/>
     <arg name="ns" value="$(arg ns)"/>
+    <arg name="sensor_timeout_exchanges" value="$(arg sensor_timeout_exchanges)"/>
+    <arg name="amp_timeout_s" value="$(arg amp_timeout_s)"/>
+    <arg name="rt_priority" value="$(arg rt_priority)"/>
     <!-- the emulator builds its field model at start: wait for it -->
     <arg name="startup_timeout_s" value="30"/>
   </include>

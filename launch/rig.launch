@@ -14,6 +14,8 @@
     exchange_divider  one CAN exchange every N loop cycles (default 1)
     plant             the controller's model: field (default) or paper
     startup_timeout_s how long the rig may take to answer at start-up (default 2)
+    sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
+    rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
     rviz, print_status, auto_levitate (default false), ns: as in bench.launch -->
 <launch>
   <arg name="interface" default="can0"/>
@@ -22,6 +24,9 @@
   <arg name="exchange_divider" default="1"/>
   <arg name="plant" default="field"/>
   <arg name="startup_timeout_s" default="2.0"/>
+  <arg name="sensor_timeout_exchanges" default="20"/>
+  <arg name="amp_timeout_s" default="0.05"/>
+  <arg name="rt_priority" default="80"/>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
   <arg name="auto_levitate" default="false"/>
@@ -39,6 +44,10 @@
     <param name="can/layout" value="$(arg layout)" type="str"/>
     <param name="can/exchange_divider" value="$(arg exchange_divider)" type="double"/>
     <param name="can/startup_timeout_s" value="$(arg startup_timeout_s)" type="double"/>
+    <param name="can/sensor_timeout_exchanges" value="$(arg sensor_timeout_exchanges)"
+           type="double"/>
+    <param name="can/amp_timeout_s" value="$(arg amp_timeout_s)" type="double"/>
+    <param name="loop/rt_priority" value="$(arg rt_priority)" type="double"/>
 
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
 

@@ -8,7 +8,8 @@
 #                               initramfs (idempotent; cached in $CAN_VM_DIR)
 #   can-vm.sh run [-t SECS] DIR CMD [ARG...]
 #       boots the guest with the host's /usr read-only as its /usr (so the host's
-#       dynamically linked programs run), DIR read-write at the same absolute path as on
+#       dynamically linked programs run; /etc/{catkin,ros,alternatives} link to the
+#       host's, read-only), DIR read-write at the same absolute path as on
 #       the host (so CMake build trees work), vcan0 (CAN FD MTU) and lo up, and runs
 #       CMD ARG... there as root with cwd DIR; returns CMD's exit status (124: the guest
 #       timed out, 125: no result from the guest).
@@ -16,7 +17,7 @@
 # Env: CAN_VM_DIR (cache, default /var/tmp/can-vm), CAN_VM_MEM (MiB, 1024), CAN_VM_SMP (2)
 set -euo pipefail
 VM=${CAN_VM_DIR:-/var/tmp/can-vm}
-STAMP=v3 # change when the initramfs changes
+STAMP=v4 # change when the initramfs changes
 
 as_root() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
 
@@ -82,6 +83,12 @@ ip link set dev lo up; hostname localhost
 dir=$(sed -n 's/.*can_vm_dir=\([^ ]*\).*/\1/p' /proc/cmdline)
 P9=trans=virtio,version=9p2000.L,msize=512000
 mount -t 9p -o $P9,ro,cache=loose hostusr /usr || echo "CAN-VM: /usr mount failed"
+# the host's /etc read-only beside the guest's, for what /usr's programs look up there:
+# catkin's environment hooks, ROS's settings, the alternatives' links
+mkdir -p /hostetc
+if mount -t 9p -o $P9,ro,cache=loose hostetc /hostetc; then
+	for d in catkin ros alternatives; do [ -e /hostetc/$d ] && ln -s /hostetc/$d /etc/$d; done
+fi
 rc=125
 if [ -n "$dir" ] && mkdir -p "$dir" && mount -t 9p -o $P9 host0 "$dir" && [ -f "$dir/.can-vm/cmd" ]; then
 	cd "$dir"
@@ -123,7 +130,8 @@ run() {
 		-kernel "$VM/vmlinuz" -initrd "$VM/initrd.cpio.gz"
 		-append "console=ttyS0 quiet panic=-1 can_vm_dir=$dir"
 		-virtfs "local,path=$dir,mount_tag=host0,security_model=none,id=host0"
-		-virtfs "local,path=/usr,mount_tag=hostusr,security_model=none,readonly=on,id=hostusr")
+		-virtfs "local,path=/usr,mount_tag=hostusr,security_model=none,readonly=on,id=hostusr"
+		-virtfs "local,path=/etc,mount_tag=hostetc,security_model=none,readonly=on,id=hostetc")
 	local qrc=0
 	timeout "$tmo" qemu-system-x86_64 "${args[@]}" </dev/null 2>&1 | tr -d '\r' || qrc=${PIPESTATUS[0]}
 	if [ -s "$dir/.can-vm/rc" ]; then return "$(cat "$dir/.can-vm/rc")"; fi

@@ -65,7 +65,7 @@ int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param
 	rc = params_load(&params_can_table, cfg, src, err, errlen);
 	if (rc)
 		return rc;
-	snprintf(cfg->interface, sizeof(cfg->interface), "vcan0");
+	memcpy(cfg->interface, "vcan0", sizeof("vcan0"));
 	if (src->get_str) {
 		char name[64] = "";
 		rc = src->get_str(src->ctx, "can/interface", name, sizeof(name));
@@ -75,7 +75,7 @@ int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param
 					 name);
 				return MAGLEV_EINVAL;
 			}
-			snprintf(cfg->interface, sizeof(cfg->interface), "%s", name);
+			memcpy(cfg->interface, name, strlen(name) + 1); /* fits: checked above */
 		} else if (rc != MAGLEV_ENOENT) {
 			snprintf(err, errlen, "can/interface: must be a string");
 			return MAGLEV_EINVAL;

@@ -101,6 +101,8 @@ static void dbc(struct out *o)
 	}
 }
 
+static void load_table(struct out *o);
+
 static void markdown(struct out *o)
 {
 	put(o, "# CAN messages (generated)\n\n"
@@ -144,6 +146,32 @@ static void markdown(struct out *o)
 		}
 		put(o, "\n");
 	}
+	load_table(o);
+}
+
+/* the bus load of each layout at the loop's rates, with the exchange every 1, 2, 3, 5 cycles */
+static void load_table(struct out *o)
+{
+	static const double rates_hz[] = {500, 1000, 2000, 5000, 10000};
+	static const int dividers[] = {1, 2, 3, 5};
+
+	put(o, "## Bus load\n\n"
+	       "Fraction of the bus the traffic takes (`can_bus_load()`: worst-case bit stuffing, "
+	       "classic at 1 Mbit/s, CAN FD at 1 Mbit/s arbitration and 5 Mbit/s data), by loop "
+	       "rate and `can/exchange_divider` (one exchange every N cycles). The backend "
+	       "refuses more than `can/max_bus_load` (70 %%) at start-up.\n\n"
+	       "| loop rate | layout | every cycle | every 2nd | every 3rd | every 5th |\n"
+	       "|---|---|---|---|---|---|\n");
+	for (size_t r = 0; r < MAGLEV_ARRAY_SIZE(rates_hz); r++)
+		for (int layout = CAN_LAYOUT_CLASSIC; layout <= CAN_LAYOUT_FD; layout++) {
+			put(o, "| %g Hz | %s |", rates_hz[r], can_layout_name(layout));
+			for (size_t d = 0; d < MAGLEV_ARRAY_SIZE(dividers); d++) {
+				double l = can_bus_load(layout, rates_hz[r] / dividers[d], 1e6, 5e6);
+				put(o, " %.1f %%%s |", 100 * l, l > 0.70 ? " (no)" : "");
+			}
+			put(o, "\n");
+		}
+	put(o, "\n");
 }
 
 int main(int argc, char **argv)

@@ -291,6 +291,8 @@ int main(int argc, char **argv)
 	e.error_frame_class = -1;
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		if (strstr(a, ":=")) /* roslaunch's __name:= and __log:=, remappings */
+			continue;
 #define OPT(name) (!strcmp(a, name) && v && (i++, 1))
 		if (OPT("--dir")) dir = v;
 		else if (OPT("--interface")) iface = v;

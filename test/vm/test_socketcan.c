@@ -265,7 +265,7 @@ static void mini_rig_stop(struct mini_rig *r)
 	cansock_close(r->fd);
 }
 
-static void open_backend(struct hw_socketcan **b, int layout, double rate_hz)
+static void open_backend_div(struct hw_socketcan **b, int layout, double rate_hz, int divider)
 {
 	char err[256];
 	struct hw_socketcan_config cfg;
@@ -277,10 +277,16 @@ static void open_backend(struct hw_socketcan **b, int layout, double rate_hz)
 		lim[j] = 2.0;
 	CHECK(hw_socketcan_load_config(&cfg, &src, err, sizeof(err)) == 0);
 	cfg.layout = layout;
+	cfg.exchange_divider = divider;
 	int rc = hw_socketcan_open(b, &cfg, CAN_COILS, lim, 1.0 / rate_hz, err, sizeof(err));
 	if (rc)
 		printf("  open: %s\n", err);
 	CHECK(rc == 0);
+}
+
+static void open_backend(struct hw_socketcan **b, int layout, double rate_hz)
+{
+	open_backend_div(b, layout, rate_hz, 1);
 }
 
 /* cycles of the backend in real time (the loop's part, without a controller) */
@@ -333,6 +339,27 @@ TEST(backend_exchanges_with_a_rig_and_latches_timeouts)
 		hw_socketcan_destroy(b);
 		mini_rig_stop(&r);
 	}
+}
+
+/* A loop faster than the bus carries exchanges every Nth cycle; the readings hold between. */
+TEST(backend_exchanges_every_nth_cycle)
+{
+	struct mini_rig r;
+	struct hw_socketcan *b = NULL;
+	struct hw_sample s;
+	mini_rig_start(&r, CAN_LAYOUT_FD);
+	open_backend_div(&b, CAN_LAYOUT_FD, 1500.0, 3);
+	int syncs0 = atomic_load(&r.syncs);
+	cycles(b, 300, 0.667, &s);
+	CHECK(g_st.exchanges == 100);
+	printf("  300 cycles: %llu exchanges, %llu gap groups, %llu missed\n",
+	       (unsigned long long)g_st.exchanges, (unsigned long long)g_st.gap_groups,
+	       (unsigned long long)g_st.gap_missed);
+	CHECK(g_st.gap_groups >= 90 && s.faults == 0 && s.gap_valid_mask == 0xFF);
+	sleep_ms(20);
+	CHECK(atomic_load(&r.syncs) - syncs0 == 100);
+	hw_socketcan_destroy(b);
+	mini_rig_stop(&r);
 }
 
 struct recover_arg {
@@ -446,6 +473,7 @@ static const struct test_case cases[] = {
 	 test_start_up_checks_name_the_problem_and_send_nothing},
 	{"backend_exchanges_with_a_rig_and_latches_timeouts",
 	 test_backend_exchanges_with_a_rig_and_latches_timeouts},
+	{"backend_exchanges_every_nth_cycle", test_backend_exchanges_every_nth_cycle},
 	{"error_frames_are_classified_and_recovery_clears_the_fault",
 	 test_error_frames_are_classified_and_recovery_clears_the_fault},
 	{"backend_without_a_rig_is_a_start_up_error", test_backend_without_a_rig_is_a_start_up_error},
