@@ -151,13 +151,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       $<TARGET_FILE:maglev_headless> $<TARGET_FILE:maglev_rig_emulator> ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(vcan.hil.${name} PROPERTIES TIMEOUT 400 LABELS vcan RUN_SERIAL ON)
   endforeach()
-  # the node on the socketcan backend, launched (needs the catkin workspace of ./maglev).
-  # hil_launch (levitate, bus-off, /maglev/reset recovers) is not registered: in the
-  # emulated guest the node had not come up after 15 minutes (see the issue's note); run it
-  # by hand on a Linux with vcan: test/vm/hil_launch_test.py hil_launch build/.ws
+  # the node on the socketcan backend, launched (needs the catkin workspace of ./maglev)
   set(MAGLEV_WS "${CMAKE_CURRENT_SOURCE_DIR}/build/.ws" CACHE PATH
     "the catkin workspace the vcan launch tests use")
-  foreach(name rig_launch_bad_interface)
+  foreach(name rig_launch_bad_interface hil_launch)
     add_test(NAME vcan.ros.${name} COMMAND ${PYTHON3_EXE}
       ${CMAKE_CURRENT_SOURCE_DIR}/test/vm/hil_launch_test.py ${name} ${MAGLEV_WS})
     set_tests_properties(vcan.ros.${name} PROPERTIES TIMEOUT 1500 LABELS vcan RUN_SERIAL ON)

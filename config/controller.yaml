@@ -25,6 +25,6 @@ controller:
   integral_limit_trans_m_s2: 3.0
   integral_limit_rot_rad_s2: 100.0
 loop:
-  rate_hz: 2000                  # 1 to 10 kHz
+  rate_hz: 2000                  # 500 Hz to 10 kHz (a classic CAN bus: 500 Hz)
   rt_priority: 80                # SCHED_FIFO when permitted; 0 for normal scheduling
   lock_memory: true

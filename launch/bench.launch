@@ -4,7 +4,7 @@
     rviz           start rviz with rviz/maglev.rviz (default false)
     print_status   print a one-line status every second on the console (default false)
     auto_levitate  lift off as soon as the bench is up (default true)
-    loop_rate_hz   real-time loop rate, Hz (default 2000; 1000 to 10000)
+    loop_rate_hz   real-time loop rate, Hz (default 2000; 500 to 10000)
     tf_rate_hz     base -> platform tf broadcast rate, Hz (default 100)
     state_rate_hz  ~/state publish rate, Hz (default 50)
     ns             namespace of the bench's topics and parameters (default maglev)

@@ -108,7 +108,7 @@ static const struct param_desc sim_desc[] = {
 #define LOOP(key, field, def, min, max, unit) \
 	{"loop/" key, offsetof(struct loop_config, field), def, min, max, unit}
 static const struct param_desc loop_desc[] = {
-	LOOP("rate_hz", rate_hz, 2000, 1000, 10000, "Hz"),
+	LOOP("rate_hz", rate_hz, 2000, 500, 10000, "Hz"),
 	LOOP("rt_priority", rt_priority, 80, 0, 99, "SCHED_FIFO priority, 0: none"),
 	LOOP("lock_memory", lock_memory, 1, 0, 1, "bool"),
 };

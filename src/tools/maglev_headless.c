@@ -129,10 +129,20 @@ int main(int argc, char **argv)
 			bench_die("parameters", err);
 	}
 	b.sim.plant = plant;
-	if (rate > 0)
-		b.loop.rate_hz = rate;
-	if (rt_prio >= 0)
-		b.loop.rt_priority = rt_prio;
+	if (rate > 0 || rt_prio >= 0) { /* through the table, so its ranges apply */
+		char val[32];
+		struct param_source src = params_store_source(st);
+		if (rate > 0) {
+			snprintf(val, sizeof(val), "%.17g", rate);
+			params_store_set(st, "loop/rate_hz", val);
+		}
+		if (rt_prio >= 0) {
+			snprintf(val, sizeof(val), "%.17g", rt_prio);
+			params_store_set(st, "loop/rt_priority", val);
+		}
+		if (params_load(&params_loop_table, &b.loop, &src, err, sizeof(err)))
+			bench_die("parameters", err);
+	}
 	const double period_s = 1.0 / b.loop.rate_hz;
 
 	/* the controller's model, as the node builds it (from the same URDF and parameters) */

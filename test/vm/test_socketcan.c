@@ -56,6 +56,18 @@ static int recv_wait(int fd, struct can_raw *f, double timeout_ms)
 	return 0;
 }
 
+/* the backend's default configuration (the parameter table's defaults) and 2 A limits */
+static void default_config(struct hw_socketcan_config *cfg, double lim[CAN_COILS])
+{
+	char err[256];
+	struct params_store st;
+	params_store_init(&st);
+	struct param_source src = params_store_source(&st);
+	for (int j = 0; j < CAN_COILS; j++)
+		lim[j] = 2.0;
+	CHECK(hw_socketcan_load_config(cfg, &src, err, sizeof(err)) == 0);
+}
+
 TEST(codec_round_trips_through_real_sockets_in_both_layouts)
 {
 	char err[256];
@@ -165,13 +177,8 @@ TEST(start_up_checks_name_the_problem_and_send_nothing)
 	/* the backend refuses them the same way, and a configuration the bus cannot carry */
 	struct hw_socketcan *b = NULL;
 	struct hw_socketcan_config cfg;
-	struct params_store st;
-	params_store_init(&st);
-	struct param_source src = params_store_source(&st);
 	double lim[CAN_COILS];
-	for (int j = 0; j < CAN_COILS; j++)
-		lim[j] = 2.0;
-	CHECK(hw_socketcan_load_config(&cfg, &src, err, sizeof(err)) == 0);
+	default_config(&cfg, lim);
 	snprintf(cfg.interface, sizeof(cfg.interface), "vcan7");
 	CHECK(hw_socketcan_open(&b, &cfg, CAN_COILS, lim, 1.0 / 2000, err, sizeof(err)) < 0);
 	CHECK(strstr(err, "has no CAN FD") != NULL);
@@ -183,7 +190,10 @@ TEST(start_up_checks_name_the_problem_and_send_nothing)
 	CHECK(strstr(err, "of a 1000/5000 kbit/s bus") != NULL);
 	struct can_raw got;
 	CHECK(recv_wait(mon, &got, 50) == 0); /* nothing went out */
-	/* a classic layout at 500 Hz fits, a wrong layout name does not load */
+	/* a wrong layout name does not load */
+	struct params_store st;
+	params_store_init(&st);
+	struct param_source src = params_store_source(&st);
 	CHECK(params_store_set(&st, "can/layout", "flexray") == 0);
 	CHECK(hw_socketcan_load_config(&cfg, &src, err, sizeof(err)) == MAGLEV_EINVAL);
 	CHECK(strstr(err, "can/layout") != NULL);
@@ -269,13 +279,8 @@ static void open_backend_div(struct hw_socketcan **b, int layout, double rate_hz
 {
 	char err[256];
 	struct hw_socketcan_config cfg;
-	struct params_store st;
-	params_store_init(&st);
-	struct param_source src = params_store_source(&st);
 	double lim[CAN_COILS];
-	for (int j = 0; j < CAN_COILS; j++)
-		lim[j] = 2.0;
-	CHECK(hw_socketcan_load_config(&cfg, &src, err, sizeof(err)) == 0);
+	default_config(&cfg, lim);
 	cfg.layout = layout;
 	cfg.exchange_divider = divider;
 	int rc = hw_socketcan_open(b, &cfg, CAN_COILS, lim, 1.0 / rate_hz, err, sizeof(err));
@@ -436,15 +441,10 @@ TEST(backend_without_a_rig_is_a_start_up_error)
 {
 	char err[256];
 	struct hw_socketcan_config cfg;
-	struct params_store st;
 	struct hw_socketcan *b = NULL;
-	params_store_init(&st);
-	struct param_source src = params_store_source(&st);
 	double lim[CAN_COILS];
-	for (int j = 0; j < CAN_COILS; j++)
-		lim[j] = 2.0;
+	default_config(&cfg, lim);
 	int mon = open_on("vcan0", 1, NULL, 0, err, sizeof(err));
-	CHECK(hw_socketcan_load_config(&cfg, &src, err, sizeof(err)) == 0);
 	cfg.startup_timeout_s = 0.2;
 	CHECK(hw_socketcan_open(&b, &cfg, CAN_COILS, lim, 1.0 / 2000, err, sizeof(err)) ==
 	      MAGLEV_EIO);
