@@ -14,6 +14,8 @@
     emulator_args  more emulator options, e.g. its fault injection (the options are listed
                    in src/tools/maglev_rig_emulator.c)
                    (see maglev_rig_emulator's source header)
+    emulator_prefix   a command the emulator runs under, e.g. "chrt -f 50" for real-time
+                   priority (needs the rtprio limit; see README.md, Real-time)
     sensor_timeout_exchanges, amp_timeout_s, rt_priority: as in rig.launch
     rviz, print_status, auto_levitate, ns: as in bench.launch -->
 <launch>
@@ -24,6 +26,7 @@
   <arg name="plant" default="field"/>
   <arg name="watchdog_s" default="0.020"/>
   <arg name="emulator_args" default=""/>
+  <arg name="emulator_prefix" default=""/>
   <arg name="sensor_timeout_exchanges" default="20"/>
   <arg name="amp_timeout_s" default="0.05"/>
   <arg name="rt_priority" default="80"/>
@@ -33,7 +36,7 @@
   <arg name="ns" default="maglev"/>
 
   <node pkg="maglev_bench" type="maglev_rig_emulator" name="maglev_rig_emulator"
-        output="screen" required="true"
+        output="screen" required="true" launch-prefix="$(arg emulator_prefix)"
         args="--dir $(find maglev_bench) --interface $(arg interface) --layout $(arg layout) --plant $(arg plant) --watchdog-s $(arg watchdog_s) $(arg emulator_args)"/>
 
   <include file="$(find maglev_bench)/launch/rig.launch">

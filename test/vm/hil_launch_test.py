@@ -53,7 +53,7 @@ def master(env):
 
 GUEST = ["plant:=paper", "loop_rate_hz:=500", "rt_priority:=60", "sensor_timeout_exchanges:=50",
          "amp_timeout_s:=0.2", "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000",
-         "auto_levitate:=false"]
+         "auto_levitate:=false", "emulator_prefix:=chrt -f 50"]
 
 
 T0 = time.monotonic()
@@ -79,6 +79,7 @@ def case_hil_launch(env):
             while time.monotonic() - t0 < timeout:
                 m = last.get("m")
                 if m is not None and pred(m):
+                    check(True, what + " (%.1f s)" % (time.monotonic() - t0))
                     return m
                 time.sleep(0.1)
             check(False, what + " (timed out after %.0f s)" % timeout)
