@@ -52,8 +52,9 @@ def master(env):
 
 
 GUEST = ["plant:=paper", "loop_rate_hz:=500", "rt_priority:=60", "sensor_timeout_exchanges:=50",
-         "amp_timeout_s:=0.2", "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000",
-         "auto_levitate:=false", "emulator_prefix:=chrt -f 50"]
+         "amp_timeout_s:=0.2",
+         "auto_levitate:=false", "emulator_prefix:=chrt -f 50",
+         "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000 --watchdog-s 0.1"]
 
 
 T0 = time.monotonic()
@@ -97,7 +98,7 @@ def case_hil_launch(env):
         m = wait_for(lambda m: m.mode == MaglevState.MODE_IDLE, 900, "the node is up")
         print("  node up after %.0f s" % (time.monotonic() - T0), flush=True)
         check(m is not None and m.backend_faults == 0, "up on the socketcan backend, no fault")
-        time.sleep(2.0)  # let the guest's code translation warm up
+        time.sleep(10.0)  # let the guest settle: roslaunch, the master, code translation
         check(call("/maglev/levitate").success, "levitate")
         m = wait_for(lambda m: m.mode == MaglevState.MODE_HOLD, 60, "it holds")
         time.sleep(3.0)

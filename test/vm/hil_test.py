@@ -37,6 +37,9 @@ GUEST_ARGS = ["--plant", "paper", "--rate-hz", os.environ.get("HIL_RATE_HZ", "50
               "--set", "can/startup_timeout_s=60", "--set", "can/sensor_timeout_exchanges=50",
               "--set", "can/amp_timeout_s=0.2", "--levitate-after", "2"]
 EMU_ARGS = ["--plant", "paper", "--tick-hz", "1000", "--sim-rate-hz", "2000"]
+# the guest stalls now and then for tens of milliseconds (the watchdog case keeps the rig's
+# 20 ms; the others must not fail on a stall the real rig's machine does not have)
+GUEST_WATCHDOG = ["--watchdog-s", "0.1"]
 
 failures = []
 
@@ -118,7 +121,7 @@ def check_hold(rows, t0, t1, what):
 
 
 def case_closed_loop(hl, emu_exe, src, tmp):
-    emu = Emulator(emu_exe, src, tmp)
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG)
     t_start = time.monotonic()
     rc, out = headless(hl, src, "--duration", "16", "--hold-from", "5")
     t_end = time.monotonic()
@@ -190,10 +193,10 @@ MALFORMED = [
 
 
 def case_malformed(hl, emu_exe, src, tmp):
-    emu = Emulator(emu_exe, src, tmp)
     t_start = time.monotonic()
     # one cansend first, so that the injection does not also load it from the host's /usr
     subprocess.run(["cansend", "vcan0", "555#00"], check=True)
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG)
     p = headless(hl, src, "--duration", "14", "--hold-from", "5", wait=False)
     time.sleep(8.0)
     t_inj = time.monotonic()
@@ -256,7 +259,7 @@ def case_candump(hl, emu_exe, src, tmp):
     cap = os.path.join(tmp, "capture.log")
     dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"))
     time.sleep(0.5)
-    emu = Emulator(emu_exe, src, tmp)
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG)
     rc, out = headless(hl, src, "--duration", "6", "--hold-from", "5")
     emu.stop()
     time.sleep(0.3)
