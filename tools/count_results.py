@@ -10,6 +10,9 @@ cases the test node ran). Every case counts once. These count as failures, never
 skips: a case CTest did not run ("Not Run", e.g. a missing executable), an expected suite
 without a results file, a .test file without results, a rostest whose wrapper failed
 without a failing case (launch error, crash, time limit), a test node that ran no case.
+Under each failed case's name: up to six lines of its own output that say why (CTest's
+"CHECK failed" lines, hil_test.py's "FAIL" lines with their figures, tracebacks' last line),
+so that the tail of a CI log is enough to see what went wrong.
 The last line printed is "N passed, N failed" (", N skipped" when a test skipped itself).
 Exit status 1 when anything failed or nothing passed.
 """
@@ -19,6 +22,24 @@ import os
 import re
 import sys
 import xml.etree.ElementTree as ET
+
+
+WHY = re.compile(r"(CHECK(_NEAR)? failed|^FAIL |^FAIL:|Error:|error:|AssertionError|"
+                 r"did not|Timeout|timed out|ERROR)")
+
+
+def why(tc):
+    """Up to six lines of a failed case's output that say why it failed."""
+    text = []
+    for tag in ("failure", "error", "system-out", "system-err"):
+        for el in tc.iter(tag):
+            text += [el.get("message", "")] + (el.text or "").splitlines()
+    out = []
+    for line in text:
+        line = line.strip()
+        if line and WHY.search(line) and line not in out:
+            out.append(line[:300])
+    return out[:6]
 
 
 def cases(path):
@@ -37,7 +58,7 @@ def cases(path):
         skipped = tc.find("skipped")
         if tc.find("failure") is not None or tc.find("error") is not None or status == "fail":
             f += 1
-            names.append(name)
+            names.append(name + "".join("\n    why: " + w for w in why(tc)))
         elif skipped is not None and status == "notrun" and \
                 "skip" not in (skipped.get("message", "") + (skipped.text or "")).lower():
             f += 1  # CTest "Not Run": could not be executed

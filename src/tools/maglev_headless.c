@@ -266,10 +266,13 @@ int main(int argc, char **argv)
 		print_stats(&cs);
 	printf("\n");
 	/* the same, for scripts (test/vm/hil_test.py) */
+	/* start_mono_s, hold_*_mono_s: CLOCK_MONOTONIC, the emulator's log clock (mono_s) */
 	printf("headless-json: {\"hold_samples\": %ld, \"hold_s\": %.3f, \"outside_hold\": %llu, "
+	       "\"start_mono_s\": %.6f, \"hold_first_mono_s\": %.6f, \"hold_last_mono_s\": %.6f, "
 	       "\"rms\": [",
 	       n_hold, hold_first_s >= 0 ? hold_last_s - hold_first_s : 0.0,
-	       (unsigned long long)hold_cycles_outside);
+	       (unsigned long long)hold_cycles_outside, t0, hold_first_s >= 0 ? t0 + hold_first_s : 0.0,
+	       hold_first_s >= 0 ? t0 + hold_last_s : 0.0);
 	for (int a = 0; a < AX_COUNT; a++)
 		printf("%s%.6g", a ? ", " : "", sqrt(sum2[a] / (n_hold ? n_hold : 1)));
 	printf("], \"max\": [");

@@ -11,6 +11,10 @@
  *     --tick-hz HZ         physics ticks per second (5000)
  *     --sim-rate-hz HZ     RK4 substeps per second (sim/rate_hz, 10000)
  *     --watchdog-s S       setpoints older than this switch the amplifiers off (0.020)
+ *     --max-catchup-s S    physics run at once after the emulator itself was late (0.010);
+ *                          time beyond it is dropped (counted as late ticks): a machine
+ *                          that stalls every process at once, such as an emulated guest,
+ *                          pauses the rig with the server instead of letting it fall
  *     --plant field|paper  (field)          --seed N
  *     --log FILE           CSV at 100 Hz: the platform's true pose, currents, state
  *   fault injection (rates are fractions of the rig's outgoing frames):
@@ -279,7 +283,7 @@ int main(int argc, char **argv)
 	static struct emu e;
 	static struct bench_setup b;
 	const char *dir = MAGLEV_SOURCE_DIR, *iface = "vcan0", *log_path = NULL;
-	double duration = 0, tick_hz = 5000, seed = 1, sim_rate = 0;
+	double duration = 0, tick_hz = 5000, seed = 1, sim_rate = 0, max_catchup_s = 0.010;
 	int plant = SIM_PLANT_FIELD;
 	char err[512];
 
@@ -304,6 +308,7 @@ int main(int argc, char **argv)
 		else if (OPT("--tick-hz")) tick_hz = atof(v);
 		else if (OPT("--sim-rate-hz")) sim_rate = atof(v);
 		else if (OPT("--watchdog-s")) e.watchdog_s = atof(v);
+		else if (OPT("--max-catchup-s")) max_catchup_s = atof(v);
 		else if (OPT("--plant")) {
 			if (!strcmp(v, "field")) plant = SIM_PLANT_FIELD;
 			else if (!strcmp(v, "paper")) plant = SIM_PLANT_PAPER;
@@ -332,6 +337,7 @@ int main(int argc, char **argv)
 #undef OPT
 	}
 	if (!(tick_hz >= 500 && tick_hz <= 50000) || !(e.watchdog_s > 0) || duration < 0 ||
+	    !(max_catchup_s > 0 && max_catchup_s <= 1) ||
 	    e.stuck_sensor >= CAN_GAPS || e.noisy_sensor >= CAN_GAPS ||
 	    e.silent_sensor >= CAN_GAPS || e.amp_fault_coil >= CAN_COILS || !(e.noise_factor >= 1) ||
 	    !(e.drop >= 0 && e.drop <= 1) || !(e.corrupt >= 0 && e.corrupt <= 1) ||
@@ -345,6 +351,7 @@ int main(int argc, char **argv)
 		b.sim.rate_hz = sim_rate;
 	e.rig = &b.rig;
 	e.dt_s = 1.0 / tick_hz;
+	const int max_catchup_ticks = (int)fmax(1.0, round(max_catchup_s / e.dt_s));
 	e.rng = 0x9E3779B97F4A7C15ull ^ (uint64_t)seed;
 	if (hw_sim_open(&e.sim, &b.rig, &b.sim, e.dt_s, err, sizeof(err)))
 		bench_die("sim", err);
@@ -410,14 +417,14 @@ int main(int argc, char **argv)
 		take_frames(&e, t);
 		flush_delayed(&e, t);
 		int n = 0;
-		while (t >= next_tick && n < 50) { /* catch up, at most 10 ms at once */
+		while (t >= next_tick && n < max_catchup_ticks) { /* catch up, bounded */
 			tick(&e, next_tick);
 			next_tick += e.dt_s;
 			ticks++;
 			n++;
 			take_frames(&e, now_s()); /* a SYNC is answered between ticks */
 		}
-		if (t - next_tick > 0.01) { /* too far behind: time in the physics slows */
+		if (t - next_tick > max_catchup_s) { /* too far behind: time in the physics slows */
 			late += (uint64_t)((t - next_tick) / e.dt_s);
 			next_tick = t;
 		}

@@ -54,7 +54,7 @@ def master(env):
 GUEST = ["plant:=paper", "loop_rate_hz:=500", "rt_priority:=60", "sensor_timeout_exchanges:=50",
          "amp_timeout_s:=0.2",
          "auto_levitate:=false", "emulator_prefix:=chrt -f 50",
-         "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000 --watchdog-s 0.1"]
+         "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000 --watchdog-s 0.1 --max-catchup-s 0.004"]
 
 
 T0 = time.monotonic()
