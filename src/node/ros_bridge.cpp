@@ -127,6 +127,24 @@ bool Bench::load_node_config()
 	pnh_.param("status_period_s", cfg_.status_period_s, cfg_.status_period_s);
 	pnh_.param("print_status", cfg_.print_status, cfg_.print_status);
 	pnh_.param("auto_levitate", cfg_.auto_levitate, cfg_.auto_levitate);
+	pnh_.param("move_tolerance_trans_m", cfg_.move_tolerance_trans_m,
+		   cfg_.move_tolerance_trans_m);
+	pnh_.param("move_tolerance_rot_rad", cfg_.move_tolerance_rot_rad,
+		   cfg_.move_tolerance_rot_rad);
+	pnh_.param("move_time_limit_s", cfg_.move_time_limit_s, cfg_.move_time_limit_s);
+	pnh_.param("move_settle_s", cfg_.move_settle_s, cfg_.move_settle_s);
+	if (!(cfg_.move_tolerance_trans_m > 0.0 && cfg_.move_tolerance_trans_m <= 1e-3) ||
+	    !(cfg_.move_tolerance_rot_rad > 0.0 && cfg_.move_tolerance_rot_rad <= 0.02)) {
+		error_ = "~move_tolerance_trans_m / ~move_tolerance_rot_rad: must be within "
+			 "0 .. 1e-3 m / 0 .. 0.02 rad";
+		return false;
+	}
+	if (!(cfg_.move_time_limit_s > 0.0 && cfg_.move_time_limit_s <= 3600.0) ||
+	    !(cfg_.move_settle_s >= 0.0 && cfg_.move_settle_s < cfg_.move_time_limit_s)) {
+		error_ = "~move_time_limit_s / ~move_settle_s: must be within 0 .. 3600 s, the "
+			 "settle time below the time limit";
+		return false;
+	}
 	if (!(cfg_.tf_rate_hz > 0.0 && cfg_.tf_rate_hz <= 1000.0)) {
 		error_ = "~tf_rate_hz: must be within 0 .. 1000 Hz";
 		return false;
@@ -265,6 +283,12 @@ bool Bench::start()
 	land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
 	estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
 	reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
+	move_srv_.reset(new actionlib::SimpleActionServer<maglev_bench::MoveToAction>(
+		nh_, "move_to", false));
+	move_srv_->registerGoalCallback([this] { on_move_goal(); });
+	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
+	move_srv_->start();
+	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	if (loop_start(loop_) != 0) {
 		error_ = "could not start the loop thread";
 		return false;
@@ -315,7 +339,7 @@ bool Bench::snapshot(maglev_snapshot *out)
 	return false;
 }
 
-std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
+std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT])
 {
 	const auto &p = msg.pose.position;
 	const auto &o = msg.pose.orientation;
@@ -355,8 +379,8 @@ std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
 		}
 	}
 
-	double q[AX_COUNT], quat[4] = {goal.pose.orientation.x, goal.pose.orientation.y,
-				       goal.pose.orientation.z, goal.pose.orientation.w};
+	double quat[4] = {goal.pose.orientation.x, goal.pose.orientation.y,
+			  goal.pose.orientation.z, goal.pose.orientation.w};
 	q[AX_X] = goal.pose.position.x;
 	q[AX_Y] = goal.pose.position.y;
 	q[AX_Z] = goal.pose.position.z;
@@ -370,10 +394,25 @@ std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
 		       fmt(trans ? "%.4g mm (limit +-%.4g mm)" : "%.4g deg (limit +-%.4g deg)",
 			   q[bad] * k, lim * k);
 	}
+	return "";
+}
+
+void Bench::post_goal(const double q[AX_COUNT])
+{
 	std::lock_guard<std::mutex> lock(cmd_mutex_);
 	cmd_.goal_seq++;
 	std::memcpy(cmd_.goal, q, sizeof(cmd_.goal));
 	post(cmd_);
+}
+
+std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
+{
+	double q[AX_COUNT];
+	std::string why = resolve_goal(msg, q);
+	if (!why.empty())
+		return why;
+	// a goal on the topic replaces an action's goal: the action ends as superseded
+	post_goal(q);
 	return "";
 }
 
@@ -574,6 +613,183 @@ bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &
 		res.message = "cleared: " + was + backend_note;
 	}
 	return true;
+}
+
+// ---- MoveTo ---------------------------------------------------------------------------
+// The action only converts and watches: the goal goes to the loop like a pose_goal, and a
+// 100 Hz wall timer compares the loop's snapshots with it.
+
+void Bench::end_move(uint8_t status, const std::string &message, const maglev_snapshot &s)
+{
+	using R = maglev_bench::MoveToResult;
+	R r;
+	r.status = status;
+	r.message = message;
+	for (int a = 0; a < AX_COUNT; a++) // NaN: there was no valid target to compare with
+		r.final_error[a] = status == R::INVALID_GOAL ? NAN : s.pose[a] - move_.goal[a];
+	r.final_pose = to_pose(s.pose);
+	r.elapsed_s = (ros::WallTime::now() - move_.start).toSec();
+	move_.active = false;
+	if (status == R::SUCCEEDED) {
+		ROS_INFO("move_to: %s", message.c_str());
+		move_srv_->setSucceeded(r, message);
+	} else if (status == R::PREEMPTED) {
+		ROS_INFO("move_to: %s", message.c_str());
+		move_srv_->setPreempted(r, message);
+	} else {
+		ROS_WARN("move_to aborted: %s", message.c_str());
+		move_srv_->setAborted(r, message);
+	}
+}
+
+void Bench::on_move_goal()
+{
+	using R = maglev_bench::MoveToResult;
+	const auto g = move_srv_->acceptNewGoal();
+	maglev_snapshot s;
+	move_ = Move();
+	move_.start = ros::WallTime::now();
+	if (!snapshot(&s)) {
+		std::memset(&s, 0, sizeof(s));
+		end_move(R::FAULT, "no state from the loop", s);
+		return;
+	}
+	std::string why = resolve_goal(g->target, move_.goal);
+	for (int a = 0; a < AX_COUNT && why.empty(); a++) {
+		double t = g->tolerance[a];
+		if (!std::isfinite(t) || t < 0.0)
+			why = std::string("tolerance of ") + maglev_axis_name(a) +
+			      " must be >= 0 (0: the default)";
+		else
+			move_.tol[a] = t > 0.0 ? t
+					       : (a < 3 ? cfg_.move_tolerance_trans_m
+							: cfg_.move_tolerance_rot_rad);
+	}
+	if (why.empty() && (!std::isfinite(g->time_limit_s) || g->time_limit_s < 0.0))
+		why = "time_limit_s must be >= 0 (0: the default)";
+	if (why.empty() && (!std::isfinite(g->settle_s) || g->settle_s < 0.0))
+		why = "settle_s must be >= 0 (0: the default)";
+	move_.time_limit_s = g->time_limit_s > 0.0 ? g->time_limit_s : cfg_.move_time_limit_s;
+	move_.settle_s = g->settle_s > 0.0 ? g->settle_s : cfg_.move_settle_s;
+	if (why.empty() && move_.settle_s >= move_.time_limit_s)
+		why = "settle_s must be shorter than the time limit";
+	if (!why.empty()) {
+		end_move(R::INVALID_GOAL, "invalid goal, the platform stays where it is: " + why, s);
+		return;
+	}
+	if (s.faults) {
+		end_move(R::FAULT,
+			 "latched fault (" + fault_names(s.faults) + "): call /maglev/reset first", s);
+		return;
+	}
+	if (s.mode != CTL_HOLD && s.mode != CTL_LIFTOFF) {
+		end_move(R::NOT_LEVITATING,
+			 std::string("the platform is ") +
+				 (s.mode == CTL_IDLE ? "landed" : "landing") +
+				 ": call /maglev/levitate first",
+			 s);
+		return;
+	}
+	move_.active = true;
+	post_goal(move_.goal);
+}
+
+void Bench::on_move_preempt()
+{
+	using R = maglev_bench::MoveToResult;
+	maglev_snapshot s;
+	if (!move_.active || !snapshot(&s)) {
+		if (move_srv_->isActive())
+			move_srv_->setPreempted();
+		move_.active = false;
+		return;
+	}
+	if (move_srv_->isNewGoalAvailable()) {
+		end_move(R::PREEMPTED, "preempted by a new goal", s);
+	} else {
+		// stop: the reference brakes to rest and returns to where it was now
+		post_goal(s.ref);
+		end_move(R::PREEMPTED, "cancelled; stopping where the reference was", s);
+	}
+}
+
+void Bench::on_move_timer(const ros::WallTimerEvent &)
+{
+	using R = maglev_bench::MoveToResult;
+	if (!move_.active)
+		return;
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	const ros::WallTime now = ros::WallTime::now();
+	const double elapsed = (now - move_.start).toSec();
+	bool ours = true, within = true;
+	for (int a = 0; a < AX_COUNT; a++) {
+		ours = ours && s.goal[a] == move_.goal[a]; // copied bit for bit through the mailbox
+		within = within && std::fabs(s.pose[a] - move_.goal[a]) <= move_.tol[a] &&
+			 std::fabs(s.ref[a] - move_.goal[a]) <= 1e-3 * move_.tol[a];
+	}
+	if (!move_.taken && ours) {
+		move_.taken = true;
+	} else if (!move_.taken) {
+		if (elapsed > 0.5)
+			end_move(R::FAULT,
+				 "the loop did not take the goal (mode " + std::string(ctl_mode_name(s.mode)) +
+					 ")",
+				 s);
+		return;
+	} else if (!ours) {
+		end_move(R::SUPERSEDED, "replaced by a goal on pose_goal", s);
+		return;
+	}
+	if (s.faults) {
+		end_move(R::FAULT,
+			 "fault latched during the move (" + fault_names(s.faults) +
+				 backend_fault_names(s.hw_faults) + "); the bench lands",
+			 s);
+		return;
+	}
+	if (s.mode == CTL_LANDING || s.mode == CTL_IDLE) {
+		end_move(R::LANDED, "the platform is landing (a land or e-stop request)", s);
+		return;
+	}
+	if (within && !move_.within)
+		move_.within_since = now;
+	move_.within = within;
+	if (within && (now - move_.within_since).toSec() >= move_.settle_s) {
+		char buf[160];
+		std::snprintf(buf, sizeof(buf), "within the tolerance after %.3f s", elapsed);
+		end_move(R::SUCCEEDED, buf, s);
+		return;
+	}
+	if (elapsed > move_.time_limit_s) {
+		int worst = 0;
+		double worst_ratio = 0;
+		for (int a = 0; a < AX_COUNT; a++) {
+			double r = std::fabs(s.pose[a] - move_.goal[a]) / move_.tol[a];
+			if (r > worst_ratio) {
+				worst_ratio = r;
+				worst = a;
+			}
+		}
+		char buf[200];
+		std::snprintf(buf, sizeof(buf),
+			      "not within the tolerance after %.2f s (%s off by %.3g times its "
+			      "tolerance); the goal stays set",
+			      elapsed, maglev_axis_name(worst), worst_ratio);
+		end_move(R::TIMED_OUT, buf, s);
+		return;
+	}
+	if (move_.ticks++ % 5 == 0) { // 20 Hz
+		maglev_bench::MoveToFeedback f;
+		for (int a = 0; a < AX_COUNT; a++) {
+			f.pose_error[a] = s.pose[a] - move_.goal[a];
+			f.remaining[a] = s.ref[a] - move_.goal[a];
+		}
+		f.pose = to_pose(s.pose);
+		f.elapsed_s = elapsed;
+		move_srv_->publishFeedback(f);
+	}
 }
 
 void Bench::on_status_timer(const ros::WallTimerEvent &)

@@ -8,12 +8,15 @@
 #include <mutex>
 #include <string>
 
+#include <actionlib/server/simple_action_server.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
+
+#include "maglev_bench/MoveToAction.h"
 
 extern "C" {
 #include "maglev/hw_sim.h"
@@ -36,6 +39,11 @@ struct NodeConfig {
 	double status_period_s = 1.0;
 	bool print_status = false;
 	bool auto_levitate = true;
+	// MoveTo defaults (a goal's 0 means these)
+	double move_tolerance_trans_m = 2e-6;
+	double move_tolerance_rot_rad = 2e-5;
+	double move_time_limit_s = 5.0;
+	double move_settle_s = 0.05;
 };
 
 class Bench {
@@ -54,6 +62,9 @@ public:
 
 	// The goal validation, exposed for the message callback. Returns "" when accepted.
 	std::string take_goal(const geometry_msgs::PoseStamped &msg);
+	// Check a goal and convert it to the core's pose in the base frame; "" when valid,
+	// else why not. Posts nothing.
+	std::string resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT]);
 
 private:
 	bool load_node_config();
@@ -71,6 +82,12 @@ private:
 	bool on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 	bool on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 	bool on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
+	void post_goal(const double q[AX_COUNT]);
+	// MoveTo (actionlib): goal and preempt callbacks, and a wall timer that watches the move
+	void on_move_goal();
+	void on_move_preempt();
+	void on_move_timer(const ros::WallTimerEvent &);
+	void end_move(uint8_t status, const std::string &message, const maglev_snapshot &s);
 
 	ros::NodeHandle nh_, pnh_;
 	NodeConfig cfg_;
@@ -96,7 +113,18 @@ private:
 	ros::Subscriber goal_sub_;
 	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
-	ros::WallTimer tf_timer_, state_timer_, status_timer_;
+	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_;
+	std::unique_ptr<actionlib::SimpleActionServer<maglev_bench::MoveToAction>> move_srv_;
+	struct Move {
+		bool active = false;
+		bool taken = false;               // the loop's goal became ours
+		double goal[AX_COUNT] = {};       // the core's pose, base frame
+		double tol[AX_COUNT] = {};
+		double time_limit_s = 0, settle_s = 0;
+		ros::WallTime start, within_since;
+		bool within = false;
+		unsigned ticks = 0;
+	} move_;
 	ros::Time last_tf_stamp_;
 	uint64_t node_goals_rejected_ = 0;
 };
