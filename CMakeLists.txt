@@ -212,15 +212,16 @@ endif()
 # ---- the ROS 1 node (catkin) ---------------------------------------------------------
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs std_srvs geometry_msgs message_generation tf2 tf2_ros tf2_geometry_msgs
-  actionlib actionlib_msgs)
+  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs)
 
 add_message_files(FILES MaglevState.msg)
+add_service_files(FILES InjectFault.srv)
 add_action_files(FILES MoveTo.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 catkin_package(
   CATKIN_DEPENDS roscpp std_msgs std_srvs geometry_msgs message_runtime tf2 tf2_ros
-  tf2_geometry_msgs actionlib actionlib_msgs)
+  tf2_geometry_msgs actionlib actionlib_msgs diagnostic_updater diagnostic_msgs)
 
 add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
@@ -248,6 +249,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_services.test)
   add_rostest(test/ros/bench_paper_goal.test)
   add_rostest(test/ros/bench_move_to.test)
+  add_rostest(test/ros/bench_diagnostics.test)
 elseif(CATKIN_ENABLE_TESTING)
   message(STATUS "rostest is not installed: the rostests are not built")
 endif()

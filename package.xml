@@ -26,6 +26,8 @@
   <depend>urdfdom</depend>
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>

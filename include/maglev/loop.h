@@ -72,6 +72,11 @@ void loop_destroy(struct maglev_loop *lp);
 int loop_start(struct maglev_loop *lp);
 void loop_stop(struct maglev_loop *lp);
 
+/* Fault injection into the simulated rig, from any thread: the sensors in mask stop
+ * answering (hw_sim_set_silent), applied by the next cycle; 0 restores them. MAGLEV_EINVAL
+ * when the loop does not drive the simulated rig. */
+int loop_sim_silence(struct maglev_loop *lp, uint32_t mask);
+
 /* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */
 int loop_latency_bin(int64_t latency_ns);
 

@@ -42,6 +42,10 @@ struct maglev_loop {
 	pthread_t thread;
 	atomic_bool running;
 	bool thread_started;
+	/* fault injection into the simulated rig: requested by any thread, applied by the cycle
+	 * before its read (hw_sim_set_silent is the cycle's to call) */
+	_Atomic uint32_t sim_silent_req;
+	uint32_t sim_silent_applied;
 };
 
 _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
@@ -186,6 +190,14 @@ void loop_cycle(struct maglev_loop *lp)
 	double t_s = (double)lp->cycle * lp->period_s;
 	struct ctl_command cmd;
 
+	if (lp->parts.sim) {
+		uint32_t silent = atomic_load_explicit(&lp->sim_silent_req, memory_order_relaxed);
+		if (silent != lp->sim_silent_applied) {
+			hw_sim_set_silent(lp->parts.sim, silent);
+			lp->sim_silent_applied = silent;
+		}
+	}
+
 	/* the backend is healthy this cycle if this read and the last write succeeded and it
 	 * reports no fault; a fault makes the controller land, on what the sensors still say */
 	const bool read_ok = hw_read(lp->parts.hw, &lp->sample) == 0;
@@ -202,6 +214,14 @@ void loop_cycle(struct maglev_loop *lp)
 	lp->snap.clamped = lp->parts.hw->clamped_count;
 	lp->cycle++;
 	mbox_write(&lp->state_box, &lp->snap);
+}
+
+int loop_sim_silence(struct maglev_loop *lp, uint32_t mask)
+{
+	if (!lp->parts.sim)
+		return MAGLEV_EINVAL;
+	atomic_store_explicit(&lp->sim_silent_req, mask, memory_order_relaxed);
+	return 0;
 }
 
 int loop_latency_bin(int64_t latency_ns)

@@ -11,6 +11,7 @@
 #include "maglev_bench/MaglevState.h"
 
 extern "C" {
+#include "maglev/cansock.h"
 #include "maglev/linalg.h"
 #include "maglev/params.h"
 #include "maglev/rig_urdf.h"
@@ -133,6 +134,11 @@ bool Bench::load_node_config()
 		   cfg_.move_tolerance_rot_rad);
 	pnh_.param("move_time_limit_s", cfg_.move_time_limit_s, cfg_.move_time_limit_s);
 	pnh_.param("move_settle_s", cfg_.move_settle_s, cfg_.move_settle_s);
+	pnh_.param("diagnostic_period_s", cfg_.diagnostic_period_s, cfg_.diagnostic_period_s);
+	if (!(cfg_.diagnostic_period_s >= 0.1 && cfg_.diagnostic_period_s <= 60.0)) {
+		error_ = "~diagnostic_period_s: must be within 0.1 .. 60 s";
+		return false;
+	}
 	if (!(cfg_.move_tolerance_trans_m > 0.0 && cfg_.move_tolerance_trans_m <= 1e-3) ||
 	    !(cfg_.move_tolerance_rot_rad > 0.0 && cfg_.move_tolerance_rot_rad <= 0.02)) {
 		error_ = "~move_tolerance_trans_m / ~move_tolerance_rot_rad: must be within "
@@ -289,6 +295,16 @@ bool Bench::start()
 	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
 	move_srv_->start();
 	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
+	inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	diag_.reset(new diagnostic_updater::Updater(nh_, pnh_));
+	diag_->setHardwareID("maglev_bench/" + cfg_.backend);
+	diag_->add("loop", this, &Bench::diag_loop);
+	diag_->add("backend", this, &Bench::diag_backend);
+	diag_->add("coils", this, &Bench::diag_coils);
+	diag_->add("sensors", this, &Bench::diag_sensors);
+	diag_->add("controller", this, &Bench::diag_controller);
+	diag_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
+					  &Bench::on_diag_timer, this);
 	if (loop_start(loop_) != 0) {
 		error_ = "could not start the loop thread";
 		return false;
@@ -790,6 +806,256 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 		f.elapsed_s = elapsed;
 		move_srv_->publishFeedback(f);
 	}
+}
+
+// ---- fault injection (simulated rig) -----------------------------------------------------
+
+bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
+		      maglev_bench::InjectFault::Response &res)
+{
+	if (cfg_.backend != "sim") {
+		res.message = "fault injection is the simulated rig's (~backend: sim); on the CAN "
+			      "backend, use maglev_rig_emulator's fault options";
+		return true;
+	}
+	uint32_t all = rig_.n_sensors >= 32 ? 0xffffffffu : (1u << rig_.n_sensors) - 1u;
+	if (req.silent_sensor_mask & ~all) {
+		res.message = "silent_sensor_mask has bits beyond the rig's " +
+			      std::to_string(rig_.n_sensors) + " sensors";
+		return true;
+	}
+	if (loop_sim_silence(loop_, req.silent_sensor_mask) != 0) {
+		res.message = "the loop does not drive the simulated rig";
+		return true;
+	}
+	sim_silent_mask_ = req.silent_sensor_mask;
+	std::string names;
+	for (int k = 0; k < rig_.n_sensors; k++)
+		if (req.silent_sensor_mask & (1u << k))
+			names += std::string(names.empty() ? "" : ", ") + rig_.sensor[k].name;
+	res.success = true;
+	res.message = names.empty() ? "no fault injected: every sensor answers"
+				    : "silent sensors: " + names;
+	if (names.empty())
+		ROS_INFO("fault injection: %s", res.message.c_str());
+	else
+		ROS_WARN("fault injection: %s", res.message.c_str());
+	return true;
+}
+
+// ---- /diagnostics ------------------------------------------------------------------------
+// Levels: ERROR when the bench cannot do its job (a latched fault, a backend fault, the
+// loop far off its rate); WARN when it does it with less margin (overruns, a sensor left
+// out, currents at their limits, frames refused, no real-time scheduling); OK otherwise.
+
+void Bench::on_diag_timer(const ros::WallTimerEvent &e)
+{
+	Diag &d = diag_s_;
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	d.have_prev = d.s.cycle > 0;
+	d.prev = d.s;
+	d.s = s;
+	d.can_prev = d.can;
+	if (can_)
+		hw_socketcan_stats(can_, &d.can);
+	d.period_s = (e.current_real - e.last_real).toSec();
+	diag_->force_update();
+}
+
+void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using diagnostic_msgs::DiagnosticStatus;
+	const Diag &d = diag_s_;
+	const maglev_snapshot &s = d.s;
+	const double want = loop_cfg_.rate_hz;
+	const uint64_t cycles = d.have_prev ? s.cycle - d.prev.cycle : s.cycle;
+	const uint64_t over = d.have_prev ? s.overruns - d.prev.overruns : s.overruns;
+	const double over_frac = cycles ? static_cast<double>(over) / cycles : 0.0;
+	const double period = 1.0 / want;
+	char buf[200];
+	if (s.loop_rate_hz < 0.9 * want) {
+		std::snprintf(buf, sizeof(buf), "loop at %.0f Hz, configured %.0f Hz",
+			      s.loop_rate_hz, want);
+		st.summary(DiagnosticStatus::ERROR, buf);
+	} else if (over_frac > 0.10) {
+		std::snprintf(buf, sizeof(buf), "%.1f %% of the cycles overran in the last period",
+			      100 * over_frac);
+		st.summary(DiagnosticStatus::ERROR, buf);
+	} else if (over_frac > 0.01) {
+		std::snprintf(buf, sizeof(buf), "%.1f %% of the cycles overran in the last period",
+			      100 * over_frac);
+		st.summary(DiagnosticStatus::WARN, buf);
+	} else if (!s.rt_sched && loop_cfg_.rt_priority > 0) {
+		st.summary(DiagnosticStatus::WARN,
+			   "no real-time scheduling (SCHED_FIFO not granted: see the user guide)");
+	} else if (s.loop_rate_hz < 0.99 * want) {
+		std::snprintf(buf, sizeof(buf), "loop at %.1f Hz, configured %.0f Hz",
+			      s.loop_rate_hz, want);
+		st.summary(DiagnosticStatus::WARN, buf);
+	} else {
+		std::snprintf(buf, sizeof(buf), "loop at %.0f Hz", s.loop_rate_hz);
+		st.summary(DiagnosticStatus::OK, buf);
+	}
+	st.add("rate (Hz)", s.loop_rate_hz);
+	st.add("configured rate (Hz)", want);
+	st.add("cycles", s.cycle);
+	st.add("overruns", s.overruns);
+	st.add("overruns in the last period", over);
+	st.add("wake-up latency, largest (us)", 1e6 * s.wake_latency_max_s);
+	st.add("cycle compute time, largest (us)", 1e6 * s.cycle_time_max_s);
+	st.add("cycle compute time, largest (% of the period)",
+	       100.0 * s.cycle_time_max_s / period);
+	st.add("real-time scheduling", s.rt_sched ? "SCHED_FIFO" : "normal");
+	st.add("memory locked", s.mlocked ? "yes" : "no");
+}
+
+void Bench::diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using diagnostic_msgs::DiagnosticStatus;
+	const Diag &d = diag_s_;
+	const uint64_t clamped = d.have_prev ? d.s.clamped - d.prev.clamped : d.s.clamped;
+	st.add("backend", cfg_.backend);
+	st.add("setpoints clamped to the limits", d.s.clamped);
+	if (!can_) {
+		st.add("plant", plant_);
+		st.add("silent sensors (injected)", sim_silent_mask_);
+		if (clamped)
+			st.summary(DiagnosticStatus::WARN, "setpoints clamped to the coil limits in "
+							   "the last period");
+		else
+			st.summary(DiagnosticStatus::OK, "simulated rig (" + plant_ + " plant)");
+		return;
+	}
+	const struct hw_socketcan_stats &c = d.can, &p = d.can_prev;
+	uint64_t rej = 0, rej_prev = 0, errf = 0, errf_prev = 0;
+	for (int k = 1; k < CAN_E_COUNT; k++) {
+		rej += c.rejected[k];
+		rej_prev += p.rejected[k];
+		st.add(std::string("frames refused: ") + can_error_name(k), c.rejected[k]);
+	}
+	for (int k = 0; k < CANSOCK_ERR_CLASSES; k++) {
+		errf += c.error_frames[k];
+		errf_prev += p.error_frames[k];
+		st.add(std::string("error frames: ") + cansock_err_class_name(k), c.error_frames[k]);
+	}
+	const uint64_t ex = c.exchanges - p.exchanges, missed = c.gap_missed - p.gap_missed;
+	st.add("bus load (% of the bit rate, computed)", 100.0 * c.bus_load);
+	st.add("exchanges", c.exchanges);
+	st.add("frames received", c.frames_rx);
+	st.add("frames sent", c.frames_tx);
+	st.add("frames not sent (queue full)", c.tx_dropped);
+	st.add("gap groups taken", c.gap_groups);
+	st.add("exchanges without a gap group", c.gap_missed);
+	st.add("socket recoveries", c.recoveries);
+	if (c.faults)
+		st.summary(DiagnosticStatus::ERROR,
+			   "latched" + backend_fault_names(c.faults) + ": call /maglev/reset");
+	else if (ex && missed > ex / 100)
+		st.summary(DiagnosticStatus::WARN, std::to_string(missed) + " of " +
+							   std::to_string(ex) +
+							   " exchanges without gap readings in the last period");
+	else if (rej > rej_prev || errf > errf_prev)
+		st.summary(DiagnosticStatus::WARN,
+			   std::to_string(rej - rej_prev) + " frames refused and " +
+				   std::to_string(errf - errf_prev) +
+				   " error frames in the last period");
+	else if (clamped)
+		st.summary(DiagnosticStatus::WARN, "setpoints clamped to the coil limits in the "
+						   "last period");
+	else
+		st.summary(DiagnosticStatus::OK, "CAN link up");
+}
+
+void Bench::diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using diagnostic_msgs::DiagnosticStatus;
+	const maglev_snapshot &s = diag_s_.s;
+	std::string near, faulted;
+	for (int j = 0; j < s.n_coils; j++) {
+		const std::string n = rig_.coil[j].name;
+		const double lim = sim_.hw.limit_a[j];
+		st.add(n + " setpoint (A)", s.current_a[j]);
+		st.add(n + " measured (A)", s.current_meas_a[j]);
+		st.add(n + " limit (A)", lim);
+		if (std::fabs(s.current_a[j]) > 0.9 * lim)
+			near += (near.empty() ? "" : ", ") + n;
+		if (can_) {
+			st.add(n + " temperature (C)", diag_s_.can.temperature_c[j]);
+			if (diag_s_.can.amp_faults[j]) {
+				st.add(n + " amplifier fault flags", diag_s_.can.amp_faults[j]);
+				faulted += (faulted.empty() ? "" : ", ") + n;
+			}
+		}
+	}
+	st.add("largest |current| (A)", s.current_max_abs_a);
+	st.add("allocation saturated", s.saturated ? "yes" : "no");
+	if (!faulted.empty())
+		st.summary(DiagnosticStatus::ERROR, "amplifier fault: " + faulted);
+	else if (s.saturated)
+		st.summary(DiagnosticStatus::WARN, "the wrench asked for needs more current than "
+						   "the limits allow (allocation saturated)");
+	else if (!near.empty())
+		st.summary(DiagnosticStatus::WARN, "above 90 % of the limit: " + near);
+	else
+		st.summary(DiagnosticStatus::OK, s.current_max_abs_a > 0 ? "currents within limits"
+									  : "coils off");
+}
+
+void Bench::diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using diagnostic_msgs::DiagnosticStatus;
+	const maglev_snapshot &s = diag_s_.s;
+	std::string missing;
+	int used = 0;
+	for (int k = 0; k < s.n_sensors; k++) {
+		const std::string n = rig_.sensor[k].name;
+		const bool valid = s.gap_valid_mask & (1u << k), in = s.est_used_mask & (1u << k);
+		st.add(n + " gap (mm)", 1e3 * s.gap_m[k]);
+		st.add(n + " state", valid ? (in ? "used" : "valid, left out") : "no reading");
+		used += in;
+		if (!in)
+			missing += (missing.empty() ? "" : ", ") + n;
+	}
+	st.add("sensors used", used);
+	if (s.faults & CTL_FAULT_SENSOR)
+		st.summary(DiagnosticStatus::ERROR,
+			   "the readings left do not determine the pose (no reading: " +
+				   (missing.empty() ? std::string("none now") : missing) +
+				   "); sensor fault latched");
+	else if (!s.est_valid)
+		st.summary(DiagnosticStatus::ERROR, "no valid pose estimate (left out: " + missing + ")");
+	else if (!missing.empty())
+		st.summary(DiagnosticStatus::WARN, "left out: " + missing + " (" +
+							   std::to_string(used) + " of " +
+							   std::to_string(s.n_sensors) + " used)");
+	else
+		st.summary(DiagnosticStatus::OK,
+			   "all " + std::to_string(s.n_sensors) + " sensors used");
+}
+
+void Bench::diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using diagnostic_msgs::DiagnosticStatus;
+	const maglev_snapshot &s = diag_s_.s;
+	st.add("mode", ctl_mode_name(s.mode));
+	st.add("latched faults", fault_names(s.faults) + backend_fault_names(s.hw_faults));
+	st.add("goals accepted", s.goals_accepted);
+	st.add("goals rejected", s.goals_rejected + node_goals_rejected_);
+	st.add("requests refused", s.requests_refused);
+	for (int a = 0; a < AX_COUNT; a++)
+		st.add(std::string("error ") + maglev_axis_name(a) + (a < 3 ? " (um)" : " (urad)"),
+		       1e6 * s.err[a]);
+	if (s.faults)
+		st.summary(DiagnosticStatus::ERROR, "latched fault: " + fault_names(s.faults) +
+							    backend_fault_names(s.hw_faults) +
+							    "; call /maglev/reset");
+	else if (s.est_degraded)
+		st.summary(DiagnosticStatus::WARN, "landing on a degraded pose estimate");
+	else
+		st.summary(DiagnosticStatus::OK, s.mode == CTL_IDLE ? "landed, coils off"
+								    : ctl_mode_name(s.mode));
 }
 
 void Bench::on_status_timer(const ros::WallTimerEvent &)

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <actionlib/server/simple_action_server.h>
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -16,6 +17,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "maglev_bench/InjectFault.h"
 #include "maglev_bench/MoveToAction.h"
 
 extern "C" {
@@ -44,6 +46,7 @@ struct NodeConfig {
 	double move_tolerance_rot_rad = 2e-5;
 	double move_time_limit_s = 5.0;
 	double move_settle_s = 0.05;
+	double diagnostic_period_s = 1.0;
 };
 
 class Bench {
@@ -88,6 +91,16 @@ private:
 	void on_move_preempt();
 	void on_move_timer(const ros::WallTimerEvent &);
 	void end_move(uint8_t status, const std::string &message, const maglev_snapshot &s);
+	bool on_inject(maglev_bench::InjectFault::Request &req,
+		       maglev_bench::InjectFault::Response &res);
+	// /diagnostics: one snapshot per period, then every task reads it (and the period's
+	// differences of the counters)
+	void on_diag_timer(const ros::WallTimerEvent &);
+	void diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st);
+	void diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st);
+	void diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st);
+	void diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st);
+	void diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st);
 
 	ros::NodeHandle nh_, pnh_;
 	NodeConfig cfg_;
@@ -113,7 +126,16 @@ private:
 	ros::Subscriber goal_sub_;
 	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
-	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_;
+	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_;
+	ros::ServiceServer inject_srv_;
+	uint32_t sim_silent_mask_ = 0;
+	std::unique_ptr<diagnostic_updater::Updater> diag_;
+	struct Diag {
+		maglev_snapshot s{}, prev{};
+		struct hw_socketcan_stats can{}, can_prev{};
+		bool have_prev = false;
+		double period_s = 0;
+	} diag_s_;
 	std::unique_ptr<actionlib::SimpleActionServer<maglev_bench::MoveToAction>> move_srv_;
 	struct Move {
 		bool active = false;

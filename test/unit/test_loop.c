@@ -209,6 +209,65 @@ TEST(the_cycle_never_allocates)
 
 /* The same on the field plant, with the controller's W(q) at every cycle, and through the
  * sensor-loss paths: a landing on a degraded estimate and an open-loop ramp-out. */
+/* A sensor silenced from another thread while the loop thread runs (the node's fault
+ * injection service): the cycle applies it, the estimate leaves it out, the hold goes on;
+ * restored, it is used again. Also run under ThreadSanitizer. */
+TEST(sim_silence_from_another_thread_is_applied_by_the_cycle)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+	struct timespec nap = {0, 2000000};
+
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	CHECK(loop_start(lp) == 0);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	CHECK(wait_mode(lp, CTL_HOLD, 30.0, &s));
+	CHECK(s.est_used_mask & 0x1u);
+	CHECK(loop_sim_silence(lp, 0x1u) == 0);
+	double end = now_s() + 5.0;
+	/* (a snapshot not taken, the loop writing at that instant, is tried again) */
+	while (now_s() < end && (!loop_snapshot(lp, &s) || (s.est_used_mask & 0x1u)))
+		nanosleep(&nap, NULL);
+	CHECK(!(s.est_used_mask & 0x1u) && !(s.gap_valid_mask & 0x1u));
+	CHECK(wait_mode(lp, CTL_HOLD, 1.0, &s) && s.faults == 0);
+	CHECK(loop_sim_silence(lp, 0) == 0);
+	end = now_s() + 5.0;
+	while (now_s() < end && (!loop_snapshot(lp, &s) || !(s.est_used_mask & 0x1u)))
+		nanosleep(&nap, NULL);
+	CHECK(s.est_used_mask & 0x1u);
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	loop_destroy(lp);
+}
+
+TEST(sim_silence_is_refused_without_the_simulated_rig)
+{
+	struct maglev_loop *lp;
+	struct ctl_config ctl;
+	struct sim_config sc;
+	struct loop_config lc = {0};
+	char err[256];
+	double rate;
+
+	test_load_rig(&rig);
+	test_load_ctl(&ctl, &rate);
+	test_load_sim(&sc);
+	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
+	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
+	lc.rate_hz = rate;
+	/* a backend that is not the simulated rig: parts.sim is NULL */
+	struct loop_parts parts = {&sim.hw, NULL, &rig, &lin, ctl, NULL};
+	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(loop_sim_silence(lp, 0x1u) == MAGLEV_EINVAL);
+	loop_cycle(lp);
+	CHECK(sim.silent_mask == 0);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+}
+
 TEST(the_field_cycle_never_allocates_even_losing_sensors)
 {
 	static struct hw_sim fs;
@@ -279,6 +338,10 @@ static const struct test_case cases[] = {
 	{"the_field_cycle_never_allocates_even_losing_sensors",
 	 test_the_field_cycle_never_allocates_even_losing_sensors},
 	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},
+	{"sim_silence_from_another_thread_is_applied_by_the_cycle",
+	 test_sim_silence_from_another_thread_is_applied_by_the_cycle},
+	{"sim_silence_is_refused_without_the_simulated_rig",
+	 test_sim_silence_is_refused_without_the_simulated_rig},
 	{"thread_levitates_lands_and_stops", test_thread_levitates_lands_and_stops},
 	{"bad_loop_rates_are_refused", test_bad_loop_rates_are_refused},
 	{"the_cycle_never_allocates", test_the_cycle_never_allocates},
