@@ -62,6 +62,8 @@ add_library(maglev_core STATIC
   src/core/field_poly.c
   src/core/freevib.c
   src/core/can_proto.c
+  src/core/rec_ring.c
+  src/core/recorder.c
   src/hw/hw.c
   src/hw/hw_sim.c
   src/hw/cansock.c
@@ -95,6 +97,8 @@ maglev_program(maglev_bench_control bench/bench_control.c bench/bench_common.c)
 # the rig on a CAN interface, and the server's core without ROS (hardware in the loop)
 maglev_program(maglev_rig_emulator src/tools/maglev_rig_emulator.c bench/bench_common.c)
 maglev_program(maglev_headless src/tools/maglev_headless.c bench/bench_common.c)
+# a recording of the full-rate recorder as CSV
+maglev_program(maglev_rec2csv src/tools/maglev_rec2csv.c)
 target_compile_definitions(maglev_rig_emulator PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_headless PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(maglev_bench_field bench/bench_field.c)
@@ -106,7 +110,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc can_proto)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc can_proto recorder)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
@@ -215,7 +219,7 @@ find_package(catkin REQUIRED COMPONENTS
   actionlib actionlib_msgs diagnostic_updater diagnostic_msgs)
 
 add_message_files(FILES MaglevState.msg)
-add_service_files(FILES InjectFault.srv)
+add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv)
 add_action_files(FILES MoveTo.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
@@ -230,9 +234,9 @@ target_link_libraries(maglev_node maglev_urdf maglev_core ${catkin_LIBRARIES})
 add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 # the tools were defined before catkin_package(): put them where rosrun looks too
-set_target_properties(maglev_model maglev_rig_emulator maglev_headless PROPERTIES
+set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless
+install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch urdf config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -250,6 +254,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_paper_goal.test)
   add_rostest(test/ros/bench_move_to.test)
   add_rostest(test/ros/bench_diagnostics.test)
+  add_rostest(test/ros/bench_record.test)
 elseif(CATKIN_ENABLE_TESTING)
   message(STATUS "rostest is not installed: the rostests are not built")
 endif()

@@ -47,7 +47,7 @@ static void new_loop(void)
 	lp = NULL;
 	hw_sim_set_state(&sim, q_rest, zero);
 	hw_sim_set_currents(&sim, i0);
-	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm};
+	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
 	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
 		bench_die("loop", err);
 	memset(&cmd, 0, sizeof(cmd));

@@ -95,7 +95,7 @@ int main(int argc, char **argv)
 	printf("plant: %s, simulated at %.0f Hz (%d substeps per cycle)\n",
 	       sc.plant == SIM_PLANT_FIELD ? "field" : "paper", sc.rate_hz, sim.substeps);
 
-	struct loop_parts parts = {&sim.hw, &sim, rigp, &lin, ctl, wm};
+	struct loop_parts parts = {&sim.hw, &sim, rigp, &lin, ctl, wm, NULL};
 	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	double *t = malloc(sizeof(double) * (size_t)n);

@@ -106,7 +106,7 @@ int main(int argc, char **argv)
 	if (!tw.t)
 		bench_die("bench", "out of memory");
 	hw_init(&tw.hw, &timed_ops, b.rig.n_coils, lin.limit_a);
-	struct loop_parts parts = {&tw.hw, &sim, &b.rig, &lin, b.ctl, wm};
+	struct loop_parts parts = {&tw.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
 	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))

@@ -11,7 +11,10 @@
     plant          simulated plant: field (first principles, the default) or paper (Table 3
                    in (48)-(53))
     sim_rate_hz    plant integration rate, Hz (default 10000; the field plant runs about
-                   30 times faster than real time at 10 kHz, docs/benchmarks.md) -->
+                   30 times faster than real time at 10 kHz, docs/benchmarks.md)
+    record         record every cycle from the start into this file (default "": no;
+                   /maglev/record/start and /maglev/record/stop at any time; maglev_rec2csv
+                   converts a recording to CSV) -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
@@ -22,6 +25,7 @@
   <arg name="ns" default="maglev"/>
   <arg name="plant" default="field"/>
   <arg name="sim_rate_hz" default="10000"/>
+  <arg name="record" default=""/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
@@ -41,6 +45,7 @@
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
       <param name="tf_rate_hz" value="$(arg tf_rate_hz)" type="double"/>
       <param name="state_rate_hz" value="$(arg state_rate_hz)" type="double"/>
+      <param name="record_path" value="$(arg record)"/>
     </node>
 
     <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

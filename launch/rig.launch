@@ -16,7 +16,7 @@
     startup_timeout_s how long the rig may take to answer at start-up (default 2)
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
-    rviz, print_status, auto_levitate (default false), ns: as in bench.launch -->
+    rviz, print_status, auto_levitate (default false), ns, record: as in bench.launch -->
 <launch>
   <arg name="interface" default="can0"/>
   <arg name="layout" default="fd"/>
@@ -31,6 +31,7 @@
   <arg name="print_status" default="false"/>
   <arg name="auto_levitate" default="false"/>
   <arg name="ns" default="maglev"/>
+  <arg name="record" default=""/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
@@ -55,6 +56,7 @@
           required="true">
       <param name="backend" value="socketcan"/>
       <param name="print_status" value="$(arg print_status)"/>
+      <param name="record_path" value="$(arg record)"/>
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
     </node>
 

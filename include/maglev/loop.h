@@ -15,6 +15,8 @@
 #include "maglev/hw.h"
 #include "maglev/hw_sim.h"
 
+struct rec_ring; /* rec_ring.h: C11 atomics, so not in this header (the C++ node includes it) */
+
 struct loop_config {
 	double rate_hz;
 	double rt_priority;   /* SCHED_FIFO priority; 0: normal scheduling */
@@ -29,6 +31,7 @@ struct loop_parts {
 	const struct lin_model *lin;
 	struct ctl_config ctl;
 	struct field_poly *wmap;    /* the controller's W(q) (ctl_set_wrench_map), or NULL */
+	struct rec_ring *rec;       /* the full-rate recorder's ring (recorder.h), or NULL */
 };
 
 /* The loop's state as it hands it over, once per cycle. */

@@ -1,6 +1,7 @@
 /* loop.c - the real-time loop (see loop.h). */
 #define _GNU_SOURCE
 #include "maglev/loop.h"
+#include "maglev/rec_ring.h"
 
 #include <errno.h>
 #include <math.h>
@@ -32,6 +33,8 @@ struct maglev_loop {
 	/* timing, written by the loop thread only */
 	uint64_t overruns;
 	double wake_latency_max_s, cycle_time_max_s, rate_hz;
+	double wake_latency_s, last_cycle_time_s; /* of this cycle, of the one before */
+	struct rec_sample rec;
 	uint64_t latency_hist[LOOP_LATENCY_BINS];
 	uint64_t rate_cycles;
 	int64_t rate_t0_ns;
@@ -134,6 +137,36 @@ static void predict(struct maglev_loop *lp)
 		lp->accel_pred[a] = (w[a] + wc[a]) / lp->parts.lin->inertia[a];
 }
 
+/* This cycle's sample for the recorder, from the snapshot just filled. RT-safe. */
+static void record(struct maglev_loop *lp)
+{
+	const struct maglev_snapshot *s = &lp->snap;
+	struct rec_sample *r = &lp->rec;
+
+	r->cycle = s->cycle;
+	r->t_s = s->t_s;
+	r->mode = s->mode;
+	r->faults = s->faults;
+	r->hw_faults = s->hw_faults;
+	r->gap_valid_mask = s->gap_valid_mask;
+	r->est_used_mask = s->est_used_mask;
+	r->flags = (s->saturated ? REC_SATURATED : 0u) | (s->est_valid ? REC_EST_VALID : 0u) |
+		   (s->est_degraded ? REC_EST_DEGRADED : 0u) |
+		   (lp->hwcmd.enable ? REC_ENABLED : 0u);
+	r->wake_latency_s = lp->wake_latency_s;
+	r->prev_cycle_time_s = lp->last_cycle_time_s;
+	r->overruns = lp->overruns;
+	memcpy(r->gap_m, s->gap_m, sizeof(r->gap_m));
+	memcpy(r->pose, s->pose, sizeof(r->pose));
+	memcpy(r->vel, s->vel, sizeof(r->vel));
+	memcpy(r->ref, s->ref, sizeof(r->ref));
+	memcpy(r->goal, s->goal, sizeof(r->goal));
+	memcpy(r->truth_pose, s->truth_pose, sizeof(r->truth_pose));
+	memcpy(r->current_a, s->current_a, sizeof(r->current_a));
+	memcpy(r->current_meas_a, s->current_meas_a, sizeof(r->current_meas_a));
+	rec_ring_push(lp->parts.rec, r);
+}
+
 static void fill_snapshot(struct maglev_loop *lp, double t_s)
 {
 	struct maglev_snapshot *s = &lp->snap;
@@ -210,6 +243,8 @@ void loop_cycle(struct maglev_loop *lp)
 	predict(lp);
 	/* the snapshot describes time t_s: taken before the write advances a simulated rig */
 	fill_snapshot(lp, t_s);
+	if (lp->parts.rec && rec_ring_enabled(lp->parts.rec))
+		record(lp);
 	lp->write_ok = hw_write(lp->parts.hw, &lp->hwcmd) == 0;
 	lp->snap.clamped = lp->parts.hw->clamped_count;
 	lp->cycle++;
@@ -256,9 +291,11 @@ static void *loop_thread(void *arg)
 		if (lat > lp->wake_latency_max_s)
 			lp->wake_latency_max_s = lat;
 		lp->latency_hist[loop_latency_bin(woke - next_ns)]++;
+		lp->wake_latency_s = lat;
 		loop_cycle(lp);
 		int64_t done = now_ns();
 		double ct = (double)(done - woke) * 1e-9;
+		lp->last_cycle_time_s = ct;
 		if (ct > lp->cycle_time_max_s)
 			lp->cycle_time_max_s = ct;
 		if (done > next_ns + lp->period_ns) {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
@@ -135,6 +136,13 @@ bool Bench::load_node_config()
 	pnh_.param("move_time_limit_s", cfg_.move_time_limit_s, cfg_.move_time_limit_s);
 	pnh_.param("move_settle_s", cfg_.move_settle_s, cfg_.move_settle_s);
 	pnh_.param("diagnostic_period_s", cfg_.diagnostic_period_s, cfg_.diagnostic_period_s);
+	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
+	pnh_.param("record_dir", cfg_.record_dir, cfg_.record_dir);
+	pnh_.param("record_buffer_s", cfg_.record_buffer_s, cfg_.record_buffer_s);
+	if (!(cfg_.record_buffer_s >= 0.1 && cfg_.record_buffer_s <= 60.0)) {
+		error_ = "~record_buffer_s: must be within 0.1 .. 60 s";
+		return false;
+	}
 	if (!(cfg_.diagnostic_period_s >= 0.1 && cfg_.diagnostic_period_s <= 60.0)) {
 		error_ = "~diagnostic_period_s: must be within 0.1 .. 60 s";
 		return false;
@@ -266,10 +274,17 @@ bool Bench::build_core()
 		parts.hw = hw_socketcan_hw(can_);
 		parts.sim = nullptr;
 	}
+	// the recorder's ring: allocated now, filled by the loop only while a recording runs
+	if (rec_create(&rec_, static_cast<uint64_t>(cfg_.record_buffer_s * loop_cfg_.rate_hz),
+		       err, sizeof(err))) {
+		error_ = err;
+		return false;
+	}
 	parts.rig = &rig_;
 	parts.lin = &lin_;
 	parts.ctl = ctl_cfg_;
 	parts.wmap = wm;
+	parts.rec = rec_ring_of(rec_);
 	if (loop_create(&loop_, &parts, &loop_cfg_, err, sizeof(err))) {
 		error_ = err;
 		field_poly_free(&wmap_);
@@ -296,6 +311,17 @@ bool Bench::start()
 	move_srv_->start();
 	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
+	record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+	if (!cfg_.record_path.empty()) {
+		bool ok = false;
+		std::string msg = start_recording(cfg_.record_path, &ok);
+		if (!ok) {
+			error_ = "~record_path: " + msg;
+			return false;
+		}
+		ROS_INFO("maglev bench: %s", msg.c_str());
+	}
 	diag_.reset(new diagnostic_updater::Updater(nh_, pnh_));
 	diag_->setHardwareID("maglev_bench/" + cfg_.backend);
 	diag_->add("loop", this, &Bench::diag_loop);
@@ -808,6 +834,75 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 	}
 }
 
+// ---- the full-rate recorder ----------------------------------------------------------------
+
+std::string Bench::start_recording(const std::string &path_in, bool *ok)
+{
+	*ok = false;
+	std::string path = path_in;
+	if (path.empty()) {
+		char stamp[64];
+		std::time_t now = std::time(nullptr);
+		std::strftime(stamp, sizeof(stamp), "maglev-%Y%m%d-%H%M%S.rec", std::localtime(&now));
+		path = cfg_.record_dir + "/" + stamp;
+	}
+	struct rec_header h;
+	rec_header_init(&h, &rig_, loop_cfg_.rate_hz);
+	h.start_unix_s = ros::WallTime::now().toSec();
+	char err[320] = "";
+	if (rec_start(rec_, path.c_str(), &h, err, sizeof(err)))
+		return std::string("not recording: ") + err;
+	*ok = true;
+	return "recording every cycle (" + std::to_string(static_cast<int>(loop_cfg_.rate_hz)) +
+	       " Hz) to " + path;
+}
+
+bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
+			    maglev_bench::RecordStart::Response &res)
+{
+	bool ok = false;
+	res.message = start_recording(req.path, &ok);
+	res.success = ok;
+	struct rec_stats st;
+	rec_get_stats(rec_, &st);
+	res.path = st.path;
+	if (ok)
+		ROS_INFO("maglev bench: %s", res.message.c_str());
+	return true;
+}
+
+bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
+			   maglev_bench::RecordStop::Response &res)
+{
+	struct rec_stats st;
+	rec_get_stats(rec_, &st);
+	if (!st.active) {
+		res.message = "not recording";
+		return true;
+	}
+	int rc = rec_stop(rec_, &st);
+	res.path = st.path;
+	res.samples = st.written;
+	res.first_cycle = st.first_cycle;
+	res.last_cycle = st.last_cycle;
+	res.dropped = st.dropped;
+	res.write_errors = st.write_errors;
+	res.success = rc == 0;
+	char buf[400];
+	std::snprintf(buf, sizeof(buf),
+		      "%s: %llu samples, cycles %llu .. %llu, %llu dropped, %llu lost to write "
+		      "errors%s",
+		      st.path, (unsigned long long)st.written, (unsigned long long)st.first_cycle,
+		      (unsigned long long)st.last_cycle, (unsigned long long)st.dropped,
+		      (unsigned long long)st.write_errors, rc ? " (closing the file failed)" : "");
+	res.message = buf;
+	if (st.dropped || st.write_errors || rc)
+		ROS_WARN("recording stopped: %s", buf);
+	else
+		ROS_INFO("recording stopped: %s", buf);
+	return true;
+}
+
 // ---- fault injection (simulated rig) -----------------------------------------------------
 
 bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
@@ -909,6 +1004,16 @@ void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
 	       100.0 * s.cycle_time_max_s / period);
 	st.add("real-time scheduling", s.rt_sched ? "SCHED_FIFO" : "normal");
 	st.add("memory locked", s.mlocked ? "yes" : "no");
+	struct rec_stats rs;
+	rec_get_stats(rec_, &rs);
+	st.add("recording", rs.active ? rs.path : "no");
+	if (rs.active) {
+		st.add("recorded samples", rs.written);
+		st.add("recorder: samples dropped", rs.dropped);
+		if (rs.dropped && st.level == DiagnosticStatus::OK)
+			st.summary(DiagnosticStatus::WARN,
+				   "the recorder dropped " + std::to_string(rs.dropped) + " samples");
+	}
 }
 
 void Bench::diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st)
@@ -1100,6 +1205,18 @@ void Bench::stop()
 		can_ = nullptr;
 		hw_close(&sim_.hw);
 		field_poly_free(&wmap_);
+	}
+	if (rec_) {
+		struct rec_stats st;
+		rec_get_stats(rec_, &st);
+		const bool was_recording = st.active;
+		rec_stop(rec_, &st);
+		if (was_recording)
+			std::printf("maglev bench: recording closed: %s, %llu samples, %llu dropped\n",
+				    st.path, (unsigned long long)st.written,
+				    (unsigned long long)st.dropped);
+		rec_destroy(rec_);
+		rec_ = nullptr;
 	}
 }
 

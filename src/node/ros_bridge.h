@@ -19,12 +19,15 @@
 
 #include "maglev_bench/InjectFault.h"
 #include "maglev_bench/MoveToAction.h"
+#include "maglev_bench/RecordStart.h"
+#include "maglev_bench/RecordStop.h"
 
 extern "C" {
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
 #include "maglev/model.h"
+#include "maglev/recorder.h"
 #include "maglev/rig.h"
 }
 
@@ -47,6 +50,10 @@ struct NodeConfig {
 	double move_time_limit_s = 5.0;
 	double move_settle_s = 0.05;
 	double diagnostic_period_s = 1.0;
+	// the full-rate recorder
+	std::string record_path;        // "": not at start-up
+	std::string record_dir = ".";   // where an empty path puts the file (~/.ros under roslaunch)
+	double record_buffer_s = 2.0;   // the ring holds this much at the loop rate
 };
 
 class Bench {
@@ -91,6 +98,11 @@ private:
 	void on_move_preempt();
 	void on_move_timer(const ros::WallTimerEvent &);
 	void end_move(uint8_t status, const std::string &message, const maglev_snapshot &s);
+	bool on_record_start(maglev_bench::RecordStart::Request &req,
+			     maglev_bench::RecordStart::Response &res);
+	bool on_record_stop(maglev_bench::RecordStop::Request &req,
+			    maglev_bench::RecordStop::Response &res);
+	std::string start_recording(const std::string &path, bool *ok);
 	bool on_inject(maglev_bench::InjectFault::Request &req,
 		       maglev_bench::InjectFault::Response &res);
 	// /diagnostics: one snapshot per period, then every task reads it (and the period's
@@ -127,7 +139,8 @@ private:
 	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_;
-	ros::ServiceServer inject_srv_;
+	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_;
+	struct recorder *rec_ = nullptr;
 	uint32_t sim_silent_mask_ = 0;
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
 	struct Diag {

@@ -89,7 +89,7 @@ static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t 
 	CHECK(model_paper_build(&rig, &lin, err, errlen) == 0);
 	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, errlen) == 0);
 	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
-	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl, NULL};
+	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl, NULL, NULL};
 	*lp = NULL;
 	return loop_create(lp, &parts, &lc, err, errlen);
 }
@@ -259,7 +259,7 @@ TEST(sim_silence_is_refused_without_the_simulated_rig)
 	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
 	lc.rate_hz = rate;
 	/* a backend that is not the simulated rig: parts.sim is NULL */
-	struct loop_parts parts = {&sim.hw, NULL, &rig, &lin, ctl, NULL};
+	struct loop_parts parts = {&sim.hw, NULL, &rig, &lin, ctl, NULL, NULL};
 	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
 	CHECK(loop_sim_silence(lp, 0x1u) == MAGLEV_EINVAL);
 	loop_cycle(lp);
@@ -293,7 +293,7 @@ TEST(the_field_cycle_never_allocates_even_losing_sensors)
 	CHECK(rc == 0 && wm != NULL);
 	test_fault_init(&fault, &fs, flin.limit_a);
 	lc.rate_hz = rate;
-	struct loop_parts parts = {&fault.hw, &fs, &rig, &flin, ctl, wm};
+	struct loop_parts parts = {&fault.hw, &fs, &rig, &flin, ctl, wm, NULL};
 	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
 	const long ms = lround(rate / 1000.0);
 	bool degraded_seen = false;

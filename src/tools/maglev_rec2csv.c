@@ -1,0 +1,117 @@
+/* maglev_rec2csv.c - a recording of the full-rate recorder (recorder.h) as CSV.
+ *
+ *   maglev_rec2csv FILE.rec [OUT.csv]     (OUT.csv: - or absent for standard output)
+ *
+ * One row per cycle, named columns with their units (REP 103 axes: x y z in m, roll
+ * pitch yaw in rad, of the platform in maglev_base). On standard error: the number of
+ * samples, the cycles they cover, and the gaps (cycles without a sample), if any.
+ * Exit status 1 on a file that is not a recording of this version.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "maglev/controller.h"
+#include "maglev/rec_ring.h"
+#include "maglev/recorder.h"
+
+static const char *const axes[AX_COUNT] = {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad",
+					    "yaw_rad"};
+
+static void die(const char *what)
+{
+	fprintf(stderr, "maglev_rec2csv: %s\n", what);
+	exit(1);
+}
+
+static void put6(FILE *o, const double *v)
+{
+	for (int a = 0; a < AX_COUNT; a++)
+		fprintf(o, ",%.9g", v[a]);
+}
+
+int main(int argc, char **argv)
+{
+	if (argc < 2 || argc > 3 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help")) {
+		fprintf(stderr, "usage: maglev_rec2csv FILE.rec [OUT.csv]\n");
+		return 2;
+	}
+	FILE *in = fopen(argv[1], "rb");
+	if (!in)
+		die("cannot open the recording");
+	struct rec_header h;
+	if (fread(&h, sizeof(h), 1, in) != 1)
+		die("too short for a recording's header");
+	if (memcmp(h.magic, REC_MAGIC, sizeof(h.magic)) != 0)
+		die("not a maglev_bench recording (no MGLVREC magic)");
+	if (h.version != REC_VERSION || h.header_bytes != sizeof(h) ||
+	    h.sample_bytes != sizeof(struct rec_sample) || h.max_coils != MAGLEV_MAX_COILS ||
+	    h.max_sensors != MAGLEV_MAX_SENSORS)
+		die("a recording of another version or build (header or sample size differs)");
+	if (h.n_coils > MAGLEV_MAX_COILS || h.n_sensors > MAGLEV_MAX_SENSORS)
+		die("the header's coil or sensor count is out of range");
+	for (uint32_t j = 0; j < h.n_coils; j++)
+		h.coil_names[j][REC_NAME_LEN - 1] = '\0';
+	for (uint32_t k = 0; k < h.n_sensors; k++)
+		h.sensor_names[k][REC_NAME_LEN - 1] = '\0';
+	FILE *o = argc == 3 && strcmp(argv[2], "-") ? fopen(argv[2], "w") : stdout;
+	if (!o)
+		die("cannot create the CSV file");
+
+	fprintf(o, "cycle,t_s,mode,faults,hw_faults,saturated,estimate_valid,estimate_degraded,"
+		   "enabled,gap_valid_mask,estimate_used_mask,wake_latency_s,prev_cycle_time_s,"
+		   "overruns");
+	for (uint32_t k = 0; k < h.n_sensors; k++)
+		fprintf(o, ",gap_%s_m", h.sensor_names[k]);
+	const char *const groups[] = {"pose", "vel", "ref", "goal", "truth"};
+	for (int g = 0; g < 5; g++)
+		for (int a = 0; a < AX_COUNT; a++) {
+			if (g == 1) /* velocities: m/s, rad/s */
+				fprintf(o, ",vel_%.*s_s", (int)strlen(axes[a]), axes[a]);
+			else
+				fprintf(o, ",%s_%s", groups[g], axes[a]);
+		}
+	for (uint32_t j = 0; j < h.n_coils; j++)
+		fprintf(o, ",current_%s_a", h.coil_names[j]);
+	for (uint32_t j = 0; j < h.n_coils; j++)
+		fprintf(o, ",measured_%s_a", h.coil_names[j]);
+	fputc('\n', o);
+
+	struct rec_sample s;
+	uint64_t n = 0, first = 0, last = 0, gaps = 0;
+	while (fread(&s, sizeof(s), 1, in) == 1) {
+		if (n == 0)
+			first = s.cycle;
+		else if (s.cycle != last + 1)
+			gaps += s.cycle > last ? s.cycle - last - 1 : 1;
+		last = s.cycle;
+		n++;
+		fprintf(o, "%llu,%.9g,%s,%u,%u,%d,%d,%d,%d,%u,%u,%.9g,%.9g,%llu",
+			(unsigned long long)s.cycle, s.t_s, ctl_mode_name(s.mode), s.faults,
+			s.hw_faults, !!(s.flags & REC_SATURATED), !!(s.flags & REC_EST_VALID),
+			!!(s.flags & REC_EST_DEGRADED), !!(s.flags & REC_ENABLED), s.gap_valid_mask,
+			s.est_used_mask, s.wake_latency_s, s.prev_cycle_time_s,
+			(unsigned long long)s.overruns);
+		for (uint32_t k = 0; k < h.n_sensors; k++)
+			fprintf(o, ",%.9g", s.gap_m[k]);
+		put6(o, s.pose);
+		put6(o, s.vel);
+		put6(o, s.ref);
+		put6(o, s.goal);
+		put6(o, s.truth_pose);
+		for (uint32_t j = 0; j < h.n_coils; j++)
+			fprintf(o, ",%.9g", s.current_a[j]);
+		for (uint32_t j = 0; j < h.n_coils; j++)
+			fprintf(o, ",%.9g", s.current_meas_a[j]);
+		fputc('\n', o);
+	}
+	if (o != stdout && fclose(o) != 0)
+		die("cannot write the CSV file");
+	fprintf(stderr,
+		"maglev_rec2csv: %llu samples at %.0f Hz, cycles %llu .. %llu, %llu cycles "
+		"without a sample\n",
+		(unsigned long long)n, h.rate_hz, (unsigned long long)first,
+		(unsigned long long)last, (unsigned long long)gaps);
+	return 0;
+}
