@@ -216,7 +216,7 @@ endif()
 # ---- the ROS 1 node (catkin) ---------------------------------------------------------
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs std_srvs geometry_msgs message_generation tf2 tf2_ros tf2_geometry_msgs
-  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs)
+  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs visualization_msgs)
 
 add_message_files(FILES MaglevState.msg)
 add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv)
@@ -225,7 +225,8 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 catkin_package(
   CATKIN_DEPENDS roscpp std_msgs std_srvs geometry_msgs message_runtime tf2 tf2_ros
-  tf2_geometry_msgs actionlib actionlib_msgs diagnostic_updater diagnostic_msgs)
+  tf2_geometry_msgs actionlib actionlib_msgs diagnostic_updater diagnostic_msgs
+  visualization_msgs)
 
 add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
@@ -255,6 +256,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_move_to.test)
   add_rostest(test/ros/bench_diagnostics.test)
   add_rostest(test/ros/bench_record.test)
+  add_rostest(test/ros/bench_markers.test)
 elseif(CATKIN_ENABLE_TESTING)
   message(STATUS "rostest is not installed: the rostests are not built")
 endif()

@@ -1,12 +1,14 @@
 // ros_bridge.cpp - the roscpp side of the bench (see ros_bridge.h).
 #include "ros_bridge.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include "maglev_bench/MaglevState.h"
@@ -139,6 +141,15 @@ bool Bench::load_node_config()
 	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
 	pnh_.param("record_dir", cfg_.record_dir, cfg_.record_dir);
 	pnh_.param("record_buffer_s", cfg_.record_buffer_s, cfg_.record_buffer_s);
+	pnh_.param("marker_rate_hz", cfg_.marker_rate_hz, cfg_.marker_rate_hz);
+	pnh_.param("marker_force_scale_m_per_n", cfg_.marker_force_scale_m_per_n,
+		   cfg_.marker_force_scale_m_per_n);
+	if (!(cfg_.marker_rate_hz >= 0.0 && cfg_.marker_rate_hz <= 100.0) ||
+	    !(cfg_.marker_force_scale_m_per_n > 0.0 && cfg_.marker_force_scale_m_per_n <= 1.0)) {
+		error_ = "~marker_rate_hz / ~marker_force_scale_m_per_n: must be within 0 .. 100 Hz "
+			 "(0: no markers) / 0 .. 1 m/N";
+		return false;
+	}
 	if (!(cfg_.record_buffer_s >= 0.1 && cfg_.record_buffer_s <= 60.0)) {
 		error_ = "~record_buffer_s: must be within 0.1 .. 60 s";
 		return false;
@@ -331,6 +342,10 @@ bool Bench::start()
 	diag_->add("controller", this, &Bench::diag_controller);
 	diag_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
 					  &Bench::on_diag_timer, this);
+	marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+	if (cfg_.marker_rate_hz > 0.0)
+		marker_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
+						    &Bench::on_marker_timer, this);
 	if (loop_start(loop_) != 0) {
 		error_ = "could not start the loop thread";
 		return false;
@@ -832,6 +847,92 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 		f.elapsed_s = elapsed;
 		move_srv_->publishFeedback(f);
 	}
+}
+
+// ---- rviz markers ------------------------------------------------------------------------
+// coil_current: each coil as a cylinder on its axis, its height |I| / limit of the coil's
+// length (at least a sliver), red for positive and blue for negative current, brighter
+// with |I| / limit, grey when off. coil_force: an arrow at each magnet, the force its
+// coil exerts on the platform (the linear model's B column times the setpoint; the other
+// coils' share on that magnet is 1e-2 .. 1e-4 of it), marker_force_scale_m_per_n long.
+
+void Bench::on_marker_timer(const ros::WallTimerEvent &)
+{
+	if (marker_pub_.getNumSubscribers() == 0)
+		return;
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	visualization_msgs::MarkerArray arr;
+	const ros::Time stamp = ros::Time::now();
+	for (int j = 0; j < s.n_coils; j++) {
+		const struct rig_coil &c = rig_.coil[j];
+		const struct rig_kind_params &kp = rig_.params.kind[c.kind];
+		const double lim = sim_.hw.limit_a[j];
+		const double frac = lim > 0 ? std::min(1.0, std::fabs(s.current_a[j]) / lim) : 0.0;
+		visualization_msgs::Marker m;
+		m.header.frame_id = cfg_.base_frame;
+		m.header.stamp = stamp;
+		m.ns = "coil_current";
+		m.id = j;
+		m.type = visualization_msgs::Marker::CYLINDER;
+		m.action = visualization_msgs::Marker::ADD;
+		const double h = std::max(0.05, frac) * kp.coil_length_m;
+		// the cylinder's z axis along the coil axis, its base on the coil's top face
+		double z[3] = {0, 0, 1}, ax[3] = {c.axis[0], c.axis[1], c.axis[2]}, cr[3];
+		la_cross(z, ax, cr);
+		double cw = 1.0 + la_dot3(z, ax), qn;
+		double q[4] = {cr[0], cr[1], cr[2], cw};
+		if (cw < 1e-9) { // axis straight down: half a turn about x
+			q[0] = 1;
+			q[1] = q[2] = q[3] = 0;
+		}
+		qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+		m.pose.orientation.x = q[0] / qn;
+		m.pose.orientation.y = q[1] / qn;
+		m.pose.orientation.z = q[2] / qn;
+		m.pose.orientation.w = q[3] / qn;
+		const double off = 0.5 * kp.coil_length_m + 0.5 * h;
+		m.pose.position.x = c.pos_m[0] + off * ax[0];
+		m.pose.position.y = c.pos_m[1] + off * ax[1];
+		m.pose.position.z = c.pos_m[2] + off * ax[2];
+		m.scale.x = m.scale.y = kp.coil_outer_d_m;
+		m.scale.z = h;
+		const bool on = std::fabs(s.current_a[j]) > 1e-6;
+		m.color.a = 0.8f;
+		m.color.r = static_cast<float>(on && s.current_a[j] > 0 ? 0.3 + 0.7 * frac : 0.5);
+		m.color.g = static_cast<float>(on ? 0.2 : 0.5);
+		m.color.b = static_cast<float>(on && s.current_a[j] < 0 ? 0.3 + 0.7 * frac : 0.5);
+		arr.markers.push_back(m);
+
+		visualization_msgs::Marker f;
+		f.header = m.header;
+		f.ns = "coil_force";
+		f.id = j;
+		f.type = visualization_msgs::Marker::ARROW;
+		f.action = visualization_msgs::Marker::ADD;
+		f.pose.orientation.w = 1.0;
+		double at[3];
+		la_pose_apply(s.pose, c.magnet_pos_m, at);
+		geometry_msgs::Point p0, p1;
+		p0.x = at[0];
+		p0.y = at[1];
+		p0.z = at[2];
+		p1 = p0;
+		p1.x += cfg_.marker_force_scale_m_per_n * lin_.B[AX_X][j] * s.current_a[j];
+		p1.y += cfg_.marker_force_scale_m_per_n * lin_.B[AX_Y][j] * s.current_a[j];
+		p1.z += cfg_.marker_force_scale_m_per_n * lin_.B[AX_Z][j] * s.current_a[j];
+		f.points.push_back(p0);
+		f.points.push_back(p1);
+		f.scale.x = 0.0005; // shaft diameter
+		f.scale.y = 0.001;  // head diameter
+		f.scale.z = 0.001;  // head length
+		f.color.a = 1.0f;
+		f.color.g = 0.8f;
+		f.color.r = 0.9f;
+		arr.markers.push_back(f);
+	}
+	marker_pub_.publish(arr);
 }
 
 // ---- the full-rate recorder ----------------------------------------------------------------

@@ -54,6 +54,9 @@ struct NodeConfig {
 	std::string record_path;        // "": not at start-up
 	std::string record_dir = ".";   // where an empty path puts the file (~/.ros under roslaunch)
 	double record_buffer_s = 2.0;   // the ring holds this much at the loop rate
+	// rviz markers: coil currents, coil forces on the platform
+	double marker_rate_hz = 10.0;
+	double marker_force_scale_m_per_n = 0.01; // arrow length per newton
 };
 
 class Bench {
@@ -108,6 +111,7 @@ private:
 	// /diagnostics: one snapshot per period, then every task reads it (and the period's
 	// differences of the counters)
 	void on_diag_timer(const ros::WallTimerEvent &);
+	void on_marker_timer(const ros::WallTimerEvent &);
 	void diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st);
@@ -138,7 +142,9 @@ private:
 	ros::Subscriber goal_sub_;
 	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
-	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_;
+	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
+		marker_timer_;
+	ros::Publisher marker_pub_;
 	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_;
 	struct recorder *rec_ = nullptr;
 	uint32_t sim_silent_mask_ = 0;
