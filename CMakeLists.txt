@@ -198,6 +198,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND maglev_can_dbc dbc --check ${CMAKE_CURRENT_SOURCE_DIR}/config/maglev.dbc)
   add_test(NAME can.message_reference_matches_the_message_table
     COMMAND maglev_can_dbc markdown --check ${CMAKE_CURRENT_SOURCE_DIR}/docs/can-messages.md)
+  # dynamic_reconfigure's ranges are the core's safe bounds
+  add_test(NAME tools.reconfigure_ranges_are_the_cores_safe_bounds
+    COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_reconfigure_bounds.py
+      ${CMAKE_CURRENT_SOURCE_DIR})
   # the cycle's objects call no allocator, lock or blocking I/O (by their symbols)
   add_test(NAME rt.cycle_objects_call_no_allocator_lock_or_io
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_cycle_symbols.sh
@@ -216,23 +220,26 @@ endif()
 # ---- the ROS 1 node (catkin) ---------------------------------------------------------
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs std_srvs geometry_msgs message_generation tf2 tf2_ros tf2_geometry_msgs
-  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs visualization_msgs)
+  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs visualization_msgs
+  dynamic_reconfigure)
 
 add_message_files(FILES MaglevState.msg)
 add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv)
 add_action_files(FILES MoveTo.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
+generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 
 catkin_package(
   CATKIN_DEPENDS roscpp std_msgs std_srvs geometry_msgs message_runtime tf2 tf2_ros
   tf2_geometry_msgs actionlib actionlib_msgs diagnostic_updater diagnostic_msgs
-  visualization_msgs)
+  visualization_msgs dynamic_reconfigure)
 
 add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
 target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-copy)
 target_link_libraries(maglev_node maglev_urdf maglev_core ${catkin_LIBRARIES})
-add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg
+  ${catkin_EXPORTED_TARGETS})
 
 # the tools were defined before catkin_package(): put them where rosrun looks too
 set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv PROPERTIES
@@ -257,6 +264,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_diagnostics.test)
   add_rostest(test/ros/bench_record.test)
   add_rostest(test/ros/bench_markers.test)
+  add_rostest(test/ros/bench_reconfigure.test)
 elseif(CATKIN_ENABLE_TESTING)
   message(STATUS "rostest is not installed: the rostests are not built")
 endif()

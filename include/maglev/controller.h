@@ -133,4 +133,45 @@ int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT]);
 
 const char *ctl_mode_name(int mode);
 
+/* What may be tuned while the loop runs (dynamic_reconfigure), within safe bounds. The
+ * landing's limits are not among them: they were checked against the touchdown speed at
+ * start-up. A move under way keeps its plan; the next one uses the new limits. */
+enum ctl_tuning_key {
+	CTL_TUNE_BANDWIDTH_TRANS,
+	CTL_TUNE_BANDWIDTH_ROT,
+	CTL_TUNE_SPEED_TRANS,
+	CTL_TUNE_SPEED_ROT,
+	CTL_TUNE_ACCEL_TRANS,
+	CTL_TUNE_ACCEL_ROT,
+	CTL_TUNE_JERK_TRANS,
+	CTL_TUNE_JERK_ROT,
+	CTL_TUNE_MAX_ERROR_TRANS,
+	CTL_TUNE_MAX_ERROR_ROT,
+	CTL_TUNING_COUNT
+};
+
+struct ctl_tuning {
+	uint32_t seq;                      /* the loop applies each new seq once */
+	double value[CTL_TUNING_COUNT];    /* SI units, enum ctl_tuning_key order */
+};
+
+struct ctl_tuning_bound {
+	const char *name; /* as the controller/ parameter */
+	double min, max;  /* the bandwidths' max is also 1/20 of the loop rate */
+	const char *unit;
+};
+extern const struct ctl_tuning_bound ctl_tuning_bounds[CTL_TUNING_COUNT];
+
+/* The tunable values of a configuration. */
+void ctl_tuning_from_config(const struct ctl_config *cfg, struct ctl_tuning *t);
+
+/* 0 when every value is within its safe bound at loop period dt_s, else MAGLEV_ERANGE and
+ * (err not NULL) which one and why. RT-safe with err NULL. */
+int ctl_tuning_check(const struct ctl_tuning *t, double dt_s, char *err, size_t errlen);
+
+/* Apply a checked tuning: gains (those not overridden), integral limits, move and tracking
+ * limits; the integral action carries over unchanged (bumpless). Out-of-bounds tunings
+ * are ignored. RT-safe. */
+void ctl_tune(struct controller *c, const struct ctl_tuning *t);
+
 #endif

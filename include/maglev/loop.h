@@ -63,6 +63,8 @@ struct maglev_snapshot {
 	uint64_t wake_latency_hist[LOOP_LATENCY_BINS];
 	double cycle_time_max_s;      /* compute time of one cycle, since start */
 	int32_t rt_sched, mlocked;
+	uint32_t tuning_seq;          /* the last loop_tune() applied */
+	struct ctl_tuning tuning;     /* the controller's tunable values now */
 };
 
 struct maglev_loop;
@@ -74,6 +76,11 @@ void loop_destroy(struct maglev_loop *lp);
 /* Start the loop thread / stop it (the backend is stopped safely). Start-up/shutdown. */
 int loop_start(struct maglev_loop *lp);
 void loop_stop(struct maglev_loop *lp);
+
+/* Tune the controller while it runs (ctl_tune): checked here against the safe bounds
+ * (MAGLEV_ERANGE and why in err), then applied by the next cycle; the snapshot's
+ * tuning_seq says when. t->seq must differ from the last one posted. */
+int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, size_t errlen);
 
 /* Fault injection into the simulated rig, from any thread: the sensors in mask stop
  * answering (hw_sim_set_silent), applied by the next cycle; 0 restores them. MAGLEV_EINVAL

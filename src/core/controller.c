@@ -32,6 +32,95 @@ int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT])
 	return -1;
 }
 
+/* Gains, integral limits and move limits from c->cfg: the triple pole at each axis's
+ * bandwidth unless a gain is overridden. RT-safe (ctl_tune calls it in the cycle). */
+static void set_gains(struct controller *c)
+{
+	const struct ctl_config *cfg = &c->cfg;
+
+	for (int a = 0; a < AX_COUNT; a++) {
+		bool trans = a < 3;
+		double w = 2.0 * MAGLEV_PI * (trans ? cfg->bandwidth_trans_hz : cfg->bandwidth_rot_hz);
+		c->kp[a] = cfg->kp_override[a] > 0.0 ? cfg->kp_override[a] : 3.0 * w * w;
+		c->kd[a] = cfg->kd_override[a] > 0.0 ? cfg->kd_override[a] : 3.0 * w;
+		c->ki[a] = cfg->ki_override[a] > 0.0 ? cfg->ki_override[a] : w * w * w;
+		c->int_limit[a] =
+			(trans ? cfg->integral_limit_trans_m_s2 : cfg->integral_limit_rot_rad_s2) /
+			c->ki[a];
+		c->lim.speed[a] = trans ? cfg->speed_trans_m_s : cfg->speed_rot_rad_s;
+		c->lim.accel[a] = trans ? cfg->accel_trans_m_s2 : cfg->accel_rot_rad_s2;
+		c->lim.jerk[a] = trans ? cfg->jerk_trans_m_s3 : cfg->jerk_rot_rad_s3;
+	}
+}
+
+/* The safe bounds of what may be tuned while running: a bandwidth high enough to hold the
+ * unstable modes with margin and at most 1/20 of the loop rate (as at start-up), move
+ * limits up to twice the defaults, tracking limits no looser than 1 mm / 20 mrad. */
+const struct ctl_tuning_bound ctl_tuning_bounds[CTL_TUNING_COUNT] = {
+	{"bandwidth_trans_hz", 5.0, 40.0, "Hz"},
+	{"bandwidth_rot_hz", 5.0, 40.0, "Hz"},
+	{"speed_trans_m_s", 1e-4, 0.05, "m/s"},
+	{"speed_rot_rad_s", 1e-3, 1.0, "rad/s"},
+	{"accel_trans_m_s2", 0.01, 2.0, "m/s^2"},
+	{"accel_rot_rad_s2", 0.1, 40.0, "rad/s^2"},
+	{"jerk_trans_m_s3", 1.0, 200.0, "m/s^3"},
+	{"jerk_rot_rad_s3", 10.0, 4000.0, "rad/s^3"},
+	{"max_error_trans_m", 1e-5, 1e-3, "m"},
+	{"max_error_rot_rad", 1e-4, 0.02, "rad"},
+};
+
+void ctl_tuning_from_config(const struct ctl_config *cfg, struct ctl_tuning *t)
+{
+	const double v[CTL_TUNING_COUNT] = {
+		cfg->bandwidth_trans_hz, cfg->bandwidth_rot_hz, cfg->speed_trans_m_s,
+		cfg->speed_rot_rad_s,    cfg->accel_trans_m_s2, cfg->accel_rot_rad_s2,
+		cfg->jerk_trans_m_s3,    cfg->jerk_rot_rad_s3,  cfg->max_error_trans_m,
+		cfg->max_error_rot_rad,
+	};
+	memcpy(t->value, v, sizeof(t->value));
+}
+
+int ctl_tuning_check(const struct ctl_tuning *t, double dt_s, char *err, size_t errlen)
+{
+	for (int k = 0; k < CTL_TUNING_COUNT; k++) {
+		const struct ctl_tuning_bound *b = &ctl_tuning_bounds[k];
+		double hi = b->max;
+		if (k <= CTL_TUNE_BANDWIDTH_ROT && 0.05 / dt_s < hi)
+			hi = 0.05 / dt_s; /* 1/20 of the loop rate */
+		if (!(t->value[k] >= b->min && t->value[k] <= hi)) {
+			if (err)
+				snprintf(err, errlen, "%s = %g %s: outside the safe range %g .. %g %s",
+					 b->name, t->value[k], b->unit, b->min, hi, b->unit);
+			return MAGLEV_ERANGE;
+		}
+	}
+	return 0;
+}
+
+void ctl_tune(struct controller *c, const struct ctl_tuning *t)
+{
+	double ki_old[AX_COUNT];
+	struct ctl_config *cfg = &c->cfg;
+
+	if (ctl_tuning_check(t, c->dt_s, NULL, 0))
+		return; /* the caller checked; never apply what is out of bounds */
+	memcpy(ki_old, c->ki, sizeof(ki_old));
+	cfg->bandwidth_trans_hz = t->value[CTL_TUNE_BANDWIDTH_TRANS];
+	cfg->bandwidth_rot_hz = t->value[CTL_TUNE_BANDWIDTH_ROT];
+	cfg->speed_trans_m_s = t->value[CTL_TUNE_SPEED_TRANS];
+	cfg->speed_rot_rad_s = t->value[CTL_TUNE_SPEED_ROT];
+	cfg->accel_trans_m_s2 = t->value[CTL_TUNE_ACCEL_TRANS];
+	cfg->accel_rot_rad_s2 = t->value[CTL_TUNE_ACCEL_ROT];
+	cfg->jerk_trans_m_s3 = t->value[CTL_TUNE_JERK_TRANS];
+	cfg->jerk_rot_rad_s3 = t->value[CTL_TUNE_JERK_ROT];
+	cfg->max_error_trans_m = t->value[CTL_TUNE_MAX_ERROR_TRANS];
+	cfg->max_error_rot_rad = t->value[CTL_TUNE_MAX_ERROR_ROT];
+	set_gains(c);
+	/* bumpless: the integral action ki * int(e) is what it was */
+	for (int a = 0; a < AX_COUNT; a++)
+		c->integ[a] *= ki_old[a] / c->ki[a];
+}
+
 int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
 	     const struct lin_model *lin, double dt_s, char *err, size_t errlen)
 {
@@ -60,12 +149,8 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 		snprintf(err, errlen, "controller: the coils cannot produce every wrench");
 		return rc;
 	}
+	set_gains(c);
 	for (int a = 0; a < AX_COUNT; a++) {
-		bool trans = a < 3;
-		double w = 2.0 * MAGLEV_PI * (trans ? cfg->bandwidth_trans_hz : cfg->bandwidth_rot_hz);
-		c->kp[a] = cfg->kp_override[a] > 0.0 ? cfg->kp_override[a] : 3.0 * w * w;
-		c->kd[a] = cfg->kd_override[a] > 0.0 ? cfg->kd_override[a] : 3.0 * w;
-		c->ki[a] = cfg->ki_override[a] > 0.0 ? cfg->ki_override[a] : w * w * w;
 		/* overridden gains obey the same bound as the bandwidths: the triple pole's
 		 * bandwidth each gain would stand for */
 		double w_eq = fmax(c->kd[a] / 3.0, fmax(sqrt(c->kp[a] / 3.0), cbrt(c->ki[a])));
@@ -74,12 +159,6 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 					   "controller/gains/*_%s: gains of a %.0f Hz loop, above 1/20 "
 					   "of the loop rate (%.0f Hz)",
 					   maglev_axis_name(a), w_eq / (2.0 * MAGLEV_PI), 0.05 / dt_s);
-		c->int_limit[a] =
-			(trans ? cfg->integral_limit_trans_m_s2 : cfg->integral_limit_rot_rad_s2) /
-			c->ki[a];
-		c->lim.speed[a] = trans ? cfg->speed_trans_m_s : cfg->speed_rot_rad_s;
-		c->lim.accel[a] = trans ? cfg->accel_trans_m_s2 : cfg->accel_rot_rad_s2;
-		c->lim.jerk[a] = trans ? cfg->jerk_trans_m_s3 : cfg->jerk_rot_rad_s3;
 	}
 	c->lim.min_duration_s = 0.05;
 	c->landing_lim = c->lim;

@@ -42,6 +42,8 @@ struct maglev_loop {
 	/* hand-over */
 	struct mbox state_box;
 	struct mbox cmd_box;
+	struct mbox tune_box;          /* struct ctl_tuning, from loop_tune() */
+	uint32_t tune_seq;             /* the last tuning applied */
 	pthread_t thread;
 	atomic_bool running;
 	bool thread_started;
@@ -96,6 +98,7 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 		goto out_free;
 	mbox_init(&lp->state_box, sizeof(struct maglev_snapshot));
 	mbox_init(&lp->cmd_box, sizeof(struct ctl_command));
+	mbox_init(&lp->tune_box, sizeof(struct ctl_tuning));
 	atomic_init(&lp->running, false);
 	lp->backend_ok = true;
 	lp->write_ok = true;
@@ -215,6 +218,8 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->cycle_time_max_s = lp->cycle_time_max_s;
 	s->rt_sched = lp->rt_sched;
 	s->mlocked = lp->mlocked;
+	s->tuning_seq = lp->tune_seq;
+	ctl_tuning_from_config(&c->cfg, &s->tuning);
 }
 
 /* RT: every cycle. */
@@ -239,6 +244,11 @@ void loop_cycle(struct maglev_loop *lp)
 		est_step(&lp->est, &lp->sample, lp->accel_pred);
 	if (mbox_try_read(&lp->cmd_box, &cmd))
 		lp->cmd = cmd;
+	struct ctl_tuning tune;
+	if (mbox_try_read(&lp->tune_box, &tune) && tune.seq != lp->tune_seq) {
+		ctl_tune(&lp->ctl, &tune); /* ignored when out of bounds: the seq says applied */
+		lp->tune_seq = tune.seq;
+	}
 	ctl_step(&lp->ctl, t_s, &lp->est.out, &lp->cmd, lp->backend_ok, &lp->hwcmd);
 	predict(lp);
 	/* the snapshot describes time t_s: taken before the write advances a simulated rig */
@@ -249,6 +259,15 @@ void loop_cycle(struct maglev_loop *lp)
 	lp->snap.clamped = lp->parts.hw->clamped_count;
 	lp->cycle++;
 	mbox_write(&lp->state_box, &lp->snap);
+}
+
+int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, size_t errlen)
+{
+	int rc = ctl_tuning_check(t, lp->period_s, err, errlen);
+	if (rc)
+		return rc;
+	mbox_write(&lp->tune_box, t);
+	return 0;
 }
 
 int loop_sim_silence(struct maglev_loop *lp, uint32_t mask)

@@ -342,6 +342,11 @@ bool Bench::start()
 	diag_->add("controller", this, &Bench::diag_controller);
 	diag_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
 					  &Bench::on_diag_timer, this);
+	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
+	reconfigure_.reset(new dynamic_reconfigure::Server<maglev_bench::ControllerConfig>(
+		reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
+	reconfigure_->setCallback(
+		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
 	marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
 	if (cfg_.marker_rate_hz > 0.0)
 		marker_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
@@ -847,6 +852,83 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 		f.elapsed_s = elapsed;
 		move_srv_->publishFeedback(f);
 	}
+}
+
+// ---- dynamic_reconfigure -------------------------------------------------------------------
+// The node only converts: the core checks the safe bounds (loop_tune) and the loop applies
+// the values at a cycle's start; the reply shows the loop's own values afterwards.
+
+namespace {
+void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c)
+{
+	c.bandwidth_trans_hz = t.value[CTL_TUNE_BANDWIDTH_TRANS];
+	c.bandwidth_rot_hz = t.value[CTL_TUNE_BANDWIDTH_ROT];
+	c.speed_trans_m_s = t.value[CTL_TUNE_SPEED_TRANS];
+	c.speed_rot_rad_s = t.value[CTL_TUNE_SPEED_ROT];
+	c.accel_trans_m_s2 = t.value[CTL_TUNE_ACCEL_TRANS];
+	c.accel_rot_rad_s2 = t.value[CTL_TUNE_ACCEL_ROT];
+	c.jerk_trans_m_s3 = t.value[CTL_TUNE_JERK_TRANS];
+	c.jerk_rot_rad_s3 = t.value[CTL_TUNE_JERK_ROT];
+	c.max_error_trans_m = t.value[CTL_TUNE_MAX_ERROR_TRANS];
+	c.max_error_rot_rad = t.value[CTL_TUNE_MAX_ERROR_ROT];
+}
+
+void from_config(const maglev_bench::ControllerConfig &c, struct ctl_tuning &t)
+{
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = c.bandwidth_trans_hz;
+	t.value[CTL_TUNE_BANDWIDTH_ROT] = c.bandwidth_rot_hz;
+	t.value[CTL_TUNE_SPEED_TRANS] = c.speed_trans_m_s;
+	t.value[CTL_TUNE_SPEED_ROT] = c.speed_rot_rad_s;
+	t.value[CTL_TUNE_ACCEL_TRANS] = c.accel_trans_m_s2;
+	t.value[CTL_TUNE_ACCEL_ROT] = c.accel_rot_rad_s2;
+	t.value[CTL_TUNE_JERK_TRANS] = c.jerk_trans_m_s3;
+	t.value[CTL_TUNE_JERK_ROT] = c.jerk_rot_rad_s3;
+	t.value[CTL_TUNE_MAX_ERROR_TRANS] = c.max_error_trans_m;
+	t.value[CTL_TUNE_MAX_ERROR_ROT] = c.max_error_rot_rad;
+}
+} // namespace
+
+void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	if (!reconfigure_started_) {
+		// the first call: the server's values from controller.yaml, clamped to its own
+		// ranges; the loop keeps what it was configured with, and the server shows it
+		reconfigure_started_ = true;
+		struct ctl_tuning shown;
+		from_config(c, shown);
+		for (int k = 0; k < CTL_TUNING_COUNT; k++)
+			if (shown.value[k] != s.tuning.value[k])
+				ROS_WARN("controller/%s = %g is outside what dynamic_reconfigure may set "
+					 "(%g .. %g); it stays as configured and cannot be tuned",
+					 ctl_tuning_bounds[k].name, s.tuning.value[k],
+					 ctl_tuning_bounds[k].min, ctl_tuning_bounds[k].max);
+		to_config(s.tuning, c);
+		return;
+	}
+	struct ctl_tuning t;
+	from_config(c, t);
+	t.seq = ++tune_seq_;
+	char err[256] = "";
+	if (loop_tune(loop_, &t, err, sizeof(err))) {
+		ROS_ERROR("controller tuning refused, the values before stay: %s", err);
+		to_config(s.tuning, c);
+		return;
+	}
+	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
+	while (ros::WallTime::now() < end && !(snapshot(&s) && s.tuning_seq == t.seq))
+		ros::WallDuration(0.002).sleep();
+	if (s.tuning_seq != t.seq) {
+		ROS_ERROR("controller tuning: the loop did not take it within 0.5 s");
+		return;
+	}
+	to_config(s.tuning, c);
+	ROS_INFO("controller tuned: bandwidth %.3g / %.3g Hz, speed %.3g m/s %.3g rad/s, "
+		 "tracking limit %.3g m %.3g rad",
+		 c.bandwidth_trans_hz, c.bandwidth_rot_hz, c.speed_trans_m_s, c.speed_rot_rad_s,
+		 c.max_error_trans_m, c.max_error_rot_rad);
 }
 
 // ---- rviz markers ------------------------------------------------------------------------

@@ -9,7 +9,9 @@
 #include <string>
 
 #include <actionlib/server/simple_action_server.h>
+#include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -17,6 +19,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "maglev_bench/ControllerConfig.h"
 #include "maglev_bench/InjectFault.h"
 #include "maglev_bench/MoveToAction.h"
 #include "maglev_bench/RecordStart.h"
@@ -112,6 +115,7 @@ private:
 	// differences of the counters)
 	void on_diag_timer(const ros::WallTimerEvent &);
 	void on_marker_timer(const ros::WallTimerEvent &);
+	void on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t level);
 	void diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st);
@@ -147,6 +151,10 @@ private:
 	ros::Publisher marker_pub_;
 	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_;
 	struct recorder *rec_ = nullptr;
+	boost::recursive_mutex reconfigure_mutex_;
+	std::unique_ptr<dynamic_reconfigure::Server<maglev_bench::ControllerConfig>> reconfigure_;
+	uint32_t tune_seq_ = 0;
+	bool reconfigure_started_ = false;
 	uint32_t sim_silent_mask_ = 0;
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
 	struct Diag {

@@ -75,7 +75,18 @@ static bool wait_mode(struct maglev_loop *lp, int mode, double timeout_s,
 
 /* The package's rig on the simulated backend; the loop at rate_hz (0: the configured
  * rate), with normal scheduling so the tests need no privileges. */
+static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_loop **lp,
+			    char *err, size_t errlen);
+
 static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t errlen)
+{
+	return make_loop_scaled(rate_hz, 1.0, lp, err, errlen);
+}
+
+/* As make_loop, the simulated coils' force per ampere scaled by force_scale (a model
+ * error the controller's integral action makes up for). */
+static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_loop **lp,
+			    char *err, size_t errlen)
 {
 	struct ctl_config ctl;
 	struct sim_config sc;
@@ -86,6 +97,7 @@ static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t 
 	test_load_rig(&rig);
 	test_load_ctl(&ctl, &rate);
 	test_load_sim(&sc);
+	sc.force_scale = force_scale;
 	CHECK(model_paper_build(&rig, &lin, err, errlen) == 0);
 	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, errlen) == 0);
 	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
@@ -268,6 +280,72 @@ TEST(sim_silence_is_refused_without_the_simulated_rig)
 	hw_close(&sim.hw);
 }
 
+/* dynamic_reconfigure's path: a tuning within the safe bounds is applied by the next cycle,
+ * without a jump in the currents, and the hold goes on at the new bandwidth; one outside
+ * the bounds is refused with the reason and changes nothing. */
+TEST(tuning_while_holding_is_bumpless_and_bounded)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s, s1;
+	struct ctl_tuning t;
+	char err[256];
+
+	/* coils 10 % weaker than the model, which the controller does not know */
+	CHECK(make_loop_scaled(0.0, 0.9, &lp, err, sizeof(err)) == 0);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	const double rate = 1.0 / loop_period_s(lp);
+	for (long k = 0; k < lround(3.0 * rate); k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.tuning_seq == 0);
+	CHECK(s.tuning.value[CTL_TUNE_BANDWIDTH_TRANS] == 15.0);
+
+	t = s.tuning;
+	t.seq = 1;
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = 1000.0;
+	CHECK(loop_tune(lp, &t, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "bandwidth_trans_hz") && strstr(err, "safe range 5 .. 40 Hz"));
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = NAN;
+	CHECK(loop_tune(lp, &t, err, sizeof(err)) == MAGLEV_ERANGE);
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = 15.0;
+	t.value[CTL_TUNE_MAX_ERROR_TRANS] = 0.1;
+	CHECK(loop_tune(lp, &t, err, sizeof(err)) == MAGLEV_ERANGE);
+	loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.tuning_seq == 0); /* nothing was posted */
+
+	t = s.tuning;
+	t.seq = 2;
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = 30.0;
+	t.value[CTL_TUNE_BANDWIDTH_ROT] = 25.0;
+	CHECK(loop_tune(lp, &t, err, sizeof(err)) == 0);
+	loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s1) && s1.tuning_seq == 2);
+	CHECK(s1.tuning.value[CTL_TUNE_BANDWIDTH_TRANS] == 30.0);
+	double jump = 0.0, step_max = 0.0;
+	for (int j = 0; j < s.n_coils; j++)
+		jump = fmax(jump, fabs(s1.current_a[j] - s.current_a[j]));
+	/* the cycle-to-cycle change of the currents at the new gains (sensor noise through
+	 * the derivative): the tuning's own step is no larger. (The integral's carry-over is
+	 * not what this shows: the observer takes up the model error here, and the integral
+	 * holds little either way.) */
+	for (long k = 0; k < lround(1.0 * rate); k++) {
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s));
+		for (int j = 0; j < s.n_coils; j++)
+			step_max = fmax(step_max, fabs(s.current_a[j] - s1.current_a[j]));
+		s1 = s;
+	}
+	fprintf(stderr, "tuning step %.4f A, cycle-to-cycle steps up to %.4f A\n", jump,
+		step_max);
+	CHECK(jump <= 1.5 * step_max);
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	CHECK(fabs(s.truth_pose[AX_Z]) < 2e-6 && fabs(s.truth_pose[AX_X]) < 2e-6);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+}
+
 TEST(the_field_cycle_never_allocates_even_losing_sensors)
 {
 	static struct hw_sim fs;
@@ -340,6 +418,8 @@ static const struct test_case cases[] = {
 	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},
 	{"sim_silence_from_another_thread_is_applied_by_the_cycle",
 	 test_sim_silence_from_another_thread_is_applied_by_the_cycle},
+	{"tuning_while_holding_is_bumpless_and_bounded",
+	 test_tuning_while_holding_is_bumpless_and_bounded},
 	{"sim_silence_is_refused_without_the_simulated_rig",
 	 test_sim_silence_is_refused_without_the_simulated_rig},
 	{"thread_levitates_lands_and_stops", test_thread_levitates_lands_and_stops},
