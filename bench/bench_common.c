@@ -49,13 +49,8 @@ void bench_load(const char *dir, struct bench_setup *b)
 	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
 	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &nf, &body, err, sizeof(err)))
 		bench_die(path, err);
-	params_store_init(&st);
-	const char *files[] = {"rig.yaml", "controller.yaml", "sim.yaml", "can.yaml"};
-	for (int i = 0; i < 4; i++) {
-		snprintf(path, sizeof(path), "%s/config/%s", dir, files[i]);
-		if (params_store_load_yaml(&st, path, "", err, sizeof(err)))
-			bench_die(path, err);
-	}
+	if (params_store_load_package(&st, dir, err, sizeof(err)))
+		bench_die("config", err);
 	src = params_store_source(&st);
 	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)) ||
 	    params_load(&params_ctl_table, &b->ctl, &src, err, sizeof(err)) ||

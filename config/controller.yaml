@@ -1,10 +1,9 @@
-# Controller, trajectory and workspace limits (SI units).
+# Controller and trajectory (SI units); the workspace, tracking and touchdown limits are
+# in limits.yaml.
 controller:
   bandwidth_trans_hz: 15         # closed-loop triple pole of X, Y, Z
   bandwidth_rot_hz: 15           # and of psi, phi, theta
   observer_bandwidth_hz: 120
-  workspace_trans_m: 0.001       # goals beyond +-1 mm are rejected
-  workspace_rot_rad: 0.017453292519943295   # +-1 degree
   speed_trans_m_s: 0.025         # trajectory limits: a 1 mm move takes 84 ms (jerk-
   speed_rot_rad_s: 0.5           # limited), 1 degree 81 ms
   accel_trans_m_s2: 1.0
@@ -19,9 +18,6 @@ controller:
                                  # (longer lets the unstable tilt throw the paper plant off)
   landing_press_m: 5.0e-5        # landing reference ends this far into the pads
   landed_dwell_s: 0.1
-  touchdown_speed_max_m_s: 0.005 # landings must reach the pads slower (checked at start)
-  max_error_trans_m: 5.0e-4      # tracking error beyond this latches a fault
-  max_error_rot_rad: 0.01
   integral_limit_trans_m_s2: 3.0
   integral_limit_rot_rad_s2: 100.0
 loop:

@@ -1,4 +1,5 @@
-# Rig electrics, magnets and mechanics (SI units; the unit is in each key's name).
+# Rig electrics, magnets and mechanics (SI units; the unit is in each key's name). The
+# gap sensors are in sensors.yaml, every limit in limits.yaml.
 # Positions and axes of coils, magnets, sensors and pads come from urdf/maglev.urdf only.
 # Values from the paper (seed/000_5b4a10daba48ecb3.txt) as corrected in PAPER_NOTES.md.
 rig:
@@ -15,7 +16,6 @@ rig:
     wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
     magnet_d_m: 0.004
     magnet_length_m: 0.004
-    current_limit_a: 2.0
     bias_current_a: 1.0          # rated current, at which Table 3's constants hold
     paper_k_axial_n_per_m: 32.9  # Table 3 K_ca
     paper_k_radial_n_per_m: 10.2 # Table 3 K_cr
@@ -28,7 +28,6 @@ rig:
     wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
     magnet_d_m: 0.004
     magnet_length_m: 0.004
-    current_limit_a: 2.0
     bias_current_a: 0.0
     paper_k_axial_n_per_m: 0.0   # eqs. (41)-(42): no spring constants
     paper_k_radial_n_per_m: 0.0
@@ -41,19 +40,10 @@ rig:
     wire_d_m: 0.00045            # 25 AWG
     magnet_d_m: 0.010
     magnet_length_m: 0.010       # the text's choice; Table 2 prints 8 mm
-    current_limit_a: 2.0
     bias_current_a: -1.0         # solved so that the four carry the weight (paper: 0.9 A)
     paper_k_axial_n_per_m: 57.1  # Table 3 K_la
     paper_k_radial_n_per_m: 16.5 # Table 3 K_lr
     paper_k_force_n_per_a: 0.79  # Table 3 K_lai
-  sensor:                        # gap sensors (their number and geometry: the URDF)
-    range_min_m: 0.0002
-    range_max_m: 0.004
-    noise_m: 2.0e-7              # standard deviation of one reading
-    resolution_m: 2.0e-8         # quantisation step (20 nm)
-    rate_hz: 10000               # sampling rate
-    latency_s: 1.0e-4            # from sampling to the loop
-    silent_after_s: 1.0e-3       # a reading not renewed for this long is left out
   amplifier:                     # coil amplifiers: current sources
     bandwidth_hz: 2000           # current-loop bandwidth
     supply_v: 24.0               # bounds L di/dt + R i

@@ -30,6 +30,8 @@
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
     <rosparam file="$(find maglev_bench)/config/rig.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/sensors.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>

@@ -36,6 +36,8 @@
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
     <rosparam file="$(find maglev_bench)/config/rig.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/sensors.yaml" command="load"/>
+    <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/can.yaml" command="load"/>

@@ -66,4 +66,14 @@ int params_store_load_yaml_text(struct params_store *st, const char *text, size_
 int params_store_set(struct params_store *st, const char *key, const char *val);
 struct param_source params_store_source(struct params_store *st);
 
+/* The package's parameter files under config/, one per concern, as the launch files load
+ * them: rig (electrics, magnets, mechanics), sensors, limits, controller, sim, can. */
+#define PARAMS_PACKAGE_FILES 6
+extern const char *const params_package_files[PARAMS_PACKAGE_FILES];
+
+/* Load every one of them from dir/config into st. A key set by two of the files is an
+ * error that names both (each parameter has one home). Start-up only. */
+int params_store_load_package(struct params_store *st, const char *dir, char *err,
+			      size_t errlen);
+
 #endif

@@ -224,3 +224,38 @@ int params_store_load_yaml(struct params_store *st, const char *path, const char
 	fclose(f);
 	return rc;
 }
+
+const char *const params_package_files[PARAMS_PACKAGE_FILES] = {
+	"rig.yaml", "sensors.yaml", "limits.yaml", "controller.yaml", "sim.yaml", "can.yaml",
+};
+
+int params_store_load_package(struct params_store *st, const char *dir, char *err,
+			      size_t errlen)
+{
+	static struct params_store one; /* start-up only: not reentrant */
+	char path[1024];
+	int owner[PARAMS_STORE_MAX];
+
+	params_store_init(st);
+	for (int f = 0; f < PARAMS_PACKAGE_FILES; f++) {
+		snprintf(path, sizeof(path), "%s/config/%s", dir, params_package_files[f]);
+		params_store_init(&one);
+		int rc = params_store_load_yaml(&one, path, "", err, errlen);
+		if (rc)
+			return rc;
+		for (int i = 0; i < one.n; i++) {
+			for (int k = 0; k < st->n; k++)
+				if (!strcmp(st->key[k], one.key[i]))
+					return maglev_errf(err, errlen, MAGLEV_EINVAL,
+							   "config/%s: %s is also in config/%s",
+							   params_package_files[f], one.key[i],
+							   params_package_files[owner[k]]);
+			rc = params_store_set(st, one.key[i], one.val[i]);
+			if (rc)
+				return maglev_errf(err, errlen, rc, "config/%s: too many parameters",
+						   params_package_files[f]);
+			owner[st->n - 1] = f;
+		}
+	}
+	return 0;
+}

@@ -37,13 +37,9 @@ static int load(const char *dir, char *err, size_t errlen)
 	rc = rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &n, &body, err, errlen);
 	if (rc)
 		return rc;
-	params_store_init(&st);
-	for (int i = 0; i < 2; i++) {
-		snprintf(path, sizeof(path), "%s/config/%s", dir, i ? "sim.yaml" : "rig.yaml");
-		rc = params_store_load_yaml(&st, path, "", err, errlen);
-		if (rc)
-			return rc;
-	}
+	rc = params_store_load_package(&st, dir, err, errlen);
+	if (rc)
+		return rc;
 	src = params_store_source(&st);
 	rc = params_load(&params_rig_table, &rp, &src, err, errlen);
 	if (!rc)

@@ -1,6 +1,10 @@
 /* test_params.c - configuration from YAML: the package's files load; a missing, non-
  * numeric or out-of-range value is refused with its key named. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "maglev/controller.h"
 #include "maglev/hw_sim.h"
@@ -13,14 +17,43 @@ static char err[256];
 
 static void load_package_files(void)
 {
-	const char *files[] = {"config/rig.yaml", "config/controller.yaml", "config/sim.yaml"};
-	char path[512];
+	CHECK(params_store_load_package(&st, MAGLEV_SOURCE_DIR, err, sizeof(err)) == 0);
+}
 
-	params_store_init(&st);
-	for (int i = 0; i < 3; i++) {
-		snprintf(path, sizeof(path), "%s/%s", MAGLEV_SOURCE_DIR, files[i]);
-		CHECK(params_store_load_yaml(&st, path, "", err, sizeof(err)) == 0);
+/* One home per parameter: a key in two of the concern files is refused, naming both. */
+TEST(a_parameter_in_two_files_is_refused_naming_both)
+{
+	char dir[128], path[256];
+	static struct params_store dup;
+
+	snprintf(dir, sizeof(dir), "/tmp/maglev_test_params_%d", (int)getpid());
+	snprintf(path, sizeof(path), "%s/config", dir);
+	CHECK(mkdir(dir, 0700) == 0 && mkdir(path, 0700) == 0);
+	for (int f = 0; f < PARAMS_PACKAGE_FILES; f++) {
+		snprintf(path, sizeof(path), "%s/config/%s", dir, params_package_files[f]);
+		FILE *fp = fopen(path, "w");
+		CHECK(fp != NULL);
+		if (!fp)
+			return;
+		/* every file its own key; limits.yaml repeats rig.yaml's */
+		if (f == 2)
+			fprintf(fp, "rig:\n  centering:\n    current_limit_a: 3.0\n");
+		else if (f == 0)
+			fprintf(fp, "rig:\n  centering:\n    current_limit_a: 2.0\n");
+		else
+			fprintf(fp, "key_%d: 1\n", f);
+		fclose(fp);
 	}
+	CHECK(params_store_load_package(&dup, dir, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "config/limits.yaml: rig/centering/current_limit_a is also in "
+			  "config/rig.yaml") != NULL);
+	for (int f = 0; f < PARAMS_PACKAGE_FILES; f++) {
+		snprintf(path, sizeof(path), "%s/config/%s", dir, params_package_files[f]);
+		unlink(path);
+	}
+	snprintf(path, sizeof(path), "%s/config", dir);
+	rmdir(path);
+	rmdir(dir);
 }
 
 TEST(the_package_files_load)
@@ -117,6 +150,8 @@ TEST(nested_keys_become_paths)
 }
 
 static const struct test_case cases[] = {
+	{"a_parameter_in_two_files_is_refused_naming_both",
+	 test_a_parameter_in_two_files_is_refused_naming_both},
 	{"the_package_files_load", test_the_package_files_load},
 	{"bad_values_are_named", test_bad_values_are_named},
 	{"a_missing_required_value_is_named", test_a_missing_required_value_is_named},

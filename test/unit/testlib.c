@@ -49,16 +49,9 @@ static void die(const char *what, const char *err)
 static void load_store(struct params_store *st)
 {
 	char err[256];
-	static const char *const files[] = {"config/rig.yaml", "config/controller.yaml",
-					    "config/sim.yaml"};
 
-	params_store_init(st);
-	for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++) {
-		char path[512];
-		snprintf(path, sizeof(path), "%s/%s", MAGLEV_SOURCE_DIR, files[i]);
-		if (params_store_load_yaml(st, path, "", err, sizeof(err)))
-			die(path, err);
-	}
+	if (params_store_load_package(st, MAGLEV_SOURCE_DIR, err, sizeof(err)))
+		die("config", err);
 }
 
 void test_load_rig(struct rig *rig)

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""rostest: start-up with a bad parameter or a bad URDF. For each, maglev_node is started
+in a namespace of its own with the package's configuration and one thing wrong: it exits
+with status 1 and a message that names the bad parameter, says nothing was energised, and
+never publishes a state (the loop never ran)."""
+import os
+import subprocess
+import unittest
+
+import rosgraph
+import rospkg
+import rosparam
+import rospy
+import rostest
+
+PKG = rospkg.RosPack().get_path("maglev_bench")
+FILES = ["rig.yaml", "sensors.yaml", "limits.yaml", "controller.yaml", "sim.yaml"]
+URDF = open(os.path.join(PKG, "urdf/maglev.urdf")).read()
+
+
+def configure(ns, overrides, urdf=URDF):
+    for f in FILES:
+        for params, sub in rosparam.load_file(os.path.join(PKG, "config", f),
+                                              default_namespace=ns):
+            rosparam.upload_params(sub, params)
+    if urdf is not None:
+        rospy.set_param(ns + "/robot_description", urdf)
+    for k, v in overrides.items():
+        rospy.set_param(ns + "/" + k, v)
+
+
+def start(ns, private=()):
+    args = ["rosrun", "maglev_bench", "maglev_node", "__ns:=" + ns] + list(private)
+    r = subprocess.run(args, capture_output=True, text=True, timeout=120)
+    return r.returncode, r.stdout + r.stderr
+
+
+class BadParamsTest(unittest.TestCase):
+    n = 0
+
+    def case(self, overrides, want, urdf=URDF, private=()):
+        BadParamsTest.n += 1
+        ns = "/bad%d" % BadParamsTest.n
+        configure(ns, overrides, urdf)
+        rc, out = start(ns, private)
+        self.assertEqual(rc, 1, out)
+        self.assertIn("not started, nothing energised", out)
+        self.assertIn(want, out)
+        # the loop never ran: nothing was ever published under the namespace
+        topics = [t for t, _ in rosgraph.Master("/test").getPublishedTopics(ns)]
+        self.assertNotIn(ns + "/state", topics)
+        return out
+
+    def test_a_limit_out_of_range(self):
+        self.case({"rig/levitating/current_limit_a": -1.0}, "rig/levitating/current_limit_a")
+
+    def test_a_gain_that_is_not_a_number(self):
+        self.case({"controller/bandwidth_trans_hz": "fast"}, "controller/bandwidth_trans_hz")
+
+    def test_a_bandwidth_beyond_the_loop_rate(self):
+        self.case({"controller/bandwidth_trans_hz": 400.0, "loop/rate_hz": 2000.0},
+                  "1/20 of the loop rate")
+
+    def test_an_unknown_plant(self):
+        self.case({"sim/plant": "wooden"}, "'wooden' is not a plant")
+
+    def test_an_unknown_backend(self):
+        self.case({}, "~backend: 'ethercat'", private=["_backend:=ethercat"])
+
+    def test_no_urdf(self):
+        self.case({}, "robot_description: missing", urdf=None)
+
+    def test_a_urdf_with_nan_inertia(self):
+        bad = URDF.replace('ixx="0.000325"', 'ixx="nan"', 1)
+        self.assertNotEqual(bad, URDF)
+        self.case({}, "rig: maglev_platform: inertia is not positive definite", urdf=bad)
+
+    def test_a_urdf_without_a_coil(self):
+        bad = URDF
+        for tag, end in (('<link name="coil_levitating_G"', "</link>"),
+                         ('<joint name="coil_levitating_G_joint"', "</joint>")):
+            i = bad.index(tag)
+            bad = bad[:i] + bad[bad.index(end, i) + len(end):]
+        self.case({}, "rig: magnet_levitating_G: no paired coil", urdf=bad)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_bad_params")
+    rostest.rosrun("maglev_bench", "test_bad_params", BadParamsTest)
