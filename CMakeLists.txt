@@ -41,6 +41,24 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 find_package(urdfdom REQUIRED)
 find_package(Threads REQUIRED)
 
+# ---- catkin: the package's messages, services, action and reconfigure options, before
+# any target (the core's targets are the same in both builds)
+if(NOT MAGLEV_CORE_ONLY)
+  find_package(catkin REQUIRED COMPONENTS
+    actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure
+    geometry_msgs message_generation roscpp std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros
+    visualization_msgs)
+  add_message_files(FILES MaglevState.msg)
+  add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv)
+  add_action_files(FILES MoveTo.action)
+  generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
+  generate_dynamic_reconfigure_options(cfg/Controller.cfg)
+  catkin_package(
+    CATKIN_DEPENDS actionlib actionlib_msgs diagnostic_msgs diagnostic_updater
+    dynamic_reconfigure geometry_msgs message_runtime roscpp std_msgs std_srvs tf2
+    tf2_geometry_msgs tf2_ros visualization_msgs)
+endif()
+
 # ---- the C core: no ROS, no allocation in the cycle --------------------------------
 add_library(maglev_core STATIC
   src/core/common.c
@@ -77,28 +95,29 @@ target_link_libraries(maglev_core PUBLIC PkgConfig::YAML Threads::Threads m)
 
 # ---- URDF to rig frames (urdfdom, still no ROS) -------------------------------------
 add_library(maglev_urdf STATIC src/urdf/rig_urdf.cpp)
-target_include_directories(maglev_urdf PUBLIC include ${urdfdom_INCLUDE_DIRS})
+target_include_directories(maglev_urdf PUBLIC include)
+target_include_directories(maglev_urdf SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_options(maglev_urdf PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 
 # ---- tools and benchmarks (benchmarks are not tests: rerun them and compare with
 # docs/benchmarks.md); each links the core and the URDF reader, C++ because of urdfdom
-function(maglev_program name)
-  add_executable(${name} ${ARGN})
-  target_compile_options(${name} PRIVATE ${MAGLEV_WARNINGS})
-  target_link_libraries(${name} PRIVATE maglev_urdf maglev_core)
-  set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
-endfunction()
-maglev_program(maglev_model src/tools/maglev_model.c src/tools/model_figures.c)
-maglev_program(maglev_can_dbc src/tools/maglev_can_dbc.c)
-maglev_program(maglev_bench_cycle bench/bench_cycle.c bench/bench_common.c)
-maglev_program(maglev_bench_plant bench/bench_plant.c bench/bench_common.c)
-maglev_program(maglev_bench_control bench/bench_control.c bench/bench_common.c)
+add_executable(maglev_model src/tools/maglev_model.c src/tools/model_figures.c)
+add_executable(maglev_can_dbc src/tools/maglev_can_dbc.c)
+add_executable(maglev_bench_cycle bench/bench_common.c bench/bench_cycle.c)
+add_executable(maglev_bench_plant bench/bench_common.c bench/bench_plant.c)
+add_executable(maglev_bench_control bench/bench_common.c bench/bench_control.c)
 # the rig on a CAN interface, and the server's core without ROS (hardware in the loop)
-maglev_program(maglev_rig_emulator src/tools/maglev_rig_emulator.c bench/bench_common.c)
-maglev_program(maglev_headless src/tools/maglev_headless.c bench/bench_common.c)
+add_executable(maglev_rig_emulator bench/bench_common.c src/tools/maglev_rig_emulator.c)
+add_executable(maglev_headless bench/bench_common.c src/tools/maglev_headless.c)
 # a recording of the full-rate recorder as CSV
-maglev_program(maglev_rec2csv src/tools/maglev_rec2csv.c)
+add_executable(maglev_rec2csv src/tools/maglev_rec2csv.c)
+foreach(t maglev_model maglev_can_dbc maglev_bench_cycle maglev_bench_plant
+    maglev_bench_control maglev_rig_emulator maglev_headless maglev_rec2csv)
+  target_compile_options(${t} PRIVATE ${MAGLEV_WARNINGS})
+  target_link_libraries(${t} PRIVATE maglev_urdf maglev_core)
+  set_target_properties(${t} PROPERTIES LINKER_LANGUAGE CXX)
+endforeach()
 target_compile_definitions(maglev_rig_emulator PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_headless PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(maglev_bench_field bench/bench_field.c)
@@ -198,6 +217,13 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND maglev_can_dbc dbc --check ${CMAKE_CURRENT_SOURCE_DIR}/config/maglev.dbc)
   add_test(NAME can.message_reference_matches_the_message_table
     COMMAND maglev_can_dbc markdown --check ${CMAKE_CURRENT_SOURCE_DIR}/docs/can-messages.md)
+  # catkin_lint finds no error in the package (rosdep's online rules are not needed)
+  find_program(CATKIN_LINT_EXE catkin_lint)
+  if(NOT CATKIN_LINT_EXE)
+    set(CATKIN_LINT_EXE sh -c "echo 'catkin_lint not installed (catkin-lint)'; exit 1" --)
+  endif()
+  add_test(NAME tools.catkin_lint_finds_no_error COMMAND ${CATKIN_LINT_EXE} --color never --offline
+    ${CMAKE_CURRENT_SOURCE_DIR})
   # dynamic_reconfigure's ranges are the core's safe bounds
   add_test(NAME tools.reconfigure_ranges_are_the_cores_safe_bounds
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_reconfigure_bounds.py
@@ -217,23 +243,7 @@ if(MAGLEV_CORE_ONLY)
   return()
 endif()
 
-# ---- the ROS 1 node (catkin) ---------------------------------------------------------
-find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs std_srvs geometry_msgs message_generation tf2 tf2_ros tf2_geometry_msgs
-  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs visualization_msgs
-  dynamic_reconfigure)
-
-add_message_files(FILES MaglevState.msg)
-add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv)
-add_action_files(FILES MoveTo.action)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
-generate_dynamic_reconfigure_options(cfg/Controller.cfg)
-
-catkin_package(
-  CATKIN_DEPENDS roscpp std_msgs std_srvs geometry_msgs message_runtime tf2 tf2_ros
-  tf2_geometry_msgs actionlib actionlib_msgs diagnostic_updater diagnostic_msgs
-  visualization_msgs dynamic_reconfigure)
-
+# ---- the ROS 1 node (catkin; the package's messages and catkin_package() came first) ----
 add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
 target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-copy)
@@ -241,12 +251,16 @@ target_link_libraries(maglev_node maglev_urdf maglev_core ${catkin_LIBRARIES})
 add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg
   ${catkin_EXPORTED_TARGETS})
 
-# the tools were defined before catkin_package(): put them where rosrun looks too
+# the tools: where rosrun looks too
 set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
+  maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY launch urdf config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# (catkin_lint) the developer's scripts (./maglev, tools/*) run from the source tree and the
+# fuzz target is a test (catkin_lint's one warning): none belongs in an installed package
+#catkin_lint: ignore uninstalled_script
 
 # rostest is a test dependency: without it the bench still builds (./maglev run installs
 # only what it needs), and ./maglev test counts every .test file without a result as failed.
