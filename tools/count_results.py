@@ -31,10 +31,16 @@ WHY = re.compile(r"(CHECK(_NEAR)? failed|^FAIL |^FAIL:|Error:|error:|AssertionEr
 def why(tc):
     """Up to six lines of a failed case's output that say why it failed."""
     text = []
+    out = []
+    for tag in ("failure", "error"):  # the runner's own first line (an assertion's message)
+        for el in tc.iter(tag):
+            first = [ln.strip() for ln in (el.get("message") or el.text or "").replace(
+                "\\n", "\n").splitlines() if ln.strip()]
+            if first and first[0] not in out and first[0] != "Failed":  # CTest says only that
+                out.append(first[0][:300])
     for tag in ("failure", "error", "system-out", "system-err"):
         for el in tc.iter(tag):
             text += [el.get("message", "")] + (el.text or "").splitlines()
-    out = []
     for line in text:
         line = line.strip()
         if line and WHY.search(line) and line not in out:

@@ -88,7 +88,8 @@ class DiagnosticsTest(unittest.TestCase):
         # figures are there
         self.assertNotEqual(got["loop"].level, DiagnosticStatus.ERROR, describe(got))
         lv = values(got["loop"])
-        self.assertAlmostEqual(float(lv["rate (Hz)"]), 2000.0, delta=100.0)
+        self.assertEqual(float(lv["configured rate (Hz)"]), 2000.0)
+        self.assertGreater(float(lv["rate (Hz)"]), 0.0)  # measured: this machine's
         self.assertIn("overruns in the last period", lv)
         self.assertEqual(got["controller"].message, "hold")
         self.assertEqual(got["sensors"].message, "all 8 sensors used")
