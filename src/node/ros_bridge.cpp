@@ -982,9 +982,10 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 		m.scale.z = h;
 		const bool on = std::fabs(s.current_a[j]) > 1e-6;
 		m.color.a = 0.8f;
-		m.color.r = static_cast<float>(on && s.current_a[j] > 0 ? 0.3 + 0.7 * frac : 0.5);
-		m.color.g = static_cast<float>(on ? 0.2 : 0.5);
-		m.color.b = static_cast<float>(on && s.current_a[j] < 0 ? 0.3 + 0.7 * frac : 0.5);
+		const bool pos = s.current_a[j] > 0;
+		m.color.r = static_cast<float>(!on ? 0.5 : pos ? 0.3 + 0.7 * frac : 0.15);
+		m.color.g = static_cast<float>(on ? 0.15 : 0.5);
+		m.color.b = static_cast<float>(!on ? 0.5 : pos ? 0.15 : 0.3 + 0.7 * frac);
 		arr.markers.push_back(m);
 
 		visualization_msgs::Marker f;
