@@ -14,7 +14,10 @@
                    30 times faster than real time at 10 kHz, docs/benchmarks.md)
     record         record every cycle from the start into this file (default "": no;
                    /maglev/record/start and /maglev/record/stop at any time; maglev_rec2csv
-                   converts a recording to CSV) -->
+                   converts a recording to CSV)
+    frame_prefix   put before every frame of this bench (default "": maglev_base, ...); with
+                   ns, two benches run side by side in one ROS graph, e.g. ns:=bench_a
+                   frame_prefix:=bench_a/ -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
@@ -26,9 +29,14 @@
   <arg name="plant" default="field"/>
   <arg name="sim_rate_hz" default="10000"/>
   <arg name="record" default=""/>
+  <arg name="frame_prefix" default=""/>
 
   <group ns="$(arg ns)">
-    <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
+    <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
+    <param if="$(eval frame_prefix == '')" name="robot_description"
+           textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
+    <param unless="$(eval frame_prefix == '')" name="robot_description"
+           command="python3 $(find maglev_bench)/tools/prefix_urdf.py $(arg frame_prefix)"/>
     <rosparam file="$(find maglev_bench)/config/rig.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/sensors.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
@@ -48,9 +56,10 @@
       <param name="tf_rate_hz" value="$(arg tf_rate_hz)" type="double"/>
       <param name="state_rate_hz" value="$(arg state_rate_hz)" type="double"/>
       <param name="record_path" value="$(arg record)"/>
+      <param name="frame_prefix" value="$(arg frame_prefix)"/>
     </node>
 
     <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-          args="-d $(find maglev_bench)/rviz/maglev.rviz"/>
+          args="-d $(find maglev_bench)/rviz/maglev.rviz -f $(arg frame_prefix)maglev_base"/>
   </group>
 </launch>

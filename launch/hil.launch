@@ -17,7 +17,7 @@
     emulator_prefix   a command the emulator runs under, e.g. "chrt -f 50" for real-time
                    priority (needs the rtprio limit; see README.md, Real-time)
     sensor_timeout_exchanges, amp_timeout_s, rt_priority: as in rig.launch
-    rviz, print_status, auto_levitate, ns, record: as in bench.launch -->
+    rviz, print_status, auto_levitate, ns, record, frame_prefix: as in bench.launch -->
 <launch>
   <arg name="interface" default="vcan0"/>
   <arg name="layout" default="fd"/>
@@ -35,6 +35,7 @@
   <arg name="auto_levitate" default="true"/>
   <arg name="ns" default="maglev"/>
   <arg name="record" default=""/>
+  <arg name="frame_prefix" default=""/>
 
   <node pkg="maglev_bench" type="maglev_rig_emulator" name="maglev_rig_emulator"
         output="screen" required="true" launch-prefix="$(arg emulator_prefix)"
@@ -51,6 +52,7 @@
     <arg name="auto_levitate" value="$(arg auto_levitate)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="record" value="$(arg record)"/>
+    <arg name="frame_prefix" value="$(arg frame_prefix)"/>
     <arg name="sensor_timeout_exchanges" value="$(arg sensor_timeout_exchanges)"/>
     <arg name="amp_timeout_s" value="$(arg amp_timeout_s)"/>
     <arg name="rt_priority" value="$(arg rt_priority)"/>

@@ -16,7 +16,8 @@
     startup_timeout_s how long the rig may take to answer at start-up (default 2)
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
-    rviz, print_status, auto_levitate (default false), ns, record: as in bench.launch -->
+    rviz, print_status, auto_levitate (default false), ns, record, frame_prefix: as in
+                      bench.launch -->
 <launch>
   <arg name="interface" default="can0"/>
   <arg name="layout" default="fd"/>
@@ -32,9 +33,14 @@
   <arg name="auto_levitate" default="false"/>
   <arg name="ns" default="maglev"/>
   <arg name="record" default=""/>
+  <arg name="frame_prefix" default=""/>
 
   <group ns="$(arg ns)">
-    <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
+    <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
+    <param if="$(eval frame_prefix == '')" name="robot_description"
+           textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
+    <param unless="$(eval frame_prefix == '')" name="robot_description"
+           command="python3 $(find maglev_bench)/tools/prefix_urdf.py $(arg frame_prefix)"/>
     <rosparam file="$(find maglev_bench)/config/rig.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/sensors.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
@@ -59,10 +65,11 @@
       <param name="backend" value="socketcan"/>
       <param name="print_status" value="$(arg print_status)"/>
       <param name="record_path" value="$(arg record)"/>
+      <param name="frame_prefix" value="$(arg frame_prefix)"/>
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
     </node>
 
     <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-          args="-d $(find maglev_bench)/rviz/maglev.rviz"/>
+          args="-d $(find maglev_bench)/rviz/maglev.rviz -f $(arg frame_prefix)maglev_base"/>
   </group>
 </launch>

@@ -21,6 +21,12 @@ extern "C" {
 int rig_urdf_parse(const char *xml, struct rig_frame *frames, int max_frames, int *n_frames,
 		   struct rig_body *body, char *err, size_t errlen);
 
+/* Parse URDF text whose every link name starts with prefix (e.g. "bench_a/": two benches in
+ * one ROS graph); the frames are named without it. "" is rig_urdf_parse(). */
+int rig_urdf_parse_prefixed(const char *xml, const char *prefix, struct rig_frame *frames,
+			    int max_frames, int *n_frames, struct rig_body *body, char *err,
+			    size_t errlen);
+
 /* Same, from a file. */
 int rig_urdf_parse_file(const char *path, struct rig_frame *frames, int max_frames,
 			int *n_frames, struct rig_body *body, char *err, size_t errlen);

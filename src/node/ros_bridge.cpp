@@ -122,8 +122,9 @@ Bench::~Bench()
 
 bool Bench::load_node_config()
 {
-	pnh_.param("base_frame", cfg_.base_frame, cfg_.base_frame);
-	pnh_.param("platform_frame", cfg_.platform_frame, cfg_.platform_frame);
+	pnh_.param("frame_prefix", cfg_.frame_prefix, cfg_.frame_prefix);
+	pnh_.param("base_frame", cfg_.base_frame, cfg_.frame_prefix + cfg_.base_frame);
+	pnh_.param("platform_frame", cfg_.platform_frame, cfg_.frame_prefix + cfg_.platform_frame);
 	pnh_.param("backend", cfg_.backend, cfg_.backend);
 	pnh_.param("tf_rate_hz", cfg_.tf_rate_hz, cfg_.tf_rate_hz);
 	pnh_.param("state_rate_hz", cfg_.state_rate_hz, cfg_.state_rate_hz);
@@ -204,8 +205,8 @@ bool Bench::build_core()
 	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
 	struct rig_body body;
 	int n = 0;
-	if (rig_urdf_parse(urdf.c_str(), frames, RIG_URDF_MAX_FRAMES, &n, &body, err,
-			   sizeof(err))) {
+	if (rig_urdf_parse_prefixed(urdf.c_str(), cfg_.frame_prefix.c_str(), frames,
+				    RIG_URDF_MAX_FRAMES, &n, &body, err, sizeof(err))) {
 		error_ = std::string("robot_description: ") + err;
 		return false;
 	}

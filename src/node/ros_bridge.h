@@ -38,6 +38,7 @@ namespace maglev {
 
 // Node-level settings (private parameters ~name).
 struct NodeConfig {
+	std::string frame_prefix;         // "bench_a/": the URDF's links carry it (prefix_urdf.py)
 	std::string base_frame = "maglev_base";
 	std::string platform_frame = "maglev_platform";
 	std::string backend = "sim";

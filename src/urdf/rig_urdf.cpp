@@ -87,6 +87,15 @@ bool finite_pose(const urdf::Pose &p)
 extern "C" int rig_urdf_parse(const char *xml, struct rig_frame *frames, int max_frames,
 			      int *n_frames, struct rig_body *body, char *err, size_t errlen)
 {
+	return rig_urdf_parse_prefixed(xml, "", frames, max_frames, n_frames, body, err, errlen);
+}
+
+extern "C" int rig_urdf_parse_prefixed(const char *xml, const char *prefix_c,
+				       struct rig_frame *frames, int max_frames, int *n_frames,
+				       struct rig_body *body, char *err, size_t errlen)
+{
+	const std::string prefix = prefix_c ? prefix_c : "";
+	const std::string base_name = prefix + "maglev_base", plat_name = prefix + "maglev_platform";
 	*n_frames = 0;
 	if (!xml)
 		return fail(err, errlen, "no robot description");
@@ -98,14 +107,14 @@ extern "C" int rig_urdf_parse(const char *xml, struct rig_frame *frames, int max
 	}
 	if (!model)
 		return fail(err, errlen, "not a valid URDF (urdfdom could not parse it)");
-	urdf::LinkConstSharedPtr base = model->getLink("maglev_base");
-	urdf::LinkConstSharedPtr plat = model->getLink("maglev_platform");
+	urdf::LinkConstSharedPtr base = model->getLink(base_name);
+	urdf::LinkConstSharedPtr plat = model->getLink(plat_name);
 	if (!base)
-		return fail(err, errlen, "no link maglev_base");
+		return fail(err, errlen, "no link " + base_name);
 	if (!plat)
-		return fail(err, errlen, "no link maglev_platform");
+		return fail(err, errlen, "no link " + plat_name);
 	urdf::JointConstSharedPtr pj = plat->parent_joint;
-	if (!pj || pj->type != urdf::Joint::FLOATING || pj->parent_link_name != "maglev_base")
+	if (!pj || pj->type != urdf::Joint::FLOATING || pj->parent_link_name != base_name)
 		return fail(err, errlen,
 			    "maglev_platform must hang from maglev_base by a floating joint");
 	if (!finite_pose(pj->parent_to_joint_origin_transform))
@@ -146,8 +155,13 @@ extern "C" int rig_urdf_parse(const char *xml, struct rig_frame *frames, int max
 	model->getLinks(links);
 	int n = 0;
 	for (const auto &link : links) {
-		if (link->name == "maglev_base" || link->name == "maglev_platform")
+		if (link->name == base_name || link->name == plat_name)
 			continue;
+		// every link carries the prefix; the rig knows it without
+		if (link->name.compare(0, prefix.size(), prefix) != 0)
+			return fail(err, errlen, "link " + link->name + " lacks the frame prefix '" +
+							 prefix + "'");
+		const std::string bare = link->name.substr(prefix.size());
 		// walk up through fixed joints to one of the two bodies
 		Xform x = identity();
 		urdf::LinkConstSharedPtr l = link;
@@ -162,12 +176,12 @@ extern "C" int rig_urdf_parse(const char *xml, struct rig_frame *frames, int max
 			if (!finite_pose(j->parent_to_joint_origin_transform))
 				return fail(err, errlen, "joint " + j->name + ": origin is not finite");
 			x = compose(from_pose(j->parent_to_joint_origin_transform), x);
-			if (j->parent_link_name == "maglev_base") {
+			if (j->parent_link_name == base_name) {
 				parent = RIG_ON_BASE;
 				ok = true;
 				break;
 			}
-			if (j->parent_link_name == "maglev_platform") {
+			if (j->parent_link_name == plat_name) {
 				parent = RIG_ON_PLATFORM;
 				ok = true;
 				break;
@@ -180,10 +194,10 @@ extern "C" int rig_urdf_parse(const char *xml, struct rig_frame *frames, int max
 							 "maglev_platform");
 		if (n >= max_frames)
 			return fail(err, errlen, "too many links");
-		if (link->name.size() >= MAGLEV_NAME_LEN)
+		if (bare.size() >= MAGLEV_NAME_LEN)
 			return fail(err, errlen, "link name too long: " + link->name);
 		struct rig_frame *f = &frames[n++];
-		std::snprintf(f->name, sizeof(f->name), "%s", link->name.c_str());
+		std::snprintf(f->name, sizeof(f->name), "%s", bare.c_str());
 		f->parent = parent;
 		for (int i = 0; i < 3; i++) {
 			f->pos_m[i] = x.t[i];
