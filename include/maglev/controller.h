@@ -73,6 +73,10 @@ struct ctl_command {
 	int32_t request;        /* enum ctl_request */
 	uint32_t goal_seq;
 	double goal[AX_COUNT];  /* platform pose in maglev_base */
+	/* axes (bit AX_*) left to the magnets alone while holding, for the free-vibration
+	 * experiment: no feedback on them, the bias currents' own stiffness and the rig's
+	 * damping act; a released axis outside the workspace latches a tracking fault. Clearing a bit re-engages the axis on a smooth move back. */
+	uint32_t release_mask;
 };
 
 struct field_poly;
@@ -105,6 +109,7 @@ struct controller {
 	bool saturated;
 	double landed_z_m;
 	uint32_t last_request_seq, last_goal_seq;
+	uint32_t released;          /* the axes released now (ctl_command.release_mask) */
 	uint64_t goals_accepted, goals_rejected, requests_refused;
 };
 

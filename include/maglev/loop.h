@@ -64,6 +64,7 @@ struct maglev_snapshot {
 	double cycle_time_max_s;      /* compute time of one cycle, since start */
 	int32_t rt_sched, mlocked;
 	uint32_t tuning_seq;          /* the last loop_tune() applied */
+	uint32_t released_mask;       /* axes released (free vibration), bit AX_* */
 	struct ctl_tuning tuning;     /* the controller's tunable values now */
 };
 

@@ -33,6 +33,8 @@ struct rec_sample {
 	double wake_latency_s;         /* this cycle's wake-up after its deadline */
 	double prev_cycle_time_s;      /* the compute time of the cycle before */
 	uint64_t overruns;             /* missed deadlines so far */
+	uint32_t released_mask;        /* axes released (free vibration), bit AX_* */
+	uint32_t reserved;
 	double gap_m[MAGLEV_MAX_SENSORS];
 	double pose[AX_COUNT], vel[AX_COUNT], ref[AX_COUNT], goal[AX_COUNT];
 	double truth_pose[AX_COUNT];   /* the simulated rig's true pose; NaN otherwise */

@@ -29,6 +29,7 @@ struct rec_header {
 	uint32_t reserved;
 	double rate_hz;
 	double start_unix_s;             /* wall clock when the recording started */
+	double inertia[AX_COUNT];        /* the platform's mass (kg) and inertia (kg m^2) */
 	char coil_names[MAGLEV_MAX_COILS][REC_NAME_LEN];
 	char sensor_names[MAGLEV_MAX_SENSORS][REC_NAME_LEN];
 };

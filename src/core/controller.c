@@ -411,6 +411,21 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		return;
 	}
 
+	/* released axes (holding only); one coming back re-engages on a move from where it
+	 * is, the others' reference as it was */
+	uint32_t released = c->mode == CTL_HOLD ? cmd->release_mask & ((1u << AX_COUNT) - 1) : 0;
+	if (c->released & ~released) {
+		double p[AX_COUNT], v[AX_COUNT], a0[AX_COUNT] = {0};
+		traj_sample(&c->traj, t_s, p, v, a0);
+		for (int a = 0; a < AX_COUNT; a++)
+			if (c->released & (1u << a)) {
+				p[a] = est->q[a];
+				v[a] = est->v[a];
+				a0[a] = 0.0;
+			}
+		traj_start(&c->traj, t_s, p, v, a0, c->goal, &c->lim);
+	}
+	c->released = released;
 	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
 	/* the bias currents' wrench and the current-to-wrench map at the present pose */
 	double W[AX_COUNT][MAGLEV_MAX_COILS], wbias[AX_COUNT];
@@ -450,11 +465,18 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		}
 		double acc = c->ref_a[a] - c->kd[a] * ev - c->kp[a] * e - c->ki[a] * c->integ[a];
 		c->wrench[a] = m->inertia[a] * acc + m->damping[a] * est->v[a] - wbias[a];
+		if (released & (1u << a)) { /* the magnets alone: the bias currents' wrench */
+			c->wrench[a] = 0.0;
+			c->integ[a] = 0.0;
+		}
 	}
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {
-			double lim = a < 3 ? c->cfg.max_error_trans_m : c->cfg.max_error_rot_rad;
-			if (fabs(c->err[a]) > lim)
+			bool rel = released & (1u << a), trans = a < 3;
+			double lim = rel ? (trans ? c->cfg.workspace_trans_m : c->cfg.workspace_rot_rad)
+					 : (trans ? c->cfg.max_error_trans_m : c->cfg.max_error_rot_rad);
+			double off = rel ? est->q[a] : c->err[a]; /* released: the workspace */
+			if (fabs(off) > lim)
 				c->faults |= CTL_FAULT_TRACKING;
 		}
 	}

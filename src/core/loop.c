@@ -159,6 +159,7 @@ static void record(struct maglev_loop *lp)
 	r->wake_latency_s = lp->wake_latency_s;
 	r->prev_cycle_time_s = lp->last_cycle_time_s;
 	r->overruns = lp->overruns;
+	r->released_mask = s->released_mask;
 	memcpy(r->gap_m, s->gap_m, sizeof(r->gap_m));
 	memcpy(r->pose, s->pose, sizeof(r->pose));
 	memcpy(r->vel, s->vel, sizeof(r->vel));
@@ -219,6 +220,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->rt_sched = lp->rt_sched;
 	s->mlocked = lp->mlocked;
 	s->tuning_seq = lp->tune_seq;
+	s->released_mask = c->released;
 	ctl_tuning_from_config(&c->cfg, &s->tuning);
 }
 

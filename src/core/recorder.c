@@ -86,6 +86,10 @@ void rec_header_init(struct rec_header *h, const struct rig *rig, double rate_hz
 	h->max_coils = MAGLEV_MAX_COILS;
 	h->max_sensors = MAGLEV_MAX_SENSORS;
 	h->rate_hz = rate_hz;
+	for (int a = 0; a < 3; a++) {
+		h->inertia[a] = rig->body.mass_kg;
+		h->inertia[3 + a] = rig->body.inertia_kg_m2[a][a];
+	}
 	for (int j = 0; j < rig->n_coils; j++)
 		snprintf(h->coil_names[j], REC_NAME_LEN, "%s", rig->coil[j].name);
 	for (int k = 0; k < rig->n_sensors; k++)

@@ -7,6 +7,7 @@
 
 #include "maglev/hw_sim.h"
 #include "maglev/field_poly.h"
+#include "maglev/freevib.h"
 #include "maglev/loop.h"
 #include "testlib.h"
 
@@ -346,6 +347,60 @@ TEST(tuning_while_holding_is_bumpless_and_bounded)
 	hw_close(&sim.hw);
 }
 
+/* The free-vibration experiment on the loop (paper plant): z released at 0.3 mm rings down
+ * about the magnets' own equilibrium at the model's natural frequency and damping (4.11 Hz,
+ * zeta = c / (2 m w) = 0.058), the other axes held; re-engaged, it moves back smoothly. */
+TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+	static double t[20000], z[20000];
+	size_t n = 0;
+
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	const double rate = 1.0 / loop_period_s(lp);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	cmd.goal_seq = 1;
+	cmd.goal[AX_Z] = 3e-4;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < lround(3.0 * rate); k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
+	cmd.release_mask = 1u << AX_Z;
+	loop_post(lp, &cmd);
+	double xmax = 0.0;
+	for (long k = 0; k < lround(3.0 * rate) && n < 20000; k++) {
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s));
+		t[n] = s.t_s;
+		z[n++] = s.truth_pose[AX_Z];
+		for (int a = 0; a < AX_COUNT; a++)
+			if (a != AX_Z)
+				xmax = fmax(xmax, fabs(s.truth_pose[a] - s.goal[a]));
+	}
+	CHECK(s.released_mask == (1u << AX_Z) && s.faults == 0 && s.mode == CTL_HOLD);
+	struct freevib_result r;
+	CHECK(freevib_estimate(t, z, n, lin.inertia[AX_Z], 0.0, &r) == 0);
+	fprintf(stderr, "released z: %.4f Hz, zeta %.4f, %d turning points; other axes within %.2f um\n",
+		r.f_natural_hz, r.zeta, r.n_extrema, 1e6 * xmax);
+	const double f_model = sqrt(lin.K[AX_Z][AX_Z] / lin.inertia[AX_Z]) / (2.0 * MAGLEV_PI);
+	const double zeta_model = lin.damping[AX_Z] / (2.0 * lin.inertia[AX_Z] * 2.0 * MAGLEV_PI * f_model);
+	CHECK(fabs(r.f_natural_hz - f_model) < 0.02 * f_model);
+	CHECK(fabs(r.zeta - zeta_model) < 0.2 * zeta_model);
+	CHECK(xmax < 2e-5); /* the held axes stay within 20 um / 20 urad of a 0.3 mm ring */
+	cmd.release_mask = 0;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < lround(2.0 * rate); k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.released_mask == 0 && s.faults == 0);
+	CHECK(fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+}
+
 TEST(the_field_cycle_never_allocates_even_losing_sensors)
 {
 	static struct hw_sim fs;
@@ -418,6 +473,8 @@ static const struct test_case cases[] = {
 	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},
 	{"sim_silence_from_another_thread_is_applied_by_the_cycle",
 	 test_sim_silence_from_another_thread_is_applied_by_the_cycle},
+	{"a_released_axis_rings_at_the_models_frequency_and_is_taken_back",
+	 test_a_released_axis_rings_at_the_models_frequency_and_is_taken_back},
 	{"tuning_while_holding_is_bumpless_and_bounded",
 	 test_tuning_while_holding_is_bumpless_and_bounded},
 	{"sim_silence_is_refused_without_the_simulated_rig",
