@@ -49,7 +49,7 @@ if(NOT MAGLEV_CORE_ONLY)
     geometry_msgs message_generation roscpp std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros
     visualization_msgs)
   add_message_files(FILES MaglevState.msg)
-  add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv)
+  add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv Release.srv)
   add_action_files(FILES MoveTo.action)
   generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
   generate_dynamic_reconfigure_options(cfg/Controller.cfg)
@@ -112,8 +112,10 @@ add_executable(maglev_rig_emulator bench/bench_common.c src/tools/maglev_rig_emu
 add_executable(maglev_headless bench/bench_common.c src/tools/maglev_headless.c)
 # a recording of the full-rate recorder as CSV
 add_executable(maglev_rec2csv src/tools/maglev_rec2csv.c)
+# the free-vibration experiment's analysis of a recording
+add_executable(maglev_freevib src/tools/maglev_freevib.c src/tools/model_figures.c)
 foreach(t maglev_model maglev_can_dbc maglev_bench_cycle maglev_bench_plant
-    maglev_bench_control maglev_rig_emulator maglev_headless maglev_rec2csv)
+    maglev_bench_control maglev_rig_emulator maglev_headless maglev_rec2csv maglev_freevib)
   target_compile_options(${t} PRIVATE ${MAGLEV_WARNINGS})
   target_link_libraries(${t} PRIVATE maglev_urdf maglev_core)
   set_target_properties(${t} PROPERTIES LINKER_LANGUAGE CXX)
@@ -252,12 +254,14 @@ add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAM
   ${catkin_EXPORTED_TARGETS})
 
 # the tools: where rosrun looks too
-set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv PROPERTIES
+set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
+  maglev_freevib PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
-  maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
+  maglev_freevib maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/freevib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # (catkin_lint) the developer's scripts (./maglev, tools/*) run from the source tree and the
 # fuzz target is a test (catkin_lint's one warning): none belongs in an installed package
 #catkin_lint: ignore uninstalled_script
@@ -284,6 +288,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_rviz.test)
   add_rostest(test/ros/bench_two_benches.test)
   add_rostest(test/ros/bench_remote_client.test)
+  add_rostest(test/ros/bench_freevib.test)
 elseif(CATKIN_ENABLE_TESTING)
   message(STATUS "rostest is not installed: the rostests are not built")
 endif()

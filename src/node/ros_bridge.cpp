@@ -323,6 +323,7 @@ bool Bench::start()
 	move_srv_->start();
 	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
 	record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
 	record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
 	if (!cfg_.record_path.empty()) {
@@ -1085,6 +1086,65 @@ bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
 		ROS_WARN("recording stopped: %s", buf);
 	else
 		ROS_INFO("recording stopped: %s", buf);
+	return true;
+}
+
+// ---- the free-vibration experiment: releasing axes ------------------------------------------
+
+bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Release::Response &res)
+{
+	static const char *const names[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
+	uint32_t mask = 0;
+	std::string list;
+	for (const std::string &n : req.axes) {
+		int a = -1;
+		for (int k = 0; k < AX_COUNT; k++)
+			if (n == names[k])
+				a = k;
+		if (a < 0) {
+			res.message = "'" + n + "' is not an axis (x y z roll pitch yaw)";
+			return true;
+		}
+		// restoring stiffness of the bias currents, the model's diagonal (per unit inertia)
+		const double k = lin_.K[a][a];
+		if (!(k > 0.0)) {
+			char buf[240];
+			std::snprintf(buf, sizeof(buf),
+				      "%s is not passively stable on the %s model (stiffness %.3g %s): "
+				      "released, it would fall away; it stays held",
+				      n.c_str(), plant_.c_str(), k, a < 3 ? "N/m" : "N m/rad");
+			res.message = buf;
+			return true;
+		}
+		mask |= 1u << a;
+		list += (list.empty() ? "" : ", ") + n;
+	}
+	maglev_snapshot s;
+	if (!snapshot(&s)) {
+		res.message = "no state from the loop";
+		return true;
+	}
+	if (mask && (s.mode != CTL_HOLD || s.faults)) {
+		res.message = std::string("not holding (mode ") + ctl_mode_name(s.mode) +
+			      (s.faults ? ", latched fault " + fault_names(s.faults) : "") + ")";
+		return true;
+	}
+	{
+		std::lock_guard<std::mutex> lock(cmd_mutex_);
+		cmd_.release_mask = mask;
+		post(cmd_);
+	}
+	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
+	while (ros::WallTime::now() < end && !(snapshot(&s) && s.released_mask == mask))
+		ros::WallDuration(0.002).sleep();
+	if (s.released_mask != mask) {
+		res.message = "the loop did not take it";
+		return true;
+	}
+	res.success = true;
+	res.message = mask ? "released: " + list + " (the other axes held)"
+			   : "every axis held again";
+	ROS_INFO("maglev bench: %s", res.message.c_str());
 	return true;
 }
 

@@ -24,6 +24,7 @@
 #include "maglev_bench/MoveToAction.h"
 #include "maglev_bench/RecordStart.h"
 #include "maglev_bench/RecordStop.h"
+#include "maglev_bench/Release.h"
 
 extern "C" {
 #include "maglev/hw_sim.h"
@@ -110,6 +111,7 @@ private:
 	bool on_record_stop(maglev_bench::RecordStop::Request &req,
 			    maglev_bench::RecordStop::Response &res);
 	std::string start_recording(const std::string &path, bool *ok);
+	bool on_release(maglev_bench::Release::Request &req, maglev_bench::Release::Response &res);
 	bool on_inject(maglev_bench::InjectFault::Request &req,
 		       maglev_bench::InjectFault::Response &res);
 	// /diagnostics: one snapshot per period, then every task reads it (and the period's
@@ -150,7 +152,7 @@ private:
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
 		marker_timer_;
 	ros::Publisher marker_pub_;
-	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_;
+	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_, release_srv_;
 	struct recorder *rec_ = nullptr;
 	boost::recursive_mutex reconfigure_mutex_;
 	std::unique_ptr<dynamic_reconfigure::Server<maglev_bench::ControllerConfig>> reconfigure_;

@@ -46,6 +46,12 @@ static int plot(const char *dir, const char *name, const char *title, const char
 	return 0;
 }
 
+int model_plot(const char *dir, const char *name, const char *title, const char *xlabel,
+	       double xscale, const char *ylabel, int ncols, const char *extra)
+{
+	return plot(dir, name, title, xlabel, xscale, ylabel, ncols, extra);
+}
+
 static FILE *open_csv(const char *dir, const char *name)
 {
 	char path[1200];

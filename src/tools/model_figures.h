@@ -8,6 +8,11 @@
 /* Figs. 5-8 as CSV + PNG into dir. 0 or -1 (a message on stderr). */
 int model_write_force_figures(const char *dir, const struct rig *rig);
 
+/* dir/name.png from dir/name.csv (columns 2..ncols against column 1 times xscale), by
+ * gnuplot from the script dir/name.gp; -1 when gnuplot fails or is missing. */
+int model_plot(const char *dir, const char *name, const char *title, const char *xlabel,
+	       double xscale, const char *ylabel, int ncols, const char *extra);
+
 struct model_freevib {
 	unsigned unstable_mask;  /* modes (ascending eigenvalue) put under feedback */
 	bool released_unstable;  /* the axis's dominant mode is unstable: nothing to release */
