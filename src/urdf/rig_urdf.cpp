@@ -100,8 +100,13 @@ extern "C" int rig_urdf_parse_prefixed(const char *xml, const char *prefix_c,
 	if (!xml)
 		return fail(err, errlen, "no robot description");
 	urdf::ModelInterfaceSharedPtr model;
+	// TinyXML 2.6.2 (under urdfdom) steps over a UTF-8 lead byte's whole length in a name,
+	// past the terminating NUL when the text ends inside one, and reads beyond the buffer
+	// (found by test/fuzz/fuzz_urdf.cpp). NULs after the text keep those reads inside it.
+	std::string text(xml);
+	text.append(16, '\0');
 	try {
-		model = urdf::parseURDF(xml);
+		model = urdf::parseURDF(text);
 	} catch (const std::exception &e) {
 		return fail(err, errlen, std::string("parse error: ") + e.what());
 	}

@@ -1,0 +1,26 @@
+# Controller and trajectory (SI units); the workspace, tracking and touchdown limits are
+# in limits.yaml.
+controller:
+  bandwidth_trans_hz: 15         # closed-loop triple pole of X, Y, Z
+  bandwidth_rot_hz: 15           # and of psi, phi, theta
+  observer_bandwidth_hz: 120
+  speed_trans_m_s: 0.025         # trajectory limits: a 1 mm move takes 84 ms (jerk-
+  speed_rot_rad_s: 0.5           # limited), 1 degree 81 ms
+  accel_trans_m_s2: 1.0
+  accel_rot_rad_s2: 20.0
+  jerk_trans_m_s3: 100.0
+  jerk_rot_rad_s3: 2000.0
+  liftoff_ramp_s: 0.3            # coil currents ramp in (and out after landing)
+  landing_speed_m_s: 0.002       # peak descent speed; touchdown is slower
+  landing_lost_speed_m_s: 0.008  # the same on a degraded pose: quick, before the unseen
+                                 # unstable modes grow (touchdown is far slower)
+  lost_ramp_s: 0.5               # no reading left at all: currents ramp out open loop
+                                 # (longer lets the unstable tilt throw the paper plant off)
+  landing_press_m: 5.0e-5        # landing reference ends this far into the pads
+  landed_dwell_s: 0.1
+  integral_limit_trans_m_s2: 3.0
+  integral_limit_rot_rad_s2: 100.0
+loop:
+  rate_hz: 2000                  # 500 Hz to 10 kHz (a classic CAN bus: 500 Hz)
+  rt_priority: 80                # SCHED_FIFO when permitted; 0 for normal scheduling
+  lock_memory: true

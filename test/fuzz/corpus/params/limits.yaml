@@ -1,0 +1,16 @@
+# Every limit of the bench in one place (SI units): what the coils may carry, where goals
+# may go, how far the platform may stray before the bench lands, how fast it may touch down.
+# Coil currents never exceed these, whatever arrives (the allocator and the backends clamp).
+rig:
+  centering:
+    current_limit_a: 2.0
+  stabilizing:
+    current_limit_a: 2.0
+  levitating:
+    current_limit_a: 2.0
+controller:
+  workspace_trans_m: 0.001       # goals beyond +-1 mm are rejected
+  workspace_rot_rad: 0.017453292519943295   # +-1 degree
+  touchdown_speed_max_m_s: 0.005 # landings must reach the pads slower (checked at start)
+  max_error_trans_m: 5.0e-4      # tracking error beyond this latches a fault
+  max_error_rot_rad: 0.01

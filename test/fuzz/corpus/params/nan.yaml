@@ -1,0 +1,3 @@
+rig:
+  levitating:
+    turns: nan

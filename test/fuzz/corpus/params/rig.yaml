@@ -1,0 +1,53 @@
+# Rig electrics, magnets and mechanics (SI units; the unit is in each key's name). The
+# gap sensors are in sensors.yaml, every limit in limits.yaml.
+# Positions and axes of coils, magnets, sensors and pads come from urdf/maglev.urdf only.
+# Values from the paper (seed/000_5b4a10daba48ecb3.txt) as corrected in PAPER_NOTES.md.
+rig:
+  magnet_br_t: 1.15              # NdFeB remanence, 11 500 G
+  gravity_m_s2: 9.80665
+  damping:                       # from the paper's free-vibration test (Fig. 10)
+    trans_n_s_per_m: 0.66
+    rot_n_m_s: 0.00065
+  centering:                     # coils A..D, A'..D' (Table 1)
+    turns: 1000                  # 40 x 25
+    coil_outer_d_m: 0.018
+    coil_inner_d_m: 0.008
+    coil_length_m: 0.010
+    wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
+    magnet_d_m: 0.004
+    magnet_length_m: 0.004
+    bias_current_a: 1.0          # rated current, at which Table 3's constants hold
+    paper_k_axial_n_per_m: 32.9  # Table 3 K_ca
+    paper_k_radial_n_per_m: 10.2 # Table 3 K_cr
+    paper_k_force_n_per_a: 0.14  # Table 3 K_cai
+  stabilizing:                   # coils E, F: same dimensions as centering
+    turns: 1000
+    coil_outer_d_m: 0.018
+    coil_inner_d_m: 0.008
+    coil_length_m: 0.010
+    wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
+    magnet_d_m: 0.004
+    magnet_length_m: 0.004
+    bias_current_a: 0.0
+    paper_k_axial_n_per_m: 0.0   # eqs. (41)-(42): no spring constants
+    paper_k_radial_n_per_m: 0.0
+    paper_k_force_n_per_a: 0.14  # Table 3 K_sai
+  levitating:                    # coils G..J (Table 2)
+    turns: 960                   # 12 x 80 (the text says 1000)
+    coil_outer_d_m: 0.030
+    coil_inner_d_m: 0.015
+    coil_length_m: 0.040
+    wire_d_m: 0.00045            # 25 AWG
+    magnet_d_m: 0.010
+    magnet_length_m: 0.010       # the text's choice; Table 2 prints 8 mm
+    bias_current_a: -1.0         # solved so that the four carry the weight (paper: 0.9 A)
+    paper_k_axial_n_per_m: 57.1  # Table 3 K_la
+    paper_k_radial_n_per_m: 16.5 # Table 3 K_lr
+    paper_k_force_n_per_a: 0.79  # Table 3 K_lai
+  amplifier:                     # coil amplifiers: current sources
+    bandwidth_hz: 2000           # current-loop bandwidth
+    supply_v: 24.0               # bounds L di/dt + R i
+  pads:                          # landing pads: stiff spring-damper contact
+    stiffness_n_per_m: 1.0e+5    # per pad (write exponents with a sign: YAML 1.1)
+    damping_n_s_per_m: 150.0
+    friction: 0.3

@@ -1,0 +1,1 @@
+controller: {bandwidth_trans_hz: [1, 2]}

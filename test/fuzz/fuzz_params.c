@@ -1,0 +1,67 @@
+/* fuzz_params.c - libFuzzer target for parameter loading: any text as a YAML parameter
+ * file (params_store_load_yaml_text), then every configuration table loaded from it
+ * (params_load: rig, controller, sim, loop). Checked: a refused file or table says why (a
+ * non-empty message); an accepted table holds only finite values within each parameter's
+ * range. A crash, a sanitizer report or a failed check is a finding.
+ *
+ *   build/clang/fuzz_params [-max_total_time=S] NEW_CORPUS_DIR test/fuzz/corpus/params
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "maglev/controller.h"
+#include "maglev/hw_sim.h"
+#include "maglev/loop.h"
+#include "maglev/params.h"
+#include "maglev/rig.h"
+
+#define REQUIRE(c)                                                                         \
+	do {                                                                               \
+		if (!(c))                                                                  \
+			abort();                                                           \
+	} while (0)
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static void check_table(const struct param_table *t, void *obj, size_t obj_size,
+			struct param_source *src)
+{
+	char err[256] = "";
+
+	memset(obj, 0, obj_size);
+	if (params_load(t, obj, src, err, sizeof(err)) != 0) {
+		REQUIRE(err[0] != '\0');
+		return;
+	}
+	for (size_t k = 0; k < t->n; k++) {
+		const struct param_desc *d = &t->desc[k];
+		double v;
+		REQUIRE(d->offset + sizeof(double) <= obj_size);
+		memcpy(&v, (const char *)obj + d->offset, sizeof(v));
+		REQUIRE(isfinite(v) && v >= d->min && v <= d->max);
+	}
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	static struct params_store st;
+	static struct rig_params rp;
+	static struct ctl_config cc;
+	static struct sim_config sc;
+	static struct loop_config lc;
+	char err[256] = "";
+
+	params_store_init(&st);
+	if (params_store_load_yaml_text(&st, (const char *)data, size, "", err, sizeof(err))) {
+		REQUIRE(err[0] != '\0');
+		return 0;
+	}
+	struct param_source src = params_store_source(&st);
+	check_table(&params_rig_table, &rp, sizeof(rp), &src);
+	check_table(&params_ctl_table, &cc, sizeof(cc), &src);
+	check_table(&params_sim_table, &sc, sizeof(sc), &src);
+	check_table(&params_loop_table, &lc, sizeof(lc), &src);
+	return 0;
+}
