@@ -75,7 +75,10 @@ struct ctl_command {
 	double goal[AX_COUNT];  /* platform pose in maglev_base */
 	/* axes (bit AX_*) left to the magnets alone while holding, for the free-vibration
 	 * experiment: no feedback on them, the bias currents' own stiffness and the rig's
-	 * damping act; a released axis outside the workspace latches a tracking fault. Clearing a bit re-engages the axis on a smooth move back. */
+	 * damping act; a released axis outside the workspace latches a tracking fault.
+	 * Taken when release_seq changes, in hold only; leaving hold (a landing, a fault)
+	 * forgets it, so a new lift-off never starts with an axis released. Clearing a bit re-engages the axis on a smooth move back. */
+	uint32_t release_seq;
 	uint32_t release_mask;
 };
 
@@ -110,6 +113,7 @@ struct controller {
 	double landed_z_m;
 	uint32_t last_request_seq, last_goal_seq;
 	uint32_t released;          /* the axes released now (ctl_command.release_mask) */
+	uint32_t last_release_seq;
 	uint64_t goals_accepted, goals_rejected, requests_refused;
 };
 

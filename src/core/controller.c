@@ -378,6 +378,17 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	if (c->faults && (c->mode == CTL_LIFTOFF || c->mode == CTL_HOLD))
 		start_landing(c, t_s);
 	update_mode(c, t_s, est);
+	/* the free-vibration release: taken in hold only, forgotten on leaving it (a landing
+	 * keeps its own trajectory; the next lift-off starts with every axis held) */
+	uint32_t release_req = c->released;
+	if (cmd->release_seq != c->last_release_seq) {
+		c->last_release_seq = cmd->release_seq;
+		release_req = cmd->release_mask & ((1u << AX_COUNT) - 1);
+	}
+	if (c->mode != CTL_HOLD) {
+		c->released = 0;
+		release_req = 0;
+	}
 
 	out->n_coils = m->n_coils;
 	if (c->mode == CTL_IDLE) {
@@ -413,7 +424,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 
 	/* released axes (holding only); one coming back re-engages on a move from where it
 	 * is, the others' reference as it was */
-	uint32_t released = c->mode == CTL_HOLD ? cmd->release_mask & ((1u << AX_COUNT) - 1) : 0;
+	const uint32_t released = release_req; /* (in hold: the early returns are other modes) */
 	if (c->released & ~released) {
 		double p[AX_COUNT], v[AX_COUNT], a0[AX_COUNT] = {0};
 		traj_sample(&c->traj, t_s, p, v, a0);

@@ -33,7 +33,7 @@ int rec_create(struct recorder **out, uint64_t capacity, char *err, size_t errle
 	uint64_t cap = 2;
 
 	*out = NULL;
-	if (capacity > (1ull << 24)) {
+	if (capacity > (1ull << 17)) { /* 131072 samples, about 90 MB: 13 s at 10 kHz */
 		snprintf(err, errlen, "recorder: a ring of %llu samples is too large",
 			 (unsigned long long)capacity);
 		return MAGLEV_ERANGE;
@@ -49,6 +49,9 @@ int rec_create(struct recorder **out, uint64_t capacity, char *err, size_t errle
 			 (unsigned long long)cap);
 		return MAGLEV_ESYS;
 	}
+	/* touch every page now: the loop's first pass must not page-fault (calloc's pages may
+	 * not be backed yet, and mlockall may have been refused) */
+	memset(slots, 0, cap * sizeof(*slots));
 	rec->slots = slots;
 	rec_ring_init(&rec->ring, slots, cap);
 	atomic_init(&rec->stop, false);
@@ -141,7 +144,7 @@ int rec_start(struct recorder *rec, const char *path, const struct rec_header *h
 		snprintf(err, errlen, "the path is longer than %zu characters", sizeof(rec->path) - 1);
 		return MAGLEV_ERANGE;
 	}
-	FILE *f = fopen(path, "wb");
+	FILE *f = fopen(path, "wbx"); /* never over an existing file */
 	if (!f) {
 		snprintf(err, errlen, "cannot create %s: %s", path, strerror(errno));
 		return MAGLEV_ESYS;

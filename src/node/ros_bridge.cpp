@@ -151,8 +151,8 @@ bool Bench::load_node_config()
 			 "(0: no markers) / 0 .. 1 m/N";
 		return false;
 	}
-	if (!(cfg_.record_buffer_s >= 0.1 && cfg_.record_buffer_s <= 60.0)) {
-		error_ = "~record_buffer_s: must be within 0.1 .. 60 s";
+	if (!(cfg_.record_buffer_s >= 0.1 && cfg_.record_buffer_s <= 10.0)) {
+		error_ = "~record_buffer_s: must be within 0.1 .. 10 s";
 		return false;
 	}
 	if (!(cfg_.diagnostic_period_s >= 0.1 && cfg_.diagnostic_period_s <= 60.0)) {
@@ -738,12 +738,28 @@ void Bench::on_move_goal()
 	if (why.empty() && move_.settle_s >= move_.time_limit_s)
 		why = "settle_s must be shorter than the time limit";
 	if (!why.empty()) {
-		end_move(R::INVALID_GOAL, "invalid goal, the platform stays where it is: " + why, s);
+		// a MoveTo it preempted was still moving: stop that one where its reference is
+		std::string stopped;
+		if (move_preempted_moving_ && ctl_goal_check(&ctl_cfg_, s.ref) < 0) {
+			post_goal(s.ref);
+			stopped = "; the move it preempted stops where its reference was";
+		}
+		move_preempted_moving_ = false;
+		end_move(R::INVALID_GOAL,
+			 "invalid goal, the platform does not go there: " + why + stopped, s);
 		return;
 	}
+	move_preempted_moving_ = false;
 	if (s.faults) {
 		end_move(R::FAULT,
 			 "latched fault (" + fault_names(s.faults) + "): call /maglev/reset first", s);
+		return;
+	}
+	if (s.released_mask) {
+		end_move(R::AXES_RELEASED,
+			 "axes are released (free vibration): call /maglev/release with no axes "
+			 "first",
+			 s);
 		return;
 	}
 	if (s.mode != CTL_HOLD && s.mode != CTL_LIFTOFF) {
@@ -769,11 +785,18 @@ void Bench::on_move_preempt()
 		return;
 	}
 	if (move_srv_->isNewGoalAvailable()) {
+		move_preempted_moving_ = true; // the new goal's callback comes next
 		end_move(R::PREEMPTED, "preempted by a new goal", s);
-	} else {
+	} else if (ctl_goal_check(&ctl_cfg_, s.ref) < 0) {
 		// stop: the reference brakes to rest and returns to where it was now
 		post_goal(s.ref);
 		end_move(R::PREEMPTED, "cancelled; stopping where the reference was", s);
+	} else {
+		// during the lift-off the reference is below the workspace: it cannot stop there
+		end_move(R::PREEMPTED,
+			 "cancelled during the lift-off, which cannot stop half-way: the platform "
+			 "rises to the goal it has",
+			 s);
 	}
 }
 
@@ -902,18 +925,31 @@ void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 		struct ctl_tuning shown;
 		from_config(c, shown);
 		for (int k = 0; k < CTL_TUNING_COUNT; k++)
-			if (shown.value[k] != s.tuning.value[k])
+			if (shown.value[k] != s.tuning.value[k]) {
+				untunable_ |= 1u << k;
 				ROS_WARN("controller/%s = %g is outside what dynamic_reconfigure may set "
 					 "(%g .. %g); it stays as configured and cannot be tuned",
 					 ctl_tuning_bounds[k].name, s.tuning.value[k],
 					 ctl_tuning_bounds[k].min, ctl_tuning_bounds[k].max);
+			}
 		to_config(s.tuning, c);
 		return;
 	}
 	struct ctl_tuning t;
 	from_config(c, t);
+	for (int k = 0; k < CTL_TUNING_COUNT; k++) // configured outside the tunable range
+		if (untunable_ & (1u << k))
+			t.value[k] = s.tuning.value[k];
 	t.seq = ++tune_seq_;
 	char err[256] = "";
+	if (untunable_ && ctl_tuning_check(&t, 1.0 / loop_cfg_.rate_hz, nullptr, 0)) {
+		// only the configured out-of-range values are off: keep everything as it is
+		ROS_ERROR("controller tuning refused: %s", "a value configured outside the tunable "
+							   "range cannot be tuned (see the warning at "
+							   "start-up)");
+		to_config(s.tuning, c);
+		return;
+	}
 	if (loop_tune(loop_, &t, err, sizeof(err))) {
 		ROS_ERROR("controller tuning refused, the values before stay: %s", err);
 		to_config(s.tuning, c);
@@ -1131,6 +1167,7 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 	}
 	{
 		std::lock_guard<std::mutex> lock(cmd_mutex_);
+		cmd_.release_seq++;
 		cmd_.release_mask = mask;
 		post(cmd_);
 	}

@@ -158,6 +158,7 @@ private:
 	std::unique_ptr<dynamic_reconfigure::Server<maglev_bench::ControllerConfig>> reconfigure_;
 	uint32_t tune_seq_ = 0;
 	bool reconfigure_started_ = false;
+	uint32_t untunable_ = 0; // keys configured outside dynamic_reconfigure's range
 	uint32_t sim_silent_mask_ = 0;
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
 	struct Diag {
@@ -177,6 +178,7 @@ private:
 		bool within = false;
 		unsigned ticks = 0;
 	} move_;
+	bool move_preempted_moving_ = false; // a MoveTo was preempted by the goal now arriving
 	ros::Time last_tf_stamp_;
 	uint64_t node_goals_rejected_ = 0;
 };

@@ -19,8 +19,7 @@ import maglev_test_util as u  # noqa: E402
 from maglev_bench.msg import MaglevState  # noqa: E402
 from maglev_bench.srv import RecordStart, RecordStop  # noqa: E402
 
-LAUNCHED = "/tmp/maglev_rostest_record_launch.rec"
-SERVICE = "/tmp/maglev_rostest_record_service.rec"
+SERVICE = "/tmp/maglev_rostest_record_service_%d.rec" % os.getpid()
 
 
 def srv(name, typ):
@@ -40,6 +39,7 @@ class RecordTest(unittest.TestCase):
     def test_launch_argument_then_a_10_s_recording_by_service(self):
         watch = u.StateWatch()
         start, stop = srv("start", RecordStart), srv("stop", RecordStop)
+        LAUNCHED = rospy.get_param("/maglev/maglev_node/record_path")  # the launch file's
         u.wait_for_hold(watch)
 
         # the launch argument's recording runs: a second one is refused with its path
@@ -103,6 +103,9 @@ class RecordTest(unittest.TestCase):
         dt = float(rows[1]["t_s"]) - float(rows[0]["t_s"])
         self.assertAlmostEqual(dt, 1.0 / 2000, delta=1e-9)
         self.assertEqual(watch.get().mode, MaglevState.MODE_HOLD)
+        r = start(SERVICE)  # never over an existing file
+        self.assertFalse(r.success)
+        self.assertIn("File exists", r.message)
         for p in (LAUNCHED, SERVICE, out):
             os.remove(p)
 

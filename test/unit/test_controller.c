@@ -615,7 +615,49 @@ TEST(silent_sensors_are_detected_and_left_out)
 	CHECK(tilt < 0.02);
 }
 
+/* ctl_tune keeps the integral action ki x int(e) of every axis (bumpless), and scales the
+ * gains as the triple pole's (kp ~ w^2, kd ~ w, ki ~ w^3). */
+TEST(tuning_keeps_the_integral_action)
+{
+	static struct rig rig;
+	static struct lin_model lin;
+	static struct controller c;
+	struct ctl_config cfg;
+	struct ctl_tuning t;
+	char err[256];
+	double rate;
+
+	test_load_rig(&rig);
+	test_load_ctl(&cfg, &rate);
+	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
+	CHECK(ctl_init(&c, &cfg, &rig, &lin, 1.0 / rate, err, sizeof(err)) == 0);
+	double action[AX_COUNT], kp0[AX_COUNT], kd0[AX_COUNT];
+	for (int a = 0; a < AX_COUNT; a++) {
+		c.integ[a] = 0.1 * c.int_limit[a] * (a % 2 ? -1 : 1);
+		action[a] = c.ki[a] * c.integ[a];
+		kp0[a] = c.kp[a];
+		kd0[a] = c.kd[a];
+	}
+	ctl_tuning_from_config(&cfg, &t);
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] *= 2.0;
+	t.value[CTL_TUNE_BANDWIDTH_ROT] *= 1.5;
+	ctl_tune(&c, &t);
+	for (int a = 0; a < AX_COUNT; a++) {
+		const double f = a < 3 ? 2.0 : 1.5;
+		CHECK_NEAR(c.ki[a] * c.integ[a], action[a], 1e-12 * fabs(action[a]));
+		CHECK_NEAR(c.kp[a], kp0[a] * f * f, 1e-9 * kp0[a]);
+		CHECK_NEAR(c.kd[a], kd0[a] * f, 1e-9 * kd0[a]);
+		CHECK(fabs(c.integ[a]) <= c.int_limit[a]);
+	}
+	/* out of bounds: ignored, nothing changes */
+	double kp1 = c.kp[0];
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = 1000.0;
+	ctl_tune(&c, &t);
+	CHECK(c.kp[0] == kp1);
+}
+
 static const struct test_case cases[] = {
+	{"tuning_keeps_the_integral_action", test_tuning_keeps_the_integral_action},
 	{"silent_sensors_are_detected_and_left_out", test_silent_sensors_are_detected_and_left_out},
 	{"landing_references_reach_the_pads_below_the_touchdown_limit",
 	 test_landing_references_reach_the_pads_below_the_touchdown_limit},

@@ -369,6 +369,7 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 	for (long k = 0; k < lround(3.0 * rate); k++)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
+	cmd.release_seq++;
 	cmd.release_mask = 1u << AX_Z;
 	loop_post(lp, &cmd);
 	double xmax = 0.0;
@@ -391,11 +392,42 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 	CHECK(fabs(r.f_natural_hz - f_model) < 0.02 * f_model);
 	CHECK(fabs(r.zeta - zeta_model) < 0.2 * zeta_model);
 	CHECK(xmax < 2e-5); /* the held axes stay within 20 um / 20 urad of a 0.3 mm ring */
+	cmd.release_seq++;
 	cmd.release_mask = 0;
 	loop_post(lp, &cmd);
 	for (long k = 0; k < lround(2.0 * rate); k++)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &s) && s.released_mask == 0 && s.faults == 0);
+	CHECK(fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
+
+	/* released again, then a landing: it lands as any landing does (the release does not
+	 * take the reference back up), and the next lift-off holds every axis */
+	cmd.release_seq++;
+	cmd.release_mask = 1u << AX_Z;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < lround(0.5 * rate); k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.released_mask == (1u << AX_Z));
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_LAND;
+	loop_post(lp, &cmd);
+	double vz_down = 0.0, z_prev = s.truth_pose[AX_Z];
+	for (long k = 0; k < lround(3.0 * rate); k++) {
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s));
+		CHECK(s.released_mask == 0);
+		vz_down = fmax(vz_down, (z_prev - s.truth_pose[AX_Z]) * rate);
+		z_prev = s.truth_pose[AX_Z];
+	}
+	fprintf(stderr, "landing after a release: fastest descent %.4f m/s\n", vz_down);
+	CHECK(s.mode == CTL_IDLE && s.faults == 0);
+	CHECK(vz_down < 0.01); /* a controlled landing (2 mm/s; the ring's own swing adds) */
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_LEVITATE; /* the command still carries release_mask = z */
+	loop_post(lp, &cmd);
+	for (long k = 0; k < lround(3.0 * rate); k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.released_mask == 0);
 	CHECK(fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
 	loop_destroy(lp);
 	hw_close(&sim.hw);

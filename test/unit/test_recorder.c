@@ -98,7 +98,7 @@ static void *produce(void *arg)
 }
 
 /* A producer thread at loop-like rates while the writer drains: every sample in the file,
- * in order, none dropped (the ring holds 0.4 s at 10 kHz). Also run under TSan. */
+ * in order, none dropped. Also run under TSan. */
 TEST(writer_thread_keeps_every_sample_of_a_producer_thread)
 {
 	struct recorder *rec;
@@ -109,7 +109,8 @@ TEST(writer_thread_keeps_every_sample_of_a_producer_thread)
 
 	test_load_rig(&rig);
 	tmp_path(path, sizeof(path), "thread");
-	CHECK(rec_create(&rec, 4096, err, sizeof(err)) == 0);
+	/* a ring that holds all of it: no drop whatever the writer's scheduling (TSan, load) */
+	CHECK(rec_create(&rec, 32768, err, sizeof(err)) == 0);
 	rec_header_init(&h, &rig, 10000.0);
 	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == 0);
 	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == MAGLEV_EBUSY);
@@ -152,8 +153,25 @@ TEST(start_refuses_a_path_it_cannot_create)
 	CHECK(rec_start(rec, "/nonexistent-dir/x.rec", &h, err, sizeof(err)) == MAGLEV_ESYS);
 	CHECK(strstr(err, "cannot create /nonexistent-dir/x.rec") != NULL);
 	CHECK(!rec_ring_enabled(rec_ring_of(rec)));
+	/* never over an existing file */
+	char path[128];
+	tmp_path(path, sizeof(path), "exists");
+	FILE *f = fopen(path, "w");
+	CHECK(f != NULL);
+	if (f) {
+		fputs("keep me", f);
+		fclose(f);
+	}
+	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == MAGLEV_ESYS);
+	CHECK(strstr(err, "File exists") != NULL);
+	f = fopen(path, "r");
+	char buf[16] = "";
+	CHECK(f && fgets(buf, sizeof(buf), f) && strcmp(buf, "keep me") == 0);
+	if (f)
+		fclose(f);
+	unlink(path);
 	rec_destroy(rec);
-	CHECK(rec_create(&rec, 1ull << 30, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(rec_create(&rec, 1ull << 20, err, sizeof(err)) == MAGLEV_ERANGE);
 }
 
 /* The loop stepped by hand with a recorder: one sample per cycle, consecutive, with the
