@@ -15,11 +15,7 @@
 
 #include "maglev/can_proto.h"
 
-#define REQUIRE(c)                                                                         \
-	do {                                                                               \
-		if (!(c))                                                                  \
-			abort();                                                           \
-	} while (0)
+#include "fuzz_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -17,11 +17,7 @@
 #include "maglev/params.h"
 #include "maglev/rig.h"
 
-#define REQUIRE(c)                                                                         \
-	do {                                                                               \
-		if (!(c))                                                                  \
-			abort();                                                           \
-	} while (0)
+#include "fuzz_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

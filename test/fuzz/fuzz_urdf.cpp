@@ -18,11 +18,7 @@ extern "C" {
 #include "maglev/rig_urdf.h"
 }
 
-#define REQUIRE(c)                                                                         \
-	do {                                                                               \
-		if (!(c))                                                                  \
-			std::abort();                                                      \
-	} while (0)
+#include "fuzz_common.h"
 
 static struct rig_params g_params;
 
