@@ -260,7 +260,7 @@ bool Bench::build_core()
 			 "the tables: RMS error %.2g, largest %.3g N/A, %.3g N at the bias currents",
 			 fp->degree, fp->fit.rms_rel, fp->fit.max_force_n_per_a,
 			 fp->fit.max_wrench_n);
-	struct loop_parts parts;
+	struct loop_parts parts{};
 	parts.hw = &sim_.hw;
 	parts.sim = &sim_;
 	if (cfg_.backend == "socketcan") {
@@ -587,6 +587,8 @@ bool Bench::on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Respons
 	if (s.faults) {
 		res.message = "not lifting off: latched fault (" + fault_names(s.faults) +
 			      "); call reset first";
+	} else if (s.mode == CTL_LANDING) {
+		res.message = "not lifting off: the platform is landing; call levitate once it is down";
 	} else if (s.mode != CTL_IDLE) {
 		res.message = std::string("already up (mode ") + ctl_mode_name(s.mode) + ")";
 	} else if (request_and_wait(

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: rosbag record of the package's topics during a move, then rosbag play of the
-bag under /replay: the recorded tf and state come back, with the move in them, as they
-would into rviz."""
+bag under /replay: the recorded tf and state come back, with the move in them; and played
+again into rviz (the package's config, its topics remapped to /replay, under Xvfb as in
+test_rviz.py), the screenshot shows the rig from the bag alone."""
 import os
 import subprocess
 import threading
@@ -21,6 +22,7 @@ from maglev_bench.msg import MaglevState, MoveToAction, MoveToGoal  # noqa: E402
 
 BAG = "/tmp/maglev_rostest_%d.bag" % os.getpid()
 TOPICS = ["/tf", "/tf_static", "/maglev/state", "/maglev/markers", "/diagnostics"]
+REMAP = ["%s:=/replay%s" % (t, t) for t in TOPICS]
 
 
 class RosbagTest(unittest.TestCase):
@@ -67,11 +69,7 @@ class RosbagTest(unittest.TestCase):
                 rospy.Subscriber("/replay/maglev/state", MaglevState, on_state,
                                  queue_size=1000)]
         time.sleep(1.0)
-        play = subprocess.run(["rosbag", "play", "-q", BAG, "/tf:=/replay/tf",
-                               "/tf_static:=/replay/tf_static",
-                               "/maglev/state:=/replay/maglev/state",
-                               "/maglev/markers:=/replay/maglev/markers",
-                               "/diagnostics:=/replay/diagnostics"],
+        play = subprocess.run(["rosbag", "play", "-q", BAG] + REMAP,
                               capture_output=True, text=True, timeout=60)
         self.assertEqual(play.returncode, 0, play.stderr)
         time.sleep(0.5)
@@ -81,6 +79,20 @@ class RosbagTest(unittest.TestCase):
             self.assertGreater(len(got_tf), 150)  # of the 200+ platform transforms
             self.assertGreater(max(t.transform.translation.x for t in got_tf), 2.9e-4)
             self.assertGreater(len(got_state), 80)
+
+        # into rviz: the bag looped under /replay, rviz listening there only
+        import test_rviz as tr
+        play = subprocess.Popen(["rosbag", "play", "-q", "-l", BAG] + REMAP,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            c = tr.screenshot(["/tf:=/replay/tf", "/tf_static:=/replay/tf_static",
+                               "/maglev/markers:=/replay/maglev/markers"],
+                              tr.OUT.replace(".png", "_from_bag.png"))
+        finally:
+            play.terminate()
+            play.wait(20)
+        rospy.loginfo("rviz from the bag: %s", c)
+        tr.check_rig(self, c)
         os.remove(BAG)
 
 

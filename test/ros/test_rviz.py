@@ -66,60 +66,73 @@ def classify(img):
     }
 
 
+def screenshot(remaps, out):
+    """rviz with the package's config in the bench's namespace (topic remaps added) under a
+    fresh Xvfb; the screenshot, once the picture has stopped changing, saved as out and
+    classified."""
+    xvfb = subprocess.Popen(["Xvfb", DISPLAY, "-screen", "0", "1280x800x24", "-nolisten",
+                             "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    env = dict(os.environ, DISPLAY=DISPLAY, LIBGL_ALWAYS_SOFTWARE="1")
+    rviz = None
+    c = {}
+    try:
+        time.sleep(2.0)
+        if xvfb.poll() is not None:
+            raise AssertionError("Xvfb did not start")
+        # in the bench's namespace, as bench.launch starts it (robot_description)
+        rviz = subprocess.Popen(["rosrun", "rviz", "rviz", "-d",
+                                 os.path.join(PKG, "rviz/maglev.rviz"), "__ns:=/maglev"] +
+                                list(remaps), env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        # rviz loads its plugins and the robot model, then renders: give it time, and take
+        # the shot once the picture has stopped changing
+        last = None
+        end = time.monotonic() + 120
+        while time.monotonic() < end:
+            time.sleep(5.0)
+            if rviz.poll() is not None:
+                raise AssertionError("rviz exited")
+            raw = subprocess.run(["xwd", "-root", "-silent", "-display", DISPLAY],
+                                 capture_output=True, timeout=30).stdout
+            png = subprocess.run(["convert", "xwd:-", "png:-"], input=raw,
+                                 capture_output=True, timeout=30).stdout
+            with open(out, "wb") as f:
+                f.write(png)
+            c = classify(Image.open(out))
+            if last and c.get("copper", 0) > 0.01 and \
+                    abs(c["copper"] - last.get("copper", 0)) < 1e-3:
+                break
+            last = c
+    finally:
+        if rviz:
+            rviz.terminate()
+            try:
+                rviz.wait(20)
+            except subprocess.TimeoutExpired:
+                rviz.kill()
+        xvfb.terminate()
+        xvfb.wait(20)
+    img = Image.open(out)
+    if img.size != (1280, 800):
+        raise AssertionError("screenshot of %s" % (img.size,))
+    return classify(img)
+
+
+def check_rig(test, c):
+    test.assertGreater(c["view"], 0.1, c)          # rviz's 3D view is there
+    test.assertGreater(c["copper"], 0.01, c)       # the coils (RobotModel)
+    test.assertGreater(c["grey_bodies"], 0.1, c)   # platform, base, brackets
+    test.assertGreater(c["sensor_blue"], 0.001, c)  # the gap sensors
+    test.assertGreater(c["marker_red"], 0.003, c)  # the coil-current markers
+
+
 class RvizTest(unittest.TestCase):
     def test_screenshot_shows_the_rig(self):
         watch = u.StateWatch()
         u.wait_for_hold(watch)
-        xvfb = subprocess.Popen(["Xvfb", DISPLAY, "-screen", "0", "1280x800x24", "-nolisten",
-                                 "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        env = dict(os.environ, DISPLAY=DISPLAY, LIBGL_ALWAYS_SOFTWARE="1")
-        rviz = None
-        try:
-            time.sleep(2.0)
-            self.assertIsNone(xvfb.poll(), "Xvfb did not start")
-            # in the bench's namespace, as bench.launch starts it (robot_description)
-            rviz = subprocess.Popen(["rosrun", "rviz", "rviz", "-d",
-                                     os.path.join(PKG, "rviz/maglev.rviz"), "__ns:=/maglev"],
-                                    env=env,
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            # rviz loads its plugins and the robot model, then renders: give it time, and
-            # take the shot once the picture has stopped changing
-            shots, last = 0, None
-            end = time.monotonic() + 120
-            while time.monotonic() < end:
-                time.sleep(5.0)
-                self.assertIsNone(rviz.poll(), "rviz exited")
-                raw = subprocess.run(["xwd", "-root", "-silent", "-display", DISPLAY],
-                                     capture_output=True, timeout=30).stdout
-                png = subprocess.run(["convert", "xwd:-", "png:-"], input=raw,
-                                     capture_output=True, timeout=30).stdout
-                with open(OUT, "wb") as f:
-                    f.write(png)
-                c = classify(Image.open(OUT))
-                rospy.loginfo("screenshot %d: %s", shots, c)
-                shots += 1
-                if last and c.get("copper", 0) > 0.01 and \
-                        abs(c["copper"] - last.get("copper", 0)) < 1e-3:
-                    break
-                last = c
-        finally:
-            if rviz:
-                rviz.terminate()
-                try:
-                    rviz.wait(20)
-                except subprocess.TimeoutExpired:
-                    rviz.kill()
-            xvfb.terminate()
-            xvfb.wait(20)
-        img = Image.open(OUT)
-        self.assertEqual(img.size, (1280, 800))
-        c = classify(img)
+        c = screenshot([], OUT)
         rospy.loginfo("final screenshot %s: %s", OUT, c)
-        self.assertGreater(c["view"], 0.1, c)          # rviz's 3D view is there
-        self.assertGreater(c["copper"], 0.01, c)       # the coils (RobotModel)
-        self.assertGreater(c["grey_bodies"], 0.1, c)   # platform, base, brackets
-        self.assertGreater(c["sensor_blue"], 0.001, c)  # the gap sensors
-        self.assertGreater(c["marker_red"], 0.003, c)  # the coil-current markers
+        check_rig(self, c)
 
 
 if __name__ == "__main__":

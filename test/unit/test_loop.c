@@ -92,7 +92,7 @@ static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_lo
 	struct ctl_config ctl;
 	struct sim_config sc;
 	struct loop_config lc = {0};
-	struct loop_parts parts;
+	struct loop_parts parts = {0};
 	double rate;
 
 	test_load_rig(&rig);

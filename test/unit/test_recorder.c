@@ -214,7 +214,7 @@ TEST(the_loop_records_every_cycle)
 	CHECK(rec_stop(rec, &st) == 0);
 	loop_cycle(lp); /* after the stop: not recorded */
 	CHECK(st.written == (uint64_t)cycles && st.dropped == 0);
-	CHECK(st.first_cycle == 100 && st.last_cycle == 100 + cycles - 1);
+	CHECK(st.first_cycle == 100 && st.last_cycle == (uint64_t)(100 + cycles - 1));
 	struct rec_header hf;
 	size_t n = 0;
 	struct rec_sample *s = read_file(path, &hf, &n);
