@@ -69,6 +69,7 @@ add_library(maglev_core STATIC
   src/core/traj.c
   src/core/alloc.c
   src/core/controller.c
+  src/core/goal.c
   src/core/mailbox.c
   src/core/loop.c
   src/core/params.c
@@ -218,9 +219,18 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     # (urdfdom leaks a few kB of its own on some malformed descriptions, a shared_ptr cycle
     # in its parse: not this package's memory, and the node parses once, at start-up; the
     # URDF run leaves leak detection to the other targets)
+    # goal validation: the node's checks of every goal, before and after tf2
+    add_executable(fuzz_goal test/fuzz/fuzz_goal.c src/core/goal.c src/core/params.c
+      src/core/common.c src/core/linalg.c)
+    target_include_directories(fuzz_goal PRIVATE include)
+    target_compile_options(fuzz_goal PRIVATE ${MAGLEV_WARNINGS} -g
+      -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+    target_link_options(fuzz_goal PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(fuzz_goal PRIVATE m)
     set(FUZZ_OPTS_params "")
     set(FUZZ_OPTS_urdf "-detect_leaks=0")
-    foreach(f params urdf)
+    set(FUZZ_OPTS_goal "")
+    foreach(f params urdf goal)
       add_test(NAME fuzz.${f}_short_run COMMAND sh -c
         "mkdir -p fuzz-corpus-${f} && exec ./fuzz_${f} -max_total_time=20 -max_len=65536 ${FUZZ_OPTS_${f}} -print_final_stats=1 fuzz-corpus-${f} ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/corpus/${f}"
         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

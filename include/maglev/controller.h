@@ -142,6 +142,19 @@ int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT]);
 
 const char *ctl_mode_name(int mode);
 
+/* The checks of a goal from outside (a PoseStamped, a MoveTo): position p_m and orientation
+ * quaternion (x y z w) finite, the quaternion's length within quat_tolerance of 1. 0, or
+ * MAGLEV_EINVAL with the reason in why. Not for the cycle (it formats text). */
+int ctl_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
+		   char *why, size_t whylen);
+
+/* A checked pose in maglev_base (after any frame transform) as the core's goal q: the
+ * quaternion normalised, turned into the angles, and the workspace checked (the reason
+ * names the axis, its value and the limit). 0 and q, or MAGLEV_ERANGE / MAGLEV_EINVAL with
+ * the reason in why. Not for the cycle. */
+int ctl_goal_from_pose(const struct ctl_config *cfg, const double p_m[3],
+		       const double quat_xyzw[4], double q[AX_COUNT], char *why, size_t whylen);
+
 /* What may be tuned while the loop runs (dynamic_reconfigure), within safe bounds. The
  * landing's limits are not among them: they were checked against the touchdown speed at
  * start-up. A move under way keeps its plan; the next one uses the new limits. */

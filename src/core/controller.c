@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "maglev/field_poly.h"
+#include "maglev/linalg.h"
 
 enum {
 	PHASE_RAMP = 0, /* lift-off: currents ramping in; landing: ramping out */
@@ -22,15 +23,6 @@ const char *ctl_mode_name(int mode)
 									 : "unknown";
 }
 
-int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT])
-{
-	for (int a = 0; a < AX_COUNT; a++) {
-		double lim = a < 3 ? cfg->workspace_trans_m : cfg->workspace_rot_rad;
-		if (!isfinite(goal[a]) || fabs(goal[a]) > lim * (1.0 + 1e-9))
-			return a;
-	}
-	return -1;
-}
 
 /* Gains, integral limits and move limits from c->cfg: the triple pole at each axis's
  * bandwidth unless a gain is overridden. RT-safe (ctl_tune calls it in the cycle). */
@@ -120,6 +112,8 @@ void ctl_tune(struct controller *c, const struct ctl_tuning *t)
 	for (int a = 0; a < AX_COUNT; a++)
 		c->integ[a] *= ki_old[a] / c->ki[a];
 }
+
+
 
 int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
 	     const struct lin_model *lin, double dt_s, char *err, size_t errlen)

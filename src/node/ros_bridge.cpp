@@ -98,13 +98,6 @@ std::string backend_fault_names(uint32_t f)
 	return s.empty() ? "" : " (backend: " + s + ")";
 }
 
-std::string fmt(const char *f, double a, double b)
-{
-	char buf[160];
-	std::snprintf(buf, sizeof(buf), f, a, b);
-	return buf;
-}
-
 } // namespace
 
 Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
@@ -405,20 +398,17 @@ bool Bench::snapshot(maglev_snapshot *out)
 
 std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT])
 {
+	// the core's checks (ctl_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
+	char why[200] = "";
 	const auto &p = msg.pose.position;
 	const auto &o = msg.pose.orientation;
-	if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-		return "the position has a NaN or infinite value";
-	if (!std::isfinite(o.x) || !std::isfinite(o.y) || !std::isfinite(o.z) ||
-	    !std::isfinite(o.w))
-		return "the orientation has a NaN or infinite value";
-	double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
-	if (std::fabs(qn - 1.0) > cfg_.quaternion_tolerance)
-		return fmt("the orientation quaternion has length %.6g, not 1 (tolerance %.3g)", qn,
-			   cfg_.quaternion_tolerance);
+	const double pm[3] = {p.x, p.y, p.z}, quat[4] = {o.x, o.y, o.z, o.w};
+	if (ctl_pose_check(pm, quat, cfg_.quaternion_tolerance, why, sizeof(why)))
+		return why;
 	if (msg.header.frame_id.empty())
 		return "the goal has no frame_id";
 
+	const double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
 	geometry_msgs::PoseStamped in = msg, goal;
 	in.pose.orientation.x /= qn;
 	in.pose.orientation.y /= qn;
@@ -430,10 +420,10 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	if (frame == cfg_.base_frame) {
 		goal = in;
 	} else {
-		std::string why;
-		if (!tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0), &why))
+		std::string tf_why;
+		if (!tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0), &tf_why))
 			return "unknown frame '" + frame + "': no transform to " + cfg_.base_frame +
-			       (why.empty() ? "" : " (" + why + ")");
+			       (tf_why.empty() ? "" : " (" + tf_why + ")");
 		try {
 			geometry_msgs::TransformStamped t =
 				tf_buffer_.lookupTransform(cfg_.base_frame, frame, ros::Time(0));
@@ -442,22 +432,11 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 			return std::string("cannot transform from '") + frame + "': " + e.what();
 		}
 	}
-
-	double quat[4] = {goal.pose.orientation.x, goal.pose.orientation.y,
-			  goal.pose.orientation.z, goal.pose.orientation.w};
-	q[AX_X] = goal.pose.position.x;
-	q[AX_Y] = goal.pose.position.y;
-	q[AX_Z] = goal.pose.position.z;
-	la_quat_to_angles(quat, &q[AX_PSI], &q[AX_PHI], &q[AX_THETA]);
-	int bad = ctl_goal_check(&ctl_cfg_, q); // the core's own check, named here
-	if (bad >= 0) {
-		bool trans = bad < 3;
-		double lim = trans ? ctl_cfg_.workspace_trans_m : ctl_cfg_.workspace_rot_rad;
-		double k = trans ? 1e3 : 180.0 / MAGLEV_PI;
-		return std::string("outside the workspace: ") + maglev_axis_name(bad) + " = " +
-		       fmt(trans ? "%.4g mm (limit +-%.4g mm)" : "%.4g deg (limit +-%.4g deg)",
-			   q[bad] * k, lim * k);
-	}
+	const auto &gp = goal.pose.position;
+	const auto &go = goal.pose.orientation;
+	const double gpm[3] = {gp.x, gp.y, gp.z}, gquat[4] = {go.x, go.y, go.z, go.w};
+	if (ctl_goal_from_pose(&ctl_cfg_, gpm, gquat, q, why, sizeof(why)))
+		return why;
 	return "";
 }
 

@@ -615,6 +615,29 @@ TEST(silent_sensors_are_detected_and_left_out)
 	CHECK(tilt < 0.02);
 }
 
+/* Goal validation from outside (the node's): the reasons name what is wrong. */
+TEST(goals_from_outside_are_checked_with_a_reason)
+{
+	struct ctl_config cfg;
+	double rate, q[AX_COUNT];
+	char why[200];
+	const double one[4] = {0, 0, 0, 1}, longq[4] = {0, 0, 0, 2}, p0[3] = {0, 0, 0};
+	const double nanp[3] = {NAN, 0, 0}, far[3] = {5e-3, 0, 0}, ok[3] = {5e-4, -2e-4, 1e-4};
+	const double yaw2[4] = {0, 0, sin(MAGLEV_PI / 180.0), cos(MAGLEV_PI / 180.0)};
+
+	test_load_ctl(&cfg, &rate);
+	CHECK(ctl_pose_check(nanp, one, 0.01, why, sizeof(why)) == MAGLEV_EINVAL);
+	CHECK(strstr(why, "position has a NaN or infinite value") != NULL);
+	CHECK(ctl_pose_check(p0, longq, 0.01, why, sizeof(why)) == MAGLEV_EINVAL);
+	CHECK(strstr(why, "quaternion has length 2, not 1") != NULL);
+	CHECK(ctl_goal_from_pose(&cfg, far, one, q, why, sizeof(why)) == MAGLEV_ERANGE);
+	CHECK(strstr(why, "outside the workspace: x = 5 mm (limit +-1 mm)") != NULL);
+	CHECK(ctl_goal_from_pose(&cfg, p0, yaw2, q, why, sizeof(why)) == MAGLEV_ERANGE);
+	CHECK(strstr(why, "deg (limit +-1 deg)") != NULL); /* 2 degrees of yaw */
+	CHECK(ctl_goal_from_pose(&cfg, ok, one, q, why, sizeof(why)) == 0);
+	CHECK(q[AX_X] == 5e-4 && q[AX_Y] == -2e-4 && q[AX_Z] == 1e-4 && q[AX_THETA] == 0.0);
+}
+
 /* ctl_tune keeps the integral action ki x int(e) of every axis (bumpless), and scales the
  * gains as the triple pole's (kp ~ w^2, kd ~ w, ki ~ w^3). */
 TEST(tuning_keeps_the_integral_action)
@@ -658,6 +681,8 @@ TEST(tuning_keeps_the_integral_action)
 
 static const struct test_case cases[] = {
 	{"tuning_keeps_the_integral_action", test_tuning_keeps_the_integral_action},
+	{"goals_from_outside_are_checked_with_a_reason",
+	 test_goals_from_outside_are_checked_with_a_reason},
 	{"silent_sensors_are_detected_and_left_out", test_silent_sensors_are_detected_and_left_out},
 	{"landing_references_reach_the_pads_below_the_touchdown_limit",
 	 test_landing_references_reach_the_pads_below_the_touchdown_limit},
