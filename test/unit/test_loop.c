@@ -89,22 +89,7 @@ static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t 
 static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_loop **lp,
 			    char *err, size_t errlen)
 {
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {0};
-	struct loop_parts parts = {0};
-	double rate;
-
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	sc.force_scale = force_scale;
-	CHECK(model_paper_build(&rig, &lin, err, errlen) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, errlen) == 0);
-	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
-	parts = (struct loop_parts){&sim.hw, &sim, &rig, &lin, ctl, NULL, NULL};
-	*lp = NULL;
-	return loop_create(lp, &parts, &lc, err, errlen);
+	return test_paper_loop(&rig, &lin, &sim, rate_hz, force_scale, 1, NULL, lp, err, errlen);
 }
 
 TEST(thread_levitates_lands_and_stops)
@@ -259,21 +244,10 @@ TEST(sim_silence_from_another_thread_is_applied_by_the_cycle)
 TEST(sim_silence_is_refused_without_the_simulated_rig)
 {
 	struct maglev_loop *lp;
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {0};
 	char err[256];
-	double rate;
 
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
-	lc.rate_hz = rate;
 	/* a backend that is not the simulated rig: parts.sim is NULL */
-	struct loop_parts parts = {&sim.hw, NULL, &rig, &lin, ctl, NULL, NULL};
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 0, NULL, &lp, err, sizeof(err)) == 0);
 	CHECK(loop_sim_silence(lp, 0x1u) == MAGLEV_EINVAL);
 	loop_cycle(lp);
 	CHECK(sim.silent_mask == 0);

@@ -178,9 +178,6 @@ TEST(start_refuses_a_path_it_cannot_create)
  * snapshot's values. */
 TEST(the_loop_records_every_cycle)
 {
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {0};
 	struct maglev_loop *lp;
 	struct recorder *rec;
 	struct rec_header h;
@@ -188,17 +185,11 @@ TEST(the_loop_records_every_cycle)
 	struct ctl_command cmd = {0};
 	struct maglev_snapshot snap;
 	char err[256], path[128];
-	double rate;
 
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
 	CHECK(rec_create(&rec, 8192, err, sizeof(err)) == 0);
-	lc.rate_hz = rate;
-	struct loop_parts parts = {&sim.hw, &sim, &rig, &lin, ctl, NULL, rec_ring_of(rec)};
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, rec_ring_of(rec), &lp, err,
+			      sizeof(err)) == 0);
+	const double rate = 1.0 / loop_period_s(lp);
 	for (int k = 0; k < 100; k++) /* not recording yet */
 		loop_cycle(lp);
 	tmp_path(path, sizeof(path), "loop");

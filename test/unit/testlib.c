@@ -136,3 +136,25 @@ void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_
 	f->sim = sim;
 	hw_init(&f->hw, &fault_ops, sim->rig->n_coils, limit_a);
 }
+
+int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
+		    double rate_hz, double force_scale, int sim_visible, struct rec_ring *rec,
+		    struct maglev_loop **lp, char *err, size_t errlen)
+{
+	struct ctl_config ctl;
+	struct sim_config sc;
+	struct loop_config lc = {0};
+	double rate;
+
+	test_load_rig(rig);
+	test_load_ctl(&ctl, &rate);
+	test_load_sim(&sc);
+	sc.force_scale = force_scale;
+	*lp = NULL;
+	if (model_paper_build(rig, lin, err, errlen) ||
+	    hw_sim_open(sim, rig, &sc, 1.0 / rate, err, errlen))
+		die("paper loop", err);
+	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
+	struct loop_parts parts = {&sim->hw, sim_visible ? sim : NULL, rig, lin, ctl, NULL, rec};
+	return loop_create(lp, &parts, &lc, err, errlen);
+}

@@ -69,4 +69,15 @@ struct hw_fault {
 };
 void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_a[]);
 
+/* The package's rig on the simulated backend with the paper plant (its force per ampere
+ * scaled by force_scale), the paper's linear model and the configured controller, and a
+ * loop over them at rate_hz (0: the configured rate; normal scheduling). The loop sees the
+ * simulated rig (parts.sim) when sim_visible, and pushes into rec (may be NULL). The
+ * caller closes sim's hw after loop_destroy(). */
+struct rec_ring;
+struct maglev_loop;
+int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
+		    double rate_hz, double force_scale, int sim_visible, struct rec_ring *rec,
+		    struct maglev_loop **lp, char *err, size_t errlen);
+
 #endif
