@@ -186,7 +186,10 @@ int main(int argc, char **argv)
 		bench_die("loop", err);
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
-	if (loop_start(lp))
+	const int lrc = loop_start(lp);
+	if (lrc == MAGLEV_EINVAL)
+		bench_die("loop/cpu", "not a CPU of this machine the loop may run on");
+	if (lrc)
 		bench_die("loop", "could not start the thread");
 	struct ctl_command cmd = {0};
 	const double t0 = bench_now_s();
@@ -199,6 +202,14 @@ int main(int argc, char **argv)
 	struct hw_socketcan_stats cs;
 	memset(&cs, 0, sizeof(cs));
 	uint32_t faults_seen = 0, hw_faults_seen = 0;
+	/* the most deadlines the loop missed between two of these 5 ms polls since the lift-off
+	 * was asked for: a burst of them is a stall of the whole loop (the machine took the CPU
+	 * away), what the hardware-in-the-loop tests in an emulated guest must tell apart from
+	 * a fault of the code */
+	uint64_t overruns_prev = 0, overrun_burst = 0;
+	bool have_prev = false;
+	/* and the most in one status period (a sustained starvation, not one stall) */
+	uint64_t overruns_period_start = 0, overrun_period_max = 0;
 	while (!g_stop && bench_now_s() - t0 < duration) {
 		sleep_s(0.005);
 		if (levitate && !levitate_sent && bench_now_s() - t0 >= levitate_after) {
@@ -211,6 +222,10 @@ int main(int argc, char **argv)
 			continue;
 		faults_seen |= s.faults;
 		hw_faults_seen |= s.hw_faults;
+		if (levitate_sent && have_prev && s.overruns - overruns_prev > overrun_burst)
+			overrun_burst = s.overruns - overruns_prev;
+		overruns_prev = s.overruns;
+		have_prev = levitate_sent;
 		if (bench_now_s() - t0 >= hold_from && s.mode == CTL_HOLD) {
 			if (hold_first_s < 0)
 				hold_first_s = bench_now_s() - t0;
@@ -226,11 +241,15 @@ int main(int argc, char **argv)
 		}
 		if (bench_now_s() >= next_status) {
 			next_status += status_period;
+			if (levitate_sent && s.overruns - overruns_period_start > overrun_period_max)
+				overrun_period_max = s.overruns - overruns_period_start;
+			overruns_period_start = s.overruns;
 			printf("t=%5.1f s mode %-8s z %+8.2f um err x %+7.2f y %+7.2f z %+7.2f um "
-			       "faults 0x%x hw 0x%x overruns %llu",
+			       "faults 0x%x hw 0x%x overruns %llu burst %llu/%llu excluded 0x%x",
 			       bench_now_s() - t0, ctl_mode_name(s.mode), 1e6 * s.pose[2],
 			       1e6 * s.err[0], 1e6 * s.err[1], 1e6 * s.err[2], s.faults, s.hw_faults,
-			       (unsigned long long)s.overruns);
+			       (unsigned long long)s.overruns, (unsigned long long)overrun_burst,
+			       (unsigned long long)overrun_period_max, s.est_excluded_mask);
 			if (can && hw_socketcan_stats(can, &cs))
 				print_stats(&cs);
 			printf("\n");
@@ -278,8 +297,13 @@ int main(int argc, char **argv)
 	printf("], \"max\": [");
 	for (int a = 0; a < AX_COUNT; a++)
 		printf("%s%.6g", a ? ", " : "", maxe[a]);
-	printf("], \"faults\": %u, \"hw_faults\": %u, \"final_mode\": \"%s\", \"overruns\": %llu",
-	       faults_seen, hw_faults_seen, ctl_mode_name(s.mode), (unsigned long long)s.overruns);
+	printf("], \"faults\": %u, \"hw_faults\": %u, \"final_mode\": \"%s\", \"overruns\": %llu, "
+	       "\"overrun_burst\": %llu, \"overruns_period_max\": %llu, \"excluded\": %u, "
+	       "\"rejected_solutions\": %llu",
+	       faults_seen, hw_faults_seen, ctl_mode_name(s.mode), (unsigned long long)s.overruns,
+	       (unsigned long long)overrun_burst, (unsigned long long)overrun_period_max,
+	       s.est_excluded_mask,
+	       (unsigned long long)s.est_rejected_solutions);
 	if (can) {
 		printf(", \"can\": {\"exchanges\": %llu, \"frames_rx\": %llu, \"frames_tx\": %llu, "
 		       "\"tx_dropped\": %llu, \"gap_groups\": %llu, \"gap_missed\": %llu, "

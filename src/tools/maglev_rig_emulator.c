@@ -15,6 +15,13 @@
  *                          time beyond it is dropped (counted as late ticks): a machine
  *                          that stalls every process at once, such as an emulated guest,
  *                          pauses the rig with the server instead of letting it fall
+ *     --lockstep-s P       lock-step: no physics on the clock; each SYNC first advances
+ *                          it by P s (the server's exchange period), then is answered.
+ *                          The CAN path is the same; the rig's time is the server's, so a
+ *                          machine that stalls the server alone (an emulated guest) does
+ *                          not let the rig run on stale currents. Setpoint age for the
+ *                          watchdog is counted in that time too, so a server that stops
+ *                          stops the rig: the watchdog is tested in real time (default 0)
  *     --plant field|paper  (field)          --seed N
  *     --log FILE           CSV at 100 Hz: the platform's true pose, currents, state
  *   fault injection (rates are fractions of the rig's outgoing frames):
@@ -65,6 +72,8 @@ struct emu {
 	struct can_host_rx rx;
 	double t0, dt_s, watchdog_s;
 	double last_setpoint_s;
+	double lockstep_s, lock_t; /* --lockstep-s; the rig's own time then */
+	uint64_t lock_ticks;
 	uint64_t last_setpoint_count;
 	int armed, tripped, enable;
 	uint64_t trips;
@@ -201,6 +210,8 @@ static void answer_sync(struct emu *e, double t)
 	}
 }
 
+static void tick(struct emu *e, double t);
+
 static void take_frames(struct emu *e, double t)
 {
 	struct can_raw f;
@@ -214,10 +225,18 @@ static void take_frames(struct emu *e, double t)
 		if (can_decode_host(&f, &e->rx, &msg) != CAN_OK)
 			continue;
 		if (msg == CANM_SYNC) {
+			if (e->lockstep_s > 0.0) { /* the server's period passes, then it samples */
+				const long n = lround(e->lockstep_s / e->dt_s);
+				for (long i = 0; i < (n > 0 ? n : 1); i++) {
+					tick(e, e->lock_t);
+					e->lock_t += e->dt_s;
+					e->lock_ticks++;
+				}
+			}
 			answer_sync(e, t);
 		} else if (e->rx.setpoint_complete_count != e->last_setpoint_count) {
 			e->last_setpoint_count = e->rx.setpoint_complete_count;
-			e->last_setpoint_s = t;
+			e->last_setpoint_s = e->lockstep_s > 0.0 ? e->lock_t : t;
 			for (int j = 0; j < e->rig->n_coils; j++)
 				e->setpoint_a[j] = e->rx.setpoint_complete_a[j];
 			e->enable = e->rx.setpoint_complete_enable;
@@ -309,6 +328,7 @@ int main(int argc, char **argv)
 		else if (OPT("--sim-rate-hz")) sim_rate = atof(v);
 		else if (OPT("--watchdog-s")) e.watchdog_s = atof(v);
 		else if (OPT("--max-catchup-s")) max_catchup_s = atof(v);
+		else if (OPT("--lockstep-s")) e.lockstep_s = atof(v);
 		else if (OPT("--plant")) {
 			if (!strcmp(v, "field")) plant = SIM_PLANT_FIELD;
 			else if (!strcmp(v, "paper")) plant = SIM_PLANT_PAPER;
@@ -381,11 +401,14 @@ int main(int argc, char **argv)
 	}
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
-	printf("emulator: the rig on %s, %s layout, physics at %.0f Hz, watchdog %.0f ms\n", iface,
-	       can_layout_name(e.layout), tick_hz, 1e3 * e.watchdog_s);
+	printf("emulator: the rig on %s, %s layout, physics at %.0f Hz%s, watchdog %.0f ms\n",
+	       iface, can_layout_name(e.layout), tick_hz,
+	       e.lockstep_s > 0.0 ? " in lock-step with the server's SYNCs" : "",
+	       1e3 * e.watchdog_s);
 	fflush(stdout);
 
 	e.t0 = now_s();
+	e.lock_t = e.t0;
 	double next_tick = e.t0, next_hb = e.t0, next_log = e.t0;
 	uint64_t ticks = 0, late = 0;
 	while (!g_stop) {
@@ -417,14 +440,16 @@ int main(int argc, char **argv)
 		take_frames(&e, t);
 		flush_delayed(&e, t);
 		int n = 0;
-		while (t >= next_tick && n < max_catchup_ticks) { /* catch up, bounded */
+		if (e.lockstep_s > 0.0) /* ticks come with the SYNCs; wake for frames */
+			next_tick = t + 0.002;
+		while (e.lockstep_s <= 0.0 && t >= next_tick && n < max_catchup_ticks) {
 			tick(&e, next_tick);
 			next_tick += e.dt_s;
 			ticks++;
 			n++;
 			take_frames(&e, now_s()); /* a SYNC is answered between ticks */
 		}
-		if (t - next_tick > max_catchup_s) { /* too far behind: time in the physics slows */
+		if (e.lockstep_s <= 0.0 && t - next_tick > max_catchup_s) { /* too far behind */
 			late += (uint64_t)((t - next_tick) / e.dt_s);
 			next_tick = t;
 		}
@@ -462,7 +487,7 @@ int main(int argc, char **argv)
 	       "(failed %llu), refused %llu, setpoint groups %llu, syncs %llu, watchdog trips "
 	       "%llu, injected: dropped %llu duplicated %llu corrupted %llu delayed %llu; "
 	       "final z %.6f mm\n",
-	       now_s() - e.t0, (unsigned long long)ticks, (unsigned long long)late,
+	       now_s() - e.t0, (unsigned long long)(ticks + e.lock_ticks), (unsigned long long)late,
 	       (unsigned long long)e.rx_frames, (unsigned long long)e.tx,
 	       (unsigned long long)e.tx_fail,
 	       (unsigned long long)(e.rx_frames - e.rx.accepted),
@@ -477,7 +502,7 @@ int main(int argc, char **argv)
 	       "\"duplicated\": %llu, \"corrupted\": %llu, \"delayed\": %llu, "
 	       "\"final_pose\": [%.9g, %.9g, %.9g, %.9g, %.9g, %.9g], \"final_vz\": %.6g, "
 	       "\"finite\": %s}\n",
-	       (unsigned long long)ticks, (unsigned long long)late,
+	       (unsigned long long)(ticks + e.lock_ticks), (unsigned long long)late,
 	       (unsigned long long)e.rx_frames, (unsigned long long)e.tx,
 	       (unsigned long long)(e.rx_frames - e.rx.accepted),
 	       (unsigned long long)e.rx.setpoint_complete_count,

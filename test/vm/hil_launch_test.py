@@ -54,7 +54,8 @@ def master(env):
 GUEST = ["plant:=paper", "loop_rate_hz:=500", "rt_priority:=60", "sensor_timeout_exchanges:=50",
          "amp_timeout_s:=0.2",
          "auto_levitate:=false", "emulator_prefix:=chrt -f 50",
-         "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000 --watchdog-s 0.1 --max-catchup-s 0.004"]
+         "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000 --watchdog-s 0.1 --max-catchup-s 0.004"
+         + ("" if os.environ.get("HIL_REALTIME") == "1" else " --lockstep-s 0.002")]
 
 
 T0 = time.monotonic()
@@ -69,13 +70,30 @@ def case_hil_launch(env):
                               stdout=open("/tmp/hil_launch.log", "w"), stderr=subprocess.STDOUT)
     try:
         rospy.init_node("hil_launch_test", anonymous=True)
-        last = {}
+        last = {"burst": 0, "per_s": 0, "hist": []}
 
         def on_state(m):
+            # missed deadlines between two state messages (a stall) and over the last
+            # second (a starvation): hil_test.py, STALL_OVERRUNS and STARVED_PER_S
+            now = time.monotonic()
+            if "m" in last:
+                last["burst"] = max(last["burst"], m.loop_overruns - last["m"].loop_overruns)
+            h = last["hist"]
+            h.append((now, m.loop_overruns))
+            while h and now - h[0][0] > 1.0:
+                h.pop(0)
+            last["per_s"] = max(last["per_s"], m.loop_overruns - h[0][1])
             last["m"] = m
         rospy.Subscriber("/maglev/state", MaglevState, on_state)
 
-        def wait_for(pred, timeout, what):
+        def state():
+            m = last.get("m")
+            return "no state" if m is None else (
+                "mode %d, faults 0x%x, backend faults 0x%x, overruns %d, wake latency max %.1f ms"
+                % (m.mode, m.faults, m.backend_faults, m.loop_overruns,
+                   1e3 * m.loop_wake_latency_max_s))
+
+        def wait_for(pred, timeout, what, quiet=False):
             t0 = time.monotonic()
             while time.monotonic() - t0 < timeout:
                 m = last.get("m")
@@ -83,7 +101,8 @@ def case_hil_launch(env):
                     check(True, what + " (%.1f s)" % (time.monotonic() - t0))
                     return m
                 time.sleep(0.1)
-            check(False, what + " (timed out after %.0f s)" % timeout)
+            if not quiet:
+                check(False, what + " (timed out after %.0f s; %s)" % (timeout, state()))
             return None
 
         def call(name):
@@ -99,8 +118,27 @@ def case_hil_launch(env):
         print("  node up after %.0f s" % (time.monotonic() - T0), flush=True)
         check(m is not None and m.backend_faults == 0, "up on the socketcan backend, no fault")
         time.sleep(10.0)  # let the guest settle: roslaunch, the master, code translation
-        check(call("/maglev/levitate").success, "levitate")
-        m = wait_for(lambda m: m.mode == MaglevState.MODE_HOLD, 60, "it holds")
+        def levitate_and_hold(what):
+            """Lift off and hold; a lift-off that fails after a stall of the guest (see
+            hil_test.py) is cleared with /maglev/reset and tried again, and says so."""
+            for attempt in range(1, 4):
+                last.update(burst=0, per_s=0)
+                ok = call("/maglev/levitate").success
+                if ok and wait_for(lambda m: m.mode == MaglevState.MODE_HOLD, 60, what, quiet=True):
+                    return True
+                if (last["burst"] < 10 and last["per_s"] < 50) or attempt == 3:
+                    break
+                print("INCONCLUSIVE %s (attempt %d): the loop missed %d deadlines at once, %d "
+                      "in one second; %s; reset and again" % (
+                          what, attempt, last["burst"], last["per_s"], state()), flush=True)
+                wait_for(lambda m: m.mode == MaglevState.MODE_IDLE, 60, "back on its pads")
+                call("/maglev/reset")
+            check(False, "%s (levitate %s; %s; burst %d, %d in one second)" % (
+                what, ok, state(), last["burst"], last["per_s"]))
+            return False
+
+        levitate_and_hold("it holds")
+        m = wait_for(lambda m: m.mode == MaglevState.MODE_HOLD, 1, "holding")
         time.sleep(3.0)
         m = last["m"]
         err = max(abs(e) for e in m.pose_error[:3])
@@ -108,8 +146,7 @@ def case_hil_launch(env):
               "holding on CAN, error %.2f um" % (1e6 * err))
         check(call("/maglev/land").success, "land")
         wait_for(lambda m: m.mode == MaglevState.MODE_IDLE, 60, "landed")
-        check(call("/maglev/levitate").success, "levitate again")
-        wait_for(lambda m: m.mode == MaglevState.MODE_HOLD, 60, "holds again")
+        levitate_and_hold("holds again")
         # bus-off: a fatal error frame; the backend latches a fault, the platform lands
         subprocess.run(["cansend", "vcan0", "20000040#0000000000000000"], check=True)
         m = wait_for(lambda m: m.backend_faults & MaglevState.BACKEND_BUS, 20,
@@ -121,8 +158,7 @@ def case_hil_launch(env):
         check(r.success and "CAN socket re-opened" in r.message,
               "reset re-opens the CAN socket and clears the fault")
         m = wait_for(lambda m: m.faults == 0 and m.backend_faults == 0, 10, "no fault after reset")
-        check(call("/maglev/levitate").success, "levitates after the reset, same node")
-        wait_for(lambda m: m.mode == MaglevState.MODE_HOLD, 60, "holds after the reset")
+        levitate_and_hold("levitates and holds after the reset, same node")
     finally:
         launch.send_signal(2)
         try:

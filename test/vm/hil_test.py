@@ -20,7 +20,17 @@ looser than the simulated rig's hold (0.1 um) by what the emulated CPU costs: th
 about 30 times slower than the host, the loop overruns 1-4 % of its cycles, and a stall of
 the server alone for tens of milliseconds (the host descheduling a virtual CPU) kicks the
 yaw axis, the rig's least stiff, by up to 0.4 mrad (12 runs, 2026-12-13). The emulator's
-own stalls pause its physics (--max-catchup-s 0.004) as they pause the server's.
+own stalls pause its physics (--max-catchup-s 0.004) as they pause the server's. Except in
+the watchdog case, the emulator runs in lock-step with the server's SYNCs (--lockstep-s:
+the same frames on the same bus, the rig's time advanced one exchange period per SYNC), so
+a stall of the server alone pauses the rig too; HIL_REALTIME=1 runs every case on the
+clock, as on a real machine.
+
+A case that fails after the guest stalled the server's loop (STALL_OVERRUNS deadlines
+missed between two of the server's 5 ms polls) or starved it (more than STARVED_PER_S
+missed in one second) is inconclusive and runs again, up to ATTEMPTS times; the output
+says "INCONCLUSIVE" with the figures. A failure without either fails at once, and so does
+the last attempt: a loop the code itself makes too slow fails every attempt.
 """
 import csv
 import json
@@ -43,11 +53,43 @@ GUEST_ARGS = ["--plant", "paper", "--rate-hz", os.environ.get("HIL_RATE_HZ", "50
 # the rig's physics pauses with the server instead of catching up on stale currents
 EMU_ARGS = ["--plant", "paper", "--tick-hz", "1000", "--sim-rate-hz", "2000",
             "--max-catchup-s", "0.004"]
+# and the rig's physics in lock-step with the server's SYNCs (one exchange period per SYNC;
+# HIL_REALTIME=1 runs it on the clock): the CAN path is the same, but a stall of the server
+# alone cannot let the emulated platform run on stale currents. Not for the watchdog case,
+# whose point is the clock.
+LOCKSTEP = [] if os.environ.get("HIL_REALTIME") == "1" else [
+    "--lockstep-s", str(1.0 / float(os.environ.get("HIL_RATE_HZ", "500")))]
 # the guest stalls now and then for tens of milliseconds (the watchdog case keeps the rig's
 # 20 ms; the others must not fail on a stall the real rig's machine does not have)
 GUEST_WATCHDOG = ["--watchdog-s", "0.1"]
 
 failures = []
+# A stall: the server's loop missed at least this many deadlines at once (20 ms at 500 Hz,
+# the real rig's amplifier watchdog). The real rig's machine (PREEMPT_RT, an isolated CPU)
+# does not do that; the software-emulated guest now and then does (its host deschedules a
+# virtual CPU). A case that fails after such a stall says nothing about the code: it is
+# run again, up to ATTEMPTS times, and says so. A failure without a stall fails at once.
+# Or a starvation: more than a tenth of one second's cycles overran (the guest's loop
+# overruns 1-4 % of its cycles when it is not starved).
+STALL_OVERRUNS = 10
+STARVED_PER_S = 0.1 * int(os.environ.get("HIL_RATE_HZ", "500"))
+ATTEMPTS = 3
+stall = {"burst": 0, "per_s": 0}
+
+
+def note_stall(text):
+    """The largest burst of missed deadlines and the most in one second, as the server's
+    status lines ("burst B/S") and summary report them."""
+    for m in re.finditer(r"burst (\d+)/(\d+)", text):
+        stall["burst"] = max(stall["burst"], int(m.group(1)))
+        stall["per_s"] = max(stall["per_s"], int(m.group(2)))
+    for m in re.finditer(r"\"overrun_burst\": (\d+), \"overruns_period_max\": (\d+)", text):
+        stall["burst"] = max(stall["burst"], int(m.group(1)))
+        stall["per_s"] = max(stall["per_s"], int(m.group(2)))
+
+
+def stalled():
+    return stall["burst"] >= STALL_OVERRUNS or stall["per_s"] >= STARVED_PER_S
 
 
 def check(cond, what):
@@ -111,6 +153,7 @@ def wait_for_start(p):
 
 
 def summary(text):
+    note_stall(text)
     m = re.search(r"^headless-json: (.*)$", text, re.M)
     return json.loads(m.group(1)) if m else None
 
@@ -140,7 +183,7 @@ def check_hold(rows, t0, t1, what):
 
 
 def case_closed_loop(hl, emu_exe, src, tmp):
-    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG)
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP)
     rc, out = headless(hl, src, "--duration", "16", "--hold-from", "5")
     t_end = time.monotonic()
     js = emu.stop()
@@ -174,6 +217,7 @@ def case_watchdog(hl, emu_exe, src, tmp):
     time.sleep(6.0)  # lift-off 2 s after the start
     t_kill = time.monotonic()
     p.kill()  # SIGKILL: no landing, no last frame
+    note_stall(p.stdout.read())  # its status lines up to the kill
     p.wait()
     time.sleep(2.5)
     js = emu.stop()
@@ -217,7 +261,7 @@ MALFORMED = [
 def case_malformed(hl, emu_exe, src, tmp):
     # one cansend first, so that the injection does not also load it from the host's /usr
     subprocess.run(["cansend", "vcan0", "555#00"], check=True)
-    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG)
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP)
     # injected while the loop runs and exchanges with the rig, the platform on its pads
     # (starting processes stalls the emulated guest for tens of milliseconds, which a hold
     # there does not survive reliably); then lift-off and a hold show nothing changed
@@ -286,7 +330,7 @@ def case_candump(hl, emu_exe, src, tmp):
     cap = os.path.join(tmp, "capture.log")
     dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"))
     time.sleep(0.5)
-    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG)
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP)
     rc, out = headless(hl, src, "--duration", "6", "--hold-from", "5")
     emu.stop()
     time.sleep(0.3)
@@ -346,8 +390,19 @@ CASES = {
 def main():
     if len(sys.argv) != 5 or sys.argv[1] not in CASES:
         sys.exit(__doc__)
-    with tempfile.TemporaryDirectory() as tmp:
-        CASES[sys.argv[1]](sys.argv[2], sys.argv[3], sys.argv[4], tmp)
+    for attempt in range(1, ATTEMPTS + 1):
+        failures.clear()
+        stall.update(burst=0, per_s=0)
+        with tempfile.TemporaryDirectory() as tmp:
+            CASES[sys.argv[1]](sys.argv[2], sys.argv[3], sys.argv[4], tmp)
+        print("attempt %d: the loop missed at most %d deadlines at once, %d in one second" % (
+            attempt, stall["burst"], stall["per_s"]))
+        if not failures or not stalled() or attempt == ATTEMPTS:
+            break
+        print("INCONCLUSIVE attempt %d: %d check(s) failed after the guest stalled or starved "
+              "the server's loop (%d deadlines missed at once, limit %d; %d in one second, "
+              "limit %d); again\n" % (attempt, len(failures), stall["burst"], STALL_OVERRUNS,
+                                      stall["per_s"], STARVED_PER_S), flush=True)
     print("%d check(s) failed" % len(failures) if failures else "all checks passed")
     sys.exit(1 if failures else 0)
 
