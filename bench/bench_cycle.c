@@ -30,8 +30,9 @@ static int replay_read(struct hw *hw, struct hw_sample *out)
 {
 	struct hw_replay *r = maglev_container_of(hw, struct hw_replay, hw);
 
+	/* the same sample, not a fresh one (seq unchanged): as fresh, its unchanging readings
+	 * would be excluded as frozen after 20 cycles and the cycle measured degraded */
 	*out = r->sample;
-	r->sample.seq++;
 	return 0;
 }
 

@@ -15,6 +15,8 @@ controller:
   landing_lost_speed_m_s: 0.008  # the same on a degraded pose: quick, before the unseen
                                  # unstable modes grow (touchdown is far slower)
   lost_ramp_s: 0.5               # no reading left at all: currents ramp out open loop
+  sensor_grace_s: 0.002          # a dropout shorter than this coasts on the model's
+                                 # prediction; longer latches a sensor fault (0..0.02)
                                  # (longer lets the unstable tilt throw the paper plant off)
   landing_press_m: 5.0e-5        # landing reference ends this far into the pads
   landed_dwell_s: 0.1
@@ -24,3 +26,4 @@ loop:
   rate_hz: 2000                  # 500 Hz to 10 kHz (a classic CAN bus: 500 Hz)
   rt_priority: 80                # SCHED_FIFO when permitted; 0 for normal scheduling
   lock_memory: true
+  cpu: -1                        # pin the loop thread to this CPU (an isolcpus one); -1: not pinned

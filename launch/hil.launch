@@ -16,7 +16,7 @@
                    (see maglev_rig_emulator's source header)
     emulator_prefix   a command the emulator runs under, e.g. "chrt -f 50" for real-time
                    priority (needs the rtprio limit; see README.md, Real-time)
-    sensor_timeout_exchanges, amp_timeout_s, rt_priority: as in rig.launch
+    sensor_timeout_exchanges, amp_timeout_s, rt_priority, loop_cpu: as in rig.launch
     rviz, print_status, auto_levitate, ns, record, frame_prefix: as in bench.launch -->
 <launch>
   <arg name="interface" default="vcan0"/>
@@ -30,6 +30,7 @@
   <arg name="sensor_timeout_exchanges" default="20"/>
   <arg name="amp_timeout_s" default="0.05"/>
   <arg name="rt_priority" default="80"/>
+  <arg name="loop_cpu" default="-1"/>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
   <arg name="auto_levitate" default="true"/>
@@ -56,6 +57,7 @@
     <arg name="sensor_timeout_exchanges" value="$(arg sensor_timeout_exchanges)"/>
     <arg name="amp_timeout_s" value="$(arg amp_timeout_s)"/>
     <arg name="rt_priority" value="$(arg rt_priority)"/>
+    <arg name="loop_cpu" value="$(arg loop_cpu)"/>
     <!-- the emulator builds its field model at start: wait for it -->
     <arg name="startup_timeout_s" value="30"/>
   </include>

@@ -16,6 +16,7 @@
     startup_timeout_s how long the rig may take to answer at start-up (default 2)
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
+    loop_cpu          the CPU the loop thread is pinned to, e.g. an isolcpus one (default -1: none)
     rviz, print_status, auto_levitate (default false), ns, record, frame_prefix: as in
                       bench.launch -->
 <launch>
@@ -28,6 +29,7 @@
   <arg name="sensor_timeout_exchanges" default="20"/>
   <arg name="amp_timeout_s" default="0.05"/>
   <arg name="rt_priority" default="80"/>
+  <arg name="loop_cpu" default="-1"/>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
   <arg name="auto_levitate" default="false"/>
@@ -57,6 +59,7 @@
            type="double"/>
     <param name="can/amp_timeout_s" value="$(arg amp_timeout_s)" type="double"/>
     <param name="loop/rt_priority" value="$(arg rt_priority)" type="double"/>
+    <param name="loop/cpu" value="$(arg loop_cpu)" type="double"/>
 
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
 

@@ -35,6 +35,9 @@ struct ctl_config {
 	double landing_speed_m_s;
 	double landing_lost_speed_m_s; /* the landing on a degraded pose: quicker */
 	double lost_ramp_s;        /* no reading at all: the currents ramp out over this */
+	double sensor_grace_s;     /* no valid pose for longer than this latches a sensor
+				    * fault; shorter dropouts coast on the observer's model
+				    * prediction (a lost sample or two) */
 	double landing_press_m;   /* the landing reference ends this far into the pads */
 	double landed_dwell_s;
 	double touchdown_speed_max_m_s; /* the landing reference reaches the pads slower */
@@ -101,6 +104,7 @@ struct controller {
 	uint32_t faults;
 	double t_phase_s;
 	double gain;               /* scales every current: ramps at lift-off and landing */
+	double invalid_s;          /* how long the pose has been invalid, in a mode not idle */
 	double gain_ramp_from;
 	double integ[AX_COUNT];
 	struct traj traj;

@@ -29,6 +29,8 @@ struct est_state {
 	double v[AX_COUNT];           /* filtered velocity */
 	double residual_rms_m;        /* RMS of the gap residuals at the solution */
 	uint64_t invalid_cycles;      /* cycles without a valid solution */
+	uint32_t excluded_mask;       /* readings left out as frozen (see struct estimator) */
+	uint64_t rejected_solutions;  /* solves outside the platform's physical range */
 };
 
 struct estimator {
@@ -38,13 +40,31 @@ struct estimator {
 	bool started;
 	bool restart;               /* readings were lost: restart from the next measurement */
 	struct est_state out;
+	/* Frozen readings (a stuck sensor): the same value in EST_FROZEN_SAMPLES fresh samples
+	 * in a row is left out (out.excluded_mask) until est_clear_excluded(); checked only
+	 * when the noise is at least twice the resolution (then a live reading repeats with
+	 * probability < 0.03 per sample). A reading that is wrong but alive (a knocked sensor,
+	 * an offset) is not found: with 8 readings for 6 axes the residual has two dimensions
+	 * and several sensors' errors look alike in it (docs/reliability.md). A solve outside
+	 * the platform's physical range (EST_MAX_TRANS_M, EST_MAX_ROT_RAD) is never taken: the
+	 * cycle counts as one without a pose. */
+	bool frozen_check;
+	uint64_t last_seq;
+	double last_gap_m[MAGLEV_MAX_SENSORS];
+	int same_count[MAGLEV_MAX_SENSORS];
 };
+
+#define EST_FROZEN_SAMPLES 20
+#define EST_MAX_TRANS_M 5e-3  /* beyond the stops (1-2 mm of travel) by far */
+#define EST_MAX_ROT_RAD 0.1
 
 /* dt_s: loop period; bw_hz: observer bandwidth. Start-up only. */
 int est_init(struct estimator *e, const struct rig *rig, double dt_s, double bw_hz);
 
 /* Forget the filter state; the next valid sample restarts it. RT-safe. */
 void est_reset(struct estimator *e);
+/* Use every reading again (after a reset request: the sensor was seen to). RT-safe. */
+void est_clear_excluded(struct estimator *e);
 
 /* One cycle. accel_pred: generalised acceleration the model predicts over the last period
  * (NULL for none). RT: every cycle. */

@@ -43,6 +43,21 @@ struct sim_config {
 	double field_box_rot_rad;
 };
 
+/* Faults the simulated rig can be given: in process, what maglev_rig_emulator's options
+ * do on the CAN path (fault injection: /maglev/sim/inject_fault, the fault campaign). */
+struct sim_faults {
+	uint32_t silent_mask;          /* these sensors stop renewing their readings */
+	uint32_t stuck_mask;           /* these sensors' readings freeze, still fresh and valid */
+	uint32_t noisy_mask;           /* these sensors' noise x noise_factor */
+	double noise_factor;           /* >= 0 */
+	uint32_t offset_mask;          /* these sensors read offset_m too far (knocked, drifting) */
+	double offset_m;               /* |offset_m| <= 1 mm */
+	double sample_loss;            /* 0..1: each sensor sample is lost (not delivered: the
+					* previous one stays, ageing) with this probability */
+	uint32_t amp_overtemp_mask;    /* these coils' amplifiers report over-temperature */
+	uint32_t amp_overcurrent_mask; /* these report over-current and switch their coil off */
+};
+
 struct hw_sim {
 	struct hw hw;
 	const struct rig *rig;
@@ -76,6 +91,9 @@ struct hw_sim {
 		uint32_t valid_mask;
 	} ring[HW_SIM_RING];
 	uint32_t silent_mask;       /* sensors that have stopped (fault injection) */
+	struct sim_faults faults;   /* everything injected (hw_sim_set_faults) */
+	double stuck_gap_m[MAGLEV_MAX_SENSORS]; /* a stuck sensor's frozen reading */
+	uint64_t samples_lost;      /* sensor samples the injected loss took away */
 	int ring_head, ring_count;
 	double next_sample_s, sample_period_s;
 	uint64_t rng;
@@ -121,6 +139,15 @@ void hw_sim_set_currents(struct hw_sim *sim, const double current_a[]);
  * value, as a sensor whose frames no longer arrive); after rig/sensor/silent_after_s the
  * backend reports them not fresh, so invalid. 0 restores them. */
 void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask);
+
+/* Fault injection: replace what is injected by f (all zero: nothing). A stuck sensor
+ * freezes at its reading of the moment; an amplifier fault is reported as HW_FAULT_AMP
+ * while injected. RT-safe (the cycle applies it; loop_sim_faults). */
+void hw_sim_set_faults(struct hw_sim *sim, const struct sim_faults *f);
+/* 0 when f is within what the simulated rig has (its sensors and coils, a loss in 0..1, a
+ * finite noise factor in 0..1000); otherwise MAGLEV_EINVAL and why in err. */
+int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, char *err,
+			size_t errlen);
 
 /* Place the simulated platform (tests). */
 void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT]);

@@ -21,6 +21,8 @@ struct loop_config {
 	double rate_hz;
 	double rt_priority;   /* SCHED_FIFO priority; 0: normal scheduling */
 	double lock_memory;   /* nonzero: mlockall() */
+	double cpu;           /* the CPU the loop thread is pinned to; -1: not pinned (0 is CPU 0:
+			       * a zeroed config pins, so set it) */
 };
 
 /* Everything the node hands over to the loop; the loop does not own these. */
@@ -53,6 +55,8 @@ struct maglev_snapshot {
 	double gap_m[MAGLEV_MAX_SENSORS];
 	uint32_t gap_valid_mask;
 	uint32_t est_used_mask;
+	uint32_t est_excluded_mask;   /* readings the estimator found faulty (frozen, inconsistent) */
+	uint64_t est_rejected_solutions; /* solves outside the platform's physical range */
 	uint64_t goals_accepted, goals_rejected, requests_refused;
 	uint64_t overruns, clamped;
 	double loop_rate_hz;          /* measured over the last second */
@@ -87,6 +91,13 @@ int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, siz
  * answering (hw_sim_set_silent), applied by the next cycle; 0 restores them. MAGLEV_EINVAL
  * when the loop does not drive the simulated rig. */
 int loop_sim_silence(struct maglev_loop *lp, uint32_t mask);
+
+/* Fault injection into the simulated rig (struct sim_faults, hw_sim.h): replaces what is
+ * injected, applied by the next cycle. One thread posts (the node's service, a test).
+ * MAGLEV_EINVAL and why in err when the loop does not drive the simulated rig or f is not
+ * within the rig (hw_sim_faults_check); nothing changes then. loop_sim_silence changes
+ * only the silent sensors of what was posted. */
+int loop_sim_faults(struct maglev_loop *lp, const struct sim_faults *f, char *err, size_t errlen);
 
 /* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */
 int loop_latency_bin(int64_t latency_ns);

@@ -359,7 +359,10 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	take_goal(c, t_s, cmd);
 	if (!backend_ok)
 		c->faults |= CTL_FAULT_BACKEND;
-	if (!est->valid && c->mode != CTL_IDLE) {
+	/* a dropout of the pose shorter than the grace coasts on the observer's prediction
+	 * (lost samples); a longer one is a sensor fault */
+	c->invalid_s = (!est->valid && c->mode != CTL_IDLE) ? c->invalid_s + c->dt_s : 0.0;
+	if (!est->valid && c->mode != CTL_IDLE && c->invalid_s > c->cfg.sensor_grace_s + 1e-12) {
 		c->faults |= CTL_FAULT_SENSOR;
 		if (est->degraded) {
 			/* a pose from what is left and the model: land on it, quickly (a landing

@@ -21,13 +21,48 @@ int est_init(struct estimator *e, const struct rig *rig, double dt_s, double bw_
 	th = exp(-2.0 * MAGLEV_PI * bw_hz * dt_s);
 	e->alpha = 1.0 - th * th;
 	e->beta = (1.0 - th) * (1.0 - th);
+	const double noise = rig->params.sensor_noise_m, res = rig->params.sensor_resolution_m;
+	e->frozen_check = noise > 0.0 && noise >= 2.0 * res;
 	return 0;
 }
 
 void est_reset(struct estimator *e)
 {
+	const uint32_t excluded = e->out.excluded_mask;
 	e->started = false;
 	memset(&e->out, 0, sizeof(e->out));
+	e->out.excluded_mask = excluded;
+}
+
+void est_clear_excluded(struct estimator *e)
+{
+	e->out.excluded_mask = 0;
+	memset(e->same_count, 0, sizeof(e->same_count));
+}
+
+/* Frozen readings: count repeats of each valid reading over fresh samples. RT-safe. */
+static void est_check_frozen(struct estimator *e, const struct hw_sample *s)
+{
+	if (!e->frozen_check || s->seq == e->last_seq)
+		return;
+	e->last_seq = s->seq;
+	for (int k = 0; k < s->n_sensors && k < MAGLEV_MAX_SENSORS; k++) {
+		if ((s->gap_valid_mask & (1u << k)) && s->gap_m[k] == e->last_gap_m[k]) {
+			if (++e->same_count[k] >= EST_FROZEN_SAMPLES - 1)
+				e->out.excluded_mask |= 1u << k;
+		} else {
+			e->same_count[k] = 0;
+		}
+		e->last_gap_m[k] = s->gap_m[k];
+	}
+}
+
+static bool est_in_range(const double q[AX_COUNT])
+{
+	for (int a = 0; a < AX_COUNT; a++)
+		if (!(fabs(q[a]) <= (a < 3 ? EST_MAX_TRANS_M : EST_MAX_ROT_RAD)))
+			return false;
+	return true;
 }
 
 int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
@@ -119,7 +154,14 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 	double dt = e->dt_s;
 	int n;
 
-	n = est_solve_pose(e->rig, s->gap_m, s->gap_valid_mask, o->q_meas, qm, &o->residual_rms_m);
+	est_check_frozen(e, s);
+	const uint32_t mask = s->gap_valid_mask & ~o->excluded_mask;
+	n = est_solve_pose(e->rig, s->gap_m, mask, o->q_meas, qm, &o->residual_rms_m);
+	if (n >= 0 && !est_in_range(qm)) {
+		o->rejected_solutions++;
+		n = MAGLEV_ERANGE;
+	}
+	const uint32_t used = mask & ~o->excluded_mask;
 	if (n < 0) {
 		/* No pose this cycle: predict with the model and correct with what the readings
 		 * left still see, so that the velocity does not jump when readings return (the
@@ -136,9 +178,20 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 				qp[a] = o->q[a] + o->v[a] * dt + 0.5 * acc * dt * dt;
 				vp[a] = o->v[a] + acc * dt;
 			}
-			int m = est_degraded_update(e->rig, s->gap_m, s->gap_valid_mask, qp, dq);
+			int m = est_degraded_update(e->rig, s->gap_m, used, qp, dq);
+			double qn[AX_COUNT];
+			for (int a = 0; a < AX_COUNT; a++)
+				qn[a] = qp[a] + e->alpha * dq[a];
+			if (!est_in_range(qn)) {
+				/* the prediction has left the physical range: it says nothing any
+				 * more; keep the last pose, no velocity, and start again from the
+				 * next full measurement (never report such a pose) */
+				memset(o->v, 0, sizeof(o->v));
+				e->started = false;
+				return;
+			}
 			for (int a = 0; a < AX_COUNT; a++) {
-				o->q[a] = qp[a] + e->alpha * dq[a];
+				o->q[a] = qn[a];
 				o->v[a] = vp[a] + e->beta / dt * dq[a];
 			}
 			/* degraded only while some reading is used: on the prediction alone the
@@ -146,7 +199,7 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 			if (m > 0) {
 				o->degraded = true;
 				o->n_used = m;
-				o->used_mask = s->gap_valid_mask;
+				o->used_mask = used;
 			}
 			e->restart = true;
 		}
@@ -155,7 +208,7 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 	o->degraded = false;
 	o->valid = true;
 	o->n_used = n;
-	o->used_mask = s->gap_valid_mask;
+	o->used_mask = used;
 	memcpy(o->q_meas, qm, sizeof(qm));
 	if (!e->started || e->restart) {
 		/* first sample, or back after a dropout: take the measured pose, keep the

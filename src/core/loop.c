@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <sys/mman.h>
 #include <time.h>
 
@@ -47,10 +48,14 @@ struct maglev_loop {
 	pthread_t thread;
 	atomic_bool running;
 	bool thread_started;
-	/* fault injection into the simulated rig: requested by any thread, applied by the cycle
-	 * before its read (hw_sim_set_silent is the cycle's to call) */
-	_Atomic uint32_t sim_silent_req;
-	uint32_t sim_silent_applied;
+	/* fault injection into the simulated rig: posted by one thread (loop_sim_faults),
+	 * applied by the cycle before its read (hw_sim_set_faults is the cycle's to call) */
+	struct mbox sim_fault_box;     /* struct sim_fault_post */
+	uint32_t sim_fault_seq;        /* the cycle's: the last applied */
+	struct sim_fault_post {
+		uint32_t seq;
+		struct sim_faults f;
+	} sim_fault_posted;            /* the poster's: the last posted */
 };
 
 _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
@@ -99,6 +104,7 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 	mbox_init(&lp->state_box, sizeof(struct maglev_snapshot));
 	mbox_init(&lp->cmd_box, sizeof(struct ctl_command));
 	mbox_init(&lp->tune_box, sizeof(struct ctl_tuning));
+	mbox_init(&lp->sim_fault_box, sizeof(struct sim_fault_post));
 	atomic_init(&lp->running, false);
 	lp->backend_ok = true;
 	lp->write_ok = true;
@@ -208,6 +214,8 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	memcpy(s->gap_m, lp->sample.gap_m, sizeof(s->gap_m));
 	s->gap_valid_mask = lp->sample.gap_valid_mask;
 	s->est_used_mask = lp->est.out.used_mask;
+	s->est_excluded_mask = lp->est.out.excluded_mask;
+	s->est_rejected_solutions = lp->est.out.rejected_solutions;
 	s->goals_accepted = c->goals_accepted;
 	s->goals_rejected = c->goals_rejected;
 	s->requests_refused = c->requests_refused;
@@ -230,12 +238,10 @@ void loop_cycle(struct maglev_loop *lp)
 	double t_s = (double)lp->cycle * lp->period_s;
 	struct ctl_command cmd;
 
-	if (lp->parts.sim) {
-		uint32_t silent = atomic_load_explicit(&lp->sim_silent_req, memory_order_relaxed);
-		if (silent != lp->sim_silent_applied) {
-			hw_sim_set_silent(lp->parts.sim, silent);
-			lp->sim_silent_applied = silent;
-		}
+	struct sim_fault_post fp;
+	if (lp->parts.sim && mbox_try_read(&lp->sim_fault_box, &fp) && fp.seq != lp->sim_fault_seq) {
+		hw_sim_set_faults(lp->parts.sim, &fp.f);
+		lp->sim_fault_seq = fp.seq;
 	}
 
 	/* the backend is healthy this cycle if this read and the last write succeeded and it
@@ -244,8 +250,13 @@ void loop_cycle(struct maglev_loop *lp)
 	lp->backend_ok = read_ok && lp->write_ok && lp->sample.faults == 0;
 	if (read_ok)
 		est_step(&lp->est, &lp->sample, lp->accel_pred);
-	if (mbox_try_read(&lp->cmd_box, &cmd))
+	if (mbox_try_read(&lp->cmd_box, &cmd)) {
+		/* a reset request also gives excluded readings another chance (the sensor was
+		 * seen to); a faulty one is found again within milliseconds */
+		if (cmd.request == CTL_REQ_RESET && cmd.request_seq != lp->cmd.request_seq)
+			est_clear_excluded(&lp->est);
 		lp->cmd = cmd;
+	}
 	struct ctl_tuning tune;
 	if (mbox_try_read(&lp->tune_box, &tune) && tune.seq != lp->tune_seq) {
 		ctl_tune(&lp->ctl, &tune); /* ignored when out of bounds: the seq says applied */
@@ -272,12 +283,27 @@ int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, siz
 	return 0;
 }
 
-int loop_sim_silence(struct maglev_loop *lp, uint32_t mask)
+int loop_sim_faults(struct maglev_loop *lp, const struct sim_faults *f, char *err, size_t errlen)
 {
 	if (!lp->parts.sim)
-		return MAGLEV_EINVAL;
-	atomic_store_explicit(&lp->sim_silent_req, mask, memory_order_relaxed);
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "faults can be injected into the simulated rig only");
+	int rc = hw_sim_faults_check(lp->parts.sim, f, err, errlen);
+	if (rc)
+		return rc;
+	lp->sim_fault_posted.seq++;
+	lp->sim_fault_posted.f = *f;
+	mbox_write(&lp->sim_fault_box, &lp->sim_fault_posted);
 	return 0;
+}
+
+int loop_sim_silence(struct maglev_loop *lp, uint32_t mask)
+{
+	char err[160];
+	struct sim_faults f = lp->sim_fault_posted.f;
+
+	f.silent_mask = mask;
+	return loop_sim_faults(lp, &f, err, sizeof(err));
 }
 
 int loop_latency_bin(int64_t latency_ns)
@@ -346,10 +372,24 @@ int loop_start(struct maglev_loop *lp)
 		return MAGLEV_EBUSY;
 	if (lp->cfg.lock_memory != 0.0)
 		lp->mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+	/* pinned: to a CPU of the machine, which may be outside the process's own mask (an
+	 * isolcpus CPU is); one the kernel refuses (no such CPU, outside the cpuset) is a
+	 * configuration error, not a silent fallback to running anywhere */
+	cpu_set_t cpus;
+	const bool pin = lp->cfg.cpu >= 0.0;
+	if (pin) {
+		const long cpu = (long)lp->cfg.cpu;
+		if (cpu >= CPU_SETSIZE || cpu >= sysconf(_SC_NPROCESSORS_CONF))
+			return MAGLEV_EINVAL;
+		CPU_ZERO(&cpus);
+		CPU_SET((int)cpu, &cpus);
+	}
 	atomic_store(&lp->running, true);
 	rc = -1;
 	if (lp->cfg.rt_priority > 0.0) {
 		pthread_attr_init(&attr);
+		if (pin)
+			pthread_attr_setaffinity_np(&attr, sizeof(cpus), &cpus);
 		pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
 		pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
 		memset(&sp, 0, sizeof(sp));
@@ -360,13 +400,22 @@ int loop_start(struct maglev_loop *lp)
 		rc = pthread_create(&lp->thread, &attr, loop_thread, lp);
 		pthread_attr_destroy(&attr);
 	}
+	if (rc == EINVAL && pin) {
+		lp->rt_sched = false;
+		atomic_store(&lp->running, false);
+		return MAGLEV_EINVAL;
+	}
 	if (rc != 0) {
 		lp->rt_sched = false;
-		rc = pthread_create(&lp->thread, NULL, loop_thread, lp);
+		pthread_attr_init(&attr);
+		if (pin)
+			pthread_attr_setaffinity_np(&attr, sizeof(cpus), &cpus);
+		rc = pthread_create(&lp->thread, &attr, loop_thread, lp);
+		pthread_attr_destroy(&attr);
 	}
 	if (rc != 0) {
 		atomic_store(&lp->running, false);
-		return MAGLEV_ESYS;
+		return rc == EINVAL && pin ? MAGLEV_EINVAL : MAGLEV_ESYS;
 	}
 	pthread_setname_np(lp->thread, "maglev_loop");
 	lp->thread_started = true;

@@ -74,6 +74,7 @@ static const struct param_desc ctl_desc[] = {
 	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.008, 1e-5, 0.01,
 	    "m/s, peak; touchdown is slower"),
 	CTL("lost_ramp_s", lost_ramp_s, 0.5, 0.01, 10, "s"),
+	CTL("sensor_grace_s", sensor_grace_s, 0.002, 0, 0.02, "s"),
 	CTL("landing_press_m", landing_press_m, 5e-5, 0, 1e-3, "m"),
 	CTL("landed_dwell_s", landed_dwell_s, 0.1, 0, 10, "s"),
 	CTL("touchdown_speed_max_m_s", touchdown_speed_max_m_s, 0.005, 1e-4, 0.05, "m/s"),
@@ -111,6 +112,7 @@ static const struct param_desc loop_desc[] = {
 	LOOP("rate_hz", rate_hz, 2000, 500, 10000, "Hz"),
 	LOOP("rt_priority", rt_priority, 80, 0, 99, "SCHED_FIFO priority, 0: none"),
 	LOOP("lock_memory", lock_memory, 1, 0, 1, "bool"),
+	LOOP("cpu", cpu, -1, -1, 1023, "CPU index, -1: not pinned"),
 };
 
 const struct param_table params_rig_table = {"rig", rig_desc, MAGLEV_ARRAY_SIZE(rig_desc)};

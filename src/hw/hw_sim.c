@@ -129,8 +129,13 @@ static void sim_sample(struct hw_sim *s, double t_s)
 	la_pose_rotation(s->q, R);
 	s->ring[i].t_s = t_s;
 	s->ring[i].valid_mask = 0;
+	/* a lost sample: every sensor keeps its last value and time, as when frames are lost */
+	const bool lost = s->faults.sample_loss > 0.0 && s->ring_count > 0 &&
+			  sim_uniform(s) < s->faults.sample_loss;
+	if (lost)
+		s->samples_lost++;
 	for (int k = 0; k < s->rig->n_sensors; k++) {
-		if ((s->silent_mask & (1u << k)) && s->ring_count > 0) {
+		if ((lost || (s->silent_mask & (1u << k))) && s->ring_count > 0) {
 			/* silent: the last value stays, and so does its time */
 			const int prev = s->ring_head;
 			s->ring[i].gap_m[k] = s->ring[prev].gap_m[k];
@@ -140,9 +145,17 @@ static void sim_sample(struct hw_sim *s, double t_s)
 			continue;
 		}
 		s->ring[i].sampled_s[k] = t_s;
+		if (s->faults.stuck_mask & (1u << k)) { /* frozen, and looks fresh */
+			s->ring[i].gap_m[k] = s->stuck_gap_m[k];
+			s->ring[i].valid_mask |= 1u << k;
+			continue;
+		}
 		double g = rig_sensor_gap_rot_m(&s->rig->sensor[k], s->q, R);
 		if (s->noise_m > 0.0)
-			g += s->noise_m * sim_gauss(s);
+			g += s->noise_m * sim_gauss(s) *
+			     ((s->faults.noisy_mask & (1u << k)) ? s->faults.noise_factor : 1.0);
+		if (s->faults.offset_mask & (1u << k))
+			g += s->faults.offset_m;
 		if (p->sensor_resolution_m > 0.0)
 			g = p->sensor_resolution_m * nearbyint(g / p->sensor_resolution_m);
 		s->ring[i].gap_m[k] = g;
@@ -164,7 +177,7 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	for (int n = 1; n < s->ring_count && s->ring[i].t_s > due; n++)
 		i = (i - 1 + HW_SIM_RING) % HW_SIM_RING;
 	out->seq = s->seq;
-	out->faults = 0;
+	out->faults = (s->faults.amp_overtemp_mask | s->faults.amp_overcurrent_mask) ? HW_FAULT_AMP : 0;
 	out->t_s = s->ring[i].t_s;
 	out->n_sensors = s->rig->n_sensors;
 	out->gap_valid_mask = s->ring[i].valid_mask;
@@ -210,8 +223,9 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
 	double dt = s->period_s / s->substeps;
 
-	for (int j = 0; j < s->rig->n_coils; j++)
-		s->setpoint_a[j] = cmd->enable ? cmd->current_a[j] : 0.0;
+	for (int j = 0; j < s->rig->n_coils; j++) /* a tripped amplifier drives no current */
+		s->setpoint_a[j] = cmd->enable && !(s->faults.amp_overcurrent_mask & (1u << j))
+					   ? cmd->current_a[j] : 0.0;
 	for (int k = 0; k < s->substeps; k++) {
 		sim_amplifiers(s, dt);
 		sim_rk4(s, dt);
@@ -395,8 +409,42 @@ void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUN
 	memcpy(v, sim->v, sizeof(sim->v));
 }
 
+void hw_sim_set_faults(struct hw_sim *sim, const struct sim_faults *f)
+{
+	const int h = sim->ring_head;
+	for (int k = 0; k < sim->rig->n_sensors; k++) /* newly stuck: at the present reading */
+		if ((f->stuck_mask & (1u << k)) && !(sim->faults.stuck_mask & (1u << k)))
+			sim->stuck_gap_m[k] = sim->ring_count > 0 ? sim->ring[h].gap_m[k] : 0.0;
+	sim->faults = *f;
+	sim->silent_mask = f->silent_mask;
+}
+
+int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, char *err,
+			size_t errlen)
+{
+	const uint32_t sensors = sim->rig->n_sensors >= 32 ? ~0u : (1u << sim->rig->n_sensors) - 1u;
+	const uint32_t coils = sim->rig->n_coils >= 32 ? ~0u : (1u << sim->rig->n_coils) - 1u;
+
+	if ((f->silent_mask | f->stuck_mask | f->noisy_mask | f->offset_mask) & ~sensors)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "a sensor mask names a sensor the rig does not have (it has %d)",
+				   sim->rig->n_sensors);
+	if ((f->amp_overtemp_mask | f->amp_overcurrent_mask) & ~coils)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "an amplifier mask names a coil the rig does not have (it has %d)",
+				   sim->rig->n_coils);
+	if (!(f->sample_loss >= 0.0 && f->sample_loss <= 1.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "sample_loss must be in 0..1");
+	if (!(fabs(f->offset_m) <= 1e-3))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "offset_m must be within 1 mm");
+	if (!(f->noise_factor >= 0.0 && f->noise_factor <= 1000.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "noise_factor must be in 0..1000");
+	return 0;
+}
+
 void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
 {
+	sim->faults.silent_mask = mask;
 	sim->silent_mask = mask;
 }
 

@@ -346,7 +346,13 @@ bool Bench::start()
 	if (cfg_.marker_rate_hz > 0.0)
 		marker_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
 						    &Bench::on_marker_timer, this);
-	if (loop_start(loop_) != 0) {
+	const int lrc = loop_start(loop_);
+	if (lrc == MAGLEV_EINVAL) {
+		error_ = "loop/cpu: CPU " + std::to_string((int)loop_cfg_.cpu) +
+			 " is not a CPU of this machine the loop may run on";
+		return false;
+	}
+	if (lrc != 0) {
 		error_ = "could not start the loop thread";
 		return false;
 	}
@@ -660,6 +666,10 @@ bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &
 	return true;
 }
 
+// The axes as ROS users know them (REP 103, the action's and services' order); the core's
+// own names (maglev_axis_name: the paper's psi, phi, theta) stay in the core's messages.
+static const char *const kRosAxisName[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
+
 // ---- MoveTo ---------------------------------------------------------------------------
 // The action only converts and watches: the goal goes to the loop like a pose_goal, and a
 // 100 Hz wall timer compares the loop's snapshots with it.
@@ -703,7 +713,7 @@ void Bench::on_move_goal()
 	for (int a = 0; a < AX_COUNT && why.empty(); a++) {
 		double t = g->tolerance[a];
 		if (!std::isfinite(t) || t < 0.0)
-			why = std::string("tolerance of ") + maglev_axis_name(a) +
+			why = std::string("tolerance of ") + kRosAxisName[a] +
 			      " must be >= 0 (0: the default)";
 		else
 			move_.tol[a] = t > 0.0 ? t
@@ -1110,7 +1120,7 @@ bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
 
 bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Release::Response &res)
 {
-	static const char *const names[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
+	const char *const *names = kRosAxisName;
 	uint32_t mask = 0;
 	std::string list;
 	for (const std::string &n : req.axes) {
@@ -1176,25 +1186,51 @@ bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
 			      "backend, use maglev_rig_emulator's fault options";
 		return true;
 	}
-	uint32_t all = rig_.n_sensors >= 32 ? 0xffffffffu : (1u << rig_.n_sensors) - 1u;
-	if (req.silent_sensor_mask & ~all) {
-		res.message = "silent_sensor_mask has bits beyond the rig's " +
-			      std::to_string(rig_.n_sensors) + " sensors";
+	struct sim_faults f = {};
+	f.silent_mask = req.silent_sensor_mask;
+	f.stuck_mask = req.stuck_sensor_mask;
+	f.noisy_mask = req.noisy_sensor_mask;
+	f.noise_factor = req.noisy_sensor_mask ? req.noise_factor : 1.0;
+	f.sample_loss = req.sample_loss;
+	f.offset_mask = req.offset_sensor_mask;
+	f.offset_m = req.offset_m;
+	f.amp_overtemp_mask = req.amp_overtemp_mask;
+	f.amp_overcurrent_mask = req.amp_overcurrent_mask;
+	char err[200];
+	if (loop_sim_faults(loop_, &f, err, sizeof(err)) != 0) {
+		res.message = err;
 		return true;
 	}
-	if (loop_sim_silence(loop_, req.silent_sensor_mask) != 0) {
-		res.message = "the loop does not drive the simulated rig";
-		return true;
-	}
-	sim_silent_mask_ = req.silent_sensor_mask;
-	std::string names;
-	for (int k = 0; k < rig_.n_sensors; k++)
-		if (req.silent_sensor_mask & (1u << k))
-			names += std::string(names.empty() ? "" : ", ") + rig_.sensor[k].name;
+	sim_faults_ = f;
+	auto names = [](uint32_t mask, int n, auto name) {
+		std::string out;
+		for (int k = 0; k < n; k++)
+			if (mask & (1u << k))
+				out += std::string(out.empty() ? "" : ", ") + name(k);
+		return out;
+	};
+	auto sensor = [this](int k) { return std::string(rig_.sensor[k].name); };
+	auto coil = [this](int k) { return std::string(rig_.coil[k].name); };
+	std::string what;
+	auto add = [&what](const std::string &label, const std::string &list) {
+		if (!list.empty())
+			what += (what.empty() ? "" : "; ") + label + ": " + list;
+	};
+	add("silent sensors", names(f.silent_mask, rig_.n_sensors, sensor));
+	add("stuck sensors", names(f.stuck_mask, rig_.n_sensors, sensor));
+	add("noisy sensors (x" + std::to_string(f.noise_factor) + ")",
+	    names(f.noisy_mask, rig_.n_sensors, sensor));
+	add("sensors offset by " + std::to_string(1e6 * f.offset_m) + " um",
+	    names(f.offset_mask, rig_.n_sensors, sensor));
+	if (f.sample_loss > 0.0)
+		what += (what.empty() ? "" : "; ") + std::string("sensor samples lost: ") +
+			std::to_string(100.0 * f.sample_loss) + " %";
+	add("amplifiers over-temperature", names(f.amp_overtemp_mask, rig_.n_coils, coil));
+	add("amplifiers over-current (off)", names(f.amp_overcurrent_mask, rig_.n_coils, coil));
 	res.success = true;
-	res.message = names.empty() ? "no fault injected: every sensor answers"
-				    : "silent sensors: " + names;
-	if (names.empty())
+	res.message = what.empty() ? "no fault injected: every sensor answers" : what;
+	const bool none = what.empty();
+	if (none)
 		ROS_INFO("fault injection: %s", res.message.c_str());
 	else
 		ROS_WARN("fault injection: %s", res.message.c_str());
@@ -1288,7 +1324,12 @@ void Bench::diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st)
 	st.add("setpoints clamped to the limits", d.s.clamped);
 	if (!can_) {
 		st.add("plant", plant_);
-		st.add("silent sensors (injected)", sim_silent_mask_);
+		st.add("silent sensors (injected)", sim_faults_.silent_mask);
+		st.add("stuck sensors (injected)", sim_faults_.stuck_mask);
+		st.add("noisy sensors (injected)", sim_faults_.noisy_mask);
+		st.add("sensor sample loss (injected)", sim_faults_.sample_loss);
+		st.add("amplifier faults (injected)",
+		       sim_faults_.amp_overtemp_mask | sim_faults_.amp_overcurrent_mask);
 		if (clamped)
 			st.summary(DiagnosticStatus::WARN, "setpoints clamped to the coil limits in "
 							   "the last period");
@@ -1381,12 +1422,15 @@ void Bench::diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st)
 		const std::string n = rig_.sensor[k].name;
 		const bool valid = s.gap_valid_mask & (1u << k), in = s.est_used_mask & (1u << k);
 		st.add(n + " gap (mm)", 1e3 * s.gap_m[k]);
-		st.add(n + " state", valid ? (in ? "used" : "valid, left out") : "no reading");
+		const bool excluded = s.est_excluded_mask & (1u << k);
+		st.add(n + " state", excluded ? "excluded: frozen or inconsistent with the others"
+				   : valid ? (in ? "used" : "valid, left out") : "no reading");
 		used += in;
 		if (!in)
 			missing += (missing.empty() ? "" : ", ") + n;
 	}
 	st.add("sensors used", used);
+	st.add("solutions outside the physical range (refused)", s.est_rejected_solutions);
 	if (s.faults & CTL_FAULT_SENSOR)
 		st.summary(DiagnosticStatus::ERROR,
 			   "the readings left do not determine the pose (no reading: " +

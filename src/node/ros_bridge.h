@@ -159,7 +159,7 @@ private:
 	uint32_t tune_seq_ = 0;
 	bool reconfigure_started_ = false;
 	uint32_t untunable_ = 0; // keys configured outside dynamic_reconfigure's range
-	uint32_t sim_silent_mask_ = 0;
+	struct sim_faults sim_faults_ = {}; // what /maglev/sim/inject_fault injected last
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
 	struct Diag {
 		maglev_snapshot s{}, prev{};

@@ -83,6 +83,18 @@ class BadParamsTest(unittest.TestCase):
             bad = bad[:i] + bad[bad.index(end, i) + len(end):]
         self.case({}, "rig: magnet_levitating_G: no paired coil", urdf=bad)
 
+    def test_a_urdf_with_a_sensor_without_an_axis(self):
+        # a sensor's measuring axis is its joint's +z: NaN in its orientation (urdfdom
+        # refuses the number), and a sensor with no joint at all (no pose, no axis)
+        bad = URDF.replace('<child link="gap_sensor_1"/>\n    <origin xyz="0.04 0.04 -0.03" '
+                           'rpy="0 0 0"/>', '<child link="gap_sensor_1"/>\n    <origin '
+                           'xyz="0.04 0.04 -0.03" rpy="nan 0 0"/>', 1)
+        self.assertNotEqual(bad, URDF)
+        self.case({}, "not a valid URDF (urdfdom could not parse it)", urdf=bad)
+        i = URDF.index('<joint name="gap_sensor_3_joint"')
+        bad = URDF[:i] + URDF[URDF.index("</joint>", i) + len("</joint>"):]
+        self.case({}, "not a valid URDF (urdfdom could not parse it)", urdf=bad)
+
 
 if __name__ == "__main__":
     rospy.init_node("test_bad_params")

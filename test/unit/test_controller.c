@@ -28,7 +28,7 @@ static void bench_open_plant(int plant, double stiffness_scale, double force_sca
 {
 	struct ctl_config ctl;
 	struct sim_config simcfg;
-	struct loop_config lc = {0};
+	struct loop_config lc = {.cpu = -1};
 	struct loop_parts parts = {0};
 	char err[256];
 

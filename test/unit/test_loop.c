@@ -1,9 +1,13 @@
 /* test_loop.c - the real-time loop thread end to end: it starts, levitates the simulated
  * platform on request, hands its state over while running, lands and stops with the coils
  * off. (Functional only: timing is measured by the benchmark, not asserted here.) */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_getaffinity, CPU_SET */
+#include <dirent.h>
+#include <sched.h>
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "maglev/hw_sim.h"
 #include "maglev/field_poly.h"
@@ -415,7 +419,7 @@ TEST(the_field_cycle_never_allocates_even_losing_sensors)
 	static struct hw_fault fault;
 	struct ctl_config ctl;
 	struct sim_config sc;
-	struct loop_config lc = {0};
+	struct loop_config lc = {.cpu = -1};
 	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	struct maglev_snapshot s;
@@ -473,7 +477,140 @@ TEST(the_field_cycle_never_allocates_even_losing_sensors)
 	field_poly_free(&wmap);
 }
 
+/* The CPUs the kernel lets the thread named NAME of this process run on, as
+ * /proc/self/task/<tid>/status says (Cpus_allowed_list); "" if there is no such thread. */
+static void thread_cpus(const char *name, char *out, size_t outlen)
+{
+	DIR *d = opendir("/proc/self/task");
+	struct dirent *e;
+	char path[300], line[256];
+
+	out[0] = 0;
+	while (d && (e = readdir(d)) != NULL) {
+		snprintf(path, sizeof(path), "/proc/self/task/%s/comm", e->d_name);
+		FILE *f = fopen(path, "r");
+		bool match = f && fgets(line, sizeof(line), f) && strncmp(line, name, strlen(name)) == 0;
+		if (f)
+			fclose(f);
+		if (!match)
+			continue;
+		snprintf(path, sizeof(path), "/proc/self/task/%s/status", e->d_name);
+		f = fopen(path, "r");
+		while (f && fgets(line, sizeof(line), f))
+			if (outlen >= 64 && sscanf(line, "Cpus_allowed_list: %63s", out) == 1)
+				break;
+		if (f)
+			fclose(f);
+	}
+	if (d)
+		closedir(d);
+}
+
+TEST(loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused)
+{
+	struct ctl_config ctl;
+	struct sim_config sc;
+	struct loop_config lc = {.cpu = -1};
+	struct maglev_loop *lp = NULL;
+	struct maglev_snapshot s;
+	cpu_set_t allowed;
+	char err[256], cpus[64], want[16];
+	double rate;
+
+	CHECK(sched_getaffinity(0, sizeof(allowed), &allowed) == 0);
+	int last = -1;
+	for (int c = 0; c < CPU_SETSIZE; c++)
+		if (CPU_ISSET(c, &allowed))
+			last = c;
+	CHECK(last >= 0);
+	const long outside = sysconf(_SC_NPROCESSORS_CONF); /* no such CPU */
+	test_load_rig(&rig);
+	test_load_ctl(&ctl, &rate);
+	test_load_sim(&sc);
+	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
+	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
+	lc.rate_hz = rate;
+	struct loop_parts parts = {&sim.hw, &sim, &rig, &lin, ctl, NULL, NULL};
+
+	/* a CPU the machine does not have: an error, no thread, the coils untouched */
+	lc.cpu = (double)outside;
+	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(loop_start(lp) == MAGLEV_EINVAL);
+	thread_cpus("maglev_loop", cpus, sizeof(cpus));
+	CHECK(cpus[0] == 0);
+	loop_destroy(lp);
+
+	/* an allowed one: the loop thread runs there and only there, and holds */
+	lc.cpu = last;
+	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(loop_start(lp) == 0);
+	thread_cpus("maglev_loop", cpus, sizeof(cpus));
+	snprintf(want, sizeof(want), "%d", last);
+	if (strcmp(cpus, want) != 0)
+		fprintf(stderr, "loop thread's CPUs: '%s', want '%s'\n", cpus, want);
+	CHECK(strcmp(cpus, want) == 0);
+	struct ctl_command cmd = {.request_seq = 1, .request = CTL_REQ_LEVITATE};
+	loop_post(lp, &cmd);
+	CHECK(wait_mode(lp, CTL_HOLD, 30.0, &s) && s.faults == 0);
+	loop_stop(lp);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+}
+
+/* A stuck reading (frozen, still marked valid) is found and left out while the platform
+ * holds on the others; a reset request gives it another chance (found again while still
+ * stuck, used again once it lives); a bad injection is refused and changes nothing. */
+TEST(a_stuck_sensor_is_left_out_until_a_reset)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, &lp, err, sizeof(err)) == 0);
+	const long rate = lround(1.0 / loop_period_s(lp));
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < 2 * rate; k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.est_excluded_mask == 0);
+	struct sim_faults f = {.stuck_mask = 0x10, .noise_factor = 1};
+	struct sim_faults bad = {.noisy_mask = 1, .noise_factor = NAN};
+	CHECK(loop_sim_faults(lp, &bad, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "noise_factor") != NULL);
+	CHECK(loop_sim_faults(lp, &f, err, sizeof(err)) == 0);
+	for (long k = 0; k < rate / 10; k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.faults == 0);
+	CHECK(s.est_excluded_mask == 0x10 && (s.est_used_mask & 0x10) == 0);
+	/* a reset while it is still stuck: used again, then found again */
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_RESET;
+	loop_post(lp, &cmd);
+	loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.est_excluded_mask == 0);
+	for (long k = 0; k < rate / 10; k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.est_excluded_mask == 0x10 && s.mode == CTL_HOLD);
+	/* it lives again; after a reset it stays in */
+	struct sim_faults none = {.noise_factor = 1};
+	CHECK(loop_sim_faults(lp, &none, err, sizeof(err)) == 0);
+	loop_cycle(lp);
+	cmd.request_seq++;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < rate / 2; k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.est_excluded_mask == 0 && s.est_used_mask == 0xff);
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+}
+
 static const struct test_case cases[] = {
+	{"a_stuck_sensor_is_left_out_until_a_reset", test_a_stuck_sensor_is_left_out_until_a_reset},
+	{"loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused",
+	 test_loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused},
 	{"the_field_cycle_never_allocates_even_losing_sensors",
 	 test_the_field_cycle_never_allocates_even_losing_sensors},
 	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},

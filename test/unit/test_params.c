@@ -75,6 +75,7 @@ TEST(the_package_files_load)
 	CHECK_NEAR(cc.workspace_trans_m, 1e-3, 0);
 	CHECK_NEAR(lc.rate_hz, 2000, 0);
 	CHECK_NEAR(lc.lock_memory, 1.0, 0);
+	CHECK_NEAR(lc.cpu, -1.0, 0);
 	CHECK(src.get_str(src.ctx, "sim/plant", plant, sizeof(plant)) == 0);
 	CHECK(strcmp(plant, "field") == 0);
 }

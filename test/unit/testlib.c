@@ -143,7 +143,7 @@ int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
 {
 	struct ctl_config ctl;
 	struct sim_config sc;
-	struct loop_config lc = {0};
+	struct loop_config lc = {.cpu = -1};
 	double rate;
 
 	test_load_rig(rig);

@@ -1,0 +1,315 @@
+/* maglev_faults.c - the fault campaign on the simulated rig: every fault the simulated
+ * backend can be given (struct sim_faults, the rig emulator's options in process) and bad
+ * commands, each injected into a levitating platform, with what it ended in and the
+ * figures that say how well: touchdown speed, time to land, largest pose error, largest
+ * coil current against its limit, samples lost.
+ *
+ *   maglev_faults [--dir DIR] [--plant field|paper] [--case NAME] [--check]
+ *
+ * Each case runs the package's rig (URDF and config/) on a fresh loop, stepped cycle by
+ * cycle (loop_cycle: the real-time cycle without its thread, so the run is deterministic
+ * and as fast as the machine): lift-off at 0, the fault at 1.5 s, a 0.5 mm move in X at
+ * 2.0 s and back at 3.0 s (a stuck or noisy reading shows while the platform moves), end
+ * at 5 s. It prints one Markdown table row per case (docs/reliability.md). With --check it
+ * exits 1 when a case did not end as expected or broke a limit: a coil current beyond its
+ * limit, a touchdown faster than limits.yaml's touchdown_speed_max_m_s, a hold outside
+ * 30 um / 1 mrad of the goal, a non-finite value anywhere.
+ */
+#define _GNU_SOURCE
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../../bench/bench_common.h"
+
+enum outcome {
+	OUT_HOLD = 1,     /* holds on every reading, no fault */
+	OUT_DEGRADED = 2, /* holds without some readings (left out: a warning), no fault */
+	OUT_LANDED = 4,   /* a fault latched, landed on the pads */
+};
+
+static const char *outcome_name(int o)
+{
+	return o == OUT_HOLD ? "holds" : o == OUT_DEGRADED ? "holds, degraded (warning)"
+		: o == OUT_LANDED ? "controlled landing" : "NOT SAFE";
+}
+
+struct fault_case {
+	const char *name;
+	const char *what; /* for the table */
+	struct sim_faults f;
+	int bad_goal;     /* 1: NaN goal, 2: outside the workspace, posted at the fault time */
+	int expect;       /* enum outcome bits: what is acceptable */
+	int open_loop;    /* no reading left at all: nothing can control the descent, the
+			   * currents ramp out (lost_ramp_s); the touchdown limit cannot apply,
+			   * it must stay under half the speed of a drop from the hold */
+};
+
+#define NOISE10 .noise_factor = 10.0
+static const struct fault_case cases[] = {
+	{"none", "no fault (reference)", {.noise_factor = 1}, 0, OUT_HOLD, 0},
+	{"one_silent", "one sensor silent (gap_sensor_5)", {.silent_mask = 0x10, .noise_factor = 1},
+	 0, OUT_DEGRADED, 0},
+	{"one_stuck", "one sensor stuck (gap_sensor_5; frozen, still marked valid)",
+	 {.stuck_mask = 0x10, .noise_factor = 1}, 0, OUT_DEGRADED, 0},
+	{"one_stuck_vertical", "one vertical sensor stuck (gap_sensor_1)",
+	 {.stuck_mask = 0x01, .noise_factor = 1}, 0, OUT_DEGRADED, 0},
+	/* not detectable in general (estimator.h): it holds where the wrong reading says */
+	{"one_offset", "one sensor reads 20 um too far (gap_sensor_5; knocked; not detectable)",
+	 {.offset_mask = 0x10, .offset_m = 2e-5, .noise_factor = 1}, 0, OUT_HOLD, 0},
+	{"one_offset_vertical", "one vertical sensor reads 20 um too far (gap_sensor_2; not "
+	 "detectable)", {.offset_mask = 0x02, .offset_m = 2e-5, .noise_factor = 1}, 0, OUT_HOLD, 0},
+	{"one_noisy", "one sensor's noise x10 (gap_sensor_1)", {.noisy_mask = 0x01, NOISE10}, 0,
+	 OUT_HOLD, 0},
+	{"all_noisy", "every sensor's noise x10", {.noisy_mask = 0xff, NOISE10}, 0, OUT_HOLD, 0},
+	{"two_silent", "two sensors silent (gap_sensor_4, gap_sensor_5)",
+	 {.silent_mask = 0x18, .noise_factor = 1}, 0, OUT_DEGRADED | OUT_LANDED, 0},
+	{"three_vertical_silent", "three vertical sensors silent (1-3)",
+	 {.silent_mask = 0x07, .noise_factor = 1}, 0, OUT_LANDED, 0},
+	{"all_silent", "every sensor silent (open-loop ramp-out)",
+	 {.silent_mask = 0xff, .noise_factor = 1}, 0, OUT_LANDED, 1},
+	{"loss_0.1", "sensor samples lost: 0.1 %", {.sample_loss = 0.001, .noise_factor = 1}, 0,
+	 OUT_HOLD, 0},
+	{"loss_1", "sensor samples lost: 1 %", {.sample_loss = 0.01, .noise_factor = 1}, 0,
+	 OUT_HOLD, 0},
+	{"loss_10", "sensor samples lost: 10 %", {.sample_loss = 0.1, .noise_factor = 1}, 0,
+	 OUT_HOLD, 0},
+	{"loss_50", "sensor samples lost: 50 %", {.sample_loss = 0.5, .noise_factor = 1}, 0,
+	 OUT_HOLD, 0},
+	{"amp_overtemp", "amplifier over-temperature (levitating coil 11)",
+	 {.amp_overtemp_mask = 1u << 10, .noise_factor = 1}, 0, OUT_LANDED, 0},
+	{"amp_overcurrent", "amplifier over-current, its coil off (levitating coil 11)",
+	 {.amp_overcurrent_mask = 1u << 10, .noise_factor = 1}, 0, OUT_LANDED, 0},
+	{"amp_overcurrent_centering", "amplifier over-current, its coil off (centering coil 1)",
+	 {.amp_overcurrent_mask = 1u << 0, .noise_factor = 1}, 0, OUT_LANDED, 0},
+	{"nan_goal", "a goal with NaN (posted to the core)", {.noise_factor = 1}, 1, OUT_HOLD, 0},
+	{"far_goal", "a goal 5 mm away (outside the workspace)", {.noise_factor = 1}, 2, OUT_HOLD, 0},
+};
+
+struct result {
+	int outcome;
+	double t_land_s;           /* fault to idle; NAN when it did not land */
+	double touchdown_m_s;      /* vertical speed reaching the pads; NAN when none */
+	double hold_err_m, hold_err_rad; /* largest true error from the goal in hold after the fault */
+	double current_ratio;      /* largest |I| / limit over the run */
+	uint64_t clamped;
+	uint64_t lost;             /* sensor samples the fault took away */
+	uint32_t excluded;         /* readings the estimator excluded */
+	uint32_t faults;
+	bool finite;
+	uint64_t goals_rejected;
+};
+
+static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
+		     struct result *r)
+{
+	static struct hw_sim sim;
+	static struct lin_model lin;
+	static struct field_poly wmap;
+	struct bench_setup b = *b0;
+	struct maglev_loop *lp = NULL;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+	int rc = 0;
+
+	const double rate = b.loop.rate_hz, period = 1.0 / rate;
+	if (hw_sim_open(&sim, &b.rig, &b.sim, period, err, sizeof(err)))
+		bench_die("sim", err);
+	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
+							 sizeof(err), &rc);
+	if (rc)
+		bench_die("model", err);
+	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
+	b.loop.cpu = -1;
+	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
+		bench_die("loop", err);
+
+	memset(r, 0, sizeof(*r));
+	r->t_land_s = NAN;
+	r->touchdown_m_s = NAN;
+	r->finite = true;
+	const long n = lround(5.0 * rate), k_fault = lround(1.5 * rate);
+	const long k_move = lround(2.0 * rate), k_back = lround(3.0 * rate);
+	static double zs[100000], vzs[100000]; /* the true height and its rate, per cycle */
+	long k_idle = -1;
+	if (n > 100000)
+		bench_die("maglev_faults", "loop rate too high for the run's record");
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < n; k++) {
+		if (k == k_fault) {
+			if (loop_sim_faults(lp, &fc->f, err, sizeof(err)))
+				bench_die(fc->name, err);
+			if (fc->bad_goal) {
+				cmd.goal_seq++;
+				for (int a = 0; a < AX_COUNT; a++)
+					cmd.goal[a] = 0.0;
+				cmd.goal[AX_X] = fc->bad_goal == 1 ? NAN : 5e-3;
+				loop_post(lp, &cmd);
+			}
+		}
+		if (k == k_move || k == k_back) {
+			cmd.goal_seq++;
+			for (int a = 0; a < AX_COUNT; a++)
+				cmd.goal[a] = 0.0;
+			cmd.goal[AX_X] = k == k_move ? 5e-4 : 0.0;
+			loop_post(lp, &cmd);
+		}
+		loop_cycle(lp);
+		if (!loop_snapshot(lp, &s))
+			continue;
+		double q[AX_COUNT], v[AX_COUNT];
+		hw_sim_truth(&sim, q, v);
+		for (int a = 0; a < AX_COUNT; a++)
+			r->finite = r->finite && isfinite(q[a]) && isfinite(v[a]) && isfinite(s.pose[a]);
+		for (int j = 0; j < s.n_coils; j++) {
+			const double ratio = fabs(s.current_a[j]) / sim.hw.limit_a[j];
+			r->finite = r->finite && isfinite(s.current_a[j]);
+			if (ratio > r->current_ratio)
+				r->current_ratio = ratio;
+		}
+		if (k > k_fault && s.mode == CTL_HOLD && k > k_fault + lround(0.05 * rate)) {
+			for (int a = 0; a < AX_COUNT; a++) {
+				/* from the reference (the move's trajectory), which the goal becomes */
+				const double e = fabs(q[a] - s.ref[a]);
+				if (a < 3 && e > r->hold_err_m)
+					r->hold_err_m = e;
+				if (a >= 3 && e > r->hold_err_rad)
+					r->hold_err_rad = e;
+			}
+		}
+		zs[k] = q[AX_Z];
+		vzs[k] = v[AX_Z];
+		if (k > k_fault && s.mode == CTL_IDLE && k_idle < 0)
+			k_idle = k;
+		r->faults |= s.faults;
+		r->excluded |= s.est_excluded_mask;
+	}
+	/* touchdown: the fastest descent over the last 50 um above where it came to rest */
+	if (s.mode == CTL_IDLE) {
+		const double z_rest = zs[n - 1];
+		double vmax = 0.0;
+		for (long k = k_fault; k < n; k++)
+			if (zs[k] <= z_rest + 50e-6 && -vzs[k] > vmax)
+				vmax = -vzs[k];
+		r->touchdown_m_s = vmax;
+	}
+	r->clamped = s.clamped;
+	r->lost = sim.samples_lost;
+	r->goals_rejected = s.goals_rejected;
+	if (s.mode == CTL_HOLD && s.faults == 0) {
+		const uint32_t all = (1u << s.n_sensors) - 1u;
+		r->outcome = (s.est_used_mask == all) ? OUT_HOLD : OUT_DEGRADED;
+	} else if (s.mode == CTL_IDLE && s.faults) {
+		r->outcome = OUT_LANDED;
+		r->t_land_s = (double)(k_idle - k_fault) * period;
+	}
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+	field_poly_free(&wmap);
+}
+
+/* How far the platform falls from the hold to its pads: a landing's run on the simulated
+ * rig at rest (its true height on the pads). */
+static double drop_height_m(const struct bench_setup *b)
+{
+	static struct hw_sim sim;
+	char err[256];
+	double q[AX_COUNT], v[AX_COUNT];
+	if (hw_sim_open(&sim, &b->rig, &b->sim, 1.0 / b->loop.rate_hz, err, sizeof(err)))
+		bench_die("sim", err);
+	hw_sim_truth(&sim, q, v);
+	hw_close(&sim.hw);
+	return -q[AX_Z];
+}
+
+int main(int argc, char **argv)
+{
+	static struct bench_setup b;
+	const char *dir = MAGLEV_SOURCE_DIR, *only = NULL;
+	int plant = SIM_PLANT_FIELD, check = 0;
+
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		if (!strcmp(a, "--dir") && v)
+			dir = argv[++i];
+		else if (!strcmp(a, "--case") && v)
+			only = argv[++i];
+		else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
+			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+			i++;
+		} else if (!strcmp(a, "--check"))
+			check = 1;
+		else {
+			fprintf(stderr, "usage: maglev_faults [--dir DIR] [--plant field|paper] "
+					"[--case NAME] [--check]\n");
+			return 2;
+		}
+	}
+	bench_load(dir, &b);
+	b.sim.plant = plant;
+	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s\n\n",
+	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
+	       1e3 * b.ctl.touchdown_speed_max_m_s);
+	printf("| fault (at 1.5 s; move 0.5 mm at 2 s and back at 3 s) | expected | outcome | "
+	       "time to land (s) | touchdown (mm/s) | largest error from the reference after the fault "
+	       "(um / urad) | "
+	       "largest current / limit | samples lost | readings excluded |\n");
+	printf("|---|---|---|---|---|---|---|---|---|\n");
+	int bad = 0, ran = 0;
+	/* a drop from the hold onto the pads: free fall over the landed depth */
+	const double v_drop = sqrt(2.0 * b.rig.params.gravity_m_s2 * drop_height_m(&b));
+	for (size_t c = 0; c < MAGLEV_ARRAY_SIZE(cases); c++) {
+		const struct fault_case *fc = &cases[c];
+		if (only && strcmp(only, fc->name))
+			continue;
+		struct result r;
+		run_case(&b, fc, &r);
+		ran++;
+		char exp[96] = "";
+		for (int o = OUT_HOLD; o <= OUT_LANDED; o <<= 1)
+			if (fc->expect & o)
+				snprintf(exp + strlen(exp), sizeof(exp) - strlen(exp), "%s%s",
+					 exp[0] ? " or " : "", outcome_name(o));
+		const bool landed = r.outcome == OUT_LANDED;
+		char tl[32] = "-", td[32] = "-", he[48] = "-";
+		if (landed)
+			snprintf(tl, sizeof(tl), "%.3f", r.t_land_s);
+		if (landed && isfinite(r.touchdown_m_s))
+			snprintf(td, sizeof(td), "%.2f", 1e3 * r.touchdown_m_s);
+		if (r.hold_err_m > 0)
+			snprintf(he, sizeof(he), "%.2f / %.1f", 1e6 * r.hold_err_m, 1e6 * r.hold_err_rad);
+		printf("| %s | %s | %s | %s | %s | %s | %.3f | %llu | 0x%02x |\n", fc->what, exp,
+		       outcome_name(r.outcome), tl, td, he, r.current_ratio,
+		       (unsigned long long)r.lost, r.excluded);
+		fflush(stdout);
+		const char *why = NULL;
+		if (!(r.outcome & fc->expect))
+			why = "not the expected outcome";
+		else if (!r.finite)
+			why = "a non-finite value";
+		else if (r.current_ratio > 1.0 + 1e-12)
+			why = "a coil current beyond its limit";
+		else if (landed && !fc->open_loop && !(r.touchdown_m_s <= b.ctl.touchdown_speed_max_m_s))
+			why = "touchdown faster than the limit";
+		else if (landed && fc->open_loop && !(r.touchdown_m_s <= 0.5 * v_drop))
+			why = "touchdown faster than half a drop";
+		else if (!landed && (r.hold_err_m > 30e-6 || r.hold_err_rad > 1e-3))
+			why = "the hold left 30 um / 1 mrad";
+		else if (fc->bad_goal && r.goals_rejected == 0)
+			why = "the bad goal was not rejected";
+		if (why) {
+			bad++;
+			fprintf(stderr, "FAIL %s: %s\n", fc->name, why);
+		}
+	}
+	if (!ran) {
+		fprintf(stderr, "no case named %s\n", only ? only : "");
+		return 2;
+	}
+	printf("\n%d case(s), %d failed (a drop from the hold: %.0f mm/s)\n", ran, bad, 1e3 * v_drop);
+	return check && bad ? 1 : 0;
+}
