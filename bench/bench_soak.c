@@ -1,0 +1,232 @@
+/* bench_soak.c - the soak benchmark: the real-time loop thread on the simulated rig for an
+ * hour (by default) at 5 kHz, a new goal every second, and what a long run does to it.
+ *
+ *   maglev_bench_soak [--dir DIR] [--duration S] [--rate-hz HZ] [--plant field|paper]
+ *                     [--goal-period S] [--report-period S]
+ *
+ * The loop runs as the node runs it (its own thread, SCHED_FIFO when permitted, memory
+ * locked); this program is the node's place: it posts goals and reads snapshots every
+ * 2 ms. Goals cycle through poses within the workspace (0.5 mm and 5 mrad steps, every axis).
+ * Per report period (60 s) it prints one line: the resident memory (VmRSS), the cycles run,
+ * missed deadlines, the largest wake-up latency (from the loop's histogram), the largest
+ * true pose error from the goal once settled (from 0.3 s after each goal until the next),
+ * and at the end a summary line "soak: ..." and "soak-json: {...}".
+ *
+ * Not a test and not in CI (an hour): rerun it and compare with docs/reliability.md.
+ */
+#define _GNU_SOURCE
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bench_common.h"
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig)
+{
+	(void)sig;
+	g_stop = 1;
+}
+
+/* Resident memory of this process, kB (VmRSS of /proc/self/status); -1 if unknown. */
+static long rss_kb(void)
+{
+	char line[256];
+	long kb = -1;
+	FILE *f = fopen("/proc/self/status", "r");
+	while (f && fgets(line, sizeof(line), f))
+		if (sscanf(line, "VmRSS: %ld kB", &kb) == 1)
+			break;
+	if (f)
+		fclose(f);
+	return kb;
+}
+
+/* The upper edge of the highest histogram bin that gained counts, us (bin k < 16 holds
+ * latencies below 2^k us; the last one everything from 32 ms up: reported as 65536). */
+static double hist_max_us(const uint64_t now[], const uint64_t before[])
+{
+	for (int k = LOOP_LATENCY_BINS - 1; k >= 0; k--)
+		if (now[k] > before[k])
+			return (double)(1u << k);
+	return 0.0;
+}
+
+static void sleep_s(double s)
+{
+	struct timespec ts = {(time_t)s, (long)((s - floor(s)) * 1e9)};
+	nanosleep(&ts, NULL);
+}
+
+int main(int argc, char **argv)
+{
+	static struct bench_setup b;
+	static struct hw_sim sim;
+	static struct lin_model lin;
+	static struct field_poly wmap;
+	const char *dir = ".";
+	double duration = 3600, rate = 5000, goal_period = 1.0, report_period = 60;
+	int plant = SIM_PLANT_FIELD;
+	char err[256], val[32];
+
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+#define OPT(name) (!strcmp(a, name) && v && (i++, 1))
+		if (OPT("--dir")) dir = v;
+		else if (OPT("--duration")) duration = atof(v);
+		else if (OPT("--rate-hz")) rate = atof(v);
+		else if (OPT("--goal-period")) goal_period = atof(v);
+		else if (OPT("--report-period")) report_period = atof(v);
+		else if (OPT("--plant") && (!strcmp(v, "field") || !strcmp(v, "paper")))
+			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+		else {
+			fprintf(stderr, "usage: maglev_bench_soak [--dir DIR] [--duration S] "
+					"[--rate-hz HZ] [--plant field|paper] [--goal-period S] "
+					"[--report-period S]\n");
+			return 2;
+		}
+#undef OPT
+	}
+	if (!(goal_period >= 0.5) || !(report_period > 0) || !(duration > 0))
+		bench_die("soak", "--goal-period at least 0.5 s, the periods and duration > 0");
+	bench_load(dir, &b);
+	struct params_store *st = bench_store();
+	struct param_source src = params_store_source(st);
+	snprintf(val, sizeof(val), "%.17g", rate);
+	params_store_set(st, "loop/rate_hz", val);
+	if (params_load(&params_loop_table, &b.loop, &src, err, sizeof(err)))
+		bench_die("loop/rate_hz", err);
+	b.sim.plant = plant;
+	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
+		bench_die("sim", err);
+	int rc = 0;
+	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
+							 sizeof(err), &rc);
+	if (rc)
+		bench_die("model", err);
+	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
+	struct maglev_loop *lp;
+	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
+		bench_die("loop", err);
+	signal(SIGINT, on_signal);
+	signal(SIGTERM, on_signal);
+	if (loop_start(lp))
+		bench_die("loop", "could not start the thread");
+	bool rt = false, locked = false;
+	loop_realtime(lp, &rt, &locked);
+	printf("soak: %s plant, loop %.0f Hz, %s, memory %s, %.0f s, a goal every %.1f s\n",
+	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
+	       rt ? "SCHED_FIFO" : "normal scheduling (no rtprio)", locked ? "locked" : "not locked",
+	       duration, goal_period);
+	fflush(stdout);
+
+	/* the goals: every axis in turn, out and back (0.5 mm, 5 mrad), within the workspace */
+	static const double step[AX_COUNT] = {5e-4, 5e-4, 5e-4, 5e-3, 5e-3, 5e-3};
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s, s_report;
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(lp, &cmd);
+	const double t0 = bench_now_s();
+	double next_goal = t0 + 3.0, next_report = t0 + report_period, goal_t = -1;
+	long goals = 0, report_no = 0;
+	double err_m = 0, err_rad = 0, all_err_m = 0, all_err_rad = 0;
+	long rss0 = -1, rss_max = 0, rss_first = -1;
+	uint64_t overruns_max_period = 0;
+	double lat_max_us = 0;
+	bool have_report = false, lost_hold = false;
+	uint32_t faults = 0;
+	while (!g_stop && bench_now_s() - t0 < duration) {
+		sleep_s(0.002);
+		const double now = bench_now_s();
+		if (now >= next_goal) {
+			next_goal += goal_period;
+			const int a = (int)((goals / 2) % AX_COUNT);
+			cmd.goal_seq++;
+			memset(cmd.goal, 0, sizeof(cmd.goal));
+			cmd.goal[a] = goals % 2 == 0 ? step[a] : 0.0;
+			loop_post(lp, &cmd);
+			goal_t = now;
+			goals++;
+		}
+		if (!loop_snapshot(lp, &s))
+			continue;
+		faults |= s.faults;
+		if (!have_report) {
+			s_report = s;
+			have_report = true;
+			rss0 = rss_kb();
+		}
+		if (goals > 0 && s.mode != CTL_HOLD)
+			lost_hold = true;
+		if (goal_t > 0 && now - goal_t > 0.3 && s.mode == CTL_HOLD) {
+			for (int a = 0; a < AX_COUNT; a++) {
+				const double e = fabs(s.truth_pose[a] - s.goal[a]);
+				if (a < 3 && e > err_m)
+					err_m = e;
+				if (a >= 3 && e > err_rad)
+					err_rad = e;
+			}
+		}
+		if (now >= next_report) {
+			next_report += report_period;
+			report_no++;
+			const long rss = rss_kb();
+			if (rss_first < 0)
+				rss_first = rss;
+			if (rss > rss_max)
+				rss_max = rss;
+			const uint64_t ov = s.overruns - s_report.overruns;
+			const double lat = hist_max_us(s.wake_latency_hist, s_report.wake_latency_hist);
+			if (ov > overruns_max_period)
+				overruns_max_period = ov;
+			if (lat > lat_max_us)
+				lat_max_us = lat;
+			printf("t=%6.0f s rss %ld kB cycles %llu overruns %llu (this period %llu) "
+			       "wake latency < %.0f us, settled error %.3f um %.2f urad, mode %s, "
+			       "faults 0x%x, goals %ld\n",
+			       now - t0, rss, (unsigned long long)s.cycle,
+			       (unsigned long long)s.overruns, (unsigned long long)ov, lat, 1e6 * err_m,
+			       1e6 * err_rad, ctl_mode_name(s.mode), s.faults, goals);
+			fflush(stdout);
+			all_err_m = fmax(all_err_m, err_m);
+			all_err_rad = fmax(all_err_rad, err_rad);
+			err_m = err_rad = 0;
+			s_report = s;
+		}
+	}
+	all_err_m = fmax(all_err_m, err_m);
+	all_err_rad = fmax(all_err_rad, err_rad);
+	loop_snapshot(lp, &s);
+	const double ran = bench_now_s() - t0;
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_LAND;
+	loop_post(lp, &cmd);
+	for (int i = 0; i < 1000 && !(loop_snapshot(lp, &s_report) && s_report.mode == CTL_IDLE); i++)
+		sleep_s(0.005);
+	loop_stop(lp);
+	const long rss_end = rss_kb();
+	printf("soak: ran %.0f s, %llu cycles, %ld goals, overruns %llu (%.4f %%; most in one "
+	       "period %llu), wake latency < %.0f us, settled error max %.3f um %.2f urad, "
+	       "hold kept: %s, faults 0x%x, rss start %ld kB, first report %ld kB, max %ld kB, "
+	       "end %ld kB\n",
+	       ran, (unsigned long long)s.cycle, goals, (unsigned long long)s.overruns,
+	       100.0 * (double)s.overruns / (double)(s.cycle ? s.cycle : 1),
+	       (unsigned long long)overruns_max_period, lat_max_us, 1e6 * all_err_m,
+	       1e6 * all_err_rad, lost_hold ? "no" : "yes", faults, rss0, rss_first, rss_max,
+	       rss_end);
+	printf("soak-json: {\"s\": %.0f, \"cycles\": %llu, \"goals\": %ld, \"overruns\": %llu, "
+	       "\"overruns_period_max\": %llu, \"wake_latency_us_below\": %.0f, "
+	       "\"settled_error_m\": %.4g, \"settled_error_rad\": %.4g, \"hold_kept\": %s, "
+	       "\"faults\": %u, \"rss_kb\": [%ld, %ld, %ld, %ld]}\n",
+	       ran, (unsigned long long)s.cycle, goals, (unsigned long long)s.overruns,
+	       (unsigned long long)overruns_max_period, lat_max_us, all_err_m, all_err_rad,
+	       lost_hold ? "false" : "true", faults, rss0, rss_first, rss_max, rss_end);
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+	field_poly_free(&wmap);
+	return 0;
+}
