@@ -184,11 +184,12 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   # hardware in the loop: maglev_headless on the socketcan backend and maglev_rig_emulator,
   # two processes over vcan0 (test/vm/hil_test.py)
   foreach(name closed_loop_levitation_for_10_s watchdog_lands_when_the_server_is_killed
-      malformed_frames_from_cansend_change_nothing candump_capture_decodes_with_the_dbc)
+      malformed_frames_from_cansend_change_nothing candump_capture_decodes_with_the_dbc
+      faults_on_the_can_path_end_safely)
     add_test(NAME vcan.hil.${name} COMMAND ${PYTHON3_EXE}
       ${CMAKE_CURRENT_SOURCE_DIR}/test/vm/hil_test.py ${name}
       $<TARGET_FILE:maglev_headless> $<TARGET_FILE:maglev_rig_emulator> ${CMAKE_CURRENT_SOURCE_DIR})
-    set_tests_properties(vcan.hil.${name} PROPERTIES TIMEOUT 400 LABELS vcan RUN_SERIAL ON)
+    set_tests_properties(vcan.hil.${name} PROPERTIES TIMEOUT 1200 LABELS vcan RUN_SERIAL ON)
   endforeach()
   # the node on the socketcan backend, launched (needs the catkin workspace of ./maglev)
   set(MAGLEV_WS "${CMAKE_CURRENT_SOURCE_DIR}/build/.ws" CACHE PATH
@@ -344,6 +345,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_service_modes.test)
   add_rostest(test/ros/bench_bad_input.test)
   add_rostest(test/ros/bench_goal_flood.test)
+  add_rostest(test/ros/bench_master_restart.test)
 elseif(CATKIN_ENABLE_TESTING)
   message(STATUS "rostest is not installed: the rostests are not built")
 endif()

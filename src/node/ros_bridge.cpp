@@ -298,11 +298,41 @@ bool Bench::build_core()
 	return true;
 }
 
-bool Bench::start()
+namespace {
+void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c);
+}
+
+// Everything of the node the ROS master knows: topics, services, the action server,
+// diagnostics, dynamic_reconfigure, tf. Called at start-up, and again when a restarted
+// master has forgotten the node (on_master_timer): each is shut down first, since roscpp
+// does not register a second advertisement of a topic it already has.
+void Bench::advertise()
 {
-	if (!load_node_config() || !build_core())
-		return false;
+	const bool again = static_cast<bool>(move_srv_);
+	if (again) {
+		state_pub_.shutdown();
+		marker_pub_.shutdown();
+		goal_sub_.shutdown();
+		for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
+						&inject_srv_, &release_srv_, &record_start_srv_,
+						&record_stop_srv_})
+			srv->shutdown();
+		move_srv_.reset();
+		diag_.reset();
+		tf_broadcaster_.reset();
+		tf_listener_.reset();
+		reconfigure_.reset();
+		// the new server reads its values from the (new) parameter server: give it the
+		// loop's present tuning, so that registering again changes nothing
+		maglev_snapshot s;
+		if (snapshot(&s)) {
+			maglev_bench::ControllerConfig c = maglev_bench::ControllerConfig::__getDefault__();
+			to_config(s.tuning, c);
+			c.__toServer__(ros::NodeHandle(nh_, "controller"));
+		}
+	}
 	tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
+	tf_broadcaster_.reset(new tf2_ros::TransformBroadcaster());
 	state_pub_ = nh_.advertise<maglev_bench::MaglevState>("state", 10);
 	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
 	levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
@@ -314,11 +344,68 @@ bool Bench::start()
 	move_srv_->registerGoalCallback([this] { on_move_goal(); });
 	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
 	move_srv_->start();
-	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
 	release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
 	record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
 	record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+	diag_.reset(new diagnostic_updater::Updater(nh_, pnh_));
+	diag_->setHardwareID("maglev_bench/" + cfg_.backend);
+	diag_->add("loop", this, &Bench::diag_loop);
+	diag_->add("backend", this, &Bench::diag_backend);
+	diag_->add("coils", this, &Bench::diag_coils);
+	diag_->add("sensors", this, &Bench::diag_sensors);
+	diag_->add("controller", this, &Bench::diag_controller);
+	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
+	reconfigure_.reset(new dynamic_reconfigure::Server<maglev_bench::ControllerConfig>(
+		reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
+	reconfigure_->setCallback(
+		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
+	marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+}
+
+// The ROS master, once a second. The loop never depends on it: while it is gone the
+// platform holds and the topics already connected go on (they are peer to peer). A
+// master that no longer lists this node (restarted) gets every registration again;
+// ROS 1 nodes do not do that by themselves (roslaunch's other nodes do not).
+void Bench::on_master_timer(const ros::WallTimerEvent &)
+{
+	// not ros::master::getNodes(): it waits (in this, the spinner's thread) until a
+	// master answers, which would stop the state and tf while none does
+	XmlRpc::XmlRpcValue args, result, payload;
+	args[0] = ros::this_node::getName();
+	ros::V_string nodes;
+	const bool up = ros::master::execute("getSystemState", args, result, payload, false);
+	for (int kind = 0; up && payload.getType() == XmlRpc::XmlRpcValue::TypeArray &&
+			   kind < payload.size(); kind++) // publishers, subscribers, services
+		for (int i = 0; i < payload[kind].size(); i++)
+			for (int j = 0; j < payload[kind][i][1].size(); j++)
+				nodes.push_back(std::string(payload[kind][i][1][j]));
+	if (!up) {
+		if (master_up_)
+			ROS_WARN("maglev bench: the ROS master is unreachable; the loop goes on, the "
+				 "node registers again when it is back");
+		master_up_ = false;
+		return;
+	}
+	master_up_ = true;
+	if (std::find(nodes.begin(), nodes.end(), ros::this_node::getName()) != nodes.end())
+		return;
+	maglev_snapshot s;
+	if (move_.active && snapshot(&s))
+		end_move(maglev_bench::MoveToResult::PREEMPTED,
+			 "the ROS master restarted; the node registered again", s);
+	advertise();
+	master_registrations_++;
+	ROS_WARN("maglev bench: the ROS master had forgotten this node (restarted): every "
+		 "topic, service and server registered again (%d time(s))", master_registrations_);
+}
+
+bool Bench::start()
+{
+	if (!load_node_config() || !build_core())
+		return false;
+	advertise();
+	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	if (!cfg_.record_path.empty()) {
 		bool ok = false;
 		std::string msg = start_recording(cfg_.record_path, &ok);
@@ -328,21 +415,9 @@ bool Bench::start()
 		}
 		ROS_INFO("maglev bench: %s", msg.c_str());
 	}
-	diag_.reset(new diagnostic_updater::Updater(nh_, pnh_));
-	diag_->setHardwareID("maglev_bench/" + cfg_.backend);
-	diag_->add("loop", this, &Bench::diag_loop);
-	diag_->add("backend", this, &Bench::diag_backend);
-	diag_->add("coils", this, &Bench::diag_coils);
-	diag_->add("sensors", this, &Bench::diag_sensors);
-	diag_->add("controller", this, &Bench::diag_controller);
 	diag_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
 					  &Bench::on_diag_timer, this);
-	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
-	reconfigure_.reset(new dynamic_reconfigure::Server<maglev_bench::ControllerConfig>(
-		reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
-	reconfigure_->setCallback(
-		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
-	marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+	master_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &Bench::on_master_timer, this);
 	if (cfg_.marker_rate_hz > 0.0)
 		marker_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
 						    &Bench::on_marker_timer, this);
@@ -492,7 +567,7 @@ void Bench::on_tf_timer(const ros::WallTimerEvent &)
 	t.transform.translation.y = p.position.y;
 	t.transform.translation.z = p.position.z;
 	t.transform.rotation = p.orientation;
-	tf_broadcaster_.sendTransform(t);
+	tf_broadcaster_->sendTransform(t);
 }
 
 void Bench::on_state_timer(const ros::WallTimerEvent &)

@@ -118,6 +118,8 @@ private:
 	// differences of the counters)
 	void on_diag_timer(const ros::WallTimerEvent &);
 	void on_marker_timer(const ros::WallTimerEvent &);
+	void on_master_timer(const ros::WallTimerEvent &);
+	void advertise();
 	void on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t level);
 	void diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st);
@@ -145,12 +147,14 @@ private:
 
 	tf2_ros::Buffer tf_buffer_;
 	std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-	tf2_ros::TransformBroadcaster tf_broadcaster_;
+	std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
 	ros::Subscriber goal_sub_;
 	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
-		marker_timer_;
+		marker_timer_, master_timer_;
+	bool master_up_ = true;
+	int master_registrations_ = 0; // times a restarted master got every registration again
 	ros::Publisher marker_pub_;
 	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_, release_srv_;
 	struct recorder *rec_ = nullptr;

@@ -5,7 +5,10 @@ core on the socketcan backend) and maglev_rig_emulator (the rig), two processes.
   hil_test.py CASE HEADLESS EMULATOR SOURCE_DIR
 
 Cases: closed_loop_levitation_for_10_s, watchdog_lands_when_the_server_is_killed,
-malformed_frames_from_cansend_change_nothing, candump_capture_decodes_with_the_dbc.
+malformed_frames_from_cansend_change_nothing, candump_capture_decodes_with_the_dbc,
+faults_on_the_can_path_end_safely (frames lost, corrupted, duplicated, delayed at 0.1-50 %,
+a stuck, noisy or silent sensor, amplifier faults: each holds or lands within the limits;
+a Markdown table of the figures for docs/reliability.md).
 Run as root on a Linux with vcan0 up (CAN FD MTU): ./maglev test runs them in a qemu guest
 (tools/can-vm.sh). The guest is emulated in software (about ten times slower than the
 host, and translates code the first time it runs: the first second is slow), so the loop
@@ -379,11 +382,105 @@ def case_candump(hl, emu_exe, src, tmp):
         check(seen.get(name, 0) > 0, "%s is in the capture" % name)
 
 
+# Faults on the CAN path, injected by the emulator from --fault-at (5 s: after the lift-off)
+# into the rig's outgoing frames, its sensors and its amplifiers. What each may end in:
+HOLD, LAND = 1, 2
+CAN_FAULTS = [("frames lost %g %%" % (100 * p), ["--drop", str(p)], HOLD)
+              for p in (0.001, 0.01, 0.1)] + [
+    ("frames lost 50 %", ["--drop", "0.5"], HOLD | LAND)] + [
+    ("frames corrupted %g %%" % (100 * p), ["--corrupt", str(p)], HOLD)
+    for p in (0.001, 0.01, 0.1)] + [
+    ("frames corrupted 50 %", ["--corrupt", "0.5"], HOLD | LAND)] + [
+    ("frames duplicated %g %%" % (100 * p), ["--duplicate", str(p)], HOLD)
+    for p in (0.001, 0.01, 0.1, 0.5)] + [
+    ("frames delayed 2 ms, %g %%" % (100 * p), ["--delay", str(p)], HOLD)
+    for p in (0.001, 0.01, 0.1)] + [
+    ("frames delayed 2 ms, 50 %", ["--delay", "0.5"], HOLD | LAND),
+    ("one sensor stuck (gap_sensor_5)", ["--stuck-sensor", "4"], HOLD),
+    ("one sensor's noise x10 (gap_sensor_1)", ["--noisy-sensor", "0"], HOLD),
+    ("one sensor silent (gap_sensor_5)", ["--silent-sensor", "4"], HOLD),
+    ("amplifier over-temperature (coil 11)", ["--amp-fault", "10:overtemp"], LAND),
+    ("amplifier over-current, its coil off (coil 11)", ["--amp-fault", "10:overcurrent"], LAND),
+]
+TOUCHDOWN_MAX_M_S = 0.005  # config/limits.yaml: touchdown_speed_max_m_s
+LIMIT_A = 2.0              # config/limits.yaml: every coil's current limit
+
+
+def can_fault_run(hl, emu_exe, src, label, opts, expect):
+    """One fault: the emulator with it from 5 s, the server levitating from 2 s to 9 s.
+    Returns the checks that failed and a table row."""
+    bad = []
+    with tempfile.TemporaryDirectory() as tmp:
+        emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP + ["--fault-at", "5"] + opts)
+        rc, out = headless(hl, src, "--duration", "9", "--hold-from", "3")
+        js = emu.stop()
+        s = summary(out)
+        rows = emu.rows()
+    if s is None or js is None:
+        return ["no summary (rc %d)" % rc], None
+    landed = s["faults"] != 0 or s["hw_faults"] != 0
+    got = LAND if landed else HOLD
+    if not got & expect:
+        bad.append("ended in %s" % ("a landing" if landed else "a hold"))
+    imax = max(r["current_max_a"] for r in rows) if rows else math.inf
+    if not imax <= LIMIT_A + 1e-9:
+        bad.append("a current of %.3f A" % imax)
+    if not js["finite"]:
+        bad.append("a non-finite state")
+    touch, err = None, None
+    if landed:
+        z_rest = js["final_pose"][2]
+        near = [abs(r["vz_m_s"]) for r in rows if r["z_m"] <= z_rest + 5e-5]
+        touch = max(near) if near else math.inf
+        if not (z_rest < -1e-3 and touch <= TOUCHDOWN_MAX_M_S):
+            bad.append("touchdown %.1f mm/s, at z %.3f mm" % (1e3 * touch, 1e3 * z_rest))
+    else:
+        n, mx, _ = hold_error(rows, s["hold_first_mono_s"] + 0.5, s["hold_last_mono_s"] - 0.3)
+        err = mx
+        if not (n > 100 and all(v <= TOL_TRANS_M for v in mx[:3]) and
+                all(v <= TOL_ROT_RAD for v in mx[3:])):
+            bad.append("the hold left 30 um / 1 mrad (%d samples)" % n)
+    c = s["can"]
+    rej = sum(c["rejected"].values())
+    row = "| %s | %s | %s | %s | %s | %.3f | %d | %d | %d |" % (
+        label, " or ".join(n for b, n in ((HOLD, "holds"), (LAND, "controlled landing"))
+                           if expect & b),
+        ("controlled landing (faults 0x%x, backend 0x%x)" % (s["faults"], s["hw_faults"])
+         if landed else "holds"),
+        "%.1f" % (1e3 * touch) if touch is not None else "-",
+        "%.1f / %.0f" % (1e6 * max(err[:3]), 1e6 * max(err[3:])) if err else "-",
+        imax, js["dropped"] + js["corrupted"] + js["duplicated"] + js["delayed"],
+        c["gap_missed"], rej)
+    return bad, row
+
+
+def case_can_faults(hl, emu_exe, src, tmp):
+    rows = []
+    for label, opts, expect in CAN_FAULTS:
+        for attempt in range(1, ATTEMPTS + 1):
+            stall.update(burst=0, per_s=0)
+            bad, row = can_fault_run(hl, emu_exe, src, label, opts, expect)
+            if not bad or not stalled() or attempt == ATTEMPTS:
+                break
+            print("INCONCLUSIVE %s (attempt %d): %s after a stall (%d at once, %d in a "
+                  "second); again" % (label, attempt, "; ".join(bad), stall["burst"],
+                                      stall["per_s"]), flush=True)
+        check(not bad, "%s: %s" % (label, "; ".join(bad) if bad else "as expected"))
+        if row:
+            rows.append(row)
+    print("| fault (from 5 s) | expected | outcome | touchdown (mm/s) | largest true error in "
+          "hold (um / urad) | largest current (A) | frames injected | gap groups missed | "
+          "frames refused |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(rows))
+
+
 CASES = {
     "closed_loop_levitation_for_10_s": case_closed_loop,
     "watchdog_lands_when_the_server_is_killed": case_watchdog,
     "malformed_frames_from_cansend_change_nothing": case_malformed,
     "candump_capture_decodes_with_the_dbc": case_candump,
+    "faults_on_the_can_path_end_safely": case_can_faults,
 }
 
 
