@@ -165,6 +165,13 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME faults.campaign_field_plant COMMAND maglev_faults --plant field --check)
   set_tests_properties(faults.campaign_paper_plant PROPERTIES TIMEOUT 300)
   set_tests_properties(faults.campaign_field_plant PROPERTIES TIMEOUT 600 LABELS slow)
+  # a CPU hog on every core during a hold (the loop at SCHED_FIFO: ./maglev test runs as
+  # root); timing-sensitive, so alone and in the gcc suite only
+  add_test(NAME load.cpu_hog_on_every_core_during_a_hold COMMAND ${CMAKE_COMMAND} -E env
+    python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/load/cpu_hog_test.py
+    $<TARGET_FILE:maglev_headless> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(load.cpu_hog_on_every_core_during_a_hold PROPERTIES TIMEOUT 120
+    RUN_SERIAL ON LABELS slow)
   find_program(PYTHON3_EXE python3 REQUIRED)
   # the CAN path on a real kernel CAN stack (label vcan: ./maglev test runs these in a qemu
   # guest with vcan, tools/can-vm.sh; the host suites leave them out with -LE vcan)

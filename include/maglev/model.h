@@ -47,7 +47,12 @@ void model_wrench(const struct lin_model *m, const double q[AX_COUNT], const dou
 double model_axis_rate(const struct lin_model *m, int axis);
 
 /* The wrench of the landing pads on the platform at pose q, velocity v (spring-damper
- * normal force with regularised Coulomb friction at each pad). RT-safe. */
+ * normal force with regularised Coulomb friction at each pad), and of the end stops that
+ * bound its travel (MODEL_TRAVEL_*: the rig's 1-2 mm and 1-2 degrees; beyond them a stiff
+ * spring-damper on that axis), so that a plant without control cannot leave the rig (the
+ * paper's linear model, unstable sideways, would otherwise run off to infinity). RT-safe. */
+#define MODEL_TRAVEL_TRANS_M 2.5e-3
+#define MODEL_TRAVEL_ROT_RAD 0.05
 void model_contact_wrench(const struct rig *rig, const double q[AX_COUNT],
 			  const double v[AX_COUNT], double w_out[AX_COUNT]);
 

@@ -161,7 +161,7 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 		o->rejected_solutions++;
 		n = MAGLEV_ERANGE;
 	}
-	const uint32_t used = mask & ~o->excluded_mask;
+	const uint32_t used = mask;
 	if (n < 0) {
 		/* No pose this cycle: predict with the model and correct with what the readings
 		 * left still see, so that the velocity does not jump when readings return (the

@@ -198,6 +198,16 @@ void model_contact_wrench(const struct rig *rig, const double q[AX_COUNT],
 			w[3 + i] += tau[i];
 		}
 	}
+	/* the end stops: the pads' stiffness and damping on the axis beyond its travel (the
+	 * angles at a 50 mm lever) */
+	for (int a = 0; a < AX_COUNT; a++) {
+		const double lim = a < 3 ? MODEL_TRAVEL_TRANS_M : MODEL_TRAVEL_ROT_RAD;
+		const double lever2 = a < 3 ? 1.0 : 0.05 * 0.05;
+		const double over = fabs(q[a]) - lim;
+		if (over > 0.0)
+			w[a] -= lever2 * (p->pad_stiffness_n_per_m * over * (q[a] > 0 ? 1.0 : -1.0) +
+					  p->pad_damping_n_s_per_m * v[a]);
+	}
 }
 
 double model_landed_z_m(const struct rig *rig)

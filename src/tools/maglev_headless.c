@@ -191,6 +191,14 @@ int main(int argc, char **argv)
 		bench_die("loop/cpu", "not a CPU of this machine the loop may run on");
 	if (lrc)
 		bench_die("loop", "could not start the thread");
+	bool rt_sched = false, mlocked = false;
+	loop_realtime(lp, &rt_sched, &mlocked);
+	if (rt_sched)
+		printf("headless: the loop at SCHED_FIFO %.0f%s\n", b.loop.rt_priority,
+		       mlocked ? ", memory locked" : "");
+	else
+		printf("headless: the loop at normal scheduling (no real-time priority granted)\n");
+	fflush(stdout);
 	struct ctl_command cmd = {0};
 	const double t0 = bench_now_s();
 	bool levitate_sent = false;

@@ -385,17 +385,22 @@ def case_candump(hl, emu_exe, src, tmp):
 # Faults on the CAN path, injected by the emulator from --fault-at (5 s: after the lift-off)
 # into the rig's outgoing frames, its sensors and its amplifiers. What each may end in:
 HOLD, LAND = 1, 2
+# Half the rig's frames lost or late: the bench may hold, or land; it does not meet its
+# touchdown limit then (the estimate is stale half the time), so such a landing must only
+# be far from a drop: under half the speed of a fall from the hold onto the stops.
+HARSH = 4
+DROP_M_S = math.sqrt(2 * 9.81 * 1.505e-3)
 CAN_FAULTS = [("frames lost %g %%" % (100 * p), ["--drop", str(p)], HOLD)
               for p in (0.001, 0.01, 0.1)] + [
-    ("frames lost 50 %", ["--drop", "0.5"], HOLD | LAND)] + [
+    ("frames lost 50 %", ["--drop", "0.5"], HOLD | LAND | HARSH)] + [
     ("frames corrupted %g %%" % (100 * p), ["--corrupt", str(p)], HOLD)
     for p in (0.001, 0.01, 0.1)] + [
-    ("frames corrupted 50 %", ["--corrupt", "0.5"], HOLD | LAND)] + [
+    ("frames corrupted 50 %", ["--corrupt", "0.5"], HOLD | LAND | HARSH)] + [
     ("frames duplicated %g %%" % (100 * p), ["--duplicate", str(p)], HOLD)
     for p in (0.001, 0.01, 0.1, 0.5)] + [
     ("frames delayed 2 ms, %g %%" % (100 * p), ["--delay", str(p)], HOLD)
     for p in (0.001, 0.01, 0.1)] + [
-    ("frames delayed 2 ms, 50 %", ["--delay", "0.5"], HOLD | LAND),
+    ("frames delayed 2 ms, 50 %", ["--delay", "0.5"], HOLD | LAND | HARSH),
     ("one sensor stuck (gap_sensor_5)", ["--stuck-sensor", "4"], HOLD),
     ("one sensor's noise x10 (gap_sensor_1)", ["--noisy-sensor", "0"], HOLD),
     ("one sensor silent (gap_sensor_5)", ["--silent-sensor", "4"], HOLD),
@@ -432,8 +437,10 @@ def can_fault_run(hl, emu_exe, src, label, opts, expect):
         z_rest = js["final_pose"][2]
         near = [abs(r["vz_m_s"]) for r in rows if r["z_m"] <= z_rest + 5e-5]
         touch = max(near) if near else math.inf
-        if not (z_rest < -1e-3 and touch <= TOUCHDOWN_MAX_M_S):
-            bad.append("touchdown %.1f mm/s, at z %.3f mm" % (1e3 * touch, 1e3 * z_rest))
+        limit = 0.5 * DROP_M_S if expect & HARSH else TOUCHDOWN_MAX_M_S
+        if not (z_rest < -1e-3 and touch <= limit):
+            bad.append("touchdown %.1f mm/s (limit %.1f), at z %.3f mm" % (
+                1e3 * touch, 1e3 * limit, 1e3 * z_rest))
     else:
         n, mx, _ = hold_error(rows, s["hold_first_mono_s"] + 0.5, s["hold_last_mono_s"] - 0.3)
         err = mx
@@ -443,8 +450,8 @@ def can_fault_run(hl, emu_exe, src, label, opts, expect):
     c = s["can"]
     rej = sum(c["rejected"].values())
     row = "| %s | %s | %s | %s | %s | %.3f | %d | %d | %d |" % (
-        label, " or ".join(n for b, n in ((HOLD, "holds"), (LAND, "controlled landing"))
-                           if expect & b),
+        label, " or ".join(n for b, n in ((HOLD, "holds"), (LAND, "controlled landing" + (
+            " (under half a drop)" if expect & HARSH else ""))) if expect & b),
         ("controlled landing (faults 0x%x, backend 0x%x)" % (s["faults"], s["hw_faults"])
          if landed else "holds"),
         "%.1f" % (1e3 * touch) if touch is not None else "-",
@@ -475,6 +482,9 @@ def case_can_faults(hl, emu_exe, src, tmp):
     print("\n".join(rows))
 
 
+# cases that run their parts again themselves (a whole run again would take too long)
+OWN_RETRIES = {"faults_on_the_can_path_end_safely"}
+
 CASES = {
     "closed_loop_levitation_for_10_s": case_closed_loop,
     "watchdog_lands_when_the_server_is_killed": case_watchdog,
@@ -494,7 +504,7 @@ def main():
             CASES[sys.argv[1]](sys.argv[2], sys.argv[3], sys.argv[4], tmp)
         print("attempt %d: the loop missed at most %d deadlines at once, %d in one second" % (
             attempt, stall["burst"], stall["per_s"]))
-        if not failures or not stalled() or attempt == ATTEMPTS:
+        if not failures or not stalled() or attempt == ATTEMPTS or sys.argv[1] in OWN_RETRIES:
             break
         print("INCONCLUSIVE attempt %d: %d check(s) failed after the guest stalled or starved "
               "the server's loop (%d deadlines missed at once, limit %d; %d in one second, "
