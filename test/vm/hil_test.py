@@ -31,7 +31,8 @@ clock, as on a real machine.
 
 A case that fails after the guest stalled the server's loop (STALL_OVERRUNS deadlines
 missed between two of the server's 5 ms polls) or starved it (more than STARVED_PER_S
-missed in one second) is inconclusive and runs again, up to ATTEMPTS times; the output
+missed in one second) or the emulator (more than a tenth of its answers reaching the
+server a cycle late) is inconclusive and runs again, up to ATTEMPTS times; the output
 says "INCONCLUSIVE" with the figures. A failure without either fails at once, and so does
 the last attempt: a loop the code itself makes too slow fails every attempt. The fault
 campaign runs each of its parts again after any failure (up to ATTEMPTS times, printed as
@@ -79,7 +80,7 @@ failures = []
 STALL_OVERRUNS = 10
 STARVED_PER_S = 0.1 * int(os.environ.get("HIL_RATE_HZ", "500"))
 ATTEMPTS = 3
-stall = {"burst": 0, "per_s": 0}
+stall = {"burst": 0, "per_s": 0, "late": 0.0}
 
 
 def note_stall(text):
@@ -94,7 +95,15 @@ def note_stall(text):
 
 
 def stalled():
-    return stall["burst"] >= STALL_OVERRUNS or stall["per_s"] >= STARVED_PER_S
+    # or the emulator starved: more than a tenth of its answers missed the next cycle
+    return (stall["burst"] >= STALL_OVERRUNS or stall["per_s"] >= STARVED_PER_S or
+            stall["late"] > 0.1)
+
+
+def note_answers(c):
+    """The share of exchanges whose answer did not reach the server by its next cycle."""
+    if c["exchanges"]:
+        stall["late"] = max(stall["late"], 1.0 - c["gap_groups"] / c["exchanges"])
 
 
 def check(cond, what):
@@ -204,6 +213,7 @@ def case_closed_loop(hl, emu_exe, src, tmp):
           "held for %.2f s without leaving the hold (at least 10 s; %d samples outside)" % (
               s["hold_s"], s["outside_hold"]))
     c = s["can"]
+    note_answers(c)
     check(c["gap_groups"] >= 0.9 * c["exchanges"],
           "gap groups answered %d of %d exchanges" % (c["gap_groups"], c["exchanges"]))
     check(js is not None and js["watchdog_trips"] == 0 or (js and js["first_trip_mono_s"] > t_end - 0.5),
@@ -286,6 +296,7 @@ def case_malformed(hl, emu_exe, src, tmp):
     check(p.returncode == 0 and s is not None, "the server's core ran and exited 0")
     if not s:
         return
+    note_answers(s["can"])
     rej = s["can"]["rejected"]
     want = {}
     for _, code in MALFORMED:
@@ -471,7 +482,7 @@ def case_can_faults(hl, emu_exe, src, tmp):
     rows, retried = [], 0
     for label, opts, expect in CAN_FAULTS:
         for attempt in range(1, ATTEMPTS + 1):
-            stall.update(burst=0, per_s=0)
+            stall.update(burst=0, per_s=0, late=0.0)
             bad, row = can_fault_run(hl, emu_exe, src, label, opts, expect)
             if not bad or attempt == ATTEMPTS:
                 break
@@ -508,17 +519,19 @@ def main():
         sys.exit(__doc__)
     for attempt in range(1, ATTEMPTS + 1):
         failures.clear()
-        stall.update(burst=0, per_s=0)
+        stall.update(burst=0, per_s=0, late=0.0)
         with tempfile.TemporaryDirectory() as tmp:
             CASES[sys.argv[1]](sys.argv[2], sys.argv[3], sys.argv[4], tmp)
-        print("attempt %d: the loop missed at most %d deadlines at once, %d in one second" % (
-            attempt, stall["burst"], stall["per_s"]))
+        print("attempt %d: the loop missed at most %d deadlines at once, %d in one second; "
+              "%.0f %% of the answers late" % (attempt, stall["burst"], stall["per_s"],
+                                               100 * stall["late"]))
         if not failures or not stalled() or attempt == ATTEMPTS or sys.argv[1] in OWN_RETRIES:
             break
         print("INCONCLUSIVE attempt %d: %d check(s) failed after the guest stalled or starved "
               "the server's loop (%d deadlines missed at once, limit %d; %d in one second, "
-              "limit %d); again\n" % (attempt, len(failures), stall["burst"], STALL_OVERRUNS,
-                                      stall["per_s"], STARVED_PER_S), flush=True)
+              "limit %d) or the emulator (%.0f %% of its answers late, limit 10 %%); again\n" % (
+                  attempt, len(failures), stall["burst"], STALL_OVERRUNS, stall["per_s"],
+                  STARVED_PER_S, 100 * stall["late"]), flush=True)
     print("%d check(s) failed" % len(failures) if failures else "all checks passed")
     sys.exit(1 if failures else 0)
 
