@@ -67,7 +67,7 @@ def values(st):
 
 def inject(mask):
     rospy.wait_for_service("/maglev/sim/inject_fault", 20.0)
-    return rospy.ServiceProxy("/maglev/sim/inject_fault", InjectFault)(mask)
+    return rospy.ServiceProxy("/maglev/sim/inject_fault", InjectFault)(silent_sensor_mask=mask)
 
 
 def call(name):
@@ -104,7 +104,7 @@ class DiagnosticsTest(unittest.TestCase):
 
         r = inject(1 << 20)
         self.assertFalse(r.success)
-        self.assertIn("8 sensors", r.message)
+        self.assertIn("the rig does not have (it has 8)", r.message)
 
         # one sensor silent: left out with a warning, the hold goes on
         r = inject(0x1)
