@@ -165,6 +165,12 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME faults.campaign_field_plant COMMAND maglev_faults --plant field --check)
   set_tests_properties(faults.campaign_paper_plant PROPERTIES TIMEOUT 300)
   set_tests_properties(faults.campaign_field_plant PROPERTIES TIMEOUT 600 LABELS slow)
+  # the amplifier-fault landings at the emulated guest's rate and CAN delay (500 Hz, one
+  # exchange, 10 % of the answers late, singly) stay under the touchdown limit (in runs of
+  # 5-10 they do not: docs/reliability.md)
+  add_test(NAME faults.amplifier_landings_at_500_hz_with_late_answers COMMAND maglev_faults
+    --plant paper --rate-hz 500 --sensor-latency-s 0.002 --late 0.1 --late-burst 1
+    --case amp_overtemp,amp_overcurrent,amp_overcurrent_centering --check)
   # a CPU hog on every core during a hold (the loop at SCHED_FIFO: ./maglev test runs as
   # root); timing-sensitive, so alone and in the gcc suite only
   add_test(NAME load.cpu_hog_on_every_core_during_a_hold COMMAND ${CMAKE_COMMAND} -E env

@@ -60,3 +60,26 @@ void bench_load(const char *dir, struct bench_setup *b)
 	if (rig_build(&b->rig, frames, nf, &body, &rp, err, sizeof(err)))
 		bench_die("rig", err);
 }
+
+void bench_set(struct bench_setup *b, const char *key, const char *value)
+{
+	struct param_source src = params_store_source(&st);
+	char err[256];
+
+	if (params_store_set(&st, key, value)) {
+		snprintf(err, sizeof(err), "cannot set %s to %s", key, value);
+		bench_die("parameters", err);
+	}
+	if (params_load(&params_ctl_table, &b->ctl, &src, err, sizeof(err)) ||
+	    params_load(&params_sim_table, &b->sim, &src, err, sizeof(err)) ||
+	    params_load(&params_loop_table, &b->loop, &src, err, sizeof(err)))
+		bench_die("parameters", err);
+}
+
+void bench_set_double(struct bench_setup *b, const char *key, double value)
+{
+	char val[32];
+
+	snprintf(val, sizeof(val), "%.17g", value);
+	bench_set(b, key, val);
+}

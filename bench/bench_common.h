@@ -18,6 +18,12 @@ struct bench_setup {
 void bench_load(const char *dir, struct bench_setup *b);
 /* The parameters bench_load() read (for more tables: params_store_source()). */
 struct params_store *bench_store(void);
+/* Set one controller/, sim/ or loop/ parameter in that store and load those three tables
+ * into b again, so the parameter's range applies; exits with the reason when the value is
+ * refused (a key no table knows is kept and changes nothing). Changes made to b's tables by
+ * hand are lost: set first. */
+void bench_set(struct bench_setup *b, const char *key, const char *value);
+void bench_set_double(struct bench_setup *b, const char *key, double value);
 double bench_now_s(void);
 /* qsort() order of doubles, ascending. */
 int bench_cmp_double(const void *a, const void *b);

@@ -70,7 +70,7 @@ int main(int argc, char **argv)
 	const char *dir = ".";
 	double duration = 3600, rate = 5000, goal_period = 1.0, report_period = 60;
 	int plant = SIM_PLANT_FIELD;
-	char err[256], val[32];
+	char err[256];
 
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -93,12 +93,7 @@ int main(int argc, char **argv)
 	if (!(goal_period >= 0.5) || !(report_period > 0) || !(duration > 0))
 		bench_die("soak", "--goal-period at least 0.5 s, the periods and duration > 0");
 	bench_load(dir, &b);
-	struct params_store *st = bench_store();
-	struct param_source src = params_store_source(st);
-	snprintf(val, sizeof(val), "%.17g", rate);
-	params_store_set(st, "loop/rate_hz", val);
-	if (params_load(&params_loop_table, &b.loop, &src, err, sizeof(err)))
-		bench_die("loop/rate_hz", err);
+	bench_set_double(&b, "loop/rate_hz", rate);
 	b.sim.plant = plant;
 	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
 		bench_die("sim", err);

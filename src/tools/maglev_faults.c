@@ -4,7 +4,8 @@
  * figures that say how well: touchdown speed, time to land, largest pose error, largest
  * coil current against its limit, samples lost.
  *
- *   maglev_faults [--dir DIR] [--plant field|paper] [--case NAME] [--check]
+ *   maglev_faults [--dir DIR] [--plant field|paper] [--rate-hz HZ] [--sensor-latency-s S]
+ *                 [--late P] [--late-burst N] [--case NAME[,NAME...]] [--check]
  *
  * Each case runs the package's rig (URDF and config/) on a fresh loop, stepped cycle by
  * cycle (loop_cycle: the real-time cycle without its thread, so the run is deterministic
@@ -14,6 +15,11 @@
  * exits 1 when a case did not end as expected or broke a limit: a coil current beyond its
  * limit, a touchdown faster than limits.yaml's touchdown_speed_max_m_s, a hold outside
  * 30 um / 1 mrad of the goal, a non-finite value anywhere.
+ *
+ * The CAN path's timing on the simulated rig, to tell the landing from the machine: the
+ * loop's rate (--rate-hz; the guest runs 500), the readings' age (--sensor-latency-s; one
+ * exchange on the CAN path), and late answers (--late P --late-burst N: a fraction P of
+ * the cycles, in runs of N, given the last sample again; see hw_late below).
  */
 #define _GNU_SOURCE
 #include <math.h>
@@ -95,11 +101,75 @@ struct result {
 	double current_ratio;      /* largest |I| / limit over the run */
 	uint64_t clamped;
 	uint64_t lost;             /* sensor samples the fault took away */
+	uint64_t repeated;         /* cycles given the last sample again (--late) */
 	uint32_t excluded;         /* readings the estimator excluded */
 	uint32_t faults;
 	bool finite;
 	uint64_t goals_rejected;
 };
+
+/* Late answers, as on the CAN path: a backend around the simulated rig whose read, with
+ * probability P / N, starts a run of N cycles that are given the last sample again (the
+ * same seq, readings, currents and faults), as the socketcan backend is when the rig's gap
+ * group has not come in by the start of the cycle (in the emulated guest 7-25 % of the
+ * exchanges, in runs after the loop stalled). Writes go through unchanged. */
+static double g_late_p;
+static int g_late_burst = 1;
+
+struct hw_late {
+	struct hw hw;
+	struct hw *inner;
+	int left;                 /* cycles of the present run still to repeat */
+	bool have;
+	struct hw_sample last;
+	uint64_t rng;
+	uint64_t repeated;        /* reads that were given the last sample again */
+};
+
+static double late_uniform(struct hw_late *l)
+{
+	l->rng ^= l->rng << 13; /* xorshift64 */
+	l->rng ^= l->rng >> 7;
+	l->rng ^= l->rng << 17;
+	return (double)(l->rng >> 11) * 0x1.0p-53;
+}
+
+static int late_read(struct hw *hw, struct hw_sample *out)
+{
+	struct hw_late *l = maglev_container_of(hw, struct hw_late, hw);
+
+	if (l->have && l->left == 0 && g_late_p > 0.0 &&
+	    late_uniform(l) < g_late_p / g_late_burst)
+		l->left = g_late_burst;
+	if (l->left > 0) {
+		l->left--;
+		l->repeated++;
+		*out = l->last;
+		return 0;
+	}
+	int rc = hw_read(l->inner, out);
+	l->last = *out;
+	l->have = rc == 0;
+	return rc;
+}
+
+static int late_write(struct hw *hw, const struct hw_command *cmd)
+{
+	return hw_write(maglev_container_of(hw, struct hw_late, hw)->inner, cmd);
+}
+
+static void late_stop(struct hw *hw)
+{
+	hw_safe_stop(maglev_container_of(hw, struct hw_late, hw)->inner);
+}
+
+static void late_close(struct hw *hw)
+{
+	(void)hw; /* the simulated rig is closed by its owner */
+}
+
+static const struct hw_ops late_ops = {"late answers", late_read, late_write, late_stop,
+				       late_close};
 
 static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 		     struct result *r)
@@ -121,7 +191,13 @@ static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 							 sizeof(err), &rc);
 	if (rc)
 		bench_die("model", err);
-	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
+	static struct hw_late late;
+	memset(&late, 0, sizeof(late));
+	late.inner = &sim.hw;
+	late.rng = 0x9e3779b97f4a7c15ull;
+	hw_init(&late.hw, &late_ops, sim.hw.n_coils, sim.hw.limit_a);
+	struct loop_parts parts = {g_late_p > 0.0 ? &late.hw : &sim.hw, &sim, &b.rig, &lin, b.ctl,
+				   wm, NULL};
 	b.loop.cpu = -1;
 	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
 		bench_die("loop", err);
@@ -199,6 +275,7 @@ static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 	}
 	r->clamped = s.clamped;
 	r->lost = sim.samples_lost;
+	r->repeated = late.repeated;
 	r->goals_rejected = s.goals_rejected;
 	if (s.mode == CTL_HOLD && s.faults == 0) {
 		const uint32_t all = (1u << s.n_sensors) - 1u;
@@ -226,11 +303,24 @@ static double drop_height_m(const struct bench_setup *b)
 	return -q[AX_Z];
 }
 
+/* --case NAME[,NAME...] */
+static bool case_selected(const char *list, const char *name)
+{
+	const size_t n = strlen(name);
+
+	for (const char *p = list; *p; p += strcspn(p, ","), p += *p == ',')
+		if (strncmp(p, name, n) == 0 && (p[n] == ',' || p[n] == '\0'))
+			return true;
+	return false;
+}
+
 int main(int argc, char **argv)
 {
 	static struct bench_setup b;
 	const char *dir = MAGLEV_SOURCE_DIR, *only = NULL;
 	int plant = SIM_PLANT_FIELD, check = 0;
+	double rate = 0, latency_s = -1, late_p = 0;
+	int late_burst = 1;
 
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -238,6 +328,14 @@ int main(int argc, char **argv)
 			dir = argv[++i];
 		else if (!strcmp(a, "--case") && v)
 			only = argv[++i];
+		else if (!strcmp(a, "--rate-hz") && v)
+			rate = atof(argv[++i]);
+		else if (!strcmp(a, "--sensor-latency-s") && v)
+			latency_s = atof(argv[++i]);
+		else if (!strcmp(a, "--late") && v)
+			late_p = atof(argv[++i]);
+		else if (!strcmp(a, "--late-burst") && v)
+			late_burst = atoi(argv[++i]);
 		else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
 			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
 			i++;
@@ -245,15 +343,32 @@ int main(int argc, char **argv)
 			check = 1;
 		else {
 			fprintf(stderr, "usage: maglev_faults [--dir DIR] [--plant field|paper] "
-					"[--case NAME] [--check]\n");
+					"[--rate-hz HZ] [--sensor-latency-s S] [--late P] "
+					"[--late-burst N] [--case NAME[,NAME...]] [--check]\n");
 			return 2;
 		}
 	}
 	bench_load(dir, &b);
+	if (rate != 0) /* the loop's rate, through its table (e.g. 500: the guest's HIL rate) */
+		bench_set_double(&b, "loop/rate_hz", rate);
 	b.sim.plant = plant;
-	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s\n\n",
+	if (latency_s >= 0) { /* the rig's own copy; hw_sim_open() checks it against its ring */
+		if (!(latency_s <= 0.01))
+			bench_die("--sensor-latency-s", "0 .. 0.01 s (rig/sensor/latency_s)");
+		b.rig.params.sensor_latency_s = latency_s;
+	}
+	if (!(late_p >= 0.0 && late_p < 1.0) || late_burst < 1 || late_burst > 1000)
+		bench_die("--late", "a fraction 0 .. <1, --late-burst 1 .. 1000 cycles");
+	g_late_p = late_p;
+	g_late_burst = late_burst;
+	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s, sensor latency "
+	       "%.2f ms",
 	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
-	       1e3 * b.ctl.touchdown_speed_max_m_s);
+	       1e3 * b.ctl.touchdown_speed_max_m_s, 1e3 * b.rig.params.sensor_latency_s);
+	if (g_late_p > 0.0)
+		printf(", %.3g %% of the cycles given the last sample again, in runs of %d",
+		       100.0 * g_late_p, g_late_burst);
+	printf("\n\n");
 	printf("| fault (at 1.5 s; move 0.5 mm at 2 s and back at 3 s) | expected | outcome | "
 	       "time to land (s) | touchdown (mm/s) | largest error from the reference after the fault "
 	       "(um / urad) | "
@@ -264,7 +379,7 @@ int main(int argc, char **argv)
 	const double v_drop = sqrt(2.0 * b.rig.params.gravity_m_s2 * drop_height_m(&b));
 	for (size_t c = 0; c < MAGLEV_ARRAY_SIZE(cases); c++) {
 		const struct fault_case *fc = &cases[c];
-		if (only && strcmp(only, fc->name))
+		if (only && !case_selected(only, fc->name))
 			continue;
 		struct result r;
 		run_case(&b, fc, &r);
@@ -282,9 +397,13 @@ int main(int argc, char **argv)
 			snprintf(td, sizeof(td), "%.2f", 1e3 * r.touchdown_m_s);
 		if (r.hold_err_m > 0)
 			snprintf(he, sizeof(he), "%.2f / %.1f", 1e6 * r.hold_err_m, 1e6 * r.hold_err_rad);
-		printf("| %s | %s | %s | %s | %s | %s | %.3f | %llu | 0x%02x |\n", fc->what, exp,
-		       outcome_name(r.outcome), tl, td, he, r.current_ratio,
-		       (unsigned long long)r.lost, r.excluded);
+		char lost[64];
+		snprintf(lost, sizeof(lost), "%llu", (unsigned long long)r.lost);
+		if (g_late_p > 0.0)
+			snprintf(lost + strlen(lost), sizeof(lost) - strlen(lost), " (+%llu late)",
+				 (unsigned long long)r.repeated);
+		printf("| %s | %s | %s | %s | %s | %s | %.3f | %s | 0x%02x |\n", fc->what, exp,
+		       outcome_name(r.outcome), tl, td, he, r.current_ratio, lost, r.excluded);
 		fflush(stdout);
 		const char *why = NULL;
 		if (!(r.outcome & fc->expect))

@@ -118,31 +118,14 @@ int main(int argc, char **argv)
 		char key[96];
 		const char *eq = strchr(sets[k], '=');
 		snprintf(key, sizeof(key), "%.*s", (int)(eq - sets[k]), sets[k]);
-		if (params_store_set(st, key, eq + 1))
-			bench_die("--set", sets[k]);
+		bench_set(&b, key, eq + 1);
 	}
-	if (n_set) { /* the tables again, with the values set */
-		struct param_source src = params_store_source(st);
-		if (params_load(&params_ctl_table, &b.ctl, &src, err, sizeof(err)) ||
-		    params_load(&params_loop_table, &b.loop, &src, err, sizeof(err)) ||
-		    params_load(&params_sim_table, &b.sim, &src, err, sizeof(err)))
-			bench_die("parameters", err);
-	}
+	/* through the tables, so their ranges apply */
+	if (rate > 0)
+		bench_set_double(&b, "loop/rate_hz", rate);
+	if (rt_prio >= 0)
+		bench_set_double(&b, "loop/rt_priority", rt_prio);
 	b.sim.plant = plant;
-	if (rate > 0 || rt_prio >= 0) { /* through the table, so its ranges apply */
-		char val[32];
-		struct param_source src = params_store_source(st);
-		if (rate > 0) {
-			snprintf(val, sizeof(val), "%.17g", rate);
-			params_store_set(st, "loop/rate_hz", val);
-		}
-		if (rt_prio >= 0) {
-			snprintf(val, sizeof(val), "%.17g", rt_prio);
-			params_store_set(st, "loop/rt_priority", val);
-		}
-		if (params_load(&params_loop_table, &b.loop, &src, err, sizeof(err)))
-			bench_die("parameters", err);
-	}
 	const double period_s = 1.0 / b.loop.rate_hz;
 
 	/* the controller's model, as the node builds it (from the same URDF and parameters) */
