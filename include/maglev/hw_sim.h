@@ -90,7 +90,6 @@ struct hw_sim {
 		double sampled_s[MAGLEV_MAX_SENSORS]; /* when each value was really measured */
 		uint32_t valid_mask;
 	} ring[HW_SIM_RING];
-	uint32_t silent_mask;       /* sensors that have stopped (fault injection) */
 	struct sim_faults faults;   /* everything injected (hw_sim_set_faults) */
 	double stuck_gap_m[MAGLEV_MAX_SENSORS]; /* a stuck sensor's frozen reading */
 	uint64_t samples_lost;      /* sensor samples the injected loss took away */

@@ -52,6 +52,7 @@ struct maglev_loop {
 	 * applied by the cycle before its read (hw_sim_set_faults is the cycle's to call) */
 	struct mbox sim_fault_box;     /* struct sim_fault_post */
 	uint32_t sim_fault_seq;        /* the cycle's: the last applied */
+	uint32_t sim_fault_version;    /* the cycle's: the box's writes when it last read it */
 	struct sim_fault_post {
 		uint32_t seq;
 		struct sim_faults f;
@@ -238,10 +239,15 @@ void loop_cycle(struct maglev_loop *lp)
 	double t_s = (double)lp->cycle * lp->period_s;
 	struct ctl_command cmd;
 
+	/* faults posted for the simulated rig: copied out only after a new post */
+	const uint32_t fault_version = mbox_version(&lp->sim_fault_box);
 	struct sim_fault_post fp;
-	if (lp->parts.sim && mbox_try_read(&lp->sim_fault_box, &fp) && fp.seq != lp->sim_fault_seq) {
-		hw_sim_set_faults(lp->parts.sim, &fp.f);
+	if (lp->parts.sim && fault_version != lp->sim_fault_version &&
+	    mbox_try_read(&lp->sim_fault_box, &fp)) {
+		if (fp.seq != lp->sim_fault_seq)
+			hw_sim_set_faults(lp->parts.sim, &fp.f);
 		lp->sim_fault_seq = fp.seq;
+		lp->sim_fault_version = fault_version;
 	}
 
 	/* the backend is healthy this cycle if this read and the last write succeeded and it

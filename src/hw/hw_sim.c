@@ -135,7 +135,7 @@ static void sim_sample(struct hw_sim *s, double t_s)
 	if (lost)
 		s->samples_lost++;
 	for (int k = 0; k < s->rig->n_sensors; k++) {
-		if ((lost || (s->silent_mask & (1u << k))) && s->ring_count > 0) {
+		if ((lost || (s->faults.silent_mask & (1u << k))) && s->ring_count > 0) {
 			/* silent: the last value stays, and so does its time */
 			const int prev = s->ring_head;
 			s->ring[i].gap_m[k] = s->ring[prev].gap_m[k];
@@ -416,7 +416,6 @@ void hw_sim_set_faults(struct hw_sim *sim, const struct sim_faults *f)
 		if ((f->stuck_mask & (1u << k)) && !(sim->faults.stuck_mask & (1u << k)))
 			sim->stuck_gap_m[k] = sim->ring_count > 0 ? sim->ring[h].gap_m[k] : 0.0;
 	sim->faults = *f;
-	sim->silent_mask = f->silent_mask;
 }
 
 int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, char *err,
@@ -445,7 +444,6 @@ int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, ch
 void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
 {
 	sim->faults.silent_mask = mask;
-	sim->silent_mask = mask;
 }
 
 void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT])

@@ -93,7 +93,7 @@ static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t 
 static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_loop **lp,
 			    char *err, size_t errlen)
 {
-	return test_paper_loop(&rig, &lin, &sim, rate_hz, force_scale, 1, NULL, lp, err, errlen);
+	return test_paper_loop(&rig, &lin, &sim, rate_hz, force_scale, 1, NULL, -1, lp, err, errlen);
 }
 
 TEST(thread_levitates_lands_and_stops)
@@ -251,10 +251,10 @@ TEST(sim_silence_is_refused_without_the_simulated_rig)
 	char err[256];
 
 	/* a backend that is not the simulated rig: parts.sim is NULL */
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 0, NULL, &lp, err, sizeof(err)) == 0);
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 0, NULL, -1, &lp, err, sizeof(err)) == 0);
 	CHECK(loop_sim_silence(lp, 0x1u) == MAGLEV_EINVAL);
 	loop_cycle(lp);
-	CHECK(sim.silent_mask == 0);
+	CHECK(sim.faults.silent_mask == 0);
 	loop_destroy(lp);
 	hw_close(&sim.hw);
 }
@@ -508,14 +508,10 @@ static void thread_cpus(const char *name, char *out, size_t outlen)
 
 TEST(loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused)
 {
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {.cpu = -1};
 	struct maglev_loop *lp = NULL;
 	struct maglev_snapshot s;
 	cpu_set_t allowed;
 	char err[256], cpus[64], want[16];
-	double rate;
 
 	CHECK(sched_getaffinity(0, sizeof(allowed), &allowed) == 0);
 	int last = -1;
@@ -524,25 +520,19 @@ TEST(loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused)
 			last = c;
 	CHECK(last >= 0);
 	const long outside = sysconf(_SC_NPROCESSORS_CONF); /* no such CPU */
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
-	CHECK(hw_sim_open(&sim, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
-	lc.rate_hz = rate;
-	struct loop_parts parts = {&sim.hw, &sim, &rig, &lin, ctl, NULL, NULL};
 
 	/* a CPU the machine does not have: an error, no thread, the coils untouched */
-	lc.cpu = (double)outside;
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, (int)outside, &lp, err,
+			      sizeof(err)) == 0);
 	CHECK(loop_start(lp) == MAGLEV_EINVAL);
 	thread_cpus("maglev_loop", cpus, sizeof(cpus));
 	CHECK(cpus[0] == 0);
 	loop_destroy(lp);
+	hw_close(&sim.hw);
 
 	/* an allowed one: the loop thread runs there and only there, and holds */
-	lc.cpu = last;
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, last, &lp, err, sizeof(err)) ==
+	      0);
 	CHECK(loop_start(lp) == 0);
 	thread_cpus("maglev_loop", cpus, sizeof(cpus));
 	snprintf(want, sizeof(want), "%d", last);
@@ -567,7 +557,7 @@ TEST(a_stuck_sensor_is_left_out_until_a_reset)
 	struct maglev_snapshot s;
 	char err[256];
 
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, &lp, err, sizeof(err)) == 0);
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, -1, &lp, err, sizeof(err)) == 0);
 	const long rate = lround(1.0 / loop_period_s(lp));
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;

@@ -187,7 +187,7 @@ TEST(the_loop_records_every_cycle)
 	char err[256], path[128];
 
 	CHECK(rec_create(&rec, 8192, err, sizeof(err)) == 0);
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, rec_ring_of(rec), &lp, err,
+	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, rec_ring_of(rec), -1, &lp, err,
 			      sizeof(err)) == 0);
 	const double rate = 1.0 / loop_period_s(lp);
 	for (int k = 0; k < 100; k++) /* not recording yet */

@@ -139,11 +139,11 @@ void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_
 
 int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
 		    double rate_hz, double force_scale, int sim_visible, struct rec_ring *rec,
-		    struct maglev_loop **lp, char *err, size_t errlen)
+		    int cpu, struct maglev_loop **lp, char *err, size_t errlen)
 {
 	struct ctl_config ctl;
 	struct sim_config sc;
-	struct loop_config lc = {.cpu = -1};
+	struct loop_config lc = {.cpu = cpu};
 	double rate;
 
 	test_load_rig(rig);

@@ -78,6 +78,6 @@ struct rec_ring;
 struct maglev_loop;
 int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
 		    double rate_hz, double force_scale, int sim_visible, struct rec_ring *rec,
-		    struct maglev_loop **lp, char *err, size_t errlen);
+		    int cpu, struct maglev_loop **lp, char *err, size_t errlen);
 
 #endif
