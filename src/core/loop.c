@@ -52,7 +52,8 @@ struct maglev_loop {
 	 * applied by the cycle before its read (hw_sim_set_faults is the cycle's to call) */
 	struct mbox sim_fault_box;     /* struct sim_fault_post */
 	uint32_t sim_fault_seq;        /* the cycle's: the last applied */
-	uint32_t sim_fault_version;    /* the cycle's: the box's writes when it last read it */
+	uint32_t sim_fault_version;    /* the cycle's: mbox_version() seen before its last read
+					* (the copy may be newer: read again) */
 	struct sim_fault_post {
 		uint32_t seq;
 		struct sim_faults f;

@@ -5,7 +5,7 @@
  * coil current against its limit, samples lost.
  *
  *   maglev_faults [--dir DIR] [--plant field|paper] [--rate-hz HZ] [--sensor-latency-s S]
- *                 [--late P] [--late-burst N] [--case NAME[,NAME...]] [--check]
+ *                 [--set KEY=VALUE (controller/, sim/, loop/)] [--late P] [--late-burst N] [--case NAME[,NAME...]] [--check]
  *
  * Each case runs the package's rig (URDF and config/) on a fresh loop, stepped cycle by
  * cycle (loop_cycle: the real-time cycle without its thread, so the run is deterministic
@@ -108,19 +108,22 @@ struct result {
 	uint64_t goals_rejected;
 };
 
-/* Late answers, as on the CAN path: a backend around the simulated rig whose read, with
- * probability P / N, starts a run of N cycles that are given the last sample again (the
- * same seq, readings, currents and faults), as the socketcan backend is when the rig's gap
- * group has not come in by the start of the cycle (in the emulated guest 7-25 % of the
- * exchanges, in runs after the loop stalled). Writes go through unchanged. */
+/* Late answers, as on the CAN path: a backend around the simulated rig that gives a
+ * fraction P of the cycles, in runs of exactly N, the last fresh sample's gap readings
+ * again (the same seq, time, readings and valid mask; the currents and faults are this
+ * cycle's), as the socketcan backend does when the rig's gap group has not come in by the
+ * start of the cycle (in the emulated guest 7-25 % of the exchanges). After each fresh
+ * read a run starts with probability q = P / (N (1 - P)), so late cycles are P of all. N
+ * stays below the backend's sensor timeout (20 exchanges), which this does not model.
+ * Writes go through unchanged. */
 static double g_late_p;
 static int g_late_burst = 1;
+#define LATE_BURST_MAX 19
 
 struct hw_late {
 	struct hw hw;
 	struct hw *inner;
 	int left;                 /* cycles of the present run still to repeat */
-	bool have;
 	struct hw_sample last;
 	uint64_t rng;
 	uint64_t repeated;        /* reads that were given the last sample again */
@@ -138,18 +141,22 @@ static int late_read(struct hw *hw, struct hw_sample *out)
 {
 	struct hw_late *l = maglev_container_of(hw, struct hw_late, hw);
 
-	if (l->have && l->left == 0 && g_late_p > 0.0 &&
-	    late_uniform(l) < g_late_p / g_late_burst)
-		l->left = g_late_burst;
-	if (l->left > 0) {
+	int rc = hw_read(l->inner, out); /* the simulated rig's read has no side effects */
+	if (rc == 0 && l->left > 0) {
 		l->left--;
 		l->repeated++;
-		*out = l->last;
+		out->seq = l->last.seq;
+		out->t_s = l->last.t_s;
+		out->gap_valid_mask = l->last.gap_valid_mask;
+		memcpy(out->gap_m, l->last.gap_m, sizeof(out->gap_m));
 		return 0;
 	}
-	int rc = hw_read(l->inner, out);
-	l->last = *out;
-	l->have = rc == 0;
+	if (rc == 0) {
+		l->last = *out;
+		if (g_late_p > 0.0 &&
+		    late_uniform(l) < g_late_p / (g_late_burst * (1.0 - g_late_p)))
+			l->left = g_late_burst;
+	}
 	return rc;
 }
 
@@ -303,7 +310,7 @@ static double drop_height_m(const struct bench_setup *b)
 	return -q[AX_Z];
 }
 
-/* --case NAME[,NAME...] */
+/* --case NAME[,NAME...] (no spaces) */
 static bool case_selected(const char *list, const char *name)
 {
 	const size_t n = strlen(name);
@@ -314,13 +321,30 @@ static bool case_selected(const char *list, const char *name)
 	return false;
 }
 
+/* Every name in the list is a case's (a misspelt one would quietly test less). */
+static bool case_list_known(const char *list)
+{
+	for (const char *p = list; *p; p += strcspn(p, ","), p += *p == ',') {
+		const size_t n = strcspn(p, ",");
+		bool known = false;
+		for (size_t c = 0; c < MAGLEV_ARRAY_SIZE(cases) && !known; c++)
+			known = strlen(cases[c].name) == n && strncmp(p, cases[c].name, n) == 0;
+		if (!known) {
+			fprintf(stderr, "no case named %.*s\n", (int)n, p);
+			return false;
+		}
+	}
+	return true;
+}
+
 int main(int argc, char **argv)
 {
 	static struct bench_setup b;
 	const char *dir = MAGLEV_SOURCE_DIR, *only = NULL;
 	int plant = SIM_PLANT_FIELD, check = 0;
 	double rate = 0, latency_s = -1, late_p = 0;
-	int late_burst = 1;
+	int late_burst = 1, n_set = 0;
+	const char *sets[16];
 
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -332,6 +356,8 @@ int main(int argc, char **argv)
 			rate = atof(argv[++i]);
 		else if (!strcmp(a, "--sensor-latency-s") && v)
 			latency_s = atof(argv[++i]);
+		else if (!strcmp(a, "--set") && v && strchr(v, '=') && n_set < 16)
+			sets[n_set++] = argv[++i];
 		else if (!strcmp(a, "--late") && v)
 			late_p = atof(argv[++i]);
 		else if (!strcmp(a, "--late-burst") && v)
@@ -343,12 +369,20 @@ int main(int argc, char **argv)
 			check = 1;
 		else {
 			fprintf(stderr, "usage: maglev_faults [--dir DIR] [--plant field|paper] "
-					"[--rate-hz HZ] [--sensor-latency-s S] [--late P] "
+					"[--rate-hz HZ] [--sensor-latency-s S] [--late P] [--set KEY=VALUE] "
 					"[--late-burst N] [--case NAME[,NAME...]] [--check]\n");
 			return 2;
 		}
 	}
+	if (only && !case_list_known(only))
+		return 2;
 	bench_load(dir, &b);
+	for (int k = 0; k < n_set; k++) { /* controller/, sim/, loop/ KEY=VALUE */
+		char key[96];
+		const char *eq = strchr(sets[k], '=');
+		snprintf(key, sizeof(key), "%.*s", (int)(eq - sets[k]), sets[k]);
+		bench_set(&b, key, eq + 1);
+	}
 	if (rate != 0) /* the loop's rate, through its table (e.g. 500: the guest's HIL rate) */
 		bench_set_double(&b, "loop/rate_hz", rate);
 	b.sim.plant = plant;
@@ -357,8 +391,10 @@ int main(int argc, char **argv)
 			bench_die("--sensor-latency-s", "0 .. 0.01 s (rig/sensor/latency_s)");
 		b.rig.params.sensor_latency_s = latency_s;
 	}
-	if (!(late_p >= 0.0 && late_p < 1.0) || late_burst < 1 || late_burst > 1000)
-		bench_die("--late", "a fraction 0 .. <1, --late-burst 1 .. 1000 cycles");
+	if (!(late_burst >= 1 && late_burst <= LATE_BURST_MAX) ||
+	    !(late_p >= 0.0 && late_p <= (double)late_burst / (late_burst + 1)))
+		bench_die("--late", "--late-burst 1 .. 19 cycles (below the sensor timeout) and --late "
+				    "P from 0 to N / (N + 1) (P in runs of N, a fresh sample between)");
 	g_late_p = late_p;
 	g_late_burst = late_burst;
 	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s, sensor latency "

@@ -53,7 +53,9 @@ def master(env):
 
 GUEST = ["plant:=paper", "loop_rate_hz:=500", "rt_priority:=60", "sensor_timeout_exchanges:=50",
          "amp_timeout_s:=0.2",
-         "auto_levitate:=false", "emulator_prefix:=chrt -f 50",
+         "auto_levitate:=false",
+         # the emulator above the loop, as in hil_test.py
+         "emulator_prefix:=chrt -f " + os.environ.get("HIL_EMU_PRIORITY", "70"),
          "emulator_args:=--tick-hz 1000 --sim-rate-hz 2000 --watchdog-s 0.1 --max-catchup-s 0.004"
          + ("" if os.environ.get("HIL_REALTIME") == "1" else " --lockstep-s 0.002")]
 

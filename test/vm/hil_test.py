@@ -57,6 +57,7 @@ GUEST_ARGS = ["--plant", "paper", "--rate-hz", os.environ.get("HIL_RATE_HZ", "50
               "--set", "can/amp_timeout_s=0.2", "--levitate-after", "2"]
 # the emulated guest stalls every process at once now and then (the host deschedules it):
 # the rig's physics pauses with the server instead of catching up on stale currents
+EMU_PRIORITY = os.environ.get("HIL_EMU_PRIORITY", "70")
 EMU_ARGS = ["--plant", "paper", "--tick-hz", "1000", "--sim-rate-hz", "2000",
             "--max-catchup-s", "0.004"]
 # and the rig's physics in lock-step with the server's SYNCs (one exchange period per SYNC;
@@ -116,8 +117,11 @@ class Emulator:
     def __init__(self, exe, src, tmp, extra=()):
         self.log = os.path.join(tmp, "emu.csv")
         self.out = open(os.path.join(tmp, "emu.out"), "w+")
-        # real-time priority below the server's loop (60), above candump and this script
-        self.p = subprocess.Popen(["chrt", "-f", "50", exe, "--dir", src, "--log", self.log] +
+        # real-time priority above the server's loop (60), as the rig's own electronics
+        # answer whatever the PC does: below it, the loop starved the emulator in the
+        # guest and 7-25 % of its answers came late, in runs (docs/reliability.md)
+        self.p = subprocess.Popen(["chrt", "-f", EMU_PRIORITY, exe, "--dir", src, "--log",
+                                   self.log] +
                                   EMU_ARGS + list(extra),
                                   stdout=self.out, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + 120
@@ -417,15 +421,14 @@ CAN_FAULTS = [("frames lost %g %%" % (100 * p), ["--drop", str(p)], HOLD)
     ("one sensor stuck (gap_sensor_5)", ["--stuck-sensor", "4"], HOLD),
     ("one sensor's noise x10 (gap_sensor_1)", ["--noisy-sensor", "0"], HOLD),
     ("one sensor silent (gap_sensor_5)", ["--silent-sensor", "4"], HOLD),
-    # landings after an amplifier fault on the CAN path in the guest touched down at
-    # 1.3-7.9 mm/s (0.4-0.9 on the simulated rig at 2 kHz): not always within the 5 mm/s
-    # limit; checked against half a drop, and an open problem (docs/reliability.md)
-    ("amplifier over-temperature (coil 11)", ["--amp-fault", "10:overtemp"], LAND | HARSH),
-    ("amplifier over-current, its coil off (coil 11)", ["--amp-fault", "10:overcurrent"],
-     LAND | HARSH),
+    ("amplifier over-temperature (coil 11)", ["--amp-fault", "10:overtemp"], LAND),
+    ("amplifier over-current, its coil off (coil 11)", ["--amp-fault", "10:overcurrent"], LAND),
 ]
 TOUCHDOWN_MAX_M_S = 0.005  # config/limits.yaml: touchdown_speed_max_m_s
 LIMIT_A = 2.0              # config/limits.yaml: every coil's current limit
+
+
+FAULT_AT_S = 5.0  # the emulator's time (its log's t_s)
 
 
 def can_fault_run(hl, emu_exe, src, label, opts, expect):
@@ -433,7 +436,8 @@ def can_fault_run(hl, emu_exe, src, label, opts, expect):
     Returns the checks that failed and a table row."""
     bad = []
     with tempfile.TemporaryDirectory() as tmp:
-        emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP + ["--fault-at", "5"] + opts)
+        emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP +
+                       ["--fault-at", str(FAULT_AT_S)] + opts)
         rc, out = headless(hl, src, "--duration", "9", "--hold-from", "3")
         js = emu.stop()
         s = summary(out)
@@ -451,9 +455,18 @@ def can_fault_run(hl, emu_exe, src, label, opts, expect):
         bad.append("a non-finite state")
     touch, err = None, None
     if landed:
+        # touchdown: the fastest descent over the last 50 um above where it came to rest,
+        # after the fault (as maglev_faults measures it). Before, this took |vz| over the
+        # whole run, and so the lift-off's rise through the same 50 um: the 5-8 mm/s
+        # "touchdowns" after amplifier faults that an earlier note reported were that.
         z_rest = js["final_pose"][2]
-        near = [abs(r["vz_m_s"]) for r in rows if r["z_m"] <= z_rest + 5e-5]
-        touch = max(near) if near else math.inf
+        before = [r for r in rows if r["t_s"] < FAULT_AT_S]
+        if not (before and before[-1]["z_m"] > z_rest + 1e-3):
+            bad.append("the platform was not up when the fault came (z %.3f mm at %.1f s)" % (
+                1e3 * before[-1]["z_m"] if before else math.nan, FAULT_AT_S))
+        near = [-r["vz_m_s"] for r in rows
+                if r["t_s"] >= FAULT_AT_S and r["z_m"] <= z_rest + 5e-5]
+        touch = max(near + [0.0]) if near else math.inf
         limit = 0.5 * DROP_M_S if expect & HARSH else TOUCHDOWN_MAX_M_S
         if not (z_rest < -1e-3 and touch <= limit):
             bad.append("touchdown %.1f mm/s (limit %.1f), at z %.3f mm" % (
