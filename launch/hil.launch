@@ -14,8 +14,9 @@
     emulator_args  more emulator options, e.g. its fault injection (the options are listed
                    in src/tools/maglev_rig_emulator.c)
                    (see maglev_rig_emulator's source header)
-    emulator_prefix   a command the emulator runs under, e.g. "chrt -f 50" for real-time
-                   priority (needs the rtprio limit; see README.md, Real-time)
+    emulator_prefix   a command the emulator runs under, e.g. "chrt -f 85" for real-time
+                   priority above the loop's rt_priority, as the rig's electronics answer
+                   whatever the PC does (needs the rtprio limit; see README.md, Real-time)
     sensor_timeout_exchanges, amp_timeout_s, rt_priority, loop_cpu: as in rig.launch
     rviz, print_status, auto_levitate, ns, record, frame_prefix: as in bench.launch -->
 <launch>
