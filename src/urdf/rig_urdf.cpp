@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -99,6 +100,19 @@ extern "C" int rig_urdf_parse_prefixed(const char *xml, const char *prefix_c,
 	*n_frames = 0;
 	if (!xml)
 		return fail(err, errlen, "no robot description");
+	// urdfdom before 5.1 (Debian 12 has 3.0) passes parts of the text, names and values it
+	// cannot parse, to console_bridge as a printf format (ros/urdfdom#243): a '%n' in a
+	// material's name wrote through a stray pointer (found by test/fuzz/fuzz_urdf.cpp).
+	// Nothing of this package's URDF needs a '%'; a description with one is refused.
+	if (const char *pct = std::strchr(xml, '%')) {
+		int line = 1;
+		for (const char *c = xml; c < pct; c++)
+			line += *c == '\n';
+		return fail(err, errlen,
+			    "the description has a '%' (line " + std::to_string(line) +
+				    "), which urdfdom 3.0 would take as a printf format "
+				    "(ros/urdfdom#243); refused");
+	}
 	urdf::ModelInterfaceSharedPtr model;
 	// TinyXML 2.6.2 (under urdfdom) steps over a UTF-8 lead byte's whole length in a name,
 	// past the terminating NUL when the text ends inside one, and reads beyond the buffer

@@ -137,6 +137,21 @@ TEST(bad_urdf_text_is_refused)
 	CHECK(strstr(err, "floating") != NULL);
 }
 
+/* urdfdom 3.0 takes parts of the text it cannot parse as a printf format (ros/urdfdom#243);
+ * this material name wrote through a stray pointer in the fuzzer (a SEGV). Refused first. */
+TEST(a_percent_sign_is_refused_before_urdfdom_sees_it)
+{
+	struct rig_body b;
+	int n;
+
+	CHECK(rig_urdf_parse("<robot name='r'>\n<material name='alum%nium'>"
+			     "<color rgba='0.7 0.7 0.0.4 1'/></material>\n</robot>",
+			     frames, RIG_URDF_MAX_FRAMES, &n, &b, err, sizeof(err)) != 0);
+	CHECK(strstr(err, "'%' (line 2)") != NULL);
+	CHECK(strstr(err, "printf format") != NULL);
+	CHECK(n == 0);
+}
+
 static const struct test_case cases[] = {
 	{"the_package_urdf_builds_the_paper_rig", test_the_package_urdf_builds_the_paper_rig},
 	{"a_missing_magnet_is_named", test_a_missing_magnet_is_named},
@@ -147,5 +162,7 @@ static const struct test_case cases[] = {
 	 test_too_few_or_unobserving_sensors_are_refused},
 	{"bad_inertia_is_refused", test_bad_inertia_is_refused},
 	{"bad_urdf_text_is_refused", test_bad_urdf_text_is_refused},
+	{"a_percent_sign_is_refused_before_urdfdom_sees_it",
+	 test_a_percent_sign_is_refused_before_urdfdom_sees_it},
 };
 TEST_MAIN(cases)
