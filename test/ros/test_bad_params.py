@@ -95,6 +95,13 @@ class BadParamsTest(unittest.TestCase):
         bad = URDF[:i] + URDF[URDF.index("</joint>", i) + len("</joint>"):]
         self.case({}, "not a valid URDF (urdfdom could not parse it)", urdf=bad)
 
+    def test_a_urdf_with_a_printf_format_in_a_name(self):
+        # urdfdom 3.0 logs names it cannot use through printf (ros/urdfdom#243): a %n there
+        # crashed the fuzzer; the node refuses the description before urdfdom sees it
+        bad = URDF.replace('<material name="aluminium">', '<material name="alum%nium">', 1)
+        self.assertNotEqual(bad, URDF)
+        self.case({}, "robot_description: URDF: the description has a '%' (line 8)", urdf=bad)
+
 
 if __name__ == "__main__":
     rospy.init_node("test_bad_params")
