@@ -23,7 +23,8 @@
  *                          watchdog is counted in that time too, so a server that stops
  *                          stops the rig: the watchdog is tested in real time (default 0)
  *     --plant field|paper  (field)          --seed N
- *     --log FILE           CSV at 100 Hz: the platform's true pose, currents, state
+ *     --log FILE           CSV at 100 Hz: the platform's true pose, currents, state, and
+ *                          the fastest descent within 50 um of the pads since the row before
  *   fault injection (rates are fractions of the rig's outgoing frames):
  *     --drop P  --duplicate P  --corrupt P  --delay P [--delay-s S (0.002)]
  *     --fault-at T         when the faults below start (s after the start; 0)
@@ -94,6 +95,10 @@ struct emu {
 	int n_queue;
 	struct hw_sample sample;
 	FILE *log;
+	/* touchdowns: the fastest descent at any tick within 50 um above the height the
+	 * platform rested at when the emulator started (its pads), since the last log row;
+	 * the rows come at 100 Hz, and a platform at 5 mm/s crosses 50 um in 10 ms */
+	double z_pads_m, descent_near_pads_m_s;
 };
 
 static double now_s(void)
@@ -272,6 +277,10 @@ static void tick(struct emu *e, double t)
 					     (e->tripped ? CAN_AMP_WATCHDOG : 0));
 	}
 	hw_write(&e->sim.hw, &cmd);
+	double q[AX_COUNT], v[AX_COUNT];
+	hw_sim_truth(&e->sim, q, v);
+	if (q[AX_Z] <= e->z_pads_m + 50e-6 && -v[AX_Z] > e->descent_near_pads_m_s)
+		e->descent_near_pads_m_s = -v[AX_Z];
 }
 
 static int parse_class(const char *s)
@@ -375,6 +384,11 @@ int main(int argc, char **argv)
 	e.rng = 0x9E3779B97F4A7C15ull ^ (uint64_t)seed;
 	if (hw_sim_open(&e.sim, &b.rig, &b.sim, e.dt_s, err, sizeof(err)))
 		bench_die("sim", err);
+	{ /* it opens resting on its pads */
+		double q[AX_COUNT], v[AX_COUNT];
+		hw_sim_truth(&e.sim, q, v);
+		e.z_pads_m = q[AX_Z];
+	}
 	uint32_t ids[8];
 	int n_ids = 0;
 	for (int m = 0; m < CANM_COUNT; m++) {
@@ -397,7 +411,7 @@ int main(int argc, char **argv)
 		if (!e.log)
 			bench_die(log_path, strerror(errno));
 		fprintf(e.log, "t_s,mono_s,x_m,y_m,z_m,phi_rad,theta_rad,psi_rad,vz_m_s,current_max_a,"
-			       "enable,tripped,setpoints,syncs\n");
+			       "enable,tripped,setpoints,syncs,descent_near_pads_m_s\n");
 	}
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
@@ -466,10 +480,12 @@ int main(int argc, char **argv)
 			hw_sim_currents(&e.sim, cur);
 			for (int j = 0; j < b.rig.n_coils; j++)
 				imax = fmax(imax, fabs(cur[j]));
-			fprintf(e.log, "%.4f,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.5f,%d,%d,%llu,%llu\n",
+			fprintf(e.log,
+				"%.4f,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.5f,%d,%d,%llu,%llu,%.6g\n",
 				t - e.t0, t, q[0], q[1], q[2], q[3], q[4], q[5], v[2], imax, e.enable,
 				e.tripped, (unsigned long long)e.rx.setpoint_complete_count,
-				(unsigned long long)e.rx.sync_count);
+				(unsigned long long)e.rx.sync_count, e.descent_near_pads_m_s);
+			e.descent_near_pads_m_s = 0.0;
 			fflush(e.log);
 			next_log += 0.01;
 		}

@@ -103,14 +103,20 @@ extern "C" int rig_urdf_parse_prefixed(const char *xml, const char *prefix_c,
 	// urdfdom before 5.1 (Debian 12 has 3.0) passes parts of the text, names and values it
 	// cannot parse, to console_bridge as a printf format (ros/urdfdom#243): a '%n' in a
 	// material's name wrote through a stray pointer (found by test/fuzz/fuzz_urdf.cpp).
-	// Nothing of this package's URDF needs a '%'; a description with one is refused.
-	if (const char *pct = std::strchr(xml, '%')) {
+	// Nothing of this package's URDF needs a '%'; a description with one is refused, and
+	// so is one with a numeric character reference (TinyXML turns "&#37;" into a '%').
+	const char *pct = std::strchr(xml, '%'), *ref = std::strstr(xml, "&#");
+	if (pct || ref) {
+		const char *at = pct && (!ref || pct < ref) ? pct : ref;
 		int line = 1;
-		for (const char *c = xml; c < pct; c++)
+		for (const char *c = xml; c < at; c++)
 			line += *c == '\n';
 		return fail(err, errlen,
-			    "the description has a '%' (line " + std::to_string(line) +
-				    "), which urdfdom 3.0 would take as a printf format "
+			    std::string(at == pct ? "the description has a '%'"
+						  : "the description has a numeric character "
+						    "reference ('&#')") +
+				    " (line " + std::to_string(line) +
+				    "), which urdfdom 3.0 could take as a printf format "
 				    "(ros/urdfdom#243); refused");
 	}
 	urdf::ModelInterfaceSharedPtr model;

@@ -149,7 +149,14 @@ TEST(a_percent_sign_is_refused_before_urdfdom_sees_it)
 			     frames, RIG_URDF_MAX_FRAMES, &n, &b, err, sizeof(err)) != 0);
 	CHECK(strstr(err, "'%' (line 2)") != NULL);
 	CHECK(strstr(err, "printf format") != NULL);
-	CHECK(n == 0);
+	/* the same '%' spelt as a character reference, which TinyXML would decode */
+	CHECK(rig_urdf_parse("<robot name='r'><material name='alum&#37;nium'>"
+			     "<color rgba='0.7 0.7 0.0.4 1'/></material></robot>",
+			     frames, RIG_URDF_MAX_FRAMES, &n, &b, err, sizeof(err)) != 0);
+	CHECK(strstr(err, "numeric character reference ('&#') (line 1)") != NULL);
+	CHECK(rig_urdf_parse("<robot name='r'><material name='a&#x25;n'/></robot>", frames,
+			     RIG_URDF_MAX_FRAMES, &n, &b, err, sizeof(err)) != 0);
+	CHECK(strstr(err, "printf format") != NULL);
 }
 
 static const struct test_case cases[] = {

@@ -455,18 +455,17 @@ def can_fault_run(hl, emu_exe, src, label, opts, expect):
         bad.append("a non-finite state")
     touch, err = None, None
     if landed:
-        # touchdown: the fastest descent over the last 50 um above where it came to rest,
-        # after the fault (as maglev_faults measures it). Before, this took |vz| over the
-        # whole run, and so the lift-off's rise through the same 50 um: the 5-8 mm/s
-        # "touchdowns" after amplifier faults that an earlier note reported were that.
+        # touchdown: the fastest descent within 50 um of the pads after the fault, at any
+        # physics tick (the emulator's log column; its rows are 10 ms apart), as
+        # maglev_faults measures it. Before, this took |vz| of the rows over the whole
+        # run within 50 um of the rest height: the lift-off's rise and any rebound too.
         z_rest = js["final_pose"][2]
         before = [r for r in rows if r["t_s"] < FAULT_AT_S]
         if not (before and before[-1]["z_m"] > z_rest + 1e-3):
             bad.append("the platform was not up when the fault came (z %.3f mm at %.1f s)" % (
                 1e3 * before[-1]["z_m"] if before else math.nan, FAULT_AT_S))
-        near = [-r["vz_m_s"] for r in rows
-                if r["t_s"] >= FAULT_AT_S and r["z_m"] <= z_rest + 5e-5]
-        touch = max(near + [0.0]) if near else math.inf
+        after = [r["descent_near_pads_m_s"] for r in rows if r["t_s"] >= FAULT_AT_S]
+        touch = max(after) if after else math.inf
         limit = 0.5 * DROP_M_S if expect & HARSH else TOUCHDOWN_MAX_M_S
         if not (z_rest < -1e-3 and touch <= limit):
             bad.append("touchdown %.1f mm/s (limit %.1f), at z %.3f mm" % (
