@@ -114,13 +114,13 @@ def check(cond, what):
 
 
 class Emulator:
-    def __init__(self, exe, src, tmp, extra=()):
+    def __init__(self, exe, src, tmp, extra=(), priority=EMU_PRIORITY):
         self.log = os.path.join(tmp, "emu.csv")
         self.out = open(os.path.join(tmp, "emu.out"), "w+")
         # real-time priority above the server's loop (60), as the rig's own electronics
         # answer whatever the PC does: below it, the loop starved the emulator in the
         # guest and 7-25 % of its answers came late, in runs (docs/reliability.md)
-        self.p = subprocess.Popen(["chrt", "-f", EMU_PRIORITY, exe, "--dir", src, "--log",
+        self.p = subprocess.Popen(["chrt", "-f", priority, exe, "--dir", src, "--log",
                                    self.log] +
                                   EMU_ARGS + list(extra),
                                   stdout=self.out, stderr=subprocess.STDOUT)
@@ -229,7 +229,10 @@ def case_closed_loop(hl, emu_exe, src, tmp):
 
 
 def case_watchdog(hl, emu_exe, src, tmp):
-    emu = Emulator(emu_exe, src, tmp)
+    # on the clock, the emulator keeps its earlier place below the loop (50): its physics
+    # ticks above the loop's cycles failed "levitating before the kill" once in four
+    # guest runs at 70 (never at 50 in CI), and the watchdog needs no answers in time
+    emu = Emulator(emu_exe, src, tmp, priority="50")
     t_start = time.monotonic()
     p = headless(hl, src, "--duration", "60", wait=False)
     wait_for_start(p)
@@ -245,7 +248,9 @@ def case_watchdog(hl, emu_exe, src, tmp):
         return
     rows = emu.rows()
     up = [r for r in rows if t_kill - 1.0 <= r["mono_s"] <= t_kill]
-    check(up and all(abs(r["z_m"]) < TOL_TRANS_M for r in up), "levitating before the kill")
+    check(up and all(abs(r["z_m"]) < TOL_TRANS_M for r in up),
+          "levitating before the kill (|z| at most %.1f um in its last second)" % (
+              1e6 * max(abs(r["z_m"]) for r in up) if up else math.nan))
     check(js["watchdog_trips"] == 1, "the watchdog tripped once (%d)" % js["watchdog_trips"])
     silent = js["first_trip_mono_s"] - js["last_setpoint_at_trip_mono_s"]
     print("  killed at +%.3f s; last setpoint %.1f ms before the kill; tripped %.1f ms after "
