@@ -257,9 +257,15 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     set(FUZZ_OPTS_params "")
     set(FUZZ_OPTS_urdf "-detect_leaks=0")
     set(FUZZ_OPTS_goal "")
+    # urdfdom's own leaks on malformed descriptions (docs/reliability.md): -detect_leaks=0
+    # stops libFuzzer's check per input, ASAN_OPTIONS the sanitizer's own at exit (which
+    # the grown corpus reaches in every run)
+    set(FUZZ_ENV_params "")
+    set(FUZZ_ENV_urdf "env ASAN_OPTIONS=detect_leaks=0")
+    set(FUZZ_ENV_goal "")
     foreach(f params urdf goal)
       add_test(NAME fuzz.${f}_short_run COMMAND sh -c
-        "mkdir -p fuzz-corpus-${f} && exec ./fuzz_${f} -max_total_time=20 -max_len=65536 ${FUZZ_OPTS_${f}} -print_final_stats=1 fuzz-corpus-${f} ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/corpus/${f}"
+        "mkdir -p fuzz-corpus-${f} && exec ${FUZZ_ENV_${f}} ./fuzz_${f} -max_total_time=20 -max_len=65536 ${FUZZ_OPTS_${f}} -print_final_stats=1 fuzz-corpus-${f} ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/corpus/${f}"
         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
       set_tests_properties(fuzz.${f}_short_run PROPERTIES TIMEOUT 120 LABELS fuzz)
     endforeach()
