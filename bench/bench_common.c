@@ -4,6 +4,7 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "maglev/params.h"
@@ -74,6 +75,15 @@ void bench_set(struct bench_setup *b, const char *key, const char *value)
 	    params_load(&params_sim_table, &b->sim, &src, err, sizeof(err)) ||
 	    params_load(&params_loop_table, &b->loop, &src, err, sizeof(err)))
 		bench_die("parameters", err);
+}
+
+void bench_set_assignment(struct bench_setup *b, const char *key_eq_value)
+{
+	const char *eq = strchr(key_eq_value, '=');
+	char key[96];
+
+	snprintf(key, sizeof(key), "%.*s", (int)(eq - key_eq_value), key_eq_value);
+	bench_set(b, key, eq + 1);
 }
 
 void bench_set_double(struct bench_setup *b, const char *key, double value)

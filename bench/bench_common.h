@@ -24,6 +24,8 @@ struct params_store *bench_store(void);
  * hand are lost: set first. */
 void bench_set(struct bench_setup *b, const char *key, const char *value);
 void bench_set_double(struct bench_setup *b, const char *key, double value);
+/* The same for "KEY=VALUE" (a tool's --set); the caller has checked that it has a '='. */
+void bench_set_assignment(struct bench_setup *b, const char *key_eq_value);
 double bench_now_s(void);
 /* qsort() order of doubles, ascending. */
 int bench_cmp_double(const void *a, const void *b);

@@ -377,12 +377,8 @@ int main(int argc, char **argv)
 	if (only && !case_list_known(only))
 		return 2;
 	bench_load(dir, &b);
-	for (int k = 0; k < n_set; k++) { /* controller/, sim/, loop/ KEY=VALUE */
-		char key[96];
-		const char *eq = strchr(sets[k], '=');
-		snprintf(key, sizeof(key), "%.*s", (int)(eq - sets[k]), sets[k]);
-		bench_set(&b, key, eq + 1);
-	}
+	for (int k = 0; k < n_set; k++) /* controller/, sim/, loop/ KEY=VALUE */
+		bench_set_assignment(&b, sets[k]);
 	if (rate != 0) /* the loop's rate, through its table (e.g. 500: the guest's HIL rate) */
 		bench_set_double(&b, "loop/rate_hz", rate);
 	b.sim.plant = plant;

@@ -114,12 +114,8 @@ int main(int argc, char **argv)
 		usage();
 	if (layout && params_store_set(st, "can/layout", layout))
 		usage();
-	for (int k = 0; k < n_set; k++) {
-		char key[96];
-		const char *eq = strchr(sets[k], '=');
-		snprintf(key, sizeof(key), "%.*s", (int)(eq - sets[k]), sets[k]);
-		bench_set(&b, key, eq + 1);
-	}
+	for (int k = 0; k < n_set; k++)
+		bench_set_assignment(&b, sets[k]);
 	/* through the tables, so their ranges apply */
 	if (rate > 0)
 		bench_set_double(&b, "loop/rate_hz", rate);
