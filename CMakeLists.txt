@@ -156,6 +156,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       string(REGEX REPLACE "^TEST\\(([a-z0-9_]+)\\).*" "\\1" name "${c}")
       add_test(NAME ${t}.${name} COMMAND test_${t} ${name})
       set_tests_properties(${t}.${name} PROPERTIES TIMEOUT 300)
+      # property tests (1e5 random sequences and more) run in the gcc suite only; their
+      # long forms are documented commands (docs/reliability.md)
+      if(name MATCHES "^property_")
+        set_tests_properties(${t}.${name} PROPERTIES LABELS slow)
+      endif()
     endforeach()
   endforeach()
   # the fault campaign on the simulated rig (src/tools/maglev_faults.c): every case ends

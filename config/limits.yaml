@@ -14,3 +14,10 @@ controller:
   touchdown_speed_max_m_s: 0.005 # landings must reach the pads slower (checked at start)
   max_error_trans_m: 5.0e-4      # tracking error beyond this latches a fault
   max_error_rot_rad: 0.01
+  # the envelope, kept every cycle on the estimated state in hold (moving, holding or with
+  # axes released) and while rising: a pose beyond the workspace by more than the margin,
+  # or a speed beyond these, latches an envelope fault and lands
+  envelope_margin_trans_m: 1.0e-4
+  envelope_margin_rot_rad: 1.75e-3
+  envelope_speed_trans_m_s: 0.1  # twice the largest tunable move speed
+  envelope_speed_rot_rad_s: 2.0

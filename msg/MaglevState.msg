@@ -10,6 +10,8 @@ uint32 FAULT_SENSOR = 1    # the valid gap readings no longer determine the pose
 uint32 FAULT_BACKEND = 2   # the backend failed to read or write
 uint32 FAULT_ESTOP = 4     # an e-stop was requested
 uint32 FAULT_TRACKING = 8  # the pose error exceeded its limit
+uint32 FAULT_ENVELOPE = 16 # the estimated pose left the workspace by more than its margin,
+                           # or moved faster than the envelope's speed (limits.yaml)
 
 Header header                  # stamp: when published; frame_id: the base frame
 float64 loop_time_s            # the loop's clock (simulated time on the sim backend)

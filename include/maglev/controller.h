@@ -42,6 +42,10 @@ struct ctl_config {
 	double landed_dwell_s;
 	double touchdown_speed_max_m_s; /* the landing reference reaches the pads slower */
 	double max_error_trans_m, max_error_rot_rad; /* beyond: tracking fault */
+	/* the envelope on the estimated state: beyond the workspace (the lift-off's box while
+	 * rising) by the margin, or faster than the speed: envelope fault */
+	double envelope_margin_trans_m, envelope_margin_rot_rad;
+	double envelope_speed_trans_m_s, envelope_speed_rot_rad_s;
 	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2;
 	/* per axis, overriding the derived gains when > 0 */
 	double kp_override[AX_COUNT], kd_override[AX_COUNT], ki_override[AX_COUNT];
@@ -67,6 +71,7 @@ enum ctl_fault {
 	CTL_FAULT_BACKEND = 1u << 1,  /* the backend failed to read or write */
 	CTL_FAULT_ESTOP = 1u << 2,    /* an e-stop was requested */
 	CTL_FAULT_TRACKING = 1u << 3, /* the pose error exceeded its limit */
+	CTL_FAULT_ENVELOPE = 1u << 4, /* the estimated pose or speed left the envelope */
 };
 
 /* What the node asks of the loop. Each field group has its own sequence number, so a
@@ -98,6 +103,7 @@ struct controller {
 	double dt_s;
 	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];
 	struct traj_limits lim, landing_lim, lost_landing_lim;
+	struct traj_limits liftoff_lim; /* lim in a box that takes in the landed pose */
 	/* state */
 	enum ctl_mode mode;
 	int phase;
@@ -119,6 +125,8 @@ struct controller {
 	uint32_t released;          /* the axes released now (ctl_command.release_mask) */
 	uint32_t last_release_seq;
 	uint64_t goals_accepted, goals_rejected, requests_refused;
+	uint64_t goals_repeated;    /* accepted, the active goal already: no new move */
+	uint32_t envelope_axis;     /* the first axis that left the envelope (bit AX_*) */
 };
 
 /* Gains from the model and the configured bandwidths. Start-up only. */

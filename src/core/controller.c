@@ -42,7 +42,32 @@ static void set_gains(struct controller *c)
 		c->lim.speed[a] = trans ? cfg->speed_trans_m_s : cfg->speed_rot_rad_s;
 		c->lim.accel[a] = trans ? cfg->accel_trans_m_s2 : cfg->accel_rot_rad_s2;
 		c->lim.jerk[a] = trans ? cfg->jerk_trans_m_s3 : cfg->jerk_rot_rad_s3;
+		/* the lift-off's limits are the moves' in a larger box (take_request) */
+		c->liftoff_lim.speed[a] = c->lim.speed[a];
+		c->liftoff_lim.accel[a] = c->lim.accel[a];
+		c->liftoff_lim.jerk[a] = c->lim.jerk[a];
 	}
+}
+
+/* The workspace as a box: where the reference may go in hold. Start-up only. */
+static void set_box(struct traj_limits *lim, const struct ctl_config *cfg)
+{
+	for (int a = 0; a < AX_COUNT; a++) {
+		double w = a < 3 ? cfg->workspace_trans_m : cfg->workspace_rot_rad;
+		lim->pos_min[a] = -w;
+		lim->pos_max[a] = w;
+	}
+}
+
+/* lim's box grown to take in other's and the height z_m. RT-safe. */
+static void widen_box(struct traj_limits *lim, const struct traj_limits *other, double z_m)
+{
+	for (int a = 0; a < AX_COUNT; a++) {
+		lim->pos_min[a] = fmin(lim->pos_min[a], other->pos_min[a]);
+		lim->pos_max[a] = fmax(lim->pos_max[a], other->pos_max[a]);
+	}
+	lim->pos_min[AX_Z] = fmin(lim->pos_min[AX_Z], z_m);
+	lim->pos_max[AX_Z] = fmax(lim->pos_max[AX_Z], z_m);
 }
 
 /* The safe bounds of what may be tuned while running: a bandwidth high enough to hold the
@@ -143,6 +168,10 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 		snprintf(err, errlen, "controller: the coils cannot produce every wrench");
 		return rc;
 	}
+	c->landed_z_m = model_landed_z_m(rig);
+	c->lim.min_duration_s = 0.05;
+	set_box(&c->lim, cfg);
+	c->liftoff_lim = c->lim;
 	set_gains(c);
 	for (int a = 0; a < AX_COUNT; a++) {
 		/* overridden gains obey the same bound as the bandwidths: the triple pole's
@@ -154,13 +183,13 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 					   "of the loop rate (%.0f Hz)",
 					   maglev_axis_name(a), w_eq / (2.0 * MAGLEV_PI), 0.05 / dt_s);
 	}
-	c->lim.min_duration_s = 0.05;
 	c->landing_lim = c->lim;
 	c->landing_lim.speed[AX_Z] = cfg->landing_speed_m_s;
 	c->landing_lim.min_duration_s = 0.1;
+	/* the landing goes below the workspace, to its target in the pads */
+	widen_box(&c->landing_lim, &c->lim, c->landed_z_m - cfg->landing_press_m);
 	c->lost_landing_lim = c->landing_lim;
 	c->lost_landing_lim.speed[AX_Z] = cfg->landing_lost_speed_m_s;
-	c->landed_z_m = model_landed_z_m(rig);
 	/* The landing reference must reach the pads slower than the touchdown limit, from any
 	 * height it can start at (the nearer, the faster it arrives: shorter moves are not
 	 * slower in proportion), for both kinds of landing. Start-up only. */
@@ -174,6 +203,13 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 					   kind ? "landing_lost_speed_m_s" : "landing_speed_m_s",
 					   v_contact, cfg->touchdown_speed_max_m_s);
 	}
+	/* the envelope's speed must leave room for the moves' own (and their tracking) */
+	if (!(cfg->envelope_speed_trans_m_s >= 1.5 * cfg->speed_trans_m_s &&
+	      cfg->envelope_speed_rot_rad_s >= 1.5 * cfg->speed_rot_rad_s))
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "controller/envelope_speed_*: must be at least 1.5 x the move "
+				   "speed (speed_trans_m_s %.3g m/s, speed_rot_rad_s %.3g rad/s)",
+				   cfg->speed_trans_m_s, cfg->speed_rot_rad_s);
 	c->mode = CTL_IDLE;
 	traj_hold(&c->traj, 0.0, c->goal);
 	return 0;
@@ -188,8 +224,11 @@ double ctl_landing_contact_speed(const struct controller *c, const struct traj_l
 	for (int h = 1; h <= 40; h++) {
 		double start[AX_COUNT] = {0}, p[AX_COUNT], v[AX_COUNT], a[AX_COUNT];
 		struct traj tr;
+		struct traj_limits l = *lim;
 		start[AX_Z] = c->landed_z_m + (z_top_m - c->landed_z_m) * h / 40.0;
-		traj_start(&tr, 0.0, start, zero, zero, target, lim);
+		widen_box(&l, lim, start[AX_Z]);
+		traj_hold(&tr, 0.0, start);
+		traj_start(&tr, 0.0, start, zero, zero, target, &l);
 		for (int k = 0; k <= 4000; k++) { /* the first sample at or below the pads */
 			traj_sample(&tr, tr.duration_s * k / 4000.0, p, v, a);
 			if (p[AX_Z] <= c->landed_z_m) {
@@ -225,11 +264,14 @@ static void start_landing_with(struct controller *c, double t_s,
 			       const struct traj_limits *lim)
 {
 	double target[AX_COUNT] = {0};
+	struct traj_limits l = *lim;
 
 	if (c->mode == CTL_IDLE || c->mode == CTL_LANDING)
 		return;
 	target[AX_Z] = c->landed_z_m - c->cfg.landing_press_m;
-	move_to(c, t_s, target, lim);
+	/* from anywhere a lift-off or a hold can be */
+	widen_box(&l, &c->liftoff_lim, target[AX_Z]);
+	move_to(c, t_s, target, &l);
 	memset(c->integ, 0, sizeof(c->integ));
 	enter(c, CTL_LANDING, PHASE_MOVE, t_s);
 }
@@ -253,6 +295,12 @@ static void take_request(struct controller *c, double t_s, const struct est_stat
 		}
 		memcpy(c->ref, est->q, sizeof(c->ref));
 		traj_hold(&c->traj, t_s, c->ref);
+		/* the lift-off rises from the landed pose, below the workspace */
+		c->liftoff_lim = c->lim;
+		for (int a = 0; a < AX_COUNT; a++) {
+			c->liftoff_lim.pos_min[a] = fmin(c->lim.pos_min[a], est->q[a]);
+			c->liftoff_lim.pos_max[a] = fmax(c->lim.pos_max[a], est->q[a]);
+		}
 		memset(c->integ, 0, sizeof(c->integ));
 		c->gain = 0.0;
 		enter(c, CTL_LIFTOFF, PHASE_RAMP, t_s);
@@ -287,9 +335,19 @@ static void take_goal(struct controller *c, double t_s, const struct ctl_command
 		return;
 	}
 	c->goals_accepted++;
+	/* the goal it has already (within 1e-9 m or rad): the move goes on */
+	bool same = true;
+	for (int a = 0; a < AX_COUNT; a++)
+		same = same && fabs(cmd->goal[a] - c->goal[a]) <= 1e-9;
+	if (same) {
+		c->goals_repeated++;
+		return;
+	}
 	memcpy(c->goal, cmd->goal, sizeof(c->goal));
-	if (c->mode == CTL_HOLD || (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE))
+	if (c->mode == CTL_HOLD)
 		move_to(c, t_s, c->goal, &c->lim);
+	else if (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE)
+		move_to(c, t_s, c->goal, &c->liftoff_lim);
 }
 
 static double smoothstep(double x)
@@ -315,7 +373,7 @@ static void update_mode(struct controller *c, double t_s, const struct est_state
 			c->gain = smoothstep(dt / c->cfg.liftoff_ramp_s);
 			if (dt >= c->cfg.liftoff_ramp_s) {
 				c->gain = 1.0;
-				move_to(c, t_s, c->goal, &c->lim);
+				move_to(c, t_s, c->goal, &c->liftoff_lim);
 				enter(c, CTL_LIFTOFF, PHASE_MOVE, t_s);
 			}
 		} else if (traj_done(&c->traj, t_s)) {
@@ -340,6 +398,33 @@ static void update_mode(struct controller *c, double t_s, const struct est_state
 			}
 		}
 		break;
+	}
+}
+
+/* The envelope on the estimated state, every cycle in hold (also on released axes) and
+ * while rising: the pose within the box (the workspace; the lift-off's while rising) plus
+ * the margin, the speed within the envelope's. Beyond either latches an envelope fault;
+ * the next cycle lands. RT-safe. */
+static void check_envelope(struct controller *c, const struct est_state *est)
+{
+	const struct traj_limits *box;
+
+	if (c->mode == CTL_HOLD)
+		box = &c->lim;
+	else if (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE)
+		box = &c->liftoff_lim;
+	else
+		return;
+	for (int a = 0; a < AX_COUNT; a++) {
+		bool trans = a < 3;
+		double m = trans ? c->cfg.envelope_margin_trans_m : c->cfg.envelope_margin_rot_rad;
+		double vmax = trans ? c->cfg.envelope_speed_trans_m_s : c->cfg.envelope_speed_rot_rad_s;
+		if (!(est->q[a] >= box->pos_min[a] - m && est->q[a] <= box->pos_max[a] + m &&
+		      fabs(est->v[a]) <= vmax)) {
+			if (!(c->faults & CTL_FAULT_ENVELOPE))
+				c->envelope_axis = 1u << a;
+			c->faults |= CTL_FAULT_ENVELOPE;
+		}
 	}
 }
 
@@ -478,6 +563,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 			c->integ[a] = 0.0;
 		}
 	}
+	check_envelope(c, est);
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {
 			bool rel = released & (1u << a), trans = a < 3;

@@ -80,6 +80,10 @@ static const struct param_desc ctl_desc[] = {
 	CTL("touchdown_speed_max_m_s", touchdown_speed_max_m_s, 0.005, 1e-4, 0.05, "m/s"),
 	CTL("max_error_trans_m", max_error_trans_m, 5e-4, 1e-6, 1e-2, "m"),
 	CTL("max_error_rot_rad", max_error_rot_rad, 0.01, 1e-6, 0.2, "rad"),
+	CTL("envelope_margin_trans_m", envelope_margin_trans_m, 1e-4, 1e-6, 1e-3, "m"),
+	CTL("envelope_margin_rot_rad", envelope_margin_rot_rad, 1.75e-3, 1e-5, 0.02, "rad"),
+	CTL("envelope_speed_trans_m_s", envelope_speed_trans_m_s, 0.1, 1e-4, 1, "m/s"),
+	CTL("envelope_speed_rot_rad_s", envelope_speed_rot_rad_s, 2.0, 1e-3, 20, "rad/s"),
 	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),
 	CTL("integral_limit_rot_rad_s2", integral_limit_rot_rad_s2, 100, 0, 1e4, "rad/s^2"),
 	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */

@@ -85,6 +85,8 @@ std::string fault_names(uint32_t f)
 		s += " estop";
 	if (f & CTL_FAULT_TRACKING)
 		s += " tracking";
+	if (f & CTL_FAULT_ENVELOPE)
+		s += " envelope";
 	return s.empty() ? "none" : s.substr(1);
 }
 
