@@ -119,9 +119,11 @@ add_executable(maglev_rec2csv src/tools/maglev_rec2csv.c)
 add_executable(maglev_freevib src/tools/maglev_freevib.c src/tools/model_figures.c)
 # the fault campaign on the simulated rig (docs/reliability.md; a CTest with --check)
 add_executable(maglev_faults bench/bench_common.c src/tools/maglev_faults.c)
+# the adversarial goal-stream campaign on the closed loop (docs/reliability.md; CTests)
+add_executable(maglev_goal_streams bench/bench_common.c src/tools/maglev_goal_streams.c)
 foreach(t maglev_model maglev_can_dbc maglev_bench_cycle maglev_bench_plant
     maglev_bench_control maglev_rig_emulator maglev_headless maglev_rec2csv maglev_freevib
-    maglev_faults maglev_bench_soak)
+    maglev_faults maglev_bench_soak maglev_goal_streams)
   target_compile_options(${t} PRIVATE ${MAGLEV_WARNINGS})
   target_link_libraries(${t} PRIVATE maglev_urdf maglev_core)
   set_target_properties(${t} PROPERTIES LINKER_LANGUAGE CXX)
@@ -129,6 +131,7 @@ endforeach()
 target_compile_definitions(maglev_rig_emulator PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_headless PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_faults PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(maglev_goal_streams PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(maglev_bench_field bench/bench_field.c)
 target_compile_options(maglev_bench_field PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_bench_field PRIVATE maglev_core)
@@ -176,6 +179,17 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME faults.amplifier_landings_at_500_hz_with_late_answers COMMAND maglev_faults
     --plant paper --rate-hz 500 --sensor-latency-s 0.002 --late 0.1 --late-burst 1
     --case amp_overtemp,amp_overcurrent,amp_overcurrent_centering --check)
+  # the envelope on the closed loop: 1000 random goal streams per plant (and with the move
+  # limits at their tunable maximum), asserted every cycle on the simulated truth; the gcc
+  # suite only (the long form: docs/reliability.md)
+  foreach(p paper field)
+    add_test(NAME envelope.goal_streams_${p}_plant COMMAND maglev_goal_streams --plant ${p}
+      --sequences 1000 --check)
+    add_test(NAME envelope.goal_streams_${p}_plant_tuning_max COMMAND maglev_goal_streams
+      --plant ${p} --sequences 300 --tuning max --check)
+    set_tests_properties(envelope.goal_streams_${p}_plant envelope.goal_streams_${p}_plant_tuning_max
+      PROPERTIES TIMEOUT 600 LABELS slow)
+  endforeach()
   # a CPU hog on every core during a hold (the loop at SCHED_FIFO: ./maglev test runs as
   # root); timing-sensitive, so alone and in the gcc suite only
   add_test(NAME load.cpu_hog_on_every_core_during_a_hold COMMAND ${CMAKE_COMMAND} -E env
@@ -259,6 +273,15 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(fuzz_goal PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(fuzz_goal PRIVATE m)
+    # goal sequences, values and timing together, into the trajectory module
+    add_executable(fuzz_goal_seq test/fuzz/fuzz_goal_seq.c src/core/traj.c)
+    target_include_directories(fuzz_goal_seq PRIVATE include)
+    target_compile_options(fuzz_goal_seq PRIVATE ${MAGLEV_WARNINGS} -g
+      -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+    target_link_options(fuzz_goal_seq PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(fuzz_goal_seq PRIVATE m)
+    set(FUZZ_OPTS_goal_seq "")
+    set(FUZZ_ENV_goal_seq "")
     set(FUZZ_OPTS_params "")
     set(FUZZ_OPTS_urdf "-detect_leaks=0")
     set(FUZZ_OPTS_goal "")
@@ -268,7 +291,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     set(FUZZ_ENV_params "")
     set(FUZZ_ENV_urdf "env ASAN_OPTIONS=detect_leaks=0")
     set(FUZZ_ENV_goal "")
-    foreach(f params urdf goal)
+    foreach(f params urdf goal goal_seq)
       add_test(NAME fuzz.${f}_short_run COMMAND sh -c
         "mkdir -p fuzz-corpus-${f} && exec ${FUZZ_ENV_${f}} ./fuzz_${f} -max_total_time=20 -max_len=65536 ${FUZZ_OPTS_${f}} -print_final_stats=1 fuzz-corpus-${f} ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/corpus/${f}"
         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -301,6 +324,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   if(NOT CATKIN_LINT_EXE)
     set(CATKIN_LINT_EXE sh -c "echo 'catkin_lint not installed (catkin-lint)'; exit 1" --)
   endif()
+  # every program the tests and tools call is in ./maglev's install lists (a fresh machine
+  # has nothing else)
+  add_test(NAME tools.every_program_the_tests_call_is_installed COMMAND ${PYTHON3_EXE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_programs.py ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME tools.catkin_lint_finds_no_error COMMAND ${CATKIN_LINT_EXE} --color never --offline
     ${CMAKE_CURRENT_SOURCE_DIR})
   # dynamic_reconfigure's ranges are the core's safe bounds

@@ -2,11 +2,13 @@
 #define _POSIX_C_SOURCE 200809L
 #include "bench_common.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "maglev/hw_socketcan.h"
 #include "maglev/params.h"
 #include "maglev/rig_urdf.h"
 
@@ -62,19 +64,85 @@ void bench_load(const char *dir, struct bench_setup *b)
 		bench_die("rig", err);
 }
 
+bool bench_set_applies_can;
+
+static bool table_has(const struct param_table *t, const char *key)
+{
+	for (size_t i = 0; i < t->n; i++)
+		if (!strcmp(t->desc[i].key, key))
+			return true;
+	return false;
+}
+
+/* A decimal number, the whole text: digits, one point, an exponent; no hex, inf, nan. */
+static bool is_decimal(const char *s)
+{
+	const char *p = s;
+	bool digits = false;
+
+	if (*p == '+' || *p == '-')
+		p++;
+	for (; *p >= '0' && *p <= '9'; p++)
+		digits = true;
+	if (*p == '.')
+		for (p++; *p >= '0' && *p <= '9'; p++)
+			digits = true;
+	if (digits && (*p == 'e' || *p == 'E')) {
+		p++;
+		if (*p == '+' || *p == '-')
+			p++;
+		if (!(*p >= '0' && *p <= '9'))
+			return false;
+		while (*p >= '0' && *p <= '9')
+			p++;
+	}
+	return digits && *p == '\0';
+}
+
+double bench_number(const char *option, const char *text)
+{
+	double v = is_decimal(text) ? strtod(text, NULL) : NAN;
+
+	if (!isfinite(v)) {
+		fprintf(stderr, "%s: '%.40s' is not a finite decimal number\n", option, text);
+		exit(2);
+	}
+	return v;
+}
+
+static void set_refused(const char *key, const char *why)
+{
+	fprintf(stderr, "--set %.96s: %s\n", key, why);
+	exit(2);
+}
+
 void bench_set(struct bench_setup *b, const char *key, const char *value)
 {
 	struct param_source src = params_store_source(&st);
 	char err[256];
+	bool applied = table_has(&params_ctl_table, key) || table_has(&params_sim_table, key) ||
+		       table_has(&params_loop_table, key) ||
+		       (bench_set_applies_can && table_has(&params_can_table, key));
 
-	if (params_store_set(&st, key, value)) {
-		snprintf(err, sizeof(err), "cannot set %s to %s", key, value);
-		bench_die("parameters", err);
-	}
+	if (!applied)
+		set_refused(key, table_has(&params_rig_table, key) || table_has(&params_can_table, key)
+					 ? "not a parameter this tool applies (it applies controller/, "
+					   "sim/ and loop/ ones)"
+					 : "no such parameter");
+	/* can/interface and can/layout are strings; every other one a number */
+	if (strcmp(key, "can/interface") && strcmp(key, "can/layout") && !is_decimal(value))
+		set_refused(key, "the value is not a finite decimal number");
+	if (params_store_set(&st, key, value))
+		set_refused(key, "the parameter store is full or the value too long");
 	if (params_load(&params_ctl_table, &b->ctl, &src, err, sizeof(err)) ||
 	    params_load(&params_sim_table, &b->sim, &src, err, sizeof(err)) ||
 	    params_load(&params_loop_table, &b->loop, &src, err, sizeof(err)))
-		bench_die("parameters", err);
+		set_refused(key, err);
+	if (bench_set_applies_can) {
+		struct hw_socketcan_config cc;
+		if (hw_socketcan_load_config(&cc, &src, err, sizeof(err)))
+			set_refused(key, err);
+	}
 }
 
 void bench_set_assignment(struct bench_setup *b, const char *key_eq_value)
@@ -82,6 +150,8 @@ void bench_set_assignment(struct bench_setup *b, const char *key_eq_value)
 	const char *eq = strchr(key_eq_value, '=');
 	char key[96];
 
+	if (!eq)
+		set_refused(key_eq_value, "not KEY=VALUE");
 	snprintf(key, sizeof(key), "%.*s", (int)(eq - key_eq_value), key_eq_value);
 	bench_set(b, key, eq + 1);
 }

@@ -76,10 +76,10 @@ int main(int argc, char **argv)
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
 #define OPT(name) (!strcmp(a, name) && v && (i++, 1))
 		if (OPT("--dir")) dir = v;
-		else if (OPT("--duration")) duration = atof(v);
-		else if (OPT("--rate-hz")) rate = atof(v);
-		else if (OPT("--goal-period")) goal_period = atof(v);
-		else if (OPT("--report-period")) report_period = atof(v);
+		else if (OPT("--duration")) duration = bench_number("--duration", v);
+		else if (OPT("--rate-hz")) rate = bench_number("--rate-hz", v);
+		else if (OPT("--goal-period")) goal_period = bench_number("--goal-period", v);
+		else if (OPT("--report-period")) report_period = bench_number("--report-period", v);
 		else if (OPT("--plant") && (!strcmp(v, "field") || !strcmp(v, "paper")))
 			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
 		else {

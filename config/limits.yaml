@@ -17,7 +17,10 @@ controller:
   # the envelope, kept every cycle on the estimated state in hold (moving, holding or with
   # axes released) and while rising: a pose beyond the workspace by more than the margin,
   # or a speed beyond these, latches an envelope fault and lands
-  envelope_margin_trans_m: 1.0e-4
-  envelope_margin_rot_rad: 1.75e-3
+  # (the margins take in the tracking lag of the fastest tunable moves, about 4 ms of their
+  # speed, and the overshoot of coils saturated at the workspace's corners: 95 um and
+  # 2.9 mrad measured by maglev_goal_streams; the pads are 0.5 mm below the workspace)
+  envelope_margin_trans_m: 2.5e-4
+  envelope_margin_rot_rad: 5.0e-3
   envelope_speed_trans_m_s: 0.1  # twice the largest tunable move speed
   envelope_speed_rot_rad_s: 2.0

@@ -353,15 +353,15 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--case") && v)
 			only = argv[++i];
 		else if (!strcmp(a, "--rate-hz") && v)
-			rate = atof(argv[++i]);
+			rate = bench_number(a, argv[++i]);
 		else if (!strcmp(a, "--sensor-latency-s") && v)
-			latency_s = atof(argv[++i]);
-		else if (!strcmp(a, "--set") && v && strchr(v, '=') && n_set < 16)
+			latency_s = bench_number(a, argv[++i]);
+		else if (!strcmp(a, "--set") && v && n_set < 16)
 			sets[n_set++] = argv[++i];
 		else if (!strcmp(a, "--late") && v)
-			late_p = atof(argv[++i]);
+			late_p = bench_number(a, argv[++i]);
 		else if (!strcmp(a, "--late-burst") && v)
-			late_burst = atoi(argv[++i]);
+			late_burst = (int)bench_number(a, argv[++i]);
 		else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
 			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
 			i++;

@@ -88,18 +88,18 @@ int main(int argc, char **argv)
 		else if (OPT("--backend")) backend = v;
 		else if (OPT("--interface")) iface = v;
 		else if (OPT("--layout")) layout = v;
-		else if (OPT("--rate-hz")) rate = atof(v);
-		else if (OPT("--duration")) duration = atof(v);
-		else if (OPT("--hold-from")) hold_from = atof(v);
-		else if (OPT("--levitate-after")) levitate_after = atof(v);
-		else if (OPT("--status-period")) status_period = atof(v);
-		else if (OPT("--rt-priority")) rt_prio = atof(v);
+		else if (OPT("--rate-hz")) rate = bench_number("--rate-hz", v);
+		else if (OPT("--duration")) duration = bench_number("--duration", v);
+		else if (OPT("--hold-from")) hold_from = bench_number("--hold-from", v);
+		else if (OPT("--levitate-after")) levitate_after = bench_number("--levitate-after", v);
+		else if (OPT("--status-period")) status_period = bench_number("--status-period", v);
+		else if (OPT("--rt-priority")) rt_prio = bench_number("--rt-priority", v);
 		else if (OPT("--plant")) {
 			if (!strcmp(v, "field")) plant = SIM_PLANT_FIELD;
 			else if (!strcmp(v, "paper")) plant = SIM_PLANT_PAPER;
 			else usage();
 		} else if (OPT("--set")) {
-			if (n_set == 32 || !strchr(v, '=')) usage();
+			if (n_set == 32) usage();
 			sets[n_set++] = v;
 		} else if (!strcmp(a, "--no-levitate")) levitate = 0;
 		else if (!strcmp(a, "--no-land")) land = 0;
@@ -114,6 +114,7 @@ int main(int argc, char **argv)
 		usage();
 	if (layout && params_store_set(st, "can/layout", layout))
 		usage();
+	bench_set_applies_can = true;
 	for (int k = 0; k < n_set; k++)
 		bench_set_assignment(&b, sets[k]);
 	/* through the tables, so their ranges apply */

@@ -1,0 +1,351 @@
+/* maglev_goal_streams.c - the adversarial goal-stream campaign on the closed loop: random
+ * sequences of goals that each pass every check (values and timing together) streamed into
+ * a levitating platform, asserted every cycle on the simulated truth.
+ *
+ *   maglev_goal_streams [--dir DIR] [--plant field|paper] [--sequences N] [--seed S]
+ *                       [--tuning default|max] [--set KEY=VALUE]... [--check]
+ *
+ * The package's rig (URDF and config/) on the simulated backend, one loop stepped cycle by
+ * cycle (loop_cycle: the real-time cycle without its thread, deterministic and faster than
+ * real time). First the streams of issue 13 that drove the old trajectory past the
+ * workspace, then N random ones: 1 to 12 goals, each anywhere in the workspace, at its
+ * corners, on one axis or on all six, the last goal again; 0 to 100 ms apart, often a few ms
+ * (preempting a brake), sometimes two between cycles. Every cycle: the true pose within
+ * the workspace plus the envelope's margin (limits.yaml) and above the pads, no coil
+ * setpoint beyond its limit. A sequence may end in a fault (the coils saturate in fast
+ * moves among the workspace's corners, docs/reliability.md): then the landing must be
+ * controlled, touching down slower than touchdown_speed_max_m_s, and the bench lifts off
+ * again. --tuning max runs with the move limits at the top of their tunable range. Prints
+ * the figures; with --check exits 1 when a cycle broke one of these, or more than 3 % of
+ * the sequences ended in a fault.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../../bench/bench_common.h"
+
+static struct bench_setup b;
+static struct hw_sim sim;
+static struct lin_model lin;
+static struct field_poly wmap;
+static struct maglev_loop *lp;
+static struct ctl_command cmd;
+static struct maglev_snapshot snap;
+
+struct stats {
+	long sequences, goals, cycles, failures, fault_landings;
+	double touchdown_worst_m_s;
+	double worst_out[AX_COUNT];   /* the true pose beyond the workspace (m or rad; < 0: inside) */
+	double worst_abs[AX_COUNT];   /* the largest |true pose| */
+	double worst_current;         /* setpoint / limit */
+	double z_lowest_m;
+};
+
+static uint64_t rng = 0x2545f4914f6cdd1dull;
+static double urand(void)
+{
+	rng ^= rng >> 12, rng ^= rng << 25, rng ^= rng >> 27;
+	return (double)((rng * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double ws(int a)
+{
+	return a < 3 ? b.ctl.workspace_trans_m : b.ctl.workspace_rot_rad;
+}
+
+static double margin(int a)
+{
+	return a < 3 ? b.ctl.envelope_margin_trans_m : b.ctl.envelope_margin_rot_rad;
+}
+
+static void post_goal(const double g[AX_COUNT])
+{
+	cmd.goal_seq++;
+	memcpy(cmd.goal, g, sizeof(cmd.goal));
+	loop_post(lp, &cmd);
+}
+
+static void post_request(int request)
+{
+	cmd.request_seq++;
+	cmd.request = request;
+	loop_post(lp, &cmd);
+}
+
+static void report(long seq, const char *what)
+{
+	fprintf(stderr,
+		"sequence %ld, t = %.4f s: %s: mode %s, faults %u, truth x %.4f y %.4f z %.4f mm "
+		"psi %.3f phi %.3f theta %.3f mrad\n",
+		seq, snap.t_s, what, ctl_mode_name(snap.mode), snap.faults, snap.truth_pose[0] * 1e3,
+		snap.truth_pose[1] * 1e3, snap.truth_pose[2] * 1e3, snap.truth_pose[3] * 1e3,
+		snap.truth_pose[4] * 1e3, snap.truth_pose[5] * 1e3);
+}
+
+/* After a fault: the landing to idle, its touchdown (the true height's rate where it
+ * first reaches the pads) checked; then lift off again. */
+static void follow_landing(struct stats *st, long seq)
+{
+	double z_prev = snap.truth_pose[AX_Z], period = 1.0 / b.loop.rate_hz, td = NAN;
+	double z_pads = model_landed_z_m(&b.rig);
+
+	st->fault_landings++;
+	report(seq, "a fault: landing");
+	for (long k = 0; k < lround(10.0 * b.loop.rate_hz) && snap.mode != CTL_IDLE; k++) {
+		loop_cycle(lp);
+		loop_snapshot(lp, &snap);
+		double z = snap.truth_pose[AX_Z];
+		if (isnan(td) && z <= z_pads + 1e-6)
+			td = (z_prev - z) / period;
+		z_prev = z;
+	}
+	if (snap.mode != CTL_IDLE || !(td <= b.ctl.touchdown_speed_max_m_s)) {
+		st->failures++;
+		fprintf(stderr, "sequence %ld: the landing after the fault touched down at %.2f mm/s "
+				"(limit %.1f), mode %s\n",
+			seq, td * 1e3, b.ctl.touchdown_speed_max_m_s * 1e3, ctl_mode_name(snap.mode));
+	}
+	if (!isnan(td))
+		st->touchdown_worst_m_s = fmax(st->touchdown_worst_m_s, td);
+}
+
+/* One cycle, checked; false when it is no longer holding (a fault, or a broken limit). */
+static bool cycle(struct stats *st, long seq, bool *reported)
+{
+	bool ok = true;
+
+	loop_cycle(lp);
+	loop_snapshot(lp, &snap);
+	st->cycles++;
+	if (*reported)
+		return false; /* after a fault: not a figure of the hold */
+	if (snap.mode != CTL_HOLD || snap.faults) {
+		*reported = true;
+		follow_landing(st, seq);
+		return false;
+	}
+	for (int a = 0; a < AX_COUNT; a++) {
+		double q = snap.truth_pose[a];
+		double out = fabs(q) - ws(a);
+		st->worst_out[a] = fmax(st->worst_out[a], out);
+		st->worst_abs[a] = fmax(st->worst_abs[a], fabs(q));
+		if (!(out <= margin(a)))
+			ok = false;
+	}
+	if (!(snap.truth_pose[AX_Z] > model_landed_z_m(&b.rig) + 1e-4))
+		ok = false; /* holding, yet on (or near) the pads */
+	st->z_lowest_m = fmin(st->z_lowest_m, snap.truth_pose[AX_Z]);
+	for (int j = 0; j < b.rig.n_coils; j++) {
+		double r = fabs(snap.current_a[j]) / lin.limit_a[j];
+		st->worst_current = fmax(st->worst_current, r);
+		if (!(r <= 1.0 + 1e-12))
+			ok = false;
+	}
+	if (!ok) {
+		*reported = true;
+		st->failures++;
+		report(seq, "OUT OF THE ENVELOPE IN HOLD");
+	}
+	return ok;
+}
+
+/* Lift off (again, after a failure) and hold at 0. */
+static void levitate(void)
+{
+	double zero[AX_COUNT] = {0};
+
+	post_request(CTL_REQ_RESET);
+	loop_cycle(lp);
+	post_goal(zero);
+	loop_cycle(lp);
+	post_request(CTL_REQ_LEVITATE);
+	for (long k = 0; k < lround(8.0 * b.loop.rate_hz); k++) {
+		loop_cycle(lp);
+		loop_snapshot(lp, &snap);
+		if (snap.mode == CTL_HOLD && k > lround(0.5 * b.loop.rate_hz))
+			return;
+		if (snap.mode == CTL_IDLE && k > lround(0.1 * b.loop.rate_hz)) {
+			post_request(CTL_REQ_RESET);
+			loop_cycle(lp);
+			post_request(CTL_REQ_LEVITATE);
+		}
+	}
+	bench_die("maglev_goal_streams", "the platform did not lift off");
+}
+
+/* Goals g[k] with waits w_s[k] after each, then the settling: a sequence of the campaign. */
+static void run_sequence(struct stats *st, long seq, int n, const double (*g)[AX_COUNT],
+			 const double *w_s)
+{
+	bool reported = false, ok = true;
+	double period = 1.0 / b.loop.rate_hz;
+
+	for (int i = 0; i < n; i++) {
+		post_goal(g[i]);
+		st->goals++;
+		for (long k = 0; k < lround(w_s[i] / period); k++)
+			ok &= cycle(st, seq, &reported);
+	}
+	st->sequences++;
+	if (!ok)
+		levitate();
+}
+
+static double coord(int a, double last)
+{
+	double u = urand(), w = ws(a);
+	if (u < 0.35)
+		return urand() < 0.5 ? -w : w;
+	if (u < 0.45)
+		return 0.0;
+	if (u < 0.6)
+		return last;
+	return w * (2.0 * urand() - 1.0);
+}
+
+static void random_sequence(struct stats *st, long seq, double last[AX_COUNT])
+{
+	double g[13][AX_COUNT], w[13];
+	int n = 1 + (int)(urand() * 12.0);
+	int one_axis = urand() < 0.5 ? (int)(urand() * AX_COUNT) : -1;
+
+	for (int i = 0; i < n; i++) {
+		for (int a = 0; a < AX_COUNT; a++) {
+			g[i][a] = (one_axis < 0 || a == one_axis) ? coord(a, last[a]) : last[a];
+			last[a] = g[i][a];
+		}
+		double u = urand();
+		/* 0: the next goal before the next cycle (only the later one is taken) */
+		w[i] = u < 0.1 ? 0.0 : u < 0.4 ? 0.005 * urand() : 0.1 * urand();
+	}
+	w[n - 1] += 0.1 + 0.3 * urand(); /* the last one: time to get there, or nearly */
+	run_sequence(st, seq, n, (const double(*)[AX_COUNT])g, w);
+}
+
+/* The streams of issue 13 along X (mm, ms): ten times the long one with its return to 0,
+ * then the short one. */
+static void reported_streams(struct stats *st)
+{
+	static const double seq_mm_ms[9][2] = {{-0.992, 16}, {-0.627, 20}, {0.773, 34},
+					       {1.000, 50},  {0.951, 50},  {0.000, 2},
+					       {0.697, 14},  {1.000, 46},  {0.000, 350}};
+	double g[9][AX_COUNT] = {{0}}, w[9];
+
+	for (int rep = 0; rep < 10; rep++) {
+		for (int i = 0; i < 9; i++) {
+			g[i][AX_X] = seq_mm_ms[i][0] * 1e-3 * ws(AX_X) / 1e-3;
+			w[i] = seq_mm_ms[i][1] * 1e-3;
+		}
+		run_sequence(st, -1, 9, (const double(*)[AX_COUNT])g, w);
+	}
+	double g3[3][AX_COUNT] = {{-ws(AX_X)}, {0.0}, {-ws(AX_X)}}, w3[3] = {0.05, 0.002, 0.4};
+	run_sequence(st, -1, 3, (const double(*)[AX_COUNT])g3, w3);
+}
+
+int main(int argc, char **argv)
+{
+	const char *dir = MAGLEV_SOURCE_DIR;
+	bool check = false, tuning_max = false;
+	long n_seq = 1000;
+	const char *sets[16];
+	int n_set = 0;
+	int plant = SIM_PLANT_FIELD, rc = 0;
+	char err[256];
+
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		char *end = NULL;
+		if (!strcmp(a, "--dir") && v) {
+			dir = argv[++i];
+		} else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
+			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+			i++;
+		} else if (!strcmp(a, "--sequences") && v && (n_seq = strtol(v, &end, 10)) >= 0 &&
+			   *end == '\0') {
+			i++;
+		} else if (!strcmp(a, "--seed") && v) {
+			unsigned long long s = strtoull(v, &end, 10);
+			if (*end != '\0' || s == 0) {
+				fprintf(stderr, "maglev_goal_streams: --seed: a positive integer\n");
+				return 2;
+			}
+			rng = s;
+			i++;
+		} else if (!strcmp(a, "--tuning") && v && (!strcmp(v, "default") || !strcmp(v, "max"))) {
+			tuning_max = !strcmp(v, "max");
+			i++;
+		} else if (!strcmp(a, "--set") && v && n_set < 16) {
+			sets[n_set++] = argv[++i];
+		} else if (!strcmp(a, "--check")) {
+			check = true;
+		} else {
+			fprintf(stderr, "usage: maglev_goal_streams [--dir DIR] [--plant field|paper] "
+					"[--sequences N] [--seed S] [--tuning default|max] "
+					"[--set KEY=VALUE]... [--check]\n");
+			return 2;
+		}
+	}
+	bench_load(dir, &b);
+	for (int k = 0; k < n_set; k++)
+		bench_set_assignment(&b, sets[k]);
+	b.sim.plant = plant;
+	b.loop.cpu = -1;
+	if (tuning_max) { /* the move limits at the top of their tunable range */
+		b.ctl.speed_trans_m_s = ctl_tuning_bounds[CTL_TUNE_SPEED_TRANS].max;
+		b.ctl.speed_rot_rad_s = ctl_tuning_bounds[CTL_TUNE_SPEED_ROT].max;
+		b.ctl.accel_trans_m_s2 = ctl_tuning_bounds[CTL_TUNE_ACCEL_TRANS].max;
+		b.ctl.accel_rot_rad_s2 = ctl_tuning_bounds[CTL_TUNE_ACCEL_ROT].max;
+		b.ctl.jerk_trans_m_s3 = ctl_tuning_bounds[CTL_TUNE_JERK_TRANS].max;
+		b.ctl.jerk_rot_rad_s3 = ctl_tuning_bounds[CTL_TUNE_JERK_ROT].max;
+	}
+	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
+		bench_die("sim", err);
+	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
+							 sizeof(err), &rc);
+	if (rc)
+		bench_die("model", err);
+	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
+	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
+		bench_die("loop", err);
+	for (int k = 0; k < 20; k++)
+		loop_cycle(lp);
+	levitate();
+
+	struct stats st = {.z_lowest_m = INFINITY};
+	for (int a = 0; a < AX_COUNT; a++)
+		st.worst_out[a] = -INFINITY;
+	double t0 = bench_now_s();
+	reported_streams(&st);
+	double last[AX_COUNT] = {0};
+	for (long s = 0; s < n_seq; s++)
+		random_sequence(&st, s, last);
+	double wall = bench_now_s() - t0;
+
+	printf("%s plant, loop %.0f Hz, move limits %s: %ld sequences (%ld random), %ld goals, "
+	       "%.1f s simulated in %.1f s\n",
+	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
+	       tuning_max ? "at the tuning's maximum" : "as configured", st.sequences, n_seq,
+	       st.goals, st.cycles / b.loop.rate_hz, wall);
+	printf("largest |true pose|: x %.4f y %.4f z %.4f mm, psi %.3f phi %.3f theta %.3f mrad\n",
+	       st.worst_abs[0] * 1e3, st.worst_abs[1] * 1e3, st.worst_abs[2] * 1e3,
+	       st.worst_abs[3] * 1e3, st.worst_abs[4] * 1e3, st.worst_abs[5] * 1e3);
+	double wt = fmax(st.worst_out[0], fmax(st.worst_out[1], st.worst_out[2]));
+	double wr = fmax(st.worst_out[3], fmax(st.worst_out[4], st.worst_out[5]));
+	printf("largest excursion beyond the workspace: %.2f um (margin %.0f um), %.3f mrad "
+	       "(margin %.3f mrad); lowest z %.4f mm; largest setpoint %.3f of its limit\n",
+	       wt * 1e6, b.ctl.envelope_margin_trans_m * 1e6, wr * 1e3,
+	       b.ctl.envelope_margin_rot_rad * 1e3, st.z_lowest_m * 1e3, st.worst_current);
+	printf("sequences ended by a fault and a controlled landing: %ld (%.2f %%), touchdown at "
+	       "up to %.2f mm/s (limit %.1f)\n",
+	       st.fault_landings, 100.0 * st.fault_landings / (st.sequences ? st.sequences : 1),
+	       st.touchdown_worst_m_s * 1e3, b.ctl.touchdown_speed_max_m_s * 1e3);
+	printf("sequences that broke a limit: %ld\n", st.failures);
+	if (st.fault_landings > 0.03 * st.sequences)
+		st.failures++;
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+	field_poly_free(&wmap);
+	return check && st.failures ? 1 : 0;
+}
