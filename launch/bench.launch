@@ -12,9 +12,11 @@
                    in (48)-(53))
     sim_rate_hz    plant integration rate, Hz (default 10000; the field plant runs about
                    30 times faster than real time at 10 kHz, docs/benchmarks.md)
-    record         record every cycle from the start into this file (default "": no;
+    record         record every cycle from the start into this file, a name in the node's
+                   ~record_dir ($ROS_HOME/maglev/records; default "": no;
                    /maglev/record/start and /maglev/record/stop at any time; maglev_rec2csv
                    converts a recording to CSV)
+    record_dir     where recordings go, an absolute path (default "": $ROS_HOME/maglev/records)
     frame_prefix   put before every frame of this bench (default "": maglev_base, ...); with
                    ns, two benches run side by side in one ROS graph, e.g. ns:=bench_a
                    frame_prefix:=bench_a/ -->
@@ -29,6 +31,7 @@
   <arg name="plant" default="field"/>
   <arg name="sim_rate_hz" default="10000"/>
   <arg name="record" default=""/>
+  <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
 
   <group ns="$(arg ns)">
@@ -56,6 +59,7 @@
       <param name="tf_rate_hz" value="$(arg tf_rate_hz)" type="double"/>
       <param name="state_rate_hz" value="$(arg state_rate_hz)" type="double"/>
       <param name="record_path" value="$(arg record)"/>
+      <param name="record_dir" value="$(arg record_dir)" if="$(eval arg('record_dir') != '')"/>
       <param name="frame_prefix" value="$(arg frame_prefix)"/>
     </node>
 

@@ -18,7 +18,7 @@
                    priority above the loop's rt_priority, as the rig's electronics answer
                    whatever the PC does (needs the rtprio limit; see README.md, Real-time)
     sensor_timeout_exchanges, amp_timeout_s, rt_priority, loop_cpu: as in rig.launch
-    rviz, print_status, auto_levitate, ns, record, frame_prefix: as in bench.launch -->
+    rviz, print_status, auto_levitate, ns, record, record_dir, frame_prefix: as in bench.launch -->
 <launch>
   <arg name="interface" default="vcan0"/>
   <arg name="layout" default="fd"/>
@@ -37,6 +37,7 @@
   <arg name="auto_levitate" default="true"/>
   <arg name="ns" default="maglev"/>
   <arg name="record" default=""/>
+  <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
 
   <node pkg="maglev_bench" type="maglev_rig_emulator" name="maglev_rig_emulator"
@@ -54,6 +55,7 @@
     <arg name="auto_levitate" value="$(arg auto_levitate)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="record" value="$(arg record)"/>
+    <arg name="record_dir" value="$(arg record_dir)"/>
     <arg name="frame_prefix" value="$(arg frame_prefix)"/>
     <arg name="sensor_timeout_exchanges" value="$(arg sensor_timeout_exchanges)"/>
     <arg name="amp_timeout_s" value="$(arg amp_timeout_s)"/>

@@ -17,7 +17,7 @@
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
     loop_cpu          the CPU the loop thread is pinned to, e.g. an isolcpus one (default -1: none)
-    rviz, print_status, auto_levitate (default false), ns, record, frame_prefix: as in
+    rviz, print_status, auto_levitate (default false), ns, record, record_dir, frame_prefix: as in
                       bench.launch -->
 <launch>
   <arg name="interface" default="can0"/>
@@ -35,6 +35,7 @@
   <arg name="auto_levitate" default="false"/>
   <arg name="ns" default="maglev"/>
   <arg name="record" default=""/>
+  <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
 
   <group ns="$(arg ns)">
@@ -68,6 +69,7 @@
       <param name="backend" value="socketcan"/>
       <param name="print_status" value="$(arg print_status)"/>
       <param name="record_path" value="$(arg record)"/>
+      <param name="record_dir" value="$(arg record_dir)" if="$(eval arg('record_dir') != '')"/>
       <param name="frame_prefix" value="$(arg frame_prefix)"/>
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
     </node>

@@ -40,6 +40,7 @@ struct rec_stats {
 	uint64_t dropped;               /* samples that found the ring full */
 	uint64_t first_cycle, last_cycle; /* of the samples written (0, 0 when none) */
 	uint64_t write_errors;          /* failed writes (a full disk); those samples are lost */
+	uint64_t over_limit;            /* samples past the size limit, not written */
 	char path[256];
 };
 
@@ -56,10 +57,18 @@ struct rec_ring *rec_ring_of(struct recorder *rec);
 /* The header for the package's rig at the loop's rate. */
 void rec_header_init(struct rec_header *h, const struct rig *rig, double rate_hz);
 
-/* Create path, write the header, start the writer, enable the ring. MAGLEV_EBUSY while a
- * recording runs; MAGLEV_ESYS (err says why) when the file cannot be written. */
-int rec_start(struct recorder *rec, const char *path, const struct rec_header *h, char *err,
-	      size_t errlen);
+/* Create name, a new plain file in the record directory dir (an absolute path, created
+ * with its parents when missing), write the header, start the writer, enable the ring.
+ * name is relative to dir (an absolute one only when inside it); its components are
+ * opened from dir's descriptor one by one: none may be empty, "." or "..", or a symlink
+ * (O_NOFOLLOW), and the file must not exist (O_EXCL). The file holds at most max_bytes
+ * (samples past it are counted in over_limit); a directory without room for a second of
+ * samples is refused. MAGLEV_EBUSY while a recording runs; MAGLEV_EINVAL for a name or
+ * directory refused, MAGLEV_ESYS when the file cannot be written; err says why. Writes
+ * are of whole samples: after a full disk the file ends at the last whole one, and
+ * `written` is what it holds. */
+int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t max_bytes,
+	      const struct rec_header *h, char *err, size_t errlen);
 
 /* Disable the ring, wait for a push under way, write what is left, close the file.
  * The recording's statistics in *out (may be NULL). */

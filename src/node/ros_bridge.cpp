@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <ctime>
 
@@ -133,9 +134,30 @@ bool Bench::load_node_config()
 		   cfg_.move_tolerance_rot_rad);
 	pnh_.param("move_time_limit_s", cfg_.move_time_limit_s, cfg_.move_time_limit_s);
 	pnh_.param("move_settle_s", cfg_.move_settle_s, cfg_.move_settle_s);
+	pnh_.param("goal_tf_timeout_s", cfg_.goal_tf_timeout_s, cfg_.goal_tf_timeout_s);
+	if (!(cfg_.goal_tf_timeout_s >= 0.0 && cfg_.goal_tf_timeout_s <= 1.0)) {
+		error_ = "~goal_tf_timeout_s: must be within 0 .. 1 s";
+		return false;
+	}
 	pnh_.param("diagnostic_period_s", cfg_.diagnostic_period_s, cfg_.diagnostic_period_s);
 	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
+	{
+		// the record directory: $ROS_HOME/maglev/records (ROS_HOME: ~/.ros), unless set
+		const char *ros_home = std::getenv("ROS_HOME"), *home = std::getenv("HOME");
+		std::string def = ros_home && *ros_home ? std::string(ros_home)
+				  : std::string(home && *home ? home : "/tmp") + "/.ros";
+		cfg_.record_dir = def + "/maglev/records";
+	}
 	pnh_.param("record_dir", cfg_.record_dir, cfg_.record_dir);
+	pnh_.param("record_max_mb", cfg_.record_max_mb, cfg_.record_max_mb);
+	if (cfg_.record_dir.empty() || cfg_.record_dir[0] != '/' || cfg_.record_dir.size() > 200) {
+		error_ = "~record_dir: must be an absolute path (of at most 200 characters)";
+		return false;
+	}
+	if (!(cfg_.record_max_mb >= 1.0 && cfg_.record_max_mb <= 1e6)) {
+		error_ = "~record_max_mb: must be within 1 .. 1e6 MB";
+		return false;
+	}
 	pnh_.param("record_buffer_s", cfg_.record_buffer_s, cfg_.record_buffer_s);
 	pnh_.param("marker_rate_hz", cfg_.marker_rate_hz, cfg_.marker_rate_hz);
 	pnh_.param("marker_force_scale_m_per_n", cfg_.marker_force_scale_m_per_n,
@@ -310,6 +332,7 @@ void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c);
 // does not register a second advertisement of a topic it already has.
 void Bench::advertise()
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	const bool again = static_cast<bool>(move_srv_);
 	if (again) {
 		state_pub_.shutdown();
@@ -357,9 +380,10 @@ void Bench::advertise()
 	diag_->add("coils", this, &Bench::diag_coils);
 	diag_->add("sensors", this, &Bench::diag_sensors);
 	diag_->add("controller", this, &Bench::diag_controller);
+	diag_->add("ros names", this, &Bench::diag_names);
 	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
-	reconfigure_.reset(new dynamic_reconfigure::Server<maglev_bench::ControllerConfig>(
-		reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
+	reconfigure_.reset(
+		new ControllerReconfigure(reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
 	reconfigure_->setCallback(
 		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
 	marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
@@ -390,8 +414,11 @@ void Bench::on_master_timer(const ros::WallTimerEvent &)
 		return;
 	}
 	master_up_ = true;
-	if (std::find(nodes.begin(), nodes.end(), ros::this_node::getName()) != nodes.end())
+	if (std::find(nodes.begin(), nodes.end(), ros::this_node::getName()) != nodes.end()) {
+		check_service_owners(payload);
 		return;
+	}
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	maglev_snapshot s;
 	if (move_.active && snapshot(&s))
 		end_move(maglev_bench::MoveToResult::PREEMPTED,
@@ -402,12 +429,84 @@ void Bench::on_master_timer(const ros::WallTimerEvent &)
 		 "topic, service and server registered again (%d time(s))", master_registrations_);
 }
 
+// The bench's own service names, as the master maps them (getSystemState's third list):
+// a service another node registered under one of them takes it from the bench (the master
+// keeps the latest registration), and when that node leaves, the name is gone. Each one
+// taken is reported (an ERROR on /diagnostics, for names_error_hold_s) and registered
+// again, which maps it back to the bench; the other node's unregistration then no longer
+// matches and changes nothing.
+void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
+{
+	if (payload.getType() != XmlRpc::XmlRpcValue::TypeArray || payload.size() < 3)
+		return;
+	const std::string me = ros::this_node::getName();
+	std::vector<std::string> taken;
+	for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
+					&inject_srv_, &release_srv_, &record_start_srv_,
+					&record_stop_srv_}) {
+		const std::string name = srv->getService();
+		if (name.empty())
+			continue;
+		std::string owner;
+		for (int i = 0; i < payload[2].size(); i++) {
+			if (std::string(payload[2][i][0]) != name)
+				continue;
+			for (int j = 0; j < payload[2][i][1].size(); j++)
+				owner = std::string(payload[2][i][1][j]);
+		}
+		if (owner == me)
+			continue;
+		taken.push_back(name + (owner.empty() ? " (unregistered)" : " (taken by " + owner + ")"));
+		ROS_ERROR("maglev bench: the service %s is %s: registering it again", name.c_str(),
+			  owner.empty() ? "no longer registered" : ("registered by " + owner).c_str());
+		readvertise_service(srv);
+	}
+	if (!taken.empty()) {
+		std::lock_guard<std::recursive_mutex> io(io_mutex_);
+		names_taken_.clear();
+		for (const std::string &t : taken)
+			names_taken_ += (names_taken_.empty() ? "" : ", ") + t;
+		names_taken_at_ = ros::WallTime::now();
+		names_taken_count_ += taken.size();
+	}
+}
+
+void Bench::readvertise_service(ros::ServiceServer *srv)
+{
+	srv->shutdown();
+	if (srv == &levitate_srv_)
+		levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
+	else if (srv == &land_srv_)
+		land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
+	else if (srv == &estop_srv_)
+		estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
+	else if (srv == &reset_srv_)
+		reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
+	else if (srv == &inject_srv_)
+		inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	else if (srv == &release_srv_)
+		release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
+	else if (srv == &record_start_srv_)
+		record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
+	else if (srv == &record_stop_srv_)
+		record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+}
+
 bool Bench::start()
 {
 	if (!load_node_config() || !build_core())
 		return false;
 	advertise();
-	move_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
+	// tf, state, diagnostics, markers, the status line and MoveTo's supervision have a
+	// callback queue and a thread of their own: a service that waits (levitate, land,
+	// reset with its CAN recovery, a reconfigure) or a flood of goals on the main queue
+	// never stops them. What both threads touch (the publishers, the action server, the
+	// move) is under io_mutex_, never held while waiting.
+	fast_nh_ = ros::NodeHandle(nh_);
+	fast_nh_.setCallbackQueue(&fast_queue_);
+	fast_spinner_.reset(new ros::AsyncSpinner(1, &fast_queue_));
+	fast_spinner_->start();
+	move_timer_ = fast_nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	if (!cfg_.record_path.empty()) {
 		bool ok = false;
 		std::string msg = start_recording(cfg_.record_path, &ok);
@@ -417,11 +516,11 @@ bool Bench::start()
 		}
 		ROS_INFO("maglev bench: %s", msg.c_str());
 	}
-	diag_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
+	diag_timer_ = fast_nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
 					  &Bench::on_diag_timer, this);
 	master_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &Bench::on_master_timer, this);
 	if (cfg_.marker_rate_hz > 0.0)
-		marker_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
+		marker_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
 						    &Bench::on_marker_timer, this);
 	const int lrc = loop_start(loop_);
 	if (lrc == MAGLEV_EINVAL) {
@@ -444,12 +543,12 @@ bool Bench::start()
 	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s, plant %s",
 		 rig_.n_coils, rig_.n_sensors, loop_cfg_.rate_hz, cfg_.backend.c_str(),
 		 plant_.c_str());
-	tf_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.tf_rate_hz),
+	tf_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.tf_rate_hz),
 					&Bench::on_tf_timer, this);
-	state_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.state_rate_hz),
+	state_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.state_rate_hz),
 					   &Bench::on_state_timer, this);
 	if (cfg_.print_status)
-		status_timer_ = nh_.createWallTimer(ros::WallDuration(cfg_.status_period_s),
+		status_timer_ = fast_nh_.createWallTimer(ros::WallDuration(cfg_.status_period_s),
 						    &Bench::on_status_timer, this);
 	if (cfg_.auto_levitate)
 		request(CTL_REQ_LEVITATE);
@@ -479,17 +578,64 @@ bool Bench::snapshot(maglev_snapshot *out)
 	return false;
 }
 
-std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT])
+namespace {
+// At most kBurst rejection logs a second; the rest are counted and said with the next one
+// (a flood of bad goals must not flood the log: the state message counts them all).
+class LogLimiter {
+public:
+	bool allow(uint64_t *suppressed)
+	{
+		const ros::WallTime now = ros::WallTime::now();
+		if ((now - window_).toSec() >= 1.0) {
+			window_ = now;
+			in_window_ = 0;
+		}
+		if (in_window_ >= kBurst) {
+			suppressed_++;
+			return false;
+		}
+		in_window_++;
+		*suppressed = suppressed_;
+		suppressed_ = 0;
+		return true;
+	}
+
+private:
+	static constexpr int kBurst = 10;
+	ros::WallTime window_;
+	int in_window_ = 0;
+	uint64_t suppressed_ = 0;
+};
+LogLimiter g_goal_log;
+
+// A client's string in a reply or a log: at most 64 characters of it, and its length.
+std::string client_str(const std::string &s)
+{
+	if (s.size() <= 64)
+		return "'" + s + "'";
+	return "'" + s.substr(0, 64) + "...' (" + std::to_string(s.size()) + " characters)";
+}
+} // namespace
+
+std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
+				std::string *note)
 {
 	// the core's checks (ctl_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
 	char why[200] = "";
 	const auto &p = msg.pose.position;
 	const auto &o = msg.pose.orientation;
 	const double pm[3] = {p.x, p.y, p.z}, quat[4] = {o.x, o.y, o.z, o.w};
+	if (note)
+		note->clear();
 	if (ctl_pose_check(pm, quat, cfg_.quaternion_tolerance, why, sizeof(why)))
 		return why;
 	if (msg.header.frame_id.empty())
 		return "the goal has no frame_id";
+	// a frame name from a client is bounded before anything looks it up (tf2 would
+	// search and quote the whole of it)
+	if (msg.header.frame_id.size() > kMaxFrameIdChars)
+		return "frame_id of " + std::to_string(msg.header.frame_id.size()) +
+		       " characters: longer than " + std::to_string(kMaxFrameIdChars);
 
 	const double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
 	geometry_msgs::PoseStamped in = msg, goal;
@@ -503,16 +649,31 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	if (frame == cfg_.base_frame) {
 		goal = in;
 	} else {
+		// tf2's convention: at the goal's stamp (waiting up to goal_tf_timeout_s for it),
+		// the latest transform for a zero stamp; when the stamp's is not to be had but a
+		// latest one is, that one, and the reply says so
+		ros::Time at = msg.header.stamp;
 		std::string tf_why;
-		if (!tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0), &tf_why))
-			return "unknown frame '" + frame + "': no transform to " + cfg_.base_frame +
-			       (tf_why.empty() ? "" : " (" + tf_why + ")");
+		if (!at.isZero() &&
+		    !tf_buffer_.canTransform(cfg_.base_frame, frame, at,
+					     ros::Duration(cfg_.goal_tf_timeout_s), &tf_why)) {
+			if (tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0))) {
+				if (note)
+					*note = "no transform from " + client_str(frame) + " at the goal's stamp " +
+						std::to_string(at.toSec()) + " s: the latest one was used";
+				at = ros::Time(0);
+			}
+		}
+		if (!tf_buffer_.canTransform(cfg_.base_frame, frame, at, &tf_why))
+			return "unknown frame " + client_str(frame) + ": no transform to " +
+			       cfg_.base_frame;
 		try {
 			geometry_msgs::TransformStamped t =
-				tf_buffer_.lookupTransform(cfg_.base_frame, frame, ros::Time(0));
+				tf_buffer_.lookupTransform(cfg_.base_frame, frame, at);
 			tf2::doTransform(in, goal, t);
 		} catch (const tf2::TransformException &e) {
-			return std::string("cannot transform from '") + frame + "': " + e.what();
+			return "cannot transform from " + client_str(frame) + ": " +
+			       std::string(e.what()).substr(0, 200);
 		}
 	}
 	const auto &gp = goal.pose.position;
@@ -534,7 +695,10 @@ void Bench::post_goal(const double q[AX_COUNT])
 std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
 {
 	double q[AX_COUNT];
-	std::string why = resolve_goal(msg, q);
+	std::string note;
+	std::string why = resolve_goal(msg, q, &note);
+	if (why.empty() && !note.empty())
+		ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
 	if (!why.empty())
 		return why;
 	// a goal on the topic replaces an action's goal: the action ends as superseded
@@ -547,18 +711,34 @@ void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
 	std::string why = take_goal(*msg);
 	if (!why.empty()) {
 		node_goals_rejected_++;
-		ROS_WARN("pose goal rejected: %s; the platform stays where it is", why.c_str());
+		uint64_t more = 0;
+		if (g_goal_log.allow(&more))
+			ROS_WARN("pose goal rejected: %s; the platform stays where it is%s",
+				 why.c_str(),
+				 more ? (" (" + std::to_string(more) +
+					 " more rejected before, not logged)").c_str()
+				      : "");
 	}
 }
 
 void Bench::on_tf_timer(const ros::WallTimerEvent &)
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
 	ros::Time stamp = ros::Time::now();
+	// never the same stamp twice; but a clock that jumped back (wall or /clock, by more
+	// than a second) resets the guard, or one stray /clock far ahead would stamp every
+	// transform after it with its time
+	if (!last_tf_stamp_.isZero() && stamp + ros::Duration(1.0) < last_tf_stamp_) {
+		ROS_WARN("the clock jumped back %.3f s (to %.3f s): tf stamps follow it",
+			 (last_tf_stamp_ - stamp).toSec(), stamp.toSec());
+		clock_jumps_++;
+		last_tf_stamp_ = ros::Time();
+	}
 	if (stamp <= last_tf_stamp_)
-		stamp = last_tf_stamp_ + ros::Duration(0, 1000); // never the same stamp twice
+		stamp = last_tf_stamp_ + ros::Duration(0, 1000);
 	last_tf_stamp_ = stamp;
 	geometry_msgs::TransformStamped t;
 	geometry_msgs::Pose p = to_pose(s.pose);
@@ -574,6 +754,7 @@ void Bench::on_tf_timer(const ros::WallTimerEvent &)
 
 void Bench::on_state_timer(const ros::WallTimerEvent &)
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
@@ -757,6 +938,8 @@ void Bench::end_move(uint8_t status, const std::string &message, const maglev_sn
 	R r;
 	r.status = status;
 	r.message = message;
+	if (!move_.note.empty() && status != R::INVALID_GOAL)
+		r.message += " (" + move_.note + ")";
 	for (int a = 0; a < AX_COUNT; a++) // NaN: there was no valid target to compare with
 		r.final_error[a] = status == R::INVALID_GOAL ? NAN : s.pose[a] - move_.goal[a];
 	r.final_pose = to_pose(s.pose);
@@ -777,16 +960,26 @@ void Bench::end_move(uint8_t status, const std::string &message, const maglev_sn
 void Bench::on_move_goal()
 {
 	using R = maglev_bench::MoveToResult;
+	std::unique_lock<std::recursive_mutex> io(io_mutex_); // see start()
 	const auto g = move_srv_->acceptNewGoal();
-	maglev_snapshot s;
-	move_ = Move();
+	move_ = Move(); // not active: the supervision leaves it alone
 	move_.start = ros::WallTime::now();
+	io.unlock();
+	// (the transform may wait for the goal's stamp: not while holding the publishers)
+	double goal_q[AX_COUNT];
+	std::string note;
+	std::string why = resolve_goal(g->target, goal_q, &note);
+	io.lock();
+	maglev_snapshot s;
+	std::memcpy(move_.goal, goal_q, sizeof(move_.goal));
+	move_.note = note;
 	if (!snapshot(&s)) {
 		std::memset(&s, 0, sizeof(s));
 		end_move(R::FAULT, "no state from the loop", s);
 		return;
 	}
-	std::string why = resolve_goal(g->target, move_.goal);
+	if (!move_.note.empty())
+		ROS_WARN("MoveTo: %s", move_.note.c_str());
 	for (int a = 0; a < AX_COUNT && why.empty(); a++) {
 		double t = g->tolerance[a];
 		if (!std::isfinite(t) || t < 0.0)
@@ -844,6 +1037,7 @@ void Bench::on_move_goal()
 
 void Bench::on_move_preempt()
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	using R = maglev_bench::MoveToResult;
 	maglev_snapshot s;
 	if (!move_.active || !snapshot(&s)) {
@@ -870,6 +1064,7 @@ void Bench::on_move_preempt()
 
 void Bench::on_move_timer(const ros::WallTimerEvent &)
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	using R = maglev_bench::MoveToResult;
 	if (!move_.active)
 		return;
@@ -981,6 +1176,67 @@ void from_config(const maglev_bench::ControllerConfig &c, struct ctl_tuning &t)
 }
 } // namespace
 
+ControllerReconfigure::ControllerReconfigure(boost::recursive_mutex &mutex,
+					     const ros::NodeHandle &nh)
+	: nh_(nh), mutex_(mutex)
+{
+	boost::recursive_mutex::scoped_lock lock(mutex_);
+	set_srv_ = nh_.advertiseService("set_parameters", &ControllerReconfigure::on_set, this);
+	descr_pub_ = nh_.advertise<dynamic_reconfigure::ConfigDescription>("parameter_descriptions",
+									   1, true);
+	descr_pub_.publish(Config::__getDescriptionMessage__());
+	update_pub_ = nh_.advertise<dynamic_reconfigure::Config>("parameter_updates", 1, true);
+	Config c = Config::__getDefault__();
+	c.__fromServer__(nh_);
+	c.__clamp__();
+	update(c);
+}
+
+void ControllerReconfigure::setCallback(const Callback &cb)
+{
+	boost::recursive_mutex::scoped_lock lock(mutex_);
+	cb_ = cb;
+	cb_(config_, ~0u); // the first call: everything has changed
+	update(config_);
+}
+
+bool ControllerReconfigure::on_set(dynamic_reconfigure::Reconfigure::Request &req,
+				   dynamic_reconfigure::Reconfigure::Response &res)
+{
+	boost::recursive_mutex::scoped_lock lock(mutex_);
+	// an infinity: the value it has (a NaN goes through, and the core refuses it)
+	dynamic_reconfigure::Config now;
+	config_.__toMessage__(now);
+	for (auto &d : req.config.doubles) {
+		if (!std::isinf(d.value))
+			continue;
+		for (const auto &n : now.doubles)
+			if (n.name == d.name) {
+				ROS_WARN("controller tuning: %s = %g is not a value; it stays %g",
+					 d.name.substr(0, 64).c_str(), d.value, n.value);
+				d.value = n.value;
+			}
+	}
+	Config c = config_;
+	c.__fromMessage__(req.config);
+	c.__clamp__();
+	const uint32_t level = config_.__level__(c);
+	if (cb_)
+		cb_(c, level);
+	update(c);
+	c.__toMessage__(res.config);
+	return true;
+}
+
+void ControllerReconfigure::update(const Config &c)
+{
+	config_ = c;
+	config_.__toServer__(nh_);
+	dynamic_reconfigure::Config msg;
+	config_.__toMessage__(msg);
+	update_pub_.publish(msg);
+}
+
 void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 {
 	maglev_snapshot s;
@@ -1046,6 +1302,7 @@ void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 
 void Bench::on_marker_timer(const ros::WallTimerEvent &)
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	if (marker_pub_.getNumSubscribers() == 0)
 		return;
 	maglev_snapshot s;
@@ -1126,25 +1383,35 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 
 // ---- the full-rate recorder ----------------------------------------------------------------
 
-std::string Bench::start_recording(const std::string &path_in, bool *ok)
+// name: relative to ~record_dir (an absolute path only inside it; the core refuses the
+// rest, ".." and symlinks: rec_start), "" for maglev-<date>-<time>.rec.
+std::string Bench::start_recording(const std::string &name_in, bool *ok)
 {
 	*ok = false;
-	std::string path = path_in;
-	if (path.empty()) {
+	std::string name = name_in;
+	if (name.size() > 255)
+		return "not recording: a name of " + std::to_string(name.size()) +
+		       " characters (at most 255)";
+	if (name.empty()) {
 		char stamp[64];
 		std::time_t now = std::time(nullptr);
 		std::strftime(stamp, sizeof(stamp), "maglev-%Y%m%d-%H%M%S.rec", std::localtime(&now));
-		path = cfg_.record_dir + "/" + stamp;
+		name = stamp;
 	}
 	struct rec_header h;
 	rec_header_init(&h, &rig_, loop_cfg_.rate_hz);
 	h.start_unix_s = ros::WallTime::now().toSec();
 	char err[320] = "";
-	if (rec_start(rec_, path.c_str(), &h, err, sizeof(err)))
+	const uint64_t max_bytes = static_cast<uint64_t>(cfg_.record_max_mb * 1e6);
+	if (rec_start(rec_, cfg_.record_dir.c_str(), name.c_str(), max_bytes, &h, err,
+		      sizeof(err)))
 		return std::string("not recording: ") + err;
 	*ok = true;
+	struct rec_stats st;
+	rec_get_stats(rec_, &st);
 	return "recording every cycle (" + std::to_string(static_cast<int>(loop_cfg_.rate_hz)) +
-	       " Hz) to " + path;
+	       " Hz) to " + st.path + " (at most " + std::to_string((long long)cfg_.record_max_mb) +
+	       " MB)";
 }
 
 bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
@@ -1155,7 +1422,9 @@ bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
 	res.success = ok;
 	struct rec_stats st;
 	rec_get_stats(rec_, &st);
-	res.path = st.path;
+	res.path = ok ? st.path : ""; // a failed start wrote nothing anywhere
+	if (!ok)
+		ROS_WARN_THROTTLE(1.0, "record/start: %s", res.message.substr(0, 300).c_str());
 	if (ok)
 		ROS_INFO("maglev bench: %s", res.message.c_str());
 	return true;
@@ -1180,13 +1449,14 @@ bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
 	res.success = rc == 0;
 	char buf[400];
 	std::snprintf(buf, sizeof(buf),
-		      "%s: %llu samples, cycles %llu .. %llu, %llu dropped, %llu lost to write "
-		      "errors%s",
+		      "%s: %llu samples in the file, cycles %llu .. %llu, %llu dropped, %llu lost "
+		      "to write errors (a full disk), %llu past the size limit%s",
 		      st.path, (unsigned long long)st.written, (unsigned long long)st.first_cycle,
 		      (unsigned long long)st.last_cycle, (unsigned long long)st.dropped,
-		      (unsigned long long)st.write_errors, rc ? " (closing the file failed)" : "");
+		      (unsigned long long)st.write_errors, (unsigned long long)st.over_limit,
+		      rc ? " (closing the file failed)" : "");
 	res.message = buf;
-	if (st.dropped || st.write_errors || rc)
+	if (st.dropped || st.write_errors || st.over_limit || rc)
 		ROS_WARN("recording stopped: %s", buf);
 	else
 		ROS_INFO("recording stopped: %s", buf);
@@ -1321,6 +1591,7 @@ bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
 
 void Bench::on_diag_timer(const ros::WallTimerEvent &e)
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	Diag &d = diag_s_;
 	maglev_snapshot s;
 	if (!snapshot(&s))
@@ -1386,7 +1657,17 @@ void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
 	if (rs.active) {
 		st.add("recorded samples", rs.written);
 		st.add("recorder: samples dropped", rs.dropped);
-		if (rs.dropped && st.level == DiagnosticStatus::OK)
+		st.add("recorder: samples lost to write errors", rs.write_errors);
+		st.add("recorder: samples past the size limit", rs.over_limit);
+		if (rs.write_errors && st.level == DiagnosticStatus::OK)
+			st.summary(DiagnosticStatus::WARN,
+				   "the recorder cannot write (a full disk?): " +
+					   std::to_string(rs.write_errors) + " samples lost");
+		else if (rs.over_limit && st.level == DiagnosticStatus::OK)
+			st.summary(DiagnosticStatus::WARN, "the recording reached ~record_max_mb: " +
+								   std::to_string(rs.over_limit) +
+								   " samples not written");
+		else if (rs.dropped && st.level == DiagnosticStatus::OK)
 			st.summary(DiagnosticStatus::WARN,
 				   "the recorder dropped " + std::to_string(rs.dropped) + " samples");
 	}
@@ -1547,8 +1828,24 @@ void Bench::diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st)
 								    : ctl_mode_name(s.mode));
 }
 
+// The bench's service names: ERROR for a while after one was found taken by another
+// node (check_service_owners), with which and by whom; it was registered again.
+void Bench::diag_names(diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using diagnostic_msgs::DiagnosticStatus;
+	st.add("services taken and registered again", names_taken_count_);
+	const bool recent = names_taken_count_ > 0 &&
+			    (ros::WallTime::now() - names_taken_at_).toSec() < kNamesErrorHoldS;
+	if (recent)
+		st.summary(DiagnosticStatus::ERROR, "another node registered the bench's service " +
+							    names_taken_ + "; registered again");
+	else
+		st.summary(DiagnosticStatus::OK, "every service of the bench is its own");
+}
+
 void Bench::on_status_timer(const ros::WallTimerEvent &)
 {
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
@@ -1582,6 +1879,10 @@ bool Bench::land_and_wait(double timeout_s)
 
 void Bench::stop()
 {
+	if (fast_spinner_) {
+		fast_spinner_->stop(); // no timer of the fast queue runs from here on
+		fast_spinner_.reset();
+	}
 	if (loop_) {
 		loop_destroy(loop_); // stops the thread; the backend is stopped safely
 		loop_ = nullptr;

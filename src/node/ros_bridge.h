@@ -5,14 +5,18 @@
 #define MAGLEV_ROS_BRIDGE_H
 
 #include <memory>
+#include <atomic>
 #include <mutex>
 #include <string>
 
 #include <actionlib/server/simple_action_server.h>
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/Reconfigure.h>
 #include <dynamic_reconfigure/server.h>
+#include <functional>
 #include <geometry_msgs/PoseStamped.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
@@ -37,6 +41,29 @@ extern "C" {
 
 namespace maglev {
 
+// dynamic_reconfigure's Server for the controller's tuning, but for one thing: a value sent
+// as an infinity keeps the value it had (dynamic_reconfigure::Server clamps it to the
+// range's end before any callback could tell it from a wish for the maximum, and so
+// retunes the loop). Otherwise the same services, topics and callback contract.
+class ControllerReconfigure {
+public:
+	using Config = maglev_bench::ControllerConfig;
+	using Callback = std::function<void(Config &, uint32_t)>;
+	ControllerReconfigure(boost::recursive_mutex &mutex, const ros::NodeHandle &nh);
+	void setCallback(const Callback &cb);
+
+private:
+	bool on_set(dynamic_reconfigure::Reconfigure::Request &req,
+		    dynamic_reconfigure::Reconfigure::Response &res);
+	void update(const Config &c);
+	ros::NodeHandle nh_;
+	boost::recursive_mutex &mutex_;
+	ros::ServiceServer set_srv_;
+	ros::Publisher update_pub_, descr_pub_;
+	Callback cb_;
+	Config config_;
+};
+
 // Node-level settings (private parameters ~name).
 struct NodeConfig {
 	std::string frame_prefix;         // "bench_a/": the URDF's links carry it (prefix_urdf.py)
@@ -54,10 +81,12 @@ struct NodeConfig {
 	double move_tolerance_rot_rad = 2e-5;
 	double move_time_limit_s = 5.0;
 	double move_settle_s = 0.05;
+	double goal_tf_timeout_s = 0.05; // a stamped goal waits this long for its transform
 	double diagnostic_period_s = 1.0;
 	// the full-rate recorder
-	std::string record_path;        // "": not at start-up
-	std::string record_dir = ".";   // where an empty path puts the file (~/.ros under roslaunch)
+	std::string record_path;        // "": not at start-up; else a name in record_dir
+	std::string record_dir;         // the only place files are written: $ROS_HOME/maglev/records
+	double record_max_mb = 4000.0;  // a recording's size limit (48 min at 2 kHz, 696 B a cycle)
 	double record_buffer_s = 2.0;   // the ring holds this much at the loop rate
 	// rviz markers: coil currents, coil forces on the platform
 	double marker_rate_hz = 10.0;
@@ -82,7 +111,11 @@ public:
 	std::string take_goal(const geometry_msgs::PoseStamped &msg);
 	// Check a goal and convert it to the core's pose in the base frame; "" when valid,
 	// else why not. Posts nothing.
-	std::string resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT]);
+	// note (may be NULL): set when the latest transform was used instead of the stamp's.
+	std::string resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
+				 std::string *note = nullptr);
+	static constexpr size_t kMaxFrameIdChars = 256;
+	static constexpr double kNamesErrorHoldS = 30.0; // a taken service: ERROR this long
 
 private:
 	bool load_node_config();
@@ -120,6 +153,9 @@ private:
 	void on_marker_timer(const ros::WallTimerEvent &);
 	void on_master_timer(const ros::WallTimerEvent &);
 	void advertise();
+	void check_service_owners(XmlRpc::XmlRpcValue &payload);
+	void readvertise_service(ros::ServiceServer *srv);
+	void diag_names(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t level);
 	void diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st);
@@ -128,6 +164,10 @@ private:
 	void diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st);
 
 	ros::NodeHandle nh_, pnh_;
+	ros::NodeHandle fast_nh_;           // nh_ on fast_queue_ (start())
+	ros::CallbackQueue fast_queue_;
+	std::unique_ptr<ros::AsyncSpinner> fast_spinner_;
+	std::recursive_mutex io_mutex_;     // publishers, action server, move_: both threads
 	NodeConfig cfg_;
 	std::string error_;
 	std::string plant_ = "paper";
@@ -155,11 +195,14 @@ private:
 		marker_timer_, master_timer_;
 	bool master_up_ = true;
 	int master_registrations_ = 0; // times a restarted master got every registration again
+	std::string names_taken_;        // the last services found taken (check_service_owners)
+	ros::WallTime names_taken_at_;
+	uint64_t names_taken_count_ = 0;
 	ros::Publisher marker_pub_;
 	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_, release_srv_;
 	struct recorder *rec_ = nullptr;
 	boost::recursive_mutex reconfigure_mutex_;
-	std::unique_ptr<dynamic_reconfigure::Server<maglev_bench::ControllerConfig>> reconfigure_;
+	std::unique_ptr<ControllerReconfigure> reconfigure_;
 	uint32_t tune_seq_ = 0;
 	bool reconfigure_started_ = false;
 	uint32_t untunable_ = 0; // keys configured outside dynamic_reconfigure's range
@@ -181,10 +224,12 @@ private:
 		ros::WallTime start, within_since;
 		bool within = false;
 		unsigned ticks = 0;
+		std::string note; // the goal's transform: the latest used instead of the stamp's
 	} move_;
 	bool move_preempted_moving_ = false; // a MoveTo was preempted by the goal now arriving
 	ros::Time last_tf_stamp_;
-	uint64_t node_goals_rejected_ = 0;
+	uint64_t clock_jumps_ = 0; // backward jumps of the clock that reset the tf stamp guard
+	std::atomic<uint64_t> node_goals_rejected_{0};
 };
 
 } // namespace maglev

@@ -89,6 +89,20 @@ def quat_about_z(angle_rad):
     return (0.0, 0.0, math.sin(angle_rad / 2), math.cos(angle_rad / 2))
 
 
+def noise_band(watch, seconds=1.0):
+    """The hold's own noise band per axis (x y z, then the quaternion's x y z): 1.5 times
+    the largest deviation from the mean over `seconds` of state messages. A "did not move"
+    assertion compares with this, not with a fixed figure."""
+    samples = watch.record(seconds)
+    mean = mean_pose(samples)
+    dev = [0.0] * 6
+    for _, m in samples:
+        v = [m.pose.position.x, m.pose.position.y, m.pose.position.z,
+             m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z]
+        dev = [max(d, abs(x - c)) for d, x, c in zip(dev, v, mean)]
+    return mean, [1.5 * d for d in dev]
+
+
 def mean_pose(samples):
     n = float(len(samples))
     keys = ("x", "y", "z")

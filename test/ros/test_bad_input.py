@@ -31,15 +31,17 @@ class BadInputTest(unittest.TestCase):
     def setUp(self):
         self.watch = u.StateWatch()
         u.wait_for_hold(self.watch, settle_s=0.5)
-        self.before = u.mean_pose(self.watch.record(0.3))
+        self.before, self.band = u.noise_band(self.watch, 1.0)
 
     def assert_nothing_changed(self, what):
         m = self.watch.get()
         self.assertEqual(m.mode, MaglevState.MODE_HOLD, what)
         self.assertEqual(m.faults, 0, what)
         now = u.mean_pose(self.watch.record(0.3))
-        for a, (b, n) in enumerate(zip(self.before, now)):
-            self.assertLess(abs(n - b), 1e-6 if a < 3 else 1e-5, "%s: axis %d moved" % (what, a))
+        # within the hold's own noise band (1.5 x its largest deviation over 1 s before)
+        for a, (b, n, band) in enumerate(zip(self.before, now, self.band)):
+            self.assertLess(abs(n - b), band, "%s: axis %d moved %.3g (band %.3g)" % (
+                what, a, n - b, band))
         for i in m.coil_current_a:
             self.assertTrue(math.isfinite(i) and abs(i) <= LIMIT_A, what)
 
@@ -88,8 +90,8 @@ class BadInputTest(unittest.TestCase):
             for v in (NAN, INF, -INF):
                 r = dr.update_configuration({key: v})
                 print("reconfigure %s = %s: answered %s" % (key, v, r[key]), flush=True)
-                # the answer is a finite value within the core's bounds, never the input
-                self.assertTrue(math.isfinite(r[key]), (key, v))
+                # NaN and infinities are no one's intent: the value stays what it was
+                self.assertEqual(r[key], before[key], (key, v))
         self.assert_nothing_changed("reconfigure")
         dr.update_configuration({k: before[k] for k in
                                  ("bandwidth_trans_hz", "speed_trans_m_s", "max_error_trans_m")})

@@ -19,7 +19,7 @@ import maglev_test_util as u  # noqa: E402
 from maglev_bench.msg import MaglevState  # noqa: E402
 from maglev_bench.srv import RecordStart, RecordStop  # noqa: E402
 
-SERVICE = "/tmp/maglev_rostest_record_service_%d.rec" % os.getpid()
+SERVICE = "maglev_rostest_record_service_%d.rec" % os.getpid()
 
 
 def srv(name, typ):
@@ -39,7 +39,8 @@ class RecordTest(unittest.TestCase):
     def test_launch_argument_then_a_10_s_recording_by_service(self):
         watch = u.StateWatch()
         start, stop = srv("start", RecordStart), srv("stop", RecordStop)
-        LAUNCHED = rospy.get_param("/maglev/maglev_node/record_path")  # the launch file's
+        DIR = rospy.get_param("/maglev/maglev_node/record_dir")
+        LAUNCHED = os.path.join(DIR, rospy.get_param("/maglev/maglev_node/record_path"))
         u.wait_for_hold(watch)
 
         # the launch argument's recording runs: a second one is refused with its path
@@ -57,14 +58,27 @@ class RecordTest(unittest.TestCase):
         self.assertFalse(r.success)
         self.assertIn("not recording", r.message)
 
-        bad = start("/nonexistent-dir/x.rec")
-        self.assertFalse(bad.success)
-        self.assertIn("cannot create /nonexistent-dir/x.rec", bad.message)
+        # files only inside the record directory: never outside it, through "..", over a
+        # file or through a symlink; a refused start names no path
+        os.symlink("/etc", os.path.join(DIR, "to_etc"))
+        for name, why in (("/nonexistent-dir/x.rec", "outside the record directory"),
+                          ("/etc/maglev_rostest_never", "outside the record directory"),
+                          ("../maglev_rostest_never.rec", "'..' are not file names"),
+                          ("to_etc/maglev_rostest_never", "symlinks are not followed")):
+            bad = start(name)
+            self.assertFalse(bad.success, name)
+            self.assertIn(why, bad.message)
+            self.assertEqual(bad.path, "")
+        for p in ("/etc/maglev_rostest_never", os.path.join(os.path.dirname(DIR),
+                  "maglev_rostest_never.rec")):
+            self.assertFalse(os.path.exists(p), p)
+        os.remove(os.path.join(DIR, "to_etc"))
 
         c0 = watch.get().cycle
         r = start(SERVICE)
         self.assertTrue(r.success, r.message)
-        self.assertEqual(r.path, SERVICE)
+        self.assertEqual(r.path, os.path.join(DIR, SERVICE))
+        SERVICE_PATH = r.path
         time.sleep(10.0)
         r = stop()
         c1 = watch.get().cycle
@@ -82,8 +96,8 @@ class RecordTest(unittest.TestCase):
         self.assertGreater(r.samples, c1 - c0 - 2000, "c0 %d c1 %d: %s" % (c0, c1, r.message))
         self.assertGreater(r.samples, 5.0 * 2000, r.message)
 
-        out = SERVICE + ".csv"
-        summary = to_csv(SERVICE, out)
+        out = SERVICE_PATH + ".csv"
+        summary = to_csv(SERVICE_PATH, out)
         self.assertIn("%d samples" % r.samples, summary)
         self.assertIn("0 cycles without a sample", summary)
         names = watch.get().sensor_names
@@ -106,7 +120,7 @@ class RecordTest(unittest.TestCase):
         r = start(SERVICE)  # never over an existing file
         self.assertFalse(r.success)
         self.assertIn("File exists", r.message)
-        for p in (LAUNCHED, SERVICE, out):
+        for p in (LAUNCHED, SERVICE_PATH, out):
             os.remove(p)
 
 

@@ -1,7 +1,12 @@
-/* The full-rate recorder: ring semantics, the file, and the loop recording every cycle. */
-#define _POSIX_C_SOURCE 200809L
+/* The full-rate recorder: ring semantics, the file, the loop recording every cycle, the
+ * record directory's confinement, the size limit and a full disk. */
+#define _GNU_SOURCE
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,10 +23,25 @@ static struct rig rig;
 static struct lin_model lin;
 static struct hw_sim sim;
 
+/* The test's record directory, /tmp/maglev_test_rec_<pid> (created by rec_start). */
+static const char *rec_dir(void)
+{
+	static char dir[64];
+	snprintf(dir, sizeof(dir), "/tmp/maglev_test_rec_%d", (int)getpid());
+	return dir;
+}
+
 static void tmp_path(char *buf, size_t n, const char *what)
 {
-	snprintf(buf, n, "/tmp/maglev_test_rec_%d_%s.rec", (int)getpid(), what);
+	snprintf(buf, n, "%s/%s.rec", rec_dir(), what);
 }
+
+static const char *leaf_of(const char *path)
+{
+	return strrchr(path, '/') + 1;
+}
+
+#define BIG (1ull << 40) /* no size limit to speak of */
 
 /* A file's header and samples; the sample count in *n. */
 static struct rec_sample *read_file(const char *path, struct rec_header *h, size_t *n)
@@ -112,8 +132,8 @@ TEST(writer_thread_keeps_every_sample_of_a_producer_thread)
 	/* a ring that holds all of it: no drop whatever the writer's scheduling (TSan, load) */
 	CHECK(rec_create(&rec, 32768, err, sizeof(err)) == 0);
 	rec_header_init(&h, &rig, 10000.0);
-	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == 0);
-	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == MAGLEV_EBUSY);
+	CHECK(rec_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == 0);
+	CHECK(rec_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == MAGLEV_EBUSY);
 	struct producer pr = {rec_ring_of(rec), 20000};
 	CHECK(pthread_create(&t, NULL, produce, &pr) == 0);
 	pthread_join(t, NULL);
@@ -150,8 +170,9 @@ TEST(start_refuses_a_path_it_cannot_create)
 	test_load_rig(&rig);
 	CHECK(rec_create(&rec, 16, err, sizeof(err)) == 0);
 	rec_header_init(&h, &rig, 2000.0);
-	CHECK(rec_start(rec, "/nonexistent-dir/x.rec", &h, err, sizeof(err)) == MAGLEV_ESYS);
-	CHECK(strstr(err, "cannot create /nonexistent-dir/x.rec") != NULL);
+	CHECK(rec_start(rec, rec_dir(), "nonexistent-dir/x.rec", BIG, &h, err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+	CHECK(strstr(err, "nonexistent-dir is not a directory") != NULL);
 	CHECK(!rec_ring_enabled(rec_ring_of(rec)));
 	/* never over an existing file */
 	char path[128];
@@ -162,7 +183,7 @@ TEST(start_refuses_a_path_it_cannot_create)
 		fputs("keep me", f);
 		fclose(f);
 	}
-	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == MAGLEV_ESYS);
+	CHECK(rec_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == MAGLEV_ESYS);
 	CHECK(strstr(err, "File exists") != NULL);
 	f = fopen(path, "r");
 	char buf[16] = "";
@@ -194,7 +215,7 @@ TEST(the_loop_records_every_cycle)
 		loop_cycle(lp);
 	tmp_path(path, sizeof(path), "loop");
 	rec_header_init(&h, &rig, rate);
-	CHECK(rec_start(rec, path, &h, err, sizeof(err)) == 0);
+	CHECK(rec_start(rec, rec_dir(), path, BIG, &h, err, sizeof(err)) == 0); /* absolute, inside */
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
 	loop_post(lp, &cmd);
@@ -232,6 +253,128 @@ TEST(the_loop_records_every_cycle)
 	unlink(path);
 }
 
+/* What a client may name: only new plain files inside the record directory. Nothing is
+ * created outside it, through a symlink, or over a file. */
+TEST(names_outside_the_record_directory_are_refused)
+{
+	struct recorder *rec;
+	struct rec_header h;
+	char err[256], p[256];
+	struct stat sb;
+
+	test_load_rig(&rig);
+	CHECK(rec_create(&rec, 16, err, sizeof(err)) == 0);
+	rec_header_init(&h, &rig, 2000.0);
+	/* a first start creates the directory; a subdirectory and symlinks beside it */
+	CHECK(rec_start(rec, rec_dir(), "first.rec", BIG, &h, err, sizeof(err)) == 0);
+	rec_stop(rec, NULL);
+	snprintf(p, sizeof(p), "%s/sub", rec_dir());
+	CHECK(mkdir(p, 0755) == 0);
+	snprintf(p, sizeof(p), "%s/to_etc", rec_dir());
+	CHECK(symlink("/etc", p) == 0);
+	snprintf(p, sizeof(p), "%s/link.rec", rec_dir());
+	CHECK(symlink("/tmp/maglev_test_rec_target_never", p) == 0);
+	static const char *const refused[] = {
+		"/etc/maglev_test_never",      /* absolute, outside */
+		"../maglev_test_never.rec",    /* up and out */
+		"sub/../../maglev_test_never", /* the same, deeper */
+		"to_etc/maglev_test_never",    /* through a symlinked directory */
+		"link.rec",                    /* a symlink as the file: O_EXCL refuses it */
+		"first.rec",                   /* an existing file */
+		"",                            /* no name */
+		"sub/",                        /* a directory */
+		"./x.rec",                     /* '.' */
+	};
+	for (size_t k = 0; k < sizeof(refused) / sizeof(refused[0]); k++) {
+		err[0] = '\0';
+		int rc = rec_start(rec, rec_dir(), refused[k], BIG, &h, err, sizeof(err));
+		if (rc == 0) {
+			fprintf(stderr, "'%s' was accepted\n", refused[k]);
+			rec_stop(rec, NULL);
+		}
+		CHECK(rc != 0 && err[0] != '\0');
+		CHECK(!rec_ring_enabled(rec_ring_of(rec)));
+	}
+	CHECK(stat("/etc/maglev_test_never", &sb) != 0);
+	CHECK(stat("/tmp/maglev_test_never.rec", &sb) != 0);
+	CHECK(stat("/tmp/maglev_test_rec_target_never", &sb) != 0);
+	/* a subdirectory that is a real one is fine, and so is an absolute name inside */
+	CHECK(rec_start(rec, rec_dir(), "sub/ok.rec", BIG, &h, err, sizeof(err)) == 0);
+	struct rec_stats st;
+	rec_stop(rec, &st);
+	snprintf(p, sizeof(p), "%s/sub/ok.rec", rec_dir());
+	CHECK(strcmp(st.path, p) == 0);
+	CHECK(rec_start(rec, "relative/dir", "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
+	rec_destroy(rec);
+	unlink(p);
+	snprintf(p, sizeof(p), "%s/first.rec", rec_dir());
+	unlink(p);
+	snprintf(p, sizeof(p), "%s/to_etc", rec_dir());
+	unlink(p);
+	snprintf(p, sizeof(p), "%s/link.rec", rec_dir());
+	unlink(p);
+	snprintf(p, sizeof(p), "%s/sub", rec_dir());
+	rmdir(p);
+}
+
+static void push_n(struct recorder *rec, int n)
+{
+	struct rec_sample s = {0};
+	for (int k = 0; k < n; k++) {
+		s.cycle = (uint64_t)k;
+		rec_ring_push(rec_ring_of(rec), &s); /* (the ring holds them all: none dropped) */
+	}
+}
+
+/* The size limit: the file stops at it, the rest is counted; and a disk that fills (here
+ * a file-size limit, RLIMIT_FSIZE: write() then returns short, as on a full disk): the
+ * file holds only whole samples, the count says how many, the rest are write errors. */
+TEST(size_limit_and_full_disk_are_counted_truthfully)
+{
+	struct recorder *rec;
+	struct rec_header h;
+	struct rec_stats st;
+	struct stat sb;
+	char err[256], path[128];
+
+	test_load_rig(&rig);
+	CHECK(rec_create(&rec, 1024, err, sizeof(err)) == 0);
+	rec_header_init(&h, &rig, 2000.0);
+	tmp_path(path, sizeof(path), "limit");
+	CHECK(rec_start(rec, rec_dir(), "limit.rec", sizeof(h) + 100 * sizeof(struct rec_sample),
+			&h, err, sizeof(err)) == 0);
+	push_n(rec, 500);
+	rec_stop(rec, &st);
+	CHECK(st.written == 100 && st.over_limit == 400 && st.write_errors == 0);
+	CHECK(stat(path, &sb) == 0 && (uint64_t)sb.st_size == sizeof(h) + 100 * sizeof(struct rec_sample));
+	unlink(path);
+
+	/* a "disk" with room for the header and 37.5 samples */
+	struct rlimit old, lim;
+	getrlimit(RLIMIT_FSIZE, &old);
+	signal(SIGXFSZ, SIG_IGN);
+	lim = old;
+	lim.rlim_cur = sizeof(h) + 75 * sizeof(struct rec_sample) / 2;
+	tmp_path(path, sizeof(path), "full");
+	CHECK(rec_start(rec, rec_dir(), "full.rec", BIG, &h, err, sizeof(err)) == 0);
+	CHECK(setrlimit(RLIMIT_FSIZE, &lim) == 0);
+	push_n(rec, 300);
+	int rc = rec_stop(rec, &st);
+	setrlimit(RLIMIT_FSIZE, &old);
+	(void)rc;
+	CHECK(stat(path, &sb) == 0);
+	uint64_t in_file = ((uint64_t)sb.st_size - sizeof(h)) / sizeof(struct rec_sample);
+	CHECK(((uint64_t)sb.st_size - sizeof(h)) % sizeof(struct rec_sample) == 0);
+	CHECK(st.written == in_file);
+	CHECK(in_file == 37);
+	CHECK(st.write_errors == 300 - 37);
+	fprintf(stderr, "full disk: %llu samples in the file, %llu write errors\n",
+		(unsigned long long)st.written, (unsigned long long)st.write_errors);
+	unlink(path);
+	rec_destroy(rec);
+	rmdir(rec_dir());
+}
+
 static const struct test_case cases[] = {
 	{"ring_is_fifo_counts_drops_and_pushes_only_when_enabled",
 	 test_ring_is_fifo_counts_drops_and_pushes_only_when_enabled},
@@ -239,5 +382,9 @@ static const struct test_case cases[] = {
 	 test_writer_thread_keeps_every_sample_of_a_producer_thread},
 	{"start_refuses_a_path_it_cannot_create", test_start_refuses_a_path_it_cannot_create},
 	{"the_loop_records_every_cycle", test_the_loop_records_every_cycle},
+	{"names_outside_the_record_directory_are_refused",
+	 test_names_outside_the_record_directory_are_refused},
+	{"size_limit_and_full_disk_are_counted_truthfully",
+	 test_size_limit_and_full_disk_are_counted_truthfully},
 };
 TEST_MAIN(cases)
