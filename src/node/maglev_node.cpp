@@ -1,6 +1,7 @@
 // maglev_node.cpp - the bench server's ROS 1 node: configure the core, start the loop,
 // publish until SIGINT/SIGTERM, then land the platform and exit.
 #include <csignal>
+#include <cstdio>
 
 #include <ros/ros.h>
 
@@ -29,10 +30,16 @@ int main(int argc, char **argv)
 		ros::spinOnce();
 		rate.sleep();
 	}
-	ROS_INFO("maglev bench: landing before shutdown");
-	if (bench.land_and_wait(10.0))
-		ROS_INFO("maglev bench: landed, coils off");
-	else
+	// (ROS_INFO goes to rosout too, which a shutdown through the master's API, rosnode
+	// kill, has closed already: the console line is the one that stays)
+	std::printf("maglev bench: %s: landing before shutdown\n",
+		    g_stop ? "SIGINT/SIGTERM" : "ROS shutdown requested (rosnode kill or the master)");
+	std::fflush(stdout);
+	const bool landed = bench.land_and_wait(10.0);
+	std::printf("maglev bench: %s\n", landed ? "landed, coils off"
+						   : "landing did not finish in time; coils switched off");
+	std::fflush(stdout);
+	if (!landed)
 		ROS_ERROR("maglev bench: landing did not finish in time; coils switched off");
 	bench.stop();
 	ros::shutdown();

@@ -550,6 +550,16 @@ bool Bench::start()
 	if (cfg_.print_status)
 		status_timer_ = fast_nh_.createWallTimer(ros::WallDuration(cfg_.status_period_s),
 						    &Bench::on_status_timer, this);
+	if (ros::Time::isSimTime())
+		clock_check_timer_ = fast_nh_.createWallTimer(
+			ros::WallDuration(kClockWaitS),
+			[](const ros::WallTimerEvent &) {
+				if (ros::Time::now().isZero())
+					ROS_WARN("use_sim_time is set, but no /clock has arrived in %.0f s: "
+						 "tf and state stamps stay at 0 until one does",
+						 kClockWaitS);
+			},
+			true);
 	if (cfg_.auto_levitate)
 		request(CTL_REQ_LEVITATE);
 	return true;

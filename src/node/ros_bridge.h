@@ -116,6 +116,7 @@ public:
 				 std::string *note = nullptr);
 	static constexpr size_t kMaxFrameIdChars = 256;
 	static constexpr double kNamesErrorHoldS = 30.0; // a taken service: ERROR this long
+	static constexpr double kClockWaitS = 3.0; // use_sim_time: a /clock expected by then
 
 private:
 	bool load_node_config();
@@ -192,7 +193,7 @@ private:
 	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
-		marker_timer_, master_timer_;
+		marker_timer_, master_timer_, clock_check_timer_;
 	bool master_up_ = true;
 	int master_registrations_ = 0; // times a restarted master got every registration again
 	std::string names_taken_;        // the last services found taken (check_service_owners)
