@@ -147,6 +147,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
     target_link_libraries(test_${t} PRIVATE maglev_urdf maglev_core)
     set_target_properties(test_${t} PROPERTIES LINKER_LANGUAGE CXX)
+    if(t STREQUAL "recorder")
+      # its rec2csv case runs the tool
+      add_dependencies(test_${t} maglev_rec2csv)
+      target_compile_definitions(test_${t} PRIVATE MAGLEV_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+    endif()
     if(t STREQUAL "loop")
       # count every allocation the core makes (test_loop.c: the cycle never allocates)
       target_link_options(test_${t} PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc

@@ -1,16 +1,23 @@
 /* maglev_rec2csv.c - a recording of the full-rate recorder (recorder.h) as CSV.
  *
- *   maglev_rec2csv FILE.rec [OUT.csv]     (OUT.csv: - or absent for standard output)
+ *   maglev_rec2csv [--force] FILE.rec [OUT.csv]   (OUT.csv: - or absent for standard output)
  *
  * One row per cycle, named columns with their units (REP 103 axes: x y z in m, roll
  * pitch yaw in rad, of the platform in maglev_base). On standard error: the number of
- * samples, the cycles they cover, and the gaps (cycles without a sample), if any.
- * Exit status 1 on a file that is not a recording of this version.
+ * samples, the cycles they cover, the gaps (cycles without a sample), and a torn last
+ * sample (a recording cut short), if any. OUT.csv is never the recording itself, and an
+ * existing one is replaced only with --force. Exit status 1 on a file that is not a
+ * recording of this version or cannot be opened (named), 2 on a usage error.
  */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "maglev/controller.h"
 #include "maglev/rec_ring.h"
@@ -19,10 +26,19 @@
 static const char *const axes[AX_COUNT] = {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad",
 					    "yaw_rad"};
 
+static const char *g_in = "";
+
 static void die(const char *what)
 {
-	fprintf(stderr, "maglev_rec2csv: %s\n", what);
+	fprintf(stderr, "maglev_rec2csv: %s: %s\n", g_in, what);
 	exit(1);
+}
+
+static void usage_error(const char *why)
+{
+	fprintf(stderr, "maglev_rec2csv: %s\nusage: maglev_rec2csv [--force] FILE.rec [OUT.csv]\n",
+		why);
+	exit(2);
 }
 
 static void put6(FILE *o, const double *v)
@@ -33,13 +49,31 @@ static void put6(FILE *o, const double *v)
 
 int main(int argc, char **argv)
 {
-	if (argc < 2 || argc > 3 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help")) {
-		fprintf(stderr, "usage: maglev_rec2csv FILE.rec [OUT.csv]\n");
-		return 2;
+	bool force = false;
+	const char *args[2] = {NULL, NULL};
+	int n_args = 0;
+	for (int i = 1; i < argc; i++) {
+		if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
+			usage_error("converts a recording to CSV");
+		else if (!strcmp(argv[i], "--force"))
+			force = true;
+		else if (n_args < 2)
+			args[n_args++] = argv[i];
+		else
+			usage_error("too many arguments");
 	}
-	FILE *in = fopen(argv[1], "rb");
-	if (!in)
-		die("cannot open the recording");
+	if (n_args < 1)
+		usage_error("no recording given");
+	g_in = args[0];
+	const char *out_path = args[1] && strcmp(args[1], "-") ? args[1] : NULL;
+	FILE *in = fopen(g_in, "rb");
+	if (!in) {
+		fprintf(stderr, "maglev_rec2csv: cannot open %s: %s\n", g_in, strerror(errno));
+		return 1;
+	}
+	struct stat st_in, st_out;
+	if (fstat(fileno(in), &st_in) != 0 || !S_ISREG(st_in.st_mode))
+		die("not a plain file");
 	struct rec_header h;
 	if (fread(&h, sizeof(h), 1, in) != 1)
 		die("too short for a recording's header");
@@ -55,9 +89,29 @@ int main(int argc, char **argv)
 		h.coil_names[j][REC_NAME_LEN - 1] = '\0';
 	for (uint32_t k = 0; k < h.n_sensors; k++)
 		h.sensor_names[k][REC_NAME_LEN - 1] = '\0';
-	FILE *o = argc == 3 && strcmp(argv[2], "-") ? fopen(argv[2], "w") : stdout;
-	if (!o)
-		die("cannot create the CSV file");
+	FILE *o = stdout;
+	if (out_path) {
+		/* never the recording itself (by inode: a link or another spelling of it) */
+		if (stat(out_path, &st_out) == 0) {
+			if (st_out.st_dev == st_in.st_dev && st_out.st_ino == st_in.st_ino) {
+				fprintf(stderr, "maglev_rec2csv: %s is the recording itself: give another "
+						"output file\n", out_path);
+				return 2;
+			}
+			if (!force) {
+				fprintf(stderr, "maglev_rec2csv: %s exists: --force replaces it\n",
+					out_path);
+				return 2;
+			}
+		}
+		int fd = open(out_path, O_WRONLY | O_CREAT | O_TRUNC | (force ? 0 : O_EXCL), 0644);
+		o = fd >= 0 ? fdopen(fd, "w") : NULL;
+		if (!o) {
+			fprintf(stderr, "maglev_rec2csv: cannot create %s: %s\n", out_path,
+				strerror(errno));
+			return 1;
+		}
+	}
 
 	fprintf(o, "cycle,t_s,mode,faults,hw_faults,saturated,estimate_valid,estimate_degraded,"
 		   "enabled,gap_valid_mask,estimate_used_mask,wake_latency_s,prev_cycle_time_s,"
@@ -106,12 +160,19 @@ int main(int argc, char **argv)
 			fprintf(o, ",%.9g", s.current_meas_a[j]);
 		fputc('\n', o);
 	}
-	if (o != stdout && fclose(o) != 0)
-		die("cannot write the CSV file");
+	/* what is left after the last whole sample: a recording cut short */
+	const long tail = (long)((st_in.st_size - (off_t)sizeof(h)) % (off_t)sizeof(s));
+	if (o != stdout && fclose(o) != 0) {
+		fprintf(stderr, "maglev_rec2csv: cannot write %s: %s\n", out_path, strerror(errno));
+		return 1;
+	}
 	fprintf(stderr,
 		"maglev_rec2csv: %llu samples at %.0f Hz, cycles %llu .. %llu, %llu cycles "
 		"without a sample\n",
 		(unsigned long long)n, h.rate_hz, (unsigned long long)first,
 		(unsigned long long)last, (unsigned long long)gaps);
+	if (tail > 0)
+		fprintf(stderr, "maglev_rec2csv: %s: the last sample is truncated (%ld of %zu "
+				"bytes): left out\n", g_in, tail, sizeof(s));
 	return 0;
 }

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +35,11 @@ static const char *rec_dir(void)
 static void tmp_path(char *buf, size_t n, const char *what)
 {
 	snprintf(buf, n, "%s/%s.rec", rec_dir(), what);
+}
+
+static int link_file(const char *from, const char *to)
+{
+	return link(from, to);
 }
 
 static const char *leaf_of(const char *path)
@@ -375,6 +381,78 @@ TEST(size_limit_and_full_disk_are_counted_truthfully)
 	rmdir(rec_dir());
 }
 
+/* maglev_rec2csv never loses a recording: not over itself (by another name too), not over
+ * an existing file without --force; it names a file it cannot open and says when the last
+ * sample is torn. */
+static int run(const char *args)
+{
+	char cmd[1024];
+	snprintf(cmd, sizeof(cmd), "%s/maglev_rec2csv %s >/dev/null 2>%s/err.txt", MAGLEV_BINARY_DIR,
+		 args, rec_dir());
+	int rc = system(cmd);
+	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static bool err_has(const char *what)
+{
+	char p[128], buf[2048] = "";
+	snprintf(p, sizeof(p), "%s/err.txt", rec_dir());
+	FILE *f = fopen(p, "r");
+	size_t n = f ? fread(buf, 1, sizeof(buf) - 1, f) : 0;
+	buf[n] = '\0';
+	if (f)
+		fclose(f);
+	if (!strstr(buf, what))
+		fprintf(stderr, "expected '%s' in: %s\n", what, buf);
+	return strstr(buf, what) != NULL;
+}
+
+TEST(rec2csv_refuses_what_would_lose_data)
+{
+	struct recorder *rec;
+	struct rec_header h;
+	struct stat a, b;
+	char err[256], path[128], args[600], csv[160], link[160];
+
+	test_load_rig(&rig);
+	CHECK(rec_create(&rec, 64, err, sizeof(err)) == 0);
+	rec_header_init(&h, &rig, 2000.0);
+	CHECK(rec_start(rec, rec_dir(), "conv.rec", BIG, &h, err, sizeof(err)) == 0);
+	push_n(rec, 20);
+	rec_stop(rec, NULL);
+	rec_destroy(rec);
+	tmp_path(path, sizeof(path), "conv");
+	snprintf(csv, sizeof(csv), "%s/conv.csv", rec_dir());
+	snprintf(link, sizeof(link), "%s/conv_link.rec", rec_dir());
+	CHECK(link_file(path, link) == 0);
+	CHECK(stat(path, &a) == 0);
+	/* the recording as its own output, by its name and by a hard link: refused, intact */
+	snprintf(args, sizeof(args), "%s %s", path, path);
+	CHECK(run(args) == 2 && err_has("is the recording itself"));
+	snprintf(args, sizeof(args), "--force %s %s", path, link);
+	CHECK(run(args) == 2 && err_has("is the recording itself"));
+	CHECK(stat(path, &b) == 0 && b.st_size == a.st_size);
+	/* a CSV, then the same again: refused without --force, replaced with it */
+	snprintf(args, sizeof(args), "%s %s", path, csv);
+	CHECK(run(args) == 0 && err_has("20 samples"));
+	CHECK(run(args) == 2 && err_has("exists: --force replaces it"));
+	snprintf(args, sizeof(args), "--force %s %s", path, csv);
+	CHECK(run(args) == 0);
+	/* a file it cannot open is named */
+	snprintf(args, sizeof(args), "%s/none.rec %s/none.csv", rec_dir(), rec_dir());
+	CHECK(run(args) == 1 && err_has("cannot open") && err_has("none.rec"));
+	/* a torn last sample: said, and left out */
+	CHECK(truncate(path, a.st_size - 100) == 0);
+	snprintf(args, sizeof(args), "--force %s %s", path, csv);
+	CHECK(run(args) == 0 && err_has("19 samples") && err_has("the last sample is truncated"));
+	unlink(path);
+	unlink(link);
+	unlink(csv);
+	snprintf(path, sizeof(path), "%s/err.txt", rec_dir());
+	unlink(path);
+	rmdir(rec_dir());
+}
+
 static const struct test_case cases[] = {
 	{"ring_is_fifo_counts_drops_and_pushes_only_when_enabled",
 	 test_ring_is_fifo_counts_drops_and_pushes_only_when_enabled},
@@ -386,5 +464,6 @@ static const struct test_case cases[] = {
 	 test_names_outside_the_record_directory_are_refused},
 	{"size_limit_and_full_disk_are_counted_truthfully",
 	 test_size_limit_and_full_disk_are_counted_truthfully},
+	{"rec2csv_refuses_what_would_lose_data", test_rec2csv_refuses_what_would_lose_data},
 };
 TEST_MAIN(cases)
