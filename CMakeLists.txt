@@ -329,6 +329,9 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   if(NOT CATKIN_LINT_EXE)
     set(CATKIN_LINT_EXE sh -c "echo 'catkin_lint not installed (catkin-lint)'; exit 1" --)
   endif()
+  # the tools refuse what they cannot apply: unknown keys, other tables' keys, values
+  add_test(NAME tools.set_and_numbers_refuse_what_they_cannot_apply COMMAND sh
+    ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_set_refusals.sh ${CMAKE_CURRENT_BINARY_DIR})
   # every program the tests and tools call is in ./maglev's install lists (a fresh machine
   # has nothing else)
   add_test(NAME tools.every_program_the_tests_call_is_installed COMMAND ${PYTHON3_EXE}

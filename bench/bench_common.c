@@ -125,10 +125,14 @@ void bench_set(struct bench_setup *b, const char *key, const char *value)
 		       (bench_set_applies_can && table_has(&params_can_table, key));
 
 	if (!applied)
-		set_refused(key, table_has(&params_rig_table, key) || table_has(&params_can_table, key)
+		set_refused(key, !(table_has(&params_rig_table, key) ||
+				   table_has(&params_can_table, key))
+					 ? "no such parameter"
+				 : bench_set_applies_can
 					 ? "not a parameter this tool applies (it applies controller/, "
-					   "sim/ and loop/ ones)"
-					 : "no such parameter");
+					   "sim/, loop/ and can/ ones)"
+					 : "not a parameter this tool applies (it applies controller/, "
+					   "sim/ and loop/ ones)");
 	/* can/interface and can/layout are strings; every other one a number */
 	if (strcmp(key, "can/interface") && strcmp(key, "can/layout") && !is_decimal(value))
 		set_refused(key, "the value is not a finite decimal number");

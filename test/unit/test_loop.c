@@ -597,7 +597,52 @@ TEST(a_stuck_sensor_is_left_out_until_a_reset)
 	hw_close(&sim.hw);
 }
 
+/* The same goal streamed (at 1 kHz into the 2 kHz loop) reaches it as fast as one goal
+ * sent once: a goal equal to the active one does not restart the move. The reference: the
+ * time the one goal takes, from the trajectory's own duration (1 mm: jerk-limited,
+ * cbrt(60 d / J) = 84 ms). */
+TEST(a_streamed_goal_arrives_as_fast_as_one_goal)
+{
+	double arrive_s[2];
+
+	for (int streamed = 0; streamed < 2; streamed++) {
+		struct maglev_loop *lp;
+		struct ctl_command cmd = {0};
+		struct maglev_snapshot s;
+		char err[256];
+		CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+		const double rate = 1.0 / loop_period_s(lp);
+		cmd.request_seq = 1;
+		cmd.request = CTL_REQ_LEVITATE;
+		loop_post(lp, &cmd);
+		for (long k = 0; k < lround(2.0 * rate); k++)
+			loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD);
+		arrive_s[streamed] = INFINITY;
+		for (long k = 0; k < lround(2.0 * rate); k++) {
+			if (k == 0 || (streamed && k % 2 == 0)) { /* every 1 ms */
+				cmd.goal_seq++;
+				cmd.goal[AX_X] = 1e-3;
+				loop_post(lp, &cmd);
+			}
+			loop_cycle(lp);
+			loop_snapshot(lp, &s);
+			if (s.ref[AX_X] == 1e-3) {
+				arrive_s[streamed] = (k + 1) / rate;
+				break;
+			}
+		}
+		loop_destroy(lp);
+		hw_close(&sim.hw);
+	}
+	printf("1 mm: one goal %.1f ms, the same goal every 1 ms %.1f ms\n", arrive_s[0] * 1e3,
+	       arrive_s[1] * 1e3);
+	CHECK_NEAR(arrive_s[0], cbrt(60.0 * 1e-3 / 100.0), 1e-3);
+	CHECK_NEAR(arrive_s[1], arrive_s[0], 1e-9);
+}
+
 static const struct test_case cases[] = {
+	{"a_streamed_goal_arrives_as_fast_as_one_goal", test_a_streamed_goal_arrives_as_fast_as_one_goal},
 	{"a_stuck_sensor_is_left_out_until_a_reset", test_a_stuck_sensor_is_left_out_until_a_reset},
 	{"loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused",
 	 test_loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused},
