@@ -123,6 +123,38 @@ class RecordTest(unittest.TestCase):
         for p in (LAUNCHED, SERVICE_PATH, out):
             os.remove(p)
 
+    def test_z_a_full_disk_is_told_truthfully(self):
+        """A 2 MB tmpfs as a subdirectory of the record directory (root only: mount):
+        record/stop's samples are the whole samples the file holds, the rest are write
+        errors, and the file ends on a whole sample."""
+        if os.geteuid() != 0:
+            self.skipTest("mounting a tmpfs needs root")
+        watch = u.StateWatch()
+        u.wait_for_hold(watch)
+        start, stop = srv("start", RecordStart), srv("stop", RecordStop)
+        stop()  # the launch argument's recording, if it still runs
+        DIR = rospy.get_param("/maglev/maglev_node/record_dir")
+        small = os.path.join(DIR, "small_%d" % os.getpid())
+        os.makedirs(small)
+        subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", small], check=True)
+        try:
+            r = start(os.path.join(os.path.basename(small), "full.rec"))
+            self.assertTrue(r.success, r.message)
+            time.sleep(3.0)  # 1.4 MB/s: full after about 1.4 s
+            r = stop()
+            rospy.loginfo("on a 2 MB tmpfs: %s", r.message)
+            print("on a 2 MB tmpfs: %s" % r.message, flush=True)
+            self.assertGreater(r.write_errors, 0, r.message)
+            self.assertGreater(r.samples, 1000, r.message)
+            # the file is the header and exactly `samples` whole samples
+            summary = subprocess.run(["rosrun", "maglev_bench", "maglev_rec2csv", r.path, "-"],
+                                     capture_output=True, text=True, timeout=120).stderr
+            self.assertIn("%d samples" % r.samples, summary)
+            self.assertNotIn("truncated", summary)
+        finally:
+            subprocess.run(["umount", small])
+            os.rmdir(small)
+
 
 if __name__ == "__main__":
     rospy.init_node("test_record")
