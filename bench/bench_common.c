@@ -65,6 +65,9 @@ void bench_load(const char *dir, struct bench_setup *b)
 }
 
 bool bench_set_applies_can;
+const char *const *bench_set_not_applied;
+const char *const bench_set_loop_thread_keys[] = {"loop/cpu", "loop/rt_priority",
+						  "loop/lock_memory", NULL};
 
 static bool table_has(const struct param_table *t, const char *key)
 {
@@ -133,6 +136,10 @@ void bench_set(struct bench_setup *b, const char *key, const char *value)
 					   "sim/, loop/ and can/ ones)"
 					 : "not a parameter this tool applies (it applies controller/, "
 					   "sim/ and loop/ ones)");
+	for (const char *const *k = bench_set_not_applied; k && *k; k++)
+		if (!strcmp(key, *k))
+			set_refused(key, "not applied by this tool (it steps the loop itself, without "
+					 "the loop's thread)");
 	/* can/interface and can/layout are strings; every other one a number */
 	if (strcmp(key, "can/interface") && strcmp(key, "can/layout") && !is_decimal(value))
 		set_refused(key, "the value is not a finite decimal number");

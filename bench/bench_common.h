@@ -29,6 +29,11 @@ void bench_set_double(struct bench_setup *b, const char *key, double value);
 void bench_set_assignment(struct bench_setup *b, const char *key_eq_value);
 /* Whether the tool applies can/ parameters (maglev_headless does); false by default. */
 extern bool bench_set_applies_can;
+/* Keys of those tables the tool does not apply (a NULL-terminated list; NULL: none). The
+ * tools that step the loop themselves name loop/cpu, loop/rt_priority, loop/lock_memory
+ * (bench_set_loop_thread_keys). */
+extern const char *const *bench_set_not_applied;
+extern const char *const bench_set_loop_thread_keys[];
 /* A command-line number: decimal only (no hex, inf or nan), finite, the whole text; else
  * exits 2 naming the option. */
 double bench_number(const char *option, const char *text);

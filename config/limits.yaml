@@ -20,7 +20,11 @@ controller:
   # (the margins take in the tracking lag of the fastest tunable moves, about 4 ms of their
   # speed, and the overshoot of coils saturated at the workspace's corners: 95 um and
   # 2.9 mrad measured by maglev_goal_streams; the pads are 0.5 mm below the workspace)
-  envelope_margin_trans_m: 2.5e-4
-  envelope_margin_rot_rad: 5.0e-3
+  envelope_margin_trans_m: 2.0e-4
+  envelope_margin_rot_rad: 3.5e-3
   envelope_speed_trans_m_s: 0.1  # twice the largest tunable move speed
   envelope_speed_rot_rad_s: 2.0
+  envelope_persist_s: 0.004      # outside for longer than this (a late reading's jump is not)
+  # a goal is also rejected when a landing foot would come this close to its pad: low in
+  # Z and tilted, a corner of the platform reaches the pads inside the workspace box
+  pad_clearance_m: 1.0e-4

@@ -46,6 +46,10 @@ struct ctl_config {
 	 * rising) by the margin, or faster than the speed: envelope fault */
 	double envelope_margin_trans_m, envelope_margin_rot_rad;
 	double envelope_speed_trans_m_s, envelope_speed_rot_rad_s;
+	double envelope_persist_s; /* beyond the envelope for longer than this: the fault */
+	/* a goal that brings a landing foot closer than this to its pad is rejected (the
+	 * workspace box's low, tilted corners: model_pad_gap_min_m) */
+	double pad_clearance_m;
 	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2;
 	/* per axis, overriding the derived gains when > 0 */
 	double kp_override[AX_COUNT], kd_override[AX_COUNT], ki_override[AX_COUNT];
@@ -95,6 +99,7 @@ struct field_poly;
 struct controller {
 	struct ctl_config cfg;
 	const struct lin_model *lin;
+	const struct rig *rig;     /* the pads, for the goals' clearance */
 	struct field_poly *wmap;   /* the model's W(q), or NULL: the linear model */
 	double weight_n;
 	uint64_t wmap_misses;      /* cycles outside wmap's box (the linear model used) */
@@ -123,10 +128,13 @@ struct controller {
 	double landed_z_m;
 	uint32_t last_request_seq, last_goal_seq;
 	uint32_t released;          /* the axes released now (ctl_command.release_mask) */
+	const struct est_state *est_now; /* this step's estimate (valid during ctl_step only) */
 	uint32_t last_release_seq;
 	uint64_t goals_accepted, goals_rejected, requests_refused;
-	uint64_t goals_repeated;    /* accepted, the active goal already: no new move */
-	uint32_t envelope_axis;     /* the first axis that left the envelope (bit AX_*) */
+	uint64_t goals_repeated;
+	uint64_t goals_near_pads;   /* rejected: a foot within pad_clearance_m of its pad */    /* accepted, the active goal already: no new move */
+	uint32_t envelope_axis;     /* the axes outside when the envelope fault latched (AX_*) */
+	double envelope_out_s;      /* how long the estimate has been outside the envelope */
 };
 
 /* Gains from the model and the configured bandwidths. Start-up only. */

@@ -60,4 +60,10 @@ void model_contact_wrench(const struct rig *rig, const double q[AX_COUNT],
  * contact; other axes zero). */
 double model_landed_z_m(const struct rig *rig);
 
+/* The smallest height of a landing foot over its pad at pose q (m; negative: in contact),
+ * and which pad (*which, may be NULL). The workspace is a box in the six coordinates;
+ * where z is low and the platform tilted, a corner of it comes down onto a pad inside that
+ * box. RT-safe. */
+double model_pad_gap_min_m(const struct rig *rig, const double q[AX_COUNT], int *which);
+
 #endif

@@ -160,6 +160,7 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	}
 	c->cfg = *cfg;
 	c->lin = lin;
+	c->rig = rig;
 	c->dt_s = dt_s;
 	c->weight_n = rig->body.mass_kg * rig->params.gravity_m_s2;
 	rc = alloc_init(&c->alloc, lin, 0);
@@ -256,8 +257,18 @@ static void enter(struct controller *c, enum ctl_mode mode, int phase, double t_
 static void move_to(struct controller *c, double t_s, const double goal[AX_COUNT],
 		    const struct traj_limits *lim)
 {
+	struct traj_limits l = *lim;
+
 	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
-	traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, goal, lim);
+	/* a released axis is where the magnets have taken it, not at its old reference: the
+	 * move (a landing after a fault, say) starts there */
+	for (int a = 0; a < AX_COUNT; a++)
+		if ((c->released & (1u << a)) && c->est_now && c->est_now->valid) {
+			c->ref[a] = c->est_now->q[a];
+			c->ref_v[a] = c->est_now->v[a];
+			c->ref_a[a] = 0.0;
+		}
+	traj_start(&c->traj, t_s, c->ref, c->ref_v, c->ref_a, goal, &l);
 }
 
 static void start_landing_with(struct controller *c, double t_s,
@@ -334,6 +345,11 @@ static void take_goal(struct controller *c, double t_s, const struct ctl_command
 		c->goals_rejected++;
 		return;
 	}
+	if (!(model_pad_gap_min_m(c->rig, cmd->goal, NULL) >= c->cfg.pad_clearance_m)) {
+		c->goals_rejected++; /* (the node says why: Bench::resolve_goal) */
+		c->goals_near_pads++;
+		return;
+	}
 	c->goals_accepted++;
 	/* the goal it has already (within 1e-9 m or rad): the move goes on */
 	bool same = true;
@@ -408,23 +424,29 @@ static void update_mode(struct controller *c, double t_s, const struct est_state
 static void check_envelope(struct controller *c, const struct est_state *est)
 {
 	const struct traj_limits *box;
+	uint32_t out = 0;
 
 	if (c->mode == CTL_HOLD)
 		box = &c->lim;
 	else if (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE)
 		box = &c->liftoff_lim;
 	else
-		return;
-	for (int a = 0; a < AX_COUNT; a++) {
+		box = NULL;
+	for (int a = 0; box && est->valid && a < AX_COUNT; a++) {
 		bool trans = a < 3;
 		double m = trans ? c->cfg.envelope_margin_trans_m : c->cfg.envelope_margin_rot_rad;
 		double vmax = trans ? c->cfg.envelope_speed_trans_m_s : c->cfg.envelope_speed_rot_rad_s;
 		if (!(est->q[a] >= box->pos_min[a] - m && est->q[a] <= box->pos_max[a] + m &&
-		      fabs(est->v[a]) <= vmax)) {
-			if (!(c->faults & CTL_FAULT_ENVELOPE))
-				c->envelope_axis = 1u << a;
-			c->faults |= CTL_FAULT_ENVELOPE;
-		}
+		      fabs(est->v[a]) <= vmax))
+			out |= 1u << a;
+	}
+	/* outside for longer than envelope_persist_s: one stale or late reading makes the
+	 * observer's velocity jump for a cycle, the platform does not */
+	c->envelope_out_s = out ? c->envelope_out_s + c->dt_s : 0.0;
+	if (out && c->envelope_out_s > c->cfg.envelope_persist_s + 1e-12) {
+		if (!(c->faults & CTL_FAULT_ENVELOPE))
+			c->envelope_axis = out;
+		c->faults |= CTL_FAULT_ENVELOPE;
 	}
 }
 
@@ -440,6 +462,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 {
 	const struct lin_model *m = c->lin;
 
+	c->est_now = est; /* for the moves planned in this step (move_to) */
 	take_request(c, t_s, est, cmd);
 	take_goal(c, t_s, cmd);
 	if (!backend_ok)

@@ -210,6 +210,24 @@ void model_contact_wrench(const struct rig *rig, const double q[AX_COUNT],
 	}
 }
 
+double model_pad_gap_min_m(const struct rig *rig, const double q[AX_COUNT], int *which)
+{
+	double R[3][3], gap = INFINITY;
+
+	la_pose_rotation(q, R);
+	for (int k = 0; k < rig->n_pads; k++) {
+		const struct rig_pad *pad = &rig->pad[k];
+		double z = q[AX_Z] + R[2][0] * pad->foot_m[0] + R[2][1] * pad->foot_m[1] +
+			   R[2][2] * pad->foot_m[2];
+		if (z - pad->pad_m[2] < gap) {
+			gap = z - pad->pad_m[2];
+			if (which)
+				*which = k;
+		}
+	}
+	return gap;
+}
+
 double model_landed_z_m(const struct rig *rig)
 {
 	double z = -INFINITY;

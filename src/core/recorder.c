@@ -253,6 +253,13 @@ int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t 
 	}
 	memcpy(dir_clean, dir, dn);
 	dir_clean[dn] = '\0';
+	if (strstr(dir_clean, "//") || strstr(dir_clean, "/./") || strstr(dir_clean, "/../") ||
+	    (dn >= 2 && !strcmp(dir_clean + dn - 2, "/.")) ||
+	    (dn >= 3 && !strcmp(dir_clean + dn - 3, "/.."))) {
+		snprintf(err, errlen, "the record directory %s: no '.', '..' or empty components",
+			 dir_clean);
+		return MAGLEV_EINVAL;
+	}
 	if (strlen(name) + dn + 2 > sizeof(rec->path)) {
 		snprintf(err, errlen, "the path is longer than %zu characters", sizeof(rec->path) - 1);
 		return MAGLEV_ERANGE;

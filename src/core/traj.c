@@ -113,6 +113,11 @@ static bool admissible(struct traj_brake *b, double p, double v, double a, doubl
 	if (!(p >= lo - tol * BOX_TOL && p <= hi + tol * BOX_TOL &&
 	      fabs(v) <= V * (1.0 + tol * LIM_TOL) && fabs(a) <= A * (1.0 + tol * LIM_TOL)))
 		return false;
+	/* a state that cannot stop without turning back (decelerating so hard that the speed
+	 * reaches zero before the acceleration can): no plan makes one, and its brake would
+	 * not move one way, nor stay admissible under larger limits */
+	if (v != 0.0 && v * (v + a * fabs(a) / (2.0 * J)) < -tol * LIM_TOL * V * V)
+		return false;
 	traj_brake_plan(b, p, v, a, A, J);
 	traj_brake_extent(b, &blo, &bhi, &bv);
 	return blo >= lo - tol * BOX_TOL && bhi <= hi + tol * BOX_TOL &&

@@ -691,6 +691,16 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	const double gpm[3] = {gp.x, gp.y, gp.z}, gquat[4] = {go.x, go.y, go.z, go.w};
 	if (ctl_goal_from_pose(&ctl_cfg_, gpm, gquat, q, why, sizeof(why)))
 		return why;
+	int pad = 0;
+	const double gap = model_pad_gap_min_m(&rig_, q, &pad);
+	if (!(gap >= ctl_cfg_.pad_clearance_m)) {
+		std::snprintf(why, sizeof(why),
+			      "landing foot %d would be %.3f mm above its pad, closer than "
+			      "pad_clearance_m (%.3f mm): low and tilted, a corner of the platform "
+			      "reaches the pads",
+			      pad + 1, gap * 1e3, ctl_cfg_.pad_clearance_m * 1e3);
+		return why;
+	}
 	return "";
 }
 

@@ -377,6 +377,7 @@ int main(int argc, char **argv)
 	if (only && !case_list_known(only))
 		return 2;
 	bench_load(dir, &b);
+	bench_set_not_applied = bench_set_loop_thread_keys;
 	for (int k = 0; k < n_set; k++) /* controller/, sim/, loop/ KEY=VALUE */
 		bench_set_assignment(&b, sets[k]);
 	if (rate != 0) /* the loop's rate, through its table (e.g. 500: the guest's HIL rate) */

@@ -12,12 +12,12 @@
  * corners, on one axis or on all six, the last goal again; 0 to 100 ms apart, often a few ms
  * (preempting a brake), sometimes two between cycles. Every cycle: the true pose within
  * the workspace plus the envelope's margin (limits.yaml) and above the pads, no coil
- * setpoint beyond its limit. A sequence may end in a fault (the coils saturate in fast
- * moves among the workspace's corners, docs/reliability.md): then the landing must be
- * controlled, touching down slower than touchdown_speed_max_m_s, and the bench lifts off
- * again. --tuning max runs with the move limits at the top of their tunable range. Prints
- * the figures; with --check exits 1 when a cycle broke one of these, or more than 3 % of
- * the sequences ended in a fault.
+ * setpoint beyond its limit, the mode hold with no fault (goals the core rejects, e.g.
+ * those that would bring a landing foot within pad_clearance_m of its pad, are counted).
+ * Should a sequence end in a fault, the landing must still be controlled (touchdown slower
+ * than touchdown_speed_max_m_s), and the bench lifts off again. --tuning max runs with the
+ * move limits at the top of their tunable range. Prints the figures; with --check exits 1
+ * when a cycle broke one of these or any sequence ended in a fault.
  */
 #include <math.h>
 #include <stdio.h>
@@ -288,8 +288,17 @@ int main(int argc, char **argv)
 		}
 	}
 	bench_load(dir, &b);
-	for (int k = 0; k < n_set; k++)
+	bench_set_not_applied = bench_set_loop_thread_keys;
+	for (int k = 0; k < n_set; k++) {
+		if (tuning_max && (strstr(sets[k], "controller/speed_") ||
+				   strstr(sets[k], "controller/accel_") ||
+				   strstr(sets[k], "controller/jerk_"))) {
+			fprintf(stderr, "--set %.60s: --tuning max sets the move limits itself\n",
+				sets[k]);
+			return 2;
+		}
 		bench_set_assignment(&b, sets[k]);
+	}
 	b.sim.plant = plant;
 	b.loop.cpu = -1;
 	if (tuning_max) { /* the move limits at the top of their tunable range */
@@ -337,12 +346,14 @@ int main(int argc, char **argv)
 	       "(margin %.3f mrad); lowest z %.4f mm; largest setpoint %.3f of its limit\n",
 	       wt * 1e6, b.ctl.envelope_margin_trans_m * 1e6, wr * 1e3,
 	       b.ctl.envelope_margin_rot_rad * 1e3, st.z_lowest_m * 1e3, st.worst_current);
+	printf("goals rejected by the core (a foot within pad_clearance_m of its pad): %llu of "
+	       "%ld\n", (unsigned long long)snap.goals_rejected, st.goals);
 	printf("sequences ended by a fault and a controlled landing: %ld (%.2f %%), touchdown at "
 	       "up to %.2f mm/s (limit %.1f)\n",
 	       st.fault_landings, 100.0 * st.fault_landings / (st.sequences ? st.sequences : 1),
 	       st.touchdown_worst_m_s * 1e3, b.ctl.touchdown_speed_max_m_s * 1e3);
 	printf("sequences that broke a limit: %ld\n", st.failures);
-	if (st.fault_landings > 0.03 * st.sequences)
+	if (st.fault_landings > 0) /* a goal that passed every check never ends in a fault */
 		st.failures++;
 	loop_destroy(lp);
 	hw_close(&sim.hw);

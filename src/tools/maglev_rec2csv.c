@@ -90,6 +90,11 @@ int main(int argc, char **argv)
 	for (uint32_t k = 0; k < h.n_sensors; k++)
 		h.sensor_names[k][REC_NAME_LEN - 1] = '\0';
 	FILE *o = stdout;
+	if (!out_path && fstat(STDOUT_FILENO, &st_out) == 0 && st_out.st_dev == st_in.st_dev &&
+	    st_out.st_ino == st_in.st_ino) {
+		fprintf(stderr, "maglev_rec2csv: standard output is the recording itself\n");
+		return 2;
+	}
 	if (out_path) {
 		/* never the recording itself (by inode: a link or another spelling of it) */
 		if (stat(out_path, &st_out) == 0) {
@@ -162,8 +167,9 @@ int main(int argc, char **argv)
 	}
 	/* what is left after the last whole sample: a recording cut short */
 	const long tail = (long)((st_in.st_size - (off_t)sizeof(h)) % (off_t)sizeof(s));
-	if (o != stdout && fclose(o) != 0) {
-		fprintf(stderr, "maglev_rec2csv: cannot write %s: %s\n", out_path, strerror(errno));
+	if ((o != stdout && fclose(o) != 0) || (o == stdout && (fflush(o) != 0 || ferror(o)))) {
+		fprintf(stderr, "maglev_rec2csv: cannot write %s: %s\n",
+			out_path ? out_path : "standard output", strerror(errno));
 		return 1;
 	}
 	fprintf(stderr,

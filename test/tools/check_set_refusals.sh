@@ -24,7 +24,10 @@ for tool in maglev_faults maglev_goal_streams; do
 	expect "not a finite decimal" "$B/$tool" --set controller/bandwidth_trans_hz=
 	expect "outside" "$B/$tool" --set controller/bandwidth_trans_hz=1e9
 	expect "not KEY=VALUE" "$B/$tool" --set controller/bandwidth_trans_hz
+	expect "not applied by this tool" "$B/$tool" --set loop/cpu=1
+	expect "not applied by this tool" "$B/$tool" --set loop/rt_priority=5
 done
+expect "sets the move limits itself" "$B/maglev_goal_streams" --tuning max --set controller/speed_trans_m_s=0.01
 expect "not a finite decimal" "$B/maglev_faults" --rate-hz nan
 expect "not a finite decimal" "$B/maglev_faults" --late 0x1
 expect "not a finite decimal" "$B/maglev_headless" --duration nan

@@ -679,7 +679,105 @@ TEST(tuning_keeps_the_integral_action)
 	CHECK(c.kp[0] == kp1);
 }
 
+/* The envelope on the estimated state, with estimates made up for the purpose (the
+ * controller alone, stepped with a perfect estimate that follows the reference): a pose
+ * beyond the workspace by more than the margin, or a speed beyond the envelope's, for
+ * longer than envelope_persist_s latches FAULT_ENVELOPE and lands; a one-cycle spike does
+ * not. And a goal that brings a foot within pad_clearance_m of its pad is rejected. */
+TEST(envelope_faults_on_the_estimate_and_goals_near_the_pads)
+{
+	static struct controller c;
+	struct ctl_config cfg;
+	struct rig rig;
+	struct lin_model lin;
+	struct ctl_command cmd = {0};
+	struct est_state est = {0};
+	struct hw_command out;
+	double rate_hz, t = 0.0;
+	char err[256];
+
+	test_load_rig(&rig);
+	test_load_ctl(&cfg, &rate_hz);
+	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
+	CHECK(ctl_init(&c, &cfg, &rig, &lin, 1.0 / rate_hz, err, sizeof(err)) == 0);
+	const double dt = 1.0 / rate_hz;
+	const int persist = (int)lround(cfg.envelope_persist_s * rate_hz);
+	est.valid = true;
+	est.q[AX_Z] = model_landed_z_m(&rig);
+#define STEP()                                                       \
+	do {                                                         \
+		ctl_step(&c, t, &est, &cmd, true, &out);             \
+		t += dt;                                             \
+	} while (0)
+	STEP();
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	for (int k = 0; k < lround(2.0 * rate_hz) && c.mode != CTL_HOLD; k++) {
+		STEP();
+		memcpy(est.q, c.ref, sizeof(est.q)); /* a perfect estimate */
+		memcpy(est.v, c.ref_v, sizeof(est.v));
+	}
+	CHECK(c.mode == CTL_HOLD && c.faults == 0);
+	/* to the workspace's edge in X (the tracking limit, 0.5 mm, stays out of the way) */
+	cmd.goal_seq = 1;
+	cmd.goal[AX_X] = cfg.workspace_trans_m;
+	for (int k = 0; k < lround(0.5 * rate_hz); k++) {
+		STEP();
+		memcpy(est.q, c.ref, sizeof(est.q));
+		memcpy(est.v, c.ref_v, sizeof(est.v));
+	}
+	CHECK(c.mode == CTL_HOLD && c.faults == 0 && c.ref[AX_X] == cfg.workspace_trans_m);
+	/* a speed spike of one cycle, then a pose beyond the margin for the persistence: no fault */
+	est.v[AX_Z] = 2.0 * cfg.envelope_speed_trans_m_s;
+	STEP();
+	est.v[AX_Z] = 0.0;
+	for (int k = 0; k < 5; k++)
+		STEP();
+	est.q[AX_X] = cfg.workspace_trans_m + 1.5 * cfg.envelope_margin_trans_m;
+	for (int k = 0; k < persist; k++)
+		STEP();
+	CHECK(c.faults == 0 && c.mode == CTL_HOLD);
+	/* longer: the fault, and a landing */
+	STEP();
+	STEP();
+	CHECK(c.faults == CTL_FAULT_ENVELOPE && c.envelope_axis == (1u << AX_X));
+	STEP();
+	CHECK(c.mode == CTL_LANDING);
+
+	/* the pads: flat at the workspace's bottom is fine, tilted there a corner touches */
+	CHECK(ctl_init(&c, &cfg, &rig, &lin, dt, err, sizeof(err)) == 0);
+	const double low_flat[AX_COUNT] = {0, 0, -cfg.workspace_trans_m, 0, 0, 0};
+	const double low_tilted[AX_COUNT] = {0, 0, -cfg.workspace_trans_m, cfg.workspace_rot_rad,
+					     cfg.workspace_rot_rad, 0}; /* about x and y */
+	int pad = -1;
+	double g1 = model_pad_gap_min_m(&rig, low_flat, &pad);
+	double g2 = model_pad_gap_min_m(&rig, low_tilted, &pad);
+	/* by hand: the feet 28 mm below the platform's origin, 20 mm out in x and y, over pads
+	 * 29.5 mm down: 0.5 mm flat; tilted 1 degree about x and y a corner drops
+	 * 2 x 20 mm x sin(1 degree) = 0.70 mm (and the feet's height shifts by 28 mm (1 - cos)) */
+	CHECK_NEAR(g1, 0.5e-3, 1e-9);
+	CHECK(g2 < -0.18e-3 && g2 > -0.22e-3);
+	cmd = (struct ctl_command){0};
+	est = (struct est_state){0};
+	t = 0.0;
+	est.valid = true;
+	est.q[AX_Z] = model_landed_z_m(&rig);
+	cmd.goal_seq = 3;
+	memcpy(cmd.goal, low_tilted, sizeof(cmd.goal));
+	STEP();
+	CHECK(c.goals_rejected == 1 && c.goals_near_pads == 1);
+	cmd.goal_seq = 4;
+	memcpy(cmd.goal, low_flat, sizeof(cmd.goal));
+	STEP();
+	CHECK(c.goals_accepted == 1 && c.goals_rejected == 1);
+#undef STEP
+	fprintf(stderr, "feet over their pads: %.3f mm low and flat, %.3f mm low and tilted\n",
+		g1 * 1e3, g2 * 1e3);
+}
+
 static const struct test_case cases[] = {
+	{"envelope_faults_on_the_estimate_and_goals_near_the_pads",
+	 test_envelope_faults_on_the_estimate_and_goals_near_the_pads},
 	{"tuning_keeps_the_integral_action", test_tuning_keeps_the_integral_action},
 	{"goals_from_outside_are_checked_with_a_reason",
 	 test_goals_from_outside_are_checked_with_a_reason},

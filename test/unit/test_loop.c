@@ -641,7 +641,60 @@ TEST(a_streamed_goal_arrives_as_fast_as_one_goal)
 	CHECK_NEAR(arrive_s[1], arrive_s[0], 1e-9);
 }
 
+/* A landing requested while an axis is released starts that axis from where the magnets
+ * have taken it (the estimate), not from its old reference: no pull back under saturated
+ * coils before the descent (found by review: the field plant's Z sagged 1 mm, and the
+ * landing pulled it back up first). */
+TEST(a_landing_with_an_axis_released_starts_where_the_axis_is)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	const double rate = 1.0 / loop_period_s(lp);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	cmd.goal_seq = 1;
+	cmd.goal[AX_Z] = 3e-4;
+	loop_post(lp, &cmd);
+	for (long k = 0; k < lround(3.0 * rate); k++)
+		loop_cycle(lp);
+	cmd.release_seq++;
+	cmd.release_mask = 1u << AX_Z;
+	loop_post(lp, &cmd);
+	/* a quarter period of the paper plant's 4.1 Hz ring: Z well away from 0.3 mm */
+	double z_away = 0.0;
+	for (long k = 0; k < lround(0.12 * rate); k++) {
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s));
+		z_away = fmax(z_away, fabs(s.pose[AX_Z] - 3e-4));
+	}
+	CHECK(z_away > 5e-5);
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_LAND;
+	loop_post(lp, &cmd);
+	loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_LANDING);
+	fprintf(stderr, "landing from a released Z %.1f um from its old reference: reference %.1f "
+			"um from the estimate\n",
+		1e6 * fabs(s.pose[AX_Z] - 3e-4), 1e6 * fabs(s.ref[AX_Z] - s.pose[AX_Z]));
+	CHECK(fabs(s.ref[AX_Z] - s.pose[AX_Z]) < 5e-6);
+	double zmax = s.truth_pose[AX_Z];
+	for (long k = 0; k < lround(0.3 * rate); k++) {
+		loop_cycle(lp);
+		loop_snapshot(lp, &s);
+		zmax = fmax(zmax, s.truth_pose[AX_Z]);
+	}
+	CHECK(zmax < 3e-4); /* never back up to the old reference */
+	loop_destroy(lp);
+	hw_close(&sim.hw);
+}
+
 static const struct test_case cases[] = {
+	{"a_landing_with_an_axis_released_starts_where_the_axis_is",
+	 test_a_landing_with_an_axis_released_starts_where_the_axis_is},
 	{"a_streamed_goal_arrives_as_fast_as_one_goal", test_a_streamed_goal_arrives_as_fast_as_one_goal},
 	{"a_stuck_sensor_is_left_out_until_a_reset", test_a_stuck_sensor_is_left_out_until_a_reset},
 	{"loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused",

@@ -311,6 +311,11 @@ TEST(names_outside_the_record_directory_are_refused)
 	snprintf(p, sizeof(p), "%s/sub/ok.rec", rec_dir());
 	CHECK(strcmp(st.path, p) == 0);
 	CHECK(rec_start(rec, "relative/dir", "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
+	/* the directory itself: no '..' (a symlink in it would take the files elsewhere) */
+	snprintf(p, sizeof(p), "%s/sub/..", rec_dir());
+	CHECK(rec_start(rec, p, "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
+	snprintf(p, sizeof(p), "/%s", rec_dir());
+	CHECK(rec_start(rec, p, "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
 	rec_destroy(rec);
 	unlink(p);
 	snprintf(p, sizeof(p), "%s/first.rec", rec_dir());
@@ -387,7 +392,7 @@ TEST(size_limit_and_full_disk_are_counted_truthfully)
 static int run(const char *args)
 {
 	char cmd[1024];
-	snprintf(cmd, sizeof(cmd), "%s/maglev_rec2csv %s >/dev/null 2>%s/err.txt", MAGLEV_BINARY_DIR,
+	snprintf(cmd, sizeof(cmd), "%s/maglev_rec2csv >/dev/null %s 2>%s/err.txt", MAGLEV_BINARY_DIR,
 		 args, rec_dir());
 	int rc = system(cmd);
 	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -441,6 +446,12 @@ TEST(rec2csv_refuses_what_would_lose_data)
 	/* a file it cannot open is named */
 	snprintf(args, sizeof(args), "%s/none.rec %s/none.csv", rec_dir(), rec_dir());
 	CHECK(run(args) == 1 && err_has("cannot open") && err_has("none.rec"));
+	/* standard output onto the recording, or onto a full device: refused, or an error */
+	snprintf(args, sizeof(args), "%s - 1<>%s", path, path);
+	CHECK(run(args) == 2 && err_has("standard output is the recording itself"));
+	CHECK(stat(path, &b) == 0 && b.st_size == a.st_size);
+	snprintf(args, sizeof(args), "%s - >/dev/full", path);
+	CHECK(run(args) == 1 && err_has("cannot write standard output"));
 	/* a torn last sample: said, and left out */
 	CHECK(truncate(path, a.st_size - 100) == 0);
 	snprintf(args, sizeof(args), "--force %s %s", path, csv);

@@ -365,6 +365,26 @@ TEST(an_inadmissible_start_is_made_admissible)
 		CHECK(fabs(v[AX_X]) <= l.speed[AX_X] * (1 + 1e-9));
 	}
 	CHECK(p[AX_X] == 0.0);
+
+	/* a state that cannot stop without turning back (found by review: accepted, it made
+	 * a later preemption under larger limits jump): made admissible too, and from then on
+	 * continuous under any limits */
+	struct traj_limits l1 = l, l2 = l;
+	l1.speed[AX_X] = l2.speed[AX_X] = 0.05;
+	l1.accel[AX_X] = l2.accel[AX_X] = 2.0;
+	l1.jerk[AX_X] = 35.0;
+	l2.jerk[AX_X] = 200.0;
+	double p1[AX_COUNT] = {0.00097}, v1[AX_COUNT] = {0.0095}, a1[AX_COUNT] = {-1.6};
+	traj_hold(&tr, 0.0, z);
+	traj_start(&tr, 0.0, p1, v1, a1, z, &l1);
+	CHECK(tr.normalised == 1);
+	double ps[AX_COUNT], vs[AX_COUNT], as[AX_COUNT];
+	traj_sample(&tr, 0.01, ps, vs, as);
+	traj_start(&tr, 0.01, ps, vs, as, z, &l2);
+	traj_sample(&tr, 0.01, p, v, a);
+	CHECK(tr.normalised == 1); /* the second start was from a state of a plan */
+	CHECK_NEAR(v[AX_X], vs[AX_X], 1e-12);
+	CHECK_NEAR(a[AX_X], as[AX_X], 1e-9);
 }
 
 static const struct test_case cases[] = {
