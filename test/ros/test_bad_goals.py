@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: every kind of bad goal is rejected with a ROS warning that names the reason,
-and the platform stays within 1 um of where it was."""
+and the platform stays within its own noise band (1.5 x its largest deviation over the
+second before)."""
 import math
 import os
 import sys
@@ -33,6 +34,14 @@ BAD = [
     ("outside the workspace in theta",
      dict(frame="maglev_base", q=u.quat_about_z(math.radians(1.5))),
      "outside the workspace: theta"),
+    # inside the workspace box, but low and tilted about x and y a corner reaches its pad
+    ("a corner on the pads",
+     dict(frame="maglev_base", z=-1e-3, q=(
+         math.sin(math.radians(0.475)) * math.cos(math.radians(0.475)),
+         math.cos(math.radians(0.475)) * math.sin(math.radians(0.475)),
+         -math.sin(math.radians(0.475)) ** 2, math.cos(math.radians(0.475)) ** 2)),
+     "closer than pad_clearance_m"),
+    ("a 300-character frame", dict(frame="f" * 300), "longer than 256"),
 ]
 
 
@@ -50,7 +59,7 @@ class BadGoalTest(unittest.TestCase):
         watch = u.StateWatch()
         pub = u.goal_publisher()
         u.wait_for_hold(watch, settle_s=0.5)
-        before = u.mean_pose(watch.record(0.5))
+        before, band = u.noise_band(watch, 1.0)
         rejected0 = watch.get().goals_rejected
         accepted0 = watch.get().goals_accepted
         for i, (what, kw, words) in enumerate(BAD):
@@ -72,14 +81,11 @@ class BadGoalTest(unittest.TestCase):
         self.assertEqual(m.goals_rejected, rejected0 + len(BAD), u.summary(m))
         self.assertEqual(m.goals_accepted, accepted0, u.summary(m))
         after = u.mean_pose(watch.record(0.5))
-        for k in range(3):
-            self.assertLess(abs(after[k] - before[k]), 1e-6,
-                            "the platform moved by %.3g m on axis %d" % (after[k] - before[k], k))
-        # rotations: 1 um at the platform's 50 mm lever arm is 20 urad, a quaternion
-        # component of 1e-5 (the estimate's own noise is a few urad)
-        for k in range(3, 6):
-            self.assertLess(abs(after[k] - before[k]), 1e-5,
-                            "the platform turned by %.3g rad" % (2 * (after[k] - before[k])))
+        # within the hold's own noise band (1.5 x its largest deviation over 1 s before)
+        for k in range(6):
+            self.assertLess(abs(after[k] - before[k]), band[k],
+                            "the platform moved by %.3g on axis %d (band %.3g)" % (
+                                after[k] - before[k], k, band[k]))
         self.assertEqual(watch.get().mode_name, "hold")
 
 
