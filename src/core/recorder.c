@@ -27,6 +27,7 @@ struct recorder {
 	pthread_t thread;
 	bool thread_started;
 	atomic_bool stop;
+	pthread_mutex_t lock;       /* start, stop and stats from different threads */
 	uint64_t max_samples;       /* the size limit, in whole samples */
 	uint64_t file_bytes;        /* what the file holds: the header and whole samples */
 	/* the writer thread's counts, read by rec_get_stats from another thread */
@@ -67,6 +68,7 @@ int rec_create(struct recorder **out, uint64_t capacity, char *err, size_t errle
 	atomic_init(&rec->write_errors, 0);
 	atomic_init(&rec->over_limit, 0);
 	rec->fd = -1;
+	pthread_mutex_init(&rec->lock, NULL);
 	*out = rec;
 	return 0;
 }
@@ -76,6 +78,7 @@ void rec_destroy(struct recorder *rec)
 	if (!rec)
 		return;
 	rec_stop(rec, NULL);
+	pthread_mutex_destroy(&rec->lock);
 	free(rec->slots);
 	free(rec);
 }
@@ -232,8 +235,20 @@ static int open_parent(int dirfd, const char *name, const char **leaf, char *err
 	}
 }
 
+static int start_locked(struct recorder *rec, const char *dir, const char *name,
+			uint64_t max_bytes, const struct rec_header *h, char *err, size_t errlen);
+
 int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t max_bytes,
 	      const struct rec_header *h, char *err, size_t errlen)
+{
+	pthread_mutex_lock(&rec->lock);
+	int rc = start_locked(rec, dir, name, max_bytes, h, err, errlen);
+	pthread_mutex_unlock(&rec->lock);
+	return rc;
+}
+
+static int start_locked(struct recorder *rec, const char *dir, const char *name,
+			uint64_t max_bytes, const struct rec_header *h, char *err, size_t errlen)
 {
 	const uint64_t sample = sizeof(struct rec_sample);
 	char dir_clean[256];
@@ -334,6 +349,8 @@ int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t 
 		snprintf(err, errlen, "cannot start the recorder's writer thread");
 		close(fd);
 		rec->fd = -1;
+		unlink(rec->path); /* a failed start leaves nothing behind */
+		rec->path[0] = '\0';
 		return MAGLEV_ESYS;
 	}
 	pthread_setname_np(rec->thread, "maglev_rec");
@@ -347,6 +364,7 @@ int rec_stop(struct recorder *rec, struct rec_stats *out)
 	const struct timespec nap = {0, 50000};
 	int rc = 0;
 
+	pthread_mutex_lock(&rec->lock);
 	if (rec->thread_started) {
 		atomic_store(&rec->ring.enabled, false);
 		while (atomic_load(&rec->ring.in_push)) /* a push between check and commit */
@@ -360,6 +378,7 @@ int rec_stop(struct recorder *rec, struct rec_stats *out)
 			rc = MAGLEV_ESYS;
 		rec->fd = -1;
 	}
+	pthread_mutex_unlock(&rec->lock);
 	if (out)
 		rec_get_stats(rec, out);
 	return rc;
@@ -368,6 +387,7 @@ int rec_stop(struct recorder *rec, struct rec_stats *out)
 void rec_get_stats(struct recorder *rec, struct rec_stats *out)
 {
 	memset(out, 0, sizeof(*out));
+	pthread_mutex_lock(&rec->lock);
 	out->active = rec->thread_started;
 	out->written = atomic_load_explicit(&rec->written, memory_order_relaxed);
 	out->dropped = atomic_load_explicit(&rec->ring.dropped, memory_order_relaxed);
@@ -376,4 +396,5 @@ void rec_get_stats(struct recorder *rec, struct rec_stats *out)
 	out->write_errors = atomic_load_explicit(&rec->write_errors, memory_order_relaxed);
 	out->over_limit = atomic_load_explicit(&rec->over_limit, memory_order_relaxed);
 	snprintf(out->path, sizeof(out->path), "%s", rec->path);
+	pthread_mutex_unlock(&rec->lock);
 }

@@ -332,19 +332,33 @@ void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c);
 // does not register a second advertisement of a topic it already has.
 void Bench::advertise()
 {
-	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	const bool again = static_cast<bool>(move_srv_);
+	// What the fast thread publishes with is taken out of its reach under the lock, briefly;
+	// the master calls (unregister, register: they wait for the master) are made without
+	// it, and the new ones swapped in at the end.
+	ros::Publisher old_state, old_marker;
+	std::unique_ptr<diagnostic_updater::Updater> old_diag;
+	std::unique_ptr<tf2_ros::TransformBroadcaster> old_tfb;
+	{
+		std::lock_guard<std::recursive_mutex> io(io_mutex_);
+		old_state = state_pub_;
+		old_marker = marker_pub_;
+		state_pub_ = ros::Publisher();
+		marker_pub_ = ros::Publisher();
+		old_diag = std::move(diag_);
+		old_tfb = std::move(tf_broadcaster_);
+	}
 	if (again) {
-		state_pub_.shutdown();
-		marker_pub_.shutdown();
+		old_state.shutdown();
+		old_marker.shutdown();
 		goal_sub_.shutdown();
 		for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
 						&inject_srv_, &release_srv_, &record_start_srv_,
 						&record_stop_srv_})
 			srv->shutdown();
 		move_srv_.reset();
-		diag_.reset();
-		tf_broadcaster_.reset();
+		old_diag.reset();
+		old_tfb.reset();
 		tf_listener_.reset();
 		reconfigure_.reset();
 		// the new server reads its values from the (new) parameter server: give it the
@@ -357,8 +371,8 @@ void Bench::advertise()
 		}
 	}
 	tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
-	tf_broadcaster_.reset(new tf2_ros::TransformBroadcaster());
-	state_pub_ = nh_.advertise<maglev_bench::MaglevState>("state", 10);
+	std::unique_ptr<tf2_ros::TransformBroadcaster> tfb(new tf2_ros::TransformBroadcaster());
+	ros::Publisher state_pub = nh_.advertise<maglev_bench::MaglevState>("state", 10);
 	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
 	levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
 	land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
@@ -373,20 +387,25 @@ void Bench::advertise()
 	release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
 	record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
 	record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
-	diag_.reset(new diagnostic_updater::Updater(nh_, pnh_));
-	diag_->setHardwareID("maglev_bench/" + cfg_.backend);
-	diag_->add("loop", this, &Bench::diag_loop);
-	diag_->add("backend", this, &Bench::diag_backend);
-	diag_->add("coils", this, &Bench::diag_coils);
-	diag_->add("sensors", this, &Bench::diag_sensors);
-	diag_->add("controller", this, &Bench::diag_controller);
-	diag_->add("ros names", this, &Bench::diag_names);
+	std::unique_ptr<diagnostic_updater::Updater> diag(new diagnostic_updater::Updater(nh_, pnh_));
+	diag->setHardwareID("maglev_bench/" + cfg_.backend);
+	diag->add("loop", this, &Bench::diag_loop);
+	diag->add("backend", this, &Bench::diag_backend);
+	diag->add("coils", this, &Bench::diag_coils);
+	diag->add("sensors", this, &Bench::diag_sensors);
+	diag->add("controller", this, &Bench::diag_controller);
+	diag->add("ros names", this, &Bench::diag_names);
 	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
 	reconfigure_.reset(
 		new ControllerReconfigure(reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
 	reconfigure_->setCallback(
 		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
-	marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+	ros::Publisher marker_pub = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+	std::lock_guard<std::recursive_mutex> io(io_mutex_);
+	tf_broadcaster_ = std::move(tfb);
+	state_pub_ = state_pub;
+	marker_pub_ = marker_pub;
+	diag_ = std::move(diag);
 }
 
 // The ROS master, once a second. The loop never depends on it: while it is gone the
@@ -457,9 +476,21 @@ void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
 		if (owner == me)
 			continue;
 		taken.push_back(name + (owner.empty() ? " (unregistered)" : " (taken by " + owner + ")"));
-		ROS_ERROR("maglev bench: the service %s is %s: registering it again", name.c_str(),
-			  owner.empty() ? "no longer registered" : ("registered by " + owner).c_str());
-		readvertise_service(srv);
+		// taken back at once when nobody has it; from another node at most once in
+		// kNamesErrorHoldS, so that two nodes claiming one name (a second bench in the
+		// same namespace) do not fight every second (each re-registration drops calls)
+		ros::WallTime &last = names_retaken_at_[name];
+		const ros::WallTime now = ros::WallTime::now();
+		const bool retake = owner.empty() || last.isZero() ||
+				    (now - last).toSec() >= kNamesErrorHoldS;
+		if (retake) {
+			ROS_ERROR("maglev bench: the service %s is %s: registering it again",
+				  name.c_str(),
+				  owner.empty() ? "no longer registered"
+						: ("registered by " + owner).c_str());
+			last = now;
+			readvertise_service(srv);
+		}
 	}
 	if (!taken.empty()) {
 		std::lock_guard<std::recursive_mutex> io(io_mutex_);
@@ -507,6 +538,8 @@ bool Bench::start()
 	fast_spinner_.reset(new ros::AsyncSpinner(1, &fast_queue_));
 	fast_spinner_->start();
 	move_timer_ = fast_nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
+	move_deliver_timer_ =
+		nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_deliver, this);
 	if (!cfg_.record_path.empty()) {
 		bool ok = false;
 		std::string msg = start_recording(cfg_.record_path, &ok);
@@ -589,7 +622,7 @@ bool Bench::snapshot(maglev_snapshot *out)
 }
 
 namespace {
-// At most kBurst rejection logs a second; the rest are counted and said with the next one
+// At most kBurst (20) rejection logs a second; the rest are counted and said with the next one
 // (a flood of bad goals must not flood the log: the state message counts them all).
 class LogLimiter {
 public:
@@ -611,7 +644,7 @@ public:
 	}
 
 private:
-	static constexpr int kBurst = 10;
+	static constexpr int kBurst = 20;
 	ros::WallTime window_;
 	int in_window_ = 0;
 	uint64_t suppressed_ = 0;
@@ -628,7 +661,7 @@ std::string client_str(const std::string &s)
 } // namespace
 
 std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
-				std::string *note)
+				std::string *note, double wait_s)
 {
 	// the core's checks (ctl_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
 	char why[200] = "";
@@ -659,14 +692,19 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	if (frame == cfg_.base_frame) {
 		goal = in;
 	} else {
-		// tf2's convention: at the goal's stamp (waiting up to goal_tf_timeout_s for it),
-		// the latest transform for a zero stamp; when the stamp's is not to be had but a
-		// latest one is, that one, and the reply says so
+		// tf2's convention: at the goal's stamp (waiting up to wait_s of wall time for it:
+		// tf2's own timeout runs on ros::Time, which under use_sim_time without a /clock
+		// never advances), the latest transform for a zero stamp; when the stamp's is not
+		// to be had but a latest one is, that one, and the reply says so
 		ros::Time at = msg.header.stamp;
 		std::string tf_why;
-		if (!at.isZero() &&
-		    !tf_buffer_.canTransform(cfg_.base_frame, frame, at,
-					     ros::Duration(cfg_.goal_tf_timeout_s), &tf_why)) {
+		bool at_stamp = at.isZero() || tf_buffer_.canTransform(cfg_.base_frame, frame, at);
+		const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(wait_s);
+		while (!at_stamp && ros::WallTime::now() < until) {
+			ros::WallDuration(0.002).sleep();
+			at_stamp = tf_buffer_.canTransform(cfg_.base_frame, frame, at);
+		}
+		if (!at_stamp) {
 			if (tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0))) {
 				if (note)
 					*note = "no transform from " + client_str(frame) + " at the goal's stamp " +
@@ -716,7 +754,7 @@ std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
 {
 	double q[AX_COUNT];
 	std::string note;
-	std::string why = resolve_goal(msg, q, &note);
+	std::string why = resolve_goal(msg, q, &note, 0.0); // a stream: no waiting
 	if (why.empty() && !note.empty())
 		ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
 	if (!why.empty())
@@ -769,7 +807,8 @@ void Bench::on_tf_timer(const ros::WallTimerEvent &)
 	t.transform.translation.y = p.position.y;
 	t.transform.translation.z = p.position.z;
 	t.transform.rotation = p.orientation;
-	tf_broadcaster_->sendTransform(t);
+	if (tf_broadcaster_) // (none while advertise() registers again)
+		tf_broadcaster_->sendTransform(t);
 }
 
 void Bench::on_state_timer(const ros::WallTimerEvent &)
@@ -823,7 +862,8 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.loop_cycle_time_max_s = s.cycle_time_max_s;
 	m.realtime_scheduling = s.rt_sched != 0;
 	m.memory_locked = s.mlocked != 0;
-	state_pub_.publish(m);
+	if (state_pub_)
+		state_pub_.publish(m);
 }
 
 template <typename Pred>
@@ -952,7 +992,8 @@ static const char *const kRosAxisName[AX_COUNT] = {"x", "y", "z", "roll", "pitch
 // The action only converts and watches: the goal goes to the loop like a pose_goal, and a
 // 100 Hz wall timer compares the loop's snapshots with it.
 
-void Bench::end_move(uint8_t status, const std::string &message, const maglev_snapshot &s)
+maglev_bench::MoveToResult Bench::move_result(uint8_t status, const std::string &message,
+					      const maglev_snapshot &s)
 {
 	using R = maglev_bench::MoveToResult;
 	R r;
@@ -965,14 +1006,69 @@ void Bench::end_move(uint8_t status, const std::string &message, const maglev_sn
 	r.final_pose = to_pose(s.pose);
 	r.elapsed_s = (ros::WallTime::now() - move_.start).toSec();
 	move_.active = false;
+	return r;
+}
+
+// The main thread only (actionlib's locks are taken in its callbacks there: the fast
+// thread never calls into actionlib, or the two would deadlock).
+void Bench::end_move(uint8_t status, const std::string &message, const maglev_snapshot &s)
+{
+	pending_end_.valid = false; // this ending replaces one the supervision had decided
+	deliver_end(move_result(status, message, s));
+}
+
+// From the fast thread (on_move_timer), under io_mutex_: the ending, handed to the main
+// thread's on_move_deliver.
+void Bench::defer_end(uint8_t status, const std::string &message, const maglev_snapshot &s)
+{
+	pending_end_.r = move_result(status, message, s);
+	pending_end_.gen = move_gen_;
+	pending_end_.valid = true;
+}
+
+void Bench::deliver_pending()
+{
+	std::unique_lock<std::recursive_mutex> io(io_mutex_);
+	Pending end = pending_end_;
+	PendingFeedback fb = pending_fb_;
+	const uint64_t gen = move_gen_;
+	pending_end_.valid = false;
+	pending_fb_.valid = false;
+	io.unlock();
+	if (!move_srv_ || !move_srv_->isActive())
+		return;
+	if (fb.valid && fb.gen == gen && !(end.valid && end.gen == gen))
+		move_srv_->publishFeedback(fb.f);
+	if (end.valid && end.gen == gen)
+		deliver_end(end.r);
+}
+
+void Bench::on_move_deliver(const ros::WallTimerEvent &)
+{
+	deliver_pending();
+}
+
+void Bench::deliver_end(const maglev_bench::MoveToResult &r)
+{
+	using R = maglev_bench::MoveToResult;
+	const uint8_t status = r.status;
+	const std::string &message = r.message;
+	// a flood of bad goals must not flood the log
+	static LogLimiter limiter;
+	uint64_t more = 0;
+	const bool log = limiter.allow(&more);
 	if (status == R::SUCCEEDED) {
-		ROS_INFO("move_to: %s", message.c_str());
+		if (log)
+			ROS_INFO("move_to: %s", message.c_str());
 		move_srv_->setSucceeded(r, message);
 	} else if (status == R::PREEMPTED) {
-		ROS_INFO("move_to: %s", message.c_str());
+		if (log)
+			ROS_INFO("move_to: %s", message.c_str());
 		move_srv_->setPreempted(r, message);
 	} else {
-		ROS_WARN("move_to aborted: %s", message.c_str());
+		if (log)
+			ROS_WARN("move_to aborted: %s%s", message.substr(0, 400).c_str(),
+				 more ? (" (" + std::to_string(more) + " more not logged)").c_str() : "");
 		move_srv_->setAborted(r, message);
 	}
 }
@@ -980,17 +1076,20 @@ void Bench::end_move(uint8_t status, const std::string &message, const maglev_sn
 void Bench::on_move_goal()
 {
 	using R = maglev_bench::MoveToResult;
+	deliver_pending(); // an ending the supervision decided for the goal this one replaces
 	std::unique_lock<std::recursive_mutex> io(io_mutex_); // see start()
 	const auto g = move_srv_->acceptNewGoal();
 	move_ = Move(); // not active: the supervision leaves it alone
-	move_.start = ros::WallTime::now();
+	move_gen_++;
+	pending_end_.valid = pending_fb_.valid = false;
 	io.unlock();
 	// (the transform may wait for the goal's stamp: not while holding the publishers)
 	double goal_q[AX_COUNT];
 	std::string note;
-	std::string why = resolve_goal(g->target, goal_q, &note);
+	std::string why = resolve_goal(g->target, goal_q, &note, cfg_.goal_tf_timeout_s);
 	io.lock();
 	maglev_snapshot s;
+	move_.start = ros::WallTime::now(); // (the transform's wait does not count)
 	std::memcpy(move_.goal, goal_q, sizeof(move_.goal));
 	move_.note = note;
 	if (!snapshot(&s)) {
@@ -1057,6 +1156,7 @@ void Bench::on_move_goal()
 
 void Bench::on_move_preempt()
 {
+	deliver_pending(); // an ending already decided goes first
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	using R = maglev_bench::MoveToResult;
 	maglev_snapshot s;
@@ -1103,24 +1203,24 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 		move_.taken = true;
 	} else if (!move_.taken) {
 		if (elapsed > 0.5)
-			end_move(R::FAULT,
+			defer_end(R::FAULT,
 				 "the loop did not take the goal (mode " + std::string(ctl_mode_name(s.mode)) +
 					 ")",
 				 s);
 		return;
 	} else if (!ours) {
-		end_move(R::SUPERSEDED, "replaced by a goal on pose_goal", s);
+		defer_end(R::SUPERSEDED, "replaced by a goal on pose_goal", s);
 		return;
 	}
 	if (s.faults) {
-		end_move(R::FAULT,
+		defer_end(R::FAULT,
 			 "fault latched during the move (" + fault_names(s.faults) +
 				 backend_fault_names(s.hw_faults) + "); the bench lands",
 			 s);
 		return;
 	}
 	if (s.mode == CTL_LANDING || s.mode == CTL_IDLE) {
-		end_move(R::LANDED, "the platform is landing (a land or e-stop request)", s);
+		defer_end(R::LANDED, "the platform is landing (a land or e-stop request)", s);
 		return;
 	}
 	if (within && !move_.within)
@@ -1129,7 +1229,7 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 	if (within && (now - move_.within_since).toSec() >= move_.settle_s) {
 		char buf[160];
 		std::snprintf(buf, sizeof(buf), "within the tolerance after %.3f s", elapsed);
-		end_move(R::SUCCEEDED, buf, s);
+		defer_end(R::SUCCEEDED, buf, s);
 		return;
 	}
 	if (elapsed > move_.time_limit_s) {
@@ -1147,7 +1247,7 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 			      "not within the tolerance after %.2f s (%s off by %.3g times its "
 			      "tolerance); the goal stays set",
 			      elapsed, maglev_axis_name(worst), worst_ratio);
-		end_move(R::TIMED_OUT, buf, s);
+		defer_end(R::TIMED_OUT, buf, s);
 		return;
 	}
 	if (move_.ticks++ % 5 == 0) { // 20 Hz
@@ -1158,7 +1258,9 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 		}
 		f.pose = to_pose(s.pose);
 		f.elapsed_s = elapsed;
-		move_srv_->publishFeedback(f);
+		pending_fb_.f = f; // delivered by the main thread (on_move_deliver)
+		pending_fb_.gen = move_gen_;
+		pending_fb_.valid = true;
 	}
 }
 
@@ -1227,16 +1329,21 @@ bool ControllerReconfigure::on_set(dynamic_reconfigure::Reconfigure::Request &re
 	// an infinity: the value it has (a NaN goes through, and the core refuses it)
 	dynamic_reconfigure::Config now;
 	config_.__toMessage__(now);
+	std::string kept;
+	size_t n_kept = 0;
 	for (auto &d : req.config.doubles) {
 		if (!std::isinf(d.value))
 			continue;
 		for (const auto &n : now.doubles)
 			if (n.name == d.name) {
-				ROS_WARN("controller tuning: %s = %g is not a value; it stays %g",
-					 d.name.substr(0, 64).c_str(), d.value, n.value);
+				if (n_kept++ < 4)
+					kept += (kept.empty() ? "" : ", ") + d.name.substr(0, 64);
 				d.value = n.value;
 			}
 	}
+	if (n_kept) // once per request, however many entries it has
+		ROS_WARN("controller tuning: %zu infinite value(s) (%s%s) are not values; each "
+			 "stays what it was", n_kept, kept.c_str(), n_kept > 4 ? ", ..." : "");
 	Config c = config_;
 	c.__fromMessage__(req.config);
 	c.__clamp__();
@@ -1398,7 +1505,8 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 		f.color.r = 0.9f;
 		arr.markers.push_back(f);
 	}
-	marker_pub_.publish(arr);
+	if (marker_pub_)
+		marker_pub_.publish(arr);
 }
 
 // ---- the full-rate recorder ----------------------------------------------------------------
@@ -1496,7 +1604,7 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 			if (n == names[k])
 				a = k;
 		if (a < 0) {
-			res.message = "'" + n + "' is not an axis (x y z roll pitch yaw)";
+			res.message = client_str(n) + " is not an axis (x y z roll pitch yaw)";
 			return true;
 		}
 		// restoring stiffness of the bias currents, the model's diagonal (per unit inertia)
@@ -1568,7 +1676,10 @@ bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
 		res.message = err;
 		return true;
 	}
-	sim_faults_ = f;
+	{
+		std::lock_guard<std::recursive_mutex> io(io_mutex_); // diag_backend reads it
+		sim_faults_ = f;
+	}
 	auto names = [](uint32_t mask, int n, auto name) {
 		std::string out;
 		for (int k = 0; k < n; k++)
@@ -1623,7 +1734,8 @@ void Bench::on_diag_timer(const ros::WallTimerEvent &e)
 	if (can_)
 		hw_socketcan_stats(can_, &d.can);
 	d.period_s = (e.current_real - e.last_real).toSec();
-	diag_->force_update();
+	if (diag_)
+		diag_->force_update();
 }
 
 void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)

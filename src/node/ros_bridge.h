@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <atomic>
+#include <map>
 #include <mutex>
 #include <string>
 
@@ -112,8 +113,9 @@ public:
 	// Check a goal and convert it to the core's pose in the base frame; "" when valid,
 	// else why not. Posts nothing.
 	// note (may be NULL): set when the latest transform was used instead of the stamp's.
+	// wait_s: how long (wall time) to wait for the transform at the goal's stamp.
 	std::string resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
-				 std::string *note = nullptr);
+				 std::string *note = nullptr, double wait_s = 0.0);
 	static constexpr size_t kMaxFrameIdChars = 256;
 	static constexpr double kNamesErrorHoldS = 30.0; // a taken service: ERROR this long
 	static constexpr double kClockWaitS = 3.0; // use_sim_time: a /clock expected by then
@@ -140,6 +142,12 @@ private:
 	void on_move_preempt();
 	void on_move_timer(const ros::WallTimerEvent &);
 	void end_move(uint8_t status, const std::string &message, const maglev_snapshot &s);
+	maglev_bench::MoveToResult move_result(uint8_t status, const std::string &message,
+					       const maglev_snapshot &s);
+	void defer_end(uint8_t status, const std::string &message, const maglev_snapshot &s);
+	void deliver_end(const maglev_bench::MoveToResult &r);
+	void deliver_pending();
+	void on_move_deliver(const ros::WallTimerEvent &);
 	bool on_record_start(maglev_bench::RecordStart::Request &req,
 			     maglev_bench::RecordStart::Response &res);
 	bool on_record_stop(maglev_bench::RecordStop::Request &req,
@@ -199,6 +207,7 @@ private:
 	std::string names_taken_;        // the last services found taken (check_service_owners)
 	ros::WallTime names_taken_at_;
 	uint64_t names_taken_count_ = 0;
+	std::map<std::string, ros::WallTime> names_retaken_at_;
 	ros::Publisher marker_pub_;
 	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_, release_srv_;
 	struct recorder *rec_ = nullptr;
@@ -228,6 +237,19 @@ private:
 		std::string note; // the goal's transform: the latest used instead of the stamp's
 	} move_;
 	bool move_preempted_moving_ = false; // a MoveTo was preempted by the goal now arriving
+	// MoveTo's supervision decides on the fast thread, the main thread tells actionlib
+	uint64_t move_gen_ = 0; // each MoveTo goal's number
+	struct Pending {
+		bool valid = false;
+		uint64_t gen = 0;
+		maglev_bench::MoveToResult r;
+	} pending_end_;
+	struct PendingFeedback {
+		bool valid = false;
+		uint64_t gen = 0;
+		maglev_bench::MoveToFeedback f;
+	} pending_fb_;
+	ros::WallTimer move_deliver_timer_;
 	ros::Time last_tf_stamp_;
 	uint64_t clock_jumps_ = 0; // backward jumps of the clock that reset the tf stamp guard
 	std::atomic<uint64_t> node_goals_rejected_{0};

@@ -103,7 +103,10 @@ class BadInputTest(unittest.TestCase):
             r = release(axes)
             print("release %r: %s" % ([a[:12] for a in axes], r.message[:120]), flush=True)
             self.assertFalse(r.success)
-            self.assertIn("'%s' is not an axis" % name, r.message)
+            # a client's string comes back bounded (64 characters and its length)
+            self.assertIn("'%s" % name[:64], r.message)
+            self.assertIn("is not an axis", r.message)
+            self.assertLess(len(r.message), 200)
         start = rospy.ServiceProxy("/maglev/record/start", RecordStart)
         for path in ("/no/such/dir/x.rec", "/proc/version"):
             r = start(path)
