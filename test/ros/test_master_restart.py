@@ -7,7 +7,6 @@ the node registers everything again by itself: /maglev/state and /tf are publish
 subscribers, and /maglev/land is answered and lands the platform."""
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -15,35 +14,11 @@ import unittest
 
 import rostest
 
-PORT = 11611
-URI = "http://localhost:%d" % PORT
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from private_graph import PrivateGraph  # noqa: E402
 
-
-def env():
-    e = dict(os.environ, ROS_MASTER_URI=URI, ROS_HOSTNAME="localhost")
-    return e
-
-
-def start_master():
-    p = subprocess.Popen(["rosmaster", "--core", "-p", str(PORT)], env=env(),
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(100):
-        try:
-            socket.create_connection(("localhost", PORT), 0.5).close()
-            return p
-        except OSError:
-            time.sleep(0.1)
-    raise AssertionError("the private master did not come up")
-
-
-def echo(topic, field=None, timeout=20):
-    """One message of topic from the private master's graph (rostopic echo -n 1)."""
-    cmd = ["rostopic", "echo", "-n", "1", topic + ("/" + field if field else "")]
-    try:
-        r = subprocess.run(cmd, env=env(), capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return None  # not (yet) published to us
-    return r.stdout if r.returncode == 0 else None
+G = PrivateGraph(11611)
+env, start_master, echo = G.env, G.start_master, G.echo
 
 
 class MasterRestartTest(unittest.TestCase):

@@ -9,7 +9,6 @@ under bench.launch, since the bench must be shut down and its clock played with)
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -17,34 +16,12 @@ import unittest
 
 import rostest
 
-PORT = 11612
-URI = "http://localhost:%d" % PORT
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from private_graph import PrivateGraph  # noqa: E402
+
+G = PrivateGraph(11612)
+env, start_master, echo = G.env, G.start_master, G.echo
 HERE = os.path.dirname(os.path.abspath(__file__))
-
-
-def env():
-    return dict(os.environ, ROS_MASTER_URI=URI, ROS_HOSTNAME="localhost")
-
-
-def start_master():
-    p = subprocess.Popen(["rosmaster", "--core", "-p", str(PORT)], env=env(),
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(100):
-        try:
-            socket.create_connection(("localhost", PORT), 0.5).close()
-            return p
-        except OSError:
-            time.sleep(0.1)
-    raise AssertionError("the private master did not come up")
-
-
-def echo(topic, field=None, timeout=20):
-    cmd = ["rostopic", "echo", "-n", "1", topic + ("/" + field if field else "")]
-    try:
-        r = subprocess.run(cmd, env=env(), capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return None
-    return r.stdout if r.returncode == 0 else None
 
 
 def wait_log(log, pattern, timeout_s):

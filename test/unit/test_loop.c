@@ -96,6 +96,20 @@ static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_lo
 	return test_paper_loop(&rig, &lin, &sim, rate_hz, force_scale, 1, NULL, -1, lp, err, errlen);
 }
 
+/* Lift off to a hold at z_m (the loop stepped by hand for s seconds). */
+static void levitate_and_hold(struct maglev_loop *lp, struct ctl_command *cmd, double z_m,
+			      double s)
+{
+	const double rate = 1.0 / loop_period_s(lp);
+	cmd->request_seq++;
+	cmd->request = CTL_REQ_LEVITATE;
+	cmd->goal_seq++;
+	cmd->goal[AX_Z] = z_m;
+	loop_post(lp, cmd);
+	for (long k = 0; k < lround(s * rate); k++)
+		loop_cycle(lp);
+}
+
 TEST(thread_levitates_lands_and_stops)
 {
 	struct maglev_loop *lp;
@@ -339,13 +353,7 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 
 	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
 	const double rate = 1.0 / loop_period_s(lp);
-	cmd.request_seq = 1;
-	cmd.request = CTL_REQ_LEVITATE;
-	cmd.goal_seq = 1;
-	cmd.goal[AX_Z] = 3e-4;
-	loop_post(lp, &cmd);
-	for (long k = 0; k < lround(3.0 * rate); k++)
-		loop_cycle(lp);
+	levitate_and_hold(lp, &cmd, 3e-4, 3.0);
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
 	cmd.release_seq++;
 	cmd.release_mask = 1u << AX_Z;
@@ -654,13 +662,7 @@ TEST(a_landing_with_an_axis_released_starts_where_the_axis_is)
 
 	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
 	const double rate = 1.0 / loop_period_s(lp);
-	cmd.request_seq = 1;
-	cmd.request = CTL_REQ_LEVITATE;
-	cmd.goal_seq = 1;
-	cmd.goal[AX_Z] = 3e-4;
-	loop_post(lp, &cmd);
-	for (long k = 0; k < lround(3.0 * rate); k++)
-		loop_cycle(lp);
+	levitate_and_hold(lp, &cmd, 3e-4, 3.0);
 	cmd.release_seq++;
 	cmd.release_mask = 1u << AX_Z;
 	loop_post(lp, &cmd);
