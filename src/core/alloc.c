@@ -10,7 +10,7 @@ int alloc_update(struct alloc *al, const double B[AX_COUNT][MAGLEV_MAX_COILS])
 {
 	/* P = L^2 B^T (B L^2 B^T)^-1 with L = diag(limits): the plain right inverse of B L,
 	 * scaled back by L */
-	double BL[AX_COUNT * MAGLEV_MAX_COILS], Q[MAGLEV_MAX_COILS * AX_COUNT];
+	double BL[AX_COUNT * MAGLEV_MAX_COILS] = {0}, Q[MAGLEV_MAX_COILS * AX_COUNT];
 	const int n = al->n_coils;
 
 	for (int a = 0; a < AX_COUNT; a++)

@@ -322,7 +322,9 @@ static int start_locked(struct recorder *rec, const char *dir, const char *name,
 	int fd = openat(pfd, leaf, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
 	int open_errno = errno;
 	close(pfd);
-	snprintf(rec->path, sizeof(rec->path), "%s/%s", dir_clean, rel);
+	/* (it fits: the length was checked above) */
+	if (snprintf(rec->path, sizeof(rec->path), "%s/%s", dir_clean, rel) >= (int)sizeof(rec->path))
+		rec->path[sizeof(rec->path) - 1] = '\0';
 	if (fd < 0) {
 		snprintf(err, errlen, "cannot create %s: %s", rec->path, strerror(open_errno));
 		rec->path[0] = '\0';
