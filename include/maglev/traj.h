@@ -9,7 +9,7 @@
  *   own. From rest there is no brake.
  * - The move is a rest-to-rest quintic per axis from where the brake stopped to the goal,
  *   all axes sharing one duration chosen so that none exceeds its speed, acceleration or
- *   jerk limit (a quintic's peaks are 1.875 d/T, 5.7735 d/T^2 and 60 d/T^3). It never
+ *   jerk limit (a quintic's peaks are 15/8 d/T, 10/sqrt(3) d/T^2 and 60 d/T^3). It never
  *   leaves the segment between its ends.
  *
  * The invariant (docs/control.md has the proof sketch): a state on any plan is admissible:

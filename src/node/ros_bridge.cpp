@@ -792,7 +792,6 @@ void Bench::on_tf_timer(const ros::WallTimerEvent &)
 	if (!last_tf_stamp_.isZero() && stamp + ros::Duration(1.0) < last_tf_stamp_) {
 		ROS_WARN("the clock jumped back %.3f s (to %.3f s): tf stamps follow it",
 			 (last_tf_stamp_ - stamp).toSec(), stamp.toSec());
-		clock_jumps_++;
 		last_tf_stamp_ = ros::Time();
 	}
 	if (stamp <= last_tf_stamp_)

@@ -251,7 +251,6 @@ private:
 	} pending_fb_;
 	ros::WallTimer move_deliver_timer_;
 	ros::Time last_tf_stamp_;
-	uint64_t clock_jumps_ = 0; // backward jumps of the clock that reset the tf stamp guard
 	std::atomic<uint64_t> node_goals_rejected_{0};
 };
 
