@@ -15,6 +15,9 @@ option(MAGLEV_CORE_ONLY "Build only the C core, its tools and tests (no ROS)"
   ${MAGLEV_CORE_ONLY_DEFAULT})
 option(MAGLEV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MAGLEV_TSAN "Build with ThreadSanitizer" OFF)
+# Warnings are errors in CI and in ./maglev test (which set this), never in a user's own
+# build: a newer compiler's new warning must not stop catkin_make on the lab PC.
+option(MAGLEV_WERROR "Treat compiler warnings as errors (CI, ./maglev test)" OFF)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -26,7 +29,10 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
-set(MAGLEV_WARNINGS -Wall -Wextra -Werror)
+set(MAGLEV_WARNINGS -Wall -Wextra)
+if(MAGLEV_WERROR)
+  list(APPEND MAGLEV_WARNINGS -Werror)
+endif()
 if(MAGLEV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
