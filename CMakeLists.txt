@@ -42,6 +42,12 @@ if(MAGLEV_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 
+# the package's version (package.xml), for the tools' --version
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/package.xml MAGLEV_PACKAGE_XML)
+string(REGEX MATCH "<version>([^<]+)</version>" _ "${MAGLEV_PACKAGE_XML}")
+set(MAGLEV_VERSION "${CMAKE_MATCH_1}")
+add_compile_definitions(MAGLEV_VERSION="${MAGLEV_VERSION}")
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 find_package(urdfdom REQUIRED)
@@ -75,6 +81,7 @@ add_library(maglev_core STATIC
   src/core/traj.c
   src/core/alloc.c
   src/core/controller.c
+  src/core/ctl_model.c
   src/core/goal.c
   src/core/mailbox.c
   src/core/loop.c
@@ -86,7 +93,7 @@ add_library(maglev_core STATIC
   src/core/field_table.c
   src/core/field_poly.c
   src/core/freevib.c
-  src/core/can_proto.c
+  src/proto/can_proto.c
   src/core/rec_ring.c
   src/core/recorder.c
   src/hw/hw.c
@@ -106,6 +113,13 @@ target_include_directories(maglev_urdf PUBLIC include)
 target_include_directories(maglev_urdf SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_options(maglev_urdf PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
+
+# ---- the application layer: one assembly of the bench, supervision, health (no ROS; the
+# core does not include its headers)
+add_library(maglev_app STATIC src/app/bench.c)
+target_include_directories(maglev_app PUBLIC include)
+target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
+target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core)
 
 # ---- tools and benchmarks (benchmarks are not tests: rerun them and compare with
 # docs/benchmarks.md); each links the core and the URDF reader, C++ because of urdfdom
@@ -131,7 +145,7 @@ foreach(t maglev_model maglev_can_dbc maglev_bench_cycle maglev_bench_plant
     maglev_bench_control maglev_rig_emulator maglev_headless maglev_rec2csv maglev_freevib
     maglev_faults maglev_bench_soak maglev_goal_streams)
   target_compile_options(${t} PRIVATE ${MAGLEV_WARNINGS})
-  target_link_libraries(${t} PRIVATE maglev_urdf maglev_core)
+  target_link_libraries(${t} PRIVATE maglev_app maglev_urdf maglev_core)
   set_target_properties(${t} PROPERTIES LINKER_LANGUAGE CXX)
 endforeach()
 target_compile_definitions(maglev_rig_emulator PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -151,7 +165,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
-    target_link_libraries(test_${t} PRIVATE maglev_urdf maglev_core)
+    target_link_libraries(test_${t} PRIVATE maglev_app maglev_urdf maglev_core)
     set_target_properties(test_${t} PROPERTIES LINKER_LANGUAGE CXX)
     if(t STREQUAL "recorder")
       # its rec2csv case runs the tool
@@ -215,7 +229,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   target_include_directories(test_socketcan PRIVATE test/unit)
   target_compile_options(test_socketcan PRIVATE ${MAGLEV_WARNINGS})
   target_compile_definitions(test_socketcan PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
-  target_link_libraries(test_socketcan PRIVATE maglev_urdf maglev_core)
+  target_link_libraries(test_socketcan PRIVATE maglev_app maglev_urdf maglev_core)
   set_target_properties(test_socketcan PROPERTIES LINKER_LANGUAGE CXX)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS test/vm/test_socketcan.c)
   file(STRINGS test/vm/test_socketcan.c cases REGEX "^TEST\\(([a-z0-9_]+)\\)")
@@ -245,7 +259,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   # libFuzzer (clang only): the CAN decoders, a short run against the committed corpus
   # (the long runs: docs/reliability.md)
   if(CMAKE_C_COMPILER_ID MATCHES "Clang" AND NOT MAGLEV_TSAN)
-    add_executable(fuzz_can_decode test/fuzz/fuzz_can_decode.c src/core/can_proto.c)
+    add_executable(fuzz_can_decode test/fuzz/fuzz_can_decode.c src/proto/can_proto.c)
     target_include_directories(fuzz_can_decode PRIVATE include)
     target_compile_options(fuzz_can_decode PRIVATE ${MAGLEV_WARNINGS} -g
       -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
@@ -262,7 +276,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     target_compile_options(fuzz_params PRIVATE ${MAGLEV_WARNINGS} -g
       -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(fuzz_params PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(fuzz_params PRIVATE PkgConfig::YAML m)
+    target_link_libraries(fuzz_params PRIVATE maglev_core PkgConfig::YAML m)
     # the URDF to rig conversion: urdfdom, then rig_build with the package's parameters
     add_executable(fuzz_urdf test/fuzz/fuzz_urdf.cpp src/urdf/rig_urdf.cpp src/core/rig.c
       src/core/linalg.c src/core/common.c src/core/params.c src/core/params_yaml.c)
@@ -272,7 +286,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     target_compile_options(fuzz_urdf PRIVATE ${MAGLEV_WARNINGS} -g
       -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(fuzz_urdf PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(fuzz_urdf PRIVATE ${urdfdom_LIBRARIES} PkgConfig::YAML m)
+    target_link_libraries(fuzz_urdf PRIVATE ${urdfdom_LIBRARIES} maglev_core PkgConfig::YAML m)
     # (urdfdom leaks a few kB of its own on some malformed descriptions, a shared_ptr cycle
     # in its parse: not this package's memory, and the node parses once, at start-up; the
     # URDF run leaves leak detection to the other targets)
@@ -283,7 +297,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     target_compile_options(fuzz_goal PRIVATE ${MAGLEV_WARNINGS} -g
       -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(fuzz_goal PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(fuzz_goal PRIVATE m)
+    target_link_libraries(fuzz_goal PRIVATE maglev_core m)
     # goal sequences, values and timing together, into the trajectory module
     add_executable(fuzz_goal_seq test/fuzz/fuzz_goal_seq.c src/core/traj.c)
     target_include_directories(fuzz_goal_seq PRIVATE include)
@@ -352,6 +366,13 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME rt.cycle_objects_call_no_allocator_lock_or_io
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_cycle_symbols.sh
       "$<TARGET_OBJECTS:maglev_core>")
+  # the command-line tools' conventions: --help, --version, options (test/tools/cli_tests.cmake)
+  include(test/tools/cli_tests.cmake OPTIONAL)
+  # the layers depend one way (core <- hw <- app): by the includes, and by the calls
+  # between the objects (no two files call each other in a loop)
+  add_test(NAME layers.core_reaches_no_backend_or_app_and_no_calls_loop
+    COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_layers.py
+      ${CMAKE_CURRENT_SOURCE_DIR} "$<TARGET_OBJECTS:maglev_core>" "$<TARGET_OBJECTS:maglev_app>")
   # with --out: Figs. 5-8 and 10 as CSV + PNG (gnuplot), Table 3 from the free vibration
   add_test(NAME tools.maglev_model_writes_the_figures
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_model_figures.py
@@ -367,7 +388,7 @@ endif()
 add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
 target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-copy)
-target_link_libraries(maglev_node maglev_urdf maglev_core ${catkin_LIBRARIES})
+target_link_libraries(maglev_node maglev_app maglev_urdf maglev_core ${catkin_LIBRARIES})
 add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg
   ${catkin_EXPORTED_TARGETS})
 

@@ -8,9 +8,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "maglev/hw_socketcan.h"
 #include "maglev/params.h"
-#include "maglev/rig_urdf.h"
 
 double bench_now_s(void)
 {
@@ -40,28 +38,53 @@ struct params_store *bench_store(void)
 	return &st;
 }
 
-void bench_load(const char *dir, struct bench_setup *b)
+void bench_load(const char *dir, struct bench_config *b)
 {
-	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
-	struct rig_params rp;
-	struct rig_body body;
 	struct param_source src;
-	char err[256], path[1024];
-	int nf;
+	char err[320], path[1024];
 
-	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
-	if (rig_urdf_parse_file(path, frames, RIG_URDF_MAX_FRAMES, &nf, &body, err, sizeof(err)))
-		bench_die(path, err);
 	if (params_store_load_package(&st, dir, err, sizeof(err)))
 		bench_die("config", err);
 	src = params_store_source(&st);
-	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)) ||
-	    params_load(&params_ctl_table, &b->ctl, &src, err, sizeof(err)) ||
-	    params_load(&params_sim_table, &b->sim, &src, err, sizeof(err)) ||
-	    params_load(&params_loop_table, &b->loop, &src, err, sizeof(err)))
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
+	if (bench_config_load_file(b, path, &src, "sim", err, sizeof(err)))
 		bench_die("parameters", err);
-	if (rig_build(&b->rig, frames, nf, &body, &rp, err, sizeof(err)))
-		bench_die("rig", err);
+}
+
+/* The store's parameters into b again (the rig stays); exits 2 naming key on error. */
+static void reload(struct bench_config *b, const char *key);
+
+void bench_set_plant(struct bench_config *b, const char *plant)
+{
+	if (strcmp(plant, "paper") && strcmp(plant, "field")) {
+		fprintf(stderr, "--plant: '%.32s' is not a plant (paper or field)\n", plant);
+		exit(2);
+	}
+	if (params_store_set(&st, "sim/plant", plant) ||
+	    params_store_set(&st, "ctl_model/model", plant)) {
+		fprintf(stderr, "--plant: the parameter store is full\n");
+		exit(2);
+	}
+	reload(b, "--plant");
+}
+
+void bench_set_backend(struct bench_config *b, const char *backend)
+{
+	struct param_source src = params_store_source(&st);
+	char err[320];
+
+	if (bench_config_load_params(b, &src, backend, err, sizeof(err))) {
+		fprintf(stderr, "--backend %.32s: %s\n", backend, err);
+		exit(2);
+	}
+}
+
+void bench_open_or_die(struct bench *bench, const struct bench_config *b)
+{
+	char err[512];
+
+	if (bench_open(bench, b, err, sizeof(err)))
+		bench_die("bench", err);
 }
 
 bool bench_set_applies_can;
@@ -119,23 +142,23 @@ static void set_refused(const char *key, const char *why)
 	exit(2);
 }
 
-void bench_set(struct bench_setup *b, const char *key, const char *value)
+void bench_set(struct bench_config *b, const char *key, const char *value)
 {
 	struct param_source src = params_store_source(&st);
 	char err[256];
-	bool applied = table_has(&params_ctl_table, key) || table_has(&params_sim_table, key) ||
-		       table_has(&params_loop_table, key) ||
-		       (bench_set_applies_can && table_has(&params_can_table, key));
+	bool applied = table_has(&ctl_param_table, key) || table_has(&hw_sim_param_table, key) ||
+		       table_has(&loop_param_table, key) || table_has(&ctl_model_param_table, key) ||
+		       (bench_set_applies_can && table_has(&hw_socketcan_param_table, key));
 
 	if (!applied)
-		set_refused(key, !(table_has(&params_rig_table, key) ||
-				   table_has(&params_can_table, key))
+		set_refused(key, !(table_has(&rig_param_table, key) ||
+				   table_has(&hw_socketcan_param_table, key))
 					 ? "no such parameter"
 				 : bench_set_applies_can
 					 ? "not a parameter this tool applies (it applies controller/, "
-					   "sim/, loop/ and can/ ones)"
+					   "ctl_model/, sim/, loop/ and can/ ones)"
 					 : "not a parameter this tool applies (it applies controller/, "
-					   "sim/ and loop/ ones)");
+					   "ctl_model/, sim/ and loop/ ones)");
 	for (const char *const *k = bench_set_not_applied; k && *k; k++)
 		if (!strcmp(key, *k))
 			set_refused(key, "not applied by this tool (it steps the loop itself, without "
@@ -145,10 +168,7 @@ void bench_set(struct bench_setup *b, const char *key, const char *value)
 		set_refused(key, "the value is not a finite decimal number");
 	if (params_store_set(&st, key, value))
 		set_refused(key, "the parameter store is full or the value too long");
-	if (params_load(&params_ctl_table, &b->ctl, &src, err, sizeof(err)) ||
-	    params_load(&params_sim_table, &b->sim, &src, err, sizeof(err)) ||
-	    params_load(&params_loop_table, &b->loop, &src, err, sizeof(err)))
-		set_refused(key, err);
+	reload(b, key);
 	if (bench_set_applies_can) {
 		struct hw_socketcan_config cc;
 		if (hw_socketcan_load_config(&cc, &src, err, sizeof(err)))
@@ -156,7 +176,16 @@ void bench_set(struct bench_setup *b, const char *key, const char *value)
 	}
 }
 
-void bench_set_assignment(struct bench_setup *b, const char *key_eq_value)
+static void reload(struct bench_config *b, const char *key)
+{
+	struct param_source src = params_store_source(&st);
+	char err[320];
+
+	if (bench_config_load_params(b, &src, b->backend, err, sizeof(err)))
+		set_refused(key, err);
+}
+
+void bench_set_assignment(struct bench_config *b, const char *key_eq_value)
 {
 	const char *eq = strchr(key_eq_value, '=');
 	char key[96];
@@ -167,7 +196,7 @@ void bench_set_assignment(struct bench_setup *b, const char *key_eq_value)
 	bench_set(b, key, eq + 1);
 }
 
-void bench_set_double(struct bench_setup *b, const char *key, double value)
+void bench_set_double(struct bench_config *b, const char *key, double value)
 {
 	char val[32];
 

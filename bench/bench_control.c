@@ -28,11 +28,9 @@
 #include "maglev/field_poly.h"
 #include "maglev/linalg.h"
 
-static struct bench_setup b;
-static struct hw_sim sim;
-static struct lin_model lin;
-static struct field_poly wmap;
-static struct field_poly *wm;
+static struct bench_config b;
+static struct bench bench;
+static struct hw_sim *sim;
 static struct maglev_loop *lp;
 static struct ctl_command cmd;
 static double q_rest[AX_COUNT];
@@ -42,14 +40,12 @@ static void new_loop(void)
 	char err[256];
 	double zero[AX_COUNT] = {0}, i0[MAGLEV_MAX_COILS] = {0};
 
-	if (lp)
-		loop_destroy(lp);
-	lp = NULL;
-	hw_sim_set_state(&sim, q_rest, zero);
-	hw_sim_set_currents(&sim, i0);
-	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
-	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
+	hw_sim_set_state(sim, q_rest, zero);
+	hw_sim_set_currents(sim, i0);
+	bench.cfg.ctl = b.ctl;
+	if (bench_restart_loop(&bench, err, sizeof(err)))
 		bench_die("loop", err);
+	lp = bench.loop;
 	memset(&cmd, 0, sizeof(cmd));
 	/* the readings in flight (0.1 ms) are of the previous run's end, which may have been
 	 * a blow-up: let the sensors see the new state before anything is asked */
@@ -104,7 +100,7 @@ static double max_current_ratio(void)
 	double r = 0.0;
 
 	for (int j = 0; j < b.rig.n_coils; j++)
-		r = fmax(r, fabs(snap.current_a[j]) / lin.limit_a[j]);
+		r = fmax(r, fabs(snap.current_a[j]) / bench.model.lin.limit_a[j]);
 	return r;
 }
 
@@ -229,7 +225,7 @@ static void steps(void)
 /* Hold and a 1 mm X step with the plant off by (s, f); true when both went well. */
 static bool try_plant(double s, double f, struct step_result *out)
 {
-	hw_sim_set_model_error(&sim, s, f);
+	hw_sim_set_model_error(sim, s, f);
 	new_loop();
 	bool ok = levitate();
 	if (ok) {
@@ -240,7 +236,7 @@ static bool try_plant(double s, double f, struct step_result *out)
 		*out = step(AX_X, 1e-3);
 		ok = out->ok && isfinite(out->settle_s);
 	}
-	hw_sim_set_model_error(&sim, 1.0, 1.0);
+	hw_sim_set_model_error(sim, 1.0, 1.0);
 	return ok;
 }
 
@@ -286,18 +282,14 @@ int main(int argc, char **argv)
 {
 	const char *dir = argc > 1 ? argv[1] : ".";
 	const char *what = argc > 2 ? argv[2] : "all";
-	char err[256];
-	int rc;
 
 	bench_load(dir, &b);
-	b.sim.plant = SIM_PLANT_FIELD;
-	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
-		bench_die("sim", err);
-	wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err, sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
+	bench_set_plant(&b, "field");
+	bench_open_or_die(&bench, &b);
+	sim = bench_sim(&bench);
+	lp = bench.loop;
 	double v[AX_COUNT];
-	hw_sim_truth(&sim, q_rest, v);
+	hw_sim_truth(sim, q_rest, v);
 	printf("field plant at %.0f Hz, loop %.0f Hz, bandwidths %.0f Hz / %.0f Hz, observer "
 	       "%.0f Hz\n",
 	       b.sim.rate_hz, b.loop.rate_hz, b.ctl.bandwidth_trans_hz, b.ctl.bandwidth_rot_hz,
@@ -318,8 +310,6 @@ int main(int argc, char **argv)
 		       s, f, ok ? "holds and steps" : "FAILS", r.settle_s * 1e3,
 		       ctl_mode_name(snap.mode), snap.faults);
 	}
-	loop_destroy(lp);
-	hw_close(&sim.hw);
-	field_poly_free(&wmap);
+	bench_close(&bench);
 	return 0;
 }

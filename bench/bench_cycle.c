@@ -17,8 +17,7 @@
 
 #include "bench_common.h"
 
-static struct lin_model lin;
-static struct hw_sim sim;
+static struct bench bench;
 
 /* A backend that returns one recorded sample and accepts every write. */
 struct hw_replay {
@@ -75,35 +74,25 @@ int main(int argc, char **argv)
 {
 	const char *dir = argc > 1 ? argv[1] : ".";
 	long n = argc > 2 ? atol(argv[2]) : 100000;
-	static struct bench_setup b;
+	static struct bench_config b;
 	char err[256];
 
 	if (n < 100)
 		n = 100;
 	bench_load(dir, &b);
-	struct rig *rigp = &b.rig;
-	struct sim_config sc = b.sim;
-	struct loop_config lc = b.loop;
-	struct ctl_config ctl = b.ctl;
-	sc.plant = (argc > 3 && strcmp(argv[3], "paper") == 0) ? SIM_PLANT_PAPER : SIM_PLANT_FIELD;
-	if (hw_sim_open(&sim, rigp, &sc, 1.0 / lc.rate_hz, err, sizeof(err)))
-		bench_die("rig", err);
-	static struct field_poly wmap;
-	int rc;
-	struct field_poly *wm = hw_sim_controller_model(&sim, &sc, &lin, &wmap, err, sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
-	printf("plant: %s, simulated at %.0f Hz (%d substeps per cycle)\n",
-	       sc.plant == SIM_PLANT_FIELD ? "field" : "paper", sc.rate_hz, sim.substeps);
+	const char *plant = argc > 3 && strcmp(argv[3], "paper") == 0 ? "paper" : "field";
+	bench_set_plant(&b, plant);
+	bench_open_or_die(&bench, &b);
+	struct hw_sim *sim = bench_sim(&bench);
+	const struct loop_config lc = b.loop;
+	printf("plant: %s, simulated at %.0f Hz (%d substeps per cycle)\n", plant, b.sim.rate_hz,
+	       sim->substeps);
 
-	struct loop_parts parts = {&sim.hw, &sim, rigp, &lin, ctl, wm, NULL};
-	struct maglev_loop *lp = NULL;
+	struct maglev_loop *lp = bench.loop;
 	struct ctl_command cmd = {0};
 	double *t = malloc(sizeof(double) * (size_t)n);
 	if (!t)
 		bench_die("bench", "out of memory");
-	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
-		bench_die("loop", err);
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
 	loop_post(lp, &cmd);
@@ -112,18 +101,19 @@ int main(int argc, char **argv)
 
 	/* replay: the same controller state, a recorded sample, no plant */
 	static struct hw_replay rep;
-	hw_init(&rep.hw, &replay_ops, rigp->n_coils, lin.limit_a);
-	if (hw_read(&sim.hw, &rep.sample))
+	hw_init(&rep.hw, &replay_ops, b.rig.n_coils, bench.model.lin.limit_a);
+	if (hw_read(&sim->hw, &rep.sample))
 		bench_die("sample", "read failed");
-	loop_destroy(lp);
-	parts.hw = &rep.hw;
-	parts.sim = NULL;
+	/* the bench's controller on the replaying backend, no simulated rig: the loop alone */
+	const struct loop_parts parts = {&rep.hw, &bench.cfg.rig, &bench.model.lin, bench.cfg.ctl,
+					 ctl_model_wmap(&bench.model), NULL};
 	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
 		bench_die("loop", err);
 	loop_post(lp, &cmd);
 	measure(lp, 1000, t, n, "cycle without plant (replay)");
 	printf("loop period at %.0f Hz: %.1f us\n", lc.rate_hz, 1e6 / lc.rate_hz);
 	loop_destroy(lp);
+	bench_close(&bench);
 	free(t);
 	return 0;
 }

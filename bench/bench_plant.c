@@ -20,9 +20,9 @@
 
 #include "bench_common.h"
 
-static struct bench_setup b;
-static struct hw_sim sim;
-static struct lin_model lin;
+static struct bench_config b;
+static struct bench bench;
+static struct hw *sim_hw; /* the simulated rig's backend, behind the timed one */
 
 /* A backend in front of the simulated one that times its writes once `measuring`. */
 struct hw_timed {
@@ -35,14 +35,14 @@ struct hw_timed {
 static int timed_read(struct hw *hw, struct hw_sample *out)
 {
 	(void)hw;
-	return hw_read(&sim.hw, out);
+	return hw_read(sim_hw, out);
 }
 
 /* Not static and not inlined, so that callgrind can count it alone. */
 __attribute__((noinline)) int measured_write(const struct hw_command *cmd);
 __attribute__((noinline)) int measured_write(const struct hw_command *cmd)
 {
-	return hw_write(&sim.hw, cmd);
+	return hw_write(sim_hw, cmd);
 }
 
 static int timed_write(struct hw *hw, const struct hw_command *cmd)
@@ -50,7 +50,7 @@ static int timed_write(struct hw *hw, const struct hw_command *cmd)
 	struct hw_timed *tw = maglev_container_of(hw, struct hw_timed, hw);
 
 	if (!tw->measuring || tw->n >= tw->cap)
-		return hw_write(&sim.hw, cmd);
+		return hw_write(sim_hw, cmd);
 	double t0 = bench_now_s();
 	int rc = measured_write(cmd);
 	tw->t[tw->n++] = bench_now_s() - t0;
@@ -60,37 +60,42 @@ static int timed_write(struct hw *hw, const struct hw_command *cmd)
 static void timed_stop(struct hw *hw)
 {
 	(void)hw;
-	hw_safe_stop(&sim.hw);
+	hw_safe_stop(sim_hw);
 }
 
 static const struct hw_ops timed_ops = {"timed-sim", timed_read, timed_write, timed_stop,
 					timed_stop};
 
+static struct hw_timed tw;
+
+static struct hw *wrap_timed(struct hw *inner, void *ctx)
+{
+	(void)ctx;
+	sim_hw = inner;
+	hw_init(&tw.hw, &timed_ops, inner->n_coils, inner->limit_a);
+	return &tw.hw;
+}
+
 int main(int argc, char **argv)
 {
 	const char *dir = argc > 1 ? argv[1] : ".";
 	long n = argc > 2 ? atol(argv[2]) : 20000;
-	static struct hw_timed tw;
-	char err[256];
 
 	if (n < 100)
 		n = 100;
 	bench_load(dir, &b);
-	b.sim.plant = SIM_PLANT_FIELD;
+	bench_set_plant(&b, "field");
 	if (argc > 3)
 		b.sim.field_degree = strcmp(argv[3], "tables") == 0 ? 0 : atof(argv[3]);
+	b.wrap_hw = wrap_timed;
 	double t0 = bench_now_s();
-	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
-		bench_die("sim", err);
+	bench_open_or_die(&bench, &b);
 	double t_open = bench_now_s() - t0;
-	static struct field_poly wmap;
-	int rc;
-	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err, sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
-	const struct field_poly *fp = hw_sim_field_poly(&sim);
-	printf("field plant at %.0f Hz (%d substeps per %.0f Hz loop period), set up in %.2f s\n",
-	       b.sim.rate_hz, sim.substeps, b.loop.rate_hz, t_open);
+	const struct hw_sim *const sim = bench_sim(&bench);
+	const struct field_poly *fp = hw_sim_field_poly(sim);
+	printf("field plant at %.0f Hz (%d substeps per %.0f Hz loop period), the bench (plant, "
+	       "controller model, loop) set up in %.2f s\n",
+	       b.sim.rate_hz, sim->substeps, b.loop.rate_hz, t_open);
 	if (fp)
 		printf("forces: degree-%d pose polynomial (%d monomials), fitted to the tables at %d "
 		       "poses;\n  on %s: RMS error %.2e of the forces, largest %.2e N/A, "
@@ -105,18 +110,14 @@ int main(int argc, char **argv)
 	tw.cap = n;
 	if (!tw.t)
 		bench_die("bench", "out of memory");
-	hw_init(&tw.hw, &timed_ops, b.rig.n_coils, lin.limit_a);
-	struct loop_parts parts = {&tw.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
-	struct maglev_loop *lp = NULL;
+	struct maglev_loop *lp = bench.loop;
 	struct ctl_command cmd = {0};
-	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
-		bench_die("loop", err);
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
 	loop_post(lp, &cmd);
 	for (long k = 0; k < (long)(2.0 * b.loop.rate_hz); k++)
 		loop_cycle(lp);
-	uint64_t misses0 = sim.poly_misses;
+	uint64_t misses0 = sim->poly_misses;
 	tw.measuring = true;
 	while (tw.n < n)
 		loop_cycle(lp);
@@ -128,17 +129,16 @@ int main(int argc, char **argv)
 	for (long k = 0; k < n; k++)
 		sum += tw.t[k];
 	qsort(tw.t, (size_t)n, sizeof(double), bench_cmp_double);
-	double steps = (double)sim.substeps, period = 1.0 / b.loop.rate_hz;
+	double steps = (double)sim->substeps, period = 1.0 / b.loop.rate_hz;
 	printf("physics step: mean %7.0f ns   median %7.0f ns   p99 %7.0f ns   (%ld x %d steps)\n",
 	       sum / n / steps * 1e9, tw.t[n / 2] / steps * 1e9, tw.t[(long)(n * 0.99)] / steps * 1e9,
-	       n, sim.substeps);
+	       n, sim->substeps);
 	printf("faster than real time: %.1f x (mean), %.1f x (median)\n", period / (sum / n),
 	       period / tw.t[n / 2]);
 	printf("mode at the end: %s; RK4 stages outside the polynomial's box: %llu\n",
-	       ctl_mode_name(snap.mode), (unsigned long long)(sim.poly_misses - misses0));
-	printf("callgrind divisor (measured steps): %ld\n", n * (long)sim.substeps);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	       ctl_mode_name(snap.mode), (unsigned long long)(sim->poly_misses - misses0));
+	printf("callgrind divisor (measured steps): %ld\n", n * (long)sim->substeps);
+	bench_close(&bench);
 	free(tw.t);
 	return 0;
 }

@@ -63,14 +63,11 @@ static void sleep_s(double s)
 
 int main(int argc, char **argv)
 {
-	static struct bench_setup b;
-	static struct hw_sim sim;
-	static struct lin_model lin;
-	static struct field_poly wmap;
+	static struct bench_config b;
+	static struct bench bench;
 	const char *dir = ".";
 	double duration = 3600, rate = 5000, goal_period = 1.0, report_period = 60;
-	int plant = SIM_PLANT_FIELD;
-	char err[256];
+	const char *plant = "field";
 
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -81,7 +78,7 @@ int main(int argc, char **argv)
 		else if (OPT("--goal-period")) goal_period = bench_number("--goal-period", v);
 		else if (OPT("--report-period")) report_period = bench_number("--report-period", v);
 		else if (OPT("--plant") && (!strcmp(v, "field") || !strcmp(v, "paper")))
-			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+			plant = v;
 		else {
 			fprintf(stderr, "usage: maglev_bench_soak [--dir DIR] [--duration S] "
 					"[--rate-hz HZ] [--plant field|paper] [--goal-period S] "
@@ -94,18 +91,9 @@ int main(int argc, char **argv)
 		bench_die("soak", "--goal-period at least 0.5 s, the periods and duration > 0");
 	bench_load(dir, &b);
 	bench_set_double(&b, "loop/rate_hz", rate);
-	b.sim.plant = plant;
-	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
-		bench_die("sim", err);
-	int rc = 0;
-	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
-							 sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
-	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
-	struct maglev_loop *lp;
-	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
-		bench_die("loop", err);
+	bench_set_plant(&b, plant);
+	bench_open_or_die(&bench, &b);
+	struct maglev_loop *lp = bench.loop;
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
 	if (loop_start(lp))
@@ -113,7 +101,7 @@ int main(int argc, char **argv)
 	bool rt = false, locked = false;
 	loop_realtime(lp, &rt, &locked);
 	printf("soak: %s plant, loop %.0f Hz, %s, memory %s, %.0f s, a goal every %.1f s\n",
-	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
+	       plant, b.loop.rate_hz,
 	       rt ? "SCHED_FIFO" : "normal scheduling (no rtprio)", locked ? "locked" : "not locked",
 	       duration, goal_period);
 	fflush(stdout);
@@ -220,8 +208,6 @@ int main(int argc, char **argv)
 	       ran, (unsigned long long)s.cycle, goals, (unsigned long long)s.overruns,
 	       (unsigned long long)overruns_max_period, lat_max_us, all_err_m, all_err_rad,
 	       lost_hold ? "false" : "true", faults, rss0, rss_first, rss_max, rss_end);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
-	field_poly_free(&wmap);
+	bench_close(&bench);
 	return 0;
 }

@@ -22,6 +22,16 @@ controller:
   landed_dwell_s: 0.1
   integral_limit_trans_m_s2: 3.0
   integral_limit_rot_rad_s2: 100.0
+# The model the controller is designed on, from the rig description alone (no simulator:
+# on the real rig this is the only model). The launch files' plant argument sets model
+# together with sim/plant, so that the simulated rig and the controller agree.
+ctl_model:
+  model: field                   # the field model's linearisation at the nominal pose and
+                                 # its W(q) across the workspace; or paper: Table 3's model
+  field_degree: 4                # W(q) as degree-4 pose polynomials (0: the linearisation)
+  field_magnet_layers: 8         # each magnet as 8 thin dipole layers
+  field_box_trans_m: 0.0012      # W(q)'s box: +-1.2 mm (Z: from below the pads)
+  field_box_rot_rad: 0.022       # +-1.26 degrees; outside it, the linear model
 loop:
   rate_hz: 2000                  # 500 Hz to 10 kHz (a classic CAN bus: 500 Hz)
   rt_priority: 80                # SCHED_FIFO when permitted; 0 for normal scheduling

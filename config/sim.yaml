@@ -5,7 +5,7 @@ sim:
   rate_hz: 10000                 # RK4 substeps of each loop period
   seed: 1                        # sensor-noise generator
   noise_scale: 1.0               # x rig/sensor/noise_m
-  stiffness_scale: 1.0           # plant vs. the model the controller knows
+  stiffness_scale: 1.0           # plant vs. the model the controller knows (ctl_model/)
   force_scale: 1.0
   field_degree: 4                # field plant: forces as degree-4 pose polynomials, fitted
                                  # at start-up to the tables (0: tables at every step, slow)

@@ -47,6 +47,7 @@
     <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
     <param name="sim/plant" value="$(arg plant)"/>
+    <param name="ctl_model/model" value="$(arg plant)"/>
     <param name="sim/rate_hz" value="$(arg sim_rate_hz)" type="double"/>
 
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>

@@ -12,7 +12,8 @@
     layout            fd (default) or classic
     loop_rate_hz      the loop (default 2000)
     exchange_divider  one CAN exchange every N loop cycles (default 1)
-    plant             the controller's model: field (default) or paper
+    plant             the controller's model (ctl_model/model): field (default) or paper;
+                      no simulated rig runs here
     startup_timeout_s how long the rig may take to answer at start-up (default 2)
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
@@ -48,10 +49,9 @@
     <rosparam file="$(find maglev_bench)/config/sensors.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
-    <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/can.yaml" command="load"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
-    <param name="sim/plant" value="$(arg plant)"/>
+    <param name="ctl_model/model" value="$(arg plant)"/>
     <param name="can/interface" value="$(arg interface)" type="str"/>
     <param name="can/layout" value="$(arg layout)" type="str"/>
     <param name="can/exchange_divider" value="$(arg exchange_divider)" type="double"/>

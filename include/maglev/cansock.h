@@ -9,7 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 
 /* What the error frames (CAN_ERR_FLAG) said, by class (linux/can/error.h). */
 enum cansock_err_class {

@@ -23,6 +23,7 @@
 #include "maglev/hw.h"
 #include "maglev/model.h"
 #include "maglev/traj.h"
+#include "maglev/params.h"
 
 struct ctl_config {
 	double bandwidth_trans_hz, bandwidth_rot_hz;
@@ -215,5 +216,8 @@ int ctl_tuning_check(const struct ctl_tuning *t, double dt_s, char *err, size_t 
  * limits; the integral action carries over unchanged (bumpless). Out-of-bounds tunings
  * are ignored. RT-safe. */
 void ctl_tune(struct controller *c, const struct ctl_tuning *t);
+
+/* The controller/ parameters (struct ctl_config). */
+extern const struct param_table ctl_param_table;
 
 #endif

@@ -31,6 +31,10 @@ struct hw_sample {
 	uint32_t gap_valid_mask;              /* bit s: reading s is in range and fresh */
 	int n_coils;
 	double current_a[MAGLEV_MAX_COILS];   /* measured (or, without measurement, applied) */
+	/* ground truth, which only a simulated rig has: the platform's true pose and velocity
+	 * now (for the recorder, the tests and the campaigns; the controller never sees it) */
+	bool truth_valid;
+	double truth_q[AX_COUNT], truth_v[AX_COUNT];
 };
 
 struct hw_command {
@@ -63,5 +67,8 @@ int hw_read(struct hw *hw, struct hw_sample *out);
 int hw_write(struct hw *hw, const struct hw_command *cmd);
 void hw_safe_stop(struct hw *hw);
 void hw_close(struct hw *hw);
+
+/* The name of fault bit (enum hw_fault_bits), for messages; "?" for none. */
+const char *hw_fault_name(int bit);
 
 #endif

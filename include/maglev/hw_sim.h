@@ -18,8 +18,10 @@
 #include "maglev/field_rig.h"
 #include "maglev/hw.h"
 #include "maglev/field_poly.h"
+#include "maglev/mailbox.h"
 #include "maglev/model.h"
 #include "maglev/rig.h"
+#include "maglev/params.h"
 
 enum sim_plant {
 	SIM_PLANT_PAPER = 0, /* the paper's linear model (48)-(53), Table 3 */
@@ -91,6 +93,15 @@ struct hw_sim {
 		uint32_t valid_mask;
 	} ring[HW_SIM_RING];
 	struct sim_faults faults;   /* everything injected (hw_sim_set_faults) */
+	/* fault injection from another thread (hw_sim_post_faults): posted by one thread,
+	 * applied by the cycle's hw_read() before it samples */
+	struct mbox fault_box;      /* struct hw_sim_fault_post */
+	uint32_t fault_seq_applied; /* the cycle's: the last applied */
+	uint32_t fault_version_seen; /* the cycle's: mbox_version() at its last copy */
+	struct hw_sim_fault_post {
+		uint32_t seq;
+		struct sim_faults f;
+	} fault_posted;             /* the poster's: the last posted */
 	double stuck_gap_m[MAGLEV_MAX_SENSORS]; /* a stuck sensor's frozen reading */
 	uint64_t samples_lost;      /* sensor samples the injected loss took away */
 	int ring_head, ring_count;
@@ -108,15 +119,6 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 /* Field plant: the field model the simulation uses (its tables), for a controller that
  * wants the same linearisation. NULL for the paper plant. */
 struct field_rig *hw_sim_field(struct hw_sim *sim);
-/* The model a controller of this simulated rig is designed on, as it would build it for
- * the real rig from the same URDF and parameters: for the paper plant the paper's linear
- * model (wmap left empty); for the field plant the field model's linearisation at the
- * nominal pose and the controller's own W(q) polynomial (fitted to the same tables, of
- * the configured degree and box). Returns wmap, or NULL when there is none. Start-up
- * only; field_poly_free(wmap) releases it. */
-struct field_poly *hw_sim_controller_model(struct hw_sim *sim, const struct sim_config *cfg,
-					   struct lin_model *lin, struct field_poly *wmap,
-					   char *err, size_t errlen, int *rc);
 
 /* Field plant: change its deliberate model errors (as sim/stiffness_scale, force_scale)
  * without opening it again. Start-up only (between runs). */
@@ -141,8 +143,18 @@ void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask);
 
 /* Fault injection: replace what is injected by f (all zero: nothing). A stuck sensor
  * freezes at its reading of the moment; an amplifier fault is reported as HW_FAULT_AMP
- * while injected. RT-safe (the cycle applies it; loop_sim_faults). */
+ * while injected. RT-safe; the thread that drives the rig only (others post). */
 void hw_sim_set_faults(struct hw_sim *sim, const struct sim_faults *f);
+/* Fault injection from any one thread while the loop runs: replaces what is injected by f,
+ * applied by the next cycle (its hw_read()). MAGLEV_EINVAL and why in err when f is not
+ * within the rig (hw_sim_faults_check); nothing changes then. */
+int hw_sim_post_faults(struct hw_sim *sim, const struct sim_faults *f, char *err,
+		       size_t errlen);
+/* The same, changing only the silent sensors of what was posted last (0 restores them). */
+int hw_sim_post_silence(struct hw_sim *sim, uint32_t mask);
+/* What was posted last (hw_sim_post_faults), for the poster's own reports. */
+struct sim_faults hw_sim_posted_faults(const struct hw_sim *sim);
+
 /* 0 when f is within what the simulated rig has (its sensors and coils, a loss in 0..1, a
  * finite noise factor in 0..1000); otherwise MAGLEV_EINVAL and why in err. */
 int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, char *err,
@@ -150,5 +162,8 @@ int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, ch
 
 /* Place the simulated platform (tests). */
 void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT]);
+
+/* The sim/ parameters (struct sim_config; sim/plant is a string the caller reads). */
+extern const struct param_table hw_sim_param_table;
 
 #endif

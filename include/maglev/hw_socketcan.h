@@ -20,7 +20,7 @@
 #ifndef MAGLEV_HW_SOCKETCAN_H
 #define MAGLEV_HW_SOCKETCAN_H
 
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 #include "maglev/cansock.h"
 #include "maglev/hw.h"
 #include "maglev/params.h"
@@ -37,7 +37,7 @@ struct hw_socketcan_config {
 	double startup_timeout_s;      /* the rig must answer within it at open */
 	double status_every;           /* AMP_STATUS groups expected every this many exchanges */
 };
-extern const struct param_table params_can_table;
+extern const struct param_table hw_socketcan_param_table;
 /* The numbers from the table and the two strings (can/interface, can/layout). */
 int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param_source *src,
 			     char *err, size_t errlen);
@@ -80,7 +80,5 @@ int hw_socketcan_recover(struct hw_socketcan *b, double timeout_s, char *err, si
 
 /* The counters as the last cycle published them; false when none yet. Any thread. */
 bool hw_socketcan_stats(struct hw_socketcan *b, struct hw_socketcan_stats *out);
-
-const char *hw_fault_name(int bit);
 
 #endif

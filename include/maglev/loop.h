@@ -13,7 +13,7 @@
 
 #include "maglev/controller.h"
 #include "maglev/hw.h"
-#include "maglev/hw_sim.h"
+#include "maglev/params.h"
 
 struct rec_ring; /* rec_ring.h: C11 atomics, so not in this header (the C++ node includes it) */
 
@@ -27,8 +27,7 @@ struct loop_config {
 
 /* Everything the node hands over to the loop; the loop does not own these. */
 struct loop_parts {
-	struct hw *hw;
-	struct hw_sim *sim;         /* the simulated backend, for ground truth; NULL otherwise */
+	struct hw *hw;              /* (a simulated rig's samples carry its ground truth) */
 	const struct rig *rig;
 	const struct lin_model *lin;
 	struct ctl_config ctl;
@@ -48,7 +47,7 @@ struct maglev_snapshot {
 	int32_t est_degraded;         /* not valid, landing on the degraded estimate */
 	double pose[AX_COUNT], vel[AX_COUNT];
 	double ref[AX_COUNT], goal[AX_COUNT], err[AX_COUNT];
-	double truth_pose[AX_COUNT];  /* simulated rig only; NAN otherwise */
+	double truth_pose[AX_COUNT];  /* the sample's ground truth (a simulated rig); NAN otherwise */
 	double current_a[MAGLEV_MAX_COILS];       /* setpoints sent this cycle */
 	double current_meas_a[MAGLEV_MAX_COILS];  /* as the backend measured them */
 	double current_max_abs_a;
@@ -87,18 +86,6 @@ void loop_stop(struct maglev_loop *lp);
  * tuning_seq says when. t->seq must differ from the last one posted. */
 int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, size_t errlen);
 
-/* Fault injection into the simulated rig, from any thread: the sensors in mask stop
- * answering (hw_sim_set_silent), applied by the next cycle; 0 restores them. MAGLEV_EINVAL
- * when the loop does not drive the simulated rig. */
-int loop_sim_silence(struct maglev_loop *lp, uint32_t mask);
-
-/* Fault injection into the simulated rig (struct sim_faults, hw_sim.h): replaces what is
- * injected, applied by the next cycle. One thread posts (the node's service, a test).
- * MAGLEV_EINVAL and why in err when the loop does not drive the simulated rig or f is not
- * within the rig (hw_sim_faults_check); nothing changes then. loop_sim_silence changes
- * only the silent sensors of what was posted. */
-int loop_sim_faults(struct maglev_loop *lp, const struct sim_faults *f, char *err, size_t errlen);
-
 /* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */
 int loop_latency_bin(int64_t latency_ns);
 
@@ -115,5 +102,8 @@ double loop_period_s(const struct maglev_loop *lp);
 
 /* What loop_start() obtained: SCHED_FIFO, locked memory. The starting thread only. */
 void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked);
+
+/* The loop/ parameters (struct loop_config). */
+extern const struct param_table loop_param_table;
 
 #endif

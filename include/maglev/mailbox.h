@@ -9,16 +9,31 @@
 #ifndef MAGLEV_MAILBOX_H
 #define MAGLEV_MAILBOX_H
 
-#include <stdatomic.h>
-
 #include "maglev/common.h"
+
+/* C++ (the node) sees the same layout through std::atomic, which GCC and Clang lay out as
+ * the C11 _Atomic of the same integer type; it never calls into the mailbox, it only holds
+ * structs that contain one (hw_sim.h). */
+#ifdef __cplusplus
+extern "C++" {
+#include <atomic>
+static_assert(sizeof(std::atomic<uint32_t>) == 4 && alignof(std::atomic<uint32_t>) == 4 &&
+		      sizeof(std::atomic<uint64_t>) == 8 && alignof(std::atomic<uint64_t>) == 8,
+	      "struct mbox: std::atomic laid out as C11 _Atomic (mailbox.c checks the C side)");
+}
+#define MBOX_ATOMIC(T) std::atomic<T>
+extern "C" {
+#else
+#include <stdatomic.h>
+#define MBOX_ATOMIC(T) _Atomic T
+#endif
 
 #define MBOX_MAX_BYTES 2048
 
 struct mbox {
-	_Atomic uint32_t seq;
+	MBOX_ATOMIC(uint32_t) seq;
 	size_t size;
-	_Atomic uint64_t word[MBOX_MAX_BYTES / 8];
+	MBOX_ATOMIC(uint64_t) word[MBOX_MAX_BYTES / 8];
 };
 
 /* size: payload bytes, at most MBOX_MAX_BYTES. Start-up only. */
@@ -33,5 +48,9 @@ bool mbox_try_read(struct mbox *mb, void *data);
 
 /* Number of completed writes so far. */
 uint32_t mbox_version(struct mbox *mb);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

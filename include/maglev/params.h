@@ -1,6 +1,7 @@
 /* params.h - loading and checking the configuration from a key/value source.
  *
- * Each configuration struct has one table (in params.c) that names every field's key, unit,
+ * Each configuration struct has one table, beside its module (rig_param_table in rig.h,
+ * ctl_param_table, loop_param_table, hw_sim_param_table, hw_socketcan_param_table), that names every field's key, unit,
  * default and permitted range; the same table serves the ROS node (whose source reads ROS
  * parameters), the command-line tools and the tests (whose source reads the YAML files under
  * config/ with libyaml). A value that is missing without a default, not a number, not finite
@@ -34,13 +35,6 @@ struct param_table {
 	const struct param_desc *desc;
 	size_t n;
 };
-
-/* The tables of the configuration structs (rig_params, ctl_config, sim_config,
- * loop_config, node_config). */
-extern const struct param_table params_rig_table;
-extern const struct param_table params_ctl_table;
-extern const struct param_table params_sim_table;
-extern const struct param_table params_loop_table;
 
 /* Fill obj from src through table: defaults first, then the source, then range checks.
  * On error writes "key: reason" into err. */

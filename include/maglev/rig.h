@@ -18,6 +18,7 @@
 #define MAGLEV_RIG_H
 
 #include "maglev/common.h"
+#include "maglev/params.h"
 
 enum rig_coil_kind {
 	RIG_CENTERING = 0,
@@ -138,5 +139,8 @@ double rig_sensor_gap_rot_m(const struct rig_sensor *s, const double pose[AX_COU
 /* d gap / d pose of sensor s at pose (forward differences). RT-safe. */
 void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT],
 			 double row[AX_COUNT]);
+
+/* The rig/ parameters (struct rig_params): keys, defaults, ranges, units. */
+extern const struct param_table rig_param_table;
 
 #endif

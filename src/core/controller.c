@@ -601,3 +601,50 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	memcpy(c->current_a, out->current_a, sizeof(c->current_a));
 	out->enable = true;
 }
+
+/* ---- the configuration table (params.h): every key once, with its default (NAN: must
+ * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
+#define CTL(key, field, def, min, max, unit) \
+	{"controller/" key, offsetof(struct ctl_config, field), def, min, max, unit}
+static const struct param_desc ctl_desc[] = {
+	CTL("bandwidth_trans_hz", bandwidth_trans_hz, 15, 0.1, 500, "Hz"),
+	CTL("bandwidth_rot_hz", bandwidth_rot_hz, 15, 0.1, 500, "Hz"),
+	CTL("observer_bandwidth_hz", observer_bandwidth_hz, 120, 1, 5000, "Hz"),
+	CTL("workspace_trans_m", workspace_trans_m, 1e-3, 1e-6, 5e-3, "m"),
+	CTL("workspace_rot_rad", workspace_rot_rad, 0.017453292519943295, 1e-6, 0.1, "rad"),
+	CTL("speed_trans_m_s", speed_trans_m_s, 0.025, 1e-6, 1, "m/s"),
+	CTL("speed_rot_rad_s", speed_rot_rad_s, 0.5, 1e-6, 10, "rad/s"),
+	CTL("accel_trans_m_s2", accel_trans_m_s2, 1.0, 1e-6, 50, "m/s^2"),
+	CTL("accel_rot_rad_s2", accel_rot_rad_s2, 20, 1e-6, 1000, "rad/s^2"),
+	CTL("jerk_trans_m_s3", jerk_trans_m_s3, 100, 1e-3, 1e5, "m/s^3"),
+	CTL("jerk_rot_rad_s3", jerk_rot_rad_s3, 2000, 1e-3, 1e6, "rad/s^3"),
+	CTL("liftoff_ramp_s", liftoff_ramp_s, 0.3, 0.01, 10, "s"),
+	CTL("landing_speed_m_s", landing_speed_m_s, 0.002, 1e-5, 0.005, "m/s"),
+	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.008, 1e-5, 0.01,
+	    "m/s, peak; touchdown is slower"),
+	CTL("lost_ramp_s", lost_ramp_s, 0.5, 0.01, 10, "s"),
+	CTL("sensor_grace_s", sensor_grace_s, 0.002, 0, 0.02, "s"),
+	CTL("landing_press_m", landing_press_m, 5e-5, 0, 1e-3, "m"),
+	CTL("landed_dwell_s", landed_dwell_s, 0.1, 0, 10, "s"),
+	CTL("touchdown_speed_max_m_s", touchdown_speed_max_m_s, 0.005, 1e-4, 0.05, "m/s"),
+	CTL("max_error_trans_m", max_error_trans_m, 5e-4, 1e-6, 1e-2, "m"),
+	CTL("max_error_rot_rad", max_error_rot_rad, 0.01, 1e-6, 0.2, "rad"),
+	CTL("envelope_margin_trans_m", envelope_margin_trans_m, 2e-4, 1e-6, 1e-3, "m"),
+	CTL("envelope_margin_rot_rad", envelope_margin_rot_rad, 3.5e-3, 1e-5, 0.02, "rad"),
+	CTL("envelope_speed_trans_m_s", envelope_speed_trans_m_s, 0.1, 1e-4, 1, "m/s"),
+	CTL("envelope_speed_rot_rad_s", envelope_speed_rot_rad_s, 2.0, 1e-3, 20, "rad/s"),
+	CTL("pad_clearance_m", pad_clearance_m, 1e-4, 0, 1e-3, "m"),
+	CTL("envelope_persist_s", envelope_persist_s, 0.004, 0, 0.02, "s"),
+	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),
+	CTL("integral_limit_rot_rad_s2", integral_limit_rot_rad_s2, 100, 0, 1e4, "rad/s^2"),
+	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */
+#define GAINS(ax, i)                                                                     \
+	CTL("gains/kp_" ax, kp_override[i], 0, 0, 1e9, "1/s^2 (acceleration per error)"),  \
+	CTL("gains/kd_" ax, kd_override[i], 0, 0, 1e6, "1/s"),                              \
+	CTL("gains/ki_" ax, ki_override[i], 0, 0, 1e12, "1/s^3")
+	GAINS("x", 0), GAINS("y", 1), GAINS("z", 2), GAINS("psi", 3), GAINS("phi", 4),
+	GAINS("theta", 5),
+#undef GAINS
+};
+
+const struct param_table ctl_param_table = {"controller", ctl_desc, MAGLEV_ARRAY_SIZE(ctl_desc)};

@@ -48,16 +48,6 @@ struct maglev_loop {
 	pthread_t thread;
 	atomic_bool running;
 	bool thread_started;
-	/* fault injection into the simulated rig: posted by one thread (loop_sim_faults),
-	 * applied by the cycle before its read (hw_sim_set_faults is the cycle's to call) */
-	struct mbox sim_fault_box;     /* struct sim_fault_post */
-	uint32_t sim_fault_seq;        /* the cycle's: the last applied */
-	uint32_t sim_fault_version;    /* the cycle's: mbox_version() seen before its last read
-					* (the copy may be newer: read again) */
-	struct sim_fault_post {
-		uint32_t seq;
-		struct sim_faults f;
-	} sim_fault_posted;            /* the poster's: the last posted */
 };
 
 _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
@@ -106,7 +96,6 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 	mbox_init(&lp->state_box, sizeof(struct maglev_snapshot));
 	mbox_init(&lp->cmd_box, sizeof(struct ctl_command));
 	mbox_init(&lp->tune_box, sizeof(struct ctl_tuning));
-	mbox_init(&lp->sim_fault_box, sizeof(struct sim_fault_post));
 	atomic_init(&lp->running, false);
 	lp->backend_ok = true;
 	lp->write_ok = true;
@@ -183,7 +172,6 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 {
 	struct maglev_snapshot *s = &lp->snap;
 	const struct controller *c = &lp->ctl;
-	double truth_v[AX_COUNT];
 
 	s->cycle = lp->cycle;
 	s->t_s = t_s;
@@ -200,12 +188,8 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	memcpy(s->ref, c->ref, sizeof(s->ref));
 	memcpy(s->goal, c->goal, sizeof(s->goal));
 	memcpy(s->err, c->err, sizeof(s->err));
-	if (lp->parts.sim) {
-		hw_sim_truth(lp->parts.sim, s->truth_pose, truth_v);
-	} else {
-		for (int a = 0; a < AX_COUNT; a++)
-			s->truth_pose[a] = NAN;
-	}
+	for (int a = 0; a < AX_COUNT; a++)
+		s->truth_pose[a] = lp->sample.truth_valid ? lp->sample.truth_q[a] : NAN;
 	s->current_max_abs_a = 0.0;
 	for (int j = 0; j < s->n_coils; j++) {
 		s->current_a[j] = lp->hwcmd.enable ? lp->hwcmd.current_a[j] : 0.0;
@@ -239,17 +223,6 @@ void loop_cycle(struct maglev_loop *lp)
 {
 	double t_s = (double)lp->cycle * lp->period_s;
 	struct ctl_command cmd;
-
-	/* faults posted for the simulated rig: copied out only after a new post */
-	const uint32_t fault_version = mbox_version(&lp->sim_fault_box);
-	struct sim_fault_post fp;
-	if (lp->parts.sim && fault_version != lp->sim_fault_version &&
-	    mbox_try_read(&lp->sim_fault_box, &fp)) {
-		if (fp.seq != lp->sim_fault_seq)
-			hw_sim_set_faults(lp->parts.sim, &fp.f);
-		lp->sim_fault_seq = fp.seq;
-		lp->sim_fault_version = fault_version;
-	}
 
 	/* the backend is healthy this cycle if this read and the last write succeeded and it
 	 * reports no fault; a fault makes the controller land, on what the sensors still say */
@@ -288,29 +261,6 @@ int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, siz
 		return rc;
 	mbox_write(&lp->tune_box, t);
 	return 0;
-}
-
-int loop_sim_faults(struct maglev_loop *lp, const struct sim_faults *f, char *err, size_t errlen)
-{
-	if (!lp->parts.sim)
-		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "faults can be injected into the simulated rig only");
-	int rc = hw_sim_faults_check(lp->parts.sim, f, err, errlen);
-	if (rc)
-		return rc;
-	lp->sim_fault_posted.seq++;
-	lp->sim_fault_posted.f = *f;
-	mbox_write(&lp->sim_fault_box, &lp->sim_fault_posted);
-	return 0;
-}
-
-int loop_sim_silence(struct maglev_loop *lp, uint32_t mask)
-{
-	char err[160];
-	struct sim_faults f = lp->sim_fault_posted.f;
-
-	f.silent_mask = mask;
-	return loop_sim_faults(lp, &f, err, sizeof(err));
 }
 
 int loop_latency_bin(int64_t latency_ns)
@@ -458,3 +408,16 @@ void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked)
 	*rt_sched = lp->rt_sched;
 	*mlocked = lp->mlocked;
 }
+
+/* ---- the configuration table (params.h): every key once, with its default (NAN: must
+ * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
+#define LOOP(key, field, def, min, max, unit) \
+	{"loop/" key, offsetof(struct loop_config, field), def, min, max, unit}
+static const struct param_desc loop_desc[] = {
+	LOOP("rate_hz", rate_hz, 2000, 500, 10000, "Hz"),
+	LOOP("rt_priority", rt_priority, 80, 0, 99, "SCHED_FIFO priority, 0: none"),
+	LOOP("lock_memory", lock_memory, 1, 0, 1, "bool"),
+	LOOP("cpu", cpu, -1, -1, 1023, "CPU index, -1: not pinned"),
+};
+
+const struct param_table loop_param_table = {"loop", loop_desc, MAGLEV_ARRAY_SIZE(loop_desc)};

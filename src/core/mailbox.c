@@ -1,6 +1,11 @@
 /* mailbox.c - single-producer seqlock (see mailbox.h). */
 #include "maglev/mailbox.h"
 
+/* the layout C++ sees through std::atomic (mailbox.h) */
+_Static_assert(sizeof(_Atomic uint32_t) == 4 && _Alignof(_Atomic uint32_t) == 4 &&
+		       sizeof(_Atomic uint64_t) == 8 && _Alignof(_Atomic uint64_t) == 8,
+	       "struct mbox: C11 _Atomic laid out as std::atomic");
+
 #include <string.h>
 
 int mbox_init(struct mbox *mb, size_t size)

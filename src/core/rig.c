@@ -429,3 +429,47 @@ double rig_coil_inductance_h(const struct rig_kind_params *kp)
 
 	return 31.6e-6 * kp->turns * kp->turns * a * a / (6.0 * a + 9.0 * b + 10.0 * c);
 }
+
+/* ---- the configuration table (params.h): every key once, with its default (NAN: must
+ * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
+#define REQ NAN
+#define RIG(key, field, min, max, unit) \
+	{"rig/" key, offsetof(struct rig_params, field), REQ, min, max, unit}
+#define KIND(k, name)                                                                      \
+	RIG(name "/turns", kind[k].turns, 1, 1e6, "turns"),                                \
+	RIG(name "/coil_outer_d_m", kind[k].coil_outer_d_m, 1e-4, 1, "m"),                 \
+	RIG(name "/coil_inner_d_m", kind[k].coil_inner_d_m, 0, 1, "m"),                    \
+	RIG(name "/coil_length_m", kind[k].coil_length_m, 1e-4, 1, "m"),                   \
+	RIG(name "/wire_d_m", kind[k].wire_d_m, 1e-5, 0.01, "m"),                          \
+	RIG(name "/magnet_d_m", kind[k].magnet_d_m, 1e-4, 1, "m"),                         \
+	RIG(name "/magnet_length_m", kind[k].magnet_length_m, 1e-4, 1, "m"),               \
+	RIG(name "/current_limit_a", kind[k].current_limit_a, 1e-3, 100, "A"),             \
+	RIG(name "/bias_current_a", kind[k].bias_current_a, -1, 100,                       \
+	    "A (-1: solved for weight balance)"),                                          \
+	RIG(name "/paper_k_axial_n_per_m", kind[k].paper_k_axial_n_per_m, -1e6, 1e6, "N/m"), \
+	RIG(name "/paper_k_radial_n_per_m", kind[k].paper_k_radial_n_per_m, -1e6, 1e6, "N/m"), \
+	RIG(name "/paper_k_force_n_per_a", kind[k].paper_k_force_n_per_a, 1e-6, 1e3, "N/A")
+
+static const struct param_desc rig_desc[] = {
+	KIND(RIG_CENTERING, "centering"),
+	KIND(RIG_STABILIZING, "stabilizing"),
+	KIND(RIG_LEVITATING, "levitating"),
+	RIG("magnet_br_t", magnet_br_t, 0.01, 2.0, "T"),
+	RIG("damping/trans_n_s_per_m", damping_trans_n_s_per_m, 0, 1e3, "N s/m"),
+	RIG("damping/rot_n_m_s", damping_rot_n_m_s, 0, 10, "N m s"),
+	RIG("gravity_m_s2", gravity_m_s2, 0, 20, "m/s^2"),
+	RIG("sensor/range_min_m", sensor_range_min_m, 0, 0.1, "m"),
+	RIG("sensor/range_max_m", sensor_range_max_m, 0, 0.1, "m"),
+	RIG("sensor/noise_m", sensor_noise_m, 0, 1e-3, "m"),
+	RIG("sensor/resolution_m", sensor_resolution_m, 0, 1e-4, "m"),
+	RIG("sensor/rate_hz", sensor_rate_hz, 10, 1e6, "Hz"),
+	RIG("sensor/latency_s", sensor_latency_s, 0, 0.01, "s"),
+	RIG("sensor/silent_after_s", sensor_silent_after_s, 1e-4, 0.1, "s"),
+	RIG("amplifier/bandwidth_hz", amp_bandwidth_hz, 1, 1e6, "Hz"),
+	RIG("amplifier/supply_v", amp_supply_v, 0.1, 1000, "V"),
+	RIG("pads/stiffness_n_per_m", pad_stiffness_n_per_m, 1, 1e8, "N/m"),
+	RIG("pads/damping_n_s_per_m", pad_damping_n_s_per_m, 0, 1e5, "N s/m"),
+	RIG("pads/friction", pad_friction, 0, 5, "1"),
+};
+
+const struct param_table rig_param_table = {"rig", rig_desc, MAGLEV_ARRAY_SIZE(rig_desc)};

@@ -61,3 +61,11 @@ void hw_close(struct hw *hw)
 	if (hw->ops && hw->ops->close)
 		hw->ops->close(hw);
 }
+
+const char *hw_fault_name(int bit)
+{
+	static const char *const names[HW_FAULT_BITS] = {
+		"sensor timeout", "amplifier heartbeat timeout", "amplifier fault", "bus fault",
+		"link down"};
+	return bit >= 0 && bit < HW_FAULT_BITS ? names[bit] : "?";
+}

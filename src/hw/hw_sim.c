@@ -170,6 +170,15 @@ static void sim_sample(struct hw_sim *s, double t_s)
 static int sim_read(struct hw *hw, struct hw_sample *out)
 {
 	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
+	/* faults posted from another thread: copied out only after a new post */
+	const uint32_t fault_version = mbox_version(&s->fault_box);
+	struct hw_sim_fault_post fp;
+	if (fault_version != s->fault_version_seen && mbox_try_read(&s->fault_box, &fp)) {
+		if (fp.seq != s->fault_seq_applied)
+			hw_sim_set_faults(s, &fp.f);
+		s->fault_seq_applied = fp.seq;
+		s->fault_version_seen = fault_version;
+	}
 	double due = s->t_s - s->rig->params.sensor_latency_s + 1e-12;
 	int i = s->ring_head;
 
@@ -189,6 +198,9 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	memcpy(out->gap_m, s->ring[i].gap_m, sizeof(double) * (size_t)s->rig->n_sensors);
 	out->n_coils = s->rig->n_coils;
 	memcpy(out->current_a, s->current_a, sizeof(double) * (size_t)s->rig->n_coils);
+	out->truth_valid = true;
+	memcpy(out->truth_q, s->q, sizeof(s->q));
+	memcpy(out->truth_v, s->v, sizeof(s->v));
 	return 0;
 }
 
@@ -399,6 +411,7 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 	body_from_pose(&sim->bs, sim->q, sim->v);
 	sim_sample(sim, 0.0);
 	sim->next_sample_s = sim->sample_period_s;
+	mbox_init(&sim->fault_box, sizeof(struct hw_sim_fault_post));
 	hw_init(&sim->hw, &sim_ops, rig->n_coils, sim->plant.limit_a);
 	return 0;
 }
@@ -441,6 +454,32 @@ int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, ch
 	return 0;
 }
 
+int hw_sim_post_faults(struct hw_sim *sim, const struct sim_faults *f, char *err,
+		       size_t errlen)
+{
+	int rc = hw_sim_faults_check(sim, f, err, errlen);
+	if (rc)
+		return rc;
+	sim->fault_posted.seq++;
+	sim->fault_posted.f = *f;
+	mbox_write(&sim->fault_box, &sim->fault_posted);
+	return 0;
+}
+
+int hw_sim_post_silence(struct hw_sim *sim, uint32_t mask)
+{
+	char err[160];
+	struct sim_faults f = sim->fault_posted.f;
+
+	f.silent_mask = mask;
+	return hw_sim_post_faults(sim, &f, err, sizeof(err));
+}
+
+struct sim_faults hw_sim_posted_faults(const struct hw_sim *sim)
+{
+	return sim->fault_posted.f;
+}
+
 void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
 {
 	sim->faults.silent_mask = mask;
@@ -457,25 +496,6 @@ void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double
 struct field_rig *hw_sim_field(struct hw_sim *sim)
 {
 	return sim->field;
-}
-
-struct field_poly *hw_sim_controller_model(struct hw_sim *sim, const struct sim_config *cfg,
-					   struct lin_model *lin, struct field_poly *wmap,
-					   char *err, size_t errlen, int *rc)
-{
-	memset(wmap, 0, sizeof(*wmap));
-	if (sim->plant_kind != SIM_PLANT_FIELD) {
-		*rc = model_paper_build(sim->rig, lin, err, errlen);
-		return NULL;
-	}
-	*lin = sim->plant; /* model_field_build() at the nominal pose, unperturbed */
-	*rc = 0;
-	if (!(cfg->field_degree > 0))
-		return NULL;
-	*rc = field_poly_build_rig(wmap, sim->field, (int)cfg->field_degree,
-				   cfg->field_box_trans_m, cfg->field_box_rot_rad, lin->bias_a, err,
-				   errlen);
-	return *rc ? NULL : wmap;
 }
 
 int hw_sim_set_model_error(struct hw_sim *sim, double stiffness_scale, double force_scale)
@@ -503,3 +523,21 @@ void hw_sim_set_currents(struct hw_sim *sim, const double current_a[])
 	memcpy(sim->current_a, current_a, sizeof(double) * (size_t)sim->rig->n_coils);
 	memcpy(sim->setpoint_a, current_a, sizeof(double) * (size_t)sim->rig->n_coils);
 }
+
+/* ---- the configuration table (params.h): every key once, with its default (NAN: must
+ * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
+#define SIM(key, field, def, min, max, unit) \
+	{"sim/" key, offsetof(struct sim_config, field), def, min, max, unit}
+static const struct param_desc sim_desc[] = {
+	SIM("rate_hz", rate_hz, 10000, 100, 1e6, "Hz"),
+	SIM("seed", seed, 1, 0, 4294967295.0, "1"),
+	SIM("noise_scale", noise_scale, 1, 0, 1000, "1"),
+	SIM("stiffness_scale", stiffness_scale, 1, 0, 10, "1"),
+	SIM("force_scale", force_scale, 1, 0.01, 10, "1"),
+	SIM("field_degree", field_degree, 4, 0, 5, "1, 0: tables at every stage"),
+	SIM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
+	SIM("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
+	SIM("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
+};
+
+const struct param_table hw_sim_param_table = {"sim", sim_desc, MAGLEV_ARRAY_SIZE(sim_desc)};

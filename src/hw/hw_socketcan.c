@@ -53,7 +53,7 @@ static const struct param_desc can_desc[] = {
 	{"can/status_every", offsetof(struct hw_socketcan_config, status_every), 10, 1, 1000,
 	 "exchanges"},
 };
-const struct param_table params_can_table = {"can", can_desc, MAGLEV_ARRAY_SIZE(can_desc)};
+const struct param_table hw_socketcan_param_table = {"can", can_desc, MAGLEV_ARRAY_SIZE(can_desc)};
 
 int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param_source *src,
 			     char *err, size_t errlen)
@@ -62,7 +62,7 @@ int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param
 	int rc;
 
 	memset(cfg, 0, sizeof(*cfg));
-	rc = params_load(&params_can_table, cfg, src, err, errlen);
+	rc = params_load(&hw_socketcan_param_table, cfg, src, err, errlen);
 	if (rc)
 		return rc;
 	memcpy(cfg->interface, "vcan0", sizeof("vcan0"));
@@ -99,14 +99,6 @@ int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param
 		return MAGLEV_EINVAL;
 	}
 	return 0;
-}
-
-const char *hw_fault_name(int bit)
-{
-	static const char *const names[HW_FAULT_BITS] = {
-		"sensor timeout", "amplifier heartbeat timeout", "amplifier fault", "bus fault",
-		"link down"};
-	return bit >= 0 && bit < HW_FAULT_BITS ? names[bit] : "?";
 }
 
 static double mono_s(void)

@@ -103,13 +103,7 @@ std::string backend_fault_names(uint32_t f)
 
 } // namespace
 
-Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
-{
-	std::memset(&rig_, 0, sizeof(rig_));
-	std::memset(&lin_, 0, sizeof(lin_));
-	std::memset(&wmap_, 0, sizeof(wmap_));
-	std::memset(&sim_, 0, sizeof(sim_));
-}
+Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 Bench::~Bench()
 {
@@ -204,8 +198,9 @@ bool Bench::load_node_config()
 		error_ = "~status_period_s: must be > 0";
 		return false;
 	}
-	if (cfg_.backend != "sim" && cfg_.backend != "socketcan") {
-		error_ = "~backend: '" + cfg_.backend + "' is not a backend (sim or socketcan)";
+	char why[128];
+	if (bench_backend_check(cfg_.backend.c_str(), why, sizeof(why))) {
+		error_ = std::string("~backend: ") + why;
 		return false;
 	}
 	return true;
@@ -213,112 +208,48 @@ bool Bench::load_node_config()
 
 bool Bench::build_core()
 {
-	char err[256] = "";
+	char err[320] = "";
 	std::string urdf;
 	if (!nh_.getParam("robot_description", urdf)) {
 		error_ = "robot_description: missing (load urdf/maglev.urdf)";
 		return false;
 	}
-	static struct rig_frame frames[RIG_URDF_MAX_FRAMES];
-	struct rig_body body;
-	int n = 0;
-	if (rig_urdf_parse_prefixed(urdf.c_str(), cfg_.frame_prefix.c_str(), frames,
-				    RIG_URDF_MAX_FRAMES, &n, &body, err, sizeof(err))) {
-		error_ = std::string("robot_description: ") + err;
-		return false;
-	}
-
 	struct param_source src = {&nh_, ros_get, ros_get_str};
-	struct rig_params rp;
-	struct sim_config sc;
-	if (params_load(&params_rig_table, &rp, &src, err, sizeof(err)) ||
-	    params_load(&params_ctl_table, &ctl_cfg_, &src, err, sizeof(err)) ||
-	    params_load(&params_loop_table, &loop_cfg_, &src, err, sizeof(err)) ||
-	    params_load(&params_sim_table, &sc, &src, err, sizeof(err))) {
-		error_ = std::string("parameter ") + nh_.getNamespace() + "/" + err;
+	struct bench_config bc;
+	if (bench_config_load(&bc, urdf.c_str(), cfg_.frame_prefix.c_str(), &src,
+			      cfg_.backend.c_str(), err, sizeof(err))) {
+		// a parameter's reason starts with its key; the URDF's and the rig's say so
+		const bool param = std::strncmp(err, "robot_description", 17) != 0 &&
+				   std::strncmp(err, "rig: ", 5) != 0;
+		error_ = param ? std::string("parameter ") + nh_.getNamespace() + "/" + err : err;
 		return false;
-	}
-	char plant[32] = "field";
-	int rc = ros_get_str(&nh_, "sim/plant", plant, sizeof(plant));
-	if (rc != 0 && rc != MAGLEV_ENOENT) {
-		error_ = "parameter sim/plant: must be a string";
-		return false;
-	}
-	if (std::string(plant) == "paper") {
-		sc.plant = SIM_PLANT_PAPER;
-	} else if (std::string(plant) == "field") {
-		sc.plant = SIM_PLANT_FIELD;
-	} else {
-		error_ = std::string("parameter sim/plant: '") + plant +
-			 "' is not a plant (paper or field)";
-		return false;
-	}
-	plant_ = plant;
-
-	if (rig_build(&rig_, frames, n, &body, &rp, err, sizeof(err))) {
-		error_ = std::string("rig: ") + err;
-		return false;
-	}
-	if (hw_sim_open(&sim_, &rig_, &sc, 1.0 / loop_cfg_.rate_hz, err, sizeof(err))) {
-		error_ = std::string("sim backend: ") + err;
-		return false;
-	}
-	// The controller is designed on the model of the plant it drives: the paper's linear
-	// model, or the field model's linearisation at the nominal pose and its own W(q).
-	rc = 0;
-	struct field_poly *wm =
-		hw_sim_controller_model(&sim_, &sc, &lin_, &wmap_, err, sizeof(err), &rc);
-	if (rc) {
-		error_ = std::string("model: ") + err;
-		return false;
-	}
-	if (const struct field_poly *fp = hw_sim_field_poly(&sim_))
-		ROS_INFO("maglev bench: field plant forces as degree-%d pose polynomials, fitted to "
-			 "the tables: RMS error %.2g, largest %.3g N/A, %.3g N at the bias currents",
-			 fp->degree, fp->fit.rms_rel, fp->fit.max_force_n_per_a,
-			 fp->fit.max_wrench_n);
-	struct loop_parts parts{};
-	parts.hw = &sim_.hw;
-	parts.sim = &sim_;
-	if (cfg_.backend == "socketcan") {
-		// the rig over CAN; the simulated rig above only gave the controller its model
-		struct hw_socketcan_config cc;
-		if (rig_.n_sensors != CAN_GAPS) {
-			error_ = "socketcan backend: the protocol carries " + std::to_string(CAN_GAPS) +
-				 " gap sensors, the URDF has " + std::to_string(rig_.n_sensors);
-			return false;
-		}
-		if (hw_socketcan_load_config(&cc, &src, err, sizeof(err))) {
-			error_ = std::string("parameter ") + nh_.getNamespace() + "/" + err;
-			return false;
-		}
-		if (hw_socketcan_open(&can_, &cc, rig_.n_coils, sim_.hw.limit_a,
-				      1.0 / loop_cfg_.rate_hz, err, sizeof(err))) {
-			error_ = std::string("socketcan backend: ") + err;
-			return false;
-		}
-		ROS_INFO("maglev bench: socketcan backend on %s, %s layout, bus load %.1f %%",
-			 cc.interface, can_layout_name((int)cc.layout),
-			 100.0 * hw_socketcan_bus_load(can_));
-		parts.hw = hw_socketcan_hw(can_);
-		parts.sim = nullptr;
 	}
 	// the recorder's ring: allocated now, filled by the loop only while a recording runs
-	if (rec_create(&rec_, static_cast<uint64_t>(cfg_.record_buffer_s * loop_cfg_.rate_hz),
+	if (rec_create(&rec_, static_cast<uint64_t>(cfg_.record_buffer_s * bc.loop.rate_hz),
 		       err, sizeof(err))) {
 		error_ = err;
 		return false;
 	}
-	parts.rig = &rig_;
-	parts.lin = &lin_;
-	parts.ctl = ctl_cfg_;
-	parts.wmap = wm;
-	parts.rec = rec_ring_of(rec_);
-	if (loop_create(&loop_, &parts, &loop_cfg_, err, sizeof(err))) {
+	bc.rec = rec_ring_of(rec_);
+	if (bench_open(&bench_, &bc, err, sizeof(err))) {
 		error_ = err;
-		field_poly_free(&wmap_);
 		return false;
 	}
+	bench_opened_ = true;
+	model_ = ctl_model_kind_name(bench_.model.kind);
+	if (struct hw_sim *sim = bench_sim(&bench_)) {
+		plant_ = sim->plant_kind == SIM_PLANT_PAPER ? "paper" : "field";
+		if (const struct field_poly *fp = hw_sim_field_poly(sim))
+			ROS_INFO("maglev bench: field plant forces as degree-%d pose polynomials, "
+				 "fitted to the tables: RMS error %.2g, largest %.3g N/A, %.3g N at "
+				 "the bias currents",
+				 fp->degree, fp->fit.rms_rel, fp->fit.max_force_n_per_a,
+				 fp->fit.max_wrench_n);
+	}
+	if (bench_.can)
+		ROS_INFO("maglev bench: socketcan backend on %s, %s layout, bus load %.1f %%",
+			 bench_.cfg.can.interface, can_layout_name((int)bench_.cfg.can.layout),
+			 100.0 * hw_socketcan_bus_load(bench_.can));
 	return true;
 }
 
@@ -555,9 +486,9 @@ bool Bench::start()
 	if (cfg_.marker_rate_hz > 0.0)
 		marker_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
 						    &Bench::on_marker_timer, this);
-	const int lrc = loop_start(loop_);
+	const int lrc = loop_start(bench_.loop);
 	if (lrc == MAGLEV_EINVAL) {
-		error_ = "loop/cpu: CPU " + std::to_string((int)loop_cfg_.cpu) +
+		error_ = "loop/cpu: CPU " + std::to_string((int)bench_.cfg.loop.cpu) +
 			 " is not a CPU of this machine the loop may run on";
 		return false;
 	}
@@ -566,16 +497,18 @@ bool Bench::start()
 		return false;
 	}
 	bool rt = false, locked = false;
-	loop_realtime(loop_, &rt, &locked);
-	if (!rt && loop_cfg_.rt_priority > 0.0)
+	loop_realtime(bench_.loop, &rt, &locked);
+	if (!rt && bench_.cfg.loop.rt_priority > 0.0)
 		ROS_WARN("real-time scheduling (SCHED_FIFO %.0f) was not granted: the loop runs "
 			 "with normal priority (see README.md, Real-time)",
-			 loop_cfg_.rt_priority);
-	if (!locked && loop_cfg_.lock_memory != 0.0)
+			 bench_.cfg.loop.rt_priority);
+	if (!locked && bench_.cfg.loop.lock_memory != 0.0)
 		ROS_WARN("mlockall failed: the loop's memory may be paged out");
-	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s, plant %s",
-		 rig_.n_coils, rig_.n_sensors, loop_cfg_.rate_hz, cfg_.backend.c_str(),
-		 plant_.c_str());
+	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s%s%s, "
+		 "controller model %s",
+		 bench_.cfg.rig.n_coils, bench_.cfg.rig.n_sensors, bench_.cfg.loop.rate_hz,
+		 cfg_.backend.c_str(), plant_.empty() ? "" : ", plant ", plant_.c_str(),
+		 model_.c_str());
 	tf_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.tf_rate_hz),
 					&Bench::on_tf_timer, this);
 	state_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.state_rate_hz),
@@ -600,7 +533,7 @@ bool Bench::start()
 
 void Bench::post(const ctl_command &cmd)
 {
-	loop_post(loop_, &cmd);
+	loop_post(bench_.loop, &cmd);
 }
 
 void Bench::request(int req)
@@ -616,7 +549,7 @@ bool Bench::snapshot(maglev_snapshot *out)
 	// A failed try means the loop was writing at that instant; it writes for well under a
 	// microsecond, so a few retries always succeed.
 	for (int i = 0; i < 1000; i++)
-		if (loop_snapshot(loop_, out))
+		if (loop_snapshot(bench_.loop, out))
 			return true;
 	return false;
 }
@@ -727,16 +660,16 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	const auto &gp = goal.pose.position;
 	const auto &go = goal.pose.orientation;
 	const double gpm[3] = {gp.x, gp.y, gp.z}, gquat[4] = {go.x, go.y, go.z, go.w};
-	if (ctl_goal_from_pose(&ctl_cfg_, gpm, gquat, q, why, sizeof(why)))
+	if (ctl_goal_from_pose(&bench_.cfg.ctl, gpm, gquat, q, why, sizeof(why)))
 		return why;
 	int pad = 0;
-	const double gap = model_pad_gap_min_m(&rig_, q, &pad);
-	if (!(gap >= ctl_cfg_.pad_clearance_m)) {
+	const double gap = model_pad_gap_min_m(&bench_.cfg.rig, q, &pad);
+	if (!(gap >= bench_.cfg.ctl.pad_clearance_m)) {
 		std::snprintf(why, sizeof(why),
 			      "landing foot %d would be %.3f mm above its pad, closer than "
 			      "pad_clearance_m (%.3f mm): low and tilted, a corner of the platform "
 			      "reaches the pads",
-			      pad + 1, gap * 1e3, ctl_cfg_.pad_clearance_m * 1e3);
+			      pad + 1, gap * 1e3, bench_.cfg.ctl.pad_clearance_m * 1e3);
 		return why;
 	}
 	return "";
@@ -838,14 +771,14 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 		m.pose_error[a] = s.err[a];
 	}
 	for (int j = 0; j < s.n_coils; j++) {
-		m.coil_names.push_back(rig_.coil[j].name);
+		m.coil_names.push_back(bench_.cfg.rig.coil[j].name);
 		m.coil_current_a.push_back(s.current_a[j]);
 		m.coil_current_measured_a.push_back(s.current_meas_a[j]);
 	}
 	m.coil_current_max_abs_a = s.current_max_abs_a;
 	m.currents_saturated = s.saturated != 0;
 	for (int k = 0; k < s.n_sensors; k++) {
-		m.sensor_names.push_back(rig_.sensor[k].name);
+		m.sensor_names.push_back(bench_.cfg.rig.sensor[k].name);
 		m.gap_m.push_back(s.gap_m[k]);
 	}
 	m.gap_valid_mask = s.est_used_mask;
@@ -960,10 +893,10 @@ bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &
 	}
 	std::string was = fault_names(s.faults);
 	std::string backend_note;
-	if (can_ && s.hw_faults) {
+	if (bench_.can && s.hw_faults) {
 		// the backend's faults first: a new socket, swapped in by the loop
 		char err[256] = "";
-		if (hw_socketcan_recover(can_, 2.0, err, sizeof(err))) {
+		if (hw_socketcan_recover(bench_.can, 2.0, err, sizeof(err))) {
 			res.message = std::string("the CAN backend could not be recovered: ") + err;
 			return true;
 		}
@@ -1119,7 +1052,7 @@ void Bench::on_move_goal()
 	if (!why.empty()) {
 		// a MoveTo it preempted was still moving: stop that one where its reference is
 		std::string stopped;
-		if (move_preempted_moving_ && ctl_goal_check(&ctl_cfg_, s.ref) < 0) {
+		if (move_preempted_moving_ && ctl_goal_check(&bench_.cfg.ctl, s.ref) < 0) {
 			post_goal(s.ref);
 			stopped = "; the move it preempted stops where its reference was";
 		}
@@ -1168,7 +1101,7 @@ void Bench::on_move_preempt()
 	if (move_srv_->isNewGoalAvailable()) {
 		move_preempted_moving_ = true; // the new goal's callback comes next
 		end_move(R::PREEMPTED, "preempted by a new goal", s);
-	} else if (ctl_goal_check(&ctl_cfg_, s.ref) < 0) {
+	} else if (ctl_goal_check(&bench_.cfg.ctl, s.ref) < 0) {
 		// stop: the reference brakes to rest and returns to where it was now
 		post_goal(s.ref);
 		end_move(R::PREEMPTED, "cancelled; stopping where the reference was", s);
@@ -1392,7 +1325,7 @@ void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 			t.value[k] = s.tuning.value[k];
 	t.seq = ++tune_seq_;
 	char err[256] = "";
-	if (untunable_ && ctl_tuning_check(&t, 1.0 / loop_cfg_.rate_hz, nullptr, 0)) {
+	if (untunable_ && ctl_tuning_check(&t, 1.0 / bench_.cfg.loop.rate_hz, nullptr, 0)) {
 		// only the configured out-of-range values are off: keep everything as it is
 		ROS_ERROR("controller tuning refused: %s", "a value configured outside the tunable "
 							   "range cannot be tuned (see the warning at "
@@ -1400,7 +1333,7 @@ void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 		to_config(s.tuning, c);
 		return;
 	}
-	if (loop_tune(loop_, &t, err, sizeof(err))) {
+	if (loop_tune(bench_.loop, &t, err, sizeof(err))) {
 		ROS_ERROR("controller tuning refused, the values before stay: %s", err);
 		to_config(s.tuning, c);
 		return;
@@ -1437,9 +1370,9 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 	visualization_msgs::MarkerArray arr;
 	const ros::Time stamp = ros::Time::now();
 	for (int j = 0; j < s.n_coils; j++) {
-		const struct rig_coil &c = rig_.coil[j];
-		const struct rig_kind_params &kp = rig_.params.kind[c.kind];
-		const double lim = sim_.hw.limit_a[j];
+		const struct rig_coil &c = bench_.cfg.rig.coil[j];
+		const struct rig_kind_params &kp = bench_.cfg.rig.params.kind[c.kind];
+		const double lim = bench_.model.lin.limit_a[j];
 		const double frac = lim > 0 ? std::min(1.0, std::fabs(s.current_a[j]) / lim) : 0.0;
 		visualization_msgs::Marker m;
 		m.header.frame_id = cfg_.base_frame;
@@ -1491,9 +1424,9 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 		p0.y = at[1];
 		p0.z = at[2];
 		p1 = p0;
-		p1.x += cfg_.marker_force_scale_m_per_n * lin_.B[AX_X][j] * s.current_a[j];
-		p1.y += cfg_.marker_force_scale_m_per_n * lin_.B[AX_Y][j] * s.current_a[j];
-		p1.z += cfg_.marker_force_scale_m_per_n * lin_.B[AX_Z][j] * s.current_a[j];
+		p1.x += cfg_.marker_force_scale_m_per_n * bench_.model.lin.B[AX_X][j] * s.current_a[j];
+		p1.y += cfg_.marker_force_scale_m_per_n * bench_.model.lin.B[AX_Y][j] * s.current_a[j];
+		p1.z += cfg_.marker_force_scale_m_per_n * bench_.model.lin.B[AX_Z][j] * s.current_a[j];
 		f.points.push_back(p0);
 		f.points.push_back(p1);
 		f.scale.x = 0.0005; // shaft diameter
@@ -1526,7 +1459,7 @@ std::string Bench::start_recording(const std::string &name_in, bool *ok)
 		name = stamp;
 	}
 	struct rec_header h;
-	rec_header_init(&h, &rig_, loop_cfg_.rate_hz);
+	rec_header_init(&h, &bench_.cfg.rig, bench_.cfg.loop.rate_hz);
 	h.start_unix_s = ros::WallTime::now().toSec();
 	char err[320] = "";
 	const uint64_t max_bytes = static_cast<uint64_t>(cfg_.record_max_mb * 1e6);
@@ -1536,7 +1469,7 @@ std::string Bench::start_recording(const std::string &name_in, bool *ok)
 	*ok = true;
 	struct rec_stats st;
 	rec_get_stats(rec_, &st);
-	return "recording every cycle (" + std::to_string(static_cast<int>(loop_cfg_.rate_hz)) +
+	return "recording every cycle (" + std::to_string(static_cast<int>(bench_.cfg.loop.rate_hz)) +
 	       " Hz) to " + st.path + " (at most " + std::to_string((long long)cfg_.record_max_mb) +
 	       " MB)";
 }
@@ -1607,13 +1540,13 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 			return true;
 		}
 		// restoring stiffness of the bias currents, the model's diagonal (per unit inertia)
-		const double k = lin_.K[a][a];
+		const double k = bench_.model.lin.K[a][a];
 		if (!(k > 0.0)) {
 			char buf[240];
 			std::snprintf(buf, sizeof(buf),
 				      "%s is not passively stable on the %s model (stiffness %.3g %s): "
 				      "released, it would fall away; it stays held",
-				      n.c_str(), plant_.c_str(), k, a < 3 ? "N/m" : "N m/rad");
+				      n.c_str(), model_.c_str(), k, a < 3 ? "N/m" : "N m/rad");
 			res.message = buf;
 			return true;
 		}
@@ -1671,7 +1604,7 @@ bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
 	f.amp_overtemp_mask = req.amp_overtemp_mask;
 	f.amp_overcurrent_mask = req.amp_overcurrent_mask;
 	char err[200];
-	if (loop_sim_faults(loop_, &f, err, sizeof(err)) != 0) {
+	if (bench_sim_faults(&bench_, &f, err, sizeof(err)) != 0) {
 		res.message = err;
 		return true;
 	}
@@ -1686,24 +1619,24 @@ bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
 				out += std::string(out.empty() ? "" : ", ") + name(k);
 		return out;
 	};
-	auto sensor = [this](int k) { return std::string(rig_.sensor[k].name); };
-	auto coil = [this](int k) { return std::string(rig_.coil[k].name); };
+	auto sensor = [this](int k) { return std::string(bench_.cfg.rig.sensor[k].name); };
+	auto coil = [this](int k) { return std::string(bench_.cfg.rig.coil[k].name); };
 	std::string what;
 	auto add = [&what](const std::string &label, const std::string &list) {
 		if (!list.empty())
 			what += (what.empty() ? "" : "; ") + label + ": " + list;
 	};
-	add("silent sensors", names(f.silent_mask, rig_.n_sensors, sensor));
-	add("stuck sensors", names(f.stuck_mask, rig_.n_sensors, sensor));
+	add("silent sensors", names(f.silent_mask, bench_.cfg.rig.n_sensors, sensor));
+	add("stuck sensors", names(f.stuck_mask, bench_.cfg.rig.n_sensors, sensor));
 	add("noisy sensors (x" + std::to_string(f.noise_factor) + ")",
-	    names(f.noisy_mask, rig_.n_sensors, sensor));
+	    names(f.noisy_mask, bench_.cfg.rig.n_sensors, sensor));
 	add("sensors offset by " + std::to_string(1e6 * f.offset_m) + " um",
-	    names(f.offset_mask, rig_.n_sensors, sensor));
+	    names(f.offset_mask, bench_.cfg.rig.n_sensors, sensor));
 	if (f.sample_loss > 0.0)
 		what += (what.empty() ? "" : "; ") + std::string("sensor samples lost: ") +
 			std::to_string(100.0 * f.sample_loss) + " %";
-	add("amplifiers over-temperature", names(f.amp_overtemp_mask, rig_.n_coils, coil));
-	add("amplifiers over-current (off)", names(f.amp_overcurrent_mask, rig_.n_coils, coil));
+	add("amplifiers over-temperature", names(f.amp_overtemp_mask, bench_.cfg.rig.n_coils, coil));
+	add("amplifiers over-current (off)", names(f.amp_overcurrent_mask, bench_.cfg.rig.n_coils, coil));
 	res.success = true;
 	res.message = what.empty() ? "no fault injected: every sensor answers" : what;
 	const bool none = what.empty();
@@ -1730,8 +1663,8 @@ void Bench::on_diag_timer(const ros::WallTimerEvent &e)
 	d.prev = d.s;
 	d.s = s;
 	d.can_prev = d.can;
-	if (can_)
-		hw_socketcan_stats(can_, &d.can);
+	if (bench_.can)
+		hw_socketcan_stats(bench_.can, &d.can);
 	d.period_s = (e.current_real - e.last_real).toSec();
 	if (diag_)
 		diag_->force_update();
@@ -1742,7 +1675,7 @@ void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
 	using diagnostic_msgs::DiagnosticStatus;
 	const Diag &d = diag_s_;
 	const maglev_snapshot &s = d.s;
-	const double want = loop_cfg_.rate_hz;
+	const double want = bench_.cfg.loop.rate_hz;
 	const uint64_t cycles = d.have_prev ? s.cycle - d.prev.cycle : s.cycle;
 	const uint64_t over = d.have_prev ? s.overruns - d.prev.overruns : s.overruns;
 	const double over_frac = cycles ? static_cast<double>(over) / cycles : 0.0;
@@ -1760,7 +1693,7 @@ void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
 		std::snprintf(buf, sizeof(buf), "%.1f %% of the cycles overran in the last period",
 			      100 * over_frac);
 		st.summary(DiagnosticStatus::WARN, buf);
-	} else if (!s.rt_sched && loop_cfg_.rt_priority > 0) {
+	} else if (!s.rt_sched && bench_.cfg.loop.rt_priority > 0) {
 		st.summary(DiagnosticStatus::WARN,
 			   "no real-time scheduling (SCHED_FIFO not granted: see the user guide)");
 	} else if (s.loop_rate_hz < 0.99 * want) {
@@ -1811,7 +1744,7 @@ void Bench::diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st)
 	const uint64_t clamped = d.have_prev ? d.s.clamped - d.prev.clamped : d.s.clamped;
 	st.add("backend", cfg_.backend);
 	st.add("setpoints clamped to the limits", d.s.clamped);
-	if (!can_) {
+	if (!bench_.can) {
 		st.add("plant", plant_);
 		st.add("silent sensors (injected)", sim_faults_.silent_mask);
 		st.add("stuck sensors (injected)", sim_faults_.stuck_mask);
@@ -1872,14 +1805,14 @@ void Bench::diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st)
 	const maglev_snapshot &s = diag_s_.s;
 	std::string near, faulted;
 	for (int j = 0; j < s.n_coils; j++) {
-		const std::string n = rig_.coil[j].name;
-		const double lim = sim_.hw.limit_a[j];
+		const std::string n = bench_.cfg.rig.coil[j].name;
+		const double lim = bench_.model.lin.limit_a[j];
 		st.add(n + " setpoint (A)", s.current_a[j]);
 		st.add(n + " measured (A)", s.current_meas_a[j]);
 		st.add(n + " limit (A)", lim);
 		if (std::fabs(s.current_a[j]) > 0.9 * lim)
 			near += (near.empty() ? "" : ", ") + n;
-		if (can_) {
+		if (bench_.can) {
 			st.add(n + " temperature (C)", diag_s_.can.temperature_c[j]);
 			if (diag_s_.can.amp_faults[j]) {
 				st.add(n + " amplifier fault flags", diag_s_.can.amp_faults[j]);
@@ -1908,7 +1841,7 @@ void Bench::diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st)
 	std::string missing;
 	int used = 0;
 	for (int k = 0; k < s.n_sensors; k++) {
-		const std::string n = rig_.sensor[k].name;
+		const std::string n = bench_.cfg.rig.sensor[k].name;
 		const bool valid = s.gap_valid_mask & (1u << k), in = s.est_used_mask & (1u << k);
 		st.add(n + " gap (mm)", 1e3 * s.gap_m[k]);
 		const bool excluded = s.est_excluded_mask & (1u << k);
@@ -1992,7 +1925,7 @@ void Bench::on_status_timer(const ros::WallTimerEvent &)
 
 bool Bench::land_and_wait(double timeout_s)
 {
-	if (!loop_)
+	if (!bench_.loop)
 		return true;
 	request(CTL_REQ_LAND);
 	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
@@ -2014,13 +1947,9 @@ void Bench::stop()
 		fast_spinner_->stop(); // no timer of the fast queue runs from here on
 		fast_spinner_.reset();
 	}
-	if (loop_) {
-		loop_destroy(loop_); // stops the thread; the backend is stopped safely
-		loop_ = nullptr;
-		hw_socketcan_destroy(can_);
-		can_ = nullptr;
-		hw_close(&sim_.hw);
-		field_poly_free(&wmap_);
+	if (bench_opened_) {
+		bench_close(&bench_); // stops the loop's thread; the backend is stopped safely
+		bench_opened_ = false;
 	}
 	if (rec_) {
 		struct rec_stats st;

@@ -32,6 +32,7 @@
 #include "maglev_bench/Release.h"
 
 extern "C" {
+#include "maglev/app/bench.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
@@ -179,17 +180,12 @@ private:
 	std::recursive_mutex io_mutex_;     // publishers, action server, move_: both threads
 	NodeConfig cfg_;
 	std::string error_;
-	std::string plant_ = "paper";
+	std::string plant_; // the simulated rig's plant ("" on another backend)
+	std::string model_; // the controller's model
 
-	// core (owned here, configured once at start-up)
-	struct rig rig_;
-	struct lin_model lin_;
-	struct field_poly wmap_; // the controller's W(q) with the field plant
-	struct hw_sim sim_;          // the simulated rig; with socketcan: the controller's model
-	struct hw_socketcan *can_ = nullptr; // the rig over SocketCAN (~backend: socketcan)
-	struct ctl_config ctl_cfg_;
-	struct loop_config loop_cfg_;
-	struct maglev_loop *loop_ = nullptr;
+	// the core, assembled once at start-up (bench.h): rig, controller model, backend, loop
+	struct bench bench_{}; // zeroed; bench_open() fills it
+	bool bench_opened_ = false;
 
 	std::mutex cmd_mutex_; // one poster at a time: the loop's mailbox is single-producer
 	ctl_command cmd_{};

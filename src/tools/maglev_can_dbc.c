@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 
 struct out {
 	char *buf;
@@ -107,7 +107,7 @@ static void markdown(struct out *o)
 {
 	put(o, "# CAN messages (generated)\n\n"
 	       "Written by `maglev_can_dbc markdown` from the message table in "
-	       "`src/core/can_proto.c`;\n"
+	       "`src/proto/can_proto.c`;\n"
 	       "a CTest checks that this file is up to date. The protocol around it: "
 	       "[can-protocol.md](can-protocol.md).\n"
 	       "Signals are little-endian (Intel); physical = raw x scale; signed ones are two's "

@@ -178,36 +178,35 @@ static void late_close(struct hw *hw)
 static const struct hw_ops late_ops = {"late answers", late_read, late_write, late_stop,
 				       late_close};
 
-static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
+/* The late answers between the loop and the simulated rig (bench_config.wrap_hw). */
+static struct hw_late late;
+
+static struct hw *wrap_late(struct hw *inner, void *ctx)
+{
+	(void)ctx;
+	memset(&late, 0, sizeof(late));
+	late.inner = inner;
+	late.rng = 0x9e3779b97f4a7c15ull;
+	hw_init(&late.hw, &late_ops, inner->n_coils, inner->limit_a);
+	return &late.hw;
+}
+
+static void run_case(const struct bench_config *b0, const struct fault_case *fc,
 		     struct result *r)
 {
-	static struct hw_sim sim;
-	static struct lin_model lin;
-	static struct field_poly wmap;
-	struct bench_setup b = *b0;
-	struct maglev_loop *lp = NULL;
+	static struct bench bench;
+	struct bench_config b = *b0;
 	struct ctl_command cmd = {0};
 	struct maglev_snapshot s;
 	char err[256];
-	int rc = 0;
 
 	const double rate = b.loop.rate_hz, period = 1.0 / rate;
-	if (hw_sim_open(&sim, &b.rig, &b.sim, period, err, sizeof(err)))
-		bench_die("sim", err);
-	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
-							 sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
-	static struct hw_late late;
-	memset(&late, 0, sizeof(late));
-	late.inner = &sim.hw;
-	late.rng = 0x9e3779b97f4a7c15ull;
-	hw_init(&late.hw, &late_ops, sim.hw.n_coils, sim.hw.limit_a);
-	struct loop_parts parts = {g_late_p > 0.0 ? &late.hw : &sim.hw, &sim, &b.rig, &lin, b.ctl,
-				   wm, NULL};
 	b.loop.cpu = -1;
-	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
-		bench_die("loop", err);
+	if (g_late_p > 0.0)
+		b.wrap_hw = wrap_late;
+	bench_open_or_die(&bench, &b);
+	struct hw_sim *const sim = bench_sim(&bench);
+	struct maglev_loop *const lp = bench.loop;
 
 	memset(r, 0, sizeof(*r));
 	r->t_land_s = NAN;
@@ -224,7 +223,7 @@ static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 	loop_post(lp, &cmd);
 	for (long k = 0; k < n; k++) {
 		if (k == k_fault) {
-			if (loop_sim_faults(lp, &fc->f, err, sizeof(err)))
+			if (hw_sim_post_faults(sim, &fc->f, err, sizeof(err)))
 				bench_die(fc->name, err);
 			if (fc->bad_goal) {
 				cmd.goal_seq++;
@@ -245,11 +244,11 @@ static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 		if (!loop_snapshot(lp, &s))
 			continue;
 		double q[AX_COUNT], v[AX_COUNT];
-		hw_sim_truth(&sim, q, v);
+		hw_sim_truth(sim, q, v);
 		for (int a = 0; a < AX_COUNT; a++)
 			r->finite = r->finite && isfinite(q[a]) && isfinite(v[a]) && isfinite(s.pose[a]);
 		for (int j = 0; j < s.n_coils; j++) {
-			const double ratio = fabs(s.current_a[j]) / sim.hw.limit_a[j];
+			const double ratio = fabs(s.current_a[j]) / sim->hw.limit_a[j];
 			r->finite = r->finite && isfinite(s.current_a[j]);
 			if (ratio > r->current_ratio)
 				r->current_ratio = ratio;
@@ -281,7 +280,7 @@ static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 		r->touchdown_m_s = vmax;
 	}
 	r->clamped = s.clamped;
-	r->lost = sim.samples_lost;
+	r->lost = sim->samples_lost;
 	r->repeated = late.repeated;
 	r->goals_rejected = s.goals_rejected;
 	if (s.mode == CTL_HOLD && s.faults == 0) {
@@ -291,14 +290,12 @@ static void run_case(const struct bench_setup *b0, const struct fault_case *fc,
 		r->outcome = OUT_LANDED;
 		r->t_land_s = (double)(k_idle - k_fault) * period;
 	}
-	loop_destroy(lp);
-	hw_close(&sim.hw);
-	field_poly_free(&wmap);
+	bench_close(&bench);
 }
 
 /* How far the platform falls from the hold to its pads: a landing's run on the simulated
  * rig at rest (its true height on the pads). */
-static double drop_height_m(const struct bench_setup *b)
+static double drop_height_m(const struct bench_config *b)
 {
 	static struct hw_sim sim;
 	char err[256];
@@ -339,9 +336,10 @@ static bool case_list_known(const char *list)
 
 int main(int argc, char **argv)
 {
-	static struct bench_setup b;
+	static struct bench_config b;
 	const char *dir = MAGLEV_SOURCE_DIR, *only = NULL;
-	int plant = SIM_PLANT_FIELD, check = 0;
+	const char *plant = "field";
+	int check = 0;
 	double rate = 0, latency_s = -1, late_p = 0;
 	int late_burst = 1, n_set = 0;
 	const char *sets[16];
@@ -363,7 +361,7 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--late-burst") && v)
 			late_burst = (int)bench_number(a, argv[++i]);
 		else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
-			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+			plant = v;
 			i++;
 		} else if (!strcmp(a, "--check"))
 			check = 1;
@@ -382,7 +380,7 @@ int main(int argc, char **argv)
 		bench_set_assignment(&b, sets[k]);
 	if (rate != 0) /* the loop's rate, through its table (e.g. 500: the guest's HIL rate) */
 		bench_set_double(&b, "loop/rate_hz", rate);
-	b.sim.plant = plant;
+	bench_set_plant(&b, plant);
 	if (latency_s >= 0) { /* the rig's own copy; hw_sim_open() checks it against its ring */
 		if (!(latency_s <= 0.01))
 			bench_die("--sensor-latency-s", "0 .. 0.01 s (rig/sensor/latency_s)");
@@ -396,7 +394,7 @@ int main(int argc, char **argv)
 	g_late_burst = late_burst;
 	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s, sensor latency "
 	       "%.2f ms",
-	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
+	       plant, b.loop.rate_hz,
 	       1e3 * b.ctl.touchdown_speed_max_m_s, 1e3 * b.rig.params.sensor_latency_s);
 	if (g_late_p > 0.0)
 		printf(", %.3g %% of the cycles given the last sample again, in runs of %d",

@@ -26,10 +26,8 @@
 
 #include "../../bench/bench_common.h"
 
-static struct bench_setup b;
-static struct hw_sim sim;
-static struct lin_model lin;
-static struct field_poly wmap;
+static struct bench_config b;
+static struct bench bench;
 static struct maglev_loop *lp;
 static struct ctl_command cmd;
 static struct maglev_snapshot snap;
@@ -138,7 +136,7 @@ static bool cycle(struct stats *st, long seq, bool *reported)
 		ok = false; /* holding, yet on (or near) the pads */
 	st->z_lowest_m = fmin(st->z_lowest_m, snap.truth_pose[AX_Z]);
 	for (int j = 0; j < b.rig.n_coils; j++) {
-		double r = fabs(snap.current_a[j]) / lin.limit_a[j];
+		double r = fabs(snap.current_a[j]) / bench.model.lin.limit_a[j];
 		st->worst_current = fmax(st->worst_current, r);
 		if (!(r <= 1.0 + 1e-12))
 			ok = false;
@@ -251,8 +249,7 @@ int main(int argc, char **argv)
 	long n_seq = 1000;
 	const char *sets[16];
 	int n_set = 0;
-	int plant = SIM_PLANT_FIELD, rc = 0;
-	char err[256];
+	const char *plant = "field";
 
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -260,7 +257,7 @@ int main(int argc, char **argv)
 		if (!strcmp(a, "--dir") && v) {
 			dir = argv[++i];
 		} else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
-			plant = !strcmp(v, "field") ? SIM_PLANT_FIELD : SIM_PLANT_PAPER;
+			plant = v;
 			i++;
 		} else if (!strcmp(a, "--sequences") && v && (n_seq = strtol(v, &end, 10)) >= 0 &&
 			   *end == '\0') {
@@ -299,7 +296,7 @@ int main(int argc, char **argv)
 		}
 		bench_set_assignment(&b, sets[k]);
 	}
-	b.sim.plant = plant;
+	bench_set_plant(&b, plant);
 	b.loop.cpu = -1;
 	if (tuning_max) { /* the move limits at the top of their tunable range */
 		b.ctl.speed_trans_m_s = ctl_tuning_bounds[CTL_TUNE_SPEED_TRANS].max;
@@ -309,15 +306,8 @@ int main(int argc, char **argv)
 		b.ctl.jerk_trans_m_s3 = ctl_tuning_bounds[CTL_TUNE_JERK_TRANS].max;
 		b.ctl.jerk_rot_rad_s3 = ctl_tuning_bounds[CTL_TUNE_JERK_ROT].max;
 	}
-	if (hw_sim_open(&sim, &b.rig, &b.sim, 1.0 / b.loop.rate_hz, err, sizeof(err)))
-		bench_die("sim", err);
-	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
-							 sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
-	struct loop_parts parts = {&sim.hw, &sim, &b.rig, &lin, b.ctl, wm, NULL};
-	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
-		bench_die("loop", err);
+	bench_open_or_die(&bench, &b);
+	lp = bench.loop;
 	for (int k = 0; k < 20; k++)
 		loop_cycle(lp);
 	levitate();
@@ -334,7 +324,7 @@ int main(int argc, char **argv)
 
 	printf("%s plant, loop %.0f Hz, move limits %s: %ld sequences (%ld random), %ld goals, "
 	       "%.1f s simulated in %.1f s\n",
-	       plant == SIM_PLANT_FIELD ? "field" : "paper", b.loop.rate_hz,
+	       plant, b.loop.rate_hz,
 	       tuning_max ? "at the tuning's maximum" : "as configured", st.sequences, n_seq,
 	       st.goals, st.cycles / b.loop.rate_hz, wall);
 	printf("largest |true pose|: x %.4f y %.4f z %.4f mm, psi %.3f phi %.3f theta %.3f mrad\n",
@@ -355,8 +345,6 @@ int main(int argc, char **argv)
 	printf("sequences that broke a limit: %ld\n", st.failures);
 	if (st.fault_landings > 0) /* a goal that passed every check never ends in a fault */
 		st.failures++;
-	loop_destroy(lp);
-	hw_close(&sim.hw);
-	field_poly_free(&wmap);
+	bench_close(&bench);
 	return check && st.failures ? 1 : 0;
 }

@@ -67,15 +67,13 @@ static void print_stats(const struct hw_socketcan_stats *s)
 
 int main(int argc, char **argv)
 {
-	static struct bench_setup b;
-	static struct hw_sim sim;
-	struct hw_socketcan *can = NULL;
-	static struct lin_model lin;
-	static struct field_poly wmap;
+	static struct bench_config b;
+	static struct bench bench;
 	const char *dir = MAGLEV_SOURCE_DIR, *backend = "sim", *iface = NULL, *layout = NULL;
 	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
 	double levitate_after = 0;
-	int levitate = 1, land = 1, plant = SIM_PLANT_FIELD, n_set = 0;
+	int levitate = 1, land = 1, n_set = 0;
+	const char *plant = "field";
 	const char *sets[32];
 	char err[512];
 
@@ -95,9 +93,8 @@ int main(int argc, char **argv)
 		else if (OPT("--status-period")) status_period = bench_number("--status-period", v);
 		else if (OPT("--rt-priority")) rt_prio = bench_number("--rt-priority", v);
 		else if (OPT("--plant")) {
-			if (!strcmp(v, "field")) plant = SIM_PLANT_FIELD;
-			else if (!strcmp(v, "paper")) plant = SIM_PLANT_PAPER;
-			else usage();
+			if (strcmp(v, "field") && strcmp(v, "paper")) usage();
+			plant = v;
 		} else if (OPT("--set")) {
 			if (n_set == 32) usage();
 			sets[n_set++] = v;
@@ -106,7 +103,7 @@ int main(int argc, char **argv)
 		else usage();
 #undef OPT
 	}
-	if (strcmp(backend, "sim") && strcmp(backend, "socketcan"))
+	if (bench_backend_check(backend, err, sizeof(err)))
 		usage();
 	bench_load(dir, &b);
 	struct params_store *st = bench_store();
@@ -122,48 +119,27 @@ int main(int argc, char **argv)
 		bench_set_double(&b, "loop/rate_hz", rate);
 	if (rt_prio >= 0)
 		bench_set_double(&b, "loop/rt_priority", rt_prio);
-	b.sim.plant = plant;
-	const double period_s = 1.0 / b.loop.rate_hz;
-
-	/* the controller's model, as the node builds it (from the same URDF and parameters) */
-	if (hw_sim_open(&sim, &b.rig, &b.sim, period_s, err, sizeof(err)))
-		bench_die("model", err);
-	int rc = 0;
-	struct field_poly *wm = hw_sim_controller_model(&sim, &b.sim, &lin, &wmap, err,
-							 sizeof(err), &rc);
-	if (rc)
-		bench_die("model", err);
-	struct loop_parts parts = {0};
-	parts.rig = &b.rig;
-	parts.lin = &lin;
-	parts.ctl = b.ctl;
-	parts.wmap = wm;
-	if (!strcmp(backend, "socketcan")) {
-		struct hw_socketcan_config cc;
+	bench_set_plant(&b, plant);
+	if (strcmp(backend, "sim")) {
+		char why[512];
 		struct param_source src = params_store_source(st);
-		double limit[MAGLEV_MAX_COILS];
-		for (int j = 0; j < b.rig.n_coils; j++)
-			limit[j] = sim.hw.limit_a[j]; /* the rig's, by coil kind */
-		if (b.rig.n_sensors != CAN_GAPS)
-			bench_die("socketcan", "the protocol carries 8 gap sensors");
-		if (hw_socketcan_load_config(&cc, &src, err, sizeof(err)) ||
-		    hw_socketcan_open(&can, &cc, b.rig.n_coils, limit, period_s, err, sizeof(err))) {
-			fprintf(stderr, "headless: not started, nothing energised: %s\n", err);
+		if (bench_config_load_params(&b, &src, backend, why, sizeof(why)) ||
+		    bench_open(&bench, &b, why, sizeof(why))) {
+			fprintf(stderr, "headless: not started, nothing energised: %s\n", why);
 			return 1;
 		}
-		printf("headless: socketcan backend on %s, %s layout, loop %.0f Hz, bus load %.1f %%\n",
-		       cc.interface, can_layout_name((int)cc.layout), b.loop.rate_hz,
-		       100 * hw_socketcan_bus_load(can));
-		parts.hw = hw_socketcan_hw(can);
 	} else {
-		parts.hw = &sim.hw;
-		parts.sim = &sim;
-		printf("headless: simulated rig, loop %.0f Hz\n", b.loop.rate_hz);
+		bench_open_or_die(&bench, &b);
 	}
+	if (bench.can)
+		printf("headless: socketcan backend on %s, %s layout, loop %.0f Hz, bus load %.1f %%\n",
+		       b.can.interface, can_layout_name((int)b.can.layout), b.loop.rate_hz,
+		       100 * hw_socketcan_bus_load(bench.can));
+	else
+		printf("headless: simulated rig, loop %.0f Hz\n", b.loop.rate_hz);
 	fflush(stdout);
-	struct maglev_loop *lp;
-	if (loop_create(&lp, &parts, &b.loop, err, sizeof(err)))
-		bench_die("loop", err);
+	struct maglev_loop *lp = bench.loop;
+	struct hw_socketcan *can = bench.can;
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
 	const int lrc = loop_start(lp);
@@ -311,9 +287,6 @@ int main(int argc, char **argv)
 	}
 	printf("}\n");
 	fflush(stdout);
-	loop_destroy(lp);
-	hw_socketcan_destroy(can);
-	hw_close(&sim.hw);
-	field_poly_free(&wmap);
+	bench_close(&bench);
 	return faults_seen ? 3 : 0;
 }

@@ -41,9 +41,9 @@ static int load(const char *dir, char *err, size_t errlen)
 	if (rc)
 		return rc;
 	src = params_store_source(&st);
-	rc = params_load(&params_rig_table, &rp, &src, err, errlen);
+	rc = params_load(&rig_param_table, &rp, &src, err, errlen);
 	if (!rc)
-		rc = params_load(&params_sim_table, &simcfg, &src, err, errlen);
+		rc = params_load(&hw_sim_param_table, &simcfg, &src, err, errlen);
 	if (rc)
 		return rc;
 	return rig_build(&rig, frames, n, &body, &rp, err, errlen);

@@ -50,7 +50,7 @@
 #include <time.h>
 
 #include "../../bench/bench_common.h"
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 #include "maglev/cansock.h"
 #include "maglev/hw_sim.h"
 
@@ -309,7 +309,7 @@ static void usage(void)
 int main(int argc, char **argv)
 {
 	static struct emu e;
-	static struct bench_setup b;
+	static struct bench_config b;
 	const char *dir = MAGLEV_SOURCE_DIR, *iface = "vcan0", *log_path = NULL;
 	double duration = 0, tick_hz = 5000, seed = 1, sim_rate = 0, max_catchup_s = 0.010;
 	int plant = SIM_PLANT_FIELD;

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 
 #include "fuzz_common.h"
 

@@ -34,7 +34,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
 	if (!have_cfg) { /* the parameter table's defaults: +-1 mm, +-1 degree */
 		struct param_source src = {NULL, no_value, NULL};
-		REQUIRE(params_load(&params_ctl_table, &cfg, &src, why, sizeof(why)) == 0);
+		REQUIRE(params_load(&ctl_param_table, &cfg, &src, why, sizeof(why)) == 0);
 		have_cfg = 1;
 	}
 	memcpy(v, data, size < sizeof(v) ? size : sizeof(v));

@@ -55,9 +55,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		return 0;
 	}
 	struct param_source src = params_store_source(&st);
-	check_table(&params_rig_table, &rp, sizeof(rp), &src);
-	check_table(&params_ctl_table, &cc, sizeof(cc), &src);
-	check_table(&params_sim_table, &sc, sizeof(sc), &src);
-	check_table(&params_loop_table, &lc, sizeof(lc), &src);
+	check_table(&rig_param_table, &rp, sizeof(rp), &src);
+	check_table(&ctl_param_table, &cc, sizeof(cc), &src);
+	check_table(&hw_sim_param_table, &sc, sizeof(sc), &src);
+	check_table(&loop_param_table, &lc, sizeof(lc), &src);
 	return 0;
 }

@@ -29,7 +29,7 @@ extern "C" int LLVMFuzzerInitialize(int *, char ***)
 	if (params_store_load_package(&st, MAGLEV_SOURCE_DIR, err, sizeof(err)))
 		std::abort();
 	struct param_source src = params_store_source(&st);
-	if (params_load(&params_rig_table, &g_params, &src, err, sizeof(err)))
+	if (params_load(&rig_param_table, &g_params, &src, err, sizeof(err)))
 		std::abort();
 	return 0;
 }

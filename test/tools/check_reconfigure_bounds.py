@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The dynamic_reconfigure ranges (cfg/Controller.cfg) are the core's safe bounds
 (ctl_tuning_bounds in src/core/controller.c), and its defaults are the parameter table's
-(src/core/params.c), parameter by parameter.
+(the controller/ table in src/core/controller.c), parameter by parameter.
 
   check_reconfigure_bounds.py SOURCE_DIR
 """
@@ -12,7 +12,7 @@ import sys
 src = sys.argv[1]
 cfg = open(os.path.join(src, "cfg/Controller.cfg")).read()
 ctl = open(os.path.join(src, "src/core/controller.c")).read()
-par = open(os.path.join(src, "src/core/params.c")).read()
+par = open(os.path.join(src, "src/core/controller.c")).read()
 
 num = r"([-+0-9.eE]+)"
 added = {m.group(1): tuple(float(m.group(k)) for k in (2, 3, 4)) for m in re.finditer(
@@ -33,7 +33,7 @@ for name, (default, lo, hi) in sorted(added.items()):
         print("FAIL %s: cfg range %g .. %g, core %g .. %g" % (name, lo, hi, b[0], b[1]))
         fail = 1
     if defaults.get(name) != default:
-        print("FAIL %s: cfg default %g, params.c %s" % (name, default, defaults.get(name)))
+        print("FAIL %s: cfg default %g, controller.c %s" % (name, default, defaults.get(name)))
         fail = 1
 print("%d tunable parameters checked" % len(added))
 sys.exit(fail)

@@ -2,7 +2,7 @@
  * round trips, every kind of rejection (counted, nothing changed), and the bus load. */
 #include <string.h>
 
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 #include "testlib.h"
 
 TEST(bits_are_little_endian_and_signed_values_sign_extend)

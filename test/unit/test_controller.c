@@ -9,68 +9,46 @@
 #include "testlib.h"
 
 
-struct bench {
-	struct rig rig;
-	struct lin_model lin;
-	struct field_poly wmap; /* the controller's W(q) with the field plant */
-	struct hw_sim sim;
-	struct hw_fault fault;
-	struct maglev_loop *loop;
+struct rig_bench {
+	struct bench b;          /* the assembly (bench.h): rig, model, simulated rig, loop */
+	struct hw_fault fault;   /* between the loop and the simulated rig */
 	struct ctl_command cmd;
 	struct maglev_snapshot snap;
 	double max_current_ratio; /* max over cycles of |i| / limit */
 	double rate_hz;
 };
 
-static struct bench B;
+static struct rig_bench B;
 
-static void bench_open_plant(int plant, double stiffness_scale, double force_scale)
+/* The package's rig on the simulated backend with this plant (and the controller designed
+ * on the model of the same kind: the paper's, or the field model's linearisation at the
+ * nominal pose and its W(q)), off by these factors, behind a fault-injecting backend. */
+static void tb_open_plant(const char *plant, double stiffness_scale, double force_scale)
 {
-	struct ctl_config ctl;
-	struct sim_config simcfg;
-	struct loop_config lc = {.cpu = -1};
-	struct loop_parts parts = {0};
+	static struct bench_config cfg;
 	char err[256];
 
 	memset(&B, 0, sizeof(B));
-	test_load_rig(&B.rig);
-	test_load_ctl(&ctl, &B.rate_hz);
-	test_load_sim(&simcfg);
-	simcfg.stiffness_scale = stiffness_scale;
-	simcfg.force_scale = force_scale;
-	simcfg.plant = plant;
-	CHECK(hw_sim_open(&B.sim, &B.rig, &simcfg, 1.0 / B.rate_hz, err, sizeof(err)) == 0);
-	/* the controller knows the paper model, or the field model's linearisation at the
-	 * nominal pose and its W(q) */
-	int rc;
-	struct field_poly *wm =
-		hw_sim_controller_model(&B.sim, &simcfg, &B.lin, &B.wmap, err, sizeof(err), &rc);
-	CHECK(rc == 0);
-	lc.rate_hz = B.rate_hz;
-	test_fault_init(&B.fault, &B.sim, B.lin.limit_a);
-	parts.hw = &B.fault.hw;
-	parts.sim = &B.sim;
-	parts.rig = &B.rig;
-	parts.lin = &B.lin;
-	parts.ctl = ctl;
-	parts.wmap = wm;
-	rc = loop_create(&B.loop, &parts, &lc, err, sizeof(err));
+	test_bench_config(&cfg, plant);
+	cfg.sim.stiffness_scale = stiffness_scale;
+	cfg.sim.force_scale = force_scale;
+	cfg.wrap_hw = test_fault_wrap;
+	cfg.wrap_ctx = &B.fault;
+	B.rate_hz = cfg.loop.rate_hz;
+	int rc = bench_open(&B.b, &cfg, err, sizeof(err));
 	if (rc)
-		fprintf(stderr, "loop_create: %s\n", err);
+		fprintf(stderr, "bench_open: %s\n", err);
 	CHECK(rc == 0);
 }
 
-static void bench_open(double stiffness_scale, double force_scale)
+static void tb_open(double stiffness_scale, double force_scale)
 {
-	bench_open_plant(SIM_PLANT_PAPER, stiffness_scale, force_scale);
+	tb_open_plant("paper", stiffness_scale, force_scale);
 }
 
-static void bench_close(void)
+static void tb_close(void)
 {
-	loop_destroy(B.loop);
-	B.loop = NULL;
-	hw_close(&B.sim.hw);
-	field_poly_free(&B.wmap);
+	bench_close(&B.b);
 }
 
 static void run_s(double seconds)
@@ -78,10 +56,10 @@ static void run_s(double seconds)
 	long n = lround(seconds * B.rate_hz);
 
 	for (long k = 0; k < n; k++) {
-		loop_cycle(B.loop);
-		CHECK(loop_snapshot(B.loop, &B.snap));
+		loop_cycle(B.b.loop);
+		CHECK(loop_snapshot(B.b.loop, &B.snap));
 		for (int j = 0; j < B.snap.n_coils; j++) {
-			double r = fabs(B.snap.current_a[j]) / B.lin.limit_a[j];
+			double r = fabs(B.snap.current_a[j]) / B.b.model.lin.limit_a[j];
 			if (r > B.max_current_ratio)
 				B.max_current_ratio = r;
 		}
@@ -92,21 +70,21 @@ static void request(int req)
 {
 	B.cmd.request_seq++;
 	B.cmd.request = req;
-	loop_post(B.loop, &B.cmd);
+	loop_post(B.b.loop, &B.cmd);
 }
 
 static void goal(const double g[AX_COUNT])
 {
 	B.cmd.goal_seq++;
 	memcpy(B.cmd.goal, g, sizeof(B.cmd.goal));
-	loop_post(B.loop, &B.cmd);
+	loop_post(B.b.loop, &B.cmd);
 }
 
 static double truth(int ax)
 {
 	double q[AX_COUNT], v[AX_COUNT];
 
-	hw_sim_truth(&B.sim, q, v);
+	hw_sim_truth(&B.b.sim, q, v);
 	return q[ax];
 }
 
@@ -118,8 +96,8 @@ static void levitate(void)
 
 TEST(lifts_off_and_holds_the_nominal_pose)
 {
-	bench_open(1.0, 1.0);
-	CHECK(loop_snapshot(B.loop, &B.snap));
+	tb_open(1.0, 1.0);
+	CHECK(loop_snapshot(B.b.loop, &B.snap));
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(truth(AX_Z) < -1.4e-3); /* resting on the pads */
 	levitate();
@@ -131,30 +109,30 @@ TEST(lifts_off_and_holds_the_nominal_pose)
 		CHECK_NEAR(truth(ax), 0.0, 2e-5);
 	CHECK(B.snap.faults == 0);
 	CHECK(B.max_current_ratio <= 1.0);
-	bench_close();
+	tb_close();
 }
 
 TEST(stabilises_the_unstable_theta_mode)
 {
 	double q[AX_COUNT], v[AX_COUNT];
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
-	hw_sim_truth(&B.sim, q, v);
+	hw_sim_truth(&B.b.sim, q, v);
 	q[AX_THETA] += 2e-3; /* kick theta by 2 mrad, which grows at 30 /s open loop */
 	v[AX_THETA] += 0.05;
-	hw_sim_set_state(&B.sim, q, v);
+	hw_sim_set_state(&B.b.sim, q, v);
 	run_s(1.0);
 	CHECK_NEAR(truth(AX_THETA), 0.0, 1e-5);
 	CHECK(B.snap.mode == CTL_HOLD);
-	bench_close();
+	tb_close();
 }
 
 TEST(reaches_a_half_millimetre_x_goal_within_one_second)
 {
 	double g[AX_COUNT] = {0.5e-3, 0, 0, 0, 0, 0};
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
 	goal(g);
 	run_s(1.0);
@@ -162,7 +140,7 @@ TEST(reaches_a_half_millimetre_x_goal_within_one_second)
 	CHECK_NEAR(B.snap.pose[AX_X], 0.5e-3, 5e-6);
 	CHECK_NEAR(truth(AX_Y), 0.0, 5e-6);
 	CHECK(B.snap.goals_accepted == 1);
-	bench_close();
+	tb_close();
 }
 
 TEST(rejects_bad_goals_in_the_core_too)
@@ -170,7 +148,7 @@ TEST(rejects_bad_goals_in_the_core_too)
 	double g[AX_COUNT] = {NAN, 0, 0, 0, 0, 0};
 	double x0;
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
 	x0 = truth(AX_X);
 	goal(g);
@@ -181,7 +159,7 @@ TEST(rejects_bad_goals_in_the_core_too)
 	CHECK(B.snap.goals_rejected == 2);
 	CHECK(B.snap.goals_accepted == 0);
 	CHECK_NEAR(truth(AX_X), x0, 1e-6);
-	bench_close();
+	tb_close();
 }
 
 TEST(currents_never_exceed_limits)
@@ -189,13 +167,13 @@ TEST(currents_never_exceed_limits)
 	double q[AX_COUNT] = {0.9e-3, -0.9e-3, 0.8e-3, 0.015, -0.015, 0.015};
 	double v[AX_COUNT] = {0.05, -0.05, 0.05, 1, -1, 1};
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
-	hw_sim_set_state(&B.sim, q, v); /* a violent disturbance */
+	hw_sim_set_state(&B.b.sim, q, v); /* a violent disturbance */
 	run_s(0.5);
 	CHECK(B.max_current_ratio <= 1.0);
 	CHECK(B.max_current_ratio > 0.99); /* the test did drive the limits */
-	bench_close();
+	tb_close();
 }
 
 TEST(lands_gently_and_switches_off)
@@ -204,26 +182,26 @@ TEST(lands_gently_and_switches_off)
 	bool touched = false;
 	double land_z;
 
-	bench_open(1.0, 1.0);
-	land_z = model_landed_z_m(&B.rig);
+	tb_open(1.0, 1.0);
+	land_z = model_landed_z_m(&B.b.cfg.rig);
 	levitate();
 	request(CTL_REQ_LAND);
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) { /* 3 s */
-		loop_cycle(B.loop);
-		hw_sim_truth(&B.sim, q, v);
+		loop_cycle(B.b.loop);
+		hw_sim_truth(&B.b.sim, q, v);
 		if (!touched && q[AX_Z] <= land_z) {
 			touched = true;
 			v_touch = v[AX_Z];
 		}
 	}
-	CHECK(loop_snapshot(B.loop, &B.snap));
+	CHECK(loop_snapshot(B.b.loop, &B.snap));
 	CHECK(touched);
 	CHECK(fabs(v_touch) < 1e-3); /* the limit is 5 mm/s; the descent peaks at 2 mm/s */
 	printf("touchdown speed %.3g m/s\n", fabs(v_touch));
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(B.snap.current_max_abs_a == 0.0);
 	CHECK(truth(AX_Z) < land_z);
-	bench_close();
+	tb_close();
 }
 
 TEST(holds_with_plant_off_by_20_percent)
@@ -232,7 +210,7 @@ TEST(holds_with_plant_off_by_20_percent)
 
 	for (int s = 0; s < 4; s++) {
 		double g[AX_COUNT] = {0, 0.3e-3, 0, 0, 0, 0.005};
-		bench_open(scales[s][0], scales[s][1]);
+		tb_open(scales[s][0], scales[s][1]);
 		levitate();
 		goal(g);
 		run_s(1.5);
@@ -240,7 +218,7 @@ TEST(holds_with_plant_off_by_20_percent)
 		CHECK(B.snap.faults == 0);
 		CHECK_NEAR(truth(AX_Y), 0.3e-3, 5e-6);
 		CHECK_NEAR(truth(AX_THETA), 0.005, 2e-5);
-		bench_close();
+		tb_close();
 	}
 }
 
@@ -251,15 +229,15 @@ TEST(a_new_goal_preempts_without_a_jump)
 	double prev = 0.0, max_step = 0.0, max_v = 0.0;
 	struct ctl_config ctl;
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	test_load_ctl(&ctl, NULL);
 	levitate();
 	goal(g1);
 	for (long k = 0; k < lround(1.5 * B.rate_hz); k++) {
 		if (k == lround(0.03 * B.rate_hz))
 			goal(g2); /* mid-move (30 ms into a 0.8 mm move of ~80 ms), at speed */
-		loop_cycle(B.loop);
-		CHECK(loop_snapshot(B.loop, &B.snap));
+		loop_cycle(B.b.loop);
+		CHECK(loop_snapshot(B.b.loop, &B.snap));
 		double step = fabs(B.snap.ref[AX_X] - prev);
 		if (k > 0 && step > max_step)
 			max_step = step;
@@ -272,12 +250,12 @@ TEST(a_new_goal_preempts_without_a_jump)
 	CHECK(max_step <= ctl.speed_trans_m_s / B.rate_hz * 1.01);
 	CHECK(max_v > 1e-3); /* it was moving fast when preempted */
 	CHECK_NEAR(truth(AX_X), -0.5e-3, 5e-6);
-	bench_close();
+	tb_close();
 }
 
 TEST(losing_the_pose_lands_on_what_is_left)
 {
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
 	B.fault.hide_mask = 0x07; /* three sensors: five readings cannot determine six axes */
 	run_s(0.05);
@@ -289,7 +267,7 @@ TEST(losing_the_pose_lands_on_what_is_left)
 	run_s(2.0);
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(B.snap.current_max_abs_a == 0.0);
-	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.b.cfg.rig));
 	CHECK(B.max_current_ratio <= 1.0);
 	/* latched: no lift-off until reset */
 	request(CTL_REQ_LEVITATE);
@@ -301,7 +279,7 @@ TEST(losing_the_pose_lands_on_what_is_left)
 	CHECK(B.snap.faults == 0);
 	levitate();
 	CHECK(B.snap.mode == CTL_HOLD);
-	bench_close();
+	tb_close();
 }
 
 /* On the field plant (four unstable modes), sensors lost in hold: the degraded estimate
@@ -313,23 +291,23 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 	double q[AX_COUNT], v[AX_COUNT], land_z;
 	bool touched = false;
 
-	bench_open_plant(SIM_PLANT_FIELD, 1.0, 1.0);
-	land_z = model_landed_z_m(&B.rig);
+	tb_open_plant("field", 1.0, 1.0);
+	land_z = model_landed_z_m(&B.b.cfg.rig);
 	levitate();
 	double g[AX_COUNT] = {0, 0, z_goal, 0, 0, 0};
 	goal(g);
 	run_s(0.5);
 	CHECK(B.snap.mode == CTL_HOLD);
 	if (silent)
-		hw_sim_set_silent(&B.sim, mask); /* they stop renewing: the backend times them out */
+		hw_sim_set_silent(&B.b.sim, mask); /* they stop renewing: the backend times them out */
 	else
 		B.fault.hide_mask = mask;       /* reported invalid at once */
 	*v_touch = 0.0;
 	*tilt = 0.0;
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
-		loop_cycle(B.loop);
-		CHECK(loop_snapshot(B.loop, &B.snap));
-		hw_sim_truth(&B.sim, q, v);
+		loop_cycle(B.b.loop);
+		CHECK(loop_snapshot(B.b.loop, &B.snap));
+		hw_sim_truth(&B.b.sim, q, v);
 		for (int a = AX_PSI; a <= AX_THETA && !touched; a++)
 			*tilt = fmax(*tilt, fabs(q[a]));
 		if (!touched && q[AX_Z] <= land_z) {
@@ -337,8 +315,8 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 			*v_touch = fabs(v[AX_Z]);
 		}
 		/* what the controller sent, before hw_write() would clamp it */
-		for (int j = 0; j < B.rig.n_coils; j++)
-			CHECK(fabs(B.snap.current_a[j]) <= B.lin.limit_a[j]);
+		for (int j = 0; j < B.b.cfg.rig.n_coils; j++)
+			CHECK(fabs(B.snap.current_a[j]) <= B.b.model.lin.limit_a[j]);
 		if (mask != 0xFF && k < lround(0.01 * B.rate_hz) && B.snap.mode == CTL_LANDING &&
 		    !silent)
 			CHECK(B.snap.est_degraded); /* landing on what is left, not ramping out */
@@ -348,7 +326,7 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(B.snap.clamped == 0); /* nothing ever reached the backend over a limit */
 	CHECK(truth(AX_Z) < land_z);
-	bench_close();
+	tb_close();
 }
 
 TEST(field_plant_three_vertical_sensors_lost_lands_gently)
@@ -385,7 +363,7 @@ TEST(field_plant_every_sensor_lost_ends_on_the_pads)
 
 TEST(one_lost_sensor_is_tolerated)
 {
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
 	B.fault.hide_mask = 0x10; /* one of the two X sensors */
 	double g[AX_COUNT] = {0.3e-3, 0, 0, 0, 0, 0};
@@ -395,39 +373,39 @@ TEST(one_lost_sensor_is_tolerated)
 	CHECK(B.snap.faults == 0);
 	CHECK(B.snap.est_used_mask == 0xEF);
 	CHECK_NEAR(truth(AX_X), 0.3e-3, 5e-6);
-	bench_close();
+	tb_close();
 }
 
 TEST(estop_lands_and_reset_allows_a_new_lift_off)
 {
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
 	request(CTL_REQ_ESTOP);
 	run_s(2.0);
 	CHECK(B.snap.faults == CTL_FAULT_ESTOP);
 	CHECK(B.snap.mode == CTL_IDLE);
-	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.b.cfg.rig));
 	request(CTL_REQ_RESET);
 	run_s(0.01);
 	levitate();
 	CHECK(B.snap.mode == CTL_HOLD);
 	CHECK(B.snap.faults == 0);
-	bench_close();
+	tb_close();
 }
 
 TEST(an_estop_during_lift_off_ramps_out_from_where_it_was)
 {
 	double max_ratio_after = 0.0;
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	request(CTL_REQ_LEVITATE);
 	run_s(0.1); /* in the current ramp */
 	CHECK(B.snap.mode == CTL_LIFTOFF);
 	double i_at_estop = B.snap.current_max_abs_a;
 	request(CTL_REQ_ESTOP);
 	for (int k = 0; k < 2000; k++) {
-		loop_cycle(B.loop);
-		CHECK(loop_snapshot(B.loop, &B.snap));
+		loop_cycle(B.b.loop);
+		CHECK(loop_snapshot(B.b.loop, &B.snap));
 		if (B.snap.current_max_abs_a > max_ratio_after)
 			max_ratio_after = B.snap.current_max_abs_a;
 	}
@@ -435,12 +413,12 @@ TEST(an_estop_during_lift_off_ramps_out_from_where_it_was)
 	/* the currents never came back to full strength on the way out */
 	CHECK(max_ratio_after < i_at_estop + 0.3);
 	CHECK(max_ratio_after < 0.9);
-	bench_close();
+	tb_close();
 }
 
 TEST(a_backend_failure_latches_a_fault_and_lands)
 {
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
 	B.fault.fail_reads = true;
 	run_s(0.01);
@@ -449,8 +427,8 @@ TEST(a_backend_failure_latches_a_fault_and_lands)
 	B.fault.fail_reads = false;
 	run_s(2.0);
 	CHECK(B.snap.mode == CTL_IDLE);
-	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
-	bench_close();
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.b.cfg.rig));
+	tb_close();
 }
 
 /* The first-principles plant (all 14 x 14 pairs, rigid body, four unstable modes) with
@@ -459,7 +437,7 @@ TEST(holds_and_moves_the_field_plant)
 {
 	double g[AX_COUNT] = {0.3e-3, 0, 0.2e-3, 0, 0, 0.005};
 
-	bench_open_plant(SIM_PLANT_FIELD, 1.0, 1.0);
+	tb_open_plant("field", 1.0, 1.0);
 	levitate();
 	run_s(0.5);
 	printf("field plant in hold: x %.3g y %.3g z %.3g m, psi %.3g phi %.3g theta %.3g rad\n",
@@ -479,10 +457,10 @@ TEST(holds_and_moves_the_field_plant)
 	request(CTL_REQ_LAND); /* 1.75 mm at up to 2 mm/s, a dwell and the ramp-out */
 	run_s(2.5);
 	CHECK(B.snap.mode == CTL_IDLE);
-	CHECK(truth(AX_Z) < model_landed_z_m(&B.rig));
+	CHECK(truth(AX_Z) < model_landed_z_m(&B.b.cfg.rig));
 	CHECK(B.max_current_ratio <= 1.0);
-	CHECK(B.sim.field->table_misses == 0);
-	bench_close();
+	CHECK(B.b.sim.field->table_misses == 0);
+	tb_close();
 }
 
 /* The package's rig, its paper model and controller configuration, for ctl_init() alone. */
@@ -490,9 +468,9 @@ static void load_for_init(struct ctl_config *ctl, double *rate)
 {
 	char err[256];
 
-	test_load_rig(&B.rig);
+	test_load_rig(&B.b.cfg.rig);
 	test_load_ctl(ctl, rate);
-	CHECK(model_paper_build(&B.rig, &B.lin, err, sizeof(err)) == 0);
+	CHECK(model_paper_build(&B.b.cfg.rig, &B.b.model.lin, err, sizeof(err)) == 0);
 }
 
 /* The gains come from the bandwidths (a triple pole) unless a parameter overrides them. */
@@ -507,7 +485,7 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	ctl.kp_override[AX_Z] = 12345.0;
 	ctl.kd_override[AX_THETA] = 77.0;
 	ctl.ki_override[AX_PSI] = 9.0e5;
-	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == 0);
+	CHECK(ctl_init(&c, &ctl, &B.b.cfg.rig, &B.b.model.lin, 1.0 / rate, err, sizeof(err)) == 0);
 	double w = 2.0 * MAGLEV_PI * ctl.bandwidth_trans_hz;
 	CHECK_NEAR(c.kp[AX_X], 3.0 * w * w, 1e-9);
 	CHECK_NEAR(c.kd[AX_X], 3.0 * w, 1e-12);
@@ -518,13 +496,13 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	CHECK_NEAR(c.ki[AX_PSI], 9.0e5, 0.0);
 	/* an override that stands for a loop too fast for the loop rate is refused */
 	ctl.kd_override[AX_Y] = 3.0 * 2.0 * MAGLEV_PI * 0.075 * rate; /* a rate/13 triple pole */
-	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(ctl_init(&c, &ctl, &B.b.cfg.rig, &B.b.model.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
 	CHECK(strstr(err, "gains/*_y") != NULL);
 	/* and the parameters exist under their documented names */
-	CHECK(strcmp(params_ctl_table.desc[0].key, "controller/bandwidth_trans_hz") == 0);
+	CHECK(strcmp(ctl_param_table.desc[0].key, "controller/bandwidth_trans_hz") == 0);
 	bool found = false;
-	for (size_t k = 0; k < params_ctl_table.n; k++)
-		found = found || strcmp(params_ctl_table.desc[k].key, "controller/gains/kp_theta") == 0;
+	for (size_t k = 0; k < ctl_param_table.n; k++)
+		found = found || strcmp(ctl_param_table.desc[k].key, "controller/gains/kp_theta") == 0;
 	CHECK(found);
 }
 
@@ -536,19 +514,19 @@ TEST(paper_plant_every_sensor_lost_stays_on_the_pads)
 	double q[AX_COUNT], v[AX_COUNT], v_touch = 0.0;
 	bool touched = false;
 
-	bench_open(1.0, 1.0);
-	double land_z = model_landed_z_m(&B.rig);
+	tb_open(1.0, 1.0);
+	double land_z = model_landed_z_m(&B.b.cfg.rig);
 	levitate();
 	B.fault.hide_mask = 0xFF;
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
-		loop_cycle(B.loop);
-		hw_sim_truth(&B.sim, q, v);
+		loop_cycle(B.b.loop);
+		hw_sim_truth(&B.b.sim, q, v);
 		if (!touched && q[AX_Z] <= land_z) {
 			touched = true;
 			v_touch = fabs(v[AX_Z]);
 		}
 	}
-	CHECK(loop_snapshot(B.loop, &B.snap));
+	CHECK(loop_snapshot(B.b.loop, &B.snap));
 	printf("paper plant, every sensor lost: touchdown %.3g m/s; at rest x %.3g y %.3g m, "
 	       "psi %.3g phi %.3g theta %.3g rad\n",
 	       v_touch, q[AX_X], q[AX_Y], q[AX_PSI], q[AX_PHI], q[AX_THETA]);
@@ -558,7 +536,7 @@ TEST(paper_plant_every_sensor_lost_stays_on_the_pads)
 	CHECK(fabs(q[AX_X]) < 1e-3 && fabs(q[AX_Y]) < 1e-3);
 	for (int a = AX_PSI; a <= AX_THETA; a++)
 		CHECK(fabs(q[a]) < 0.02);
-	bench_close();
+	tb_close();
 }
 
 /* Every landing reference reaches the pads below the touchdown limit, from any height;
@@ -571,7 +549,7 @@ TEST(landing_references_reach_the_pads_below_the_touchdown_limit)
 	char err[256];
 
 	load_for_init(&ctl, &rate);
-	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == 0);
+	CHECK(ctl_init(&c, &ctl, &B.b.cfg.rig, &B.b.model.lin, 1.0 / rate, err, sizeof(err)) == 0);
 	double v_normal = ctl_landing_contact_speed(&c, &c.landing_lim, ctl.workspace_trans_m);
 	double v_lost = ctl_landing_contact_speed(&c, &c.lost_landing_lim, ctl.workspace_trans_m);
 	printf("landing references reach the pads at up to %.3g m/s (normal), %.3g m/s (on a "
@@ -580,7 +558,7 @@ TEST(landing_references_reach_the_pads_below_the_touchdown_limit)
 	CHECK(v_normal > 0.0 && v_normal <= ctl.touchdown_speed_max_m_s);
 	CHECK(v_lost > 0.0 && v_lost <= ctl.touchdown_speed_max_m_s);
 	ctl.touchdown_speed_max_m_s = 0.5 * v_lost;
-	CHECK(ctl_init(&c, &ctl, &B.rig, &B.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(ctl_init(&c, &ctl, &B.b.cfg.rig, &B.b.model.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
 	CHECK(strstr(err, "touchdown_speed_max_m_s") != NULL);
 }
 
@@ -591,9 +569,9 @@ TEST(silent_sensors_are_detected_and_left_out)
 {
 	double v_touch, tilt;
 
-	bench_open(1.0, 1.0);
+	tb_open(1.0, 1.0);
 	levitate();
-	hw_sim_set_silent(&B.sim, 0x10); /* one of the two X sensors */
+	hw_sim_set_silent(&B.b.sim, 0x10); /* one of the two X sensors */
 	double g[AX_COUNT] = {0.3e-3, 0, 0, 0, 0, 0};
 	goal(g);
 	run_s(0.005);
@@ -603,10 +581,10 @@ TEST(silent_sensors_are_detected_and_left_out)
 	CHECK(B.snap.faults == 0);
 	CHECK(B.snap.est_used_mask == 0xEF);
 	CHECK_NEAR(truth(AX_X), 0.3e-3, 5e-6);
-	hw_sim_set_silent(&B.sim, 0); /* it speaks again: used again */
+	hw_sim_set_silent(&B.b.sim, 0); /* it speaks again: used again */
 	run_s(0.01);
 	CHECK(B.snap.est_used_mask == 0xFF);
-	bench_close();
+	tb_close();
 
 	lose_sensors_on_the_field_plant(0x07, 0.0, &v_touch, &tilt, true);
 	printf("three vertical sensors silent: touchdown %.3g m/s, largest tilt %.3g rad\n",

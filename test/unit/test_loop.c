@@ -15,9 +15,7 @@
 #include "maglev/loop.h"
 #include "testlib.h"
 
-static struct rig rig;
-static struct lin_model lin;
-static struct hw_sim sim;
+static struct bench tb; /* the bench of make_loop() and test_paper_bench() */
 
 /* Allocation counters: the test is linked with -Wl,--wrap=malloc (and calloc, realloc,
  * free), so every call from the core's objects comes through here. */
@@ -93,7 +91,9 @@ static int make_loop(double rate_hz, struct maglev_loop **lp, char *err, size_t 
 static int make_loop_scaled(double rate_hz, double force_scale, struct maglev_loop **lp,
 			    char *err, size_t errlen)
 {
-	return test_paper_loop(&rig, &lin, &sim, rate_hz, force_scale, 1, NULL, -1, lp, err, errlen);
+	int rc = test_paper_bench(&tb, rate_hz, force_scale, NULL, -1, err, errlen);
+	*lp = tb.loop;
+	return rc;
 }
 
 /* Lift off to a hold at z_m (the loop stepped by hand for s seconds). */
@@ -149,9 +149,9 @@ TEST(thread_levitates_lands_and_stops)
 	CHECK(wakes == s.cycle + 1);
 	loop_stop(lp);
 	loop_stop(lp); /* stopping twice is harmless */
-	for (int j = 0; j < rig.n_coils; j++)
-		CHECK(sim.setpoint_a[j] == 0.0); /* the backend was stopped safely */
-	loop_destroy(lp);
+	for (int j = 0; j < tb.cfg.rig.n_coils; j++)
+		CHECK(tb.sim.setpoint_a[j] == 0.0); /* the backend was stopped safely */
+	bench_close(&tb);
 }
 
 TEST(latency_histogram_bins_are_powers_of_two)
@@ -218,7 +218,7 @@ TEST(the_cycle_never_allocates)
 	CHECK(s.mode == CTL_IDLE && s.faults == CTL_FAULT_ESTOP);
 	/* the counter works: allocations outside the cycle are seen */
 	counting = true;
-	loop_destroy(lp);
+	bench_close(&tb); /* the loop's one block; the paper plant and model have none */
 	counting = false;
 	CHECK(allocations == 1);
 }
@@ -243,34 +243,40 @@ TEST(sim_silence_from_another_thread_is_applied_by_the_cycle)
 	loop_post(lp, &cmd);
 	CHECK(wait_mode(lp, CTL_HOLD, 30.0, &s));
 	CHECK(s.est_used_mask & 0x1u);
-	CHECK(loop_sim_silence(lp, 0x1u) == 0);
+	CHECK(hw_sim_post_silence(&tb.sim, 0x1u) == 0);
 	double end = now_s() + 5.0;
 	/* (a snapshot not taken, the loop writing at that instant, is tried again) */
 	while (now_s() < end && (!loop_snapshot(lp, &s) || (s.est_used_mask & 0x1u)))
 		nanosleep(&nap, NULL);
 	CHECK(!(s.est_used_mask & 0x1u) && !(s.gap_valid_mask & 0x1u));
 	CHECK(wait_mode(lp, CTL_HOLD, 1.0, &s) && s.faults == 0);
-	CHECK(loop_sim_silence(lp, 0) == 0);
+	CHECK(hw_sim_post_silence(&tb.sim, 0) == 0);
 	end = now_s() + 5.0;
 	while (now_s() < end && (!loop_snapshot(lp, &s) || !(s.est_used_mask & 0x1u)))
 		nanosleep(&nap, NULL);
 	CHECK(s.est_used_mask & 0x1u);
 	CHECK(s.mode == CTL_HOLD && s.faults == 0);
-	loop_destroy(lp);
+	bench_close(&tb);
 }
 
-TEST(sim_silence_is_refused_without_the_simulated_rig)
+TEST(sim_faults_are_refused_without_the_simulated_rig)
 {
 	struct maglev_loop *lp;
+	struct sim_faults f = {.silent_mask = 0x1u};
 	char err[256];
 
-	/* a backend that is not the simulated rig: parts.sim is NULL */
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 0, NULL, -1, &lp, err, sizeof(err)) == 0);
-	CHECK(loop_sim_silence(lp, 0x1u) == MAGLEV_EINVAL);
+	/* a bench that is not on the simulated rig (here: closed) refuses, with the reason */
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	bench_close(&tb);
+	CHECK(bench_sim_faults(&tb, &f, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "simulated rig only") != NULL);
+	/* on the simulated rig, a mask beyond its sensors is refused and nothing posted */
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	f.silent_mask = 1u << tb.cfg.rig.n_sensors;
+	CHECK(bench_sim_faults(&tb, &f, err, sizeof(err)) == MAGLEV_EINVAL);
 	loop_cycle(lp);
-	CHECK(sim.faults.silent_mask == 0);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	CHECK(tb.sim.faults.silent_mask == 0);
+	bench_close(&tb);
 }
 
 /* dynamic_reconfigure's path: a tuning within the safe bounds is applied by the next cycle,
@@ -335,8 +341,7 @@ TEST(tuning_while_holding_is_bumpless_and_bounded)
 	CHECK(jump <= 1.5 * step_max);
 	CHECK(s.mode == CTL_HOLD && s.faults == 0);
 	CHECK(fabs(s.truth_pose[AX_Z]) < 2e-6 && fabs(s.truth_pose[AX_X]) < 2e-6);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	bench_close(&tb);
 }
 
 /* The free-vibration experiment on the loop (paper plant): z released at 0.3 mm rings down
@@ -370,11 +375,11 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 	}
 	CHECK(s.released_mask == (1u << AX_Z) && s.faults == 0 && s.mode == CTL_HOLD);
 	struct freevib_result r;
-	CHECK(freevib_estimate(t, z, n, lin.inertia[AX_Z], 0.0, &r) == 0);
+	CHECK(freevib_estimate(t, z, n, tb.model.lin.inertia[AX_Z], 0.0, &r) == 0);
 	fprintf(stderr, "released z: %.4f Hz, zeta %.4f, %d turning points; other axes within %.2f um\n",
 		r.f_natural_hz, r.zeta, r.n_extrema, 1e6 * xmax);
-	const double f_model = sqrt(lin.K[AX_Z][AX_Z] / lin.inertia[AX_Z]) / (2.0 * MAGLEV_PI);
-	const double zeta_model = lin.damping[AX_Z] / (2.0 * lin.inertia[AX_Z] * 2.0 * MAGLEV_PI * f_model);
+	const double f_model = sqrt(tb.model.lin.K[AX_Z][AX_Z] / tb.model.lin.inertia[AX_Z]) / (2.0 * MAGLEV_PI);
+	const double zeta_model = tb.model.lin.damping[AX_Z] / (2.0 * tb.model.lin.inertia[AX_Z] * 2.0 * MAGLEV_PI * f_model);
 	CHECK(fabs(r.f_natural_hz - f_model) < 0.02 * f_model);
 	CHECK(fabs(r.zeta - zeta_model) < 0.2 * zeta_model);
 	CHECK(xmax < 2e-5); /* the held axes stay within 20 um / 20 urad of a 0.3 mm ring */
@@ -415,37 +420,24 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.released_mask == 0);
 	CHECK(fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	bench_close(&tb);
 }
 
 TEST(the_field_cycle_never_allocates_even_losing_sensors)
 {
-	static struct hw_sim fs;
-	static struct lin_model flin;
-	static struct field_poly wmap;
+	static struct bench_config cfg;
 	static struct hw_fault fault;
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {.cpu = -1};
-	struct maglev_loop *lp = NULL;
 	struct ctl_command cmd = {0};
 	struct maglev_snapshot s;
 	char err[256];
-	double rate;
-	int rc;
 
-	test_load_rig(&rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	sc.plant = SIM_PLANT_FIELD;
-	CHECK(hw_sim_open(&fs, &rig, &sc, 1.0 / rate, err, sizeof(err)) == 0);
-	struct field_poly *wm = hw_sim_controller_model(&fs, &sc, &flin, &wmap, err, sizeof(err), &rc);
-	CHECK(rc == 0 && wm != NULL);
-	test_fault_init(&fault, &fs, flin.limit_a);
-	lc.rate_hz = rate;
-	struct loop_parts parts = {&fault.hw, &fs, &rig, &flin, ctl, wm, NULL};
-	CHECK(loop_create(&lp, &parts, &lc, err, sizeof(err)) == 0);
+	test_bench_config(&cfg, "field");
+	cfg.wrap_hw = test_fault_wrap;
+	cfg.wrap_ctx = &fault;
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
+	CHECK(ctl_model_wmap(&tb.model) != NULL);
+	struct maglev_loop *lp = tb.loop;
+	const double rate = cfg.loop.rate_hz;
 	const long ms = lround(rate / 1000.0);
 	bool degraded_seen = false;
 	allocations = 0;
@@ -480,9 +472,7 @@ TEST(the_field_cycle_never_allocates_even_losing_sensors)
 	CHECK(degraded_seen);
 	CHECK(s.mode == CTL_IDLE && (s.faults & CTL_FAULT_SENSOR));
 	CHECK(lp != NULL);
-	loop_destroy(lp);
-	hw_close(&fs.hw);
-	field_poly_free(&wmap);
+	bench_close(&tb);
 }
 
 /* The CPUs the kernel lets the thread named NAME of this process run on, as
@@ -530,17 +520,16 @@ TEST(loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused)
 	const long outside = sysconf(_SC_NPROCESSORS_CONF); /* no such CPU */
 
 	/* a CPU the machine does not have: an error, no thread, the coils untouched */
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, (int)outside, &lp, err,
-			      sizeof(err)) == 0);
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, NULL, (int)outside, err, sizeof(err)) == 0);
+	lp = tb.loop;
 	CHECK(loop_start(lp) == MAGLEV_EINVAL);
 	thread_cpus("maglev_loop", cpus, sizeof(cpus));
 	CHECK(cpus[0] == 0);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	bench_close(&tb);
 
 	/* an allowed one: the loop thread runs there and only there, and holds */
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, last, &lp, err, sizeof(err)) ==
-	      0);
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, NULL, last, err, sizeof(err)) == 0);
+	lp = tb.loop;
 	CHECK(loop_start(lp) == 0);
 	thread_cpus("maglev_loop", cpus, sizeof(cpus));
 	snprintf(want, sizeof(want), "%d", last);
@@ -551,8 +540,7 @@ TEST(loop_cpu_pins_the_thread_and_a_cpu_not_allowed_is_refused)
 	loop_post(lp, &cmd);
 	CHECK(wait_mode(lp, CTL_HOLD, 30.0, &s) && s.faults == 0);
 	loop_stop(lp);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	bench_close(&tb);
 }
 
 /* A stuck reading (frozen, still marked valid) is found and left out while the platform
@@ -565,7 +553,8 @@ TEST(a_stuck_sensor_is_left_out_until_a_reset)
 	struct maglev_snapshot s;
 	char err[256];
 
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, NULL, -1, &lp, err, sizeof(err)) == 0);
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, NULL, -1, err, sizeof(err)) == 0);
+	lp = tb.loop;
 	const long rate = lround(1.0 / loop_period_s(lp));
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
@@ -575,9 +564,9 @@ TEST(a_stuck_sensor_is_left_out_until_a_reset)
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.est_excluded_mask == 0);
 	struct sim_faults f = {.stuck_mask = 0x10, .noise_factor = 1};
 	struct sim_faults bad = {.noisy_mask = 1, .noise_factor = NAN};
-	CHECK(loop_sim_faults(lp, &bad, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(hw_sim_post_faults(&tb.sim, &bad, err, sizeof(err)) == MAGLEV_EINVAL);
 	CHECK(strstr(err, "noise_factor") != NULL);
-	CHECK(loop_sim_faults(lp, &f, err, sizeof(err)) == 0);
+	CHECK(hw_sim_post_faults(&tb.sim, &f, err, sizeof(err)) == 0);
 	for (long k = 0; k < rate / 10; k++)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.faults == 0);
@@ -593,7 +582,7 @@ TEST(a_stuck_sensor_is_left_out_until_a_reset)
 	CHECK(loop_snapshot(lp, &s) && s.est_excluded_mask == 0x10 && s.mode == CTL_HOLD);
 	/* it lives again; after a reset it stays in */
 	struct sim_faults none = {.noise_factor = 1};
-	CHECK(loop_sim_faults(lp, &none, err, sizeof(err)) == 0);
+	CHECK(hw_sim_post_faults(&tb.sim, &none, err, sizeof(err)) == 0);
 	loop_cycle(lp);
 	cmd.request_seq++;
 	loop_post(lp, &cmd);
@@ -601,8 +590,7 @@ TEST(a_stuck_sensor_is_left_out_until_a_reset)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &s) && s.est_excluded_mask == 0 && s.est_used_mask == 0xff);
 	CHECK(s.mode == CTL_HOLD && s.faults == 0);
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	bench_close(&tb);
 }
 
 /* The same goal streamed (at 1 kHz into the 2 kHz loop) reaches it as fast as one goal
@@ -640,8 +628,7 @@ TEST(a_streamed_goal_arrives_as_fast_as_one_goal)
 				break;
 			}
 		}
-		loop_destroy(lp);
-		hw_close(&sim.hw);
+		bench_close(&tb);
 	}
 	printf("1 mm: one goal %.1f ms, the same goal every 1 ms %.1f ms\n", arrive_s[0] * 1e3,
 	       arrive_s[1] * 1e3);
@@ -690,8 +677,7 @@ TEST(a_landing_with_an_axis_released_starts_where_the_axis_is)
 		zmax = fmax(zmax, s.truth_pose[AX_Z]);
 	}
 	CHECK(zmax < 3e-4); /* never back up to the old reference */
-	loop_destroy(lp);
-	hw_close(&sim.hw);
+	bench_close(&tb);
 }
 
 static const struct test_case cases[] = {
@@ -710,8 +696,8 @@ static const struct test_case cases[] = {
 	 test_a_released_axis_rings_at_the_models_frequency_and_is_taken_back},
 	{"tuning_while_holding_is_bumpless_and_bounded",
 	 test_tuning_while_holding_is_bumpless_and_bounded},
-	{"sim_silence_is_refused_without_the_simulated_rig",
-	 test_sim_silence_is_refused_without_the_simulated_rig},
+	{"sim_faults_are_refused_without_the_simulated_rig",
+	 test_sim_faults_are_refused_without_the_simulated_rig},
 	{"thread_levitates_lands_and_stops", test_thread_levitates_lands_and_stops},
 	{"bad_loop_rates_are_refused", test_bad_loop_rates_are_refused},
 	{"the_cycle_never_allocates", test_the_cycle_never_allocates},

@@ -66,10 +66,10 @@ TEST(the_package_files_load)
 
 	load_package_files();
 	struct param_source src = params_store_source(&st);
-	CHECK(params_load(&params_rig_table, &rp, &src, err, sizeof(err)) == 0);
-	CHECK(params_load(&params_ctl_table, &cc, &src, err, sizeof(err)) == 0);
-	CHECK(params_load(&params_sim_table, &sc, &src, err, sizeof(err)) == 0);
-	CHECK(params_load(&params_loop_table, &lc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&rig_param_table, &rp, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&ctl_param_table, &cc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&hw_sim_param_table, &sc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&loop_param_table, &lc, &src, err, sizeof(err)) == 0);
 	CHECK_NEAR(rp.kind[RIG_LEVITATING].paper_k_force_n_per_a, 0.79, 0);
 	CHECK_NEAR(rp.kind[RIG_CENTERING].turns, 1000, 0);
 	CHECK_NEAR(cc.workspace_trans_m, 1e-3, 0);
@@ -84,7 +84,7 @@ static bool rig_load_fails_with(const char *text)
 {
 	struct rig_params rp;
 	struct param_source src = params_store_source(&st);
-	int rc = params_load(&params_rig_table, &rp, &src, err, sizeof(err));
+	int rc = params_load(&rig_param_table, &rp, &src, err, sizeof(err));
 
 	if (rc == 0 || !strstr(err, text)) {
 		fprintf(stderr, "expected '%s', got %d '%s'\n", text, rc, err);

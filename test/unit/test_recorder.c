@@ -21,8 +21,7 @@
 #include "testlib.h"
 
 static struct rig rig;
-static struct lin_model lin;
-static struct hw_sim sim;
+static struct bench tb; /* the_loop_records_every_cycle's */
 
 /* The test's record directory, /tmp/maglev_test_rec_<pid> (created by rec_start). */
 static const char *rec_dir(void)
@@ -214,13 +213,13 @@ TEST(the_loop_records_every_cycle)
 	char err[256], path[128];
 
 	CHECK(rec_create(&rec, 8192, err, sizeof(err)) == 0);
-	CHECK(test_paper_loop(&rig, &lin, &sim, 0.0, 1.0, 1, rec_ring_of(rec), -1, &lp, err,
-			      sizeof(err)) == 0);
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, rec_ring_of(rec), -1, err, sizeof(err)) == 0);
+	lp = tb.loop;
 	const double rate = 1.0 / loop_period_s(lp);
 	for (int k = 0; k < 100; k++) /* not recording yet */
 		loop_cycle(lp);
 	tmp_path(path, sizeof(path), "loop");
-	rec_header_init(&h, &rig, rate);
+	rec_header_init(&h, &tb.cfg.rig, rate);
 	CHECK(rec_start(rec, rec_dir(), path, BIG, &h, err, sizeof(err)) == 0); /* absolute, inside */
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
@@ -253,9 +252,8 @@ TEST(the_loop_records_every_cycle)
 		CHECK(fabs(hf.rate_hz - rate) < 1e-9);
 	}
 	free(s);
-	loop_destroy(lp);
+	bench_close(&tb);
 	rec_destroy(rec);
-	hw_close(&sim.hw);
 	unlink(path);
 }
 

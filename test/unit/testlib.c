@@ -69,7 +69,7 @@ void test_load_rig(struct rig *rig)
 		die(path, err);
 	load_store(&st);
 	src = params_store_source(&st);
-	if (params_load(&params_rig_table, &params, &src, err, sizeof(err)))
+	if (params_load(&rig_param_table, &params, &src, err, sizeof(err)))
 		die("rig parameters", err);
 	if (rig_build(rig, frames, n, &body, &params, err, sizeof(err)))
 		die("rig_build", err);
@@ -84,9 +84,9 @@ void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz)
 
 	load_store(&st);
 	src = params_store_source(&st);
-	if (params_load(&params_ctl_table, ctl, &src, err, sizeof(err)))
+	if (params_load(&ctl_param_table, ctl, &src, err, sizeof(err)))
 		die("controller parameters", err);
-	if (params_load(&params_loop_table, &loop, &src, err, sizeof(err)))
+	if (params_load(&loop_param_table, &loop, &src, err, sizeof(err)))
 		die("loop parameters", err);
 	if (loop_rate_hz)
 		*loop_rate_hz = loop.rate_hz;
@@ -100,7 +100,7 @@ void test_load_sim(struct sim_config *sim)
 
 	load_store(&st);
 	src = params_store_source(&st);
-	if (params_load(&params_sim_table, sim, &src, err, sizeof(err)))
+	if (params_load(&hw_sim_param_table, sim, &src, err, sizeof(err)))
 		die("sim parameters", err);
 	sim->plant = SIM_PLANT_PAPER;
 }
@@ -108,7 +108,7 @@ void test_load_sim(struct sim_config *sim)
 static int fault_read(struct hw *hw, struct hw_sample *out)
 {
 	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
-	int rc = hw_read(&f->sim->hw, out);
+	int rc = hw_read(f->inner, out);
 
 	out->gap_valid_mask &= ~f->hide_mask;
 	return f->fail_reads ? MAGLEV_EIO : rc;
@@ -118,43 +118,62 @@ static int fault_write(struct hw *hw, const struct hw_command *cmd)
 {
 	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
 
-	return hw_write(&f->sim->hw, cmd);
+	return hw_write(f->inner, cmd);
 }
 
 static void fault_stop(struct hw *hw)
 {
 	struct hw_fault *f = maglev_container_of(hw, struct hw_fault, hw);
 
-	hw_safe_stop(&f->sim->hw);
+	hw_safe_stop(f->inner);
 }
 
 static const struct hw_ops fault_ops = {"fault", fault_read, fault_write, fault_stop, fault_stop};
 
-void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_a[])
+void test_fault_init(struct hw_fault *f, struct hw *inner)
 {
 	memset(f, 0, sizeof(*f));
-	f->sim = sim;
-	hw_init(&f->hw, &fault_ops, sim->rig->n_coils, limit_a);
+	f->inner = inner;
+	hw_init(&f->hw, &fault_ops, inner->n_coils, inner->limit_a);
 }
 
-int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
-		    double rate_hz, double force_scale, int sim_visible, struct rec_ring *rec,
-		    int cpu, struct maglev_loop **lp, char *err, size_t errlen)
+struct hw *test_fault_wrap(struct hw *inner, void *ctx)
 {
-	struct ctl_config ctl;
-	struct sim_config sc;
-	struct loop_config lc = {.cpu = cpu};
-	double rate;
+	struct hw_fault *f = ctx;
 
-	test_load_rig(rig);
-	test_load_ctl(&ctl, &rate);
-	test_load_sim(&sc);
-	sc.force_scale = force_scale;
-	*lp = NULL;
-	if (model_paper_build(rig, lin, err, errlen) ||
-	    hw_sim_open(sim, rig, &sc, 1.0 / rate, err, errlen))
-		die("paper loop", err);
-	lc.rate_hz = rate_hz > 0.0 ? rate_hz : rate;
-	struct loop_parts parts = {&sim->hw, sim_visible ? sim : NULL, rig, lin, ctl, NULL, rec};
-	return loop_create(lp, &parts, &lc, err, errlen);
+	test_fault_init(f, inner);
+	return &f->hw;
+}
+
+void test_bench_config(struct bench_config *cfg, const char *plant)
+{
+	static struct params_store st;
+	struct param_source src;
+	char err[320], path[512];
+
+	load_store(&st);
+	if (params_store_set(&st, "sim/plant", plant) ||
+	    params_store_set(&st, "ctl_model/model", plant))
+		die("test_bench_config", "the parameter store is full");
+	src = params_store_source(&st);
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", MAGLEV_SOURCE_DIR);
+	if (bench_config_load_file(cfg, path, &src, "sim", err, sizeof(err)))
+		die("test_bench_config", err);
+	cfg->loop.rt_priority = 0;
+	cfg->loop.lock_memory = 0;
+	cfg->loop.cpu = -1;
+}
+
+int test_paper_bench(struct bench *b, double rate_hz, double force_scale, struct rec_ring *rec,
+		     int cpu, char *err, size_t errlen)
+{
+	static struct bench_config cfg;
+
+	test_bench_config(&cfg, "paper");
+	cfg.sim.force_scale = force_scale;
+	if (rate_hz > 0.0)
+		cfg.loop.rate_hz = rate_hz;
+	cfg.loop.cpu = cpu;
+	cfg.rec = rec;
+	return bench_open(b, &cfg, err, errlen);
 }

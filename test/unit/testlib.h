@@ -59,25 +59,30 @@ void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz);
 struct sim_config;
 void test_load_sim(struct sim_config *sim);
 
-/* A backend wrapped around the simulated rig that can fail reads and hide sensors. */
+/* A backend wrapped around another (the simulated rig) that can fail reads and hide
+ * sensors; test_fault_wrap is its bench_config.wrap_hw (ctx: the struct hw_fault). */
 #include "maglev/hw_sim.h"
 struct hw_fault {
 	struct hw hw;
-	struct hw_sim *sim;
+	struct hw *inner;
 	bool fail_reads;
 	uint32_t hide_mask; /* readings reported invalid */
 };
-void test_fault_init(struct hw_fault *f, struct hw_sim *sim, const double limit_a[]);
+void test_fault_init(struct hw_fault *f, struct hw *inner);
+struct hw *test_fault_wrap(struct hw *inner, void *ctx);
+
+/* The package's configuration (urdf/maglev.urdf, config/), backend sim, as the tools load
+ * it (bench_config_load_file), with the simulated plant and the controller's model both of
+ * kind plant ("paper" or "field"), and the loop at normal scheduling, not pinned, memory
+ * not locked (so the tests need no privileges). Aborts the test on error. */
+#include "maglev/app/bench.h"
+void test_bench_config(struct bench_config *cfg, const char *plant);
 
 /* The package's rig on the simulated backend with the paper plant (its force per ampere
  * scaled by force_scale), the paper's linear model and the configured controller, and a
- * loop over them at rate_hz (0: the configured rate; normal scheduling). The loop sees the
- * simulated rig (parts.sim) when sim_visible, and pushes into rec (may be NULL). The
- * caller closes sim's hw after loop_destroy(). */
-struct rec_ring;
-struct maglev_loop;
-int test_paper_loop(struct rig *rig, struct lin_model *lin, struct hw_sim *sim,
-		    double rate_hz, double force_scale, int sim_visible, struct rec_ring *rec,
-		    int cpu, struct maglev_loop **lp, char *err, size_t errlen);
+ * loop over them at rate_hz (0: the configured rate) pinned to cpu (-1: none), pushing
+ * into rec (may be NULL): bench_open() of test_bench_config(). bench_close() ends it. */
+int test_paper_bench(struct bench *b, double rate_hz, double force_scale, struct rec_ring *rec,
+		     int cpu, char *err, size_t errlen);
 
 #endif

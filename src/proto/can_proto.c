@@ -1,5 +1,5 @@
 /* can_proto.c - the rig's CAN message table and codec (see can_proto.h). */
-#include "maglev/can_proto.h"
+#include "maglev/proto/can_proto.h"
 
 #include <math.h>
 #include <string.h>

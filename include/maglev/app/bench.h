@@ -1,0 +1,96 @@
+/* bench.h - one assembly of the bench, used by the ROS node, maglev_headless, the fault and
+ * goal-stream campaigns, every benchmark and the test library:
+ *
+ *   configuration (URDF text + a parameter source)   bench_config_load()
+ *     -> rig -> controller model (ctl_model.h, from the rig description alone)
+ *     -> backend, chosen by name (bench_backends: the simulated rig or SocketCAN)
+ *     -> loop (controller, estimator, allocation; loop.h)              bench_open()
+ *
+ * The application layer: no ROS, and the core does not know it (src/core/ includes none of
+ * its headers). Start-up and shutdown only; the loop it builds runs as loop.h says.
+ */
+#ifndef MAGLEV_APP_BENCH_H
+#define MAGLEV_APP_BENCH_H
+
+#include "maglev/ctl_model.h"
+#include "maglev/hw_sim.h"
+#include "maglev/hw_socketcan.h"
+#include "maglev/loop.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define BENCH_BACKEND_NAME_MAX 16
+
+/* Everything a bench is built from, loaded (bench_config_load) or filled by a tool. */
+struct bench_config {
+	struct rig rig;
+	struct ctl_config ctl;
+	struct ctl_model_config model;  /* the controller's model (ctl_model/) */
+	struct sim_config sim;          /* the simulated rig (sim/), backend sim */
+	struct loop_config loop;
+	char backend[BENCH_BACKEND_NAME_MAX]; /* one of bench_backend_names() */
+	struct hw_socketcan_config can; /* backend socketcan (can/) */
+	struct rec_ring *rec;           /* the full-rate recorder's ring, or NULL (not owned) */
+	/* Optional: what the loop drives instead of the opened backend, given it (a backend
+	 * in between: maglev_faults' late answers). NULL: the backend itself. */
+	struct hw *(*wrap_hw)(struct hw *backend, void *ctx);
+	void *wrap_ctx;
+};
+
+struct bench {
+	struct bench_config cfg;        /* a copy: the loop points into cfg.rig */
+	struct ctl_model model;
+	struct hw_sim sim;              /* backend sim only (sim_open) */
+	bool sim_open;
+	struct hw_socketcan *can;       /* backend socketcan only */
+	struct hw *hw;                  /* the backend the loop drives */
+	struct maglev_loop *loop;
+};
+
+/* The backends by name: "sim, socketcan" (for messages); 0 when name is one of them. */
+const char *bench_backend_names(void);
+int bench_backend_check(const char *name, char *err, size_t errlen);
+
+/* Load a configuration: the rig from URDF text (every link name starting with
+ * frame_prefix, "" for none) and the parameters rig/, controller/, ctl_model/, sim/
+ * (with the string sim/plant), loop/ and, for backend socketcan, can/ from src. On error
+ * the reason names the parameter or the part of the URDF. Start-up only. */
+int bench_config_load(struct bench_config *cfg, const char *urdf_xml, const char *frame_prefix,
+		      const struct param_source *src, const char *backend, char *err,
+		      size_t errlen);
+/* The same with the URDF from a file. */
+int bench_config_load_file(struct bench_config *cfg, const char *urdf_path,
+			   const struct param_source *src, const char *backend, char *err,
+			   size_t errlen);
+
+/* Load every parameter again but the rig's (cfg->rig and cfg->rec stay): a tool's
+ * changes to the source take effect, within each parameter's range. Start-up only. */
+int bench_config_load_params(struct bench_config *cfg, const struct param_source *src,
+			     const char *backend, char *err, size_t errlen);
+
+/* Build the bench of cfg (copied): the controller's model, the backend, the loop (not
+ * started: loop_start(b->loop), or loop_cycle() to step it). On error nothing is left
+ * open. Start-up only. */
+int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_t errlen);
+/* A fresh loop (controller, estimator, counters) on the same backend and model, for runs
+ * that start again from a state the caller gives the simulated rig; the old loop is
+ * destroyed (its thread stopped). b->cfg.ctl and b->cfg.loop may be changed before. On
+ * error b->loop is NULL. Start-up only. */
+int bench_restart_loop(struct bench *b, char *err, size_t errlen);
+/* Stop the loop if running, then close everything bench_open() built. Idempotent. */
+void bench_close(struct bench *b);
+
+/* The simulated rig, or NULL on another backend. */
+struct hw_sim *bench_sim(struct bench *b);
+/* Fault injection into the simulated rig while the loop runs (hw_sim_post_faults; one
+ * thread posts). MAGLEV_EINVAL and why in err on another backend or when f is not within
+ * the rig; nothing changes then. */
+int bench_sim_faults(struct bench *b, const struct sim_faults *f, char *err, size_t errlen);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

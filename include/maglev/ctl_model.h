@@ -1,0 +1,67 @@
+/* ctl_model.h - the model a controller is designed on, built from the rig description and
+ * the controller's own configuration (the ctl_model/ parameters), with no simulator:
+ *
+ *   paper  the paper's linear model (model_paper_build; PAPER_NOTES.md)
+ *   field  the field model's linearisation at the nominal pose (model_field_build) and,
+ *          with field_degree > 0, its wrench map W(q) as pose polynomials fitted to the
+ *          same tables (field_poly_build_rig), which the controller uses for its bias
+ *          wrench and allocation across the workspace (ctl_set_wrench_map)
+ *
+ * On the real rig this is the only model there is; on the simulated rig the plant is built
+ * separately (plant.h) and may differ from it on purpose (sim/stiffness_scale, ...). A
+ * calibration changes the rig description or these parameters, never the simulator.
+ */
+#ifndef MAGLEV_CTL_MODEL_H
+#define MAGLEV_CTL_MODEL_H
+
+#include "maglev/field_poly.h"
+#include "maglev/field_rig.h"
+#include "maglev/model.h"
+#include "maglev/params.h"
+#include "maglev/rig.h"
+
+enum ctl_model_kind {
+	CTL_MODEL_PAPER = 0,
+	CTL_MODEL_FIELD = 1,
+};
+
+struct ctl_model_config {
+	int kind;                   /* enum ctl_model_kind: ctl_model/model, a string */
+	double field_degree;        /* W(q)'s degree; 0: the linearisation alone */
+	double field_magnet_layers; /* dipole layers of a coil's own magnet (1: a dipole) */
+	double field_box_trans_m;   /* W(q)'s box: +-trans in X, Y, Z (from below the pads) */
+	double field_box_rot_rad;   /* +-rot on the angles */
+};
+
+struct ctl_model {
+	int kind;
+	struct lin_model lin;
+	struct field_poly wmap;     /* valid when has_wmap */
+	bool has_wmap;
+	struct field_rig *own_field; /* the tables built here (NULL when shared or paper) */
+};
+
+/* The numeric ctl_model/ parameters (ctl_model/model is read by ctl_model_load). */
+extern const struct param_table ctl_model_param_table;
+
+/* The kind's name ("paper", "field") and back; -1 for an unknown name. */
+const char *ctl_model_kind_name(int kind);
+int ctl_model_kind_of(const char *name);
+
+/* Load every ctl_model/ parameter from src: the table, and ctl_model/model (default field)
+ * as a string. Whole numbers where the table says so. Start-up only. */
+int ctl_model_load(struct ctl_model_config *cfg, const struct param_source *src, char *err,
+		   size_t errlen);
+
+/* Build the model of rig. tables, when not NULL, is a field model of the same rig with
+ * cfg's magnet layers that is already built (the simulated plant's: about 1 s saved); it
+ * must outlive the build only (the model keeps no pointer to it). Start-up only;
+ * ctl_model_free() releases it. */
+int ctl_model_build(struct ctl_model *m, const struct rig *rig,
+		    const struct ctl_model_config *cfg, struct field_rig *tables, char *err,
+		    size_t errlen);
+/* W(q) for ctl_set_wrench_map / loop_parts.wmap, or NULL (paper, or field_degree 0). */
+struct field_poly *ctl_model_wmap(struct ctl_model *m);
+void ctl_model_free(struct ctl_model *m);
+
+#endif

@@ -1,0 +1,244 @@
+/* bench.c - one assembly of the bench (see bench.h). */
+#include "maglev/app/bench.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/rig_urdf.h"
+
+/* ---- the backends, by name -------------------------------------------------------- */
+
+static int open_sim(struct bench *b, char *err, size_t errlen)
+{
+	int rc = hw_sim_open(&b->sim, &b->cfg.rig, &b->cfg.sim, 1.0 / b->cfg.loop.rate_hz, err,
+			     errlen);
+	if (rc)
+		return rc;
+	b->sim_open = true;
+	b->hw = &b->sim.hw;
+	return 0;
+}
+
+static int open_socketcan(struct bench *b, char *err, size_t errlen)
+{
+	if (b->cfg.rig.n_sensors != CAN_GAPS)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "socketcan backend: the protocol carries %d gap sensors, the "
+				   "URDF has %d",
+				   CAN_GAPS, b->cfg.rig.n_sensors);
+	/* the limits the controller's model allocates within are the amplifiers' too */
+	int rc = hw_socketcan_open(&b->can, &b->cfg.can, b->cfg.rig.n_coils, b->model.lin.limit_a,
+				   1.0 / b->cfg.loop.rate_hz, err, errlen);
+	if (rc)
+		return rc;
+	b->hw = hw_socketcan_hw(b->can);
+	return 0;
+}
+
+static const struct bench_backend {
+	const char *name;
+	int (*open)(struct bench *b, char *err, size_t errlen);
+	bool needs_sim_config, needs_can_config; /* sim/, can/ */
+} backends[] = {
+	{"sim", open_sim, true, false},
+	{"socketcan", open_socketcan, false, true},
+};
+
+static const struct bench_backend *backend_of(const char *name)
+{
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(backends); k++)
+		if (strcmp(name, backends[k].name) == 0)
+			return &backends[k];
+	return NULL;
+}
+
+const char *bench_backend_names(void)
+{
+	return "sim, socketcan";
+}
+
+int bench_backend_check(const char *name, char *err, size_t errlen)
+{
+	if (backend_of(name))
+		return 0;
+	return maglev_errf(err, errlen, MAGLEV_EINVAL, "'%.32s' is not a backend (%s)", name,
+			   bench_backend_names());
+}
+
+/* ---- configuration ------------------------------------------------------------------ */
+
+static int load_params(struct bench_config *cfg, const struct param_source *src,
+		       const char *backend, struct rig_params *rp, char *err, size_t errlen)
+{
+	const struct bench_backend *be = backend_of(backend);
+	int rc;
+
+	if (!be)
+		return bench_backend_check(backend, err, errlen);
+	if (backend != cfg->backend) /* (a reload passes cfg's own) */
+		snprintf(cfg->backend, sizeof(cfg->backend), "%s", be->name);
+	if ((rc = params_load(&rig_param_table, rp, src, err, errlen)) ||
+	    (rc = params_load(&ctl_param_table, &cfg->ctl, src, err, errlen)) ||
+	    (rc = params_load(&loop_param_table, &cfg->loop, src, err, errlen)) ||
+	    (rc = ctl_model_load(&cfg->model, src, err, errlen)))
+		return rc;
+	if (be->needs_can_config)
+		return hw_socketcan_load_config(&cfg->can, src, err, errlen);
+	if (!be->needs_sim_config)
+		return 0;
+	if ((rc = params_load(&hw_sim_param_table, &cfg->sim, src, err, errlen)))
+		return rc;
+	char plant[32] = "field";
+	if (src->get_str) {
+		rc = src->get_str(src->ctx, "sim/plant", plant, sizeof(plant));
+		if (rc != 0 && rc != MAGLEV_ENOENT)
+			return maglev_errf(err, errlen, MAGLEV_EINVAL, "sim/plant: must be a string");
+	}
+	if (strcmp(plant, "paper") == 0)
+		cfg->sim.plant = SIM_PLANT_PAPER;
+	else if (strcmp(plant, "field") == 0)
+		cfg->sim.plant = SIM_PLANT_FIELD;
+	else
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "sim/plant: '%.32s' is not a plant (paper or field)", plant);
+	return 0;
+}
+
+int bench_config_load_params(struct bench_config *cfg, const struct param_source *src,
+			     const char *backend, char *err, size_t errlen)
+{
+	struct rig_params rp;
+	return load_params(cfg, src, backend, &rp, err, errlen);
+}
+
+/* The rig of the URDF's frames with the loaded rig/ parameters. */
+static int build_rig(struct bench_config *cfg, const struct rig_frame *frames, int n,
+		     const struct rig_body *body, const struct rig_params *rp, char *err,
+		     size_t errlen)
+{
+	char why[256] = "";
+	int rc = rig_build(&cfg->rig, frames, n, body, rp, why, sizeof(why));
+	return rc ? maglev_errf(err, errlen, rc, "rig: %s", why) : 0;
+}
+
+static struct rig_frame frames[RIG_URDF_MAX_FRAMES]; /* start-up only, one thread */
+
+int bench_config_load(struct bench_config *cfg, const char *urdf_xml, const char *frame_prefix,
+		      const struct param_source *src, const char *backend, char *err,
+		      size_t errlen)
+{
+	struct rig_params rp;
+	struct rig_body body;
+	int n = 0, rc;
+	char why[256] = "";
+
+	memset(cfg, 0, sizeof(*cfg));
+	if ((rc = load_params(cfg, src, backend, &rp, err, errlen)))
+		return rc;
+	if ((rc = rig_urdf_parse_prefixed(urdf_xml, frame_prefix ? frame_prefix : "", frames,
+					  RIG_URDF_MAX_FRAMES, &n, &body, why, sizeof(why))))
+		return maglev_errf(err, errlen, rc, "robot_description: %s", why);
+	return build_rig(cfg, frames, n, &body, &rp, err, errlen);
+}
+
+int bench_config_load_file(struct bench_config *cfg, const char *urdf_path,
+			   const struct param_source *src, const char *backend, char *err,
+			   size_t errlen)
+{
+	struct rig_params rp;
+	struct rig_body body;
+	int n = 0, rc;
+	char why[256] = "";
+
+	memset(cfg, 0, sizeof(*cfg));
+	if ((rc = load_params(cfg, src, backend, &rp, err, errlen)))
+		return rc;
+	if ((rc = rig_urdf_parse_file(urdf_path, frames, RIG_URDF_MAX_FRAMES, &n, &body, why,
+				      sizeof(why))))
+		return maglev_errf(err, errlen, rc, "%s: %s", urdf_path, why);
+	return build_rig(cfg, frames, n, &body, &rp, err, errlen);
+}
+
+/* ---- the assembly ------------------------------------------------------------------- */
+
+int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_t errlen)
+{
+	const struct bench_backend *be = backend_of(cfg->backend);
+	char why[256] = "";
+	int rc;
+
+	memset(b, 0, sizeof(*b));
+	b->cfg = *cfg;
+	if (!be)
+		return bench_backend_check(cfg->backend, err, errlen);
+	if (!(cfg->loop.rate_hz > 0.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "loop/rate_hz: must be > 0");
+	/* the simulated rig first when it is the backend: a field plant's tables serve the
+	 * controller's model too (the same rig and layering; about 1 s saved) */
+	if (be->open == open_sim && (rc = open_sim(b, why, sizeof(why))))
+		return maglev_errf(err, errlen, rc, "sim backend: %s", why);
+	if ((rc = ctl_model_build(&b->model, &b->cfg.rig, &b->cfg.model,
+				  b->sim_open ? hw_sim_field(&b->sim) : NULL, why, sizeof(why)))) {
+		bench_close(b);
+		return maglev_errf(err, errlen, rc, "model: %s", why);
+	}
+	if (be->open != open_sim && (rc = be->open(b, why, sizeof(why)))) {
+		bench_close(b);
+		return maglev_errf(err, errlen, rc, "%s backend: %s", be->name, why);
+	}
+	if (cfg->wrap_hw)
+		b->hw = cfg->wrap_hw(b->hw, cfg->wrap_ctx);
+	if ((rc = bench_restart_loop(b, err, errlen))) {
+		bench_close(b);
+		return rc;
+	}
+	return 0;
+}
+
+int bench_restart_loop(struct bench *b, char *err, size_t errlen)
+{
+	if (b->loop)
+		loop_destroy(b->loop);
+	b->loop = NULL;
+	struct loop_parts parts = {
+		.hw = b->hw,
+		.rig = &b->cfg.rig,
+		.lin = &b->model.lin,
+		.ctl = b->cfg.ctl,
+		.wmap = ctl_model_wmap(&b->model),
+		.rec = b->cfg.rec,
+	};
+	return loop_create(&b->loop, &parts, &b->cfg.loop, err, errlen);
+}
+
+void bench_close(struct bench *b)
+{
+	if (b->loop) {
+		loop_destroy(b->loop); /* stops the thread; the backend is stopped safely */
+		b->loop = NULL;
+	}
+	if (b->can) {
+		hw_socketcan_destroy(b->can);
+		b->can = NULL;
+	}
+	if (b->sim_open) {
+		hw_close(&b->sim.hw);
+		b->sim_open = false;
+	}
+	b->hw = NULL;
+	ctl_model_free(&b->model);
+}
+
+struct hw_sim *bench_sim(struct bench *b)
+{
+	return b->sim_open ? &b->sim : NULL;
+}
+
+int bench_sim_faults(struct bench *b, const struct sim_faults *f, char *err, size_t errlen)
+{
+	if (!b->sim_open)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "faults can be injected into the simulated rig only (backend %s)",
+				   b->cfg.backend[0] ? b->cfg.backend : "none");
+	return hw_sim_post_faults(&b->sim, f, err, errlen);
+}

@@ -1,0 +1,134 @@
+/* ctl_model.c - the controller's model from the rig description (see ctl_model.h). */
+#include "maglev/ctl_model.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const kind_names[] = {"paper", "field"};
+
+const char *ctl_model_kind_name(int kind)
+{
+	return kind >= 0 && kind < (int)MAGLEV_ARRAY_SIZE(kind_names) ? kind_names[kind] : "?";
+}
+
+int ctl_model_kind_of(const char *name)
+{
+	for (int k = 0; k < (int)MAGLEV_ARRAY_SIZE(kind_names); k++)
+		if (strcmp(name, kind_names[k]) == 0)
+			return k;
+	return -1;
+}
+
+int ctl_model_load(struct ctl_model_config *cfg, const struct param_source *src, char *err,
+		   size_t errlen)
+{
+	memset(cfg, 0, sizeof(*cfg));
+	int rc = params_load(&ctl_model_param_table, cfg, src, err, errlen);
+	if (rc)
+		return rc;
+	if (cfg->field_degree != floor(cfg->field_degree) ||
+	    cfg->field_magnet_layers != floor(cfg->field_magnet_layers))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "ctl_model/field_degree and ctl_model/field_magnet_layers must "
+				   "be whole numbers (%g, %g)",
+				   cfg->field_degree, cfg->field_magnet_layers);
+	char name[32] = "field";
+	if (src->get_str) {
+		rc = src->get_str(src->ctx, "ctl_model/model", name, sizeof(name));
+		if (rc != 0 && rc != MAGLEV_ENOENT)
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "ctl_model/model: must be a string (paper or field)");
+	}
+	cfg->kind = ctl_model_kind_of(name);
+	if (cfg->kind < 0)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "ctl_model/model: '%s' is not a model (paper or field)", name);
+	return 0;
+}
+
+int ctl_model_build(struct ctl_model *m, const struct rig *rig,
+		    const struct ctl_model_config *cfg, struct field_rig *tables, char *err,
+		    size_t errlen)
+{
+	const double q0[AX_COUNT] = {0};
+	int rc;
+
+	memset(m, 0, sizeof(*m));
+	m->kind = cfg->kind;
+	if (cfg->kind == CTL_MODEL_PAPER)
+		return model_paper_build(rig, &m->lin, err, errlen);
+	if (cfg->kind != CTL_MODEL_FIELD)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "ctl_model: unknown model %d",
+				   cfg->kind);
+	/* the same rig and layering, or tables of its own */
+	if (!tables || tables->rig != rig || !tables->tables ||
+	    tables->magnet[0].n_layers != (int)cfg->field_magnet_layers) {
+		m->own_field = calloc(1, sizeof(*m->own_field));
+		if (!m->own_field)
+			return maglev_errf(err, errlen, MAGLEV_ESYS, "ctl_model: out of memory");
+		rc = field_rig_init(m->own_field, rig, 6, 16, (int)cfg->field_magnet_layers, err,
+				    errlen);
+		if (!rc)
+			rc = field_rig_build_tables(m->own_field, err, errlen);
+		if (rc) {
+			ctl_model_free(m);
+			return rc;
+		}
+		tables = m->own_field;
+	}
+	rc = model_field_build(tables, q0, 1e-6, &m->lin, err, errlen);
+	if (!rc && cfg->field_degree > 0) {
+		rc = field_poly_build_rig(&m->wmap, tables, (int)cfg->field_degree,
+					  cfg->field_box_trans_m, cfg->field_box_rot_rad,
+					  m->lin.bias_a, err, errlen);
+		m->has_wmap = rc == 0;
+		/* a map too coarse for its box misleads the allocation: refuse a force error
+		 * above 5 % of the weight (the default fit: 0.4 %) */
+		const double weight = rig->body.mass_kg * rig->params.gravity_m_s2;
+		if (!rc && m->wmap.fit.max_wrench_n > 0.05 * weight)
+			rc = maglev_errf(err, errlen, MAGLEV_ERANGE,
+					 "ctl_model/field_box_*: the degree-%d W(q) is %.3g N off the "
+					 "tables in that box (weight %.3g N): use a smaller box or a "
+					 "higher ctl_model/field_degree",
+					 (int)cfg->field_degree, m->wmap.fit.max_wrench_n, weight);
+	}
+	/* the tables served the build; the controller needs only lin and W(q) */
+	if (m->own_field) {
+		field_rig_free(m->own_field);
+		free(m->own_field);
+		m->own_field = NULL;
+	}
+	if (rc)
+		ctl_model_free(m);
+	return rc;
+}
+
+struct field_poly *ctl_model_wmap(struct ctl_model *m)
+{
+	return m->has_wmap ? &m->wmap : NULL;
+}
+
+void ctl_model_free(struct ctl_model *m)
+{
+	if (m->has_wmap)
+		field_poly_free(&m->wmap);
+	m->has_wmap = false;
+	if (m->own_field) {
+		field_rig_free(m->own_field);
+		free(m->own_field);
+		m->own_field = NULL;
+	}
+}
+
+#define CM(key, field, def, min, max, unit) \
+	{"ctl_model/" key, offsetof(struct ctl_model_config, field), def, min, max, unit}
+static const struct param_desc ctl_model_desc[] = {
+	CM("field_degree", field_degree, 4, 0, 5, "1, 0: the linearisation alone"),
+	CM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
+	CM("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
+	CM("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
+};
+
+const struct param_table ctl_model_param_table = {"ctl_model", ctl_model_desc,
+						  MAGLEV_ARRAY_SIZE(ctl_model_desc)};
