@@ -157,9 +157,9 @@ double ctl_landing_contact_speed(const struct controller *c, const struct traj_l
 void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out);
 
-/* -1 when a goal is finite and inside the configured workspace, else the first axis that
- * is not. RT-safe. */
-int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT]);
+/* 0 when a goal is finite and inside the configured workspace; else MAGLEV_ERANGE and, when
+ * bad_axis is not NULL, the first axis that is not there in *bad_axis. RT-safe. */
+int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT], int *bad_axis);
 
 const char *ctl_mode_name(int mode);
 

@@ -341,7 +341,7 @@ static void take_goal(struct controller *c, double t_s, const struct ctl_command
 	if (cmd->goal_seq == c->last_goal_seq)
 		return;
 	c->last_goal_seq = cmd->goal_seq;
-	if (ctl_goal_check(&c->cfg, cmd->goal) >= 0) {
+	if (ctl_goal_check(&c->cfg, cmd->goal, NULL) != 0) {
 		c->goals_rejected++;
 		return;
 	}

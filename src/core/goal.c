@@ -8,14 +8,17 @@
 
 #include "maglev/linalg.h"
 
-int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT])
+int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT], int *bad_axis)
 {
 	for (int a = 0; a < AX_COUNT; a++) {
 		double lim = a < 3 ? cfg->workspace_trans_m : cfg->workspace_rot_rad;
-		if (!isfinite(goal[a]) || fabs(goal[a]) > lim * (1.0 + 1e-9))
-			return a;
+		if (!isfinite(goal[a]) || fabs(goal[a]) > lim * (1.0 + 1e-9)) {
+			if (bad_axis)
+				*bad_axis = a;
+			return MAGLEV_ERANGE;
+		}
 	}
-	return -1;
+	return 0;
 }
 
 int ctl_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
@@ -52,8 +55,8 @@ int ctl_goal_from_pose(const struct ctl_config *cfg, const double p_m[3],
 	q[AX_Y] = p_m[1];
 	q[AX_Z] = p_m[2];
 	la_quat_to_angles(u, &q[AX_PSI], &q[AX_PHI], &q[AX_THETA]);
-	const int bad = ctl_goal_check(cfg, q);
-	if (bad >= 0) {
+	int bad = 0;
+	if (ctl_goal_check(cfg, q, &bad) != 0) {
 		const bool trans = bad < 3;
 		const double lim = trans ? cfg->workspace_trans_m : cfg->workspace_rot_rad;
 		const double k = trans ? 1e3 : 180.0 / MAGLEV_PI;

@@ -77,28 +77,17 @@ geometry_msgs::Pose to_pose(const double q[AX_COUNT])
 
 std::string fault_names(uint32_t f)
 {
-	std::string s;
-	if (f & CTL_FAULT_SENSOR)
-		s += " sensor";
-	if (f & CTL_FAULT_BACKEND)
-		s += " backend";
-	if (f & CTL_FAULT_ESTOP)
-		s += " estop";
-	if (f & CTL_FAULT_TRACKING)
-		s += " tracking";
-	if (f & CTL_FAULT_ENVELOPE)
-		s += " envelope";
-	return s.empty() ? "none" : s.substr(1);
+	char buf[120];
+	health_fault_names(f, buf, sizeof(buf));
+	return buf;
 }
 
 // " (backend: sensor timeout, bus fault)" for the backend's latched faults, "" for none
 std::string backend_fault_names(uint32_t f)
 {
-	std::string s;
-	for (int b = 0; b < HW_FAULT_BITS; b++)
-		if (f & (1u << b))
-			s += std::string(s.empty() ? "" : ", ") + hw_fault_name(b);
-	return s.empty() ? "" : " (backend: " + s + ")";
+	char buf[240];
+	health_backend_fault_names(f, buf, sizeof(buf));
+	return buf;
 }
 
 } // namespace
@@ -931,12 +920,12 @@ maglev_bench::MoveToResult Bench::move_result(uint8_t status, const std::string 
 	R r;
 	r.status = status;
 	r.message = message;
-	if (!move_.note.empty() && status != R::INVALID_GOAL)
-		r.message += " (" + move_.note + ")";
+	if (!move_note_.empty() && status != R::INVALID_GOAL)
+		r.message += " (" + move_note_ + ")";
 	for (int a = 0; a < AX_COUNT; a++) // NaN: there was no valid target to compare with
 		r.final_error[a] = status == R::INVALID_GOAL ? NAN : s.pose[a] - move_.goal[a];
 	r.final_pose = to_pose(s.pose);
-	r.elapsed_s = (ros::WallTime::now() - move_.start).toSec();
+	r.elapsed_s = ros::WallTime::now().toSec() - move_.start_s;
 	move_.active = false;
 	return r;
 }
@@ -1011,78 +1000,49 @@ void Bench::on_move_goal()
 	deliver_pending(); // an ending the supervision decided for the goal this one replaces
 	std::unique_lock<std::recursive_mutex> io(io_mutex_); // see start()
 	const auto g = move_srv_->acceptNewGoal();
-	move_ = Move(); // not active: the supervision leaves it alone
+	move_ = move_watch(); // not active: the supervision leaves it alone
 	move_gen_++;
 	pending_end_.valid = pending_fb_.valid = false;
 	io.unlock();
 	// (the transform may wait for the goal's stamp: not while holding the publishers)
-	double goal_q[AX_COUNT];
+	struct move_request req = {};
 	std::string note;
-	std::string why = resolve_goal(g->target, goal_q, &note, cfg_.goal_tf_timeout_s);
+	const std::string why = resolve_goal(g->target, req.goal, &note, cfg_.goal_tf_timeout_s);
 	io.lock();
+	for (int a = 0; a < AX_COUNT; a++)
+		req.tolerance[a] = g->tolerance[a];
+	req.time_limit_s = g->time_limit_s;
+	req.settle_s = g->settle_s;
+	move_note_ = note;
 	maglev_snapshot s;
-	move_.start = ros::WallTime::now(); // (the transform's wait does not count)
-	std::memcpy(move_.goal, goal_q, sizeof(move_.goal));
-	move_.note = note;
 	if (!snapshot(&s)) {
 		std::memset(&s, 0, sizeof(s));
+		std::memcpy(move_.goal, req.goal, sizeof(move_.goal));
+		move_.start_s = ros::WallTime::now().toSec();
 		end_move(R::FAULT, "no state from the loop", s);
 		return;
 	}
-	if (!move_.note.empty())
-		ROS_WARN("MoveTo: %s", move_.note.c_str());
-	for (int a = 0; a < AX_COUNT && why.empty(); a++) {
-		double t = g->tolerance[a];
-		if (!std::isfinite(t) || t < 0.0)
-			why = std::string("tolerance of ") + kRosAxisName[a] +
-			      " must be >= 0 (0: the default)";
-		else
-			move_.tol[a] = t > 0.0 ? t
-					       : (a < 3 ? cfg_.move_tolerance_trans_m
-							: cfg_.move_tolerance_rot_rad);
-	}
-	if (why.empty() && (!std::isfinite(g->time_limit_s) || g->time_limit_s < 0.0))
-		why = "time_limit_s must be >= 0 (0: the default)";
-	if (why.empty() && (!std::isfinite(g->settle_s) || g->settle_s < 0.0))
-		why = "settle_s must be >= 0 (0: the default)";
-	move_.time_limit_s = g->time_limit_s > 0.0 ? g->time_limit_s : cfg_.move_time_limit_s;
-	move_.settle_s = g->settle_s > 0.0 ? g->settle_s : cfg_.move_settle_s;
-	if (why.empty() && move_.settle_s >= move_.time_limit_s)
-		why = "settle_s must be shorter than the time limit";
-	if (!why.empty()) {
+	if (!move_note_.empty())
+		ROS_WARN("MoveTo: %s", move_note_.c_str());
+	const struct move_defaults d = {cfg_.move_tolerance_trans_m, cfg_.move_tolerance_rot_rad,
+					cfg_.move_time_limit_s, cfg_.move_settle_s};
+	char msg[MOVE_MESSAGE_MAX];
+	// (the transform's wait does not count in the move's time)
+	const int st = move_begin(&move_, &req, why.c_str(), &d, &s, ros::WallTime::now().toSec(),
+				  msg, sizeof(msg));
+	std::string text = msg;
+	if (st == MOVE_INVALID_GOAL && move_preempted_moving_) {
 		// a MoveTo it preempted was still moving: stop that one where its reference is
-		std::string stopped;
-		if (move_preempted_moving_ && ctl_goal_check(&bench_.cfg.ctl, s.ref) < 0) {
+		if (ctl_goal_check(&bench_.cfg.ctl, s.ref, nullptr) == 0) {
 			post_goal(s.ref);
-			stopped = "; the move it preempted stops where its reference was";
+			text += "; the move it preempted stops where its reference was";
 		}
-		move_preempted_moving_ = false;
-		end_move(R::INVALID_GOAL,
-			 "invalid goal, the platform does not go there: " + why + stopped, s);
-		return;
 	}
 	move_preempted_moving_ = false;
-	if (s.faults) {
-		end_move(R::FAULT,
-			 "latched fault (" + fault_names(s.faults) + "): call /maglev/reset first", s);
+	if (st != MOVE_GOING) {
+		end_move(static_cast<uint8_t>(st), text, s);
 		return;
 	}
-	if (s.released_mask) {
-		end_move(R::AXES_RELEASED,
-			 "axes are released (free vibration): call /maglev/release with no axes "
-			 "first",
-			 s);
-		return;
-	}
-	if (s.mode != CTL_HOLD && s.mode != CTL_LIFTOFF) {
-		end_move(R::NOT_LEVITATING,
-			 std::string("the platform is ") +
-				 (s.mode == CTL_IDLE ? "landed" : "landing") +
-				 ": call /maglev/levitate first",
-			 s);
-		return;
-	}
-	move_.active = true;
 	post_goal(move_.goal);
 }
 
@@ -1090,7 +1050,6 @@ void Bench::on_move_preempt()
 {
 	deliver_pending(); // an ending already decided goes first
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
-	using R = maglev_bench::MoveToResult;
 	maglev_snapshot s;
 	if (!move_.active || !snapshot(&s)) {
 		if (move_srv_->isActive())
@@ -1098,98 +1057,45 @@ void Bench::on_move_preempt()
 		move_.active = false;
 		return;
 	}
-	if (move_srv_->isNewGoalAvailable()) {
+	const bool new_goal = move_srv_->isNewGoalAvailable();
+	bool stop = false;
+	char msg[MOVE_MESSAGE_MAX];
+	move_watch w = move_; // move_result() reads the goal; move_cancel() ends the watch
+	const int st = move_cancel(&w, &s, &bench_.cfg.ctl, new_goal, &stop, msg, sizeof(msg));
+	if (new_goal)
 		move_preempted_moving_ = true; // the new goal's callback comes next
-		end_move(R::PREEMPTED, "preempted by a new goal", s);
-	} else if (ctl_goal_check(&bench_.cfg.ctl, s.ref) < 0) {
-		// stop: the reference brakes to rest and returns to where it was now
+	if (stop) // the reference brakes to rest and returns to where it was now
 		post_goal(s.ref);
-		end_move(R::PREEMPTED, "cancelled; stopping where the reference was", s);
-	} else {
-		// during the lift-off the reference is below the workspace: it cannot stop there
-		end_move(R::PREEMPTED,
-			 "cancelled during the lift-off, which cannot stop half-way: the platform "
-			 "rises to the goal it has",
-			 s);
-	}
+	end_move(static_cast<uint8_t>(st), msg, s);
 }
 
 void Bench::on_move_timer(const ros::WallTimerEvent &)
 {
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
-	using R = maglev_bench::MoveToResult;
 	if (!move_.active)
 		return;
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
-	const ros::WallTime now = ros::WallTime::now();
-	const double elapsed = (now - move_.start).toSec();
-	bool ours = true, within = true;
-	for (int a = 0; a < AX_COUNT; a++) {
-		ours = ours && s.goal[a] == move_.goal[a]; // copied bit for bit through the mailbox
-		within = within && std::fabs(s.pose[a] - move_.goal[a]) <= move_.tol[a] &&
-			 std::fabs(s.ref[a] - move_.goal[a]) <= 1e-3 * move_.tol[a];
-	}
-	if (!move_.taken && ours) {
-		move_.taken = true;
-	} else if (!move_.taken) {
-		if (elapsed > 0.5)
-			defer_end(R::FAULT,
-				 "the loop did not take the goal (mode " + std::string(ctl_mode_name(s.mode)) +
-					 ")",
-				 s);
-		return;
-	} else if (!ours) {
-		defer_end(R::SUPERSEDED, "replaced by a goal on pose_goal", s);
+	const double now = ros::WallTime::now().toSec();
+	bool feedback = false;
+	char msg[MOVE_MESSAGE_MAX];
+	move_watch w = move_;
+	const int st = move_step(&w, &s, now, &feedback, msg, sizeof(msg));
+	if (st != MOVE_GOING) {
+		defer_end(static_cast<uint8_t>(st), msg, s); // (reads move_'s goal and start)
+		move_ = w;
 		return;
 	}
-	if (s.faults) {
-		defer_end(R::FAULT,
-			 "fault latched during the move (" + fault_names(s.faults) +
-				 backend_fault_names(s.hw_faults) + "); the bench lands",
-			 s);
-		return;
-	}
-	if (s.mode == CTL_LANDING || s.mode == CTL_IDLE) {
-		defer_end(R::LANDED, "the platform is landing (a land or e-stop request)", s);
-		return;
-	}
-	if (within && !move_.within)
-		move_.within_since = now;
-	move_.within = within;
-	if (within && (now - move_.within_since).toSec() >= move_.settle_s) {
-		char buf[160];
-		std::snprintf(buf, sizeof(buf), "within the tolerance after %.3f s", elapsed);
-		defer_end(R::SUCCEEDED, buf, s);
-		return;
-	}
-	if (elapsed > move_.time_limit_s) {
-		int worst = 0;
-		double worst_ratio = 0;
-		for (int a = 0; a < AX_COUNT; a++) {
-			double r = std::fabs(s.pose[a] - move_.goal[a]) / move_.tol[a];
-			if (r > worst_ratio) {
-				worst_ratio = r;
-				worst = a;
-			}
-		}
-		char buf[200];
-		std::snprintf(buf, sizeof(buf),
-			      "not within the tolerance after %.2f s (%s off by %.3g times its "
-			      "tolerance); the goal stays set",
-			      elapsed, maglev_axis_name(worst), worst_ratio);
-		defer_end(R::TIMED_OUT, buf, s);
-		return;
-	}
-	if (move_.ticks++ % 5 == 0) { // 20 Hz
+	move_ = w;
+	if (feedback) { // 20 Hz
 		maglev_bench::MoveToFeedback f;
 		for (int a = 0; a < AX_COUNT; a++) {
 			f.pose_error[a] = s.pose[a] - move_.goal[a];
 			f.remaining[a] = s.ref[a] - move_.goal[a];
 		}
 		f.pose = to_pose(s.pose);
-		f.elapsed_s = elapsed;
+		f.elapsed_s = now - move_.start_s;
 		pending_fb_.f = f; // delivered by the main thread (on_move_deliver)
 		pending_fb_.gen = move_gen_;
 		pending_fb_.valid = true;
@@ -1670,226 +1576,72 @@ void Bench::on_diag_timer(const ros::WallTimerEvent &e)
 		diag_->force_update();
 }
 
+// The five parts' health is the application layer's (health.h); the node copies it.
+struct health_input Bench::health_input_of(struct rec_stats *rs) const
+{
+	const Diag &d = diag_s_;
+	struct health_input in = {};
+	in.bench = &bench_;
+	in.s = &d.s;
+	in.prev = d.have_prev ? &d.prev : nullptr;
+	in.can = bench_.can ? &d.can : nullptr;
+	in.can_prev = bench_.can && d.have_prev ? &d.can_prev : nullptr;
+	if (rs && rec_) {
+		rec_get_stats(rec_, rs);
+		in.rec = rs;
+	}
+	in.injected = bench_.can ? nullptr : &sim_faults_;
+	in.node_goals_rejected = node_goals_rejected_;
+	return in;
+}
+
+namespace {
+void copy_health(const struct health_status &h, diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using D = diagnostic_msgs::DiagnosticStatus;
+	static_assert(int(HEALTH_OK) == int(D::OK) && int(HEALTH_WARN) == int(D::WARN) &&
+			      int(HEALTH_ERROR) == int(D::ERROR),
+		      "health levels are diagnostic_msgs' levels");
+	st.summary(static_cast<unsigned char>(h.level), h.message);
+	for (int k = 0; k < h.n; k++)
+		st.add(h.values[k].key, h.values[k].value);
+}
+} // namespace
+
 void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	using diagnostic_msgs::DiagnosticStatus;
-	const Diag &d = diag_s_;
-	const maglev_snapshot &s = d.s;
-	const double want = bench_.cfg.loop.rate_hz;
-	const uint64_t cycles = d.have_prev ? s.cycle - d.prev.cycle : s.cycle;
-	const uint64_t over = d.have_prev ? s.overruns - d.prev.overruns : s.overruns;
-	const double over_frac = cycles ? static_cast<double>(over) / cycles : 0.0;
-	const double period = 1.0 / want;
-	char buf[200];
-	if (s.loop_rate_hz < 0.9 * want) {
-		std::snprintf(buf, sizeof(buf), "loop at %.0f Hz, configured %.0f Hz",
-			      s.loop_rate_hz, want);
-		st.summary(DiagnosticStatus::ERROR, buf);
-	} else if (over_frac > 0.10) {
-		std::snprintf(buf, sizeof(buf), "%.1f %% of the cycles overran in the last period",
-			      100 * over_frac);
-		st.summary(DiagnosticStatus::ERROR, buf);
-	} else if (over_frac > 0.01) {
-		std::snprintf(buf, sizeof(buf), "%.1f %% of the cycles overran in the last period",
-			      100 * over_frac);
-		st.summary(DiagnosticStatus::WARN, buf);
-	} else if (!s.rt_sched && bench_.cfg.loop.rt_priority > 0) {
-		st.summary(DiagnosticStatus::WARN,
-			   "no real-time scheduling (SCHED_FIFO not granted: see the user guide)");
-	} else if (s.loop_rate_hz < 0.99 * want) {
-		std::snprintf(buf, sizeof(buf), "loop at %.1f Hz, configured %.0f Hz",
-			      s.loop_rate_hz, want);
-		st.summary(DiagnosticStatus::WARN, buf);
-	} else {
-		std::snprintf(buf, sizeof(buf), "loop at %.0f Hz", s.loop_rate_hz);
-		st.summary(DiagnosticStatus::OK, buf);
-	}
-	st.add("rate (Hz)", s.loop_rate_hz);
-	st.add("configured rate (Hz)", want);
-	st.add("cycles", s.cycle);
-	st.add("overruns", s.overruns);
-	st.add("overruns in the last period", over);
-	st.add("wake-up latency, largest (us)", 1e6 * s.wake_latency_max_s);
-	st.add("cycle compute time, largest (us)", 1e6 * s.cycle_time_max_s);
-	st.add("cycle compute time, largest (% of the period)",
-	       100.0 * s.cycle_time_max_s / period);
-	st.add("real-time scheduling", s.rt_sched ? "SCHED_FIFO" : "normal");
-	st.add("memory locked", s.mlocked ? "yes" : "no");
 	struct rec_stats rs;
-	rec_get_stats(rec_, &rs);
-	st.add("recording", rs.active ? rs.path : "no");
-	if (rs.active) {
-		st.add("recorded samples", rs.written);
-		st.add("recorder: samples dropped", rs.dropped);
-		st.add("recorder: samples lost to write errors", rs.write_errors);
-		st.add("recorder: samples past the size limit", rs.over_limit);
-		if (rs.write_errors && st.level == DiagnosticStatus::OK)
-			st.summary(DiagnosticStatus::WARN,
-				   "the recorder cannot write (a full disk?): " +
-					   std::to_string(rs.write_errors) + " samples lost");
-		else if (rs.over_limit && st.level == DiagnosticStatus::OK)
-			st.summary(DiagnosticStatus::WARN, "the recording reached ~record_max_mb: " +
-								   std::to_string(rs.over_limit) +
-								   " samples not written");
-		else if (rs.dropped && st.level == DiagnosticStatus::OK)
-			st.summary(DiagnosticStatus::WARN,
-				   "the recorder dropped " + std::to_string(rs.dropped) + " samples");
-	}
+	const struct health_input in = health_input_of(&rs);
+	health_loop(&in, &health_);
+	copy_health(health_, st);
 }
 
 void Bench::diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	using diagnostic_msgs::DiagnosticStatus;
-	const Diag &d = diag_s_;
-	const uint64_t clamped = d.have_prev ? d.s.clamped - d.prev.clamped : d.s.clamped;
-	st.add("backend", cfg_.backend);
-	st.add("setpoints clamped to the limits", d.s.clamped);
-	if (!bench_.can) {
-		st.add("plant", plant_);
-		st.add("silent sensors (injected)", sim_faults_.silent_mask);
-		st.add("stuck sensors (injected)", sim_faults_.stuck_mask);
-		st.add("noisy sensors (injected)", sim_faults_.noisy_mask);
-		st.add("sensor sample loss (injected)", sim_faults_.sample_loss);
-		st.add("amplifier faults (injected)",
-		       sim_faults_.amp_overtemp_mask | sim_faults_.amp_overcurrent_mask);
-		if (clamped)
-			st.summary(DiagnosticStatus::WARN, "setpoints clamped to the coil limits in "
-							   "the last period");
-		else
-			st.summary(DiagnosticStatus::OK, "simulated rig (" + plant_ + " plant)");
-		return;
-	}
-	const struct hw_socketcan_stats &c = d.can, &p = d.can_prev;
-	uint64_t rej = 0, rej_prev = 0, errf = 0, errf_prev = 0;
-	for (int k = 1; k < CAN_E_COUNT; k++) {
-		rej += c.rejected[k];
-		rej_prev += p.rejected[k];
-		st.add(std::string("frames refused: ") + can_error_name(k), c.rejected[k]);
-	}
-	for (int k = 0; k < CANSOCK_ERR_CLASSES; k++) {
-		errf += c.error_frames[k];
-		errf_prev += p.error_frames[k];
-		st.add(std::string("error frames: ") + cansock_err_class_name(k), c.error_frames[k]);
-	}
-	const uint64_t ex = c.exchanges - p.exchanges, missed = c.gap_missed - p.gap_missed;
-	st.add("bus load (% of the bit rate, computed)", 100.0 * c.bus_load);
-	st.add("exchanges", c.exchanges);
-	st.add("frames received", c.frames_rx);
-	st.add("frames sent", c.frames_tx);
-	st.add("frames not sent (queue full)", c.tx_dropped);
-	st.add("gap groups taken", c.gap_groups);
-	st.add("exchanges without a gap group", c.gap_missed);
-	st.add("socket recoveries", c.recoveries);
-	if (c.faults)
-		st.summary(DiagnosticStatus::ERROR,
-			   "latched" + backend_fault_names(c.faults) + ": call /maglev/reset");
-	else if (ex && missed > ex / 100)
-		st.summary(DiagnosticStatus::WARN, std::to_string(missed) + " of " +
-							   std::to_string(ex) +
-							   " exchanges without gap readings in the last period");
-	else if (rej > rej_prev || errf > errf_prev)
-		st.summary(DiagnosticStatus::WARN,
-			   std::to_string(rej - rej_prev) + " frames refused and " +
-				   std::to_string(errf - errf_prev) +
-				   " error frames in the last period");
-	else if (clamped)
-		st.summary(DiagnosticStatus::WARN, "setpoints clamped to the coil limits in the "
-						   "last period");
-	else
-		st.summary(DiagnosticStatus::OK, "CAN link up");
+	const struct health_input in = health_input_of(nullptr);
+	health_backend(&in, &health_);
+	copy_health(health_, st);
 }
 
 void Bench::diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	using diagnostic_msgs::DiagnosticStatus;
-	const maglev_snapshot &s = diag_s_.s;
-	std::string near, faulted;
-	for (int j = 0; j < s.n_coils; j++) {
-		const std::string n = bench_.cfg.rig.coil[j].name;
-		const double lim = bench_.model.lin.limit_a[j];
-		st.add(n + " setpoint (A)", s.current_a[j]);
-		st.add(n + " measured (A)", s.current_meas_a[j]);
-		st.add(n + " limit (A)", lim);
-		if (std::fabs(s.current_a[j]) > 0.9 * lim)
-			near += (near.empty() ? "" : ", ") + n;
-		if (bench_.can) {
-			st.add(n + " temperature (C)", diag_s_.can.temperature_c[j]);
-			if (diag_s_.can.amp_faults[j]) {
-				st.add(n + " amplifier fault flags", diag_s_.can.amp_faults[j]);
-				faulted += (faulted.empty() ? "" : ", ") + n;
-			}
-		}
-	}
-	st.add("largest |current| (A)", s.current_max_abs_a);
-	st.add("allocation saturated", s.saturated ? "yes" : "no");
-	if (!faulted.empty())
-		st.summary(DiagnosticStatus::ERROR, "amplifier fault: " + faulted);
-	else if (s.saturated)
-		st.summary(DiagnosticStatus::WARN, "the wrench asked for needs more current than "
-						   "the limits allow (allocation saturated)");
-	else if (!near.empty())
-		st.summary(DiagnosticStatus::WARN, "above 90 % of the limit: " + near);
-	else
-		st.summary(DiagnosticStatus::OK, s.current_max_abs_a > 0 ? "currents within limits"
-									  : "coils off");
+	const struct health_input in = health_input_of(nullptr);
+	health_coils(&in, &health_);
+	copy_health(health_, st);
 }
 
 void Bench::diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	using diagnostic_msgs::DiagnosticStatus;
-	const maglev_snapshot &s = diag_s_.s;
-	std::string missing;
-	int used = 0;
-	for (int k = 0; k < s.n_sensors; k++) {
-		const std::string n = bench_.cfg.rig.sensor[k].name;
-		const bool valid = s.gap_valid_mask & (1u << k), in = s.est_used_mask & (1u << k);
-		st.add(n + " gap (mm)", 1e3 * s.gap_m[k]);
-		const bool excluded = s.est_excluded_mask & (1u << k);
-		st.add(n + " state", excluded ? "excluded: frozen or inconsistent with the others"
-				   : valid ? (in ? "used" : "valid, left out") : "no reading");
-		used += in;
-		if (!in)
-			missing += (missing.empty() ? "" : ", ") + n;
-	}
-	st.add("sensors used", used);
-	st.add("solutions outside the physical range (refused)", s.est_rejected_solutions);
-	if (s.faults & CTL_FAULT_SENSOR)
-		st.summary(DiagnosticStatus::ERROR,
-			   "the readings left do not determine the pose (no reading: " +
-				   (missing.empty() ? std::string("none now") : missing) +
-				   "); sensor fault latched");
-	else if (!s.est_valid)
-		st.summary(DiagnosticStatus::ERROR, "no valid pose estimate (left out: " + missing + ")");
-	else if (!missing.empty())
-		st.summary(DiagnosticStatus::WARN, "left out: " + missing + " (" +
-							   std::to_string(used) + " of " +
-							   std::to_string(s.n_sensors) + " used)");
-	else
-		st.summary(DiagnosticStatus::OK,
-			   "all " + std::to_string(s.n_sensors) + " sensors used");
+	const struct health_input in = health_input_of(nullptr);
+	health_sensors(&in, &health_);
+	copy_health(health_, st);
 }
 
 void Bench::diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	using diagnostic_msgs::DiagnosticStatus;
-	const maglev_snapshot &s = diag_s_.s;
-	st.add("mode", ctl_mode_name(s.mode));
-	st.add("latched faults", fault_names(s.faults) + backend_fault_names(s.hw_faults));
-	st.add("goals accepted", s.goals_accepted);
-	st.add("goals rejected", s.goals_rejected + node_goals_rejected_);
-	st.add("requests refused", s.requests_refused);
-	for (int a = 0; a < AX_COUNT; a++)
-		st.add(std::string("error ") + maglev_axis_name(a) + (a < 3 ? " (um)" : " (urad)"),
-		       1e6 * s.err[a]);
-	if (s.faults)
-		st.summary(DiagnosticStatus::ERROR, "latched fault: " + fault_names(s.faults) +
-							    backend_fault_names(s.hw_faults) +
-							    "; call /maglev/reset");
-	else if (s.est_degraded)
-		st.summary(DiagnosticStatus::WARN, "landing on a degraded pose estimate");
-	else
-		st.summary(DiagnosticStatus::OK, s.mode == CTL_IDLE ? "landed, coils off"
-								    : ctl_mode_name(s.mode));
+	const struct health_input in = health_input_of(nullptr);
+	health_controller(&in, &health_);
+	copy_health(health_, st);
 }
 
 // The bench's service names: ERROR for a while after one was found taken by another

@@ -33,6 +33,8 @@
 
 extern "C" {
 #include "maglev/app/bench.h"
+#include "maglev/app/health.h"
+#include "maglev/app/move.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
@@ -172,6 +174,7 @@ private:
 	void diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st);
+	struct health_input health_input_of(struct rec_stats *rs) const;
 
 	ros::NodeHandle nh_, pnh_;
 	ros::NodeHandle fast_nh_;           // nh_ on fast_queue_ (start())
@@ -220,18 +223,10 @@ private:
 		bool have_prev = false;
 		double period_s = 0;
 	} diag_s_;
+	struct health_status health_{}; // the part being published (diagnostics' thread)
 	std::unique_ptr<actionlib::SimpleActionServer<maglev_bench::MoveToAction>> move_srv_;
-	struct Move {
-		bool active = false;
-		bool taken = false;               // the loop's goal became ours
-		double goal[AX_COUNT] = {};       // the core's pose, base frame
-		double tol[AX_COUNT] = {};
-		double time_limit_s = 0, settle_s = 0;
-		ros::WallTime start, within_since;
-		bool within = false;
-		unsigned ticks = 0;
-		std::string note; // the goal's transform: the latest used instead of the stamp's
-	} move_;
+	struct move_watch move_{}; // MoveTo's supervision (move.h)
+	std::string move_note_;    // the goal's transform: the latest used instead of the stamp's
 	bool move_preempted_moving_ = false; // a MoveTo was preempted by the goal now arriving
 	// MoveTo's supervision decides on the fast thread, the main thread tells actionlib
 	uint64_t move_gen_ = 0; // each MoveTo goal's number

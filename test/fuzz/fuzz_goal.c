@@ -58,7 +58,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	}
 	for (int a = 0; a < AX_COUNT; a++)
 		REQUIRE(isfinite(q[a]));
-	REQUIRE(ctl_goal_check(&cfg, q) < 0);
+	REQUIRE(ctl_goal_check(&cfg, q, NULL) == 0);
 	REQUIRE(q[AX_X] == p[0] && q[AX_Y] == p[1] && q[AX_Z] == p[2]);
 	return 0;
 }

@@ -1,0 +1,76 @@
+/* health.h - the bench's health for diagnostics: a level, a reason and the figures behind
+ * them, for each of five parts (loop, backend, coils, sensors, controller), from two
+ * snapshots of the loop (now, and one diagnostic period before) and the backend's and the
+ * recorder's counters. Pure functions: no ROS, no clock, no I/O; the node only copies the
+ * result into diagnostic_msgs (whose levels OK, WARN, ERROR these are, in that order).
+ */
+#ifndef MAGLEV_APP_HEALTH_H
+#define MAGLEV_APP_HEALTH_H
+
+#include "maglev/app/bench.h"
+#include "maglev/recorder.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum health_level {
+	HEALTH_OK = 0,
+	HEALTH_WARN = 1,
+	HEALTH_ERROR = 2,
+};
+
+#define HEALTH_MAX_VALUES 96
+#define HEALTH_KEY_MAX 64
+#define HEALTH_VALUE_MAX 96
+#define HEALTH_MESSAGE_MAX 320
+
+struct health_value {
+	char key[HEALTH_KEY_MAX];
+	char value[HEALTH_VALUE_MAX];
+};
+
+struct health_status {
+	int level;                      /* enum health_level */
+	char message[HEALTH_MESSAGE_MAX];
+	int n;                          /* values used */
+	struct health_value values[HEALTH_MAX_VALUES];
+};
+
+/* What one diagnostic period saw. */
+struct health_input {
+	const struct bench *bench;                 /* names, limits, configuration, backend */
+	const struct maglev_snapshot *s;           /* now */
+	const struct maglev_snapshot *prev;        /* a period before; NULL: none yet */
+	const struct hw_socketcan_stats *can;      /* now and before on the CAN backend; NULL:
+						    * the simulated rig */
+	const struct hw_socketcan_stats *can_prev;
+	const struct rec_stats *rec;               /* the recorder's; NULL: none */
+	const struct sim_faults *injected;         /* into the simulated rig; NULL: none */
+	uint64_t node_goals_rejected;              /* goals the node refused before the core */
+};
+
+/* The loop: its rate against the configured one, overruns in the period, real-time
+ * scheduling, the recorder's losses. */
+void health_loop(const struct health_input *in, struct health_status *out);
+/* The backend: the simulated rig (its plant, what is injected), or the CAN link (latched
+ * faults, missed gap groups, refused and error frames in the period); clamped setpoints. */
+void health_backend(const struct health_input *in, struct health_status *out);
+/* The coils: every setpoint, measurement and limit; amplifier faults, saturation, near
+ * the limit. */
+void health_coils(const struct health_input *in, struct health_status *out);
+/* The gap sensors: each reading and whether the estimate uses it. */
+void health_sensors(const struct health_input *in, struct health_status *out);
+/* The controller: mode, latched faults, goal counters, tracking errors. */
+void health_controller(const struct health_input *in, struct health_status *out);
+
+/* "sensor backend" for controller faults (enum ctl_fault_bits), "none" for none. */
+void health_fault_names(uint32_t faults, char *buf, size_t len);
+/* " (backend: sensor timeout, bus fault)" for a backend's latched faults, "" for none. */
+void health_backend_fault_names(uint32_t hw_faults, char *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

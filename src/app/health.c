@@ -1,0 +1,344 @@
+/* health.c - levels, reasons and figures for diagnostics (see health.h). */
+#include "maglev/app/health.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+/* ---- building a status -------------------------------------------------------------- */
+
+static void begin(struct health_status *out)
+{
+	out->level = HEALTH_OK;
+	out->message[0] = '\0';
+	out->n = 0;
+}
+
+static void summary(struct health_status *out, int level, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+static void summary(struct health_status *out, int level, const char *fmt, ...)
+{
+	va_list ap;
+
+	out->level = level;
+	va_start(ap, fmt);
+	vsnprintf(out->message, sizeof(out->message), fmt, ap);
+	va_end(ap);
+}
+
+static void add(struct health_status *out, const char *key, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+static void add(struct health_status *out, const char *key, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (out->n >= HEALTH_MAX_VALUES)
+		return;
+	struct health_value *v = &out->values[out->n++];
+	snprintf(v->key, sizeof(v->key), "%s", key);
+	va_start(ap, fmt);
+	vsnprintf(v->value, sizeof(v->value), fmt, ap);
+	va_end(ap);
+}
+
+/* A key made of a name and a suffix ("coil_A setpoint (A)"). */
+static void addn(struct health_status *out, const char *name, const char *suffix,
+		 const char *fmt, double value)
+{
+	char key[HEALTH_KEY_MAX];
+
+	snprintf(key, sizeof(key), "%s%s", name, suffix);
+	add(out, key, fmt, value);
+}
+
+static void add_u64(struct health_status *out, const char *key, uint64_t v)
+{
+	add(out, key, "%llu", (unsigned long long)v);
+}
+
+static void add_num(struct health_status *out, const char *key, double v)
+{
+	add(out, key, "%.9g", v);
+}
+
+/* "a, b, c": name appended to a list. */
+static void list_add(char *list, size_t len, const char *name)
+{
+	size_t n = strlen(list);
+
+	snprintf(list + n, len - n, "%s%s", n ? ", " : "", name);
+}
+
+/* The difference of a counter over the period (the whole count when there is no before). */
+static uint64_t since(uint64_t now, uint64_t before, bool have_before)
+{
+	return have_before ? now - before : now;
+}
+
+void health_fault_names(uint32_t f, char *buf, size_t len)
+{
+	static const struct {
+		uint32_t bit;
+		const char *name;
+	} names[] = {
+		{CTL_FAULT_SENSOR, "sensor"},     {CTL_FAULT_BACKEND, "backend"},
+		{CTL_FAULT_ESTOP, "estop"},       {CTL_FAULT_TRACKING, "tracking"},
+		{CTL_FAULT_ENVELOPE, "envelope"},
+	};
+	buf[0] = '\0';
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(names); k++)
+		if (f & names[k].bit) {
+			size_t n = strlen(buf);
+			snprintf(buf + n, len - n, "%s%s", n ? " " : "", names[k].name);
+		}
+	if (!buf[0])
+		snprintf(buf, len, "none");
+}
+
+void health_backend_fault_names(uint32_t f, char *buf, size_t len)
+{
+	char list[200] = "";
+
+	for (int b = 0; b < HW_FAULT_BITS; b++)
+		if (f & (1u << b))
+			list_add(list, sizeof(list), hw_fault_name(b));
+	if (list[0])
+		snprintf(buf, len, " (backend: %s)", list);
+	else
+		buf[0] = '\0';
+}
+
+/* ---- the five parts ------------------------------------------------------------------ */
+
+void health_loop(const struct health_input *in, struct health_status *out)
+{
+	const struct maglev_snapshot *s = in->s, *p = in->prev;
+	const double want = in->bench->cfg.loop.rate_hz;
+	const uint64_t cycles = since(s->cycle, p ? p->cycle : 0, p);
+	const uint64_t over = since(s->overruns, p ? p->overruns : 0, p);
+	const double over_frac = cycles ? (double)over / (double)cycles : 0.0;
+
+	begin(out);
+	if (s->loop_rate_hz < 0.9 * want)
+		summary(out, HEALTH_ERROR, "loop at %.0f Hz, configured %.0f Hz", s->loop_rate_hz,
+			want);
+	else if (over_frac > 0.10)
+		summary(out, HEALTH_ERROR, "%.1f %% of the cycles overran in the last period",
+			100 * over_frac);
+	else if (over_frac > 0.01)
+		summary(out, HEALTH_WARN, "%.1f %% of the cycles overran in the last period",
+			100 * over_frac);
+	else if (!s->rt_sched && in->bench->cfg.loop.rt_priority > 0)
+		summary(out, HEALTH_WARN,
+			"no real-time scheduling (SCHED_FIFO not granted: see the user guide)");
+	else if (s->loop_rate_hz < 0.99 * want)
+		summary(out, HEALTH_WARN, "loop at %.1f Hz, configured %.0f Hz", s->loop_rate_hz,
+			want);
+	else
+		summary(out, HEALTH_OK, "loop at %.0f Hz", s->loop_rate_hz);
+	add_num(out, "rate (Hz)", s->loop_rate_hz);
+	add_num(out, "configured rate (Hz)", want);
+	add_u64(out, "cycles", s->cycle);
+	add_u64(out, "overruns", s->overruns);
+	add_u64(out, "overruns in the last period", over);
+	add_num(out, "wake-up latency, largest (us)", 1e6 * s->wake_latency_max_s);
+	add_num(out, "cycle compute time, largest (us)", 1e6 * s->cycle_time_max_s);
+	add_num(out, "cycle compute time, largest (% of the period)",
+		100.0 * s->cycle_time_max_s * want);
+	add(out, "real-time scheduling", "%s", s->rt_sched ? "SCHED_FIFO" : "normal");
+	add(out, "memory locked", "%s", s->mlocked ? "yes" : "no");
+	const struct rec_stats *r = in->rec;
+	add(out, "recording", "%s", r && r->active ? r->path : "no");
+	if (!r || !r->active)
+		return;
+	add_u64(out, "recorded samples", r->written);
+	add_u64(out, "recorder: samples dropped", r->dropped);
+	add_u64(out, "recorder: samples lost to write errors", r->write_errors);
+	add_u64(out, "recorder: samples past the size limit", r->over_limit);
+	if (out->level != HEALTH_OK)
+		return;
+	if (r->write_errors)
+		summary(out, HEALTH_WARN, "the recorder cannot write (a full disk?): %llu samples lost",
+			(unsigned long long)r->write_errors);
+	else if (r->over_limit)
+		summary(out, HEALTH_WARN, "the recording reached ~record_max_mb: %llu samples not written",
+			(unsigned long long)r->over_limit);
+	else if (r->dropped)
+		summary(out, HEALTH_WARN, "the recorder dropped %llu samples",
+			(unsigned long long)r->dropped);
+}
+
+void health_backend(const struct health_input *in, struct health_status *out)
+{
+	const struct bench *b = in->bench;
+	const struct maglev_snapshot *s = in->s, *p = in->prev;
+	const uint64_t clamped = since(s->clamped, p ? p->clamped : 0, p);
+
+	begin(out);
+	add(out, "backend", "%s", b->cfg.backend);
+	add_u64(out, "setpoints clamped to the limits", s->clamped);
+	if (!in->can) {
+		const char *plant = b->cfg.sim.plant == SIM_PLANT_PAPER ? "paper" : "field";
+		const struct sim_faults none = {0}, *f = in->injected ? in->injected : &none;
+		add(out, "plant", "%s", plant);
+		add(out, "silent sensors (injected)", "%u", f->silent_mask);
+		add(out, "stuck sensors (injected)", "%u", f->stuck_mask);
+		add(out, "noisy sensors (injected)", "%u", f->noisy_mask);
+		add_num(out, "sensor sample loss (injected)", f->sample_loss);
+		add(out, "amplifier faults (injected)", "%u",
+		    f->amp_overtemp_mask | f->amp_overcurrent_mask);
+		if (clamped)
+			summary(out, HEALTH_WARN,
+				"setpoints clamped to the coil limits in the last period");
+		else
+			summary(out, HEALTH_OK, "simulated rig (%s plant)", plant);
+		return;
+	}
+	const struct hw_socketcan_stats none = {0};
+	const struct hw_socketcan_stats *c = in->can;
+	const struct hw_socketcan_stats *cp = in->can_prev ? in->can_prev : &none;
+	uint64_t rej = 0, rej_prev = 0, errf = 0, errf_prev = 0;
+	char key[HEALTH_KEY_MAX];
+	for (int k = 1; k < CAN_E_COUNT; k++) {
+		rej += c->rejected[k];
+		rej_prev += cp->rejected[k];
+		snprintf(key, sizeof(key), "frames refused: %s", can_error_name(k));
+		add_u64(out, key, c->rejected[k]);
+	}
+	for (int k = 0; k < CANSOCK_ERR_CLASSES; k++) {
+		errf += c->error_frames[k];
+		errf_prev += cp->error_frames[k];
+		snprintf(key, sizeof(key), "error frames: %s", cansock_err_class_name(k));
+		add_u64(out, key, c->error_frames[k]);
+	}
+	const uint64_t ex = c->exchanges - cp->exchanges, missed = c->gap_missed - cp->gap_missed;
+	add_num(out, "bus load (% of the bit rate, computed)", 100.0 * c->bus_load);
+	add_u64(out, "exchanges", c->exchanges);
+	add_u64(out, "frames received", c->frames_rx);
+	add_u64(out, "frames sent", c->frames_tx);
+	add_u64(out, "frames not sent (queue full)", c->tx_dropped);
+	add_u64(out, "gap groups taken", c->gap_groups);
+	add_u64(out, "exchanges without a gap group", c->gap_missed);
+	add_u64(out, "socket recoveries", c->recoveries);
+	char names[240];
+	health_backend_fault_names(c->faults, names, sizeof(names));
+	if (c->faults)
+		summary(out, HEALTH_ERROR, "latched%s: call /maglev/reset", names);
+	else if (ex && missed > ex / 100)
+		summary(out, HEALTH_WARN,
+			"%llu of %llu exchanges without gap readings in the last period",
+			(unsigned long long)missed, (unsigned long long)ex);
+	else if (rej > rej_prev || errf > errf_prev)
+		summary(out, HEALTH_WARN,
+			"%llu frames refused and %llu error frames in the last period",
+			(unsigned long long)(rej - rej_prev), (unsigned long long)(errf - errf_prev));
+	else if (clamped)
+		summary(out, HEALTH_WARN, "setpoints clamped to the coil limits in the last period");
+	else
+		summary(out, HEALTH_OK, "CAN link up");
+}
+
+void health_coils(const struct health_input *in, struct health_status *out)
+{
+	const struct bench *b = in->bench;
+	const struct maglev_snapshot *s = in->s;
+	char near[HEALTH_MESSAGE_MAX] = "", faulted[HEALTH_MESSAGE_MAX] = "";
+
+	begin(out);
+	for (int j = 0; j < s->n_coils && j < b->cfg.rig.n_coils; j++) {
+		const char *n = b->cfg.rig.coil[j].name;
+		const double lim = b->model.lin.limit_a[j];
+		addn(out, n, " setpoint (A)", "%.9g", s->current_a[j]);
+		addn(out, n, " measured (A)", "%.9g", s->current_meas_a[j]);
+		addn(out, n, " limit (A)", "%.9g", lim);
+		if (fabs(s->current_a[j]) > 0.9 * lim)
+			list_add(near, sizeof(near), n);
+		if (in->can) {
+			addn(out, n, " temperature (C)", "%.9g", in->can->temperature_c[j]);
+			if (in->can->amp_faults[j]) {
+				addn(out, n, " amplifier fault flags", "%.0f",
+				     (double)in->can->amp_faults[j]);
+				list_add(faulted, sizeof(faulted), n);
+			}
+		}
+	}
+	add_num(out, "largest |current| (A)", s->current_max_abs_a);
+	add(out, "allocation saturated", "%s", s->saturated ? "yes" : "no");
+	if (faulted[0])
+		summary(out, HEALTH_ERROR, "amplifier fault: %s", faulted);
+	else if (s->saturated)
+		summary(out, HEALTH_WARN, "the wrench asked for needs more current than the limits "
+					  "allow (allocation saturated)");
+	else if (near[0])
+		summary(out, HEALTH_WARN, "above 90 %% of the limit: %s", near);
+	else
+		summary(out, HEALTH_OK, "%s",
+			s->current_max_abs_a > 0 ? "currents within limits" : "coils off");
+}
+
+void health_sensors(const struct health_input *in, struct health_status *out)
+{
+	const struct bench *b = in->bench;
+	const struct maglev_snapshot *s = in->s;
+	char missing[HEALTH_MESSAGE_MAX] = "";
+	int used = 0;
+
+	begin(out);
+	for (int k = 0; k < s->n_sensors && k < b->cfg.rig.n_sensors; k++) {
+		const char *n = b->cfg.rig.sensor[k].name;
+		const bool valid = s->gap_valid_mask & (1u << k), inuse = s->est_used_mask & (1u << k);
+		const bool excluded = s->est_excluded_mask & (1u << k);
+		char key[HEALTH_KEY_MAX];
+		addn(out, n, " gap (mm)", "%.9g", 1e3 * s->gap_m[k]);
+		snprintf(key, sizeof(key), "%s state", n);
+		add(out, key, "%s",
+		    excluded ? "excluded: frozen or inconsistent with the others"
+		    : valid  ? (inuse ? "used" : "valid, left out")
+			     : "no reading");
+		used += inuse;
+		if (!inuse)
+			list_add(missing, sizeof(missing), n);
+	}
+	add(out, "sensors used", "%d", used);
+	add_u64(out, "solutions outside the physical range (refused)", s->est_rejected_solutions);
+	if (s->faults & CTL_FAULT_SENSOR)
+		summary(out, HEALTH_ERROR,
+			"the readings left do not determine the pose (no reading: %s); sensor fault "
+			"latched",
+			missing[0] ? missing : "none now");
+	else if (!s->est_valid)
+		summary(out, HEALTH_ERROR, "no valid pose estimate (left out: %s)", missing);
+	else if (missing[0])
+		summary(out, HEALTH_WARN, "left out: %s (%d of %d used)", missing, used,
+			(int)s->n_sensors);
+	else
+		summary(out, HEALTH_OK, "all %d sensors used", (int)s->n_sensors);
+}
+
+void health_controller(const struct health_input *in, struct health_status *out)
+{
+	const struct maglev_snapshot *s = in->s;
+	char faults[120], hw[240];
+
+	begin(out);
+	health_fault_names(s->faults, faults, sizeof(faults));
+	health_backend_fault_names(s->hw_faults, hw, sizeof(hw));
+	add(out, "mode", "%s", ctl_mode_name(s->mode));
+	add(out, "latched faults", "%s%s", faults, hw);
+	add_u64(out, "goals accepted", s->goals_accepted);
+	add_u64(out, "goals rejected", s->goals_rejected + in->node_goals_rejected);
+	add_u64(out, "requests refused", s->requests_refused);
+	for (int a = 0; a < AX_COUNT; a++) {
+		char key[HEALTH_KEY_MAX];
+		snprintf(key, sizeof(key), "error %s (%s)", maglev_axis_name(a), a < 3 ? "um" : "urad");
+		add_num(out, key, 1e6 * s->err[a]);
+	}
+	if (s->faults)
+		summary(out, HEALTH_ERROR, "latched fault: %s%s; call /maglev/reset", faults, hw);
+	else if (s->est_degraded)
+		summary(out, HEALTH_WARN, "landing on a degraded pose estimate");
+	else
+		summary(out, HEALTH_OK, "%s", s->mode == CTL_IDLE ? "landed, coils off"
+								: ctl_mode_name(s->mode));
+}

@@ -1,0 +1,154 @@
+/* move.c - MoveTo's supervision (see move.h). */
+#include "maglev/app/move.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/app/health.h"
+
+/* ROS's names of the axes (REP 103: the node's messages), in the core's order. */
+static const char *const ros_axis_name[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
+
+static int end(struct move_watch *w, int status)
+{
+	w->active = false;
+	return status;
+}
+
+int move_begin(struct move_watch *w, const struct move_request *r, const char *goal_why,
+	       const struct move_defaults *d, const struct maglev_snapshot *s, double now_s,
+	       char *msg, size_t msglen)
+{
+	char why[200] = "";
+
+	memset(w, 0, sizeof(*w));
+	w->start_s = now_s;
+	memcpy(w->goal, r->goal, sizeof(w->goal));
+	if (goal_why && goal_why[0])
+		snprintf(why, sizeof(why), "%s", goal_why);
+	for (int a = 0; a < AX_COUNT && !why[0]; a++) {
+		const double t = r->tolerance[a];
+		if (!isfinite(t) || t < 0.0)
+			snprintf(why, sizeof(why), "tolerance of %s must be >= 0 (0: the default)",
+				 ros_axis_name[a]);
+		else
+			w->tol[a] = t > 0.0 ? t : a < 3 ? d->tolerance_trans_m : d->tolerance_rot_rad;
+	}
+	if (!why[0] && (!isfinite(r->time_limit_s) || r->time_limit_s < 0.0))
+		snprintf(why, sizeof(why), "time_limit_s must be >= 0 (0: the default)");
+	if (!why[0] && (!isfinite(r->settle_s) || r->settle_s < 0.0))
+		snprintf(why, sizeof(why), "settle_s must be >= 0 (0: the default)");
+	w->time_limit_s = r->time_limit_s > 0.0 ? r->time_limit_s : d->time_limit_s;
+	w->settle_s = r->settle_s > 0.0 ? r->settle_s : d->settle_s;
+	if (!why[0] && w->settle_s >= w->time_limit_s)
+		snprintf(why, sizeof(why), "settle_s must be shorter than the time limit");
+	if (why[0]) {
+		snprintf(msg, msglen, "invalid goal, the platform does not go there: %s", why);
+		return end(w, MOVE_INVALID_GOAL);
+	}
+	if (s->faults) {
+		char names[120];
+		health_fault_names(s->faults, names, sizeof(names));
+		snprintf(msg, msglen, "latched fault (%s): call /maglev/reset first", names);
+		return end(w, MOVE_FAULT);
+	}
+	if (s->released_mask) {
+		snprintf(msg, msglen, "axes are released (free vibration): call /maglev/release "
+				      "with no axes first");
+		return end(w, MOVE_AXES_RELEASED);
+	}
+	if (s->mode != CTL_HOLD && s->mode != CTL_LIFTOFF) {
+		snprintf(msg, msglen, "the platform is %s: call /maglev/levitate first",
+			 s->mode == CTL_IDLE ? "landed" : "landing");
+		return end(w, MOVE_NOT_LEVITATING);
+	}
+	msg[0] = '\0';
+	w->active = true;
+	return MOVE_GOING;
+}
+
+int move_step(struct move_watch *w, const struct maglev_snapshot *s, double now_s,
+	      bool *feedback, char *msg, size_t msglen)
+{
+	const double elapsed = now_s - w->start_s;
+	bool ours = true, within = true;
+
+	*feedback = false;
+	msg[0] = '\0';
+	if (!w->active)
+		return MOVE_GOING;
+	for (int a = 0; a < AX_COUNT; a++) {
+		ours = ours && s->goal[a] == w->goal[a]; /* copied bit for bit through the mailbox */
+		within = within && fabs(s->pose[a] - w->goal[a]) <= w->tol[a] &&
+			 fabs(s->ref[a] - w->goal[a]) <= 1e-3 * w->tol[a];
+	}
+	if (!w->taken && ours) {
+		w->taken = true;
+	} else if (!w->taken) {
+		if (elapsed > MOVE_TAKE_TIMEOUT_S) {
+			snprintf(msg, msglen, "the loop did not take the goal (mode %s)",
+				 ctl_mode_name(s->mode));
+			return end(w, MOVE_FAULT);
+		}
+		return MOVE_GOING;
+	} else if (!ours) {
+		snprintf(msg, msglen, "replaced by a goal on pose_goal");
+		return end(w, MOVE_SUPERSEDED);
+	}
+	if (s->faults) {
+		char names[120], hw[240];
+		health_fault_names(s->faults, names, sizeof(names));
+		health_backend_fault_names(s->hw_faults, hw, sizeof(hw));
+		snprintf(msg, msglen, "fault latched during the move (%s%s); the bench lands", names,
+			 hw);
+		return end(w, MOVE_FAULT);
+	}
+	if (s->mode == CTL_LANDING || s->mode == CTL_IDLE) {
+		snprintf(msg, msglen, "the platform is landing (a land or e-stop request)");
+		return end(w, MOVE_LANDED);
+	}
+	if (within && !w->within)
+		w->within_since_s = now_s;
+	w->within = within;
+	if (within && now_s - w->within_since_s >= w->settle_s) {
+		snprintf(msg, msglen, "within the tolerance after %.3f s", elapsed);
+		return end(w, MOVE_SUCCEEDED);
+	}
+	if (elapsed > w->time_limit_s) {
+		int worst = 0;
+		double worst_ratio = 0;
+		for (int a = 0; a < AX_COUNT; a++) {
+			const double r = fabs(s->pose[a] - w->goal[a]) / w->tol[a];
+			if (r > worst_ratio) {
+				worst_ratio = r;
+				worst = a;
+			}
+		}
+		snprintf(msg, msglen,
+			 "not within the tolerance after %.2f s (%s off by %.3g times its tolerance); "
+			 "the goal stays set",
+			 elapsed, maglev_axis_name(worst), worst_ratio);
+		return end(w, MOVE_TIMED_OUT);
+	}
+	*feedback = w->ticks++ % 5 == 0;
+	return MOVE_GOING;
+}
+
+int move_cancel(struct move_watch *w, const struct maglev_snapshot *s,
+		const struct ctl_config *ctl, bool new_goal, bool *stop_at_ref, char *msg,
+		size_t msglen)
+{
+	*stop_at_ref = false;
+	if (new_goal) {
+		snprintf(msg, msglen, "preempted by a new goal");
+	} else if (ctl_goal_check(ctl, s->ref, NULL) == 0) {
+		/* stop: the reference brakes to rest and returns to where it was now */
+		*stop_at_ref = true;
+		snprintf(msg, msglen, "cancelled; stopping where the reference was");
+	} else {
+		snprintf(msg, msglen, "cancelled during the lift-off, which cannot stop half-way: "
+				      "the platform rises to the goal it has");
+	}
+	return end(w, MOVE_PREEMPTED);
+}

@@ -1,0 +1,487 @@
+/* test_app.c - the application layer without ROS: the bench's assembly (bench.h) and the
+ * health the diagnostics publish (health.h), on snapshots written by hand so that each
+ * level and reason follows from the thresholds stated in health.c's contract (the loop's
+ * rate within 10 % / 1 %, overruns above 1 % / 10 % of the period's cycles, currents above
+ * 90 % of a limit, ...), not from the code's own output. */
+#include <math.h>
+#include <string.h>
+
+#include "maglev/app/bench.h"
+#include "maglev/app/health.h"
+#include "maglev/app/move.h"
+#include "testlib.h"
+
+static struct bench tb;
+static struct health_status h;
+
+/* The package's bench on the paper plant, not stepped: names, limits, configuration. */
+static void open_bench(void)
+{
+	char err[256];
+
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, NULL, -1, err, sizeof(err)) == 0);
+}
+
+/* A snapshot of a healthy hold at the configured rate after `cycles` cycles. */
+static struct maglev_snapshot holding(uint64_t cycles)
+{
+	struct maglev_snapshot s;
+
+	memset(&s, 0, sizeof(s));
+	s.cycle = cycles;
+	s.mode = CTL_HOLD;
+	s.n_coils = tb.cfg.rig.n_coils;
+	s.n_sensors = tb.cfg.rig.n_sensors;
+	s.est_valid = 1;
+	s.rt_sched = 1;
+	s.mlocked = 1;
+	s.loop_rate_hz = tb.cfg.loop.rate_hz;
+	s.gap_valid_mask = s.est_used_mask = (1u << s.n_sensors) - 1u;
+	for (int k = 0; k < s.n_sensors; k++)
+		s.gap_m[k] = 1.5e-3;
+	for (int j = 0; j < s.n_coils; j++)
+		s.current_a[j] = s.current_meas_a[j] = 0.5 * tb.model.lin.limit_a[j];
+	s.current_max_abs_a = 0.5;
+	return s;
+}
+
+static const char *value_of(const struct health_status *st, const char *key)
+{
+	for (int k = 0; k < st->n; k++)
+		if (strcmp(st->values[k].key, key) == 0)
+			return st->values[k].value;
+	return NULL;
+}
+
+static struct health_input input(const struct maglev_snapshot *s,
+				 const struct maglev_snapshot *prev)
+{
+	struct health_input in = {.bench = &tb, .s = s, .prev = prev};
+	return in;
+}
+
+TEST(loop_levels_follow_the_rate_and_the_periods_overruns)
+{
+	open_bench();
+	const double want = tb.cfg.loop.rate_hz;
+	struct maglev_snapshot p = holding(10000), s = holding(12000);
+	struct health_input in = input(&s, &p);
+
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	CHECK(strcmp(value_of(&h, "configured rate (Hz)"), "2000") == 0 && want == 2000.0);
+	/* 10 % below the rate: ERROR; 1.25 % below: WARN; 0.5 %: OK */
+	s.loop_rate_hz = 0.89 * want;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_ERROR && strcmp(h.message, "loop at 1780 Hz, configured 2000 Hz") == 0);
+	s.loop_rate_hz = 0.9875 * want;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "loop at 1975.0 Hz") != NULL);
+	s.loop_rate_hz = 0.995 * want;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	/* overruns of the period's 2000 cycles: 20 (1 %) is still OK, 24 WARN; 200 (10 %)
+	 * WARN, 210 ERROR */
+	s.loop_rate_hz = want;
+	p.overruns = 500;
+	s.overruns = 520;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	CHECK(strcmp(value_of(&h, "overruns in the last period"), "20") == 0);
+	s.overruns = 524;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "1.2 % of the cycles overran") != NULL);
+	s.overruns = 700;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN);
+	s.overruns = 710;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_ERROR && strstr(h.message, "10.5 % of the cycles overran") != NULL);
+	/* without a period before, the counts since start are the period's */
+	in.prev = NULL;
+	s.overruns = 1;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(value_of(&h, "overruns in the last period"), "1") == 0);
+	/* no SCHED_FIFO: WARN when a priority is configured, not when none is */
+	s.rt_sched = 0;
+	tb.cfg.loop.rt_priority = 0;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	tb.cfg.loop.rt_priority = 80;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "no real-time scheduling") != NULL);
+	bench_close(&tb);
+}
+
+TEST(loop_reports_the_recorders_losses_unless_worse_is_wrong)
+{
+	open_bench();
+	struct maglev_snapshot s = holding(1000);
+	struct rec_stats rs = {.active = 1, .written = 900, .write_errors = 7};
+	snprintf(rs.path, sizeof(rs.path), "/tmp/r.mlrec");
+	struct health_input in = input(&s, NULL);
+	in.rec = &rs;
+
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "cannot write") && strstr(h.message, "7 samples"));
+	CHECK(strcmp(value_of(&h, "recording"), "/tmp/r.mlrec") == 0);
+	rs.write_errors = 0;
+	rs.over_limit = 3;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "record_max_mb"));
+	rs.over_limit = 0;
+	rs.dropped = 2;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strcmp(h.message, "the recorder dropped 2 samples") == 0);
+	s.loop_rate_hz = 100; /* the loop's own ERROR stays the summary */
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_ERROR && strstr(h.message, "loop at 100 Hz"));
+	rs.active = 0;
+	s.loop_rate_hz = tb.cfg.loop.rate_hz;
+	health_loop(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(value_of(&h, "recording"), "no") == 0);
+	bench_close(&tb);
+}
+
+TEST(coils_warn_near_the_limit_and_on_saturation)
+{
+	open_bench();
+	struct maglev_snapshot s = holding(1000);
+	struct health_input in = input(&s, NULL);
+	int n_setpoints = 0;
+
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "currents within limits") == 0);
+	for (int k = 0; k < h.n; k++)
+		n_setpoints += strstr(h.values[k].key, " setpoint (A)") != NULL;
+	CHECK(n_setpoints == tb.cfg.rig.n_coils && tb.cfg.rig.n_coils == 14);
+	/* coil 3 at 91 % of its limit: WARN naming it; exactly 90 %: not */
+	const double lim = tb.model.lin.limit_a[3];
+	s.current_a[3] = 0.9 * lim;
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	s.current_a[3] = -0.91 * lim;
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, tb.cfg.rig.coil[3].name) &&
+	      strstr(h.message, "above 90 % of the limit"));
+	s.saturated = 1;
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "allocation saturated"));
+	memset(s.current_a, 0, sizeof(s.current_a));
+	s.current_max_abs_a = 0;
+	s.saturated = 0;
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "coils off") == 0);
+	bench_close(&tb);
+}
+
+TEST(sensors_and_controller_say_what_is_missing_and_what_latched)
+{
+	open_bench();
+	struct maglev_snapshot s = holding(1000);
+	struct health_input in = input(&s, NULL);
+	char want[160];
+
+	health_sensors(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "all 8 sensors used") == 0);
+	s.est_used_mask &= ~0x1u;
+	s.gap_valid_mask &= ~0x1u;
+	health_sensors(&in, &h);
+	snprintf(want, sizeof(want), "left out: %s (7 of 8 used)", tb.cfg.rig.sensor[0].name);
+	CHECK(h.level == HEALTH_WARN && strcmp(h.message, want) == 0);
+	snprintf(want, sizeof(want), "%s state", tb.cfg.rig.sensor[0].name);
+	CHECK(strcmp(value_of(&h, want), "no reading") == 0);
+	s.est_excluded_mask = 0x2u;
+	s.est_used_mask &= ~0x2u;
+	health_sensors(&in, &h);
+	snprintf(want, sizeof(want), "%s state", tb.cfg.rig.sensor[1].name);
+	CHECK(strstr(value_of(&h, want), "excluded") != NULL);
+	s.faults = CTL_FAULT_SENSOR;
+	health_sensors(&in, &h);
+	CHECK(h.level == HEALTH_ERROR && strstr(h.message, "sensor fault latched"));
+
+	health_controller(&in, &h);
+	CHECK(h.level == HEALTH_ERROR &&
+	      strcmp(h.message, "latched fault: sensor; call /maglev/reset") == 0);
+	s.faults = CTL_FAULT_BACKEND | CTL_FAULT_ESTOP;
+	s.hw_faults = HW_FAULT_SENSOR_TIMEOUT | HW_FAULT_BUS;
+	health_controller(&in, &h);
+	CHECK(strcmp(h.message, "latched fault: backend estop (backend: sensor timeout, bus "
+				"fault); call /maglev/reset") == 0);
+	s.faults = 0;
+	s.hw_faults = 0;
+	s.est_degraded = 1;
+	health_controller(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "degraded"));
+	s.est_degraded = 0;
+	s.mode = CTL_IDLE;
+	in.node_goals_rejected = 4;
+	s.goals_rejected = 3;
+	health_controller(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "landed, coils off") == 0);
+	CHECK(strcmp(value_of(&h, "goals rejected"), "7") == 0);
+	bench_close(&tb);
+}
+
+TEST(backend_levels_on_the_simulated_rig_and_on_can)
+{
+	open_bench();
+	struct maglev_snapshot p = holding(1000), s = holding(3000);
+	struct health_input in = input(&s, &p);
+	struct sim_faults f = {.silent_mask = 0x5};
+
+	in.injected = &f;
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "simulated rig (paper plant)") == 0);
+	CHECK(strcmp(value_of(&h, "silent sensors (injected)"), "5") == 0);
+	p.clamped = s.clamped = 9; /* clamped before, not in this period */
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	s.clamped = 10;
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "clamped"));
+
+	/* the CAN link: 1000 exchanges in the period, 10 without gaps is 1 %: OK, 11 WARN */
+	struct hw_socketcan_stats c0 = {.exchanges = 5000, .gap_missed = 40};
+	struct hw_socketcan_stats c1 = {.exchanges = 6000, .gap_missed = 50};
+	in.can = &c1;
+	in.can_prev = &c0;
+	s.clamped = 9;
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "CAN link up") == 0);
+	c1.gap_missed = 51;
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_WARN &&
+	      strcmp(h.message, "11 of 1000 exchanges without gap readings in the last period") == 0);
+	c1.gap_missed = 50;
+	c1.rejected[1] = 2;
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_WARN && strstr(h.message, "2 frames refused and 0 error frames"));
+	c1.faults = HW_FAULT_AMP_TIMEOUT;
+	health_backend(&in, &h);
+	CHECK(h.level == HEALTH_ERROR &&
+	      strcmp(h.message, "latched (backend: amplifier heartbeat timeout): call /maglev/reset") ==
+		      0);
+	/* an amplifier's fault flags make the coils ERROR */
+	c1.amp_faults[2] = 0x4;
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_ERROR && strstr(h.message, tb.cfg.rig.coil[2].name));
+	bench_close(&tb);
+}
+
+TEST(fault_names_list_every_bit)
+{
+	char buf[240];
+
+	health_fault_names(0, buf, sizeof(buf));
+	CHECK(strcmp(buf, "none") == 0);
+	health_fault_names(CTL_FAULT_SENSOR | CTL_FAULT_TRACKING | CTL_FAULT_ENVELOPE, buf,
+			   sizeof(buf));
+	CHECK(strcmp(buf, "sensor tracking envelope") == 0);
+	health_backend_fault_names(0, buf, sizeof(buf));
+	CHECK(buf[0] == '\0');
+	health_backend_fault_names((1u << HW_FAULT_BITS) - 1u, buf, sizeof(buf));
+	CHECK(strcmp(buf, " (backend: sensor timeout, amplifier heartbeat timeout, amplifier "
+			  "fault, bus fault, link down)") == 0);
+}
+
+/* bench_open refuses what it cannot build, and leaves nothing open. */
+TEST(bench_open_refuses_an_unknown_backend_and_a_bad_rate)
+{
+	static struct bench_config cfg;
+	char err[256];
+
+	test_bench_config(&cfg, "paper");
+	snprintf(cfg.backend, sizeof(cfg.backend), "ethercat");
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "'ethercat' is not a backend (sim, socketcan)") != NULL);
+	CHECK(tb.loop == NULL && !tb.sim_open);
+	test_bench_config(&cfg, "paper");
+	cfg.loop.rate_hz = 100.0; /* below 20 x the bandwidth */
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) != 0);
+	CHECK(tb.loop == NULL && !tb.sim_open);
+	bench_close(&tb); /* harmless on a bench that did not open */
+}
+
+
+/* ---- MoveTo's supervision ---- */
+
+static const struct move_defaults defaults = {2e-6, 2e-5, 5.0, 0.05};
+
+/* The loop's state while it moves to goal: the estimate err away from it on x. */
+static struct maglev_snapshot moving(const double goal[AX_COUNT], double err_x)
+{
+	struct maglev_snapshot s = holding(1000);
+	memcpy(s.goal, goal, sizeof(s.goal));
+	memcpy(s.ref, goal, sizeof(s.ref));
+	memcpy(s.pose, goal, sizeof(s.pose));
+	s.pose[AX_X] += err_x;
+	return s;
+}
+
+TEST(move_begin_checks_the_request_and_the_benchs_state)
+{
+	open_bench();
+	struct move_watch w;
+	struct move_request r = {.goal = {1e-4}};
+	struct maglev_snapshot s = holding(1000);
+	char msg[MOVE_MESSAGE_MAX];
+
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_GOING);
+	CHECK(w.active && w.tol[AX_X] == 2e-6 && w.tol[AX_THETA] == 2e-5);
+	CHECK(w.time_limit_s == 5.0 && w.settle_s == 0.05 && w.start_s == 10.0);
+	r.tolerance[AX_PSI] = NAN; /* psi is ROS's roll */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_INVALID_GOAL);
+	CHECK(!w.active && strcmp(msg, "invalid goal, the platform does not go there: tolerance "
+				       "of roll must be >= 0 (0: the default)") == 0);
+	r.tolerance[AX_PSI] = 0;
+	r.settle_s = 6.0; /* not shorter than the default limit */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_INVALID_GOAL);
+	CHECK(strstr(msg, "settle_s must be shorter than the time limit"));
+	r.settle_s = 0;
+	CHECK(move_begin(&w, &r, "outside the workspace", &defaults, &s, 10.0, msg, sizeof(msg)) ==
+	      MOVE_INVALID_GOAL);
+	CHECK(strstr(msg, ": outside the workspace"));
+	s.faults = CTL_FAULT_TRACKING;
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_FAULT);
+	CHECK(strcmp(msg, "latched fault (tracking): call /maglev/reset first") == 0);
+	s.faults = 0;
+	s.released_mask = 1u << AX_Z;
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_AXES_RELEASED);
+	s.released_mask = 0;
+	s.mode = CTL_IDLE;
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_NOT_LEVITATING);
+	CHECK(strstr(msg, "the platform is landed"));
+	s.mode = CTL_LANDING;
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_NOT_LEVITATING);
+	CHECK(strstr(msg, "the platform is landing"));
+	s.mode = CTL_LIFTOFF; /* a goal during the lift-off is taken: the platform rises to it */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_GOING);
+	bench_close(&tb);
+}
+
+TEST(move_step_succeeds_after_settling_and_times_out_naming_the_worst_axis)
+{
+	open_bench();
+	struct move_watch w;
+	struct move_request r = {.goal = {5e-4, 0, 1e-4}};
+	struct maglev_snapshot s = holding(1000);
+	char msg[MOVE_MESSAGE_MAX];
+	bool fb;
+	int n_fb = 0, st = MOVE_GOING;
+
+	/* steps of 1/64 s (exact in binary): 3 um off until step 7 (0.109 s), then within 1 um;
+	 * with a settling time of 1/16 s it succeeds 4 steps later, at 11/64 s */
+	struct move_defaults d = defaults;
+	d.settle_s = 0.0625;
+	CHECK(move_begin(&w, &r, "", &d, &s, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	double t = 0.0;
+	for (int k = 1; k <= 40 && st == MOVE_GOING; k++) {
+		t = k / 64.0;
+		s = moving(r.goal, k < 7 ? 3e-6 : 1e-6);
+		st = move_step(&w, &s, t, &fb, msg, sizeof(msg));
+		n_fb += fb;
+	}
+	CHECK(st == MOVE_SUCCEEDED && t == 11 / 64.0 && !w.active);
+	CHECK(strcmp(msg, "within the tolerance after 0.172 s") == 0);
+	CHECK(n_fb == 2); /* steps 1 and 6 of the 10 that went on */
+
+	/* 4 tolerances off in y at the time limit (5 s, the default) */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s = moving(r.goal, 0.0);
+	s.pose[AX_Y] += 8e-6;
+	CHECK(move_step(&w, &s, 4.99, &fb, msg, sizeof(msg)) == MOVE_GOING);
+	CHECK(move_step(&w, &s, 5.01, &fb, msg, sizeof(msg)) == MOVE_TIMED_OUT);
+	CHECK(strcmp(msg, "not within the tolerance after 5.01 s (y off by 4 times its tolerance); "
+			  "the goal stays set") == 0);
+	bench_close(&tb);
+}
+
+TEST(move_step_ends_on_what_else_happens_to_the_bench)
+{
+	open_bench();
+	struct move_watch w;
+	struct move_request r = {.goal = {5e-4}};
+	const struct maglev_snapshot s0 = holding(1000);
+	struct maglev_snapshot s = s0;
+	char msg[MOVE_MESSAGE_MAX];
+	bool fb;
+
+	/* the loop never shows the goal: a fault after 0.5 s, not before */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	CHECK(move_step(&w, &s, 0.5, &fb, msg, sizeof(msg)) == MOVE_GOING);
+	CHECK(move_step(&w, &s, 0.51, &fb, msg, sizeof(msg)) == MOVE_FAULT);
+	CHECK(strcmp(msg, "the loop did not take the goal (mode hold)") == 0);
+	/* taken, then another goal replaces it */
+	CHECK(move_begin(&w, &r, "", &defaults, &s0, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s = moving(r.goal, 1e-4);
+	CHECK(move_step(&w, &s, 0.01, &fb, msg, sizeof(msg)) == MOVE_GOING && w.taken);
+	s.goal[AX_X] = 0;
+	CHECK(move_step(&w, &s, 0.02, &fb, msg, sizeof(msg)) == MOVE_SUPERSEDED);
+	/* a fault latched during the move names it and the backend's */
+	CHECK(move_begin(&w, &r, "", &defaults, &s0, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s = moving(r.goal, 1e-4);
+	CHECK(move_step(&w, &s, 0.01, &fb, msg, sizeof(msg)) == MOVE_GOING);
+	s.faults = CTL_FAULT_BACKEND;
+	s.hw_faults = HW_FAULT_LINK;
+	CHECK(move_step(&w, &s, 0.02, &fb, msg, sizeof(msg)) == MOVE_FAULT);
+	CHECK(strcmp(msg, "fault latched during the move (backend (backend: link down)); the "
+			  "bench lands") == 0);
+	/* a land request */
+	CHECK(move_begin(&w, &r, "", &defaults, &s0, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s = moving(r.goal, 1e-4);
+	CHECK(move_step(&w, &s, 0.01, &fb, msg, sizeof(msg)) == MOVE_GOING);
+	s.mode = CTL_LANDING;
+	CHECK(move_step(&w, &s, 0.02, &fb, msg, sizeof(msg)) == MOVE_LANDED);
+	/* a step on an ended watch changes nothing */
+	CHECK(move_step(&w, &s, 0.03, &fb, msg, sizeof(msg)) == MOVE_GOING && !w.active);
+	bench_close(&tb);
+}
+
+TEST(move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace)
+{
+	open_bench();
+	struct move_watch w;
+	struct move_request r = {.goal = {5e-4}};
+	struct maglev_snapshot s = holding(1000);
+	char msg[MOVE_MESSAGE_MAX];
+	bool stop;
+
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s.ref[AX_X] = 2e-4;
+	CHECK(move_cancel(&w, &s, &tb.cfg.ctl, true, &stop, msg, sizeof(msg)) == MOVE_PREEMPTED);
+	CHECK(!stop && strcmp(msg, "preempted by a new goal") == 0 && !w.active);
+	CHECK(move_cancel(&w, &s, &tb.cfg.ctl, false, &stop, msg, sizeof(msg)) == MOVE_PREEMPTED);
+	CHECK(stop && strstr(msg, "stopping where the reference was"));
+	/* rising from the pads: the reference is 1.5 mm below the nominal height, outside the
+	 * +-1 mm workspace, and cannot be a goal */
+	s.ref[AX_Z] = -1.5e-3;
+	CHECK(move_cancel(&w, &s, &tb.cfg.ctl, false, &stop, msg, sizeof(msg)) == MOVE_PREEMPTED);
+	CHECK(!stop && strstr(msg, "cannot stop half-way"));
+	bench_close(&tb);
+}
+
+static const struct test_case cases[] = {
+	{"loop_levels_follow_the_rate_and_the_periods_overruns",
+	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
+	{"loop_reports_the_recorders_losses_unless_worse_is_wrong",
+	 test_loop_reports_the_recorders_losses_unless_worse_is_wrong},
+	{"coils_warn_near_the_limit_and_on_saturation", test_coils_warn_near_the_limit_and_on_saturation},
+	{"sensors_and_controller_say_what_is_missing_and_what_latched",
+	 test_sensors_and_controller_say_what_is_missing_and_what_latched},
+	{"backend_levels_on_the_simulated_rig_and_on_can",
+	 test_backend_levels_on_the_simulated_rig_and_on_can},
+	{"fault_names_list_every_bit", test_fault_names_list_every_bit},
+	{"bench_open_refuses_an_unknown_backend_and_a_bad_rate",
+	 test_bench_open_refuses_an_unknown_backend_and_a_bad_rate},
+	{"move_begin_checks_the_request_and_the_benchs_state",
+	 test_move_begin_checks_the_request_and_the_benchs_state},
+	{"move_step_succeeds_after_settling_and_times_out_naming_the_worst_axis",
+	 test_move_step_succeeds_after_settling_and_times_out_naming_the_worst_axis},
+	{"move_step_ends_on_what_else_happens_to_the_bench",
+	 test_move_step_ends_on_what_else_happens_to_the_bench},
+	{"move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace",
+	 test_move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace},
+};
+
+TEST_MAIN(cases)
