@@ -787,122 +787,56 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 		state_pub_.publish(m);
 }
 
-template <typename Pred>
-bool Bench::request_and_wait(int req, Pred done, maglev_snapshot *s)
+// The services' decisions and waits are the application layer's (request.h): the node
+// posts, polls and answers. In the main thread: the fast one publishes meanwhile.
+bool Bench::run_request(int kind, std_srvs::Trigger::Response &res)
 {
-	request(req);
-	// the loop takes a request within a cycle or two; 0.5 s covers a loaded machine
-	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
-	while (ros::WallTime::now() < end) {
-		if (snapshot(s) && done(*s))
-			return true;
-		ros::WallDuration(0.002).sleep();
+	maglev_snapshot s;
+	bool ok = false;
+	char msg[REQ_MESSAGE_MAX];
+	struct req_wait w;
+	const bool have = snapshot(&s);
+	int act = req_begin(&w, kind, have ? &s : nullptr, bench_.can != nullptr,
+			    ros::WallTime::now().toSec(), &ok, msg, sizeof(msg));
+	while (act != REQ_DONE) {
+		if (act == REQ_RECOVER) {
+			char err[256] = "";
+			const int rc = hw_socketcan_recover(bench_.can, 2.0, err, sizeof(err));
+			act = req_recovered(&w, rc, err, ros::WallTime::now().toSec(), &ok, msg,
+					    sizeof(msg));
+			continue;
+		}
+		if (act == REQ_POST)
+			request(req_loop_request(kind));
+		else
+			ros::WallDuration(0.002).sleep();
+		const bool fresh = snapshot(&s);
+		act = req_step(&w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+			       sizeof(msg));
 	}
-	return false;
+	res.success = ok;
+	res.message = msg;
+	return true;
 }
 
 bool Bench::on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
 {
-	maglev_snapshot s;
-	if (!snapshot(&s)) {
-		res.message = "no state from the loop";
-		return true;
-	}
-	if (s.faults) {
-		res.message = "not lifting off: latched fault (" + fault_names(s.faults) +
-			      "); call reset first";
-	} else if (s.mode == CTL_LANDING) {
-		res.message = "not lifting off: the platform is landing; call levitate once it is down";
-	} else if (s.mode != CTL_IDLE) {
-		res.message = std::string("already up (mode ") + ctl_mode_name(s.mode) + ")";
-	} else if (request_and_wait(
-			   CTL_REQ_LEVITATE, [](const maglev_snapshot &x) { return x.mode != CTL_IDLE; },
-			   &s)) {
-		res.success = true;
-		res.message = "lifting off";
-	} else {
-		res.message = "the loop refused the lift-off (the pose may be unknown)";
-	}
-	return true;
+	return run_request(REQ_LEVITATE, res);
 }
 
 bool Bench::on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
 {
-	maglev_snapshot s;
-	if (!snapshot(&s)) {
-		res.message = "no state from the loop";
-		return true;
-	}
-	if (s.mode == CTL_IDLE) {
-		res.success = true;
-		res.message = "already landed, coils off";
-	} else if (s.mode == CTL_LANDING) {
-		res.success = true;
-		res.message = "already landing";
-	} else if (request_and_wait(
-			   CTL_REQ_LAND,
-			   [](const maglev_snapshot &x) {
-				   return x.mode == CTL_LANDING || x.mode == CTL_IDLE;
-			   },
-			   &s)) {
-		res.success = true;
-		res.message = "landing";
-	} else {
-		res.message = "the loop did not start the landing";
-	}
-	return true;
+	return run_request(REQ_LAND, res);
 }
 
 bool Bench::on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
 {
-	maglev_snapshot s;
-	if (request_and_wait(
-		    CTL_REQ_ESTOP, [](const maglev_snapshot &x) { return x.faults & CTL_FAULT_ESTOP; },
-		    &s)) {
-		res.success = true;
-		res.message = s.mode == CTL_IDLE ? "e-stop latched; coils are off"
-						 : "e-stop latched; landing";
-	} else {
-		res.message = "the loop did not take the e-stop";
-	}
-	return true;
+	return run_request(REQ_ESTOP, res);
 }
 
 bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res)
 {
-	maglev_snapshot s;
-	if (!snapshot(&s)) {
-		res.message = "no state from the loop";
-		return true;
-	}
-	if (!s.faults) {
-		res.success = true;
-		res.message = "no latched fault";
-		return true;
-	}
-	std::string was = fault_names(s.faults);
-	std::string backend_note;
-	if (bench_.can && s.hw_faults) {
-		// the backend's faults first: a new socket, swapped in by the loop
-		char err[256] = "";
-		if (hw_socketcan_recover(bench_.can, 2.0, err, sizeof(err))) {
-			res.message = std::string("the CAN backend could not be recovered: ") + err;
-			return true;
-		}
-		backend_note = " (CAN socket re-opened)";
-	}
-	request_and_wait(CTL_REQ_RESET, [](const maglev_snapshot &x) { return x.faults == 0; }, &s);
-	// a cause that persists latches again at once: look a few cycles later
-	ros::WallDuration(0.02).sleep();
-	snapshot(&s);
-	if (s.faults) {
-		res.message = "cleared " + was + backend_note + ", but it latched again: " +
-			      fault_names(s.faults) + backend_fault_names(s.hw_faults);
-	} else {
-		res.success = true;
-		res.message = "cleared: " + was + backend_note;
-	}
-	return true;
+	return run_request(REQ_RESET, res);
 }
 
 // The axes as ROS users know them (REP 103, the action's and services' order); the core's

@@ -35,6 +35,7 @@ extern "C" {
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
+#include "maglev/app/request.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
@@ -134,7 +135,7 @@ private:
 	void on_status_timer(const ros::WallTimerEvent &);
 	bool snapshot(maglev_snapshot *out);
 	// Post a request and wait (bounded) until the loop's state satisfies done().
-	template <typename Pred> bool request_and_wait(int req, Pred done, maglev_snapshot *s);
+	bool run_request(int kind, std_srvs::Trigger::Response &res);
 	bool on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 	bool on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 	bool on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);

@@ -9,6 +9,7 @@
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
+#include "maglev/app/request.h"
 #include "testlib.h"
 
 static struct bench tb;
@@ -461,6 +462,109 @@ TEST(move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace)
 	bench_close(&tb);
 }
 
+/* ---- the service requests ---- */
+
+TEST(requests_are_refused_or_answered_at_once_when_the_state_says_so)
+{
+	open_bench();
+	struct req_wait w;
+	struct maglev_snapshot s = holding(1000);
+	char msg[REQ_MESSAGE_MAX];
+	bool ok;
+
+	CHECK(req_begin(&w, REQ_LEVITATE, NULL, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "no state from the loop") == 0);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "already up (mode hold)") == 0);
+	s.mode = CTL_IDLE;
+	s.faults = CTL_FAULT_ESTOP;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "not lifting off: latched fault (estop); call reset first") == 0);
+	s.faults = 0;
+	s.mode = CTL_LANDING;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strstr(msg, "the platform is landing"));
+	CHECK(req_begin(&w, REQ_LAND, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "already landing") == 0);
+	s.mode = CTL_IDLE;
+	CHECK(req_begin(&w, REQ_LAND, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "already landed, coils off") == 0);
+	CHECK(req_begin(&w, REQ_RESET, &s, true, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "no latched fault") == 0);
+	/* an e-stop is posted whatever the state, even without one */
+	CHECK(req_begin(&w, REQ_ESTOP, NULL, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_loop_request(REQ_ESTOP) == CTL_REQ_ESTOP &&
+	      req_loop_request(REQ_LEVITATE) == CTL_REQ_LEVITATE);
+	bench_close(&tb);
+}
+
+TEST(a_posted_request_waits_for_its_effect_for_half_a_second)
+{
+	open_bench();
+	struct req_wait w;
+	struct maglev_snapshot s = holding(1000);
+	char msg[REQ_MESSAGE_MAX];
+	bool ok;
+
+	s.mode = CTL_IDLE;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_step(&w, &s, 1.1, &ok, msg, sizeof(msg)) == REQ_WAIT);
+	CHECK(req_step(&w, NULL, 1.2, &ok, msg, sizeof(msg)) == REQ_WAIT); /* no snapshot */
+	s.mode = CTL_LIFTOFF;
+	CHECK(req_step(&w, &s, 1.3, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "lifting off") == 0);
+	/* the loop refuses (the mode stays idle): an answer at the deadline, not before */
+	s.mode = CTL_IDLE;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_step(&w, &s, 1.0 + REQ_TAKE_TIMEOUT_S - 1e-3, &ok, msg, sizeof(msg)) == REQ_WAIT);
+	CHECK(req_step(&w, &s, 1.0 + REQ_TAKE_TIMEOUT_S, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strstr(msg, "refused the lift-off"));
+	/* an e-stop while moving: latched, landing */
+	s = holding(1000);
+	CHECK(req_begin(&w, REQ_ESTOP, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	s.faults = CTL_FAULT_ESTOP;
+	s.mode = CTL_LANDING;
+	CHECK(req_step(&w, &s, 0.01, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "e-stop latched; landing") == 0);
+	bench_close(&tb);
+}
+
+TEST(reset_recovers_the_backend_first_and_looks_again_after_20_ms)
+{
+	open_bench();
+	struct req_wait w;
+	struct maglev_snapshot s = holding(1000);
+	char msg[REQ_MESSAGE_MAX];
+	bool ok;
+
+	s.mode = CTL_IDLE;
+	s.faults = CTL_FAULT_BACKEND;
+	s.hw_faults = HW_FAULT_BUS;
+	/* on a backend that can recover: that first; its failure is the answer */
+	CHECK(req_begin(&w, REQ_RESET, &s, true, 0.0, &ok, msg, sizeof(msg)) == REQ_RECOVER);
+	CHECK(req_recovered(&w, -5, "no such device", 0.1, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "the CAN backend could not be recovered: no such device") == 0);
+	CHECK(req_begin(&w, REQ_RESET, &s, true, 0.0, &ok, msg, sizeof(msg)) == REQ_RECOVER);
+	CHECK(req_recovered(&w, 0, "", 0.1, &ok, msg, sizeof(msg)) == REQ_POST);
+	s.faults = 0;
+	s.hw_faults = 0;
+	CHECK(req_step(&w, &s, 0.11, &ok, msg, sizeof(msg)) == REQ_WAIT); /* cleared: settle */
+	CHECK(req_step(&w, &s, 0.11 + 0.5 * REQ_RESET_SETTLE_S, &ok, msg, sizeof(msg)) == REQ_WAIT);
+	CHECK(req_step(&w, &s, 0.11 + REQ_RESET_SETTLE_S, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "cleared: backend (CAN socket re-opened)") == 0);
+	/* a cause that persists latches again: said so, with what */
+	s.faults = CTL_FAULT_SENSOR;
+	CHECK(req_begin(&w, REQ_RESET, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	s.faults = 0;
+	CHECK(req_step(&w, &s, 0.001, &ok, msg, sizeof(msg)) == REQ_WAIT);
+	s.faults = CTL_FAULT_SENSOR;
+	s.hw_faults = HW_FAULT_SENSOR_TIMEOUT;
+	CHECK(req_step(&w, &s, 0.05, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "cleared sensor, but it latched again: sensor (backend: sensor "
+				 "timeout)") == 0);
+	bench_close(&tb);
+}
+
 static const struct test_case cases[] = {
 	{"loop_levels_follow_the_rate_and_the_periods_overruns",
 	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
@@ -482,6 +586,12 @@ static const struct test_case cases[] = {
 	 test_move_step_ends_on_what_else_happens_to_the_bench},
 	{"move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace",
 	 test_move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace},
+	{"requests_are_refused_or_answered_at_once_when_the_state_says_so",
+	 test_requests_are_refused_or_answered_at_once_when_the_state_says_so},
+	{"a_posted_request_waits_for_its_effect_for_half_a_second",
+	 test_a_posted_request_waits_for_its_effect_for_half_a_second},
+	{"reset_recovers_the_backend_first_and_looks_again_after_20_ms",
+	 test_reset_recovers_the_backend_first_and_looks_again_after_20_ms},
 };
 
 TEST_MAIN(cases)

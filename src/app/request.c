@@ -1,0 +1,156 @@
+/* request.c - the bench's service requests as step functions (see request.h). */
+#include "maglev/app/request.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/app/health.h"
+
+enum phase {
+	PHASE_TAKE,      /* posted: waiting for the loop to show the request's effect */
+	PHASE_RECOVER,   /* reset: the caller recovers the backend */
+	PHASE_SETTLE,    /* reset: looking again a little later */
+};
+
+int req_loop_request(int kind)
+{
+	switch (kind) {
+	case REQ_LEVITATE: return CTL_REQ_LEVITATE;
+	case REQ_LAND: return CTL_REQ_LAND;
+	case REQ_ESTOP: return CTL_REQ_ESTOP;
+	default: return CTL_REQ_RESET;
+	}
+}
+
+static int done(bool ok, bool *success, char *msg, size_t msglen, const char *fmt, ...)
+	__attribute__((format(printf, 5, 6)));
+
+static int done(bool ok, bool *success, char *msg, size_t msglen, const char *fmt, ...)
+{
+	va_list ap;
+
+	*success = ok;
+	va_start(ap, fmt);
+	vsnprintf(msg, msglen, fmt, ap);
+	va_end(ap);
+	return REQ_DONE;
+}
+
+static int post(struct req_wait *w, double now_s)
+{
+	w->phase = PHASE_TAKE;
+	w->deadline_s = now_s + REQ_TAKE_TIMEOUT_S;
+	return REQ_POST;
+}
+
+int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
+	      bool can_recover, double now_s, bool *success, char *msg, size_t msglen)
+{
+	char names[120];
+
+	memset(w, 0, sizeof(*w));
+	w->kind = kind;
+	*success = false;
+	msg[0] = '\0';
+	if (kind == REQ_ESTOP) /* whatever the state: the loop latches it */
+		return post(w, now_s);
+	if (!s)
+		return done(false, success, msg, msglen, "no state from the loop");
+	switch (kind) {
+	case REQ_LEVITATE:
+		health_fault_names(s->faults, names, sizeof(names));
+		if (s->faults)
+			return done(false, success, msg, msglen,
+				    "not lifting off: latched fault (%s); call reset first", names);
+		if (s->mode == CTL_LANDING)
+			return done(false, success, msg, msglen,
+				    "not lifting off: the platform is landing; call levitate once "
+				    "it is down");
+		if (s->mode != CTL_IDLE)
+			return done(false, success, msg, msglen, "already up (mode %s)",
+				    ctl_mode_name(s->mode));
+		return post(w, now_s);
+	case REQ_LAND:
+		if (s->mode == CTL_IDLE)
+			return done(true, success, msg, msglen, "already landed, coils off");
+		if (s->mode == CTL_LANDING)
+			return done(true, success, msg, msglen, "already landing");
+		return post(w, now_s);
+	default: /* reset */
+		if (!s->faults)
+			return done(true, success, msg, msglen, "no latched fault");
+		w->faults_before = s->faults;
+		if (can_recover && s->hw_faults) {
+			/* the backend's faults first: a new socket, swapped in by the loop */
+			w->phase = PHASE_RECOVER;
+			return REQ_RECOVER;
+		}
+		return post(w, now_s);
+	}
+}
+
+int req_recovered(struct req_wait *w, int rc, const char *why, double now_s, bool *success,
+		  char *msg, size_t msglen)
+{
+	if (rc)
+		return done(false, success, msg, msglen,
+			    "the CAN backend could not be recovered: %s", why ? why : "");
+	w->backend_recovered = true;
+	return post(w, now_s);
+}
+
+/* Whether the loop shows the request's effect. */
+static bool taken(const struct req_wait *w, const struct maglev_snapshot *s)
+{
+	switch (w->kind) {
+	case REQ_LEVITATE: return s->mode != CTL_IDLE;
+	case REQ_LAND: return s->mode == CTL_LANDING || s->mode == CTL_IDLE;
+	case REQ_ESTOP: return (s->faults & CTL_FAULT_ESTOP) != 0;
+	default: return s->faults == 0;
+	}
+}
+
+int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
+	     bool *success, char *msg, size_t msglen)
+{
+	char was[120], now[120], hw[240];
+	const char *note = w->backend_recovered ? " (CAN socket re-opened)" : "";
+
+	if (w->phase == PHASE_TAKE) {
+		const bool ok = s && taken(w, s);
+		if (!ok && now_s < w->deadline_s)
+			return REQ_WAIT;
+		switch (w->kind) {
+		case REQ_LEVITATE:
+			return ok ? done(true, success, msg, msglen, "lifting off")
+				  : done(false, success, msg, msglen,
+					 "the loop refused the lift-off (the pose may be unknown)");
+		case REQ_LAND:
+			return ok ? done(true, success, msg, msglen, "landing")
+				  : done(false, success, msg, msglen,
+					 "the loop did not start the landing");
+		case REQ_ESTOP:
+			return ok ? done(true, success, msg, msglen, "%s",
+					 s->mode == CTL_IDLE ? "e-stop latched; coils are off"
+							     : "e-stop latched; landing")
+				  : done(false, success, msg, msglen, "the loop did not take the e-stop");
+		default:
+			/* cleared or not: a cause that persists latches again at once, so the
+			 * answer looks a few cycles later */
+			w->phase = PHASE_SETTLE;
+			w->deadline_s = now_s + REQ_RESET_SETTLE_S;
+			return REQ_WAIT;
+		}
+	}
+	if (w->phase != PHASE_SETTLE || now_s < w->deadline_s || !s)
+		return REQ_WAIT;
+	health_fault_names(w->faults_before, was, sizeof(was));
+	if (s->faults) {
+		health_fault_names(s->faults, now, sizeof(now));
+		health_backend_fault_names(s->hw_faults, hw, sizeof(hw));
+		return done(false, success, msg, msglen, "cleared %s%s, but it latched again: %s%s",
+			    was, note, now, hw);
+	}
+	return done(true, success, msg, msglen, "cleared: %s%s", was, note);
+}
