@@ -6,9 +6,7 @@
 #include <string.h>
 
 #include "maglev/app/health.h"
-
-/* ROS's names of the axes (REP 103: the node's messages), in the core's order. */
-static const char *const ros_axis_name[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
+#include "maglev/app/request.h"
 
 static int end(struct move_watch *w, int status)
 {
@@ -31,7 +29,7 @@ int move_begin(struct move_watch *w, const struct move_request *r, const char *g
 		const double t = r->tolerance[a];
 		if (!isfinite(t) || t < 0.0)
 			snprintf(why, sizeof(why), "tolerance of %s must be >= 0 (0: the default)",
-				 ros_axis_name[a]);
+				 req_ros_axis_name(a));
 		else
 			w->tol[a] = t > 0.0 ? t : a < 3 ? d->tolerance_trans_m : d->tolerance_rot_rad;
 	}

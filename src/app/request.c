@@ -13,6 +13,13 @@ enum phase {
 	PHASE_SETTLE,    /* reset: looking again a little later */
 };
 
+static const char *const ros_axis_name[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
+
+const char *req_ros_axis_name(int axis)
+{
+	return axis >= 0 && axis < AX_COUNT ? ros_axis_name[axis] : "?";
+}
+
 int req_loop_request(int kind)
 {
 	switch (kind) {
@@ -90,6 +97,35 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 	}
 }
 
+int req_release_begin(struct req_wait *w, uint32_t mask, const struct lin_model *lin,
+		      const char *model_name, const struct maglev_snapshot *s, double now_s,
+		      bool *success, char *msg, size_t msglen)
+{
+	char names[120];
+
+	memset(w, 0, sizeof(*w));
+	w->kind = REQ_RELEASE;
+	w->release_mask = mask;
+	for (int a = 0; a < AX_COUNT; a++) {
+		/* restoring stiffness of the bias currents, the model's diagonal */
+		const double k = lin->K[a][a];
+		if ((mask & (1u << a)) && !(k > 0.0))
+			return done(false, success, msg, msglen,
+				    "%s is not passively stable on the %s model (stiffness %.3g %s): "
+				    "released, it would fall away; it stays held",
+				    ros_axis_name[a], model_name, k, a < 3 ? "N/m" : "N m/rad");
+	}
+	if (!s)
+		return done(false, success, msg, msglen, "no state from the loop");
+	if (mask && (s->mode != CTL_HOLD || s->faults)) {
+		health_fault_names(s->faults, names, sizeof(names));
+		return done(false, success, msg, msglen, "not holding (mode %s%s%s)",
+			    ctl_mode_name(s->mode), s->faults ? ", latched fault " : "",
+			    s->faults ? names : "");
+	}
+	return post(w, now_s);
+}
+
 int req_recovered(struct req_wait *w, int rc, const char *why, double now_s, bool *success,
 		  char *msg, size_t msglen)
 {
@@ -107,6 +143,7 @@ static bool taken(const struct req_wait *w, const struct maglev_snapshot *s)
 	case REQ_LEVITATE: return s->mode != CTL_IDLE;
 	case REQ_LAND: return s->mode == CTL_LANDING || s->mode == CTL_IDLE;
 	case REQ_ESTOP: return (s->faults & CTL_FAULT_ESTOP) != 0;
+	case REQ_RELEASE: return s->released_mask == w->release_mask;
 	default: return s->faults == 0;
 	}
 }
@@ -135,6 +172,21 @@ int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 					 s->mode == CTL_IDLE ? "e-stop latched; coils are off"
 							     : "e-stop latched; landing")
 				  : done(false, success, msg, msglen, "the loop did not take the e-stop");
+		case REQ_RELEASE: {
+			char list[120] = "";
+			for (int a = 0; a < AX_COUNT; a++)
+				if (w->release_mask & (1u << a)) {
+					size_t n = strlen(list);
+					snprintf(list + n, sizeof(list) - n, "%s%s", n ? ", " : "",
+						 ros_axis_name[a]);
+				}
+			if (!ok)
+				return done(false, success, msg, msglen, "the loop did not take it");
+			return w->release_mask
+				       ? done(true, success, msg, msglen,
+					      "released: %s (the other axes held)", list)
+				       : done(true, success, msg, msglen, "every axis held again");
+		}
 		default:
 			/* cleared or not: a cause that persists latches again at once, so the
 			 * answer looks a few cycles later */

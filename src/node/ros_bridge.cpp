@@ -839,9 +839,6 @@ bool Bench::on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &
 	return run_request(REQ_RESET, res);
 }
 
-// The axes as ROS users know them (REP 103, the action's and services' order); the core's
-// own names (maglev_axis_name: the paper's psi, phi, theta) stay in the core's messages.
-static const char *const kRosAxisName[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
 
 // ---- MoveTo ---------------------------------------------------------------------------
 // The action only converts and watches: the goal goes to the loop like a pose_goal, and a
@@ -1367,59 +1364,42 @@ bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
 
 bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Release::Response &res)
 {
-	const char *const *names = kRosAxisName;
 	uint32_t mask = 0;
-	std::string list;
 	for (const std::string &n : req.axes) {
 		int a = -1;
 		for (int k = 0; k < AX_COUNT; k++)
-			if (n == names[k])
+			if (n == req_ros_axis_name(k))
 				a = k;
 		if (a < 0) {
 			res.message = client_str(n) + " is not an axis (x y z roll pitch yaw)";
 			return true;
 		}
-		// restoring stiffness of the bias currents, the model's diagonal (per unit inertia)
-		const double k = bench_.model.lin.K[a][a];
-		if (!(k > 0.0)) {
-			char buf[240];
-			std::snprintf(buf, sizeof(buf),
-				      "%s is not passively stable on the %s model (stiffness %.3g %s): "
-				      "released, it would fall away; it stays held",
-				      n.c_str(), model_.c_str(), k, a < 3 ? "N/m" : "N m/rad");
-			res.message = buf;
-			return true;
-		}
 		mask |= 1u << a;
-		list += (list.empty() ? "" : ", ") + n;
 	}
 	maglev_snapshot s;
-	if (!snapshot(&s)) {
-		res.message = "no state from the loop";
-		return true;
-	}
-	if (mask && (s.mode != CTL_HOLD || s.faults)) {
-		res.message = std::string("not holding (mode ") + ctl_mode_name(s.mode) +
-			      (s.faults ? ", latched fault " + fault_names(s.faults) : "") + ")";
-		return true;
-	}
-	{
+	bool ok = false;
+	char msg[REQ_MESSAGE_MAX];
+	struct req_wait w;
+	const bool have = snapshot(&s);
+	int act = req_release_begin(&w, mask, &bench_.model.lin, model_.c_str(),
+				    have ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+				    sizeof(msg));
+	if (act == REQ_POST) {
 		std::lock_guard<std::mutex> lock(cmd_mutex_);
 		cmd_.release_seq++;
 		cmd_.release_mask = mask;
 		post(cmd_);
 	}
-	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
-	while (ros::WallTime::now() < end && !(snapshot(&s) && s.released_mask == mask))
+	while (act != REQ_DONE) {
 		ros::WallDuration(0.002).sleep();
-	if (s.released_mask != mask) {
-		res.message = "the loop did not take it";
-		return true;
+		const bool fresh = snapshot(&s);
+		act = req_step(&w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+			       sizeof(msg));
 	}
-	res.success = true;
-	res.message = mask ? "released: " + list + " (the other axes held)"
-			   : "every axis held again";
-	ROS_INFO("maglev bench: %s", res.message.c_str());
+	res.success = ok;
+	res.message = msg;
+	if (ok)
+		ROS_INFO("maglev bench: %s", msg);
 	return true;
 }
 

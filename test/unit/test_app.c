@@ -565,6 +565,44 @@ TEST(reset_recovers_the_backend_first_and_looks_again_after_20_ms)
 	bench_close(&tb);
 }
 
+/* The paper's model (PAPER_NOTES.md): theta (ROS's yaw) is its one unstable axis; Z rings
+ * at 4.11 Hz. So Z may be released, yaw never. */
+TEST(release_refuses_an_axis_the_model_cannot_hold_passively)
+{
+	open_bench();
+	struct req_wait w;
+	struct maglev_snapshot s = holding(1000);
+	char msg[REQ_MESSAGE_MAX];
+	bool ok;
+
+	CHECK(tb.model.lin.K[AX_Z][AX_Z] > 0 && tb.model.lin.K[AX_THETA][AX_THETA] < 0);
+	CHECK(req_release_begin(&w, 1u << AX_THETA | 1u << AX_Z, &tb.model.lin, "paper", &s, 0.0,
+				&ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strstr(msg, "yaw is not passively stable on the paper model (stiffness -") &&
+	      strstr(msg, "N m/rad): released, it would fall away; it stays held"));
+	/* not holding: refused, with the mode and the fault */
+	s.mode = CTL_LANDING;
+	s.faults = CTL_FAULT_TRACKING;
+	CHECK(req_release_begin(&w, 1u << AX_Z, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+				sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "not holding (mode landing, latched fault tracking)") == 0);
+	/* z while holding: posted, done when the loop shows it released */
+	s = holding(1000);
+	CHECK(req_release_begin(&w, 1u << AX_Z | 1u << AX_X, &tb.model.lin, "paper", &s, 0.0, &ok,
+				msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_step(&w, &s, 0.01, &ok, msg, sizeof(msg)) == REQ_WAIT);
+	s.released_mask = 1u << AX_Z | 1u << AX_X;
+	CHECK(req_step(&w, &s, 0.02, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(ok && strcmp(msg, "released: x, z (the other axes held)") == 0);
+	/* every axis held again: allowed in any mode */
+	s.mode = CTL_IDLE;
+	CHECK(req_release_begin(&w, 0, &tb.model.lin, "paper", &s, 0.0, &ok, msg, sizeof(msg)) ==
+	      REQ_POST);
+	CHECK(req_step(&w, &s, REQ_TAKE_TIMEOUT_S, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "the loop did not take it") == 0);
+	bench_close(&tb);
+}
+
 static const struct test_case cases[] = {
 	{"loop_levels_follow_the_rate_and_the_periods_overruns",
 	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
@@ -592,6 +630,8 @@ static const struct test_case cases[] = {
 	 test_a_posted_request_waits_for_its_effect_for_half_a_second},
 	{"reset_recovers_the_backend_first_and_looks_again_after_20_ms",
 	 test_reset_recovers_the_backend_first_and_looks_again_after_20_ms},
+	{"release_refuses_an_axis_the_model_cannot_hold_passively",
+	 test_release_refuses_an_axis_the_model_cannot_hold_passively},
 };
 
 TEST_MAIN(cases)

@@ -18,6 +18,7 @@ enum req_kind {
 	REQ_LAND,
 	REQ_ESTOP,
 	REQ_RESET,
+	REQ_RELEASE,         /* axes released for free vibration (req_release_begin) */
 };
 
 /* What the caller is to do after a step. */
@@ -41,7 +42,12 @@ struct req_wait {
 	double deadline_s;        /* of the phase */
 	uint32_t faults_before;   /* reset: what was latched */
 	bool backend_recovered;   /* reset: the backend was recovered first */
+	uint32_t release_mask;    /* release: the axes (bit AX_*) to release, 0: hold all */
 };
+
+/* The axes' names as ROS users know them (REP 103, the action's and services' order):
+ * x y z roll pitch yaw; the core's own names (maglev_axis_name) stay in its messages. */
+const char *req_ros_axis_name(int axis);
 
 /* The loop's request (enum ctl_request) of a service's. */
 int req_loop_request(int kind);
@@ -51,6 +57,14 @@ int req_loop_request(int kind);
  * the backend has latched faults). */
 int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 	      bool can_recover, double now_s, bool *success, char *msg, size_t msglen);
+/* Release the axes in mask (0: hold every axis again) at now_s on snapshot s: refused with
+ * why when an axis is not passively stable on the controller's model lin (its restoring
+ * stiffness K[a][a] at the bias currents is not positive: released, it would fall away)
+ * or the bench is not holding; else REQ_POST (post the command with release_mask = mask),
+ * then req_step() until the loop shows it. model_name: "paper" or "field", for messages. */
+int req_release_begin(struct req_wait *w, uint32_t mask, const struct lin_model *lin,
+		      const char *model_name, const struct maglev_snapshot *s, double now_s,
+		      bool *success, char *msg, size_t msglen);
 /* The caller's recovery ended: rc 0, or its error in why. */
 int req_recovered(struct req_wait *w, int rc, const char *why, double now_s, bool *success,
 		  char *msg, size_t msglen);
