@@ -1204,13 +1204,11 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
+	static struct view_coil v[MAGLEV_MAX_COILS]; // this timer's only
+	view_coils(&bench_, &s, cfg_.marker_force_scale_m_per_n, v);
 	visualization_msgs::MarkerArray arr;
 	const ros::Time stamp = ros::Time::now();
-	for (int j = 0; j < s.n_coils; j++) {
-		const struct rig_coil &c = bench_.cfg.rig.coil[j];
-		const struct rig_kind_params &kp = bench_.cfg.rig.params.kind[c.kind];
-		const double lim = bench_.model.lin.limit_a[j];
-		const double frac = lim > 0 ? std::min(1.0, std::fabs(s.current_a[j]) / lim) : 0.0;
+	for (int j = 0; j < bench_.cfg.rig.n_coils; j++) {
 		visualization_msgs::Marker m;
 		m.header.frame_id = cfg_.base_frame;
 		m.header.stamp = stamp;
@@ -1218,33 +1216,19 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 		m.id = j;
 		m.type = visualization_msgs::Marker::CYLINDER;
 		m.action = visualization_msgs::Marker::ADD;
-		const double h = std::max(0.05, frac) * kp.coil_length_m;
-		// the cylinder's z axis along the coil axis, its base on the coil's top face
-		double z[3] = {0, 0, 1}, ax[3] = {c.axis[0], c.axis[1], c.axis[2]}, cr[3];
-		la_cross(z, ax, cr);
-		double cw = 1.0 + la_dot3(z, ax), qn;
-		double q[4] = {cr[0], cr[1], cr[2], cw};
-		if (cw < 1e-9) { // axis straight down: half a turn about x
-			q[0] = 1;
-			q[1] = q[2] = q[3] = 0;
-		}
-		qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-		m.pose.orientation.x = q[0] / qn;
-		m.pose.orientation.y = q[1] / qn;
-		m.pose.orientation.z = q[2] / qn;
-		m.pose.orientation.w = q[3] / qn;
-		const double off = 0.5 * kp.coil_length_m + 0.5 * h;
-		m.pose.position.x = c.pos_m[0] + off * ax[0];
-		m.pose.position.y = c.pos_m[1] + off * ax[1];
-		m.pose.position.z = c.pos_m[2] + off * ax[2];
-		m.scale.x = m.scale.y = kp.coil_outer_d_m;
-		m.scale.z = h;
-		const bool on = std::fabs(s.current_a[j]) > 1e-6;
+		m.pose.position.x = v[j].center_m[0];
+		m.pose.position.y = v[j].center_m[1];
+		m.pose.position.z = v[j].center_m[2];
+		m.pose.orientation.x = v[j].quat_xyzw[0];
+		m.pose.orientation.y = v[j].quat_xyzw[1];
+		m.pose.orientation.z = v[j].quat_xyzw[2];
+		m.pose.orientation.w = v[j].quat_xyzw[3];
+		m.scale.x = m.scale.y = v[j].diameter_m;
+		m.scale.z = v[j].height_m;
 		m.color.a = 0.8f;
-		const bool pos = s.current_a[j] > 0;
-		m.color.r = static_cast<float>(!on ? 0.5 : pos ? 0.3 + 0.7 * frac : 0.15);
-		m.color.g = static_cast<float>(on ? 0.15 : 0.5);
-		m.color.b = static_cast<float>(!on ? 0.5 : pos ? 0.15 : 0.3 + 0.7 * frac);
+		m.color.r = v[j].rgb[0];
+		m.color.g = v[j].rgb[1];
+		m.color.b = v[j].rgb[2];
 		arr.markers.push_back(m);
 
 		visualization_msgs::Marker f;
@@ -1254,16 +1238,13 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 		f.type = visualization_msgs::Marker::ARROW;
 		f.action = visualization_msgs::Marker::ADD;
 		f.pose.orientation.w = 1.0;
-		double at[3];
-		la_pose_apply(s.pose, c.magnet_pos_m, at);
 		geometry_msgs::Point p0, p1;
-		p0.x = at[0];
-		p0.y = at[1];
-		p0.z = at[2];
-		p1 = p0;
-		p1.x += cfg_.marker_force_scale_m_per_n * bench_.model.lin.B[AX_X][j] * s.current_a[j];
-		p1.y += cfg_.marker_force_scale_m_per_n * bench_.model.lin.B[AX_Y][j] * s.current_a[j];
-		p1.z += cfg_.marker_force_scale_m_per_n * bench_.model.lin.B[AX_Z][j] * s.current_a[j];
+		p0.x = v[j].force_from_m[0];
+		p0.y = v[j].force_from_m[1];
+		p0.z = v[j].force_from_m[2];
+		p1.x = v[j].force_to_m[0];
+		p1.y = v[j].force_to_m[1];
+		p1.z = v[j].force_to_m[2];
 		f.points.push_back(p0);
 		f.points.push_back(p1);
 		f.scale.x = 0.0005; // shaft diameter

@@ -36,6 +36,7 @@ extern "C" {
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
 #include "maglev/app/request.h"
+#include "maglev/app/view.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"

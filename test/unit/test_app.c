@@ -10,6 +10,8 @@
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
 #include "maglev/app/request.h"
+#include "maglev/app/view.h"
+#include "maglev/linalg.h"
 #include "testlib.h"
 
 static struct bench tb;
@@ -603,6 +605,63 @@ TEST(release_refuses_an_axis_the_model_cannot_hold_passively)
 	bench_close(&tb);
 }
 
+/* ---- what rviz shows ---- */
+
+/* The rotation of a unit quaternion applied to v (v' = v + 2 w (u x v) + 2 u x (u x v)). */
+static void quat_rotate(const double q[4], const double v[3], double out[3])
+{
+	const double u[3] = {q[0], q[1], q[2]}, w = q[3];
+	double t[3], t2[3];
+	la_cross(u, v, t);
+	la_cross(u, t, t2);
+	for (int k = 0; k < 3; k++)
+		out[k] = v[k] + 2.0 * w * t[k] + 2.0 * t2[k];
+}
+
+TEST(coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current)
+{
+	open_bench();
+	static struct view_coil v[MAGLEV_MAX_COILS];
+	struct maglev_snapshot s = holding(1000);
+	const double z[3] = {0, 0, 1};
+
+	s.current_a[0] = tb.model.lin.limit_a[0];   /* full positive */
+	s.current_a[1] = -0.5 * tb.model.lin.limit_a[1];
+	s.current_a[2] = 0.0;
+	s.pose[AX_Z] = 1e-4;
+	view_coils(&tb, &s, 0.01, v);
+	for (int j = 0; j < tb.cfg.rig.n_coils; j++) {
+		const struct rig_coil *c = &tb.cfg.rig.coil[j];
+		const double len = tb.cfg.rig.params.kind[c->kind].coil_length_m;
+		double a[3], d[3];
+		quat_rotate(v[j].quat_xyzw, z, a); /* the cylinder's axis is the coil's */
+		CHECK_NEAR(a[0], c->axis[0], 1e-12);
+		CHECK_NEAR(a[1], c->axis[1], 1e-12);
+		CHECK_NEAR(a[2], c->axis[2], 1e-12);
+		/* its base on the coil's top face: centre - h/2 along the axis is pos + L/2 */
+		for (int k = 0; k < 3; k++)
+			d[k] = v[j].center_m[k] - 0.5 * v[j].height_m * c->axis[k] - c->pos_m[k];
+		CHECK_NEAR(la_dot3(d, c->axis), 0.5 * len, 1e-12);
+		CHECK_NEAR(sqrt(la_dot3(d, d)), 0.5 * len, 1e-12);
+		/* the arrow starts at the magnet, moved with the platform (1e-4 up) */
+		CHECK_NEAR(v[j].force_from_m[2], c->magnet_pos_m[2] + 1e-4, 1e-12);
+		/* and is the model's force per ampere times the current, 1 cm per newton */
+		for (int k = 0; k < 3; k++)
+			CHECK_NEAR(v[j].force_to_m[k] - v[j].force_from_m[k],
+				   0.01 * tb.model.lin.B[k][j] * s.current_a[j], 1e-15);
+	}
+	const double len0 = tb.cfg.rig.params.kind[tb.cfg.rig.coil[0].kind].coil_length_m;
+	const double len1 = tb.cfg.rig.params.kind[tb.cfg.rig.coil[1].kind].coil_length_m;
+	const double len2 = tb.cfg.rig.params.kind[tb.cfg.rig.coil[2].kind].coil_length_m;
+	CHECK_NEAR(v[0].height_m, len0, 1e-15);        /* at its limit: the whole length */
+	CHECK_NEAR(v[1].height_m, 0.5 * len1, 1e-15);  /* at half of it: half */
+	CHECK_NEAR(v[2].height_m, 0.05 * len2, 1e-15); /* off: a sliver */
+	CHECK(v[0].rgb[0] == 1.0f && v[0].rgb[2] < 0.2f);  /* positive: red */
+	CHECK(v[1].rgb[2] > v[1].rgb[0]);                 /* negative: blue */
+	CHECK(v[2].rgb[0] == 0.5f && v[2].rgb[1] == 0.5f); /* off: grey */
+	bench_close(&tb);
+}
+
 static const struct test_case cases[] = {
 	{"loop_levels_follow_the_rate_and_the_periods_overruns",
 	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
@@ -632,6 +691,8 @@ static const struct test_case cases[] = {
 	 test_reset_recovers_the_backend_first_and_looks_again_after_20_ms},
 	{"release_refuses_an_axis_the_model_cannot_hold_passively",
 	 test_release_refuses_an_axis_the_model_cannot_hold_passively},
+	{"coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current",
+	 test_coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current},
 };
 
 TEST_MAIN(cases)

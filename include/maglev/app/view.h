@@ -1,0 +1,32 @@
+/* view.h - what rviz shows of the coils, from a snapshot: each coil as a cylinder on its
+ * top face whose height and colour tell its current (red positive, blue negative, grey
+ * off; the height from 5 % to 100 % of the coil's length with |i| / limit), and the force
+ * it exerts on its magnet as an arrow from the magnet (the controller's model: B_j i_j,
+ * scaled). The node only copies these into visualization_msgs markers. */
+#ifndef MAGLEV_APP_VIEW_H
+#define MAGLEV_APP_VIEW_H
+
+#include "maglev/app/bench.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct view_coil {
+	double center_m[3];        /* the cylinder's centre, base frame */
+	double quat_xyzw[4];       /* its z axis along the coil's axis */
+	double diameter_m, height_m;
+	float rgb[3];
+	double force_from_m[3];    /* the arrow: from the magnet (at the estimated pose) */
+	double force_to_m[3];      /* to the magnet + force x force_scale_m_per_n */
+};
+
+/* The coils of b at snapshot s; out holds b->cfg.rig.n_coils. */
+void view_coils(const struct bench *b, const struct maglev_snapshot *s,
+		double force_scale_m_per_n, struct view_coil out[]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

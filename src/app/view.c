@@ -1,0 +1,52 @@
+/* view.c - the coils as rviz shows them (see view.h). */
+#include "maglev/app/view.h"
+
+#include <math.h>
+
+#include "maglev/linalg.h"
+
+void view_coils(const struct bench *b, const struct maglev_snapshot *s,
+		double force_scale_m_per_n, struct view_coil out[])
+{
+	const struct rig *rig = &b->cfg.rig;
+
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct rig_coil *c = &rig->coil[j];
+		const struct rig_kind_params *kp = &rig->params.kind[c->kind];
+		struct view_coil *v = &out[j];
+		const double i = j < s->n_coils ? s->current_a[j] : 0.0;
+		const double lim = b->model.lin.limit_a[j];
+		const double frac = lim > 0 ? fmin(1.0, fabs(i) / lim) : 0.0;
+		const double h = fmax(0.05, frac) * kp->coil_length_m;
+
+		/* the rotation taking z onto the axis: about z x axis by their angle (the
+		 * half-angle quaternion (z x a, 1 + z.a), normalised); straight down: half a
+		 * turn about x */
+		const double z[3] = {0, 0, 1};
+		double cr[3];
+		la_cross(z, c->axis, cr);
+		const double cw = 1.0 + la_dot3(z, c->axis);
+		double q[4] = {cr[0], cr[1], cr[2], cw};
+		if (cw < 1e-9) {
+			q[0] = 1;
+			q[1] = q[2] = q[3] = 0;
+		}
+		const double qn = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+		for (int k = 0; k < 4; k++)
+			v->quat_xyzw[k] = q[k] / qn;
+		/* its base on the coil's top face */
+		const double off = 0.5 * kp->coil_length_m + 0.5 * h;
+		for (int k = 0; k < 3; k++)
+			v->center_m[k] = c->pos_m[k] + off * c->axis[k];
+		v->diameter_m = kp->coil_outer_d_m;
+		v->height_m = h;
+		const bool on = fabs(i) > 1e-6, pos = i > 0;
+		v->rgb[0] = (float)(!on ? 0.5 : pos ? 0.3 + 0.7 * frac : 0.15);
+		v->rgb[1] = (float)(on ? 0.15 : 0.5);
+		v->rgb[2] = (float)(!on ? 0.5 : pos ? 0.15 : 0.3 + 0.7 * frac);
+		la_pose_apply(s->pose, c->magnet_pos_m, v->force_from_m);
+		for (int k = 0; k < 3; k++)
+			v->force_to_m[k] = v->force_from_m[k] +
+					   force_scale_m_per_n * b->model.lin.B[AX_X + k][j] * i;
+	}
+}
