@@ -117,7 +117,7 @@ target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 # ---- the application layer: one assembly of the bench, supervision, health (no ROS; the
 # core does not include its headers)
 add_library(maglev_app STATIC src/app/bench.c src/app/health.c src/app/move.c
-  src/app/request.c src/app/view.c)
+  src/app/request.c src/app/view.c src/app/node_params.c)
 target_include_directories(maglev_app PUBLIC include)
 target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core)

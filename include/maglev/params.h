@@ -22,13 +22,25 @@ struct param_source {
 	int (*get_str)(void *ctx, const char *key, char *buf, size_t buflen);
 };
 
+/* What a field holds: a number, a whole number (int), a flag (bool: 0 or 1, or a YAML/ROS
+ * boolean). A value of the wrong kind is an error that names the key. */
+enum param_type {
+	PARAM_DOUBLE = 0,
+	PARAM_INT = 1,
+	PARAM_BOOL = 2,
+};
+
 struct param_desc {
 	const char *key;
-	size_t offset;  /* of a double in the target struct */
+	size_t offset;  /* of the field (of its type) in the target struct */
 	double def;     /* NAN: required */
 	double min, max;
 	const char *unit;
+	int type;       /* enum param_type */
 };
+
+/* The value of d's field in obj, whatever its type (tests, reports). */
+double params_value(const struct param_desc *d, const void *obj);
 
 struct param_table {
 	const char *name;

@@ -605,7 +605,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define CTL(key, field, def, min, max, unit) \
-	{"controller/" key, offsetof(struct ctl_config, field), def, min, max, unit}
+	{"controller/" key, offsetof(struct ctl_config, field), def, min, max, unit, PARAM_DOUBLE}
 static const struct param_desc ctl_desc[] = {
 	CTL("bandwidth_trans_hz", bandwidth_trans_hz, 15, 0.1, 500, "Hz"),
 	CTL("bandwidth_rot_hz", bandwidth_rot_hz, 15, 0.1, 500, "Hz"),

@@ -122,7 +122,7 @@ void ctl_model_free(struct ctl_model *m)
 }
 
 #define CM(key, field, def, min, max, unit) \
-	{"ctl_model/" key, offsetof(struct ctl_model_config, field), def, min, max, unit}
+	{"ctl_model/" key, offsetof(struct ctl_model_config, field), def, min, max, unit, PARAM_DOUBLE}
 static const struct param_desc ctl_model_desc[] = {
 	CM("field_degree", field_degree, 4, 0, 5, "1, 0: the linearisation alone"),
 	CM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),

@@ -412,7 +412,7 @@ void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked)
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define LOOP(key, field, def, min, max, unit) \
-	{"loop/" key, offsetof(struct loop_config, field), def, min, max, unit}
+	{"loop/" key, offsetof(struct loop_config, field), def, min, max, unit, PARAM_DOUBLE}
 static const struct param_desc loop_desc[] = {
 	LOOP("rate_hz", rate_hz, 2000, 500, 10000, "Hz"),
 	LOOP("rt_priority", rt_priority, 80, 0, 99, "SCHED_FIFO priority, 0: none"),

@@ -105,25 +105,15 @@ bool Bench::load_node_config()
 	pnh_.param("base_frame", cfg_.base_frame, cfg_.frame_prefix + cfg_.base_frame);
 	pnh_.param("platform_frame", cfg_.platform_frame, cfg_.frame_prefix + cfg_.platform_frame);
 	pnh_.param("backend", cfg_.backend, cfg_.backend);
-	pnh_.param("tf_rate_hz", cfg_.tf_rate_hz, cfg_.tf_rate_hz);
-	pnh_.param("state_rate_hz", cfg_.state_rate_hz, cfg_.state_rate_hz);
-	pnh_.param("quaternion_tolerance", cfg_.quaternion_tolerance, cfg_.quaternion_tolerance);
-	pnh_.param("status_period_s", cfg_.status_period_s, cfg_.status_period_s);
-	pnh_.param("print_status", cfg_.print_status, cfg_.print_status);
-	pnh_.param("auto_levitate", cfg_.auto_levitate, cfg_.auto_levitate);
-	pnh_.param("move_tolerance_trans_m", cfg_.move_tolerance_trans_m,
-		   cfg_.move_tolerance_trans_m);
-	pnh_.param("move_tolerance_rot_rad", cfg_.move_tolerance_rot_rad,
-		   cfg_.move_tolerance_rot_rad);
-	pnh_.param("move_time_limit_s", cfg_.move_time_limit_s, cfg_.move_time_limit_s);
-	pnh_.param("move_settle_s", cfg_.move_settle_s, cfg_.move_settle_s);
-	pnh_.param("goal_tf_timeout_s", cfg_.goal_tf_timeout_s, cfg_.goal_tf_timeout_s);
-	if (!(cfg_.goal_tf_timeout_s >= 0.0 && cfg_.goal_tf_timeout_s <= 1.0)) {
-		error_ = "~goal_tf_timeout_s: must be within 0 .. 1 s";
+	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
+	char err[256];
+	struct param_source src = {&pnh_, ros_get, ros_get_str};
+	struct node_params &p = cfg_;
+	if (params_load(&node_param_table, &p, &src, err, sizeof(err)) ||
+	    node_params_check(&p, err, sizeof(err))) {
+		error_ = std::string("~") + err;
 		return false;
 	}
-	pnh_.param("diagnostic_period_s", cfg_.diagnostic_period_s, cfg_.diagnostic_period_s);
-	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
 	{
 		// the record directory: $ROS_HOME/maglev/records (ROS_HOME: ~/.ros), unless set
 		const char *ros_home = std::getenv("ROS_HOME"), *home = std::getenv("HOME");
@@ -132,59 +122,8 @@ bool Bench::load_node_config()
 		cfg_.record_dir = def + "/maglev/records";
 	}
 	pnh_.param("record_dir", cfg_.record_dir, cfg_.record_dir);
-	pnh_.param("record_max_mb", cfg_.record_max_mb, cfg_.record_max_mb);
 	if (cfg_.record_dir.empty() || cfg_.record_dir[0] != '/' || cfg_.record_dir.size() > 200) {
 		error_ = "~record_dir: must be an absolute path (of at most 200 characters)";
-		return false;
-	}
-	if (!(cfg_.record_max_mb >= 1.0 && cfg_.record_max_mb <= 1e6)) {
-		error_ = "~record_max_mb: must be within 1 .. 1e6 MB";
-		return false;
-	}
-	pnh_.param("record_buffer_s", cfg_.record_buffer_s, cfg_.record_buffer_s);
-	pnh_.param("marker_rate_hz", cfg_.marker_rate_hz, cfg_.marker_rate_hz);
-	pnh_.param("marker_force_scale_m_per_n", cfg_.marker_force_scale_m_per_n,
-		   cfg_.marker_force_scale_m_per_n);
-	if (!(cfg_.marker_rate_hz >= 0.0 && cfg_.marker_rate_hz <= 100.0) ||
-	    !(cfg_.marker_force_scale_m_per_n > 0.0 && cfg_.marker_force_scale_m_per_n <= 1.0)) {
-		error_ = "~marker_rate_hz / ~marker_force_scale_m_per_n: must be within 0 .. 100 Hz "
-			 "(0: no markers) / 0 .. 1 m/N";
-		return false;
-	}
-	if (!(cfg_.record_buffer_s >= 0.1 && cfg_.record_buffer_s <= 10.0)) {
-		error_ = "~record_buffer_s: must be within 0.1 .. 10 s";
-		return false;
-	}
-	if (!(cfg_.diagnostic_period_s >= 0.1 && cfg_.diagnostic_period_s <= 60.0)) {
-		error_ = "~diagnostic_period_s: must be within 0.1 .. 60 s";
-		return false;
-	}
-	if (!(cfg_.move_tolerance_trans_m > 0.0 && cfg_.move_tolerance_trans_m <= 1e-3) ||
-	    !(cfg_.move_tolerance_rot_rad > 0.0 && cfg_.move_tolerance_rot_rad <= 0.02)) {
-		error_ = "~move_tolerance_trans_m / ~move_tolerance_rot_rad: must be within "
-			 "0 .. 1e-3 m / 0 .. 0.02 rad";
-		return false;
-	}
-	if (!(cfg_.move_time_limit_s > 0.0 && cfg_.move_time_limit_s <= 3600.0) ||
-	    !(cfg_.move_settle_s >= 0.0 && cfg_.move_settle_s < cfg_.move_time_limit_s)) {
-		error_ = "~move_time_limit_s / ~move_settle_s: must be within 0 .. 3600 s, the "
-			 "settle time below the time limit";
-		return false;
-	}
-	if (!(cfg_.tf_rate_hz > 0.0 && cfg_.tf_rate_hz <= 1000.0)) {
-		error_ = "~tf_rate_hz: must be within 0 .. 1000 Hz";
-		return false;
-	}
-	if (!(cfg_.state_rate_hz > 0.0 && cfg_.state_rate_hz <= 1000.0)) {
-		error_ = "~state_rate_hz: must be within 0 .. 1000 Hz";
-		return false;
-	}
-	if (!(cfg_.quaternion_tolerance > 0.0 && cfg_.quaternion_tolerance < 0.5)) {
-		error_ = "~quaternion_tolerance: must be within 0 .. 0.5";
-		return false;
-	}
-	if (!(cfg_.status_period_s > 0.0)) {
-		error_ = "~status_period_s: must be > 0";
 		return false;
 	}
 	char why[128];

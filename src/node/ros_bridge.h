@@ -35,6 +35,7 @@ extern "C" {
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
+#include "maglev/app/node_params.h"
 #include "maglev/app/request.h"
 #include "maglev/app/view.h"
 #include "maglev/hw_sim.h"
@@ -70,33 +71,16 @@ private:
 	Config config_;
 };
 
-// Node-level settings (private parameters ~name).
-struct NodeConfig {
+// Node-level settings (private parameters ~name): the numbers and flags from the node's
+// parameter table (node_params.h), the strings here.
+struct NodeConfig : node_params {
 	std::string frame_prefix;         // "bench_a/": the URDF's links carry it (prefix_urdf.py)
 	std::string base_frame = "maglev_base";
 	std::string platform_frame = "maglev_platform";
 	std::string backend = "sim";
-	double tf_rate_hz = 100.0;
-	double state_rate_hz = 50.0;
-	double quaternion_tolerance = 0.01; // | |q| - 1 | beyond this: rejected
-	double status_period_s = 1.0;
-	bool print_status = false;
-	bool auto_levitate = true;
-	// MoveTo defaults (a goal's 0 means these)
-	double move_tolerance_trans_m = 2e-6;
-	double move_tolerance_rot_rad = 2e-5;
-	double move_time_limit_s = 5.0;
-	double move_settle_s = 0.05;
-	double goal_tf_timeout_s = 0.05; // a stamped goal waits this long for its transform
-	double diagnostic_period_s = 1.0;
-	// the full-rate recorder
 	std::string record_path;        // "": not at start-up; else a name in record_dir
 	std::string record_dir;         // the only place files are written: $ROS_HOME/maglev/records
-	double record_max_mb = 4000.0;  // a recording's size limit (48 min at 2 kHz, 696 B a cycle)
-	double record_buffer_s = 2.0;   // the ring holds this much at the loop rate
-	// rviz markers: coil currents, coil forces on the platform
-	double marker_rate_hz = 10.0;
-	double marker_force_scale_m_per_n = 0.01; // arrow length per newton
+	NodeConfig() : node_params() {}
 };
 
 class Bench {

@@ -33,9 +33,8 @@ static void check_table(const struct param_table *t, void *obj, size_t obj_size,
 	}
 	for (size_t k = 0; k < t->n; k++) {
 		const struct param_desc *d = &t->desc[k];
-		double v;
-		REQUIRE(d->offset + sizeof(double) <= obj_size);
-		memcpy(&v, (const char *)obj + d->offset, sizeof(v));
+		REQUIRE(d->offset + (d->type == PARAM_DOUBLE ? sizeof(double) : sizeof(int)) <= obj_size);
+		const double v = params_value(d, obj);
 		REQUIRE(isfinite(v) && v >= d->min && v <= d->max);
 	}
 }

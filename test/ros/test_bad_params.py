@@ -67,6 +67,13 @@ class BadParamsTest(unittest.TestCase):
     def test_an_unknown_backend(self):
         self.case({}, "~backend: 'ethercat'", private=["_backend:=ethercat"])
 
+    def test_a_node_setting_out_of_range_or_of_the_wrong_kind(self):
+        # the node's own settings come through its parameter table (node_params.c)
+        self.case({}, "~tf_rate_hz: 0 is outside 0.01 .. 1000 Hz", private=["_tf_rate_hz:=0"])
+        self.case({}, "~print_status: must be true or false", private=["_print_status:=2"])
+        self.case({}, "~move_settle_s: 6 s must be below move_time_limit_s (5 s)",
+                  private=["_move_settle_s:=6.0"])
+
     def test_no_urdf(self):
         self.case({}, "robot_description: missing", urdf=None)
 

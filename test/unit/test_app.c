@@ -9,6 +9,7 @@
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
+#include "maglev/app/node_params.h"
 #include "maglev/app/request.h"
 #include "maglev/app/view.h"
 #include "maglev/linalg.h"
@@ -662,6 +663,44 @@ TEST(coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current
 	bench_close(&tb);
 }
 
+/* ---- the node's own settings: a typed table ---- */
+
+static int load_node(const char *yaml, struct node_params *p, char *err, size_t errlen)
+{
+	static struct params_store st;
+	params_store_init(&st);
+	CHECK(params_store_load_yaml_text(&st, yaml, strlen(yaml), "", err, errlen) == 0);
+	struct param_source src = params_store_source(&st);
+	return params_load(&node_param_table, p, &src, err, errlen);
+}
+
+TEST(node_settings_have_defaults_ranges_and_their_own_types)
+{
+	struct node_params p;
+	char err[256];
+
+	memset(&p, 0xff, sizeof(p));
+	CHECK(load_node("{}", &p, err, sizeof(err)) == 0);
+	CHECK(p.tf_rate_hz == 100.0 && p.auto_levitate == true && p.print_status == false);
+	CHECK(p.move_settle_s == 0.05 && p.move_time_limit_s == 5.0);
+	CHECK(node_params_check(&p, err, sizeof(err)) == 0);
+	CHECK(load_node("{print_status: true, auto_levitate: 0}", &p, err, sizeof(err)) == 0);
+	CHECK(p.print_status == true && p.auto_levitate == false);
+	CHECK(load_node("{print_status: 2}", &p, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "print_status: must be true or false") == err);
+	CHECK(load_node("{tf_rate_hz: 0}", &p, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strcmp(err, "tf_rate_hz: 0 is outside 0.01 .. 1000 Hz") == 0);
+	CHECK(load_node("{move_settle_s: 6}", &p, err, sizeof(err)) == 0);
+	CHECK(node_params_check(&p, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "move_settle_s: 6 s must be below move_time_limit_s (5 s)") == err);
+	/* every entry's default lies in its range, and a flag's range is 0 .. 1 */
+	for (size_t k = 0; k < node_param_table.n; k++) {
+		const struct param_desc *d = &node_param_table.desc[k];
+		CHECK(d->def >= d->min && d->def <= d->max);
+		CHECK(d->type != PARAM_BOOL || (d->min == 0 && d->max == 1));
+	}
+}
+
 static const struct test_case cases[] = {
 	{"loop_levels_follow_the_rate_and_the_periods_overruns",
 	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
@@ -693,6 +732,8 @@ static const struct test_case cases[] = {
 	 test_release_refuses_an_axis_the_model_cannot_hold_passively},
 	{"coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current",
 	 test_coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current},
+	{"node_settings_have_defaults_ranges_and_their_own_types",
+	 test_node_settings_have_defaults_ranges_and_their_own_types},
 };
 
 TEST_MAIN(cases)

@@ -1,0 +1,44 @@
+/* node_params.h - the ROS node's own settings (its private parameters, ~name) as a
+ * parameter table like the core's: each with its default, range and unit, checked at
+ * start-up (params_load: the error names the key). The node's strings (frames, backend,
+ * record paths) are read by the node itself. */
+#ifndef MAGLEV_APP_NODE_PARAMS_H
+#define MAGLEV_APP_NODE_PARAMS_H
+
+#include "maglev/params.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct node_params {
+	double tf_rate_hz;                 /* the platform's tf frame */
+	double state_rate_hz;              /* ~state (MaglevState) */
+	double quaternion_tolerance;       /* | |q| - 1 | beyond this: a goal is rejected */
+	double status_period_s;            /* the printed status line (~print_status) */
+	bool print_status;
+	bool auto_levitate;                /* lift off once the loop runs */
+	double move_tolerance_trans_m;     /* MoveTo's defaults */
+	double move_tolerance_rot_rad;
+	double move_time_limit_s;
+	double move_settle_s;
+	double goal_tf_timeout_s;          /* a stamped goal waits this long for its transform */
+	double diagnostic_period_s;
+	double record_max_mb;              /* a recording's size limit */
+	double record_buffer_s;            /* the recorder's ring, at the loop rate */
+	double marker_rate_hz;             /* 0: no markers */
+	double marker_force_scale_m_per_n; /* the coil-force arrows' length per newton */
+};
+
+/* Keys relative to the node's private namespace ("tf_rate_hz" is ~tf_rate_hz). */
+extern const struct param_table node_param_table;
+
+/* The checks that involve two of them (the settling time below the time limit); MAGLEV_EINVAL
+ * and why in err. */
+int node_params_check(const struct node_params *p, char *err, size_t errlen);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

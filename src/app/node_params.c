@@ -1,0 +1,38 @@
+/* node_params.c - the node's own settings (see node_params.h). */
+#include "maglev/app/node_params.h"
+
+#include <stdio.h>
+
+#define N(key, field, def, min, max, unit) \
+	{key, offsetof(struct node_params, field), def, min, max, unit, PARAM_DOUBLE}
+#define B(key, field, def) \
+	{key, offsetof(struct node_params, field), def, 0, 1, "bool", PARAM_BOOL}
+static const struct param_desc node_desc[] = {
+	N("tf_rate_hz", tf_rate_hz, 100, 0.01, 1000, "Hz"),
+	N("state_rate_hz", state_rate_hz, 50, 0.01, 1000, "Hz"),
+	N("quaternion_tolerance", quaternion_tolerance, 0.01, 1e-9, 0.5, "1"),
+	N("status_period_s", status_period_s, 1.0, 0.01, 3600, "s"),
+	B("print_status", print_status, 0),
+	B("auto_levitate", auto_levitate, 1),
+	N("move_tolerance_trans_m", move_tolerance_trans_m, 2e-6, 1e-12, 1e-3, "m"),
+	N("move_tolerance_rot_rad", move_tolerance_rot_rad, 2e-5, 1e-12, 0.02, "rad"),
+	N("move_time_limit_s", move_time_limit_s, 5.0, 1e-3, 3600, "s"),
+	N("move_settle_s", move_settle_s, 0.05, 0, 3600, "s, below the time limit"),
+	N("goal_tf_timeout_s", goal_tf_timeout_s, 0.05, 0, 1, "s"),
+	N("diagnostic_period_s", diagnostic_period_s, 1.0, 0.1, 60, "s"),
+	N("record_max_mb", record_max_mb, 4000, 1, 1e6, "MB"),
+	N("record_buffer_s", record_buffer_s, 2.0, 0.1, 10, "s"),
+	N("marker_rate_hz", marker_rate_hz, 10, 0, 100, "Hz, 0: no markers"),
+	N("marker_force_scale_m_per_n", marker_force_scale_m_per_n, 0.01, 1e-6, 1, "m/N"),
+};
+
+const struct param_table node_param_table = {"node", node_desc, MAGLEV_ARRAY_SIZE(node_desc)};
+
+int node_params_check(const struct node_params *p, char *err, size_t errlen)
+{
+	if (!(p->move_settle_s < p->move_time_limit_s))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "move_settle_s: %g s must be below move_time_limit_s (%g s)",
+				   p->move_settle_s, p->move_time_limit_s);
+	return 0;
+}
