@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "maglev/params.h"
+#include "../src/tools/cli.h"
 
 double bench_now_s(void)
 {
@@ -100,40 +101,9 @@ static bool table_has(const struct param_table *t, const char *key)
 	return false;
 }
 
-/* A decimal number, the whole text: digits, one point, an exponent; no hex, inf, nan. */
-static bool is_decimal(const char *s)
-{
-	const char *p = s;
-	bool digits = false;
-
-	if (*p == '+' || *p == '-')
-		p++;
-	for (; *p >= '0' && *p <= '9'; p++)
-		digits = true;
-	if (*p == '.')
-		for (p++; *p >= '0' && *p <= '9'; p++)
-			digits = true;
-	if (digits && (*p == 'e' || *p == 'E')) {
-		p++;
-		if (*p == '+' || *p == '-')
-			p++;
-		if (!(*p >= '0' && *p <= '9'))
-			return false;
-		while (*p >= '0' && *p <= '9')
-			p++;
-	}
-	return digits && *p == '\0';
-}
-
 double bench_number(const char *option, const char *text)
 {
-	double v = is_decimal(text) ? strtod(text, NULL) : NAN;
-
-	if (!isfinite(v)) {
-		fprintf(stderr, "%s: '%.40s' is not a finite decimal number\n", option, text);
-		exit(2);
-	}
-	return v;
+	return cli_number(option, text);
 }
 
 static void set_refused(const char *key, const char *why)
@@ -164,7 +134,7 @@ void bench_set(struct bench_config *b, const char *key, const char *value)
 			set_refused(key, "not applied by this tool (it steps the loop itself, without "
 					 "the loop's thread)");
 	/* can/interface and can/layout are strings; every other one a number */
-	if (strcmp(key, "can/interface") && strcmp(key, "can/layout") && !is_decimal(value))
+	if (strcmp(key, "can/interface") && strcmp(key, "can/layout") && !cli_is_decimal(value))
 		set_refused(key, "the value is not a finite decimal number");
 	if (params_store_set(&st, key, value))
 		set_refused(key, "the parameter store is full or the value too long");

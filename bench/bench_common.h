@@ -35,7 +35,7 @@ extern bool bench_set_applies_can;
 extern const char *const *bench_set_not_applied;
 extern const char *const bench_set_loop_thread_keys[];
 /* A command-line number: decimal only (no hex, inf or nan), finite, the whole text; else
- * exits 2 naming the option. */
+ * exits 2 naming the option (cli_number() of src/tools/cli.h). */
 double bench_number(const char *option, const char *text);
 double bench_now_s(void);
 /* qsort() order of doubles, ascending. */

@@ -17,13 +17,16 @@
  * robust: the plant's stiffness and force constants off by +-20 % from the model the
  *         controller is designed on: hold and a 1 mm X step; then the margins (how far
  *         each can go, the other nominal, before the bench no longer holds and steps).
- * Results and the machine they came from: docs/benchmarks.md.
+ * Results and the machine they came from: docs/benchmarks.md. maglev_bench_control --help: the
+ * defaults.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../src/tools/cli.h"
 #include "bench_common.h"
 #include "maglev/field_poly.h"
 #include "maglev/linalg.h"
@@ -278,10 +281,61 @@ static void robust(void)
 	       margin(1, 3.0));
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_bench_control [SOURCE_DIR] [all|hold|steps|robust]\n"
+		"       maglev_bench_control SOURCE_DIR plant STIFFNESS FORCE [STIFFNESS FORCE]...\n"
+		"\n"
+		"Control quality on the simulated rig's field plant under the package's controller\n"
+		"(docs/benchmarks.md).\n"
+		"\n"
+		"  SOURCE_DIR   the package: urdf/ and config/ (default: .)\n"
+		"  all          hold, steps and robust (the default)\n"
+		"  hold         RMS error of the true pose per axis over 5 s of hold, against the\n"
+		"               floor the sensor noise imposes\n"
+		"  steps        1 mm in X, Y, Z and 1 degree about each axis from hold: settling time,\n"
+		"               overshoot, cross-coupling, largest current against its limit\n"
+		"  robust       the plant's stiffness and force constants off by 20 %% from the model:\n"
+		"               hold and a 1 mm X step, then the margins\n"
+		"  plant        one robustness run per pair, one after the other:\n"
+		"  STIFFNESS    the plant's stiffness scale against the model, a factor (1: as\n"
+		"               designed; may be negative)\n"
+		"  FORCE        the plant's force-constant scale, a factor (1: as designed)\n"
+		"  -h, --help   print this text and exit\n"
+		"  --version    print the version and exit\n"
+		"\n"
+		"Exit status: 0 done; 1 the bench does not start or reach hold; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
-	const char *dir = argc > 1 ? argv[1] : ".";
-	const char *what = argc > 2 ? argv[2] : "all";
+	static const struct option options[] = {CLI_STD_OPTIONS, {0}};
+	struct cli cli = {.prog = "maglev_bench_control", .usage = usage, .options = options};
+	const char *dir = ".", *what = "all";
+	double scales[64]; /* plant: STIFFNESS FORCE pairs */
+	int n_scales = 0, n_args = 0;
+
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1; n_args++) {
+		if (n_args == 0)
+			dir = optarg;
+		else if (n_args == 1 && (!strcmp(optarg, "all") || !strcmp(optarg, "hold") ||
+					 !strcmp(optarg, "steps") || !strcmp(optarg, "robust") ||
+					 !strcmp(optarg, "plant")))
+			what = optarg;
+		else if (n_args == 1)
+			cli_usage_error(&cli, "'%.32s' is not all, hold, steps, robust or plant",
+					optarg);
+		else if (!strcmp(what, "plant") && n_scales < (int)MAGLEV_ARRAY_SIZE(scales)) {
+			scales[n_scales] = bench_number(n_scales % 2 ? "FORCE" : "STIFFNESS", optarg);
+			n_scales++;
+		} else {
+			cli_usage_error(&cli, "too many arguments ('%s')", optarg);
+		}
+	}
+	if (!strcmp(what, "plant") && (n_scales == 0 || n_scales % 2))
+		cli_usage_error(&cli, "plant: STIFFNESS FORCE pairs (%s)",
+				n_scales ? "a FORCE is missing" : "none given");
 
 	bench_load(dir, &b);
 	bench_set_plant(&b, "field");
@@ -301,9 +355,9 @@ int main(int argc, char **argv)
 	if (!strcmp(what, "all") || !strcmp(what, "robust"))
 		robust();
 	/* runs one after the other: plant STIFFNESS FORCE [STIFFNESS FORCE ...] */
-	for (int k = 3; !strcmp(what, "plant") && k + 1 < argc; k += 2) {
+	for (int k = 0; k + 1 < n_scales; k += 2) {
 		struct step_result r = {0};
-		double s = atof(argv[k]), f = atof(argv[k + 1]);
+		double s = scales[k], f = scales[k + 1];
 		bool ok = try_plant(s, f, &r);
 		printf("stiffness x %g, force x %g: %s; X step settles in %.1f ms, mode %s, faults "
 		       "%u\n",

@@ -1,6 +1,6 @@
 /* bench_cycle.c - how long one control cycle takes to compute, on this machine.
  *
- *   maglev_bench_cycle [SOURCE_DIR] [CYCLES] [field|paper]   (default field)
+ *   maglev_bench_cycle [SOURCE_DIR] [CYCLES] [field|paper]   (--help: the defaults)
  *
  * Runs the package's rig (urdf/ + config/) levitating in hold and times loop_cycle()
  * without the real-time thread: (a) with the simulated rig, whose plant integration
@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "../src/tools/cli.h"
 #include "bench_common.h"
 
 static struct bench bench;
@@ -70,17 +71,49 @@ static void measure(struct maglev_loop *lp, long warmup, double *t, long n, cons
 	report(name, t, n);
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_bench_cycle [SOURCE_DIR] [CYCLES] [field|paper]\n"
+		"\n"
+		"How long one control cycle takes to compute: loop_cycle() timed in hold, with the\n"
+		"simulated rig and with a replay backend (what the real rig's cycle computes); median,\n"
+		"99th percentile and maximum (docs/benchmarks.md).\n"
+		"\n"
+		"  SOURCE_DIR    the package: urdf/ and config/ (default: .)\n"
+		"  CYCLES        cycles timed in each run, a whole number; fewer than 100 are taken\n"
+		"                as 100 (default: 100000)\n"
+		"  field|paper   the simulated plant (default: field)\n"
+		"  -h, --help    print this text and exit\n"
+		"  --version     print the version and exit\n"
+		"\n"
+		"Exit status: 0 done; 1 the bench does not start; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
-	const char *dir = argc > 1 ? argv[1] : ".";
-	long n = argc > 2 ? atol(argv[2]) : 100000;
+	static const struct option options[] = {CLI_STD_OPTIONS, {0}};
+	struct cli cli = {.prog = "maglev_bench_cycle", .usage = usage, .options = options};
+	const char *dir = ".", *plant = "field";
+	long n = 100000;
 	static struct bench_config b;
 	char err[256];
 
+	for (int n_args = 0, o; (o = cli_next(&cli, argc, argv)) != -1; n_args++) {
+		if (n_args == 0)
+			dir = optarg;
+		else if (n_args == 1)
+			n = cli_count("CYCLES", optarg, 0, 1000000000L);
+		else if (n_args == 2 && (!strcmp(optarg, "field") || !strcmp(optarg, "paper")))
+			plant = optarg;
+		else if (n_args == 2)
+			cli_usage_error(&cli, "'%.32s' is not a plant (field or paper)", optarg);
+		else
+			cli_usage_error(&cli, "too many arguments ('%s')", optarg);
+	}
 	if (n < 100)
 		n = 100;
 	bench_load(dir, &b);
-	const char *plant = argc > 3 && strcmp(argv[3], "paper") == 0 ? "paper" : "field";
 	bench_set_plant(&b, plant);
 	bench_open_or_die(&bench, &b);
 	struct hw_sim *sim = bench_sim(&bench);

@@ -2,7 +2,7 @@
  * position: direct (loop fields summed over the winding, 6 x 16 nodes, gradient by central
  * differences) against the interpolated per-ampere table.
  *
- *   maglev_bench_field [N]
+ *   maglev_bench_field [N]     (maglev_bench_field --help: the default)
  *
  * Results and the machine: docs/benchmarks.md. Rerun with valgrind --tool=callgrind for an
  * instruction count that does not depend on the machine's load.
@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "../src/tools/cli.h"
 #include "maglev/field_table.h"
 
 static double now_s(void)
@@ -22,13 +23,38 @@ static double now_s(void)
 	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_bench_field [N]\n"
+		"\n"
+		"The cost of one field-and-gradient evaluation of the levitating coil at its magnet:\n"
+		"direct (loop fields over the winding, gradient by central differences) against the\n"
+		"interpolated per-ampere table, ns per point (docs/benchmarks.md).\n"
+		"\n"
+		"  N            points evaluated from the table (N / 1000 directly), a whole number;\n"
+		"               fewer than 1000 are taken as 1000 (default: 1000000)\n"
+		"  -h, --help   print this text and exit\n"
+		"  --version    print the version and exit\n"
+		"\n"
+		"Exit status: 0 done; 1 the table cannot be built; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
-	long n = argc > 1 ? atol(argv[1]) : 1000000;
+	static const struct option options[] = {CLI_STD_OPTIONS, {0}};
+	struct cli cli = {.prog = "maglev_bench_field", .usage = usage, .options = options};
+	long n = 1000000;
 	struct field_coil lev;
 	struct field_table t;
 	double b[3], G[3][3], sink = 0.0;
 
+	for (int n_args = 0, o; (o = cli_next(&cli, argc, argv)) != -1; n_args++) {
+		if (n_args == 0)
+			n = cli_count("N", optarg, 0, 1000000000L);
+		else
+			cli_usage_error(&cli, "too many arguments ('%s')", optarg);
+	}
 	if (n < 1000)
 		n = 1000;
 	field_coil_init(&lev, 0.015, 0.030, 0.040, 960, 6, 16);

@@ -12,12 +12,15 @@
  * Instructions per step, independent of the machine's load:
  *   valgrind --tool=callgrind --toggle-collect=measured_write maglev_bench_plant . 2000
  * then Ir of measured_write / (CYCLES x substeps); the program prints the divisor.
- * Results and the machine they came from: docs/benchmarks.md.
+ * Results and the machine they came from: docs/benchmarks.md. maglev_bench_plant --help: the
+ * defaults.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../src/tools/cli.h"
 #include "bench_common.h"
 
 static struct bench_config b;
@@ -76,17 +79,54 @@ static struct hw *wrap_timed(struct hw *inner, void *ctx)
 	return &tw.hw;
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_bench_plant [SOURCE_DIR] [CYCLES] [DEGREE|tables]\n"
+		"\n"
+		"The cost of one physics step of the simulated rig's field plant: after 2 s of hold\n"
+		"under the controller, every plant advance timed; the time per physics step and how\n"
+		"much faster than real time the plant runs (docs/benchmarks.md).\n"
+		"\n"
+		"  SOURCE_DIR   the package: urdf/ and config/ (default: .)\n"
+		"  CYCLES       loop periods timed, a whole number; fewer than 100 are taken as 100\n"
+		"               (default: 20000)\n"
+		"  DEGREE       the force polynomial's degree, sim/field_degree, 1 to 5 (default:\n"
+		"               sim/field_degree of config/sim.yaml)\n"
+		"  tables       the tables at every RK4 stage instead (sim/field_degree 0)\n"
+		"  -h, --help   print this text and exit\n"
+		"  --version    print the version and exit\n"
+		"\n"
+		"Instructions per step: valgrind --tool=callgrind --toggle-collect=measured_write\n"
+		"maglev_bench_plant . 2000, then Ir of measured_write / the printed divisor.\n"
+		"Exit status: 0 done; 1 the bench does not start; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
-	const char *dir = argc > 1 ? argv[1] : ".";
-	long n = argc > 2 ? atol(argv[2]) : 20000;
+	static const struct option options[] = {CLI_STD_OPTIONS, {0}};
+	struct cli cli = {.prog = "maglev_bench_plant", .usage = usage, .options = options};
+	const char *dir = ".", *degree = NULL;
+	long n = 20000;
 
+	for (int n_args = 0, o; (o = cli_next(&cli, argc, argv)) != -1; n_args++) {
+		if (n_args == 0)
+			dir = optarg;
+		else if (n_args == 1)
+			n = cli_count("CYCLES", optarg, 0, 1000000000L);
+		else if (n_args == 2)
+			degree = strcmp(optarg, "tables") == 0
+					 ? "0"
+					 : (cli_count("DEGREE", optarg, 1, 1000), optarg);
+		else
+			cli_usage_error(&cli, "too many arguments ('%s')", optarg);
+	}
 	if (n < 100)
 		n = 100;
 	bench_load(dir, &b);
 	bench_set_plant(&b, "field");
-	if (argc > 3)
-		b.sim.field_degree = strcmp(argv[3], "tables") == 0 ? 0 : atof(argv[3]);
+	if (degree) /* through the sim/ table, so that its range applies */
+		bench_set(&b, "sim/field_degree", degree);
 	b.wrap_hw = wrap_timed;
 	double t0 = bench_now_s();
 	bench_open_or_die(&bench, &b);

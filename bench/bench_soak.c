@@ -1,8 +1,7 @@
 /* bench_soak.c - the soak benchmark: the real-time loop thread on the simulated rig for an
  * hour (by default) at 5 kHz, a new goal every second, and what a long run does to it.
  *
- *   maglev_bench_soak [--dir DIR] [--duration S] [--rate-hz HZ] [--plant field|paper]
- *                     [--goal-period S] [--report-period S]
+ *   maglev_bench_soak [OPTION]...   (maglev_bench_soak --help: every option, unit, default)
  *
  * The loop runs as the node runs it (its own thread, SCHED_FIFO when permitted, memory
  * locked); this program is the node's place: it posts goals and reads snapshots every
@@ -22,6 +21,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "../src/tools/cli.h"
 #include "bench_common.h"
 
 static volatile sig_atomic_t g_stop;
@@ -61,6 +61,28 @@ static void sleep_s(double s)
 	nanosleep(&ts, NULL);
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_bench_soak [OPTION]...\n"
+		"\n"
+		"The soak benchmark: the real-time loop thread on the simulated rig, a new goal every\n"
+		"--goal-period through every axis (0.5 mm, 5 mrad, out and back); per report period\n"
+		"the resident memory, missed deadlines, the largest wake-up latency and settled pose\n"
+		"error; at the end \"soak: ...\" and \"soak-json: {...}\" (docs/reliability.md).\n"
+		"\n"
+		"  --dir DIR             the package: urdf/ and config/ (default: .)\n"
+		"  --duration S          run for S seconds, above 0, s (default: 3600)\n"
+		"  --rate-hz HZ          loop rate, Hz, within loop/rate_hz's range (default: 5000)\n"
+		"  --plant field|paper   the simulated plant and the controller's model (default: field)\n"
+		"  --goal-period S       a new goal every S seconds, at least 0.5, s (default: 1)\n"
+		"  --report-period S     a report line every S seconds, above 0, s (default: 60)\n"
+		"  -h, --help            print this text and exit\n"
+		"  --version             print the version and exit\n"
+		"\n"
+		"Exit status: 0 done; 1 the bench or its loop thread does not start; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
 	static struct bench_config b;
@@ -68,27 +90,40 @@ int main(int argc, char **argv)
 	const char *dir = ".";
 	double duration = 3600, rate = 5000, goal_period = 1.0, report_period = 60;
 	const char *plant = "field";
+	enum {
+		OPT_DIR = CLI_OPT, OPT_DURATION, OPT_RATE_HZ, OPT_GOAL_PERIOD, OPT_REPORT_PERIOD,
+		OPT_PLANT,
+	};
+	static const struct option options[] = {
+		{"dir", required_argument, NULL, OPT_DIR},
+		{"duration", required_argument, NULL, OPT_DURATION},
+		{"rate-hz", required_argument, NULL, OPT_RATE_HZ},
+		{"goal-period", required_argument, NULL, OPT_GOAL_PERIOD},
+		{"report-period", required_argument, NULL, OPT_REPORT_PERIOD},
+		{"plant", required_argument, NULL, OPT_PLANT},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_bench_soak", .usage = usage, .options = options};
 
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-#define OPT(name) (!strcmp(a, name) && v && (i++, 1))
-		if (OPT("--dir")) dir = v;
-		else if (OPT("--duration")) duration = bench_number("--duration", v);
-		else if (OPT("--rate-hz")) rate = bench_number("--rate-hz", v);
-		else if (OPT("--goal-period")) goal_period = bench_number("--goal-period", v);
-		else if (OPT("--report-period")) report_period = bench_number("--report-period", v);
-		else if (OPT("--plant") && (!strcmp(v, "field") || !strcmp(v, "paper")))
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		const char *v = optarg;
+		switch (o) {
+		case OPT_DIR: dir = v; break;
+		case OPT_DURATION: duration = bench_number("--duration", v); break;
+		case OPT_RATE_HZ: rate = bench_number("--rate-hz", v); break;
+		case OPT_GOAL_PERIOD: goal_period = bench_number("--goal-period", v); break;
+		case OPT_REPORT_PERIOD: report_period = bench_number("--report-period", v); break;
+		case OPT_PLANT:
+			if (strcmp(v, "field") && strcmp(v, "paper"))
+				cli_usage_error(&cli, "--plant: '%.32s' is not a plant (field or paper)", v);
 			plant = v;
-		else {
-			fprintf(stderr, "usage: maglev_bench_soak [--dir DIR] [--duration S] "
-					"[--rate-hz HZ] [--plant field|paper] [--goal-period S] "
-					"[--report-period S]\n");
-			return 2;
+			break;
+		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
 		}
-#undef OPT
 	}
 	if (!(goal_period >= 0.5) || !(report_period > 0) || !(duration > 0))
-		bench_die("soak", "--goal-period at least 0.5 s, the periods and duration > 0");
+		cli_usage_error(&cli, "--goal-period at least 0.5 s, the periods and duration > 0");
 	bench_load(dir, &b);
 	bench_set_double(&b, "loop/rate_hz", rate);
 	bench_set_plant(&b, plant);

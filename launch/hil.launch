@@ -13,7 +13,7 @@
     watchdog_s     the emulator's amplifier watchdog (default 0.020)
     emulator_args  more emulator options, e.g. its fault injection (the options are listed
                    in src/tools/maglev_rig_emulator.c)
-                   (see maglev_rig_emulator's source header)
+                   (maglev_rig_emulator --help)
     emulator_prefix   a command the emulator runs under, e.g. "chrt -f 85" for real-time
                    priority above the loop's rt_priority, as the rig's electronics answer
                    whatever the PC does (needs the rtprio limit; see README.md, Real-time)

@@ -8,11 +8,14 @@
  * The package keeps the output as config/maglev.dbc and docs/can-messages.md; a CTest
  * checks both.
  */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "maglev/proto/can_proto.h"
 
 struct out {
@@ -174,22 +177,63 @@ static void load_table(struct out *o)
 	put(o, "\n");
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_can_dbc dbc|markdown [--check FILE]\n"
+		"\n"
+		"The CAN protocol's DBC file or message reference, written from the one message table\n"
+		"(src/proto/can_proto.c) to standard output. The package keeps them as\n"
+		"config/maglev.dbc and docs/can-messages.md.\n"
+		"\n"
+		"  dbc            the DBC file (candump, SavvyCAN, cantools)\n"
+		"  markdown       the message reference, with the bus load table\n"
+		"  --check FILE   print nothing; compare FILE with it instead: exit 1, naming the\n"
+		"                 first line that differs, when it is not the same (default: print)\n"
+		"  -h, --help     print this text and exit\n"
+		"  --version      print the version and exit\n"
+		"\n"
+		"Exit status: 0 printed, or FILE matches; 1 FILE differs or cannot be read; 2 a usage\n"
+		"error.\n");
+}
+
 int main(int argc, char **argv)
 {
-	struct out o = {malloc(4096), 0, 4096};
+	enum { OPT_CHECK = CLI_OPT };
+	static const struct option options[] = {
+		{"check", required_argument, NULL, OPT_CHECK},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_can_dbc", .usage = usage, .options = options};
+	const char *format = NULL, *check = NULL;
 
-	if (!o.buf || argc < 2 || (strcmp(argv[1], "dbc") && strcmp(argv[1], "markdown"))) {
-		fprintf(stderr, "usage: maglev_can_dbc dbc|markdown [--check FILE]\n");
-		return 2;
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		if (o == OPT_CHECK)
+			check = optarg;
+		else if (format)
+			cli_usage_error(&cli, "one format only ('%s' is a second)", optarg);
+		else if (strcmp(optarg, "dbc") && strcmp(optarg, "markdown"))
+			cli_usage_error(&cli, "'%s' is not a format (dbc or markdown)", optarg);
+		else
+			format = optarg;
 	}
-	if (!strcmp(argv[1], "dbc"))
+	if (!format)
+		cli_usage_error(&cli, "no format given (dbc or markdown)");
+	struct out o = {malloc(4096), 0, 4096};
+	if (!o.buf) {
+		fprintf(stderr, "maglev_can_dbc: out of memory\n");
+		return 1;
+	}
+	if (!strcmp(format, "dbc"))
 		dbc(&o);
 	else
 		markdown(&o);
-	if (argc == 4 && !strcmp(argv[2], "--check")) {
-		FILE *f = fopen(argv[3], "rb");
+	if (check) {
+		FILE *f = fopen(check, "rb");
 		if (!f) {
-			fprintf(stderr, "maglev_can_dbc: cannot read %s\n", argv[3]);
+			fprintf(stderr, "maglev_can_dbc: cannot read %s: %s\n", check, strerror(errno));
+			free(o.buf);
 			return 1;
 		}
 		char *b = malloc(o.len + 2);
@@ -202,18 +246,15 @@ int main(int argc, char **argv)
 				line += b[i++] == '\n';
 			fprintf(stderr, "maglev_can_dbc: %s differs from the message table at line %zu; "
 					"regenerate it with: maglev_can_dbc %s > %s\n",
-				argv[3], line, argv[1], argv[3]);
+				check, line, format, check);
 			free(b);
+			free(o.buf);
 			return 1;
 		}
 		free(b);
-		printf("%s matches the message table\n", argv[3]);
-	} else if (argc == 2) {
-		fwrite(o.buf, 1, o.len, stdout);
+		printf("%s matches the message table\n", check);
 	} else {
-		fprintf(stderr, "usage: maglev_can_dbc dbc|markdown [--check FILE]\n");
-		free(o.buf);
-		return 2;
+		fwrite(o.buf, 1, o.len, stdout);
 	}
 	free(o.buf);
 	return 0;

@@ -4,8 +4,7 @@
  * figures that say how well: touchdown speed, time to land, largest pose error, largest
  * coil current against its limit, samples lost.
  *
- *   maglev_faults [--dir DIR] [--plant field|paper] [--rate-hz HZ] [--sensor-latency-s S]
- *                 [--set KEY=VALUE (controller/, sim/, loop/)] [--late P] [--late-burst N] [--case NAME[,NAME...]] [--check]
+ *   maglev_faults [OPTION]...     (maglev_faults --help: every option, unit, default)
  *
  * Each case runs the package's rig (URDF and config/) on a fresh loop, stepped cycle by
  * cycle (loop_cycle: the real-time cycle without its thread, so the run is deterministic
@@ -28,6 +27,7 @@
 #include <string.h>
 
 #include "../../bench/bench_common.h"
+#include "cli.h"
 
 enum outcome {
 	OUT_HOLD = 1,     /* holds on every reading, no fault */
@@ -334,6 +334,53 @@ static bool case_list_known(const char *list)
 	return true;
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_faults [OPTION]...\n"
+		"\n"
+		"The fault campaign on the simulated rig: each case's fault injected into a levitating\n"
+		"platform on a fresh loop, stepped cycle by cycle (lift-off at 0, the fault at 1.5 s, a\n"
+		"0.5 mm move in X at 2 s and back at 3 s, end at 5 s); one Markdown table row per case\n"
+		"(docs/reliability.md).\n"
+		"\n"
+		"  --dir DIR              the package: urdf/ and config/ (default: %s)\n"
+		"  --plant field|paper    the simulated plant and the controller's model\n"
+		"                         (default: field)\n"
+		"  --rate-hz HZ           loop rate, Hz (default: loop/rate_hz of\n"
+		"                         config/controller.yaml)\n"
+		"  --sensor-latency-s S   the readings' age, 0 to 0.01 s (default: rig/sensor/latency_s\n"
+		"                         of config/sensors.yaml)\n"
+		"  --late P               late answers: a fraction P of the cycles given the last sample\n"
+		"                         again, 0 to N / (N + 1) (default: 0)\n"
+		"  --late-burst N         ... in runs of N cycles, 1 to %d (default: 1)\n"
+		"  --set KEY=VALUE        a controller/, ctl_model/, sim/ or loop/ parameter in its\n"
+		"                         units, within its range (not loop/cpu, loop/rt_priority,\n"
+		"                         loop/lock_memory: no loop thread); repeatable, up to 16\n"
+		"                         (default: config/*.yaml)\n"
+		"  --case NAME[,NAME...]  only these cases (default: all):",
+		MAGLEV_SOURCE_DIR, LATE_BURST_MAX);
+	for (size_t c = 0, col = 0; c < MAGLEV_ARRAY_SIZE(cases); c++) {
+		const size_t n = strlen(cases[c].name);
+		if (col == 0 || col + n + 2 > 88) { /* a new line, indented */
+			fprintf(f, "%s\n%27s", c ? "," : "", "");
+			col = 27;
+		} else {
+			col += (size_t)fprintf(f, ", ");
+		}
+		col += (size_t)fprintf(f, "%s", cases[c].name);
+	}
+	fprintf(f,
+		"\n"
+		"  --check                exit 1 when a case did not end as expected or broke a limit\n"
+		"                         (default: report only)\n"
+		"  -h, --help             print this text and exit\n"
+		"  --version              print the version and exit\n"
+		"\n"
+		"Exit status: 0 done (with --check: every case as expected); 1 with --check a case\n"
+		"failed, or the bench does not start; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
 	static struct bench_config b;
@@ -343,33 +390,48 @@ int main(int argc, char **argv)
 	double rate = 0, latency_s = -1, late_p = 0;
 	int late_burst = 1, n_set = 0;
 	const char *sets[16];
+	enum {
+		OPT_DIR = CLI_OPT, OPT_CASE, OPT_RATE_HZ, OPT_SENSOR_LATENCY_S, OPT_SET, OPT_LATE,
+		OPT_LATE_BURST, OPT_PLANT, OPT_CHECK,
+	};
+	static const struct option options[] = {
+		{"dir", required_argument, NULL, OPT_DIR},
+		{"case", required_argument, NULL, OPT_CASE},
+		{"rate-hz", required_argument, NULL, OPT_RATE_HZ},
+		{"sensor-latency-s", required_argument, NULL, OPT_SENSOR_LATENCY_S},
+		{"set", required_argument, NULL, OPT_SET},
+		{"late", required_argument, NULL, OPT_LATE},
+		{"late-burst", required_argument, NULL, OPT_LATE_BURST},
+		{"plant", required_argument, NULL, OPT_PLANT},
+		{"check", no_argument, NULL, OPT_CHECK},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_faults", .usage = usage, .options = options};
 
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (!strcmp(a, "--dir") && v)
-			dir = argv[++i];
-		else if (!strcmp(a, "--case") && v)
-			only = argv[++i];
-		else if (!strcmp(a, "--rate-hz") && v)
-			rate = bench_number(a, argv[++i]);
-		else if (!strcmp(a, "--sensor-latency-s") && v)
-			latency_s = bench_number(a, argv[++i]);
-		else if (!strcmp(a, "--set") && v && n_set < 16)
-			sets[n_set++] = argv[++i];
-		else if (!strcmp(a, "--late") && v)
-			late_p = bench_number(a, argv[++i]);
-		else if (!strcmp(a, "--late-burst") && v)
-			late_burst = (int)bench_number(a, argv[++i]);
-		else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		const char *v = optarg;
+		switch (o) {
+		case OPT_DIR: dir = v; break;
+		case OPT_CASE: only = v; break;
+		case OPT_RATE_HZ: rate = bench_number("--rate-hz", v); break;
+		case OPT_SENSOR_LATENCY_S: latency_s = bench_number("--sensor-latency-s", v); break;
+		case OPT_SET:
+			if (n_set == 16)
+				cli_usage_error(&cli, "--set: at most 16");
+			sets[n_set++] = v;
+			break;
+		case OPT_LATE: late_p = bench_number("--late", v); break;
+		case OPT_LATE_BURST:
+			late_burst = (int)cli_count("--late-burst", v, 1, LATE_BURST_MAX);
+			break;
+		case OPT_PLANT:
+			if (strcmp(v, "field") && strcmp(v, "paper"))
+				cli_usage_error(&cli, "--plant: '%.32s' is not a plant (field or paper)", v);
 			plant = v;
-			i++;
-		} else if (!strcmp(a, "--check"))
-			check = 1;
-		else {
-			fprintf(stderr, "usage: maglev_faults [--dir DIR] [--plant field|paper] "
-					"[--rate-hz HZ] [--sensor-latency-s S] [--late P] [--set KEY=VALUE] "
-					"[--late-burst N] [--case NAME[,NAME...]] [--check]\n");
-			return 2;
+			break;
+		case OPT_CHECK: check = 1; break;
+		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
 		}
 	}
 	if (only && !case_list_known(only))
@@ -383,13 +445,14 @@ int main(int argc, char **argv)
 	bench_set_plant(&b, plant);
 	if (latency_s >= 0) { /* the rig's own copy; hw_sim_open() checks it against its ring */
 		if (!(latency_s <= 0.01))
-			bench_die("--sensor-latency-s", "0 .. 0.01 s (rig/sensor/latency_s)");
+			cli_usage_error(&cli, "--sensor-latency-s: 0 to 0.01 s (rig/sensor/latency_s)");
 		b.rig.params.sensor_latency_s = latency_s;
 	}
 	if (!(late_burst >= 1 && late_burst <= LATE_BURST_MAX) ||
 	    !(late_p >= 0.0 && late_p <= (double)late_burst / (late_burst + 1)))
-		bench_die("--late", "--late-burst 1 .. 19 cycles (below the sensor timeout) and --late "
-				    "P from 0 to N / (N + 1) (P in runs of N, a fresh sample between)");
+		cli_usage_error(&cli, "--late-burst 1 to %d cycles (below the sensor timeout) and --late "
+				      "P from 0 to N / (N + 1) (P in runs of N, a fresh sample between)",
+				LATE_BURST_MAX);
 	g_late_p = late_p;
 	g_late_burst = late_burst;
 	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s, sensor latency "

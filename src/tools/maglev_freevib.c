@@ -9,9 +9,11 @@
  * hysteresis of a turning point, is by default 5 x the gap sensors' noise (1 um, 10 urad).
  * Writes OUT_DIR/NAME.csv (t_s from the release, the estimate and, on the simulator, the
  * truth) and OUT_DIR/NAME.png (gnuplot), prints the figures and one line
- * "freevib-json: {...}". Exit 1 when the recording has no such release or too few turns.
+ * "freevib-json: {...}". OUT_DIR is made, with its parents, when missing. Exit 1 when the
+ * recording has no such release or too few turns, 2 on a usage error.
  * (rosrun maglev_bench freevib runs the whole experiment on the server and calls this.)
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +22,7 @@
 #include "maglev/freevib.h"
 #include "maglev/rec_ring.h"
 #include "maglev/recorder.h"
+#include "cli.h"
 #include "model_figures.h"
 
 static const char *const axis_names[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
@@ -30,31 +33,69 @@ static void die(const char *what)
 	exit(1);
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_freevib FILE.rec AXIS OUT_DIR NAME [--truth] [--min-swing S]\n"
+		"\n"
+		"The free-vibration experiment's analysis: from a recording of the running server in\n"
+		"which AXIS was released, the natural frequency and damping by logarithmic decrement,\n"
+		"OUT_DIR/NAME.csv and OUT_DIR/NAME.png (gnuplot), and one line \"freevib-json: {...}\".\n"
+		"\n"
+		"  FILE.rec        the recording (the server's /maglev/record/start)\n"
+		"  AXIS            the released axis: x y z roll pitch yaw\n"
+		"  OUT_DIR         where NAME.csv and NAME.png go; made, with its parents, when\n"
+		"                  missing\n"
+		"  NAME            the files' name, without extension\n"
+		"  --truth         analyse the simulated rig's true pose (default: the estimate)\n"
+		"  --min-swing S   the hysteresis of a turning point, m (x y z) or rad (roll pitch\n"
+		"                  yaw), 0 or more (default: 1e-6 m, 1e-5 rad: 5 x the gap sensors'\n"
+		"                  noise)\n"
+		"  -h, --help      print this text and exit\n"
+		"  --version       print the version and exit\n"
+		"\n"
+		"Exit status: 0 done; 1 the recording cannot be read, has no such release, has too\n"
+		"few turning points, or a file cannot be written; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
-	if (argc < 5) {
-		fprintf(stderr, "usage: maglev_freevib FILE.rec AXIS OUT_DIR NAME [--truth] "
-				"[--min-swing S]\n");
-		return 2;
-	}
-	int axis = -1, truth = 0;
+	enum { OPT_TRUTH = CLI_OPT, OPT_MIN_SWING };
+	static const struct option options[] = {
+		{"truth", no_argument, NULL, OPT_TRUTH},
+		{"min-swing", required_argument, NULL, OPT_MIN_SWING},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_freevib", .usage = usage, .options = options};
+	const char *args[4] = {NULL, NULL, NULL, NULL}; /* FILE.rec AXIS OUT_DIR NAME */
+	int axis = -1, truth = 0, n_args = 0;
 	double min_swing = -1;
+
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		if (o == OPT_TRUTH) {
+			truth = 1;
+		} else if (o == OPT_MIN_SWING) {
+			min_swing = cli_number("--min-swing", optarg);
+			if (min_swing < 0)
+				cli_usage_error(&cli, "--min-swing: 0 or more (m or rad)");
+		} else if (n_args < 4) {
+			args[n_args++] = optarg;
+		} else {
+			cli_usage_error(&cli, "too many arguments ('%s')", optarg);
+		}
+	}
+	if (n_args < 4)
+		cli_usage_error(&cli, "FILE.rec AXIS OUT_DIR NAME: %d of the 4 given", n_args);
+	const char *rec_path = args[0], *out_dir = args[2], *name = args[3];
 	for (int a = 0; a < AX_COUNT; a++)
-		if (!strcmp(argv[2], axis_names[a]))
+		if (!strcmp(args[1], axis_names[a]))
 			axis = a;
 	if (axis < 0)
-		die("AXIS is one of x y z roll pitch yaw");
-	for (int i = 5; i < argc; i++) {
-		if (!strcmp(argv[i], "--truth"))
-			truth = 1;
-		else if (!strcmp(argv[i], "--min-swing") && i + 1 < argc)
-			min_swing = atof(argv[++i]);
-		else
-			die("unknown option");
-	}
+		cli_usage_error(&cli, "AXIS '%.32s' is not one of x y z roll pitch yaw", args[1]);
 	if (min_swing < 0)
 		min_swing = axis < 3 ? 1e-6 : 1e-5;
-	FILE *in = fopen(argv[1], "rb");
+	FILE *in = fopen(rec_path, "rb");
 	if (!in)
 		die("cannot open the recording");
 	struct rec_header h;
@@ -100,8 +141,9 @@ int main(int argc, char **argv)
 		die("fewer than 4 turning points: a longer ring, a larger amplitude, or a smaller "
 		    "--min-swing");
 
+	cli_output_dir(&cli, "OUT_DIR", out_dir);
 	char path[1200];
-	snprintf(path, sizeof(path), "%s/%s.csv", argv[3], argv[4]);
+	snprintf(path, sizeof(path), "%s/%s.csv", out_dir, name);
 	FILE *o = fopen(path, "w");
 	if (!o)
 		die("cannot write the CSV");
@@ -120,7 +162,7 @@ int main(int argc, char **argv)
 	snprintf(title, sizeof(title),
 		 "free vibration of %s: %.3f Hz, zeta %.4f (logarithmic decrement %.4f)",
 		 axis_names[axis], r.f_natural_hz, r.zeta, r.decrement);
-	int png = model_plot(argv[3], argv[4], title, "t (s)", 1.0,
+	int png = model_plot(out_dir, name, title, "t (s)", 1.0,
 			     axis < 3 ? "position (m)" : "angle (rad)", have_truth ? 3 : 2, NULL);
 	const double w = 2.0 * MAGLEV_PI * r.f_natural_hz;
 	const double k = h.inertia[axis] * w * w;
@@ -130,12 +172,12 @@ int main(int argc, char **argv)
 	       axis_names[axis], t[n - 1], n, r.n_extrema, r.f_natural_hz, r.f_damped_hz, r.zeta,
 	       r.decrement, r.damping, axis < 3 ? "N s/m" : "N m s", k,
 	       axis < 3 ? "N/m" : "N m/rad");
-	printf("wrote %s/%s.csv%s\n", argv[3], argv[4], png == 0 ? " and .png" : " (no PNG)");
+	printf("wrote %s/%s.csv%s\n", out_dir, name, png == 0 ? " and .png" : " (no PNG)");
 	printf("freevib-json: {\"axis\": \"%s\", \"samples\": %zu, \"n_extrema\": %d, "
 	       "\"f_natural_hz\": %.6g, \"f_damped_hz\": %.6g, \"zeta\": %.6g, \"decrement\": %.6g, "
 	       "\"damping\": %.6g, \"stiffness\": %.6g, \"csv\": \"%s/%s.csv\", \"png\": %s}\n",
 	       axis_names[axis], n, r.n_extrema, r.f_natural_hz, r.f_damped_hz, r.zeta,
-	       r.decrement, r.damping, k, argv[3], argv[4], png == 0 ? "true" : "false");
+	       r.decrement, r.damping, k, out_dir, name, png == 0 ? "true" : "false");
 	free(t);
 	free(x);
 	free(xt);

@@ -2,8 +2,7 @@
  * sequences of goals that each pass every check (values and timing together) streamed into
  * a levitating platform, asserted every cycle on the simulated truth.
  *
- *   maglev_goal_streams [--dir DIR] [--plant field|paper] [--sequences N] [--seed S]
- *                       [--tuning default|max] [--set KEY=VALUE]... [--check]
+ *   maglev_goal_streams [OPTION]...   (maglev_goal_streams --help: every option, default)
  *
  * The package's rig (URDF and config/) on the simulated backend, one loop stepped cycle by
  * cycle (loop_cycle: the real-time cycle without its thread, deterministic and faster than
@@ -19,12 +18,14 @@
  * move limits at the top of their tunable range. Prints the figures; with --check exits 1
  * when a cycle broke one of these or any sequence ended in a fault.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "../../bench/bench_common.h"
+#include "cli.h"
 
 static struct bench_config b;
 static struct bench bench;
@@ -41,7 +42,8 @@ struct stats {
 	double z_lowest_m;
 };
 
-static uint64_t rng = 0x2545f4914f6cdd1dull;
+#define SEED_DEFAULT 0x2545f4914f6cdd1dull
+static uint64_t rng = SEED_DEFAULT;
 static double urand(void)
 {
 	rng ^= rng >> 12, rng ^= rng << 25, rng ^= rng >> 27;
@@ -242,6 +244,39 @@ static void reported_streams(struct stats *st)
 	run_sequence(st, -1, 3, (const double(*)[AX_COUNT])g3, w3);
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_goal_streams [OPTION]...\n"
+		"\n"
+		"The adversarial goal-stream campaign on the closed loop (simulated rig, stepped cycle\n"
+		"by cycle): issue 13's streams, then N random sequences of goals that pass every check,\n"
+		"asserted every cycle on the simulated truth (workspace plus the envelope's margin,\n"
+		"above the pads, no setpoint beyond its limit, hold without a fault).\n"
+		"\n"
+		"  --dir DIR                 the package: urdf/ and config/ (default: %s)\n"
+		"  --plant field|paper       the simulated plant and the controller's model\n"
+		"                            (default: field)\n"
+		"  --sequences N             random sequences, 0 or more (default: 1000)\n"
+		"  --seed S                  the random sequences' seed, a positive integer\n"
+		"                            (default: %llu)\n"
+		"  --tuning default|max      the move limits as configured, or at the top of their\n"
+		"                            tunable range (default: default)\n"
+		"  --set KEY=VALUE           a controller/, ctl_model/, sim/ or loop/ parameter in its\n"
+		"                            units, within its range (not loop/cpu, loop/rt_priority,\n"
+		"                            loop/lock_memory: no loop thread; with --tuning max not\n"
+		"                            the move limits); repeatable, up to 16\n"
+		"                            (default: config/*.yaml)\n"
+		"  --check                   exit 1 when a cycle broke a limit or a sequence ended in\n"
+		"                            a fault (default: report only)\n"
+		"  -h, --help                print this text and exit\n"
+		"  --version                 print the version and exit\n"
+		"\n"
+		"Exit status: 0 done (with --check: no failure); 1 with --check a failure, or the bench\n"
+		"does not start or lift off; 2 a usage error.\n",
+		MAGLEV_SOURCE_DIR, (unsigned long long)SEED_DEFAULT);
+}
+
 int main(int argc, char **argv)
 {
 	const char *dir = MAGLEV_SOURCE_DIR;
@@ -250,38 +285,55 @@ int main(int argc, char **argv)
 	const char *sets[16];
 	int n_set = 0;
 	const char *plant = "field";
+	enum {
+		OPT_DIR = CLI_OPT, OPT_PLANT, OPT_SEQUENCES, OPT_SEED, OPT_TUNING, OPT_SET, OPT_CHECK,
+	};
+	static const struct option options[] = {
+		{"dir", required_argument, NULL, OPT_DIR},
+		{"plant", required_argument, NULL, OPT_PLANT},
+		{"sequences", required_argument, NULL, OPT_SEQUENCES},
+		{"seed", required_argument, NULL, OPT_SEED},
+		{"tuning", required_argument, NULL, OPT_TUNING},
+		{"set", required_argument, NULL, OPT_SET},
+		{"check", no_argument, NULL, OPT_CHECK},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_goal_streams", .usage = usage, .options = options};
 
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		const char *v = optarg;
 		char *end = NULL;
-		if (!strcmp(a, "--dir") && v) {
-			dir = argv[++i];
-		} else if (!strcmp(a, "--plant") && v && (!strcmp(v, "field") || !strcmp(v, "paper"))) {
+		unsigned long long seed;
+		switch (o) {
+		case OPT_DIR: dir = v; break;
+		case OPT_PLANT:
+			if (strcmp(v, "field") && strcmp(v, "paper"))
+				cli_usage_error(&cli, "--plant: '%.32s' is not a plant (field or paper)", v);
 			plant = v;
-			i++;
-		} else if (!strcmp(a, "--sequences") && v && (n_seq = strtol(v, &end, 10)) >= 0 &&
-			   *end == '\0') {
-			i++;
-		} else if (!strcmp(a, "--seed") && v) {
-			unsigned long long s = strtoull(v, &end, 10);
-			if (*end != '\0' || s == 0) {
+			break;
+		case OPT_SEQUENCES: n_seq = cli_count("--sequences", v, 0, 1000000000L); break;
+		case OPT_SEED:
+			errno = 0;
+			seed = strtoull(v, &end, 10);
+			if (!(*v >= '0' && *v <= '9') || *end != '\0' || errno || seed == 0) {
 				fprintf(stderr, "maglev_goal_streams: --seed: a positive integer\n");
 				return 2;
 			}
-			rng = s;
-			i++;
-		} else if (!strcmp(a, "--tuning") && v && (!strcmp(v, "default") || !strcmp(v, "max"))) {
+			rng = seed;
+			break;
+		case OPT_TUNING:
+			if (strcmp(v, "default") && strcmp(v, "max"))
+				cli_usage_error(&cli, "--tuning: '%.32s' is not default or max", v);
 			tuning_max = !strcmp(v, "max");
-			i++;
-		} else if (!strcmp(a, "--set") && v && n_set < 16) {
-			sets[n_set++] = argv[++i];
-		} else if (!strcmp(a, "--check")) {
-			check = true;
-		} else {
-			fprintf(stderr, "usage: maglev_goal_streams [--dir DIR] [--plant field|paper] "
-					"[--sequences N] [--seed S] [--tuning default|max] "
-					"[--set KEY=VALUE]... [--check]\n");
-			return 2;
+			break;
+		case OPT_SET:
+			if (n_set == 16)
+				cli_usage_error(&cli, "--set: at most 16");
+			sets[n_set++] = v;
+			break;
+		case OPT_CHECK: check = true; break;
+		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
 		}
 	}
 	bench_load(dir, &b);

@@ -3,19 +3,15 @@
  * loop runs against maglev_rig_emulator (test/vm/), for a rig without a ROS install, and
  * for scripts.
  *
- *   maglev_headless [--dir DIR] [--backend sim|socketcan] [--interface IF]
- *                   [--layout fd|classic] [--rate-hz HZ] [--duration S] [--hold-from S]
- *                   [--no-levitate] [--no-land] [--rt-priority P] [--status-period S]
- *                   [--levitate-after S] [--plant field|paper] [--set KEY=VALUE]...
- *                   (--set: any parameter of the controller, loop, sim or can tables, e.g.
- *                   --set can/startup_timeout_s=30)
+ *   maglev_headless [OPTION]...     (maglev_headless --help: every option, unit, default)
  *
  * Levitates (unless --no-levitate), holds for --duration seconds, lands (unless
  * --no-land: then exits with the platform up, as if killed), and prints a status line
  * every --status-period and one summary line "headless: ..." with the estimated pose
  * error over the hold (from --hold-from s after start) and the backend's counters. Exit
  * status 0 when it ran; 1 on a start-up error (nothing energised); 3 when a fault
- * latched.
+ * latched; 2 on a usage error. Arguments containing ":=" (roslaunch's __name:=, __log:=
+ * and remappings) are skipped.
  */
 #define _GNU_SOURCE
 #include <math.h>
@@ -26,6 +22,7 @@
 #include <time.h>
 
 #include "../../bench/bench_common.h"
+#include "cli.h"
 #include "maglev/hw_socketcan.h"
 
 static volatile sig_atomic_t g_stop;
@@ -41,11 +38,43 @@ static void sleep_s(double s)
 	nanosleep(&ts, NULL);
 }
 
-static void usage(void)
+static void usage(FILE *f)
 {
-	fprintf(stderr, "usage: maglev_headless [--backend sim|socketcan] [--interface IF] "
-			"[--layout fd|classic] [--rate-hz HZ] [--duration S] ... (see the source)\n");
-	exit(2);
+	fprintf(f,
+		"usage: maglev_headless [OPTION]...\n"
+		"\n"
+		"The bench server's core without ROS: the node's real-time loop, controller and\n"
+		"backends. Levitates, holds for --duration, lands, prints a status line every\n"
+		"--status-period and a summary (\"headless: ...\", \"headless-json: {...}\").\n"
+		"\n"
+		"  --dir DIR             the package: urdf/ and config/ (default: %s)\n"
+		"  --backend NAME        %s (default: sim)\n"
+		"  --interface IF        CAN interface of the socketcan backend (default: can/interface\n"
+		"                        of config/can.yaml)\n"
+		"  --layout fd|classic   CAN frame layout (default: can/layout of config/can.yaml)\n"
+		"  --rate-hz HZ          loop rate, Hz (default: loop/rate_hz of config/controller.yaml)\n"
+		"  --duration S          run for S seconds from the start, s (default: 10)\n"
+		"  --hold-from S         the summary's hold error from S s after the start, s\n"
+		"                        (default: 3)\n"
+		"  --levitate-after S    ask for the lift-off S s after the start, s (default: 0)\n"
+		"  --no-levitate         do not lift off (default: lift off)\n"
+		"  --no-land             exit with the platform up, as if killed, without landing\n"
+		"                        (default: land at the end)\n"
+		"  --rt-priority P       the loop thread's SCHED_FIFO priority, 0: normal scheduling\n"
+		"                        (default: loop/rt_priority of config/controller.yaml)\n"
+		"  --status-period S     a status line every S seconds, s (default: 1)\n"
+		"  --plant field|paper   the simulated plant and the controller's model (default: field)\n"
+		"  --set KEY=VALUE       any parameter of the controller/, ctl_model/, sim/, loop/ or\n"
+		"                        can/ tables in its units, within its range, e.g.\n"
+		"                        --set can/startup_timeout_s=30; repeatable, up to 32\n"
+		"                        (default: config/*.yaml)\n"
+		"  -h, --help            print this text and exit\n"
+		"  --version             print the version and exit\n"
+		"\n"
+		"Arguments containing \":=\" (roslaunch's __name:=, __log:=, remappings) are skipped.\n"
+		"Exit status: 0 it ran; 1 a start-up error (nothing energised); 2 a usage error; 3 a\n"
+		"fault latched.\n",
+		MAGLEV_SOURCE_DIR, bench_backend_names());
 }
 
 static void print_stats(const struct hw_socketcan_stats *s)
@@ -77,40 +106,68 @@ int main(int argc, char **argv)
 	const char *sets[32];
 	char err[512];
 
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (strstr(a, ":=")) /* roslaunch's __name:= and __log:=, remappings */
-			continue;
-#define OPT(name) (!strcmp(a, name) && v && (i++, 1))
-		if (OPT("--dir")) dir = v;
-		else if (OPT("--backend")) backend = v;
-		else if (OPT("--interface")) iface = v;
-		else if (OPT("--layout")) layout = v;
-		else if (OPT("--rate-hz")) rate = bench_number("--rate-hz", v);
-		else if (OPT("--duration")) duration = bench_number("--duration", v);
-		else if (OPT("--hold-from")) hold_from = bench_number("--hold-from", v);
-		else if (OPT("--levitate-after")) levitate_after = bench_number("--levitate-after", v);
-		else if (OPT("--status-period")) status_period = bench_number("--status-period", v);
-		else if (OPT("--rt-priority")) rt_prio = bench_number("--rt-priority", v);
-		else if (OPT("--plant")) {
-			if (strcmp(v, "field") && strcmp(v, "paper")) usage();
+	enum {
+		OPT_DIR = CLI_OPT, OPT_BACKEND, OPT_INTERFACE, OPT_LAYOUT, OPT_RATE_HZ, OPT_DURATION,
+		OPT_HOLD_FROM, OPT_LEVITATE_AFTER, OPT_STATUS_PERIOD, OPT_RT_PRIORITY, OPT_PLANT,
+		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND,
+	};
+	static const struct option options[] = {
+		{"dir", required_argument, NULL, OPT_DIR},
+		{"backend", required_argument, NULL, OPT_BACKEND},
+		{"interface", required_argument, NULL, OPT_INTERFACE},
+		{"layout", required_argument, NULL, OPT_LAYOUT},
+		{"rate-hz", required_argument, NULL, OPT_RATE_HZ},
+		{"duration", required_argument, NULL, OPT_DURATION},
+		{"hold-from", required_argument, NULL, OPT_HOLD_FROM},
+		{"levitate-after", required_argument, NULL, OPT_LEVITATE_AFTER},
+		{"status-period", required_argument, NULL, OPT_STATUS_PERIOD},
+		{"rt-priority", required_argument, NULL, OPT_RT_PRIORITY},
+		{"plant", required_argument, NULL, OPT_PLANT},
+		{"set", required_argument, NULL, OPT_SET},
+		{"no-levitate", no_argument, NULL, OPT_NO_LEVITATE},
+		{"no-land", no_argument, NULL, OPT_NO_LAND},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_headless", .usage = usage, .options = options,
+			  .skip_ros_args = true};
+
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		const char *v = optarg;
+		switch (o) {
+		case OPT_DIR: dir = v; break;
+		case OPT_BACKEND: backend = v; break;
+		case OPT_INTERFACE: iface = v; break;
+		case OPT_LAYOUT: layout = v; break;
+		case OPT_RATE_HZ: rate = bench_number("--rate-hz", v); break;
+		case OPT_DURATION: duration = bench_number("--duration", v); break;
+		case OPT_HOLD_FROM: hold_from = bench_number("--hold-from", v); break;
+		case OPT_LEVITATE_AFTER: levitate_after = bench_number("--levitate-after", v); break;
+		case OPT_STATUS_PERIOD: status_period = bench_number("--status-period", v); break;
+		case OPT_RT_PRIORITY: rt_prio = bench_number("--rt-priority", v); break;
+		case OPT_PLANT:
+			if (strcmp(v, "field") && strcmp(v, "paper"))
+				cli_usage_error(&cli, "--plant: '%.32s' is not a plant (field or paper)", v);
 			plant = v;
-		} else if (OPT("--set")) {
-			if (n_set == 32) usage();
+			break;
+		case OPT_SET:
+			if (n_set == 32)
+				cli_usage_error(&cli, "--set: at most 32");
 			sets[n_set++] = v;
-		} else if (!strcmp(a, "--no-levitate")) levitate = 0;
-		else if (!strcmp(a, "--no-land")) land = 0;
-		else usage();
-#undef OPT
+			break;
+		case OPT_NO_LEVITATE: levitate = 0; break;
+		case OPT_NO_LAND: land = 0; break;
+		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
+		}
 	}
 	if (bench_backend_check(backend, err, sizeof(err)))
-		usage();
+		cli_usage_error(&cli, "--backend: %s", err);
 	bench_load(dir, &b);
 	struct params_store *st = bench_store();
 	if (iface && params_store_set(st, "can/interface", iface))
-		usage();
+		cli_usage_error(&cli, "--interface: the parameter store is full or the name too long");
 	if (layout && params_store_set(st, "can/layout", layout))
-		usage();
+		cli_usage_error(&cli, "--layout: the parameter store is full or the name too long");
 	bench_set_applies_can = true;
 	for (int k = 0; k < n_set; k++)
 		bench_set_assignment(&b, sets[k]);

@@ -5,10 +5,12 @@
  * (Figs. 5-8) and its free-vibration experiment (Fig. 10) on both simulated plants, as CSV
  * and PNG (gnuplot), with the frequencies and damping by logarithmic decrement.
  *
- *   maglev_model [SOURCE_DIR] [--out DIR]
+ *   maglev_model [SOURCE_DIR] [--out DIR]    (maglev_model --help: every option)
  *
- * SOURCE_DIR (default: the current directory) holds urdf/ and config/.
+ * SOURCE_DIR (default: the current directory) holds urdf/ and config/; DIR is made, with
+ * its parents, when missing.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -16,6 +18,7 @@
 #include "maglev/field_rig.h"
 #include "maglev/params.h"
 #include "maglev/rig_urdf.h"
+#include "cli.h"
 #include "model_figures.h"
 
 static struct rig rig;
@@ -156,21 +159,52 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
 	return 0;
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_model [SOURCE_DIR] [--out DIR]\n"
+		"\n"
+		"The rig's model side by side with the paper: Table 3's constants from the coil and\n"
+		"magnet geometry, the coefficients of (48)-(53), each mode's frequency or growth rate,\n"
+		"the weight balance and the Earnshaw check, for the paper and the field model.\n"
+		"\n"
+		"  SOURCE_DIR   the package: urdf/maglev.urdf and config/ (default: .)\n"
+		"  --out DIR    also write the force curves (Figs. 5-8) and the free-vibration\n"
+		"               experiment (Fig. 10) on both simulated plants into DIR as CSV and\n"
+		"               PNG (gnuplot), with frequency and damping by logarithmic decrement;\n"
+		"               DIR is made, with its parents, when missing (default: none, the\n"
+		"               printed report only)\n"
+		"  -h, --help   print this text and exit\n"
+		"  --version    print the version and exit\n"
+		"\n"
+		"Exit status: 0 done; 1 the rig or its configuration does not load, or a file cannot\n"
+		"be written; 2 a usage error.\n");
+}
+
 int main(int argc, char **argv)
 {
+	enum { OPT_OUT = CLI_OPT };
+	static const struct option options[] = {
+		{"out", required_argument, NULL, OPT_OUT},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_model", .usage = usage, .options = options};
 	const char *dir = ".", *out = NULL;
 	char err[256];
 	double q0[AX_COUNT] = {0};
+	int n_args = 0;
 
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
-			out = argv[++i];
-		else if (argv[i][0] == '-') {
-			fprintf(stderr, "usage: maglev_model [SOURCE_DIR] [--out DIR]\n");
-			return 2;
-		} else
-			dir = argv[i];
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		if (o == OPT_OUT)
+			out = optarg;
+		else if (o == CLI_ARG && n_args++ == 0)
+			dir = optarg;
+		else
+			cli_usage_error(&cli, "one SOURCE_DIR only ('%s' is a second)", optarg);
 	}
+	if (out) /* before the report: a directory that cannot be made fails at once */
+		cli_output_dir(&cli, "--out", out);
 
 	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
 	    field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) ||

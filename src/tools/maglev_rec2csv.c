@@ -22,6 +22,7 @@
 #include "maglev/controller.h"
 #include "maglev/rec_ring.h"
 #include "maglev/recorder.h"
+#include "cli.h"
 
 static const char *const axes[AX_COUNT] = {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad",
 					    "yaw_rad"};
@@ -34,11 +35,25 @@ static void die(const char *what)
 	exit(1);
 }
 
-static void usage_error(const char *why)
+static void usage(FILE *f)
 {
-	fprintf(stderr, "maglev_rec2csv: %s\nusage: maglev_rec2csv [--force] FILE.rec [OUT.csv]\n",
-		why);
-	exit(2);
+	fprintf(f,
+		"usage: maglev_rec2csv [--force] FILE.rec [OUT.csv]\n"
+		"\n"
+		"A recording of the full-rate recorder as CSV: one row per cycle, named columns with\n"
+		"their units. On standard error: the samples, the cycles they cover, the gaps, and a\n"
+		"torn last sample, if any.\n"
+		"\n"
+		"  FILE.rec     the recording\n"
+		"  OUT.csv      the CSV; - or absent: standard output (default: standard output).\n"
+		"               Never the recording itself (by inode)\n"
+		"  --force      replace an existing OUT.csv (default: refuse it)\n"
+		"  -h, --help   print this text and exit\n"
+		"  --version    print the version and exit\n"
+		"\n"
+		"Exit status: 0 converted; 1 FILE.rec is not a recording of this version or cannot\n"
+		"be opened, or OUT.csv cannot be written; 2 a usage error, or OUT.csv exists or is\n"
+		"the recording.\n");
 }
 
 static void put6(FILE *o, const double *v)
@@ -49,21 +64,27 @@ static void put6(FILE *o, const double *v)
 
 int main(int argc, char **argv)
 {
+	enum { OPT_FORCE = CLI_OPT };
+	static const struct option options[] = {
+		{"force", no_argument, NULL, OPT_FORCE},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_rec2csv", .usage = usage, .options = options};
 	bool force = false;
 	const char *args[2] = {NULL, NULL};
 	int n_args = 0;
-	for (int i = 1; i < argc; i++) {
-		if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
-			usage_error("converts a recording to CSV");
-		else if (!strcmp(argv[i], "--force"))
+
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		if (o == OPT_FORCE)
 			force = true;
 		else if (n_args < 2)
-			args[n_args++] = argv[i];
+			args[n_args++] = optarg;
 		else
-			usage_error("too many arguments");
+			cli_usage_error(&cli, "too many arguments ('%s')", optarg);
 	}
 	if (n_args < 1)
-		usage_error("no recording given");
+		cli_usage_error(&cli, "no recording given");
 	g_in = args[0];
 	const char *out_path = args[1] && strcmp(args[1], "-") ? args[1] : NULL;
 	FILE *in = fopen(g_in, "rb");

@@ -4,37 +4,15 @@
  * socketcan backend can be run and tested without the rig (launch/hil.launch; the tests
  * in test/vm/).
  *
- *   maglev_rig_emulator [options]
- *     --dir DIR            the package (urdf/, config/); default: the source tree
- *     --interface IF       CAN interface (vcan0)      --layout fd|classic (fd)
- *     --duration S         stop after S s (0: at SIGINT/SIGTERM)
- *     --tick-hz HZ         physics ticks per second (5000)
- *     --sim-rate-hz HZ     RK4 substeps per second (sim/rate_hz, 10000)
- *     --watchdog-s S       setpoints older than this switch the amplifiers off (0.020)
- *     --max-catchup-s S    physics run at once after the emulator itself was late (0.010);
- *                          time beyond it is dropped (counted as late ticks): a machine
- *                          that stalls every process at once, such as an emulated guest,
- *                          pauses the rig with the server instead of letting it fall
- *     --lockstep-s P       lock-step: no physics on the clock; each SYNC first advances
- *                          it by P s (the server's exchange period), then is answered.
- *                          The CAN path is the same; the rig's time is the server's, so a
- *                          machine that stalls the server alone (an emulated guest) does
- *                          not let the rig run on stale currents. Setpoint age for the
- *                          watchdog is counted in that time too, so a server that stops
- *                          stops the rig: the watchdog is tested in real time (default 0)
- *     --plant field|paper  (field)          --seed N
- *     --log FILE           CSV at 100 Hz: the platform's true pose, currents, state, and
- *                          the fastest descent within 50 um of the pads since the row before
- *   fault injection (rates are fractions of the rig's outgoing frames):
- *     --drop P  --duplicate P  --corrupt P  --delay P [--delay-s S (0.002)]
- *     --fault-at T         when the faults below start (s after the start; 0)
- *     --stuck-sensor K     sensor K's reading freezes (still marked valid)
- *     --noisy-sensor K     sensor K's noise x --noise-factor (10)
- *     --silent-sensor K    sensor K stops answering (marked invalid)
- *     --amp-fault J:overtemp|overcurrent   coil J's amplifier reports it (over-current:
- *                          that amplifier also switches off)
- *     --error-frame busoff|restarted|txtimeout|lostarb|prot|trx   sent once at --fault-at
+ *   maglev_rig_emulator [OPTION]...   (the options: usage() below, or --help)
  *
+ * Its own timing, for emulated guests: --max-catchup-s drops the time beyond it that the
+ * emulator itself was late, so a machine that stalls every process at once pauses the rig
+ * with the server instead of letting it fall; --lockstep-s advances the physics by the
+ * server's period on each SYNC instead of on the clock, so a machine that stalls the server
+ * alone does not let the rig run on stale currents (the watchdog then counts in that time
+ * too: its test runs in real time). Arguments containing ":=" (roslaunch's __name:=, __log:=,
+ * remappings) are skipped.
  * The amplifiers' watchdog latches: once tripped, currents stay zero until a setpoint with
  * enable = 0 re-arms it. The AMP_HB state says: bit 0 enabled, bit 1 watchdog tripped.
  * At exit one line "emulator: ..." sums up (ticks, late ticks, frames, watchdog trips).
@@ -50,6 +28,7 @@
 #include <time.h>
 
 #include "../../bench/bench_common.h"
+#include "cli.h"
 #include "maglev/proto/can_proto.h"
 #include "maglev/cansock.h"
 #include "maglev/hw_sim.h"
@@ -283,12 +262,14 @@ static void tick(struct emu *e, double t)
 		e->descent_near_pads_m_s = -v[AX_Z];
 }
 
+/* The error frame classes --error-frame takes, in cansock's class order. */
+static const char *const error_frame_names[CANSOCK_ERR_CLASSES] = {
+	"txtimeout", "lostarb", "crtl", "prot", "trx", "ack", "busoff", "buserror", "restarted"};
+
 static int parse_class(const char *s)
 {
-	const char *names[] = {"txtimeout", "lostarb", "crtl", "prot", "trx",
-			       "ack", "busoff", "buserror", "restarted"};
 	for (int c = 0; c < CANSOCK_ERR_CLASSES; c++)
-		if (!strcmp(s, names[c]))
+		if (!strcmp(s, error_frame_names[c]))
 			return c;
 	return -1;
 }
@@ -299,11 +280,68 @@ static double fin(double x)
 	return isfinite(x) ? x : 1e300;
 }
 
-static void usage(void)
+static void usage(FILE *f)
 {
-	fprintf(stderr, "usage: maglev_rig_emulator [--interface IF] [--layout fd|classic] "
-			"[--duration S] [--log FILE] ... (see the source's header)\n");
-	exit(2);
+	fprintf(f,
+		"usage: maglev_rig_emulator [OPTION]...\n"
+		"\n"
+		"Plays the rig on a CAN interface: the simulated rig's physics in real time, its 14\n"
+		"coil amplifiers (with their watchdog) and 8 gap sensors, speaking the rig's protocol\n"
+		"(docs/can-protocol.md). At exit one line \"emulator: ...\" and \"emulator-json: {...}\".\n"
+		"\n"
+		"  --dir DIR             the package: urdf/ and config/ (default: %s)\n"
+		"  --interface IF        CAN interface (default: vcan0)\n"
+		"  --layout fd|classic   CAN frame layout (default: fd)\n"
+		"  --duration S          stop after S seconds, s; 0: at SIGINT or SIGTERM (default: 0)\n"
+		"  --tick-hz HZ          physics ticks per second, 500 to 50000, Hz (default: 5000)\n"
+		"  --sim-rate-hz HZ      RK4 substeps per second, Hz (default: sim/rate_hz of\n"
+		"                        config/sim.yaml)\n"
+		"  --watchdog-s S        setpoints older than this switch the amplifiers off, > 0, s\n"
+		"                        (default: 0.020)\n"
+		"  --max-catchup-s S     physics run at once after the emulator itself was late, s,\n"
+		"                        above 0 to 1; time beyond it is dropped (counted as late\n"
+		"                        ticks), so a machine that stalls every process at once pauses\n"
+		"                        the rig with the server (default: 0.010)\n"
+		"  --lockstep-s P        lock-step, s: no physics on the clock; each SYNC first\n"
+		"                        advances it by P (the server's exchange period), then is\n"
+		"                        answered; the watchdog counts in that time too; 0: real time\n"
+		"                        (default: 0)\n"
+		"  --plant field|paper   the simulated plant (default: field)\n"
+		"  --seed N              the noise's and the fault injection's seed (default: 1)\n"
+		"  --log FILE            CSV at 100 Hz: the true pose, currents, state, and the fastest\n"
+		"                        descent within 50 um of the pads since the row before\n"
+		"                        (default: none)\n"
+		"\n"
+		"Fault injection, from --fault-at on (rates: fractions of the rig's outgoing frames,\n"
+		"0 to 1; sensors K 0 to %d, coils J 0 to %d):\n"
+		"  --fault-at T          when the faults start, s after the start (default: 0)\n"
+		"  --drop P              frames dropped (default: 0)\n"
+		"  --duplicate P         frames sent twice (default: 0)\n"
+		"  --corrupt P           frames corrupted: length, id or counter (default: 0)\n"
+		"  --delay P             frames delayed by --delay-s (default: 0)\n"
+		"  --delay-s S           the delay, s (default: 0.002)\n"
+		"  --stuck-sensor K      sensor K's reading freezes, still marked valid (default: none)\n"
+		"  --noisy-sensor K      sensor K's noise times --noise-factor (default: none)\n"
+		"  --noise-factor F      at least 1 (default: 10)\n"
+		"  --silent-sensor K     sensor K stops answering, marked invalid (default: none)\n"
+		"  --amp-fault J:overtemp|J:overcurrent\n"
+		"                        coil J's amplifier reports it; over-current also switches\n"
+		"                        that amplifier off (default: none)\n"
+		"  --error-frame CLASS   one error frame at --fault-at, CLASS one of:\n"
+		"                        ",
+		MAGLEV_SOURCE_DIR, CAN_GAPS - 1, CAN_COILS - 1);
+	for (int c = 0; c < CANSOCK_ERR_CLASSES; c++)
+		fprintf(f, "%s%s", c ? " " : "", error_frame_names[c]);
+	fprintf(f,
+		"\n"
+		"                        (default: none)\n"
+		"\n"
+		"  -h, --help            print this text and exit\n"
+		"  --version             print the version and exit\n"
+		"\n"
+		"Arguments containing \":=\" (roslaunch's __name:=, __log:=, remappings) are skipped.\n"
+		"Exit status: 0 stopped; 1 the rig, the CAN interface or the log cannot be opened; 2 a\n"
+		"usage error.\n");
 }
 
 int main(int argc, char **argv)
@@ -321,57 +359,128 @@ int main(int argc, char **argv)
 	e.noise_factor = 10;
 	e.stuck_sensor = e.noisy_sensor = e.silent_sensor = e.amp_fault_coil = -1;
 	e.error_frame_class = -1;
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (strstr(a, ":=")) /* roslaunch's __name:= and __log:=, remappings */
-			continue;
-#define OPT(name) (!strcmp(a, name) && v && (i++, 1))
-		if (OPT("--dir")) dir = v;
-		else if (OPT("--interface")) iface = v;
-		else if (OPT("--layout")) {
-			if (!strcmp(v, "fd")) e.layout = CAN_LAYOUT_FD;
-			else if (!strcmp(v, "classic")) e.layout = CAN_LAYOUT_CLASSIC;
-			else usage();
-		} else if (OPT("--duration")) duration = bench_number("--duration", v);
-		else if (OPT("--tick-hz")) tick_hz = bench_number("--tick-hz", v);
-		else if (OPT("--sim-rate-hz")) sim_rate = bench_number("--sim-rate-hz", v);
-		else if (OPT("--watchdog-s")) e.watchdog_s = bench_number("--watchdog-s", v);
-		else if (OPT("--max-catchup-s")) max_catchup_s = bench_number("--max-catchup-s", v);
-		else if (OPT("--lockstep-s")) e.lockstep_s = bench_number("--lockstep-s", v);
-		else if (OPT("--plant")) {
-			if (!strcmp(v, "field")) plant = SIM_PLANT_FIELD;
-			else if (!strcmp(v, "paper")) plant = SIM_PLANT_PAPER;
-			else usage();
-		} else if (OPT("--seed")) seed = bench_number("--seed", v);
-		else if (OPT("--log")) log_path = v;
-		else if (OPT("--drop")) e.drop = bench_number("--drop", v);
-		else if (OPT("--duplicate")) e.duplicate = bench_number("--duplicate", v);
-		else if (OPT("--corrupt")) e.corrupt = bench_number("--corrupt", v);
-		else if (OPT("--delay")) e.delay = bench_number("--delay", v);
-		else if (OPT("--delay-s")) e.delay_s = bench_number("--delay-s", v);
-		else if (OPT("--fault-at")) e.fault_at_s = bench_number("--fault-at", v);
-		else if (OPT("--stuck-sensor")) e.stuck_sensor = (int)bench_number("--stuck-sensor", v);
-		else if (OPT("--noisy-sensor")) e.noisy_sensor = (int)bench_number("--noisy-sensor", v);
-		else if (OPT("--noise-factor")) e.noise_factor = bench_number("--noise-factor", v);
-		else if (OPT("--silent-sensor")) e.silent_sensor = (int)bench_number("--silent-sensor", v);
-		else if (OPT("--amp-fault")) {
-			char kind[32] = "";
-			if (sscanf(v, "%d:%31s", &e.amp_fault_coil, kind) != 2) usage();
-			if (!strcmp(kind, "overtemp")) e.amp_fault_kind = CAN_AMP_OVERTEMP;
-			else if (!strcmp(kind, "overcurrent")) e.amp_fault_kind = CAN_AMP_OVERCURRENT;
-			else usage();
-		} else if (OPT("--error-frame")) {
-			if ((e.error_frame_class = parse_class(v)) < 0) usage();
-		} else usage();
-#undef OPT
+	enum {
+		OPT_DIR = CLI_OPT, OPT_INTERFACE, OPT_LAYOUT, OPT_DURATION, OPT_TICK_HZ,
+		OPT_SIM_RATE_HZ, OPT_WATCHDOG_S, OPT_MAX_CATCHUP_S, OPT_LOCKSTEP_S, OPT_PLANT,
+		OPT_SEED, OPT_LOG, OPT_DROP, OPT_DUPLICATE, OPT_CORRUPT, OPT_DELAY, OPT_DELAY_S,
+		OPT_FAULT_AT, OPT_STUCK_SENSOR, OPT_NOISY_SENSOR, OPT_NOISE_FACTOR,
+		OPT_SILENT_SENSOR, OPT_AMP_FAULT, OPT_ERROR_FRAME,
+	};
+	static const struct option options[] = {
+		{"dir", required_argument, NULL, OPT_DIR},
+		{"interface", required_argument, NULL, OPT_INTERFACE},
+		{"layout", required_argument, NULL, OPT_LAYOUT},
+		{"duration", required_argument, NULL, OPT_DURATION},
+		{"tick-hz", required_argument, NULL, OPT_TICK_HZ},
+		{"sim-rate-hz", required_argument, NULL, OPT_SIM_RATE_HZ},
+		{"watchdog-s", required_argument, NULL, OPT_WATCHDOG_S},
+		{"max-catchup-s", required_argument, NULL, OPT_MAX_CATCHUP_S},
+		{"lockstep-s", required_argument, NULL, OPT_LOCKSTEP_S},
+		{"plant", required_argument, NULL, OPT_PLANT},
+		{"seed", required_argument, NULL, OPT_SEED},
+		{"log", required_argument, NULL, OPT_LOG},
+		{"drop", required_argument, NULL, OPT_DROP},
+		{"duplicate", required_argument, NULL, OPT_DUPLICATE},
+		{"corrupt", required_argument, NULL, OPT_CORRUPT},
+		{"delay", required_argument, NULL, OPT_DELAY},
+		{"delay-s", required_argument, NULL, OPT_DELAY_S},
+		{"fault-at", required_argument, NULL, OPT_FAULT_AT},
+		{"stuck-sensor", required_argument, NULL, OPT_STUCK_SENSOR},
+		{"noisy-sensor", required_argument, NULL, OPT_NOISY_SENSOR},
+		{"noise-factor", required_argument, NULL, OPT_NOISE_FACTOR},
+		{"silent-sensor", required_argument, NULL, OPT_SILENT_SENSOR},
+		{"amp-fault", required_argument, NULL, OPT_AMP_FAULT},
+		{"error-frame", required_argument, NULL, OPT_ERROR_FRAME},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_rig_emulator", .usage = usage, .options = options,
+			  .skip_ros_args = true};
+
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		const char *v = optarg;
+		char kind[32] = "";
+		switch (o) {
+		case OPT_DIR: dir = v; break;
+		case OPT_INTERFACE: iface = v; break;
+		case OPT_LAYOUT:
+			if (!strcmp(v, "fd"))
+				e.layout = CAN_LAYOUT_FD;
+			else if (!strcmp(v, "classic"))
+				e.layout = CAN_LAYOUT_CLASSIC;
+			else
+				cli_usage_error(&cli, "--layout: '%.32s' is not fd or classic", v);
+			break;
+		case OPT_DURATION: duration = bench_number("--duration", v); break;
+		case OPT_TICK_HZ: tick_hz = bench_number("--tick-hz", v); break;
+		case OPT_SIM_RATE_HZ: sim_rate = bench_number("--sim-rate-hz", v); break;
+		case OPT_WATCHDOG_S: e.watchdog_s = bench_number("--watchdog-s", v); break;
+		case OPT_MAX_CATCHUP_S: max_catchup_s = bench_number("--max-catchup-s", v); break;
+		case OPT_LOCKSTEP_S: e.lockstep_s = bench_number("--lockstep-s", v); break;
+		case OPT_PLANT:
+			if (!strcmp(v, "field"))
+				plant = SIM_PLANT_FIELD;
+			else if (!strcmp(v, "paper"))
+				plant = SIM_PLANT_PAPER;
+			else
+				cli_usage_error(&cli, "--plant: '%.32s' is not a plant (field or paper)", v);
+			break;
+		case OPT_SEED: seed = bench_number("--seed", v); break;
+		case OPT_LOG: log_path = v; break;
+		case OPT_DROP: e.drop = bench_number("--drop", v); break;
+		case OPT_DUPLICATE: e.duplicate = bench_number("--duplicate", v); break;
+		case OPT_CORRUPT: e.corrupt = bench_number("--corrupt", v); break;
+		case OPT_DELAY: e.delay = bench_number("--delay", v); break;
+		case OPT_DELAY_S: e.delay_s = bench_number("--delay-s", v); break;
+		case OPT_FAULT_AT: e.fault_at_s = bench_number("--fault-at", v); break;
+		case OPT_STUCK_SENSOR:
+			e.stuck_sensor = (int)cli_count("--stuck-sensor", v, 0, CAN_GAPS - 1);
+			break;
+		case OPT_NOISY_SENSOR:
+			e.noisy_sensor = (int)cli_count("--noisy-sensor", v, 0, CAN_GAPS - 1);
+			break;
+		case OPT_NOISE_FACTOR: e.noise_factor = bench_number("--noise-factor", v); break;
+		case OPT_SILENT_SENSOR:
+			e.silent_sensor = (int)cli_count("--silent-sensor", v, 0, CAN_GAPS - 1);
+			break;
+		case OPT_AMP_FAULT:
+			if (sscanf(v, "%d:%31s", &e.amp_fault_coil, kind) != 2 || e.amp_fault_coil < 0 ||
+			    e.amp_fault_coil >= CAN_COILS)
+				cli_usage_error(&cli, "--amp-fault: '%.32s' is not J:KIND, J 0 to %d", v,
+						CAN_COILS - 1);
+			if (!strcmp(kind, "overtemp"))
+				e.amp_fault_kind = CAN_AMP_OVERTEMP;
+			else if (!strcmp(kind, "overcurrent"))
+				e.amp_fault_kind = CAN_AMP_OVERCURRENT;
+			else
+				cli_usage_error(&cli, "--amp-fault: '%.32s' is not overtemp or overcurrent",
+						kind);
+			break;
+		case OPT_ERROR_FRAME:
+			if ((e.error_frame_class = parse_class(v)) < 0)
+				cli_usage_error(&cli, "--error-frame: '%.32s' is not an error frame class", v);
+			break;
+		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
+		}
 	}
-	if (!(tick_hz >= 500 && tick_hz <= 50000) || !(e.watchdog_s > 0) || duration < 0 ||
-	    !(max_catchup_s > 0 && max_catchup_s <= 1) ||
-	    e.stuck_sensor >= CAN_GAPS || e.noisy_sensor >= CAN_GAPS ||
-	    e.silent_sensor >= CAN_GAPS || e.amp_fault_coil >= CAN_COILS || !(e.noise_factor >= 1) ||
-	    !(e.drop >= 0 && e.drop <= 1) || !(e.corrupt >= 0 && e.corrupt <= 1) ||
-	    !(e.delay >= 0 && e.delay <= 1) || !(e.duplicate >= 0 && e.duplicate <= 1))
-		usage();
+	/* the values' ranges, each named */
+	const struct {
+		bool ok;
+		const char *what;
+	} ranges[] = {
+		{tick_hz >= 500 && tick_hz <= 50000, "--tick-hz: 500 to 50000 Hz"},
+		{e.watchdog_s > 0, "--watchdog-s: above 0 s"},
+		{duration >= 0, "--duration: 0 s or more"},
+		{max_catchup_s > 0 && max_catchup_s <= 1, "--max-catchup-s: above 0 to 1 s"},
+		{e.noise_factor >= 1, "--noise-factor: 1 or more"},
+		{e.drop >= 0 && e.drop <= 1, "--drop: 0 to 1"},
+		{e.corrupt >= 0 && e.corrupt <= 1, "--corrupt: 0 to 1"},
+		{e.delay >= 0 && e.delay <= 1, "--delay: 0 to 1"},
+		{e.duplicate >= 0 && e.duplicate <= 1, "--duplicate: 0 to 1"},
+	};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(ranges); k++)
+		if (!ranges[k].ok)
+			cli_usage_error(&cli, "%s", ranges[k].what);
 
 	bench_load(dir, &b);
 	b.sim.plant = plant;
