@@ -272,7 +272,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     set_tests_properties(fuzz.can_decoders_short_run PROPERTIES TIMEOUT 120 LABELS fuzz)
     # parameter loading: YAML text through the store into every configuration table
     add_executable(fuzz_params test/fuzz/fuzz_params.c src/core/params.c
-      src/core/params_yaml.c src/core/common.c)
+      src/core/params_yaml.c src/core/common.c src/app/node_params.c)
     target_include_directories(fuzz_params PRIVATE include)
     target_compile_options(fuzz_params PRIVATE ${MAGLEV_WARNINGS} -g
       -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
@@ -367,6 +367,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME rt.cycle_objects_call_no_allocator_lock_or_io
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_cycle_symbols.sh
       "$<TARGET_OBJECTS:maglev_core>")
+  # every launch file, rostest, package.xml and the URDF is well-formed XML (roslaunch
+  # would find out only when launching it)
+  add_test(NAME tools.xml_files_are_well_formed COMMAND ${PYTHON3_EXE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_xml.py ${CMAKE_CURRENT_SOURCE_DIR})
   # the command-line tools' conventions: --help, --version, options (test/tools/cli_tests.cmake)
   include(test/tools/cli_tests.cmake OPTIONAL)
   # the layers depend one way (core <- hw <- app): by the includes, and by the calls

@@ -11,9 +11,8 @@
     exchange_divider  one CAN exchange every N loop cycles (default 1)
     plant          the emulator's physics and the controller's model: field or paper
     watchdog_s     the emulator's amplifier watchdog (default 0.020)
-    emulator_args  more emulator options, e.g. its fault injection (the options are listed
-                   in src/tools/maglev_rig_emulator.c)
-                   (maglev_rig_emulator --help)
+    emulator_args  more emulator options, e.g. its fault injection (maglev_rig_emulator -h
+                   lists them with their units and defaults)
     emulator_prefix   a command the emulator runs under, e.g. "chrt -f 85" for real-time
                    priority above the loop's rt_priority, as the rig's electronics answer
                    whatever the PC does (needs the rtprio limit; see README.md, Real-time)
