@@ -86,6 +86,8 @@ void bench_open_or_die(struct bench *bench, const struct bench_config *b)
 
 	if (bench_open(bench, b, err, sizeof(err)))
 		bench_die("bench", err);
+	if (bench->note[0])
+		fprintf(stderr, "warning: %s\n", bench->note);
 }
 
 bool bench_set_applies_can;

@@ -8,7 +8,8 @@
  *          wrench and allocation across the workspace (ctl_set_wrench_map)
  *
  * On the real rig this is the only model there is; on the simulated rig the plant is built
- * separately (plant.h) and may differ from it on purpose (sim/stiffness_scale, ...). A
+ * separately (by the simulated backend, hw_sim.h) and may differ from it on purpose
+ * (sim/plant, sim/stiffness_scale, ...). A
  * calibration changes the rig description or these parameters, never the simulator.
  */
 #ifndef MAGLEV_CTL_MODEL_H
@@ -27,8 +28,8 @@ enum ctl_model_kind {
 
 struct ctl_model_config {
 	int kind;                   /* enum ctl_model_kind: ctl_model/model, a string */
-	double field_degree;        /* W(q)'s degree; 0: the linearisation alone */
-	double field_magnet_layers; /* dipole layers of a coil's own magnet (1: a dipole) */
+	int field_degree;           /* W(q)'s degree; 0: the linearisation alone */
+	int field_magnet_layers;    /* dipole layers of a coil's own magnet (1: a dipole) */
 	double field_box_trans_m;   /* W(q)'s box: +-trans in X, Y, Z (from below the pads) */
 	double field_box_rot_rad;   /* +-rot on the angles */
 };

@@ -19,9 +19,9 @@ struct rec_ring; /* rec_ring.h: C11 atomics, so not in this header (the C++ node
 
 struct loop_config {
 	double rate_hz;
-	double rt_priority;   /* SCHED_FIFO priority; 0: normal scheduling */
-	double lock_memory;   /* nonzero: mlockall() */
-	double cpu;           /* the CPU the loop thread is pinned to; -1: not pinned (0 is CPU 0:
+	int rt_priority;      /* SCHED_FIFO priority; 0: normal scheduling */
+	bool lock_memory;     /* mlockall() */
+	int cpu;              /* the CPU the loop thread is pinned to; -1: not pinned (0 is CPU 0:
 			       * a zeroed config pins, so set it) */
 };
 

@@ -39,6 +39,15 @@ struct param_desc {
 	int type;       /* enum param_type */
 };
 
+/* The param_type of field f of struct type T, from its C type (a table's entries use it, so
+ * that an entry's type is its field's: a bool written as a double would overwrite its
+ * neighbours). */
+#define PARAM_TYPE_OF(T, f) \
+	_Generic(((T *)0)->f, double: PARAM_DOUBLE, int: PARAM_INT, bool: PARAM_BOOL)
+/* One entry of a table for field f of struct type T. */
+#define PARAM_ENTRY(key, T, f, def, min, max, unit) \
+	{key, offsetof(T, f), def, min, max, unit, PARAM_TYPE_OF(T, f)}
+
 /* The value of d's field in obj, whatever its type (tests, reports). */
 double params_value(const struct param_desc *d, const void *obj);
 

@@ -23,8 +23,7 @@ static int open_socketcan(struct bench *b, char *err, size_t errlen)
 {
 	if (b->cfg.rig.n_sensors != CAN_GAPS)
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "socketcan backend: the protocol carries %d gap sensors, the "
-				   "URDF has %d",
+				   "the protocol carries %d gap sensors, the URDF has %d",
 				   CAN_GAPS, b->cfg.rig.n_sensors);
 	/* the limits the controller's model allocates within are the amplifiers' too */
 	int rc = hw_socketcan_open(&b->can, &b->cfg.can, b->cfg.rig.n_coils, b->model.lin.limit_a,
@@ -186,8 +185,17 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "%s backend: %s", be->name, why);
 	}
-	if (cfg->wrap_hw)
-		b->hw = cfg->wrap_hw(b->hw, cfg->wrap_ctx);
+	if (b->sim_open && (int)b->cfg.sim.plant != b->model.kind)
+		snprintf(b->note, sizeof(b->note),
+			 "the simulated plant is '%s' but the controller is designed on the '%s' "
+			 "model (ctl_model/model): set both (the launch argument plant, the tools' "
+			 "--plant) unless that is the study",
+			 b->cfg.sim.plant == SIM_PLANT_PAPER ? "paper" : "field",
+			 ctl_model_kind_name(b->model.kind));
+	if (cfg->wrap_hw && !(b->hw = cfg->wrap_hw(b->hw, cfg->wrap_ctx))) {
+		bench_close(b);
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "bench: wrap_hw gave no backend");
+	}
 	if ((rc = bench_restart_loop(b, err, errlen))) {
 		bench_close(b);
 		return rc;

@@ -59,7 +59,7 @@ static void add_u64(struct health_status *out, const char *key, uint64_t v)
 
 static void add_num(struct health_status *out, const char *key, double v)
 {
-	add(out, key, "%.9g", v);
+	add(out, key, "%g", v);
 }
 
 /* "a, b, c": name appended to a list. */
@@ -249,13 +249,13 @@ void health_coils(const struct health_input *in, struct health_status *out)
 	for (int j = 0; j < s->n_coils && j < b->cfg.rig.n_coils; j++) {
 		const char *n = b->cfg.rig.coil[j].name;
 		const double lim = b->model.lin.limit_a[j];
-		addn(out, n, " setpoint (A)", "%.9g", s->current_a[j]);
-		addn(out, n, " measured (A)", "%.9g", s->current_meas_a[j]);
-		addn(out, n, " limit (A)", "%.9g", lim);
+		addn(out, n, " setpoint (A)", "%g", s->current_a[j]);
+		addn(out, n, " measured (A)", "%g", s->current_meas_a[j]);
+		addn(out, n, " limit (A)", "%g", lim);
 		if (fabs(s->current_a[j]) > 0.9 * lim)
 			list_add(near, sizeof(near), n);
 		if (in->can) {
-			addn(out, n, " temperature (C)", "%.9g", in->can->temperature_c[j]);
+			addn(out, n, " temperature (C)", "%g", in->can->temperature_c[j]);
 			if (in->can->amp_faults[j]) {
 				addn(out, n, " amplifier fault flags", "%.0f",
 				     (double)in->can->amp_faults[j]);
@@ -290,7 +290,7 @@ void health_sensors(const struct health_input *in, struct health_status *out)
 		const bool valid = s->gap_valid_mask & (1u << k), inuse = s->est_used_mask & (1u << k);
 		const bool excluded = s->est_excluded_mask & (1u << k);
 		char key[HEALTH_KEY_MAX];
-		addn(out, n, " gap (mm)", "%.9g", 1e3 * s->gap_m[k]);
+		addn(out, n, " gap (mm)", "%g", 1e3 * s->gap_m[k]);
 		snprintf(key, sizeof(key), "%s state", n);
 		add(out, key, "%s",
 		    excluded ? "excluded: frozen or inconsistent with the others"

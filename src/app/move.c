@@ -18,7 +18,7 @@ int move_begin(struct move_watch *w, const struct move_request *r, const char *g
 	       const struct move_defaults *d, const struct maglev_snapshot *s, double now_s,
 	       char *msg, size_t msglen)
 {
-	char why[200] = "";
+	char why[MOVE_MESSAGE_MAX - 64] = "";
 
 	memset(w, 0, sizeof(*w));
 	w->start_s = now_s;

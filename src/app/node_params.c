@@ -4,14 +4,13 @@
 #include <stdio.h>
 
 #define N(key, field, def, min, max, unit) \
-	{key, offsetof(struct node_params, field), def, min, max, unit, PARAM_DOUBLE}
-#define B(key, field, def) \
-	{key, offsetof(struct node_params, field), def, 0, 1, "bool", PARAM_BOOL}
+	PARAM_ENTRY(key, struct node_params, field, def, min, max, unit)
+#define B(key, field, def) PARAM_ENTRY(key, struct node_params, field, def, 0, 1, "bool")
 static const struct param_desc node_desc[] = {
 	N("tf_rate_hz", tf_rate_hz, 100, 0.01, 1000, "Hz"),
 	N("state_rate_hz", state_rate_hz, 50, 0.01, 1000, "Hz"),
-	N("quaternion_tolerance", quaternion_tolerance, 0.01, 1e-9, 0.5, "1"),
-	N("status_period_s", status_period_s, 1.0, 0.01, 3600, "s"),
+	N("quaternion_tolerance", quaternion_tolerance, 0.01, 1e-9, 0.4999, "1"),
+	N("status_period_s", status_period_s, 1.0, 0.01, 1e6, "s"),
 	B("print_status", print_status, 0),
 	B("auto_levitate", auto_levitate, 1),
 	N("move_tolerance_trans_m", move_tolerance_trans_m, 2e-6, 1e-12, 1e-3, "m"),

@@ -195,8 +195,13 @@ int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 			return REQ_WAIT;
 		}
 	}
-	if (w->phase != PHASE_SETTLE || now_s < w->deadline_s || !s)
+	if (w->phase != PHASE_SETTLE || now_s < w->deadline_s)
 		return REQ_WAIT;
+	if (!s) /* no snapshot to look at: a while more, then say so */
+		return now_s < w->deadline_s + REQ_TAKE_TIMEOUT_S
+			       ? REQ_WAIT
+			       : done(false, success, msg, msglen,
+				      "reset asked, but no state from the loop to tell whether it cleared");
 	health_fault_names(w->faults_before, was, sizeof(was));
 	if (s->faults) {
 		health_fault_names(s->faults, now, sizeof(now));

@@ -27,12 +27,6 @@ int ctl_model_load(struct ctl_model_config *cfg, const struct param_source *src,
 	int rc = params_load(&ctl_model_param_table, cfg, src, err, errlen);
 	if (rc)
 		return rc;
-	if (cfg->field_degree != floor(cfg->field_degree) ||
-	    cfg->field_magnet_layers != floor(cfg->field_magnet_layers))
-		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "ctl_model/field_degree and ctl_model/field_magnet_layers must "
-				   "be whole numbers (%g, %g)",
-				   cfg->field_degree, cfg->field_magnet_layers);
 	char name[32] = "field";
 	if (src->get_str) {
 		rc = src->get_str(src->ctx, "ctl_model/model", name, sizeof(name));
@@ -63,11 +57,11 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 				   cfg->kind);
 	/* the same rig and layering, or tables of its own */
 	if (!tables || tables->rig != rig || !tables->tables ||
-	    tables->magnet[0].n_layers != (int)cfg->field_magnet_layers) {
+	    tables->magnet[0].n_layers != cfg->field_magnet_layers) {
 		m->own_field = calloc(1, sizeof(*m->own_field));
 		if (!m->own_field)
 			return maglev_errf(err, errlen, MAGLEV_ESYS, "ctl_model: out of memory");
-		rc = field_rig_init(m->own_field, rig, 6, 16, (int)cfg->field_magnet_layers, err,
+		rc = field_rig_init(m->own_field, rig, 6, 16, cfg->field_magnet_layers, err,
 				    errlen);
 		if (!rc)
 			rc = field_rig_build_tables(m->own_field, err, errlen);
@@ -79,7 +73,7 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 	}
 	rc = model_field_build(tables, q0, 1e-6, &m->lin, err, errlen);
 	if (!rc && cfg->field_degree > 0) {
-		rc = field_poly_build_rig(&m->wmap, tables, (int)cfg->field_degree,
+		rc = field_poly_build_rig(&m->wmap, tables, cfg->field_degree,
 					  cfg->field_box_trans_m, cfg->field_box_rot_rad,
 					  m->lin.bias_a, err, errlen);
 		m->has_wmap = rc == 0;
@@ -91,7 +85,7 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 					 "ctl_model/field_box_*: the degree-%d W(q) is %.3g N off the "
 					 "tables in that box (weight %.3g N): use a smaller box or a "
 					 "higher ctl_model/field_degree",
-					 (int)cfg->field_degree, m->wmap.fit.max_wrench_n, weight);
+					 cfg->field_degree, m->wmap.fit.max_wrench_n, weight);
 	}
 	/* the tables served the build; the controller needs only lin and W(q) */
 	if (m->own_field) {
@@ -122,7 +116,7 @@ void ctl_model_free(struct ctl_model *m)
 }
 
 #define CM(key, field, def, min, max, unit) \
-	{"ctl_model/" key, offsetof(struct ctl_model_config, field), def, min, max, unit, PARAM_DOUBLE}
+	PARAM_ENTRY("ctl_model/" key, struct ctl_model_config, field, def, min, max, unit)
 static const struct param_desc ctl_model_desc[] = {
 	CM("field_degree", field_degree, 4, 0, 5, "1, 0: the linearisation alone"),
 	CM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),

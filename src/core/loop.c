@@ -327,13 +327,13 @@ int loop_start(struct maglev_loop *lp)
 
 	if (lp->thread_started)
 		return MAGLEV_EBUSY;
-	if (lp->cfg.lock_memory != 0.0)
+	if (lp->cfg.lock_memory)
 		lp->mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
 	/* pinned: to a CPU of the machine, which may be outside the process's own mask (an
 	 * isolcpus CPU is); one the kernel refuses (no such CPU, outside the cpuset) is a
 	 * configuration error, not a silent fallback to running anywhere */
 	cpu_set_t cpus;
-	const bool pin = lp->cfg.cpu >= 0.0;
+	const bool pin = lp->cfg.cpu >= 0;
 	if (pin) {
 		const long cpu = (long)lp->cfg.cpu;
 		if (cpu >= CPU_SETSIZE || cpu >= sysconf(_SC_NPROCESSORS_CONF))
@@ -343,14 +343,14 @@ int loop_start(struct maglev_loop *lp)
 	}
 	atomic_store(&lp->running, true);
 	rc = -1;
-	if (lp->cfg.rt_priority > 0.0) {
+	if (lp->cfg.rt_priority > 0) {
 		pthread_attr_init(&attr);
 		if (pin)
 			pthread_attr_setaffinity_np(&attr, sizeof(cpus), &cpus);
 		pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
 		pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
 		memset(&sp, 0, sizeof(sp));
-		sp.sched_priority = (int)lp->cfg.rt_priority;
+		sp.sched_priority = lp->cfg.rt_priority;
 		pthread_attr_setschedparam(&attr, &sp);
 		/* set before the thread exists: it reads the flag into its snapshots */
 		lp->rt_sched = true;
@@ -412,11 +412,11 @@ void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked)
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define LOOP(key, field, def, min, max, unit) \
-	{"loop/" key, offsetof(struct loop_config, field), def, min, max, unit, PARAM_DOUBLE}
+	PARAM_ENTRY("loop/" key, struct loop_config, field, def, min, max, unit)
 static const struct param_desc loop_desc[] = {
 	LOOP("rate_hz", rate_hz, 2000, 500, 10000, "Hz"),
 	LOOP("rt_priority", rt_priority, 80, 0, 99, "SCHED_FIFO priority, 0: none"),
-	LOOP("lock_memory", lock_memory, 1, 0, 1, "bool"),
+	LOOP("lock_memory", lock_memory, 1, 0, 1, "bool"),     /* (types: from the fields) */
 	LOOP("cpu", cpu, -1, -1, 1023, "CPU index, -1: not pinned"),
 };
 

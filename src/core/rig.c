@@ -434,7 +434,7 @@ double rig_coil_inductance_h(const struct rig_kind_params *kp)
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define REQ NAN
 #define RIG(key, field, min, max, unit) \
-	{"rig/" key, offsetof(struct rig_params, field), REQ, min, max, unit, PARAM_DOUBLE}
+	PARAM_ENTRY("rig/" key, struct rig_params, field, REQ, min, max, unit)
 #define KIND(k, name)                                                                      \
 	RIG(name "/turns", kind[k].turns, 1, 1e6, "turns"),                                \
 	RIG(name "/coil_outer_d_m", kind[k].coil_outer_d_m, 1e-4, 1, "m"),                 \

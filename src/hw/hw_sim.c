@@ -527,7 +527,7 @@ void hw_sim_set_currents(struct hw_sim *sim, const double current_a[])
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define SIM(key, field, def, min, max, unit) \
-	{"sim/" key, offsetof(struct sim_config, field), def, min, max, unit, PARAM_DOUBLE}
+	PARAM_ENTRY("sim/" key, struct sim_config, field, def, min, max, unit)
 static const struct param_desc sim_desc[] = {
 	SIM("rate_hz", rate_hz, 10000, 100, 1e6, "Hz"),
 	SIM("seed", seed, 1, 0, 4294967295.0, "1"),

@@ -35,23 +35,17 @@ struct hw_socketcan {
 	struct mbox stats_box;
 };
 
+#define CAN(key, field, def, min, max, unit) \
+	PARAM_ENTRY("can/" key, struct hw_socketcan_config, field, def, min, max, unit)
 static const struct param_desc can_desc[] = {
-	{"can/nominal_bitrate_bps", offsetof(struct hw_socketcan_config, nominal_bitrate_bps),
-	 1e6, 1e4, 1e6, "bit/s", PARAM_DOUBLE},
-	{"can/data_bitrate_bps", offsetof(struct hw_socketcan_config, data_bitrate_bps), 5e6, 1e5,
-	 1.2e7, "bit/s", PARAM_DOUBLE},
-	{"can/exchange_divider", offsetof(struct hw_socketcan_config, exchange_divider), 1, 1, 100,
-	 "cycles", PARAM_DOUBLE},
-	{"can/max_bus_load", offsetof(struct hw_socketcan_config, max_bus_load), 0.70, 0.05, 1.0,
-	 "", PARAM_DOUBLE},
-	{"can/sensor_timeout_exchanges",
-	 offsetof(struct hw_socketcan_config, sensor_timeout_exchanges), 20, 1, 1000, "exchanges", PARAM_DOUBLE},
-	{"can/amp_timeout_s", offsetof(struct hw_socketcan_config, amp_timeout_s), 0.05, 0.015,
-	 5.0, "s", PARAM_DOUBLE},
-	{"can/startup_timeout_s", offsetof(struct hw_socketcan_config, startup_timeout_s), 2.0,
-	 0.05, 60.0, "s", PARAM_DOUBLE},
-	{"can/status_every", offsetof(struct hw_socketcan_config, status_every), 10, 1, 1000,
-	 "exchanges", PARAM_DOUBLE},
+	CAN("nominal_bitrate_bps", nominal_bitrate_bps, 1e6, 1e4, 1e6, "bit/s"),
+	CAN("data_bitrate_bps", data_bitrate_bps, 5e6, 1e5, 1.2e7, "bit/s"),
+	CAN("exchange_divider", exchange_divider, 1, 1, 100, "cycles"),
+	CAN("max_bus_load", max_bus_load, 0.70, 0.05, 1.0, ""),
+	CAN("sensor_timeout_exchanges", sensor_timeout_exchanges, 20, 1, 1000, "exchanges"),
+	CAN("amp_timeout_s", amp_timeout_s, 0.05, 0.015, 5.0, "s"),
+	CAN("startup_timeout_s", startup_timeout_s, 2.0, 0.05, 60.0, "s"),
+	CAN("status_every", status_every, 10, 1, 1000, "exchanges"),
 };
 const struct param_table hw_socketcan_param_table = {"can", can_desc, MAGLEV_ARRAY_SIZE(can_desc)};
 

@@ -165,6 +165,8 @@ bool Bench::build_core()
 	}
 	bench_opened_ = true;
 	model_ = ctl_model_kind_name(bench_.model.kind);
+	if (bench_.note[0])
+		ROS_WARN("maglev bench: %s", bench_.note);
 	if (struct hw_sim *sim = bench_sim(&bench_)) {
 		plant_ = sim->plant_kind == SIM_PLANT_PAPER ? "paper" : "field";
 		if (const struct field_poly *fp = hw_sim_field_poly(sim))
@@ -416,7 +418,7 @@ bool Bench::start()
 						    &Bench::on_marker_timer, this);
 	const int lrc = loop_start(bench_.loop);
 	if (lrc == MAGLEV_EINVAL) {
-		error_ = "loop/cpu: CPU " + std::to_string((int)bench_.cfg.loop.cpu) +
+		error_ = "loop/cpu: CPU " + std::to_string(bench_.cfg.loop.cpu) +
 			 " is not a CPU of this machine the loop may run on";
 		return false;
 	}
@@ -426,11 +428,11 @@ bool Bench::start()
 	}
 	bool rt = false, locked = false;
 	loop_realtime(bench_.loop, &rt, &locked);
-	if (!rt && bench_.cfg.loop.rt_priority > 0.0)
-		ROS_WARN("real-time scheduling (SCHED_FIFO %.0f) was not granted: the loop runs "
+	if (!rt && bench_.cfg.loop.rt_priority > 0)
+		ROS_WARN("real-time scheduling (SCHED_FIFO %d) was not granted: the loop runs "
 			 "with normal priority (see README.md, Real-time)",
 			 bench_.cfg.loop.rt_priority);
-	if (!locked && bench_.cfg.loop.lock_memory != 0.0)
+	if (!locked && bench_.cfg.loop.lock_memory)
 		ROS_WARN("mlockall failed: the loop's memory may be paged out");
 	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s%s%s, "
 		 "controller model %s",
@@ -863,6 +865,18 @@ void Bench::deliver_end(const maglev_bench::MoveToResult &r)
 		move_srv_->setAborted(r, message);
 	}
 }
+
+// move.h's statuses are MoveTo.action's result codes
+static_assert(int(MOVE_SUCCEEDED) == maglev_bench::MoveToResult::SUCCEEDED &&
+		      int(MOVE_INVALID_GOAL) == maglev_bench::MoveToResult::INVALID_GOAL &&
+		      int(MOVE_NOT_LEVITATING) == maglev_bench::MoveToResult::NOT_LEVITATING &&
+		      int(MOVE_TIMED_OUT) == maglev_bench::MoveToResult::TIMED_OUT &&
+		      int(MOVE_FAULT) == maglev_bench::MoveToResult::FAULT &&
+		      int(MOVE_LANDED) == maglev_bench::MoveToResult::LANDED &&
+		      int(MOVE_PREEMPTED) == maglev_bench::MoveToResult::PREEMPTED &&
+		      int(MOVE_SUPERSEDED) == maglev_bench::MoveToResult::SUPERSEDED &&
+		      int(MOVE_AXES_RELEASED) == maglev_bench::MoveToResult::AXES_RELEASED,
+	      "move_status and MoveTo.action's result codes");
 
 void Bench::on_move_goal()
 {

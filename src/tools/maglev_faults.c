@@ -141,7 +141,9 @@ static int late_read(struct hw *hw, struct hw_sample *out)
 {
 	struct hw_late *l = maglev_container_of(hw, struct hw_late, hw);
 
-	int rc = hw_read(l->inner, out); /* the simulated rig's read has no side effects */
+	/* the simulated rig's read every cycle (it applies posted faults, reads the sensors'
+	 * ring; no other side effect), whether its sample is passed on or an old one */
+	int rc = hw_read(l->inner, out);
 	if (rc == 0 && l->left > 0) {
 		l->left--;
 		l->repeated++;

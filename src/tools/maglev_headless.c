@@ -174,7 +174,7 @@ int main(int argc, char **argv)
 	/* through the tables, so their ranges apply */
 	if (rate > 0)
 		bench_set_double(&b, "loop/rate_hz", rate);
-	if (rt_prio >= 0)
+	if (rt_prio >= 0) /* (a whole number: the table's type refuses a fraction) */
 		bench_set_double(&b, "loop/rt_priority", rt_prio);
 	bench_set_plant(&b, plant);
 	if (strcmp(backend, "sim")) {
@@ -207,7 +207,7 @@ int main(int argc, char **argv)
 	bool rt_sched = false, mlocked = false;
 	loop_realtime(lp, &rt_sched, &mlocked);
 	if (rt_sched)
-		printf("headless: the loop at SCHED_FIFO %.0f%s\n", b.loop.rt_priority,
+		printf("headless: the loop at SCHED_FIFO %d%s\n", b.loop.rt_priority,
 		       mlocked ? ", memory locked" : "");
 	else
 		printf("headless: the loop at normal scheduling (no real-time priority granted)\n");

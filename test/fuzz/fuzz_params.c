@@ -1,6 +1,7 @@
 /* fuzz_params.c - libFuzzer target for parameter loading: any text as a YAML parameter
  * file (params_store_load_yaml_text), then every configuration table loaded from it
- * (params_load: rig, controller, sim, loop). Checked: a refused file or table says why (a
+ * (params_load: rig, controller, ctl_model, sim, loop, can, and the node's own, whose
+ * flags are bools). Checked: a refused file or table says why (a
  * non-empty message); an accepted table holds only finite values within each parameter's
  * range. A crash, a sanitizer report or a failed check is a finding.
  *
@@ -11,8 +12,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "maglev/app/node_params.h"
 #include "maglev/controller.h"
+#include "maglev/ctl_model.h"
 #include "maglev/hw_sim.h"
+#include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
 #include "maglev/params.h"
 #include "maglev/rig.h"
@@ -33,7 +37,10 @@ static void check_table(const struct param_table *t, void *obj, size_t obj_size,
 	}
 	for (size_t k = 0; k < t->n; k++) {
 		const struct param_desc *d = &t->desc[k];
-		REQUIRE(d->offset + (d->type == PARAM_DOUBLE ? sizeof(double) : sizeof(int)) <= obj_size);
+		const size_t field = d->type == PARAM_BOOL ? sizeof(bool)
+				     : d->type == PARAM_INT ? sizeof(int)
+							    : sizeof(double);
+		REQUIRE(d->offset + field <= obj_size);
 		const double v = params_value(d, obj);
 		REQUIRE(isfinite(v) && v >= d->min && v <= d->max);
 	}
@@ -46,6 +53,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	static struct ctl_config cc;
 	static struct sim_config sc;
 	static struct loop_config lc;
+	static struct ctl_model_config mc;
+	static struct hw_socketcan_config can;
+	static struct node_params np;
 	char err[256] = "";
 
 	params_store_init(&st);
@@ -58,5 +68,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	check_table(&ctl_param_table, &cc, sizeof(cc), &src);
 	check_table(&hw_sim_param_table, &sc, sizeof(sc), &src);
 	check_table(&loop_param_table, &lc, sizeof(lc), &src);
+	check_table(&ctl_model_param_table, &mc, sizeof(mc), &src);
+	check_table(&hw_socketcan_param_table, &can, sizeof(can), &src);
+	check_table(&node_param_table, &np, sizeof(np), &src);
 	return 0;
 }

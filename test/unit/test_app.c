@@ -693,6 +693,21 @@ TEST(node_settings_have_defaults_ranges_and_their_own_types)
 	CHECK(load_node("{move_settle_s: 6}", &p, err, sizeof(err)) == 0);
 	CHECK(node_params_check(&p, err, sizeof(err)) == MAGLEV_EINVAL);
 	CHECK(strstr(err, "move_settle_s: 6 s must be below move_time_limit_s (5 s)") == err);
+	/* the loop's whole numbers and flag: typed too */
+	{
+		static struct params_store st;
+		struct loop_config lc;
+		const char *yaml = "{loop: {cpu: 1.5}}";
+		params_store_init(&st);
+		CHECK(params_store_load_yaml_text(&st, yaml, strlen(yaml), "", err, sizeof(err)) == 0);
+		struct param_source src = params_store_source(&st);
+		CHECK(params_load(&loop_param_table, &lc, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+		CHECK(strcmp(err, "loop/cpu: must be a whole number, not 1.5") == 0);
+		CHECK(params_store_set(&st, "loop/cpu", "3") == 0);
+		CHECK(params_store_set(&st, "loop/lock_memory", "false") == 0);
+		CHECK(params_load(&loop_param_table, &lc, &src, err, sizeof(err)) == 0);
+		CHECK(lc.cpu == 3 && lc.lock_memory == false && lc.rt_priority == 80);
+	}
 	/* every entry's default lies in its range, and a flag's range is 0 .. 1 */
 	for (size_t k = 0; k < node_param_table.n; k++) {
 		const struct param_desc *d = &node_param_table.desc[k];

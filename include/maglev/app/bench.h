@@ -47,6 +47,8 @@ struct bench {
 	struct hw_socketcan *can;       /* backend socketcan only */
 	struct hw *hw;                  /* the backend the loop drives */
 	struct maglev_loop *loop;
+	char note[240];                 /* a warning for the user, "" for none: the simulated
+					 * plant and the controller's model of different kinds */
 };
 
 /* The backends by name: "sim, socketcan" (for messages); 0 when name is one of them. */

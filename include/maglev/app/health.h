@@ -22,7 +22,7 @@ enum health_level {
 
 #define HEALTH_MAX_VALUES 96
 #define HEALTH_KEY_MAX 64
-#define HEALTH_VALUE_MAX 96
+#define HEALTH_VALUE_MAX 256 /* a recording's path: up to 200 + its name */
 #define HEALTH_MESSAGE_MAX 320
 
 struct health_value {

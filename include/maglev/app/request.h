@@ -68,7 +68,9 @@ int req_release_begin(struct req_wait *w, uint32_t mask, const struct lin_model 
 /* The caller's recovery ended: rc 0, or its error in why. */
 int req_recovered(struct req_wait *w, int rc, const char *why, double now_s, bool *success,
 		  char *msg, size_t msglen);
-/* After REQ_POST or REQ_WAIT: the latest snapshot (NULL: none could be read). */
+/* After REQ_POST or REQ_WAIT: the latest snapshot (NULL: none could be read). Every wait
+ * ends: at the latest REQ_TAKE_TIMEOUT_S after the post, a reset's look again after
+ * REQ_RESET_SETTLE_S more (and REQ_TAKE_TIMEOUT_S more without a snapshot). */
 int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 	     bool *success, char *msg, size_t msglen);
 
