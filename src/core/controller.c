@@ -457,8 +457,12 @@ static bool integrating(const struct controller *c)
 	return c->mode == CTL_HOLD || (c->mode == CTL_LIFTOFF && c->phase == PHASE_MOVE);
 }
 
-void ctl_step(struct controller *c, double t_s, const struct est_state *est,
-	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out)
+/* The mode logic of one step: the command's request, goal and release, the faults of this
+ * cycle, the mode machine. Returns the axes released for this cycle's feedback, or -1 when
+ * the mode's output is already in out (idle: coils off; a drop: the open-loop ramp-out)
+ * and there is no feedback to compute. RT-safe. */
+static int64_t step_mode(struct controller *c, double t_s, const struct est_state *est,
+			 const struct ctl_command *cmd, bool backend_ok, struct hw_command *out)
 {
 	const struct lin_model *m = c->lin;
 
@@ -506,7 +510,7 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		if (est->valid)
 			memcpy(c->ref, est->q, sizeof(c->ref));
 		c->saturated = false;
-		return;
+		return -1;
 	}
 	if (c->mode == CTL_LANDING && c->phase == PHASE_DROP) {
 		/* Without any reading there is nothing to stabilise with (a landing on the
@@ -524,12 +528,22 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 		out->enable = c->gain > 0.0;
 		if (c->gain == 0.0)
 			enter(c, CTL_IDLE, 0, t_s);
-		return;
+		return -1;
 	}
+	return release_req; /* (in hold: the early returns are other modes) */
+}
+
+/* The feedback of one step: the reference, the bias currents' wrench and the
+ * current-to-wrench map at the present pose, each axis's PID acceleration as the wrench
+ * that gives it (c->wrench), and the envelope's and the tracking's checks. released: the
+ * axes the magnets alone hold this cycle. RT-safe. */
+static void step_feedback(struct controller *c, double t_s, const struct est_state *est,
+			  uint32_t released)
+{
+	const struct lin_model *m = c->lin;
 
 	/* released axes (holding only); one coming back re-engages on a move from where it
 	 * is, the others' reference as it was */
-	const uint32_t released = release_req; /* (in hold: the early returns are other modes) */
 	if (c->released & ~released) {
 		double p[AX_COUNT], v[AX_COUNT], a0[AX_COUNT] = {0};
 		traj_sample(&c->traj, t_s, p, v, a0);
@@ -543,7 +557,6 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	}
 	c->released = released;
 	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
-	/* the bias currents' wrench and the current-to-wrench map at the present pose */
 	double W[AX_COUNT][MAGLEV_MAX_COILS], wbias[AX_COUNT];
 	bool at_pose = c->wmap && field_poly_matrix(c->wmap, est->q, W) &&
 		       alloc_update(&c->alloc, W) == 0;
@@ -597,15 +610,31 @@ void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 				c->faults |= CTL_FAULT_TRACKING;
 		}
 	}
+}
+
+/* The allocation of one step: c->wrench as coil currents within their limits, scaled by
+ * the lift-off's and landing's gain (alloc.c, on the map step_feedback() set). RT-safe. */
+static void step_allocate(struct controller *c, struct hw_command *out)
+{
 	c->saturated = alloc_currents(&c->alloc, c->wrench, c->gain, out->current_a);
 	memcpy(c->current_a, out->current_a, sizeof(c->current_a));
 	out->enable = true;
 }
 
+void ctl_step(struct controller *c, double t_s, const struct est_state *est,
+	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out)
+{
+	const int64_t released = step_mode(c, t_s, est, cmd, backend_ok, out);
+	if (released < 0)
+		return; /* idle or dropping: the output is the mode's */
+	step_feedback(c, t_s, est, (uint32_t)released);
+	step_allocate(c, out);
+}
+
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define CTL(key, field, def, min, max, unit) \
-	{"controller/" key, offsetof(struct ctl_config, field), def, min, max, unit, PARAM_DOUBLE}
+	PARAM_ENTRY("controller/" key, struct ctl_config, field, def, min, max, unit)
 static const struct param_desc ctl_desc[] = {
 	CTL("bandwidth_trans_hz", bandwidth_trans_hz, 15, 0.1, 500, "Hz"),
 	CTL("bandwidth_rot_hz", bandwidth_rot_hz, 15, 0.1, 500, "Hz"),
