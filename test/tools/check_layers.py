@@ -8,9 +8,15 @@
    (maglev/proto/) or an application header (maglev/app/); src/proto/ (the message table
    and codec the backend and the emulator share) reaches no backend and no application
    header; nothing in src/hw/ reaches an application header.
+   Every header under include/maglev/ that is not a backend's, the protocol's or the
+   application's follows the core's rule too (a header no core file includes yet).
 2. By the symbols: among the objects given (the core's, the backends' and the application
-   layer's), no two files call each other in a loop: the graph "file A calls a function file
-   B defines" (nm: A's undefined symbols, B's defined text symbols) has no cycle.
+   layer's), no two files call each other in a loop: the graph "file A uses a symbol file
+   B defines" (nm: A's undefined symbols, B's defined ones, weak and common included) has
+   no cycle; and the uses go one way: a core object uses nothing a backend (but hw.c, the
+   backend interface's common part), the protocol or the application defines; a backend
+   or the protocol nothing the application defines. (Calls through an ops table are not
+   symbols: the interface is what the includes check.)
 Each violation is printed with the include chain or the cycle; exit status 1 when any.
 """
 import os
@@ -18,7 +24,7 @@ import re
 import subprocess
 import sys
 
-INCLUDE = re.compile(r'^\s*#\s*include\s+"(maglev/[^"]+)"', re.M)
+INCLUDE = re.compile(r'^\s*#\s*include\s+["<](maglev/[^">]+)[">]', re.M)
 BACKENDS = ("maglev/hw_sim.h", "maglev/hw_socketcan.h", "maglev/cansock.h")
 
 
@@ -49,15 +55,18 @@ def check_includes(src_dir):
     checked = 0
     app = lambda h: h.startswith("maglev/app/")
     proto = lambda h: h.startswith("maglev/proto/")
-    for layer, forbidden in (("src/core", lambda h: h in BACKENDS or app(h) or proto(h)),
+    core_rule = lambda h: h in BACKENDS or app(h) or proto(h)
+    inc = os.path.join(src_dir, "include", "maglev")
+    core_headers = [os.path.join(inc, n) for n in sorted(os.listdir(inc))
+                    if n.endswith(".h") and "maglev/" + n not in BACKENDS]
+    for layer, forbidden in (("src/core", core_rule), ("include/maglev", core_rule),
                              ("src/proto", lambda h: h in BACKENDS or app(h)),
                              ("src/hw", app)):
         d = os.path.join(src_dir, layer)
-        for name in sorted(os.listdir(d)):
-            if not name.endswith((".c", ".h")):
-                continue
+        paths = core_headers if layer == "include/maglev" else [
+            os.path.join(d, n) for n in sorted(os.listdir(d)) if n.endswith((".c", ".h"))]
+        for path in paths:
             checked += 1
-            path = os.path.join(d, name)
             for h, chain in sorted(closure(src_dir, path).items()):
                 if forbidden(h):
                     rel = [os.path.relpath(chain[0], src_dir)] + chain[1:]
@@ -73,7 +82,7 @@ def symbols(obj):
         parts = line.split()
         if len(parts) == 2 and parts[0] == "U":
             undefined.add(parts[1])
-        elif len(parts) == 3 and parts[1] in ("T", "D", "R", "B"):
+        elif len(parts) == 3 and parts[1] in ("T", "D", "R", "B", "W", "V", "C", "G", "S"):
             defined.add(parts[2])
     return defined, undefined
 
@@ -81,6 +90,22 @@ def symbols(obj):
 def module(obj):
     base = os.path.basename(obj)
     return re.sub(r"\.(c|cpp)\.o$|\.o$", "", base)
+
+
+def layer(obj):
+    """core, hw, proto or app, from the object's path (CMake keeps the source's); the
+    backend interface's common part (hw.c) counts as the core's."""
+    p = obj.replace(os.sep, "/")
+    for name in ("core", "proto", "app"):
+        if "/src/%s/" % name in p:
+            return name
+    if "/src/hw/" in p:
+        return "core" if module(obj) == "hw" else "hw"
+    return "other"
+
+
+# the layers each layer may not use (by symbols)
+FORBIDDEN_USES = {"core": {"hw", "proto", "app"}, "proto": {"hw", "app"}, "hw": {"app"}}
 
 
 def cycles(graph):
@@ -116,13 +141,14 @@ def cycles(graph):
     return out
 
 
-def check_symbols(objs):
-    defs, undefs = {}, {}
+def check_symbols(objs, sym=symbols):
+    defs, undefs, layers = {}, {}, {}
     for o in objs:
         m = module(o)
-        d, u = symbols(o)
+        d, u = sym(o)
         defs[m] = d
         undefs[m] = u
+        layers[m] = layer(o)
     owner = {}
     for m, d in defs.items():
         for s in d:
@@ -137,6 +163,12 @@ def check_symbols(objs):
                     names = sorted(s for s in undefs[a] if owner.get(s) == b)
                     calls.append("%s calls %s (%s)" % (a, b, ", ".join(names[:3])))
         bad.append("a loop among %s: %s" % (", ".join(comp), "; ".join(calls)))
+    for a in sorted(graph):
+        for b in sorted(graph[a]):
+            if layers[b] in FORBIDDEN_USES.get(layers[a], ()):
+                names = sorted(s for s in undefs[a] if owner.get(s) == b)
+                bad.append("%s (%s) uses %s (%s): %s" % (a, layers[a], b, layers[b],
+                                                         ", ".join(names[:3])))
     return len(objs), graph, bad
 
 
@@ -151,17 +183,28 @@ def self_test():
                  "include/maglev/b.h": '#include "maglev/hw_sim.h"\n',
                  "include/maglev/hw_sim.h": "", "include/maglev/app/x.h": "",
                  "src/core/k.c": '#include "maglev/a.h"\n',
+                 "src/core/m.c": '#include <maglev/hw_sim.h>\n',
                  "src/hw/h.c": '#include "maglev/app/x.h"\n'}
         for rel, text in files.items():
             with open(os.path.join(d, rel), "w") as f:
                 f.write(text)
         _, bad = check_includes(d)
     want = ["src/core/k.c reaches maglev/hw_sim.h: src/core/k.c -> maglev/a.h -> maglev/b.h -> "
-            "maglev/hw_sim.h", "src/hw/h.c reaches maglev/app/x.h: src/hw/h.c -> maglev/app/x.h"]
+            "maglev/hw_sim.h", "src/core/m.c reaches maglev/hw_sim.h: src/core/m.c -> "
+            "maglev/hw_sim.h", "src/hw/h.c reaches maglev/app/x.h: src/hw/h.c -> maglev/app/x.h",
+            "include/maglev/a.h reaches maglev/hw_sim.h: include/maglev/a.h -> maglev/b.h -> "
+            "maglev/hw_sim.h", "include/maglev/b.h reaches maglev/hw_sim.h: include/maglev/b.h"
+            " -> maglev/hw_sim.h"]
     found = cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": set()})
-    ok = sorted(bad) == sorted(want) and found == [["a", "b", "c"]]
+    # a core object using the simulated rig's function: the wrong way, without a loop
+    fake = {"x/src/core/loop.c.o": ({"loop_cycle"}, {"hw_sim_set_faults", "hw_read"}),
+            "x/src/hw/hw.c.o": ({"hw_read"}, set()),
+            "x/src/hw/hw_sim.c.o": ({"hw_sim_set_faults"}, {"hw_read"})}
+    _, _, wrong_way = check_symbols(sorted(fake), sym=lambda o: fake[o])
+    ok = (sorted(bad) == sorted(want) and found == [["a", "b", "c"]] and
+          wrong_way == ["loop (core) uses hw_sim (hw): hw_sim_set_faults"])
     if not ok:
-        print("FAIL self-test: includes %s, cycles %s" % (bad, found))
+        print("FAIL self-test: includes %s, cycles %s, uses %s" % (bad, found, wrong_way))
     return ok
 
 
@@ -179,7 +222,8 @@ def main():
     for b in bad_inc + bad_sym:
         print("FAIL " + b)
     edges = sum(len(v) for v in graph.values())
-    print("includes of %d files of src/core and src/hw; calls between %d objects (%d edges)"
+    print("includes of %d files of src/core, include/maglev, src/proto and src/hw; uses "
+          "between %d objects (%d edges)"
           % (n_files, n_objs, edges))
     if n_files < 20 or n_objs < 20:
         print("FAIL expected the core's and the backends' files and objects")
