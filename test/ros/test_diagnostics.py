@@ -83,9 +83,12 @@ class DiagnosticsTest(unittest.TestCase):
         names = list(state.sensor_names)
 
         ok = lambda s: all(s[t].level == DiagnosticStatus.OK for t in TASKS if t != "loop")
-        got = diag.wait(ok, 15.0, "OK while holding")
-        # the loop's level depends on this machine's scheduling; never ERROR on it, and its
-        # figures are there
+        # the loop's level depends on this machine's scheduling: a shared VM can take the
+        # CPU away for a tenth of a second (CI once saw one period at 1785 Hz, ERROR below
+        # 1800), so a period without ERROR is waited for, not demanded of the first one;
+        # a loop that stays below 90 % of its rate still fails here
+        got = diag.wait(lambda s: ok(s) and s["loop"].level != DiagnosticStatus.ERROR, 15.0,
+                        "OK while holding, the loop not ERROR")
         self.assertNotEqual(got["loop"].level, DiagnosticStatus.ERROR, describe(got))
         lv = values(got["loop"])
         self.assertEqual(float(lv["configured rate (Hz)"]), 2000.0)
