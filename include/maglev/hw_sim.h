@@ -152,8 +152,6 @@ int hw_sim_post_faults(struct hw_sim *sim, const struct sim_faults *f, char *err
 		       size_t errlen);
 /* The same, changing only the silent sensors of what was posted last (0 restores them). */
 int hw_sim_post_silence(struct hw_sim *sim, uint32_t mask);
-/* What was posted last (hw_sim_post_faults), for the poster's own reports. */
-struct sim_faults hw_sim_posted_faults(const struct hw_sim *sim);
 
 /* 0 when f is within what the simulated rig has (its sensors and coils, a loss in 0..1, a
  * finite noise factor in 0..1000); otherwise MAGLEV_EINVAL and why in err. */

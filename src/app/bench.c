@@ -122,9 +122,10 @@ static int build_rig(struct bench_config *cfg, const struct rig_frame *frames, i
 
 static struct rig_frame frames[RIG_URDF_MAX_FRAMES]; /* start-up only, one thread */
 
-int bench_config_load(struct bench_config *cfg, const char *urdf_xml, const char *frame_prefix,
-		      const struct param_source *src, const char *backend, char *err,
-		      size_t errlen)
+/* The parameters, then the rig of the URDF: text (urdf_path NULL) or a file. */
+static int load_config(struct bench_config *cfg, const char *urdf_xml, const char *frame_prefix,
+		       const char *urdf_path, const struct param_source *src,
+		       const char *backend, char *err, size_t errlen)
 {
 	struct rig_params rp;
 	struct rig_body body;
@@ -134,28 +135,29 @@ int bench_config_load(struct bench_config *cfg, const char *urdf_xml, const char
 	memset(cfg, 0, sizeof(*cfg));
 	if ((rc = load_params(cfg, src, backend, &rp, err, errlen)))
 		return rc;
-	if ((rc = rig_urdf_parse_prefixed(urdf_xml, frame_prefix ? frame_prefix : "", frames,
-					  RIG_URDF_MAX_FRAMES, &n, &body, why, sizeof(why))))
-		return maglev_errf(err, errlen, rc, "robot_description: %s", why);
+	rc = urdf_path ? rig_urdf_parse_file(urdf_path, frames, RIG_URDF_MAX_FRAMES, &n, &body,
+					     why, sizeof(why))
+		       : rig_urdf_parse_prefixed(urdf_xml, frame_prefix ? frame_prefix : "",
+						 frames, RIG_URDF_MAX_FRAMES, &n, &body, why,
+						 sizeof(why));
+	if (rc)
+		return maglev_errf(err, errlen, rc, "%s: %s",
+				   urdf_path ? urdf_path : "robot_description", why);
 	return build_rig(cfg, frames, n, &body, &rp, err, errlen);
+}
+
+int bench_config_load(struct bench_config *cfg, const char *urdf_xml, const char *frame_prefix,
+		      const struct param_source *src, const char *backend, char *err,
+		      size_t errlen)
+{
+	return load_config(cfg, urdf_xml, frame_prefix, NULL, src, backend, err, errlen);
 }
 
 int bench_config_load_file(struct bench_config *cfg, const char *urdf_path,
 			   const struct param_source *src, const char *backend, char *err,
 			   size_t errlen)
 {
-	struct rig_params rp;
-	struct rig_body body;
-	int n = 0, rc;
-	char why[256] = "";
-
-	memset(cfg, 0, sizeof(*cfg));
-	if ((rc = load_params(cfg, src, backend, &rp, err, errlen)))
-		return rc;
-	if ((rc = rig_urdf_parse_file(urdf_path, frames, RIG_URDF_MAX_FRAMES, &n, &body, why,
-				      sizeof(why))))
-		return maglev_errf(err, errlen, rc, "%s: %s", urdf_path, why);
-	return build_rig(cfg, frames, n, &body, &rp, err, errlen);
+	return load_config(cfg, NULL, NULL, urdf_path, src, backend, err, errlen);
 }
 
 /* ---- the assembly ------------------------------------------------------------------- */

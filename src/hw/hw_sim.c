@@ -475,11 +475,6 @@ int hw_sim_post_silence(struct hw_sim *sim, uint32_t mask)
 	return hw_sim_post_faults(sim, &f, err, sizeof(err));
 }
 
-struct sim_faults hw_sim_posted_faults(const struct hw_sim *sim)
-{
-	return sim->fault_posted.f;
-}
-
 void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
 {
 	sim->faults.silent_mask = mask;

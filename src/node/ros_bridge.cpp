@@ -737,22 +737,40 @@ bool Bench::run_request(int kind, std_srvs::Trigger::Response &res)
 	char msg[REQ_MESSAGE_MAX];
 	struct req_wait w;
 	const bool have = snapshot(&s);
-	int act = req_begin(&w, kind, have ? &s : nullptr, bench_.can != nullptr,
-			    ros::WallTime::now().toSec(), &ok, msg, sizeof(msg));
+	const int act = req_begin(&w, kind, have ? &s : nullptr, bench_.can != nullptr,
+				  ros::WallTime::now().toSec(), &ok, msg, sizeof(msg));
+	return finish_request(&w, act, ok, msg, res);
+}
+
+// What request.c asks of the node until it is done: recover the CAN backend, post the
+// loop's request (a release: the command's mask), poll. ok and msg: begin's answer when
+// act is REQ_DONE already.
+bool Bench::finish_request(struct req_wait *w, int act, bool ok, const char *begin_msg,
+			   std_srvs::Trigger::Response &res)
+{
+	maglev_snapshot s;
+	char msg[REQ_MESSAGE_MAX];
+	std::snprintf(msg, sizeof(msg), "%s", begin_msg);
 	while (act != REQ_DONE) {
 		if (act == REQ_RECOVER) {
 			char err[256] = "";
 			const int rc = hw_socketcan_recover(bench_.can, 2.0, err, sizeof(err));
-			act = req_recovered(&w, rc, err, ros::WallTime::now().toSec(), &ok, msg,
+			act = req_recovered(w, rc, err, ros::WallTime::now().toSec(), &ok, msg,
 					    sizeof(msg));
 			continue;
 		}
-		if (act == REQ_POST)
-			request(req_loop_request(kind));
-		else
+		if (act == REQ_POST && w->kind == REQ_RELEASE) {
+			std::lock_guard<std::mutex> lock(cmd_mutex_);
+			cmd_.release_seq++;
+			cmd_.release_mask = w->release_mask;
+			post(cmd_);
+		} else if (act == REQ_POST) {
+			request(req_loop_request(w->kind));
+		} else {
 			ros::WallDuration(0.002).sleep();
+		}
 		const bool fresh = snapshot(&s);
-		act = req_step(&w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+		act = req_step(w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
 			       sizeof(msg));
 	}
 	res.success = ok;
@@ -1315,25 +1333,15 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 	char msg[REQ_MESSAGE_MAX];
 	struct req_wait w;
 	const bool have = snapshot(&s);
-	int act = req_release_begin(&w, mask, &bench_.model.lin, model_.c_str(),
-				    have ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
-				    sizeof(msg));
-	if (act == REQ_POST) {
-		std::lock_guard<std::mutex> lock(cmd_mutex_);
-		cmd_.release_seq++;
-		cmd_.release_mask = mask;
-		post(cmd_);
-	}
-	while (act != REQ_DONE) {
-		ros::WallDuration(0.002).sleep();
-		const bool fresh = snapshot(&s);
-		act = req_step(&w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
-			       sizeof(msg));
-	}
-	res.success = ok;
-	res.message = msg;
-	if (ok)
-		ROS_INFO("maglev bench: %s", msg);
+	const int act = req_release_begin(&w, mask, &bench_.model.lin, model_.c_str(),
+					  have ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+					  sizeof(msg));
+	std_srvs::Trigger::Response r;
+	finish_request(&w, act, ok, msg, r);
+	res.success = r.success;
+	res.message = r.message;
+	if (r.success)
+		ROS_INFO("maglev bench: %s", r.message.c_str());
 	return true;
 }
 

@@ -121,6 +121,8 @@ private:
 	bool snapshot(maglev_snapshot *out);
 	// Post a request and wait (bounded) until the loop's state satisfies done().
 	bool run_request(int kind, std_srvs::Trigger::Response &res);
+	bool finish_request(struct req_wait *w, int act, bool ok, const char *begin_msg,
+			    std_srvs::Trigger::Response &res);
 	bool on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 	bool on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
 	bool on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
