@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Publishes /clock for test_time_and_shutdown.py (in that test's private ROS graph):
-1000 s onwards at 100 Hz for 3 s, then once 2e9 s (a stray message far ahead), then on
-from where it was, until killed."""
+1000 s onwards at 100 Hz for 3 s, then 2e9 s onwards for 0.5 s (a clock far ahead: a bag
+played from the wrong place), then on from where it was, until killed. The jump lasts 0.5 s,
+not one message: the node reads the time in its 100 Hz tf timer, and a single message 10 ms
+before the next one was missed in about half of the runs under load (CI saw it)."""
 import time
 
 import rospy
@@ -15,9 +17,12 @@ start = time.monotonic()
 jumped = False
 while True:
     if not jumped and time.monotonic() - start > 3.0:
-        pub.publish(Clock(clock=rospy.Time.from_sec(2e9)))
+        ahead = 2e9
+        for _ in range(50):
+            pub.publish(Clock(clock=rospy.Time.from_sec(ahead)))
+            ahead += 0.01
+            time.sleep(0.01)
         jumped = True
-        time.sleep(0.01)
         continue
     pub.publish(Clock(clock=rospy.Time.from_sec(t)))
     t += 0.01

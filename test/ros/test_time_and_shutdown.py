@@ -2,7 +2,7 @@
 """rostest: time and shutdown, in a private ROS graph (master on port 11612, its own bench
 under bench.launch, since the bench must be shut down and its clock played with):
 - with use_sim_time and no /clock, the node warns within a few seconds;
-- a stray /clock message far ahead (2e9 s) does not leave tf stamped there for good: the
+- a /clock far ahead (2e9 s, for 0.5 s) does not leave tf stamped there for good: the
   next one, back at ~1003 s, resets the node's stamp guard with a warning, and tf follows;
 - a shutdown through the master's XML-RPC API (rosnode kill) lands the platform, and the
   node says so on its console before it exits."""
@@ -54,7 +54,7 @@ class TimeAndShutdownTest(unittest.TestCase):
                                      env=env(), stdout=subprocess.DEVNULL,
                                      stderr=subprocess.DEVNULL)
             procs.append(clock)
-            # the jump far ahead comes 3 s after the clock starts; then back to ~1003 s
+            # the jump far ahead comes 3 s after the clock starts, for 0.5 s; then back to ~1003 s
             text = wait_log(log, r"the clock jumped back", 30)
             print([l for l in text.splitlines() if "jumped back" in l][0], flush=True)
             time.sleep(1.0)
