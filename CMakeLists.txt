@@ -82,6 +82,7 @@ add_library(maglev_core STATIC
   src/core/alloc.c
   src/core/controller.c
   src/core/ctl_model.c
+  src/core/plant.c
   src/core/goal.c
   src/core/mailbox.c
   src/core/loop.c

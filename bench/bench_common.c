@@ -95,12 +95,30 @@ const char *const *bench_set_not_applied;
 const char *const bench_set_loop_thread_keys[] = {"loop/cpu", "loop/rt_priority",
 						  "loop/lock_memory", NULL};
 
-static bool table_has(const struct param_table *t, const char *key)
+static const struct param_desc *desc_of(const struct param_table *t, const char *key)
 {
 	for (size_t i = 0; i < t->n; i++)
 		if (!strcmp(t->desc[i].key, key))
+			return &t->desc[i];
+	return NULL;
+}
+
+/* Whether key is a name parameter (PARAM_ENUM) of a table bench_set() applies. */
+static bool is_enum(const char *key)
+{
+	const struct param_table *const tables[] = {&plant_param_table, &ctl_model_param_table,
+						    &hw_socketcan_param_table};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(tables); k++) {
+		const struct param_desc *d = desc_of(tables[k], key);
+		if (d && d->type == PARAM_ENUM)
 			return true;
+	}
 	return false;
+}
+
+static bool table_has(const struct param_table *t, const char *key)
+{
+	return desc_of(t, key) != NULL;
 }
 
 double bench_number(const char *option, const char *text)
@@ -119,6 +137,7 @@ void bench_set(struct bench_config *b, const char *key, const char *value)
 	struct param_source src = params_store_source(&st);
 	char err[256];
 	bool applied = table_has(&ctl_param_table, key) || table_has(&hw_sim_param_table, key) ||
+		       table_has(&plant_param_table, key) ||
 		       table_has(&loop_param_table, key) || table_has(&ctl_model_param_table, key) ||
 		       (bench_set_applies_can && table_has(&hw_socketcan_param_table, key));
 
@@ -135,8 +154,9 @@ void bench_set(struct bench_config *b, const char *key, const char *value)
 		if (!strcmp(key, *k))
 			set_refused(key, "not applied by this tool (it steps the loop itself, without "
 					 "the loop's thread)");
-	/* can/interface and can/layout are strings; every other one a number */
-	if (strcmp(key, "can/interface") && strcmp(key, "can/layout") && !cli_is_decimal(value))
+	/* can/interface and the names (sim/plant, ctl_model/model, can/layout) are strings;
+	 * every other one a number */
+	if (strcmp(key, "can/interface") && !is_enum(key) && !cli_is_decimal(value))
 		set_refused(key, "the value is not a finite decimal number");
 	if (params_store_set(&st, key, value))
 		set_refused(key, "the parameter store is full or the value too long");

@@ -34,6 +34,7 @@
 static struct bench_config b;
 static struct bench bench;
 static struct hw_sim *sim;
+static struct plant *plant; /* sim's */
 static struct maglev_loop *lp;
 static struct ctl_command cmd;
 static double q_rest[AX_COUNT];
@@ -43,7 +44,7 @@ static void new_loop(void)
 	char err[256];
 	double zero[AX_COUNT] = {0}, i0[MAGLEV_MAX_COILS] = {0};
 
-	hw_sim_set_state(sim, q_rest, zero);
+	plant_set_state(plant, q_rest, zero);
 	hw_sim_set_currents(sim, i0);
 	bench.cfg.ctl = b.ctl;
 	if (bench_restart_loop(&bench, err, sizeof(err)))
@@ -228,7 +229,7 @@ static void steps(void)
 /* Hold and a 1 mm X step with the plant off by (s, f); true when both went well. */
 static bool try_plant(double s, double f, struct step_result *out)
 {
-	hw_sim_set_model_error(sim, s, f);
+	plant_set_model_error(plant, s, f);
 	new_loop();
 	bool ok = levitate();
 	if (ok) {
@@ -239,7 +240,7 @@ static bool try_plant(double s, double f, struct step_result *out)
 		*out = step(AX_X, 1e-3);
 		ok = out->ok && isfinite(out->settle_s);
 	}
-	hw_sim_set_model_error(sim, 1.0, 1.0);
+	plant_set_model_error(plant, 1.0, 1.0);
 	return ok;
 }
 
@@ -341,9 +342,10 @@ int main(int argc, char **argv)
 	bench_set_plant(&b, "field");
 	bench_open_or_die(&bench, &b);
 	sim = bench_sim(&bench);
+	plant = bench_plant(&bench);
 	lp = bench.loop;
 	double v[AX_COUNT];
-	hw_sim_truth(sim, q_rest, v);
+	plant_state(plant, q_rest, v);
 	printf("field plant at %.0f Hz, loop %.0f Hz, bandwidths %.0f Hz / %.0f Hz, observer "
 	       "%.0f Hz\n",
 	       b.sim.rate_hz, b.loop.rate_hz, b.ctl.bandwidth_trans_hz, b.ctl.bandwidth_rot_hz,

@@ -132,7 +132,8 @@ int main(int argc, char **argv)
 	bench_open_or_die(&bench, &b);
 	double t_open = bench_now_s() - t0;
 	const struct hw_sim *const sim = bench_sim(&bench);
-	const struct field_poly *fp = hw_sim_field_poly(sim);
+	const struct plant *const plant = bench_plant(&bench);
+	const struct field_poly *fp = plant->poly;
 	printf("field plant at %.0f Hz (%d substeps per %.0f Hz loop period), the bench (plant, "
 	       "controller model, loop) set up in %.2f s\n",
 	       b.sim.rate_hz, sim->substeps, b.loop.rate_hz, t_open);
@@ -157,7 +158,7 @@ int main(int argc, char **argv)
 	loop_post(lp, &cmd);
 	for (long k = 0; k < (long)(2.0 * b.loop.rate_hz); k++)
 		loop_cycle(lp);
-	uint64_t misses0 = sim->poly_misses;
+	uint64_t misses0 = plant->poly_misses;
 	tw.measuring = true;
 	while (tw.n < n)
 		loop_cycle(lp);
@@ -176,7 +177,7 @@ int main(int argc, char **argv)
 	printf("faster than real time: %.1f x (mean), %.1f x (median)\n", period / (sum / n),
 	       period / tw.t[n / 2]);
 	printf("mode at the end: %s; RK4 stages outside the polynomial's box: %llu\n",
-	       ctl_mode_name(snap.mode), (unsigned long long)(sim->poly_misses - misses0));
+	       ctl_mode_name(snap.mode), (unsigned long long)(plant->poly_misses - misses0));
 	printf("callgrind divisor (measured steps): %ld\n", n * (long)sim->substeps);
 	bench_close(&bench);
 	free(tw.t);

@@ -27,7 +27,7 @@ enum ctl_model_kind {
 };
 
 struct ctl_model_config {
-	int kind;                   /* enum ctl_model_kind: ctl_model/model, a string */
+	int kind;                   /* enum ctl_model_kind: ctl_model/model, "paper" or "field" */
 	int field_degree;           /* W(q)'s degree; 0: the linearisation alone */
 	int field_magnet_layers;    /* dipole layers of a coil's own magnet (1: a dipole) */
 	double field_box_trans_m;   /* W(q)'s box: +-trans in X, Y, Z (from below the pads) */
@@ -42,17 +42,12 @@ struct ctl_model {
 	struct field_rig *own_field; /* the tables built here (NULL when shared or paper) */
 };
 
-/* The numeric ctl_model/ parameters (ctl_model/model is read by ctl_model_load). */
+/* The ctl_model/ parameters (struct ctl_model_config; ctl_model/model a name, default
+ * field). */
 extern const struct param_table ctl_model_param_table;
 
-/* The kind's name ("paper", "field") and back; -1 for an unknown name. */
+/* The kind's name ("paper", "field"), "?" for another value. */
 const char *ctl_model_kind_name(int kind);
-int ctl_model_kind_of(const char *name);
-
-/* Load every ctl_model/ parameter from src: the table, and ctl_model/model (default field)
- * as a string. Whole numbers where the table says so. Start-up only. */
-int ctl_model_load(struct ctl_model_config *cfg, const struct param_source *src, char *err,
-		   size_t errlen);
 
 /* Build the model of rig. tables, when not NULL, is a field model of the same rig with
  * cfg's magnet layers that is already built (the simulated plant's: about 1 s saved); it

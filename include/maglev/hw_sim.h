@@ -1,48 +1,30 @@
-/* hw_sim.h - the simulated rig backend: a plant model integrated in lock-step with the
+/* hw_sim.h - the simulated rig backend: a plant (plant.h) integrated in lock-step with the
  * control loop, with simulated gap sensors and coil amplifiers.
  *
  * Every hw_write() hands the setpoints to simulated amplifiers and advances the plant by
- * one loop period in substeps at the simulation rate, with RK4. The amplifiers are current
+ * one loop period in substeps at the simulation rate (plant_step). The amplifiers are current
  * sources with a first-order current loop of the configured bandwidth, slew-limited by
  * their supply voltage across each coil's inductance and resistance (from its winding).
  * The gap sensors sample at their own rate, with Gaussian noise and quantisation, and
  * reach the loop after their latency; hw_read() returns the newest reading that has. Simulated time therefore advances by exactly one period per
- * cycle, whatever the host's scheduling. The plant is chosen by sim_config.plant: `paper`
- * (the paper's linear model, PAPER_NOTES.md) or `field` (first principles, docs/physics.md);
- * nothing outside this backend knows which runs.
+ * cycle, whatever the host's scheduling. The caller builds the plant (plant_open: `paper`
+ * or `field`) and gives it; the backend drives it and never looks at which it is. The
+ * truth (the plant's pose) goes out in every sample (hw_sample.truth_*).
  */
 #ifndef MAGLEV_HW_SIM_H
 #define MAGLEV_HW_SIM_H
 
-#include "maglev/body.h"
-#include "maglev/field_rig.h"
 #include "maglev/hw.h"
-#include "maglev/field_poly.h"
 #include "maglev/mailbox.h"
-#include "maglev/model.h"
-#include "maglev/rig.h"
 #include "maglev/params.h"
+#include "maglev/plant.h"
+#include "maglev/rig.h"
 
-enum sim_plant {
-	SIM_PLANT_PAPER = 0, /* the paper's linear model (48)-(53), Table 3 */
-	SIM_PLANT_FIELD = 1, /* first principles: fields of all 14 x 14 pairs, rigid body */
-};
-
+/* The simulator's own sim/ parameters (the plant's are plant_param_table's). */
 struct sim_config {
 	double rate_hz;          /* integration rate (substeps of the loop period) */
-	double seed;             /* sensor-noise generator seed */
+	int seed;                /* sensor-noise generator seed */
 	double noise_scale;      /* multiplies rig/sensor/noise_m */
-	double stiffness_scale;  /* plant stiffness relative to the controller's model (field
-				  * plant: (scale - 1) of the nominal stiffness added) */
-	double force_scale;      /* plant force constants (field plant: all magnetic forces,
-				  * so its stiffness too) */
-	double plant;            /* enum sim_plant */
-	/* field plant: the forces' pose polynomial (field_poly.h) and its box, +-trans in X, Y
-	 * and up in Z (down to 0.3 mm below the landed height), +-rot on the angles */
-	double field_degree;     /* 0: the tables at every RK4 stage (slow, for reference) */
-	double field_magnet_layers; /* dipole layers of a coil's own magnet (1: a dipole) */
-	double field_box_trans_m;
-	double field_box_rot_rad;
 };
 
 /* Faults the simulated rig can be given: in process, what maglev_rig_emulator's options
@@ -62,23 +44,12 @@ struct sim_faults {
 
 struct hw_sim {
 	struct hw hw;
-	const struct rig *rig;
-	int plant_kind;             /* enum sim_plant */
-	struct lin_model plant;     /* paper plant: the simulated rig (possibly perturbed);
-				     * field plant: its linearisation at the nominal pose */
-	struct field_rig *field;    /* field plant only (allocated at open) */
-	struct field_poly *poly;    /* field plant with field_degree > 0 */
-	int poly_rebind_every, poly_substep; /* substeps between binds of the currents */
-	uint64_t poly_misses;       /* RK4 stages outside the box (evaluated with the tables) */
-	double field_scale;         /* force_scale: every magnetic force */
-	double field_stiffness_extra; /* stiffness_scale - 1, of the nominal stiffness */
-	struct body body;
-	struct body_state bs;
+	const struct rig *rig;      /* the plant's */
+	struct plant *plant;        /* the caller's: it outlives the backend */
 	double period_s;
 	int substeps;
 	double t_s;
 	uint64_t seq;
-	double q[AX_COUNT], v[AX_COUNT];
 	double current_a[MAGLEV_MAX_COILS];     /* in the coils */
 	double setpoint_a[MAGLEV_MAX_COILS];    /* at the amplifiers */
 	double resistance_ohm[MAGLEV_MAX_COILS], inductance_h[MAGLEV_MAX_COILS];
@@ -111,24 +82,11 @@ struct hw_sim {
 	double spare;
 };
 
-/* Set up the simulated rig, resting on its pads, for a loop of period loop_period_s.
- * Start-up only. */
-int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_config *cfg,
+/* Set up the simulated rig around plant (opened, kept by the caller until hw_close()), for
+ * a loop of period loop_period_s. The sensors take their first sample of the plant as it
+ * is. Start-up only. */
+int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config *cfg,
 		double loop_period_s, char *err, size_t errlen);
-
-/* Field plant: the field model the simulation uses (its tables), for a controller that
- * wants the same linearisation. NULL for the paper plant. */
-struct field_rig *hw_sim_field(struct hw_sim *sim);
-
-/* Field plant: change its deliberate model errors (as sim/stiffness_scale, force_scale)
- * without opening it again. Start-up only (between runs). */
-int hw_sim_set_model_error(struct hw_sim *sim, double stiffness_scale, double force_scale);
-
-/* The field plant's force polynomial (NULL for the paper plant or field_degree 0). */
-const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim);
-
-/* The simulated platform's true pose and velocity (for tests and the bench's ground truth). */
-void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUNT]);
 
 /* The currents in the simulated coils (what the amplifiers delivered). */
 void hw_sim_currents(const struct hw_sim *sim, double current_a[]);
@@ -158,10 +116,7 @@ int hw_sim_post_silence(struct hw_sim *sim, uint32_t mask);
 int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, char *err,
 			size_t errlen);
 
-/* Place the simulated platform (tests). */
-void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT]);
-
-/* The sim/ parameters (struct sim_config; sim/plant is a string the caller reads). */
+/* The simulator's sim/ parameters (struct sim_config). */
 extern const struct param_table hw_sim_param_table;
 
 #endif

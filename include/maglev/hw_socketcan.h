@@ -27,18 +27,18 @@
 
 struct hw_socketcan_config {
 	char interface[16];            /* can/interface (a string) */
-	double layout;                 /* can/layout: enum can_layout (a string: classic|fd) */
+	int layout;                    /* can/layout: enum can_layout, "classic" or "fd" */
 	double nominal_bitrate_bps;    /* the bus's, for the load check at start-up */
 	double data_bitrate_bps;       /* CAN FD's data phase */
-	double exchange_divider;       /* one exchange every this many loop cycles */
+	int exchange_divider;          /* one exchange every this many loop cycles */
 	double max_bus_load;           /* start-up refuses a heavier configuration */
-	double sensor_timeout_exchanges;
+	int sensor_timeout_exchanges;
 	double amp_timeout_s;
 	double startup_timeout_s;      /* the rig must answer within it at open */
-	double status_every;           /* AMP_STATUS groups expected every this many exchanges */
+	int status_every;              /* AMP_STATUS groups expected every this many exchanges */
 };
 extern const struct param_table hw_socketcan_param_table;
-/* The numbers from the table and the two strings (can/interface, can/layout). */
+/* The table (can/layout a name) and the string can/interface. */
 int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param_source *src,
 			     char *err, size_t errlen);
 

@@ -23,11 +23,13 @@ struct param_source {
 };
 
 /* What a field holds: a number, a whole number (int), a flag (bool: 0 or 1, or a YAML/ROS
- * boolean). A value of the wrong kind is an error that names the key. */
+ * boolean), or one of a list of names (an int, the name's index; a string in the source,
+ * through get_str). A value of the wrong kind is an error that names the key. */
 enum param_type {
 	PARAM_DOUBLE = 0,
 	PARAM_INT = 1,
 	PARAM_BOOL = 2,
+	PARAM_ENUM = 3,
 };
 
 struct param_desc {
@@ -35,8 +37,10 @@ struct param_desc {
 	size_t offset;  /* of the field (of its type) in the target struct */
 	double def;     /* NAN: required */
 	double min, max;
-	const char *unit;
+	const char *unit; /* PARAM_ENUM: what one is, for messages ("a plant") */
 	int type;       /* enum param_type */
+	const char *const *names; /* PARAM_ENUM: the names, NULL-terminated; def, min, max:
+				   * indices into it */
 };
 
 /* The param_type of field f of struct type T, from its C type (a table's entries use it, so
@@ -46,7 +50,15 @@ struct param_desc {
 	_Generic(((T *)0)->f, double: PARAM_DOUBLE, int: PARAM_INT, bool: PARAM_BOOL)
 /* One entry of a table for field f of struct type T. */
 #define PARAM_ENTRY(key, T, f, def, min, max, unit) \
-	{key, offsetof(T, f), def, min, max, unit, PARAM_TYPE_OF(T, f)}
+	{key, offsetof(T, f), def, min, max, unit, PARAM_TYPE_OF(T, f), NULL}
+/* One entry for int field f of T that holds one of names (a NULL-terminated array of
+ * string literals), def_index its default; what says what one is ("a plant"). */
+#define PARAM_ENUM_ENTRY(key, T, f, def_index, names, what)                          \
+	{key, offsetof(T, f), def_index, 0, (double)(MAGLEV_ARRAY_SIZE(names) - 2), what, \
+	 _Generic(((T *)0)->f, int: PARAM_ENUM), names}
+
+/* The name of value v of an enum entry d, or "?" when outside it. */
+const char *params_enum_name(const struct param_desc *d, int v);
 
 /* The value of d's field in obj, whatever its type (tests, reports). */
 double params_value(const struct param_desc *d, const void *obj);

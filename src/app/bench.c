@@ -8,12 +8,16 @@
 
 /* ---- the backends, by name -------------------------------------------------------- */
 
+/* The plant, then the simulated rig around it. */
 static int open_sim(struct bench *b, char *err, size_t errlen)
 {
-	int rc = hw_sim_open(&b->sim, &b->cfg.rig, &b->cfg.sim, 1.0 / b->cfg.loop.rate_hz, err,
-			     errlen);
+	int rc = plant_open(&b->plant, &b->cfg.rig, &b->cfg.plant, err, errlen);
 	if (rc)
 		return rc;
+	b->plant_open = true;
+	rc = hw_sim_open(&b->sim, &b->plant, &b->cfg.sim, 1.0 / b->cfg.loop.rate_hz, err, errlen);
+	if (rc)
+		return rc; /* (bench_close() closes the plant) */
 	b->sim_open = true;
 	b->hw = &b->sim.hw;
 	return 0;
@@ -79,7 +83,7 @@ static int load_params(struct bench_config *cfg, const struct param_source *src,
 	if ((rc = params_load(&rig_param_table, rp, src, err, errlen)) ||
 	    (rc = params_load(&ctl_param_table, &cfg->ctl, src, err, errlen)) ||
 	    (rc = params_load(&loop_param_table, &cfg->loop, src, err, errlen)) ||
-	    (rc = ctl_model_load(&cfg->model, src, err, errlen)))
+	    (rc = params_load(&ctl_model_param_table, &cfg->model, src, err, errlen)))
 		return rc;
 	if (be->needs_can_config)
 		return hw_socketcan_load_config(&cfg->can, src, err, errlen);
@@ -87,20 +91,7 @@ static int load_params(struct bench_config *cfg, const struct param_source *src,
 		return 0;
 	if ((rc = params_load(&hw_sim_param_table, &cfg->sim, src, err, errlen)))
 		return rc;
-	char plant[32] = "field";
-	if (src->get_str) {
-		rc = src->get_str(src->ctx, "sim/plant", plant, sizeof(plant));
-		if (rc != 0 && rc != MAGLEV_ENOENT)
-			return maglev_errf(err, errlen, MAGLEV_EINVAL, "sim/plant: must be a string");
-	}
-	if (strcmp(plant, "paper") == 0)
-		cfg->sim.plant = SIM_PLANT_PAPER;
-	else if (strcmp(plant, "field") == 0)
-		cfg->sim.plant = SIM_PLANT_FIELD;
-	else
-		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "sim/plant: '%.32s' is not a plant (paper or field)", plant);
-	return 0;
+	return params_load(&plant_param_table, &cfg->plant, src, err, errlen);
 }
 
 int bench_config_load_params(struct bench_config *cfg, const struct param_source *src,
@@ -176,10 +167,12 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "loop/rate_hz: must be > 0");
 	/* the simulated rig first when it is the backend: a field plant's tables serve the
 	 * controller's model too (the same rig and layering; about 1 s saved) */
-	if (be->open == open_sim && (rc = open_sim(b, why, sizeof(why))))
+	if (be->open == open_sim && (rc = open_sim(b, why, sizeof(why)))) {
+		bench_close(b);
 		return maglev_errf(err, errlen, rc, "sim backend: %s", why);
+	}
 	if ((rc = ctl_model_build(&b->model, &b->cfg.rig, &b->cfg.model,
-				  b->sim_open ? hw_sim_field(&b->sim) : NULL, why, sizeof(why)))) {
+				  b->plant_open ? b->plant.field : NULL, why, sizeof(why)))) {
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "model: %s", why);
 	}
@@ -187,13 +180,12 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "%s backend: %s", be->name, why);
 	}
-	if (b->sim_open && (int)b->cfg.sim.plant != b->model.kind)
+	if (b->plant_open && b->plant.kind != b->model.kind)
 		snprintf(b->note, sizeof(b->note),
 			 "the simulated plant is '%s' but the controller is designed on the '%s' "
 			 "model (ctl_model/model): set both (the launch argument plant, the tools' "
 			 "--plant) unless that is the study",
-			 b->cfg.sim.plant == SIM_PLANT_PAPER ? "paper" : "field",
-			 ctl_model_kind_name(b->model.kind));
+			 plant_kind_name(b->plant.kind), ctl_model_kind_name(b->model.kind));
 	if (cfg->wrap_hw && !(b->hw = cfg->wrap_hw(b->hw, cfg->wrap_ctx))) {
 		bench_close(b);
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "bench: wrap_hw gave no backend");
@@ -235,6 +227,10 @@ void bench_close(struct bench *b)
 		hw_close(&b->sim.hw);
 		b->sim_open = false;
 	}
+	if (b->plant_open) {
+		plant_close(&b->plant);
+		b->plant_open = false;
+	}
 	b->hw = NULL;
 	ctl_model_free(&b->model);
 }
@@ -242,6 +238,11 @@ void bench_close(struct bench *b)
 struct hw_sim *bench_sim(struct bench *b)
 {
 	return b->sim_open ? &b->sim : NULL;
+}
+
+struct plant *bench_plant(struct bench *b)
+{
+	return b->plant_open ? &b->plant : NULL;
 }
 
 int bench_sim_faults(struct bench *b, const struct sim_faults *f, char *err, size_t errlen)

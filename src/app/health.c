@@ -179,7 +179,7 @@ void health_backend(const struct health_input *in, struct health_status *out)
 	add(out, "backend", "%s", b->cfg.backend);
 	add_u64(out, "setpoints clamped to the limits", s->clamped);
 	if (!in->can) {
-		const char *plant = b->cfg.sim.plant == SIM_PLANT_PAPER ? "paper" : "field";
+		const char *plant = plant_kind_name(b->cfg.plant.kind);
 		const struct sim_faults none = {0}, *f = in->injected ? in->injected : &none;
 		add(out, "plant", "%s", plant);
 		add(out, "silent sensors (injected)", "%u", f->silent_mask);

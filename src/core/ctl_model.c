@@ -5,40 +5,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const kind_names[] = {"paper", "field"};
+static const char *const kind_names[] = {"paper", "field", NULL}; /* enum ctl_model_kind */
 
 const char *ctl_model_kind_name(int kind)
 {
-	return kind >= 0 && kind < (int)MAGLEV_ARRAY_SIZE(kind_names) ? kind_names[kind] : "?";
-}
-
-int ctl_model_kind_of(const char *name)
-{
-	for (int k = 0; k < (int)MAGLEV_ARRAY_SIZE(kind_names); k++)
-		if (strcmp(name, kind_names[k]) == 0)
-			return k;
-	return -1;
-}
-
-int ctl_model_load(struct ctl_model_config *cfg, const struct param_source *src, char *err,
-		   size_t errlen)
-{
-	memset(cfg, 0, sizeof(*cfg));
-	int rc = params_load(&ctl_model_param_table, cfg, src, err, errlen);
-	if (rc)
-		return rc;
-	char name[32] = "field";
-	if (src->get_str) {
-		rc = src->get_str(src->ctx, "ctl_model/model", name, sizeof(name));
-		if (rc != 0 && rc != MAGLEV_ENOENT)
-			return maglev_errf(err, errlen, MAGLEV_EINVAL,
-					   "ctl_model/model: must be a string (paper or field)");
-	}
-	cfg->kind = ctl_model_kind_of(name);
-	if (cfg->kind < 0)
-		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "ctl_model/model: '%s' is not a model (paper or field)", name);
-	return 0;
+	return kind >= 0 && kind < (int)MAGLEV_ARRAY_SIZE(kind_names) - 1 ? kind_names[kind] : "?";
 }
 
 int ctl_model_build(struct ctl_model *m, const struct rig *rig,
@@ -118,6 +89,8 @@ void ctl_model_free(struct ctl_model *m)
 #define CM(key, field, def, min, max, unit) \
 	PARAM_ENTRY("ctl_model/" key, struct ctl_model_config, field, def, min, max, unit)
 static const struct param_desc ctl_model_desc[] = {
+	PARAM_ENUM_ENTRY("ctl_model/model", struct ctl_model_config, kind, CTL_MODEL_FIELD,
+			 kind_names, "a model"),
 	CM("field_degree", field_degree, 4, 0, 5, "1, 0: the linearisation alone"),
 	CM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
 	CM("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),

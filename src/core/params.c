@@ -6,11 +6,65 @@
 #include <stdio.h>
 #include <string.h>
 
+const char *params_enum_name(const struct param_desc *d, int v)
+{
+	return v >= d->min && v <= d->max ? d->names[v] : "?";
+}
+
+/* "a, b or c": the names of enum entry d, for messages. */
+static void enum_list(const struct param_desc *d, char *buf, size_t len)
+{
+	size_t at = 0;
+	buf[0] = '\0';
+	for (int k = 0; d->names[k] && at < len; k++) {
+		const char *sep = k == 0 ? "" : d->names[k + 1] ? ", " : " or ";
+		int n = snprintf(buf + at, len - at, "%s%s", sep, d->names[k]);
+		if (n < 0)
+			break;
+		at += (size_t)n;
+	}
+}
+
+/* An enum entry: its name from the source's string (the default when absent). */
+static int load_enum(const struct param_desc *d, void *obj, const struct param_source *src,
+		     char *err, size_t errlen)
+{
+	char name[64], list[128];
+	int v = (int)d->def;
+	int rc = src->get_str ? src->get_str(src->ctx, d->key, name, sizeof(name)) : MAGLEV_ENOENT;
+
+	enum_list(d, list, sizeof(list));
+	if (rc == MAGLEV_ENOENT) {
+		if (isnan(d->def))
+			return maglev_errf(err, errlen, MAGLEV_ENOENT, "%s: missing (%s)", d->key,
+					   list);
+	} else if (rc != 0) {
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s: must be a string (%s)", d->key,
+				   list);
+	} else {
+		v = -1;
+		for (int k = 0; d->names[k]; k++)
+			if (strcmp(name, d->names[k]) == 0)
+				v = k;
+		if (v < 0)
+			return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s: '%.32s' is not %s (%s)",
+					   d->key, name, d->unit, list);
+	}
+	memcpy((char *)obj + d->offset, &v, sizeof(v));
+	return 0;
+}
+
 int params_load(const struct param_table *table, void *obj, const struct param_source *src,
 		char *err, size_t errlen)
 {
 	for (size_t i = 0; i < table->n; i++) {
 		const struct param_desc *d = &table->desc[i];
+		if (d->type == PARAM_ENUM) {
+			int rc = load_enum(d, obj, src, err, errlen);
+			if (rc)
+				return rc;
+			continue;
+		}
 		double v = d->def;
 		int rc = src->get(src->ctx, d->key, &v);
 
@@ -64,7 +118,7 @@ double params_value(const struct param_desc *d, const void *obj)
 		memcpy(&b, at, sizeof(b));
 		return b ? 1.0 : 0.0;
 	}
-	if (d->type == PARAM_INT) {
+	if (d->type == PARAM_INT || d->type == PARAM_ENUM) {
 		int i;
 		memcpy(&i, at, sizeof(i));
 		return i;

@@ -1,8 +1,6 @@
 /* hw_sim.c - the simulated rig backend (see hw_sim.h). */
 #include "maglev/hw_sim.h"
 
-#include <stdlib.h>
-
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -36,89 +34,6 @@ static double sim_gauss(struct hw_sim *s)
 	return r * cos(2.0 * MAGLEV_PI * u2);
 }
 
-static void sim_deriv(const struct hw_sim *s, const double q[AX_COUNT],
-		      const double v[AX_COUNT], double dq[AX_COUNT], double dv[AX_COUNT])
-{
-	double w[AX_COUNT], wc[AX_COUNT];
-
-	model_wrench(&s->plant, q, v, s->current_a, w);
-	model_contact_wrench(s->rig, q, v, wc);
-	for (int a = 0; a < AX_COUNT; a++) {
-		dq[a] = v[a];
-		dv[a] = (w[a] + wc[a]) / s->plant.inertia[a];
-	}
-}
-
-/* The field plant's wrench on the rigid body: coils (tables), weight, damping, pads. */
-static void field_wrench(void *ctx, const struct body_state *st, double f[3], double t[3])
-{
-	struct hw_sim *s = ctx;
-	const struct rig_params *p = &s->rig->params;
-	double pose[AX_COUNT], rate[AX_COUNT], R[3][3], wc[AX_COUNT];
-
-	body_to_pose(st, pose, rate);
-	if (!s->poly || !field_poly_wrench(s->poly, pose, s->current_a, f, t)) {
-		if (s->poly)
-			s->poly_misses++;
-		la_pose_rotation(pose, R);
-		field_rig_wrench_fast(s->field, st->p_m, R, s->current_a, f, t);
-	}
-	model_contact_wrench(s->rig, pose, rate, wc);
-	/* a deliberate stiffness error: (scale - 1) of the nominal stiffness at the bias, on
-	 * top of the field's own (which force_scale scales with everything magnetic) */
-	double ws[AX_COUNT] = {0};
-	if (s->field_stiffness_extra != 0.0)
-		for (int a = 0; a < AX_COUNT; a++)
-			for (int b = 0; b < AX_COUNT; b++)
-				ws[a] -= s->field_stiffness_extra * s->plant.K[a][b] * pose[b];
-	for (int i = 0; i < 3; i++) {
-		f[i] = s->field_scale * (f[i] + ws[i]) - p->damping_trans_n_s_per_m * rate[i] + wc[i];
-		t[i] = s->field_scale * (t[i] + ws[3 + i]) - p->damping_rot_n_m_s * rate[3 + i] +
-		       wc[3 + i];
-	}
-	f[2] -= s->rig->body.mass_kg * p->gravity_m_s2;
-}
-
-/* One RK4 step of dt_s with the currents held. RT-safe. */
-static void sim_rk4(struct hw_sim *s, double dt)
-{
-	if (s->plant_kind == SIM_PLANT_FIELD) {
-		/* the polynomial holds the currents of its last bind; their change since enters
-		 * linearly, so a bind every millisecond or so is enough (field_poly.h) */
-		if (s->poly && s->poly_substep-- <= 0) {
-			s->poly_substep = s->poly_rebind_every - 1;
-			field_poly_bind(s->poly, s->q, s->current_a);
-		}
-		body_step(&s->body, &s->bs, dt, field_wrench, s);
-		body_to_pose(&s->bs, s->q, s->v);
-		return;
-	}
-	double k1q[AX_COUNT], k1v[AX_COUNT], k2q[AX_COUNT], k2v[AX_COUNT];
-	double k3q[AX_COUNT], k3v[AX_COUNT], k4q[AX_COUNT], k4v[AX_COUNT];
-	double tq[AX_COUNT], tv[AX_COUNT];
-
-	sim_deriv(s, s->q, s->v, k1q, k1v);
-	for (int a = 0; a < AX_COUNT; a++) {
-		tq[a] = s->q[a] + 0.5 * dt * k1q[a];
-		tv[a] = s->v[a] + 0.5 * dt * k1v[a];
-	}
-	sim_deriv(s, tq, tv, k2q, k2v);
-	for (int a = 0; a < AX_COUNT; a++) {
-		tq[a] = s->q[a] + 0.5 * dt * k2q[a];
-		tv[a] = s->v[a] + 0.5 * dt * k2v[a];
-	}
-	sim_deriv(s, tq, tv, k3q, k3v);
-	for (int a = 0; a < AX_COUNT; a++) {
-		tq[a] = s->q[a] + dt * k3q[a];
-		tv[a] = s->v[a] + dt * k3v[a];
-	}
-	sim_deriv(s, tq, tv, k4q, k4v);
-	for (int a = 0; a < AX_COUNT; a++) {
-		s->q[a] += dt / 6.0 * (k1q[a] + 2 * k2q[a] + 2 * k3q[a] + k4q[a]);
-		s->v[a] += dt / 6.0 * (k1v[a] + 2 * k2v[a] + 2 * k3v[a] + k4v[a]);
-	}
-}
-
 /* Sample every gap sensor now (noise, quantisation, range) into the ring. RT-safe. */
 static void sim_sample(struct hw_sim *s, double t_s)
 {
@@ -126,7 +41,7 @@ static void sim_sample(struct hw_sim *s, double t_s)
 	int i = (s->ring_head + 1) % HW_SIM_RING;
 	double R[3][3];
 
-	la_pose_rotation(s->q, R);
+	la_pose_rotation(s->plant->q, R);
 	s->ring[i].t_s = t_s;
 	s->ring[i].valid_mask = 0;
 	/* a lost sample: every sensor keeps its last value and time, as when frames are lost */
@@ -150,7 +65,7 @@ static void sim_sample(struct hw_sim *s, double t_s)
 			s->ring[i].valid_mask |= 1u << k;
 			continue;
 		}
-		double g = rig_sensor_gap_rot_m(&s->rig->sensor[k], s->q, R);
+		double g = rig_sensor_gap_rot_m(&s->rig->sensor[k], s->plant->q, R);
 		if (s->noise_m > 0.0)
 			g += s->noise_m * sim_gauss(s) *
 			     ((s->faults.noisy_mask & (1u << k)) ? s->faults.noise_factor : 1.0);
@@ -199,24 +114,20 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	out->n_coils = s->rig->n_coils;
 	memcpy(out->current_a, s->current_a, sizeof(double) * (size_t)s->rig->n_coils);
 	out->truth_valid = true;
-	memcpy(out->truth_q, s->q, sizeof(s->q));
-	memcpy(out->truth_v, s->v, sizeof(s->v));
+	plant_state(s->plant, out->truth_q, out->truth_v);
 	return 0;
 }
 
 /* The amplifiers over one substep: first-order towards the setpoint, no faster than the
  * supply allows across the coil, L di/dt = V - R i - e with |V| <= supply, where e is the
- * back-EMF of the moving magnets, B_j . (pose rates) per coil (the mechanical power the
- * coil's force does is i e: the same constant). RT-safe. */
+ * back-EMF of the moving magnets (plant_coil_emf_v). RT-safe. */
 static void sim_amplifiers(struct hw_sim *s, double dt)
 {
 	double vs = s->rig->params.amp_supply_v;
 
 	for (int j = 0; j < s->rig->n_coils; j++) {
-		double i = s->current_a[j], R = s->resistance_ohm[j], emf = 0.0;
-		for (int a = 0; a < AX_COUNT; a++)
-			emf += s->plant.B[a][j] * s->v[a];
-		emf *= s->plant_kind == SIM_PLANT_FIELD ? s->field_scale : 1.0; /* paper: in B */
+		const double i = s->current_a[j], R = s->resistance_ohm[j];
+		const double emf = plant_coil_emf_v(s->plant, j);
 		double di = (s->setpoint_a[j] - i) * s->amp_alpha;
 		/* the exact RL response to +-supply over dt bounds the change */
 		double e = 1.0 - exp(-R * dt / s->inductance_h[j]);
@@ -240,7 +151,7 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 					   ? cmd->current_a[j] : 0.0;
 	for (int k = 0; k < s->substeps; k++) {
 		sim_amplifiers(s, dt);
-		sim_rk4(s, dt);
+		plant_step(s->plant, s->current_a, dt);
 		s->t_s += dt;
 		/* every sample instant within this substep (several when the sensors are faster
 		 * than the integration; they then see the same pose with their own noise) */
@@ -257,21 +168,6 @@ static int sim_write(struct hw *hw, const struct hw_command *cmd)
 
 /* The amplifiers are switched off: the setpoints go to zero (the coils' currents decay
  * through the amplifiers as the simulation goes on). */
-/* Release what hw_sim_open() allocated (the field model), on a failed open. */
-static void hw_close_partial(struct hw_sim *sim)
-{
-	if (sim->poly) {
-		field_poly_free(sim->poly);
-		free(sim->poly);
-		sim->poly = NULL;
-	}
-	if (sim->field) {
-		field_rig_free(sim->field);
-		free(sim->field);
-		sim->field = NULL;
-	}
-}
-
 static void sim_safe_stop(struct hw *hw)
 {
 	struct hw_sim *s = maglev_container_of(hw, struct hw_sim, hw);
@@ -285,7 +181,6 @@ static void sim_close(struct hw *hw)
 
 	sim_safe_stop(hw);
 	memset(s->current_a, 0, sizeof(s->current_a));
-	hw_close_partial(s);
 }
 
 static const struct hw_ops sim_ops = {
@@ -296,10 +191,10 @@ static const struct hw_ops sim_ops = {
 	.close = sim_close,
 };
 
-int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_config *cfg,
+int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config *cfg,
 		double loop_period_s, char *err, size_t errlen)
 {
-	int rc;
+	const struct rig *rig = plant->rig;
 	double n_sub;
 
 	memset(sim, 0, sizeof(*sim));
@@ -307,79 +202,7 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 		snprintf(err, errlen, "sim: loop period and sim/rate_hz must be > 0");
 		return MAGLEV_EINVAL;
 	}
-	sim->plant_kind = (int)cfg->plant;
-	if (sim->plant_kind == SIM_PLANT_FIELD) {
-		double q0[AX_COUNT] = {0};
-		sim->field = calloc(1, sizeof(*sim->field));
-		if (!sim->field)
-			return maglev_errf(err, errlen, MAGLEV_ESYS, "sim: out of memory");
-		rc = field_rig_init(sim->field, rig, 6, 16, (int)cfg->field_magnet_layers, err,
-				    errlen);
-		if (!rc)
-			rc = field_rig_build_tables(sim->field, err, errlen);
-		if (!rc)
-			rc = model_field_build(sim->field, q0, 1e-6, &sim->plant, err, errlen);
-		if (!rc)
-			rc = body_init(&sim->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
-		if (!rc && (cfg->field_degree != floor(cfg->field_degree) ||
-			    cfg->field_magnet_layers != floor(cfg->field_magnet_layers)))
-			rc = maglev_errf(err, errlen, MAGLEV_EINVAL,
-					 "sim/field_degree and sim/field_magnet_layers must be whole "
-					 "numbers (%g, %g)",
-					 cfg->field_degree, cfg->field_magnet_layers);
-		if (!rc && cfg->field_degree > 0) {
-			sim->poly = calloc(1, sizeof(*sim->poly));
-			if (!sim->poly)
-				rc = maglev_errf(err, errlen, MAGLEV_ESYS, "sim: out of memory");
-			else /* with 100 check poses: the fit's error is always measured */
-				rc = field_poly_build_rig(sim->poly, sim->field, (int)cfg->field_degree,
-							  cfg->field_box_trans_m, cfg->field_box_rot_rad,
-							  sim->plant.bias_a, err, errlen);
-			/* a box too large for the degree would simulate a different rig: refuse a
-			 * force error above 5 % of the weight (the default fit: 0.4 %) */
-			double weight = rig->body.mass_kg * rig->params.gravity_m_s2;
-			if (!rc && sim->poly->fit.max_wrench_n > 0.05 * weight) {
-				rc = maglev_errf(err, errlen, MAGLEV_ERANGE,
-						 "sim/field_box_*: the degree-%d force polynomial is "
-						 "%.3g N off the tables in that box (weight %.3g N): "
-						 "use a smaller box or a higher sim/field_degree",
-						 (int)cfg->field_degree, sim->poly->fit.max_wrench_n,
-						 weight);
-				field_poly_free(sim->poly);
-			}
-			if (rc) {
-				free(sim->poly);
-				sim->poly = NULL;
-			}
-			double every = nearbyint(1e-3 * cfg->rate_hz);
-			sim->poly_rebind_every = every < 1.0 ? 1 : (int)every;
-		}
-		if (rc) {
-			hw_close_partial(sim);
-			return rc;
-		}
-		sim->field_scale = cfg->force_scale;
-		sim->field_stiffness_extra = cfg->stiffness_scale - 1.0;
-	} else if (sim->plant_kind == SIM_PLANT_PAPER) {
-		rc = model_paper_build(rig, &sim->plant, err, errlen);
-		if (rc)
-			return rc;
-	} else {
-		return maglev_errf(err, errlen, MAGLEV_ENOTSUP, "sim/plant: unknown plant %d",
-				   sim->plant_kind);
-	}
-	/* deliberate model errors of the paper plant (the field plant's are applied in
-	 * field_wrench()) */
-	for (int j = 0; j < rig->n_coils && sim->plant_kind == SIM_PLANT_PAPER; j++) {
-		for (int a = 0; a < AX_COUNT; a++) {
-			sim->plant.B[a][j] *= cfg->force_scale;
-			for (int b = 0; b < AX_COUNT; b++)
-				sim->plant.K_coil[j][a][b] *= cfg->stiffness_scale;
-		}
-	}
-	for (int a = 0; a < AX_COUNT && sim->plant_kind == SIM_PLANT_PAPER; a++)
-		for (int b = 0; b < AX_COUNT; b++)
-			sim->plant.K[a][b] *= cfg->stiffness_scale;
+	sim->plant = plant;
 	sim->rig = rig;
 	sim->period_s = loop_period_s;
 	n_sub = ceil(cfg->rate_hz * loop_period_s - 1e-9);
@@ -396,30 +219,17 @@ int hw_sim_open(struct hw_sim *sim, const struct rig *rig, const struct sim_conf
 	sim->amp_alpha = 1.0 - exp(-2.0 * MAGLEV_PI * rig->params.amp_bandwidth_hz *
 				   loop_period_s / sim->substeps);
 	sim->sample_period_s = 1.0 / rig->params.sensor_rate_hz;
-	if (rig->params.sensor_latency_s * rig->params.sensor_rate_hz > HW_SIM_RING - 2) {
-		hw_close_partial(sim);
+	if (rig->params.sensor_latency_s * rig->params.sensor_rate_hz > HW_SIM_RING - 2)
 		return maglev_errf(err, errlen, MAGLEV_ERANGE,
 				   "rig/sensor/latency_s: %.3g s at %.0f Hz is more than the %d "
 				   "samples the simulated sensors keep in flight",
 				   rig->params.sensor_latency_s, rig->params.sensor_rate_hz,
 				   HW_SIM_RING - 2);
-	}
-	/* resting on the pads, compressed by the weight */
-	sim->q[AX_Z] = model_landed_z_m(rig) -
-		       rig->body.mass_kg * rig->params.gravity_m_s2 /
-			       (rig->n_pads * rig->params.pad_stiffness_n_per_m);
-	body_from_pose(&sim->bs, sim->q, sim->v);
 	sim_sample(sim, 0.0);
 	sim->next_sample_s = sim->sample_period_s;
 	mbox_init(&sim->fault_box, sizeof(struct hw_sim_fault_post));
-	hw_init(&sim->hw, &sim_ops, rig->n_coils, sim->plant.limit_a);
+	hw_init(&sim->hw, &sim_ops, rig->n_coils, plant->lin.limit_a);
 	return 0;
-}
-
-void hw_sim_truth(const struct hw_sim *sim, double q[AX_COUNT], double v[AX_COUNT])
-{
-	memcpy(q, sim->q, sizeof(sim->q));
-	memcpy(v, sim->v, sizeof(sim->v));
 }
 
 void hw_sim_set_faults(struct hw_sim *sim, const struct sim_faults *f)
@@ -480,34 +290,6 @@ void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
 	sim->faults.silent_mask = mask;
 }
 
-void hw_sim_set_state(struct hw_sim *sim, const double q[AX_COUNT], const double v[AX_COUNT])
-{
-	memcpy(sim->q, q, sizeof(sim->q));
-	memcpy(sim->v, v, sizeof(sim->v));
-	body_from_pose(&sim->bs, q, v);
-	sim->poly_substep = 0; /* bind again at the new pose, on the next substep */
-}
-
-struct field_rig *hw_sim_field(struct hw_sim *sim)
-{
-	return sim->field;
-}
-
-int hw_sim_set_model_error(struct hw_sim *sim, double stiffness_scale, double force_scale)
-{
-	if (sim->plant_kind != SIM_PLANT_FIELD || !(force_scale > 0.0) ||
-	    !isfinite(stiffness_scale))
-		return MAGLEV_EINVAL;
-	sim->field_scale = force_scale;
-	sim->field_stiffness_extra = stiffness_scale - 1.0;
-	return 0;
-}
-
-const struct field_poly *hw_sim_field_poly(const struct hw_sim *sim)
-{
-	return sim->poly;
-}
-
 void hw_sim_currents(const struct hw_sim *sim, double current_a[])
 {
 	memcpy(current_a, sim->current_a, sizeof(double) * (size_t)sim->rig->n_coils);
@@ -525,14 +307,8 @@ void hw_sim_set_currents(struct hw_sim *sim, const double current_a[])
 	PARAM_ENTRY("sim/" key, struct sim_config, field, def, min, max, unit)
 static const struct param_desc sim_desc[] = {
 	SIM("rate_hz", rate_hz, 10000, 100, 1e6, "Hz"),
-	SIM("seed", seed, 1, 0, 4294967295.0, "1"),
+	SIM("seed", seed, 1, 0, 2147483647, "1"),
 	SIM("noise_scale", noise_scale, 1, 0, 1000, "1"),
-	SIM("stiffness_scale", stiffness_scale, 1, 0, 10, "1"),
-	SIM("force_scale", force_scale, 1, 0.01, 10, "1"),
-	SIM("field_degree", field_degree, 4, 0, 5, "1, 0: tables at every stage"),
-	SIM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
-	SIM("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
-	SIM("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
 };
 
 const struct param_table hw_sim_param_table = {"sim", sim_desc, MAGLEV_ARRAY_SIZE(sim_desc)};

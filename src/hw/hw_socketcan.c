@@ -37,7 +37,10 @@ struct hw_socketcan {
 
 #define CAN(key, field, def, min, max, unit) \
 	PARAM_ENTRY("can/" key, struct hw_socketcan_config, field, def, min, max, unit)
+static const char *const layout_names[] = {"classic", "fd", NULL}; /* enum can_layout */
 static const struct param_desc can_desc[] = {
+	PARAM_ENUM_ENTRY("can/layout", struct hw_socketcan_config, layout, CAN_LAYOUT_FD,
+			 layout_names, "a layout"),
 	CAN("nominal_bitrate_bps", nominal_bitrate_bps, 1e6, 1e4, 1e6, "bit/s"),
 	CAN("data_bitrate_bps", data_bitrate_bps, 5e6, 1e5, 1.2e7, "bit/s"),
 	CAN("exchange_divider", exchange_divider, 1, 1, 100, "cycles"),
@@ -52,7 +55,6 @@ const struct param_table hw_socketcan_param_table = {"can", can_desc, MAGLEV_ARR
 int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param_source *src,
 			     char *err, size_t errlen)
 {
-	char layout[16] = "fd";
 	int rc;
 
 	memset(cfg, 0, sizeof(*cfg));
@@ -74,23 +76,6 @@ int hw_socketcan_load_config(struct hw_socketcan_config *cfg, const struct param
 			snprintf(err, errlen, "can/interface: must be a string");
 			return MAGLEV_EINVAL;
 		}
-		rc = src->get_str(src->ctx, "can/layout", layout, sizeof(layout));
-		if (rc != 0 && rc != MAGLEV_ENOENT) {
-			snprintf(err, errlen, "can/layout: must be a string (classic or fd)");
-			return MAGLEV_EINVAL;
-		}
-	}
-	if (!strcmp(layout, "fd")) {
-		cfg->layout = CAN_LAYOUT_FD;
-	} else if (!strcmp(layout, "classic")) {
-		cfg->layout = CAN_LAYOUT_CLASSIC;
-	} else {
-		snprintf(err, errlen, "can/layout: '%s' is not a layout (classic or fd)", layout);
-		return MAGLEV_EINVAL;
-	}
-	if (cfg->exchange_divider != floor(cfg->exchange_divider)) {
-		snprintf(err, errlen, "can/exchange_divider: must be a whole number");
-		return MAGLEV_EINVAL;
 	}
 	return 0;
 }
@@ -201,7 +186,7 @@ static int sc_read(struct hw *hw, struct hw_sample *out)
 	/* Too long without readings: a latched fault (the controller lands), and the old
 	 * readings are invalid for as long as no new group comes, so no stale pose is passed
 	 * off as fresh; when groups come again the landing uses them. */
-	if (b->exchanges_without_gaps >= (int)b->cfg.sensor_timeout_exchanges) {
+	if (b->exchanges_without_gaps >= b->cfg.sensor_timeout_exchanges) {
 		b->st.faults |= HW_FAULT_SENSOR_TIMEOUT;
 		b->last.gap_valid_mask = 0;
 	}
@@ -321,7 +306,7 @@ static int open_backend(struct hw_socketcan *b, const struct hw_socketcan_config
 		}
 	}
 	b->cfg = *cfg;
-	b->layout = (int)cfg->layout;
+	b->layout = cfg->layout;
 	b->period_s = loop_period_s;
 	const double exchange_hz = 1.0 / (loop_period_s * cfg->exchange_divider);
 	b->st.bus_load = can_bus_load(b->layout, exchange_hz, cfg->nominal_bitrate_bps,

@@ -167,9 +167,9 @@ bool Bench::build_core()
 	model_ = ctl_model_kind_name(bench_.model.kind);
 	if (bench_.note[0])
 		ROS_WARN("maglev bench: %s", bench_.note);
-	if (struct hw_sim *sim = bench_sim(&bench_)) {
-		plant_ = sim->plant_kind == SIM_PLANT_PAPER ? "paper" : "field";
-		if (const struct field_poly *fp = hw_sim_field_poly(sim))
+	if (const struct plant *plant = bench_plant(&bench_)) {
+		plant_ = plant_kind_name(plant->kind);
+		if (const struct field_poly *fp = plant->poly)
 			ROS_INFO("maglev bench: field plant forces as degree-%d pose polynomials, "
 				 "fitted to the tables: RMS error %.2g, largest %.3g N/A, %.3g N at "
 				 "the bias currents",

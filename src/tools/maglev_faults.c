@@ -208,6 +208,7 @@ static void run_case(const struct bench_config *b0, const struct fault_case *fc,
 		b.wrap_hw = wrap_late;
 	bench_open_or_die(&bench, &b);
 	struct hw_sim *const sim = bench_sim(&bench);
+	const struct plant *const plant = bench_plant(&bench);
 	struct maglev_loop *const lp = bench.loop;
 
 	memset(r, 0, sizeof(*r));
@@ -246,7 +247,7 @@ static void run_case(const struct bench_config *b0, const struct fault_case *fc,
 		if (!loop_snapshot(lp, &s))
 			continue;
 		double q[AX_COUNT], v[AX_COUNT];
-		hw_sim_truth(sim, q, v);
+		plant_state(plant, q, v);
 		for (int a = 0; a < AX_COUNT; a++)
 			r->finite = r->finite && isfinite(q[a]) && isfinite(v[a]) && isfinite(s.pose[a]);
 		for (int j = 0; j < s.n_coils; j++) {
@@ -295,18 +296,10 @@ static void run_case(const struct bench_config *b0, const struct fault_case *fc,
 	bench_close(&bench);
 }
 
-/* How far the platform falls from the hold to its pads: a landing's run on the simulated
- * rig at rest (its true height on the pads). */
+/* How far the platform falls from the hold to its pads: to its height resting on them. */
 static double drop_height_m(const struct bench_config *b)
 {
-	static struct hw_sim sim;
-	char err[256];
-	double q[AX_COUNT], v[AX_COUNT];
-	if (hw_sim_open(&sim, &b->rig, &b->sim, 1.0 / b->loop.rate_hz, err, sizeof(err)))
-		bench_die("sim", err);
-	hw_sim_truth(&sim, q, v);
-	hw_close(&sim.hw);
-	return -q[AX_Z];
+	return -plant_rest_z_m(&b->rig);
 }
 
 /* --case NAME[,NAME...] (no spaces) */

@@ -190,7 +190,7 @@ int main(int argc, char **argv)
 	}
 	if (bench.can)
 		printf("headless: socketcan backend on %s, %s layout, loop %.0f Hz, bus load %.1f %%\n",
-		       b.can.interface, can_layout_name((int)b.can.layout), b.loop.rate_hz,
+		       b.can.interface, can_layout_name(b.can.layout), b.loop.rate_hz,
 		       100 * hw_socketcan_bus_load(bench.can));
 	else
 		printf("headless: simulated rig, loop %.0f Hz\n", b.loop.rate_hz);

@@ -25,6 +25,7 @@ static struct rig rig;
 static struct field_rig fr;
 static struct lin_model pm, fm;
 static struct sim_config simcfg;
+static struct plant_config plantcfg;
 
 static int load(const char *dir, char *err, size_t errlen)
 {
@@ -47,6 +48,8 @@ static int load(const char *dir, char *err, size_t errlen)
 	rc = params_load(&rig_param_table, &rp, &src, err, errlen);
 	if (!rc)
 		rc = params_load(&hw_sim_param_table, &simcfg, &src, err, errlen);
+	if (!rc)
+		rc = params_load(&plant_param_table, &plantcfg, &src, err, errlen);
 	if (rc)
 		return rc;
 	return rig_build(&rig, frames, n, &body, &rp, err, errlen);
@@ -112,15 +115,22 @@ static void modes(const char *name, const struct lin_model *m)
 /* Fig. 10 on one plant: release each of `axes` from its amplitude and compare. */
 static int free_vibration(const char *out, int plant, const int *axes, int n_axes)
 {
+	static struct plant pl;
 	static struct hw_sim sim;
 	char err[256], name[64];
 	struct sim_config sc = simcfg;
-	const char *pname = plant == SIM_PLANT_PAPER ? "paper" : "field";
+	struct plant_config pc = plantcfg;
+	const char *pname = plant_kind_name(plant);
 
-	sc.plant = plant;
+	pc.kind = plant;
 	sc.noise_scale = 0.0;
-	if (hw_sim_open(&sim, &rig, &sc, 1e-3, err, sizeof(err))) {
+	if (plant_open(&pl, &rig, &pc, err, sizeof(err))) {
 		fprintf(stderr, "maglev_model: %s plant: %s\n", pname, err);
+		return -1;
+	}
+	if (hw_sim_open(&sim, &pl, &sc, 1e-3, err, sizeof(err))) {
+		fprintf(stderr, "maglev_model: %s plant: %s\n", pname, err);
+		plant_close(&pl);
 		return -1;
 	}
 	printf("\nFree vibration (Fig. 10), %s plant: the unstable modes under feedback, the "
@@ -134,6 +144,7 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
 			fprintf(stderr, "maglev_model: free vibration of %s failed\n",
 				maglev_axis_name(a));
 			hw_close(&sim.hw);
+			plant_close(&pl);
 			return -1;
 		}
 		if (r.released_unstable) {
@@ -142,7 +153,7 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
 			       maglev_axis_name(a), sqrt(-r.mode_lambda));
 			continue;
 		}
-		const struct lin_model *m = &sim.plant;
+		const struct lin_model *m = &pl.lin;
 		double f_diag = m->K[a][a] > 0 ? sqrt(m->K[a][a] / m->inertia[a]) / (2 * MAGLEV_PI)
 					       : NAN;
 		printf("  %-6s from %g %s, by log decrement (%.4f per period): f %.4f Hz, zeta "
@@ -156,6 +167,7 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
 		       name);
 	}
 	hw_close(&sim.hw);
+	plant_close(&pl);
 	return 0;
 }
 
@@ -280,8 +292,8 @@ int main(int argc, char **argv)
 	/* the paper's experiment: Z and psi released, theta (its only unstable mode) held; on
 	 * the field plant Z and psi are unstable themselves, and X and Y are what can vibrate */
 	const int paper_axes[2] = {AX_Z, AX_PSI}, field_axes[4] = {AX_Z, AX_PSI, AX_X, AX_Y};
-	if (free_vibration(out, SIM_PLANT_PAPER, paper_axes, 2) ||
-	    free_vibration(out, SIM_PLANT_FIELD, field_axes, 4))
+	if (free_vibration(out, PLANT_PAPER, paper_axes, 2) ||
+	    free_vibration(out, PLANT_FIELD, field_axes, 4))
 		return 1;
 	return 0;
 }

@@ -47,7 +47,8 @@ struct delayed {
 
 struct emu {
 	int fd, layout;
-	struct hw_sim sim;
+	struct plant plant;
+	struct hw_sim sim; /* around plant */
 	const struct rig *rig;
 	struct can_host_rx rx;
 	double t0, dt_s, watchdog_s;
@@ -257,7 +258,7 @@ static void tick(struct emu *e, double t)
 	}
 	hw_write(&e->sim.hw, &cmd);
 	double q[AX_COUNT], v[AX_COUNT];
-	hw_sim_truth(&e->sim, q, v);
+	plant_state(&e->plant, q, v);
 	if (q[AX_Z] <= e->z_pads_m + 50e-6 && -v[AX_Z] > e->descent_near_pads_m_s)
 		e->descent_near_pads_m_s = -v[AX_Z];
 }
@@ -350,7 +351,7 @@ int main(int argc, char **argv)
 	static struct bench_config b;
 	const char *dir = MAGLEV_SOURCE_DIR, *iface = "vcan0", *log_path = NULL;
 	double duration = 0, tick_hz = 5000, seed = 1, sim_rate = 0, max_catchup_s = 0.010;
-	int plant = SIM_PLANT_FIELD;
+	int plant = PLANT_FIELD;
 	char err[512];
 
 	e.layout = CAN_LAYOUT_FD;
@@ -419,9 +420,9 @@ int main(int argc, char **argv)
 		case OPT_LOCKSTEP_S: e.lockstep_s = bench_number("--lockstep-s", v); break;
 		case OPT_PLANT:
 			if (!strcmp(v, "field"))
-				plant = SIM_PLANT_FIELD;
+				plant = PLANT_FIELD;
 			else if (!strcmp(v, "paper"))
-				plant = SIM_PLANT_PAPER;
+				plant = PLANT_PAPER;
 			else
 				cli_usage_error(&cli, "--plant: '%.32s' is not a plant (field or paper)", v);
 			break;
@@ -471,6 +472,8 @@ int main(int argc, char **argv)
 		{tick_hz >= 500 && tick_hz <= 50000, "--tick-hz: 500 to 50000 Hz"},
 		{e.watchdog_s > 0, "--watchdog-s: above 0 s"},
 		{duration >= 0, "--duration: 0 s or more"},
+		{seed >= 0 && seed <= 2147483647 && seed == floor(seed),
+		 "--seed: a whole number, 0 to 2147483647"},
 		{max_catchup_s > 0 && max_catchup_s <= 1, "--max-catchup-s: above 0 to 1 s"},
 		{e.noise_factor >= 1, "--noise-factor: 1 or more"},
 		{e.drop >= 0 && e.drop <= 1, "--drop: 0 to 1"},
@@ -483,19 +486,20 @@ int main(int argc, char **argv)
 			cli_usage_error(&cli, "%s", ranges[k].what);
 
 	bench_load(dir, &b);
-	b.sim.plant = plant;
-	b.sim.seed = seed;
+	b.plant.kind = plant;
+	b.sim.seed = (int)seed;
 	if (sim_rate > 0)
 		b.sim.rate_hz = sim_rate;
 	e.rig = &b.rig;
 	e.dt_s = 1.0 / tick_hz;
 	const int max_catchup_ticks = (int)fmax(1.0, round(max_catchup_s / e.dt_s));
 	e.rng = 0x9E3779B97F4A7C15ull ^ (uint64_t)seed;
-	if (hw_sim_open(&e.sim, &b.rig, &b.sim, e.dt_s, err, sizeof(err)))
+	if (plant_open(&e.plant, &b.rig, &b.plant, err, sizeof(err)) ||
+	    hw_sim_open(&e.sim, &e.plant, &b.sim, e.dt_s, err, sizeof(err)))
 		bench_die("sim", err);
 	{ /* it opens resting on its pads */
 		double q[AX_COUNT], v[AX_COUNT];
-		hw_sim_truth(&e.sim, q, v);
+		plant_state(&e.plant, q, v);
 		e.z_pads_m = q[AX_Z];
 	}
 	uint32_t ids[8];
@@ -585,7 +589,7 @@ int main(int argc, char **argv)
 		}
 		if (e.log && t >= next_log) {
 			double q[AX_COUNT], v[AX_COUNT], cur[MAGLEV_MAX_COILS], imax = 0;
-			hw_sim_truth(&e.sim, q, v);
+			plant_state(&e.plant, q, v);
 			hw_sim_currents(&e.sim, cur);
 			for (int j = 0; j < b.rig.n_coils; j++)
 				imax = fmax(imax, fabs(cur[j]));
@@ -607,7 +611,7 @@ int main(int argc, char **argv)
 		}
 	}
 	double q[AX_COUNT], v[AX_COUNT];
-	hw_sim_truth(&e.sim, q, v);
+	plant_state(&e.plant, q, v);
 	printf("emulator: ran %.2f s, %llu ticks (%llu late), frames rx %llu tx %llu "
 	       "(failed %llu), refused %llu, setpoint groups %llu, syncs %llu, watchdog trips "
 	       "%llu, injected: dropped %llu duplicated %llu corrupted %llu delayed %llu; "
@@ -641,5 +645,6 @@ int main(int argc, char **argv)
 		fclose(e.log);
 	cansock_close(e.fd);
 	hw_close(&e.sim.hw);
+	plant_close(&e.plant);
 	return 0;
 }

@@ -238,7 +238,7 @@ int model_free_vibration(const char *dir, const char *name, struct hw_sim *sim,
 			 const struct rig *rig, int axis, double amplitude,
 			 struct model_freevib *out)
 {
-	const struct lin_model *m = &sim->plant;
+	const struct lin_model *m = &sim->plant->lin;
 	double lam[AX_COUNT], V[AX_COUNT][AX_COUNT], P[MAGLEV_MAX_COILS * AX_COUNT];
 	double sq[AX_COUNT], B[AX_COUNT * MAGLEV_MAX_COILS];
 	const double period = sim->period_s, t_end = 4.0;
@@ -275,7 +275,7 @@ int model_free_vibration(const char *dir, const char *name, struct hw_sim *sim,
 		shape[a] = V[a][mode] / sq[a];
 	for (int a = 0; a < AX_COUNT; a++)
 		q[a] = amplitude * shape[a] / shape[axis];
-	hw_sim_set_state(sim, q, v);
+	plant_set_state(sim->plant, q, v);
 	hw_sim_set_currents(sim, m->bias_a);
 
 	char path[1200];
@@ -295,7 +295,7 @@ int model_free_vibration(const char *dir, const char *name, struct hw_sim *sim,
 	for (int k = 0; k < n; k++) {
 		double eta[AX_COUNT] = {0}, deta[AX_COUNT] = {0}, force[AX_COUNT] = {0};
 		struct hw_command cmd = {.n_coils = rig->n_coils, .enable = true};
-		hw_sim_truth(sim, q, v);
+		plant_state(sim->plant, q, v);
 		t_s[k] = k * period;
 		x[k] = q[axis];
 		fprintf(f, "%.5f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", t_s[k], q[0], q[1], q[2], q[3],

@@ -21,7 +21,7 @@ struct model_freevib {
 	double f_hz, zeta, damping, decrement; /* from the log decrement of the run */
 };
 
-/* Fig. 10 on the simulated rig sim (any plant): the unstable modes of sim->plant under
+/* Fig. 10 on the simulated rig sim (any plant): the unstable modes of sim->plant->lin under
  * modal feedback from the true state, the platform released from `amplitude` (m or rad)
  * on `axis` along that axis's dominant mode, 4 s recorded into dir/name.csv (+ .png), and
  * the frequency and damping estimated by logarithmic decrement. */

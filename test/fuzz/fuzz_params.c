@@ -38,7 +38,7 @@ static void check_table(const struct param_table *t, void *obj, size_t obj_size,
 	for (size_t k = 0; k < t->n; k++) {
 		const struct param_desc *d = &t->desc[k];
 		const size_t field = d->type == PARAM_BOOL ? sizeof(bool)
-				     : d->type == PARAM_INT ? sizeof(int)
+				     : d->type == PARAM_INT || d->type == PARAM_ENUM ? sizeof(int)
 							    : sizeof(double);
 		REQUIRE(d->offset + field <= obj_size);
 		const double v = params_value(d, obj);
@@ -52,6 +52,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	static struct rig_params rp;
 	static struct ctl_config cc;
 	static struct sim_config sc;
+	static struct plant_config pc;
 	static struct loop_config lc;
 	static struct ctl_model_config mc;
 	static struct hw_socketcan_config can;
@@ -67,6 +68,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	check_table(&rig_param_table, &rp, sizeof(rp), &src);
 	check_table(&ctl_param_table, &cc, sizeof(cc), &src);
 	check_table(&hw_sim_param_table, &sc, sizeof(sc), &src);
+	check_table(&plant_param_table, &pc, sizeof(pc), &src);
 	check_table(&loop_param_table, &lc, sizeof(lc), &src);
 	check_table(&ctl_model_param_table, &mc, sizeof(mc), &src);
 	check_table(&hw_socketcan_param_table, &can, sizeof(can), &src);

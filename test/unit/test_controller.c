@@ -30,8 +30,8 @@ static void tb_open_plant(const char *plant, double stiffness_scale, double forc
 
 	memset(&B, 0, sizeof(B));
 	test_bench_config(&cfg, plant);
-	cfg.sim.stiffness_scale = stiffness_scale;
-	cfg.sim.force_scale = force_scale;
+	cfg.plant.stiffness_scale = stiffness_scale;
+	cfg.plant.force_scale = force_scale;
 	cfg.wrap_hw = test_fault_wrap;
 	cfg.wrap_ctx = &B.fault;
 	B.rate_hz = cfg.loop.rate_hz;
@@ -84,7 +84,7 @@ static double truth(int ax)
 {
 	double q[AX_COUNT], v[AX_COUNT];
 
-	hw_sim_truth(&B.b.sim, q, v);
+	plant_state(&B.b.plant, q, v);
 	return q[ax];
 }
 
@@ -118,10 +118,10 @@ TEST(stabilises_the_unstable_theta_mode)
 
 	tb_open(1.0, 1.0);
 	levitate();
-	hw_sim_truth(&B.b.sim, q, v);
+	plant_state(&B.b.plant, q, v);
 	q[AX_THETA] += 2e-3; /* kick theta by 2 mrad, which grows at 30 /s open loop */
 	v[AX_THETA] += 0.05;
-	hw_sim_set_state(&B.b.sim, q, v);
+	plant_set_state(&B.b.plant, q, v);
 	run_s(1.0);
 	CHECK_NEAR(truth(AX_THETA), 0.0, 1e-5);
 	CHECK(B.snap.mode == CTL_HOLD);
@@ -169,7 +169,7 @@ TEST(currents_never_exceed_limits)
 
 	tb_open(1.0, 1.0);
 	levitate();
-	hw_sim_set_state(&B.b.sim, q, v); /* a violent disturbance */
+	plant_set_state(&B.b.plant, q, v); /* a violent disturbance */
 	run_s(0.5);
 	CHECK(B.max_current_ratio <= 1.0);
 	CHECK(B.max_current_ratio > 0.99); /* the test did drive the limits */
@@ -188,7 +188,7 @@ TEST(lands_gently_and_switches_off)
 	request(CTL_REQ_LAND);
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) { /* 3 s */
 		loop_cycle(B.b.loop);
-		hw_sim_truth(&B.b.sim, q, v);
+		plant_state(&B.b.plant, q, v);
 		if (!touched && q[AX_Z] <= land_z) {
 			touched = true;
 			v_touch = v[AX_Z];
@@ -307,7 +307,7 @@ static void lose_sensors_on_the_field_plant(uint32_t mask, double z_goal, double
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
 		loop_cycle(B.b.loop);
 		CHECK(loop_snapshot(B.b.loop, &B.snap));
-		hw_sim_truth(&B.b.sim, q, v);
+		plant_state(&B.b.plant, q, v);
 		for (int a = AX_PSI; a <= AX_THETA && !touched; a++)
 			*tilt = fmax(*tilt, fabs(q[a]));
 		if (!touched && q[AX_Z] <= land_z) {
@@ -459,7 +459,7 @@ TEST(holds_and_moves_the_field_plant)
 	CHECK(B.snap.mode == CTL_IDLE);
 	CHECK(truth(AX_Z) < model_landed_z_m(&B.b.cfg.rig));
 	CHECK(B.max_current_ratio <= 1.0);
-	CHECK(B.b.sim.field->table_misses == 0);
+	CHECK(B.b.plant.field->table_misses == 0);
 	tb_close();
 }
 
@@ -520,7 +520,7 @@ TEST(paper_plant_every_sensor_lost_stays_on_the_pads)
 	B.fault.hide_mask = 0xFF;
 	for (long k = 0; k < lround(3.0 * B.rate_hz); k++) {
 		loop_cycle(B.b.loop);
-		hw_sim_truth(&B.b.sim, q, v);
+		plant_state(&B.b.plant, q, v);
 		if (!touched && q[AX_Z] <= land_z) {
 			touched = true;
 			v_touch = fabs(v[AX_Z]);

@@ -1,4 +1,4 @@
-/* test_integrator.c - the simulated rig's RK4 integration against closed-form solutions of
+/* test_integrator.c - the plant's RK4 integration, driven through the simulated rig, against closed-form solutions of
  * the paper's linear model: free vibration of Z with the paper's damping, and the growth
  * of the unstable theta mode. */
 #include <string.h>
@@ -7,6 +7,7 @@
 #include "testlib.h"
 
 static struct rig rig;
+static struct plant plant;
 static struct hw_sim sim;
 
 /* Hold the bias currents (the paper's operating point) for `seconds` of loop time. */
@@ -18,8 +19,8 @@ static void run_open_loop(double period_s, double seconds)
 
 	cmd.n_coils = rig.n_coils;
 	cmd.enable = true;
-	memcpy(cmd.current_a, sim.plant.bias_a, sizeof(cmd.current_a));
-	hw_sim_set_currents(&sim, sim.plant.bias_a); /* no amplifier transient */
+	memcpy(cmd.current_a, plant.lin.bias_a, sizeof(cmd.current_a));
+	hw_sim_set_currents(&sim, plant.lin.bias_a); /* no amplifier transient */
 	for (long k = 0; k < n; k++) {
 		CHECK(hw_read(&sim.hw, &s) == 0);
 		CHECK(hw_write(&sim.hw, &cmd) == 0);
@@ -29,13 +30,15 @@ static void run_open_loop(double period_s, double seconds)
 static void open_sim(double rate_hz, double period_s)
 {
 	struct sim_config cfg;
+	struct plant_config pc;
 	char err[256];
 
 	test_load_rig(&rig);
-	test_load_sim(&cfg);
+	test_load_sim(&cfg, &pc);
 	cfg.rate_hz = rate_hz;
 	cfg.noise_scale = 0.0;
-	CHECK(hw_sim_open(&sim, &rig, &cfg, period_s, err, sizeof(err)) == 0);
+	CHECK(plant_open(&plant, &rig, &pc, err, sizeof(err)) == 0);
+	CHECK(hw_sim_open(&sim, &plant, &cfg, period_s, err, sizeof(err)) == 0);
 }
 
 /* z(t) of m z'' + c z' + k z = 0 from z0 at rest. */
@@ -54,10 +57,10 @@ static double z_error_after(double rate_hz, double t_end)
 
 	open_sim(rate_hz, 1e-3);
 	q[AX_Z] = z0;
-	hw_sim_set_state(&sim, q, v);
+	plant_set_state(&plant, q, v);
 	run_open_loop(1e-3, t_end);
-	hw_sim_truth(&sim, q, v);
-	return q[AX_Z] - damped(0.22, 0.66, sim.plant.K[AX_Z][AX_Z], z0, t_end);
+	plant_state(&plant, q, v);
+	return q[AX_Z] - damped(0.22, 0.66, plant.lin.K[AX_Z][AX_Z], z0, t_end);
 }
 
 TEST(free_vibration_of_z_matches_the_closed_form)
@@ -67,7 +70,7 @@ TEST(free_vibration_of_z_matches_the_closed_form)
 	CHECK(fabs(e) < 1e-12);
 	/* theta started at exactly zero and the model is decoupled: it stays there */
 	double q[AX_COUNT], v[AX_COUNT];
-	hw_sim_truth(&sim, q, v);
+	plant_state(&plant, q, v);
 	CHECK_NEAR(q[AX_THETA], 0.0, 1e-15);
 }
 
@@ -88,12 +91,12 @@ TEST(theta_grows_at_the_model_rate)
 
 	open_sim(10000, 1e-3);
 	q[AX_THETA] = th0;
-	hw_sim_set_state(&sim, q, v);
+	plant_set_state(&plant, q, v);
 	run_open_loop(1e-3, 0.2);
-	hw_sim_truth(&sim, q, v);
+	plant_state(&plant, q, v);
 	/* I theta'' + c theta' - k theta = 0: theta = sum of two exponentials */
-	double I = sim.plant.inertia[AX_THETA], c = sim.plant.damping[AX_THETA];
-	double k = -sim.plant.K[AX_THETA][AX_THETA];
+	double I = plant.lin.inertia[AX_THETA], c = plant.lin.damping[AX_THETA];
+	double k = -plant.lin.K[AX_THETA][AX_THETA];
 	double disc = sqrt(c * c + 4 * I * k);
 	double r1 = (-c + disc) / (2 * I), r2 = (-c - disc) / (2 * I);
 	double A = th0 * r2 / (r2 - r1), Bc = th0 - A;

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include "maglev/controller.h"
+#include "maglev/ctl_model.h"
 #include "maglev/hw_sim.h"
+#include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
 #include "maglev/params.h"
 #include "testlib.h"
@@ -61,6 +63,8 @@ TEST(the_package_files_load)
 	struct rig_params rp;
 	struct ctl_config cc;
 	struct sim_config sc;
+	struct plant_config pc;
+	struct ctl_model_config mc;
 	struct loop_config lc;
 	char plant[32];
 
@@ -69,6 +73,8 @@ TEST(the_package_files_load)
 	CHECK(params_load(&rig_param_table, &rp, &src, err, sizeof(err)) == 0);
 	CHECK(params_load(&ctl_param_table, &cc, &src, err, sizeof(err)) == 0);
 	CHECK(params_load(&hw_sim_param_table, &sc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&plant_param_table, &pc, &src, err, sizeof(err)) == 0);
+	CHECK(params_load(&ctl_model_param_table, &mc, &src, err, sizeof(err)) == 0);
 	CHECK(params_load(&loop_param_table, &lc, &src, err, sizeof(err)) == 0);
 	CHECK_NEAR(rp.kind[RIG_LEVITATING].paper_k_force_n_per_a, 0.79, 0);
 	CHECK_NEAR(rp.kind[RIG_CENTERING].turns, 1000, 0);
@@ -78,6 +84,67 @@ TEST(the_package_files_load)
 	CHECK_NEAR(lc.cpu, -1.0, 0);
 	CHECK(src.get_str(src.ctx, "sim/plant", plant, sizeof(plant)) == 0);
 	CHECK(strcmp(plant, "field") == 0);
+	CHECK(pc.kind == PLANT_FIELD && mc.kind == CTL_MODEL_FIELD);
+	CHECK(pc.field_degree == 4 && pc.field_magnet_layers == 8 && sc.seed == 1);
+}
+
+/* A name parameter (PARAM_ENUM): one of its names, its default when absent; another name,
+ * a number or a missing required one is an error that names the key and lists the names;
+ * a failed load leaves the field as it was. */
+TEST(a_name_parameter_takes_only_its_names)
+{
+	static const char *const colours[] = {"red", "green", "blue", NULL};
+	struct paint {
+		double alpha;
+		int colour;
+	} p = {0.5, 7};
+	const struct param_desc with_default[] = {
+		PARAM_ENUM_ENTRY("paint/colour", struct paint, colour, 1, colours, "a colour"),
+	};
+	const struct param_desc required[] = {
+		PARAM_ENUM_ENTRY("paint/colour", struct paint, colour, NAN, colours, "a colour"),
+	};
+	const struct param_table t = {"paint", with_default, 1}, r = {"paint", required, 1};
+	static struct params_store s;
+	params_store_init(&s);
+	struct param_source src = params_store_source(&s);
+
+	CHECK(with_default[0].min == 0 && with_default[0].max == 2);
+	CHECK(params_load(&t, &p, &src, err, sizeof(err)) == 0);
+	CHECK(p.colour == 1 && p.alpha == 0.5);
+	CHECK(strcmp(params_enum_name(&with_default[0], p.colour), "green") == 0);
+	CHECK(strcmp(params_enum_name(&with_default[0], 3), "?") == 0);
+	CHECK(params_load(&r, &p, &src, err, sizeof(err)) == MAGLEV_ENOENT);
+	CHECK(strcmp(err, "paint/colour: missing (red, green or blue)") == 0);
+	CHECK(params_store_set(&s, "paint/colour", "blue") == 0);
+	CHECK(params_load(&r, &p, &src, err, sizeof(err)) == 0);
+	CHECK(p.colour == 2);
+	CHECK(params_store_set(&s, "paint/colour", "Blue") == 0);
+	CHECK(params_load(&t, &p, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "paint/colour: 'Blue' is not a colour (red, green or blue)") == 0);
+	CHECK(p.colour == 2);
+	CHECK(params_store_set(&s, "paint/colour", "2") == 0); /* an index is not a name */
+	CHECK(params_load(&t, &p, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(p.colour == 2);
+	/* the package's three, by the names users write */
+	CHECK(params_store_set(&s, "sim/plant", "wooden") == 0);
+	struct plant_config pc;
+	CHECK(params_load(&plant_param_table, &pc, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "sim/plant: 'wooden' is not a plant (paper or field)") == 0);
+	CHECK(params_store_set(&s, "sim/plant", "paper") == 0);
+	CHECK(params_load(&plant_param_table, &pc, &src, err, sizeof(err)) == 0);
+	CHECK(pc.kind == PLANT_PAPER);
+	CHECK(params_store_set(&s, "ctl_model/model", "paper") == 0);
+	struct ctl_model_config mc;
+	CHECK(params_load(&ctl_model_param_table, &mc, &src, err, sizeof(err)) == 0);
+	CHECK(mc.kind == CTL_MODEL_PAPER);
+	CHECK(params_store_set(&s, "can/layout", "classic") == 0);
+	struct hw_socketcan_config cc;
+	CHECK(hw_socketcan_load_config(&cc, &src, err, sizeof(err)) == 0);
+	CHECK(cc.layout == CAN_LAYOUT_CLASSIC);
+	CHECK(params_store_set(&s, "can/layout", "FD") == 0);
+	CHECK(hw_socketcan_load_config(&cc, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "can/layout: 'FD' is not a layout (classic or fd)") == 0);
 }
 
 static bool rig_load_fails_with(const char *text)
@@ -154,6 +221,7 @@ static const struct test_case cases[] = {
 	{"a_parameter_in_two_files_is_refused_naming_both",
 	 test_a_parameter_in_two_files_is_refused_naming_both},
 	{"the_package_files_load", test_the_package_files_load},
+	{"a_name_parameter_takes_only_its_names", test_a_name_parameter_takes_only_its_names},
 	{"bad_values_are_named", test_bad_values_are_named},
 	{"a_missing_required_value_is_named", test_a_missing_required_value_is_named},
 	{"malformed_yaml_is_refused", test_malformed_yaml_is_refused},

@@ -8,17 +8,20 @@
 #include "testlib.h"
 
 static struct rig rig;
+static struct plant plant;
 static struct hw_sim sim;
 
 static int open_sim_period(double latency_s, double period_s, char *err, size_t errlen)
 {
 	struct sim_config cfg;
+	struct plant_config pc;
 
 	test_load_rig(&rig);
-	test_load_sim(&cfg);
+	test_load_sim(&cfg, &pc);
 	cfg.noise_scale = 0.0;
 	rig.params.sensor_latency_s = latency_s;
-	return hw_sim_open(&sim, &rig, &cfg, period_s, err, errlen);
+	int rc = plant_open(&plant, &rig, &pc, err, errlen);
+	return rc ? rc : hw_sim_open(&sim, &plant, &cfg, period_s, err, errlen);
 }
 
 static void open_sim(double latency_s)
@@ -102,10 +105,10 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	int g = coil("coil_levitating_G");
 	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
 	double R = rig_coil_resistance_ohm(&rig.params.kind[RIG_LEVITATING]);
-	hw_sim_truth(&sim, q, v);
+	plant_state(&plant, q, v);
 	v[AX_Z] = 0.5;
-	hw_sim_set_state(&sim, q, v);
-	double emf = sim.plant.B[AX_Z][g] * 0.5; /* V: N/A x m/s */
+	plant_set_state(&plant, q, v);
+	double emf = plant.lin.B[AX_Z][g] * 0.5; /* V: N/A x m/s */
 	CHECK(fabs(emf) > 0.2);
 	sp[g] = 2.0;
 	write_once(sp);
@@ -114,7 +117,7 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	/* the other way: the same headroom lost or gained with the sign of the motion */
 	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
 	v[AX_Z] = -0.5;
-	hw_sim_set_state(&sim, q, v);
+	plant_set_state(&plant, q, v);
 	sp[g] = -2.0;
 	write_once(sp);
 	hw_sim_currents(&sim, i);
@@ -125,26 +128,27 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
  * same rig then needs a (slightly) different levitating current for its weight. */
 TEST(field_plant_magnets_as_layers_or_dipoles)
 {
-	static struct hw_sim s1, s8;
+	static struct plant p1, p8;
 	struct sim_config cfg;
+	struct plant_config pc;
 	char err[256];
 
 	test_load_rig(&rig);
-	test_load_sim(&cfg);
-	cfg.plant = SIM_PLANT_FIELD;
-	cfg.field_magnet_layers = 1;
-	CHECK(hw_sim_open(&s1, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
-	cfg.field_magnet_layers = 8;
-	CHECK(hw_sim_open(&s8, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+	test_load_sim(&cfg, &pc);
+	pc.kind = PLANT_FIELD;
+	pc.field_magnet_layers = 1;
+	CHECK(plant_open(&p1, &rig, &pc, err, sizeof(err)) == 0);
+	pc.field_magnet_layers = 8;
+	CHECK(plant_open(&p8, &rig, &pc, err, sizeof(err)) == 0);
 	int g = coil("coil_levitating_G");
-	printf("levitating bias: dipoles %.5f A, 8 layers %.5f A\n", s1.plant.bias_a[g],
-	       s8.plant.bias_a[g]);
-	CHECK(s1.field->magnet[RIG_LEVITATING].n_layers == 1);
-	CHECK(s8.field->magnet[RIG_LEVITATING].n_layers == 8);
-	CHECK(fabs(s1.plant.bias_a[g] - s8.plant.bias_a[g]) > 1e-4);
-	CHECK(fabs(s1.plant.bias_a[g] - s8.plant.bias_a[g]) < 0.05 * fabs(s8.plant.bias_a[g]));
-	hw_close(&s1.hw);
-	hw_close(&s8.hw);
+	printf("levitating bias: dipoles %.5f A, 8 layers %.5f A\n", p1.lin.bias_a[g],
+	       p8.lin.bias_a[g]);
+	CHECK(p1.field->magnet[RIG_LEVITATING].n_layers == 1);
+	CHECK(p8.field->magnet[RIG_LEVITATING].n_layers == 8);
+	CHECK(fabs(p1.lin.bias_a[g] - p8.lin.bias_a[g]) > 1e-4);
+	CHECK(fabs(p1.lin.bias_a[g] - p8.lin.bias_a[g]) < 0.05 * fabs(p8.lin.bias_a[g]));
+	plant_close(&p1);
+	plant_close(&p8);
 }
 
 TEST(gap_readings_are_quantised_and_late)
@@ -157,9 +161,9 @@ TEST(gap_readings_are_quantised_and_late)
 	res = rig.params.sensor_resolution_m;
 	CHECK(res > 0.0);
 	/* at the nominal pose (every gap 2 mm), held there by the bias currents */
-	memcpy(sp, sim.plant.bias_a, sizeof(sp));
+	memcpy(sp, plant.lin.bias_a, sizeof(sp));
 	hw_sim_set_currents(&sim, sp);
-	hw_sim_set_state(&sim, q, v);
+	plant_set_state(&plant, q, v);
 	write_once(sp);
 	write_once(sp);
 	write_once(sp);
@@ -168,7 +172,7 @@ TEST(gap_readings_are_quantised_and_late)
 	for (int k = 0; k < rig.n_sensors; k++)
 		CHECK_NEAR(s.gap_m[k] / res, nearbyint(s.gap_m[k] / res), 1e-6);
 	q[AX_Z] = 0.3e-3; /* move up: the vertical gaps grow at once, the readings 2.5 ms later */
-	hw_sim_set_state(&sim, q, v);
+	plant_set_state(&plant, q, v);
 	/* (the paper model's stiffness pulls it back by ~1 um in 3 ms: tolerance below) */
 	double t_move = sim.t_s;
 	write_once(sp);
@@ -185,14 +189,16 @@ TEST(gap_readings_are_quantised_and_late)
 TEST(sensors_faster_than_the_integration_and_too_much_latency)
 {
 	struct sim_config cfg;
+	struct plant_config pc;
 	char err[256];
 	double sp[MAGLEV_MAX_COILS] = {0};
 
 	/* 10 kHz sensors on a 2 kHz integration: still 10 samples per 1 ms, none lost */
 	test_load_rig(&rig);
-	test_load_sim(&cfg);
+	test_load_sim(&cfg, &pc);
 	cfg.rate_hz = 2000;
-	CHECK(hw_sim_open(&sim, &rig, &cfg, 1e-3, err, sizeof(err)) == 0);
+	CHECK(plant_open(&plant, &rig, &pc, err, sizeof(err)) == 0);
+	CHECK(hw_sim_open(&sim, &plant, &cfg, 1e-3, err, sizeof(err)) == 0);
 	for (int k = 0; k < 5; k++)
 		write_once(sp);
 	CHECK_NEAR(sim.next_sample_s, 5e-3 + 1e-4, 1e-9);

@@ -92,7 +92,7 @@ void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz)
 		*loop_rate_hz = loop.rate_hz;
 }
 
-void test_load_sim(struct sim_config *sim)
+void test_load_sim(struct sim_config *sim, struct plant_config *plant)
 {
 	static struct params_store st;
 	struct param_source src;
@@ -100,9 +100,10 @@ void test_load_sim(struct sim_config *sim)
 
 	load_store(&st);
 	src = params_store_source(&st);
-	if (params_load(&hw_sim_param_table, sim, &src, err, sizeof(err)))
+	if (params_load(&hw_sim_param_table, sim, &src, err, sizeof(err)) ||
+	    params_load(&plant_param_table, plant, &src, err, sizeof(err)))
 		die("sim parameters", err);
-	sim->plant = SIM_PLANT_PAPER;
+	plant->kind = PLANT_PAPER;
 }
 
 static int fault_read(struct hw *hw, struct hw_sample *out)
@@ -170,7 +171,7 @@ int test_paper_bench(struct bench *b, double rate_hz, double force_scale, struct
 	static struct bench_config cfg;
 
 	test_bench_config(&cfg, "paper");
-	cfg.sim.force_scale = force_scale;
+	cfg.plant.force_scale = force_scale;
 	if (rate_hz > 0.0)
 		cfg.loop.rate_hz = rate_hz;
 	cfg.loop.cpu = cpu;

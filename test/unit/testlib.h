@@ -55,9 +55,11 @@ int test_coil(const struct rig *rig, const char *name);
 void test_load_rig(struct rig *rig);
 /* config/controller.yaml's controller and loop sections. */
 void test_load_ctl(struct ctl_config *ctl, double *loop_rate_hz);
-/* config/sim.yaml's sim section. */
+/* config/sim.yaml's sim section: the simulator's and the plant's parameters, the plant
+ * the paper's. */
 struct sim_config;
-void test_load_sim(struct sim_config *sim);
+struct plant_config;
+void test_load_sim(struct sim_config *sim, struct plant_config *plant);
 
 /* A backend wrapped around another (the simulated rig) that can fail reads and hide
  * sensors; test_fault_wrap is its bench_config.wrap_hw (ctx: the struct hw_fault). */

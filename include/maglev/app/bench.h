@@ -2,8 +2,9 @@
  * goal-stream campaigns, every benchmark and the test library:
  *
  *   configuration (URDF text + a parameter source)   bench_config_load()
- *     -> rig -> controller model (ctl_model.h, from the rig description alone)
- *     -> backend, chosen by name (bench_backends: the simulated rig or SocketCAN)
+ *     -> rig -> backend sim: the plant (plant.h), then the simulated rig around it
+ *     -> controller model (ctl_model.h, from the rig description alone)
+ *     -> other backends, chosen by name (bench_backends: SocketCAN)
  *     -> loop (controller, estimator, allocation; loop.h)              bench_open()
  *
  * The application layer: no ROS, and the core does not know it (src/core/ includes none of
@@ -16,6 +17,7 @@
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
+#include "maglev/plant.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -29,6 +31,7 @@ struct bench_config {
 	struct ctl_config ctl;
 	struct ctl_model_config model;  /* the controller's model (ctl_model/) */
 	struct sim_config sim;          /* the simulated rig (sim/), backend sim */
+	struct plant_config plant;      /* its plant (sim/plant, sim/field_*, ...), backend sim */
 	struct loop_config loop;
 	char backend[BENCH_BACKEND_NAME_MAX]; /* one of bench_backend_names() */
 	struct hw_socketcan_config can; /* backend socketcan (can/) */
@@ -42,7 +45,9 @@ struct bench_config {
 struct bench {
 	struct bench_config cfg;        /* a copy: the loop points into cfg.rig */
 	struct ctl_model model;
-	struct hw_sim sim;              /* backend sim only (sim_open) */
+	struct plant plant;             /* backend sim only (plant_open) */
+	bool plant_open;
+	struct hw_sim sim;              /* backend sim only (sim_open), around plant */
 	bool sim_open;
 	struct hw_socketcan *can;       /* backend socketcan only */
 	struct hw *hw;                  /* the backend the loop drives */
@@ -56,8 +61,8 @@ const char *bench_backend_names(void);
 int bench_backend_check(const char *name, char *err, size_t errlen);
 
 /* Load a configuration: the rig from URDF text (every link name starting with
- * frame_prefix, "" for none) and the parameters rig/, controller/, ctl_model/, sim/
- * (with the string sim/plant), loop/ and, for backend socketcan, can/ from src. On error
+ * frame_prefix, "" for none) and the parameters rig/, controller/, ctl_model/, loop/ and,
+ * for backend sim, sim/ (the simulator's and the plant's), for socketcan can/, from src. On error
  * the reason names the parameter or the part of the URDF. Start-up only. */
 int bench_config_load(struct bench_config *cfg, const char *urdf_xml, const char *frame_prefix,
 		      const struct param_source *src, const char *backend, char *err,
@@ -84,8 +89,9 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen);
 /* Stop the loop if running, then close everything bench_open() built. Idempotent. */
 void bench_close(struct bench *b);
 
-/* The simulated rig, or NULL on another backend. */
+/* The simulated rig and its plant, or NULL on another backend. */
 struct hw_sim *bench_sim(struct bench *b);
+struct plant *bench_plant(struct bench *b);
 /* Fault injection into the simulated rig while the loop runs (hw_sim_post_faults; one
  * thread posts). MAGLEV_EINVAL and why in err on another backend or when f is not within
  * the rig; nothing changes then. */
