@@ -83,8 +83,8 @@ add_library(maglev_core STATIC
   src/core/controller.c
   src/core/ctl_model.c
   src/core/plant.c
-  src/core/goal.c
-  src/core/mailbox.c
+  src/core/ctl_goal.c
+  src/core/mbox.c
   src/core/loop.c
   src/core/params.c
   src/core/params_yaml.c
@@ -163,7 +163,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc can_proto recorder app)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
@@ -293,7 +293,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     # in its parse: not this package's memory, and the node parses once, at start-up; the
     # URDF run leaves leak detection to the other targets)
     # goal validation: the node's checks of every goal, before and after tf2
-    add_executable(fuzz_goal test/fuzz/fuzz_goal.c src/core/goal.c src/core/params.c
+    add_executable(fuzz_goal test/fuzz/fuzz_goal.c src/core/ctl_goal.c src/core/params.c
       src/core/common.c src/core/linalg.c)
     target_include_directories(fuzz_goal PRIVATE include)
     target_compile_options(fuzz_goal PRIVATE ${MAGLEV_WARNINGS} -g

@@ -20,7 +20,7 @@
 
 #include "maglev/alloc.h"
 #include "maglev/estimator.h"
-#include "maglev/hw.h"
+#include "maglev/hw_io.h"
 #include "maglev/model.h"
 #include "maglev/traj.h"
 #include "maglev/params.h"
@@ -166,7 +166,7 @@ const char *ctl_mode_name(int mode);
 /* The checks of a goal from outside (a PoseStamped, a MoveTo): position p_m and orientation
  * quaternion (x y z w) finite, the quaternion's length within quat_tolerance of 1. 0, or
  * MAGLEV_EINVAL with the reason in why. Not for the cycle (it formats text). */
-int ctl_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
+int ctl_goal_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
 		   char *why, size_t whylen);
 
 /* A checked pose in maglev_base (after any frame transform) as the core's goal q: the

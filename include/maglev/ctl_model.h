@@ -2,7 +2,7 @@
  * the controller's own configuration (the ctl_model/ parameters), with no simulator:
  *
  *   paper  the paper's linear model (model_paper_build; PAPER_NOTES.md)
- *   field  the field model's linearisation at the nominal pose (model_field_build) and,
+ *   field  the field model's linearisation at the nominal pose (field_rig_linearise) and,
  *          with field_degree > 0, its wrench map W(q) as pose polynomials fitted to the
  *          same tables (field_poly_build_rig), which the controller uses for its bias
  *          wrench and allocation across the workspace (ctl_set_wrench_map)

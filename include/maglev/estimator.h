@@ -14,7 +14,7 @@
 #ifndef MAGLEV_ESTIMATOR_H
 #define MAGLEV_ESTIMATOR_H
 
-#include "maglev/hw.h"
+#include "maglev/hw_io.h"
 #include "maglev/rig.h"
 
 struct est_state {

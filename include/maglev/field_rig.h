@@ -57,7 +57,7 @@ void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_CO
  * model_paper_build() (centering coils at their configured bias, levitating coils solved):
  * B = W(q0), and each coil's stiffness K_coil_j = -d(W_j i0_j)/dq by central differences
  * of step h (m and rad). Start-up only (slow). */
-int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], double h,
+int field_rig_linearise(const struct field_rig *fr, const double q0[AX_COUNT], double h,
 		      struct lin_model *m, char *err, size_t errlen);
 
 /* Eigenvalues (ascending) of M^-1/2 K M^-1/2: each mode's squared natural frequency (rad^2/s^2),

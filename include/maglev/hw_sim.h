@@ -15,7 +15,7 @@
 #define MAGLEV_HW_SIM_H
 
 #include "maglev/hw.h"
-#include "maglev/mailbox.h"
+#include "maglev/mbox.h"
 #include "maglev/params.h"
 #include "maglev/plant.h"
 #include "maglev/rig.h"

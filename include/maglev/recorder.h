@@ -3,7 +3,7 @@
  * file every few milliseconds. Start, stop and the statistics are for a non-real-time
  * thread (the node's services). tools: maglev_rec2csv converts a file to CSV.
  *
- * File: a struct rec_header, then struct rec_sample after struct rec_sample, as they are
+ * File: a struct recorder_header, then struct rec_sample after struct rec_sample, as they are
  * in memory (little-endian; the header gives their sizes, so a reader checks them).
  */
 #ifndef MAGLEV_RECORDER_H
@@ -20,7 +20,7 @@ struct rec_ring; /* rec_ring.h (C11 atomics: the C++ node includes this header o
 #define REC_VERSION 1
 #define REC_NAME_LEN 32
 
-struct rec_header {
+struct recorder_header {
 	char magic[8];
 	uint32_t version;
 	uint32_t header_bytes, sample_bytes;
@@ -34,7 +34,7 @@ struct rec_header {
 	char sensor_names[MAGLEV_MAX_SENSORS][REC_NAME_LEN];
 };
 
-struct rec_stats {
+struct recorder_stats {
 	int active;
 	uint64_t written;               /* samples in the file */
 	uint64_t dropped;               /* samples that found the ring full */
@@ -48,14 +48,14 @@ struct recorder;
 
 /* A recorder whose ring holds capacity samples (rounded up to a power of two). Start-up:
  * it allocates. */
-int rec_create(struct recorder **out, uint64_t capacity, char *err, size_t errlen);
-void rec_destroy(struct recorder *rec);
+int recorder_create(struct recorder **out, uint64_t capacity, char *err, size_t errlen);
+void recorder_destroy(struct recorder *rec);
 
 /* The ring the loop pushes into (loop_parts.rec). */
-struct rec_ring *rec_ring_of(struct recorder *rec);
+struct rec_ring *recorder_ring(struct recorder *rec);
 
 /* The header for the package's rig at the loop's rate. */
-void rec_header_init(struct rec_header *h, const struct rig *rig, double rate_hz);
+void recorder_header_init(struct recorder_header *h, const struct rig *rig, double rate_hz);
 
 /* Create name, a new plain file in the record directory dir (an absolute path, created
  * with its parents when missing), write the header, start the writer, enable the ring.
@@ -67,14 +67,14 @@ void rec_header_init(struct rec_header *h, const struct rig *rig, double rate_hz
  * directory refused, MAGLEV_ESYS when the file cannot be written; err says why. Writes
  * are of whole samples: after a full disk the file ends at the last whole one, and
  * `written` is what it holds. */
-int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t max_bytes,
-	      const struct rec_header *h, char *err, size_t errlen);
+int recorder_start(struct recorder *rec, const char *dir, const char *name, uint64_t max_bytes,
+	      const struct recorder_header *h, char *err, size_t errlen);
 
 /* Disable the ring, wait for a push under way, write what is left, close the file.
  * The recording's statistics in *out (may be NULL). */
-int rec_stop(struct recorder *rec, struct rec_stats *out);
+int recorder_stop(struct recorder *rec, struct recorder_stats *out);
 
 /* The statistics so far (of the running recording, or the last one). */
-void rec_get_stats(struct recorder *rec, struct rec_stats *out);
+void recorder_get_stats(struct recorder *rec, struct recorder_stats *out);
 
 #endif

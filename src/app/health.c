@@ -148,7 +148,7 @@ void health_loop(const struct health_input *in, struct health_status *out)
 		100.0 * s->cycle_time_max_s * want);
 	add(out, "real-time scheduling", "%s", s->rt_sched ? "SCHED_FIFO" : "normal");
 	add(out, "memory locked", "%s", s->mlocked ? "yes" : "no");
-	const struct rec_stats *r = in->rec;
+	const struct recorder_stats *r = in->rec;
 	add(out, "recording", "%s", r && r->active ? r->path : "no");
 	if (!r || !r->active)
 		return;

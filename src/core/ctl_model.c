@@ -42,7 +42,7 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 		}
 		tables = m->own_field;
 	}
-	rc = model_field_build(tables, q0, 1e-6, &m->lin, err, errlen);
+	rc = field_rig_linearise(tables, q0, 1e-6, &m->lin, err, errlen);
 	if (!rc && cfg->field_degree > 0) {
 		rc = field_poly_build_rig(&m->wmap, tables, cfg->field_degree,
 					  cfg->field_box_trans_m, cfg->field_box_rot_rad,

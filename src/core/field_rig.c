@@ -90,7 +90,7 @@ void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_CO
 	}
 }
 
-int model_field_build(const struct field_rig *fr, const double q0[AX_COUNT], double h,
+int field_rig_linearise(const struct field_rig *fr, const double q0[AX_COUNT], double h,
 		      struct lin_model *m, char *err, size_t errlen)
 {
 	const struct rig *rig = fr->rig;

@@ -15,7 +15,7 @@
 #include <sys/mman.h>
 #include <time.h>
 
-#include "maglev/mailbox.h"
+#include "maglev/mbox.h"
 
 struct maglev_loop {
 	struct loop_parts parts;

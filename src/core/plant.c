@@ -153,7 +153,7 @@ static int open_field(struct plant *p, const struct rig *rig, const struct plant
 	if (!rc)
 		rc = field_rig_build_tables(p->field, err, errlen);
 	if (!rc)
-		rc = model_field_build(p->field, q0, 1e-6, &p->lin, err, errlen);
+		rc = field_rig_linearise(p->field, q0, 1e-6, &p->lin, err, errlen);
 	if (!rc)
 		rc = body_init(&p->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
 	if (rc || cfg->field_degree <= 0)

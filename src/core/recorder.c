@@ -1,6 +1,6 @@
 /* recorder.c - the full-rate recorder's file and writer thread (recorder.h). Not part of
- * the cycle: the loop only calls rec_ring_push() (rec_ring.c). rec_start, rec_stop and
- * rec_get_stats are for one non-real-time thread at a time (the node's services). */
+ * the cycle: the loop only calls rec_ring_push() (rec_ring.c). recorder_start, recorder_stop and
+ * recorder_get_stats are for one non-real-time thread at a time (the node's services). */
 #define _GNU_SOURCE
 #include "maglev/recorder.h"
 #include "maglev/rec_ring.h"
@@ -30,12 +30,12 @@ struct recorder {
 	pthread_mutex_t lock;       /* start, stop and stats from different threads */
 	uint64_t max_samples;       /* the size limit, in whole samples */
 	uint64_t file_bytes;        /* what the file holds: the header and whole samples */
-	/* the writer thread's counts, read by rec_get_stats from another thread */
+	/* the writer thread's counts, read by recorder_get_stats from another thread */
 	_Atomic uint64_t written, first_cycle, last_cycle, write_errors, over_limit;
 	char path[256];
 };
 
-int rec_create(struct recorder **out, uint64_t capacity, char *err, size_t errlen)
+int recorder_create(struct recorder **out, uint64_t capacity, char *err, size_t errlen)
 {
 	uint64_t cap = 2;
 
@@ -73,27 +73,27 @@ int rec_create(struct recorder **out, uint64_t capacity, char *err, size_t errle
 	return 0;
 }
 
-void rec_destroy(struct recorder *rec)
+void recorder_destroy(struct recorder *rec)
 {
 	if (!rec)
 		return;
-	rec_stop(rec, NULL);
+	recorder_stop(rec, NULL);
 	pthread_mutex_destroy(&rec->lock);
 	free(rec->slots);
 	free(rec);
 }
 
-struct rec_ring *rec_ring_of(struct recorder *rec)
+struct rec_ring *recorder_ring(struct recorder *rec)
 {
 	return &rec->ring;
 }
 
-void rec_header_init(struct rec_header *h, const struct rig *rig, double rate_hz)
+void recorder_header_init(struct recorder_header *h, const struct rig *rig, double rate_hz)
 {
 	memset(h, 0, sizeof(*h));
 	memcpy(h->magic, REC_MAGIC, sizeof(h->magic));
 	h->version = REC_VERSION;
-	h->header_bytes = sizeof(struct rec_header);
+	h->header_bytes = sizeof(struct recorder_header);
 	h->sample_bytes = sizeof(struct rec_sample);
 	h->n_coils = (uint32_t)rig->n_coils;
 	h->n_sensors = (uint32_t)rig->n_sensors;
@@ -171,7 +171,7 @@ static void *writer(void *arg)
 		drain(rec);
 		nanosleep(&nap, NULL);
 	}
-	drain(rec); /* rec_stop made sure no push is still to commit */
+	drain(rec); /* recorder_stop made sure no push is still to commit */
 	return NULL;
 }
 
@@ -236,10 +236,10 @@ static int open_parent(int dirfd, const char *name, const char **leaf, char *err
 }
 
 static int start_locked(struct recorder *rec, const char *dir, const char *name,
-			uint64_t max_bytes, const struct rec_header *h, char *err, size_t errlen);
+			uint64_t max_bytes, const struct recorder_header *h, char *err, size_t errlen);
 
-int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t max_bytes,
-	      const struct rec_header *h, char *err, size_t errlen)
+int recorder_start(struct recorder *rec, const char *dir, const char *name, uint64_t max_bytes,
+	      const struct recorder_header *h, char *err, size_t errlen)
 {
 	pthread_mutex_lock(&rec->lock);
 	int rc = start_locked(rec, dir, name, max_bytes, h, err, errlen);
@@ -248,7 +248,7 @@ int rec_start(struct recorder *rec, const char *dir, const char *name, uint64_t 
 }
 
 static int start_locked(struct recorder *rec, const char *dir, const char *name,
-			uint64_t max_bytes, const struct rec_header *h, char *err, size_t errlen)
+			uint64_t max_bytes, const struct recorder_header *h, char *err, size_t errlen)
 {
 	const uint64_t sample = sizeof(struct rec_sample);
 	char dir_clean[256];
@@ -361,7 +361,7 @@ static int start_locked(struct recorder *rec, const char *dir, const char *name,
 	return 0;
 }
 
-int rec_stop(struct recorder *rec, struct rec_stats *out)
+int recorder_stop(struct recorder *rec, struct recorder_stats *out)
 {
 	const struct timespec nap = {0, 50000};
 	int rc = 0;
@@ -382,11 +382,11 @@ int rec_stop(struct recorder *rec, struct rec_stats *out)
 	}
 	pthread_mutex_unlock(&rec->lock);
 	if (out)
-		rec_get_stats(rec, out);
+		recorder_get_stats(rec, out);
 	return rc;
 }
 
-void rec_get_stats(struct recorder *rec, struct rec_stats *out)
+void recorder_get_stats(struct recorder *rec, struct recorder_stats *out)
 {
 	memset(out, 0, sizeof(*out));
 	pthread_mutex_lock(&rec->lock);

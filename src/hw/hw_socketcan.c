@@ -1,7 +1,7 @@
 /* hw_socketcan.c - the rig's backend over SocketCAN (see hw_socketcan.h). */
 #define _POSIX_C_SOURCE 200809L /* nanosleep, clock_gettime */
 #include "maglev/hw_socketcan.h"
-#include "maglev/mailbox.h"
+#include "maglev/mbox.h"
 
 #include <errno.h>
 #include <math.h>

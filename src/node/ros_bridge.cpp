@@ -153,12 +153,12 @@ bool Bench::build_core()
 		return false;
 	}
 	// the recorder's ring: allocated now, filled by the loop only while a recording runs
-	if (rec_create(&rec_, static_cast<uint64_t>(cfg_.record_buffer_s * bc.loop.rate_hz),
+	if (recorder_create(&rec_, static_cast<uint64_t>(cfg_.record_buffer_s * bc.loop.rate_hz),
 		       err, sizeof(err))) {
 		error_ = err;
 		return false;
 	}
-	bc.rec = rec_ring_of(rec_);
+	bc.rec = recorder_ring(rec_);
 	if (bench_open(&bench_, &bc, err, sizeof(err))) {
 		error_ = err;
 		return false;
@@ -526,14 +526,14 @@ std::string client_str(const std::string &s)
 std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
 				std::string *note, double wait_s)
 {
-	// the core's checks (ctl_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
+	// the core's checks (ctl_goal_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
 	char why[200] = "";
 	const auto &p = msg.pose.position;
 	const auto &o = msg.pose.orientation;
 	const double pm[3] = {p.x, p.y, p.z}, quat[4] = {o.x, o.y, o.z, o.w};
 	if (note)
 		note->clear();
-	if (ctl_pose_check(pm, quat, cfg_.quaternion_tolerance, why, sizeof(why)))
+	if (ctl_goal_pose_check(pm, quat, cfg_.quaternion_tolerance, why, sizeof(why)))
 		return why;
 	if (msg.header.frame_id.empty())
 		return "the goal has no frame_id";
@@ -1233,7 +1233,7 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 // ---- the full-rate recorder ----------------------------------------------------------------
 
 // name: relative to ~record_dir (an absolute path only inside it; the core refuses the
-// rest, ".." and symlinks: rec_start), "" for maglev-<date>-<time>.rec.
+// rest, ".." and symlinks: recorder_start), "" for maglev-<date>-<time>.rec.
 std::string Bench::start_recording(const std::string &name_in, bool *ok)
 {
 	*ok = false;
@@ -1247,17 +1247,17 @@ std::string Bench::start_recording(const std::string &name_in, bool *ok)
 		std::strftime(stamp, sizeof(stamp), "maglev-%Y%m%d-%H%M%S.rec", std::localtime(&now));
 		name = stamp;
 	}
-	struct rec_header h;
-	rec_header_init(&h, &bench_.cfg.rig, bench_.cfg.loop.rate_hz);
+	struct recorder_header h;
+	recorder_header_init(&h, &bench_.cfg.rig, bench_.cfg.loop.rate_hz);
 	h.start_unix_s = ros::WallTime::now().toSec();
 	char err[320] = "";
 	const uint64_t max_bytes = static_cast<uint64_t>(cfg_.record_max_mb * 1e6);
-	if (rec_start(rec_, cfg_.record_dir.c_str(), name.c_str(), max_bytes, &h, err,
+	if (recorder_start(rec_, cfg_.record_dir.c_str(), name.c_str(), max_bytes, &h, err,
 		      sizeof(err)))
 		return std::string("not recording: ") + err;
 	*ok = true;
-	struct rec_stats st;
-	rec_get_stats(rec_, &st);
+	struct recorder_stats st;
+	recorder_get_stats(rec_, &st);
 	return "recording every cycle (" + std::to_string(static_cast<int>(bench_.cfg.loop.rate_hz)) +
 	       " Hz) to " + st.path + " (at most " + std::to_string((long long)cfg_.record_max_mb) +
 	       " MB)";
@@ -1269,8 +1269,8 @@ bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
 	bool ok = false;
 	res.message = start_recording(req.path, &ok);
 	res.success = ok;
-	struct rec_stats st;
-	rec_get_stats(rec_, &st);
+	struct recorder_stats st;
+	recorder_get_stats(rec_, &st);
 	res.path = ok ? st.path : ""; // a failed start wrote nothing anywhere
 	if (!ok)
 		ROS_WARN_THROTTLE(1.0, "record/start: %s", res.message.substr(0, 300).c_str());
@@ -1282,13 +1282,13 @@ bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
 bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
 			   maglev_bench::RecordStop::Response &res)
 {
-	struct rec_stats st;
-	rec_get_stats(rec_, &st);
+	struct recorder_stats st;
+	recorder_get_stats(rec_, &st);
 	if (!st.active) {
 		res.message = "not recording";
 		return true;
 	}
-	int rc = rec_stop(rec_, &st);
+	int rc = recorder_stop(rec_, &st);
 	res.path = st.path;
 	res.samples = st.written;
 	res.first_cycle = st.first_cycle;
@@ -1433,7 +1433,7 @@ void Bench::on_diag_timer(const ros::WallTimerEvent &e)
 }
 
 // The five parts' health is the application layer's (health.h); the node copies it.
-struct health_input Bench::health_input_of(struct rec_stats *rs) const
+struct health_input Bench::health_input_of(struct recorder_stats *rs) const
 {
 	const Diag &d = diag_s_;
 	struct health_input in = {};
@@ -1443,7 +1443,7 @@ struct health_input Bench::health_input_of(struct rec_stats *rs) const
 	in.can = bench_.can ? &d.can : nullptr;
 	in.can_prev = bench_.can && d.have_prev ? &d.can_prev : nullptr;
 	if (rs && rec_) {
-		rec_get_stats(rec_, rs);
+		recorder_get_stats(rec_, rs);
 		in.rec = rs;
 	}
 	in.injected = bench_.can ? nullptr : &sim_faults_;
@@ -1466,7 +1466,7 @@ void copy_health(const struct health_status &h, diagnostic_updater::DiagnosticSt
 
 void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	struct rec_stats rs;
+	struct recorder_stats rs;
 	const struct health_input in = health_input_of(&rs);
 	health_loop(&in, &health_);
 	copy_health(health_, st);
@@ -1560,15 +1560,15 @@ void Bench::stop()
 		bench_opened_ = false;
 	}
 	if (rec_) {
-		struct rec_stats st;
-		rec_get_stats(rec_, &st);
+		struct recorder_stats st;
+		recorder_get_stats(rec_, &st);
 		const bool was_recording = st.active;
-		rec_stop(rec_, &st);
+		recorder_stop(rec_, &st);
 		if (was_recording)
 			std::printf("maglev bench: recording closed: %s, %llu samples, %llu dropped\n",
 				    st.path, (unsigned long long)st.written,
 				    (unsigned long long)st.dropped);
-		rec_destroy(rec_);
+		recorder_destroy(rec_);
 		rec_ = nullptr;
 	}
 }

@@ -162,7 +162,7 @@ private:
 	void diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st);
-	struct health_input health_input_of(struct rec_stats *rs) const;
+	struct health_input health_input_of(struct recorder_stats *rs) const;
 
 	ros::NodeHandle nh_, pnh_;
 	ros::NodeHandle fast_nh_;           // nh_ on fast_queue_ (start())

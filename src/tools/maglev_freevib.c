@@ -98,7 +98,7 @@ int main(int argc, char **argv)
 	FILE *in = fopen(rec_path, "rb");
 	if (!in)
 		die("cannot open the recording");
-	struct rec_header h;
+	struct recorder_header h;
 	if (fread(&h, sizeof(h), 1, in) != 1 || memcmp(h.magic, REC_MAGIC, sizeof(h.magic)) ||
 	    h.version != REC_VERSION || h.sample_bytes != sizeof(struct rec_sample) ||
 	    h.header_bytes != sizeof(h))

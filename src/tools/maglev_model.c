@@ -220,7 +220,7 @@ int main(int argc, char **argv)
 
 	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
 	    field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) ||
-	    model_field_build(&fr, q0, 1e-6, &fm, err, sizeof(err))) {
+	    field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err))) {
 		fprintf(stderr, "maglev_model: %s\n", err);
 		return 1;
 	}

@@ -95,7 +95,7 @@ int main(int argc, char **argv)
 	struct stat st_in, st_out;
 	if (fstat(fileno(in), &st_in) != 0 || !S_ISREG(st_in.st_mode))
 		die("not a plain file");
-	struct rec_header h;
+	struct recorder_header h;
 	if (fread(&h, sizeof(h), 1, in) != 1)
 		die("too short for a recording's header");
 	if (memcmp(h.magic, REC_MAGIC, sizeof(h.magic)) != 0)

@@ -1,4 +1,4 @@
-/* fuzz_goal.c - libFuzzer target for goal validation (ctl_pose_check, ctl_goal_from_pose:
+/* fuzz_goal.c - libFuzzer target for goal validation (ctl_goal_pose_check, ctl_goal_from_pose:
  * what the node runs on every PoseStamped and MoveTo goal, before and after tf2): any
  * position, quaternion and tolerance, as raw doubles (NaN, infinities, denormals, huge
  * values included). Checked: a refusal says why; an accepted goal is finite, inside the
@@ -45,7 +45,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		finite = finite && isfinite(v[k]);
 
 	why[0] = '\0';
-	if (ctl_pose_check(p, quat, tol, why, sizeof(why)) != 0) {
+	if (ctl_goal_pose_check(p, quat, tol, why, sizeof(why)) != 0) {
 		REQUIRE(why[0] != '\0');
 		return 0;
 	}

@@ -121,7 +121,7 @@ TEST(loop_reports_the_recorders_losses_unless_worse_is_wrong)
 {
 	open_bench();
 	struct maglev_snapshot s = holding(1000);
-	struct rec_stats rs = {.active = 1, .written = 900, .write_errors = 7};
+	struct recorder_stats rs = {.active = 1, .written = 900, .write_errors = 7};
 	snprintf(rs.path, sizeof(rs.path), "/tmp/r.mlrec");
 	struct health_input in = input(&s, NULL);
 	in.rec = &rs;

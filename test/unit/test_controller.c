@@ -604,9 +604,9 @@ TEST(goals_from_outside_are_checked_with_a_reason)
 	const double yaw2[4] = {0, 0, sin(MAGLEV_PI / 180.0), cos(MAGLEV_PI / 180.0)};
 
 	test_load_ctl(&cfg, &rate);
-	CHECK(ctl_pose_check(nanp, one, 0.01, why, sizeof(why)) == MAGLEV_EINVAL);
+	CHECK(ctl_goal_pose_check(nanp, one, 0.01, why, sizeof(why)) == MAGLEV_EINVAL);
 	CHECK(strstr(why, "position has a NaN or infinite value") != NULL);
-	CHECK(ctl_pose_check(p0, longq, 0.01, why, sizeof(why)) == MAGLEV_EINVAL);
+	CHECK(ctl_goal_pose_check(p0, longq, 0.01, why, sizeof(why)) == MAGLEV_EINVAL);
 	CHECK(strstr(why, "quaternion has length 2, not 1") != NULL);
 	CHECK(ctl_goal_from_pose(&cfg, far, one, q, why, sizeof(why)) == MAGLEV_ERANGE);
 	CHECK(strstr(why, "outside the workspace: x = 5 mm (limit +-1 mm)") != NULL);

@@ -29,7 +29,7 @@ static void setup(void)
 	test_load_rig(&rig);
 	CHECK(field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) == 0);
 	CHECK(field_rig_build_tables(&fr, err, sizeof(err)) == 0);
-	CHECK(model_field_build(&fr, q0, 1e-6, &m, err, sizeof(err)) == 0);
+	CHECK(field_rig_linearise(&fr, q0, 1e-6, &m, err, sizeof(err)) == 0);
 	memcpy(bias, m.bias_a, sizeof(bias));
 	for (int v = 0; v < AX_COUNT; v++) {
 		double h = v < 3 ? 1.2e-3 : 0.022;

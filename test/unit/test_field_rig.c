@@ -21,7 +21,7 @@ static void setup(void)
 		return;
 	test_load_rig(&rig);
 	CHECK(field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) == 0);
-	CHECK(model_field_build(&fr, q0, 1e-6, &fm, err, sizeof(err)) == 0);
+	CHECK(field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) == 0);
 	built = true;
 }
 
@@ -50,7 +50,7 @@ TEST(earnshaw_for_the_whole_rig)
 	printf("nominal: K_xx %.4f K_yy %.4f K_zz %.4f N/m, sum %.2e\n", fm.K[0][0], fm.K[1][1],
 	       fm.K[2][2], tr);
 	CHECK(fabs(tr) < 1e-4 * kmax(fm.K));
-	CHECK(model_field_build(&fr, q1, 1e-6, &off, err, sizeof(err)) == 0);
+	CHECK(field_rig_linearise(&fr, q1, 1e-6, &off, err, sizeof(err)) == 0);
 	tr = off.K[0][0] + off.K[1][1] + off.K[2][2];
 	CHECK(fabs(tr) < 1e-4 * kmax(off.K));
 }

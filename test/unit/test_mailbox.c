@@ -6,7 +6,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "maglev/mailbox.h"
+#include "maglev/mbox.h"
 #include "testlib.h"
 
 struct payload {

@@ -23,7 +23,7 @@
 static struct rig rig;
 static struct bench tb; /* the_loop_records_every_cycle's */
 
-/* The test's record directory, /tmp/maglev_test_rec_<pid> (created by rec_start). */
+/* The test's record directory, /tmp/maglev_test_rec_<pid> (created by recorder_start). */
 static const char *rec_dir(void)
 {
 	static char dir[64];
@@ -49,7 +49,7 @@ static const char *leaf_of(const char *path)
 #define BIG (1ull << 40) /* no size limit to speak of */
 
 /* A file's header and samples; the sample count in *n. */
-static struct rec_sample *read_file(const char *path, struct rec_header *h, size_t *n)
+static struct rec_sample *read_file(const char *path, struct recorder_header *h, size_t *n)
 {
 	FILE *f = fopen(path, "rb");
 	CHECK(f != NULL);
@@ -127,26 +127,26 @@ static void *produce(void *arg)
 TEST(writer_thread_keeps_every_sample_of_a_producer_thread)
 {
 	struct recorder *rec;
-	struct rec_header h;
-	struct rec_stats st;
+	struct recorder_header h;
+	struct recorder_stats st;
 	char err[256], path[128];
 	pthread_t t;
 
 	test_load_rig(&rig);
 	tmp_path(path, sizeof(path), "thread");
 	/* a ring that holds all of it: no drop whatever the writer's scheduling (TSan, load) */
-	CHECK(rec_create(&rec, 32768, err, sizeof(err)) == 0);
-	rec_header_init(&h, &rig, 10000.0);
-	CHECK(rec_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == 0);
-	CHECK(rec_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == MAGLEV_EBUSY);
-	struct producer pr = {rec_ring_of(rec), 20000};
+	CHECK(recorder_create(&rec, 32768, err, sizeof(err)) == 0);
+	recorder_header_init(&h, &rig, 10000.0);
+	CHECK(recorder_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == 0);
+	CHECK(recorder_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == MAGLEV_EBUSY);
+	struct producer pr = {recorder_ring(rec), 20000};
 	CHECK(pthread_create(&t, NULL, produce, &pr) == 0);
 	pthread_join(t, NULL);
-	CHECK(rec_stop(rec, &st) == 0);
+	CHECK(recorder_stop(rec, &st) == 0);
 	CHECK(!st.active);
 	CHECK(st.dropped == 0 && st.write_errors == 0);
 	CHECK(st.written == 20000 && st.first_cycle == 0 && st.last_cycle == 19999);
-	struct rec_header hf;
+	struct recorder_header hf;
 	size_t n = 0;
 	struct rec_sample *s = read_file(path, &hf, &n);
 	CHECK(n == 20000);
@@ -159,26 +159,26 @@ TEST(writer_thread_keeps_every_sample_of_a_producer_thread)
 	free(s);
 	/* pushes after the stop go nowhere */
 	struct rec_sample late = {0};
-	rec_ring_push(rec_ring_of(rec), &late);
-	rec_get_stats(rec, &st);
+	rec_ring_push(recorder_ring(rec), &late);
+	recorder_get_stats(rec, &st);
 	CHECK(st.written == 20000 && st.dropped == 0);
-	rec_destroy(rec);
+	recorder_destroy(rec);
 	unlink(path);
 }
 
 TEST(start_refuses_a_path_it_cannot_create)
 {
 	struct recorder *rec;
-	struct rec_header h;
+	struct recorder_header h;
 	char err[256];
 
 	test_load_rig(&rig);
-	CHECK(rec_create(&rec, 16, err, sizeof(err)) == 0);
-	rec_header_init(&h, &rig, 2000.0);
-	CHECK(rec_start(rec, rec_dir(), "nonexistent-dir/x.rec", BIG, &h, err, sizeof(err)) ==
+	CHECK(recorder_create(&rec, 16, err, sizeof(err)) == 0);
+	recorder_header_init(&h, &rig, 2000.0);
+	CHECK(recorder_start(rec, rec_dir(), "nonexistent-dir/x.rec", BIG, &h, err, sizeof(err)) ==
 	      MAGLEV_EINVAL);
 	CHECK(strstr(err, "nonexistent-dir is not a directory") != NULL);
-	CHECK(!rec_ring_enabled(rec_ring_of(rec)));
+	CHECK(!rec_ring_enabled(recorder_ring(rec)));
 	/* never over an existing file */
 	char path[128];
 	tmp_path(path, sizeof(path), "exists");
@@ -188,7 +188,7 @@ TEST(start_refuses_a_path_it_cannot_create)
 		fputs("keep me", f);
 		fclose(f);
 	}
-	CHECK(rec_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == MAGLEV_ESYS);
+	CHECK(recorder_start(rec, rec_dir(), leaf_of(path), BIG, &h, err, sizeof(err)) == MAGLEV_ESYS);
 	CHECK(strstr(err, "File exists") != NULL);
 	f = fopen(path, "r");
 	char buf[16] = "";
@@ -196,8 +196,8 @@ TEST(start_refuses_a_path_it_cannot_create)
 	if (f)
 		fclose(f);
 	unlink(path);
-	rec_destroy(rec);
-	CHECK(rec_create(&rec, 1ull << 20, err, sizeof(err)) == MAGLEV_ERANGE);
+	recorder_destroy(rec);
+	CHECK(recorder_create(&rec, 1ull << 20, err, sizeof(err)) == MAGLEV_ERANGE);
 }
 
 /* The loop stepped by hand with a recorder: one sample per cycle, consecutive, with the
@@ -206,21 +206,21 @@ TEST(the_loop_records_every_cycle)
 {
 	struct maglev_loop *lp;
 	struct recorder *rec;
-	struct rec_header h;
-	struct rec_stats st;
+	struct recorder_header h;
+	struct recorder_stats st;
 	struct ctl_command cmd = {0};
 	struct maglev_snapshot snap;
 	char err[256], path[128];
 
-	CHECK(rec_create(&rec, 8192, err, sizeof(err)) == 0);
-	CHECK(test_paper_bench(&tb, 0.0, 1.0, rec_ring_of(rec), -1, err, sizeof(err)) == 0);
+	CHECK(recorder_create(&rec, 8192, err, sizeof(err)) == 0);
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, recorder_ring(rec), -1, err, sizeof(err)) == 0);
 	lp = tb.loop;
 	const double rate = 1.0 / loop_period_s(lp);
 	for (int k = 0; k < 100; k++) /* not recording yet */
 		loop_cycle(lp);
 	tmp_path(path, sizeof(path), "loop");
-	rec_header_init(&h, &tb.cfg.rig, rate);
-	CHECK(rec_start(rec, rec_dir(), path, BIG, &h, err, sizeof(err)) == 0); /* absolute, inside */
+	recorder_header_init(&h, &tb.cfg.rig, rate);
+	CHECK(recorder_start(rec, rec_dir(), path, BIG, &h, err, sizeof(err)) == 0); /* absolute, inside */
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
 	loop_post(lp, &cmd);
@@ -228,11 +228,11 @@ TEST(the_loop_records_every_cycle)
 	for (int k = 0; k < cycles; k++)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &snap));
-	CHECK(rec_stop(rec, &st) == 0);
+	CHECK(recorder_stop(rec, &st) == 0);
 	loop_cycle(lp); /* after the stop: not recorded */
 	CHECK(st.written == (uint64_t)cycles && st.dropped == 0);
 	CHECK(st.first_cycle == 100 && st.last_cycle == (uint64_t)(100 + cycles - 1));
-	struct rec_header hf;
+	struct recorder_header hf;
 	size_t n = 0;
 	struct rec_sample *s = read_file(path, &hf, &n);
 	CHECK(n == (size_t)cycles && s != NULL);
@@ -253,7 +253,7 @@ TEST(the_loop_records_every_cycle)
 	}
 	free(s);
 	bench_close(&tb);
-	rec_destroy(rec);
+	recorder_destroy(rec);
 	unlink(path);
 }
 
@@ -262,16 +262,16 @@ TEST(the_loop_records_every_cycle)
 TEST(names_outside_the_record_directory_are_refused)
 {
 	struct recorder *rec;
-	struct rec_header h;
+	struct recorder_header h;
 	char err[256], p[256];
 	struct stat sb;
 
 	test_load_rig(&rig);
-	CHECK(rec_create(&rec, 16, err, sizeof(err)) == 0);
-	rec_header_init(&h, &rig, 2000.0);
+	CHECK(recorder_create(&rec, 16, err, sizeof(err)) == 0);
+	recorder_header_init(&h, &rig, 2000.0);
 	/* a first start creates the directory; a subdirectory and symlinks beside it */
-	CHECK(rec_start(rec, rec_dir(), "first.rec", BIG, &h, err, sizeof(err)) == 0);
-	rec_stop(rec, NULL);
+	CHECK(recorder_start(rec, rec_dir(), "first.rec", BIG, &h, err, sizeof(err)) == 0);
+	recorder_stop(rec, NULL);
 	snprintf(p, sizeof(p), "%s/sub", rec_dir());
 	CHECK(mkdir(p, 0755) == 0);
 	snprintf(p, sizeof(p), "%s/to_etc", rec_dir());
@@ -291,30 +291,30 @@ TEST(names_outside_the_record_directory_are_refused)
 	};
 	for (size_t k = 0; k < sizeof(refused) / sizeof(refused[0]); k++) {
 		err[0] = '\0';
-		int rc = rec_start(rec, rec_dir(), refused[k], BIG, &h, err, sizeof(err));
+		int rc = recorder_start(rec, rec_dir(), refused[k], BIG, &h, err, sizeof(err));
 		if (rc == 0) {
 			fprintf(stderr, "'%s' was accepted\n", refused[k]);
-			rec_stop(rec, NULL);
+			recorder_stop(rec, NULL);
 		}
 		CHECK(rc != 0 && err[0] != '\0');
-		CHECK(!rec_ring_enabled(rec_ring_of(rec)));
+		CHECK(!rec_ring_enabled(recorder_ring(rec)));
 	}
 	CHECK(stat("/etc/maglev_test_never", &sb) != 0);
 	CHECK(stat("/tmp/maglev_test_never.rec", &sb) != 0);
 	CHECK(stat("/tmp/maglev_test_rec_target_never", &sb) != 0);
 	/* a subdirectory that is a real one is fine, and so is an absolute name inside */
-	CHECK(rec_start(rec, rec_dir(), "sub/ok.rec", BIG, &h, err, sizeof(err)) == 0);
-	struct rec_stats st;
-	rec_stop(rec, &st);
+	CHECK(recorder_start(rec, rec_dir(), "sub/ok.rec", BIG, &h, err, sizeof(err)) == 0);
+	struct recorder_stats st;
+	recorder_stop(rec, &st);
 	snprintf(p, sizeof(p), "%s/sub/ok.rec", rec_dir());
 	CHECK(strcmp(st.path, p) == 0);
-	CHECK(rec_start(rec, "relative/dir", "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(recorder_start(rec, "relative/dir", "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
 	/* the directory itself: no '..' (a symlink in it would take the files elsewhere) */
 	snprintf(p, sizeof(p), "%s/sub/..", rec_dir());
-	CHECK(rec_start(rec, p, "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(recorder_start(rec, p, "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
 	snprintf(p, sizeof(p), "/%s", rec_dir());
-	CHECK(rec_start(rec, p, "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
-	rec_destroy(rec);
+	CHECK(recorder_start(rec, p, "x.rec", BIG, &h, err, sizeof(err)) == MAGLEV_EINVAL);
+	recorder_destroy(rec);
 	unlink(p);
 	snprintf(p, sizeof(p), "%s/first.rec", rec_dir());
 	unlink(p);
@@ -331,7 +331,7 @@ static void push_n(struct recorder *rec, int n)
 	struct rec_sample s = {0};
 	for (int k = 0; k < n; k++) {
 		s.cycle = (uint64_t)k;
-		rec_ring_push(rec_ring_of(rec), &s); /* (the ring holds them all: none dropped) */
+		rec_ring_push(recorder_ring(rec), &s); /* (the ring holds them all: none dropped) */
 	}
 }
 
@@ -341,19 +341,19 @@ static void push_n(struct recorder *rec, int n)
 TEST(size_limit_and_full_disk_are_counted_truthfully)
 {
 	struct recorder *rec;
-	struct rec_header h;
-	struct rec_stats st;
+	struct recorder_header h;
+	struct recorder_stats st;
 	struct stat sb;
 	char err[256], path[128];
 
 	test_load_rig(&rig);
-	CHECK(rec_create(&rec, 1024, err, sizeof(err)) == 0);
-	rec_header_init(&h, &rig, 2000.0);
+	CHECK(recorder_create(&rec, 1024, err, sizeof(err)) == 0);
+	recorder_header_init(&h, &rig, 2000.0);
 	tmp_path(path, sizeof(path), "limit");
-	CHECK(rec_start(rec, rec_dir(), "limit.rec", sizeof(h) + 100 * sizeof(struct rec_sample),
+	CHECK(recorder_start(rec, rec_dir(), "limit.rec", sizeof(h) + 100 * sizeof(struct rec_sample),
 			&h, err, sizeof(err)) == 0);
 	push_n(rec, 500);
-	rec_stop(rec, &st);
+	recorder_stop(rec, &st);
 	CHECK(st.written == 100 && st.over_limit == 400 && st.write_errors == 0);
 	CHECK(stat(path, &sb) == 0 && (uint64_t)sb.st_size == sizeof(h) + 100 * sizeof(struct rec_sample));
 	unlink(path);
@@ -365,10 +365,10 @@ TEST(size_limit_and_full_disk_are_counted_truthfully)
 	lim = old;
 	lim.rlim_cur = sizeof(h) + 75 * sizeof(struct rec_sample) / 2;
 	tmp_path(path, sizeof(path), "full");
-	CHECK(rec_start(rec, rec_dir(), "full.rec", BIG, &h, err, sizeof(err)) == 0);
+	CHECK(recorder_start(rec, rec_dir(), "full.rec", BIG, &h, err, sizeof(err)) == 0);
 	CHECK(setrlimit(RLIMIT_FSIZE, &lim) == 0);
 	push_n(rec, 300);
-	int rc = rec_stop(rec, &st);
+	int rc = recorder_stop(rec, &st);
 	setrlimit(RLIMIT_FSIZE, &old);
 	(void)rc;
 	CHECK(stat(path, &sb) == 0);
@@ -380,7 +380,7 @@ TEST(size_limit_and_full_disk_are_counted_truthfully)
 	fprintf(stderr, "full disk: %llu samples in the file, %llu write errors\n",
 		(unsigned long long)st.written, (unsigned long long)st.write_errors);
 	unlink(path);
-	rec_destroy(rec);
+	recorder_destroy(rec);
 	rmdir(rec_dir());
 }
 
@@ -413,17 +413,17 @@ static bool err_has(const char *what)
 TEST(rec2csv_refuses_what_would_lose_data)
 {
 	struct recorder *rec;
-	struct rec_header h;
+	struct recorder_header h;
 	struct stat a, b;
 	char err[256], path[128], args[600], csv[160], link[160];
 
 	test_load_rig(&rig);
-	CHECK(rec_create(&rec, 64, err, sizeof(err)) == 0);
-	rec_header_init(&h, &rig, 2000.0);
-	CHECK(rec_start(rec, rec_dir(), "conv.rec", BIG, &h, err, sizeof(err)) == 0);
+	CHECK(recorder_create(&rec, 64, err, sizeof(err)) == 0);
+	recorder_header_init(&h, &rig, 2000.0);
+	CHECK(recorder_start(rec, rec_dir(), "conv.rec", BIG, &h, err, sizeof(err)) == 0);
 	push_n(rec, 20);
-	rec_stop(rec, NULL);
-	rec_destroy(rec);
+	recorder_stop(rec, NULL);
+	recorder_destroy(rec);
 	tmp_path(path, sizeof(path), "conv");
 	snprintf(csv, sizeof(csv), "%s/conv.csv", rec_dir());
 	snprintf(link, sizeof(link), "%s/conv_link.rec", rec_dir());

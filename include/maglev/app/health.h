@@ -45,7 +45,7 @@ struct health_input {
 	const struct hw_socketcan_stats *can;      /* now and before on the CAN backend; NULL:
 						    * the simulated rig */
 	const struct hw_socketcan_stats *can_prev;
-	const struct rec_stats *rec;               /* the recorder's; NULL: none */
+	const struct recorder_stats *rec;               /* the recorder's; NULL: none */
 	const struct sim_faults *injected;         /* into the simulated rig; NULL: none */
 	uint64_t node_goals_rejected;              /* goals the node refused before the core */
 };

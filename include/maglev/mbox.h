@@ -1,4 +1,4 @@
-/* mailbox.h - a single-producer seqlock for handing a fixed-size struct between the
+/* mbox.h - a single-producer seqlock for handing a fixed-size struct between the
  * real-time loop and the ROS side without locks or allocation.
  *
  * The payload is stored as relaxed atomic 64-bit words between two updates of a sequence
@@ -19,7 +19,7 @@ extern "C++" {
 #include <atomic>
 static_assert(sizeof(std::atomic<uint32_t>) == 4 && alignof(std::atomic<uint32_t>) == 4 &&
 		      sizeof(std::atomic<uint64_t>) == 8 && alignof(std::atomic<uint64_t>) == 8,
-	      "struct mbox: std::atomic laid out as C11 _Atomic (mailbox.c checks the C side)");
+	      "struct mbox: std::atomic laid out as C11 _Atomic (mbox.c checks the C side)");
 }
 #define MBOX_ATOMIC(T) std::atomic<T>
 extern "C" {

@@ -1,7 +1,7 @@
-/* mailbox.c - single-producer seqlock (see mailbox.h). */
-#include "maglev/mailbox.h"
+/* mbox.c - single-producer seqlock (see mbox.h). */
+#include "maglev/mbox.h"
 
-/* the layout C++ sees through std::atomic (mailbox.h) */
+/* the layout C++ sees through std::atomic (mbox.h) */
 _Static_assert(sizeof(_Atomic uint32_t) == 4 && _Alignof(_Atomic uint32_t) == 4 &&
 		       sizeof(_Atomic uint64_t) == 8 && _Alignof(_Atomic uint64_t) == 8,
 	       "struct mbox: C11 _Atomic laid out as std::atomic");

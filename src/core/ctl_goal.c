@@ -1,4 +1,4 @@
-/* goal.c - the checks of goals from outside: finite, a unit quaternion, inside the
+/* ctl_goal.c - the checks of goals from outside: finite, a unit quaternion, inside the
  * workspace (controller.h). ctl_goal_check() also runs in the cycle (a goal is checked
  * again when the loop takes it); the other two format their reasons and are for the node. */
 #include "maglev/controller.h"
@@ -21,7 +21,7 @@ int ctl_goal_check(const struct ctl_config *cfg, const double goal[AX_COUNT], in
 	return 0;
 }
 
-int ctl_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
+int ctl_goal_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
 		   char *why, size_t whylen)
 {
 	if (!isfinite(p_m[0]) || !isfinite(p_m[1]) || !isfinite(p_m[2]))
@@ -44,7 +44,7 @@ int ctl_pose_check(const double p_m[3], const double quat_xyzw[4], double quat_t
 int ctl_goal_from_pose(const struct ctl_config *cfg, const double p_m[3],
 		       const double quat_xyzw[4], double q[AX_COUNT], char *why, size_t whylen)
 {
-	int rc = ctl_pose_check(p_m, quat_xyzw, 0.5, why, whylen); /* a transform keeps |q| */
+	int rc = ctl_goal_pose_check(p_m, quat_xyzw, 0.5, why, whylen); /* a transform keeps |q| */
 	if (rc)
 		return rc;
 	const double qn = sqrt(quat_xyzw[0] * quat_xyzw[0] + quat_xyzw[1] * quat_xyzw[1] +

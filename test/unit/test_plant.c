@@ -1,0 +1,91 @@
+/* test_plant.c - the plant on its own (plant.h), without the simulated rig around it:
+ * unpowered, both plants let the platform fall as a damped point mass does, in closed form;
+ * it opens resting on its pads, which then carry the weight. */
+#include <string.h>
+
+#include "maglev/hw_sim.h"
+#include "maglev/plant.h"
+#include "testlib.h"
+
+static struct rig rig;
+
+/* z(t) of m z'' = -m g - c z' from rest at 0. */
+static double fallen_z(double g, double beta, double t)
+{
+	return -g / beta * t + g / (beta * beta) * (1.0 - exp(-beta * t));
+}
+
+static void falls_like_a_damped_mass(int kind)
+{
+	static struct plant p;
+	struct sim_config sc;
+	struct plant_config pc;
+	char err[256];
+	double q[AX_COUNT] = {0}, v[AX_COUNT] = {0}, zero[MAGLEV_MAX_COILS] = {0};
+
+	test_load_rig(&rig);
+	test_load_sim(&sc, &pc);
+	pc.kind = kind;
+	CHECK(plant_open(&p, &rig, &pc, err, sizeof(err)) == 0);
+	plant_set_state(&p, q, v);
+	const double dt = 1e-4, t_end = 0.012; /* 0.7 mm down: above the pads (1.5 mm) */
+	for (int k = 0; k < (int)lround(t_end / dt); k++)
+		plant_step(&p, zero, dt);
+	plant_state(&p, q, v);
+	const double g = rig.params.gravity_m_s2;
+	const double beta = rig.params.damping_trans_n_s_per_m / rig.body.mass_kg;
+	printf("%s plant, unpowered for %.0f ms: z %.6f mm (closed form %.6f mm)\n",
+	       plant_kind_name(kind), t_end * 1e3, q[AX_Z] * 1e3, fallen_z(g, beta, t_end) * 1e3);
+	CHECK(q[AX_Z] < -0.5e-3 && q[AX_Z] > model_landed_z_m(&rig));
+	CHECK_NEAR(q[AX_Z], fallen_z(g, beta, t_end), 1e-9);
+	CHECK_NEAR(v[AX_Z], -g / beta * (1.0 - exp(-beta * t_end)), 1e-8);
+	for (int a = 0; a < AX_COUNT; a++)
+		if (a != AX_Z)
+			CHECK_NEAR(q[a], 0.0, 1e-12);
+	plant_close(&p);
+}
+
+TEST(unpowered_paper_plant_falls_as_a_damped_mass)
+{
+	falls_like_a_damped_mass(PLANT_PAPER);
+}
+
+TEST(unpowered_field_plant_falls_as_a_damped_mass)
+{
+	falls_like_a_damped_mass(PLANT_FIELD);
+}
+
+TEST(it_opens_resting_on_its_pads_which_carry_the_weight)
+{
+	static struct plant p;
+	struct sim_config sc;
+	struct plant_config pc;
+	char err[256];
+	double q[AX_COUNT], v[AX_COUNT], w[AX_COUNT];
+
+	test_load_rig(&rig);
+	test_load_sim(&sc, &pc);
+	CHECK(plant_open(&p, &rig, &pc, err, sizeof(err)) == 0);
+	plant_state(&p, q, v);
+	CHECK(q[AX_Z] < model_landed_z_m(&rig));
+	CHECK_NEAR(q[AX_Z], plant_rest_z_m(&rig), 0.0);
+	model_contact_wrench(&rig, q, v, w);
+	CHECK_NEAR(w[AX_Z], rig.body.mass_kg * rig.params.gravity_m_s2,
+		   1e-9 * rig.body.mass_kg * rig.params.gravity_m_s2);
+	plant_close(&p);
+	/* an unknown kind is refused, naming the parameter */
+	pc.kind = 7;
+	CHECK(plant_open(&p, &rig, &pc, err, sizeof(err)) == MAGLEV_ENOTSUP);
+	CHECK(strstr(err, "sim/plant") != NULL);
+	CHECK(plant_set_model_error(&p, 1.0, 1.0) == MAGLEV_EINVAL);
+}
+
+static const struct test_case cases[] = {
+	{"unpowered_paper_plant_falls_as_a_damped_mass",
+	 test_unpowered_paper_plant_falls_as_a_damped_mass},
+	{"unpowered_field_plant_falls_as_a_damped_mass",
+	 test_unpowered_field_plant_falls_as_a_damped_mass},
+	{"it_opens_resting_on_its_pads_which_carry_the_weight",
+	 test_it_opens_resting_on_its_pads_which_carry_the_weight},
+};
+TEST_MAIN(cases)
