@@ -206,6 +206,12 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME faults.amplifier_landings_at_500_hz_with_late_answers COMMAND maglev_faults
     --plant paper --rate-hz 500 --sensor-latency-s 0.002 --late 0.1 --late-burst 1
     --case amp_overtemp,amp_overcurrent,amp_overcurrent_centering --check)
+  # a --set of a name parameter is applied after --plant, not overwritten by its default
+  # (the campaign's header names the plant that ran; the paper plant opens in milliseconds)
+  add_test(NAME faults.set_sim_plant_is_applied COMMAND maglev_faults --case none
+    --set sim/plant=paper --set ctl_model/model=paper)
+  set_tests_properties(faults.set_sim_plant_is_applied PROPERTIES
+    PASS_REGULAR_EXPRESSION "fault campaign, paper plant" TIMEOUT 120)
   # the envelope on the closed loop: 1000 random goal streams per plant (and with the move
   # limits at their tunable maximum), asserted every cycle on the simulated truth; the gcc
   # suite only (the long form: docs/reliability.md)

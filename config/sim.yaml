@@ -3,7 +3,7 @@ sim:
   plant: field                   # first principles (all 14 x 14 pairs, rigid body); or
                                  # paper: the paper's linear model (48)-(53), Table 3
   rate_hz: 10000                 # RK4 substeps of each loop period
-  seed: 1                        # sensor-noise generator
+  seed: 1                        # sensor-noise generator (a whole number, 0 to 2147483647)
   noise_scale: 1.0               # x rig/sensor/noise_m
   stiffness_scale: 1.0           # plant vs. the model the controller knows (ctl_model/)
   force_scale: 1.0

@@ -6,8 +6,8 @@
  * see a torn value, and the code is free of data races in the C11 sense (ThreadSanitizer
  * clean). One thread writes; any thread may read.
  */
-#ifndef MAGLEV_MAILBOX_H
-#define MAGLEV_MAILBOX_H
+#ifndef MAGLEV_MBOX_H
+#define MAGLEV_MBOX_H
 
 #include "maglev/common.h"
 

@@ -24,7 +24,9 @@ struct param_source {
 
 /* What a field holds: a number, a whole number (int), a flag (bool: 0 or 1, or a YAML/ROS
  * boolean), or one of a list of names (an int, the name's index; a string in the source,
- * through get_str). A value of the wrong kind is an error that names the key. */
+ * through get_str). A value of the wrong kind (a fraction for a whole number, a number
+ * other than 0 or 1 for a flag, anything but one of the names for a name) is an error that
+ * names the key. (A source may give a YAML/ROS boolean as the number 0 or 1.) */
 enum param_type {
 	PARAM_DOUBLE = 0,
 	PARAM_INT = 1,
@@ -52,7 +54,8 @@ struct param_desc {
 #define PARAM_ENTRY(key, T, f, def, min, max, unit) \
 	{key, offsetof(T, f), def, min, max, unit, PARAM_TYPE_OF(T, f), NULL}
 /* One entry for int field f of T that holds one of names (a NULL-terminated array of
- * string literals), def_index its default; what says what one is ("a plant"). */
+ * string literals, an array: its size gives the range), def_index its default; what says
+ * what one is ("a plant"). */
 #define PARAM_ENUM_ENTRY(key, T, f, def_index, names, what)                          \
 	{key, offsetof(T, f), def_index, 0, (double)(MAGLEV_ARRAY_SIZE(names) - 2), what, \
 	 _Generic(((T *)0)->f, int: PARAM_ENUM), names}

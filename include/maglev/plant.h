@@ -8,7 +8,8 @@
  *          (field_poly.h) inside a box, on a rigid body (body.h); docs/physics.md
  *
  * It knows nothing of sensors, amplifiers or a loop: the simulated backend (hw_sim.h) drives
- * one between its amplifiers and its gap sensors, and the model tools step one directly. The
+ * one between its amplifiers and its gap sensors; tools and tests read and place its state
+ * (plant_state, plant_set_state) and its model (lin, field, poly) directly. The
  * plant may differ from the model the controller is designed on (ctl_model.h) on purpose:
  * sim/stiffness_scale and sim/force_scale are deliberate model errors.
  */
@@ -79,7 +80,9 @@ int plant_open(struct plant *p, const struct rig *rig, const struct plant_config
 /* Release what plant_open() allocated. Idempotent. */
 void plant_close(struct plant *p);
 
-/* Advance the platform by dt_s with the coils' currents current_a[] held. RT-safe. */
+/* Advance the platform by dt_s with the coils' currents current_a[] held. RT-safe. The
+ * field plant's polynomial binds the currents every nearbyint(1 ms / dt_s) steps (at
+ * least every step). */
 void plant_step(struct plant *p, const double current_a[], double dt_s);
 
 /* The back-EMF of coil j at the platform's present velocity, V: B_j . (pose rates), the
@@ -93,8 +96,8 @@ void plant_state(const struct plant *p, double q[AX_COUNT], double v[AX_COUNT]);
 void plant_set_state(struct plant *p, const double q[AX_COUNT], const double v[AX_COUNT]);
 
 /* Field plant: change its deliberate model errors (as sim/stiffness_scale, force_scale)
- * without building it again. MAGLEV_EINVAL for the paper plant or a scale out of range.
- * Start-up only (between runs). */
+ * without building it again. MAGLEV_EINVAL for the paper plant, a force_scale not above 0
+ * or a stiffness_scale not finite. Start-up only (between runs). */
 int plant_set_model_error(struct plant *p, double stiffness_scale, double force_scale);
 
 #endif

@@ -30,7 +30,7 @@ static int load_enum(const struct param_desc *d, void *obj, const struct param_s
 		     char *err, size_t errlen)
 {
 	char name[64], list[128];
-	int v = (int)d->def;
+	int v = -1;
 	int rc = src->get_str ? src->get_str(src->ctx, d->key, name, sizeof(name)) : MAGLEV_ENOENT;
 
 	enum_list(d, list, sizeof(list));
@@ -38,6 +38,13 @@ static int load_enum(const struct param_desc *d, void *obj, const struct param_s
 		if (isnan(d->def))
 			return maglev_errf(err, errlen, MAGLEV_ENOENT, "%s: missing (%s)", d->key,
 					   list);
+		if (!(d->def >= d->min && d->def <= d->max)) /* (a table's own error) */
+			return maglev_errf(err, errlen, MAGLEV_ERANGE, "%s: no default name %g",
+					   d->key, d->def);
+		v = (int)d->def;
+	} else if (rc == MAGLEV_ERANGE) {
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s: too long for a name (%s)",
+				   d->key, list);
 	} else if (rc != 0) {
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s: must be a string (%s)", d->key,
 				   list);
@@ -88,7 +95,7 @@ int params_load(const struct param_table *table, void *obj, const struct param_s
 			return MAGLEV_EINVAL;
 		}
 		if (d->type == PARAM_INT && v != floor(v)) {
-			snprintf(err, errlen, "%s: must be a whole number, not %g", d->key, v);
+			snprintf(err, errlen, "%s: must be a whole number, not %.17g", d->key, v);
 			return MAGLEV_EINVAL;
 		}
 		if (v < d->min || v > d->max) {

@@ -432,12 +432,12 @@ int main(int argc, char **argv)
 	if (only && !case_list_known(only))
 		return 2;
 	bench_load(dir, &b);
+	bench_set_plant(&b, plant); /* first: a --set sim/plant or ctl_model/model overrides it */
 	bench_set_not_applied = bench_set_loop_thread_keys;
 	for (int k = 0; k < n_set; k++) /* controller/, sim/, loop/ KEY=VALUE */
 		bench_set_assignment(&b, sets[k]);
 	if (rate != 0) /* the loop's rate, through its table (e.g. 500: the guest's HIL rate) */
 		bench_set_double(&b, "loop/rate_hz", rate);
-	bench_set_plant(&b, plant);
 	if (latency_s >= 0) { /* the rig's own copy; hw_sim_open() checks it against its ring */
 		if (!(latency_s <= 0.01))
 			cli_usage_error(&cli, "--sensor-latency-s: 0 to 0.01 s (rig/sensor/latency_s)");
@@ -452,7 +452,7 @@ int main(int argc, char **argv)
 	g_late_burst = late_burst;
 	printf("fault campaign, %s plant, loop %.0f Hz, touchdown limit %.1f mm/s, sensor latency "
 	       "%.2f ms",
-	       plant, b.loop.rate_hz,
+	       plant_kind_name(b.plant.kind), b.loop.rate_hz,
 	       1e3 * b.ctl.touchdown_speed_max_m_s, 1e3 * b.rig.params.sensor_latency_s);
 	if (g_late_p > 0.0)
 		printf(", %.3g %% of the cycles given the last sample again, in runs of %d",

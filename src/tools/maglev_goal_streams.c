@@ -337,6 +337,7 @@ int main(int argc, char **argv)
 		}
 	}
 	bench_load(dir, &b);
+	bench_set_plant(&b, plant); /* first: a --set sim/plant or ctl_model/model overrides it */
 	bench_set_not_applied = bench_set_loop_thread_keys;
 	for (int k = 0; k < n_set; k++) {
 		if (tuning_max && (strstr(sets[k], "controller/speed_") ||
@@ -348,7 +349,6 @@ int main(int argc, char **argv)
 		}
 		bench_set_assignment(&b, sets[k]);
 	}
-	bench_set_plant(&b, plant);
 	b.loop.cpu = -1;
 	if (tuning_max) { /* the move limits at the top of their tunable range */
 		b.ctl.speed_trans_m_s = ctl_tuning_bounds[CTL_TUNE_SPEED_TRANS].max;
@@ -376,7 +376,7 @@ int main(int argc, char **argv)
 
 	printf("%s plant, loop %.0f Hz, move limits %s: %ld sequences (%ld random), %ld goals, "
 	       "%.1f s simulated in %.1f s\n",
-	       plant, b.loop.rate_hz,
+	       plant_kind_name(b.plant.kind), b.loop.rate_hz,
 	       tuning_max ? "at the tuning's maximum" : "as configured", st.sequences, n_seq,
 	       st.goals, st.cycles / b.loop.rate_hz, wall);
 	printf("largest |true pose|: x %.4f y %.4f z %.4f mm, psi %.3f phi %.3f theta %.3f mrad\n",

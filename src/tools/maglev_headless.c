@@ -169,6 +169,7 @@ int main(int argc, char **argv)
 	if (layout && params_store_set(st, "can/layout", layout))
 		cli_usage_error(&cli, "--layout: the parameter store is full or the name too long");
 	bench_set_applies_can = true;
+	bench_set_plant(&b, plant); /* first: a --set sim/plant or ctl_model/model overrides it */
 	for (int k = 0; k < n_set; k++)
 		bench_set_assignment(&b, sets[k]);
 	/* through the tables, so their ranges apply */
@@ -176,7 +177,6 @@ int main(int argc, char **argv)
 		bench_set_double(&b, "loop/rate_hz", rate);
 	if (rt_prio >= 0) /* (a whole number: the table's type refuses a fraction) */
 		bench_set_double(&b, "loop/rt_priority", rt_prio);
-	bench_set_plant(&b, plant);
 	if (strcmp(backend, "sim")) {
 		char why[512];
 		struct param_source src = params_store_source(st);
