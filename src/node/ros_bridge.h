@@ -1,6 +1,10 @@
 // ros_bridge.h - the roscpp side of the bench: configures the C core from ROS parameters
 // and the URDF, starts the real-time loop, and converts between ROS messages and the core's
 // structs. It never runs inside the cycle: it reads the loop's snapshots and posts commands.
+// One class; its methods live in the file of their concern: ros_bridge.cpp (start-up and
+// shutdown), master.cpp (registrations), goals.cpp, publish.cpp (tf, state, status line),
+// services.cpp, move_to.cpp, reconfigure.cpp, diagnostics.cpp, markers.cpp; convert.h holds
+// the conversions they share.
 #ifndef MAGLEV_ROS_BRIDGE_H
 #define MAGLEV_ROS_BRIDGE_H
 

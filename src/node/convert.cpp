@@ -1,0 +1,116 @@
+// convert.cpp - the node's conversions (see convert.h).
+#include "convert.h"
+
+#include <cstdio>
+
+#include <xmlrpcpp/XmlRpcValue.h>
+
+extern "C" {
+#include "maglev/app/health.h"
+#include "maglev/linalg.h"
+}
+
+namespace maglev {
+
+// struct param_source over ROS parameters below a node handle's namespace: the key
+// "rig/levitating/turns" is the parameter <ns>/rig/levitating/turns.
+int ros_get(void *ctx, const char *key, double *out)
+{
+	auto *nh = static_cast<ros::NodeHandle *>(ctx);
+	XmlRpc::XmlRpcValue v;
+	if (!nh->getParam(key, v))
+		return MAGLEV_ENOENT;
+	switch (v.getType()) {
+	case XmlRpc::XmlRpcValue::TypeDouble:
+		*out = static_cast<double>(v);
+		return 0;
+	case XmlRpc::XmlRpcValue::TypeInt:
+		*out = static_cast<int>(v);
+		return 0;
+	case XmlRpc::XmlRpcValue::TypeBoolean:
+		*out = static_cast<bool>(v) ? 1.0 : 0.0;
+		return 0;
+	default:
+		return MAGLEV_EINVAL;
+	}
+}
+
+int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen)
+{
+	auto *nh = static_cast<ros::NodeHandle *>(ctx);
+	std::string s;
+	if (!nh->getParam(key, s))
+		return nh->hasParam(key) ? MAGLEV_EINVAL : MAGLEV_ENOENT;
+	if (s.size() >= buflen)
+		return MAGLEV_ERANGE;
+	std::snprintf(buf, buflen, "%s", s.c_str());
+	return 0;
+}
+
+geometry_msgs::Pose to_pose(const double q[AX_COUNT])
+{
+	geometry_msgs::Pose p;
+	double quat[4];
+	la_pose_to_quat(q, quat);
+	p.position.x = q[AX_X];
+	p.position.y = q[AX_Y];
+	p.position.z = q[AX_Z];
+	p.orientation.x = quat[0];
+	p.orientation.y = quat[1];
+	p.orientation.z = quat[2];
+	p.orientation.w = quat[3];
+	return p;
+}
+
+std::string fault_names(uint32_t f)
+{
+	char buf[120];
+	health_fault_names(f, buf, sizeof(buf));
+	return buf;
+}
+
+// " (backend: sensor timeout, bus fault)" for the backend's latched faults, "" for none
+std::string backend_fault_names(uint32_t f)
+{
+	char buf[240];
+	health_backend_fault_names(f, buf, sizeof(buf));
+	return buf;
+}
+
+// A client's string in a reply or a log: at most 64 characters of it, and its length.
+std::string client_str(const std::string &s)
+{
+	if (s.size() <= 64)
+		return "'" + s + "'";
+	return "'" + s.substr(0, 64) + "...' (" + std::to_string(s.size()) + " characters)";
+}
+
+void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c)
+{
+	c.bandwidth_trans_hz = t.value[CTL_TUNE_BANDWIDTH_TRANS];
+	c.bandwidth_rot_hz = t.value[CTL_TUNE_BANDWIDTH_ROT];
+	c.speed_trans_m_s = t.value[CTL_TUNE_SPEED_TRANS];
+	c.speed_rot_rad_s = t.value[CTL_TUNE_SPEED_ROT];
+	c.accel_trans_m_s2 = t.value[CTL_TUNE_ACCEL_TRANS];
+	c.accel_rot_rad_s2 = t.value[CTL_TUNE_ACCEL_ROT];
+	c.jerk_trans_m_s3 = t.value[CTL_TUNE_JERK_TRANS];
+	c.jerk_rot_rad_s3 = t.value[CTL_TUNE_JERK_ROT];
+	c.max_error_trans_m = t.value[CTL_TUNE_MAX_ERROR_TRANS];
+	c.max_error_rot_rad = t.value[CTL_TUNE_MAX_ERROR_ROT];
+}
+
+void from_config(const maglev_bench::ControllerConfig &c, struct ctl_tuning &t)
+{
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = c.bandwidth_trans_hz;
+	t.value[CTL_TUNE_BANDWIDTH_ROT] = c.bandwidth_rot_hz;
+	t.value[CTL_TUNE_SPEED_TRANS] = c.speed_trans_m_s;
+	t.value[CTL_TUNE_SPEED_ROT] = c.speed_rot_rad_s;
+	t.value[CTL_TUNE_ACCEL_TRANS] = c.accel_trans_m_s2;
+	t.value[CTL_TUNE_ACCEL_ROT] = c.accel_rot_rad_s2;
+	t.value[CTL_TUNE_JERK_TRANS] = c.jerk_trans_m_s3;
+	t.value[CTL_TUNE_JERK_ROT] = c.jerk_rot_rad_s3;
+	t.value[CTL_TUNE_MAX_ERROR_TRANS] = c.max_error_trans_m;
+	t.value[CTL_TUNE_MAX_ERROR_ROT] = c.max_error_rot_rad;
+}
+
+} // namespace maglev

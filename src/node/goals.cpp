@@ -1,0 +1,138 @@
+// goals.cpp - pose goals: checked, through tf2 into the base frame, posted to the loop (the class: ros_bridge.h).
+#include "ros_bridge.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+
+#include "convert.h"
+
+namespace maglev {
+
+namespace {
+LogLimiter g_goal_log; // the pose goals' rejections
+} // namespace
+
+std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
+				std::string *note, double wait_s)
+{
+	// the core's checks (ctl_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
+	char why[200] = "";
+	const auto &p = msg.pose.position;
+	const auto &o = msg.pose.orientation;
+	const double pm[3] = {p.x, p.y, p.z}, quat[4] = {o.x, o.y, o.z, o.w};
+	if (note)
+		note->clear();
+	if (ctl_pose_check(pm, quat, cfg_.quaternion_tolerance, why, sizeof(why)))
+		return why;
+	if (msg.header.frame_id.empty())
+		return "the goal has no frame_id";
+	// a frame name from a client is bounded before anything looks it up (tf2 would
+	// search and quote the whole of it)
+	if (msg.header.frame_id.size() > kMaxFrameIdChars)
+		return "frame_id of " + std::to_string(msg.header.frame_id.size()) +
+		       " characters: longer than " + std::to_string(kMaxFrameIdChars);
+
+	const double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
+	geometry_msgs::PoseStamped in = msg, goal;
+	in.pose.orientation.x /= qn;
+	in.pose.orientation.y /= qn;
+	in.pose.orientation.z /= qn;
+	in.pose.orientation.w /= qn;
+	std::string frame = in.header.frame_id;
+	if (!frame.empty() && frame[0] == '/')
+		frame = frame.substr(1);
+	if (frame == cfg_.base_frame) {
+		goal = in;
+	} else {
+		// tf2's convention: at the goal's stamp (waiting up to wait_s of wall time for it:
+		// tf2's own timeout runs on ros::Time, which under use_sim_time without a /clock
+		// never advances), the latest transform for a zero stamp; when the stamp's is not
+		// to be had but a latest one is, that one, and the reply says so
+		ros::Time at = msg.header.stamp;
+		std::string tf_why;
+		bool at_stamp = at.isZero() || tf_buffer_.canTransform(cfg_.base_frame, frame, at);
+		const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(wait_s);
+		while (!at_stamp && ros::WallTime::now() < until) {
+			ros::WallDuration(0.002).sleep();
+			at_stamp = tf_buffer_.canTransform(cfg_.base_frame, frame, at);
+		}
+		if (!at_stamp) {
+			if (tf_buffer_.canTransform(cfg_.base_frame, frame, ros::Time(0))) {
+				if (note)
+					*note = "no transform from " + client_str(frame) + " at the goal's stamp " +
+						std::to_string(at.toSec()) + " s: the latest one was used";
+				at = ros::Time(0);
+			}
+		}
+		if (!tf_buffer_.canTransform(cfg_.base_frame, frame, at, &tf_why))
+			return "unknown frame " + client_str(frame) + ": no transform to " +
+			       cfg_.base_frame;
+		try {
+			geometry_msgs::TransformStamped t =
+				tf_buffer_.lookupTransform(cfg_.base_frame, frame, at);
+			tf2::doTransform(in, goal, t);
+		} catch (const tf2::TransformException &e) {
+			return "cannot transform from " + client_str(frame) + ": " +
+			       std::string(e.what()).substr(0, 200);
+		}
+	}
+	const auto &gp = goal.pose.position;
+	const auto &go = goal.pose.orientation;
+	const double gpm[3] = {gp.x, gp.y, gp.z}, gquat[4] = {go.x, go.y, go.z, go.w};
+	if (ctl_goal_from_pose(&bench_.cfg.ctl, gpm, gquat, q, why, sizeof(why)))
+		return why;
+	int pad = 0;
+	const double gap = model_pad_gap_min_m(&bench_.cfg.rig, q, &pad);
+	if (!(gap >= bench_.cfg.ctl.pad_clearance_m)) {
+		std::snprintf(why, sizeof(why),
+			      "landing foot %d would be %.3f mm above its pad, closer than "
+			      "pad_clearance_m (%.3f mm): low and tilted, a corner of the platform "
+			      "reaches the pads",
+			      pad + 1, gap * 1e3, bench_.cfg.ctl.pad_clearance_m * 1e3);
+		return why;
+	}
+	return "";
+}
+
+void Bench::post_goal(const double q[AX_COUNT])
+{
+	std::lock_guard<std::mutex> lock(cmd_mutex_);
+	cmd_.goal_seq++;
+	std::memcpy(cmd_.goal, q, sizeof(cmd_.goal));
+	post(cmd_);
+}
+
+std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
+{
+	double q[AX_COUNT];
+	std::string note;
+	std::string why = resolve_goal(msg, q, &note, 0.0); // a stream: no waiting
+	if (why.empty() && !note.empty())
+		ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
+	if (!why.empty())
+		return why;
+	// a goal on the topic replaces an action's goal: the action ends as superseded
+	post_goal(q);
+	return "";
+}
+
+void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
+{
+	std::string why = take_goal(*msg);
+	if (!why.empty()) {
+		node_goals_rejected_++;
+		uint64_t more = 0;
+		if (g_goal_log.allow(&more))
+			ROS_WARN("pose goal rejected: %s; the platform stays where it is%s",
+				 why.c_str(),
+				 more ? (" (" + std::to_string(more) +
+					 " more rejected before, not logged)").c_str()
+				      : "");
+	}
+}
+
+} // namespace maglev

@@ -1,0 +1,211 @@
+// master.cpp - the node's registrations with the ROS master: advertising everything, and again after a master restart; the bench's service names kept its own (the class: ros_bridge.h).
+#include "ros_bridge.h"
+
+#include <algorithm>
+
+#include <visualization_msgs/MarkerArray.h>
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include "convert.h"
+#include "maglev_bench/MaglevState.h"
+
+namespace maglev {
+
+// Everything of the node the ROS master knows: topics, services, the action server,
+// diagnostics, dynamic_reconfigure, tf. Called at start-up, and again when a restarted
+// master has forgotten the node (on_master_timer): each is shut down first, since roscpp
+// does not register a second advertisement of a topic it already has.
+void Bench::advertise()
+{
+	const bool again = static_cast<bool>(move_srv_);
+	// What the fast thread publishes with is taken out of its reach under the lock, briefly;
+	// the master calls (unregister, register: they wait for the master) are made without
+	// it, and the new ones swapped in at the end.
+	ros::Publisher old_state, old_marker;
+	std::unique_ptr<diagnostic_updater::Updater> old_diag;
+	std::unique_ptr<tf2_ros::TransformBroadcaster> old_tfb;
+	{
+		std::lock_guard<std::recursive_mutex> io(io_mutex_);
+		old_state = state_pub_;
+		old_marker = marker_pub_;
+		state_pub_ = ros::Publisher();
+		marker_pub_ = ros::Publisher();
+		old_diag = std::move(diag_);
+		old_tfb = std::move(tf_broadcaster_);
+	}
+	if (again) {
+		old_state.shutdown();
+		old_marker.shutdown();
+		goal_sub_.shutdown();
+		for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
+						&inject_srv_, &release_srv_, &record_start_srv_,
+						&record_stop_srv_})
+			srv->shutdown();
+		move_srv_.reset();
+		old_diag.reset();
+		old_tfb.reset();
+		tf_listener_.reset();
+		reconfigure_.reset();
+		// the new server reads its values from the (new) parameter server: give it the
+		// loop's present tuning, so that registering again changes nothing
+		maglev_snapshot s;
+		if (snapshot(&s)) {
+			maglev_bench::ControllerConfig c = maglev_bench::ControllerConfig::__getDefault__();
+			to_config(s.tuning, c);
+			c.__toServer__(ros::NodeHandle(nh_, "controller"));
+		}
+	}
+	tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
+	std::unique_ptr<tf2_ros::TransformBroadcaster> tfb(new tf2_ros::TransformBroadcaster());
+	ros::Publisher state_pub = nh_.advertise<maglev_bench::MaglevState>("state", 10);
+	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
+	levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
+	land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
+	estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
+	reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
+	move_srv_.reset(new actionlib::SimpleActionServer<maglev_bench::MoveToAction>(
+		nh_, "move_to", false));
+	move_srv_->registerGoalCallback([this] { on_move_goal(); });
+	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
+	move_srv_->start();
+	inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
+	record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
+	record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+	std::unique_ptr<diagnostic_updater::Updater> diag(new diagnostic_updater::Updater(nh_, pnh_));
+	diag->setHardwareID("maglev_bench/" + cfg_.backend);
+	diag->add("loop", this, &Bench::diag_loop);
+	diag->add("backend", this, &Bench::diag_backend);
+	diag->add("coils", this, &Bench::diag_coils);
+	diag->add("sensors", this, &Bench::diag_sensors);
+	diag->add("controller", this, &Bench::diag_controller);
+	diag->add("ros names", this, &Bench::diag_names);
+	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
+	reconfigure_.reset(
+		new ControllerReconfigure(reconfigure_mutex_, ros::NodeHandle(nh_, "controller")));
+	reconfigure_->setCallback(
+		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
+	ros::Publisher marker_pub = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+	std::lock_guard<std::recursive_mutex> io(io_mutex_);
+	tf_broadcaster_ = std::move(tfb);
+	state_pub_ = state_pub;
+	marker_pub_ = marker_pub;
+	diag_ = std::move(diag);
+}
+
+// The ROS master, once a second. The loop never depends on it: while it is gone the
+// platform holds and the topics already connected go on (they are peer to peer). A
+// master that no longer lists this node (restarted) gets every registration again;
+// ROS 1 nodes do not do that by themselves (roslaunch's other nodes do not).
+void Bench::on_master_timer(const ros::WallTimerEvent &)
+{
+	// not ros::master::getNodes(): it waits (in this, the spinner's thread) until a
+	// master answers, which would stop the state and tf while none does
+	XmlRpc::XmlRpcValue args, result, payload;
+	args[0] = ros::this_node::getName();
+	ros::V_string nodes;
+	const bool up = ros::master::execute("getSystemState", args, result, payload, false);
+	for (int kind = 0; up && payload.getType() == XmlRpc::XmlRpcValue::TypeArray &&
+			   kind < payload.size(); kind++) // publishers, subscribers, services
+		for (int i = 0; i < payload[kind].size(); i++)
+			for (int j = 0; j < payload[kind][i][1].size(); j++)
+				nodes.push_back(std::string(payload[kind][i][1][j]));
+	if (!up) {
+		if (master_up_)
+			ROS_WARN("maglev bench: the ROS master is unreachable; the loop goes on, the "
+				 "node registers again when it is back");
+		master_up_ = false;
+		return;
+	}
+	master_up_ = true;
+	if (std::find(nodes.begin(), nodes.end(), ros::this_node::getName()) != nodes.end()) {
+		check_service_owners(payload);
+		return;
+	}
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
+	maglev_snapshot s;
+	if (move_.active && snapshot(&s))
+		end_move(maglev_bench::MoveToResult::PREEMPTED,
+			 "the ROS master restarted; the node registered again", s);
+	advertise();
+	master_registrations_++;
+	ROS_WARN("maglev bench: the ROS master had forgotten this node (restarted): every "
+		 "topic, service and server registered again (%d time(s))", master_registrations_);
+}
+
+// The bench's own service names, as the master maps them (getSystemState's third list):
+// a service another node registered under one of them takes it from the bench (the master
+// keeps the latest registration), and when that node leaves, the name is gone. Each one
+// taken is reported (an ERROR on /diagnostics, for names_error_hold_s) and registered
+// again, which maps it back to the bench; the other node's unregistration then no longer
+// matches and changes nothing.
+void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
+{
+	if (payload.getType() != XmlRpc::XmlRpcValue::TypeArray || payload.size() < 3)
+		return;
+	const std::string me = ros::this_node::getName();
+	std::vector<std::string> taken;
+	for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
+					&inject_srv_, &release_srv_, &record_start_srv_,
+					&record_stop_srv_}) {
+		const std::string name = srv->getService();
+		if (name.empty())
+			continue;
+		std::string owner;
+		for (int i = 0; i < payload[2].size(); i++) {
+			if (std::string(payload[2][i][0]) != name)
+				continue;
+			for (int j = 0; j < payload[2][i][1].size(); j++)
+				owner = std::string(payload[2][i][1][j]);
+		}
+		if (owner == me)
+			continue;
+		taken.push_back(name + (owner.empty() ? " (unregistered)" : " (taken by " + owner + ")"));
+		// taken back at once when nobody has it; from another node at most once in
+		// kNamesErrorHoldS, so that two nodes claiming one name (a second bench in the
+		// same namespace) do not fight every second (each re-registration drops calls)
+		ros::WallTime &last = names_retaken_at_[name];
+		const ros::WallTime now = ros::WallTime::now();
+		const bool retake = owner.empty() || last.isZero() ||
+				    (now - last).toSec() >= kNamesErrorHoldS;
+		if (retake) {
+			ROS_ERROR("maglev bench: the service %s is %s: registering it again",
+				  name.c_str(),
+				  owner.empty() ? "no longer registered"
+						: ("registered by " + owner).c_str());
+			last = now;
+			readvertise_service(srv);
+		}
+	}
+	if (!taken.empty()) {
+		std::lock_guard<std::recursive_mutex> io(io_mutex_);
+		names_taken_.clear();
+		for (const std::string &t : taken)
+			names_taken_ += (names_taken_.empty() ? "" : ", ") + t;
+		names_taken_at_ = ros::WallTime::now();
+		names_taken_count_ += taken.size();
+	}
+}
+
+void Bench::readvertise_service(ros::ServiceServer *srv)
+{
+	srv->shutdown();
+	if (srv == &levitate_srv_)
+		levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
+	else if (srv == &land_srv_)
+		land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
+	else if (srv == &estop_srv_)
+		estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
+	else if (srv == &reset_srv_)
+		reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
+	else if (srv == &inject_srv_)
+		inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	else if (srv == &release_srv_)
+		release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
+	else if (srv == &record_start_srv_)
+		record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
+	else if (srv == &record_stop_srv_)
+		record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+}
+
+} // namespace maglev

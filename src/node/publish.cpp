@@ -1,0 +1,115 @@
+// publish.cpp - what the node publishes from the loop's snapshots: the platform's tf frame, the state topic, the status line (the class: ros_bridge.h).
+#include "ros_bridge.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <geometry_msgs/TransformStamped.h>
+
+#include "convert.h"
+#include "maglev_bench/MaglevState.h"
+
+namespace maglev {
+
+void Bench::on_tf_timer(const ros::WallTimerEvent &)
+{
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	ros::Time stamp = ros::Time::now();
+	// never the same stamp twice; but a clock that jumped back (wall or /clock, by more
+	// than a second) resets the guard, or one stray /clock far ahead would stamp every
+	// transform after it with its time
+	if (!last_tf_stamp_.isZero() && stamp + ros::Duration(1.0) < last_tf_stamp_) {
+		ROS_WARN("the clock jumped back %.3f s (to %.3f s): tf stamps follow it",
+			 (last_tf_stamp_ - stamp).toSec(), stamp.toSec());
+		last_tf_stamp_ = ros::Time();
+	}
+	if (stamp <= last_tf_stamp_)
+		stamp = last_tf_stamp_ + ros::Duration(0, 1000);
+	last_tf_stamp_ = stamp;
+	geometry_msgs::TransformStamped t;
+	geometry_msgs::Pose p = to_pose(s.pose);
+	t.header.stamp = stamp;
+	t.header.frame_id = cfg_.base_frame;
+	t.child_frame_id = cfg_.platform_frame;
+	t.transform.translation.x = p.position.x;
+	t.transform.translation.y = p.position.y;
+	t.transform.translation.z = p.position.z;
+	t.transform.rotation = p.orientation;
+	if (tf_broadcaster_) // (none while advertise() registers again)
+		tf_broadcaster_->sendTransform(t);
+}
+
+void Bench::on_state_timer(const ros::WallTimerEvent &)
+{
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	maglev_bench::MaglevState m;
+	m.header.stamp = ros::Time::now();
+	m.header.frame_id = cfg_.base_frame;
+	m.loop_time_s = s.t_s;
+	m.cycle = s.cycle;
+	m.mode = static_cast<uint8_t>(s.mode);
+	m.mode_name = ctl_mode_name(s.mode);
+	m.faults = s.faults;
+	m.backend_faults = s.hw_faults;
+	m.pose = to_pose(s.pose);
+	m.twist.linear.x = s.vel[AX_X];
+	m.twist.linear.y = s.vel[AX_Y];
+	m.twist.linear.z = s.vel[AX_Z];
+	m.twist.angular.x = s.vel[AX_PSI];
+	m.twist.angular.y = s.vel[AX_PHI];
+	m.twist.angular.z = s.vel[AX_THETA];
+	m.goal = to_pose(s.goal);
+	for (int a = 0; a < AX_COUNT; a++) {
+		m.reference[a] = s.ref[a];
+		m.pose_error[a] = s.err[a];
+	}
+	for (int j = 0; j < s.n_coils; j++) {
+		m.coil_names.push_back(bench_.cfg.rig.coil[j].name);
+		m.coil_current_a.push_back(s.current_a[j]);
+		m.coil_current_measured_a.push_back(s.current_meas_a[j]);
+	}
+	m.coil_current_max_abs_a = s.current_max_abs_a;
+	m.currents_saturated = s.saturated != 0;
+	for (int k = 0; k < s.n_sensors; k++) {
+		m.sensor_names.push_back(bench_.cfg.rig.sensor[k].name);
+		m.gap_m.push_back(s.gap_m[k]);
+	}
+	m.gap_valid_mask = s.est_used_mask;
+	m.goals_accepted = s.goals_accepted;
+	m.goals_rejected = s.goals_rejected + node_goals_rejected_;
+	m.requests_refused = s.requests_refused;
+	m.loop_rate_hz = s.loop_rate_hz;
+	m.loop_overruns = s.overruns;
+	m.loop_wake_latency_max_s = s.wake_latency_max_s;
+	static_assert(LOOP_LATENCY_BINS == 17, "MaglevState.msg has 17 latency bins");
+	for (int k = 0; k < LOOP_LATENCY_BINS; k++)
+		m.loop_wake_latency_histogram[k] = s.wake_latency_hist[k];
+	m.loop_cycle_time_max_s = s.cycle_time_max_s;
+	m.realtime_scheduling = s.rt_sched != 0;
+	m.memory_locked = s.mlocked != 0;
+	if (state_pub_)
+		state_pub_.publish(m);
+}
+void Bench::on_status_timer(const ros::WallTimerEvent &)
+{
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	double et = std::sqrt(s.err[0] * s.err[0] + s.err[1] * s.err[1] + s.err[2] * s.err[2]);
+	double er = std::sqrt(s.err[3] * s.err[3] + s.err[4] * s.err[4] + s.err[5] * s.err[5]);
+	std::printf("maglev t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
+		    "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s\n",
+		    s.t_s, ctl_mode_name(s.mode), et * 1e6, er * 1e6, s.pose[AX_Z] * 1e3,
+		    s.current_max_abs_a, s.loop_rate_hz, (unsigned long long)s.overruns,
+		    (fault_names(s.faults) + backend_fault_names(s.hw_faults)).c_str());
+	std::fflush(stdout);
+}
+
+} // namespace maglev

@@ -1,0 +1,137 @@
+// reconfigure.cpp - dynamic_reconfigure of the controller's tuning (the class: ros_bridge.h).
+#include "ros_bridge.h"
+
+#include <cmath>
+
+#include "convert.h"
+
+namespace maglev {
+
+// ---- dynamic_reconfigure -------------------------------------------------------------------
+// The node only converts: the core checks the safe bounds (loop_tune) and the loop applies
+// the values at a cycle's start; the reply shows the loop's own values afterwards.
+
+
+ControllerReconfigure::ControllerReconfigure(boost::recursive_mutex &mutex,
+					     const ros::NodeHandle &nh)
+	: nh_(nh), mutex_(mutex)
+{
+	boost::recursive_mutex::scoped_lock lock(mutex_);
+	set_srv_ = nh_.advertiseService("set_parameters", &ControllerReconfigure::on_set, this);
+	descr_pub_ = nh_.advertise<dynamic_reconfigure::ConfigDescription>("parameter_descriptions",
+									   1, true);
+	descr_pub_.publish(Config::__getDescriptionMessage__());
+	update_pub_ = nh_.advertise<dynamic_reconfigure::Config>("parameter_updates", 1, true);
+	Config c = Config::__getDefault__();
+	c.__fromServer__(nh_);
+	c.__clamp__();
+	update(c);
+}
+
+void ControllerReconfigure::setCallback(const Callback &cb)
+{
+	boost::recursive_mutex::scoped_lock lock(mutex_);
+	cb_ = cb;
+	cb_(config_, ~0u); // the first call: everything has changed
+	update(config_);
+}
+
+bool ControllerReconfigure::on_set(dynamic_reconfigure::Reconfigure::Request &req,
+				   dynamic_reconfigure::Reconfigure::Response &res)
+{
+	boost::recursive_mutex::scoped_lock lock(mutex_);
+	// an infinity: the value it has (a NaN goes through, and the core refuses it)
+	dynamic_reconfigure::Config now;
+	config_.__toMessage__(now);
+	std::string kept;
+	size_t n_kept = 0;
+	for (auto &d : req.config.doubles) {
+		if (!std::isinf(d.value))
+			continue;
+		for (const auto &n : now.doubles)
+			if (n.name == d.name) {
+				if (n_kept++ < 4)
+					kept += (kept.empty() ? "" : ", ") + d.name.substr(0, 64);
+				d.value = n.value;
+			}
+	}
+	if (n_kept) // once per request, however many entries it has
+		ROS_WARN("controller tuning: %zu infinite value(s) (%s%s) are not values; each "
+			 "stays what it was", n_kept, kept.c_str(), n_kept > 4 ? ", ..." : "");
+	Config c = config_;
+	c.__fromMessage__(req.config);
+	c.__clamp__();
+	const uint32_t level = config_.__level__(c);
+	if (cb_)
+		cb_(c, level);
+	update(c);
+	c.__toMessage__(res.config);
+	return true;
+}
+
+void ControllerReconfigure::update(const Config &c)
+{
+	config_ = c;
+	config_.__toServer__(nh_);
+	dynamic_reconfigure::Config msg;
+	config_.__toMessage__(msg);
+	update_pub_.publish(msg);
+}
+
+void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
+{
+	maglev_snapshot s;
+	if (!snapshot(&s))
+		return;
+	if (!reconfigure_started_) {
+		// the first call: the server's values from controller.yaml, clamped to its own
+		// ranges; the loop keeps what it was configured with, and the server shows it
+		reconfigure_started_ = true;
+		struct ctl_tuning shown;
+		from_config(c, shown);
+		for (int k = 0; k < CTL_TUNING_COUNT; k++)
+			if (shown.value[k] != s.tuning.value[k]) {
+				untunable_ |= 1u << k;
+				ROS_WARN("controller/%s = %g is outside what dynamic_reconfigure may set "
+					 "(%g .. %g); it stays as configured and cannot be tuned",
+					 ctl_tuning_bounds[k].name, s.tuning.value[k],
+					 ctl_tuning_bounds[k].min, ctl_tuning_bounds[k].max);
+			}
+		to_config(s.tuning, c);
+		return;
+	}
+	struct ctl_tuning t;
+	from_config(c, t);
+	for (int k = 0; k < CTL_TUNING_COUNT; k++) // configured outside the tunable range
+		if (untunable_ & (1u << k))
+			t.value[k] = s.tuning.value[k];
+	t.seq = ++tune_seq_;
+	char err[256] = "";
+	if (untunable_ && ctl_tuning_check(&t, 1.0 / bench_.cfg.loop.rate_hz, nullptr, 0)) {
+		// only the configured out-of-range values are off: keep everything as it is
+		ROS_ERROR("controller tuning refused: %s", "a value configured outside the tunable "
+							   "range cannot be tuned (see the warning at "
+							   "start-up)");
+		to_config(s.tuning, c);
+		return;
+	}
+	if (loop_tune(bench_.loop, &t, err, sizeof(err))) {
+		ROS_ERROR("controller tuning refused, the values before stay: %s", err);
+		to_config(s.tuning, c);
+		return;
+	}
+	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
+	while (ros::WallTime::now() < end && !(snapshot(&s) && s.tuning_seq == t.seq))
+		ros::WallDuration(0.002).sleep();
+	if (s.tuning_seq != t.seq) {
+		ROS_ERROR("controller tuning: the loop did not take it within 0.5 s");
+		return;
+	}
+	to_config(s.tuning, c);
+	ROS_INFO("controller tuned: bandwidth %.3g / %.3g Hz, speed %.3g m/s %.3g rad/s, "
+		 "tracking limit %.3g m %.3g rad",
+		 c.bandwidth_trans_hz, c.bandwidth_rot_hz, c.speed_trans_m_s, c.speed_rot_rad_s,
+		 c.max_error_trans_m, c.max_error_rot_rad);
+}
+
+} // namespace maglev
