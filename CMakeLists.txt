@@ -117,7 +117,8 @@ target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 # ---- the application layer: one assembly of the bench, supervision, health (no ROS; the
 # core does not include its headers)
 add_library(maglev_app STATIC src/app/bench.c src/app/health.c src/app/move.c
-  src/app/request.c src/app/view.c src/app/node_params.c)
+  src/app/request.c src/app/view.c src/app/node_params.c src/app/pose_goal.c
+  src/app/recording.c src/app/inject.c src/app/ratelimit.c src/app/stamp.c src/app/tuning.c)
 target_include_directories(maglev_app PUBLIC include)
 target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core)
@@ -162,7 +163,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc can_proto recorder app)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field field_rig field_table field_poly freevib sim body alloc can_proto recorder app app_node)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")

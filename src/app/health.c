@@ -109,6 +109,35 @@ void health_backend_fault_names(uint32_t f, char *buf, size_t len)
 		buf[0] = '\0';
 }
 
+void health_status_line(const struct maglev_snapshot *s, char *buf, size_t len)
+{
+	double et2 = 0.0, er2 = 0.0; /* the translational and rotational errors, squared */
+	char faults[120], backend[240];
+
+	for (int a = 0; a < 3; a++) {
+		et2 += s->err[AX_X + a] * s->err[AX_X + a];
+		er2 += s->err[AX_PSI + a] * s->err[AX_PSI + a];
+	}
+	health_fault_names(s->faults, faults, sizeof(faults));
+	health_backend_fault_names(s->hw_faults, backend, sizeof(backend));
+	snprintf(buf, len,
+		 "maglev t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
+		 "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s%s",
+		 s->t_s, ctl_mode_name(s->mode), sqrt(et2) * 1e6, sqrt(er2) * 1e6,
+		 s->pose[AX_Z] * 1e3, s->current_max_abs_a, s->loop_rate_hz,
+		 (unsigned long long)s->overruns, faults, backend);
+}
+
+bool health_names_should_retake(bool by_other, double last_s, double now_s)
+{
+	return !by_other || last_s == 0.0 || now_s - last_s >= HEALTH_NAMES_HOLD_S;
+}
+
+bool health_names_in_error(uint64_t count, double taken_at_s, double now_s)
+{
+	return count > 0 && now_s - taken_at_s < HEALTH_NAMES_HOLD_S;
+}
+
 /* ---- the five parts ------------------------------------------------------------------ */
 
 void health_loop(const struct health_input *in, struct health_status *out)

@@ -35,3 +35,21 @@ int node_params_check(const struct node_params *p, char *err, size_t errlen)
 				   p->move_settle_s, p->move_time_limit_s);
 	return 0;
 }
+
+int node_params_record_dir(const char *set, const char *ros_home, const char *home,
+			   char *out, size_t outlen, char *err, size_t errlen)
+{
+	int n;
+
+	if (set)
+		n = snprintf(out, outlen, "%s", set);
+	else if (ros_home && *ros_home)
+		n = snprintf(out, outlen, "%s/maglev/records", ros_home);
+	else
+		n = snprintf(out, outlen, "%s/.ros/maglev/records", home && *home ? home : "/tmp");
+	if (n <= 0 || out[0] != '/' || n > NODE_RECORD_DIR_MAX || (size_t)n >= outlen)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "record_dir: must be an absolute path (of at most %d characters)",
+				   NODE_RECORD_DIR_MAX);
+	return 0;
+}

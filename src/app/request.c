@@ -20,6 +20,14 @@ const char *req_ros_axis_name(int axis)
 	return axis >= 0 && axis < AX_COUNT ? ros_axis_name[axis] : "?";
 }
 
+int req_ros_axis_of(const char *name)
+{
+	for (int k = 0; k < AX_COUNT; k++)
+		if (strcmp(name, ros_axis_name[k]) == 0)
+			return k;
+	return -1;
+}
+
 int req_loop_request(int kind)
 {
 	switch (kind) {

@@ -69,6 +69,25 @@ void health_fault_names(uint32_t faults, char *buf, size_t len);
 /* " (backend: sensor timeout, bus fault)" for a backend's latched faults, "" for none. */
 void health_backend_fault_names(uint32_t hw_faults, char *buf, size_t len);
 
+/* The bench's service names, as the ROS master maps them: a name another node registered
+ * takes it from the bench, which registers it again; the names' part of the diagnostics is
+ * ERROR for HEALTH_NAMES_HOLD_S after one was found taken. */
+#define HEALTH_NAMES_HOLD_S 30.0
+/* Register a taken name again at now_s? At once when nobody has it (by_other false); from
+ * another node at most once in HEALTH_NAMES_HOLD_S after the last time (last_s; 0: never),
+ * so that two nodes claiming one name (a second bench in the same namespace) do not fight
+ * every second (each registration drops calls). */
+bool health_names_should_retake(bool by_other, double last_s, double now_s);
+/* Is the names' part in ERROR at now_s, count names having been found taken, the last at
+ * taken_at_s? */
+bool health_names_in_error(uint64_t count, double taken_at_s, double now_s);
+
+#define HEALTH_STATUS_LINE_MAX 512
+/* The status line the node prints (~print_status): loop time, mode, the translational and
+ * rotational tracking errors' lengths (um, urad), the height (mm), the largest current, the
+ * loop's rate and overruns, the latched faults. No newline. */
+void health_status_line(const struct maglev_snapshot *s, char *buf, size_t len);
+
 #ifdef __cplusplus
 }
 #endif

@@ -37,6 +37,14 @@ extern const struct param_table node_param_table;
  * and why in err. */
 int node_params_check(const struct node_params *p, char *err, size_t errlen);
 
+/* The only directory recordings are written to: set (~record_dir; NULL when not set), or
+ * else $ROS_HOME/maglev/records (ros_home NULL or "": home/.ros, home NULL or "": /tmp).
+ * It must be an absolute path of at most NODE_RECORD_DIR_MAX characters: 0 and the
+ * directory in out, or MAGLEV_EINVAL and why in err. */
+#define NODE_RECORD_DIR_MAX 200
+int node_params_record_dir(const char *set, const char *ros_home, const char *home,
+			   char *out, size_t outlen, char *err, size_t errlen);
+
 #ifdef __cplusplus
 }
 #endif

@@ -48,6 +48,8 @@ struct req_wait {
 /* The axes' names as ROS users know them (REP 103, the action's and services' order):
  * x y z roll pitch yaw; the core's own names (maglev_axis_name) stay in its messages. */
 const char *req_ros_axis_name(int axis);
+/* The axis of such a name (AX_*), or -1 for none. */
+int req_ros_axis_of(const char *name);
 
 /* The loop's request (enum ctl_request) of a service's. */
 int req_loop_request(int kind);

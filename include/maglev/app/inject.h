@@ -1,0 +1,31 @@
+/* inject.h - what a fault injection into the simulated rig did, in words: the sensors and
+ * amplifiers it affects, by name. No ROS: the node converts the service's request into a
+ * struct sim_faults, posts it (bench_sim_faults) and answers with this.
+ */
+#ifndef MAGLEV_APP_INJECT_H
+#define MAGLEV_APP_INJECT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "maglev/hw_sim.h"
+#include "maglev/rig.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Room for every sensor and coil named in every list. */
+#define INJECT_MESSAGE_MAX 2048
+
+/* "silent sensors: a, b; noisy sensors (x3.000000): c; ..." for f on rig (the sensors'
+ * and coils' names), or "no fault injected: every sensor answers". True when f injects
+ * anything. */
+bool inject_describe(const struct sim_faults *f, const struct rig *rig, char *buf,
+		     size_t len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,44 @@
+/* recording.c - the node's recordings in words (see recording.h). */
+#define _POSIX_C_SOURCE 200809L /* localtime_r */
+#include "maglev/app/recording.h"
+
+#include <stdio.h>
+
+#include "maglev/common.h"
+
+int recording_name(const char *name_in, size_t name_len, time_t now, char *out,
+		   size_t outlen, char *why, size_t whylen)
+{
+	if (name_len > RECORDING_NAME_MAX)
+		return maglev_errf(why, whylen, MAGLEV_ERANGE,
+				   "not recording: a name of %zu characters (at most %d)", name_len,
+				   RECORDING_NAME_MAX);
+	if (name_len > 0) {
+		snprintf(out, outlen, "%s", name_in);
+		return 0;
+	}
+	struct tm local;
+	if (!localtime_r(&now, &local) ||
+	    strftime(out, outlen, "maglev-%Y%m%d-%H%M%S.rec", &local) == 0)
+		snprintf(out, outlen, "maglev.rec");
+	return 0;
+}
+
+void recording_started(const char *path, double rate_hz, double max_mb, char *buf,
+		       size_t len)
+{
+	snprintf(buf, len, "recording every cycle (%d Hz) to %s (at most %lld MB)", (int)rate_hz,
+		 path, (long long)max_mb);
+}
+
+bool recording_stopped(const struct rec_stats *st, int rc, char *buf, size_t len)
+{
+	snprintf(buf, len,
+		 "%s: %llu samples in the file, cycles %llu .. %llu, %llu dropped, %llu lost "
+		 "to write errors (a full disk), %llu past the size limit%s",
+		 st->path, (unsigned long long)st->written, (unsigned long long)st->first_cycle,
+		 (unsigned long long)st->last_cycle, (unsigned long long)st->dropped,
+		 (unsigned long long)st->write_errors, (unsigned long long)st->over_limit,
+		 rc ? " (closing the file failed)" : "");
+	return st->dropped || st->write_errors || st->over_limit || rc;
+}

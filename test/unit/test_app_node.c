@@ -1,0 +1,371 @@
+/* test_app_node.c - what the ROS node asks of the application layer besides the bench's
+ * supervision (test_app.c): a pose goal's checks around tf2 (pose_goal.h), the recorder's
+ * names and answers (recording.h), a fault injection in words (inject.h), the log rate
+ * limit (ratelimit.h), the status line and the service names' rules (health.h), the
+ * record directory (node_params.h), the axes' ROS names (request.h), the tf stamps
+ * (stamp.h), dynamic_reconfigure's untunable values (tuning.h). Each expectation is the
+ * contract stated in the header, written out by hand. */
+#include <math.h>
+#include <string.h>
+
+#include "maglev/app/bench.h"
+#include "maglev/app/health.h"
+#include "maglev/app/inject.h"
+#include "maglev/app/node_params.h"
+#include "maglev/app/pose_goal.h"
+#include "maglev/app/ratelimit.h"
+#include "maglev/app/recording.h"
+#include "maglev/app/request.h"
+#include "maglev/app/stamp.h"
+#include "maglev/app/tuning.h"
+#include "testlib.h"
+
+static struct bench tb;
+
+static void open_bench(void)
+{
+	char err[256];
+
+	CHECK(test_paper_bench(&tb, 0.0, 1.0, NULL, -1, err, sizeof(err)) == 0);
+}
+
+/* ---- pose goals ---- */
+
+TEST(pose_goal_checks_the_frame_before_and_the_pads_after_the_transform)
+{
+	const double p[3] = {0, 0, 0}, unit[4] = {0, 0, 0, 1}, twice[4] = {0, 0, 0, 2};
+	char why[POSE_GOAL_WHY_MAX];
+	double q[AX_COUNT];
+
+	CHECK(pose_goal_check(p, unit, 0.01, 11, why, sizeof(why)) == 0);
+	CHECK(pose_goal_check(p, unit, 0.01, POSE_GOAL_FRAME_MAX, why, sizeof(why)) == 0);
+	CHECK(pose_goal_check(p, unit, 0.01, 0, why, sizeof(why)) == MAGLEV_EINVAL);
+	CHECK(strcmp(why, "the goal has no frame_id") == 0);
+	CHECK(pose_goal_check(p, unit, 0.01, 300, why, sizeof(why)) == MAGLEV_ERANGE);
+	CHECK(strcmp(why, "frame_id of 300 characters: longer than 256") == 0);
+	/* the pose's own checks come first: a quaternion of length 2, whatever the frame */
+	CHECK(pose_goal_check(p, twice, 0.01, 0, why, sizeof(why)) != 0);
+	CHECK(strstr(why, "frame_id") == NULL);
+
+	open_bench();
+	/* the nominal pose: the goal q is the pose */
+	CHECK(pose_goal_to_q(&tb, p, unit, q, why, sizeof(why)) == 0);
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(q[a] == 0.0);
+	const double up[3] = {0, 0, 5e-4};
+	CHECK(pose_goal_to_q(&tb, up, unit, q, why, sizeof(why)) == 0);
+	CHECK_NEAR(q[AX_Z], 5e-4, 1e-15);
+	/* outside the workspace box */
+	const double far[3] = {1.5e-3, 0, 0};
+	CHECK(pose_goal_to_q(&tb, far, unit, q, why, sizeof(why)) != 0);
+	CHECK(strstr(why, "outside the workspace: x") != NULL);
+	/* inside it, 1 mm low and tilted by 0.95 degree about x and y: a corner on the pads
+	 * (the rostest's case, test_bad_goals.py) */
+	const double h = 0.475 * MAGLEV_PI / 180.0, low[3] = {0, 0, -1e-3};
+	const double tilt[4] = {sin(h) * cos(h), cos(h) * sin(h), -sin(h) * sin(h),
+				cos(h) * cos(h)};
+	CHECK(pose_goal_to_q(&tb, low, tilt, q, why, sizeof(why)) == MAGLEV_ERANGE);
+	CHECK(strstr(why, "landing foot ") == why);
+	CHECK(strstr(why, "closer than pad_clearance_m (0.100 mm): low and tilted, a corner of "
+			  "the platform reaches the pads") != NULL);
+	/* the same tilt at the nominal height is clear of them */
+	CHECK(pose_goal_to_q(&tb, p, tilt, q, why, sizeof(why)) == 0);
+	bench_close(&tb);
+}
+
+/* ---- the recorder's names and answers ---- */
+
+TEST(recording_names_are_bounded_and_default_to_the_date_and_time)
+{
+	char name[RECORDING_NAME_MAX + 1], why[128], longname[300];
+
+	CHECK(recording_name("run1.rec", 8, 0, name, sizeof(name), why, sizeof(why)) == 0);
+	CHECK(strcmp(name, "run1.rec") == 0);
+	memset(longname, 'a', sizeof(longname));
+	longname[RECORDING_NAME_MAX] = '\0';
+	CHECK(recording_name(longname, RECORDING_NAME_MAX, 0, name, sizeof(name), why,
+			     sizeof(why)) == 0);
+	CHECK(strlen(name) == RECORDING_NAME_MAX);
+	longname[256] = '\0';
+	CHECK(recording_name(longname, 256, 0, name, sizeof(name), why, sizeof(why)) ==
+	      MAGLEV_ERANGE);
+	CHECK(strcmp(why, "not recording: a name of 256 characters (at most 255)") == 0);
+	/* none: maglev-YYYYmmdd-HHMMSS.rec, local time; a day later another */
+	char later[RECORDING_NAME_MAX + 1];
+	const time_t t = 1790000000;
+	CHECK(recording_name("", 0, t, name, sizeof(name), why, sizeof(why)) == 0);
+	CHECK(recording_name("", 0, t + 86400, later, sizeof(later), why, sizeof(why)) == 0);
+	CHECK(strlen(name) == strlen("maglev-20260918-123456.rec"));
+	CHECK(strncmp(name, "maglev-20", 9) == 0 && name[15] == '-');
+	CHECK(strcmp(name + strlen(name) - 4, ".rec") == 0);
+	CHECK(strcmp(name, later) != 0 && strcmp(name + 15, later + 15) == 0);
+}
+
+TEST(recording_answers_say_where_how_much_and_what_was_lost)
+{
+	char msg[RECORDING_MESSAGE_MAX];
+	struct rec_stats st;
+
+	recording_started("/r/maglev/records/a.rec", 5000.7, 4000.9, msg, sizeof(msg));
+	CHECK(strcmp(msg, "recording every cycle (5000 Hz) to /r/maglev/records/a.rec (at most "
+			  "4000 MB)") == 0);
+	memset(&st, 0, sizeof(st));
+	snprintf(st.path, sizeof(st.path), "/r/a.rec");
+	st.written = 10000;
+	st.first_cycle = 7;
+	st.last_cycle = 10006;
+	CHECK(!recording_stopped(&st, 0, msg, sizeof(msg)));
+	CHECK(strcmp(msg, "/r/a.rec: 10000 samples in the file, cycles 7 .. 10006, 0 dropped, 0 "
+			  "lost to write errors (a full disk), 0 past the size limit") == 0);
+	/* each loss, or a failed close, is worth a warning */
+	st.dropped = 3;
+	CHECK(recording_stopped(&st, 0, msg, sizeof(msg)));
+	CHECK(strstr(msg, ", 3 dropped,") != NULL);
+	st.dropped = 0;
+	st.write_errors = 1;
+	CHECK(recording_stopped(&st, 0, msg, sizeof(msg)));
+	st.write_errors = 0;
+	st.over_limit = 2;
+	CHECK(recording_stopped(&st, 0, msg, sizeof(msg)));
+	CHECK(strstr(msg, ", 2 past the size limit") != NULL);
+	st.over_limit = 0;
+	CHECK(recording_stopped(&st, MAGLEV_ESYS, msg, sizeof(msg)));
+	CHECK(strcmp(msg + strlen(msg) - strlen(" (closing the file failed)"),
+		     " (closing the file failed)") == 0);
+}
+
+/* ---- fault injection in words ---- */
+
+TEST(an_injection_names_every_sensor_and_amplifier_it_affects)
+{
+	open_bench();
+	const struct rig *r = &tb.cfg.rig;
+	struct sim_faults f;
+	char msg[INJECT_MESSAGE_MAX], want[INJECT_MESSAGE_MAX];
+
+	memset(&f, 0, sizeof(f));
+	f.noise_factor = 1.0;
+	CHECK(!inject_describe(&f, r, msg, sizeof(msg)));
+	CHECK(strcmp(msg, "no fault injected: every sensor answers") == 0);
+	f.sample_loss = 0.1;
+	CHECK(inject_describe(&f, r, msg, sizeof(msg)));
+	CHECK(strcmp(msg, "sensor samples lost: 10.000000 %") == 0);
+	f.silent_mask = 0x5;
+	f.noisy_mask = 0x2;
+	f.noise_factor = 3.0;
+	f.offset_mask = 0x1;
+	f.offset_m = 2e-5;
+	f.sample_loss = 0.25;
+	f.amp_overtemp_mask = 0x1;
+	f.amp_overcurrent_mask = 0x6;
+	CHECK(inject_describe(&f, r, msg, sizeof(msg)));
+	snprintf(want, sizeof(want),
+		 "silent sensors: %s, %s; noisy sensors (x3.000000): %s; sensors offset by "
+		 "20.000000 um: %s; sensor samples lost: 25.000000 %%; amplifiers "
+		 "over-temperature: %s; amplifiers over-current (off): %s, %s",
+		 r->sensor[0].name, r->sensor[2].name, r->sensor[1].name, r->sensor[0].name,
+		 r->coil[0].name, r->coil[1].name, r->coil[2].name);
+	CHECK(strcmp(msg, want) == 0);
+	/* stuck sensors, and a bit beyond the rig's sensors names nothing */
+	memset(&f, 0, sizeof(f));
+	f.stuck_mask = (1u << (r->n_sensors - 1)) | (1u << r->n_sensors);
+	CHECK(inject_describe(&f, r, msg, sizeof(msg)));
+	snprintf(want, sizeof(want), "stuck sensors: %s", r->sensor[r->n_sensors - 1].name);
+	CHECK(strcmp(msg, want) == 0);
+	/* a buffer too small is cut, and terminated */
+	f.silent_mask = 0xff;
+	inject_describe(&f, r, msg, 20);
+	CHECK(strlen(msg) == 19);
+	bench_close(&tb);
+}
+
+/* ---- the log rate limit ---- */
+
+TEST(at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not)
+{
+	struct ratelimit r = {0};
+	uint64_t more = 99;
+
+	for (int k = 0; k < RATELIMIT_BURST; k++) {
+		CHECK(ratelimit_allow(&r, 1000.0 + 0.01 * k, &more));
+		CHECK(more == 0);
+	}
+	for (int k = 0; k < 5; k++)
+		CHECK(!ratelimit_allow(&r, 1000.5, &more));
+	CHECK(!ratelimit_allow(&r, 1000.999, &more));
+	/* a second after the window opened: a new one, and the six refused are said */
+	CHECK(ratelimit_allow(&r, 1001.0, &more));
+	CHECK(more == 6);
+	CHECK(ratelimit_allow(&r, 1001.1, &more));
+	CHECK(more == 0);
+}
+
+/* ---- the status line, the service names ---- */
+
+TEST(the_status_line_has_the_errors_height_current_rate_and_faults)
+{
+	struct maglev_snapshot s;
+	char line[HEALTH_STATUS_LINE_MAX];
+
+	memset(&s, 0, sizeof(s));
+	s.t_s = 12.34;
+	s.mode = CTL_HOLD;
+	s.err[AX_X] = 3e-6;
+	s.err[AX_Y] = -4e-6;
+	s.err[AX_THETA] = 1e-6;
+	s.pose[AX_Z] = 1e-3;
+	s.current_max_abs_a = 0.5;
+	s.loop_rate_hz = 5000.0;
+	s.overruns = 2;
+	health_status_line(&s, line, sizeof(line));
+	CHECK(strcmp(line, "maglev t=   12.3s mode=hold     err=   5.00 um    1.00 urad  "
+			   "z= +1.0000 mm  imax=0.500 A  loop=5000.0 Hz overruns=2 faults=none") == 0);
+	s.faults = CTL_FAULT_SENSOR;
+	s.hw_faults = 1u << 3;
+	health_status_line(&s, line, sizeof(line));
+	CHECK(strstr(line, " faults=sensor (backend: bus fault)") != NULL);
+}
+
+TEST(a_taken_service_name_is_taken_back_and_reported_for_30_s)
+{
+	/* nobody has it: at once, every time */
+	CHECK(health_names_should_retake(false, 0.0, 100.0));
+	CHECK(health_names_should_retake(false, 99.0, 100.0));
+	/* another node has it: once, then not again within the hold */
+	CHECK(health_names_should_retake(true, 0.0, 100.0));
+	CHECK(!health_names_should_retake(true, 100.0, 100.0 + HEALTH_NAMES_HOLD_S - 0.1));
+	CHECK(health_names_should_retake(true, 100.0, 100.0 + HEALTH_NAMES_HOLD_S));
+	CHECK(HEALTH_NAMES_HOLD_S == 30.0);
+	CHECK(!health_names_in_error(0, 0.0, 100.0));
+	CHECK(health_names_in_error(1, 100.0, 100.0));
+	CHECK(health_names_in_error(3, 100.0, 129.9));
+	CHECK(!health_names_in_error(3, 100.0, 130.0));
+}
+
+/* ---- the record directory, the axes' names ---- */
+
+TEST(the_record_directory_is_absolute_and_defaults_under_ros_home)
+{
+	char dir[NODE_RECORD_DIR_MAX + 2], err[128], path[260];
+
+	CHECK(node_params_record_dir("/data/rec", "/rh", "/home/u", dir, sizeof(dir), err,
+				     sizeof(err)) == 0);
+	CHECK(strcmp(dir, "/data/rec") == 0);
+	CHECK(node_params_record_dir(NULL, "/rh", "/home/u", dir, sizeof(dir), err,
+				     sizeof(err)) == 0);
+	CHECK(strcmp(dir, "/rh/maglev/records") == 0);
+	CHECK(node_params_record_dir(NULL, "", "/home/u", dir, sizeof(dir), err, sizeof(err)) == 0);
+	CHECK(strcmp(dir, "/home/u/.ros/maglev/records") == 0);
+	CHECK(node_params_record_dir(NULL, NULL, NULL, dir, sizeof(dir), err, sizeof(err)) == 0);
+	CHECK(strcmp(dir, "/tmp/.ros/maglev/records") == 0);
+	/* relative, empty, or longer than 200 characters: refused */
+	CHECK(node_params_record_dir("rec", NULL, NULL, dir, sizeof(dir), err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+	CHECK(strcmp(err, "record_dir: must be an absolute path (of at most 200 characters)") == 0);
+	CHECK(node_params_record_dir("", NULL, NULL, dir, sizeof(dir), err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+	memset(path, 'd', sizeof(path));
+	path[0] = '/';
+	path[NODE_RECORD_DIR_MAX] = '\0';
+	CHECK(node_params_record_dir(path, NULL, NULL, dir, sizeof(dir), err, sizeof(err)) == 0);
+	path[NODE_RECORD_DIR_MAX] = 'd';
+	path[NODE_RECORD_DIR_MAX + 1] = '\0';
+	CHECK(node_params_record_dir(path, NULL, NULL, dir, sizeof(dir), err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+	/* a default that is too long is refused too */
+	path[190] = '\0';
+	CHECK(node_params_record_dir(NULL, path, NULL, dir, sizeof(dir), err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+}
+
+TEST(axis_names_are_rep_103s_and_nothing_else)
+{
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(req_ros_axis_of(req_ros_axis_name(a)) == a);
+	CHECK(req_ros_axis_of("roll") == AX_PSI && req_ros_axis_of("yaw") == AX_THETA);
+	CHECK(req_ros_axis_of("X") == -1);
+	CHECK(req_ros_axis_of("psi") == -1);
+	CHECK(req_ros_axis_of("") == -1);
+}
+
+/* ---- tf stamps, dynamic_reconfigure ---- */
+
+TEST(tf_stamps_never_repeat_and_follow_a_clock_that_jumped_back)
+{
+	struct stamp_guard g = {0};
+	uint64_t back = 99;
+
+	CHECK(stamp_next(&g, 5000000000ull, &back) == 5000000000ull && back == 0);
+	CHECK(stamp_next(&g, 5000000000ull, &back) == 5000001000ull && back == 0);
+	CHECK(stamp_next(&g, 4500000000ull, &back) == 5000002000ull && back == 0);
+	CHECK(stamp_next(&g, 6000000000ull, &back) == 6000000000ull && back == 0);
+	/* exactly a second back: not yet a jump */
+	CHECK(stamp_next(&g, 5000000000ull, &back) == 6000001000ull && back == 0);
+	/* more than that: the stamps follow the clock, and say by how much it went back */
+	CHECK(stamp_next(&g, 2000000000ull, &back) == 2000000000ull);
+	CHECK(back == 4000001000ull);
+	CHECK(stamp_next(&g, 2000000000ull, &back) == 2000001000ull && back == 0);
+	/* a clock at 0 (use_sim_time, no /clock yet): still increasing */
+	struct stamp_guard z = {0};
+	CHECK(stamp_next(&z, 0, &back) == 1000 && stamp_next(&z, 0, &back) == 2000);
+}
+
+TEST(values_configured_outside_the_tunable_ranges_stay_as_configured)
+{
+	struct ctl_config cfg;
+	struct ctl_tuning configured, shown, t;
+	double rate_hz;
+
+	test_load_ctl(&cfg, &rate_hz);
+	ctl_tuning_from_config(&cfg, &configured);
+	CHECK(ctl_tuning_check(&configured, 1.0 / rate_hz, NULL, 0) == 0);
+	shown = configured;
+	CHECK(tuning_untunable(&shown, &configured) == 0);
+	shown.value[CTL_TUNE_SPEED_ROT] *= 0.5; /* clamped by the server */
+	shown.value[CTL_TUNE_JERK_TRANS] *= 2.0;
+	const uint32_t u = tuning_untunable(&shown, &configured);
+	CHECK(u == (1u << CTL_TUNE_SPEED_ROT | 1u << CTL_TUNE_JERK_TRANS));
+	/* a client's tuning keeps those two as configured, and takes the rest */
+	t = shown;
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] *= 0.9;
+	CHECK(tuning_request(&t, &configured, u, 1.0 / rate_hz) == 0);
+	CHECK(t.value[CTL_TUNE_SPEED_ROT] == configured.value[CTL_TUNE_SPEED_ROT]);
+	CHECK(t.value[CTL_TUNE_JERK_TRANS] == configured.value[CTL_TUNE_JERK_TRANS]);
+	CHECK(t.value[CTL_TUNE_BANDWIDTH_TRANS] == 0.9 * configured.value[CTL_TUNE_BANDWIDTH_TRANS]);
+	/* a configured value beyond the safe bounds makes every tuning a refusal, not a
+	 * retune of the others around it */
+	configured.value[CTL_TUNE_SPEED_ROT] = 1e6;
+	t = shown;
+	CHECK(tuning_request(&t, &configured, u, 1.0 / rate_hz) == MAGLEV_ERANGE);
+	/* with no untunable key nothing is checked here (the loop checks) */
+	t = shown;
+	t.value[CTL_TUNE_SPEED_ROT] = 1e6;
+	CHECK(tuning_request(&t, &configured, 0, 1.0 / rate_hz) == 0);
+	CHECK(t.value[CTL_TUNE_SPEED_ROT] == 1e6);
+}
+
+static const struct test_case cases[] = {
+	{"pose_goal_checks_the_frame_before_and_the_pads_after_the_transform",
+	 test_pose_goal_checks_the_frame_before_and_the_pads_after_the_transform},
+	{"recording_names_are_bounded_and_default_to_the_date_and_time",
+	 test_recording_names_are_bounded_and_default_to_the_date_and_time},
+	{"recording_answers_say_where_how_much_and_what_was_lost",
+	 test_recording_answers_say_where_how_much_and_what_was_lost},
+	{"an_injection_names_every_sensor_and_amplifier_it_affects",
+	 test_an_injection_names_every_sensor_and_amplifier_it_affects},
+	{"at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not",
+	 test_at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not},
+	{"the_status_line_has_the_errors_height_current_rate_and_faults",
+	 test_the_status_line_has_the_errors_height_current_rate_and_faults},
+	{"a_taken_service_name_is_taken_back_and_reported_for_30_s",
+	 test_a_taken_service_name_is_taken_back_and_reported_for_30_s},
+	{"the_record_directory_is_absolute_and_defaults_under_ros_home",
+	 test_the_record_directory_is_absolute_and_defaults_under_ros_home},
+	{"axis_names_are_rep_103s_and_nothing_else", test_axis_names_are_rep_103s_and_nothing_else},
+	{"tf_stamps_never_repeat_and_follow_a_clock_that_jumped_back",
+	 test_tf_stamps_never_repeat_and_follow_a_clock_that_jumped_back},
+	{"values_configured_outside_the_tunable_ranges_stay_as_configured",
+	 test_values_configured_outside_the_tunable_ranges_stay_as_configured},
+};
+
+TEST_MAIN(cases)
