@@ -6,7 +6,6 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 extern "C" {
-#include "maglev/app/health.h"
 #include "maglev/linalg.h"
 }
 
@@ -62,21 +61,6 @@ geometry_msgs::Pose to_pose(const double q[AX_COUNT])
 	return p;
 }
 
-std::string fault_names(uint32_t f)
-{
-	char buf[120];
-	health_fault_names(f, buf, sizeof(buf));
-	return buf;
-}
-
-// " (backend: sensor timeout, bus fault)" for the backend's latched faults, "" for none
-std::string backend_fault_names(uint32_t f)
-{
-	char buf[240];
-	health_backend_fault_names(f, buf, sizeof(buf));
-	return buf;
-}
-
 // A client's string in a reply or a log: at most 64 characters of it, and its length.
 std::string client_str(const std::string &s)
 {
@@ -85,32 +69,38 @@ std::string client_str(const std::string &s)
 	return "'" + s.substr(0, 64) + "...' (" + std::to_string(s.size()) + " characters)";
 }
 
-void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c)
+namespace {
+using Config = maglev_bench::ControllerConfig;
+// the tuning's keys as dynamic_reconfigure's fields
+const struct {
+	int key; // enum ctl_tuning_key
+	double Config::*field;
+} config_fields[] = {
+	{CTL_TUNE_BANDWIDTH_TRANS, &Config::bandwidth_trans_hz},
+	{CTL_TUNE_BANDWIDTH_ROT, &Config::bandwidth_rot_hz},
+	{CTL_TUNE_SPEED_TRANS, &Config::speed_trans_m_s},
+	{CTL_TUNE_SPEED_ROT, &Config::speed_rot_rad_s},
+	{CTL_TUNE_ACCEL_TRANS, &Config::accel_trans_m_s2},
+	{CTL_TUNE_ACCEL_ROT, &Config::accel_rot_rad_s2},
+	{CTL_TUNE_JERK_TRANS, &Config::jerk_trans_m_s3},
+	{CTL_TUNE_JERK_ROT, &Config::jerk_rot_rad_s3},
+	{CTL_TUNE_MAX_ERROR_TRANS, &Config::max_error_trans_m},
+	{CTL_TUNE_MAX_ERROR_ROT, &Config::max_error_rot_rad},
+};
+static_assert(sizeof(config_fields) / sizeof(config_fields[0]) == CTL_TUNING_COUNT,
+	      "every tunable value is in Controller.cfg");
+} // namespace
+
+void to_config(const struct ctl_tuning &t, Config &c)
 {
-	c.bandwidth_trans_hz = t.value[CTL_TUNE_BANDWIDTH_TRANS];
-	c.bandwidth_rot_hz = t.value[CTL_TUNE_BANDWIDTH_ROT];
-	c.speed_trans_m_s = t.value[CTL_TUNE_SPEED_TRANS];
-	c.speed_rot_rad_s = t.value[CTL_TUNE_SPEED_ROT];
-	c.accel_trans_m_s2 = t.value[CTL_TUNE_ACCEL_TRANS];
-	c.accel_rot_rad_s2 = t.value[CTL_TUNE_ACCEL_ROT];
-	c.jerk_trans_m_s3 = t.value[CTL_TUNE_JERK_TRANS];
-	c.jerk_rot_rad_s3 = t.value[CTL_TUNE_JERK_ROT];
-	c.max_error_trans_m = t.value[CTL_TUNE_MAX_ERROR_TRANS];
-	c.max_error_rot_rad = t.value[CTL_TUNE_MAX_ERROR_ROT];
+	for (const auto &f : config_fields)
+		c.*f.field = t.value[f.key];
 }
 
-void from_config(const maglev_bench::ControllerConfig &c, struct ctl_tuning &t)
+void from_config(const Config &c, struct ctl_tuning &t)
 {
-	t.value[CTL_TUNE_BANDWIDTH_TRANS] = c.bandwidth_trans_hz;
-	t.value[CTL_TUNE_BANDWIDTH_ROT] = c.bandwidth_rot_hz;
-	t.value[CTL_TUNE_SPEED_TRANS] = c.speed_trans_m_s;
-	t.value[CTL_TUNE_SPEED_ROT] = c.speed_rot_rad_s;
-	t.value[CTL_TUNE_ACCEL_TRANS] = c.accel_trans_m_s2;
-	t.value[CTL_TUNE_ACCEL_ROT] = c.accel_rot_rad_s2;
-	t.value[CTL_TUNE_JERK_TRANS] = c.jerk_trans_m_s3;
-	t.value[CTL_TUNE_JERK_ROT] = c.jerk_rot_rad_s3;
-	t.value[CTL_TUNE_MAX_ERROR_TRANS] = c.max_error_trans_m;
-	t.value[CTL_TUNE_MAX_ERROR_ROT] = c.max_error_rot_rad;
+	for (const auto &f : config_fields)
+		t.value[f.key] = c.*f.field;
 }
 
 } // namespace maglev

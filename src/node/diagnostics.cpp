@@ -1,14 +1,12 @@
-// diagnostics.cpp - /diagnostics (the class: ros_bridge.h).
+// diagnostics.cpp - /diagnostics (the class: ros_bridge.h): the levels are health.h's.
+// ERROR when the bench cannot do its job (a latched fault, a backend fault, the loop far
+// off its rate); WARN when it does it with less margin (overruns, a sensor left out,
+// currents at their limits, frames refused, no real-time scheduling); OK otherwise.
 #include "ros_bridge.h"
 
 namespace maglev {
 
-// ---- /diagnostics ------------------------------------------------------------------------
-// Levels: ERROR when the bench cannot do its job (a latched fault, a backend fault, the
-// loop far off its rate); WARN when it does it with less margin (overruns, a sensor left
-// out, currents at their limits, frames refused, no real-time scheduling); OK otherwise.
-
-void Bench::on_diag_timer(const ros::WallTimerEvent &e)
+void Bench::on_diag_timer(const ros::WallTimerEvent &)
 {
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	Diag &d = diag_s_;
@@ -21,7 +19,6 @@ void Bench::on_diag_timer(const ros::WallTimerEvent &e)
 	d.can_prev = d.can;
 	if (bench_.can)
 		hw_socketcan_stats(bench_.can, &d.can);
-	d.period_s = (e.current_real - e.last_real).toSec();
 	if (diag_)
 		diag_->force_update();
 }
@@ -58,39 +55,13 @@ void copy_health(const struct health_status &h, diagnostic_updater::DiagnosticSt
 }
 } // namespace
 
-void Bench::diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st)
+// One of the five parts (health_loop, ...), from the period's snapshots.
+void Bench::diag_part(void (*fn)(const struct health_input *, struct health_status *),
+		      diagnostic_updater::DiagnosticStatusWrapper &st)
 {
 	struct rec_stats rs;
 	const struct health_input in = health_input_of(&rs);
-	health_loop(&in, &health_);
-	copy_health(health_, st);
-}
-
-void Bench::diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st)
-{
-	const struct health_input in = health_input_of(nullptr);
-	health_backend(&in, &health_);
-	copy_health(health_, st);
-}
-
-void Bench::diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st)
-{
-	const struct health_input in = health_input_of(nullptr);
-	health_coils(&in, &health_);
-	copy_health(health_, st);
-}
-
-void Bench::diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st)
-{
-	const struct health_input in = health_input_of(nullptr);
-	health_sensors(&in, &health_);
-	copy_health(health_, st);
-}
-
-void Bench::diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st)
-{
-	const struct health_input in = health_input_of(nullptr);
-	health_controller(&in, &health_);
+	fn(&in, &health_);
 	copy_health(health_, st);
 }
 
@@ -100,9 +71,8 @@ void Bench::diag_names(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
 	using diagnostic_msgs::DiagnosticStatus;
 	st.add("services taken and registered again", names_taken_count_);
-	const bool recent = names_taken_count_ > 0 &&
-			    (ros::WallTime::now() - names_taken_at_).toSec() < kNamesErrorHoldS;
-	if (recent)
+	if (health_names_in_error(names_taken_count_, names_taken_at_s_,
+				  ros::WallTime::now().toSec()))
 		st.summary(DiagnosticStatus::ERROR, "another node registered the bench's service " +
 							    names_taken_ + "; registered again");
 	else

@@ -1,8 +1,8 @@
-// goals.cpp - pose goals: checked, through tf2 into the base frame, posted to the loop (the class: ros_bridge.h).
+// goals.cpp - pose goals: checked, through tf2 into the base frame, posted to the loop (the
+// class: ros_bridge.h).
 #include "ros_bridge.h"
 
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 
 #include <geometry_msgs/TransformStamped.h>
@@ -13,28 +13,23 @@
 namespace maglev {
 
 namespace {
-LogLimiter g_goal_log; // the pose goals' rejections
+struct ratelimit g_goal_log; // the pose goals' rejections
 } // namespace
 
 std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
 				std::string *note, double wait_s)
 {
-	// the core's checks (ctl_pose_check, ctl_goal_from_pose: also fuzzed), tf2 between them
-	char why[200] = "";
+	// the application layer's checks (pose_goal.h; the core's are also fuzzed), tf2
+	// between them
+	char why[POSE_GOAL_WHY_MAX] = "";
 	const auto &p = msg.pose.position;
 	const auto &o = msg.pose.orientation;
 	const double pm[3] = {p.x, p.y, p.z}, quat[4] = {o.x, o.y, o.z, o.w};
 	if (note)
 		note->clear();
-	if (ctl_pose_check(pm, quat, cfg_.quaternion_tolerance, why, sizeof(why)))
+	if (pose_goal_check(pm, quat, cfg_.quaternion_tolerance, msg.header.frame_id.size(), why,
+			    sizeof(why)))
 		return why;
-	if (msg.header.frame_id.empty())
-		return "the goal has no frame_id";
-	// a frame name from a client is bounded before anything looks it up (tf2 would
-	// search and quote the whole of it)
-	if (msg.header.frame_id.size() > kMaxFrameIdChars)
-		return "frame_id of " + std::to_string(msg.header.frame_id.size()) +
-		       " characters: longer than " + std::to_string(kMaxFrameIdChars);
 
 	const double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
 	geometry_msgs::PoseStamped in = msg, goal;
@@ -83,18 +78,8 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	const auto &gp = goal.pose.position;
 	const auto &go = goal.pose.orientation;
 	const double gpm[3] = {gp.x, gp.y, gp.z}, gquat[4] = {go.x, go.y, go.z, go.w};
-	if (ctl_goal_from_pose(&bench_.cfg.ctl, gpm, gquat, q, why, sizeof(why)))
+	if (pose_goal_to_q(&bench_, gpm, gquat, q, why, sizeof(why)))
 		return why;
-	int pad = 0;
-	const double gap = model_pad_gap_min_m(&bench_.cfg.rig, q, &pad);
-	if (!(gap >= bench_.cfg.ctl.pad_clearance_m)) {
-		std::snprintf(why, sizeof(why),
-			      "landing foot %d would be %.3f mm above its pad, closer than "
-			      "pad_clearance_m (%.3f mm): low and tilted, a corner of the platform "
-			      "reaches the pads",
-			      pad + 1, gap * 1e3, bench_.cfg.ctl.pad_clearance_m * 1e3);
-		return why;
-	}
 	return "";
 }
 
@@ -106,33 +91,25 @@ void Bench::post_goal(const double q[AX_COUNT])
 	post(cmd_);
 }
 
-std::string Bench::take_goal(const geometry_msgs::PoseStamped &msg)
+void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
 {
 	double q[AX_COUNT];
 	std::string note;
-	std::string why = resolve_goal(msg, q, &note, 0.0); // a stream: no waiting
-	if (why.empty() && !note.empty())
-		ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
-	if (!why.empty())
-		return why;
-	// a goal on the topic replaces an action's goal: the action ends as superseded
-	post_goal(q);
-	return "";
-}
-
-void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
-{
-	std::string why = take_goal(*msg);
-	if (!why.empty()) {
-		node_goals_rejected_++;
-		uint64_t more = 0;
-		if (g_goal_log.allow(&more))
-			ROS_WARN("pose goal rejected: %s; the platform stays where it is%s",
-				 why.c_str(),
-				 more ? (" (" + std::to_string(more) +
-					 " more rejected before, not logged)").c_str()
-				      : "");
+	const std::string why = resolve_goal(*msg, q, &note, 0.0); // a stream: no waiting
+	if (why.empty()) {
+		if (!note.empty())
+			ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
+		// a goal on the topic replaces an action's goal: the action ends as superseded
+		post_goal(q);
+		return;
 	}
+	node_goals_rejected_++;
+	uint64_t more = 0;
+	if (ratelimit_allow(&g_goal_log, ros::WallTime::now().toSec(), &more))
+		ROS_WARN("pose goal rejected: %s; the platform stays where it is%s", why.c_str(),
+			 more ? (" (" + std::to_string(more) + " more rejected before, not logged)")
+					.c_str()
+			      : "");
 }
 
 } // namespace maglev

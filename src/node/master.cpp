@@ -1,4 +1,6 @@
-// master.cpp - the node's registrations with the ROS master: advertising everything, and again after a master restart; the bench's service names kept its own (the class: ros_bridge.h).
+// master.cpp - the node's registrations with the ROS master: everything at start-up and
+// again after a master restart, and the bench's service names kept its own (the class:
+// ros_bridge.h).
 #include "ros_bridge.h"
 
 #include <algorithm>
@@ -37,10 +39,8 @@ void Bench::advertise()
 		old_state.shutdown();
 		old_marker.shutdown();
 		goal_sub_.shutdown();
-		for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
-						&inject_srv_, &release_srv_, &record_start_srv_,
-						&record_stop_srv_})
-			srv->shutdown();
+		for (ros::ServiceServer &srv : srv_)
+			srv.shutdown();
 		move_srv_.reset();
 		old_diag.reset();
 		old_tfb.reset();
@@ -59,26 +59,22 @@ void Bench::advertise()
 	std::unique_ptr<tf2_ros::TransformBroadcaster> tfb(new tf2_ros::TransformBroadcaster());
 	ros::Publisher state_pub = nh_.advertise<maglev_bench::MaglevState>("state", 10);
 	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
-	levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
-	land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
-	estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
-	reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
+	for (int id = 0; id < SRV_COUNT; id++)
+		srv_[id] = advertise_service(id);
 	move_srv_.reset(new actionlib::SimpleActionServer<maglev_bench::MoveToAction>(
 		nh_, "move_to", false));
 	move_srv_->registerGoalCallback([this] { on_move_goal(); });
 	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
 	move_srv_->start();
-	inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
-	release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
-	record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
-	record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
 	std::unique_ptr<diagnostic_updater::Updater> diag(new diagnostic_updater::Updater(nh_, pnh_));
 	diag->setHardwareID("maglev_bench/" + cfg_.backend);
-	diag->add("loop", this, &Bench::diag_loop);
-	diag->add("backend", this, &Bench::diag_backend);
-	diag->add("coils", this, &Bench::diag_coils);
-	diag->add("sensors", this, &Bench::diag_sensors);
-	diag->add("controller", this, &Bench::diag_controller);
+	using Status = diagnostic_updater::DiagnosticStatusWrapper;
+	auto part = [this](auto fn) { return [this, fn](Status &st) { diag_part(fn, st); }; };
+	diag->add("loop", part(health_loop));
+	diag->add("backend", part(health_backend));
+	diag->add("coils", part(health_coils));
+	diag->add("sensors", part(health_sensors));
+	diag->add("controller", part(health_controller));
 	diag->add("ros names", this, &Bench::diag_names);
 	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
 	reconfigure_.reset(
@@ -136,19 +132,18 @@ void Bench::on_master_timer(const ros::WallTimerEvent &)
 // The bench's own service names, as the master maps them (getSystemState's third list):
 // a service another node registered under one of them takes it from the bench (the master
 // keeps the latest registration), and when that node leaves, the name is gone. Each one
-// taken is reported (an ERROR on /diagnostics, for names_error_hold_s) and registered
-// again, which maps it back to the bench; the other node's unregistration then no longer
-// matches and changes nothing.
+// taken is reported (an ERROR on /diagnostics, for HEALTH_NAMES_HOLD_S) and registered
+// again (when: health_names_should_retake()), which maps it back to the bench; the other
+// node's unregistration then no longer matches and changes nothing.
 void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
 {
 	if (payload.getType() != XmlRpc::XmlRpcValue::TypeArray || payload.size() < 3)
 		return;
 	const std::string me = ros::this_node::getName();
 	std::vector<std::string> taken;
-	for (ros::ServiceServer *srv : {&levitate_srv_, &land_srv_, &estop_srv_, &reset_srv_,
-					&inject_srv_, &release_srv_, &record_start_srv_,
-					&record_stop_srv_}) {
-		const std::string name = srv->getService();
+	const double now_s = ros::WallTime::now().toSec();
+	for (int id = 0; id < SRV_COUNT; id++) {
+		const std::string name = srv_[id].getService();
 		if (name.empty())
 			continue;
 		std::string owner;
@@ -161,20 +156,15 @@ void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
 		if (owner == me)
 			continue;
 		taken.push_back(name + (owner.empty() ? " (unregistered)" : " (taken by " + owner + ")"));
-		// taken back at once when nobody has it; from another node at most once in
-		// kNamesErrorHoldS, so that two nodes claiming one name (a second bench in the
-		// same namespace) do not fight every second (each re-registration drops calls)
-		ros::WallTime &last = names_retaken_at_[name];
-		const ros::WallTime now = ros::WallTime::now();
-		const bool retake = owner.empty() || last.isZero() ||
-				    (now - last).toSec() >= kNamesErrorHoldS;
-		if (retake) {
+		double &last_s = names_retaken_at_[name];
+		if (health_names_should_retake(!owner.empty(), last_s, now_s)) {
 			ROS_ERROR("maglev bench: the service %s is %s: registering it again",
 				  name.c_str(),
 				  owner.empty() ? "no longer registered"
 						: ("registered by " + owner).c_str());
-			last = now;
-			readvertise_service(srv);
+			last_s = now_s;
+			srv_[id].shutdown();
+			srv_[id] = advertise_service(id);
 		}
 	}
 	if (!taken.empty()) {
@@ -182,30 +172,40 @@ void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
 		names_taken_.clear();
 		for (const std::string &t : taken)
 			names_taken_ += (names_taken_.empty() ? "" : ", ") + t;
-		names_taken_at_ = ros::WallTime::now();
+		names_taken_at_s_ = ros::WallTime::now().toSec();
 		names_taken_count_ += taken.size();
 	}
 }
 
-void Bench::readvertise_service(ros::ServiceServer *srv)
+// The bench's service id, registered: at start-up, after a master restart, and when
+// another node took its name.
+ros::ServiceServer Bench::advertise_service(int id)
 {
-	srv->shutdown();
-	if (srv == &levitate_srv_)
-		levitate_srv_ = nh_.advertiseService("levitate", &Bench::on_levitate, this);
-	else if (srv == &land_srv_)
-		land_srv_ = nh_.advertiseService("land", &Bench::on_land, this);
-	else if (srv == &estop_srv_)
-		estop_srv_ = nh_.advertiseService("estop", &Bench::on_estop, this);
-	else if (srv == &reset_srv_)
-		reset_srv_ = nh_.advertiseService("reset", &Bench::on_reset, this);
-	else if (srv == &inject_srv_)
-		inject_srv_ = nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
-	else if (srv == &release_srv_)
-		release_srv_ = nh_.advertiseService("release", &Bench::on_release, this);
-	else if (srv == &record_start_srv_)
-		record_start_srv_ = nh_.advertiseService("record/start", &Bench::on_record_start, this);
-	else if (srv == &record_stop_srv_)
-		record_stop_srv_ = nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+	using Trigger = std_srvs::Trigger;
+	auto trigger = [this](const char *name, int kind) {
+		return nh_.advertiseService<Trigger::Request, Trigger::Response>(
+			name, [this, kind](Trigger::Request &, Trigger::Response &res) {
+				return run_request(kind, res);
+			});
+	};
+	switch (id) {
+	case SRV_LEVITATE:
+		return trigger("levitate", REQ_LEVITATE);
+	case SRV_LAND:
+		return trigger("land", REQ_LAND);
+	case SRV_ESTOP:
+		return trigger("estop", REQ_ESTOP);
+	case SRV_RESET:
+		return trigger("reset", REQ_RESET);
+	case SRV_INJECT:
+		return nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
+	case SRV_RELEASE:
+		return nh_.advertiseService("release", &Bench::on_release, this);
+	case SRV_RECORD_START:
+		return nh_.advertiseService("record/start", &Bench::on_record_start, this);
+	default:
+		return nh_.advertiseService("record/stop", &Bench::on_record_stop, this);
+	}
 }
 
 } // namespace maglev

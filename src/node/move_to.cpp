@@ -1,4 +1,6 @@
-// move_to.cpp - the MoveTo action (the class: ros_bridge.h).
+// move_to.cpp - the MoveTo action (the class: ros_bridge.h). The action only converts and
+// watches: the goal goes to the loop like a pose_goal, and a 100 Hz wall timer compares the
+// loop's snapshots with it (move.h decides).
 #include "ros_bridge.h"
 
 #include <cmath>
@@ -7,10 +9,6 @@
 #include "convert.h"
 
 namespace maglev {
-
-// ---- MoveTo ---------------------------------------------------------------------------
-// The action only converts and watches: the goal goes to the loop like a pose_goal, and a
-// 100 Hz wall timer compares the loop's snapshots with it.
 
 maglev_bench::MoveToResult Bench::move_result(uint8_t status, const std::string &message,
 					      const maglev_snapshot &s)
@@ -38,7 +36,7 @@ void Bench::end_move(uint8_t status, const std::string &message, const maglev_sn
 }
 
 // From the fast thread (on_move_timer), under io_mutex_: the ending, handed to the main
-// thread's on_move_deliver.
+// thread (deliver_pending(), from move_deliver_timer_).
 void Bench::defer_end(uint8_t status, const std::string &message, const maglev_snapshot &s)
 {
 	pending_end_.r = move_result(status, message, s);
@@ -63,20 +61,15 @@ void Bench::deliver_pending()
 		deliver_end(end.r);
 }
 
-void Bench::on_move_deliver(const ros::WallTimerEvent &)
-{
-	deliver_pending();
-}
-
 void Bench::deliver_end(const maglev_bench::MoveToResult &r)
 {
 	using R = maglev_bench::MoveToResult;
 	const uint8_t status = r.status;
 	const std::string &message = r.message;
 	// a flood of bad goals must not flood the log
-	static LogLimiter limiter;
+	static struct ratelimit limiter;
 	uint64_t more = 0;
-	const bool log = limiter.allow(&more);
+	const bool log = ratelimit_allow(&limiter, ros::WallTime::now().toSec(), &more);
 	if (status == R::SUCCEEDED) {
 		if (log)
 			ROS_INFO("move_to: %s", message.c_str());
@@ -207,7 +200,7 @@ void Bench::on_move_timer(const ros::WallTimerEvent &)
 		}
 		f.pose = to_pose(s.pose);
 		f.elapsed_s = now - move_.start_s;
-		pending_fb_.f = f; // delivered by the main thread (on_move_deliver)
+		pending_fb_.f = f; // delivered by the main thread (deliver_pending)
 		pending_fb_.gen = move_gen_;
 		pending_fb_.valid = true;
 	}

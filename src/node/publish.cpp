@@ -1,7 +1,7 @@
-// publish.cpp - what the node publishes from the loop's snapshots: the platform's tf frame, the state topic, the status line (the class: ros_bridge.h).
+// publish.cpp - what the node publishes from the loop's snapshots: the platform's tf frame,
+// the state topic, the status line (the class: ros_bridge.h).
 #include "ros_bridge.h"
 
-#include <cmath>
 #include <cstdio>
 
 #include <geometry_msgs/TransformStamped.h>
@@ -17,18 +17,14 @@ void Bench::on_tf_timer(const ros::WallTimerEvent &)
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
-	ros::Time stamp = ros::Time::now();
-	// never the same stamp twice; but a clock that jumped back (wall or /clock, by more
-	// than a second) resets the guard, or one stray /clock far ahead would stamp every
-	// transform after it with its time
-	if (!last_tf_stamp_.isZero() && stamp + ros::Duration(1.0) < last_tf_stamp_) {
+	// never the same stamp twice, but following a clock that jumped back (stamp.h)
+	const ros::Time now = ros::Time::now();
+	uint64_t back_ns = 0;
+	ros::Time stamp;
+	stamp.fromNSec(stamp_next(&tf_stamp_, now.toNSec(), &back_ns));
+	if (back_ns)
 		ROS_WARN("the clock jumped back %.3f s (to %.3f s): tf stamps follow it",
-			 (last_tf_stamp_ - stamp).toSec(), stamp.toSec());
-		last_tf_stamp_ = ros::Time();
-	}
-	if (stamp <= last_tf_stamp_)
-		stamp = last_tf_stamp_ + ros::Duration(0, 1000);
-	last_tf_stamp_ = stamp;
+			 1e-9 * static_cast<double>(back_ns), now.toSec());
 	geometry_msgs::TransformStamped t;
 	geometry_msgs::Pose p = to_pose(s.pose);
 	t.header.stamp = stamp;
@@ -96,19 +92,16 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	if (state_pub_)
 		state_pub_.publish(m);
 }
+
 void Bench::on_status_timer(const ros::WallTimerEvent &)
 {
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
-	double et = std::sqrt(s.err[0] * s.err[0] + s.err[1] * s.err[1] + s.err[2] * s.err[2]);
-	double er = std::sqrt(s.err[3] * s.err[3] + s.err[4] * s.err[4] + s.err[5] * s.err[5]);
-	std::printf("maglev t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
-		    "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s\n",
-		    s.t_s, ctl_mode_name(s.mode), et * 1e6, er * 1e6, s.pose[AX_Z] * 1e3,
-		    s.current_max_abs_a, s.loop_rate_hz, (unsigned long long)s.overruns,
-		    (fault_names(s.faults) + backend_fault_names(s.hw_faults)).c_str());
+	char line[HEALTH_STATUS_LINE_MAX];
+	health_status_line(&s, line, sizeof(line));
+	std::printf("%s\n", line);
 	std::fflush(stdout);
 }
 

@@ -1,4 +1,6 @@
 // reconfigure.cpp - dynamic_reconfigure of the controller's tuning (the class: ros_bridge.h).
+// The node only converts: the core checks the safe bounds (loop_tune) and the loop applies
+// the values at a cycle's start; the reply shows the loop's own values afterwards.
 #include "ros_bridge.h"
 
 #include <cmath>
@@ -6,11 +8,6 @@
 #include "convert.h"
 
 namespace maglev {
-
-// ---- dynamic_reconfigure -------------------------------------------------------------------
-// The node only converts: the core checks the safe bounds (loop_tune) and the loop applies
-// the values at a cycle's start; the reply shows the loop's own values afterwards.
-
 
 ControllerReconfigure::ControllerReconfigure(boost::recursive_mutex &mutex,
 					     const ros::NodeHandle &nh)
@@ -89,26 +86,21 @@ void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 		reconfigure_started_ = true;
 		struct ctl_tuning shown;
 		from_config(c, shown);
+		untunable_ = tuning_untunable(&shown, &s.tuning);
 		for (int k = 0; k < CTL_TUNING_COUNT; k++)
-			if (shown.value[k] != s.tuning.value[k]) {
-				untunable_ |= 1u << k;
+			if (untunable_ & (1u << k))
 				ROS_WARN("controller/%s = %g is outside what dynamic_reconfigure may set "
 					 "(%g .. %g); it stays as configured and cannot be tuned",
 					 ctl_tuning_bounds[k].name, s.tuning.value[k],
 					 ctl_tuning_bounds[k].min, ctl_tuning_bounds[k].max);
-			}
 		to_config(s.tuning, c);
 		return;
 	}
 	struct ctl_tuning t;
 	from_config(c, t);
-	for (int k = 0; k < CTL_TUNING_COUNT; k++) // configured outside the tunable range
-		if (untunable_ & (1u << k))
-			t.value[k] = s.tuning.value[k];
 	t.seq = ++tune_seq_;
 	char err[256] = "";
-	if (untunable_ && ctl_tuning_check(&t, 1.0 / bench_.cfg.loop.rate_hz, nullptr, 0)) {
-		// only the configured out-of-range values are off: keep everything as it is
+	if (tuning_request(&t, &s.tuning, untunable_, 1.0 / bench_.cfg.loop.rate_hz)) {
 		ROS_ERROR("controller tuning refused: %s", "a value configured outside the tunable "
 							   "range cannot be tuned (see the warning at "
 							   "start-up)");

@@ -1,4 +1,5 @@
-// ros_bridge.cpp - the node's life: its settings, the core's assembly, start-up, the loop's mailboxes, landing and shutdown (the class: ros_bridge.h).
+// ros_bridge.cpp - the node's life: its settings, the core's assembly, start-up, the loop's
+// mailboxes, landing and shutdown (the class: ros_bridge.h).
 #include "ros_bridge.h"
 
 #include <cstdlib>
@@ -36,18 +37,16 @@ bool Bench::load_node_config()
 		error_ = std::string("~") + err;
 		return false;
 	}
-	{
-		// the record directory: $ROS_HOME/maglev/records (ROS_HOME: ~/.ros), unless set
-		const char *ros_home = std::getenv("ROS_HOME"), *home = std::getenv("HOME");
-		std::string def = ros_home && *ros_home ? std::string(ros_home)
-				  : std::string(home && *home ? home : "/tmp") + "/.ros";
-		cfg_.record_dir = def + "/maglev/records";
-	}
-	pnh_.param("record_dir", cfg_.record_dir, cfg_.record_dir);
-	if (cfg_.record_dir.empty() || cfg_.record_dir[0] != '/' || cfg_.record_dir.size() > 200) {
-		error_ = "~record_dir: must be an absolute path (of at most 200 characters)";
+	// the record directory: ~record_dir, or $ROS_HOME/maglev/records (ROS_HOME: ~/.ros)
+	std::string dir;
+	const bool dir_set = pnh_.getParam("record_dir", dir);
+	char dir_buf[NODE_RECORD_DIR_MAX + 2];
+	if (node_params_record_dir(dir_set ? dir.c_str() : nullptr, std::getenv("ROS_HOME"),
+				   std::getenv("HOME"), dir_buf, sizeof(dir_buf), err, sizeof(err))) {
+		error_ = std::string("~") + err;
 		return false;
 	}
+	cfg_.record_dir = dir_buf;
 	char why[128];
 	if (bench_backend_check(cfg_.backend.c_str(), why, sizeof(why))) {
 		error_ = std::string("~backend: ") + why;
@@ -121,7 +120,8 @@ bool Bench::start()
 	fast_spinner_->start();
 	move_timer_ = fast_nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
 	move_deliver_timer_ =
-		nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_deliver, this);
+		nh_.createWallTimer(ros::WallDuration(0.01),
+				    [this](const ros::WallTimerEvent &) { deliver_pending(); });
 	if (!cfg_.record_path.empty()) {
 		bool ok = false;
 		std::string msg = start_recording(cfg_.record_path, &ok);

@@ -38,9 +38,15 @@
 extern "C" {
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
+#include "maglev/app/inject.h"
 #include "maglev/app/move.h"
 #include "maglev/app/node_params.h"
+#include "maglev/app/pose_goal.h"
+#include "maglev/app/ratelimit.h"
+#include "maglev/app/recording.h"
 #include "maglev/app/request.h"
+#include "maglev/app/stamp.h"
+#include "maglev/app/tuning.h"
 #include "maglev/app/view.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
@@ -101,19 +107,15 @@ public:
 	bool land_and_wait(double timeout_s);
 	void stop();
 
-	// The goal validation, exposed for the message callback. Returns "" when accepted.
-	std::string take_goal(const geometry_msgs::PoseStamped &msg);
+	static constexpr double kClockWaitS = 3.0; // use_sim_time: a /clock expected by then
+
+private:
 	// Check a goal and convert it to the core's pose in the base frame; "" when valid,
 	// else why not. Posts nothing.
 	// note (may be NULL): set when the latest transform was used instead of the stamp's.
 	// wait_s: how long (wall time) to wait for the transform at the goal's stamp.
 	std::string resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
 				 std::string *note = nullptr, double wait_s = 0.0);
-	static constexpr size_t kMaxFrameIdChars = 256;
-	static constexpr double kNamesErrorHoldS = 30.0; // a taken service: ERROR this long
-	static constexpr double kClockWaitS = 3.0; // use_sim_time: a /clock expected by then
-
-private:
 	bool load_node_config();
 	bool build_core();
 	void post(const ctl_command &cmd);
@@ -123,14 +125,9 @@ private:
 	void on_state_timer(const ros::WallTimerEvent &);
 	void on_status_timer(const ros::WallTimerEvent &);
 	bool snapshot(maglev_snapshot *out);
-	// Post a request and wait (bounded) until the loop's state satisfies done().
+	// A service's request (request.h), posted and waited for (bounded) until it is answered
 	bool run_request(int kind, std_srvs::Trigger::Response &res);
-	bool finish_request(struct req_wait *w, int act, bool ok, const char *begin_msg,
-			    std_srvs::Trigger::Response &res);
-	bool on_levitate(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
-	bool on_land(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
-	bool on_estop(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
-	bool on_reset(std_srvs::Trigger::Request &, std_srvs::Trigger::Response &res);
+	bool finish_request(struct req_wait *w, int act, bool ok, char msg[REQ_MESSAGE_MAX]);
 	void post_goal(const double q[AX_COUNT]);
 	// MoveTo (actionlib): goal and preempt callbacks, and a wall timer that watches the move
 	void on_move_goal();
@@ -142,7 +139,6 @@ private:
 	void defer_end(uint8_t status, const std::string &message, const maglev_snapshot &s);
 	void deliver_end(const maglev_bench::MoveToResult &r);
 	void deliver_pending();
-	void on_move_deliver(const ros::WallTimerEvent &);
 	bool on_record_start(maglev_bench::RecordStart::Request &req,
 			     maglev_bench::RecordStart::Response &res);
 	bool on_record_stop(maglev_bench::RecordStop::Request &req,
@@ -158,14 +154,11 @@ private:
 	void on_master_timer(const ros::WallTimerEvent &);
 	void advertise();
 	void check_service_owners(XmlRpc::XmlRpcValue &payload);
-	void readvertise_service(ros::ServiceServer *srv);
+	ros::ServiceServer advertise_service(int id);
 	void diag_names(diagnostic_updater::DiagnosticStatusWrapper &st);
 	void on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t level);
-	void diag_loop(diagnostic_updater::DiagnosticStatusWrapper &st);
-	void diag_backend(diagnostic_updater::DiagnosticStatusWrapper &st);
-	void diag_coils(diagnostic_updater::DiagnosticStatusWrapper &st);
-	void diag_sensors(diagnostic_updater::DiagnosticStatusWrapper &st);
-	void diag_controller(diagnostic_updater::DiagnosticStatusWrapper &st);
+	void diag_part(void (*fn)(const struct health_input *, struct health_status *),
+		       diagnostic_updater::DiagnosticStatusWrapper &st);
 	struct health_input health_input_of(struct rec_stats *rs) const;
 
 	ros::NodeHandle nh_, pnh_;
@@ -189,18 +182,20 @@ private:
 	std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 	std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
 	ros::Subscriber goal_sub_;
-	ros::ServiceServer levitate_srv_, land_srv_, estop_srv_, reset_srv_;
+	// the bench's services (advertise_service() registers each)
+	enum { SRV_LEVITATE, SRV_LAND, SRV_ESTOP, SRV_RESET, SRV_INJECT, SRV_RELEASE,
+	       SRV_RECORD_START, SRV_RECORD_STOP, SRV_COUNT };
+	ros::ServiceServer srv_[SRV_COUNT];
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
 		marker_timer_, master_timer_, clock_check_timer_;
 	bool master_up_ = true;
 	int master_registrations_ = 0; // times a restarted master got every registration again
 	std::string names_taken_;        // the last services found taken (check_service_owners)
-	ros::WallTime names_taken_at_;
+	double names_taken_at_s_ = 0; // wall time
 	uint64_t names_taken_count_ = 0;
-	std::map<std::string, ros::WallTime> names_retaken_at_;
+	std::map<std::string, double> names_retaken_at_; // wall time, s; 0: never
 	ros::Publisher marker_pub_;
-	ros::ServiceServer inject_srv_, record_start_srv_, record_stop_srv_, release_srv_;
 	struct recorder *rec_ = nullptr;
 	boost::recursive_mutex reconfigure_mutex_;
 	std::unique_ptr<ControllerReconfigure> reconfigure_;
@@ -213,7 +208,6 @@ private:
 		maglev_snapshot s{}, prev{};
 		struct hw_socketcan_stats can{}, can_prev{};
 		bool have_prev = false;
-		double period_s = 0;
 	} diag_s_;
 	struct health_status health_{}; // the part being published (diagnostics' thread)
 	std::unique_ptr<actionlib::SimpleActionServer<maglev_bench::MoveToAction>> move_srv_;
@@ -233,7 +227,7 @@ private:
 		maglev_bench::MoveToFeedback f;
 	} pending_fb_;
 	ros::WallTimer move_deliver_timer_;
-	ros::Time last_tf_stamp_;
+	struct stamp_guard tf_stamp_ = {}; // the last tf stamp (stamp.h)
 	std::atomic<uint64_t> node_goals_rejected_{0};
 };
 
