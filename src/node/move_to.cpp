@@ -130,21 +130,17 @@ void Bench::on_move_goal()
 		ROS_WARN("MoveTo: %s", move_note_.c_str());
 	const struct move_defaults d = {cfg_.move_tolerance_trans_m, cfg_.move_tolerance_rot_rad,
 					cfg_.move_time_limit_s, cfg_.move_settle_s};
-	char msg[MOVE_MESSAGE_MAX];
+	char msg[MOVE_MESSAGE_MAX + MOVE_NOTE_MAX];
 	// (the transform's wait does not count in the move's time)
 	const int st = move_begin(&move_, &req, why.c_str(), &d, &s, ros::WallTime::now().toSec(),
-				  msg, sizeof(msg));
-	std::string text = msg;
-	if (st == MOVE_INVALID_GOAL && move_preempted_moving_) {
-		// a MoveTo it preempted was still moving: stop that one where its reference is
-		if (ctl_goal_check(&bench_.cfg.ctl, s.ref, nullptr) == 0) {
-			post_goal(s.ref);
-			text += "; the move it preempted stops where its reference was";
-		}
-	}
+				  msg, MOVE_MESSAGE_MAX);
+	// a MoveTo it preempted was still moving: that one stops where its reference is
+	if (st == MOVE_INVALID_GOAL && move_preempted_moving_ &&
+	    move_stop_preempted(&s, &bench_.cfg.ctl, msg, sizeof(msg)))
+		post_goal(s.ref);
 	move_preempted_moving_ = false;
 	if (st != MOVE_GOING) {
-		end_move(static_cast<uint8_t>(st), text, s);
+		end_move(static_cast<uint8_t>(st), msg, s);
 		return;
 	}
 	post_goal(move_.goal);
