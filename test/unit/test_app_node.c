@@ -86,6 +86,7 @@ TEST(recording_names_are_bounded_and_default_to_the_date_and_time)
 	CHECK(recording_name(longname, RECORDING_NAME_MAX, 0, name, sizeof(name), why,
 			     sizeof(why)) == 0);
 	CHECK(strlen(name) == RECORDING_NAME_MAX);
+	longname[RECORDING_NAME_MAX] = 'a';
 	longname[256] = '\0';
 	CHECK(recording_name(longname, 256, 0, name, sizeof(name), why, sizeof(why)) ==
 	      MAGLEV_ERANGE);
