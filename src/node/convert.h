@@ -1,0 +1,36 @@
+// convert.h - the node's conversions between ROS and the C structs: a parameter source over
+// ROS parameters, poses, a client's strings, the controller's tuning.
+#ifndef MAGLEV_CONVERT_H
+#define MAGLEV_CONVERT_H
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include <geometry_msgs/Pose.h>
+#include <ros/ros.h>
+
+#include "maglev_bench/ControllerConfig.h"
+
+extern "C" {
+#include "maglev/common.h"
+#include "maglev/controller.h"
+}
+
+namespace maglev {
+
+// struct param_source over ROS parameters below a node handle's namespace (ctx: the
+// ros::NodeHandle)
+int ros_get(void *ctx, const char *key, double *out);
+int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen);
+
+geometry_msgs::Pose to_pose(const double q[AX_COUNT]);
+std::string client_str(const std::string &s);
+
+// the controller's tuning and dynamic_reconfigure's Config, both ways
+void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c);
+void from_config(const maglev_bench::ControllerConfig &c, struct ctl_tuning &t);
+
+} // namespace maglev
+
+#endif

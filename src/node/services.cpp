@@ -1,0 +1,195 @@
+// services.cpp - the bench's services: levitate, land, estop, reset, release, the
+// recorder's, fault injection (the class: ros_bridge.h). What each decides is the
+// application layer's (request.h, recording.h, inject.h); here it is converted and posted.
+#include "ros_bridge.h"
+
+#include <ctime>
+
+#include "convert.h"
+
+namespace maglev {
+
+// The services' decisions and waits are the application layer's (request.h): the node
+// posts, polls and answers. In the main thread: the fast one publishes meanwhile.
+bool Bench::run_request(int kind, std_srvs::Trigger::Response &res)
+{
+	maglev_snapshot s;
+	bool ok = false;
+	char msg[REQ_MESSAGE_MAX];
+	struct req_wait w;
+	const bool have = snapshot(&s);
+	const int act = req_begin(&w, kind, have ? &s : nullptr, bench_.can != nullptr,
+				  ros::WallTime::now().toSec(), &ok, msg, sizeof(msg));
+	res.success = finish_request(&w, act, ok, msg);
+	res.message = msg;
+	return true;
+}
+
+// What request.c asks of the node until it is done: recover the CAN backend, post the
+// loop's request (a release: the command's mask), poll. ok and msg: begin's answer when
+// act is REQ_DONE already; the answer's success is returned, its message left in msg.
+bool Bench::finish_request(struct req_wait *w, int act, bool ok, char msg[REQ_MESSAGE_MAX])
+{
+	maglev_snapshot s;
+	while (act != REQ_DONE) {
+		if (act == REQ_RECOVER) {
+			char err[256] = "";
+			const int rc = hw_socketcan_recover(bench_.can, 2.0, err, sizeof(err));
+			act = req_recovered(w, rc, err, ros::WallTime::now().toSec(), &ok, msg,
+					    REQ_MESSAGE_MAX);
+			continue;
+		}
+		if (act == REQ_POST && w->kind == REQ_RELEASE) {
+			std::lock_guard<std::mutex> lock(cmd_mutex_);
+			cmd_.release_seq++;
+			cmd_.release_mask = w->release_mask;
+			post(cmd_);
+		} else if (act == REQ_POST) {
+			request(req_loop_request(w->kind));
+		} else {
+			ros::WallDuration(0.002).sleep();
+		}
+		const bool fresh = snapshot(&s);
+		act = req_step(w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+			       REQ_MESSAGE_MAX);
+	}
+	return ok;
+}
+
+// ---- the full-rate recorder ----------------------------------------------------------------
+
+// name: relative to ~record_dir (an absolute path only inside it; the core refuses the
+// rest, ".." and symlinks: recorder_start), "" for maglev-<date>-<time>.rec.
+std::string Bench::start_recording(const std::string &name_in, bool *ok)
+{
+	char name[RECORDING_NAME_MAX + 1], err[320] = "";
+	*ok = false;
+	if (recording_name(name_in.c_str(), name_in.size(), std::time(nullptr), name, sizeof(name),
+			   err, sizeof(err)))
+		return err;
+	struct recorder_header h;
+	recorder_header_init(&h, &bench_.cfg.rig, bench_.cfg.loop.rate_hz);
+	h.start_unix_s = ros::WallTime::now().toSec();
+	const uint64_t max_bytes = static_cast<uint64_t>(cfg_.record_max_mb * 1e6);
+	if (recorder_start(rec_, cfg_.record_dir.c_str(), name, max_bytes, &h, err, sizeof(err)))
+		return std::string("not recording: ") + err;
+	*ok = true;
+	struct recorder_stats st;
+	recorder_get_stats(rec_, &st);
+	char msg[RECORDING_MESSAGE_MAX];
+	recording_started(st.path, bench_.cfg.loop.rate_hz, cfg_.record_max_mb, msg, sizeof(msg));
+	return msg;
+}
+
+bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
+			    maglev_bench::RecordStart::Response &res)
+{
+	bool ok = false;
+	res.message = start_recording(req.path, &ok);
+	res.success = ok;
+	struct recorder_stats st;
+	recorder_get_stats(rec_, &st);
+	res.path = ok ? st.path : ""; // a failed start wrote nothing anywhere
+	if (!ok)
+		ROS_WARN_THROTTLE(1.0, "record/start: %s", res.message.substr(0, 300).c_str());
+	if (ok)
+		ROS_INFO("maglev bench: %s", res.message.c_str());
+	return true;
+}
+
+bool Bench::on_record_stop(maglev_bench::RecordStop::Request &,
+			   maglev_bench::RecordStop::Response &res)
+{
+	struct recorder_stats st;
+	recorder_get_stats(rec_, &st);
+	if (!st.active) {
+		res.message = "not recording";
+		return true;
+	}
+	int rc = recorder_stop(rec_, &st);
+	res.path = st.path;
+	res.samples = st.written;
+	res.first_cycle = st.first_cycle;
+	res.last_cycle = st.last_cycle;
+	res.dropped = st.dropped;
+	res.write_errors = st.write_errors;
+	res.success = rc == 0;
+	char buf[RECORDING_MESSAGE_MAX];
+	const bool lost = recording_stopped(&st, rc, buf, sizeof(buf));
+	res.message = buf;
+	if (lost)
+		ROS_WARN("recording stopped: %s", buf);
+	else
+		ROS_INFO("recording stopped: %s", buf);
+	return true;
+}
+
+// ---- the free-vibration experiment: releasing axes ------------------------------------------
+
+bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Release::Response &res)
+{
+	uint32_t mask = 0;
+	for (const std::string &n : req.axes) {
+		const int a = req_ros_axis_of(n.c_str());
+		if (a < 0 || n != req_ros_axis_name(a)) { // (not cut short by a NUL)
+			res.message = client_str(n) + " is not an axis (x y z roll pitch yaw)";
+			return true;
+		}
+		mask |= 1u << a;
+	}
+	maglev_snapshot s;
+	bool ok = false;
+	char msg[REQ_MESSAGE_MAX];
+	struct req_wait w;
+	const bool have = snapshot(&s);
+	const int act = req_release_begin(&w, mask, &bench_.model.lin, model_.c_str(),
+					  have ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
+					  sizeof(msg));
+	res.success = finish_request(&w, act, ok, msg);
+	res.message = msg;
+	if (res.success)
+		ROS_INFO("maglev bench: %s", msg);
+	return true;
+}
+
+// ---- fault injection (simulated rig) -----------------------------------------------------
+
+bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
+		      maglev_bench::InjectFault::Response &res)
+{
+	if (cfg_.backend != "sim") {
+		res.message = "fault injection is the simulated rig's (~backend: sim); on the CAN "
+			      "backend, use maglev_rig_emulator's fault options";
+		return true;
+	}
+	struct sim_faults f = {};
+	f.silent_mask = req.silent_sensor_mask;
+	f.stuck_mask = req.stuck_sensor_mask;
+	f.noisy_mask = req.noisy_sensor_mask;
+	f.noise_factor = req.noisy_sensor_mask ? req.noise_factor : 1.0;
+	f.sample_loss = req.sample_loss;
+	f.offset_mask = req.offset_sensor_mask;
+	f.offset_m = req.offset_m;
+	f.amp_overtemp_mask = req.amp_overtemp_mask;
+	f.amp_overcurrent_mask = req.amp_overcurrent_mask;
+	char err[200];
+	if (bench_sim_faults(&bench_, &f, err, sizeof(err)) != 0) {
+		res.message = err;
+		return true;
+	}
+	{
+		std::lock_guard<std::recursive_mutex> io(io_mutex_); // diag_backend reads it
+		sim_faults_ = f;
+	}
+	char what[INJECT_MESSAGE_MAX];
+	const bool any = inject_describe(&f, &bench_.cfg.rig, what, sizeof(what));
+	res.success = true;
+	res.message = what;
+	if (any)
+		ROS_WARN("fault injection: %s", what);
+	else
+		ROS_INFO("fault injection: %s", what);
+	return true;
+}
+
+} // namespace maglev
