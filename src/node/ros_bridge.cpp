@@ -99,7 +99,7 @@ bool Bench::build_core()
 	}
 	if (bench_.can)
 		ROS_INFO("maglev bench: socketcan backend on %s, %s layout, bus load %.1f %%",
-			 bench_.cfg.can.interface, can_layout_name((int)bench_.cfg.can.layout),
+			 bench_.cfg.can.interface, can_layout_name(bench_.cfg.can.layout),
 			 100.0 * hw_socketcan_bus_load(bench_.can));
 	return true;
 }
