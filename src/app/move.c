@@ -157,6 +157,7 @@ bool move_stop_preempted(const struct maglev_snapshot *s, const struct ctl_confi
 	if (ctl_goal_check(ctl, s->ref, NULL) != 0)
 		return false;
 	const size_t n = strlen(msg);
-	snprintf(msg + n, msglen - n, "; the move it preempted stops where its reference was");
+	if (n + 1 < msglen) /* (else no room: the message stays as it is) */
+		snprintf(msg + n, msglen - n, "; the move it preempted stops where its reference was");
 	return true;
 }

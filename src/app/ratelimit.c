@@ -3,7 +3,9 @@
 
 bool ratelimit_allow(struct ratelimit *r, double now_s, uint64_t *suppressed)
 {
-	if (now_s - r->window_start_s >= 1.0) {
+	/* a new window after a second, or when the clock went back (a wall clock set back
+	 * would otherwise mute every message until it caught up) */
+	if (now_s - r->window_start_s >= 1.0 || now_s < r->window_start_s) {
 		r->window_start_s = now_s;
 		r->in_window = 0;
 	}

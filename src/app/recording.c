@@ -3,6 +3,7 @@
 #include "maglev/app/recording.h"
 
 #include <stdio.h>
+#include <string.h>
 
 #include "maglev/common.h"
 
@@ -13,6 +14,9 @@ int recording_name(const char *name_in, size_t name_len, time_t now, char *out,
 		return maglev_errf(why, whylen, MAGLEV_ERANGE,
 				   "not recording: a name of %zu characters (at most %d)", name_len,
 				   RECORDING_NAME_MAX);
+	if (memchr(name_in, '\0', name_len)) /* it would be cut there, silently */
+		return maglev_errf(why, whylen, MAGLEV_EINVAL,
+				   "not recording: the name holds a NUL character");
 	if (name_len > 0) {
 		snprintf(out, outlen, "%s", name_in);
 		return 0;

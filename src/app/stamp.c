@@ -9,5 +9,7 @@ uint64_t stamp_next(struct stamp_guard *g, uint64_t now_ns, uint64_t *jumped_bac
 		g->last_ns = 0;
 	}
 	g->last_ns = now_ns <= g->last_ns ? g->last_ns + STAMP_STEP_NS : now_ns;
+	if (g->last_ns > STAMP_MAX_NS) /* a ros::Time holds 32-bit seconds: saturate there */
+		g->last_ns = STAMP_MAX_NS;
 	return g->last_ns;
 }

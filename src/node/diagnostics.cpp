@@ -59,8 +59,10 @@ void copy_health(const struct health_status &h, diagnostic_updater::DiagnosticSt
 void Bench::diag_part(void (*fn)(const struct health_input *, struct health_status *),
 		      diagnostic_updater::DiagnosticStatusWrapper &st)
 {
+	// the recorder's counters only for the loop's part, the one that reports them (each
+	// read takes the recorder's lock)
 	struct recorder_stats rs;
-	const struct health_input in = health_input_of(&rs);
+	const struct health_input in = health_input_of(fn == health_loop ? &rs : nullptr);
 	fn(&in, &health_);
 	copy_health(health_, st);
 }

@@ -59,13 +59,17 @@ void Bench::advertise()
 	std::unique_ptr<tf2_ros::TransformBroadcaster> tfb(new tf2_ros::TransformBroadcaster());
 	ros::Publisher state_pub = nh_.advertise<maglev_bench::MaglevState>("state", 10);
 	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
-	for (int id = 0; id < SRV_COUNT; id++)
+	// the order of registration as before the node's split: the four Trigger services, the
+	// MoveTo action, then the others (a client may wait for the last as the node's "up")
+	for (int id = 0; id <= SRV_RESET; id++)
 		srv_[id] = advertise_service(id);
 	move_srv_.reset(new actionlib::SimpleActionServer<maglev_bench::MoveToAction>(
 		nh_, "move_to", false));
 	move_srv_->registerGoalCallback([this] { on_move_goal(); });
 	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
 	move_srv_->start();
+	for (int id = SRV_RESET + 1; id < SRV_COUNT; id++)
+		srv_[id] = advertise_service(id);
 	std::unique_ptr<diagnostic_updater::Updater> diag(new diagnostic_updater::Updater(nh_, pnh_));
 	diag->setHardwareID("maglev_bench/" + cfg_.backend);
 	using Status = diagnostic_updater::DiagnosticStatusWrapper;

@@ -5,8 +5,11 @@
  * record directory (node_params.h), the axes' ROS names (request.h), the tf stamps
  * (stamp.h), dynamic_reconfigure's untunable values (tuning.h). Each expectation is the
  * contract stated in the header, written out by hand. */
+#define _POSIX_C_SOURCE 200809L /* setenv, tzset */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
@@ -91,7 +94,14 @@ TEST(recording_names_are_bounded_and_default_to_the_date_and_time)
 	CHECK(recording_name(longname, 256, 0, name, sizeof(name), why, sizeof(why)) ==
 	      MAGLEV_ERANGE);
 	CHECK(strcmp(why, "not recording: a name of 256 characters (at most 255)") == 0);
-	/* none: maglev-YYYYmmdd-HHMMSS.rec, local time; a day later another */
+	/* a NUL inside the client's string would cut the name there: refused */
+	CHECK(recording_name("a.rec\0junk", 10, 0, name, sizeof(name), why, sizeof(why)) ==
+	      MAGLEV_EINVAL);
+	CHECK(strcmp(why, "not recording: the name holds a NUL character") == 0);
+	/* none: maglev-YYYYmmdd-HHMMSS.rec, local time (UTC here: no daylight-saving day);
+	 * a day later another */
+	setenv("TZ", "UTC", 1);
+	tzset();
 	char later[RECORDING_NAME_MAX + 1];
 	const time_t t = 1790000000;
 	CHECK(recording_name("", 0, t, name, sizeof(name), why, sizeof(why)) == 0);
@@ -100,6 +110,7 @@ TEST(recording_names_are_bounded_and_default_to_the_date_and_time)
 	CHECK(strncmp(name, "maglev-20", 9) == 0 && name[15] == '-');
 	CHECK(strcmp(name + strlen(name) - 4, ".rec") == 0);
 	CHECK(strcmp(name, later) != 0 && strcmp(name + 15, later + 15) == 0);
+	CHECK(strcmp(name, "maglev-20260921-141320.rec") == 0); /* 1790000000 s UTC (Python datetime) */
 }
 
 TEST(recording_answers_say_where_how_much_and_what_was_lost)
@@ -178,6 +189,27 @@ TEST(an_injection_names_every_sensor_and_amplifier_it_affects)
 	inject_describe(&f, r, msg, 20);
 	CHECK(strlen(msg) == 19);
 	bench_close(&tb);
+	/* the largest rig (16 sensors, 16 coils, names of 31 characters), every fault on:
+	 * INJECT_MESSAGE_MAX holds it all, the last coil's name at the end */
+	static struct rig big;
+	memset(&big, 0, sizeof(big));
+	big.n_sensors = MAGLEV_MAX_SENSORS;
+	big.n_coils = MAGLEV_MAX_COILS;
+	for (int k = 0; k < MAGLEV_MAX_SENSORS; k++)
+		snprintf(big.sensor[k].name, MAGLEV_NAME_LEN, "sensor_%024d", k);
+	for (int k = 0; k < MAGLEV_MAX_COILS; k++)
+		snprintf(big.coil[k].name, MAGLEV_NAME_LEN, "coil_%026d", k);
+	CHECK(strlen(big.coil[15].name) == MAGLEV_NAME_LEN - 1);
+	f.silent_mask = f.stuck_mask = f.noisy_mask = f.offset_mask = 0xffff;
+	f.amp_overtemp_mask = f.amp_overcurrent_mask = 0xffff;
+	f.noise_factor = 1000.0;
+	f.offset_m = -1e-3;
+	f.sample_loss = 1.0;
+	CHECK(inject_describe(&f, &big, msg, sizeof(msg)));
+	/* 6 lists of 16 names of 31 characters with ", " between, and the words */
+	CHECK(strlen(msg) > 6 * (16 * 31 + 15 * 2));
+	CHECK(strlen(msg) < sizeof(msg) - 1);
+	CHECK(strcmp(msg + strlen(msg) - strlen(big.coil[15].name), big.coil[15].name) == 0);
 }
 
 /* ---- the log rate limit ---- */
@@ -199,6 +231,13 @@ TEST(at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not)
 	CHECK(more == 6);
 	CHECK(ratelimit_allow(&r, 1001.1, &more));
 	CHECK(more == 0);
+	/* a wall clock set back an hour: a new window at once, not a mute hour */
+	for (int k = 0; k < 2 * RATELIMIT_BURST; k++)
+		ratelimit_allow(&r, 1001.2, &more);
+	CHECK(!ratelimit_allow(&r, 1001.3, &more));
+	CHECK(ratelimit_allow(&r, 1001.3 - 3600.0, &more));
+	/* in 1001.0's window 2 were allowed, so 18 of the 40 at 1001.2; 22 refused, and 1001.3 */
+	CHECK(more == 23);
 }
 
 /* ---- the status line, the service names ---- */
@@ -309,6 +348,14 @@ TEST(tf_stamps_never_repeat_and_follow_a_clock_that_jumped_back)
 	/* a clock at 0 (use_sim_time, no /clock yet): still increasing */
 	struct stamp_guard z = {0};
 	CHECK(stamp_next(&z, 0, &back) == 1000 && stamp_next(&z, 0, &back) == 2000);
+	/* at the top of ros::Time (2^32 - 1 s and 999999999 ns): saturated, never wrapped */
+	const uint64_t top = 4294967295ull * 1000000000ull + 999999999ull;
+	struct stamp_guard t = {0};
+	CHECK(stamp_next(&t, top, &back) == top);
+	CHECK(stamp_next(&t, top, &back) == top);
+	CHECK(stamp_next(&t, top - 500, &back) == top);
+	/* and a clock back from there is followed again */
+	CHECK(stamp_next(&t, 1003000000000ull, &back) == 1003000000000ull && back > 0);
 }
 
 TEST(values_configured_outside_the_tunable_ranges_stay_as_configured)

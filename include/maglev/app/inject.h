@@ -15,8 +15,10 @@
 extern "C" {
 #endif
 
-/* Room for every sensor and coil named in every list. */
-#define INJECT_MESSAGE_MAX 2048
+/* Room for every sensor and coil named in every list: each of the seven lists names at
+ * most MAGLEV_MAX_COILS (>= MAGLEV_MAX_SENSORS) names of MAGLEV_NAME_LEN, with ", "
+ * between them, plus the words and the numbers (under 400 characters). */
+#define INJECT_MESSAGE_MAX (7 * MAGLEV_MAX_COILS * (MAGLEV_NAME_LEN + 2) + 512)
 
 /* "silent sensors: a, b; noisy sensors (x3.000000): c; ..." for f on rig (the sensors'
  * and coils' names), or "no fault injected: every sensor answers". True when f injects

@@ -22,8 +22,9 @@ struct ratelimit {
 	uint64_t suppressed;     /* not allowed since the last allowed one */
 };
 
-/* May a message be logged at now_s (s, any monotonic or wall clock)? When it may,
- * *suppressed is how many were refused since the last one allowed. */
+/* May a message be logged at now_s (s, any monotonic or wall clock; a clock that went back
+ * starts a new window)? When it may, *suppressed is how many were refused since the last
+ * one allowed. */
 bool ratelimit_allow(struct ratelimit *r, double now_s, uint64_t *suppressed);
 
 #ifdef __cplusplus

@@ -16,12 +16,13 @@ extern "C" {
 #endif
 
 #define RECORDING_NAME_MAX 255      /* a client's name, characters */
-#define RECORDING_MESSAGE_MAX 400
+#define RECORDING_MESSAGE_MAX 640
 
 /* A recording's name from a client's name_in of name_len characters (a ROS string's
  * length), relative to the record directory (recorder_start refuses the rest): at most
  * RECORDING_NAME_MAX characters, and "" gives maglev-<date>-<time>.rec at local time now.
- * 0 and the name in out (RECORDING_NAME_MAX + 1 bytes), or MAGLEV_ERANGE and why. */
+ * 0 and the name in out (RECORDING_NAME_MAX + 1 bytes), or MAGLEV_ERANGE (too long) or
+ * MAGLEV_EINVAL (a NUL within name_len) and why. */
 int recording_name(const char *name_in, size_t name_len, time_t now, char *out,
 		   size_t outlen, char *why, size_t whylen);
 
