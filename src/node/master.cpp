@@ -122,11 +122,17 @@ void Bench::on_master_timer(const ros::WallTimerEvent &)
 		check_service_owners(payload);
 		return;
 	}
-	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
-	maglev_snapshot s;
-	if (move_.active && snapshot(&s))
-		end_move(maglev_bench::MoveToResult::PREEMPTED,
-			 "the ROS master restarted; the node registered again", s);
+	{
+		std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
+		maglev_snapshot s;
+		if (move_.active && snapshot(&s))
+			end_move(maglev_bench::MoveToResult::PREEMPTED,
+				 "the ROS master restarted; the node registered again", s);
+	}
+	// not under io_mutex_: registering waits for the master, and a master that goes
+	// again meanwhile must not stop the fast thread's tf, state and diagnostics
+	// (advertise() takes the lock itself where it swaps the publishers; the action
+	// server is this, the main thread's, alone)
 	advertise();
 	master_registrations_++;
 	ROS_WARN("maglev bench: the ROS master had forgotten this node (restarted): every "
