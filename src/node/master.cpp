@@ -193,7 +193,9 @@ ros::ServiceServer Bench::advertise_service(int id)
 {
 	using Trigger = std_srvs::Trigger;
 	auto trigger = [this](const char *name, int kind) {
-		return nh_.advertiseService<Trigger::Request, Trigger::Response>(
+		// (posting and waiting are safe from any thread: cmd_mutex_, the snapshots)
+		ros::NodeHandle &nh = kind == REQ_ESTOP ? estop_nh_ : nh_;
+		return nh.advertiseService<Trigger::Request, Trigger::Response>(
 			name, [this, kind](Trigger::Request &, Trigger::Response &res) {
 				return run_request(kind, res);
 			});

@@ -108,6 +108,10 @@ bool Bench::start()
 {
 	if (!load_node_config() || !build_core())
 		return false;
+	estop_nh_ = ros::NodeHandle(nh_);
+	estop_nh_.setCallbackQueue(&estop_queue_);
+	estop_spinner_.reset(new ros::AsyncSpinner(1, &estop_queue_));
+	estop_spinner_->start();
 	advertise();
 	// tf, state, diagnostics, markers, the status line and MoveTo's supervision have a
 	// callback queue and a thread of their own: a service that waits (levitate, land,
@@ -225,6 +229,10 @@ bool Bench::land_and_wait(double timeout_s)
 
 void Bench::stop()
 {
+	if (estop_spinner_) {
+		estop_spinner_->stop();
+		estop_spinner_.reset();
+	}
 	if (fast_spinner_) {
 		fast_spinner_->stop(); // no timer of the fast queue runs from here on
 		fast_spinner_.reset();

@@ -165,6 +165,11 @@ private:
 	ros::NodeHandle fast_nh_;           // nh_ on fast_queue_ (start())
 	ros::CallbackQueue fast_queue_;
 	std::unique_ptr<ros::AsyncSpinner> fast_spinner_;
+	// estop on a queue and thread of its own: a service that waits, or a flood of MoveTo
+	// goals that each wait for their transform, on the main queue never delays it
+	ros::NodeHandle estop_nh_;          // nh_ on estop_queue_ (start())
+	ros::CallbackQueue estop_queue_;
+	std::unique_ptr<ros::AsyncSpinner> estop_spinner_;
 	std::recursive_mutex io_mutex_;     // publishers, action server, move_: both threads
 	NodeConfig cfg_;
 	std::string error_;

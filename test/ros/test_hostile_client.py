@@ -6,7 +6,8 @@ second; those goals are refused by their length, not looked up. Another node reg
 the bench's own services (/maglev/estop, /maglev/reset) is reported as an ERROR on
 /diagnostics naming the service, and the bench registers them again: when that node leaves,
 the services are still the bench's. A goal stamped at a time tf has no transform for is
-transformed with the latest one, and the MoveTo result says so."""
+transformed with the latest one, and the MoveTo result says so. estop answers at once
+through a flood of MoveTo goals that each wait for their transform on the main queue."""
 import os
 import sys
 import threading
@@ -23,7 +24,7 @@ from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import maglev_test_util as u  # noqa: E402
-from maglev_bench.msg import MaglevState, MoveToAction, MoveToGoal  # noqa: E402
+from maglev_bench.msg import MaglevState, MoveToAction, MoveToActionGoal, MoveToGoal  # noqa: E402
 from maglev_bench.srv import InjectFault, InjectFaultRequest  # noqa: E402
 
 TF_PERIOD_S = 0.01    # bench.launch: tf_rate_hz 100
@@ -167,6 +168,52 @@ class HostileClientTest(unittest.TestCase):
         r = mv.get_result()
         print("MoveTo at an old stamp: %s" % r.message, flush=True)
         self.assertIn("the latest one was used", r.message)
+
+    def test_4_estop_answers_at_once_through_a_flood_of_move_goals(self):
+        """Each MoveTo goal stamped an hour ahead waits goal_tf_timeout_s (0.05 s) for its
+        transform on the main queue; 200 of them a second keep that queue full. estop has
+        a queue of its own: it answers within 0.3 s (the loop takes it in a cycle), and the
+        e-stop is latched."""
+        watch = u.StateWatch()
+        u.wait_for_hold(watch, settle_s=0.3)
+        mv = actionlib.SimpleActionClient("/maglev/move_to", MoveToAction)
+        self.assertTrue(mv.wait_for_server(rospy.Duration(30)))
+        rospy.wait_for_service("/maglev/estop", 20)
+        estop = rospy.ServiceProxy("/maglev/estop", Trigger)
+        pub = rospy.Publisher("/maglev/move_to/goal", MoveToActionGoal, queue_size=1000)
+        end = time.monotonic() + 10.0
+        while pub.get_num_connections() == 0 and time.monotonic() < end:
+            time.sleep(0.02)
+        stop = threading.Event()
+        sent = [0]
+
+        def flood():
+            while not stop.is_set():
+                g = MoveToActionGoal()
+                g.header.stamp = rospy.Time.now()
+                g.goal_id.stamp = g.header.stamp
+                g.goal_id.id = "flood-%d" % sent[0]
+                g.goal.target = u.make_goal("maglev_platform", x=1e-5)
+                g.goal.target.header.stamp = rospy.Time.now() + rospy.Duration(3600.0)
+                pub.publish(g)
+                sent[0] += 1
+                time.sleep(0.005)
+        th = threading.Thread(target=flood)
+        th.start()
+        try:
+            time.sleep(1.5)  # the main queue is full by now
+            t0 = time.monotonic()
+            r = estop()
+            dur = time.monotonic() - t0
+        finally:
+            stop.set()
+            th.join()
+        print("estop during a flood of %d MoveTo goals: answered in %.1f ms (%s)"
+              % (sent[0], dur * 1e3, r.message), flush=True)
+        self.assertTrue(r.success, r.message)
+        self.assertLess(dur, 0.3)
+        m = watch.wait(lambda m: m.faults & MaglevState.FAULT_ESTOP, 5.0, "the e-stop latched")
+        self.assertTrue(m.faults & MaglevState.FAULT_ESTOP)
 
 
 if __name__ == "__main__":
