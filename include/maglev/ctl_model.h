@@ -29,7 +29,9 @@ enum ctl_model_kind {
 struct ctl_model_config {
 	int kind;                   /* enum ctl_model_kind: ctl_model/model, "paper" or "field" */
 	int field_degree;           /* W(q)'s degree; 0: the linearisation alone */
-	int field_magnet_layers;    /* dipole layers of a coil's own magnet (1: a dipole) */
+	int field_magnet;           /* enum field_magnet_model: "dipole_line" or "solid" */
+	int field_magnet_layers;    /* dipole_line: layers of a coil's own magnet (1: a dipole) */
+	int field_magnet_face_nodes; /* solid: radial nodes of each face (field.h) */
 	double field_box_trans_m;   /* W(q)'s box: +-trans in X, Y, Z (from below the pads) */
 	double field_box_rot_rad;   /* +-rot on the angles */
 };

@@ -3,9 +3,11 @@
  *
  * A coil is a thick solenoid: its field is the sum of exact circular-loop fields (complete
  * elliptic integrals) over a Gauss-Legendre quadrature of the winding cross-section, with
- * the turns spread uniformly over it. A magnet is a dipole, or a stack of thin dipole layers
- * along its axis (the paper's method), with the moment Br V / mu0. The force on a dipole m
- * is grad(m . B) = G m (G_ij = dB_i/dx_j, symmetric since curl B = 0) and its torque m x B.
+ * the turns spread uniformly over it. A magnet is a uniformly magnetised solid cylinder
+ * (magnetic charges sigma = +-Br/mu0 on its two end faces), or, as a named approximation, a
+ * stack of thin dipole layers along its axis (the paper's method) with the moment Br V / mu0.
+ * The force on a dipole m is grad(m . B) = G m (G_ij = dB_i/dx_j, symmetric since
+ * curl B = 0) and its torque m x B.
  * Coordinates of a coil are its own frame: z along the coil axis, origin at its centre.
  * Everything is SI. The evaluation functions allocate nothing and may run in the cycle.
  */
@@ -52,16 +54,57 @@ void field_coil_grad(const struct field_coil *c, double current_a, const double 
  * (PAPER_NOTES.md item 5: the second logarithm has l - 2z). */
 double field_coil_axis_bz_eq7(const struct field_coil *c, double current_a, double z_m);
 
-/* A cylindrical magnet: n_layers dipoles along its axis, each at the centre of an equal
- * slice (1 layer: a single dipole at the centre). */
-struct field_magnet {
-	double moment_am2; /* total Br V / mu0 */
-	int n_layers;
-	double layer_pos_m[FIELD_MAX_LAYERS]; /* along the magnet axis from its centre */
+#define FIELD_MAX_FACE_ANGLES 64
+
+/* How a magnet is modelled. */
+enum field_magnet_model {
+	/* n_layers dipoles along the axis, each at the centre of an equal slice (1 layer: a
+	 * single dipole at the centre). Ignores the magnet's radius: an approximation, kept
+	 * for comparison (issue 15). */
+	FIELD_MAGNET_DIPOLE_LINE,
+	/* A uniformly magnetised solid cylinder: magnetic charge sigma = +Br/mu0 on the face
+	 * the magnetisation points out of and -Br/mu0 on the other, force = sum over the faces
+	 * of integral sigma B dA and torque about the centre = integral r x sigma B dA. Exact
+	 * for uniform magnetisation in a field that is source-free in the magnet's volume (the
+	 * magnet off the winding), up to the faces' quadrature: Gauss-Legendre in the radius
+	 * (n_face_r nodes, weight r dr) times the trapezoidal rule in the angle (n_face_t
+	 * nodes, spectrally accurate for a periodic integrand). */
+	FIELD_MAGNET_SOLID,
+	FIELD_MAGNET_MODEL_COUNT
 };
 
+/* The models' names, in enum order (a parameter table's names: params.h's PARAM_ENUM). */
+#define FIELD_MAGNET_MODEL_NAMES {"dipole_line", "solid", NULL}
+const char *field_magnet_model_name(enum field_magnet_model m);
+
+struct field_magnet {
+	enum field_magnet_model model;
+	double moment_am2; /* total Br V / mu0 */
+	double radius_m, length_m;
+	/* dipole line */
+	int n_layers;
+	double layer_pos_m[FIELD_MAX_LAYERS]; /* along the magnet axis from its centre */
+	/* solid: a face's nodes; each carries sigma (A/m) times its area (m^2) in face_q */
+	double sigma_a_per_m;
+	int n_face_r, n_face_t;
+	double face_r_m[FIELD_MAX_QUAD], face_q_am[FIELD_MAX_QUAD]; /* radius, sigma w_r w_t */
+	double face_cos[FIELD_MAX_FACE_ANGLES], face_sin[FIELD_MAX_FACE_ANGLES];
+};
+
+/* A dipole line of n_layers (1..FIELD_MAX_LAYERS). Start-up only. */
 int field_magnet_init(struct field_magnet *mg, double diameter_m, double length_m, double br_t,
 		      int n_layers);
+
+/* A solid cylinder, n_face_r (1..FIELD_MAX_QUAD) x n_face_t (3..FIELD_MAX_FACE_ANGLES)
+ * nodes per face. Start-up only. */
+int field_magnet_init_solid(struct field_magnet *mg, double diameter_m, double length_m,
+			    double br_t, int n_face_r, int n_face_t);
+
+/* Either model: n is the layers of a dipole line, or the radial nodes of a solid's faces
+ * (with FIELD_SOLID_ANGLES_PER_R x n angles, at most FIELD_MAX_FACE_ANGLES). */
+#define FIELD_SOLID_ANGLES_PER_R 3
+int field_magnet_init_model(struct field_magnet *mg, enum field_magnet_model model,
+			    double diameter_m, double length_m, double br_t, int n);
 
 /* Force (N) and torque about the magnet's centre (N m) on magnet mg with centre p_m and
  * unit axis u (both in coil c's frame) from coil c carrying current_a. */

@@ -20,18 +20,21 @@ struct field_rig {
 	struct field_coil coil[RIG_KIND_COUNT];
 	struct field_magnet magnet[RIG_KIND_COUNT];
 	double coil_R[MAGLEV_MAX_COILS][3][3]; /* coil frame axes in maglev_base (z = axis) */
-	/* fast evaluation: tables per coil type; a coil's own magnet with all its layers, the
-	 * other 13 magnets as one dipole each (their fields there are 1e-2 .. 1e-4 of the
-	 * own pair's, and the layering changes them by ~(l/r)^2) */
+	/* fast evaluation: tables per coil type; a coil's own magnet as its model (all its
+	 * layers, or its faces), the other 13 magnets as one dipole each (their fields there
+	 * are 1e-2 .. 1e-4 of the own pair's, and the magnet's extent changes them by
+	 * ~(l/r)^2) */
 	bool tables;
 	struct field_table table[RIG_KIND_COUNT];
 	struct field_magnet dipole[RIG_KIND_COUNT];
 	uint64_t table_misses; /* points outside the tables, evaluated directly */
 };
 
-/* Quadrature nr x nz per coil, n_layers dipole layers per magnet. Start-up only. */
-int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, int n_layers,
-		   char *err, size_t errlen);
+/* Quadrature nr x nz per coil; each coil's own magnet as magnet_model with n (the layers
+ * of a dipole line, or the radial nodes of a solid's faces: field_magnet_init_model()).
+ * Start-up only. */
+int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
+		   enum field_magnet_model magnet_model, int n, char *err, size_t errlen);
 
 /* Build the tables (about 1 s). Start-up only; field_rig_free() releases them. */
 int field_rig_build_tables(struct field_rig *fr, char *err, size_t errlen);

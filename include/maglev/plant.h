@@ -40,7 +40,10 @@ struct plant_config {
 	/* field plant: the forces' pose polynomial (field_poly.h) and its box, +-trans in X, Y
 	 * and up in Z (down to 0.3 mm below the landed height), +-rot on the angles */
 	int field_degree;        /* 0: the tables at every RK4 stage (slow, for reference) */
-	int field_magnet_layers; /* dipole layers of a coil's own magnet (1: a dipole) */
+	int field_magnet;        /* enum field_magnet_model: sim/field_magnet, "dipole_line" or
+				  * "solid" */
+	int field_magnet_layers; /* dipole_line: layers of a coil's own magnet (1: a dipole) */
+	int field_magnet_face_nodes; /* solid: radial nodes of each face (field.h) */
 	double field_box_trans_m;
 	double field_box_rot_rad;
 };

@@ -6,6 +6,23 @@
 #include <string.h>
 
 static const char *const kind_names[] = {"paper", "field", NULL}; /* enum ctl_model_kind */
+static const char *const magnet_names[] = FIELD_MAGNET_MODEL_NAMES;
+
+static int magnet_nodes(const struct ctl_model_config *cfg)
+{
+	return cfg->field_magnet == FIELD_MAGNET_SOLID ? cfg->field_magnet_face_nodes
+						       : cfg->field_magnet_layers;
+}
+
+/* The plant's tables serve the controller's model when their magnets are modelled alike. */
+static bool same_magnets(const struct field_rig *fr, const struct ctl_model_config *cfg)
+{
+	const struct field_magnet *mg = &fr->magnet[0];
+	if ((int)mg->model != cfg->field_magnet)
+		return false;
+	return mg->model == FIELD_MAGNET_SOLID ? mg->n_face_r == cfg->field_magnet_face_nodes
+					       : mg->n_layers == cfg->field_magnet_layers;
+}
 
 const char *ctl_model_kind_name(int kind)
 {
@@ -28,12 +45,13 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 				   cfg->kind);
 	/* the same rig and layering, or tables of its own */
 	if (!tables || tables->rig != rig || !tables->tables ||
-	    tables->magnet[0].n_layers != cfg->field_magnet_layers) {
+	    !same_magnets(tables, cfg)) {
 		m->own_field = calloc(1, sizeof(*m->own_field));
 		if (!m->own_field)
 			return maglev_errf(err, errlen, MAGLEV_ESYS, "ctl_model: out of memory");
-		rc = field_rig_init(m->own_field, rig, 6, 16, cfg->field_magnet_layers, err,
-				    errlen);
+		rc = field_rig_init(m->own_field, rig, 6, 16,
+				    (enum field_magnet_model)cfg->field_magnet,
+				    magnet_nodes(cfg), err, errlen);
 		if (!rc)
 			rc = field_rig_build_tables(m->own_field, err, errlen);
 		if (rc) {
@@ -92,7 +110,12 @@ static const struct param_desc ctl_model_desc[] = {
 	PARAM_ENUM_ENTRY("ctl_model/model", struct ctl_model_config, kind, CTL_MODEL_FIELD,
 			 kind_names, "a model"),
 	CM("field_degree", field_degree, 4, 0, 5, "1, 0: the linearisation alone"),
-	CM("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
+	PARAM_ENUM_ENTRY("ctl_model/field_magnet", struct ctl_model_config, field_magnet,
+			 FIELD_MAGNET_DIPOLE_LINE, magnet_names, "a magnet model"),
+	CM("field_magnet_layers", field_magnet_layers, 8, 1, FIELD_MAX_LAYERS,
+	   "1: each magnet one dipole"),
+	CM("field_magnet_face_nodes", field_magnet_face_nodes, 5, 1,
+	   FIELD_MAX_FACE_ANGLES / FIELD_SOLID_ANGLES_PER_R, "1"),
 	CM("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
 	CM("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
 };

@@ -157,28 +157,137 @@ double field_coil_axis_bz_eq7(const struct field_coil *c, double current_a, doub
 		    dn * log((D + sqrt(D * D + dn * dn)) / (d + sqrt(d * d + dn * dn))));
 }
 
+const char *field_magnet_model_name(enum field_magnet_model m)
+{
+	static const char *const names[] = FIELD_MAGNET_MODEL_NAMES;
+	return (int)m >= 0 && m < FIELD_MAGNET_MODEL_COUNT ? names[m] : "?";
+}
+
+static int magnet_common(struct field_magnet *mg, enum field_magnet_model model,
+			 double diameter_m, double length_m, double br_t)
+{
+	memset(mg, 0, sizeof(*mg));
+	if (!(diameter_m > 0.0) || !(length_m > 0.0) || !(br_t > 0.0) ||
+	    !isfinite(diameter_m * length_m * br_t))
+		return MAGLEV_EINVAL;
+	mg->model = model;
+	mg->radius_m = 0.5 * diameter_m;
+	mg->length_m = length_m;
+	mg->moment_am2 = br_t * MAGLEV_PI * 0.25 * diameter_m * diameter_m * length_m / FIELD_MU0;
+	mg->sigma_a_per_m = br_t / FIELD_MU0;
+	return 0;
+}
+
 int field_magnet_init(struct field_magnet *mg, double diameter_m, double length_m, double br_t,
 		      int n_layers)
 {
-	memset(mg, 0, sizeof(*mg));
-	if (!(diameter_m > 0.0) || !(length_m > 0.0) || !(br_t > 0.0) || n_layers < 1 ||
-	    n_layers > FIELD_MAX_LAYERS)
+	if (magnet_common(mg, FIELD_MAGNET_DIPOLE_LINE, diameter_m, length_m, br_t) ||
+	    n_layers < 1 || n_layers > FIELD_MAX_LAYERS)
 		return MAGLEV_EINVAL;
-	mg->moment_am2 = br_t * MAGLEV_PI * 0.25 * diameter_m * diameter_m * length_m / FIELD_MU0;
 	mg->n_layers = n_layers;
 	for (int k = 0; k < n_layers; k++)
 		mg->layer_pos_m[k] = ((k + 0.5) / n_layers - 0.5) * length_m;
 	return 0;
 }
 
+int field_magnet_init_solid(struct field_magnet *mg, double diameter_m, double length_m,
+			    double br_t, int n_face_r, int n_face_t)
+{
+	double x[FIELD_MAX_QUAD], w[FIELD_MAX_QUAD];
+
+	if (magnet_common(mg, FIELD_MAGNET_SOLID, diameter_m, length_m, br_t) || n_face_r < 1 ||
+	    n_face_r > FIELD_MAX_QUAD || n_face_t < 3 || n_face_t > FIELD_MAX_FACE_ANGLES)
+		return MAGLEV_EINVAL;
+	mg->n_face_r = n_face_r;
+	mg->n_face_t = n_face_t;
+	gauss_legendre(n_face_r, x, w);
+	const double R = mg->radius_m, dt = 2.0 * MAGLEV_PI / n_face_t;
+	/* integral over the disc of f = int_0^R r dr int_0^2pi f dtheta: radial nodes on
+	 * [0, R] with weight (R/2) w_i r_i, angles (j + 1/2) dt with weight dt; the weights
+	 * sum to the face's area pi R^2 */
+	for (int i = 0; i < n_face_r; i++) {
+		mg->face_r_m[i] = 0.5 * R * (x[i] + 1.0);
+		mg->face_q_am[i] = mg->sigma_a_per_m * 0.5 * R * w[i] * mg->face_r_m[i] * dt;
+	}
+	for (int j = 0; j < n_face_t; j++) {
+		mg->face_cos[j] = cos((j + 0.5) * dt);
+		mg->face_sin[j] = sin((j + 0.5) * dt);
+	}
+	return 0;
+}
+
+int field_magnet_init_model(struct field_magnet *mg, enum field_magnet_model model,
+			    double diameter_m, double length_m, double br_t, int n)
+{
+	switch (model) {
+	case FIELD_MAGNET_DIPOLE_LINE:
+		return field_magnet_init(mg, diameter_m, length_m, br_t, n);
+	case FIELD_MAGNET_SOLID:
+		if (n < 1 || n > FIELD_MAX_FACE_ANGLES / FIELD_SOLID_ANGLES_PER_R) {
+			memset(mg, 0, sizeof(*mg));
+			return MAGLEV_EINVAL;
+		}
+		return field_magnet_init_solid(mg, diameter_m, length_m, br_t, n,
+					       FIELD_SOLID_ANGLES_PER_R * n);
+	default:
+		memset(mg, 0, sizeof(*mg));
+		return MAGLEV_EINVAL;
+	}
+}
+
+/* The solid cylinder: the charges of its two faces in the coil's field. */
+static void solid_wrench(const struct field_coil *c, double current_a,
+			 const struct field_magnet *mg, const double p[3], const double u[3],
+			 double force[3], double torque[3])
+{
+	/* e1, e2: any right-handed pair across the axis u */
+	double t[3] = {1, 0, 0}, e1[3], e2[3];
+	if (fabs(u[0]) > 0.9) {
+		t[0] = 0;
+		t[1] = 1;
+	}
+	la_cross(u, t, e1);
+	const double n1 = la_norm3(e1);
+	for (int i = 0; i < 3; i++)
+		e1[i] /= n1;
+	la_cross(u, e1, e2);
+	for (int face = 0; face < 2; face++) {
+		/* the north face (+L/2 along u) carries +sigma, the south one -sigma */
+		const double s = face ? -0.5 * mg->length_m : 0.5 * mg->length_m;
+		const double sign = face ? -1.0 : 1.0;
+		for (int i = 0; i < mg->n_face_r; i++) {
+			const double r = mg->face_r_m[i], q = sign * mg->face_q_am[i];
+			for (int j = 0; j < mg->n_face_t; j++) {
+				const double a = r * mg->face_cos[j], b = r * mg->face_sin[j];
+				double arm[3], pt[3], B[3], f[3], tf[3];
+				for (int k = 0; k < 3; k++) {
+					arm[k] = s * u[k] + a * e1[k] + b * e2[k];
+					pt[k] = p[k] + arm[k];
+				}
+				field_coil_b(c, current_a, pt, B);
+				for (int k = 0; k < 3; k++)
+					f[k] = q * B[k];
+				la_cross(arm, f, tf);
+				for (int k = 0; k < 3; k++) {
+					force[k] += f[k];
+					torque[k] += tf[k];
+				}
+			}
+		}
+	}
+}
+
 void field_magnet_wrench(const struct field_coil *c, double current_a,
 			 const struct field_magnet *mg, const double p[3], const double u[3],
 			 double force[3], double torque[3])
 {
-	double m_layer = mg->moment_am2 / mg->n_layers;
-
 	memset(force, 0, 3 * sizeof(double));
 	memset(torque, 0, 3 * sizeof(double));
+	if (mg->model == FIELD_MAGNET_SOLID) {
+		solid_wrench(c, current_a, mg, p, u, force, torque);
+		return;
+	}
+	const double m_layer = mg->moment_am2 / mg->n_layers;
 	for (int k = 0; k < mg->n_layers; k++) {
 		double s = mg->layer_pos_m[k];
 		double q[3] = {p[0] + s * u[0], p[1] + s * u[1], p[2] + s * u[2]};

@@ -8,8 +8,8 @@
 
 #include "maglev/linalg.h"
 
-int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, int n_layers,
-		   char *err, size_t errlen)
+int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
+		   enum field_magnet_model magnet_model, int n, char *err, size_t errlen)
 {
 	memset(fr, 0, sizeof(*fr));
 	fr->rig = rig;
@@ -17,8 +17,8 @@ int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz, 
 		const struct rig_kind_params *kp = &rig->params.kind[k];
 		if (field_coil_init(&fr->coil[k], kp->coil_inner_d_m, kp->coil_outer_d_m,
 				    kp->coil_length_m, kp->turns, nr, nz) ||
-		    field_magnet_init(&fr->magnet[k], kp->magnet_d_m, kp->magnet_length_m,
-				      rig->params.magnet_br_t, n_layers) ||
+		    field_magnet_init_model(&fr->magnet[k], magnet_model, kp->magnet_d_m,
+					    kp->magnet_length_m, rig->params.magnet_br_t, n) ||
 		    field_magnet_init(&fr->dipole[k], kp->magnet_d_m, kp->magnet_length_m,
 				      rig->params.magnet_br_t, 1))
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
@@ -217,6 +217,65 @@ void field_rig_free(struct field_rig *fr)
 	fr->tables = false;
 }
 
+/* B (coil c's frame, T/A) at pl (coil c's frame) from the tables, or directly outside them. */
+static void coil_b_fast(struct field_rig *fr, int c, const double pl[3], double b[3])
+{
+	const int kind = fr->rig->coil[c].kind;
+	double G[3][3];
+	if (!field_table_eval(&fr->table[kind], pl, b, G)) {
+		fr->table_misses++;
+		field_coil_b(&fr->coil[kind], 1.0, pl, b);
+	}
+}
+
+/* As pair_wrench_fast() for a solid magnet mg: the charges on its faces (field.h,
+ * FIELD_MAGNET_SOLID) in the field from the tables. */
+static void pair_wrench_solid_fast(struct field_rig *fr, int c, const struct field_magnet *mg,
+				   const double p[3], const double P[3], const double u[3],
+				   double F[3], double T[3])
+{
+	const struct rig_coil *cc = &fr->rig->coil[c];
+	const double(*Rc)[3] = fr->coil_R[c];
+	double t[3] = {1, 0, 0}, e1[3], e2[3];
+	if (fabs(u[0]) > 0.9) {
+		t[0] = 0;
+		t[1] = 1;
+	}
+	la_cross(u, t, e1);
+	const double n1 = la_norm3(e1);
+	for (int i = 0; i < 3; i++)
+		e1[i] /= n1;
+	la_cross(u, e1, e2);
+	for (int face = 0; face < 2; face++) {
+		const double s = face ? -0.5 * mg->length_m : 0.5 * mg->length_m;
+		const double sign = face ? -1.0 : 1.0;
+		for (int i = 0; i < mg->n_face_r; i++) {
+			const double r = mg->face_r_m[i], q = sign * mg->face_q_am[i];
+			for (int j = 0; j < mg->n_face_t; j++) {
+				const double a = r * mg->face_cos[j], b = r * mg->face_sin[j];
+				double x[3], d[3], pl[3], bl[3], fw[3], arm[3], tf[3];
+				for (int k = 0; k < 3; k++) {
+					x[k] = P[k] + s * u[k] + a * e1[k] + b * e2[k];
+					d[k] = x[k] - cc->pos_m[k];
+				}
+				for (int k = 0; k < 3; k++)
+					pl[k] = Rc[0][k] * d[0] + Rc[1][k] * d[1] + Rc[2][k] * d[2];
+				coil_b_fast(fr, c, pl, bl);
+				for (int k = 0; k < 3; k++) {
+					fw[k] = q * (Rc[k][0] * bl[0] + Rc[k][1] * bl[1] +
+						     Rc[k][2] * bl[2]);
+					arm[k] = x[k] - p[k];
+				}
+				la_cross(arm, fw, tf);
+				for (int k = 0; k < 3; k++) {
+					F[k] += fw[k];
+					T[k] += tf[k];
+				}
+			}
+		}
+	}
+}
+
 /* Force and torque about the platform origin p (maglev_base, per ampere) of coil c on
  * magnet j, whose centre is P and axis u, from the tables; added to F and T. RT-safe. */
 static void pair_wrench_fast(struct field_rig *fr, int c, int j, const double p[3],
@@ -226,8 +285,12 @@ static void pair_wrench_fast(struct field_rig *fr, int c, int j, const double p[
 	const struct rig_coil *mj = &rig->coil[j];
 	const struct rig_coil *cc = &rig->coil[c];
 	const double(*Rc)[3] = fr->coil_R[c];
-	/* a coil's own magnet with all its layers, the others as one dipole */
+	/* a coil's own magnet as its model, the others as one dipole */
 	const struct field_magnet *mg = c == j ? &fr->magnet[mj->kind] : &fr->dipole[mj->kind];
+	if (mg->model == FIELD_MAGNET_SOLID) {
+		pair_wrench_solid_fast(fr, c, mg, p, P, u, F, T);
+		return;
+	}
 	double ml = mg->moment_am2 / mg->n_layers;
 
 	for (int k = 0; k < mg->n_layers; k++) {

@@ -9,6 +9,7 @@
 #include "maglev/linalg.h"
 
 static const char *const kind_names[] = {"paper", "field", NULL}; /* enum plant_kind */
+static const char *const magnet_names[] = FIELD_MAGNET_MODEL_NAMES;
 
 const char *plant_kind_name(int kind)
 {
@@ -149,7 +150,10 @@ static int open_field(struct plant *p, const struct rig *rig, const struct plant
 	p->field = calloc(1, sizeof(*p->field));
 	if (!p->field)
 		return maglev_errf(err, errlen, MAGLEV_ESYS, "plant: out of memory");
-	rc = field_rig_init(p->field, rig, 6, 16, cfg->field_magnet_layers, err, errlen);
+	rc = field_rig_init(p->field, rig, 6, 16, (enum field_magnet_model)cfg->field_magnet,
+			    cfg->field_magnet == FIELD_MAGNET_SOLID ? cfg->field_magnet_face_nodes
+								 : cfg->field_magnet_layers,
+			    err, errlen);
 	if (!rc)
 		rc = field_rig_build_tables(p->field, err, errlen);
 	if (!rc)
@@ -257,7 +261,12 @@ static const struct param_desc plant_desc[] = {
 	PLANT("stiffness_scale", stiffness_scale, 1, 0, 10, "1"),
 	PLANT("force_scale", force_scale, 1, 0.01, 10, "1"),
 	PLANT("field_degree", field_degree, 4, 0, 5, "1, 0: tables at every stage"),
-	PLANT("field_magnet_layers", field_magnet_layers, 8, 1, 32, "1: each magnet one dipole"),
+	PARAM_ENUM_ENTRY("sim/field_magnet", struct plant_config, field_magnet,
+			 FIELD_MAGNET_DIPOLE_LINE, magnet_names, "a magnet model"),
+	PLANT("field_magnet_layers", field_magnet_layers, 8, 1, FIELD_MAX_LAYERS,
+	      "1: each magnet one dipole"),
+	PLANT("field_magnet_face_nodes", field_magnet_face_nodes, 5, 1,
+	      FIELD_MAX_FACE_ANGLES / FIELD_SOLID_ANGLES_PER_R, "1"),
 	PLANT("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
 	PLANT("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
 };

@@ -22,8 +22,10 @@
 #include "model_figures.h"
 
 static struct rig rig;
-static struct field_rig fr;
-static struct lin_model pm, fm;
+/* the field model twice: each magnet as a line of dipoles (the paper's method) and as a
+ * solid cylinder (issue 15) */
+static struct field_rig fr, frs;
+static struct lin_model pm, fm, fms;
 static struct sim_config simcfg;
 static struct plant_config plantcfg;
 
@@ -57,15 +59,15 @@ static int load(const char *dir, char *err, size_t errlen)
 
 /* One coil-magnet pair of a kind at its nominal relative position and current: force
  * along the axis per ampere, axial and radial stiffness (restoring positive). */
-static void pair_constants(enum rig_coil_kind kind, double current_a, double *k_force,
-			   double *k_axial, double *k_radial)
+static void pair_constants(const struct field_rig *f, enum rig_coil_kind kind, double current_a,
+			   double *k_force, double *k_axial, double *k_radial)
 {
 	int j = 0;
 	while (j < rig.n_coils && rig.coil[j].kind != kind)
 		j++;
 	const struct rig_coil *c = &rig.coil[j];
-	const double(*Rc)[3] = fr.coil_R[j];
-	double d[3], p[3], u[3], f[3], t[3];
+	const double(*Rc)[3] = f->coil_R[j];
+	double d[3], p[3], u[3], t[3];
 	for (int i = 0; i < 3; i++)
 		d[i] = c->magnet_pos_m[i] - c->pos_m[i];
 	for (int i = 0; i < 3; i++) {
@@ -73,8 +75,9 @@ static void pair_constants(enum rig_coil_kind kind, double current_a, double *k_
 		u[i] = Rc[0][i] * c->magnet_axis[0] + Rc[1][i] * c->magnet_axis[1] +
 		       Rc[2][i] * c->magnet_axis[2];
 	}
-	field_magnet_wrench(&fr.coil[kind], 1.0, &fr.magnet[kind], p, u, f, t);
-	*k_force = f[2];
+	double fz[3];
+	field_magnet_wrench(&f->coil[kind], 1.0, &f->magnet[kind], p, u, fz, t);
+	*k_force = fz[2];
 	const double h = 2e-5;
 	double fp[3], fm_[3];
 	for (int ax = 0; ax < 2; ax++) {
@@ -82,8 +85,8 @@ static void pair_constants(enum rig_coil_kind kind, double current_a, double *k_
 		int i = ax == 0 ? 2 : 0;
 		pp[i] += h;
 		pm_[i] -= h;
-		field_magnet_wrench(&fr.coil[kind], current_a, &fr.magnet[kind], pp, u, fp, t);
-		field_magnet_wrench(&fr.coil[kind], current_a, &fr.magnet[kind], pm_, u, fm_, t);
+		field_magnet_wrench(&f->coil[kind], current_a, &f->magnet[kind], pp, u, fp, t);
+		field_magnet_wrench(&f->coil[kind], current_a, &f->magnet[kind], pm_, u, fm_, t);
 		double k = -(fp[i] - fm_[i]) / (2 * h);
 		if (ax == 0)
 			*k_axial = k;
@@ -219,58 +222,72 @@ int main(int argc, char **argv)
 		cli_output_dir(&cli, "--out", out);
 
 	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
-	    field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) ||
-	    field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err))) {
+	    field_rig_init(&fr, &rig, 6, 16, FIELD_MAGNET_DIPOLE_LINE, plantcfg.field_magnet_layers,
+			   err, sizeof(err)) ||
+	    field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) ||
+	    field_rig_init(&frs, &rig, 6, 16, FIELD_MAGNET_SOLID, plantcfg.field_magnet_face_nodes,
+			   err, sizeof(err)) ||
+	    field_rig_linearise(&frs, q0, 1e-6, &fms, err, sizeof(err))) {
 		fprintf(stderr, "maglev_model: %s\n", err);
 		return 1;
 	}
 	const struct rig_params *p = &rig.params;
-	double cf, ca, cr, lf, la, lr;
-	pair_constants(RIG_CENTERING, p->kind[RIG_CENTERING].bias_current_a, &cf, &ca, &cr);
-	pair_constants(RIG_LEVITATING, 0.9, &lf, &la, &lr);
+	double cf, ca, cr, lf, la, lr, scf, sca, scr, slf, sla, slr;
+	pair_constants(&fr, RIG_CENTERING, p->kind[RIG_CENTERING].bias_current_a, &cf, &ca, &cr);
+	pair_constants(&fr, RIG_LEVITATING, 0.9, &lf, &la, &lr);
+	pair_constants(&frs, RIG_CENTERING, p->kind[RIG_CENTERING].bias_current_a, &scf, &sca,
+		       &scr);
+	pair_constants(&frs, RIG_LEVITATING, 0.9, &slf, &sla, &slr);
+	printf("Magnet model of the simulated rig's field plant (sim/field_magnet): %s\n\n",
+	       field_magnet_model_name((enum field_magnet_model)plantcfg.field_magnet));
 	printf("Table 3 constants: paper (config/rig.yaml) vs one coil-magnet pair of the field "
-	       "model\n");
-	printf("  %-44s %10s %10s\n", "", "paper", "field");
+	       "model,\neach magnet a line of %d dipoles or a solid cylinder (%d x %d nodes per "
+	       "face)\n",
+	       plantcfg.field_magnet_layers, frs.magnet[0].n_face_r, frs.magnet[0].n_face_t);
+	printf("  %-44s %10s %12s %10s\n", "", "paper", "dipole_line", "solid");
 	const struct {
 		const char *what;
-		double paper, field;
+		double paper, field, solid;
 	} rows[] = {
 		{"K_ca  centering axial stiffness (N/m, 1 A)",
-		 p->kind[RIG_CENTERING].paper_k_axial_n_per_m, ca},
+		 p->kind[RIG_CENTERING].paper_k_axial_n_per_m, ca, sca},
 		{"K_cr  centering radial, destabilising (N/m)",
-		 p->kind[RIG_CENTERING].paper_k_radial_n_per_m, cr},
+		 p->kind[RIG_CENTERING].paper_k_radial_n_per_m, cr, scr},
 		{"K_la  levitating axial stiffness (N/m, 0.9 A)",
-		 p->kind[RIG_LEVITATING].paper_k_axial_n_per_m, la},
+		 p->kind[RIG_LEVITATING].paper_k_axial_n_per_m, la, sla},
 		{"K_lr  levitating radial, destabilising (N/m)",
-		 p->kind[RIG_LEVITATING].paper_k_radial_n_per_m, lr},
+		 p->kind[RIG_LEVITATING].paper_k_radial_n_per_m, lr, slr},
 		{"K_cai centering force constant (N/A)",
-		 p->kind[RIG_CENTERING].paper_k_force_n_per_a, cf},
+		 p->kind[RIG_CENTERING].paper_k_force_n_per_a, cf, scf},
 		{"K_lai levitating force constant (N/A)",
-		 p->kind[RIG_LEVITATING].paper_k_force_n_per_a, lf},
+		 p->kind[RIG_LEVITATING].paper_k_force_n_per_a, lf, slf},
 	};
 	for (size_t r = 0; r < sizeof(rows) / sizeof(rows[0]); r++)
-		printf("  %-44s %10.3f %10.3f\n", rows[r].what, rows[r].paper, rows[r].field);
-	printf("  (a pair obeys Earnshaw when radial = axial / 2: field %.4f vs %.4f, %.4f vs "
-	       "%.4f)\n",
-	       cr, ca / 2, lr, la / 2);
+		printf("  %-44s %10.3f %12.3f %10.3f\n", rows[r].what, rows[r].paper, rows[r].field,
+		       rows[r].solid);
+	printf("  (a pair obeys Earnshaw when radial = axial / 2: dipole_line %.4f vs %.4f, "
+	       "%.4f vs %.4f; solid %.4f vs %.4f, %.4f vs %.4f)\n",
+	       cr, ca / 2, lr, la / 2, scr, sca / 2, slr, sla / 2);
 
 	printf("\nCoefficients of (48)-(53): stiffness / inertia (1/s^2), paper model vs field "
-	       "model (diagonal)\n");
+	       "model (diagonal; its magnets as dipole lines, and solid)\n");
 	const double printed[AX_COUNT] = {118.2, 118.2, 672.7, 400.0, 392.7, -936.7};
 	for (int a = 0; a < AX_COUNT; a++)
-		printf("  %-6s printed %8.1f   paper model %8.1f   field model %8.1f\n",
+		printf("  %-6s printed %8.1f   paper model %8.1f   field model %8.1f   solid %8.1f\n",
 		       maglev_axis_name(a), printed[a], pm.K[a][a] / pm.inertia[a],
-		       fm.K[a][a] / fm.inertia[a]);
+		       fm.K[a][a] / fm.inertia[a], fms.K[a][a] / fms.inertia[a]);
 	modes("paper", &pm);
 	modes("field", &fm);
+	modes("field, solid magnets,", &fms);
 
 	int g = 0;
 	while (g < rig.n_coils && rig.coil[g].kind != RIG_LEVITATING)
 		g++;
 	double weight = rig.body.mass_kg * p->gravity_m_s2;
 	printf("\nWeight balance (weight %.4f N)\n", weight);
-	printf("  levitating bias: paper model %.4f A, field model %.4f A (the paper: 0.9 A)\n",
-	       pm.bias_a[g], fm.bias_a[g]);
+	printf("  levitating bias: paper model %.4f A, field model %.4f A, solid magnets %.4f A "
+	       "(the paper: 0.9 A)\n",
+	       pm.bias_a[g], fm.bias_a[g], fms.bias_a[g]);
 	double lift_paper = 0, lift_field = 0;
 	for (int j = 0; j < rig.n_coils; j++)
 		if (rig.coil[j].kind == RIG_LEVITATING) {
@@ -281,8 +298,10 @@ int main(int argc, char **argv)
 	       "(%.3f x)\n",
 	       lift_paper, lift_paper / weight, lift_field, lift_field / weight);
 	printf("\nEarnshaw: sum of the translational stiffnesses (N/m)\n");
-	printf("  paper model %10.4f   field model %12.3e (zero for any static magnetic field)\n",
-	       pm.K[0][0] + pm.K[1][1] + pm.K[2][2], fm.K[0][0] + fm.K[1][1] + fm.K[2][2]);
+	printf("  paper model %10.4f   field model %12.3e   solid magnets %12.3e (zero for any "
+	       "static magnetic field)\n",
+	       pm.K[0][0] + pm.K[1][1] + pm.K[2][2], fm.K[0][0] + fm.K[1][1] + fm.K[2][2],
+	       fms.K[0][0] + fms.K[1][1] + fms.K[2][2]);
 	if (!out)
 		return 0;
 

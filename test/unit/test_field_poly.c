@@ -27,7 +27,7 @@ static void setup(void)
 	if (built)
 		return;
 	test_load_rig(&rig);
-	CHECK(field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) == 0);
+	CHECK(field_rig_init(&fr, &rig, 6, 16, FIELD_MAGNET_DIPOLE_LINE, 8, err, sizeof(err)) == 0);
 	CHECK(field_rig_build_tables(&fr, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&fr, q0, 1e-6, &m, err, sizeof(err)) == 0);
 	memcpy(bias, m.bias_a, sizeof(bias));

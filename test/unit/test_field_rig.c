@@ -20,7 +20,7 @@ static void setup(void)
 	if (built)
 		return;
 	test_load_rig(&rig);
-	CHECK(field_rig_init(&fr, &rig, 6, 16, 8, err, sizeof(err)) == 0);
+	CHECK(field_rig_init(&fr, &rig, 6, 16, FIELD_MAGNET_DIPOLE_LINE, 8, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) == 0);
 	built = true;
 }
@@ -166,6 +166,71 @@ TEST(fast_wrench_matches_the_direct_model)
 	field_rig_free(&fr);
 }
 
+/* Each magnet a solid cylinder (field.h, FIELD_MAGNET_SOLID): Earnshaw for the whole rig to
+ * 1e-5 of its largest stiffness, the tables' fast path against the direct model, and the
+ * modes at the paper's operating point (centering coils at their 1 A bias, the levitating
+ * ones solved for the weight) as the issue's independent program found them: Z stable
+ * (with the dipole line it is unstable: an artefact of ignoring the magnets' radius),
+ * theta, psi and phi unstable. */
+TEST(solid_magnets_rig_earnshaw_fast_path_and_modes)
+{
+	char err[256];
+	static struct field_rig frs;
+	static struct lin_model sm;
+	static double W[AX_COUNT][MAGLEV_MAX_COILS];
+	double q0[AX_COUNT] = {0}, lam[AX_COUNT], V[AX_COUNT][AX_COUNT];
+
+	setup();
+	CHECK(field_rig_init(&frs, &rig, 6, 16, FIELD_MAGNET_SOLID, 5, err, sizeof(err)) == 0);
+	CHECK(field_rig_linearise(&frs, q0, 1e-6, &sm, err, sizeof(err)) == 0);
+	const double tr = sm.K[0][0] + sm.K[1][1] + sm.K[2][2];
+	printf("solid: K_xx %.4f K_yy %.4f K_zz %.4f N/m, sum %.2e\n", sm.K[0][0], sm.K[1][1],
+	       sm.K[2][2], tr);
+	CHECK(fabs(tr) < 1e-5 * kmax(sm.K));
+	model_mode_eigenvalues(&sm, lam, V);
+	int unstable = 0;
+	for (int i = 0; i < AX_COUNT; i++) {
+		int big = 0;
+		for (int k = 1; k < AX_COUNT; k++)
+			if (fabs(V[k][i]) > fabs(V[big][i]))
+				big = k;
+		printf("solid mode %d (%s): %s %.3f %s\n", i, maglev_axis_name(big),
+		       lam[i] < 0 ? "grows at" : "vibrates at",
+		       lam[i] < 0 ? sqrt(-lam[i]) : sqrt(lam[i]) / (2 * MAGLEV_PI),
+		       lam[i] < 0 ? "/s" : "Hz");
+		unstable += lam[i] < 0.0;
+		if (big == AX_Z)
+			CHECK(lam[i] > 0.0);
+		if (big == AX_THETA || big == AX_PSI || big == AX_PHI)
+			CHECK(lam[i] < 0.0);
+	}
+	CHECK(unstable == 3);
+	CHECK_NEAR(sm.bias_residual_w[AX_Z], 0.0, 1e-12);
+	/* the fast path (the faces' charges in the tables' field) against the direct model */
+	CHECK(field_rig_build_tables(&frs, err, sizeof(err)) == 0);
+	const double pose[AX_COUNT] = {0.8e-3, -0.6e-3, 0.5e-3, 0.012, -0.015, 0.01};
+	double cur[MAGLEV_MAX_COILS], R[3][3], f[3], t[3], fe[3] = {0}, te[3] = {0};
+	for (int j = 0; j < rig.n_coils; j++)
+		cur[j] = sm.bias_a[j] + 0.2 * sin(1.7 * j + 0.3);
+	la_pose_rotation(pose, R);
+	field_rig_wrench_fast(&frs, pose, R, cur, f, t);
+	field_rig_wrench_matrix(&frs, pose, W);
+	for (int j = 0; j < rig.n_coils; j++)
+		for (int i = 0; i < 3; i++) {
+			fe[i] += W[i][j] * cur[j];
+			te[i] += W[3 + i][j] * cur[j];
+		}
+	const double fs = la_norm3(fe), ts = la_norm3(te);
+	printf("solid, fast path: F (%.6f %.6f %.6f) direct (%.6f %.6f %.6f) N\n", f[0], f[1],
+	       f[2], fe[0], fe[1], fe[2]);
+	for (int i = 0; i < 3; i++) {
+		CHECK_NEAR(f[i], fe[i], 2e-3 * fs);
+		CHECK_NEAR(t[i], te[i], 3e-3 * ts);
+	}
+	CHECK(frs.table_misses == 0);
+	field_rig_free(&frs);
+}
+
 static const struct test_case cases[] = {
 	{"earnshaw_for_the_whole_rig", test_earnshaw_for_the_whole_rig},
 	{"linearisation_matches_finite_differences_of_the_full_model",
@@ -174,5 +239,7 @@ static const struct test_case cases[] = {
 	{"the_weight_is_carried_and_more_than_theta_is_unstable",
 	 test_the_weight_is_carried_and_more_than_theta_is_unstable},
 	{"fast_wrench_matches_the_direct_model", test_fast_wrench_matches_the_direct_model},
+	{"solid_magnets_rig_earnshaw_fast_path_and_modes",
+	 test_solid_magnets_rig_earnshaw_fast_path_and_modes},
 };
 TEST_MAIN(cases)
