@@ -29,7 +29,7 @@ ctl_model:
   model: field                   # the field model's linearisation at the nominal pose and
                                  # its W(q) across the workspace; or paper: Table 3's model
   field_degree: 4                # W(q) as degree-4 pose polynomials (0: the linearisation)
-  field_magnet: dipole_line      # each magnet as a line of dipoles; or solid (sim.yaml)
+  field_magnet: solid            # each magnet a solid cylinder; or dipole_line (sim.yaml)
   field_magnet_layers: 8         # dipole_line: 8 thin dipole layers
   field_magnet_face_nodes: 5     # solid: 5 radial x 15 angular nodes per face
   field_box_trans_m: 0.0012      # W(q)'s box: +-1.2 mm (Z: from below the pads)

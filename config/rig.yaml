@@ -44,6 +44,14 @@ rig:
     paper_k_axial_n_per_m: 57.1  # Table 3 K_la
     paper_k_radial_n_per_m: 16.5 # Table 3 K_lr
     paper_k_force_n_per_a: 0.79  # Table 3 K_lai
+  winding:                       # what every winding shares (src/core/winding.c): each
+                                 # coil's wire, R and L follow from its turns and window
+    fill_factor: 0.7             # copper over window: a layer winding of round wire
+                                 # (0.9, orthocyclic, is the ceiling)
+    insulation_max_c: 130        # class B
+    ambient_c: 25
+    heat_transfer_w_per_m2_k: 12 # mantle and end faces to still air: natural convection
+                                 # (about 7) and radiation (about 5, emissivity 0.9)
   amplifier:                     # coil amplifiers: current sources
     bandwidth_hz: 2000           # current-loop bandwidth
     supply_v: 24.0               # bounds L di/dt + R i

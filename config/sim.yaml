@@ -9,10 +9,10 @@ sim:
   force_scale: 1.0
   field_degree: 4                # field plant: forces as degree-4 pose polynomials, fitted
                                  # at start-up to the tables (0: tables at every step, slow)
-  field_magnet: dipole_line      # field plant: each magnet as a line of thin dipole layers
-                                 # (the paper's method, which ignores the magnet's radius);
-                                 # or solid: a uniformly magnetised solid cylinder, charges on
-                                 # its faces (exact; docs/physics.md, issue 15)
+  field_magnet: solid            # field plant: each magnet a uniformly magnetised solid
+                                 # cylinder, charges on its faces (exact; docs/physics.md);
+                                 # or dipole_line: a line of thin dipole layers (the paper's
+                                 # method, which ignores the magnet's radius)
   field_magnet_layers: 8         # dipole_line: 8 layers (1: one dipole per magnet)
   field_magnet_face_nodes: 5     # solid: 5 radial x 15 angular nodes per face (within 1e-4)
   field_box_trans_m: 0.0012      # the polynomial's box: +-1.2 mm (Z: from below the pads)

@@ -52,12 +52,14 @@ extern const struct param_table ctl_model_param_table;
 const char *ctl_model_kind_name(int kind);
 
 /* Build the model of rig. tables, when not NULL, is a field model of the same rig with
- * cfg's magnet layers that is already built (the simulated plant's: about 1 s saved); it
- * must outlive the build only (the model keeps no pointer to it). Start-up only;
- * ctl_model_free() releases it. */
+ * cfg's magnets that is already built (the simulated plant's: about 1 s saved), and
+ * tables_lin, when not NULL, its field_rig_linearise() at the nominal pose with h 1e-6
+ * (the plant's: 0.8 s more); both must outlive the build only (the model keeps no pointer
+ * to them) and are ignored when the magnets differ. Start-up only; ctl_model_free()
+ * releases it. */
 int ctl_model_build(struct ctl_model *m, const struct rig *rig,
-		    const struct ctl_model_config *cfg, struct field_rig *tables, char *err,
-		    size_t errlen);
+		    const struct ctl_model_config *cfg, struct field_rig *tables,
+		    const struct lin_model *tables_lin, char *err, size_t errlen);
 /* W(q) for ctl_set_wrench_map / loop_parts.wmap, or NULL (paper, or field_degree 0). */
 struct field_poly *ctl_model_wmap(struct ctl_model *m);
 void ctl_model_free(struct ctl_model *m);

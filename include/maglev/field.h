@@ -100,6 +100,14 @@ int field_magnet_init(struct field_magnet *mg, double diameter_m, double length_
 int field_magnet_init_solid(struct field_magnet *mg, double diameter_m, double length_m,
 			    double br_t, int n_face_r, int n_face_t);
 
+/* A solid magnet's face nodes (2 n_face_r n_face_t of them) with the magnet's axis u: the
+ * frame across the axis (field_solid_frame), then node k's offset from the magnet's centre
+ * (arm) and its charge in A m (returned): the north face (+L/2 along u) +sigma times the
+ * node's area, the south one -sigma. RT-safe. */
+void field_solid_frame(const double u[3], double e[2][3]);
+double field_solid_node(const struct field_magnet *mg, const double u[3], const double e[2][3],
+			int k, double arm[3]);
+
 /* Either model: n is the layers of a dipole line, or the radial nodes of a solid's faces
  * (with FIELD_SOLID_ANGLES_PER_R x n angles, at most FIELD_MAX_FACE_ANGLES). */
 #define FIELD_SOLID_ANGLES_PER_R 3

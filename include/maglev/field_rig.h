@@ -19,6 +19,11 @@ struct field_rig {
 	const struct rig *rig;
 	struct field_coil coil[RIG_KIND_COUNT];
 	struct field_magnet magnet[RIG_KIND_COUNT];
+	/* the direct model's magnets facing another coil than their own (13 of each 14
+	 * pairs): as magnet[] for a dipole line; for a solid, its faces with
+	 * FIELD_SOLID_FAR_NODES radial nodes, since the field there is smooth across them
+	 * (test_field_rig: within 1e-6 of the full quadrature) */
+	struct field_magnet far[RIG_KIND_COUNT];
 	double coil_R[MAGLEV_MAX_COILS][3][3]; /* coil frame axes in maglev_base (z = axis) */
 	/* fast evaluation: tables per coil type; a coil's own magnet as its model (all its
 	 * layers, or its faces), the other 13 magnets as one dipole each (their fields there
@@ -29,6 +34,16 @@ struct field_rig {
 	struct field_magnet dipole[RIG_KIND_COUNT];
 	uint64_t table_misses; /* points outside the tables, evaluated directly */
 };
+
+#define FIELD_SOLID_FAR_NODES 3
+
+/* The rig's coil quadrature (field_coil_init's nr x nz), everywhere the rig is modelled:
+ * the plant, the controller's model, the tools. 32 nodes along the coil: a solid magnet's
+ * faces come within 2.7 mm of the levitating winding, where 16 nodes over its 40 mm left
+ * the pair's stiffness 0.9 % low (a review's finding), and 24 nodes 0.6 % off 1.2 mm across
+ * the axis (test_magnet checks 6 x 32 against 16 x 32 to 1e-4). */
+#define FIELD_RIG_COIL_NR 6
+#define FIELD_RIG_COIL_NZ 32
 
 /* Quadrature nr x nz per coil; each coil's own magnet as magnet_model with n (the layers
  * of a dipole line, or the radial nodes of a solid's faces: field_magnet_init_model()).
@@ -62,6 +77,10 @@ void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_CO
  * of step h (m and rad). Start-up only (slow). */
 int field_rig_linearise(const struct field_rig *fr, const double q0[AX_COUNT], double h,
 		      struct lin_model *m, char *err, size_t errlen);
+/* The same at given bias currents (bias_a[n_coils]; NULL: as field_rig_linearise), the
+ * weight's residual in bias_residual_w. Start-up only (slow). */
+int field_rig_linearise_at(const struct field_rig *fr, const double q0[AX_COUNT], double h,
+			   const double *bias_a, struct lin_model *m, char *err, size_t errlen);
 
 /* Eigenvalues (ascending) of M^-1/2 K M^-1/2: each mode's squared natural frequency (rad^2/s^2),
  * negative for an unstable mode. Jacobi rotations. */

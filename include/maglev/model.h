@@ -36,6 +36,16 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
  * sharing the current that carries the weight; then bias_residual_w. Start-up only. */
 int model_solve_bias(const struct rig *rig, struct lin_model *m, char *err, size_t errlen);
 
+/* The currents that carry the weight (the whole wrench: B i + gravity = 0, all six rows)
+ * with the least dissipation sum_j r_ohm[j] i_j^2 (issue 15: with all six axes under active
+ * control no bias is needed for stiffness, and a bias beyond the weight's only heats):
+ * i = -R^-1 B^T (B R^-1 B^T)^-1 gravity, R = diag(r_ohm). Reads m->B and m->gravity_w;
+ * writes bias_a[m's coils]. MAGLEV_ESINGULAR when B R^-1 B^T is not positive definite (the
+ * coils cannot make every wrench), MAGLEV_ERANGE (and why) when a current is beyond its
+ * limit; MAGLEV_EINVAL when a resistance is not positive. Start-up only. */
+int model_least_dissipation_bias(const struct rig *rig, const struct lin_model *m,
+				 const double r_ohm[], double bias_a[], char *err, size_t errlen);
+
 /* The magnetic and gravity wrench of the model at pose q (small angles) and coil currents:
  *   w = sum_j (i_j / bias_j) (-K_coil_j q) + B i + gravity - damping * v
  * (a coil's stiffness scales with its current; a coil without bias has none). RT-safe. */

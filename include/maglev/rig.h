@@ -18,6 +18,7 @@
 #define MAGLEV_RIG_H
 
 #include "maglev/common.h"
+#include "maglev/winding.h"
 #include "maglev/params.h"
 
 enum rig_coil_kind {
@@ -76,6 +77,7 @@ struct rig_params {
 	double amp_bandwidth_hz;    /* current loop of the coil amplifiers */
 	double amp_supply_v;        /* their supply: bounds L di/dt + R i */
 	double pad_stiffness_n_per_m, pad_damping_n_s_per_m, pad_friction;
+	struct winding_params winding; /* rig/winding/: fill factor, insulation, cooling */
 };
 
 struct rig_coil {

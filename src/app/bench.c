@@ -171,8 +171,13 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "sim backend: %s", why);
 	}
+	/* the field plant's tables, and its linearisation at the nominal pose (field_rig_
+	 * linearise(tables, 0, 1e-6), the call the model would make), serve the model when its
+	 * magnets are modelled alike */
+	const bool field_plant = b->plant_open && b->plant.kind == PLANT_FIELD;
 	if ((rc = ctl_model_build(&b->model, &b->cfg.rig, &b->cfg.model,
-				  b->plant_open ? b->plant.field : NULL, why, sizeof(why)))) {
+				  b->plant_open ? b->plant.field : NULL,
+				  field_plant ? &b->plant.lin : NULL, why, sizeof(why)))) {
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "model: %s", why);
 	}

@@ -30,8 +30,8 @@ const char *ctl_model_kind_name(int kind)
 }
 
 int ctl_model_build(struct ctl_model *m, const struct rig *rig,
-		    const struct ctl_model_config *cfg, struct field_rig *tables, char *err,
-		    size_t errlen)
+		    const struct ctl_model_config *cfg, struct field_rig *tables,
+		    const struct lin_model *tables_lin, char *err, size_t errlen)
 {
 	const double q0[AX_COUNT] = {0};
 	int rc;
@@ -49,7 +49,7 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 		m->own_field = calloc(1, sizeof(*m->own_field));
 		if (!m->own_field)
 			return maglev_errf(err, errlen, MAGLEV_ESYS, "ctl_model: out of memory");
-		rc = field_rig_init(m->own_field, rig, 6, 16,
+		rc = field_rig_init(m->own_field, rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
 				    (enum field_magnet_model)cfg->field_magnet,
 				    magnet_nodes(cfg), err, errlen);
 		if (!rc)
@@ -59,8 +59,15 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 			return rc;
 		}
 		tables = m->own_field;
+		tables_lin = NULL;
 	}
-	rc = field_rig_linearise(tables, q0, 1e-6, &m->lin, err, errlen);
+	/* the plant's linearisation is this one when the tables are its (the same call) */
+	if (tables_lin) {
+		m->lin = *tables_lin;
+		rc = 0;
+	} else {
+		rc = field_rig_linearise(tables, q0, 1e-6, &m->lin, err, errlen);
+	}
 	if (!rc && cfg->field_degree > 0) {
 		rc = field_poly_build_rig(&m->wmap, tables, cfg->field_degree,
 					  cfg->field_box_trans_m, cfg->field_box_rot_rad,
@@ -111,7 +118,7 @@ static const struct param_desc ctl_model_desc[] = {
 			 kind_names, "a model"),
 	CM("field_degree", field_degree, 4, 0, 5, "1, 0: the linearisation alone"),
 	PARAM_ENUM_ENTRY("ctl_model/field_magnet", struct ctl_model_config, field_magnet,
-			 FIELD_MAGNET_DIPOLE_LINE, magnet_names, "a magnet model"),
+			 FIELD_MAGNET_SOLID, magnet_names, "a magnet model"),
 	CM("field_magnet_layers", field_magnet_layers, 8, 1, FIELD_MAX_LAYERS,
 	   "1: each magnet one dipole"),
 	CM("field_magnet_face_nodes", field_magnet_face_nodes, 5, 1,

@@ -8,11 +8,14 @@
 
 void field_ellip_ke(double m, double *K, double *E)
 {
-	/* arithmetic-geometric mean; E = K (1 - sum 2^(n-1) c_n^2) */
+	/* arithmetic-geometric mean; E = K (1 - sum 2^(n-1) c_n^2). c falls quadratically,
+	 * c_n+1 = c_n^2 / (4 a_n+1): once below 1e-9 the next step changes a by 1e-18 and the
+	 * sum by 1e-18, below double precision (a stop at 1e-17 could wait on round-off up to
+	 * the 12th iteration) */
 	double a = 1.0, b = sqrt(1.0 - m), c = sqrt(m);
 	double sum = 0.5 * c * c, pow2 = 0.5;
 
-	for (int n = 0; n < 12 && fabs(c) > 1e-17; n++) {
+	for (int n = 0; n < 12 && fabs(c) > 1e-9; n++) {
 		double an = 0.5 * (a + b);
 		c = 0.5 * (a - b);
 		b = sqrt(a * b);
@@ -235,44 +238,53 @@ int field_magnet_init_model(struct field_magnet *mg, enum field_magnet_model mod
 	}
 }
 
+void field_solid_frame(const double u[3], double e[2][3])
+{
+	/* any right-handed pair across the axis u */
+	double t[3] = {1, 0, 0};
+	if (fabs(u[0]) > 0.9) {
+		t[0] = 0;
+		t[1] = 1;
+	}
+	la_cross(u, t, e[0]);
+	const double n1 = la_norm3(e[0]);
+	for (int i = 0; i < 3; i++)
+		e[0][i] /= n1;
+	la_cross(u, e[0], e[1]);
+}
+
+double field_solid_node(const struct field_magnet *mg, const double u[3], const double e[2][3],
+			int k, double arm[3])
+{
+	const int per_face = mg->n_face_r * mg->n_face_t, face = k / per_face;
+	const int i = (k % per_face) / mg->n_face_t, j = k % mg->n_face_t;
+	/* the north face (+L/2 along u) carries +sigma, the south one -sigma */
+	const double s = face ? -0.5 * mg->length_m : 0.5 * mg->length_m;
+	const double a = mg->face_r_m[i] * mg->face_cos[j], b = mg->face_r_m[i] * mg->face_sin[j];
+	for (int m = 0; m < 3; m++)
+		arm[m] = s * u[m] + a * e[0][m] + b * e[1][m];
+	return face ? -mg->face_q_am[i] : mg->face_q_am[i];
+}
+
 /* The solid cylinder: the charges of its two faces in the coil's field. */
 static void solid_wrench(const struct field_coil *c, double current_a,
 			 const struct field_magnet *mg, const double p[3], const double u[3],
 			 double force[3], double torque[3])
 {
-	/* e1, e2: any right-handed pair across the axis u */
-	double t[3] = {1, 0, 0}, e1[3], e2[3];
-	if (fabs(u[0]) > 0.9) {
-		t[0] = 0;
-		t[1] = 1;
-	}
-	la_cross(u, t, e1);
-	const double n1 = la_norm3(e1);
-	for (int i = 0; i < 3; i++)
-		e1[i] /= n1;
-	la_cross(u, e1, e2);
-	for (int face = 0; face < 2; face++) {
-		/* the north face (+L/2 along u) carries +sigma, the south one -sigma */
-		const double s = face ? -0.5 * mg->length_m : 0.5 * mg->length_m;
-		const double sign = face ? -1.0 : 1.0;
-		for (int i = 0; i < mg->n_face_r; i++) {
-			const double r = mg->face_r_m[i], q = sign * mg->face_q_am[i];
-			for (int j = 0; j < mg->n_face_t; j++) {
-				const double a = r * mg->face_cos[j], b = r * mg->face_sin[j];
-				double arm[3], pt[3], B[3], f[3], tf[3];
-				for (int k = 0; k < 3; k++) {
-					arm[k] = s * u[k] + a * e1[k] + b * e2[k];
-					pt[k] = p[k] + arm[k];
-				}
-				field_coil_b(c, current_a, pt, B);
-				for (int k = 0; k < 3; k++)
-					f[k] = q * B[k];
-				la_cross(arm, f, tf);
-				for (int k = 0; k < 3; k++) {
-					force[k] += f[k];
-					torque[k] += tf[k];
-				}
-			}
+	double e[2][3];
+	field_solid_frame(u, e);
+	for (int k = 0; k < 2 * mg->n_face_r * mg->n_face_t; k++) {
+		double arm[3], pt[3], B[3], f[3], tf[3];
+		const double q = field_solid_node(mg, u, e, k, arm);
+		for (int m = 0; m < 3; m++)
+			pt[m] = p[m] + arm[m];
+		field_coil_b(c, current_a, pt, B);
+		for (int m = 0; m < 3; m++)
+			f[m] = q * B[m];
+		la_cross(arm, f, tf);
+		for (int m = 0; m < 3; m++) {
+			force[m] += f[m];
+			torque[m] += tf[m];
 		}
 	}
 }

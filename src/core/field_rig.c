@@ -19,6 +19,11 @@ int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
 				    kp->coil_length_m, kp->turns, nr, nz) ||
 		    field_magnet_init_model(&fr->magnet[k], magnet_model, kp->magnet_d_m,
 					    kp->magnet_length_m, rig->params.magnet_br_t, n) ||
+		    field_magnet_init_model(&fr->far[k], magnet_model, kp->magnet_d_m,
+					    kp->magnet_length_m, rig->params.magnet_br_t,
+					    magnet_model == FIELD_MAGNET_SOLID
+						    ? FIELD_SOLID_FAR_NODES
+						    : n) ||
 		    field_magnet_init(&fr->dipole[k], kp->magnet_d_m, kp->magnet_length_m,
 				      rig->params.magnet_br_t, 1))
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
@@ -72,8 +77,9 @@ void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_CO
 				pl[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
 				ul[i] = Rc[0][i] * u[0] + Rc[1][i] * u[1] + Rc[2][i] * u[2];
 			}
-			field_magnet_wrench(&fr->coil[cc->kind], 1.0, &fr->magnet[mj->kind], pl, ul,
-					    fl, tl);
+			const struct field_magnet *mg =
+				c == j ? &fr->magnet[mj->kind] : &fr->far[mj->kind];
+			field_magnet_wrench(&fr->coil[cc->kind], 1.0, mg, pl, ul, fl, tl);
 			for (int i = 0; i < 3; i++) {
 				F[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
 				T[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
@@ -92,6 +98,12 @@ void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_CO
 
 int field_rig_linearise(const struct field_rig *fr, const double q0[AX_COUNT], double h,
 		      struct lin_model *m, char *err, size_t errlen)
+{
+	return field_rig_linearise_at(fr, q0, h, NULL, m, err, errlen);
+}
+
+int field_rig_linearise_at(const struct field_rig *fr, const double q0[AX_COUNT], double h,
+			   const double *bias_a, struct lin_model *m, char *err, size_t errlen)
 {
 	const struct rig *rig = fr->rig;
 	static double Wp[AX_COUNT][AX_COUNT][MAGLEV_MAX_COILS], Wm[AX_COUNT][AX_COUNT][MAGLEV_MAX_COILS];
@@ -117,9 +129,19 @@ int field_rig_linearise(const struct field_rig *fr, const double q0[AX_COUNT], d
 	for (int a = 0; a < AX_COUNT; a++)
 		for (int j = 0; j < rig->n_coils; j++)
 			m->B[a][j] = W0[a][j];
-	rc = model_solve_bias(rig, m, err, errlen);
-	if (rc)
-		return rc;
+	if (bias_a) {
+		memcpy(m->bias_a, bias_a, rig->n_coils * sizeof(double));
+		for (int a = 0; a < AX_COUNT; a++) {
+			double s = m->gravity_w[a];
+			for (int j = 0; j < rig->n_coils; j++)
+				s += m->B[a][j] * m->bias_a[j];
+			m->bias_residual_w[a] = s;
+		}
+	} else {
+		rc = model_solve_bias(rig, m, err, errlen);
+		if (rc)
+			return rc;
+	}
 	for (int j = 0; j < rig->n_coils; j++)
 		for (int a = 0; a < AX_COUNT; a++)
 			for (int b = 0; b < AX_COUNT; b++) {
@@ -236,42 +258,26 @@ static void pair_wrench_solid_fast(struct field_rig *fr, int c, const struct fie
 {
 	const struct rig_coil *cc = &fr->rig->coil[c];
 	const double(*Rc)[3] = fr->coil_R[c];
-	double t[3] = {1, 0, 0}, e1[3], e2[3];
-	if (fabs(u[0]) > 0.9) {
-		t[0] = 0;
-		t[1] = 1;
-	}
-	la_cross(u, t, e1);
-	const double n1 = la_norm3(e1);
-	for (int i = 0; i < 3; i++)
-		e1[i] /= n1;
-	la_cross(u, e1, e2);
-	for (int face = 0; face < 2; face++) {
-		const double s = face ? -0.5 * mg->length_m : 0.5 * mg->length_m;
-		const double sign = face ? -1.0 : 1.0;
-		for (int i = 0; i < mg->n_face_r; i++) {
-			const double r = mg->face_r_m[i], q = sign * mg->face_q_am[i];
-			for (int j = 0; j < mg->n_face_t; j++) {
-				const double a = r * mg->face_cos[j], b = r * mg->face_sin[j];
-				double x[3], d[3], pl[3], bl[3], fw[3], arm[3], tf[3];
-				for (int k = 0; k < 3; k++) {
-					x[k] = P[k] + s * u[k] + a * e1[k] + b * e2[k];
-					d[k] = x[k] - cc->pos_m[k];
-				}
-				for (int k = 0; k < 3; k++)
-					pl[k] = Rc[0][k] * d[0] + Rc[1][k] * d[1] + Rc[2][k] * d[2];
-				coil_b_fast(fr, c, pl, bl);
-				for (int k = 0; k < 3; k++) {
-					fw[k] = q * (Rc[k][0] * bl[0] + Rc[k][1] * bl[1] +
-						     Rc[k][2] * bl[2]);
-					arm[k] = x[k] - p[k];
-				}
-				la_cross(arm, fw, tf);
-				for (int k = 0; k < 3; k++) {
-					F[k] += fw[k];
-					T[k] += tf[k];
-				}
-			}
+	double e[2][3];
+	field_solid_frame(u, e);
+	for (int k = 0; k < 2 * mg->n_face_r * mg->n_face_t; k++) {
+		double node[3], x[3], d[3], pl[3], bl[3], fw[3], arm[3], tf[3];
+		const double q = field_solid_node(mg, u, e, k, node);
+		for (int m = 0; m < 3; m++) {
+			x[m] = P[m] + node[m];
+			d[m] = x[m] - cc->pos_m[m];
+		}
+		for (int m = 0; m < 3; m++)
+			pl[m] = Rc[0][m] * d[0] + Rc[1][m] * d[1] + Rc[2][m] * d[2];
+		coil_b_fast(fr, c, pl, bl);
+		for (int m = 0; m < 3; m++) {
+			fw[m] = q * (Rc[m][0] * bl[0] + Rc[m][1] * bl[1] + Rc[m][2] * bl[2]);
+			arm[m] = x[m] - p[m];
+		}
+		la_cross(arm, fw, tf);
+		for (int m = 0; m < 3; m++) {
+			F[m] += fw[m];
+			T[m] += tf[m];
 		}
 	}
 }

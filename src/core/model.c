@@ -135,6 +135,41 @@ int model_solve_bias(const struct rig *rig, struct lin_model *m, char *err, size
 	return 0;
 }
 
+int model_least_dissipation_bias(const struct rig *rig, const struct lin_model *m,
+				 const double r_ohm[], double bias_a[], char *err, size_t errlen)
+{
+	const int n = rig->n_coils;
+	double A[AX_COUNT * AX_COUNT] = {0}, b[AX_COUNT], lambda[AX_COUNT];
+
+	for (int j = 0; j < n; j++)
+		if (!(r_ohm[j] > 0.0) || !isfinite(r_ohm[j]))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "%s: resistance %g ohm is not positive", rig->coil[j].name,
+					   r_ohm[j]);
+	/* A = B R^-1 B^T, b = -gravity; then i = R^-1 B^T lambda */
+	for (int a = 0; a < AX_COUNT; a++) {
+		for (int c = 0; c < AX_COUNT; c++)
+			for (int j = 0; j < n; j++)
+				A[a * AX_COUNT + c] += m->B[a][j] * m->B[c][j] / r_ohm[j];
+		b[a] = -m->gravity_w[a];
+	}
+	if (la_solve_spd(AX_COUNT, A, b, lambda))
+		return maglev_errf(err, errlen, MAGLEV_ESINGULAR,
+				   "the coils cannot make every wrench: no least-dissipation bias");
+	for (int j = 0; j < n; j++) {
+		double s = 0.0;
+		for (int a = 0; a < AX_COUNT; a++)
+			s += m->B[a][j] * lambda[a];
+		bias_a[j] = s / r_ohm[j];
+		if (!(fabs(bias_a[j]) < m->limit_a[j]))
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "%s: the least-dissipation bias needs %.3f A, above its "
+					   "%.3f A limit",
+					   rig->coil[j].name, bias_a[j], m->limit_a[j]);
+	}
+	return 0;
+}
+
 void model_wrench(const struct lin_model *m, const double q[AX_COUNT], const double v[AX_COUNT],
 		  const double current_a[], double w[AX_COUNT])
 {

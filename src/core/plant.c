@@ -150,7 +150,8 @@ static int open_field(struct plant *p, const struct rig *rig, const struct plant
 	p->field = calloc(1, sizeof(*p->field));
 	if (!p->field)
 		return maglev_errf(err, errlen, MAGLEV_ESYS, "plant: out of memory");
-	rc = field_rig_init(p->field, rig, 6, 16, (enum field_magnet_model)cfg->field_magnet,
+	rc = field_rig_init(p->field, rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
+			    (enum field_magnet_model)cfg->field_magnet,
 			    cfg->field_magnet == FIELD_MAGNET_SOLID ? cfg->field_magnet_face_nodes
 								 : cfg->field_magnet_layers,
 			    err, errlen);
@@ -262,7 +263,7 @@ static const struct param_desc plant_desc[] = {
 	PLANT("force_scale", force_scale, 1, 0.01, 10, "1"),
 	PLANT("field_degree", field_degree, 4, 0, 5, "1, 0: tables at every stage"),
 	PARAM_ENUM_ENTRY("sim/field_magnet", struct plant_config, field_magnet,
-			 FIELD_MAGNET_DIPOLE_LINE, magnet_names, "a magnet model"),
+			 FIELD_MAGNET_SOLID, magnet_names, "a magnet model"),
 	PLANT("field_magnet_layers", field_magnet_layers, 8, 1, FIELD_MAX_LAYERS,
 	      "1: each magnet one dipole"),
 	PLANT("field_magnet_face_nodes", field_magnet_face_nodes, 5, 1,

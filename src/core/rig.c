@@ -470,6 +470,14 @@ static const struct param_desc rig_desc[] = {
 	RIG("pads/stiffness_n_per_m", pad_stiffness_n_per_m, 1, 1e8, "N/m"),
 	RIG("pads/damping_n_s_per_m", pad_damping_n_s_per_m, 0, 1e5, "N s/m"),
 	RIG("pads/friction", pad_friction, 0, 5, "1"),
+	PARAM_ENTRY("rig/winding/fill_factor", struct rig_params, winding.fill_factor, 0.7, 0.05,
+		    WINDING_FILL_MAX, "1 (copper over window)"),
+	PARAM_ENTRY("rig/winding/insulation_max_c", struct rig_params, winding.insulation_max_c,
+		    130, 60, 300, "C (class B: 130)"),
+	PARAM_ENTRY("rig/winding/ambient_c", struct rig_params, winding.ambient_c, 25, -40, 80,
+		    "C"),
+	PARAM_ENTRY("rig/winding/heat_transfer_w_per_m2_k", struct rig_params,
+		    winding.heat_transfer_w_per_m2_k, 12, 1, 1e4, "W/(m^2 K)"),
 };
 
 const struct param_table rig_param_table = {"rig", rig_desc, MAGLEV_ARRAY_SIZE(rig_desc)};

@@ -18,6 +18,7 @@
 #include "maglev/field_rig.h"
 #include "maglev/params.h"
 #include "maglev/rig_urdf.h"
+#include "maglev/winding.h"
 #include "cli.h"
 #include "model_figures.h"
 
@@ -174,6 +175,94 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
 	return 0;
 }
 
+/* Each kind's winding from its turns and window (winding.h), and the dissipation and
+ * steady-state temperatures at an operating point's currents. */
+static void heat_at(const char *name, const double bias_a[], const struct winding w[])
+{
+	double total = 0.0;
+	printf("\n%s: each coil's current, dissipation and steady-state temperature\n", name);
+	for (int j = 0; j < rig.n_coils; j++) {
+		const struct winding *wk = &w[rig.coil[j].kind];
+		double t, pw;
+		const int rc = winding_steady_state(wk, &rig.params.winding, bias_a[j], &t, &pw);
+		if (rc) {
+			printf("  %-22s %+7.4f A  thermal runaway: no steady state\n", rig.coil[j].name,
+			       bias_a[j]);
+			total = INFINITY;
+			continue;
+		}
+		total += pw;
+		printf("  %-22s %+7.4f A  %8.3f W  %7.1f C%s\n", rig.coil[j].name, bias_a[j], pw, t,
+		       t > rig.params.winding.insulation_max_c ? "  above the insulation class"
+							       : "");
+	}
+	printf("  total %.2f W\n", total);
+}
+
+static int windings_and_heat(const double q0[AX_COUNT])
+{
+	const struct rig_params *p = &rig.params;
+	const struct winding_params *wp = &p->winding;
+	struct winding w[RIG_KIND_COUNT];
+	char err[256];
+
+	printf("\nWindings from turns and window (fill factor %.2f, copper at 20 C; cooling %.0f "
+	       "W/m^2/K to %.0f C ambient; insulation %.0f C)\n",
+	       wp->fill_factor, wp->heat_transfer_w_per_m2_k, wp->ambient_c, wp->insulation_max_c);
+	printf("  %-12s %6s %9s %8s %8s %8s %8s %9s %9s  %s\n", "kind", "turns", "window", "wire",
+	       "R20", "R hot", "L", "C_th", "R_th", "configured wire (rig.yaml)");
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct rig_kind_params *kp = &p->kind[k];
+		if (winding_derive(kp->turns, kp->coil_inner_d_m, kp->coil_outer_d_m,
+				   kp->coil_length_m, wp, &w[k], err, sizeof(err))) {
+			fprintf(stderr, "maglev_model: %s: %s\n", rig_kind_name((enum rig_coil_kind)k),
+				err);
+			return -1;
+		}
+		const double fill = winding_fill_of_wire(kp->turns, kp->wire_d_m, kp->coil_inner_d_m,
+							 kp->coil_outer_d_m, kp->coil_length_m);
+		printf("  %-12s %6.0f %6.1f mm2 %5.3f mm %6.2f O %6.2f O %5.2f mH %5.2f J/K %5.1f K/W  "
+		       "%.3f mm, %.3g ohm: fills %.2f of the window%s\n",
+		       rig_kind_name((enum rig_coil_kind)k), kp->turns, 1e6 * w[k].window_m2,
+		       1e3 * w[k].wire_d_m, w[k].r20_ohm,
+		       winding_resistance_ohm(&w[k], wp->insulation_max_c), 1e3 * w[k].inductance_h,
+		       w[k].heat_capacity_j_per_k, w[k].r_th_k_per_w, 1e3 * kp->wire_d_m,
+		       rig_coil_resistance_ohm(kp), fill,
+		       fill > WINDING_FILL_MAX ? ": cannot be wound" : "");
+	}
+	printf("  at each kind's current limit, hot (at the insulation class): R I = ");
+	for (int k = 0; k < RIG_KIND_COUNT; k++)
+		printf("%s%.1f V (%s)", k ? ", " : "",
+		       winding_resistance_ohm(&w[k], wp->insulation_max_c) * p->kind[k].current_limit_a,
+		       rig_kind_name((enum rig_coil_kind)k));
+	printf(" against the %.0f V supply\n", p->amp_supply_v);
+
+	/* the paper's operating point (the solid model's: centering coils at their bias,
+	 * levitating ones solved) and the least-dissipation one */
+	static struct lin_model ld;
+	double r[MAGLEV_MAX_COILS], bias[MAGLEV_MAX_COILS];
+	for (int j = 0; j < rig.n_coils; j++)
+		r[j] = w[rig.coil[j].kind].r20_ohm;
+	heat_at("The paper's operating point (centering coils at their bias, solid magnets)",
+		fms.bias_a, w);
+	if (model_least_dissipation_bias(&rig, &fms, r, bias, err, sizeof(err)) ||
+	    field_rig_linearise_at(&frs, q0, 1e-6, bias, &ld, err, sizeof(err))) {
+		fprintf(stderr, "maglev_model: least dissipation: %s\n", err);
+		return -1;
+	}
+	heat_at("The least dissipation that carries the weight (every wrench row balanced)", bias,
+		w);
+	printf("  weight residual %.2e N, %.2e N m\n",
+	       sqrt(ld.bias_residual_w[0] * ld.bias_residual_w[0] +
+		    ld.bias_residual_w[1] * ld.bias_residual_w[1] +
+		    ld.bias_residual_w[2] * ld.bias_residual_w[2]),
+	       sqrt(ld.bias_residual_w[3] * ld.bias_residual_w[3] +
+		    ld.bias_residual_w[4] * ld.bias_residual_w[4] +
+		    ld.bias_residual_w[5] * ld.bias_residual_w[5]));
+	modes("least-dissipation operating point (solid magnets),", &ld);
+	return 0;
+}
+
 static void usage(FILE *f)
 {
 	fprintf(f,
@@ -222,10 +311,10 @@ int main(int argc, char **argv)
 		cli_output_dir(&cli, "--out", out);
 
 	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
-	    field_rig_init(&fr, &rig, 6, 16, FIELD_MAGNET_DIPOLE_LINE, plantcfg.field_magnet_layers,
+	    field_rig_init(&fr, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_DIPOLE_LINE, plantcfg.field_magnet_layers,
 			   err, sizeof(err)) ||
 	    field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) ||
-	    field_rig_init(&frs, &rig, 6, 16, FIELD_MAGNET_SOLID, plantcfg.field_magnet_face_nodes,
+	    field_rig_init(&frs, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_SOLID, plantcfg.field_magnet_face_nodes,
 			   err, sizeof(err)) ||
 	    field_rig_linearise(&frs, q0, 1e-6, &fms, err, sizeof(err))) {
 		fprintf(stderr, "maglev_model: %s\n", err);
@@ -302,14 +391,22 @@ int main(int argc, char **argv)
 	       "static magnetic field)\n",
 	       pm.K[0][0] + pm.K[1][1] + pm.K[2][2], fm.K[0][0] + fm.K[1][1] + fm.K[2][2],
 	       fms.K[0][0] + fms.K[1][1] + fms.K[2][2]);
+	if (windings_and_heat(q0))
+		return 1;
 	if (!out)
 		return 0;
 
-	if (model_write_force_figures(out, &rig))
+	const enum field_magnet_model fig_model = (enum field_magnet_model)plantcfg.field_magnet;
+	if (model_write_force_figures(out, &rig, fig_model,
+				      fig_model == FIELD_MAGNET_SOLID ? plantcfg.field_magnet_face_nodes
+								      : plantcfg.field_magnet_layers))
 		return 1;
-	printf("\nForce curves (Figs. 5-8): %s/fig{5,6,7,8}_*.csv and .png\n", out);
+	printf("\nForce curves (Figs. 5-8): %s/fig{5,6,7,8}_*.csv and .png (Figs. 6-8 with %s "
+	       "magnets)\n",
+	       out, field_magnet_model_name(fig_model));
 	/* the paper's experiment: Z and psi released, theta (its only unstable mode) held; on
-	 * the field plant Z and psi are unstable themselves, and X and Y are what can vibrate */
+	 * the field plant psi is unstable itself (and Z too with dipole-line magnets), and X
+	 * and Y can vibrate as well */
 	const int paper_axes[2] = {AX_Z, AX_PSI}, field_axes[4] = {AX_Z, AX_PSI, AX_X, AX_Y};
 	if (free_vibration(out, PLANT_PAPER, paper_axes, 2) ||
 	    free_vibration(out, PLANT_FIELD, field_axes, 4))

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "maglev/field.h"
+#include "maglev/field_rig.h"
 #include "maglev/freevib.h"
 #include "maglev/linalg.h"
 
@@ -63,6 +64,15 @@ static FILE *open_csv(const char *dir, const char *name)
 	return f;
 }
 
+/* The magnets of Figs. 6-8: the plant's model (sim/field_magnet) and its nodes or layers. */
+static enum field_magnet_model fig_model = FIELD_MAGNET_SOLID;
+static int fig_nodes = 5;
+
+static int init_magnet(struct field_magnet *mg, double d_m, double l_m, double br_t)
+{
+	return field_magnet_init_model(mg, fig_model, d_m, l_m, br_t, fig_nodes);
+}
+
 /* Axial (or radial, x) force on a magnet at (x, 0, z) of the coil's frame, axis +z. */
 static double pair_force(const struct field_coil *c, double current_a,
 			 const struct field_magnet *mg, double x_m, double z_m, int component)
@@ -95,7 +105,7 @@ static int fig5(const char *dir)
 		for (int i = 0; i < 3; i++) {
 			struct field_coil c;
 			double l = v0 / (D * D - ds[i] * ds[i]);
-			if (field_coil_init(&c, ds[i], D, l, 800, 6, 16)) {
+			if (field_coil_init(&c, ds[i], D, l, 800, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ)) {
 				fclose(f);
 				return -1;
 			}
@@ -115,13 +125,13 @@ static int fig5(const char *dir)
 static int axial_curves(const char *dir, const char *name, const char *title, double d_in,
 			double d_out, double len, double turns, double mag_d, double br,
 			const double *lengths, int n_len, double len_b, const double *currents,
-			int n_cur, double z_lo, double z_hi)
+			int n_cur, double z_lo, double z_hi, double polarity)
 {
 	struct field_coil c;
 	struct field_magnet mg[8];
 	char csv[256], ttl[256];
 
-	if (field_coil_init(&c, d_in, d_out, len, turns, 6, 16))
+	if (field_coil_init(&c, d_in, d_out, len, turns, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ))
 		return -1;
 	for (int part = 0; part < 2; part++) {
 		int n = part == 0 ? n_len : n_cur;
@@ -132,7 +142,7 @@ static int axial_curves(const char *dir, const char *name, const char *title, do
 		fprintf(f, "z_m");
 		for (int i = 0; i < n; i++) {
 			double lm = part == 0 ? lengths[i] : len_b;
-			if (field_magnet_init(&mg[i], mag_d, lm, br, 16)) {
+			if (init_magnet(&mg[i], mag_d, lm, br)) {
 				fclose(f);
 				return -1;
 			}
@@ -146,7 +156,8 @@ static int axial_curves(const char *dir, const char *name, const char *title, do
 			fprintf(f, "%.5f", z);
 			for (int i = 0; i < n; i++)
 				fprintf(f, ",%.6g",
-					pair_force(&c, part == 0 ? 1.0 : currents[i], &mg[i], 0.0, z, 2));
+					pair_force(&c, polarity * (part == 0 ? 1.0 : currents[i]),
+						   &mg[i], 0.0, z, 2));
 			fprintf(f, "\n");
 		}
 		fclose(f);
@@ -168,8 +179,8 @@ static int fig8(const char *dir, const struct rig_kind_params *lev, double br)
 	struct field_magnet mg;
 
 	if (field_coil_init(&c, lev->coil_inner_d_m, lev->coil_outer_d_m, lev->coil_length_m,
-			    1000, 6, 16) ||
-	    field_magnet_init(&mg, lev->magnet_d_m, lev->magnet_length_m, br, 16))
+			    1000, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) ||
+	    init_magnet(&mg, lev->magnet_d_m, lev->magnet_length_m, br))
 		return -1;
 	for (int part = 0; part < 2; part++) {
 		const char *name = part == 0 ? "fig8_radial_force_a_z" : "fig8_radial_force_b_currents";
@@ -202,8 +213,11 @@ static int fig8(const char *dir, const struct rig_kind_params *lev, double br)
 	return 0;
 }
 
-int model_write_force_figures(const char *dir, const struct rig *rig)
+int model_write_force_figures(const char *dir, const struct rig *rig,
+			      enum field_magnet_model model, int n)
 {
+	fig_model = model;
+	fig_nodes = n;
 	/* the directory goes into gnuplot scripts and a shell command between quotes */
 	if (strchr(dir, '\'') || strchr(dir, '"') || strchr(dir, '\\')) {
 		fprintf(stderr, "maglev_model: --out %s: no quotes or backslashes, please\n", dir);
@@ -218,16 +232,20 @@ int model_write_force_figures(const char *dir, const struct rig *rig)
 
 	if (fig5(dir))
 		return -1;
-	/* the paper's figures use N = 1000 for both coils */
+	/* the paper's figures use N = 1000 for both coils; each magnet faces its coil as in
+	 * the rig, where both pairs push (polarity: the current's sign against the magnet's
+	 * +z magnetisation) */
 	if (axial_curves(dir, "fig6_centering_force",
 			 "Fig. 6: centering coil 18/8/10 mm, N = 1000, magnet 4 mm diameter",
 			 cen->coil_inner_d_m, cen->coil_outer_d_m, cen->coil_length_m, 1000,
-			 cen->magnet_d_m, br, cen_len, 6, cen->magnet_length_m, cur, 4, 0.0, 0.025))
+			 cen->magnet_d_m, br, cen_len, 6, cen->magnet_length_m, cur, 4, 0.0, 0.025,
+			 -1.0))
 		return -1;
 	if (axial_curves(dir, "fig7_levitating_force",
 			 "Fig. 7: levitating coil 30/15/40 mm, N = 1000, magnet 10 mm diameter",
 			 lev->coil_inner_d_m, lev->coil_outer_d_m, lev->coil_length_m, 1000,
-			 lev->magnet_d_m, br, lev_len, 5, lev->magnet_length_m, cur, 4, -0.045, 0.0))
+			 lev->magnet_d_m, br, lev_len, 5, lev->magnet_length_m, cur, 4, -0.045, 0.0,
+			 1.0))
 		return -1;
 	return fig8(dir, lev, br);
 }

@@ -2,11 +2,15 @@
 #ifndef MAGLEV_MODEL_FIGURES_H
 #define MAGLEV_MODEL_FIGURES_H
 
+#include "maglev/field.h"
 #include "maglev/hw_sim.h"
 #include "maglev/rig.h"
 
-/* Figs. 5-8 as CSV + PNG into dir. 0 or -1 (a message on stderr). */
-int model_write_force_figures(const char *dir, const struct rig *rig);
+/* Figs. 5-8 as CSV + PNG into dir, the magnets of Figs. 6-8 as model with n (its layers or
+ * face nodes: field_magnet_init_model; Fig. 5 is the paper's point dipole). 0 or -1 (a
+ * message on stderr). */
+int model_write_force_figures(const char *dir, const struct rig *rig,
+			      enum field_magnet_model model, int n);
 
 /* dir/name.png from dir/name.csv (columns 2..ncols against column 1 times xscale), by
  * gnuplot from the script dir/name.gp; -1 when gnuplot fails or is missing. */

@@ -1,10 +1,18 @@
 #!/usr/bin/env python3
-"""rostest: the free-vibration command (rosrun maglev_bench freevib) on the running server
-with the paper's model: z released at 0.3 mm rings at the model's natural frequency,
-4.111 Hz (maglev_model: the paper model's z mode, sqrt(667.3 /s^2) / 2 pi), with the damping
-ratio of config/rig.yaml's 0.66 N s/m, 0.66 / (2 x 0.22 kg x 2 pi x 4.111 Hz) = 0.058; a
-CSV and a PNG are written; an axis the model says is unstable (yaw) is refused with the
-reason and nothing moves; afterwards the platform is back at its goal."""
+"""rostest: the free-vibration command (rosrun maglev_bench freevib) on the running server.
+z released at 0.3 mm rings at its model's natural frequency, with the damping ratio of
+config/rig.yaml's 0.66 N s/m, zeta = 0.66 / (2 x 0.22 kg x 2 pi f); a CSV and a PNG are
+written; an axis the model says is unstable (yaw) is refused with the reason and nothing
+moves; afterwards the platform is back at its goal.
+
+~plant (the launch's plant):
+- paper: 4.111 Hz (maglev_model: the paper model's z mode, sqrt(667.3 /s^2) / 2 pi), within
+  3 %;
+- field (the default, solid magnets): 1.539 Hz (maglev_model: the z mode of the field
+  model at the paper's operating point, sqrt(20.58 N/m / 0.22 kg) / 2 pi). Within 5 %:
+  the stiffness is a near-cancellation of +-200 N/m that changes over a 0.3 mm swing (the
+  0.5 mm swing of maglev_model's Fig. 10 rings 2.5 % low). With dipole-line magnets Z is
+  unstable and this release is refused."""
 import json
 import os
 import re
@@ -22,18 +30,20 @@ import maglev_test_util as u  # noqa: E402
 from maglev_bench.msg import MaglevState  # noqa: E402
 from maglev_bench.srv import Release  # noqa: E402
 
-F_MODEL_HZ = 4.111
-ZETA_MODEL = 0.66 / (2 * 0.220 * 2 * 3.141592653589793 * F_MODEL_HZ)
+MODEL = {"paper": (4.111, 0.03), "field": (1.539, 0.05)}  # Hz, relative tolerance
 
 
 class FreevibTest(unittest.TestCase):
     def test_z_rings_at_the_models_frequency(self):
+        plant = rospy.get_param("~plant")
+        f_model, f_tol = MODEL[plant]
+        zeta_model = 0.66 / (2 * 0.220 * 2 * 3.141592653589793 * f_model)
         watch = u.StateWatch()
         u.wait_for_hold(watch)
         rospy.wait_for_service("/maglev/release", 20)
         r = rospy.ServiceProxy("/maglev/release", Release)(["yaw"])
         self.assertFalse(r.success)
-        self.assertIn("yaw is not passively stable on the paper model", r.message)
+        self.assertIn("yaw is not passively stable on the %s model" % plant, r.message)
         self.assertEqual(watch.get().mode, MaglevState.MODE_HOLD)
 
         out = tempfile.mkdtemp(prefix="maglev_freevib_")
@@ -46,8 +56,8 @@ class FreevibTest(unittest.TestCase):
         res = json.loads(m.group(1))
         rospy.loginfo("freevib: %s", res)
         self.assertGreaterEqual(res["n_extrema"], 8, res)
-        self.assertAlmostEqual(res["f_natural_hz"], F_MODEL_HZ, delta=0.03 * F_MODEL_HZ)
-        self.assertAlmostEqual(res["zeta"], ZETA_MODEL, delta=0.25 * ZETA_MODEL)
+        self.assertAlmostEqual(res["f_natural_hz"], f_model, delta=f_tol * f_model)
+        self.assertAlmostEqual(res["zeta"], zeta_model, delta=0.25 * zeta_model)
         self.assertTrue(os.path.getsize(os.path.join(out, "freevib-z.csv")) > 1000)
         self.assertTrue(res["png"] and os.path.getsize(os.path.join(out, "freevib-z.png")) > 1000)
         m = u.wait_for_hold(watch, settle_s=0.5)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """maglev_model --out: every figure of the paper is written as CSV and PNG, the paper
 plant's free vibration gives Table 3's frequencies and the configured damping by
-logarithmic decrement, and the field plant says which axes cannot vibrate freely.
+logarithmic decrement, and the field plant's Z (stable with solid magnets) rings at its
+mode's frequency while psi is reported unstable.
 
     check_model_figures.py MAGLEV_MODEL SOURCE_DIR
 """
@@ -33,7 +34,7 @@ def main():
              "fig6_centering_force_b_currents", "fig7_levitating_force_a_lengths",
              "fig7_levitating_force_b_currents", "fig8_radial_force_a_z",
              "fig8_radial_force_b_currents", "fig10_paper_z", "fig10_paper_psi",
-             "fig10_field_x", "fig10_field_y"]
+             "fig10_field_z", "fig10_field_x", "fig10_field_y"]
     for n in names:
         png = os.path.join(out, n + ".png")
         ok = os.path.exists(png) and os.path.getsize(png) > 10000
@@ -58,8 +59,11 @@ def main():
     col = head.index("F_z_N l_m=10mm")
     z_peak = max(rows, key=lambda r: abs(r[col]))[0]
     check(abs(z_peak + 0.020) < 1e-3, "Fig. 7 peak at z = %.4f m (coil end -0.020 m)" % z_peak)
-    # Fig. 6: longer magnets pull harder, by less and less (the paper's reading of 6(a))
+    # Fig. 6: longer magnets push harder, by less and less (the paper's reading of 6(a)),
+    # and they push: the magnet faces its coil as in the rig (F_z away from the coil)
     head, rows = table("fig6_centering_force_a_lengths")
+    check(all(r[i] > 0 for r in rows if r[0] > 1e-4 for i in range(1, len(head))),
+          "Fig. 6: the centering magnet is pushed away from its coil, as in the rig")
     peaks = [max(abs(r[i]) for r in rows) for i in range(1, len(head))]
     gains = [b - a for a, b in zip(peaks, peaks[1:])]
     check(all(g > 0 for g in gains) and gains[-1] < gains[0],
@@ -76,6 +80,14 @@ def main():
     head, rows = table("fig5_axial_force_vs_solenoid")
     col = head.index("F_z_N d=8mm z=0.7l")
     check(abs(rows[-1][col]) > abs(rows[0][col]), "Fig. 5: F_z grows with D at constant volume")
+    # at the end face (z = 0.5 l, d = 8 mm) it rises by half to a peak near D = 20 mm and
+    # falls back below its start (docs/physics.md)
+    col = head.index("F_z_N d=8mm z=0.5l")
+    f = [abs(r[col]) for r in rows]
+    k = f.index(max(f))
+    check(max(f) / f[0] > 1.4 and 0.018 < rows[k][0] < 0.022 and f[-1] < f[0],
+          "Fig. 5: at the end face F_z peaks (%.3f N at D = %.1f mm, %.0f %% above its start) "
+          "and falls back (%.3f N)" % (max(f), 1e3 * rows[k][0], 100 * (max(f) / f[0] - 1), f[-1]))
 
     # the paper plant's free vibration: Table 3's frequencies and the configured damping
     for axis in ("z", "psi"):
@@ -91,8 +103,39 @@ def main():
               % (axis, f_est, f_model))
         check(abs(c_est / c_cfg - 1) < 0.02, "paper %s: damping %.4g vs configured %.4g"
               % (axis, c_est, c_cfg))
-    check(re.search(r"^  z +cannot vibrate freely: its mode is unstable", run.stdout, re.M)
-          is not None, "field plant: Z is reported unstable, not released")
+    # the field plant (solid magnets, the default): Z is stable at the paper's operating
+    # point and rings at its linear mode's frequency, within 5 % (at 0.5 mm the swing is
+    # not small for a stiffness that is a near-cancellation: measured -3 %), with the
+    # configured damping within 2 % (measured +0.3 %); psi is unstable and stays held
+    field = run.stdout[run.stdout.find("field plant: the unstable modes"):]
+    m = re.search(r"^  z +from .*? by log decrement .*?: f ([0-9.]+) Hz.*damping "
+                  r"([0-9.e+-]+) .*\n +model: mode ([0-9.]+) Hz", field, re.M)
+    check(m is not None, "field plant: Z vibrates freely, an estimate is printed")
+    if m:
+        f_est, c_est, f_mode = float(m.group(1)), float(m.group(2)), float(m.group(3))
+        check(abs(f_est / f_mode - 1) < 0.05, "field z: %.4f Hz vs its mode's %.4f Hz"
+              % (f_est, f_mode))
+        check(abs(c_est / 0.66 - 1) < 0.02, "field z: damping %.4g vs configured 0.66" % c_est)
+        check(1.0 < f_mode < 2.0, "field z: the mode is the solid magnets' (%.3f Hz)" % f_mode)
+    check(re.search(r"^  psi +cannot vibrate freely: its mode is unstable", field, re.M)
+          is not None, "field plant: psi is reported unstable, not released")
+    # the windings and their heat (docs/physics.md, "Windings and their heat"; the figures
+    # themselves are test_winding's): the configured centering wire cannot be wound, the
+    # paper's 1 A centering bias runs away, the least-dissipation point carries the weight
+    # with a few W per levitating coil, and Z rings near the paper's measured 5 Hz there
+    check(re.search(r"^  centering .*fills 3\.18 of the window: cannot be wound", run.stdout,
+                    re.M) is not None, "report: the configured centering wire cannot be wound")
+    paper_pt = run.stdout[run.stdout.find("The paper's operating point"):]
+    check(re.search(r"^  coil_centering_A +\+1\.0000 A  thermal runaway", paper_pt, re.M)
+          is not None, "report: the paper's 1 A centering bias runs away")
+    least = run.stdout[run.stdout.find("The least dissipation"):]
+    m = re.search(r"^  total ([0-9.]+) W", least, re.M)
+    check(m is not None and 10.0 < float(m.group(1)) < 20.0,
+          "report: the least-dissipation total (%s W)" % (m.group(1) if m else "?"))
+    m = re.search(r"least-dissipation operating point.*?^  z +vibrates at +([0-9.]+) Hz", least,
+                  re.M | re.S)
+    check(m is not None and 4.5 < float(m.group(1)) < 6.0,
+          "report: Z at the least-dissipation point (%s Hz)" % (m.group(1) if m else "?"))
     print("%d failed" % len(failures))
     return 1 if failures else 0
 

@@ -62,6 +62,22 @@ TEST(loop_field_matches_biot_savart)
 	CHECK_NEAR(br, 0.0, 0.0);
 }
 
+/* The on-axis field of a thick solenoid by brute force: the thin solenoid of radius r
+ * gives mu0 n I / 2 ((z + l/2) / sqrt((z + l/2)^2 + r^2) - (z - l/2) / sqrt(...)), here
+ * summed over the radius by the midpoint rule (no logarithm, no Gauss-Legendre). */
+static double axis_bz_brute(double r1, double r2, double l, double turns, double I, double z)
+{
+	const int n = 20000;
+	const double dr = (r2 - r1) / n, per_m2 = turns * I / ((r2 - r1) * l); /* A/m^2 */
+	double s = 0.0;
+	for (int k = 0; k < n; k++) {
+		const double r = r1 + (k + 0.5) * dr, up = z + 0.5 * l, dn = z - 0.5 * l;
+		s += 0.5 * FIELD_MU0 * per_m2 * dr *
+		     (up / sqrt(up * up + r * r) - dn / sqrt(dn * dn + r * r));
+	}
+	return s;
+}
+
 TEST(solenoid_on_axis_matches_corrected_eq_7)
 {
 	struct field_coil lev, cen;
@@ -80,6 +96,13 @@ TEST(solenoid_on_axis_matches_corrected_eq_7)
 		field_coil_b(&cen, 1.0, p, b);
 		ref = field_coil_axis_bz_eq7(&cen, 1.0, p[2]);
 		CHECK_NEAR(b[2], ref, 1e-7 * fabs(ref));
+	}
+	/* eq. (7) itself against the brute-force sum of thin solenoids, inside and outside */
+	for (size_t k = 0; k < sizeof(zs) / sizeof(zs[0]); k++) {
+		const double ref = axis_bz_brute(0.0075, 0.015, 0.040, 960, 1.0, zs[k]);
+		CHECK_NEAR(field_coil_axis_bz_eq7(&lev, 1.0, zs[k]), ref, 1e-8 * fabs(ref));
+		const double rc = axis_bz_brute(0.004, 0.009, 0.010, 1000, 1.0, zs[k] + 0.009);
+		CHECK_NEAR(field_coil_axis_bz_eq7(&cen, 1.0, zs[k] + 0.009), rc, 1e-8 * fabs(rc));
 	}
 	/* the corrected eq. (7) is symmetric in z; the misprinted one (l + 2z twice) is not */
 	CHECK_NEAR(field_coil_axis_bz_eq7(&lev, 1.0, 0.012),
@@ -155,10 +178,13 @@ TEST(earnshaw_one_pair_has_zero_trace_and_radial_is_minus_half_axial)
 }
 
 /* The levitating pair at the paper's operating point (0.9 A, magnet 15 mm below the coil
- * centre; 10 mm magnet, 960 turns as in config/rig.yaml): the axial stiffness comes out as
- * Table 3's K_la, while the radial one is -K_la/2 (Earnshaw), not Table 3's K_lr, and the
- * force constant is below Table 3's K_lai (figures printed; docs in issue 3's note). */
-TEST(levitating_pair_reproduces_table_3_axial_stiffness)
+ * centre; 10 mm magnet, 960 turns as in config/rig.yaml) with the magnet as a line of 8
+ * dipoles, the plant's former default (issue 15's independent program, run with this
+ * approximation, reproduced the project to 0.1 %: K_la 63.7 N/m per ampere, 57.3 N/m at
+ * 0.9 A, against Table 3's 57.1: the near-match is the approximation's). Off the axis, the
+ * radial force is Earnshaw's: F_x = +K_la/2 dx, pushing out. The force is linear in the
+ * current. */
+TEST(levitating_pair_as_a_dipole_line)
 {
 	struct field_coil lev;
 	struct field_magnet mg;
@@ -166,21 +192,26 @@ TEST(levitating_pair_reproduces_table_3_axial_stiffness)
 	double f[3], t[3], K[3][3];
 
 	CHECK(field_coil_init(&lev, 0.015, 0.030, 0.040, 960, 8, 24) == 0);
-	CHECK(field_magnet_init(&mg, 0.010, 0.010, 1.15, 16) == 0);
+	CHECK(field_magnet_init(&mg, 0.010, 0.010, 1.15, 8) == 0);
 	field_magnet_wrench(&lev, 0.9, &mg, p, u, f, t);
 	stiffness(&lev, &mg, p, K);
 	double ka = 0.9 * K[2][2], kr = 0.9 * K[0][0]; /* stiffness() is per ampere */
 	double weight = 0.22 * 9.80665;
-	printf("at 0.9 A: K_axial %.2f N/m (Table 3 K_la 57.1), K_radial %.2f N/m (Table 3 K_lr "
-	       "-16.5), force %.4f N = %.3f N/A (Table 3 K_lai 0.79); four lift %.3f N = %.3f x "
-	       "the weight\n",
-	       ka, kr, f[2], f[2] / 0.9, 4 * f[2], 4 * f[2] / weight);
-	CHECK_NEAR(ka / 57.1, 1.0, 0.02);
+	printf("dipole line, at 0.9 A: K_axial %.3f N/m (%.3f N/m/A; Table 3 K_la 57.1), "
+	       "K_radial %.2f N/m (Table 3 K_lr -16.5), force %.4f N = %.3f N/A (Table 3 K_lai "
+	       "0.79); four lift %.3f N = %.3f x the weight\n",
+	       ka, K[2][2], kr, f[2], f[2] / 0.9, 4 * f[2], 4 * f[2] / weight);
+	CHECK_NEAR(K[2][2], 63.7, 0.05);
+	CHECK_NEAR(ka, 57.3, 0.05);
 	CHECK_NEAR(kr, -0.5 * ka, 1e-4 * ka);
-	/* the four pairs carry the weight at a current well within the 2 A limit */
-	CHECK(4 * f[2] / weight > 1.0 && 4 * f[2] / weight < 1.3);
-	CHECK_NEAR(f[0], 0.0, 1e-12);
-	CHECK_NEAR(t[0], 0.0, 1e-12);
+	/* 0.1 mm off the axis: the radial force pushes out, as K_la / 2 says (to the
+	 * curvature of the field over 0.1 mm, 1e-3) */
+	const double dx = 1e-4, q[3] = {dx, 0, -0.015};
+	double fq[3];
+	field_magnet_wrench(&lev, 0.9, &mg, q, u, fq, t);
+	printf("0.1 mm off the axis: F_x %.4e N, K_la / 2 dx %.4e N\n", fq[0], 0.5 * ka * dx);
+	CHECK_NEAR(fq[0], 0.5 * ka * dx, 1e-3 * 0.5 * ka * dx);
+	CHECK(fabs(fq[1]) < 1e-6 * fabs(fq[0]));
 	/* the force is linear in the current */
 	double f2[3];
 	field_magnet_wrench(&lev, 1.8, &mg, p, u, f2, t);
@@ -252,7 +283,6 @@ static const struct test_case cases[] = {
 	{"div_b_and_curl_b_vanish_off_the_winding", test_div_b_and_curl_b_vanish_off_the_winding},
 	{"earnshaw_one_pair_has_zero_trace_and_radial_is_minus_half_axial",
 	 test_earnshaw_one_pair_has_zero_trace_and_radial_is_minus_half_axial},
-	{"levitating_pair_reproduces_table_3_axial_stiffness",
-	 test_levitating_pair_reproduces_table_3_axial_stiffness},
+	{"levitating_pair_as_a_dipole_line", test_levitating_pair_as_a_dipole_line},
 };
 TEST_MAIN(cases)

@@ -27,7 +27,8 @@ static void setup(void)
 	if (built)
 		return;
 	test_load_rig(&rig);
-	CHECK(field_rig_init(&fr, &rig, 6, 16, FIELD_MAGNET_DIPOLE_LINE, 8, err, sizeof(err)) == 0);
+	/* the plant's magnets (config/sim.yaml's default: solid, 5 face nodes) */
+	CHECK(field_rig_init(&fr, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_SOLID, 5, err, sizeof(err)) == 0);
 	CHECK(field_rig_build_tables(&fr, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&fr, q0, 1e-6, &m, err, sizeof(err)) == 0);
 	memcpy(bias, m.bias_a, sizeof(bias));
@@ -58,13 +59,16 @@ TEST(fit_error_on_unseen_poses_is_bounded)
 	       fp.degree, fp.fit.n_fit, fp.fit.rms_rel, fp.fit.max_force_n_per_a,
 	       fp.fit.max_torque_n_m_per_a, fp.fit.max_wrench_n, fp.fit.max_wrench_n_m);
 	CHECK(fp.fit.n_check == 300);
-	/* measured: RMS 1.19e-3, 8.1e-3 N/A, 3.6e-4 N m/A; 8.1 mN and 2.5e-4 N m at the
-	 * bias, the largest at the box's corners (weight 2.16 N); the bounds leave ~1.5 x */
-	CHECK(fp.fit.rms_rel < 2e-3);
-	CHECK(fp.fit.max_force_n_per_a < 0.015);
-	CHECK(fp.fit.max_torque_n_m_per_a < 6e-4);
-	CHECK(fp.fit.max_wrench_n < 0.012);
-	CHECK(fp.fit.max_wrench_n_m < 5e-4);
+	/* measured with solid magnets: RMS 2.11e-3, 1.61e-2 N/A, 8.7e-4 N m/A; 17.2 mN and
+	 * 5.6e-4 N m at the bias, the largest at the box's corners (weight 2.16 N), where a
+	 * centering magnet's face comes within a fraction of a millimetre of its coil (the
+	 * dipole line, whose moments sit on the axis, fitted twice as well: 1.19e-3, 8.1e-3
+	 * N/A, 8.1 mN); the bounds leave ~1.5 x */
+	CHECK(fp.fit.rms_rel < 3.2e-3);
+	CHECK(fp.fit.max_force_n_per_a < 0.025);
+	CHECK(fp.fit.max_torque_n_m_per_a < 1.3e-3);
+	CHECK(fp.fit.max_wrench_n < 0.026);
+	CHECK(fp.fit.max_wrench_n_m < 8.5e-4);
 	/* and an independent look: within 1 mm / 0.5 degree of the reference the errors are
 	 * far smaller than at the corners */
 	double worst = 0.0;
@@ -95,6 +99,7 @@ TEST(force_and_stiffness_at_the_reference_are_the_tables)
 		for (int c = 0; c < rig.n_coils; c++)
 			CHECK_NEAR(P[a][c], W[a][c], 1e-9 + 1e-9 * fabs(W[a][c]));
 	/* stiffness at the bias by central differences of 20 um / 0.2 mrad of both */
+	double trace_tables = 0.0, trace_poly = 0.0;
 	for (int b = 0; b < AX_COUNT; b++) {
 		double h = b < 3 ? 2e-5 : 2e-4, qp[AX_COUNT] = {0}, qm[AX_COUNT] = {0};
 		double Wp[AX_COUNT][MAGLEV_MAX_COILS], Wm[AX_COUNT][MAGLEV_MAX_COILS];
@@ -114,8 +119,20 @@ TEST(force_and_stiffness_at_the_reference_are_the_tables)
 			double kt = -(wp[a] - wm[a]) / (2 * h), kp = -(pp[a] - pm[a]) / (2 * h);
 			/* 0.05 N/m (N m/rad) or 1 %: the tables' own cell-scale roughness */
 			CHECK_NEAR(kp, kt, 0.05 + 0.01 * fabs(kt));
+			if (a == b && a < 3) {
+				trace_tables += kt;
+				trace_poly += kp;
+			}
 		}
 	}
+	/* Earnshaw through the tables: the direct model's sum of the translational
+	 * stiffnesses is 1e-5 N/m; with solid magnets the tables and the polynomial leave
+	 * 0.002 N/m (out of +-45 N/m per levitating pair; docs/physics.md). The dipole line's
+	 * layers, which sit across table cells, left 0.3-0.4 N/m. */
+	printf("sum of the translational stiffnesses at the bias: tables %.3f N/m, polynomial "
+	       "%.3f N/m\n",
+	       trace_tables, trace_poly);
+	CHECK(fabs(trace_tables) < 0.02 && fabs(trace_poly) < 0.02);
 }
 
 /* Generalised forces from the wrench: Q_angles = E^T torque (E: Euler rates to world

@@ -20,7 +20,7 @@ static void setup(void)
 	if (built)
 		return;
 	test_load_rig(&rig);
-	CHECK(field_rig_init(&fr, &rig, 6, 16, FIELD_MAGNET_DIPOLE_LINE, 8, err, sizeof(err)) == 0);
+	CHECK(field_rig_init(&fr, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_DIPOLE_LINE, 8, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) == 0);
 	built = true;
 }
@@ -97,32 +97,107 @@ TEST(opposite_coils_mirror_each_other)
 	CHECK(fm.B[AX_Z][G] > 0.0); /* levitating coils lift */
 }
 
-TEST(the_weight_is_carried_and_more_than_theta_is_unstable)
+/* The model's modes, each named by the axis of its largest component: those in
+ * `unstable` (a mask of axes) must grow, the others vibrate. Returns the unstable count. */
+static int check_unstable_modes(const struct lin_model *m, const char *name, unsigned unstable)
 {
 	double lam[AX_COUNT], V[AX_COUNT][AX_COUNT];
-	int unstable = 0;
+	int n = 0;
+	model_mode_eigenvalues(m, lam, V);
+	for (int i = 0; i < AX_COUNT; i++) {
+		int big = 0;
+		for (int k = 1; k < AX_COUNT; k++)
+			if (fabs(V[k][i]) > fabs(V[big][i]))
+				big = k;
+		printf("%s mode %d (%s): %s %.3f %s\n", name, i, maglev_axis_name(big),
+		       lam[i] < 0 ? "grows at" : "vibrates at",
+		       lam[i] < 0 ? sqrt(-lam[i]) : sqrt(lam[i]) / (2 * MAGLEV_PI),
+		       lam[i] < 0 ? "/s" : "Hz");
+		n += lam[i] < 0.0;
+		CHECK((lam[i] < 0.0) == ((unstable >> big) & 1u));
+	}
+	return n;
+}
+
+/* Rodrigues: the rotation taking +z to the unit axis n (the test's own coil frame,
+ * independent of field_rig_init's). Columns are the frame's axes. */
+static void frame_of_axis(const double n[3], double R[3][3])
+{
+	const double c = n[2], vx = -n[1], vy = n[0]; /* v = z x n, |v| = sin */
+	if (c < -1.0 + 1e-12) { /* -z: a half turn about x */
+		const double F[3][3] = {{1, 0, 0}, {0, -1, 0}, {0, 0, -1}};
+		memcpy(R, F, sizeof(F));
+		return;
+	}
+	const double k = 1.0 / (1.0 + c);
+	const double V[3][3] = {{0, 0, vy}, {0, 0, -vx}, {-vy, vx, 0}};
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++) {
+			double v2 = 0;
+			for (int m = 0; m < 3; m++)
+				v2 += V[i][m] * V[m][j];
+			R[i][j] = (i == j) + V[i][j] + k * v2;
+		}
+}
+
+/* The weight carried, by an assembly of the test's own: at the nominal pose every coil on
+ * every magnet (field_magnet_wrench in a coil frame built by Rodrigues' formula), at the
+ * linearisation's bias currents, sums with the weight to the linearisation's residual:
+ * zero in Z (the levitating current is solved for it), the small theta torque the
+ * feedforward carries. The dipole line's modes: theta, psi, phi and Z unstable (the
+ * paper's "only theta" cannot hold; solid magnets make Z stable, below). */
+TEST(the_weight_is_carried_and_four_modes_are_unstable)
+{
 	char err[256];
 	static struct lin_model pm;
 
 	setup();
+	double F[3] = {0}, T[3] = {0};
+	for (int c = 0; c < rig.n_coils; c++) {
+		double Rc[3][3];
+		frame_of_axis(rig.coil[c].axis, Rc);
+		for (int j = 0; j < rig.n_coils; j++) {
+			const struct rig_coil *mj = &rig.coil[j];
+			const struct field_magnet *mg =
+				c == j ? &fr.magnet[mj->kind] : &fr.far[mj->kind];
+			double d[3], pl[3], ul[3], fl[3], tl[3], fw[3], tw[3], tf[3];
+			for (int i = 0; i < 3; i++)
+				d[i] = mj->magnet_pos_m[i] - rig.coil[c].pos_m[i];
+			for (int i = 0; i < 3; i++) { /* world -> coil: R^T */
+				pl[i] = Rc[0][i] * d[0] + Rc[1][i] * d[1] + Rc[2][i] * d[2];
+				ul[i] = Rc[0][i] * mj->magnet_axis[0] + Rc[1][i] * mj->magnet_axis[1] +
+					Rc[2][i] * mj->magnet_axis[2];
+			}
+			field_magnet_wrench(&fr.coil[rig.coil[c].kind], fm.bias_a[c], mg, pl, ul, fl,
+					    tl);
+			for (int i = 0; i < 3; i++) {
+				fw[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
+				tw[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
+			}
+			la_cross(mj->magnet_pos_m, fw, tf);
+			for (int i = 0; i < 3; i++) {
+				F[i] += fw[i];
+				T[i] += tw[i] + tf[i];
+			}
+		}
+	}
+	printf("own assembly at the bias: F (%.3e %.3e %.6f) N, T (%.3e %.3e %.3e) N m; weight "
+	       "%.6f N; residuals F_z %.2e, T_z %.2e\n",
+	       F[0], F[1], F[2], T[0], T[1], T[2], -fm.gravity_w[AX_Z], fm.bias_residual_w[AX_Z],
+	       fm.bias_residual_w[AX_THETA]);
+	CHECK_NEAR(F[2] + fm.gravity_w[AX_Z], 0.0, 1e-9);
+	CHECK_NEAR(fm.bias_residual_w[AX_Z], 0.0, 1e-12);
+	for (int i = 0; i < 3; i++) {
+		CHECK_NEAR(F[i] + fm.gravity_w[i], fm.bias_residual_w[i], 1e-9);
+		CHECK_NEAR(T[i] + fm.gravity_w[3 + i], fm.bias_residual_w[3 + i], 1e-10);
+	}
 	int G = coil("coil_levitating_G");
 	printf("levitating bias %.4f A (paper: 0.9 A)\n", fm.bias_a[G]);
-	CHECK(fm.bias_a[G] > 0.5 && fm.bias_a[G] < 1.0);
-	CHECK_NEAR(fm.bias_residual_w[AX_Z], 0.0, 1e-12);
-	model_mode_eigenvalues(&fm, lam, V);
-	for (int i = 0; i < AX_COUNT; i++) {
-		printf("mode %d: %s %.3f %s\n", i, lam[i] < 0 ? "grows at" : "vibrates at",
-		       lam[i] < 0 ? sqrt(-lam[i]) : sqrt(lam[i]) / (2 * MAGLEV_PI),
-		       lam[i] < 0 ? "/s" : "Hz");
-		unstable += lam[i] < 0.0;
-	}
-	CHECK(unstable > 1); /* Earnshaw: the paper's "only theta" cannot hold */
+	/* theta, psi, phi and Z unstable, X and Y stable */
+	CHECK(check_unstable_modes(&fm, "dipole line", 1u << AX_THETA | 1u << AX_PSI |
+							       1u << AX_PHI | 1u << AX_Z) == 4);
 	CHECK(model_paper_build(&rig, &pm, err, sizeof(err)) == 0);
-	model_mode_eigenvalues(&pm, lam, V);
-	int paper_unstable = 0;
-	for (int i = 0; i < AX_COUNT; i++)
-		paper_unstable += lam[i] < 0.0;
-	CHECK(paper_unstable == 1);
+	CHECK(check_unstable_modes(&pm, "paper", 1u << AX_THETA) == 1);
 }
 
 /* The fast wrench (tables; far magnets as one dipole) against the direct model over the
@@ -178,34 +253,43 @@ TEST(solid_magnets_rig_earnshaw_fast_path_and_modes)
 	static struct field_rig frs;
 	static struct lin_model sm;
 	static double W[AX_COUNT][MAGLEV_MAX_COILS];
-	double q0[AX_COUNT] = {0}, lam[AX_COUNT], V[AX_COUNT][AX_COUNT];
+	double q0[AX_COUNT] = {0};
 
 	setup();
-	CHECK(field_rig_init(&frs, &rig, 6, 16, FIELD_MAGNET_SOLID, 5, err, sizeof(err)) == 0);
+	CHECK(field_rig_init(&frs, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_SOLID, 5, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&frs, q0, 1e-6, &sm, err, sizeof(err)) == 0);
 	const double tr = sm.K[0][0] + sm.K[1][1] + sm.K[2][2];
 	printf("solid: K_xx %.4f K_yy %.4f K_zz %.4f N/m, sum %.2e\n", sm.K[0][0], sm.K[1][1],
 	       sm.K[2][2], tr);
 	CHECK(fabs(tr) < 1e-5 * kmax(sm.K));
-	model_mode_eigenvalues(&sm, lam, V);
-	int unstable = 0;
-	for (int i = 0; i < AX_COUNT; i++) {
-		int big = 0;
-		for (int k = 1; k < AX_COUNT; k++)
-			if (fabs(V[k][i]) > fabs(V[big][i]))
-				big = k;
-		printf("solid mode %d (%s): %s %.3f %s\n", i, maglev_axis_name(big),
-		       lam[i] < 0 ? "grows at" : "vibrates at",
-		       lam[i] < 0 ? sqrt(-lam[i]) : sqrt(lam[i]) / (2 * MAGLEV_PI),
-		       lam[i] < 0 ? "/s" : "Hz");
-		unstable += lam[i] < 0.0;
-		if (big == AX_Z)
-			CHECK(lam[i] > 0.0);
-		if (big == AX_THETA || big == AX_PSI || big == AX_PHI)
-			CHECK(lam[i] < 0.0);
-	}
-	CHECK(unstable == 3);
+	/* theta, psi and phi unstable; Z, X and Y stable */
+	CHECK(check_unstable_modes(&sm, "solid", 1u << AX_THETA | 1u << AX_PSI | 1u << AX_PHI) ==
+	      3);
 	CHECK_NEAR(sm.bias_residual_w[AX_Z], 0.0, 1e-12);
+	/* the direct model's far pairs with FIELD_SOLID_FAR_NODES radial nodes against all
+	 * pairs with the full quadrature */
+	{
+		static double Wf[AX_COUNT][MAGLEV_MAX_COILS];
+		static struct field_rig full;
+		const double q[AX_COUNT] = {0.5e-3, 0.3e-3, -0.4e-3, 0.01, 0.008, -0.012};
+		full = frs;
+		for (int k = 0; k < RIG_KIND_COUNT; k++)
+			full.far[k] = full.magnet[k];
+		field_rig_wrench_matrix(&frs, q, W);
+		field_rig_wrench_matrix(&full, q, Wf);
+		double worst = 0;
+		for (int a = 0; a < AX_COUNT; a++) {
+			double scale = 0;
+			for (int j = 0; j < rig.n_coils; j++)
+				scale = fmax(scale, fabs(Wf[a][j]));
+			for (int j = 0; j < rig.n_coils; j++)
+				worst = fmax(worst, fabs(W[a][j] - Wf[a][j]) / scale);
+		}
+		printf("solid, far pairs with %d radial nodes: W within %.2e of the full "
+		       "quadrature\n",
+		       FIELD_SOLID_FAR_NODES, worst);
+		CHECK(worst < 1e-6);
+	}
 	/* the fast path (the faces' charges in the tables' field) against the direct model */
 	CHECK(field_rig_build_tables(&frs, err, sizeof(err)) == 0);
 	const double pose[AX_COUNT] = {0.8e-3, -0.6e-3, 0.5e-3, 0.012, -0.015, 0.01};
@@ -236,8 +320,8 @@ static const struct test_case cases[] = {
 	{"linearisation_matches_finite_differences_of_the_full_model",
 	 test_linearisation_matches_finite_differences_of_the_full_model},
 	{"opposite_coils_mirror_each_other", test_opposite_coils_mirror_each_other},
-	{"the_weight_is_carried_and_more_than_theta_is_unstable",
-	 test_the_weight_is_carried_and_more_than_theta_is_unstable},
+	{"the_weight_is_carried_and_four_modes_are_unstable",
+	 test_the_weight_is_carried_and_four_modes_are_unstable},
 	{"fast_wrench_matches_the_direct_model", test_fast_wrench_matches_the_direct_model},
 	{"solid_magnets_rig_earnshaw_fast_path_and_modes",
 	 test_solid_magnets_rig_earnshaw_fast_path_and_modes},

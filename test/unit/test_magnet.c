@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "maglev/field.h"
+#include "maglev/field_rig.h"
 #include "maglev/linalg.h"
 #include "testlib.h"
 
@@ -260,10 +261,10 @@ static void stiffness(const struct field_coil *c, const struct field_magnet *mg,
 TEST(solid_face_quadrature_converges)
 {
 	struct field_coil lev, cen;
-	CHECK(field_coil_init(&lev, lev_coil[0], lev_coil[1], lev_coil[2], lev_coil[3], 6, 16) ==
-	      0);
-	CHECK(field_coil_init(&cen, cen_coil[0], cen_coil[1], cen_coil[2], cen_coil[3], 6, 16) ==
-	      0);
+	CHECK(field_coil_init(&lev, lev_coil[0], lev_coil[1], lev_coil[2], lev_coil[3],
+			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+	CHECK(field_coil_init(&cen, cen_coil[0], cen_coil[1], cen_coil[2], cen_coil[3],
+			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
 	const double ut[3] = {0.0499375, 0.0, 0.9987523};
 	const struct {
 		const struct field_coil *c;
@@ -301,6 +302,49 @@ TEST(solid_face_quadrature_converges)
 				CHECK(fabs(F[2] - prev_f) < 1e-4 * fs);
 			}
 			prev_f = F[2];
+		}
+	}
+}
+
+/* The coils' own quadrature, refined along and across the winding: the rig's
+ * FIELD_RIG_COIL_NR x NZ is within 1e-4 of 16 x 32 in the solid pairs' force and stiffness
+ * at their places (on the axis, and the levitating one 1.2 mm across and tilted), where
+ * the faces come within 2.7 mm (less across) of the winding. 6 x 16 was 0.9 % low on the
+ * levitating stiffness: the point of this test. */
+TEST(rig_coil_quadrature_converges_for_solid_magnets)
+{
+	const double ut[3] = {0.0499375, 0.0, 0.9987523}, uz[3] = {0, 0, 1}, ucm[3] = {0, 0, -1};
+	const struct {
+		const double *coil, *mag, p[3], *u;
+		const char *name;
+	} cases[3] = {{lev_coil, lev_mag, {0, 0, -0.015}, uz, "levitating, on the axis"},
+		      {lev_coil, lev_mag, {0.0012, -0.0005, -0.015}, ut, "levitating, across"},
+		      {cen_coil, cen_mag, {0, 0, 0.009}, ucm, "centering, on the axis"}};
+	for (int k = 0; k < 3; k++) {
+		struct field_coil fine, rig_c, coarse;
+		struct field_magnet mg;
+		const double *c = cases[k].coil;
+		CHECK(field_coil_init(&fine, c[0], c[1], c[2], c[3], 16, 32) == 0);
+		CHECK(field_coil_init(&rig_c, c[0], c[1], c[2], c[3], FIELD_RIG_COIL_NR,
+				      FIELD_RIG_COIL_NZ) == 0);
+		CHECK(field_coil_init(&coarse, c[0], c[1], c[2], c[3], 6, 16) == 0);
+		CHECK(field_magnet_init_model(&mg, FIELD_MAGNET_SOLID, cases[k].mag[0],
+					      cases[k].mag[1], BR_T, 5) == 0);
+		double Kf[3][3], Kr[3][3], Kc[3][3], Ff[3], Fr[3], t[3];
+		stiffness(&fine, &mg, cases[k].p, cases[k].u, Kf);
+		stiffness(&rig_c, &mg, cases[k].p, cases[k].u, Kr);
+		stiffness(&coarse, &mg, cases[k].p, cases[k].u, Kc);
+		field_magnet_wrench(&fine, 1.0, &mg, cases[k].p, cases[k].u, Ff, t);
+		field_magnet_wrench(&rig_c, 1.0, &mg, cases[k].p, cases[k].u, Fr, t);
+		printf("%s: K_zz %.4f (16 x 32), %.4f (%d x %d), %.4f (6 x 16) N/m/A; F_z %.6f, "
+		       "%.6f N/A\n",
+		       cases[k].name, Kf[2][2], Kr[2][2], FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
+		       Kc[2][2], Ff[2], Fr[2]);
+		const double ks = fabs(Kf[0][0]) + fabs(Kf[1][1]) + fabs(Kf[2][2]);
+		for (int i = 0; i < 3; i++) {
+			CHECK_NEAR(Fr[i], Ff[i], 1e-4 * la_norm3(Ff));
+			for (int j = 0; j < 3; j++)
+				CHECK_NEAR(Kr[i][j], Kf[i][j], 1e-4 * ks);
 		}
 	}
 }
@@ -359,10 +403,11 @@ TEST(solid_pair_stiffness_matches_the_independent_program)
 {
 	struct field_coil lev, cen;
 	struct field_magnet ml, mc;
-	CHECK(field_coil_init(&lev, lev_coil[0], lev_coil[1], lev_coil[2], lev_coil[3], 8, 24) ==
-	      0);
-	CHECK(field_coil_init(&cen, cen_coil[0], cen_coil[1], cen_coil[2], cen_coil[3], 8, 24) ==
-	      0);
+	/* the coils as the rig models them (FIELD_RIG_COIL_NR x NZ) */
+	CHECK(field_coil_init(&lev, lev_coil[0], lev_coil[1], lev_coil[2], lev_coil[3],
+			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+	CHECK(field_coil_init(&cen, cen_coil[0], cen_coil[1], cen_coil[2], cen_coil[3],
+			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
 	CHECK(field_magnet_init_model(&ml, FIELD_MAGNET_SOLID, lev_mag[0], lev_mag[1], BR_T, 5) ==
 	      0);
 	CHECK(field_magnet_init_model(&mc, FIELD_MAGNET_SOLID, cen_mag[0], cen_mag[1], BR_T, 5) ==
@@ -413,6 +458,8 @@ static const struct test_case cases[] = {
 	{"solid_matches_a_volume_integration_off_the_axis_and_tilted", test_solid_matches_a_volume_integration_off_the_axis_and_tilted},
 	{"solid_tends_to_the_dipole_and_its_first_correction_far_away", test_solid_tends_to_the_dipole_and_its_first_correction_far_away},
 	{"solid_face_quadrature_converges", test_solid_face_quadrature_converges},
+	{"rig_coil_quadrature_converges_for_solid_magnets",
+	 test_rig_coil_quadrature_converges_for_solid_magnets},
 	{"solid_pair_obeys_earnshaw", test_solid_pair_obeys_earnshaw},
 	{"coil_centre_field_is_the_thick_solenoid_closed_form", test_coil_centre_field_is_the_thick_solenoid_closed_form},
 	{"solid_pair_stiffness_matches_the_independent_program", test_solid_pair_stiffness_matches_the_independent_program},

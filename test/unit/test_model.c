@@ -114,8 +114,15 @@ TEST(bias_currents_carry_the_weight)
 	CHECK_NEAR(m.bias_a[coil("coil_stabilizing_E")], 0.0, 0.0);
 	for (int ax = 0; ax < AX_COUNT; ax++)
 		CHECK_NEAR(m.bias_residual_w[ax], 0.0, 1e-12);
-	/* the paper's 0.9 A would lift about 32 % more than the weight (PAPER_NOTES.md) */
-	CHECK_NEAR(4 * Klai * 0.9 / (0.22 * 9.80665), 1.32, 0.01);
+	/* the paper's 0.9 A would lift 4 x 0.79 x 0.9 / (0.22 x 9.80665) = 1.3182 times the
+	 * weight (PAPER_NOTES.md: about 32 %); the model's force constants and weight, built
+	 * from the URDF and config/rig.yaml, must say the same */
+	double lift = 0.0;
+	for (int j = 0; j < rig.n_coils; j++)
+		if (rig.coil[j].kind == RIG_LEVITATING)
+			lift += m.B[AX_Z][j] * 0.9;
+	CHECK_NEAR(lift / -m.gravity_w[AX_Z], 4 * Klai * 0.9 / (0.22 * 9.80665), 1e-9);
+	CHECK_NEAR(4 * Klai * 0.9 / (0.22 * 9.80665), 1.3182, 1e-4);
 }
 
 TEST(unpowered_coils_exert_nothing)

@@ -5,6 +5,8 @@
 #include <string.h>
 
 #include "maglev/hw_sim.h"
+#include "maglev/field_rig.h"
+#include "maglev/linalg.h"
 #include "testlib.h"
 
 static struct rig rig;
@@ -93,6 +95,62 @@ TEST(amplifiers_follow_with_their_bandwidth_and_slew_limit)
 	CHECK_NEAR(i[coil("coil_centering_A")], 0.0, 0.0);
 }
 
+/* Coil c's flux linkage per ampere of its own current... by reciprocity, the flux of every
+ * magnet through coil c: lambda = sum over magnets of integral M . B_c dV (B_c the coil's
+ * field per ampere, M = Br / mu0 along the magnet's axis), each magnet a solid cylinder
+ * integrated over its volume (Gauss-Legendre in r and along the axis, trapezoidal in the
+ * angle), the platform at height z. */
+static double flux_linkage(const struct field_rig *fr, int c, double z)
+{
+	enum { NR = 8, NT = 24, NZ = 8 };
+	struct field_coil gl; /* Gauss-Legendre nodes on [0, 1] and [-1/2, 1/2] */
+	CHECK(field_coil_init(&gl, 0.0, 2.0, 1.0, 1.0, NR, NZ) == 0);
+	const struct rig_coil *cc = &rig.coil[c];
+	const double(*Rc)[3] = fr->coil_R[c];
+	double lambda = 0.0;
+	for (int j = 0; j < rig.n_coils; j++) {
+		const struct rig_coil *mj = &rig.coil[j];
+		const struct rig_kind_params *kp = &rig.params.kind[mj->kind];
+		const double R = 0.5 * kp->magnet_d_m, L = kp->magnet_length_m;
+		const double M = rig.params.magnet_br_t / FIELD_MU0;
+		const double *u = mj->magnet_axis;
+		double e1[3], e2[3], t[3] = {1, 0, 0};
+		if (fabs(u[0]) > 0.9) {
+			t[0] = 0;
+			t[1] = 1;
+		}
+		la_cross(u, t, e1);
+		const double n1 = la_norm3(e1);
+		for (int k = 0; k < 3; k++)
+			e1[k] /= n1;
+		la_cross(u, e1, e2);
+		for (int a = 0; a < NR; a++)
+			for (int b = 0; b < NT; b++)
+				for (int l = 0; l < NZ; l++) {
+					const double r = R * gl.r_m[a], th = 2 * MAGLEV_PI * (b + 0.5) / NT;
+					const double s = L * gl.z_m[l];
+					const double dV = r * R * gl.wr[a] * (2 * MAGLEV_PI / NT) * L * gl.wz[l];
+					double x[3], d[3], pl[3], B[3];
+					for (int k = 0; k < 3; k++)
+						x[k] = mj->magnet_pos_m[k] + s * u[k] + r * cos(th) * e1[k] +
+						       r * sin(th) * e2[k];
+					x[2] += z;
+					for (int k = 0; k < 3; k++)
+						d[k] = x[k] - cc->pos_m[k];
+					for (int k = 0; k < 3; k++)
+						pl[k] = Rc[0][k] * d[0] + Rc[1][k] * d[1] + Rc[2][k] * d[2];
+					field_coil_b(&fr->coil[cc->kind], 1.0, pl, B);
+					/* u . B in the coil's frame: u rotated there */
+					double ub = 0;
+					for (int k = 0; k < 3; k++)
+						ub += (Rc[0][k] * u[0] + Rc[1][k] * u[1] + Rc[2][k] * u[2]) *
+						      B[k];
+					lambda += M * ub * dV;
+				}
+	}
+	return lambda;
+}
+
 /* The moving magnets induce a voltage in the coils that takes (or gives) supply headroom:
  * with the platform rising at 0.5 m/s (far beyond its travel; the rig's own speeds make
  * millivolts) the levitating coil's first-substep slew changes by e / R. */
@@ -124,31 +182,89 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	CHECK_NEAR(i[g], (-24.0 + emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
 }
 
-/* The field plant's magnets are thin dipole layers or single dipoles, by a parameter: the
- * same rig then needs a (slightly) different levitating current for its weight. */
-TEST(field_plant_magnets_as_layers_or_dipoles)
+/* The field plant's magnets are what sim/field_magnet says: a line of 1 or 8 dipoles, or
+ * a solid cylinder. Each plant carries the weight with its own levitating bias, and the
+ * biases go as the inverse of the levitating pair's force constant with that magnet (one
+ * coil and its magnet, 15 mm below its centre, computed on its own): the rig uses the
+ * magnets configured, and nothing else changes between the models. */
+TEST(field_plant_magnets_as_layers_dipoles_or_solid)
 {
-	static struct plant p1, p8;
+	static struct plant pl[3];
 	struct sim_config cfg;
 	struct plant_config pc;
 	char err[256];
+	const int model[3] = {FIELD_MAGNET_DIPOLE_LINE, FIELD_MAGNET_DIPOLE_LINE,
+			      FIELD_MAGNET_SOLID};
+	const int layers[3] = {1, 8, 8};
+	double bias[3], kf[3];
 
 	test_load_rig(&rig);
 	test_load_sim(&cfg, &pc);
 	pc.kind = PLANT_FIELD;
-	pc.field_magnet_layers = 1;
-	CHECK(plant_open(&p1, &rig, &pc, err, sizeof(err)) == 0);
-	pc.field_magnet_layers = 8;
-	CHECK(plant_open(&p8, &rig, &pc, err, sizeof(err)) == 0);
 	int g = coil("coil_levitating_G");
-	printf("levitating bias: dipoles %.5f A, 8 layers %.5f A\n", p1.lin.bias_a[g],
-	       p8.lin.bias_a[g]);
-	CHECK(p1.field->magnet[RIG_LEVITATING].n_layers == 1);
-	CHECK(p8.field->magnet[RIG_LEVITATING].n_layers == 8);
-	CHECK(fabs(p1.lin.bias_a[g] - p8.lin.bias_a[g]) > 1e-4);
-	CHECK(fabs(p1.lin.bias_a[g] - p8.lin.bias_a[g]) < 0.05 * fabs(p8.lin.bias_a[g]));
-	plant_close(&p1);
-	plant_close(&p8);
+	const struct rig_kind_params *kp = &rig.params.kind[RIG_LEVITATING];
+	struct field_coil lev;
+	CHECK(field_coil_init(&lev, kp->coil_inner_d_m, kp->coil_outer_d_m, kp->coil_length_m,
+			      kp->turns, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+	for (int k = 0; k < 3; k++) {
+		pc.field_magnet = model[k];
+		pc.field_magnet_layers = layers[k];
+		pc.field_magnet_face_nodes = 5;
+		CHECK(plant_open(&pl[k], &rig, &pc, err, sizeof(err)) == 0);
+		const struct field_magnet *mg = &pl[k].field->magnet[RIG_LEVITATING];
+		CHECK((int)mg->model == model[k]);
+		CHECK(model[k] == FIELD_MAGNET_SOLID ? mg->n_face_r == 5 : mg->n_layers == layers[k]);
+		bias[k] = pl[k].lin.bias_a[g];
+		const double p[3] = {0, 0, -0.015}, u[3] = {0, 0, 1};
+		double f[3], t[3];
+		field_magnet_wrench(&lev, 1.0, mg, p, u, f, t);
+		kf[k] = f[2];
+		CHECK_NEAR(pl[k].lin.bias_residual_w[AX_Z], 0.0, 1e-12);
+		printf("%s (%d): levitating bias %.5f A, pair force constant %.5f N/A\n",
+		       field_magnet_model_name((enum field_magnet_model)model[k]), layers[k],
+		       bias[k], kf[k]);
+	}
+	for (int k = 0; k < 3; k++) {
+		const double want = kf[1] / kf[k]; /* against the 8 layers */
+		CHECK_NEAR(bias[k] / bias[1], want, 1e-3 * want);
+		plant_close(&pl[k]);
+	}
+	CHECK(fabs(bias[2] / bias[1] - 1.0) > 0.01); /* the solid magnet differs by 2 % */
+}
+
+/* The field plant's back-EMF is the magnets' flux through the coil changing as they move:
+ * with the platform rising at 0.5 m/s, e = d lambda / dt = (d lambda / dz) v, lambda from
+ * the test's own volume integration over every magnet (reciprocity makes the same number
+ * the force per ampere, which the plant's B holds). */
+TEST(field_plant_back_emf_is_the_change_of_the_magnets_flux)
+{
+	static struct plant fp;
+	struct sim_config cfg;
+	struct plant_config pc;
+	char err[256];
+	double q[AX_COUNT] = {0}, v[AX_COUNT] = {0};
+
+	test_load_rig(&rig);
+	test_load_sim(&cfg, &pc);
+	pc.kind = PLANT_FIELD; /* config/sim.yaml's magnets: solid */
+	CHECK(plant_open(&fp, &rig, &pc, err, sizeof(err)) == 0);
+	v[AX_Z] = 0.5;
+	plant_set_state(&fp, q, v);
+	const int g = coil("coil_levitating_G"), a = coil("coil_centering_A");
+	const int coils[2] = {g, a};
+	for (int k = 0; k < 2; k++) {
+		const int c = coils[k];
+		const double h = 1e-4;
+		const double dl_dz =
+			(flux_linkage(fp.field, c, h) - flux_linkage(fp.field, c, -h)) / (2 * h);
+		const double e = plant_coil_emf_v(&fp, c);
+		printf("%s: back-EMF %.6f V at 0.5 m/s; d lambda / dz x v %.6f V (flux of the "
+		       "magnets)\n",
+		       rig.coil[c].name, e, dl_dz * 0.5);
+		CHECK(fabs(dl_dz) > 5e-4); /* G: 0.71 Wb/m; A, across Z: 1.2e-3 */
+		CHECK_NEAR(e, dl_dz * 0.5, 2e-4 * fabs(dl_dz * 0.5));
+	}
+	plant_close(&fp);
 }
 
 TEST(gap_readings_are_quantised_and_late)
@@ -211,11 +327,14 @@ TEST(sensors_faster_than_the_integration_and_too_much_latency)
 
 static const struct test_case cases[] = {
 	{"winding_resistance_and_inductance", test_winding_resistance_and_inductance},
-	{"field_plant_magnets_as_layers_or_dipoles", test_field_plant_magnets_as_layers_or_dipoles},
+	{"field_plant_magnets_as_layers_dipoles_or_solid",
+	 test_field_plant_magnets_as_layers_dipoles_or_solid},
 	{"back_emf_of_the_moving_platform_takes_supply_headroom",
 	 test_back_emf_of_the_moving_platform_takes_supply_headroom},
 	{"amplifiers_follow_with_their_bandwidth_and_slew_limit",
 	 test_amplifiers_follow_with_their_bandwidth_and_slew_limit},
+	{"field_plant_back_emf_is_the_change_of_the_magnets_flux",
+	 test_field_plant_back_emf_is_the_change_of_the_magnets_flux},
 	{"gap_readings_are_quantised_and_late", test_gap_readings_are_quantised_and_late},
 	{"sensors_faster_than_the_integration_and_too_much_latency",
 	 test_sensors_faster_than_the_integration_and_too_much_latency},
