@@ -1,5 +1,5 @@
 /* bench_control.c - control quality on the simulated rig: the `field` plant (all 14 x 14
- * pairs, four unstable modes) with the configured sensor noise, quantisation, latency and
+ * pairs, three unstable modes with solid magnets) with the configured sensor noise, quantisation, latency and
  * amplifiers, under the package's controller at its configured rates (issue 4).
  *
  *   maglev_bench_control [SOURCE_DIR] [all|hold|steps|robust]

@@ -17,7 +17,7 @@
 #include "maglev/common.h"
 
 #define FIELD_MU0 (4e-7 * MAGLEV_PI) /* T m / A (the paper's value) */
-#define FIELD_MAX_QUAD 32
+#define FIELD_MAX_QUAD 64
 #define FIELD_MAX_LAYERS 32
 
 /* Complete elliptic integrals K(m) and E(m) of parameter m = k^2, 0 <= m < 1 (AGM). */

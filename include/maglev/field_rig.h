@@ -38,14 +38,22 @@ struct field_rig {
 #define FIELD_SOLID_FAR_NODES 3
 
 /* The rig's coil quadrature (field_coil_init's nr x nz), everywhere the rig is modelled:
- * the plant, the controller's model, the tools. 32 nodes along the coil: a solid magnet's
- * faces come within 2.7 mm of the levitating winding, where 16 nodes over its 40 mm left
- * the pair's stiffness 0.9 % low (a review's finding), and 24 nodes 0.6 % off 1.2 mm across
- * the axis (test_magnet checks 6 x 32 against 16 x 32 to 1e-4). */
+ * the plant, the controller's model, the tools. 6 nodes across the winding, and along it
+ * one per FIELD_RIG_COIL_DZ_M of the coil's length (16 at the least): 64 for the 40 mm
+ * levitating coils, 16 for the 10 mm others. A solid magnet's faces come within 2.7 mm of
+ * the levitating winding (1.3 mm when 1.2 mm off the axis): there 16 nodes along it left
+ * the pair's stiffness 0.9 % low on the axis and 32 nodes 8e-4 of it off 1.2 mm across
+ * (a review's finding); test_magnet checks the rig's nodes against 16 x 128. */
 #define FIELD_RIG_COIL_NR 6
-#define FIELD_RIG_COIL_NZ 32
+#define FIELD_RIG_COIL_DZ_M 0.625e-3
+#define FIELD_RIG_COIL_NZ 0 /* for field_rig_init: each kind by its length */
 
-/* Quadrature nr x nz per coil; each coil's own magnet as magnet_model with n (the layers
+/* Axial nodes for a coil of length_m: ceil(length / FIELD_RIG_COIL_DZ_M), 16 to
+ * FIELD_MAX_QUAD. */
+int field_rig_coil_nz(double length_m);
+
+/* Quadrature nr x nz per coil (nz FIELD_RIG_COIL_NZ, 0: field_rig_coil_nz of each kind);
+ * each coil's own magnet as magnet_model with n (the layers
  * of a dipole line, or the radial nodes of a solid's faces: field_magnet_init_model()).
  * Start-up only. */
 int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,

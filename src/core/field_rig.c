@@ -8,6 +8,12 @@
 
 #include "maglev/linalg.h"
 
+int field_rig_coil_nz(double length_m)
+{
+	const double n = ceil(length_m / FIELD_RIG_COIL_DZ_M);
+	return !(n > 16.0) ? 16 : n > FIELD_MAX_QUAD ? FIELD_MAX_QUAD : (int)n;
+}
+
 int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
 		   enum field_magnet_model magnet_model, int n, char *err, size_t errlen)
 {
@@ -16,7 +22,8 @@ int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
 	for (int k = 0; k < RIG_KIND_COUNT; k++) {
 		const struct rig_kind_params *kp = &rig->params.kind[k];
 		if (field_coil_init(&fr->coil[k], kp->coil_inner_d_m, kp->coil_outer_d_m,
-				    kp->coil_length_m, kp->turns, nr, nz) ||
+				    kp->coil_length_m, kp->turns, nr,
+				    nz > 0 ? nz : field_rig_coil_nz(kp->coil_length_m)) ||
 		    field_magnet_init_model(&fr->magnet[k], magnet_model, kp->magnet_d_m,
 					    kp->magnet_length_m, rig->params.magnet_br_t, n) ||
 		    field_magnet_init_model(&fr->far[k], magnet_model, kp->magnet_d_m,

@@ -105,7 +105,7 @@ static int fig5(const char *dir)
 		for (int i = 0; i < 3; i++) {
 			struct field_coil c;
 			double l = v0 / (D * D - ds[i] * ds[i]);
-			if (field_coil_init(&c, ds[i], D, l, 800, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ)) {
+			if (field_coil_init(&c, ds[i], D, l, 800, FIELD_RIG_COIL_NR, field_rig_coil_nz(l))) {
 				fclose(f);
 				return -1;
 			}
@@ -131,7 +131,7 @@ static int axial_curves(const char *dir, const char *name, const char *title, do
 	struct field_magnet mg[8];
 	char csv[256], ttl[256];
 
-	if (field_coil_init(&c, d_in, d_out, len, turns, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ))
+	if (field_coil_init(&c, d_in, d_out, len, turns, FIELD_RIG_COIL_NR, field_rig_coil_nz(len)))
 		return -1;
 	for (int part = 0; part < 2; part++) {
 		int n = part == 0 ? n_len : n_cur;
@@ -179,7 +179,7 @@ static int fig8(const char *dir, const struct rig_kind_params *lev, double br)
 	struct field_magnet mg;
 
 	if (field_coil_init(&c, lev->coil_inner_d_m, lev->coil_outer_d_m, lev->coil_length_m,
-			    1000, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) ||
+			    1000, FIELD_RIG_COIL_NR, field_rig_coil_nz(lev->coil_length_m)) ||
 	    init_magnet(&mg, lev->magnet_d_m, lev->magnet_length_m, br))
 		return -1;
 	for (int part = 0; part < 2; part++) {

@@ -220,8 +220,9 @@ TEST(levitating_pair_as_a_dipole_line)
 
 /* The winding's quadrature converges: the field and gradient with nr x nz nodes against
  * 16 x 32 nodes, at the magnets' places (the own magnet of a centering coil, 9 mm on the
- * axis; one 1 mm off the outer surface, the nearest a neighbour comes), with the rig's
- * 6 x 16 well converged. */
+ * axis; one 1 mm off the outer surface, the nearest a neighbour comes), with 6 x 16 well
+ * converged for this 10 mm coil (the rig's for it; the 40 mm levitating coil gets 6 x 64:
+ * test_magnet's rig_coil_quadrature_converges_for_solid_magnets). */
 TEST(winding_quadrature_converges)
 {
 	const int nr[4] = {2, 3, 6, 10}, nz[4] = {4, 8, 16, 24};
@@ -250,7 +251,7 @@ TEST(winding_quadrature_converges)
 			       p, nr[q], nz[q], e, eg);
 			CHECK(e < prev || e < 1e-12); /* each refinement helps */
 			prev = e;
-			if (nr[q] == 6) { /* the rig's quadrature; the forces come from grad B */
+			if (nr[q] == 6) { /* the rig's for this coil; the forces come from grad B */
 				CHECK(e < (p == 0 ? 1e-7 : 1e-3));
 				CHECK(eg < (p == 0 ? 1e-6 : 1e-2));
 			}

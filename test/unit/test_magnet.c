@@ -262,9 +262,9 @@ TEST(solid_face_quadrature_converges)
 {
 	struct field_coil lev, cen;
 	CHECK(field_coil_init(&lev, lev_coil[0], lev_coil[1], lev_coil[2], lev_coil[3],
-			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+			      FIELD_RIG_COIL_NR, field_rig_coil_nz(lev_coil[2])) == 0);
 	CHECK(field_coil_init(&cen, cen_coil[0], cen_coil[1], cen_coil[2], cen_coil[3],
-			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+			      FIELD_RIG_COIL_NR, field_rig_coil_nz(cen_coil[2])) == 0);
 	const double ut[3] = {0.0499375, 0.0, 0.9987523};
 	const struct {
 		const struct field_coil *c;
@@ -306,11 +306,49 @@ TEST(solid_face_quadrature_converges)
 	}
 }
 
-/* The coils' own quadrature, refined along and across the winding: the rig's
- * FIELD_RIG_COIL_NR x NZ is within 1e-4 of 16 x 32 in the solid pairs' force and stiffness
- * at their places (on the axis, and the levitating one 1.2 mm across and tilted), where
- * the faces come within 2.7 mm (less across) of the winding. 6 x 16 was 0.9 % low on the
- * levitating stiffness: the point of this test. */
+/* A coil as k equal sub-coils end to end (each nr x nz nodes): k nz nodes along it, as many
+ * as needed. Force on mg at p (the coil's frame). */
+static void split_coil_force(const double *coil, int k, int nr, int nz,
+			     const struct field_magnet *mg, const double p[3], const double u[3],
+			     double f[3])
+{
+	struct field_coil c;
+	CHECK(field_coil_init(&c, coil[0], coil[1], coil[2] / k, coil[3] / k, nr, nz) == 0);
+	f[0] = f[1] = f[2] = 0.0;
+	for (int s = 0; s < k; s++) {
+		const double zc = -0.5 * coil[2] + (s + 0.5) * coil[2] / k;
+		const double q[3] = {p[0], p[1], p[2] - zc};
+		double fs[3], t[3];
+		field_magnet_wrench(&c, 1.0, mg, q, u, fs, t);
+		for (int i = 0; i < 3; i++)
+			f[i] += fs[i];
+	}
+}
+
+static void split_coil_stiffness(const double *coil, int k, int nr, int nz,
+				 const struct field_magnet *mg, const double p[3],
+				 const double u[3], double K[3][3])
+{
+	const double h = 1e-5;
+	for (int j = 0; j < 3; j++) {
+		double pp[3], pm[3], fp[3], fm[3];
+		memcpy(pp, p, sizeof(pp));
+		memcpy(pm, p, sizeof(pm));
+		pp[j] += h;
+		pm[j] -= h;
+		split_coil_force(coil, k, nr, nz, mg, pp, u, fp);
+		split_coil_force(coil, k, nr, nz, mg, pm, u, fm);
+		for (int i = 0; i < 3; i++)
+			K[i][j] = -(fp[i] - fm[i]) / (2 * h);
+	}
+}
+
+/* The coils' own quadrature, refined along and across the winding: against 16 x 128 nodes
+ * (four sub-coils of 16 x 32), the rig's (FIELD_RIG_COIL_NR x field_rig_coil_nz) is within
+ * 1e-4 of the solid pairs' stiffness scale at their places (on the axis, and the
+ * levitating one 1.2 mm across and tilted, where a face's edge comes within 1.3 mm of the
+ * winding), and 6 x 16, the rig's until a review found it, is not (0.9 % low on the
+ * levitating stiffness): the point of this test. */
 TEST(rig_coil_quadrature_converges_for_solid_magnets)
 {
 	const double ut[3] = {0.0499375, 0.0, 0.9987523}, uz[3] = {0, 0, 1}, ucm[3] = {0, 0, -1};
@@ -321,31 +359,33 @@ TEST(rig_coil_quadrature_converges_for_solid_magnets)
 		      {lev_coil, lev_mag, {0.0012, -0.0005, -0.015}, ut, "levitating, across"},
 		      {cen_coil, cen_mag, {0, 0, 0.009}, ucm, "centering, on the axis"}};
 	for (int k = 0; k < 3; k++) {
-		struct field_coil fine, rig_c, coarse;
 		struct field_magnet mg;
-		const double *c = cases[k].coil;
-		CHECK(field_coil_init(&fine, c[0], c[1], c[2], c[3], 16, 32) == 0);
-		CHECK(field_coil_init(&rig_c, c[0], c[1], c[2], c[3], FIELD_RIG_COIL_NR,
-				      FIELD_RIG_COIL_NZ) == 0);
-		CHECK(field_coil_init(&coarse, c[0], c[1], c[2], c[3], 6, 16) == 0);
 		CHECK(field_magnet_init_model(&mg, FIELD_MAGNET_SOLID, cases[k].mag[0],
 					      cases[k].mag[1], BR_T, 5) == 0);
-		double Kf[3][3], Kr[3][3], Kc[3][3], Ff[3], Fr[3], t[3];
-		stiffness(&fine, &mg, cases[k].p, cases[k].u, Kf);
-		stiffness(&rig_c, &mg, cases[k].p, cases[k].u, Kr);
-		stiffness(&coarse, &mg, cases[k].p, cases[k].u, Kc);
-		field_magnet_wrench(&fine, 1.0, &mg, cases[k].p, cases[k].u, Ff, t);
-		field_magnet_wrench(&rig_c, 1.0, &mg, cases[k].p, cases[k].u, Fr, t);
-		printf("%s: K_zz %.4f (16 x 32), %.4f (%d x %d), %.4f (6 x 16) N/m/A; F_z %.6f, "
-		       "%.6f N/A\n",
-		       cases[k].name, Kf[2][2], Kr[2][2], FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
-		       Kc[2][2], Ff[2], Fr[2]);
+		double Kf[3][3], Kr[3][3], Kc[3][3], Ff[3], Fr[3];
+		const double *c = cases[k].coil, *p = cases[k].p, *u = cases[k].u;
+		split_coil_stiffness(c, 4, 16, 32, &mg, p, u, Kf); /* 16 x 128 */
+		const int nz = field_rig_coil_nz(c[2]);
+		split_coil_stiffness(c, 1, FIELD_RIG_COIL_NR, nz, &mg, p, u, Kr);
+		split_coil_stiffness(c, 1, 6, 16, &mg, p, u, Kc);
+		split_coil_force(c, 4, 16, 32, &mg, p, u, Ff);
+		split_coil_force(c, 1, FIELD_RIG_COIL_NR, nz, &mg, p, u, Fr);
 		const double ks = fabs(Kf[0][0]) + fabs(Kf[1][1]) + fabs(Kf[2][2]);
-		for (int i = 0; i < 3; i++) {
+		double worst = 0, worst16 = 0;
+		for (int i = 0; i < 3; i++)
+			for (int j = 0; j < 3; j++) {
+				worst = fmax(worst, fabs(Kr[i][j] - Kf[i][j]) / ks);
+				worst16 = fmax(worst16, fabs(Kc[i][j] - Kf[i][j]) / ks);
+			}
+		printf("%s: K_zz %.4f (16 x 128), %.4f (%d x %d), %.4f (6 x 16) N/m/A; stiffness "
+		       "%.1e and %.1e of its scale off; F_z %.6f, %.6f N/A\n",
+		       cases[k].name, Kf[2][2], Kr[2][2], FIELD_RIG_COIL_NR, nz,
+		       Kc[2][2], worst, worst16, Ff[2], Fr[2]);
+		for (int i = 0; i < 3; i++)
 			CHECK_NEAR(Fr[i], Ff[i], 1e-4 * la_norm3(Ff));
-			for (int j = 0; j < 3; j++)
-				CHECK_NEAR(Kr[i][j], Kf[i][j], 1e-4 * ks);
-		}
+		CHECK(worst < 1e-4);
+		if (c == lev_coil) /* the centering coil is short: 16 nodes were enough there */
+			CHECK(worst16 > 2e-3);
 	}
 }
 
@@ -405,9 +445,9 @@ TEST(solid_pair_stiffness_matches_the_independent_program)
 	struct field_magnet ml, mc;
 	/* the coils as the rig models them (FIELD_RIG_COIL_NR x NZ) */
 	CHECK(field_coil_init(&lev, lev_coil[0], lev_coil[1], lev_coil[2], lev_coil[3],
-			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+			      FIELD_RIG_COIL_NR, field_rig_coil_nz(lev_coil[2])) == 0);
 	CHECK(field_coil_init(&cen, cen_coil[0], cen_coil[1], cen_coil[2], cen_coil[3],
-			      FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+			      FIELD_RIG_COIL_NR, field_rig_coil_nz(cen_coil[2])) == 0);
 	CHECK(field_magnet_init_model(&ml, FIELD_MAGNET_SOLID, lev_mag[0], lev_mag[1], BR_T, 5) ==
 	      0);
 	CHECK(field_magnet_init_model(&mc, FIELD_MAGNET_SOLID, cen_mag[0], cen_mag[1], BR_T, 5) ==

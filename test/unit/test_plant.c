@@ -1,8 +1,10 @@
 /* test_plant.c - the plant on its own (plant.h), without the simulated rig around it:
  * unpowered, both plants let the platform fall as a damped point mass does, in closed form;
  * it opens resting on its pads, which then carry the weight. */
+#include <stddef.h>
 #include <string.h>
 
+#include "maglev/ctl_model.h"
 #include "maglev/hw_sim.h"
 #include "maglev/plant.h"
 #include "testlib.h"
@@ -80,6 +82,45 @@ TEST(it_opens_resting_on_its_pads_which_carry_the_weight)
 	CHECK(plant_set_model_error(&p, 1.0, 1.0) == MAGLEV_EINVAL);
 }
 
+/* The controller's model takes the field plant's linearisation (bench_open) instead of
+ * computing it again: the two are the same to the bit, and a model whose magnets differ
+ * from the plant's builds its own. */
+TEST(the_controllers_model_shares_the_plants_linearisation_only_when_it_is_its_own)
+{
+	static struct plant p;
+	static struct ctl_model fresh, shared, other;
+	struct sim_config sc;
+	struct plant_config pc;
+	struct ctl_model_config mc = {0};
+	char err[256];
+
+	test_load_rig(&rig);
+	test_load_sim(&sc, &pc);
+	pc.kind = PLANT_FIELD;
+	CHECK(plant_open(&p, &rig, &pc, err, sizeof(err)) == 0);
+	mc.kind = CTL_MODEL_FIELD;
+	mc.field_degree = 0;
+	mc.field_magnet = pc.field_magnet;
+	mc.field_magnet_layers = pc.field_magnet_layers;
+	mc.field_magnet_face_nodes = pc.field_magnet_face_nodes;
+	CHECK(ctl_model_build(&fresh, &rig, &mc, p.field, NULL, err, sizeof(err)) == 0);
+	CHECK(ctl_model_build(&shared, &rig, &mc, p.field, &p.lin, err, sizeof(err)) == 0);
+	/* every field (the struct's padding after n_coils aside) */
+	CHECK(fresh.lin.n_coils == shared.lin.n_coils);
+	CHECK(memcmp(fresh.lin.inertia, shared.lin.inertia,
+		     sizeof(fresh.lin) - offsetof(struct lin_model, inertia)) == 0);
+	/* other magnets: tables and linearisation of its own, whatever is offered (its bias
+	 * is the dipole line's, not the plant's solid magnets') */
+	mc.field_magnet = FIELD_MAGNET_DIPOLE_LINE;
+	CHECK(ctl_model_build(&other, &rig, &mc, p.field, &p.lin, err, sizeof(err)) == 0);
+	int g = test_coil(&rig, "coil_levitating_G");
+	CHECK(fabs(other.lin.bias_a[g] - p.lin.bias_a[g]) > 1e-3); /* 0.785 A against 0.768 A */
+	ctl_model_free(&fresh);
+	ctl_model_free(&shared);
+	ctl_model_free(&other);
+	plant_close(&p);
+}
+
 static const struct test_case cases[] = {
 	{"unpowered_paper_plant_falls_as_a_damped_mass",
 	 test_unpowered_paper_plant_falls_as_a_damped_mass},
@@ -87,5 +128,7 @@ static const struct test_case cases[] = {
 	 test_unpowered_field_plant_falls_as_a_damped_mass},
 	{"it_opens_resting_on_its_pads_which_carry_the_weight",
 	 test_it_opens_resting_on_its_pads_which_carry_the_weight},
+	{"the_controllers_model_shares_the_plants_linearisation_only_when_it_is_its_own",
+	 test_the_controllers_model_shares_the_plants_linearisation_only_when_it_is_its_own},
 };
 TEST_MAIN(cases)

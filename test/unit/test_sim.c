@@ -205,7 +205,7 @@ TEST(field_plant_magnets_as_layers_dipoles_or_solid)
 	const struct rig_kind_params *kp = &rig.params.kind[RIG_LEVITATING];
 	struct field_coil lev;
 	CHECK(field_coil_init(&lev, kp->coil_inner_d_m, kp->coil_outer_d_m, kp->coil_length_m,
-			      kp->turns, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ) == 0);
+			      kp->turns, FIELD_RIG_COIL_NR, field_rig_coil_nz(kp->coil_length_m)) == 0);
 	for (int k = 0; k < 3; k++) {
 		pc.field_magnet = model[k];
 		pc.field_magnet_layers = layers[k];
