@@ -36,6 +36,9 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
  * sharing the current that carries the weight; then bias_residual_w. Start-up only. */
 int model_solve_bias(const struct rig *rig, struct lin_model *m, char *err, size_t errlen);
 
+/* bias_residual_w = B bias_a + gravity_w. Start-up only. */
+void model_bias_residual(const struct rig *rig, struct lin_model *m);
+
 /* The currents that carry the weight (the whole wrench: B i + gravity = 0, all six rows)
  * with the least dissipation sum_j r_ohm[j] i_j^2 (issue 15: with all six axes under active
  * control no bias is needed for stiffness, and a bias beyond the weight's only heats):

@@ -138,12 +138,7 @@ int field_rig_linearise_at(const struct field_rig *fr, const double q0[AX_COUNT]
 			m->B[a][j] = W0[a][j];
 	if (bias_a) {
 		memcpy(m->bias_a, bias_a, rig->n_coils * sizeof(double));
-		for (int a = 0; a < AX_COUNT; a++) {
-			double s = m->gravity_w[a];
-			for (int j = 0; j < rig->n_coils; j++)
-				s += m->B[a][j] * m->bias_a[j];
-			m->bias_residual_w[a] = s;
-		}
+		model_bias_residual(rig, m);
 	} else {
 		rc = model_solve_bias(rig, m, err, errlen);
 		if (rc)

@@ -126,13 +126,18 @@ int model_solve_bias(const struct rig *rig, struct lin_model *m, char *err, size
 					   "%s: the weight needs %.3f A, above its %.3f A limit",
 					   rig->coil[j].name, m->bias_a[j], m->limit_a[j]);
 	}
+	model_bias_residual(rig, m);
+	return 0;
+}
+
+void model_bias_residual(const struct rig *rig, struct lin_model *m)
+{
 	for (int a = 0; a < AX_COUNT; a++) {
 		double s = m->gravity_w[a];
 		for (int j = 0; j < rig->n_coils; j++)
 			s += m->B[a][j] * m->bias_a[j];
 		m->bias_residual_w[a] = s;
 	}
-	return 0;
 }
 
 int model_least_dissipation_bias(const struct rig *rig, const struct lin_model *m,
