@@ -12,8 +12,11 @@ controller:
   jerk_rot_rad_s3: 2000.0
   liftoff_ramp_s: 0.3            # coil currents ramp in (and out after landing)
   landing_speed_m_s: 0.002       # peak descent speed; touchdown is slower
-  landing_lost_speed_m_s: 0.008  # the same on a degraded pose: quick, before the unseen
-                                 # unstable modes grow (touchdown is far slower)
+  landing_lost_speed_m_s: 0.006  # the same on a degraded pose: quick, before the unseen
+                                 # unstable modes grow (touchdown is slower: 4.2 mm/s
+                                 # with three vertical sensors lost; 8 mm/s touched at
+                                 # 5.6, since at the least-dissipation point Z rings on
+                                 # the levitating pairs at 5.2 Hz)
   lost_ramp_s: 0.5               # no reading left at all: currents ramp out open loop
   sensor_grace_s: 0.002          # a dropout shorter than this coasts on the model's
                                  # prediction; longer latches a sensor fault (0..0.02)

@@ -1,9 +1,9 @@
 # Every limit of the bench in one place (SI units): what the coils may carry, where goals
 # may go, how far the platform may stray before the bench lands, how fast it may touch down.
 # Coil currents never exceed these, whatever arrives (the allocator and the backends clamp).
-rig:
+rig:                             # (the supply, rig.yaml, must drive each through its winding)
   centering:
-    current_limit_a: 2.0
+    current_limit_a: 2.0         # 20 ohm windings: 2 A takes 65 V of the 72 V supply
   stabilizing:
     current_limit_a: 2.0
   levitating:

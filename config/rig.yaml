@@ -13,10 +13,13 @@ rig:
     coil_outer_d_m: 0.018
     coil_inner_d_m: 0.008
     coil_length_m: 0.010
-    wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
+    wire_d_m: 0                  # the wire that fills the window: 0.211 mm, 20.1 ohm
+                                 # (the paper's 0.5 mm, 0.45 here before, cannot be
+                                 # wound: config/paper_windings.yaml)
     magnet_d_m: 0.004
     magnet_length_m: 0.004
-    bias_current_a: 1.0          # rated current, at which Table 3's constants hold
+    bias_current_a: 1.0          # the paper's (Table 3's constants hold at it): the
+                                 # paper model's, and rig/operating_point: configured
     paper_k_axial_n_per_m: 32.9  # Table 3 K_ca
     paper_k_radial_n_per_m: 10.2 # Table 3 K_cr
     paper_k_force_n_per_a: 0.14  # Table 3 K_cai
@@ -25,7 +28,7 @@ rig:
     coil_outer_d_m: 0.018
     coil_inner_d_m: 0.008
     coil_length_m: 0.010
-    wire_d_m: 0.00045            # 25 AWG (0.45 mm bare; the paper says 0.5 mm)
+    wire_d_m: 0                  # as the centering coils'
     magnet_d_m: 0.004
     magnet_length_m: 0.004
     bias_current_a: 0.0
@@ -37,7 +40,7 @@ rig:
     coil_outer_d_m: 0.030
     coil_inner_d_m: 0.015
     coil_length_m: 0.040
-    wire_d_m: 0.00045            # 25 AWG
+    wire_d_m: 0                  # the wire that fills the window: 0.528 mm, 5.34 ohm
     magnet_d_m: 0.010
     magnet_length_m: 0.010       # the text's choice; Table 2 prints 8 mm
     bias_current_a: -1.0         # solved so that the four carry the weight (paper: 0.9 A)
@@ -52,9 +55,15 @@ rig:
     ambient_c: 25
     heat_transfer_w_per_m2_k: 12 # mantle and end faces to still air: natural convection
                                  # (about 7) and radiation (about 5, emissivity 0.9)
+  operating_point: least_dissipation # the field model's bias currents: the least I^2 R
+                                 # that carries the weight (0 A in the centering coils,
+                                 # 12.4 W in all); or configured: bias_current_a above
   amplifier:                     # coil amplifiers: current sources
     bandwidth_hz: 2000           # current-loop bandwidth
-    supply_v: 24.0               # bounds L di/dt + R i
+    supply_v: 72.0               # bounds L di/dt + R i: drives each kind's current limit
+                                 # through its winding hot (at insulation_max_c), with
+    rise_time_s: 0.002           # L di/dt for 0 to the limit in this time (four 2 kHz
+                                 # periods): centering 65.0 V at 2 A, levitating 22.6 V
   pads:                          # landing pads: stiff spring-damper contact
     stiffness_n_per_m: 1.0e+5    # per pad (write exponents with a sign: YAML 1.1)
     damping_n_s_per_m: 150.0

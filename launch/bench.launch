@@ -19,7 +19,10 @@
     record_dir     where recordings go, an absolute path (default "": $ROS_HOME/maglev/records)
     frame_prefix   put before every frame of this bench (default "": maglev_base, ...); with
                    ns, two benches run side by side in one ROS graph, e.g. ns:=bench_a
-                   frame_prefix:=bench_a/ -->
+                   frame_prefix:=bench_a/
+    windings       derived (default: the wire that fills each coil's window, a 72 V supply)
+                   or paper: the paper's printed 0.5 mm wire, 24 V and 1 A centering bias
+                   (config/paper_windings.yaml), which start-up refuses with the reasons -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="print_status" default="false"/>
@@ -33,6 +36,7 @@
   <arg name="record" default=""/>
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
+  <arg name="windings" default="derived"/>
 
   <group ns="$(arg ns)">
     <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
@@ -45,6 +49,8 @@
     <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
+    <rosparam if="$(eval windings == 'paper')" command="load"
+              file="$(find maglev_bench)/config/paper_windings.yaml"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
     <param name="sim/plant" value="$(arg plant)"/>
     <param name="ctl_model/model" value="$(arg plant)"/>

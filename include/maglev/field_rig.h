@@ -79,8 +79,10 @@ void field_rig_wrench_matrix_fast(struct field_rig *fr, const double pose[AX_COU
 void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_COUNT],
 			     double W[AX_COUNT][MAGLEV_MAX_COILS]);
 
-/* The linear model of the field model at pose q0 with the weight carried as in
- * model_paper_build() (centering coils at their configured bias, levitating coils solved):
+/* The linear model of the field model at pose q0 with the weight carried at the rig's
+ * operating point (rig/operating_point): the least-dissipation currents
+ * (model_least_dissipation_bias() with each winding's R at 20 C), or the configured biases
+ * (model_solve_bias(): centering coils at their bias, levitating coils solved):
  * B = W(q0), and each coil's stiffness K_coil_j = -d(W_j i0_j)/dq by central differences
  * of step h (m and rad). Start-up only (slow). */
 int field_rig_linearise(const struct field_rig *fr, const double q0[AX_COUNT], double h,

@@ -29,7 +29,12 @@ struct lin_model {
 	double bias_residual_w[AX_COUNT];             /* B bias + gravity: ~0 when balanced */
 };
 
-/* Derive the paper's linear model from the rig. Start-up only. */
+/* What every model shares, from the rig alone: inertia, damping, the weight and the current
+ * limits; the rest of *m zeroed. Start-up only. */
+void model_rigid_build(const struct rig *rig, struct lin_model *m);
+
+/* Derive the paper's linear model from the rig (its biases: model_solve_bias(), whatever
+ * rig/operating_point says: Table 3's constants hold only at the paper's). Start-up only. */
 int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen);
 
 /* Bias currents from m->B: configured ones as given, the coils whose configured bias is -1
@@ -48,6 +53,12 @@ void model_bias_residual(const struct rig *rig, struct lin_model *m);
  * limit; MAGLEV_EINVAL when a resistance is not positive. Start-up only. */
 int model_least_dissipation_bias(const struct rig *rig, const struct lin_model *m,
 				 const double r_ohm[], double bias_a[], char *err, size_t errlen);
+
+/* Each coil's bias held for good must settle below the insulation class (winding.h, in
+ * still air at rig/winding/ambient_c): MAGLEV_ERANGE naming the first coil that does not,
+ * with the current its winding can carry. Start-up only. */
+int model_bias_heat_check(const struct rig *rig, const struct lin_model *m, char *err,
+			  size_t errlen);
 
 /* The magnetic and gravity wrench of the model at pose q (small angles) and coil currents:
  *   w = sum_j (i_j / bias_j) (-K_coil_j q) + B i + gravity - damping * v

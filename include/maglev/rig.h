@@ -53,13 +53,22 @@ struct rig_body {
 struct rig_kind_params {
 	double turns;
 	double coil_outer_d_m, coil_inner_d_m, coil_length_m;
-	double wire_d_m;               /* bare copper diameter: gives R and L of the winding */
+	double wire_d_m;               /* bare copper diameter; 0: the wire that fills the window
+					* (rig/winding/fill_factor). rig_build() derives R, L and
+					* the heat from it (rig.winding[kind]) */
 	double magnet_d_m, magnet_length_m;
 	double current_limit_a;
 	double bias_current_a;         /* < 0: solve for weight balance (levitating coils) */
 	double paper_k_axial_n_per_m;  /* restoring stiffness along the coil axis */
 	double paper_k_radial_n_per_m; /* destabilising stiffness across the axis */
 	double paper_k_force_n_per_a;  /* force per ampere along the coil axis */
+};
+
+/* Where the field model's bias currents come from (rig/operating_point). */
+enum rig_operating_point {
+	RIG_OP_LEAST_DISSIPATION = 0, /* the currents that carry the weight (every wrench row
+				       * balanced) with the least I^2 R: model.h */
+	RIG_OP_CONFIGURED = 1,        /* each kind's bias_current_a (-1: solved for the weight) */
 };
 
 struct rig_params {
@@ -76,6 +85,9 @@ struct rig_params {
 	double sensor_silent_after_s; /* a reading older than this is not fresh: excluded */
 	double amp_bandwidth_hz;    /* current loop of the coil amplifiers */
 	double amp_supply_v;        /* their supply: bounds L di/dt + R i */
+	double amp_rise_time_s;     /* a step from 0 to the current limit, with the winding
+				     * hot: the supply must give L I_max / rise + R_hot I_max */
+	int operating_point;        /* enum rig_operating_point: the field model's bias */
 	double pad_stiffness_n_per_m, pad_damping_n_s_per_m, pad_friction;
 	struct winding_params winding; /* rig/winding/: fill factor, insulation, cooling */
 };
@@ -112,6 +124,7 @@ struct rig {
 	struct rig_pad pad[MAGLEV_MAX_PADS];
 	struct rig_body body;
 	struct rig_params params;
+	struct winding winding[RIG_KIND_COUNT]; /* each kind's, from its turns, window and wire */
 };
 
 /* Build the rig from URDF frames, the platform's inertia and the parameters. Checks every
@@ -125,10 +138,7 @@ int rig_build(struct rig *rig, const struct rig_frame *frames, int n_frames,
 
 const char *rig_kind_name(enum rig_coil_kind kind);
 
-/* DC resistance (copper at 20 C) and inductance (Wheeler's multilayer formula) of a coil
- * of this kind, from its winding. Start-up only. */
-double rig_coil_resistance_ohm(const struct rig_kind_params *kp);
-double rig_coil_inductance_h(const struct rig_kind_params *kp);
+const char *rig_operating_point_name(int op);
 
 /* Gap reading of sensor s with the platform at pose (exact: the sensor's beam meets the
  * target's plane as the platform has moved it). RT-safe. */

@@ -56,6 +56,13 @@ struct winding {
 int winding_derive(double turns, double inner_d_m, double outer_d_m, double length_m,
 		   const struct winding_params *wp, struct winding *w, char *err, size_t errlen);
 
+/* The same with a given bare wire (0: the one winding_derive() finds). MAGLEV_ERANGE, with
+ * the copper it needs and the wire that would fit, when it fills more than
+ * WINDING_FILL_MAX of the window: such a winding cannot be wound. */
+int winding_of_wire(double turns, double inner_d_m, double outer_d_m, double length_m,
+		    double wire_d_m, const struct winding_params *wp, struct winding *w, char *err,
+		    size_t errlen);
+
 /* The copper area N turns of bare wire_d_m need, over the window: fits when at most
  * WINDING_FILL_MAX. */
 double winding_fill_of_wire(double turns, double wire_d_m, double inner_d_m, double outer_d_m,
@@ -68,5 +75,8 @@ double winding_resistance_ohm(const struct winding *w, double temp_c);
  * temperature). MAGLEV_ERANGE when there is none (thermal runaway), *temp_c = INFINITY. */
 int winding_steady_state(const struct winding *w, const struct winding_params *wp,
 			 double current_a, double *temp_c, double *power_w);
+
+/* The largest constant current whose steady state is at the insulation class (A). */
+double winding_continuous_current_a(const struct winding *w, const struct winding_params *wp);
 
 #endif

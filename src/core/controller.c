@@ -649,7 +649,7 @@ static const struct param_desc ctl_desc[] = {
 	CTL("jerk_rot_rad_s3", jerk_rot_rad_s3, 2000, 1e-3, 1e6, "rad/s^3"),
 	CTL("liftoff_ramp_s", liftoff_ramp_s, 0.3, 0.01, 10, "s"),
 	CTL("landing_speed_m_s", landing_speed_m_s, 0.002, 1e-5, 0.005, "m/s"),
-	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.008, 1e-5, 0.01,
+	CTL("landing_lost_speed_m_s", landing_lost_speed_m_s, 0.006, 1e-5, 0.01,
 	    "m/s, peak; touchdown is slower"),
 	CTL("lost_ramp_s", lost_ramp_s, 0.5, 0.01, 10, "s"),
 	CTL("sensor_grace_s", sensor_grace_s, 0.002, 0, 0.02, "s"),

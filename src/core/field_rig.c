@@ -117,12 +117,8 @@ int field_rig_linearise_at(const struct field_rig *fr, const double q0[AX_COUNT]
 	double W0[AX_COUNT][MAGLEV_MAX_COILS];
 	int rc;
 
-	/* inertia, damping, gravity and limits as in the paper model; the rest from fields */
-	rc = model_paper_build(rig, m, err, errlen);
-	if (rc)
-		return rc;
-	memset(m->K, 0, sizeof(m->K));
-	memset(m->K_coil, 0, sizeof(m->K_coil));
+	/* inertia, damping, gravity and limits from the rig; the rest from the fields */
+	model_rigid_build(rig, m);
 	field_rig_wrench_matrix(fr, q0, W0);
 	for (int b = 0; b < AX_COUNT; b++) {
 		double qp[AX_COUNT], qm[AX_COUNT];
@@ -138,6 +134,14 @@ int field_rig_linearise_at(const struct field_rig *fr, const double q0[AX_COUNT]
 			m->B[a][j] = W0[a][j];
 	if (bias_a) {
 		memcpy(m->bias_a, bias_a, rig->n_coils * sizeof(double));
+		model_bias_residual(rig, m);
+	} else if (rig->params.operating_point == RIG_OP_LEAST_DISSIPATION) {
+		double r[MAGLEV_MAX_COILS];
+		for (int j = 0; j < rig->n_coils; j++)
+			r[j] = rig->winding[rig->coil[j].kind].r20_ohm;
+		rc = model_least_dissipation_bias(rig, m, r, m->bias_a, err, errlen);
+		if (rc)
+			return rc;
 		model_bias_residual(rig, m);
 	} else {
 		rc = model_solve_bias(rig, m, err, errlen);

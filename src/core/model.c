@@ -32,7 +32,7 @@ static void point_jacobian(const double r[3], double J[3][AX_COUNT])
 	J[2][AX_PHI] = -r[0];
 }
 
-int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen)
+void model_rigid_build(const struct rig *rig, struct lin_model *m)
 {
 	const struct rig_params *p = &rig->params;
 
@@ -49,7 +49,15 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 	/* the weight acts at the platform origin (rig_build() requires the centre of mass
 	 * there) */
 	m->gravity_w[AX_Z] = -rig->body.mass_kg * p->gravity_m_s2;
+	for (int j = 0; j < rig->n_coils; j++)
+		m->limit_a[j] = p->kind[rig->coil[j].kind].current_limit_a;
+}
 
+int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, size_t errlen)
+{
+	const struct rig_params *p = &rig->params;
+
+	model_rigid_build(rig, m);
 	for (int j = 0; j < rig->n_coils; j++) {
 		const struct rig_coil *c = &rig->coil[j];
 		const struct rig_kind_params *kp = &p->kind[c->kind];
@@ -80,7 +88,6 @@ int model_paper_build(const struct rig *rig, struct lin_model *m, char *err, siz
 				bsum += J[r][a] * n[r];
 			m->B[a][j] = kp->paper_k_force_n_per_a * bsum;
 		}
-		m->limit_a[j] = kp->current_limit_a;
 	}
 	int rc = model_solve_bias(rig, m, err, errlen);
 	if (rc)
@@ -171,6 +178,29 @@ int model_least_dissipation_bias(const struct rig *rig, const struct lin_model *
 					   "%s: the least-dissipation bias needs %.3f A, above its "
 					   "%.3f A limit",
 					   rig->coil[j].name, bias_a[j], m->limit_a[j]);
+	}
+	return 0;
+}
+
+int model_bias_heat_check(const struct rig *rig, const struct lin_model *m, char *err,
+			  size_t errlen)
+{
+	const struct winding_params *wp = &rig->params.winding;
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct winding *w = &rig->winding[rig->coil[j].kind];
+		double t, p;
+		const int rc = winding_steady_state(w, wp, m->bias_a[j], &t, &p);
+		if (!rc && t <= wp->insulation_max_c)
+			continue;
+		char at[64] = "has no steady state (a thermal runaway)";
+		if (!rc)
+			snprintf(at, sizeof(at), "settles at %.0f C", t);
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "%s: its %.3f A bias %s, above the insulation's %.0f C: its "
+				   "winding (%.2f ohm, %.1f K/W to %.0f C) carries %.3f A for good",
+				   rig->coil[j].name, m->bias_a[j], at, wp->insulation_max_c,
+				   w->r20_ohm, w->r_th_k_per_w, wp->ambient_c,
+				   winding_continuous_current_a(w, wp));
 	}
 	return 0;
 }

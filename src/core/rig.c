@@ -93,8 +93,6 @@ static int check_params(const struct rig_params *p, char *err, size_t errlen)
 		if (!(kp->coil_inner_d_m < kp->coil_outer_d_m))
 			return fail(err, errlen, "rig/%s: coil_inner_d_m must be below coil_outer_d_m",
 				    n);
-		if (!(kp->wire_d_m < 0.5 * (kp->coil_outer_d_m - kp->coil_inner_d_m)))
-			return fail(err, errlen, "rig/%s/wire_d_m: thicker than the winding", n);
 		if (!isfinite(kp->bias_current_a) ||
 		    fabs(kp->bias_current_a) > kp->current_limit_a)
 			return fail(err, errlen,
@@ -114,19 +112,49 @@ static int check_params(const struct rig_params *p, char *err, size_t errlen)
 		return fail(err, errlen, "rig/sensor/range_* must satisfy 0 <= min < max");
 	if (!(p->sensor_noise_m >= 0.0) || !isfinite(p->sensor_noise_m))
 		return fail(err, errlen, "rig/sensor/noise_m must be finite and >= 0");
-	for (int k = 0; k < RIG_KIND_COUNT; k++) {
-		const struct rig_kind_params *kp = &p->kind[k];
-		double r = rig_coil_resistance_ohm(kp);
-		if (!(r * kp->current_limit_a < p->amp_supply_v))
-			return fail(err, errlen,
-				    "rig/amplifier/supply_v: %.3g V cannot drive %s coils (%.3g ohm) to "
-				    "their %.3g A limit",
-				    p->amp_supply_v, kind_names[k], r, kp->current_limit_a);
-	}
+	if (!(p->amp_supply_v > 0.0) || !isfinite(p->amp_supply_v) ||
+	    !(p->amp_rise_time_s > 0.0) || !isfinite(p->amp_rise_time_s))
+		return fail(err, errlen,
+			    "rig/amplifier/supply_v and rise_time_s must be finite and > 0");
+	if (p->operating_point != RIG_OP_LEAST_DISSIPATION &&
+	    p->operating_point != RIG_OP_CONFIGURED)
+		return fail(err, errlen, "rig/operating_point: %d is not one (least_dissipation, "
+			    "configured)", p->operating_point);
 	if (!(p->pad_stiffness_n_per_m > 0.0) || !(p->pad_damping_n_s_per_m >= 0.0) ||
 	    !(p->pad_friction >= 0.0) || !isfinite(p->pad_stiffness_n_per_m) ||
 	    !isfinite(p->pad_damping_n_s_per_m) || !isfinite(p->pad_friction))
 		return fail(err, errlen, "rig/pads/* must be finite, stiffness > 0");
+	return 0;
+}
+
+/* Each kind's winding (winding.h): it must fit its window, and the amplifiers' supply must
+ * drive the current limit through it hot (at the insulation class) with room for L di/dt. */
+static int derive_windings(struct rig *rig, char *err, size_t errlen)
+{
+	const struct rig_params *p = &rig->params;
+	char why[320];
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct rig_kind_params *kp = &p->kind[k];
+		struct winding *w = &rig->winding[k];
+		if (winding_of_wire(kp->turns, kp->coil_inner_d_m, kp->coil_outer_d_m,
+				    kp->coil_length_m, kp->wire_d_m, &p->winding, w, why,
+				    sizeof(why)))
+			return strncmp(why, "rig/", 4) == 0
+				       ? fail(err, errlen, "%s", why)
+				       : fail(err, errlen, "rig/%s/%s", kind_names[k], why);
+		const double r_hot = winding_resistance_ohm(w, p->winding.insulation_max_c);
+		const double v_r = r_hot * kp->current_limit_a;
+		const double v_l = w->inductance_h * kp->current_limit_a / p->amp_rise_time_s;
+		if (!(v_r + v_l <= p->amp_supply_v))
+			return fail(err, errlen,
+				    "rig/amplifier/supply_v: %.3g V cannot drive the %s coils to their "
+				    "%.3g A limit: %.3g V through the winding hot (%.2f ohm at %.0f C) "
+				    "and %.3g V for L di/dt (%.2f mH, 0 to the limit in %.3g ms) need "
+				    "%.3g V",
+				    p->amp_supply_v, kind_names[k], kp->current_limit_a, v_r, r_hot,
+				    p->winding.insulation_max_c, v_l, 1e3 * w->inductance_h,
+				    1e3 * p->amp_rise_time_s, v_r + v_l);
+	}
 	return 0;
 }
 
@@ -310,6 +338,9 @@ int rig_build(struct rig *rig, const struct rig_frame *frames, int n_frames,
 		goto out_clear;
 	rig->params = *params;
 	rig->body = *body;
+	rc = derive_windings(rig, err, errlen);
+	if (rc)
+		goto out_clear;
 
 	for (int i = 0; i < n_frames && rc == 0; i++) {
 		const struct rig_frame *f = &frames[i];
@@ -410,24 +441,11 @@ void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT]
 	}
 }
 
-double rig_coil_resistance_ohm(const struct rig_kind_params *kp)
+static const char *const op_names[] = {"least_dissipation", "configured", NULL};
+
+const char *rig_operating_point_name(int op)
 {
-	const double rho_cu_ohm_m = 1.72e-8;
-	double mean_d_m = 0.5 * (kp->coil_inner_d_m + kp->coil_outer_d_m);
-	double wire_len_m = kp->turns * MAGLEV_PI * mean_d_m;
-	double area_m2 = 0.25 * MAGLEV_PI * kp->wire_d_m * kp->wire_d_m;
-
-	return rho_cu_ohm_m * wire_len_m / area_m2;
-}
-
-double rig_coil_inductance_h(const struct rig_kind_params *kp)
-{
-	/* Wheeler: L = 31.6e-6 N^2 a^2 / (6 a + 9 b + 10 c), a mean radius, b length, c depth */
-	double a = 0.25 * (kp->coil_inner_d_m + kp->coil_outer_d_m);
-	double b = kp->coil_length_m;
-	double c = 0.5 * (kp->coil_outer_d_m - kp->coil_inner_d_m);
-
-	return 31.6e-6 * kp->turns * kp->turns * a * a / (6.0 * a + 9.0 * b + 10.0 * c);
+	return op >= 0 && op < (int)MAGLEV_ARRAY_SIZE(op_names) - 1 ? op_names[op] : "?";
 }
 
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
@@ -440,7 +458,8 @@ double rig_coil_inductance_h(const struct rig_kind_params *kp)
 	RIG(name "/coil_outer_d_m", kind[k].coil_outer_d_m, 1e-4, 1, "m"),                 \
 	RIG(name "/coil_inner_d_m", kind[k].coil_inner_d_m, 0, 1, "m"),                    \
 	RIG(name "/coil_length_m", kind[k].coil_length_m, 1e-4, 1, "m"),                   \
-	RIG(name "/wire_d_m", kind[k].wire_d_m, 1e-5, 0.01, "m"),                          \
+	PARAM_ENTRY("rig/" name "/wire_d_m", struct rig_params, kind[k].wire_d_m, 0, 0, 0.01, \
+		    "m (0: the wire that fills the window)"),                              \
 	RIG(name "/magnet_d_m", kind[k].magnet_d_m, 1e-4, 1, "m"),                         \
 	RIG(name "/magnet_length_m", kind[k].magnet_length_m, 1e-4, 1, "m"),               \
 	RIG(name "/current_limit_a", kind[k].current_limit_a, 1e-3, 100, "A"),             \
@@ -467,6 +486,10 @@ static const struct param_desc rig_desc[] = {
 	RIG("sensor/silent_after_s", sensor_silent_after_s, 1e-4, 0.1, "s"),
 	RIG("amplifier/bandwidth_hz", amp_bandwidth_hz, 1, 1e6, "Hz"),
 	RIG("amplifier/supply_v", amp_supply_v, 0.1, 1000, "V"),
+	PARAM_ENTRY("rig/amplifier/rise_time_s", struct rig_params, amp_rise_time_s, 0.002, 1e-6,
+		    1.0, "s"),
+	PARAM_ENUM_ENTRY("rig/operating_point", struct rig_params, operating_point,
+			 RIG_OP_LEAST_DISSIPATION, op_names, "an operating point"),
 	RIG("pads/stiffness_n_per_m", pad_stiffness_n_per_m, 1, 1e8, "N/m"),
 	RIG("pads/damping_n_s_per_m", pad_damping_n_s_per_m, 0, 1e5, "N s/m"),
 	RIG("pads/friction", pad_friction, 0, 5, "1"),

@@ -46,6 +46,42 @@ int winding_derive(double turns, double inner_d_m, double outer_d_m, double leng
 	return 0;
 }
 
+int winding_of_wire(double turns, double inner_d_m, double outer_d_m, double length_m,
+		    double wire_d_m, const struct winding_params *wp, struct winding *w, char *err,
+		    size_t errlen)
+{
+	int rc = winding_derive(turns, inner_d_m, outer_d_m, length_m, wp, w, err, errlen);
+	if (rc || wire_d_m == 0.0)
+		return rc;
+	if (!pos(wire_d_m))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "wire_d_m: %g is not a diameter (0: derived from the window)",
+				   wire_d_m);
+	const double depth = 0.5 * (outer_d_m - inner_d_m);
+	if (!(wire_d_m <= depth && wire_d_m <= length_m))
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "wire_d_m: %.3f mm is thicker than the winding (%.3f mm deep, "
+				   "%.3f mm long)",
+				   1e3 * wire_d_m, 1e3 * depth, 1e3 * length_m);
+	const double copper = 0.25 * MAGLEV_PI * wire_d_m * wire_d_m;
+	const double fill = turns * copper / w->window_m2;
+	if (fill > WINDING_FILL_MAX)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "wire_d_m: %.0f turns of %.3f mm wire need %.1f mm^2 of copper, "
+				   "%.2f of the %.1f mm^2 window (at most %.1f): the winding cannot be "
+				   "wound (a wire that fills %.2f of it: %.3f mm; 0 derives it)",
+				   turns, 1e3 * wire_d_m, 1e6 * turns * copper, fill,
+				   1e6 * w->window_m2, WINDING_FILL_MAX, wp->fill_factor,
+				   1e3 * w->wire_d_m);
+	w->copper_per_turn_m2 = copper;
+	w->wire_d_m = wire_d_m;
+	w->r20_ohm = WINDING_RHO_CU_20C_OHM_M * w->wire_length_m / copper;
+	w->ohm_per_a_turn2 = w->r20_ohm / (turns * turns);
+	w->heat_capacity_j_per_k =
+		WINDING_CP_CU_J_PER_KG_K * WINDING_DENSITY_CU_KG_M3 * copper * w->wire_length_m;
+	return 0;
+}
+
 double winding_fill_of_wire(double turns, double wire_d_m, double inner_d_m, double outer_d_m,
 			    double length_m)
 {
@@ -72,4 +108,11 @@ int winding_steady_state(const struct winding *w, const struct winding_params *w
 	*temp_c = wp->ambient_c + g * (1.0 + WINDING_ALPHA_CU_PER_K * (wp->ambient_c - 20.0)) / den;
 	*power_w = current_a * current_a * winding_resistance_ohm(w, *temp_c);
 	return 0;
+}
+
+double winding_continuous_current_a(const struct winding *w, const struct winding_params *wp)
+{
+	/* I^2 R(T_max) R_th = T_max - T_a */
+	const double dt = wp->insulation_max_c - wp->ambient_c;
+	return sqrt(dt / (winding_resistance_ohm(w, wp->insulation_max_c) * w->r_th_k_per_w));
 }

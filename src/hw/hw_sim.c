@@ -212,9 +212,9 @@ int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config
 	if (sim->rng == 0)
 		sim->rng = 1;
 	for (int j = 0; j < rig->n_coils; j++) {
-		const struct rig_kind_params *kp = &rig->params.kind[rig->coil[j].kind];
-		sim->resistance_ohm[j] = rig_coil_resistance_ohm(kp);
-		sim->inductance_h[j] = rig_coil_inductance_h(kp);
+		const struct winding *w = &rig->winding[rig->coil[j].kind];
+		sim->resistance_ohm[j] = w->r20_ohm;
+		sim->inductance_h[j] = w->inductance_h;
 	}
 	sim->amp_alpha = 1.0 - exp(-2.0 * MAGLEV_PI * rig->params.amp_bandwidth_hz *
 				   loop_period_s / sim->substeps);

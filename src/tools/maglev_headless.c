@@ -185,6 +185,8 @@ int main(int argc, char **argv)
 			fprintf(stderr, "headless: not started, nothing energised: %s\n", why);
 			return 1;
 		}
+		if (bench.note[0])
+			fprintf(stderr, "warning: %s\n", bench.note);
 	} else {
 		bench_open_or_die(&bench, &b);
 	}

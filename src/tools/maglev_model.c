@@ -199,7 +199,7 @@ static void heat_at(const char *name, const double bias_a[], const struct windin
 	printf("  total %.2f W\n", total);
 }
 
-static int windings_and_heat(const double q0[AX_COUNT])
+static int windings_and_heat(const double q0[AX_COUNT], int bench_op)
 {
 	const struct rig_params *p = &rig.params;
 	const struct winding_params *wp = &p->winding;
@@ -209,33 +209,36 @@ static int windings_and_heat(const double q0[AX_COUNT])
 	printf("\nWindings from turns and window (fill factor %.2f, copper at 20 C; cooling %.0f "
 	       "W/m^2/K to %.0f C ambient; insulation %.0f C)\n",
 	       wp->fill_factor, wp->heat_transfer_w_per_m2_k, wp->ambient_c, wp->insulation_max_c);
-	printf("  %-12s %6s %9s %8s %8s %8s %8s %9s %9s  %s\n", "kind", "turns", "window", "wire",
-	       "R20", "R hot", "L", "C_th", "R_th", "configured wire (rig.yaml)");
+	printf("  %-12s %6s %9s %8s %5s %8s %8s %8s %9s %9s %9s\n", "kind", "turns", "window",
+	       "wire", "fill", "R20", "R hot", "L", "C_th", "R_th", "supply");
 	for (int k = 0; k < RIG_KIND_COUNT; k++) {
 		const struct rig_kind_params *kp = &p->kind[k];
-		if (winding_derive(kp->turns, kp->coil_inner_d_m, kp->coil_outer_d_m,
-				   kp->coil_length_m, wp, &w[k], err, sizeof(err))) {
-			fprintf(stderr, "maglev_model: %s: %s\n", rig_kind_name((enum rig_coil_kind)k),
-				err);
-			return -1;
-		}
-		const double fill = winding_fill_of_wire(kp->turns, kp->wire_d_m, kp->coil_inner_d_m,
+		w[k] = rig.winding[k];
+		const double fill = winding_fill_of_wire(kp->turns, w[k].wire_d_m, kp->coil_inner_d_m,
 							 kp->coil_outer_d_m, kp->coil_length_m);
-		printf("  %-12s %6.0f %6.1f mm2 %5.3f mm %6.2f O %6.2f O %5.2f mH %5.2f J/K %5.1f K/W  "
-		       "%.3f mm, %.3g ohm: fills %.2f of the window%s\n",
+		const double r_hot = winding_resistance_ohm(&w[k], wp->insulation_max_c);
+		/* what the amplifier needs at the limit (rig.c refuses less) */
+		const double v = kp->current_limit_a * (r_hot + w[k].inductance_h / p->amp_rise_time_s);
+		printf("  %-12s %6.0f %6.1f mm2 %5.3f mm %5.2f %6.2f O %6.2f O %5.2f mH %5.2f J/K "
+		       "%5.1f K/W %5.1f V at %.1f A (%s)\n",
 		       rig_kind_name((enum rig_coil_kind)k), kp->turns, 1e6 * w[k].window_m2,
-		       1e3 * w[k].wire_d_m, w[k].r20_ohm,
-		       winding_resistance_ohm(&w[k], wp->insulation_max_c), 1e3 * w[k].inductance_h,
-		       w[k].heat_capacity_j_per_k, w[k].r_th_k_per_w, 1e3 * kp->wire_d_m,
-		       rig_coil_resistance_ohm(kp), fill,
-		       fill > WINDING_FILL_MAX ? ": cannot be wound" : "");
+		       1e3 * w[k].wire_d_m, fill, w[k].r20_ohm, r_hot, 1e3 * w[k].inductance_h,
+		       w[k].heat_capacity_j_per_k, w[k].r_th_k_per_w, v, kp->current_limit_a,
+		       kp->wire_d_m > 0 ? "configured wire" : "wire that fills the window");
 	}
-	printf("  at each kind's current limit, hot (at the insulation class): R I = ");
-	for (int k = 0; k < RIG_KIND_COUNT; k++)
-		printf("%s%.1f V (%s)", k ? ", " : "",
-		       winding_resistance_ohm(&w[k], wp->insulation_max_c) * p->kind[k].current_limit_a,
-		       rig_kind_name((enum rig_coil_kind)k));
-	printf(" against the %.0f V supply\n", p->amp_supply_v);
+	printf("  the paper's 0.5 mm wire (config/paper_windings.yaml) fills ");
+	for (int k = 0; k < RIG_KIND_COUNT; k++) {
+		const struct rig_kind_params *kp = &p->kind[k];
+		const double f = winding_fill_of_wire(kp->turns, 0.5e-3, kp->coil_inner_d_m,
+						      kp->coil_outer_d_m, kp->coil_length_m);
+		printf("%s%.2f of the %s window%s", k ? ", " : "", f,
+		       rig_kind_name((enum rig_coil_kind)k),
+		       f > WINDING_FILL_MAX ? " (cannot be wound)" : "");
+	}
+	printf("\n");
+	printf("  (supply: the limit through R hot, at the insulation class, and L di/dt for 0 to "
+	       "the limit in %.2f ms; the amplifiers have %.0f V)\n",
+	       1e3 * p->amp_rise_time_s, p->amp_supply_v);
 
 	/* the paper's operating point (the solid model's: centering coils at their bias,
 	 * levitating ones solved) and the least-dissipation one */
@@ -250,8 +253,13 @@ static int windings_and_heat(const double q0[AX_COUNT])
 		fprintf(stderr, "maglev_model: least dissipation: %s\n", err);
 		return -1;
 	}
-	heat_at("The least dissipation that carries the weight (every wrench row balanced)", bias,
-		w);
+	heat_at(bench_op == RIG_OP_LEAST_DISSIPATION
+			? "The least dissipation that carries the weight (every wrench row balanced): "
+			  "the bench's operating point (rig/operating_point: least_dissipation)"
+			: "The least dissipation that carries the weight (every wrench row balanced; "
+			  "the bench's operating point is the paper's, rig/operating_point: "
+			  "configured)",
+		bias, w);
 	printf("  weight residual %.2e N, %.2e N m\n",
 	       sqrt(ld.bias_residual_w[0] * ld.bias_residual_w[0] +
 		    ld.bias_residual_w[1] * ld.bias_residual_w[1] +
@@ -310,16 +318,24 @@ int main(int argc, char **argv)
 	if (out) /* before the report: a directory that cannot be made fails at once */
 		cli_output_dir(&cli, "--out", out);
 
-	if (load(dir, err, sizeof(err)) || model_paper_build(&rig, &pm, err, sizeof(err)) ||
+	if (load(dir, err, sizeof(err)))
+		goto fail;
+	/* the side-by-side report is at the paper's operating point (centering coils at their
+	 * configured bias, levitating ones solved); the bench's own comes after the windings */
+	const int bench_op = rig.params.operating_point;
+	rig.params.operating_point = RIG_OP_CONFIGURED;
+	if (model_paper_build(&rig, &pm, err, sizeof(err)) ||
 	    field_rig_init(&fr, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_DIPOLE_LINE, plantcfg.field_magnet_layers,
 			   err, sizeof(err)) ||
 	    field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) ||
 	    field_rig_init(&frs, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_SOLID, plantcfg.field_magnet_face_nodes,
 			   err, sizeof(err)) ||
 	    field_rig_linearise(&frs, q0, 1e-6, &fms, err, sizeof(err))) {
+fail:
 		fprintf(stderr, "maglev_model: %s\n", err);
 		return 1;
 	}
+	rig.params.operating_point = bench_op;
 	const struct rig_params *p = &rig.params;
 	double cf, ca, cr, lf, la, lr, scf, sca, scr, slf, sla, slr;
 	pair_constants(&fr, RIG_CENTERING, p->kind[RIG_CENTERING].bias_current_a, &cf, &ca, &cr);
@@ -391,7 +407,7 @@ int main(int argc, char **argv)
 	       "static magnetic field)\n",
 	       pm.K[0][0] + pm.K[1][1] + pm.K[2][2], fm.K[0][0] + fm.K[1][1] + fm.K[2][2],
 	       fms.K[0][0] + fms.K[1][1] + fms.K[2][2]);
-	if (windings_and_heat(q0))
+	if (windings_and_heat(q0, bench_op))
 		return 1;
 	if (!out)
 		return 0;
@@ -404,12 +420,13 @@ int main(int argc, char **argv)
 	printf("\nForce curves (Figs. 5-8): %s/fig{5,6,7,8}_*.csv and .png (Figs. 6-8 with %s "
 	       "magnets)\n",
 	       out, field_magnet_model_name(fig_model));
-	/* the paper's experiment: Z and psi released, theta (its only unstable mode) held; on
-	 * the field plant psi is unstable itself (and Z too with dipole-line magnets), and X
-	 * and Y can vibrate as well */
-	const int paper_axes[2] = {AX_Z, AX_PSI}, field_axes[4] = {AX_Z, AX_PSI, AX_X, AX_Y};
+	/* the paper's experiment: Z and psi released, theta (its only unstable mode) held; the
+	 * field plant at the bench's operating point (least dissipation: the levitating pairs
+	 * alone) rings in Z, psi and phi, and X and Y are unstable there */
+	const int paper_axes[2] = {AX_Z, AX_PSI};
+	const int field_axes[5] = {AX_Z, AX_PSI, AX_PHI, AX_X, AX_Y};
 	if (free_vibration(out, PLANT_PAPER, paper_axes, 2) ||
-	    free_vibration(out, PLANT_FIELD, field_axes, 4))
+	    free_vibration(out, PLANT_FIELD, field_axes, 5))
 		return 1;
 	return 0;
 }

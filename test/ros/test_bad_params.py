@@ -18,8 +18,8 @@ FILES = ["rig.yaml", "sensors.yaml", "limits.yaml", "controller.yaml", "sim.yaml
 URDF = open(os.path.join(PKG, "urdf/maglev.urdf")).read()
 
 
-def configure(ns, overrides, urdf=URDF):
-    for f in FILES:
+def configure(ns, overrides, urdf=URDF, extra=()):
+    for f in FILES + list(extra):
         for params, sub in rosparam.load_file(os.path.join(PKG, "config", f),
                                               default_namespace=ns):
             rosparam.upload_params(sub, params)
@@ -38,10 +38,10 @@ def start(ns, private=()):
 class BadParamsTest(unittest.TestCase):
     n = 0
 
-    def case(self, overrides, want, urdf=URDF, private=()):
+    def case(self, overrides, want, urdf=URDF, private=(), extra=()):
         BadParamsTest.n += 1
         ns = "/bad%d" % BadParamsTest.n
-        configure(ns, overrides, urdf)
+        configure(ns, overrides, urdf, extra)
         rc, out = start(ns, private)
         self.assertEqual(rc, 1, out)
         self.assertIn("not started, nothing energised", out)
@@ -73,6 +73,20 @@ class BadParamsTest(unittest.TestCase):
         self.case({}, "~print_status: must be true or false", private=["_print_status:=2"])
         self.case({}, "~move_settle_s: 6 s must be below move_time_limit_s (5 s)",
                   private=["_move_settle_s:=6.0"])
+
+    def test_the_papers_printed_windings(self):
+        # config/paper_windings.yaml (bench.launch windings:=paper), and each of its three
+        # reasons alone: a wire that cannot be wound, a supply that cannot drive the limit
+        # through the hot winding, a bias that runs the winding away thermally
+        self.case({}, "rig/centering/wire_d_m: 1000 turns of 0.500 mm wire need 196.3 mm^2 "
+                  "of copper, 3.93 of the 50.0 mm^2 window (at most 0.9): the winding "
+                  "cannot be wound", extra=["paper_windings.yaml"])
+        wires = {"rig/%s/wire_d_m" % k: 0.0 for k in ("centering", "stabilizing", "levitating")}
+        self.case(dict(wires), "rig/amplifier/supply_v: 24 V cannot drive the centering "
+                  "coils to their 2 A limit: 57.5 V through the winding hot (28.75 ohm at "
+                  "130 C)", extra=["paper_windings.yaml"])
+        self.case({"rig/operating_point": "configured"}, "coil_centering_A: its 1.000 A bias "
+                  "has no steady state (a thermal runaway), above the insulation's 130 C")
 
     def test_no_urdf(self):
         self.case({}, "robot_description: missing", urdf=None)

@@ -8,11 +8,11 @@ moves; afterwards the platform is back at its goal.
 ~plant (the launch's plant):
 - paper: 4.111 Hz (maglev_model: the paper model's z mode, sqrt(667.3 /s^2) / 2 pi), within
   3 %;
-- field (the default, solid magnets): 1.539 Hz (maglev_model: the z mode of the field
-  model at the paper's operating point, sqrt(20.58 N/m / 0.22 kg) / 2 pi). Within 5 %:
-  the stiffness is a near-cancellation of +-200 N/m that changes over a 0.3 mm swing (the
-  0.5 mm swing of maglev_model's Fig. 10 rings 2.5 % low). With dipole-line magnets Z is
-  unstable and this release is refused."""
+- field (the default, solid magnets): 5.178 Hz (maglev_model: the z mode of the field
+  model at the bench's operating point, the least dissipation, where the four levitating
+  pairs alone carry the stiffness: sqrt(232.9 N/m / 0.22 kg) / 2 pi), within 3 % (the
+  0.5 mm swing of maglev_model's Fig. 10 rings -0.01 % off it). At the paper's operating
+  point (centering coils at 1 A) it was 1.539 Hz, a near-cancellation of +-200 N/m."""
 import json
 import os
 import re
@@ -30,7 +30,7 @@ import maglev_test_util as u  # noqa: E402
 from maglev_bench.msg import MaglevState  # noqa: E402
 from maglev_bench.srv import Release  # noqa: E402
 
-MODEL = {"paper": (4.111, 0.03), "field": (1.539, 0.05)}  # Hz, relative tolerance
+MODEL = {"paper": (4.111, 0.03), "field": (5.178, 0.03)}  # Hz, relative tolerance
 
 
 class FreevibTest(unittest.TestCase):

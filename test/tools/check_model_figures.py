@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """maglev_model --out: every figure of the paper is written as CSV and PNG, the paper
 plant's free vibration gives Table 3's frequencies and the configured damping by
-logarithmic decrement, and the field plant's Z (stable with solid magnets) rings at its
-mode's frequency while psi is reported unstable.
+logarithmic decrement, and the field plant at the bench's operating point (the least
+dissipation: the levitating pairs alone) rings in Z, psi and phi at their modes'
+frequencies while X and Y are reported unstable.
 
     check_model_figures.py MAGLEV_MODEL SOURCE_DIR
 """
@@ -34,7 +35,7 @@ def main():
              "fig6_centering_force_b_currents", "fig7_levitating_force_a_lengths",
              "fig7_levitating_force_b_currents", "fig8_radial_force_a_z",
              "fig8_radial_force_b_currents", "fig10_paper_z", "fig10_paper_psi",
-             "fig10_field_z", "fig10_field_x", "fig10_field_y"]
+             "fig10_field_z", "fig10_field_psi", "fig10_field_phi"]
     for n in names:
         png = os.path.join(out, n + ".png")
         ok = os.path.exists(png) and os.path.getsize(png) > 10000
@@ -103,28 +104,35 @@ def main():
               % (axis, f_est, f_model))
         check(abs(c_est / c_cfg - 1) < 0.02, "paper %s: damping %.4g vs configured %.4g"
               % (axis, c_est, c_cfg))
-    # the field plant (solid magnets, the default): Z is stable at the paper's operating
-    # point and rings at its linear mode's frequency, within 5 % (at 0.5 mm the swing is
-    # not small for a stiffness that is a near-cancellation: measured -3 %), with the
-    # configured damping within 2 % (measured +0.3 %); psi is unstable and stays held
+    # the field plant (solid magnets, the bench's operating point: least dissipation, the
+    # centering coils at about 0 A): Z, psi and phi ring on the levitating pairs' axial
+    # springs, each at its linear mode's frequency within 5 % (measured -0.01 %), with the
+    # configured damping within 2 % (measured +0.0 and +0.6 %); Z near the paper's measured
+    # "about 5 Hz" (5.18 Hz); X and Y are unstable there (Earnshaw: the pairs' radial push)
     field = run.stdout[run.stdout.find("field plant: the unstable modes"):]
-    m = re.search(r"^  z +from .*? by log decrement .*?: f ([0-9.]+) Hz.*damping "
-                  r"([0-9.e+-]+) .*\n +model: mode ([0-9.]+) Hz", field, re.M)
-    check(m is not None, "field plant: Z vibrates freely, an estimate is printed")
-    if m:
-        f_est, c_est, f_mode = float(m.group(1)), float(m.group(2)), float(m.group(3))
-        check(abs(f_est / f_mode - 1) < 0.05, "field z: %.4f Hz vs its mode's %.4f Hz"
-              % (f_est, f_mode))
-        check(abs(c_est / 0.66 - 1) < 0.02, "field z: damping %.4g vs configured 0.66" % c_est)
-        check(1.0 < f_mode < 2.0, "field z: the mode is the solid magnets' (%.3f Hz)" % f_mode)
-    check(re.search(r"^  psi +cannot vibrate freely: its mode is unstable", field, re.M)
-          is not None, "field plant: psi is reported unstable, not released")
+    for axis, c_cfg in (("z", 0.66), ("psi", 0.00065), ("phi", 0.00065)):
+        m = re.search(r"^  %s +from .*? by log decrement .*?: f ([0-9.]+) Hz.*damping "
+                      r"([0-9.e+-]+) .*\n +model: mode ([0-9.]+) Hz" % axis, field, re.M)
+        check(m is not None, "field plant: %s vibrates freely, an estimate is printed" % axis)
+        if m:
+            f_est, c_est, f_mode = float(m.group(1)), float(m.group(2)), float(m.group(3))
+            check(abs(f_est / f_mode - 1) < 0.05, "field %s: %.4f Hz vs its mode's %.4f Hz"
+                  % (axis, f_est, f_mode))
+            check(abs(c_est / c_cfg - 1) < 0.02, "field %s: damping %.4g vs configured %.4g"
+                  % (axis, c_est, c_cfg))
+            if axis == "z":
+                check(4.5 < f_mode < 6.0, "field z: the mode near the paper's measured 5 Hz "
+                      "(%.3f Hz)" % f_mode)
+    for axis in ("x", "y"):
+        check(re.search(r"^  %s +cannot vibrate freely: its mode is unstable" % axis, field,
+                        re.M) is not None, "field plant: %s is reported unstable" % axis)
     # the windings and their heat (docs/physics.md, "Windings and their heat"; the figures
-    # themselves are test_winding's): the configured centering wire cannot be wound, the
+    # themselves are test_winding's): the paper's 0.5 mm centering wire cannot be wound, the
     # paper's 1 A centering bias runs away, the least-dissipation point carries the weight
     # with a few W per levitating coil, and Z rings near the paper's measured 5 Hz there
-    check(re.search(r"^  centering .*fills 3\.18 of the window: cannot be wound", run.stdout,
-                    re.M) is not None, "report: the configured centering wire cannot be wound")
+    check(re.search(r"^  the paper's 0\.5 mm wire .* fills 3\.93 of the centering window "
+                    r"\(cannot be wound\)", run.stdout, re.M) is not None,
+          "report: the paper's centering wire cannot be wound")
     paper_pt = run.stdout[run.stdout.find("The paper's operating point"):]
     check(re.search(r"^  coil_centering_A +\+1\.0000 A  thermal runaway", paper_pt, re.M)
           is not None, "report: the paper's 1 A centering bias runs away")

@@ -308,6 +308,37 @@ TEST(bench_open_refuses_an_unknown_backend_and_a_bad_rate)
 }
 
 
+/* The paper's model runs at the paper's 1 A centering bias, which a winding that fits
+ * cannot hold for good (thermal runaway, docs/physics.md): the simulated bench opens and
+ * says so in its note; a bench on a real rig (socketcan) is refused with the coil named,
+ * before its backend is opened; the field model at the paper's operating point is refused
+ * on the simulated rig too, with the operating point that would do. */
+TEST(the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig)
+{
+	static struct bench_config cfg;
+	char err[512];
+
+	test_bench_config(&cfg, "paper");
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
+	CHECK(strstr(tb.note, "the paper's model runs at the paper's biases") != NULL);
+	CHECK(strstr(tb.note, "coil_centering_A: its 1.000 A bias has no steady state (a thermal "
+			      "runaway), above the insulation's 130 C") != NULL);
+	bench_close(&tb);
+	test_bench_config(&cfg, "paper");
+	snprintf(cfg.backend, sizeof(cfg.backend), "socketcan");
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "model: coil_centering_A: its 1.000 A bias has no steady state") == err);
+	CHECK(strstr(err, "rig/operating_point") == NULL); /* the paper's model has no other */
+	CHECK(tb.loop == NULL && !tb.can);
+	test_bench_config(&cfg, "field");
+	cfg.rig.params.operating_point = RIG_OP_CONFIGURED;
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "model: coil_centering_A: its 1.000 A bias") == err);
+	CHECK(strstr(err, "(rig/operating_point: least_dissipation carries the weight with the "
+			  "least heat)") != NULL);
+	CHECK(tb.loop == NULL);
+}
+
 /* ---- MoveTo's supervision ---- */
 
 static const struct move_defaults defaults = {2e-6, 2e-5, 5.0, 0.05};
@@ -751,6 +782,8 @@ TEST(node_settings_have_defaults_ranges_and_their_own_types)
 }
 
 static const struct test_case cases[] = {
+	{"the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig",
+	 test_the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig},
 	{"loop_levels_follow_the_rate_and_the_periods_overruns",
 	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
 	{"loop_reports_the_recorders_losses_unless_worse_is_wrong",

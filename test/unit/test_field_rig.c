@@ -20,6 +20,10 @@ static void setup(void)
 	if (built)
 		return;
 	test_load_rig(&rig);
+	/* the paper's operating point (centering coils at their configured 1 A, levitating
+	 * ones solved): what the issue's independent program and the paper describe; the
+	 * bench's own, the least dissipation, is tested below */
+	rig.params.operating_point = RIG_OP_CONFIGURED;
 	CHECK(field_rig_init(&fr, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_DIPOLE_LINE, 8, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&fr, q0, 1e-6, &fm, err, sizeof(err)) == 0);
 	built = true;
@@ -241,6 +245,51 @@ TEST(fast_wrench_matches_the_direct_model)
 	field_rig_free(&fr);
 }
 
+/* The bench's own operating point (rig/operating_point: least_dissipation, solid magnets):
+ * the centering and stabilizing coils carry (almost) nothing, so the stiffness is the four
+ * vertical levitating pairs'. An axisymmetric pair pushing along its axis is stable along it
+ * and, by Earnshaw (div B = 0, curl B = 0), unstable across it with half that stiffness: so
+ * K_xx = K_yy = -K_zz / 2 up to the coils that carry next to nothing. Z, psi and phi vibrate
+ * (the tilts on the pairs' axial springs), X, Y and theta (the yaw turns the magnets
+ * across their coils) grow. The bias is model_least_dissipation_bias() of the same B with
+ * the windings' resistances. */
+TEST(least_dissipation_point_rests_on_the_levitating_pairs)
+{
+	char err[256];
+	static struct rig rl;
+	static struct field_rig frl;
+	static struct lin_model lm;
+	double q0[AX_COUNT] = {0}, r[MAGLEV_MAX_COILS], i[MAGLEV_MAX_COILS];
+
+	test_load_rig(&rl);
+	CHECK(rl.params.operating_point == RIG_OP_LEAST_DISSIPATION); /* config/rig.yaml */
+	CHECK(field_rig_init(&frl, &rl, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_SOLID,
+			     5, err, sizeof(err)) == 0);
+	CHECK(field_rig_linearise(&frl, q0, 1e-6, &lm, err, sizeof(err)) == 0);
+	for (int j = 0; j < rl.n_coils; j++)
+		r[j] = rl.winding[rl.coil[j].kind].r20_ohm;
+	CHECK(model_least_dissipation_bias(&rl, &lm, r, i, err, sizeof(err)) == 0);
+	double lev_min = INFINITY, other_max = 0.0;
+	for (int j = 0; j < rl.n_coils; j++) {
+		CHECK_NEAR(lm.bias_a[j], i[j], 1e-12);
+		if (rl.coil[j].kind == RIG_LEVITATING)
+			lev_min = fmin(lev_min, lm.bias_a[j]);
+		else
+			other_max = fmax(other_max, fabs(lm.bias_a[j]));
+	}
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK_NEAR(lm.bias_residual_w[a], 0.0, 1e-12);
+	printf("least dissipation: levitating >= %.4f A, the others <= %.2e A; K_xx %.3f K_yy "
+	       "%.3f K_zz %.3f N/m\n",
+	       lev_min, other_max, lm.K[0][0], lm.K[1][1], lm.K[2][2]);
+	CHECK(lev_min > 0.7 && other_max < 1e-2 * lev_min);
+	CHECK_NEAR(lm.K[0][0], -0.5 * lm.K[2][2], 5e-3 * lm.K[2][2]);
+	CHECK_NEAR(lm.K[1][1], -0.5 * lm.K[2][2], 5e-3 * lm.K[2][2]);
+	CHECK(check_unstable_modes(&lm, "least dissipation",
+				   1u << AX_THETA | 1u << AX_X | 1u << AX_Y) == 3);
+	field_rig_free(&frl);
+}
+
 /* Each magnet a solid cylinder (field.h, FIELD_MAGNET_SOLID): Earnshaw for the whole rig to
  * 1e-5 of its largest stiffness, the tables' fast path against the direct model, and the
  * modes at the paper's operating point (centering coils at their 1 A bias, the levitating
@@ -323,6 +372,8 @@ static const struct test_case cases[] = {
 	{"the_weight_is_carried_and_four_modes_are_unstable",
 	 test_the_weight_is_carried_and_four_modes_are_unstable},
 	{"fast_wrench_matches_the_direct_model", test_fast_wrench_matches_the_direct_model},
+	{"least_dissipation_point_rests_on_the_levitating_pairs",
+	 test_least_dissipation_point_rests_on_the_levitating_pairs},
 	{"solid_magnets_rig_earnshaw_fast_path_and_modes",
 	 test_solid_magnets_rig_earnshaw_fast_path_and_modes},
 };

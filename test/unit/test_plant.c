@@ -114,7 +114,7 @@ TEST(the_controllers_model_shares_the_plants_linearisation_only_when_it_is_its_o
 	mc.field_magnet = FIELD_MAGNET_DIPOLE_LINE;
 	CHECK(ctl_model_build(&other, &rig, &mc, p.field, &p.lin, err, sizeof(err)) == 0);
 	int g = test_coil(&rig, "coil_levitating_G");
-	CHECK(fabs(other.lin.bias_a[g] - p.lin.bias_a[g]) > 1e-3); /* 0.785 A against 0.768 A */
+	CHECK(fabs(other.lin.bias_a[g] - p.lin.bias_a[g]) > 1e-3); /* 0.780 A against 0.762 A */
 	ctl_model_free(&fresh);
 	ctl_model_free(&shared);
 	ctl_model_free(&other);

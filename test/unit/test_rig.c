@@ -1,4 +1,5 @@
 /* test_rig.c - the rig description from the URDF, and bad URDFs refused with a reason. */
+#include <math.h>
 #include <string.h>
 
 #include "maglev/params.h"
@@ -159,7 +160,62 @@ TEST(a_percent_sign_is_refused_before_urdfdom_sees_it)
 	CHECK(strstr(err, "printf format") != NULL);
 }
 
+/* The paper's printed windings (config/paper_windings.yaml over the package's config) are
+ * refused, and each of the three reasons alone, with numbers worked out here by hand from
+ * the geometry: 1000 turns of 0.5 mm wire are 196.3 mm^2 of copper in a (18 - 8) / 2 x 10 =
+ * 50 mm^2 window; a wire that fills 0.7 of it is 20.07 ohm at 20 C, 28.75 ohm at 130 C,
+ * and with Wheeler's 7.46 mH, 2 A needs 57.5 V + 7.5 V (0 to 2 A in rig.yaml's 2 ms) from
+ * the 24 V supply. (The third, the 1 A centering bias, is test_winding's: it needs the field.) */
+TEST(the_papers_printed_windings_are_refused_with_each_reason)
+{
+	static struct params_store st;
+	struct param_source src;
+	char path[512];
+
+	load();
+	CHECK(params_store_load_package(&st, MAGLEV_SOURCE_DIR, err, sizeof(err)) == 0);
+	snprintf(path, sizeof(path), "%s/config/paper_windings.yaml", MAGLEV_SOURCE_DIR);
+	CHECK(params_store_load_yaml(&st, path, "", err, sizeof(err)) == 0);
+	src = params_store_source(&st);
+	CHECK(params_load(&rig_param_table, &params, &src, err, sizeof(err)) == 0);
+	CHECK(params.operating_point == RIG_OP_CONFIGURED);
+	CHECK(build_fails_with("rig/centering/wire_d_m: 1000 turns of 0.500 mm wire need 196.3 "
+			       "mm^2 of copper, 3.93 of the 50.0 mm^2 window"));
+	CHECK(strstr(err, "cannot be wound") != NULL);
+	/* a wire that fits, on the paper's 24 V and 2 A */
+	for (int k = 0; k < RIG_KIND_COUNT; k++)
+		params.kind[k].wire_d_m = 0.0;
+	const double a_cu = 0.7 * 0.005 * 0.010 / 1000, r20 = 1.72e-8 * 1000 * MAGLEV_PI * 0.013 / a_cu;
+	const double r_hot = r20 * (1 + 0.00393 * 110);
+	const double L = 31.6e-6 * 1000.0 * 1000 * 0.0065 * 0.0065 /
+			 (6 * 0.0065 + 9 * 0.010 + 10 * 0.005);
+	char want[256];
+	snprintf(want, sizeof(want),
+		 "rig/amplifier/supply_v: 24 V cannot drive the centering coils to their 2 A limit: "
+		 "%.3g V through the winding hot (%.2f ohm at 130 C) and %.3g V for L di/dt "
+		 "(%.2f mH",
+		 2 * r_hot, r_hot, 2 * L / params.amp_rise_time_s, 1e3 * L);
+	CHECK(build_fails_with(want));
+	CHECK_NEAR(r_hot, 28.75, 0.005);
+	/* the supply that suffices builds it, its windings the hand-computed ones */
+	params.amp_supply_v = 2 * r_hot + 2 * L / params.amp_rise_time_s + 0.01;
+	CHECK(rig_build(&rig, frames, n_frames, &body, &params, err, sizeof(err)) == 0);
+	CHECK_NEAR(rig.winding[RIG_CENTERING].r20_ohm, r20, 1e-9 * r20);
+	CHECK_NEAR(rig.winding[RIG_CENTERING].inductance_h, L, 1e-12);
+	CHECK_NEAR(rig.winding[RIG_CENTERING].wire_d_m, sqrt(4 * a_cu / MAGLEV_PI), 1e-12);
+	/* a wire that fits though not derived: its own R (0.2 mm: 0.031 mm^2 a turn) */
+	params.kind[RIG_CENTERING].wire_d_m = 0.2e-3;
+	params.amp_supply_v = 1000.0;
+	CHECK(rig_build(&rig, frames, n_frames, &body, &params, err, sizeof(err)) == 0);
+	const double r02 = 1.72e-8 * 1000 * MAGLEV_PI * 0.013 / (0.25 * MAGLEV_PI * 0.04e-6);
+	CHECK_NEAR(rig.winding[RIG_CENTERING].r20_ohm, r02, 1e-9 * r02);
+	params.kind[RIG_CENTERING].wire_d_m = NAN;
+	CHECK(build_fails_with("rig/centering/wire_d_m"));
+}
+
 static const struct test_case cases[] = {
+	{"the_papers_printed_windings_are_refused_with_each_reason",
+	 test_the_papers_printed_windings_are_refused_with_each_reason},
 	{"the_package_urdf_builds_the_paper_rig", test_the_package_urdf_builds_the_paper_rig},
 	{"a_missing_magnet_is_named", test_a_missing_magnet_is_named},
 	{"a_missing_coil_is_named", test_a_missing_coil_is_named},

@@ -41,16 +41,24 @@ static int coil(const char *name)
 TEST(winding_resistance_and_inductance)
 {
 	open_sim(1e-4);
-	const struct rig_kind_params *lev = &rig.params.kind[RIG_LEVITATING];
-	/* 960 turns of 0.45 mm copper on a 22.5 mm mean diameter */
-	double r = 1.72e-8 * 960 * MAGLEV_PI * 0.0225 / (MAGLEV_PI * 0.225e-3 * 0.225e-3);
-	CHECK_NEAR(rig_coil_resistance_ohm(lev), r, 1e-9 * r);
-	CHECK_NEAR(rig_coil_resistance_ohm(lev), 7.34, 0.01);
+	const struct winding *lev = &rig.winding[RIG_LEVITATING];
+	const double fill = rig.params.winding.fill_factor;
+	/* 960 turns on a 22.5 mm mean diameter, each turn fill x (7.5 mm x 40 mm) / 960 of
+	 * copper (config/rig.yaml: the wire that fills the window) */
+	double a_cu = fill * 0.0075 * 0.040 / 960;
+	double r = 1.72e-8 * 960 * MAGLEV_PI * 0.0225 / a_cu;
+	CHECK_NEAR(lev->r20_ohm, r, 1e-9 * r);
+	CHECK_NEAR(lev->r20_ohm, 5.34, 0.01);
+	CHECK_NEAR(sim.resistance_ohm[test_coil(&rig, "coil_levitating_G")], r, 1e-9 * r);
 	/* Wheeler: 31.6e-6 N^2 a^2 / (6a + 9b + 10c), a = 11.25 mm, b = 40 mm, c = 7.5 mm */
-	CHECK_NEAR(rig_coil_inductance_h(lev),
-		   31.6e-6 * 960.0 * 960 * 0.01125 * 0.01125 / (6 * 0.01125 + 9 * 0.04 + 10 * 0.0075),
-		   1e-12);
-	CHECK(rig_coil_inductance_h(lev) > 5e-3 && rig_coil_inductance_h(lev) < 10e-3);
+	const double L = 31.6e-6 * 960.0 * 960 * 0.01125 * 0.01125 /
+			 (6 * 0.01125 + 9 * 0.04 + 10 * 0.0075);
+	CHECK_NEAR(lev->inductance_h, L, 1e-12);
+	CHECK_NEAR(sim.inductance_h[test_coil(&rig, "coil_levitating_G")], L, 1e-12);
+	CHECK(L > 5e-3 && L < 10e-3);
+	/* the centering coils: 1000 turns in (18 - 8) / 2 x 10 mm, 13 mm mean diameter */
+	const double rc = 1.72e-8 * 1000 * MAGLEV_PI * 0.013 / (fill * 0.005 * 0.010 / 1000);
+	CHECK_NEAR(sim.resistance_ohm[test_coil(&rig, "coil_centering_A")], rc, 1e-9 * rc);
 }
 
 static void write_once(const double setpoint_a[])
@@ -75,19 +83,20 @@ TEST(amplifiers_follow_with_their_bandwidth_and_slew_limit)
 	write_once(sp);
 	hw_sim_currents(&sim, i);
 	CHECK_NEAR(i[g], 0.01 * (1 - exp(-2 * MAGLEV_PI * 2000 * 1e-3)), 1e-9);
-	/* a large step: slew-limited by the 24 V supply across L and R. One 0.1 ms substep
+	/* a large step: slew-limited by the supply (72 V) across L and R. One 0.1 ms substep
 	 * (a loop period of 0.1 ms): the first-order loop alone would make 1.43 A of it, the
-	 * supply allows the RL response to 24 V, (24/R - i)(1 - exp(-R dt/L)) = 0.33 A. */
+	 * supply allows the RL response to 72 V, (72/R - i)(1 - exp(-R dt/L)) = 0.95 A. */
 	char err[256];
 	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
 	CHECK(sim.substeps == 1);
-	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
-	double R = rig_coil_resistance_ohm(&rig.params.kind[RIG_LEVITATING]);
+	double L = rig.winding[RIG_LEVITATING].inductance_h;
+	double R = rig.winding[RIG_LEVITATING].r20_ohm;
+	const double vs = rig.params.amp_supply_v;
 	sp[g] = 2.0;
 	write_once(sp);
 	hw_sim_currents(&sim, i);
-	CHECK_NEAR(i[g], 24.0 / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
-	CHECK(i[g] < 0.4);
+	CHECK_NEAR(i[g], vs / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
+	CHECK(i[g] < 1.0);
 	for (int k = 0; k < 100; k++)
 		write_once(sp);
 	hw_sim_currents(&sim, i);
@@ -161,8 +170,9 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 
 	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
 	int g = coil("coil_levitating_G");
-	double L = rig_coil_inductance_h(&rig.params.kind[RIG_LEVITATING]);
-	double R = rig_coil_resistance_ohm(&rig.params.kind[RIG_LEVITATING]);
+	double L = rig.winding[RIG_LEVITATING].inductance_h;
+	double R = rig.winding[RIG_LEVITATING].r20_ohm;
+	const double vs = rig.params.amp_supply_v;
 	plant_state(&plant, q, v);
 	v[AX_Z] = 0.5;
 	plant_set_state(&plant, q, v);
@@ -171,7 +181,7 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	sp[g] = 2.0;
 	write_once(sp);
 	hw_sim_currents(&sim, i);
-	CHECK_NEAR(i[g], (24.0 - emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
+	CHECK_NEAR(i[g], (vs - emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
 	/* the other way: the same headroom lost or gained with the sign of the motion */
 	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
 	v[AX_Z] = -0.5;
@@ -179,7 +189,7 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	sp[g] = -2.0;
 	write_once(sp);
 	hw_sim_currents(&sim, i);
-	CHECK_NEAR(i[g], (-24.0 + emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
+	CHECK_NEAR(i[g], (-vs + emf) / R * (1 - exp(-R * 1e-4 / L)), 1e-12);
 }
 
 /* The field plant's magnets are what sim/field_magnet says: a line of 1 or 8 dipoles, or

@@ -16,7 +16,7 @@ static const struct winding_params wp = {0.7, 130.0, 25.0, 12.0};
 /* The centering coil (Table 1: 1000 turns in (18 - 8) / 2 x 10 mm): 0.7 of 50 mm^2 is
  * 35 mm^2 of copper, 0.035 mm^2 a turn, a 0.2111 mm bare wire, 40.84 m of it: 20.07 ohm
  * at 20 C; the issue's figures: "about 0.2 mm", "about 22 ohm", "about 20 W" at the paper's
- * 1 A. The configured 0.45 mm wire needs 159 mm^2: 3.18 windows. */
+ * 1 A. The 0.45 mm wire configured until 2026-12-22 needs 159 mm^2: 3.18 windows. */
 TEST(centering_winding_from_its_window)
 {
 	struct winding w;
@@ -110,6 +110,13 @@ TEST(winding_refuses_what_is_not_one)
 	CHECK(winding_derive(100, 0.008, 0.018, 0.01, &bad, &w, err, sizeof(err)) ==
 	      MAGLEV_EINVAL);
 	CHECK(strstr(err, "fill_factor") != NULL);
+	/* a wire thicker than the winding is deep, though it fills little of it: 3 turns of
+	 * 8 mm in a 7.5 mm deep window (0.50 of its area) */
+	CHECK(winding_of_wire(3, 0.015, 0.030, 0.040, 0.008, &wp, &w, err, sizeof(err)) ==
+	      MAGLEV_ERANGE);
+	CHECK(strstr(err, "8.000 mm is thicker than the winding (7.500 mm deep") != NULL);
+	CHECK(winding_of_wire(3, 0.015, 0.030, 0.040, -1e-4, &wp, &w, err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
 	bad = wp;
 	bad.insulation_max_c = 20.0;
 	CHECK(winding_derive(100, 0.008, 0.018, 0.01, &bad, &w, err, sizeof(err)) ==
@@ -129,6 +136,7 @@ TEST(least_dissipation_bias_is_the_least)
 	double r[MAGLEV_MAX_COILS], i[MAGLEV_MAX_COILS];
 
 	test_load_rig(&rig);
+	rig.params.operating_point = RIG_OP_CONFIGURED; /* m.bias_a: the paper's biases */
 	CHECK(field_rig_init(&fr, &rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ, FIELD_MAGNET_SOLID, 5, err, sizeof(err)) == 0);
 	CHECK(field_rig_linearise(&fr, q0, 1e-6, &m, err, sizeof(err)) == 0);
 	const int n = rig.n_coils;
@@ -196,6 +204,39 @@ TEST(least_dissipation_bias_is_the_least)
 	CHECK(least_gain > 0.0);
 	CHECK(sqrt(off / norm) < 1e-9);
 	CHECK(p0 < p_paper);
+	/* the start-up check of the operating point's heat: the paper's 1 A centering bias
+	 * has no steady state; the least-dissipation one settles below the insulation class.
+	 * The current the message names for good settles at exactly 130 C by the heat
+	 * equation's steady state (winding_steady_state(): another path to the same law). */
+	CHECK(model_bias_heat_check(&rig, &m, err, sizeof(err)) == MAGLEV_ERANGE);
+	printf("paper's biases: %s\n", err);
+	CHECK(strstr(err, "coil_centering_") == err);
+	CHECK(strstr(err, "1.000 A bias has no steady state (a thermal runaway)") != NULL);
+	const struct winding *wc = &rig.winding[RIG_CENTERING];
+	const double ic = winding_continuous_current_a(wc, &rig.params.winding);
+	double tc, pc;
+	CHECK(winding_steady_state(wc, &rig.params.winding, ic, &tc, &pc) == 0);
+	CHECK_NEAR(tc, rig.params.winding.insulation_max_c, 1e-9);
+	CHECK_NEAR(pc, (tc - rig.params.winding.ambient_c) / wc->r_th_k_per_w, 1e-9);
+	char want[32];
+	snprintf(want, sizeof(want), "carries %.3f A for good", ic);
+	CHECK(strstr(err, want) != NULL);
+	{
+		static struct lin_model least;
+		least = m;
+		memcpy(least.bias_a, i, sizeof(least.bias_a));
+		CHECK(model_bias_heat_check(&rig, &least, err, sizeof(err)) == 0);
+		/* just above the insulation class: a levitating bias that settles at 131 C */
+		const struct winding *wl = &rig.winding[RIG_LEVITATING];
+		struct winding_params hot = rig.params.winding;
+		hot.insulation_max_c = 131.0;
+		const double il = winding_continuous_current_a(wl, &hot);
+		for (int j = 0; j < n; j++)
+			if (rig.coil[j].kind == RIG_LEVITATING)
+				least.bias_a[j] = il;
+		CHECK(model_bias_heat_check(&rig, &least, err, sizeof(err)) == MAGLEV_ERANGE);
+		CHECK(strstr(err, "coil_levitating_") == err && strstr(err, "settles at 131 C"));
+	}
 	/* a coil with no resistance, and a rig whose limits it would break, are refused */
 	r[0] = 0.0;
 	CHECK(model_least_dissipation_bias(&rig, &m, r, i, err, sizeof(err)) == MAGLEV_EINVAL);

@@ -52,7 +52,7 @@ struct bench {
 	struct hw_socketcan *can;       /* backend socketcan only */
 	struct hw *hw;                  /* the backend the loop drives */
 	struct maglev_loop *loop;
-	char note[240];                 /* a warning for the user, "" for none: the simulated
+	char note[640];                 /* a warning for the user, "" for none: the simulated
 					 * plant and the controller's model of different kinds */
 };
 
