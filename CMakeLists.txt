@@ -90,6 +90,7 @@ add_library(maglev_core STATIC
   src/core/params_yaml.c
   src/core/field.c
   src/core/winding.c
+  src/core/thermal.c
   src/core/field_rig.c
   src/core/body.c
   src/core/field_table.c
@@ -165,7 +166,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field magnet winding field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app app_node)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app app_node)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")

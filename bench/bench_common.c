@@ -33,6 +33,7 @@ void bench_die(const char *what, const char *err)
 }
 
 static struct params_store st;
+static char g_dir[900] = "."; /* bench_load()'s package directory */
 
 struct params_store *bench_store(void)
 {
@@ -46,6 +47,7 @@ void bench_load(const char *dir, struct bench_config *b)
 
 	if (params_store_load_package(&st, dir, err, sizeof(err)))
 		bench_die("config", err);
+	snprintf(g_dir, sizeof(g_dir), "%s", dir);
 	src = params_store_source(&st);
 	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", dir);
 	if (bench_config_load_file(b, path, &src, "sim", err, sizeof(err)))
@@ -54,19 +56,22 @@ void bench_load(const char *dir, struct bench_config *b)
 
 /* The store's parameters into b again (the rig stays); exits 2 naming key on error. */
 static void reload(struct bench_config *b, const char *key);
+static void set_refused(const char *key, const char *why);
 
 void bench_set_plant(struct bench_config *b, const char *plant)
 {
-	if (strcmp(plant, "paper") && strcmp(plant, "field")) {
-		fprintf(stderr, "--plant: '%.32s' is not a plant (paper or field)\n", plant);
+	char err[320], path[1024], backend[BENCH_BACKEND_NAME_MAX];
+	if (bench_store_plant(&st, g_dir, plant, err, sizeof(err))) {
+		fprintf(stderr, "--plant: %s\n", err);
 		exit(2);
 	}
-	if (params_store_set(&st, "sim/plant", plant) ||
-	    params_store_set(&st, "ctl_model/model", plant)) {
-		fprintf(stderr, "--plant: the parameter store is full\n");
-		exit(2);
-	}
-	reload(b, "--plant");
+	/* the whole configuration again, the rig too: the paper's model brings its cooling,
+	 * from which the windings' thermal resistance is derived */
+	struct param_source src = params_store_source(&st);
+	snprintf(backend, sizeof(backend), "%s", b->backend);
+	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", g_dir);
+	if (bench_config_load_file(b, path, &src, backend, err, sizeof(err)))
+		set_refused("--plant", err);
 }
 
 void bench_set_backend(struct bench_config *b, const char *backend)

@@ -28,3 +28,9 @@ controller:
   # a goal is also rejected when a landing foot would come this close to its pad: low in
   # Z and tilted, a corner of the platform reaches the pads inside the workspace box
   pad_clearance_m: 1.0e-4
+  # the coils' heat (the core's estimate, thermal.h): a coil predicted within this of its
+  # insulation class (rig/winding/insulation_max_c) lands the bench; the prediction is its
+  # present heating over the horizon (about a landing); a lift-off waits until every coil
+  # is twice the margin below the class
+  coil_temp_margin_k: 10
+  coil_temp_horizon_s: 2

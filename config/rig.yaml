@@ -55,6 +55,9 @@ rig:
     ambient_c: 25
     heat_transfer_w_per_m2_k: 12 # mantle and end faces to still air: natural convection
                                  # (about 7) and radiation (about 5, emissivity 0.9)
+    start_c: 25                  # the windings when the bench starts (the simulated rig's,
+                                 # and the first value of the core's estimate: after a run,
+                                 # give the coils time to cool or say how warm they are)
   operating_point: least_dissipation # the field model's bias currents: the least I^2 R
                                  # that carries the weight (0 A in the centering coils,
                                  # 12.4 W in all); or configured: bias_current_a above

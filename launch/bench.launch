@@ -9,7 +9,8 @@
     state_rate_hz  ~/state publish rate, Hz (default 50)
     ns             namespace of the bench's topics and parameters (default maglev)
     plant          simulated plant: field (first principles, the default) or paper (Table 3
-                   in (48)-(53))
+                   in (48)-(53), at the paper's biases, with the forced cooling they need:
+                   config/paper_cooling.yaml)
     sim_rate_hz    plant integration rate, Hz (default 10000; the field plant runs about
                    30 times faster than real time at 10 kHz, docs/benchmarks.md)
     record         record every cycle from the start into this file, a name in the node's
@@ -51,6 +52,9 @@
     <rosparam file="$(find maglev_bench)/config/sim.yaml" command="load"/>
     <rosparam if="$(eval windings == 'paper')" command="load"
               file="$(find maglev_bench)/config/paper_windings.yaml"/>
+    <!-- the paper's model runs at the paper's biases: they need forced cooling -->
+    <rosparam if="$(eval plant == 'paper')" command="load"
+              file="$(find maglev_bench)/config/paper_cooling.yaml"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
     <param name="sim/plant" value="$(arg plant)"/>
     <param name="ctl_model/model" value="$(arg plant)"/>

@@ -49,6 +49,7 @@
     <arg name="loop_rate_hz" value="$(arg loop_rate_hz)"/>
     <arg name="exchange_divider" value="$(arg exchange_divider)"/>
     <arg name="plant" value="$(arg plant)"/>
+    <arg name="emulated_paper" value="$(eval plant == 'paper')"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="print_status" value="$(arg print_status)"/>
     <arg name="auto_levitate" value="$(arg auto_levitate)"/>

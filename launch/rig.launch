@@ -13,7 +13,9 @@
     loop_rate_hz      the loop (default 2000)
     exchange_divider  one CAN exchange every N loop cycles (default 1)
     plant             the controller's model (ctl_model/model): field (default) or paper;
-                      no simulated rig runs here
+                      no simulated rig runs here. The paper's model holds the centering
+                      coils at 1 A: start-up refuses it unless the rig's cooling
+                      (rig/winding/heat_transfer_w_per_m2_k) lets them carry it
     startup_timeout_s how long the rig may take to answer at start-up (default 2)
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
@@ -38,6 +40,7 @@
   <arg name="record" default=""/>
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
+  <arg name="emulated_paper" default="false"/> <!-- hil.launch's, with plant:=paper -->
 
   <group ns="$(arg ns)">
     <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
@@ -50,6 +53,9 @@
     <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/can.yaml" command="load"/>
+    <!-- the emulated rig of hil.launch with the paper's model: the cooling it needs -->
+    <rosparam if="$(arg emulated_paper)" command="load"
+              file="$(find maglev_bench)/config/paper_cooling.yaml"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
     <param name="ctl_model/model" value="$(arg plant)"/>
     <param name="can/interface" value="$(arg interface)" type="str"/>

@@ -37,6 +37,8 @@ float64[] coil_current_a       # setpoints sent to the backend (always within li
 float64[] coil_current_measured_a  # as the backend measured them (the sim: its amplifiers)
 float64 coil_current_max_abs_a
 bool currents_saturated        # the allocator had to clamp a current this cycle
+float64[] coil_temperature_c   # each winding, as the core estimates it (C)
+float64 coil_temperature_land_c  # a coil predicted above this lands the bench (C)
 
 string[] sensor_names
 float64[] gap_m                # latest gap readings

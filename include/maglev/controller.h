@@ -48,6 +48,10 @@ struct ctl_config {
 	double envelope_margin_trans_m, envelope_margin_rot_rad;
 	double envelope_speed_trans_m_s, envelope_speed_rot_rad_s;
 	double envelope_persist_s; /* beyond the envelope for longer than this: the fault */
+	double coil_temp_margin_k;  /* a coil predicted this close to its insulation class
+				     * lands the bench; a lift-off waits until every coil is
+				     * twice this below it */
+	double coil_temp_horizon_s; /* the prediction: the present heating over this long */
 	/* a goal that brings a landing foot closer than this to its pad is rejected (the
 	 * workspace box's low, tilted corners: model_pad_gap_min_m) */
 	double pad_clearance_m;
@@ -77,6 +81,8 @@ enum ctl_fault {
 	CTL_FAULT_ESTOP = 1u << 2,    /* an e-stop was requested */
 	CTL_FAULT_TRACKING = 1u << 3, /* the pose error exceeded its limit */
 	CTL_FAULT_ENVELOPE = 1u << 4, /* the estimated pose or speed left the envelope */
+	CTL_FAULT_OVERTEMP = 1u << 5, /* a coil predicted within coil_temp_margin_k of its
+				       * insulation class (thermal.h) */
 };
 
 /* What the node asks of the loop. Each field group has its own sequence number, so a
@@ -135,6 +141,10 @@ struct controller {
 	uint64_t goals_repeated;
 	uint64_t goals_near_pads;   /* rejected: a foot within pad_clearance_m of its pad */    /* accepted, the active goal already: no new move */
 	uint32_t envelope_axis;     /* the axes outside when the envelope fault latched (AX_*) */
+	double coil_temp_pred_c;    /* the hottest coil's predicted temperature (ctl_coil_temps) */
+	double coil_temp_now_c;     /* and the hottest one's present temperature */
+	int32_t coil_temp_coil;     /* which coil the prediction is */
+	int32_t overtemp_coil;      /* the coil when CTL_FAULT_OVERTEMP latched */
 	double envelope_out_s;      /* how long the estimate has been outside the envelope */
 };
 
@@ -151,6 +161,14 @@ void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap);
  * any height up to z_top_m. Start-up only. */
 double ctl_landing_contact_speed(const struct controller *c, const struct traj_limits *lim,
 				 double z_top_m);
+
+/* The coils' temperatures for this cycle's step (the loop's estimate, thermal.h): the
+ * hottest one now, and the hottest predicted coil_temp_horizon_s ahead. RT. */
+void ctl_coil_temps(struct controller *c, double hottest_now_c, double predicted_c, int coil);
+/* The predicted temperature that lands the bench, and the one below which every coil must
+ * be for a lift-off (C). */
+double ctl_coil_temp_land_c(const struct controller *c);
+double ctl_coil_temp_liftoff_c(const struct controller *c);
 
 /* One cycle at time t_s: take the command, update mode and reference, compute the coil
  * currents into out. backend_ok: the last read and write succeeded. RT: every cycle. */

@@ -31,6 +31,7 @@ struct hw_sample {
 	 * now (for the recorder, the tests and the campaigns; the controller never sees it) */
 	bool truth_valid;
 	double truth_q[AX_COUNT], truth_v[AX_COUNT];
+	double truth_coil_temp_c[MAGLEV_MAX_COILS]; /* the windings' temperatures */
 };
 
 struct hw_command {

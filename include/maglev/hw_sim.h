@@ -52,7 +52,8 @@ struct hw_sim {
 	uint64_t seq;
 	double current_a[MAGLEV_MAX_COILS];     /* in the coils */
 	double setpoint_a[MAGLEV_MAX_COILS];    /* at the amplifiers */
-	double resistance_ohm[MAGLEV_MAX_COILS], inductance_h[MAGLEV_MAX_COILS];
+	double resistance_ohm[MAGLEV_MAX_COILS], inductance_h[MAGLEV_MAX_COILS]; /* R at 20 C */
+	double temp_c[MAGLEV_MAX_COILS];        /* each winding's: the rig's thermal truth */
 	double amp_alpha;                       /* 1 - exp(-w dt) of a substep */
 	double noise_m;
 	/* sensor samples in flight: a ring, newest at head */
@@ -90,6 +91,10 @@ int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config
 
 /* The currents in the simulated coils (what the amplifiers delivered). */
 void hw_sim_currents(const struct hw_sim *sim, double current_a[]);
+
+/* The windings' temperatures (the truth: the lumped heat equation of winding.h stepped
+ * every substep at the coil's current; R rises with it, which the amplifiers see). */
+void hw_sim_coil_temps(const struct hw_sim *sim, double temp_c[]);
 
 /* Set the coils' currents and the amplifiers' setpoints at once (tests). */
 void hw_sim_set_currents(struct hw_sim *sim, const double current_a[]);

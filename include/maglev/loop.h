@@ -51,6 +51,13 @@ struct maglev_snapshot {
 	double current_a[MAGLEV_MAX_COILS];       /* setpoints sent this cycle */
 	double current_meas_a[MAGLEV_MAX_COILS];  /* as the backend measured them */
 	double current_max_abs_a;
+	double coil_temp_c[MAGLEV_MAX_COILS];       /* the core's estimate (thermal.h), C */
+	double coil_temp_truth_c[MAGLEV_MAX_COILS]; /* the simulated rig's truth; NAN otherwise */
+	double coil_temp_pred_max_c;  /* the hottest coil, coil_temp_horizon_s ahead */
+	int32_t coil_temp_hottest;    /* which coil that is */
+	double coil_temp_land_c;      /* a prediction above this lands (CTL_FAULT_OVERTEMP) */
+	double coil_temp_liftoff_c;   /* a lift-off waits until every coil is below this */
+	int32_t overtemp_coil;        /* the coil that latched CTL_FAULT_OVERTEMP */
 	double gap_m[MAGLEV_MAX_SENSORS];
 	uint32_t gap_valid_mask;
 	uint32_t est_used_mask;

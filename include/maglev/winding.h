@@ -14,7 +14,8 @@
  * only while alpha I^2 R20 R_th < 1 (above, the heating outruns the cooling: a thermal
  * runaway).
  *
- * Start-up and tools only (nothing here runs in the cycle yet).
+ * Start-up and tools, except winding_heating_k_per_s() and winding_thermal_step(), which are
+ * RT-safe.
  */
 #ifndef MAGLEV_WINDING_H
 #define MAGLEV_WINDING_H
@@ -35,6 +36,8 @@ struct winding_params {
 	double insulation_max_c;         /* the insulation class (B: 130 C) */
 	double ambient_c;
 	double heat_transfer_w_per_m2_k; /* to ambient, per area of mantle and end faces */
+	double start_c;                  /* the windings at start-up (the simulated rig's, and
+					  * the core's estimate's first value) */
 };
 
 struct winding {
@@ -78,5 +81,16 @@ int winding_steady_state(const struct winding *w, const struct winding_params *w
 
 /* The largest constant current whose steady state is at the insulation class (A). */
 double winding_continuous_current_a(const struct winding *w, const struct winding_params *wp);
+
+/* The rate at which a winding at temp_c heats at current_a (K/s; negative: it cools):
+ * (i^2 R(T) - (T - T_a) / R_th) / C. RT-safe. */
+double winding_heating_k_per_s(const struct winding *w, const struct winding_params *wp,
+			       double temp_c, double current_a);
+
+/* The winding's temperature after dt_s at a constant current_a from temp_c: the lumped
+ * heat equation solved exactly over the step (it is linear in T), so any step is stable
+ * and a thermal runaway grows as it would. RT-safe. */
+double winding_thermal_step(const struct winding *w, const struct winding_params *wp,
+			    double temp_c, double current_a, double dt_s);
 
 #endif

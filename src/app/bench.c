@@ -181,21 +181,20 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "model: %s", why);
 	}
-	/* the operating point's heat: a bias must settle below the insulation class. The
-	 * paper's model exists only at the paper's biases: on the simulated rig that is told,
-	 * not refused (docs/physics.md, Windings); on a real one it is refused like any */
+	/* the operating point's heat: every bias must settle below the insulation class (the
+	 * paper's model, at the paper's biases, needs the cooling of config/paper_cooling.yaml,
+	 * which bench_store_plant() and the launch files load with it) */
 	char heat[320] = "";
 	if ((rc = model_bias_heat_check(&b->cfg.rig, &b->model.lin, heat, sizeof(heat)))) {
-		if (b->model.kind != CTL_MODEL_PAPER || be->open != open_sim) {
-			const bool hint = b->model.kind == CTL_MODEL_FIELD &&
-					  b->cfg.rig.params.operating_point != RIG_OP_LEAST_DISSIPATION;
-			bench_close(b);
-			return maglev_errf(err, errlen, rc, "model: %s%s", heat,
-					   hint ? " (rig/operating_point: least_dissipation carries "
-						  "the weight with the least heat)"
+		const bool paper = b->model.kind == CTL_MODEL_PAPER;
+		const bool configured = b->cfg.rig.params.operating_point != RIG_OP_LEAST_DISSIPATION;
+		bench_close(b);
+		return maglev_errf(err, errlen, rc, "model: %s%s", heat,
+				   paper ? " (the paper's model runs at the paper's biases: they need "
+					   "forced cooling, config/paper_cooling.yaml)"
+				   : configured ? " (rig/operating_point: least_dissipation carries the "
+						  "weight with the least heat)"
 						: "");
-		}
-		rc = 0;
 	}
 	if (be->open != open_sim && (rc = be->open(b, why, sizeof(why)))) {
 		bench_close(b);
@@ -205,15 +204,9 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		snprintf(b->note, sizeof(b->note),
 			 "the simulated plant is '%s' but the controller is designed on the '%s' "
 			 "model (ctl_model/model): set both (the launch argument plant, the tools' "
-			 "--plant) unless that is the study. ",
+			 "--plant) unless that is the study",
 			 plant_kind_name(b->plant.kind), ctl_model_kind_name(b->model.kind));
-	if (heat[0]) {
-		const size_t n = strlen(b->note);
-		snprintf(b->note + n, sizeof(b->note) - n,
-			 "the paper's model runs at the paper's biases, which a rig that exists "
-			 "cannot hold (the simulated rig only; a real one refuses it): %s",
-			 heat);
-	}
+
 	if (cfg->wrap_hw && !(b->hw = cfg->wrap_hw(b->hw, cfg->wrap_ctx))) {
 		bench_close(b);
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "bench: wrap_hw gave no backend");
@@ -223,6 +216,21 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		return rc;
 	}
 	return 0;
+}
+
+int bench_store_plant(struct params_store *st, const char *dir, const char *plant, char *err,
+		      size_t errlen)
+{
+	if (strcmp(plant, "paper") && strcmp(plant, "field"))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "'%.32s' is not a plant (paper or field)",
+				   plant);
+	if (params_store_set(st, "sim/plant", plant) || params_store_set(st, "ctl_model/model", plant))
+		return maglev_errf(err, errlen, MAGLEV_ERANGE, "the parameter store is full");
+	if (strcmp(plant, "paper"))
+		return 0;
+	char path[1024];
+	snprintf(path, sizeof(path), "%s/config/paper_cooling.yaml", dir);
+	return params_store_load_yaml(st, path, "", err, errlen);
 }
 
 int bench_restart_loop(struct bench *b, char *err, size_t errlen)

@@ -84,7 +84,7 @@ void health_fault_names(uint32_t f, char *buf, size_t len)
 	} names[] = {
 		{CTL_FAULT_SENSOR, "sensor"},     {CTL_FAULT_BACKEND, "backend"},
 		{CTL_FAULT_ESTOP, "estop"},       {CTL_FAULT_TRACKING, "tracking"},
-		{CTL_FAULT_ENVELOPE, "envelope"},
+		{CTL_FAULT_ENVELOPE, "envelope"}, {CTL_FAULT_OVERTEMP, "coil-overtemperature"},
 	};
 	buf[0] = '\0';
 	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(names); k++)
@@ -283,6 +283,10 @@ void health_coils(const struct health_input *in, struct health_status *out)
 		addn(out, n, " limit (A)", "%g", lim);
 		if (fabs(s->current_a[j]) > 0.9 * lim)
 			list_add(near, sizeof(near), n);
+		addn(out, n, " winding temperature (C, estimated)", "%.1f", s->coil_temp_c[j]);
+		if (isfinite(s->coil_temp_truth_c[j]))
+			addn(out, n, " winding temperature (C, simulated truth)", "%.1f",
+			     s->coil_temp_truth_c[j]);
 		if (in->can) {
 			addn(out, n, " temperature (C)", "%g", in->can->temperature_c[j]);
 			if (in->can->amp_faults[j]) {
@@ -294,13 +298,31 @@ void health_coils(const struct health_input *in, struct health_status *out)
 	}
 	add_num(out, "largest |current| (A)", s->current_max_abs_a);
 	add(out, "allocation saturated", "%s", s->saturated ? "yes" : "no");
+	int hot = 0;
+	for (int j = 1; j < s->n_coils && j < b->cfg.rig.n_coils; j++)
+		if (s->coil_temp_c[j] > s->coil_temp_c[hot])
+			hot = j;
+	const char *hot_name = b->cfg.rig.n_coils > 0 ? b->cfg.rig.coil[hot].name : "?";
+	const int ot = s->overtemp_coil;
+	add(out, "hottest winding", "%s, %.1f C (the bench lands when one is predicted above "
+	    "%.0f C: %.1f C now)",
+	    hot_name, s->coil_temp_c[hot], s->coil_temp_land_c, s->coil_temp_pred_max_c);
 	if (faulted[0])
 		summary(out, HEALTH_ERROR, "amplifier fault: %s", faulted);
+	else if (s->faults & CTL_FAULT_OVERTEMP)
+		summary(out, HEALTH_ERROR,
+			"coil over-temperature: %s was predicted above %.0f C, the bench landed "
+			"(a lift-off waits until every coil is below %.0f C)",
+			ot >= 0 && ot < b->cfg.rig.n_coils ? b->cfg.rig.coil[ot].name : "?",
+			s->coil_temp_land_c, s->coil_temp_liftoff_c);
 	else if (s->saturated)
 		summary(out, HEALTH_WARN, "the wrench asked for needs more current than the limits "
 					  "allow (allocation saturated)");
 	else if (near[0])
 		summary(out, HEALTH_WARN, "above 90 %% of the limit: %s", near);
+	else if (!(s->coil_temp_c[hot] < s->coil_temp_liftoff_c))
+		summary(out, HEALTH_WARN, "%s is hot: %.1f C (the bench lands above %.0f C)",
+			hot_name, s->coil_temp_c[hot], s->coil_temp_land_c);
 	else
 		summary(out, HEALTH_OK, "%s",
 			s->current_max_abs_a > 0 ? "currents within limits" : "coils off");

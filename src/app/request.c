@@ -85,6 +85,13 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 		if (s->mode != CTL_IDLE)
 			return done(false, success, msg, msglen, "already up (mode %s)",
 				    ctl_mode_name(s->mode));
+		for (int j = 0; j < s->n_coils; j++)
+			if (!(s->coil_temp_c[j] < s->coil_temp_liftoff_c))
+				return done(false, success, msg, msglen,
+					    "not lifting off: a coil (number %d) is at %.1f C "
+					    "(estimated); a lift-off waits until every coil is below "
+					    "%.0f C",
+					    j, s->coil_temp_c[j], s->coil_temp_liftoff_c);
 		return post(w, now_s);
 	case REQ_LAND:
 		if (s->mode == CTL_IDLE)

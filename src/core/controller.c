@@ -300,7 +300,8 @@ static void take_request(struct controller *c, double t_s, const struct est_stat
 	c->last_request_seq = cmd->request_seq;
 	switch (cmd->request) {
 	case CTL_REQ_LEVITATE:
-		if (c->faults || !est->valid || c->mode != CTL_IDLE) {
+		if (c->faults || !est->valid || c->mode != CTL_IDLE ||
+		    !(c->coil_temp_now_c < ctl_coil_temp_liftoff_c(c))) {
 			c->requests_refused++;
 			break;
 		}
@@ -450,6 +451,23 @@ static void check_envelope(struct controller *c, const struct est_state *est)
 	}
 }
 
+void ctl_coil_temps(struct controller *c, double hottest_now_c, double predicted_c, int coil)
+{
+	c->coil_temp_now_c = hottest_now_c;
+	c->coil_temp_pred_c = predicted_c;
+	c->coil_temp_coil = coil;
+}
+
+double ctl_coil_temp_land_c(const struct controller *c)
+{
+	return c->rig->params.winding.insulation_max_c - c->cfg.coil_temp_margin_k;
+}
+
+double ctl_coil_temp_liftoff_c(const struct controller *c)
+{
+	return c->rig->params.winding.insulation_max_c - 2.0 * c->cfg.coil_temp_margin_k;
+}
+
 static bool integrating(const struct controller *c)
 {
 	if (c->saturated)
@@ -483,6 +501,13 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 		} else if (c->mode != CTL_LANDING || c->phase != PHASE_DROP) {
 			enter(c, CTL_LANDING, PHASE_DROP, t_s);
 		}
+	}
+	/* a coil about to pass its insulation class: land (the prediction covers a landing's
+	 * heat at today's rate), and stay down until reset */
+	if (c->coil_temp_pred_c > ctl_coil_temp_land_c(c)) {
+		if (!(c->faults & CTL_FAULT_OVERTEMP))
+			c->overtemp_coil = c->coil_temp_coil;
+		c->faults |= CTL_FAULT_OVERTEMP;
 	}
 	if (c->faults && (c->mode == CTL_LIFTOFF || c->mode == CTL_HOLD))
 		start_landing(c, t_s);
@@ -664,6 +689,8 @@ static const struct param_desc ctl_desc[] = {
 	CTL("envelope_speed_rot_rad_s", envelope_speed_rot_rad_s, 2.0, 1e-3, 20, "rad/s"),
 	CTL("pad_clearance_m", pad_clearance_m, 1e-4, 0, 1e-3, "m"),
 	CTL("envelope_persist_s", envelope_persist_s, 0.004, 0, 0.02, "s"),
+	CTL("coil_temp_margin_k", coil_temp_margin_k, 10, 1, 50, "K"),
+	CTL("coil_temp_horizon_s", coil_temp_horizon_s, 2, 0, 30, "s"),
 	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),
 	CTL("integral_limit_rot_rad_s2", integral_limit_rot_rad_s2, 100, 0, 1e4, "rad/s^2"),
 	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */

@@ -1,6 +1,7 @@
 /* loop.c - the real-time loop (see loop.h). */
 #define _GNU_SOURCE
 #include "maglev/loop.h"
+#include "maglev/thermal.h"
 #include "maglev/rec_ring.h"
 
 #include <errno.h>
@@ -23,6 +24,7 @@ struct maglev_loop {
 	double period_s;
 	int64_t period_ns;
 	struct estimator est;
+	struct thermal_est thermal;    /* the coils' temperatures (thermal.h) */
 	struct controller ctl;
 	struct ctl_command cmd;        /* latest command seen by the cycle */
 	double accel_pred[AX_COUNT];
@@ -88,6 +90,7 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 		snprintf(err, errlen, "controller/observer_bandwidth_hz: invalid");
 		goto out_free;
 	}
+	thermal_init(&lp->thermal, parts->rig);
 	rc = ctl_init(&lp->ctl, &parts->ctl, parts->rig, parts->lin, lp->period_s, err, errlen);
 	if (!rc && parts->wmap)
 		ctl_set_wrench_map(&lp->ctl, parts->wmap);
@@ -197,6 +200,15 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 			s->current_max_abs_a = fabs(s->current_a[j]);
 	}
 	memcpy(s->current_meas_a, lp->sample.current_a, sizeof(s->current_meas_a));
+	memcpy(s->coil_temp_c, lp->thermal.temp_c, sizeof(s->coil_temp_c));
+	for (int j = 0; j < s->n_coils; j++)
+		s->coil_temp_truth_c[j] = lp->sample.truth_valid ? lp->sample.truth_coil_temp_c[j]
+								 : NAN;
+	s->coil_temp_pred_max_c = c->coil_temp_pred_c;
+	s->coil_temp_hottest = c->coil_temp_coil;
+	s->coil_temp_land_c = ctl_coil_temp_land_c(c);
+	s->coil_temp_liftoff_c = ctl_coil_temp_liftoff_c(c);
+	s->overtemp_coil = c->overtemp_coil;
 	memcpy(s->gap_m, lp->sample.gap_m, sizeof(s->gap_m));
 	s->gap_valid_mask = lp->sample.gap_valid_mask;
 	s->est_used_mask = lp->est.out.used_mask;
@@ -230,6 +242,19 @@ void loop_cycle(struct maglev_loop *lp)
 	lp->backend_ok = read_ok && lp->write_ok && lp->sample.faults == 0;
 	if (read_ok)
 		est_step(&lp->est, &lp->sample, lp->accel_pred);
+	/* the coils' heat over the last period, at the currents measured (without a reading,
+	 * those last commanded) */
+	thermal_step(&lp->thermal, read_ok ? lp->sample.current_a : lp->hwcmd.current_a,
+		     lp->period_s);
+	{
+		int hot = 0;
+		const double pred = thermal_predicted_max_c(&lp->thermal,
+							    lp->ctl.cfg.coil_temp_horizon_s, &hot);
+		double now = -INFINITY;
+		for (int j = 0; j < lp->thermal.n_coils; j++)
+			now = fmax(now, lp->thermal.temp_c[j]);
+		ctl_coil_temps(&lp->ctl, now, pred, hot);
+	}
 	if (mbox_try_read(&lp->cmd_box, &cmd)) {
 		/* a reset request also gives excluded readings another chance (the sensor was
 		 * seen to); a faulty one is found again within milliseconds */

@@ -192,15 +192,20 @@ int model_bias_heat_check(const struct rig *rig, const struct lin_model *m, char
 		const int rc = winding_steady_state(w, wp, m->bias_a[j], &t, &p);
 		if (!rc && t <= wp->insulation_max_c)
 			continue;
-		char at[64] = "has no steady state (a thermal runaway)";
-		if (!rc)
-			snprintf(at, sizeof(at), "settles at %.0f C", t);
+		const double ic = winding_continuous_current_a(w, wp);
+		if (rc) /* (two formats, not a composed string: no snprintf here) */
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "%s: its %.3f A bias has no steady state (a thermal "
+					   "runaway), above the insulation's %.0f C: its winding (%.2f "
+					   "ohm, %.1f K/W to %.0f C) carries %.3f A for good",
+					   rig->coil[j].name, m->bias_a[j], wp->insulation_max_c,
+					   w->r20_ohm, w->r_th_k_per_w, wp->ambient_c, ic);
 		return maglev_errf(err, errlen, MAGLEV_ERANGE,
-				   "%s: its %.3f A bias %s, above the insulation's %.0f C: its "
-				   "winding (%.2f ohm, %.1f K/W to %.0f C) carries %.3f A for good",
-				   rig->coil[j].name, m->bias_a[j], at, wp->insulation_max_c,
-				   w->r20_ohm, w->r_th_k_per_w, wp->ambient_c,
-				   winding_continuous_current_a(w, wp));
+				   "%s: its %.3f A bias settles at %.0f C, above the insulation's "
+				   "%.0f C: its winding (%.2f ohm, %.1f K/W to %.0f C) carries %.3f A "
+				   "for good",
+				   rig->coil[j].name, m->bias_a[j], t, wp->insulation_max_c,
+				   w->r20_ohm, w->r_th_k_per_w, wp->ambient_c, ic);
 	}
 	return 0;
 }

@@ -116,6 +116,10 @@ static int check_params(const struct rig_params *p, char *err, size_t errlen)
 	    !(p->amp_rise_time_s > 0.0) || !isfinite(p->amp_rise_time_s))
 		return fail(err, errlen,
 			    "rig/amplifier/supply_v and rise_time_s must be finite and > 0");
+	if (!isfinite(p->winding.start_c) || !(p->winding.start_c < p->winding.insulation_max_c))
+		return fail(err, errlen, "rig/winding/start_c: %g C must be below insulation_max_c "
+			    "(%g C): a coil that hot must cool before a start", p->winding.start_c,
+			    p->winding.insulation_max_c);
 	if (p->operating_point != RIG_OP_LEAST_DISSIPATION &&
 	    p->operating_point != RIG_OP_CONFIGURED)
 		return fail(err, errlen, "rig/operating_point: %d is not one (least_dissipation, "
@@ -501,6 +505,8 @@ static const struct param_desc rig_desc[] = {
 		    "C"),
 	PARAM_ENTRY("rig/winding/heat_transfer_w_per_m2_k", struct rig_params,
 		    winding.heat_transfer_w_per_m2_k, 12, 1, 1e4, "W/(m^2 K)"),
+	PARAM_ENTRY("rig/winding/start_c", struct rig_params, winding.start_c, 25, -40, 200,
+		    "C"),
 };
 
 const struct param_table rig_param_table = {"rig", rig_desc, MAGLEV_ARRAY_SIZE(rig_desc)};

@@ -116,3 +116,23 @@ double winding_continuous_current_a(const struct winding *w, const struct windin
 	const double dt = wp->insulation_max_c - wp->ambient_c;
 	return sqrt(dt / (winding_resistance_ohm(w, wp->insulation_max_c) * w->r_th_k_per_w));
 }
+
+double winding_heating_k_per_s(const struct winding *w, const struct winding_params *wp,
+			       double temp_c, double current_a)
+{
+	const double p_w = current_a * current_a * winding_resistance_ohm(w, temp_c);
+	return (p_w - (temp_c - wp->ambient_c) / w->r_th_k_per_w) / w->heat_capacity_j_per_k;
+}
+
+double winding_thermal_step(const struct winding *w, const struct winding_params *wp,
+			    double temp_c, double current_a, double dt_s)
+{
+	/* C dT/dt = i^2 R20 (1 + alpha (T - 20)) - (T - Ta) / R_th is linear in T:
+	 * dT/dt = c0 + k T, so over dt at a constant current T += (c0 + k T) expm1(k dt) / k */
+	const double g = current_a * current_a * w->r20_ohm, C = w->heat_capacity_j_per_k;
+	const double k = (g * WINDING_ALPHA_CU_PER_K - 1.0 / w->r_th_k_per_w) / C;
+	const double c0 = (g * (1.0 - 20.0 * WINDING_ALPHA_CU_PER_K) + wp->ambient_c / w->r_th_k_per_w) / C;
+	const double x = k * dt_s;
+	const double f = fabs(x) < 1e-9 ? dt_s * (1.0 + 0.5 * x) : expm1(x) / k;
+	return temp_c + (c0 + k * temp_c) * f;
+}

@@ -115,18 +115,22 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	memcpy(out->current_a, s->current_a, sizeof(double) * (size_t)s->rig->n_coils);
 	out->truth_valid = true;
 	plant_state(s->plant, out->truth_q, out->truth_v);
+	memcpy(out->truth_coil_temp_c, s->temp_c, sizeof(double) * (size_t)s->rig->n_coils);
 	return 0;
 }
 
 /* The amplifiers over one substep: first-order towards the setpoint, no faster than the
- * supply allows across the coil, L di/dt = V - R i - e with |V| <= supply, where e is the
- * back-EMF of the moving magnets (plant_coil_emf_v). RT-safe. */
+ * supply allows across the coil, L di/dt = V - R(T) i - e with |V| <= supply, where e is
+ * the back-EMF of the moving magnets (plant_coil_emf_v) and R(T) the winding's at its
+ * temperature; then each winding's heat over the substep. RT-safe. */
 static void sim_amplifiers(struct hw_sim *s, double dt)
 {
 	double vs = s->rig->params.amp_supply_v;
 
+	const struct winding_params *wp = &s->rig->params.winding;
 	for (int j = 0; j < s->rig->n_coils; j++) {
-		const double i = s->current_a[j], R = s->resistance_ohm[j];
+		const struct winding *w = &s->rig->winding[s->rig->coil[j].kind];
+		const double i = s->current_a[j], R = winding_resistance_ohm(w, s->temp_c[j]);
 		const double emf = plant_coil_emf_v(s->plant, j);
 		double di = (s->setpoint_a[j] - i) * s->amp_alpha;
 		/* the exact RL response to +-supply over dt bounds the change */
@@ -138,6 +142,8 @@ static void sim_amplifiers(struct hw_sim *s, double dt)
 		if (di < dn)
 			di = dn;
 		s->current_a[j] = i + di;
+		/* its heat over the substep, at the current it now carries */
+		s->temp_c[j] = winding_thermal_step(w, wp, s->temp_c[j], s->current_a[j], dt);
 	}
 }
 
@@ -215,6 +221,7 @@ int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config
 		const struct winding *w = &rig->winding[rig->coil[j].kind];
 		sim->resistance_ohm[j] = w->r20_ohm;
 		sim->inductance_h[j] = w->inductance_h;
+		sim->temp_c[j] = rig->params.winding.start_c;
 	}
 	sim->amp_alpha = 1.0 - exp(-2.0 * MAGLEV_PI * rig->params.amp_bandwidth_hz *
 				   loop_period_s / sim->substeps);
@@ -288,6 +295,11 @@ int hw_sim_post_silence(struct hw_sim *sim, uint32_t mask)
 void hw_sim_set_silent(struct hw_sim *sim, uint32_t mask)
 {
 	sim->faults.silent_mask = mask;
+}
+
+void hw_sim_coil_temps(const struct hw_sim *sim, double temp_c[])
+{
+	memcpy(temp_c, sim->temp_c, sizeof(double) * (size_t)sim->rig->n_coils);
 }
 
 void hw_sim_currents(const struct hw_sim *sim, double current_a[])

@@ -69,7 +69,9 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 		m.coil_names.push_back(bench_.cfg.rig.coil[j].name);
 		m.coil_current_a.push_back(s.current_a[j]);
 		m.coil_current_measured_a.push_back(s.current_meas_a[j]);
+		m.coil_temperature_c.push_back(s.coil_temp_c[j]);
 	}
+	m.coil_temperature_land_c = s.coil_temp_land_c;
 	m.coil_current_max_abs_a = s.current_max_abs_a;
 	m.currents_saturated = s.saturated != 0;
 	for (int k = 0; k < s.n_sensors; k++) {

@@ -487,7 +487,7 @@ int main(int argc, char **argv)
 			cli_usage_error(&cli, "%s", ranges[k].what);
 
 	bench_load(dir, &b);
-	b.plant.kind = plant;
+	bench_set_plant(&b, plant == PLANT_PAPER ? "paper" : "field"); /* with what it needs */
 	b.sim.seed = (int)seed;
 	if (sim_rate > 0)
 		b.sim.rate_hz = sim_rate;

@@ -100,6 +100,23 @@ class DiagnosticsTest(unittest.TestCase):
         self.assertEqual(got["backend"].hardware_id, "maglev_bench/sim")
         cv = values(got["coils"])
         self.assertEqual(len([k for k in cv if k.endswith(" setpoint (A)")]), 14)
+        # the windings' heat: the core's estimate and the simulated truth for each coil,
+        # the hottest named; the state carries the estimate. Started at rig/winding/start_c
+        # (25 C), a few seconds of hold warm the levitating coils by a fraction of a kelvin
+        # (51 J/K at 4 W) and the centering ones (about 0 A) not at all
+        est = [k for k in cv if k.endswith(" winding temperature (C, estimated)")]
+        self.assertEqual(len(est), 14)
+        for k in est:
+            t_est = float(cv[k])
+            t_truth = float(cv[k.replace("estimated", "simulated truth")])
+            self.assertTrue(24.99 <= t_est < 30.0, "%s: %s" % (k, t_est))
+            self.assertAlmostEqual(t_est, t_truth, delta=0.05)
+        self.assertIn("coil_levitating_", cv["hottest winding"])
+        s = watch.get()
+        self.assertEqual(len(s.coil_temperature_c), 14)
+        self.assertEqual(s.coil_temperature_land_c, 120.0)
+        lev = [t for n, t in zip(s.coil_names, s.coil_temperature_c) if "levitating" in n]
+        self.assertTrue(all(25.0 < t < 30.0 for t in lev), lev)
         sv = values(got["sensors"])
         for n in names:
             self.assertEqual(sv[n + " state"], "used")

@@ -6,7 +6,7 @@
 # else on the list. Which objects: those of the cycle's modules among the arguments (the
 # build passes all of libmaglev_core's); the allocation-counting test covers the calls.
 set -eu
-cycle_modules="estimator controller ctl_goal alloc traj mbox linalg body loop field_poly plant field_rig field_table field model hw hw_sim can_proto cansock hw_socketcan rec_ring"
+cycle_modules="estimator controller ctl_goal alloc traj mbox linalg body loop field_poly plant field_rig field_table field model hw hw_sim can_proto cansock hw_socketcan rec_ring winding thermal"
 # (with the _FORTIFY_SOURCE names: __printf_chk, __read_chk, ...)
 forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|pthread_mutex_.*|pthread_cond_.*|pthread_rwlock_.*|sem_wait|sem_timedwait|fopen|fclose|fread|fwrite|fflush|printf|fprintf|puts|fputs|putchar|perror|syslog|usleep|sleep|nanosleep|read|write|poll|select|open|openat|open64|close|mmap|munmap|__.*printf_chk|__read_chk|__open.*)$'
 # start-up code in these objects that is allowed to allocate: listed per object, with why
@@ -43,5 +43,5 @@ for obj in $objs; do
 	done
 done
 echo "checked $checked objects of the cycle's modules"
-[ "$checked" -ge 21 ] || { echo "FAIL expected the cycle's objects"; exit 1; }
+[ "$checked" -ge 23 ] || { echo "FAIL expected the cycle's objects"; exit 1; }
 exit $fail

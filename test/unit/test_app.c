@@ -41,6 +41,13 @@ static struct maglev_snapshot holding(uint64_t cycles)
 	s.mlocked = 1;
 	s.loop_rate_hz = tb.cfg.loop.rate_hz;
 	s.gap_valid_mask = s.est_used_mask = (1u << s.n_sensors) - 1u;
+	s.coil_temp_land_c = 120.0; /* the package's: class B less the 10 K margin */
+	s.coil_temp_liftoff_c = 110.0;
+	for (int j = 0; j < s.n_coils; j++) {
+		s.coil_temp_c[j] = 25.0;
+		s.coil_temp_truth_c[j] = NAN;
+	}
+	s.coil_temp_pred_max_c = 25.0;
 	for (int k = 0; k < s.n_sensors; k++)
 		s.gap_m[k] = 1.5e-3;
 	for (int j = 0; j < s.n_coils; j++)
@@ -176,6 +183,30 @@ TEST(coils_warn_near_the_limit_and_on_saturation)
 	s.saturated = 0;
 	health_coils(&in, &h);
 	CHECK(h.level == HEALTH_OK && strcmp(h.message, "coils off") == 0);
+	/* the windings' heat: each coil's estimate among the values; a winding at the
+	 * lift-off threshold (110 C) is a WARN naming it, an over-temperature fault an ERROR
+	 * naming the coil that latched it */
+	int n_temps = 0;
+	for (int k = 0; k < h.n; k++)
+		n_temps += strstr(h.values[k].key, " winding temperature (C, estimated)") != NULL;
+	CHECK(n_temps == 14);
+	s.coil_temp_c[5] = 109.9;
+	health_coils(&in, &h);
+	CHECK(h.level == HEALTH_OK);
+	s.coil_temp_c[5] = 110.0;
+	health_coils(&in, &h);
+	char want[200];
+	snprintf(want, sizeof(want), "%s is hot: 110.0 C (the bench lands above 120 C)",
+		 tb.cfg.rig.coil[5].name);
+	CHECK(h.level == HEALTH_WARN && strcmp(h.message, want) == 0);
+	s.faults = CTL_FAULT_OVERTEMP;
+	s.overtemp_coil = 5;
+	health_coils(&in, &h);
+	snprintf(want, sizeof(want),
+		 "coil over-temperature: %s was predicted above 120 C, the bench landed (a "
+		 "lift-off waits until every coil is below 110 C)",
+		 tb.cfg.rig.coil[5].name);
+	CHECK(h.level == HEALTH_ERROR && strcmp(h.message, want) == 0);
 	bench_close(&tb);
 }
 
@@ -309,26 +340,34 @@ TEST(bench_open_refuses_an_unknown_backend_and_a_bad_rate)
 
 
 /* The paper's model runs at the paper's 1 A centering bias, which a winding that fits
- * cannot hold for good (thermal runaway, docs/physics.md): the simulated bench opens and
- * says so in its note; a bench on a real rig (socketcan) is refused with the coil named,
- * before its backend is opened; the field model at the paper's operating point is refused
- * on the simulated rig too, with the operating point that would do. */
-TEST(the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig)
+ * cannot carry for good in still air (a thermal runaway, docs/physics.md): with the forced
+ * cooling of config/paper_cooling.yaml (which the tests' and tools' paper bench loads,
+ * bench_store_plant()) it opens; in still air it is refused with the coil named and the
+ * file that would do, on the simulated rig and before a real one's backend is opened; the
+ * field model at the paper's operating point is refused with the operating point that
+ * would do. */
+TEST(the_papers_biases_need_the_cooling_they_are_given)
 {
 	static struct bench_config cfg;
 	char err[512];
 
 	test_bench_config(&cfg, "paper");
+	CHECK_NEAR(cfg.rig.params.winding.heat_transfer_w_per_m2_k, 400.0, 0.0);
 	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
-	CHECK(strstr(tb.note, "the paper's model runs at the paper's biases") != NULL);
-	CHECK(strstr(tb.note, "coil_centering_A: its 1.000 A bias has no steady state (a thermal "
-			      "runaway), above the insulation's 130 C") != NULL);
 	bench_close(&tb);
-	test_bench_config(&cfg, "paper");
+	test_bench_config(&cfg, "field"); /* still air: rig.yaml's 12 W/m^2/K */
+	cfg.model.kind = CTL_MODEL_PAPER;
+	cfg.plant.kind = PLANT_PAPER;
+	const char *want = "model: coil_centering_A: its 1.000 A bias has no steady state (a "
+			   "thermal runaway), above the insulation's 130 C: its winding (20.07 ohm, "
+			   "85.6 K/W to 25 C) carries 0.207 A for good (the paper's model runs at the "
+			   "paper's biases: they need forced cooling, config/paper_cooling.yaml)";
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strcmp(err, want) == 0);
+	CHECK(tb.loop == NULL && !tb.sim_open);
 	snprintf(cfg.backend, sizeof(cfg.backend), "socketcan");
 	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == MAGLEV_ERANGE);
-	CHECK(strstr(err, "model: coil_centering_A: its 1.000 A bias has no steady state") == err);
-	CHECK(strstr(err, "rig/operating_point") == NULL); /* the paper's model has no other */
+	CHECK(strcmp(err, want) == 0);
 	CHECK(tb.loop == NULL && !tb.can);
 	test_bench_config(&cfg, "field");
 	cfg.rig.params.operating_point = RIG_OP_CONFIGURED;
@@ -337,6 +376,26 @@ TEST(the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig)
 	CHECK(strstr(err, "(rig/operating_point: least_dissipation carries the weight with the "
 			  "least heat)") != NULL);
 	CHECK(tb.loop == NULL);
+}
+
+/* A lift-off asked for while a coil is at or above the lift-off threshold is refused at
+ * once with the coil and the temperatures; just below, it is posted. */
+TEST(a_lift_off_waits_for_hot_coils_to_cool)
+{
+	open_bench();
+	struct maglev_snapshot s = holding(1000);
+	struct req_wait w;
+	bool ok = true;
+	char msg[REQ_MESSAGE_MAX];
+
+	s.mode = CTL_IDLE;
+	s.coil_temp_c[7] = 110.0;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "not lifting off: a coil (number 7) is at 110.0 C (estimated); "
+				 "a lift-off waits until every coil is below 110 C") == 0);
+	s.coil_temp_c[7] = 109.9;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	bench_close(&tb);
 }
 
 /* ---- MoveTo's supervision ---- */
@@ -782,8 +841,9 @@ TEST(node_settings_have_defaults_ranges_and_their_own_types)
 }
 
 static const struct test_case cases[] = {
-	{"the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig",
-	 test_the_papers_biases_are_told_on_the_sim_and_refused_on_a_rig},
+	{"a_lift_off_waits_for_hot_coils_to_cool", test_a_lift_off_waits_for_hot_coils_to_cool},
+	{"the_papers_biases_need_the_cooling_they_are_given",
+	 test_the_papers_biases_need_the_cooling_they_are_given},
 	{"loop_levels_follow_the_rate_and_the_periods_overruns",
 	 test_loop_levels_follow_the_rate_and_the_periods_overruns},
 	{"loop_reports_the_recorders_losses_unless_worse_is_wrong",

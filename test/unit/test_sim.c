@@ -90,7 +90,9 @@ TEST(amplifiers_follow_with_their_bandwidth_and_slew_limit)
 	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
 	CHECK(sim.substeps == 1);
 	double L = rig.winding[RIG_LEVITATING].inductance_h;
-	double R = rig.winding[RIG_LEVITATING].r20_ohm;
+	/* the winding's R at its temperature: the rig starts at rig/winding/start_c */
+	double R = rig.winding[RIG_LEVITATING].r20_ohm *
+		   (1 + 0.00393 * (rig.params.winding.start_c - 20.0));
 	const double vs = rig.params.amp_supply_v;
 	sp[g] = 2.0;
 	write_once(sp);
@@ -171,7 +173,9 @@ TEST(back_emf_of_the_moving_platform_takes_supply_headroom)
 	CHECK(open_sim_period(1e-4, 1e-4, err, sizeof(err)) == 0);
 	int g = coil("coil_levitating_G");
 	double L = rig.winding[RIG_LEVITATING].inductance_h;
-	double R = rig.winding[RIG_LEVITATING].r20_ohm;
+	/* the winding's R at its temperature: the rig starts at rig/winding/start_c */
+	double R = rig.winding[RIG_LEVITATING].r20_ohm *
+		   (1 + 0.00393 * (rig.params.winding.start_c - 20.0));
 	const double vs = rig.params.amp_supply_v;
 	plant_state(&plant, q, v);
 	v[AX_Z] = 0.5;

@@ -11,7 +11,7 @@
 #include "maglev/winding.h"
 #include "testlib.h"
 
-static const struct winding_params wp = {0.7, 130.0, 25.0, 12.0};
+static const struct winding_params wp = {0.7, 130.0, 25.0, 12.0, 25.0};
 
 /* The centering coil (Table 1: 1000 turns in (18 - 8) / 2 x 10 mm): 0.7 of 50 mm^2 is
  * 35 mm^2 of copper, 0.035 mm^2 a turn, a 0.2111 mm bare wire, 40.84 m of it: 20.07 ohm
@@ -96,6 +96,61 @@ TEST(steady_state_is_where_the_heat_equation_settles)
 	CHECK(winding_steady_state(&cen, &wp, 1.0, &T, &P) == MAGLEV_ERANGE);
 	CHECK(isinf(T));
 	CHECK(integrate_temp(&cen, 1.0, 5 * cen.heat_capacity_j_per_k * cen.r_th_k_per_w) > 1e3);
+}
+
+/* One exact step of the heat equation (winding_thermal_step(), what the simulated rig and
+ * the core's estimate run every cycle) against the test's own closed form: at a constant
+ * current the temperature approaches the steady state T_s as
+ *   T(t) = T_s + (T_0 - T_s) exp(-t / tau),  tau = C R_th / (1 - alpha I^2 R20 R_th),
+ * and beyond the runaway (alpha I^2 R20 R_th > 1) it departs from T_s exponentially at
+ * 1 / |tau|. Any step is exact, so steps compose (one of 2 dt is two of dt), and the
+ * heating rate vanishes at the steady state and is the step's derivative. */
+TEST(thermal_step_is_the_heat_equations_exact_solution)
+{
+	struct winding lev, cen;
+	CHECK(winding_derive(960, 0.015, 0.030, 0.040, &wp, &lev, NULL, 0) == 0);
+	CHECK(winding_derive(1000, 0.008, 0.018, 0.010, &wp, &cen, NULL, 0) == 0);
+	const struct {
+		const struct winding *w;
+		double I, T0;
+	} cases[] = {{&lev, 0.7675, 25.0}, {&lev, 1.2, 60.0}, {&cen, 0.15, 25.0},
+		     {&cen, 0.3, 110.0}, {&cen, 1.0, 25.0}, {&lev, 0.0, 90.0}};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(cases); k++) {
+		const struct winding *w = cases[k].w;
+		const double I = cases[k].I, T0 = cases[k].T0;
+		const double a = WINDING_ALPHA_CU_PER_K * I * I * w->r20_ohm * w->r_th_k_per_w;
+		const double tau = w->heat_capacity_j_per_k * w->r_th_k_per_w / (1.0 - a);
+		/* the steady state of the linear law, runaway or not */
+		const double Ts = (wp.ambient_c + I * I * w->r20_ohm * w->r_th_k_per_w *
+						  (1.0 - 20.0 * WINDING_ALPHA_CU_PER_K)) /
+				  (1.0 - a);
+		for (double t = 1.0; t <= 300.0; t *= 3.0) {
+			const double want = Ts + (T0 - Ts) * exp(-t / tau);
+			const double got = winding_thermal_step(w, &wp, T0, I, t);
+			CHECK_NEAR(got, want, 1e-9 * fabs(want));
+		}
+		double T = T0;
+		for (int n = 0; n < 1000; n++)
+			T = winding_thermal_step(w, &wp, T, I, 0.01);
+		CHECK_NEAR(T, winding_thermal_step(w, &wp, T0, I, 10.0), 1e-9 * fabs(T));
+		/* the rate: the derivative of the step at 0, and 0 at a steady state */
+		const double h = 1e-4;
+		const double fd = (winding_thermal_step(w, &wp, T0, I, h) -
+				   winding_thermal_step(w, &wp, T0, I, -h)) / (2 * h);
+		CHECK_NEAR(winding_heating_k_per_s(w, &wp, T0, I), fd, 1e-6 * fmax(1.0, fabs(fd)));
+		if (a < 1.0)
+			CHECK_NEAR(winding_heating_k_per_s(w, &wp, Ts, I), 0.0, 1e-12);
+	}
+	/* the Euler-stepped heat equation of the test above (steps of 1e-3 tau: accurate
+	 * where it settles), 60 time constants of a levitating coil at 1.2 A from ambient */
+	const double tau_l = lev.heat_capacity_j_per_k * lev.r_th_k_per_w;
+	CHECK_NEAR(winding_thermal_step(&lev, &wp, wp.ambient_c, 1.2, 60 * tau_l),
+		   integrate_temp(&lev, 1.2, 60 * tau_l), 0.01);
+	/* the centering coil at the paper's 1 A from 25 C: 4.2 K/s at first, past the
+	 * insulation class within 30 s */
+	CHECK_NEAR(winding_heating_k_per_s(&cen, &wp, 25.0, 1.0),
+		   cen.r20_ohm * (1 + WINDING_ALPHA_CU_PER_K * 5) / cen.heat_capacity_j_per_k, 1e-12);
+	CHECK(winding_thermal_step(&cen, &wp, 25.0, 1.0, 30.0) > wp.insulation_max_c);
 }
 
 TEST(winding_refuses_what_is_not_one)
@@ -253,6 +308,8 @@ static const struct test_case cases[] = {
 	 test_dissipation_at_given_ampere_turns_does_not_depend_on_the_gauge},
 	{"steady_state_is_where_the_heat_equation_settles",
 	 test_steady_state_is_where_the_heat_equation_settles},
+	{"thermal_step_is_the_heat_equations_exact_solution",
+	 test_thermal_step_is_the_heat_equations_exact_solution},
 	{"winding_refuses_what_is_not_one", test_winding_refuses_what_is_not_one},
 	{"least_dissipation_bias_is_the_least", test_least_dissipation_bias_is_the_least},
 };

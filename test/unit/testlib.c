@@ -153,9 +153,8 @@ void test_bench_config(struct bench_config *cfg, const char *plant)
 	char err[320], path[512];
 
 	load_store(&st);
-	if (params_store_set(&st, "sim/plant", plant) ||
-	    params_store_set(&st, "ctl_model/model", plant))
-		die("test_bench_config", "the parameter store is full");
+	if (bench_store_plant(&st, MAGLEV_SOURCE_DIR, plant, err, sizeof(err)))
+		die("test_bench_config", err);
 	src = params_store_source(&st);
 	snprintf(path, sizeof(path), "%s/urdf/maglev.urdf", MAGLEV_SOURCE_DIR);
 	if (bench_config_load_file(cfg, path, &src, "sim", err, sizeof(err)))

@@ -18,6 +18,7 @@
 #include "maglev/hw_socketcan.h"
 #include "maglev/loop.h"
 #include "maglev/plant.h"
+#include "maglev/params.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -76,6 +77,13 @@ int bench_config_load_file(struct bench_config *cfg, const char *urdf_path,
  * changes to the source take effect, within each parameter's range. Start-up only. */
 int bench_config_load_params(struct bench_config *cfg, const struct param_source *src,
 			     const char *backend, char *err, size_t errlen);
+
+/* sim/plant and ctl_model/model in st set to plant ("paper" or "field"), with what that
+ * plant's model needs from the package in dir: the paper's, the forced cooling of
+ * config/paper_cooling.yaml (its biases have no steady state in still air). The tools'
+ * --plant and the tests use it; the launch files load the same file. Start-up only. */
+int bench_store_plant(struct params_store *st, const char *dir, const char *plant, char *err,
+		      size_t errlen);
 
 /* Build the bench of cfg (copied): the controller's model, the backend, the loop (not
  * started: loop_start(b->loop), or loop_cycle() to step it). On error nothing is left
