@@ -30,7 +30,7 @@ controller:
   pad_clearance_m: 1.0e-4
   # the coils' heat (the core's estimate, thermal.h): a coil predicted within this of its
   # insulation class (rig/winding/insulation_max_c) lands the bench; the prediction is its
-  # present heating over the horizon (about a landing); a lift-off waits until every coil
-  # is twice the margin below the class
+  # present heating over the horizon, which must cover the longest landing; a lift-off
+  # waits until every coil is twice the margin below the class
   coil_temp_margin_k: 10
-  coil_temp_horizon_s: 2
+  coil_temp_horizon_s: 3         # at least the longest landing (2.79 s; start-up checks)

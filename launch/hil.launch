@@ -49,7 +49,6 @@
     <arg name="loop_rate_hz" value="$(arg loop_rate_hz)"/>
     <arg name="exchange_divider" value="$(arg exchange_divider)"/>
     <arg name="plant" value="$(arg plant)"/>
-    <arg name="emulated_paper" value="$(eval plant == 'paper')"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="print_status" value="$(arg print_status)"/>
     <arg name="auto_levitate" value="$(arg auto_levitate)"/>
@@ -64,4 +63,10 @@
     <!-- the emulator builds its field model at start: wait for it -->
     <arg name="startup_timeout_s" value="30"/>
   </include>
+  <!-- the emulated rig runs the paper's model with the cooling its biases need (the
+       emulator loads it too); after rig.launch's files, so that it wins. A real rig's
+       cooling is its own: rig.launch never loads this -->
+  <group if="$(eval plant == 'paper')" ns="$(arg ns)">
+    <rosparam command="load" file="$(find maglev_bench)/config/paper_cooling.yaml"/>
+  </group>
 </launch>

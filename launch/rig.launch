@@ -40,7 +40,6 @@
   <arg name="record" default=""/>
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
-  <arg name="emulated_paper" default="false"/> <!-- hil.launch's, with plant:=paper -->
 
   <group ns="$(arg ns)">
     <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
@@ -53,9 +52,6 @@
     <rosparam file="$(find maglev_bench)/config/limits.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/controller.yaml" command="load"/>
     <rosparam file="$(find maglev_bench)/config/can.yaml" command="load"/>
-    <!-- the emulated rig of hil.launch with the paper's model: the cooling it needs -->
-    <rosparam if="$(arg emulated_paper)" command="load"
-              file="$(find maglev_bench)/config/paper_cooling.yaml"/>
     <param name="loop/rate_hz" value="$(arg loop_rate_hz)" type="double"/>
     <param name="ctl_model/model" value="$(arg plant)"/>
     <param name="can/interface" value="$(arg interface)" type="str"/>

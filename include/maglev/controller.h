@@ -162,6 +162,10 @@ void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap);
 double ctl_landing_contact_speed(const struct controller *c, const struct traj_limits *lim,
 				 double z_top_m);
 
+/* The longest landing from hold: from the workspace's corner to the pads, the dwell and
+ * the ramp-out (s). Start-up only. */
+double ctl_landing_time_max_s(const struct controller *c);
+
 /* The coils' temperatures for this cycle's step (the loop's estimate, thermal.h): the
  * hottest one now, and the hottest predicted coil_temp_horizon_s ahead. RT. */
 void ctl_coil_temps(struct controller *c, double hottest_now_c, double predicted_c, int coil);

@@ -23,11 +23,15 @@ struct thermal_est {
 /* Every coil at rig/winding/start_c. Start-up only. */
 void thermal_init(struct thermal_est *t, const struct rig *rig);
 
-/* dt_s at the coils' currents (held over the step). RT. */
+/* dt_s at the coils' currents (held over the step; one that is not finite or beyond its
+ * kind's limit counts as the limit). RT. */
 void thermal_step(struct thermal_est *t, const double current_a[], double dt_s);
 
 /* The hottest coil horizon_s ahead at its present heating rate (never below its present
- * temperature), and which it is. RT. */
+ * temperature), and which it is (NaN if any is: the controller lands on it). RT. */
 double thermal_predicted_max_c(const struct thermal_est *t, double horizon_s, int *coil);
+
+/* The hottest coil now (NaN if any is). RT. */
+double thermal_max_c(const struct thermal_est *t);
 
 #endif

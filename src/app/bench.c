@@ -191,7 +191,8 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, rc, "model: %s%s", heat,
 				   paper ? " (the paper's model runs at the paper's biases: they need "
-					   "forced cooling, config/paper_cooling.yaml)"
+					   "forced cooling, which config/paper_cooling.yaml gives the "
+					   "simulated rig; a real one only if it has it)"
 				   : configured ? " (rig/operating_point: least_dissipation carries the "
 						  "weight with the least heat)"
 						: "");

@@ -305,7 +305,7 @@ void health_coils(const struct health_input *in, struct health_status *out)
 	const char *hot_name = b->cfg.rig.n_coils > 0 ? b->cfg.rig.coil[hot].name : "?";
 	const int ot = s->overtemp_coil;
 	add(out, "hottest winding", "%s, %.1f C (the bench lands when one is predicted above "
-	    "%.0f C: %.1f C now)",
+	    "%.0f C; the prediction now: %.1f C)",
 	    hot_name, s->coil_temp_c[hot], s->coil_temp_land_c, s->coil_temp_pred_max_c);
 	if (faulted[0])
 		summary(out, HEALTH_ERROR, "amplifier fault: %s", faulted);

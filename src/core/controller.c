@@ -204,6 +204,17 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 					   kind ? "landing_lost_speed_m_s" : "landing_speed_m_s",
 					   v_contact, cfg->touchdown_speed_max_m_s);
 	}
+	/* an over-temperature lands on a prediction coil_temp_horizon_s ahead: the horizon
+	 * must cover the longest landing, or a coil heating at today's rate passes the class
+	 * before the currents are off */
+	const double t_land = ctl_landing_time_max_s(c);
+	if (!(cfg->coil_temp_horizon_s >= t_land))
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "controller/coil_temp_horizon_s: %.3g s is shorter than the longest "
+				   "landing, %.3g s (from the workspace's corner at landing_speed_m_s, "
+				   "landed_dwell_s and the ramp-out, liftoff_ramp_s): an over-"
+				   "temperature must land within its prediction",
+				   cfg->coil_temp_horizon_s, t_land);
 	/* the envelope's speed must leave room for the moves' own (and their tracking) */
 	if (!(cfg->envelope_speed_trans_m_s >= 1.5 * cfg->speed_trans_m_s &&
 	      cfg->envelope_speed_rot_rad_s >= 1.5 * cfg->speed_rot_rad_s))
@@ -239,6 +250,22 @@ double ctl_landing_contact_speed(const struct controller *c, const struct traj_l
 		}
 	}
 	return worst;
+}
+
+double ctl_landing_time_max_s(const struct controller *c)
+{
+	/* from the workspace's corner (every axis at its end) to the landed pose, then the
+	 * dwell and the ramp-out */
+	double start[AX_COUNT], target[AX_COUNT] = {0}, zero[AX_COUNT] = {0};
+	struct traj tr;
+	struct traj_limits l = c->landing_lim;
+	for (int a = 0; a < AX_COUNT; a++)
+		start[a] = a < 3 ? c->cfg.workspace_trans_m : c->cfg.workspace_rot_rad;
+	target[AX_Z] = c->landed_z_m - c->cfg.landing_press_m;
+	widen_box(&l, &c->landing_lim, start[AX_Z]);
+	traj_hold(&tr, 0.0, start);
+	traj_start(&tr, 0.0, start, zero, zero, target, &l);
+	return tr.duration_s + c->cfg.landed_dwell_s + c->cfg.liftoff_ramp_s;
 }
 
 void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap)
@@ -504,7 +531,7 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 	}
 	/* a coil about to pass its insulation class: land (the prediction covers a landing's
 	 * heat at today's rate), and stay down until reset */
-	if (c->coil_temp_pred_c > ctl_coil_temp_land_c(c)) {
+	if (!(c->coil_temp_pred_c <= ctl_coil_temp_land_c(c))) { /* (a NaN latches too) */
 		if (!(c->faults & CTL_FAULT_OVERTEMP))
 			c->overtemp_coil = c->coil_temp_coil;
 		c->faults |= CTL_FAULT_OVERTEMP;
@@ -690,7 +717,7 @@ static const struct param_desc ctl_desc[] = {
 	CTL("pad_clearance_m", pad_clearance_m, 1e-4, 0, 1e-3, "m"),
 	CTL("envelope_persist_s", envelope_persist_s, 0.004, 0, 0.02, "s"),
 	CTL("coil_temp_margin_k", coil_temp_margin_k, 10, 1, 50, "K"),
-	CTL("coil_temp_horizon_s", coil_temp_horizon_s, 2, 0, 30, "s"),
+	CTL("coil_temp_horizon_s", coil_temp_horizon_s, 3, 0, 30, "s"),
 	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),
 	CTL("integral_limit_rot_rad_s2", integral_limit_rot_rad_s2, 100, 0, 1e4, "rad/s^2"),
 	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */

@@ -25,6 +25,7 @@ struct maglev_loop {
 	int64_t period_ns;
 	struct estimator est;
 	struct thermal_est thermal;    /* the coils' temperatures (thermal.h) */
+	double missed_s;               /* periods the thread missed since the last cycle */
 	struct controller ctl;
 	struct ctl_command cmd;        /* latest command seen by the cycle */
 	double accel_pred[AX_COUNT];
@@ -245,15 +246,13 @@ void loop_cycle(struct maglev_loop *lp)
 	/* the coils' heat over the last period, at the currents measured (without a reading,
 	 * those last commanded) */
 	thermal_step(&lp->thermal, read_ok ? lp->sample.current_a : lp->hwcmd.current_a,
-		     lp->period_s);
+		     lp->period_s + lp->missed_s); /* (periods the thread missed heat too) */
+	lp->missed_s = 0.0;
 	{
 		int hot = 0;
 		const double pred = thermal_predicted_max_c(&lp->thermal,
 							    lp->ctl.cfg.coil_temp_horizon_s, &hot);
-		double now = -INFINITY;
-		for (int j = 0; j < lp->thermal.n_coils; j++)
-			now = fmax(now, lp->thermal.temp_c[j]);
-		ctl_coil_temps(&lp->ctl, now, pred, hot);
+		ctl_coil_temps(&lp->ctl, thermal_max_c(&lp->thermal), pred, hot);
 	}
 	if (mbox_try_read(&lp->cmd_box, &cmd)) {
 		/* a reset request also gives excluded readings another chance (the sensor was
@@ -331,6 +330,7 @@ static void *loop_thread(void *arg)
 			/* missed at least one deadline: count them and resynchronise */
 			int64_t missed = (done - next_ns) / lp->period_ns;
 			lp->overruns += (uint64_t)missed;
+			lp->missed_s += (double)missed * lp->period_s;
 			next_ns += missed * lp->period_ns;
 		}
 		lp->rate_cycles++;

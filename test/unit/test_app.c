@@ -352,7 +352,7 @@ TEST(the_papers_biases_need_the_cooling_they_are_given)
 	char err[512];
 
 	test_bench_config(&cfg, "paper");
-	CHECK_NEAR(cfg.rig.params.winding.heat_transfer_w_per_m2_k, 400.0, 0.0);
+	CHECK_NEAR(cfg.rig.params.winding.heat_transfer_w_per_m2_k, 1000.0, 0.0);
 	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
 	bench_close(&tb);
 	test_bench_config(&cfg, "field"); /* still air: rig.yaml's 12 W/m^2/K */
@@ -361,7 +361,8 @@ TEST(the_papers_biases_need_the_cooling_they_are_given)
 	const char *want = "model: coil_centering_A: its 1.000 A bias has no steady state (a "
 			   "thermal runaway), above the insulation's 130 C: its winding (20.07 ohm, "
 			   "85.6 K/W to 25 C) carries 0.207 A for good (the paper's model runs at the "
-			   "paper's biases: they need forced cooling, config/paper_cooling.yaml)";
+			   "paper's biases: they need forced cooling, which config/paper_cooling.yaml "
+			   "gives the simulated rig; a real one only if it has it)";
 	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == MAGLEV_ERANGE);
 	CHECK(strcmp(err, want) == 0);
 	CHECK(tb.loop == NULL && !tb.sim_open);

@@ -4,6 +4,8 @@
 #include <string.h>
 
 #include "maglev/app/bench.h"
+#include "maglev/controller.h"
+#include "maglev/model.h"
 #include "maglev/params.h"
 #include "maglev/thermal.h"
 #include "testlib.h"
@@ -67,8 +69,11 @@ TEST(a_held_current_heats_its_winding_as_the_heat_equation_says)
 		       want, T[test_coil(rig, "coil_centering_B")]);
 		/* the amplifier's rise (under a millisecond) heats a little later */
 		CHECK_NEAR(T[a], want, 0.02);
+		/* no current: Newton's cooling, T_a + (T_0 - T_a) exp(-t / (C R_th)) */
 		CHECK_NEAR(T[test_coil(rig, "coil_centering_B")],
-			   winding_thermal_step(w, wp, 40.0, 0.0, t), 1e-9);
+			   wp->ambient_c + (40.0 - wp->ambient_c) *
+						exp(-t / (w->heat_capacity_j_per_k * w->r_th_k_per_w)),
+			   1e-9);
 	}
 	bench_close(&tb);
 }
@@ -137,7 +142,10 @@ TEST(a_hot_coil_lands_the_bench_before_its_insulation_class)
 	double hottest = 0.0;
 	for (int j = 0; j < s.n_coils; j++)
 		hottest = fmax(hottest, s.coil_temp_c[j]);
-	CHECK(hottest > s.coil_temp_liftoff_c);
+	/* the fault is cleared (the coil is below the landing threshold, cooling): what
+	 * refuses the lift-off below is the temperature itself */
+	CHECK(s.faults == 0);
+	CHECK(hottest > s.coil_temp_liftoff_c && hottest < s.coil_temp_land_c);
 	const uint64_t refused = s.requests_refused;
 	cmd.request_seq++;
 	cmd.request = CTL_REQ_LEVITATE;
@@ -148,10 +156,68 @@ TEST(a_hot_coil_lands_the_bench_before_its_insulation_class)
 	bench_close(&tb);
 }
 
+/* The fastest heating the bench allows: every coil held at its current limit in still air
+ * (rig.yaml's cooling) from ambient. The estimate latches over-temperature when its
+ * prediction passes the class less the margin; the coil, still at the limit for the whole
+ * of the longest landing (ctl_landing_time_max_s(), which start-up requires the horizon to
+ * cover), stays below the class by the test's own closed form. A horizon shorter than the
+ * landing is refused at start-up. */
+TEST(the_horizon_covers_a_landing_at_the_current_limit)
+{
+	static struct rig rig;
+	static struct lin_model lin;
+	static struct controller c;
+	static struct thermal_est te;
+	struct ctl_config cc;
+	double rate, cur[MAGLEV_MAX_COILS];
+	char err[512];
+
+	test_load_rig(&rig);
+	CHECK_NEAR(rig.params.winding.heat_transfer_w_per_m2_k, 12.0, 0.0);
+	CHECK(model_paper_build(&rig, &lin, err, sizeof(err)) == 0);
+	test_load_ctl(&cc, &rate);
+	CHECK(ctl_init(&c, &cc, &rig, &lin, 1.0 / rate, err, sizeof(err)) == 0);
+	const double t_land = ctl_landing_time_max_s(&c), h = cc.coil_temp_horizon_s;
+	const struct winding_params *wp = &rig.params.winding;
+	const double land = wp->insulation_max_c - cc.coil_temp_margin_k;
+	CHECK(t_land > 1.0 && h >= t_land);
+	for (int j = 0; j < rig.n_coils; j++)
+		cur[j] = rig.params.kind[rig.coil[j].kind].current_limit_a;
+	thermal_init(&te, &rig);
+	long n = 0;
+	int hot = -1;
+	while (thermal_predicted_max_c(&te, h, &hot) <= land && n < lround(600 * rate)) {
+		thermal_step(&te, cur, 1.0 / rate);
+		n++;
+	}
+	const double t_latch = n / rate;
+	const struct winding *w = &rig.winding[rig.coil[hot].kind];
+	const double I = cur[hot], g = I * I * w->r20_ohm * w->r_th_k_per_w;
+	const double k = 1.0 - WINDING_ALPHA_CU_PER_K * g;
+	const double Ts = (wp->ambient_c + g * (1.0 - 20.0 * WINDING_ALPHA_CU_PER_K)) / k;
+	const double tau = w->heat_capacity_j_per_k * w->r_th_k_per_w / k; /* < 0: runaway */
+	const double T_latch = Ts + (wp->ambient_c - Ts) * exp(-t_latch / tau);
+	const double T_end = Ts + (wp->ambient_c - Ts) * exp(-(t_latch + t_land) / tau);
+	printf("%s at %.1f A in still air: latched at %.3f s, %.2f C (estimate %.2f C); after the "
+	       "longest landing (%.3f s; horizon %.1f s) %.2f C, class %.0f C\n",
+	       rig.coil[hot].name, I, t_latch, T_latch, te.temp_c[hot], t_land, h, T_end,
+	       wp->insulation_max_c);
+	CHECK(t_latch > 0.5 && t_latch < 600);
+	CHECK_NEAR(te.temp_c[hot], T_latch, 1e-6 * T_latch);
+	CHECK(T_end < wp->insulation_max_c);
+	/* a horizon shorter than the landing: refused, naming both */
+	cc.coil_temp_horizon_s = 0.5 * t_land;
+	CHECK(ctl_init(&c, &cc, &rig, &lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "controller/coil_temp_horizon_s") == err &&
+	      strstr(err, "shorter than the longest landing"));
+}
+
 static const struct test_case cases[] = {
 	{"a_held_current_heats_its_winding_as_the_heat_equation_says",
 	 test_a_held_current_heats_its_winding_as_the_heat_equation_says},
 	{"a_hot_coil_lands_the_bench_before_its_insulation_class",
 	 test_a_hot_coil_lands_the_bench_before_its_insulation_class},
+	{"the_horizon_covers_a_landing_at_the_current_limit",
+	 test_the_horizon_covers_a_landing_at_the_current_limit},
 };
 TEST_MAIN(cases)
