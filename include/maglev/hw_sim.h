@@ -52,8 +52,8 @@ struct hw_sim {
 	uint64_t seq;
 	double current_a[MAGLEV_MAX_COILS];     /* in the coils */
 	double setpoint_a[MAGLEV_MAX_COILS];    /* at the amplifiers */
-	double resistance_ohm[MAGLEV_MAX_COILS], inductance_h[MAGLEV_MAX_COILS]; /* R at 20 C */
-	double temp_c[MAGLEV_MAX_COILS];        /* each winding's: the rig's thermal truth */
+	double temp_c[MAGLEV_MAX_COILS];        /* each winding's: the rig's thermal truth (its R
+						 * and L: rig->winding[kind]) */
 	double amp_alpha;                       /* 1 - exp(-w dt) of a substep */
 	double noise_m;
 	/* sensor samples in flight: a ring, newest at head */

@@ -138,7 +138,6 @@ int rig_build(struct rig *rig, const struct rig_frame *frames, int n_frames,
 
 const char *rig_kind_name(enum rig_coil_kind kind);
 
-const char *rig_operating_point_name(int op);
 
 /* Gap reading of sensor s with the platform at pose (exact: the sensor's beam meets the
  * target's plane as the platform has moved it). RT-safe. */

@@ -447,11 +447,6 @@ void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT]
 
 static const char *const op_names[] = {"least_dissipation", "configured", NULL};
 
-const char *rig_operating_point_name(int op)
-{
-	return op >= 0 && op < (int)MAGLEV_ARRAY_SIZE(op_names) - 1 ? op_names[op] : "?";
-}
-
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must
  * be given), range and unit; the files under config/ and docs/user-guide.md follow it */
 #define REQ NAN

@@ -134,7 +134,7 @@ static void sim_amplifiers(struct hw_sim *s, double dt)
 		const double emf = plant_coil_emf_v(s->plant, j);
 		double di = (s->setpoint_a[j] - i) * s->amp_alpha;
 		/* the exact RL response to +-supply over dt bounds the change */
-		double e = 1.0 - exp(-R * dt / s->inductance_h[j]);
+		double e = 1.0 - exp(-R * dt / w->inductance_h);
 		double up = ((vs - emf) / R - i) * e;
 		double dn = ((-vs - emf) / R - i) * e;
 		if (di > up)
@@ -217,12 +217,8 @@ int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config
 	sim->rng = 0x9E3779B97F4A7C15ULL ^ (uint64_t)cfg->seed;
 	if (sim->rng == 0)
 		sim->rng = 1;
-	for (int j = 0; j < rig->n_coils; j++) {
-		const struct winding *w = &rig->winding[rig->coil[j].kind];
-		sim->resistance_ohm[j] = w->r20_ohm;
-		sim->inductance_h[j] = w->inductance_h;
+	for (int j = 0; j < rig->n_coils; j++)
 		sim->temp_c[j] = rig->params.winding.start_c;
-	}
 	sim->amp_alpha = 1.0 - exp(-2.0 * MAGLEV_PI * rig->params.amp_bandwidth_hz *
 				   loop_period_s / sim->substeps);
 	sim->sample_period_s = 1.0 / rig->params.sensor_rate_hz;

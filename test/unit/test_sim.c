@@ -49,16 +49,15 @@ TEST(winding_resistance_and_inductance)
 	double r = 1.72e-8 * 960 * MAGLEV_PI * 0.0225 / a_cu;
 	CHECK_NEAR(lev->r20_ohm, r, 1e-9 * r);
 	CHECK_NEAR(lev->r20_ohm, 5.34, 0.01);
-	CHECK_NEAR(sim.resistance_ohm[test_coil(&rig, "coil_levitating_G")], r, 1e-9 * r);
 	/* Wheeler: 31.6e-6 N^2 a^2 / (6a + 9b + 10c), a = 11.25 mm, b = 40 mm, c = 7.5 mm */
 	const double L = 31.6e-6 * 960.0 * 960 * 0.01125 * 0.01125 /
 			 (6 * 0.01125 + 9 * 0.04 + 10 * 0.0075);
 	CHECK_NEAR(lev->inductance_h, L, 1e-12);
-	CHECK_NEAR(sim.inductance_h[test_coil(&rig, "coil_levitating_G")], L, 1e-12);
 	CHECK(L > 5e-3 && L < 10e-3);
 	/* the centering coils: 1000 turns in (18 - 8) / 2 x 10 mm, 13 mm mean diameter */
 	const double rc = 1.72e-8 * 1000 * MAGLEV_PI * 0.013 / (fill * 0.005 * 0.010 / 1000);
-	CHECK_NEAR(sim.resistance_ohm[test_coil(&rig, "coil_centering_A")], rc, 1e-9 * rc);
+	CHECK_NEAR(rig.winding[RIG_CENTERING].r20_ohm, rc, 1e-9 * rc);
+	/* (that the amplifiers use these, at the winding's temperature: the slew tests below) */
 }
 
 static void write_once(const double setpoint_a[])
