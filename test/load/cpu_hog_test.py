@@ -12,7 +12,15 @@ when quiet). Needs the real-time priority (root or an rtprio limit): without it
 the loop would share the CPUs with the hogs, which is what the real-time set-up is there
 to prevent, and the test says so and fails.
 
-Prints the figures (overruns, the largest burst, the error) for docs/reliability.md.
+The machine itself can stop every thread, real-time or not: a VM's virtual CPU descheduled
+by its host (one CI run saw a single 100 ms stall of the loop, 201 cycles, with every
+core hogged). So a probe, a second SCHED_FIFO thread at the loop's priority that wakes
+every millisecond, measures the machine's own worst stall over the same window. The
+loop's missed cycles are allowed that stall on top of the 10 %: what the machine took
+from every real-time thread is not the loop's failure, and anything beyond it is.
+
+Prints the figures (overruns, the largest burst, the error, the probe's stall) for
+docs/reliability.md.
 """
 import json
 import multiprocessing
@@ -28,6 +36,24 @@ def hog(stop_at):
         pass
 
 
+def probe(stop_at, out):
+    """Wake every 1 ms at SCHED_FIFO 80 (the loop's priority) until stop_at; put the
+    largest lateness seen, in seconds, in out (a shared value)."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(80))
+    except OSError:
+        out.value = -1.0
+        return
+    worst = 0.0
+    t = time.monotonic()
+    while t < stop_at:
+        time.sleep(0.001)
+        now = time.monotonic()
+        worst = max(worst, now - t - 0.001)
+        t = now
+    out.value = worst
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -39,11 +65,15 @@ def main():
     n = os.cpu_count() or 1
     stop_at = time.monotonic() + 8.0
     hogs = [multiprocessing.Process(target=hog, args=(stop_at,)) for _ in range(n)]
+    stall = multiprocessing.Value("d", 0.0)
+    prb = multiprocessing.Process(target=probe, args=(stop_at, stall))
+    prb.start()
     for h in hogs:
         h.start()
     out, _ = p.communicate(timeout=120)
     for h in hogs:
         h.join()
+    prb.join()
     print(out, end="")
     m = re.search(r"^headless-json: (.*)$", out, re.M)
     s = json.loads(m.group(1)) if m else None
@@ -65,11 +95,16 @@ def main():
               "estimated error max %.3f um / %.1f urad, RMS %.3f um" % (
                   1e6 * max(mx[:3]), 1e6 * max(mx[3:]), 1e6 * max(rms[:3])))
         rate = 2000.0
+        check(stall.value >= 0.0, "the probe ran at SCHED_FIFO")
         # /diagnostics calls more than 10 % of a period's cycles missed an ERROR: the loop
-        # must stay out of it (on a shared VM it misses some even when quiet)
-        check(s["overruns_period_max"] <= 0.1 * rate,
-              "deadlines missed: %d in all, at most %d in one second, %d at once" % (
-                  s["overruns"], s["overruns_period_max"], s["overrun_burst"]))
+        # must stay out of it (on a shared VM it misses some even when quiet), less what
+        # the machine took from every real-time thread (the probe's worst stall)
+        machine = int(max(stall.value, 0.0) * rate)
+        check(s["overruns_period_max"] <= 0.1 * rate + machine,
+              "deadlines missed: %d in all, at most %d in one second, %d at once "
+              "(allowed %d + the machine's own stall, %.1f ms: %d)" % (
+                  s["overruns"], s["overruns_period_max"], s["overrun_burst"],
+                  int(0.1 * rate), 1e3 * max(stall.value, 0.0), machine))
     print("%d check(s) failed" % len(fails) if fails else "all checks passed")
     sys.exit(1 if fails else 0)
 
