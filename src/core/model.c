@@ -201,8 +201,8 @@ int model_bias_heat_check(const struct rig *rig, const struct lin_model *m, char
 					   rig->coil[j].name, m->bias_a[j], wp->insulation_max_c,
 					   w->r20_ohm, w->r_th_k_per_w, wp->ambient_c, ic);
 		return maglev_errf(err, errlen, MAGLEV_ERANGE,
-				   "%s: its %.3f A bias settles at %.0f C, above the insulation's "
-				   "%.0f C: its winding (%.2f ohm, %.1f K/W to %.0f C) carries %.3f A "
+				   "%s: its %.3f A bias settles at %.1f C, above the insulation's "
+				   "%.1f C: its winding (%.2f ohm, %.1f K/W to %.0f C) carries %.3f A "
 				   "for good",
 				   rig->coil[j].name, m->bias_a[j], t, wp->insulation_max_c,
 				   w->r20_ohm, w->r_th_k_per_w, wp->ambient_c, ic);

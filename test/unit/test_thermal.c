@@ -212,6 +212,186 @@ TEST(the_horizon_covers_a_landing_at_the_current_limit)
 	      strstr(err, "shorter than the longest landing"));
 }
 
+/* What the estimate takes from a backend that measured nonsense: a current that is NaN,
+ * infinite or beyond its kind's limit heats the estimate exactly as the limit does (it errs
+ * hot, never cold), on every coil alike; a NaN temperature (a corrupt state) makes the
+ * prediction NaN, which the controller lands on. Against the limit's own step, and the
+ * closed form for the limit held from ambient. */
+TEST(a_nonsense_current_heats_the_estimate_as_the_limit_does)
+{
+	static struct rig rig;
+	static struct thermal_est ref, bad;
+	double lim[MAGLEV_MAX_COILS], cur[MAGLEV_MAX_COILS];
+	const double nonsense[] = {NAN, -NAN, INFINITY, -INFINITY, 1e9, -3.0};
+
+	test_load_rig(&rig);
+	for (int j = 0; j < rig.n_coils; j++) {
+		lim[j] = rig.params.kind[rig.coil[j].kind].current_limit_a;
+		cur[j] = nonsense[j % 6] * (j % 6 == 5 ? lim[j] / 2.0 : 1.0);
+	}
+	thermal_init(&ref, &rig);
+	thermal_init(&bad, &rig);
+	for (int n = 0; n < 2000; n++) { /* 1 s at 2 kHz */
+		thermal_step(&ref, lim, 5e-4);
+		thermal_step(&bad, cur, 5e-4);
+	}
+	const struct winding_params *wp = &rig.params.winding;
+	for (int j = 0; j < rig.n_coils; j++) {
+		CHECK(bad.temp_c[j] == ref.temp_c[j]);
+		CHECK(bad.rate_k_per_s[j] == ref.rate_k_per_s[j]);
+		const struct winding *w = &rig.winding[rig.coil[j].kind];
+		const double g = lim[j] * lim[j] * w->r20_ohm * w->r_th_k_per_w;
+		const double k = 1.0 - WINDING_ALPHA_CU_PER_K * g;
+		const double Ts = (wp->ambient_c + g * (1.0 - 20.0 * WINDING_ALPHA_CU_PER_K)) / k;
+		const double tau = w->heat_capacity_j_per_k * w->r_th_k_per_w / k;
+		CHECK_NEAR(bad.temp_c[j], Ts + (wp->start_c - Ts) * exp(-1.0 / tau), 1e-9);
+	}
+	int hot = -1;
+	CHECK(isfinite(thermal_predicted_max_c(&bad, 3.0, &hot)) && hot >= 0);
+	bad.temp_c[3] = NAN;
+	CHECK(isnan(thermal_predicted_max_c(&bad, 3.0, &hot)) && isnan(thermal_max_c(&bad)));
+}
+
+/* Random sequences of goals and requests, values and timing, on hot paper benches: each
+ * bench's centering bias settles at about 128 C (start-up accepts it) and its coils start
+ * anywhere from 100 to 125 C, so some lift-offs are refused (above 110 C), some holds heat
+ * into an over-temperature landing, and moves add their heat on top. Goals anywhere in the
+ * workspace, at its corners, or hostile (NaN, twice the workspace: rejected); lift-off,
+ * land, e-stop and reset requests; 0 to 200 ms apart, sometimes two in one cycle, sometimes
+ * 1 to 3 s of quiet. (A ROS client cannot command coil currents: the fastest heating the
+ * bench allows, the current limit, is the horizon test's above.)
+ * Asserted every cycle on the simulated truth: no winding at or above its insulation
+ * class, no setpoint beyond its limit, the estimate within 0.05 K of the truth, and every
+ * touchdown (commanded or after a fault) slower than touchdown_speed_max_m_s. */
+static uint64_t rng_state = 0x9e3779b97f4a7c15ull;
+static double urand(void)
+{
+	rng_state ^= rng_state >> 12, rng_state ^= rng_state << 25, rng_state ^= rng_state >> 27;
+	return (double)((rng_state * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+TEST(random_goals_and_requests_never_heat_a_winding_to_its_class)
+{
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	long overtemp = 0, refused = 0, touchdowns = 0, hostile = 0, rejected = 0;
+	double truth_max = 0.0, est_err = 0.0, vz_worst = 0.0, cur_worst = 0.0;
+	const int sequences = 8;
+
+	for (int q = 0; q < sequences; q++) {
+		const double start = 100.0 + 25.0 * urand();
+		open_paper(285.0, start);
+		struct maglev_loop *lp = tb.loop;
+		const struct ctl_config *cc = &tb.cfg.ctl;
+		const double rate = tb.cfg.loop.rate_hz;
+		const double limit = tb.cfg.rig.params.winding.insulation_max_c;
+		const double z_pads = model_landed_z_m(&tb.cfg.rig);
+		CHECK(loop_snapshot(lp, &s));
+		uint64_t refused0 = s.requests_refused, rejected0 = s.goals_rejected;
+		bool latched = false;
+		double z_prev = NAN, td = NAN;
+		long next = 0;
+		enum ctl_mode mode_prev = CTL_IDLE;
+		for (long n = 0; n < lround(15.0 * rate); n++) {
+			int goal_posted = 0; /* 1: a goal, 2: a hostile one, the last this cycle */
+			while (n >= next) { /* an event; a gap of 0 puts two in one cycle */
+				const double u = urand();
+				if (u < 0.70) {
+					double g[AX_COUNT] = {0};
+					const bool all = urand() < 0.5, corner = urand() < 0.2;
+					for (int a = 0; a < AX_COUNT; a++) {
+						const double w = a < 3 ? cc->workspace_trans_m
+								       : cc->workspace_rot_rad;
+						if (all || urand() < 0.3)
+							g[a] = corner ? (urand() < 0.5 ? -w : w)
+								      : w * (2.0 * urand() - 1.0);
+					}
+					if (urand() < 0.1) { /* hostile: must be rejected */
+						const int a = (int)(urand() * AX_COUNT);
+						g[a] = urand() < 0.5 ? NAN : 2.0 * (a < 3 ? cc->workspace_trans_m
+									     : cc->workspace_rot_rad);
+						hostile++;
+					}
+					goal_posted = isfinite(g[0] + g[1] + g[2] + g[3] + g[4] + g[5]) &&
+							      fabs(g[0]) <= cc->workspace_trans_m &&
+							      fabs(g[1]) <= cc->workspace_trans_m &&
+							      fabs(g[2]) <= cc->workspace_trans_m &&
+							      fabs(g[3]) <= cc->workspace_rot_rad &&
+							      fabs(g[4]) <= cc->workspace_rot_rad &&
+							      fabs(g[5]) <= cc->workspace_rot_rad
+						      ? 1
+						      : 2;
+					cmd.goal_seq++;
+					memcpy(cmd.goal, g, sizeof(g));
+				} else {
+					const double r = (u - 0.70) / 0.30;
+					cmd.request_seq++;
+					cmd.request = r < 0.55 ? CTL_REQ_LEVITATE
+						      : r < 0.75 ? CTL_REQ_LAND
+						      : r < 0.80 ? CTL_REQ_ESTOP
+								 : CTL_REQ_RESET;
+				}
+				loop_post(lp, &cmd);
+				{
+					const double v = urand();
+					next = n + (v < 0.1    ? 0
+						    : v < 0.95 ? 1 + (long)(urand() * 0.2 * rate)
+							       : (long)((1.0 + 2.0 * urand()) * rate));
+				}
+			}
+			const uint64_t rejected_before = s.goals_rejected;
+			loop_cycle(lp);
+			CHECK(loop_snapshot(lp, &s));
+			if (goal_posted == 2) /* the cycle's goal was hostile: rejected, each one */
+				CHECK(s.goals_rejected == rejected_before + 1);
+			for (int j = 0; j < s.n_coils; j++) {
+				truth_max = fmax(truth_max, s.coil_temp_truth_c[j]);
+				est_err = fmax(est_err, fabs(s.coil_temp_c[j] - s.coil_temp_truth_c[j]));
+				const double r = fabs(s.current_a[j]) / tb.model.lin.limit_a[j];
+				cur_worst = fmax(cur_worst, r);
+				if (!(s.coil_temp_truth_c[j] < limit) || !(r <= 1.0 + 1e-12)) {
+					fprintf(stderr, "sequence %d, t %.4f s: %s at %.3f C, %.4f A\n", q,
+						n / rate, tb.cfg.rig.coil[j].name, s.coil_temp_truth_c[j],
+						s.current_a[j]);
+					CHECK(false);
+				}
+			}
+			if (!latched && (s.faults & CTL_FAULT_OVERTEMP))
+				overtemp++;
+			latched = s.faults & CTL_FAULT_OVERTEMP;
+			/* a touchdown: the true height's rate where it first reaches the pads, on
+			 * the way down from a lift-off, a hold or a landing */
+			const double z = s.truth_pose[AX_Z];
+			if (isfinite(z_prev) && z <= z_pads + 1e-6 && z_prev > z_pads + 1e-6) {
+				td = (z_prev - z) * rate;
+				touchdowns++;
+				vz_worst = fmax(vz_worst, td);
+				if (!(td <= cc->touchdown_speed_max_m_s)) {
+					fprintf(stderr, "sequence %d, t %.4f s: touchdown at %.2f mm/s "
+							"(mode %s, was %s, faults 0x%x)\n",
+						q, n / rate, 1e3 * td, ctl_mode_name(s.mode),
+						ctl_mode_name(mode_prev), s.faults);
+					CHECK(false);
+				}
+			}
+			z_prev = z;
+			mode_prev = s.mode;
+		}
+		refused += (long)(s.requests_refused - refused0);
+		rejected += (long)(s.goals_rejected - rejected0);
+		bench_close(&tb);
+	}
+	printf("%d sequences: %ld over-temperature landings, %ld touchdowns (fastest %.2f mm/s), "
+	       "%ld requests refused, %ld goals rejected (%ld hostile sent); hottest truth %.2f C, "
+	       "estimate within %.3g K, largest setpoint %.4f of its limit\n",
+	       sequences, overtemp, touchdowns, 1e3 * vz_worst, refused, rejected, hostile,
+	       truth_max, est_err, cur_worst);
+	/* the campaign reached what it is for: hot lift-offs refused, over-temperature
+	 * landings (each hostile goal is checked where it is taken) */
+	CHECK(overtemp >= 3 && refused >= 3 && touchdowns >= 10);
+	CHECK(est_err < 0.05);
+}
+
 static const struct test_case cases[] = {
 	{"a_held_current_heats_its_winding_as_the_heat_equation_says",
 	 test_a_held_current_heats_its_winding_as_the_heat_equation_says},
@@ -219,5 +399,9 @@ static const struct test_case cases[] = {
 	 test_a_hot_coil_lands_the_bench_before_its_insulation_class},
 	{"the_horizon_covers_a_landing_at_the_current_limit",
 	 test_the_horizon_covers_a_landing_at_the_current_limit},
+	{"a_nonsense_current_heats_the_estimate_as_the_limit_does",
+	 test_a_nonsense_current_heats_the_estimate_as_the_limit_does},
+	{"random_goals_and_requests_never_heat_a_winding_to_its_class",
+	 test_random_goals_and_requests_never_heat_a_winding_to_its_class},
 };
 TEST_MAIN(cases)

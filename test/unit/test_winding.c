@@ -290,7 +290,8 @@ TEST(least_dissipation_bias_is_the_least)
 			if (rig.coil[j].kind == RIG_LEVITATING)
 				least.bias_a[j] = il;
 		CHECK(model_bias_heat_check(&rig, &least, err, sizeof(err)) == MAGLEV_ERANGE);
-		CHECK(strstr(err, "coil_levitating_") == err && strstr(err, "settles at 131 C"));
+		CHECK(strstr(err, "coil_levitating_") == err &&
+		      strstr(err, "settles at 131.0 C, above the insulation's 130.0 C"));
 	}
 	/* a coil with no resistance, and a rig whose limits it would break, are refused */
 	r[0] = 0.0;
