@@ -40,6 +40,8 @@ struct rec_sample {
 	double truth_pose[AX_COUNT];   /* the simulated rig's true pose; NaN otherwise */
 	double current_a[MAGLEV_MAX_COILS];      /* setpoints sent */
 	double current_meas_a[MAGLEV_MAX_COILS]; /* as the backend measured them */
+	double coil_temp_c[MAGLEV_MAX_COILS];    /* each winding's estimate (thermal.h) */
+	double coil_temp_truth_c[MAGLEV_MAX_COILS]; /* the simulated rig's; NaN otherwise */
 };
 
 struct rec_ring {

@@ -17,7 +17,7 @@
 struct rec_ring; /* rec_ring.h (C11 atomics: the C++ node includes this header only) */
 
 #define REC_MAGIC "MGLVREC"  /* 8 bytes with its NUL */
-#define REC_VERSION 1
+#define REC_VERSION 2
 #define REC_NAME_LEN 32
 
 struct recorder_header {

@@ -169,6 +169,8 @@ static void record(struct maglev_loop *lp)
 	memcpy(r->truth_pose, s->truth_pose, sizeof(r->truth_pose));
 	memcpy(r->current_a, s->current_a, sizeof(r->current_a));
 	memcpy(r->current_meas_a, s->current_meas_a, sizeof(r->current_meas_a));
+	memcpy(r->coil_temp_c, s->coil_temp_c, sizeof(r->coil_temp_c));
+	memcpy(r->coil_temp_truth_c, s->coil_temp_truth_c, sizeof(r->coil_temp_truth_c));
 	rec_ring_push(lp->parts.rec, r);
 }
 

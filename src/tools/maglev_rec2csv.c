@@ -102,8 +102,15 @@ int main(int argc, char **argv)
 		die("not a maglev_bench recording (no MGLVREC magic)");
 	if (h.version != REC_VERSION || h.header_bytes != sizeof(h) ||
 	    h.sample_bytes != sizeof(struct rec_sample) || h.max_coils != MAGLEV_MAX_COILS ||
-	    h.max_sensors != MAGLEV_MAX_SENSORS)
-		die("a recording of another version or build (header or sample size differs)");
+	    h.max_sensors != MAGLEV_MAX_SENSORS) {
+		char why[160];
+		snprintf(why, sizeof(why),
+			 "a recording of another version or build (this tool reads version %d, "
+			 "the file is %u; header %u and sample %u bytes, here %zu and %zu)",
+			 REC_VERSION, h.version, h.header_bytes, h.sample_bytes, sizeof(h),
+			 sizeof(struct rec_sample));
+		die(why);
+	}
 	if (h.n_coils > MAGLEV_MAX_COILS || h.n_sensors > MAGLEV_MAX_SENSORS)
 		die("the header's coil or sensor count is out of range");
 	for (uint32_t j = 0; j < h.n_coils; j++)
@@ -156,6 +163,10 @@ int main(int argc, char **argv)
 		fprintf(o, ",current_%s_a", h.coil_names[j]);
 	for (uint32_t j = 0; j < h.n_coils; j++)
 		fprintf(o, ",measured_%s_a", h.coil_names[j]);
+	for (uint32_t j = 0; j < h.n_coils; j++)
+		fprintf(o, ",temperature_%s_c", h.coil_names[j]);
+	for (uint32_t j = 0; j < h.n_coils; j++)
+		fprintf(o, ",truth_temperature_%s_c", h.coil_names[j]);
 	fputc('\n', o);
 
 	struct rec_sample s;
@@ -184,6 +195,10 @@ int main(int argc, char **argv)
 			fprintf(o, ",%.9g", s.current_a[j]);
 		for (uint32_t j = 0; j < h.n_coils; j++)
 			fprintf(o, ",%.9g", s.current_meas_a[j]);
+		for (uint32_t j = 0; j < h.n_coils; j++)
+			fprintf(o, ",%.9g", s.coil_temp_c[j]);
+		for (uint32_t j = 0; j < h.n_coils; j++)
+			fprintf(o, ",%.9g", s.coil_temp_truth_c[j]);
 		fputc('\n', o);
 	}
 	/* what is left after the last whole sample: a recording cut short */

@@ -108,8 +108,15 @@ class RecordTest(unittest.TestCase):
         cols = rows[0].keys()
         for want in ["cycle", "t_s", "mode", "pose_z_m", "ref_yaw_rad", "truth_x_m",
                      "vel_z_m_s", "wake_latency_s", "gap_%s_m" % names[0],
-                     "current_%s_a" % coils[0], "measured_%s_a" % coils[-1]]:
+                     "current_%s_a" % coils[0], "measured_%s_a" % coils[-1],
+                     "temperature_%s_c" % coils[0], "truth_temperature_%s_c" % coils[-1]]:
             self.assertIn(want, cols)
+        # each winding's estimate beside the simulated rig's own (its thermal truth)
+        for c in coils:
+            est = [float(x["temperature_%s_c" % c]) for x in rows]
+            tru = [float(x["truth_temperature_%s_c" % c]) for x in rows]
+            self.assertLess(max(abs(a - b) for a, b in zip(est, tru)), 0.05, c)
+            self.assertTrue(20.0 < min(tru) and max(tru) < 130.0, c)
         cycles = [int(x["cycle"]) for x in rows]
         self.assertEqual(cycles, list(range(r.first_cycle, r.last_cycle + 1)))
         self.assertTrue(all(x["mode"] == "hold" for x in rows))

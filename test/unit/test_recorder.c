@@ -245,6 +245,11 @@ TEST(the_loop_records_every_cycle)
 		CHECK(e->cycle == snap.cycle && e->mode == snap.mode);
 		CHECK(e->pose[AX_Z] == snap.pose[AX_Z] && e->current_a[3] == snap.current_a[3]);
 		CHECK(e->truth_pose[AX_Z] == snap.truth_pose[AX_Z]);
+		/* the windings' temperatures: the estimate and the simulated truth, each coil */
+		for (int j = 0; j < snap.n_coils; j++)
+			CHECK(e->coil_temp_c[j] == snap.coil_temp_c[j] &&
+			      e->coil_temp_truth_c[j] == snap.coil_temp_truth_c[j] &&
+			      isfinite(e->coil_temp_truth_c[j]));
 		CHECK((e->flags & REC_EST_VALID) && (e->flags & REC_ENABLED));
 		/* the first recorded cycle took the lift-off request; the last one holds */
 		CHECK(s[0].mode == CTL_LIFTOFF);
