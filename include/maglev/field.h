@@ -114,6 +114,10 @@ double field_solid_node(const struct field_magnet *mg, const double u[3], const 
 int field_magnet_init_model(struct field_magnet *mg, enum field_magnet_model model,
 			    double diameter_m, double length_m, double br_t, int n);
 
+/* The n that field_magnet_init_model() takes for model: of a configuration's layers and
+ * face nodes, the one the model uses. */
+int field_magnet_nodes(enum field_magnet_model model, int layers, int face_nodes);
+
 /* Force (N) and torque about the magnet's centre (N m) on magnet mg with centre p_m and
  * unit axis u (both in coil c's frame) from coil c carrying current_a. */
 void field_magnet_wrench(const struct field_coil *c, double current_a,

@@ -10,18 +10,16 @@ static const char *const magnet_names[] = FIELD_MAGNET_MODEL_NAMES;
 
 static int magnet_nodes(const struct ctl_model_config *cfg)
 {
-	return cfg->field_magnet == FIELD_MAGNET_SOLID ? cfg->field_magnet_face_nodes
-						       : cfg->field_magnet_layers;
+	return field_magnet_nodes((enum field_magnet_model)cfg->field_magnet,
+				  cfg->field_magnet_layers, cfg->field_magnet_face_nodes);
 }
 
 /* The plant's tables serve the controller's model when their magnets are modelled alike. */
 static bool same_magnets(const struct field_rig *fr, const struct ctl_model_config *cfg)
 {
 	const struct field_magnet *mg = &fr->magnet[0];
-	if ((int)mg->model != cfg->field_magnet)
-		return false;
-	return mg->model == FIELD_MAGNET_SOLID ? mg->n_face_r == cfg->field_magnet_face_nodes
-					       : mg->n_layers == cfg->field_magnet_layers;
+	return (int)mg->model == cfg->field_magnet &&
+	       field_magnet_nodes(mg->model, mg->n_layers, mg->n_face_r) == magnet_nodes(cfg);
 }
 
 const char *ctl_model_kind_name(int kind)

@@ -166,6 +166,11 @@ const char *field_magnet_model_name(enum field_magnet_model m)
 	return (int)m >= 0 && m < FIELD_MAGNET_MODEL_COUNT ? names[m] : "?";
 }
 
+int field_magnet_nodes(enum field_magnet_model model, int layers, int face_nodes)
+{
+	return model == FIELD_MAGNET_SOLID ? face_nodes : layers;
+}
+
 static int magnet_common(struct field_magnet *mg, enum field_magnet_model model,
 			 double diameter_m, double length_m, double br_t)
 {

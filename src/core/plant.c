@@ -152,8 +152,8 @@ static int open_field(struct plant *p, const struct rig *rig, const struct plant
 		return maglev_errf(err, errlen, MAGLEV_ESYS, "plant: out of memory");
 	rc = field_rig_init(p->field, rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
 			    (enum field_magnet_model)cfg->field_magnet,
-			    cfg->field_magnet == FIELD_MAGNET_SOLID ? cfg->field_magnet_face_nodes
-								 : cfg->field_magnet_layers,
+			    field_magnet_nodes((enum field_magnet_model)cfg->field_magnet,
+					       cfg->field_magnet_layers, cfg->field_magnet_face_nodes),
 			    err, errlen);
 	if (!rc)
 		rc = field_rig_build_tables(p->field, err, errlen);
