@@ -121,7 +121,8 @@ target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 # core does not include its headers)
 add_library(maglev_app STATIC src/app/bench.c src/app/health.c src/app/move.c
   src/app/request.c src/app/view.c src/app/node_params.c src/app/pose_goal.c
-  src/app/recording.c src/app/inject.c src/app/ratelimit.c src/app/stamp.c src/app/tuning.c)
+  src/app/recording.c src/app/inject.c src/app/ratelimit.c src/app/stamp.c src/app/tuning.c
+  src/app/command.c)
 target_include_directories(maglev_app PUBLIC include)
 target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core)

@@ -1,10 +1,14 @@
 /* request.c - the bench's service requests as step functions (see request.h). */
+#define _POSIX_C_SOURCE 200809L
 #include "maglev/app/request.h"
 
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
+#include "maglev/app/bench.h"
+#include "maglev/app/command.h"
 #include "maglev/app/health.h"
 
 enum phase {
@@ -225,4 +229,77 @@ int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 			    was, note, now, hw);
 	}
 	return done(true, success, msg, msglen, "cleared: %s%s", was, note);
+}
+
+/* ---- the blocking runners (not the cycle's) ---- */
+
+static double wall_now_s(void *ctx)
+{
+	struct timespec ts;
+	(void)ctx;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void wall_sleep_s(void *ctx, double s)
+{
+	(void)ctx;
+	const struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+	nanosleep(&ts, NULL);
+}
+
+const struct req_clock req_wall_clock = {wall_now_s, wall_sleep_s, NULL};
+
+bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct bench_cmd *c,
+	       const struct req_clock *clk, char msg[REQ_MESSAGE_MAX])
+{
+	struct maglev_snapshot s;
+
+	while (act != REQ_DONE) {
+		if (act == REQ_RECOVER) {
+			char err[256] = "";
+			const int rc = b->can ? hw_socketcan_recover(b->can, REQ_RECOVER_TIMEOUT_S,
+								     err, sizeof(err))
+					      : MAGLEV_EINVAL;
+			if (!b->can)
+				snprintf(err, sizeof(err), "the backend cannot be recovered");
+			act = req_recovered(w, rc, err, clk->now_s(clk->ctx), &ok, msg,
+					    REQ_MESSAGE_MAX);
+			continue;
+		}
+		if (act == REQ_POST && w->kind == REQ_RELEASE)
+			bench_cmd_release(c, w->release_mask);
+		else if (act == REQ_POST)
+			bench_cmd_request(c, req_loop_request(w->kind));
+		else
+			clk->sleep_s(clk->ctx, REQ_POLL_S);
+		const bool fresh = bench_snapshot(b->loop, &s);
+		act = req_step(w, fresh ? &s : NULL, clk->now_s(clk->ctx), &ok, msg,
+			       REQ_MESSAGE_MAX);
+	}
+	return ok;
+}
+
+bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_clock *clk,
+	     char msg[REQ_MESSAGE_MAX])
+{
+	struct maglev_snapshot s;
+	struct req_wait w;
+	bool ok = false;
+	const bool have = bench_snapshot(b->loop, &s);
+	const int act = req_begin(&w, kind, have ? &s : NULL, b->can != NULL,
+				  clk->now_s(clk->ctx), &ok, msg, REQ_MESSAGE_MAX);
+	return req_serve(&w, act, ok, b, c, clk, msg);
+}
+
+bool req_run_release(uint32_t mask, const char *model_name, struct bench *b,
+		     struct bench_cmd *c, const struct req_clock *clk, char msg[REQ_MESSAGE_MAX])
+{
+	struct maglev_snapshot s;
+	struct req_wait w;
+	bool ok = false;
+	const bool have = bench_snapshot(b->loop, &s);
+	const int act = req_release_begin(&w, mask, &b->model.lin, model_name, have ? &s : NULL,
+					  clk->now_s(clk->ctx), &ok, msg, REQ_MESSAGE_MAX);
+	return req_serve(&w, act, ok, b, c, clk, msg);
 }

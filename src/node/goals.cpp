@@ -83,14 +83,6 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	return "";
 }
 
-void Bench::post_goal(const double q[AX_COUNT])
-{
-	std::lock_guard<std::mutex> lock(cmd_mutex_);
-	cmd_.goal_seq++;
-	std::memcpy(cmd_.goal, q, sizeof(cmd_.goal));
-	post(cmd_);
-}
-
 void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
 {
 	double q[AX_COUNT];
@@ -100,7 +92,7 @@ void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
 		if (!note.empty())
 			ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
 		// a goal on the topic replaces an action's goal: the action ends as superseded
-		post_goal(q);
+		bench_cmd_goal(&cmd_, q);
 		return;
 	}
 	node_goals_rejected_++;

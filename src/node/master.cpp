@@ -193,7 +193,7 @@ ros::ServiceServer Bench::advertise_service(int id)
 {
 	using Trigger = std_srvs::Trigger;
 	auto trigger = [this](const char *name, int kind) {
-		// (posting and waiting are safe from any thread: cmd_mutex_, the snapshots)
+		// (posting and waiting are safe from any thread: command.h, the snapshots)
 		ros::NodeHandle &nh = kind == REQ_ESTOP ? estop_nh_ : nh_;
 		return nh.advertiseService<Trigger::Request, Trigger::Response>(
 			name, [this, kind](Trigger::Request &, Trigger::Response &res) {

@@ -137,13 +137,13 @@ void Bench::on_move_goal()
 	// a MoveTo it preempted was still moving: that one stops where its reference is
 	if (st == MOVE_INVALID_GOAL && move_preempted_moving_ &&
 	    move_stop_preempted(&s, &bench_.cfg.ctl, msg, sizeof(msg)))
-		post_goal(s.ref);
+		bench_cmd_goal(&cmd_, s.ref);
 	move_preempted_moving_ = false;
 	if (st != MOVE_GOING) {
 		end_move(static_cast<uint8_t>(st), msg, s);
 		return;
 	}
-	post_goal(move_.goal);
+	bench_cmd_goal(&cmd_, move_.goal);
 }
 
 void Bench::on_move_preempt()
@@ -165,7 +165,7 @@ void Bench::on_move_preempt()
 	if (new_goal)
 		move_preempted_moving_ = true; // the new goal's callback comes next
 	if (stop) // the reference brakes to rest and returns to where it was now
-		post_goal(s.ref);
+		bench_cmd_goal(&cmd_, s.ref);
 	end_move(static_cast<uint8_t>(st), msg, s);
 }
 

@@ -1,5 +1,5 @@
 // ros_bridge.cpp - the node's life: its settings, the core's assembly, start-up, the loop's
-// mailboxes, landing and shutdown (the class: ros_bridge.h).
+// landing and shutdown (the class: ros_bridge.h).
 #include "ros_bridge.h"
 
 #include <cstdlib>
@@ -15,11 +15,15 @@ extern "C" {
 
 namespace maglev {
 
-Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
+Bench::Bench(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
+{
+	bench_cmd_init(&cmd_, nullptr);
+}
 
 Bench::~Bench()
 {
 	stop();
+	bench_cmd_destroy(&cmd_);
 }
 
 bool Bench::load_node_config()
@@ -85,6 +89,7 @@ bool Bench::build_core()
 		return false;
 	}
 	bench_opened_ = true;
+	bench_cmd_attach(&cmd_, bench_.loop);
 	model_ = ctl_model_kind_name(bench_.model.kind);
 	if (bench_.note[0])
 		ROS_WARN("maglev bench: %s", bench_.note);
@@ -182,38 +187,15 @@ bool Bench::start()
 			},
 			true);
 	if (cfg_.auto_levitate)
-		request(CTL_REQ_LEVITATE);
+		bench_cmd_request(&cmd_, CTL_REQ_LEVITATE);
 	return true;
-}
-
-void Bench::post(const ctl_command &cmd)
-{
-	loop_post(bench_.loop, &cmd);
-}
-
-void Bench::request(int req)
-{
-	std::lock_guard<std::mutex> lock(cmd_mutex_);
-	cmd_.request_seq++;
-	cmd_.request = req;
-	post(cmd_);
-}
-
-bool Bench::snapshot(maglev_snapshot *out)
-{
-	// A failed try means the loop was writing at that instant; it writes for well under a
-	// microsecond, so a few retries always succeed.
-	for (int i = 0; i < 1000; i++)
-		if (loop_snapshot(bench_.loop, out))
-			return true;
-	return false;
 }
 
 bool Bench::land_and_wait(double timeout_s)
 {
 	if (!bench_.loop)
 		return true;
-	request(CTL_REQ_LAND);
+	bench_cmd_request(&cmd_, CTL_REQ_LAND);
 	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
 	maglev_snapshot s;
 	// give the loop a few cycles to take the request
@@ -238,6 +220,7 @@ void Bench::stop()
 		fast_spinner_.reset();
 	}
 	if (bench_opened_) {
+		bench_cmd_attach(&cmd_, nullptr);
 		bench_close(&bench_); // stops the loop's thread; the backend is stopped safely
 		bench_opened_ = false;
 	}

@@ -37,6 +37,7 @@
 
 extern "C" {
 #include "maglev/app/bench.h"
+#include "maglev/app/command.h"
 #include "maglev/app/health.h"
 #include "maglev/app/inject.h"
 #include "maglev/app/move.h"
@@ -118,17 +119,13 @@ private:
 				 std::string *note = nullptr, double wait_s = 0.0);
 	bool load_node_config();
 	bool build_core();
-	void post(const ctl_command &cmd);
-	void request(int req);
 	void on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg);
 	void on_tf_timer(const ros::WallTimerEvent &);
 	void on_state_timer(const ros::WallTimerEvent &);
 	void on_status_timer(const ros::WallTimerEvent &);
-	bool snapshot(maglev_snapshot *out);
-	// A service's request (request.h), posted and waited for (bounded) until it is answered
+	bool snapshot(maglev_snapshot *out) { return bench_snapshot(bench_.loop, out); }
+	// A service's request, posted and waited for (bounded) until it is answered (request.h)
 	bool run_request(int kind, std_srvs::Trigger::Response &res);
-	bool finish_request(struct req_wait *w, int act, bool ok, char msg[REQ_MESSAGE_MAX]);
-	void post_goal(const double q[AX_COUNT]);
 	// MoveTo (actionlib): goal and preempt callbacks, and a wall timer that watches the move
 	void on_move_goal();
 	void on_move_preempt();
@@ -180,8 +177,7 @@ private:
 	struct bench bench_{}; // zeroed; bench_open() fills it
 	bool bench_opened_ = false;
 
-	std::mutex cmd_mutex_; // one poster at a time: the loop's mailbox is single-producer
-	ctl_command cmd_{};
+	struct bench_cmd cmd_{}; // what is posted to the loop, one poster at a time (command.h)
 
 	tf2_ros::Buffer tf_buffer_;
 	std::unique_ptr<tf2_ros::TransformListener> tf_listener_;

@@ -10,50 +10,13 @@
 namespace maglev {
 
 // The services' decisions and waits are the application layer's (request.h): the node
-// posts, polls and answers. In the main thread: the fast one publishes meanwhile.
+// converts and answers. In the main thread: the fast one publishes meanwhile.
 bool Bench::run_request(int kind, std_srvs::Trigger::Response &res)
 {
-	maglev_snapshot s;
-	bool ok = false;
 	char msg[REQ_MESSAGE_MAX];
-	struct req_wait w;
-	const bool have = snapshot(&s);
-	const int act = req_begin(&w, kind, have ? &s : nullptr, bench_.can != nullptr,
-				  ros::WallTime::now().toSec(), &ok, msg, sizeof(msg));
-	res.success = finish_request(&w, act, ok, msg);
+	res.success = req_run(kind, &bench_, &cmd_, &req_wall_clock, msg);
 	res.message = msg;
 	return true;
-}
-
-// What request.c asks of the node until it is done: recover the CAN backend, post the
-// loop's request (a release: the command's mask), poll. ok and msg: begin's answer when
-// act is REQ_DONE already; the answer's success is returned, its message left in msg.
-bool Bench::finish_request(struct req_wait *w, int act, bool ok, char msg[REQ_MESSAGE_MAX])
-{
-	maglev_snapshot s;
-	while (act != REQ_DONE) {
-		if (act == REQ_RECOVER) {
-			char err[256] = "";
-			const int rc = hw_socketcan_recover(bench_.can, 2.0, err, sizeof(err));
-			act = req_recovered(w, rc, err, ros::WallTime::now().toSec(), &ok, msg,
-					    REQ_MESSAGE_MAX);
-			continue;
-		}
-		if (act == REQ_POST && w->kind == REQ_RELEASE) {
-			std::lock_guard<std::mutex> lock(cmd_mutex_);
-			cmd_.release_seq++;
-			cmd_.release_mask = w->release_mask;
-			post(cmd_);
-		} else if (act == REQ_POST) {
-			request(req_loop_request(w->kind));
-		} else {
-			ros::WallDuration(0.002).sleep();
-		}
-		const bool fresh = snapshot(&s);
-		act = req_step(w, fresh ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
-			       REQ_MESSAGE_MAX);
-	}
-	return ok;
 }
 
 // ---- the full-rate recorder ----------------------------------------------------------------
@@ -137,15 +100,8 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 		}
 		mask |= 1u << a;
 	}
-	maglev_snapshot s;
-	bool ok = false;
 	char msg[REQ_MESSAGE_MAX];
-	struct req_wait w;
-	const bool have = snapshot(&s);
-	const int act = req_release_begin(&w, mask, &bench_.model.lin, model_.c_str(),
-					  have ? &s : nullptr, ros::WallTime::now().toSec(), &ok, msg,
-					  sizeof(msg));
-	res.success = finish_request(&w, act, ok, msg);
+	res.success = req_run_release(mask, model_.c_str(), &bench_, &cmd_, &req_wall_clock, msg);
 	res.message = msg;
 	if (res.success)
 		ROS_INFO("maglev bench: %s", msg);

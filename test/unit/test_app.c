@@ -12,6 +12,7 @@
 #include "maglev/app/node_params.h"
 #include "maglev/app/request.h"
 #include "maglev/app/view.h"
+#include "maglev/app/command.h"
 #include "maglev/linalg.h"
 #include "testlib.h"
 
@@ -731,6 +732,86 @@ TEST(release_refuses_an_axis_the_model_cannot_hold_passively)
 	bench_close(&tb);
 }
 
+/* A clock whose sleep steps the bench's loop (not threaded) for as long as it sleeps: the
+ * runners then wait on a loop that runs, deterministically. */
+struct stepping_clock {
+	double t_s;
+	long cycles;
+};
+
+static double stepping_now(void *ctx)
+{
+	return ((struct stepping_clock *)ctx)->t_s;
+}
+
+static void stepping_sleep(void *ctx, double s)
+{
+	struct stepping_clock *c = ctx;
+	const double period = loop_period_s(tb.loop);
+	for (double t = 0.0; t < s - 1e-12; t += period) {
+		loop_cycle(tb.loop);
+		c->cycles++;
+	}
+	c->t_s += s;
+}
+
+/* req_run() and req_run_release() serve a request from its beginning to its answer on a
+ * loop that runs: a lift-off is answered once the loop lifts off (within a few polls, and
+ * not later than REQ_TAKE_TIMEOUT_S), a release of z once the loop shows it, a land at
+ * once when landed; an e-stop latches and lands, a reset clears it. Commands go through
+ * bench_cmd: each its own sequence number, the others kept. */
+TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
+{
+	struct bench_cmd c;
+	struct stepping_clock sc = {100.0, 0};
+	const struct req_clock clk = {stepping_now, stepping_sleep, &sc};
+	struct maglev_snapshot s;
+	char msg[REQ_MESSAGE_MAX];
+
+	open_bench();
+	CHECK(bench_cmd_init(&c, NULL) == 0);
+	/* no loop attached: nothing posted, and the request says the loop gave no state */
+	struct bench none = tb;
+	none.loop = NULL;
+	CHECK(!req_run(REQ_LEVITATE, &none, &c, &clk, msg) &&
+	      strcmp(msg, "no state from the loop") == 0);
+	CHECK(c.cmd.request_seq == 0);
+	bench_cmd_attach(&c, tb.loop);
+	CHECK(req_run(REQ_LEVITATE, &tb, &c, &clk, msg) && strcmp(msg, "lifting off") == 0);
+	CHECK(c.cmd.request_seq == 1 && c.cmd.request == CTL_REQ_LEVITATE);
+	CHECK(sc.cycles > 0 && sc.t_s - 100.0 < REQ_TAKE_TIMEOUT_S);
+	stepping_sleep(&sc, 3.0); /* lifted off and holding */
+	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_HOLD);
+	CHECK(!req_run(REQ_LEVITATE, &tb, &c, &clk, msg) &&
+	      strcmp(msg, "already up (mode hold)") == 0);
+	CHECK(c.cmd.request_seq == 1); /* refused at once: nothing posted */
+	/* a goal, then a release of z (stable on the paper model): each its own sequence */
+	const double g[AX_COUNT] = {1e-4, 0, 0, 0, 0, 0};
+	bench_cmd_goal(&c, g);
+	CHECK(c.cmd.goal_seq == 1 && c.cmd.goal[0] == 1e-4 && c.cmd.request_seq == 1);
+	CHECK(req_run_release(1u << AX_Z, "paper", &tb, &c, &clk, msg) &&
+	      strcmp(msg, "released: z (the other axes held)") == 0);
+	CHECK(c.cmd.release_seq == 1 && c.cmd.release_mask == 1u << AX_Z && c.cmd.goal_seq == 1);
+	CHECK(bench_snapshot(tb.loop, &s) && s.released_mask == 1u << AX_Z);
+	CHECK(req_run_release(0, "paper", &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
+	/* an e-stop: latched and landing; landed, a land is answered at once; a reset clears */
+	CHECK(req_run(REQ_ESTOP, &tb, &c, &clk, msg) &&
+	      strcmp(msg, "e-stop latched; landing") == 0);
+	stepping_sleep(&sc, 5.0);
+	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_IDLE && (s.faults & CTL_FAULT_ESTOP));
+	const uint32_t before = c.cmd.request_seq;
+	CHECK(req_run(REQ_LAND, &tb, &c, &clk, msg) &&
+	      strcmp(msg, "already landed, coils off") == 0 && c.cmd.request_seq == before);
+	CHECK(req_run(REQ_RESET, &tb, &c, &clk, msg));
+	CHECK(bench_snapshot(tb.loop, &s) && s.faults == 0);
+	/* a reset that asks for a recovery on a backend that cannot: the reason */
+	struct req_wait w = {.kind = REQ_RESET};
+	CHECK(!req_serve(&w, REQ_RECOVER, false, &tb, &c, &clk, msg) &&
+	      strstr(msg, "the backend cannot be recovered"));
+	bench_cmd_destroy(&c);
+	bench_close(&tb);
+}
+
 /* ---- what rviz shows ---- */
 
 /* The rotation of a unit quaternion applied to v (v' = v + 2 w (u x v) + 2 u x (u x v)). */
@@ -875,6 +956,8 @@ static const struct test_case cases[] = {
 	 test_reset_recovers_the_backend_first_and_looks_again_after_20_ms},
 	{"release_refuses_an_axis_the_model_cannot_hold_passively",
 	 test_release_refuses_an_axis_the_model_cannot_hold_passively},
+	{"the_runners_serve_requests_to_their_answers_on_a_running_loop",
+	 test_the_runners_serve_requests_to_their_answers_on_a_running_loop},
 	{"coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current",
 	 test_coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current},
 	{"node_settings_have_defaults_ranges_and_their_own_types",

@@ -2,7 +2,9 @@
  * functions with explicit time: whether a request makes sense in the loop's present state,
  * what the caller is to do (recover the backend, post the request to the loop), and when
  * the loop's snapshots show it took effect or the wait is over. No ROS and no sleeping:
- * the node calls req_step() with a fresh snapshot until it is done, then answers.
+ * the node calls req_step() with a fresh snapshot until it is done, then answers; or
+ * req_run() and req_serve() do the whole wait, on a clock the caller gives (the node: the
+ * wall clock; the tests: one whose sleep steps the loop).
  */
 #ifndef MAGLEV_APP_REQUEST_H
 #define MAGLEV_APP_REQUEST_H
@@ -35,6 +37,10 @@ enum req_action {
  * this much later. */
 #define REQ_RESET_SETTLE_S 0.02
 #define REQ_MESSAGE_MAX 320
+/* The wait's poll, and how long a reset may take to recover the CAN backend (a new
+ * socket, the amplifiers answering again: hw_socketcan_recover). */
+#define REQ_POLL_S 0.002
+#define REQ_RECOVER_TIMEOUT_S 2.0
 
 struct req_wait {
 	int kind;                 /* enum req_kind */
@@ -75,6 +81,34 @@ int req_recovered(struct req_wait *w, int rc, const char *why, double now_s, boo
  * REQ_RESET_SETTLE_S more (and REQ_TAKE_TIMEOUT_S more without a snapshot). */
 int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 	     bool *success, char *msg, size_t msglen);
+
+struct bench;
+struct bench_cmd;
+
+/* What the blocking runners below wait on: now (s, any epoch) and a sleep. */
+struct req_clock {
+	double (*now_s)(void *ctx);
+	void (*sleep_s)(void *ctx, double s);
+	void *ctx;
+};
+/* CLOCK_MONOTONIC and nanosleep. */
+extern const struct req_clock req_wall_clock;
+
+/* Serve a request that req_begin() or req_release_begin() began (act, and their ok and
+ * msg) to its answer: recover b's backend when asked (b->can, REQ_RECOVER_TIMEOUT_S), post
+ * through c (a release: its mask), poll the loop every REQ_POLL_S of clk. Returns the
+ * answer's success, its message in msg. Blocks for at most about REQ_TAKE_TIMEOUT_S
+ * (plus a recovery): not from the cycle, nor a thread that must not wait. */
+bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct bench_cmd *c,
+	       const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
+/* kind (REQ_LEVITATE .. REQ_RESET) from its beginning on the loop's snapshot to its answer
+ * (req_begin, then req_serve). */
+bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_clock *clk,
+	     char msg[REQ_MESSAGE_MAX]);
+/* The release of mask (req_release_begin on b's controller model, named model_name), to
+ * its answer. */
+bool req_run_release(uint32_t mask, const char *model_name, struct bench *b,
+		     struct bench_cmd *c, const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
 
 #ifdef __cplusplus
 }

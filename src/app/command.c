@@ -1,0 +1,65 @@
+/* command.c - the clients' commands to the loop (see command.h). */
+#include "maglev/app/command.h"
+
+#include <string.h>
+
+int bench_cmd_init(struct bench_cmd *c, struct maglev_loop *loop)
+{
+	memset(&c->cmd, 0, sizeof(c->cmd));
+	c->loop = loop;
+	return pthread_mutex_init(&c->mu, NULL) ? MAGLEV_ESYS : 0;
+}
+
+void bench_cmd_attach(struct bench_cmd *c, struct maglev_loop *loop)
+{
+	pthread_mutex_lock(&c->mu);
+	c->loop = loop;
+	pthread_mutex_unlock(&c->mu);
+}
+
+void bench_cmd_destroy(struct bench_cmd *c)
+{
+	pthread_mutex_destroy(&c->mu);
+}
+
+/* Post c->cmd as it is now (under c->mu). */
+static void post_locked(struct bench_cmd *c)
+{
+	if (c->loop)
+		loop_post(c->loop, &c->cmd);
+}
+
+void bench_cmd_request(struct bench_cmd *c, int ctl_request)
+{
+	pthread_mutex_lock(&c->mu);
+	c->cmd.request_seq++;
+	c->cmd.request = ctl_request;
+	post_locked(c);
+	pthread_mutex_unlock(&c->mu);
+}
+
+void bench_cmd_goal(struct bench_cmd *c, const double goal[AX_COUNT])
+{
+	pthread_mutex_lock(&c->mu);
+	c->cmd.goal_seq++;
+	memcpy(c->cmd.goal, goal, sizeof(c->cmd.goal));
+	post_locked(c);
+	pthread_mutex_unlock(&c->mu);
+}
+
+void bench_cmd_release(struct bench_cmd *c, uint32_t mask)
+{
+	pthread_mutex_lock(&c->mu);
+	c->cmd.release_seq++;
+	c->cmd.release_mask = mask;
+	post_locked(c);
+	pthread_mutex_unlock(&c->mu);
+}
+
+bool bench_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
+{
+	for (int i = 0; lp && i < 1000; i++)
+		if (loop_snapshot(lp, out))
+			return true;
+	return false;
+}
