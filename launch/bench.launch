@@ -38,6 +38,10 @@
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
   <arg name="windings" default="derived"/>
+  <!-- a windings value other than these two is refused here (roslaunch names it), not
+       silently taken for the default -->
+  <arg name="_windings_checked"
+       value="$(eval windings if windings in ('derived', 'paper') else arg('windings must be derived or paper, not ' + windings))"/>
 
   <group ns="$(arg ns)">
     <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->

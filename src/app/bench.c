@@ -207,6 +207,27 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 			 "model (ctl_model/model): set both (the launch argument plant, the tools' "
 			 "--plant) unless that is the study",
 			 plant_kind_name(b->plant.kind), ctl_model_kind_name(b->model.kind));
+	/* a bias that settles below the class but above the landing threshold is accepted, yet
+	 * every long enough hold ends in an over-temperature landing: say so */
+	{
+		const struct winding_params *wp = &b->cfg.rig.params.winding;
+		const double land_c = wp->insulation_max_c - b->cfg.ctl.coil_temp_margin_k;
+		double hot_c = -1e300, t, p;
+		int hot = -1;
+		for (int j = 0; j < b->cfg.rig.n_coils; j++)
+			if (!winding_steady_state(&b->cfg.rig.winding[b->cfg.rig.coil[j].kind], wp,
+						  b->model.lin.bias_a[j], &t, &p) &&
+			    t > hot_c)
+				hot_c = t, hot = j;
+		const size_t at = strlen(b->note);
+		if (hot >= 0 && hot_c >= land_c)
+			snprintf(b->note + at, sizeof(b->note) - at,
+				 "%s%s's %.3f A bias settles at %.1f C, above the landing threshold "
+				 "%.1f C (the insulation's %.0f C less controller/coil_temp_margin_k): "
+				 "a long hold will land for over-temperature",
+				 at ? "; " : "", b->cfg.rig.coil[hot].name, b->model.lin.bias_a[hot],
+				 hot_c, land_c, wp->insulation_max_c);
+	}
 
 	if (cfg->wrap_hw && !(b->hw = cfg->wrap_hw(b->hw, cfg->wrap_ctx))) {
 		bench_close(b);

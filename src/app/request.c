@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "maglev/app/request.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -64,7 +65,8 @@ static int post(struct req_wait *w, double now_s)
 }
 
 int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
-	      bool can_recover, double now_s, bool *success, char *msg, size_t msglen)
+	      const struct rig *rig, bool can_recover, double now_s, bool *success, char *msg,
+	      size_t msglen)
 {
 	char names[120];
 
@@ -89,13 +91,19 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 		if (s->mode != CTL_IDLE)
 			return done(false, success, msg, msglen, "already up (mode %s)",
 				    ctl_mode_name(s->mode));
-		for (int j = 0; j < s->n_coils; j++)
-			if (!(s->coil_temp_c[j] < s->coil_temp_liftoff_c))
+		{
+			/* the hottest coil (one whose estimate is not a number first) */
+			int hot = 0;
+			for (int j = 1; j < s->n_coils && !isnan(s->coil_temp_c[hot]); j++)
+				if (isnan(s->coil_temp_c[j]) || s->coil_temp_c[j] > s->coil_temp_c[hot])
+					hot = j;
+			if (s->n_coils > 0 && !(s->coil_temp_c[hot] < s->coil_temp_liftoff_c))
 				return done(false, success, msg, msglen,
-					    "not lifting off: a coil (number %d) is at %.1f C "
-					    "(estimated); a lift-off waits until every coil is below "
-					    "%.0f C",
-					    j, s->coil_temp_c[j], s->coil_temp_liftoff_c);
+					    "not lifting off: %s is at %.1f C (estimated, the hottest); "
+					    "a lift-off waits until every coil is below %.0f C",
+					    rig && hot < rig->n_coils ? rig->coil[hot].name : "a coil",
+					    s->coil_temp_c[hot], s->coil_temp_liftoff_c);
+		}
 		return post(w, now_s);
 	case REQ_LAND:
 		if (s->mode == CTL_IDLE)
@@ -286,8 +294,14 @@ bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_cl
 	struct maglev_snapshot s;
 	struct req_wait w;
 	bool ok = false;
-	const bool have = bench_snapshot(b->loop, &s);
-	const int act = req_begin(&w, kind, have ? &s : NULL, b->can != NULL,
+	bool have = bench_snapshot(b->loop, &s);
+	/* a loop just started shows its first state within a cycle or two */
+	for (const double t0 = clk->now_s(clk->ctx);
+	     !have && b->loop && clk->now_s(clk->ctx) - t0 < REQ_TAKE_TIMEOUT_S;) {
+		clk->sleep_s(clk->ctx, REQ_POLL_S);
+		have = bench_snapshot(b->loop, &s);
+	}
+	const int act = req_begin(&w, kind, have ? &s : NULL, &b->cfg.rig, b->can != NULL,
 				  clk->now_s(clk->ctx), &ok, msg, REQ_MESSAGE_MAX);
 	return req_serve(&w, act, ok, b, c, clk, msg);
 }

@@ -215,6 +215,20 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 				   "landed_dwell_s and the ramp-out, liftoff_ramp_s): an over-"
 				   "temperature must land within its prediction",
 				   cfg->coil_temp_horizon_s, t_land);
+	/* the coils cool towards the ambient: a lift-off threshold at or below it could never
+	 * be reached again after a landing */
+	{
+		const struct winding_params *wp = &rig->params.winding;
+		const double liftoff = wp->insulation_max_c - 2.0 * cfg->coil_temp_margin_k;
+		if (!(liftoff > wp->ambient_c))
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "controller/coil_temp_margin_k: %.3g K puts the lift-off "
+					   "threshold (the insulation's %.1f C less twice the margin) at "
+					   "%.1f C, not above the ambient %.1f C: the coils never cool "
+					   "below it, so the bench could never lift off again",
+					   cfg->coil_temp_margin_k, wp->insulation_max_c, liftoff,
+					   wp->ambient_c);
+	}
 	/* the envelope's speed must leave room for the moves' own (and their tracking) */
 	if (!(cfg->envelope_speed_trans_m_s >= 1.5 * cfg->speed_trans_m_s &&
 	      cfg->envelope_speed_rot_rad_s >= 1.5 * cfg->speed_rot_rad_s))

@@ -99,8 +99,10 @@ int params_load(const struct param_table *table, void *obj, const struct param_s
 			return MAGLEV_EINVAL;
 		}
 		if (v < d->min || v > d->max) {
-			snprintf(err, errlen, "%s: %g is outside %g .. %g %s", d->key, v, d->min,
-				 d->max, d->unit);
+			/* (a ratio's unit, "1", is left out) */
+			snprintf(err, errlen, "%s: %g is outside %g .. %g%s%s", d->key, v, d->min,
+				 d->max, strcmp(d->unit, "1") ? " " : "",
+				 strcmp(d->unit, "1") ? d->unit : "");
 			return MAGLEV_ERANGE;
 		}
 		char *at = (char *)obj + d->offset;

@@ -68,9 +68,10 @@ int winding_of_wire(double turns, double inner_d_m, double outer_d_m, double len
 	if (fill > WINDING_FILL_MAX)
 		return maglev_errf(err, errlen, MAGLEV_ERANGE,
 				   "wire_d_m: %.0f turns of %.3f mm wire need %.1f mm^2 of copper, "
-				   "%.2f of the %.1f mm^2 window (at most %.1f): the winding cannot be "
+				   "%.*f of the %.1f mm^2 window (at most %.1f): the winding cannot be "
 				   "wound (a wire that fills %.2f of it: %.3f mm; 0 derives it)",
-				   turns, 1e3 * wire_d_m, 1e6 * turns * copper, fill,
+				   turns, 1e3 * wire_d_m, 1e6 * turns * copper,
+				   fill < 0.95 ? 3 : 2, fill, /* 0.905 is not "0.90 (at most 0.9)" */
 				   1e6 * w->window_m2, WINDING_FILL_MAX, wp->fill_factor,
 				   1e3 * w->wire_d_m);
 	w->copper_per_turn_m2 = copper;

@@ -186,8 +186,13 @@ bool Bench::start()
 						 kClockWaitS);
 			},
 			true);
-	if (cfg_.auto_levitate)
-		bench_cmd_request(&cmd_, CTL_REQ_LEVITATE);
+	if (cfg_.auto_levitate) { // as the levitate service: a refusal says why
+		char msg[REQ_MESSAGE_MAX];
+		if (req_run(REQ_LEVITATE, &bench_, &cmd_, &req_wall_clock, msg))
+			ROS_INFO("maglev bench: auto_levitate: %s", msg);
+		else
+			ROS_WARN("maglev bench: auto_levitate: %s", msg);
+	}
 	return true;
 }
 

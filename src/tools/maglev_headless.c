@@ -23,6 +23,8 @@
 
 #include "../../bench/bench_common.h"
 #include "cli.h"
+#include "maglev/app/command.h"
+#include "maglev/app/request.h"
 #include "maglev/hw_socketcan.h"
 
 static volatile sig_atomic_t g_stop;
@@ -73,7 +75,7 @@ static void usage(FILE *f)
 		"\n"
 		"Arguments containing \":=\" (roslaunch's __name:=, __log:=, remappings) are skipped.\n"
 		"Exit status: 0 it ran; 1 a start-up error (nothing energised); 2 a usage error; 3 a\n"
-		"fault latched.\n",
+		"fault latched; 4 the lift-off was refused (the reason is printed: a hot coil, ...).\n",
 		MAGLEV_SOURCE_DIR, bench_backend_names());
 }
 
@@ -214,9 +216,11 @@ int main(int argc, char **argv)
 	else
 		printf("headless: the loop at normal scheduling (no real-time priority granted)\n");
 	fflush(stdout);
-	struct ctl_command cmd = {0};
+	struct bench_cmd cmd;
+	if (bench_cmd_init(&cmd, lp))
+		bench_die("loop", "could not make its command's lock");
 	const double t0 = bench_now_s();
-	bool levitate_sent = false;
+	bool levitate_sent = false, levitate_refused = false;
 	double next_status = t0 + status_period, sum2[AX_COUNT] = {0}, maxe[AX_COUNT] = {0};
 	long n_hold = 0;
 	double hold_first_s = -1, hold_last_s = -1; /* since start, of the hold's samples */
@@ -236,9 +240,11 @@ int main(int argc, char **argv)
 	while (!g_stop && bench_now_s() - t0 < duration) {
 		sleep_s(0.005);
 		if (levitate && !levitate_sent && bench_now_s() - t0 >= levitate_after) {
-			cmd.request_seq++;
-			cmd.request = CTL_REQ_LEVITATE;
-			loop_post(lp, &cmd);
+			/* as the services do (request.h): refused with a reason, or taken */
+			char msg[REQ_MESSAGE_MAX];
+			levitate_refused = !req_run(REQ_LEVITATE, &bench, &cmd, &req_wall_clock, msg);
+			printf("headless: levitate: %s\n", msg);
+			fflush(stdout);
 			levitate_sent = true;
 		}
 		if (!loop_snapshot(lp, &s))
@@ -284,9 +290,7 @@ int main(int argc, char **argv)
 		fflush(stdout);
 		_exit(0);
 	}
-	cmd.request_seq++;
-	cmd.request = CTL_REQ_LAND;
-	loop_post(lp, &cmd);
+	bench_cmd_request(&cmd, CTL_REQ_LAND);
 	for (int i = 0; i < 2000; i++) {
 		sleep_s(0.005);
 		if (loop_snapshot(lp, &s) && s.mode == CTL_IDLE && i > 10)
@@ -347,5 +351,6 @@ int main(int argc, char **argv)
 	printf("}\n");
 	fflush(stdout);
 	bench_close(&bench);
-	return faults_seen ? 3 : 0;
+	bench_cmd_destroy(&cmd);
+	return faults_seen ? 3 : levitate_refused ? 4 : 0;
 }

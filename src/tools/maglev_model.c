@@ -179,24 +179,33 @@ static int free_vibration(const char *out, int plant, const int *axes, int n_axe
  * steady-state temperatures at an operating point's currents. */
 static void heat_at(const char *name, const double bias_a[], const struct winding w[])
 {
-	double total = 0.0;
-	printf("\n%s: each coil's current, dissipation and steady-state temperature\n", name);
+	double total20 = 0.0, total = 0.0;
+	int runaway = 0;
+	printf("\n%s: each coil's current, dissipation at 20 C and in its steady state, and its "
+	       "steady-state temperature\n", name);
 	for (int j = 0; j < rig.n_coils; j++) {
 		const struct winding *wk = &w[rig.coil[j].kind];
+		const double p20 = bias_a[j] * bias_a[j] * wk->r20_ohm;
 		double t, pw;
-		const int rc = winding_steady_state(wk, &rig.params.winding, bias_a[j], &t, &pw);
-		if (rc) {
-			printf("  %-22s %+7.4f A  thermal runaway: no steady state\n", rig.coil[j].name,
-			       bias_a[j]);
-			total = INFINITY;
+		total20 += p20;
+		if (winding_steady_state(wk, &rig.params.winding, bias_a[j], &t, &pw)) {
+			printf("  %-22s %+7.4f A  %8.3f W at 20 C, rising without bound: a thermal "
+			       "runaway, no steady state\n",
+			       rig.coil[j].name, bias_a[j], p20);
+			runaway++;
 			continue;
 		}
 		total += pw;
-		printf("  %-22s %+7.4f A  %8.3f W  %7.1f C%s\n", rig.coil[j].name, bias_a[j], pw, t,
+		printf("  %-22s %+7.4f A  %8.3f W at 20 C  %8.3f W at %5.1f C%s\n", rig.coil[j].name,
+		       bias_a[j], p20, pw, t,
 		       t > rig.params.winding.insulation_max_c ? "  above the insulation class"
 							       : "");
 	}
-	printf("  total %.2f W\n", total);
+	if (runaway)
+		printf("  total %.2f W at 20 C, rising without bound (%d coil(s) run away)\n",
+		       total20, runaway);
+	else
+		printf("  total %.2f W at 20 C, %.2f W in the steady state\n", total20, total);
 }
 
 static int windings_and_heat(const double q0[AX_COUNT], int bench_op)
@@ -248,6 +257,11 @@ static int windings_and_heat(const double q0[AX_COUNT], int bench_op)
 		r[j] = w[rig.coil[j].kind].r20_ohm;
 	heat_at("The paper's operating point (centering coils at their bias, solid magnets)",
 		fms.bias_a, w);
+	char heat[320];
+	if (bench_op != RIG_OP_LEAST_DISSIPATION &&
+	    model_bias_heat_check(&rig, &fms, heat, sizeof(heat)))
+		printf("  rig/operating_point is configured (this one): the bench refuses it at "
+		       "start-up, %s\n", heat);
 	if (model_least_dissipation_bias(&rig, &fms, r, bias, err, sizeof(err)) ||
 	    field_rig_linearise_at(&frs, q0, 1e-6, bias, &ld, err, sizeof(err))) {
 		fprintf(stderr, "maglev_model: least dissipation: %s\n", err);
@@ -383,7 +397,7 @@ fail:
 		       fm.K[a][a] / fm.inertia[a], fms.K[a][a] / fms.inertia[a]);
 	modes("paper", &pm);
 	modes("field", &fm);
-	modes("field, solid magnets,", &fms);
+	modes("field, solid magnets, at the paper's operating point (centering coils at 1 A),", &fms);
 
 	int g = 0;
 	while (g < rig.n_coils && rig.coil[g].kind != RIG_LEVITATING)

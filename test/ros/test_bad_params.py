@@ -88,6 +88,16 @@ class BadParamsTest(unittest.TestCase):
         self.case({"rig/operating_point": "configured"}, "coil_centering_A: its 1.000 A bias "
                   "has no steady state (a thermal runaway), above the insulation's 130 C")
 
+    def test_a_windings_launch_argument_that_is_neither_choice(self):
+        # bench.launch windings:=Paper (a typo) is refused by roslaunch itself, naming the
+        # value, rather than silently taken for the derived windings; nothing is started
+        r = subprocess.run(["roslaunch", "maglev_bench", "bench.launch", "windings:=Paper",
+                            "ns:=bad_windings"], capture_output=True, text=True, timeout=120)
+        self.assertNotEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("windings must be derived or paper, not Paper", r.stdout + r.stderr)
+        topics = [t for t, _ in rosgraph.Master("/test").getPublishedTopics("/bad_windings")]
+        self.assertNotIn("/bad_windings/state", topics)
+
     def test_no_urdf(self):
         self.case({}, "robot_description: missing", urdf=None)
 

@@ -134,12 +134,20 @@ def main():
                     r"\(cannot be wound\)", run.stdout, re.M) is not None,
           "report: the paper's centering wire cannot be wound")
     paper_pt = run.stdout[run.stdout.find("The paper's operating point"):]
-    check(re.search(r"^  coil_centering_A +\+1\.0000 A  thermal runaway", paper_pt, re.M)
-          is not None, "report: the paper's 1 A centering bias runs away")
+    check(re.search(r"^  coil_centering_A +\+1\.0000 A +20\.070 W at 20 C, rising without "
+                    r"bound: a thermal runaway", paper_pt, re.M)
+          is not None, "report: the paper's 1 A centering bias runs away (20.07 W at 20 C)")
+    # by hand: 8 x (1 A)^2 x 20.07 ohm + 4 x (0.7677 A)^2 x 5.336 ohm = 173.1 W at 20 C
+    m = re.search(r"^  total ([0-9.]+) W at 20 C, rising without bound", paper_pt, re.M)
+    check(m is not None and abs(float(m.group(1)) - 173.1) < 0.1,
+          "report: the paper's point dissipates %s W at 20 C (by hand 173.1)" % (
+              m.group(1) if m else "?"))
     least = run.stdout[run.stdout.find("The least dissipation"):]
-    m = re.search(r"^  total ([0-9.]+) W", least, re.M)
-    check(m is not None and 10.0 < float(m.group(1)) < 20.0,
-          "report: the least-dissipation total (%s W)" % (m.group(1) if m else "?"))
+    m = re.search(r"^  total ([0-9.]+) W at 20 C, ([0-9.]+) W in the steady state", least, re.M)
+    check(m is not None and 10.0 < float(m.group(1)) < 20.0 and
+          float(m.group(1)) < float(m.group(2)),
+          "report: the least-dissipation total (%s W at 20 C, more hot)" % (
+              m.group(1) if m else "?"))
     m = re.search(r"least-dissipation operating point.*?^  z +vibrates at +([0-9.]+) Hz", least,
                   re.M | re.S)
     check(m is not None and 4.5 < float(m.group(1)) < 6.0,

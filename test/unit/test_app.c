@@ -17,6 +17,7 @@
 #include "testlib.h"
 
 static struct bench tb;
+#define RIG (&tb.cfg.rig) /* its coils' names, for the requests' messages */
 static struct health_status h;
 
 /* The package's bench on the paper plant, not stepped: names, limits, configuration. */
@@ -391,12 +392,25 @@ TEST(a_lift_off_waits_for_hot_coils_to_cool)
 	char msg[REQ_MESSAGE_MAX];
 
 	s.mode = CTL_IDLE;
-	s.coil_temp_c[7] = 110.0;
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_DONE);
-	CHECK(!ok && strcmp(msg, "not lifting off: a coil (number 7) is at 110.0 C (estimated); "
-				 "a lift-off waits until every coil is below 110 C") == 0);
+	s.coil_temp_c[3] = 110.0;
+	s.coil_temp_c[7] = 112.5; /* the hottest is named, whichever comes first */
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 1.0, &ok, msg, sizeof(msg)) ==
+	      REQ_DONE);
+	char want[REQ_MESSAGE_MAX];
+	snprintf(want, sizeof(want),
+		 "not lifting off: %s is at 112.5 C (estimated, the hottest); a lift-off waits "
+		 "until every coil is below 110 C",
+		 tb.cfg.rig.coil[7].name);
+	CHECK(!ok && strcmp(msg, want) == 0);
+	/* a coil whose estimate is not a number is never taken for cool */
+	s.coil_temp_c[9] = NAN;
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 1.0, &ok, msg, sizeof(msg)) ==
+	      REQ_DONE);
+	CHECK(!ok && strstr(msg, tb.cfg.rig.coil[9].name) && strstr(msg, "is at nan C"));
+	s.coil_temp_c[9] = 25.0;
+	s.coil_temp_c[3] = 109.9;
 	s.coil_temp_c[7] = 109.9;
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
 	bench_close(&tb);
 }
 
@@ -601,27 +615,27 @@ TEST(requests_are_refused_or_answered_at_once_when_the_state_says_so)
 	char msg[REQ_MESSAGE_MAX];
 	bool ok;
 
-	CHECK(req_begin(&w, REQ_LEVITATE, NULL, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_LEVITATE, NULL, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "no state from the loop") == 0);
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "already up (mode hold)") == 0);
 	s.mode = CTL_IDLE;
 	s.faults = CTL_FAULT_ESTOP;
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "not lifting off: latched fault (estop); call reset first") == 0);
 	s.faults = 0;
 	s.mode = CTL_LANDING;
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strstr(msg, "the platform is landing"));
-	CHECK(req_begin(&w, REQ_LAND, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_LAND, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(ok && strcmp(msg, "already landing") == 0);
 	s.mode = CTL_IDLE;
-	CHECK(req_begin(&w, REQ_LAND, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_LAND, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(ok && strcmp(msg, "already landed, coils off") == 0);
-	CHECK(req_begin(&w, REQ_RESET, &s, true, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+	CHECK(req_begin(&w, REQ_RESET, &s, RIG, true, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(ok && strcmp(msg, "no latched fault") == 0);
 	/* an e-stop is posted whatever the state, even without one */
-	CHECK(req_begin(&w, REQ_ESTOP, NULL, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_begin(&w, REQ_ESTOP, NULL, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
 	CHECK(req_loop_request(REQ_ESTOP) == CTL_REQ_ESTOP &&
 	      req_loop_request(REQ_LEVITATE) == CTL_REQ_LEVITATE);
 	bench_close(&tb);
@@ -636,7 +650,7 @@ TEST(a_posted_request_waits_for_its_effect_for_half_a_second)
 	bool ok;
 
 	s.mode = CTL_IDLE;
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
 	CHECK(req_step(&w, &s, 1.1, &ok, msg, sizeof(msg)) == REQ_WAIT);
 	CHECK(req_step(&w, NULL, 1.2, &ok, msg, sizeof(msg)) == REQ_WAIT); /* no snapshot */
 	s.mode = CTL_LIFTOFF;
@@ -644,13 +658,13 @@ TEST(a_posted_request_waits_for_its_effect_for_half_a_second)
 	CHECK(ok && strcmp(msg, "lifting off") == 0);
 	/* the loop refuses (the mode stays idle): an answer at the deadline, not before */
 	s.mode = CTL_IDLE;
-	CHECK(req_begin(&w, REQ_LEVITATE, &s, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 1.0, &ok, msg, sizeof(msg)) == REQ_POST);
 	CHECK(req_step(&w, &s, 1.0 + REQ_TAKE_TIMEOUT_S - 1e-3, &ok, msg, sizeof(msg)) == REQ_WAIT);
 	CHECK(req_step(&w, &s, 1.0 + REQ_TAKE_TIMEOUT_S, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strstr(msg, "refused the lift-off"));
 	/* an e-stop while moving: latched, landing */
 	s = holding(1000);
-	CHECK(req_begin(&w, REQ_ESTOP, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_begin(&w, REQ_ESTOP, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
 	s.faults = CTL_FAULT_ESTOP;
 	s.mode = CTL_LANDING;
 	CHECK(req_step(&w, &s, 0.01, &ok, msg, sizeof(msg)) == REQ_DONE);
@@ -670,10 +684,10 @@ TEST(reset_recovers_the_backend_first_and_looks_again_after_20_ms)
 	s.faults = CTL_FAULT_BACKEND;
 	s.hw_faults = HW_FAULT_BUS;
 	/* on a backend that can recover: that first; its failure is the answer */
-	CHECK(req_begin(&w, REQ_RESET, &s, true, 0.0, &ok, msg, sizeof(msg)) == REQ_RECOVER);
+	CHECK(req_begin(&w, REQ_RESET, &s, RIG, true, 0.0, &ok, msg, sizeof(msg)) == REQ_RECOVER);
 	CHECK(req_recovered(&w, -5, "no such device", 0.1, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "the CAN backend could not be recovered: no such device") == 0);
-	CHECK(req_begin(&w, REQ_RESET, &s, true, 0.0, &ok, msg, sizeof(msg)) == REQ_RECOVER);
+	CHECK(req_begin(&w, REQ_RESET, &s, RIG, true, 0.0, &ok, msg, sizeof(msg)) == REQ_RECOVER);
 	CHECK(req_recovered(&w, 0, "", 0.1, &ok, msg, sizeof(msg)) == REQ_POST);
 	s.faults = 0;
 	s.hw_faults = 0;
@@ -683,7 +697,7 @@ TEST(reset_recovers_the_backend_first_and_looks_again_after_20_ms)
 	CHECK(ok && strcmp(msg, "cleared: backend (CAN socket re-opened)") == 0);
 	/* a cause that persists latches again: said so, with what */
 	s.faults = CTL_FAULT_SENSOR;
-	CHECK(req_begin(&w, REQ_RESET, &s, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
+	CHECK(req_begin(&w, REQ_RESET, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_POST);
 	s.faults = 0;
 	CHECK(req_step(&w, &s, 0.001, &ok, msg, sizeof(msg)) == REQ_WAIT);
 	s.faults = CTL_FAULT_SENSOR;

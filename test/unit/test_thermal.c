@@ -91,6 +91,11 @@ TEST(a_hot_coil_lands_the_bench_before_its_insulation_class)
 	struct maglev_snapshot s;
 
 	open_paper(285.0, 105.0);
+	/* accepted (below the class), with a note: the bias settles above the landing
+	 * threshold */
+	CHECK(strstr(tb.note, "'s 1.000 A bias settles at 12") &&
+	      strstr(tb.note, "above the landing threshold 120.0 C") &&
+	      strstr(tb.note, "a long hold will land for over-temperature"));
 	struct maglev_loop *lp = tb.loop;
 	const double rate = tb.cfg.loop.rate_hz, limit = tb.cfg.rig.params.winding.insulation_max_c;
 	CHECK(loop_snapshot(lp, &s) && s.coil_temp_land_c == limit - 10.0 &&
@@ -205,6 +210,19 @@ TEST(the_horizon_covers_a_landing_at_the_current_limit)
 	CHECK(t_latch > 0.5 && t_latch < 600);
 	CHECK_NEAR(te.temp_c[hot], T_latch, 1e-6 * T_latch);
 	CHECK(T_end < wp->insulation_max_c);
+	/* a margin that puts the lift-off threshold at or below the ambient: refused (the
+	 * coils would never cool enough to lift off again) */
+	struct ctl_config wide = cc;
+	const double ambient_c = wp->ambient_c;
+	wide.coil_temp_margin_k = 45.0; /* 130 - 90 = 40 C */
+	rig.params.winding.ambient_c = 40.0;
+	CHECK(ctl_init(&c, &wide, &rig, &lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "controller/coil_temp_margin_k: 45 K puts the lift-off threshold") ==
+		      err &&
+	      strstr(err, "at 40.0 C, not above the ambient 40.0 C"));
+	rig.params.winding.ambient_c = 39.9;
+	CHECK(ctl_init(&c, &wide, &rig, &lin, 1.0 / rate, err, sizeof(err)) == 0);
+	rig.params.winding.ambient_c = ambient_c;
 	/* a horizon shorter than the landing: refused, naming both */
 	cc.coil_temp_horizon_s = 0.5 * t_land;
 	CHECK(ctl_init(&c, &cc, &rig, &lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);

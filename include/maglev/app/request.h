@@ -60,11 +60,12 @@ int req_ros_axis_of(const char *name);
 /* The loop's request (enum ctl_request) of a service's. */
 int req_loop_request(int kind);
 
-/* Begin kind at now_s on snapshot s (NULL: none from the loop yet). can_recover: the
- * backend can be recovered (the CAN backend; reset then first asks for REQ_RECOVER when
- * the backend has latched faults). */
+/* Begin kind at now_s on snapshot s (NULL: none from the loop yet) of a bench on rig (its
+ * coils' names, for messages). can_recover: the backend can be recovered (the CAN backend;
+ * reset then first asks for REQ_RECOVER when the backend has latched faults). */
 int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
-	      bool can_recover, double now_s, bool *success, char *msg, size_t msglen);
+	      const struct rig *rig, bool can_recover, double now_s, bool *success, char *msg,
+	      size_t msglen);
 /* Release the axes in mask (0: hold every axis again) at now_s on snapshot s: refused with
  * why when an axis is not passively stable on the controller's model lin (its restoring
  * stiffness K[a][a] at the bias currents is not positive: released, it would fall away)
@@ -101,8 +102,9 @@ extern const struct req_clock req_wall_clock;
  * (plus a recovery): not from the cycle, nor a thread that must not wait. */
 bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct bench_cmd *c,
 	       const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
-/* kind (REQ_LEVITATE .. REQ_RESET) from its beginning on the loop's snapshot to its answer
- * (req_begin, then req_serve). */
+/* kind (REQ_LEVITATE .. REQ_RESET) from its beginning on the loop's snapshot (waited for up
+ * to REQ_TAKE_TIMEOUT_S when the loop has shown none yet) to its answer (req_begin, then
+ * req_serve). */
 bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_clock *clk,
 	     char msg[REQ_MESSAGE_MAX]);
 /* The release of mask (req_release_begin on b's controller model, named model_name), to
