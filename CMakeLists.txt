@@ -122,7 +122,7 @@ target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 add_library(maglev_app STATIC src/app/bench.c src/app/health.c src/app/move.c
   src/app/request.c src/app/view.c src/app/node_params.c src/app/pose_goal.c
   src/app/recording.c src/app/inject.c src/app/ratelimit.c src/app/stamp.c src/app/tuning.c
-  src/app/command.c)
+  src/app/command.c src/app/heat_memory.c)
 target_include_directories(maglev_app PUBLIC include)
 target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core)
@@ -394,6 +394,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_model_figures.py
       $<TARGET_FILE:maglev_model> ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(tools.maglev_model_writes_the_figures PROPERTIES TIMEOUT 600)
+  # a restart remembers the coils' heat (app/heat_memory.h)
+  add_test(NAME tools.headless_remembers_the_coils_heat
+    COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_heat_memory.py
+      $<TARGET_FILE:maglev_headless> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(tools.headless_remembers_the_coils_heat PROPERTIES TIMEOUT 300)
 endif()
 
 if(MAGLEV_CORE_ONLY)
@@ -442,6 +447,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_markers.test)
   add_rostest(test/ros/bench_reconfigure.test)
   add_rostest(test/ros/bench_bad_params.test)
+  add_rostest(test/ros/bench_heat_memory.test)
   add_rostest(test/ros/bench_rosbag.test)
   add_rostest(test/ros/bench_rviz.test)
   add_rostest(test/ros/bench_two_benches.test)

@@ -21,6 +21,9 @@
     frame_prefix   put before every frame of this bench (default "": maglev_base, ...); with
                    ns, two benches run side by side in one ROS graph, e.g. ns:=bench_a
                    frame_prefix:=bench_a/
+    coil_temp_file where the coils' estimated temperatures are kept across restarts (default
+                   auto: none on the simulated rig, which starts afresh with the server; an
+                   absolute path keeps them there, as rig.launch does for a real rig)
     windings       derived (default: the wire that fills each coil's window, a 72 V supply)
                    or paper: the paper's printed 0.5 mm wire, 24 V and 1 A centering bias
                    (config/paper_windings.yaml), which start-up refuses with the reasons -->
@@ -38,6 +41,7 @@
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
   <arg name="windings" default="derived"/>
+  <arg name="coil_temp_file" default="auto"/>
   <!-- a windings value other than these two is refused here (roslaunch names it), not
        silently taken for the default -->
   <arg name="_windings_checked"
@@ -75,6 +79,7 @@
       <param name="state_rate_hz" value="$(arg state_rate_hz)" type="double"/>
       <param name="record_path" value="$(arg record)"/>
       <param name="record_dir" value="$(arg record_dir)" if="$(eval arg('record_dir') != '')"/>
+      <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
       <param name="frame_prefix" value="$(arg frame_prefix)"/>
     </node>
 

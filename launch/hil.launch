@@ -16,7 +16,8 @@
     emulator_prefix   a command the emulator runs under, e.g. "chrt -f 85" for real-time
                    priority above the loop's rt_priority, as the rig's electronics answer
                    whatever the PC does (needs the rtprio limit; see README.md, Real-time)
-    sensor_timeout_exchanges, amp_timeout_s, rt_priority, loop_cpu: as in rig.launch
+    sensor_timeout_exchanges, amp_timeout_s, rt_priority, loop_cpu, coil_temp_file: as in
+                   rig.launch
     rviz, print_status, auto_levitate, ns, record, record_dir, frame_prefix: as in bench.launch -->
 <launch>
   <arg name="interface" default="vcan0"/>
@@ -38,6 +39,7 @@
   <arg name="record" default=""/>
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
+  <arg name="coil_temp_file" default="auto"/>
 
   <node pkg="maglev_bench" type="maglev_rig_emulator" name="maglev_rig_emulator"
         output="screen" required="true" launch-prefix="$(arg emulator_prefix)"
@@ -56,6 +58,7 @@
     <arg name="record" value="$(arg record)"/>
     <arg name="record_dir" value="$(arg record_dir)"/>
     <arg name="frame_prefix" value="$(arg frame_prefix)"/>
+    <arg name="coil_temp_file" value="$(arg coil_temp_file)"/>
     <arg name="sensor_timeout_exchanges" value="$(arg sensor_timeout_exchanges)"/>
     <arg name="amp_timeout_s" value="$(arg amp_timeout_s)"/>
     <arg name="rt_priority" value="$(arg rt_priority)"/>

@@ -20,6 +20,9 @@
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
     loop_cpu          the CPU the loop thread is pinned to, e.g. an isolcpus one (default -1: none)
+    coil_temp_file    where the coils' estimated temperatures are kept across restarts, so
+                      that a restart after a hot run starts from them, cooled since (default
+                      auto: $ROS_HOME/maglev/coil-temperatures-NS.txt; "": not kept)
     rviz, print_status, auto_levitate (default false), ns, record, record_dir, frame_prefix: as in
                       bench.launch -->
 <launch>
@@ -40,6 +43,7 @@
   <arg name="record" default=""/>
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
+  <arg name="coil_temp_file" default="auto"/>
 
   <group ns="$(arg ns)">
     <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
@@ -74,6 +78,7 @@
       <param name="record_dir" value="$(arg record_dir)" if="$(eval arg('record_dir') != '')"/>
       <param name="frame_prefix" value="$(arg frame_prefix)"/>
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
+      <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
     </node>
 
     <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

@@ -86,6 +86,12 @@ void loop_destroy(struct maglev_loop *lp);
 
 /* Start the loop thread / stop it (the backend is stopped safely). Start-up/shutdown. */
 int loop_start(struct maglev_loop *lp);
+
+/* Start the core's coil temperature estimate (thermal.h) at temp_c[] (one per coil, each
+ * finite) instead of rig/winding/start_c: a bench started on a rig whose coils are still
+ * warm (app/heat_memory.h). Before loop_start() and before any loop_cycle() only:
+ * MAGLEV_EINVAL otherwise, or for a value that is not finite. */
+int loop_seed_coil_temps(struct maglev_loop *lp, const double temp_c[]);
 void loop_stop(struct maglev_loop *lp);
 
 /* Tune the controller while it runs (ctl_tune): checked here against the safe bounds

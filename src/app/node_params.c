@@ -2,6 +2,7 @@
 #include "maglev/app/node_params.h"
 
 #include <stdio.h>
+#include <string.h>
 
 #define N(key, field, def, min, max, unit) \
 	PARAM_ENTRY(key, struct node_params, field, def, min, max, unit)
@@ -33,6 +34,46 @@ int node_params_check(const struct node_params *p, char *err, size_t errlen)
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
 				   "move_settle_s: %g s must be below move_time_limit_s (%g s)",
 				   p->move_settle_s, p->move_time_limit_s);
+	return 0;
+}
+
+int node_params_heat_file(const char *set, bool real_rig, const char *ns, const char *ros_home,
+			  const char *home, char *out, size_t outlen, char *err, size_t errlen)
+{
+	int n;
+
+	if (!set)
+		set = "auto";
+	if (!strcmp(set, "auto")) {
+		if (!real_rig) {
+			out[0] = '\0';
+			return 0;
+		}
+		char name[64];
+		size_t k = 0;
+		for (const char *c = ns ? ns : ""; *c && k + 1 < sizeof(name); c++)
+			if ((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
+			    (*c >= '0' && *c <= '9') || *c == '_' || *c == '/')
+				if (k || *c != '/')
+					name[k++] = *c == '/' ? '_' : *c;
+		name[k] = '\0';
+		if (ros_home && *ros_home)
+			n = snprintf(out, outlen, "%s/maglev/coil-temperatures-%s.txt", ros_home,
+				     k ? name : "root");
+		else
+			n = snprintf(out, outlen, "%s/.ros/maglev/coil-temperatures-%s.txt",
+				     home && *home ? home : "/tmp", k ? name : "root");
+	} else if (!set[0]) {
+		out[0] = '\0';
+		return 0;
+	} else {
+		n = snprintf(out, outlen, "%s", set);
+	}
+	if (n <= 0 || out[0] != '/' || n > NODE_RECORD_DIR_MAX || (size_t)n >= outlen)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "coil_temp_file: must be auto, \"\" (none) or an absolute path (of "
+				   "at most %d characters)",
+				   NODE_RECORD_DIR_MAX);
 	return 0;
 }
 

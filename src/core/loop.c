@@ -346,6 +346,20 @@ static void *loop_thread(void *arg)
 	return NULL;
 }
 
+int loop_seed_coil_temps(struct maglev_loop *lp, const double temp_c[])
+{
+	if (lp->thread_started || lp->cycle != 0)
+		return MAGLEV_EINVAL;
+	for (int j = 0; j < lp->thermal.n_coils; j++)
+		if (!isfinite(temp_c[j]))
+			return MAGLEV_EINVAL;
+	for (int j = 0; j < lp->thermal.n_coils; j++)
+		lp->thermal.temp_c[j] = temp_c[j];
+	fill_snapshot(lp, 0.0); /* the first snapshot shows them */
+	mbox_write(&lp->state_box, &lp->snap);
+	return 0;
+}
+
 int loop_start(struct maglev_loop *lp)
 {
 	pthread_attr_t attr;

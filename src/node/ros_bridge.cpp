@@ -51,6 +51,7 @@ bool Bench::load_node_config()
 		return false;
 	}
 	cfg_.record_dir = dir_buf;
+	cfg_.coil_temp_file_set = pnh_.getParam("coil_temp_file", cfg_.coil_temp_file);
 	char why[128];
 	if (bench_backend_check(cfg_.backend.c_str(), why, sizeof(why))) {
 		error_ = std::string("~backend: ") + why;
@@ -90,6 +91,18 @@ bool Bench::build_core()
 	}
 	bench_opened_ = true;
 	bench_cmd_attach(&cmd_, bench_.loop);
+	// the coils' heat of the last run on this rig, cooled since (heat_memory.h)
+	char heat_path[NODE_RECORD_DIR_MAX + 2], note[512];
+	if (node_params_heat_file(cfg_.coil_temp_file_set ? cfg_.coil_temp_file.c_str() : nullptr,
+				  !bench_.sim_open, nh_.getNamespace().c_str(), std::getenv("ROS_HOME"),
+				  std::getenv("HOME"), heat_path, sizeof(heat_path), err, sizeof(err)) ||
+	    heat_keeper_open(&heat_, heat_path, &bench_, ros::WallTime::now().toSec(), note,
+			     sizeof(note), err, sizeof(err))) {
+		error_ = std::string("~") + err;
+		return false;
+	}
+	if (note[0])
+		ROS_INFO("maglev bench: %s", note);
 	model_ = ctl_model_kind_name(bench_.model.kind);
 	if (bench_.note[0])
 		ROS_WARN("maglev bench: %s", bench_.note);
@@ -140,6 +153,8 @@ bool Bench::start()
 		}
 		ROS_INFO("maglev bench: %s", msg.c_str());
 	}
+	heat_timer_ = fast_nh_.createWallTimer(ros::WallDuration(HEAT_MEMORY_PERIOD_S),
+					       [this](const ros::WallTimerEvent &) { save_heat(false); });
 	diag_timer_ = fast_nh_.createWallTimer(ros::WallDuration(cfg_.diagnostic_period_s),
 					  &Bench::on_diag_timer, this);
 	master_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &Bench::on_master_timer, this);
@@ -196,6 +211,18 @@ bool Bench::start()
 	return true;
 }
 
+// The coils' temperatures to ~coil_temp_file (the fast thread's timer; last: at the stop).
+void Bench::save_heat(bool last)
+{
+	maglev_snapshot s;
+	char err[320];
+	if (snapshot(&s) &&
+	    heat_keeper_step(&heat_, &bench_.cfg.rig, &s, ros::WallTime::now().toSec(),
+			     ros::WallTime::now().toSec(), last, err, sizeof(err)) &&
+	    heat_.errors == 1)
+		ROS_WARN("maglev bench: the coils' temperatures are not kept: %s", err);
+}
+
 bool Bench::land_and_wait(double timeout_s)
 {
 	if (!bench_.loop)
@@ -225,6 +252,7 @@ void Bench::stop()
 		fast_spinner_.reset();
 	}
 	if (bench_opened_) {
+		save_heat(true); // after the landing: what the next start cools from
 		bench_cmd_attach(&cmd_, nullptr);
 		bench_close(&bench_); // stops the loop's thread; the backend is stopped safely
 		bench_opened_ = false;

@@ -38,6 +38,7 @@
 extern "C" {
 #include "maglev/app/bench.h"
 #include "maglev/app/command.h"
+#include "maglev/app/heat_memory.h"
 #include "maglev/app/health.h"
 #include "maglev/app/inject.h"
 #include "maglev/app/move.h"
@@ -91,6 +92,8 @@ struct NodeConfig : node_params {
 	std::string backend = "sim";
 	std::string record_path;        // "": not at start-up; else a name in record_dir
 	std::string record_dir;         // the only place files are written: $ROS_HOME/maglev/records
+	std::string coil_temp_file;     // ~coil_temp_file (node_params_heat_file())
+	bool coil_temp_file_set = false;
 	NodeConfig() : node_params() {}
 };
 
@@ -178,6 +181,8 @@ private:
 	bool bench_opened_ = false;
 
 	struct bench_cmd cmd_{}; // what is posted to the loop, one poster at a time (command.h)
+	struct heat_keeper heat_{}; // the coils' temperatures across restarts (heat_memory.h)
+	void save_heat(bool last);
 
 	tf2_ros::Buffer tf_buffer_;
 	std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -189,7 +194,7 @@ private:
 	ros::ServiceServer srv_[SRV_COUNT];
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
-		marker_timer_, master_timer_, clock_check_timer_;
+		marker_timer_, master_timer_, clock_check_timer_, heat_timer_;
 	bool master_up_ = true;
 	int master_registrations_ = 0; // times a restarted master got every registration again
 	std::string names_taken_;        // the last services found taken (check_service_owners)

@@ -24,6 +24,7 @@
 #include "../../bench/bench_common.h"
 #include "cli.h"
 #include "maglev/app/command.h"
+#include "maglev/app/heat_memory.h"
 #include "maglev/app/request.h"
 #include "maglev/hw_socketcan.h"
 
@@ -62,6 +63,10 @@ static void usage(FILE *f)
 		"  --no-levitate         do not lift off (default: lift off)\n"
 		"  --no-land             exit with the platform up, as if killed, without landing\n"
 		"                        (default: land at the end)\n"
+		"  --coil-temp-file FILE start the coils' temperature estimate from FILE, cooled\n"
+		"                        since it was saved, and keep it there every 0.1 s and at\n"
+		"                        the end (app/heat_memory.h; a missing FILE: from\n"
+		"                        rig/winding/start_c) (default: none)\n"
 		"  --rt-priority P       the loop thread's SCHED_FIFO priority, 0: normal scheduling\n"
 		"                        (default: loop/rt_priority of config/controller.yaml)\n"
 		"  --status-period S     a status line every S seconds, s (default: 1)\n"
@@ -77,6 +82,14 @@ static void usage(FILE *f)
 		"Exit status: 0 it ran; 1 a start-up error (nothing energised); 2 a usage error; 3 a\n"
 		"fault latched; 4 the lift-off was refused (the reason is printed: a hot coil, ...).\n",
 		MAGLEV_SOURCE_DIR, bench_backend_names());
+}
+
+/* The wall clock (the coil temperature file's time stamps: they outlive the process). */
+static double wall_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static void print_stats(const struct hw_socketcan_stats *s)
@@ -104,14 +117,14 @@ int main(int argc, char **argv)
 	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
 	double levitate_after = 0;
 	int levitate = 1, land = 1, n_set = 0;
-	const char *plant = "field";
+	const char *plant = "field", *heat_file = NULL;
 	const char *sets[32];
 	char err[512];
 
 	enum {
 		OPT_DIR = CLI_OPT, OPT_BACKEND, OPT_INTERFACE, OPT_LAYOUT, OPT_RATE_HZ, OPT_DURATION,
 		OPT_HOLD_FROM, OPT_LEVITATE_AFTER, OPT_STATUS_PERIOD, OPT_RT_PRIORITY, OPT_PLANT,
-		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND,
+		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND, OPT_COIL_TEMP_FILE,
 	};
 	static const struct option options[] = {
 		{"dir", required_argument, NULL, OPT_DIR},
@@ -128,6 +141,7 @@ int main(int argc, char **argv)
 		{"set", required_argument, NULL, OPT_SET},
 		{"no-levitate", no_argument, NULL, OPT_NO_LEVITATE},
 		{"no-land", no_argument, NULL, OPT_NO_LAND},
+		{"coil-temp-file", required_argument, NULL, OPT_COIL_TEMP_FILE},
 		CLI_STD_OPTIONS,
 		{0},
 	};
@@ -159,6 +173,7 @@ int main(int argc, char **argv)
 			break;
 		case OPT_NO_LEVITATE: levitate = 0; break;
 		case OPT_NO_LAND: land = 0; break;
+		case OPT_COIL_TEMP_FILE: heat_file = v; break;
 		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
 		}
 	}
@@ -201,6 +216,22 @@ int main(int argc, char **argv)
 	fflush(stdout);
 	struct maglev_loop *lp = bench.loop;
 	struct hw_socketcan *can = bench.can;
+	/* the coils' heat of the last run, cooled since (before the loop runs) */
+	static struct heat_keeper heat;
+	{
+		char note[512], why[512];
+		if (heat_keeper_open(&heat, heat_file, &bench, wall_s(), note, sizeof(note), why,
+				     sizeof(why))) {
+			fprintf(stderr, "headless: not started, nothing energised: --coil-temp-file %s\n",
+				why);
+			bench_close(&bench);
+			return 1;
+		}
+		if (heat_file)
+			printf("headless: %s\n", note[0] ? note
+							  : "no coil temperature file yet: the coils "
+							    "from rig/winding/start_c");
+	}
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
 	const int lrc = loop_start(lp);
@@ -249,6 +280,13 @@ int main(int argc, char **argv)
 		}
 		if (!loop_snapshot(lp, &s))
 			continue;
+		{
+			char why[512];
+			if (heat_keeper_step(&heat, &b.rig, &s, bench_now_s(), wall_s(), false, why,
+					     sizeof(why)) &&
+			    heat.errors == 1)
+				fprintf(stderr, "warning: --coil-temp-file: %s\n", why);
+		}
 		faults_seen |= s.faults;
 		hw_faults_seen |= s.hw_faults;
 		if (levitate_sent && have_prev && s.overruns - overruns_prev > overrun_burst)
@@ -297,6 +335,12 @@ int main(int argc, char **argv)
 			break;
 	}
 	loop_snapshot(lp, &s);
+	{
+		char why[512];
+		if (heat_keeper_step(&heat, &b.rig, &s, bench_now_s(), wall_s(), true, why,
+				     sizeof(why)))
+			fprintf(stderr, "warning: --coil-temp-file: %s\n", why);
+	}
 	if (can)
 		hw_socketcan_stats(can, &cs);
 	printf("headless: hold samples %ld (outside hold %llu), estimated error RMS x %.3f y %.3f "

@@ -4,15 +4,19 @@
  * rate within 10 % / 1 %, overruns above 1 % / 10 % of the period's cycles, currents above
  * 90 % of a limit, ...), not from the code's own output. */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "maglev/app/bench.h"
+#include "maglev/app/command.h"
+#include "maglev/app/heat_memory.h"
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
 #include "maglev/app/node_params.h"
 #include "maglev/app/request.h"
 #include "maglev/app/view.h"
-#include "maglev/app/command.h"
 #include "maglev/linalg.h"
 #include "testlib.h"
 
@@ -826,6 +830,189 @@ TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
 	bench_close(&tb);
 }
 
+/* ---- the windings' heat across restarts ---- */
+
+static void write_text(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "w");
+	CHECK(f != NULL);
+	if (f) {
+		fputs(text, f);
+		fclose(f);
+	}
+}
+
+/* Saved and read back, the temperatures are each coil's, cooled over the time between by
+ * Newton's law with the winding's own C R_th (worked out here from the rig's windings),
+ * never below start_c; a clock set back cools nothing; what gained heat since the last
+ * save is saved hotter by that gain; a missing file is not an error. */
+TEST(the_coils_heat_is_saved_and_read_back_cooled_by_newtons_law)
+{
+	char path[64], note[400], err[400];
+	double T[MAGLEV_MAX_COILS], prev[MAGLEV_MAX_COILS], back[MAGLEV_MAX_COILS];
+
+	open_bench();
+	const struct rig *rig = &tb.cfg.rig;
+	const struct winding_params *wp = &rig->params.winding;
+	snprintf(path, sizeof(path), "/tmp/maglev-heat-%d.txt", (int)getpid());
+	unlink(path);
+	CHECK(heat_memory_load(path, rig, 1e9, back, note, sizeof(note), err, sizeof(err)) == 1);
+	CHECK(back[0] == wp->start_c && note[0] == '\0');
+	for (int j = 0; j < rig->n_coils; j++) {
+		T[j] = 60.0 + 4.0 * j;
+		prev[j] = T[j] - (j == 5 ? 1.5 : -2.0); /* coil 5 gained 1.5 K, the others cooled */
+	}
+	const double t0 = 1.7e9;
+	CHECK(heat_memory_save(path, rig, T, prev, t0, err, sizeof(err)) == 0);
+	CHECK(heat_memory_load(path, rig, t0, back, note, sizeof(note), err, sizeof(err)) == 0);
+	for (int j = 0; j < rig->n_coils; j++)
+		CHECK_NEAR(back[j], T[j] + (j == 5 ? 1.5 : 0.0), 1e-4);
+	CHECK(strstr(note, rig->coil[rig->n_coils - 1].name) && strstr(note, "14 of 14 coils"));
+	/* 300 s later: Newton's cooling from each, by the windings' own C and R_th */
+	CHECK(heat_memory_save(path, rig, T, NULL, t0, err, sizeof(err)) == 0);
+	CHECK(heat_memory_load(path, rig, t0 + 300.0, back, note, sizeof(note), err,
+			       sizeof(err)) == 0);
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct winding *w = &rig->winding[rig->coil[j].kind];
+		const double want = wp->ambient_c + (T[j] - wp->ambient_c) *
+							exp(-300.0 / (w->heat_capacity_j_per_k *
+								      w->r_th_k_per_w));
+		CHECK_NEAR(back[j], want, 1e-3);
+		CHECK(back[j] < T[j] - 1.0); /* every coil cooled measurably in 5 min */
+	}
+	CHECK(strstr(note, "saved 300 s ago"));
+	/* a day later: at the ambient, never below start_c */
+	CHECK(heat_memory_load(path, rig, t0 + 86400.0, back, note, sizeof(note), err,
+			       sizeof(err)) == 0);
+	for (int j = 0; j < rig->n_coils; j++)
+		CHECK_NEAR(back[j], fmax(wp->ambient_c, wp->start_c), 1e-6);
+	/* the clock set back an hour: no cooling */
+	CHECK(heat_memory_load(path, rig, t0 - 3600.0, back, note, sizeof(note), err,
+			       sizeof(err)) == 0);
+	CHECK_NEAR(back[3], T[3], 1e-4);
+	/* a NaN estimate is saved as the class */
+	T[2] = NAN;
+	CHECK(heat_memory_save(path, rig, T, NULL, t0, err, sizeof(err)) == 0);
+	CHECK(heat_memory_load(path, rig, t0, back, note, sizeof(note), err, sizeof(err)) == 0);
+	CHECK_NEAR(back[2], wp->insulation_max_c, 1e-4);
+	unlink(path);
+	bench_close(&tb);
+}
+
+/* A file that is not one is refused with its line, and a hint: never taken for cold. */
+TEST(a_heat_file_that_is_not_one_is_refused_with_its_line)
+{
+	char path[64], note[400], err[400], text[600];
+	double back[MAGLEV_MAX_COILS];
+
+	open_bench();
+	const struct rig *rig = &tb.cfg.rig;
+	const char *a = rig->coil[0].name;
+	snprintf(path, sizeof(path), "/tmp/maglev-heat-bad-%d.txt", (int)getpid());
+#define HEAD "maglev_bench coil temperatures 1\n"
+#define SAVED HEAD "saved_unix_s 5\n"
+	struct {
+		const char *fmt, *want;
+	} bad[] = {
+		{"hello\n", "line 1: not \"maglev_bench coil temperatures 1\""},
+		{HEAD "saved_unix_s x\n", "line 2: not a name and a number"},
+		{HEAD "when 5\n", "line 2: not saved_unix_s and a time"},
+		{SAVED "%s nan\n", "line 3: not a name and a number"},
+		{SAVED "%s 30 C\n", "line 3: not a name and a number"},
+		{SAVED "%s 3000\n", "line 3: a temperature beyond"},
+		{SAVED "%s 30\n%s 31\n", "line 4: a coil named twice"},
+		{SAVED "coil_nobody 30\n", "names no coil of this rig"},
+		{SAVED "\n", "line 3: not a name and a number"},
+		{HEAD "%s 30\n", "line 2: not saved_unix_s and a time"},
+	};
+#undef SAVED
+#undef HEAD
+	for (size_t k = 0; k < sizeof(bad) / sizeof(bad[0]); k++) {
+		snprintf(text, sizeof(text), bad[k].fmt, a, a);
+		write_text(path, text);
+		back[0] = -1.0;
+		const int rc = heat_memory_load(path, rig, 10.0, back, note, sizeof(note), err,
+						sizeof(err));
+		if (rc != MAGLEV_EINVAL || !strstr(err, bad[k].want) ||
+		    !strstr(err, "delete it if the coils are known to be at the ambient"))
+			fprintf(stderr, "case %zu: rc %d, %s\n", k, rc, err);
+		CHECK(rc == MAGLEV_EINVAL && strstr(err, bad[k].want) && strstr(err, path));
+	}
+	/* too long for one */
+	FILE *f = fopen(path, "w");
+	CHECK(f != NULL);
+	if (f) {
+		for (int k = 0; k < HEAT_MEMORY_MAX_BYTES + 10; k++)
+			fputc('x', f);
+		fclose(f);
+	}
+	CHECK(heat_memory_load(path, rig, 10.0, back, note, sizeof(note), err, sizeof(err)) ==
+		      MAGLEV_EINVAL &&
+	      strstr(err, "longer than any such file"));
+	unlink(path);
+	bench_close(&tb);
+}
+
+/* The loop's estimate starts where it is told, before it runs: the first snapshot shows it,
+ * a lift-off waits for the hot coil, and it can be told only before the first cycle. */
+TEST(the_estimate_starts_from_the_seeded_temperatures)
+{
+	double T[MAGLEV_MAX_COILS];
+	struct maglev_snapshot s;
+	struct bench_cmd c;
+	char msg[REQ_MESSAGE_MAX];
+
+	open_bench();
+	for (int j = 0; j < tb.cfg.rig.n_coils; j++)
+		T[j] = j == 4 ? 115.0 : 40.0;
+	T[1] = NAN;
+	CHECK(loop_seed_coil_temps(tb.loop, T) == MAGLEV_EINVAL);
+	T[1] = 40.0;
+	CHECK(loop_seed_coil_temps(tb.loop, T) == 0);
+	CHECK(bench_snapshot(tb.loop, &s) && s.coil_temp_c[4] == 115.0 && s.coil_temp_c[0] == 40.0);
+	CHECK(bench_cmd_init(&c, tb.loop) == 0);
+	struct stepping_clock sc = {0.0, 0};
+	const struct req_clock clk = {stepping_now, stepping_sleep, &sc};
+	CHECK(!req_run(REQ_LEVITATE, &tb, &c, &clk, msg) && strstr(msg, tb.cfg.rig.coil[4].name));
+	loop_cycle(tb.loop);
+	CHECK(loop_seed_coil_temps(tb.loop, T) == MAGLEV_EINVAL); /* it has run */
+	bench_cmd_destroy(&c);
+	bench_close(&tb);
+}
+
+/* Where the node keeps the coils' heat: auto is a file per namespace under $ROS_HOME on a
+ * real rig and none on the simulated one; "" none; a path must be absolute. */
+TEST(the_heat_file_is_per_namespace_on_a_real_rig_and_none_on_the_simulated_one)
+{
+	char out[NODE_RECORD_DIR_MAX + 2], err[200];
+
+	CHECK(node_params_heat_file(NULL, true, "/maglev", "/r", "/h", out, sizeof(out), err,
+				    sizeof(err)) == 0 &&
+	      strcmp(out, "/r/maglev/coil-temperatures-maglev.txt") == 0);
+	CHECK(node_params_heat_file("auto", true, "/lab/bench_a", NULL, "/home/u", out,
+				    sizeof(out), err, sizeof(err)) == 0 &&
+	      strcmp(out, "/home/u/.ros/maglev/coil-temperatures-lab_bench_a.txt") == 0);
+	CHECK(node_params_heat_file("auto", true, "/", "/r", "/h", out, sizeof(out), err,
+				    sizeof(err)) == 0 &&
+	      strcmp(out, "/r/maglev/coil-temperatures-root.txt") == 0);
+	/* a namespace's other characters (ROS allows none, but) never reach the path */
+	CHECK(node_params_heat_file("auto", true, "/a/../b c", "/r", "/h", out, sizeof(out), err,
+				    sizeof(err)) == 0 &&
+	      strcmp(out, "/r/maglev/coil-temperatures-a__bc.txt") == 0);
+	CHECK(node_params_heat_file(NULL, false, "/maglev", "/r", "/h", out, sizeof(out), err,
+				    sizeof(err)) == 0 &&
+	      out[0] == '\0');
+	CHECK(node_params_heat_file("", true, "/maglev", "/r", "/h", out, sizeof(out), err,
+				    sizeof(err)) == 0 &&
+	      out[0] == '\0');
+	CHECK(node_params_heat_file("/var/lib/rig/heat.txt", false, "/m", "/r", "/h", out,
+				    sizeof(out), err, sizeof(err)) == 0 &&
+	      strcmp(out, "/var/lib/rig/heat.txt") == 0);
+	CHECK(node_params_heat_file("heat.txt", true, "/m", "/r", "/h", out, sizeof(out), err,
+				    sizeof(err)) == MAGLEV_EINVAL &&
+	      strstr(err, "coil_temp_file: must be auto"));
+}
+
 /* ---- what rviz shows ---- */
 
 /* The rotation of a unit quaternion applied to v (v' = v + 2 w (u x v) + 2 u x (u x v)). */
@@ -972,6 +1159,14 @@ static const struct test_case cases[] = {
 	 test_release_refuses_an_axis_the_model_cannot_hold_passively},
 	{"the_runners_serve_requests_to_their_answers_on_a_running_loop",
 	 test_the_runners_serve_requests_to_their_answers_on_a_running_loop},
+	{"the_coils_heat_is_saved_and_read_back_cooled_by_newtons_law",
+	 test_the_coils_heat_is_saved_and_read_back_cooled_by_newtons_law},
+	{"a_heat_file_that_is_not_one_is_refused_with_its_line",
+	 test_a_heat_file_that_is_not_one_is_refused_with_its_line},
+	{"the_estimate_starts_from_the_seeded_temperatures",
+	 test_the_estimate_starts_from_the_seeded_temperatures},
+	{"the_heat_file_is_per_namespace_on_a_real_rig_and_none_on_the_simulated_one",
+	 test_the_heat_file_is_per_namespace_on_a_real_rig_and_none_on_the_simulated_one},
 	{"coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current",
 	 test_coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current},
 	{"node_settings_have_defaults_ranges_and_their_own_types",

@@ -42,6 +42,14 @@ int node_params_check(const struct node_params *p, char *err, size_t errlen);
  * It must be an absolute path of at most NODE_RECORD_DIR_MAX characters: 0 and the
  * directory in out, or MAGLEV_EINVAL and why in err. */
 #define NODE_RECORD_DIR_MAX 200
+/* Where the coils' temperatures are kept across restarts (heat_memory.h): set (~coil_temp_file;
+ * NULL when not set: "auto"). "auto": on a real rig (real_rig: any backend but the
+ * simulated one, whose rig starts afresh with the server) $ROS_HOME/maglev/coil-temperatures-
+ * NS.txt, NS the node's namespace with '/' as '_' (ros_home and home as above); on the
+ * simulated rig "" (none). "": none. Else an absolute path of at most NODE_RECORD_DIR_MAX
+ * characters. 0 and the path (or "") in out, or MAGLEV_EINVAL and why in err. */
+int node_params_heat_file(const char *set, bool real_rig, const char *ns, const char *ros_home,
+			  const char *home, char *out, size_t outlen, char *err, size_t errlen);
 int node_params_record_dir(const char *set, const char *ros_home, const char *home,
 			   char *out, size_t outlen, char *err, size_t errlen);
 
