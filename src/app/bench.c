@@ -311,3 +311,27 @@ int bench_sim_faults(struct bench *b, const struct sim_faults *f, char *err, siz
 				   b->cfg.backend[0] ? b->cfg.backend : "none");
 	return hw_sim_post_faults(&b->sim, f, err, errlen);
 }
+
+int bench_start(struct bench *b, char *err, size_t errlen, char *warn, size_t warnlen)
+{
+	const int rc = loop_start(b->loop);
+	if (warnlen)
+		warn[0] = '\0';
+	if (rc == MAGLEV_EINVAL)
+		return maglev_errf(err, errlen, rc,
+				   "loop/cpu: CPU %d is not a CPU of this machine the loop may run on",
+				   b->cfg.loop.cpu);
+	if (rc)
+		return maglev_errf(err, errlen, rc, "loop: could not start its thread");
+	bool rt = false, locked = false;
+	loop_realtime(b->loop, &rt, &locked);
+	const bool no_rt = !rt && b->cfg.loop.rt_priority > 0;
+	const bool no_lock = !locked && b->cfg.loop.lock_memory;
+	snprintf(warn, warnlen, "%s%s%s",
+		 no_rt ? "real-time scheduling (SCHED_FIFO) was not granted: the loop runs with "
+			 "normal priority (see README.md, Real-time)"
+		       : "",
+		 no_rt && no_lock ? "; " : "",
+		 no_lock ? "mlockall failed: the loop's memory may be paged out" : "");
+	return 0;
+}

@@ -161,24 +161,13 @@ bool Bench::start()
 	if (cfg_.marker_rate_hz > 0.0)
 		marker_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.marker_rate_hz),
 						    &Bench::on_marker_timer, this);
-	const int lrc = loop_start(bench_.loop);
-	if (lrc == MAGLEV_EINVAL) {
-		error_ = "loop/cpu: CPU " + std::to_string(bench_.cfg.loop.cpu) +
-			 " is not a CPU of this machine the loop may run on";
+	char err[160], warn[200];
+	if (bench_start(&bench_, err, sizeof(err), warn, sizeof(warn))) {
+		error_ = err;
 		return false;
 	}
-	if (lrc != 0) {
-		error_ = "could not start the loop thread";
-		return false;
-	}
-	bool rt = false, locked = false;
-	loop_realtime(bench_.loop, &rt, &locked);
-	if (!rt && bench_.cfg.loop.rt_priority > 0)
-		ROS_WARN("real-time scheduling (SCHED_FIFO %d) was not granted: the loop runs "
-			 "with normal priority (see README.md, Real-time)",
-			 bench_.cfg.loop.rt_priority);
-	if (!locked && bench_.cfg.loop.lock_memory)
-		ROS_WARN("mlockall failed: the loop's memory may be paged out");
+	if (warn[0])
+		ROS_WARN("maglev bench: %s", warn);
 	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s%s%s, "
 		 "controller model %s",
 		 bench_.cfg.rig.n_coils, bench_.cfg.rig.n_sensors, bench_.cfg.loop.rate_hz,

@@ -234,11 +234,14 @@ int main(int argc, char **argv)
 	}
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
-	const int lrc = loop_start(lp);
-	if (lrc == MAGLEV_EINVAL)
-		bench_die("loop/cpu", "not a CPU of this machine the loop may run on");
-	if (lrc)
-		bench_die("loop", "could not start the thread");
+	{
+		char why[160], warn[200];
+		if (bench_start(&bench, why, sizeof(why), warn, sizeof(warn))) {
+			fprintf(stderr, "headless: not started, nothing energised: %s\n", why);
+			bench_close(&bench);
+			return 1;
+		}
+	}
 	bool rt_sched = false, mlocked = false;
 	loop_realtime(lp, &rt_sched, &mlocked);
 	if (rt_sched)

@@ -97,6 +97,12 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen);
 /* Stop the loop if running, then close everything bench_open() built. Idempotent. */
 void bench_close(struct bench *b);
 
+/* Start b's loop thread (loop_start) as configured: 0, with warn saying what of the
+ * real-time set-up was not granted ("" when all was: SCHED_FIFO at loop/rt_priority,
+ * locked memory); or < 0 and err: "loop/cpu: CPU n is not a CPU of this machine the loop
+ * may run on", "loop: could not start its thread". */
+int bench_start(struct bench *b, char *err, size_t errlen, char *warn, size_t warnlen);
+
 /* The simulated rig and its plant, or NULL on another backend. */
 struct hw_sim *bench_sim(struct bench *b);
 struct plant *bench_plant(struct bench *b);
