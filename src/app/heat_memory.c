@@ -17,10 +17,10 @@ _Static_assert(MAGLEV_NAME_LEN == 32, "the sscanf width below");
 double heat_memory_cooled_c(const struct rig *rig, int coil, double from_c, double t_s)
 {
 	const struct winding_params *wp = &rig->params.winding;
-	const struct winding *w = &rig->winding[rig->coil[coil].kind];
-	const double tau_s = w->heat_capacity_j_per_k * w->r_th_k_per_w;
 	const double t = t_s > 0.0 ? t_s : 0.0; /* a clock set back: no cooling */
-	const double cooled = wp->ambient_c + (from_c - wp->ambient_c) * exp(-t / tau_s);
+	/* the winding's own law at no current: Newton's cooling, stepped exactly */
+	const double cooled = winding_thermal_step(&rig->winding[rig->coil[coil].kind], wp,
+						   from_c, 0.0, t);
 	return cooled > wp->start_c ? cooled : wp->start_c;
 }
 
