@@ -23,6 +23,10 @@ int move_begin(struct move_watch *w, const struct move_request *r, const char *g
 	memset(w, 0, sizeof(*w));
 	w->start_s = now_s;
 	memcpy(w->goal, r->goal, sizeof(w->goal));
+	if (!s) { /* the loop has not published a state (not started) */
+		snprintf(msg, msglen, "no state from the loop");
+		return end(w, MOVE_FAULT);
+	}
 	if (goal_why && goal_why[0])
 		snprintf(why, sizeof(why), "%s", goal_why);
 	for (int a = 0; a < AX_COUNT && !why[0]; a++) {
@@ -160,4 +164,74 @@ bool move_stop_preempted(const struct maglev_snapshot *s, const struct ctl_confi
 	if (n + 1 < msglen) /* (else no room: the message stays as it is) */
 		snprintf(msg + n, msglen - n, "; the move it preempted stops where its reference was");
 	return true;
+}
+
+void move_end(struct move_watch *w, int status, const char *msg, const char *tf_note,
+	      const struct maglev_snapshot *s, double now_s, struct move_outcome *out)
+{
+	static const struct maglev_snapshot none; /* no state: zeros */
+	const struct maglev_snapshot *at = s ? s : &none;
+
+	memset(out, 0, sizeof(*out));
+	out->status = status;
+	if (tf_note && tf_note[0] && status != MOVE_INVALID_GOAL)
+		snprintf(out->message, sizeof(out->message), "%s (%.*s)", msg,
+			 MOVE_TF_NOTE_MAX - 1, tf_note);
+	else
+		snprintf(out->message, sizeof(out->message), "%s", msg);
+	for (int a = 0; a < AX_COUNT; a++) {
+		out->final_error[a] =
+			status == MOVE_INVALID_GOAL ? NAN : at->pose[a] - w->goal[a];
+		out->final_pose[a] = at->pose[a];
+	}
+	out->elapsed_s = now_s - w->start_s;
+	w->active = false;
+}
+
+void move_feedback_of(const struct move_watch *w, const struct maglev_snapshot *s,
+		      double now_s, struct move_feedback *out)
+{
+	for (int a = 0; a < AX_COUNT; a++) {
+		out->pose_error[a] = s->pose[a] - w->goal[a];
+		out->remaining[a] = s->ref[a] - w->goal[a];
+		out->pose[a] = s->pose[a];
+	}
+	out->elapsed_s = now_s - w->start_s;
+}
+
+void move_outbox_new_goal(struct move_outbox *o)
+{
+	o->end_valid = o->feedback_valid = false;
+}
+
+void move_outbox_put_end(struct move_outbox *o, const struct move_outcome *end)
+{
+	o->end = *end;
+	o->end_valid = true;
+}
+
+void move_outbox_put_feedback(struct move_outbox *o, const struct move_feedback *f)
+{
+	o->feedback = *f;
+	o->feedback_valid = true;
+}
+
+void move_outbox_drop_end(struct move_outbox *o)
+{
+	o->end_valid = false;
+}
+
+int move_outbox_take(struct move_outbox *o, struct move_outcome *end, struct move_feedback *f)
+{
+	int took = 0;
+
+	if (o->end_valid) {
+		*end = o->end;
+		took = MOVE_TAKE_END;
+	} else if (o->feedback_valid) {
+		*f = o->feedback;
+		took = MOVE_TAKE_FEEDBACK;
+	}
+	o->end_valid = o->feedback_valid = false;
+	return took;
 }

@@ -126,8 +126,8 @@ void Bench::on_master_timer(const ros::WallTimerEvent &)
 		std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 		maglev_snapshot s;
 		if (move_.active && snapshot(&s))
-			end_move(maglev_bench::MoveToResult::PREEMPTED,
-				 "the ROS master restarted; the node registered again", s);
+			end_move(MOVE_PREEMPTED, "the ROS master restarted; the node registered again",
+				 &s);
 	}
 	// not under io_mutex_: registering waits for the master, and a master that goes
 	// again meanwhile must not stop the fast thread's tf, state and diagnostics

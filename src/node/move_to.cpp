@@ -3,62 +3,54 @@
 // loop's snapshots with it (move.h decides).
 #include "ros_bridge.h"
 
-#include <cmath>
-#include <cstring>
-
 #include "convert.h"
 
 namespace maglev {
 
-maglev_bench::MoveToResult Bench::move_result(uint8_t status, const std::string &message,
-					      const maglev_snapshot &s)
+static maglev_bench::MoveToResult to_result(const move_outcome &o)
 {
-	using R = maglev_bench::MoveToResult;
-	R r;
-	r.status = status;
-	r.message = message;
-	if (!move_note_.empty() && status != R::INVALID_GOAL)
-		r.message += " (" + move_note_ + ")";
-	for (int a = 0; a < AX_COUNT; a++) // NaN: there was no valid target to compare with
-		r.final_error[a] = status == R::INVALID_GOAL ? NAN : s.pose[a] - move_.goal[a];
-	r.final_pose = to_pose(s.pose);
-	r.elapsed_s = ros::WallTime::now().toSec() - move_.start_s;
-	move_.active = false;
+	maglev_bench::MoveToResult r;
+	r.status = static_cast<uint8_t>(o.status);
+	r.message = o.message;
+	for (int a = 0; a < AX_COUNT; a++)
+		r.final_error[a] = o.final_error[a];
+	r.final_pose = to_pose(o.final_pose);
+	r.elapsed_s = o.elapsed_s;
 	return r;
 }
 
 // The main thread only (actionlib's locks are taken in its callbacks there: the fast
-// thread never calls into actionlib, or the two would deadlock).
-void Bench::end_move(uint8_t status, const std::string &message, const maglev_snapshot &s)
+// thread never calls into actionlib, or the two would deadlock), under io_mutex_.
+void Bench::end_move(int status, const char *message, const maglev_snapshot *s)
 {
-	pending_end_.valid = false; // this ending replaces one the supervision had decided
-	deliver_end(move_result(status, message, s));
+	move_outcome o;
+	move_end(&move_, status, message, move_note_.c_str(), s, ros::WallTime::now().toSec(), &o);
+	move_outbox_drop_end(&outbox_); // this ending replaces one the supervision had decided
+	deliver_end(to_result(o));
 }
 
-// From the fast thread (on_move_timer), under io_mutex_: the ending, handed to the main
-// thread (deliver_pending(), from move_deliver_timer_).
-void Bench::defer_end(uint8_t status, const std::string &message, const maglev_snapshot &s)
-{
-	pending_end_.r = move_result(status, message, s);
-	pending_end_.gen = move_gen_;
-	pending_end_.valid = true;
-}
-
+// The main thread (move_deliver_timer_): what the fast thread's supervision decided
 void Bench::deliver_pending()
 {
 	std::unique_lock<std::recursive_mutex> io(io_mutex_);
-	Pending end = pending_end_;
-	PendingFeedback fb = pending_fb_;
-	const uint64_t gen = move_gen_;
-	pending_end_.valid = false;
-	pending_fb_.valid = false;
+	move_outcome end;
+	move_feedback fb;
+	const int took = move_outbox_take(&outbox_, &end, &fb);
 	io.unlock();
-	if (!move_srv_ || !move_srv_->isActive())
+	if (!took || !move_srv_ || !move_srv_->isActive())
 		return;
-	if (fb.valid && fb.gen == gen && !(end.valid && end.gen == gen))
-		move_srv_->publishFeedback(fb.f);
-	if (end.valid && end.gen == gen)
-		deliver_end(end.r);
+	if (took == MOVE_TAKE_END) {
+		deliver_end(to_result(end));
+		return;
+	}
+	maglev_bench::MoveToFeedback f;
+	for (int a = 0; a < AX_COUNT; a++) {
+		f.pose_error[a] = fb.pose_error[a];
+		f.remaining[a] = fb.remaining[a];
+	}
+	f.pose = to_pose(fb.pose);
+	f.elapsed_s = fb.elapsed_s;
+	move_srv_->publishFeedback(f);
 }
 
 void Bench::deliver_end(const maglev_bench::MoveToResult &r)
@@ -100,13 +92,11 @@ static_assert(int(MOVE_SUCCEEDED) == maglev_bench::MoveToResult::SUCCEEDED &&
 
 void Bench::on_move_goal()
 {
-	using R = maglev_bench::MoveToResult;
 	deliver_pending(); // an ending the supervision decided for the goal this one replaces
 	std::unique_lock<std::recursive_mutex> io(io_mutex_); // see start()
 	const auto g = move_srv_->acceptNewGoal();
 	move_ = move_watch(); // not active: the supervision leaves it alone
-	move_gen_++;
-	pending_end_.valid = pending_fb_.valid = false;
+	move_outbox_new_goal(&outbox_);
 	io.unlock();
 	// (the transform may wait for the goal's stamp: not while holding the publishers)
 	struct move_request req = {};
@@ -119,31 +109,24 @@ void Bench::on_move_goal()
 	req.settle_s = g->settle_s;
 	move_note_ = note;
 	maglev_snapshot s;
-	if (!snapshot(&s)) {
-		std::memset(&s, 0, sizeof(s));
-		std::memcpy(move_.goal, req.goal, sizeof(move_.goal));
-		move_.start_s = ros::WallTime::now().toSec();
-		end_move(R::FAULT, "no state from the loop", s);
-		return;
-	}
-	if (!move_note_.empty())
+	const maglev_snapshot *have = snapshot(&s) ? &s : nullptr;
+	if (have && !move_note_.empty())
 		ROS_WARN("MoveTo: %s", move_note_.c_str());
 	const struct move_defaults d = {cfg_.move_tolerance_trans_m, cfg_.move_tolerance_rot_rad,
 					cfg_.move_time_limit_s, cfg_.move_settle_s};
 	char msg[MOVE_MESSAGE_MAX + MOVE_NOTE_MAX];
 	// (the transform's wait does not count in the move's time)
-	const int st = move_begin(&move_, &req, why.c_str(), &d, &s, ros::WallTime::now().toSec(),
-				  msg, MOVE_MESSAGE_MAX);
+	const int st = move_begin(&move_, &req, why.c_str(), &d, have,
+				  ros::WallTime::now().toSec(), msg, MOVE_MESSAGE_MAX);
 	// a MoveTo it preempted was still moving: that one stops where its reference is
 	if (st == MOVE_INVALID_GOAL && move_preempted_moving_ &&
 	    move_stop_preempted(&s, &bench_.cfg.ctl, msg, sizeof(msg)))
 		bench_cmd_goal(&cmd_, s.ref);
 	move_preempted_moving_ = false;
-	if (st != MOVE_GOING) {
-		end_move(static_cast<uint8_t>(st), msg, s);
-		return;
-	}
-	bench_cmd_goal(&cmd_, move_.goal);
+	if (st != MOVE_GOING)
+		end_move(st, msg, have);
+	else
+		bench_cmd_goal(&cmd_, move_.goal);
 }
 
 void Bench::on_move_preempt()
@@ -160,45 +143,33 @@ void Bench::on_move_preempt()
 	const bool new_goal = move_srv_->isNewGoalAvailable();
 	bool stop = false;
 	char msg[MOVE_MESSAGE_MAX];
-	move_watch w = move_; // move_result() reads the goal; move_cancel() ends the watch
-	const int st = move_cancel(&w, &s, &bench_.cfg.ctl, new_goal, &stop, msg, sizeof(msg));
+	const int st = move_cancel(&move_, &s, &bench_.cfg.ctl, new_goal, &stop, msg, sizeof(msg));
 	if (new_goal)
 		move_preempted_moving_ = true; // the new goal's callback comes next
 	if (stop) // the reference brakes to rest and returns to where it was now
 		bench_cmd_goal(&cmd_, s.ref);
-	end_move(static_cast<uint8_t>(st), msg, s);
+	end_move(st, msg, &s);
 }
 
+// The fast thread: decides, and leaves the telling to the main thread (deliver_pending)
 void Bench::on_move_timer(const ros::WallTimerEvent &)
 {
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
-	if (!move_.active)
-		return;
 	maglev_snapshot s;
-	if (!snapshot(&s))
+	if (!move_.active || !snapshot(&s))
 		return;
 	const double now = ros::WallTime::now().toSec();
 	bool feedback = false;
 	char msg[MOVE_MESSAGE_MAX];
-	move_watch w = move_;
-	const int st = move_step(&w, &s, now, &feedback, msg, sizeof(msg));
+	const int st = move_step(&move_, &s, now, &feedback, msg, sizeof(msg));
 	if (st != MOVE_GOING) {
-		defer_end(static_cast<uint8_t>(st), msg, s); // (reads move_'s goal and start)
-		move_ = w;
-		return;
-	}
-	move_ = w;
-	if (feedback) { // 20 Hz
-		maglev_bench::MoveToFeedback f;
-		for (int a = 0; a < AX_COUNT; a++) {
-			f.pose_error[a] = s.pose[a] - move_.goal[a];
-			f.remaining[a] = s.ref[a] - move_.goal[a];
-		}
-		f.pose = to_pose(s.pose);
-		f.elapsed_s = now - move_.start_s;
-		pending_fb_.f = f; // delivered by the main thread (deliver_pending)
-		pending_fb_.gen = move_gen_;
-		pending_fb_.valid = true;
+		move_outcome o;
+		move_end(&move_, st, msg, move_note_.c_str(), &s, now, &o);
+		move_outbox_put_end(&outbox_, &o);
+	} else if (feedback) { // 20 Hz
+		move_feedback f;
+		move_feedback_of(&move_, &s, now, &f);
+		move_outbox_put_feedback(&outbox_, &f);
 	}
 }
 

@@ -133,10 +133,7 @@ private:
 	void on_move_goal();
 	void on_move_preempt();
 	void on_move_timer(const ros::WallTimerEvent &);
-	void end_move(uint8_t status, const std::string &message, const maglev_snapshot &s);
-	maglev_bench::MoveToResult move_result(uint8_t status, const std::string &message,
-					       const maglev_snapshot &s);
-	void defer_end(uint8_t status, const std::string &message, const maglev_snapshot &s);
+	void end_move(int status, const char *message, const maglev_snapshot *s);
 	void deliver_end(const maglev_bench::MoveToResult &r);
 	void deliver_pending();
 	bool on_record_start(maglev_bench::RecordStart::Request &req,
@@ -220,18 +217,7 @@ private:
 	struct move_watch move_{}; // MoveTo's supervision (move.h)
 	std::string move_note_;    // the goal's transform: the latest used instead of the stamp's
 	bool move_preempted_moving_ = false; // a MoveTo was preempted by the goal now arriving
-	// MoveTo's supervision decides on the fast thread, the main thread tells actionlib
-	uint64_t move_gen_ = 0; // each MoveTo goal's number
-	struct Pending {
-		bool valid = false;
-		uint64_t gen = 0;
-		maglev_bench::MoveToResult r;
-	} pending_end_;
-	struct PendingFeedback {
-		bool valid = false;
-		uint64_t gen = 0;
-		maglev_bench::MoveToFeedback f;
-	} pending_fb_;
+	struct move_outbox outbox_{}; // decided on the fast thread, told on the main thread
 	ros::WallTimer move_deliver_timer_;
 	struct stamp_guard tf_stamp_ = {}; // the last tf stamp (stamp.h)
 	std::atomic<uint64_t> node_goals_rejected_{0};

@@ -609,6 +609,99 @@ TEST(an_invalid_goal_that_preempted_a_move_stops_it_at_its_reference)
 	bench_close(&tb);
 }
 
+/* The end a client is told: the error against the goal (NaN when the goal was invalid:
+ * there was no target), the elapsed time from the start, and the tf note only where the
+ * goal was transformed. */
+TEST(move_end_says_what_the_client_is_told)
+{
+	struct move_watch w;
+	struct move_request r = {.goal = {1e-4, 0, 2e-4}};
+	struct maglev_snapshot s = holding(1000);
+	struct move_outcome o;
+	char msg[MOVE_MESSAGE_MAX];
+
+	s.pose[AX_X] = 1.5e-4;
+	s.pose[AX_THETA] = 1e-5;
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_GOING);
+	move_end(&w, MOVE_SUCCEEDED, "within", "latest transform of 'world'", &s, 12.25, &o);
+	CHECK(!w.active && o.status == MOVE_SUCCEEDED);
+	CHECK(strcmp(o.message, "within (latest transform of 'world')") == 0);
+	CHECK(fabs(o.final_error[AX_X] - 0.5e-4) < 1e-18 && o.final_error[AX_Z] == -2e-4 &&
+	      o.final_error[AX_THETA] == 1e-5 && o.final_pose[AX_X] == 1.5e-4);
+	CHECK(o.elapsed_s == 2.25);
+	/* an invalid goal: no error to give, and no note (its goal was not transformed) */
+	r.goal[AX_Y] = NAN;
+	CHECK(move_begin(&w, &r, "not a number", &defaults, &s, 10.0, msg, sizeof(msg)) ==
+	      MOVE_INVALID_GOAL);
+	move_end(&w, MOVE_INVALID_GOAL, msg, "latest transform", &s, 10.0, &o);
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(isnan(o.final_error[a]));
+	CHECK(strcmp(o.message, msg) == 0 && !strstr(o.message, "latest"));
+	/* no state from the loop: a fault, against a platform at zero */
+	r.goal[AX_Y] = 0.0;
+	CHECK(move_begin(&w, &r, "", &defaults, NULL, 3.0, msg, sizeof(msg)) == MOVE_FAULT);
+	CHECK(strcmp(msg, "no state from the loop") == 0 && !w.active);
+	move_end(&w, MOVE_FAULT, msg, "", NULL, 3.5, &o);
+	CHECK(o.final_error[AX_X] == -1e-4 && o.final_pose[AX_Z] == 0.0 && o.elapsed_s == 0.5);
+	/* the longest message with the longest note fits, cut and terminated */
+	char longest[MOVE_MESSAGE_MAX + MOVE_NOTE_MAX], note[2 * MOVE_TF_NOTE_MAX];
+	memset(longest, 'm', sizeof(longest) - 1);
+	longest[sizeof(longest) - 1] = '\0';
+	memset(note, 'n', sizeof(note) - 1);
+	note[sizeof(note) - 1] = '\0';
+	move_end(&w, MOVE_TIMED_OUT, longest, note, &s, 4.0, &o);
+	CHECK(strlen(o.message) == strlen(longest) + 2 + MOVE_TF_NOTE_MAX - 1 + 1);
+	CHECK(o.message[strlen(o.message) - 1] == ')');
+}
+
+TEST(move_feedback_is_against_the_goal)
+{
+	struct move_watch w;
+	struct move_request r = {.goal = {1e-4, -2e-4}};
+	struct maglev_snapshot s = holding(1000);
+	struct move_feedback f;
+	char msg[MOVE_MESSAGE_MAX];
+
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 1.0, msg, sizeof(msg)) == MOVE_GOING);
+	s.pose[AX_X] = 0.25e-4;
+	s.ref[AX_X] = 0.75e-4;
+	s.ref[AX_Y] = -2e-4;
+	move_feedback_of(&w, &s, 1.5, &f);
+	CHECK(f.pose_error[AX_X] == 0.25e-4 - 1e-4 && f.remaining[AX_X] == 0.75e-4 - 1e-4);
+	CHECK(f.remaining[AX_Y] == 0.0 && f.pose_error[AX_Y] == s.pose[AX_Y] + 2e-4);
+	CHECK(f.pose[AX_X] == 0.25e-4 && f.elapsed_s == 0.5);
+}
+
+/* The hand-over between the supervising thread and the telling one: an end is told once,
+ * replaces its move's feedback, and nothing of a goal before the present one is told. */
+TEST(move_outbox_tells_each_end_once_and_nothing_stale)
+{
+	struct move_outbox o = {0};
+	struct move_outcome end = {.status = MOVE_SUCCEEDED}, got;
+	struct move_feedback fb = {.elapsed_s = 0.25}, gotf;
+
+	CHECK(move_outbox_take(&o, &got, &gotf) == 0);
+	move_outbox_put_feedback(&o, &fb);
+	fb.elapsed_s = 0.3; /* the latest feedback wins */
+	move_outbox_put_feedback(&o, &fb);
+	CHECK(move_outbox_take(&o, &got, &gotf) == MOVE_TAKE_FEEDBACK && gotf.elapsed_s == 0.3);
+	CHECK(move_outbox_take(&o, &got, &gotf) == 0);
+	/* an end and feedback: the end alone */
+	move_outbox_put_feedback(&o, &fb);
+	move_outbox_put_end(&o, &end);
+	CHECK(move_outbox_take(&o, &got, &gotf) == MOVE_TAKE_END && got.status == MOVE_SUCCEEDED);
+	CHECK(move_outbox_take(&o, &got, &gotf) == 0);
+	/* a new goal drops what waited for the old one */
+	move_outbox_put_feedback(&o, &fb);
+	move_outbox_put_end(&o, &end);
+	move_outbox_new_goal(&o);
+	CHECK(move_outbox_take(&o, &got, &gotf) == 0);
+	/* an end told another way (a cancel, a restart) is not told again */
+	move_outbox_put_end(&o, &end);
+	move_outbox_drop_end(&o);
+	CHECK(move_outbox_take(&o, &got, &gotf) == 0);
+}
+
 /* ---- the service requests ---- */
 
 TEST(requests_are_refused_or_answered_at_once_when_the_state_says_so)
@@ -1139,6 +1232,10 @@ static const struct test_case cases[] = {
 	{"fault_names_list_every_bit", test_fault_names_list_every_bit},
 	{"bench_open_refuses_an_unknown_backend_and_a_bad_rate",
 	 test_bench_open_refuses_an_unknown_backend_and_a_bad_rate},
+	{"move_end_says_what_the_client_is_told", test_move_end_says_what_the_client_is_told},
+	{"move_feedback_is_against_the_goal", test_move_feedback_is_against_the_goal},
+	{"move_outbox_tells_each_end_once_and_nothing_stale",
+	 test_move_outbox_tells_each_end_once_and_nothing_stale},
 	{"move_begin_checks_the_request_and_the_benchs_state",
 	 test_move_begin_checks_the_request_and_the_benchs_state},
 	{"move_step_succeeds_after_settling_and_times_out_naming_the_worst_axis",

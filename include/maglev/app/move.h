@@ -60,7 +60,8 @@ struct move_watch {
 /* Start watching r at now_s, given the bench's state s: MOVE_GOING when the caller is to
  * post r->goal to the loop, else the status the move ends with at once (an invalid number,
  * a latched fault, released axes, not levitating) and why in msg; w is then not active.
- * goal_why: the goal's own check (frame, workspace), "" when it passed. */
+ * goal_why: the goal's own check (frame, workspace), "" when it passed. s NULL: there is
+ * no state from the loop, MOVE_FAULT. */
 int move_begin(struct move_watch *w, const struct move_request *r, const char *goal_why,
 	       const struct move_defaults *d, const struct maglev_snapshot *s, double now_s,
 	       char *msg, size_t msglen);
@@ -88,6 +89,56 @@ int move_cancel(struct move_watch *w, const struct maglev_snapshot *s,
 #define MOVE_NOTE_MAX 64
 bool move_stop_preempted(const struct maglev_snapshot *s, const struct ctl_config *ctl,
 			 char *msg, size_t msglen);
+
+/* ---- how a move ends and what its client is told on the way ---- */
+
+/* The tf note (the goal's transform: the latest used instead of the stamp's), bytes. */
+#define MOVE_TF_NOTE_MAX 320
+#define MOVE_OUTCOME_MAX (MOVE_MESSAGE_MAX + MOVE_NOTE_MAX + MOVE_TF_NOTE_MAX + 4)
+
+/* A move's end, as MoveTo's result. */
+struct move_outcome {
+	int status;                    /* enum move_status */
+	char message[MOVE_OUTCOME_MAX];
+	double final_error[AX_COUNT];  /* estimate - goal; NaN for MOVE_INVALID_GOAL (no valid target) */
+	double final_pose[AX_COUNT];   /* the estimate */
+	double elapsed_s;              /* since move_begin's now_s */
+};
+
+/* End w (no longer active) with status and why (msg) at now_s on snapshot s (NULL: no
+ * state from the loop, read as all zeros). tf_note ("" or NULL: none) is appended in
+ * brackets, except to an invalid goal's message, whose goal was never transformed. */
+void move_end(struct move_watch *w, int status, const char *msg, const char *tf_note,
+	      const struct maglev_snapshot *s, double now_s, struct move_outcome *out);
+
+/* MoveTo's feedback at now_s on snapshot s. */
+struct move_feedback {
+	double pose_error[AX_COUNT];   /* estimate - goal */
+	double remaining[AX_COUNT];    /* reference - goal: the path the reference has left */
+	double pose[AX_COUNT];
+	double elapsed_s;
+};
+void move_feedback_of(const struct move_watch *w, const struct maglev_snapshot *s,
+		      double now_s, struct move_feedback *out);
+
+/* The hand-over from the thread that supervises (move_step) to the one that tells the
+ * client: the latest feedback and the end, of the present goal only. The caller holds one
+ * lock around each call. */
+struct move_outbox {
+	bool end_valid, feedback_valid;
+	struct move_outcome end;
+	struct move_feedback feedback;
+};
+/* A new goal: what waits for the one before is dropped (it is answered by then). */
+void move_outbox_new_goal(struct move_outbox *o);
+void move_outbox_put_end(struct move_outbox *o, const struct move_outcome *end);
+void move_outbox_put_feedback(struct move_outbox *o, const struct move_feedback *f);
+/* The end was told some other way (a cancel, a replacement): it is not told twice. */
+void move_outbox_drop_end(struct move_outbox *o);
+enum { MOVE_TAKE_FEEDBACK = 1, MOVE_TAKE_END = 2 };
+/* Take what waits, once: MOVE_TAKE_END with *end, or else MOVE_TAKE_FEEDBACK with *f (a
+ * move that ended gets no more feedback), or 0. */
+int move_outbox_take(struct move_outbox *o, struct move_outcome *end, struct move_feedback *f);
 
 #ifdef __cplusplus
 }
