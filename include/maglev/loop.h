@@ -112,6 +112,8 @@ void loop_post(struct maglev_loop *lp, const struct ctl_command *cmd);
 bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out);
 
 double loop_period_s(const struct maglev_loop *lp);
+/* The longest landing its controller can make from hold (ctl_landing_time_max_s), s. */
+double loop_landing_time_max_s(const struct maglev_loop *lp);
 
 /* What loop_start() obtained: SCHED_FIFO, locked memory. The starting thread only. */
 void loop_realtime(const struct maglev_loop *lp, bool *rt_sched, bool *mlocked);

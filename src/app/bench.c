@@ -335,3 +335,40 @@ int bench_start(struct bench *b, char *err, size_t errlen, char *warn, size_t wa
 		 no_lock ? "mlockall failed: the loop's memory may be paged out" : "");
 	return 0;
 }
+
+void bench_config_error(const char *err, const char *ns, char *out, size_t outlen)
+{
+	const bool param = strncmp(err, "robot_description", 17) != 0 && strncmp(err, "rig: ", 5) != 0;
+	if (param)
+		snprintf(out, outlen, "parameter %s/%s", ns, err);
+	else
+		snprintf(out, outlen, "%s", err);
+}
+
+bool bench_describe(const struct bench *b, int i, char *buf, size_t len)
+{
+	const struct field_poly *fp = b->plant_open ? b->plant.poly : NULL;
+
+	if (fp && i-- == 0) {
+		snprintf(buf, len,
+			 "field plant forces as degree-%d pose polynomials, fitted to the tables: RMS "
+			 "error %.2g, largest %.3g N/A, %.3g N at the bias currents",
+			 fp->degree, fp->fit.rms_rel, fp->fit.max_force_n_per_a, fp->fit.max_wrench_n);
+		return true;
+	}
+	if (b->can && i-- == 0) {
+		snprintf(buf, len, "socketcan backend on %s, %s layout, bus load %.1f %%",
+			 b->cfg.can.interface, can_layout_name(b->cfg.can.layout),
+			 100.0 * hw_socketcan_bus_load(b->can));
+		return true;
+	}
+	return false;
+}
+
+void bench_summary(const struct bench *b, char *buf, size_t len)
+{
+	snprintf(buf, len, "%d coils, %d gap sensors, loop %.0f Hz, backend %s%s%s, controller model %s",
+		 b->cfg.rig.n_coils, b->cfg.rig.n_sensors, b->cfg.loop.rate_hz, b->cfg.backend,
+		 b->plant_open ? ", plant " : "", b->plant_open ? plant_kind_name(b->plant.kind) : "",
+		 ctl_model_kind_name(b->model.kind));
+}

@@ -306,9 +306,10 @@ bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_cl
 	return req_serve(&w, act, ok, b, c, clk, msg);
 }
 
-bool req_run_release(uint32_t mask, const char *model_name, struct bench *b,
-		     struct bench_cmd *c, const struct req_clock *clk, char msg[REQ_MESSAGE_MAX])
+bool req_run_release(uint32_t mask, struct bench *b, struct bench_cmd *c,
+		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX])
 {
+	const char *model_name = ctl_model_kind_name(b->model.kind);
 	struct maglev_snapshot s;
 	struct req_wait w;
 	bool ok = false;
@@ -316,4 +317,28 @@ bool req_run_release(uint32_t mask, const char *model_name, struct bench *b,
 	const int act = req_release_begin(&w, mask, &b->model.lin, model_name, have ? &s : NULL,
 					  clk->now_s(clk->ctx), &ok, msg, REQ_MESSAGE_MAX);
 	return req_serve(&w, act, ok, b, c, clk, msg);
+}
+
+double req_shutdown_land_timeout_s(const struct bench *b)
+{
+	return 2.0 * loop_landing_time_max_s(b->loop) + REQ_TAKE_TIMEOUT_S;
+}
+
+bool req_shutdown_land(struct bench *b, struct bench_cmd *c, const struct req_clock *clk)
+{
+	struct maglev_snapshot s;
+
+	if (!b->loop)
+		return true;
+	/* a snapshot two cycles on is of a cycle that began after the post: it took it */
+	const uint64_t taken = (bench_snapshot(b->loop, &s) ? s.cycle : 0) + 2;
+	bench_cmd_request(c, CTL_REQ_LAND);
+	const double end_s = clk->now_s(clk->ctx) + req_shutdown_land_timeout_s(b);
+	for (;;) {
+		if (bench_snapshot(b->loop, &s) && s.cycle >= taken && s.mode == CTL_IDLE)
+			return true;
+		if (clk->now_s(clk->ctx) >= end_s)
+			return false;
+		clk->sleep_s(clk->ctx, REQ_POLL_S);
+	}
 }

@@ -439,6 +439,11 @@ bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
 	return mbox_try_read(&lp->state_box, out);
 }
 
+double loop_landing_time_max_s(const struct maglev_loop *lp)
+{
+	return ctl_landing_time_max_s(&lp->ctl); /* (of the configuration, fixed at ctl_init) */
+}
+
 double loop_period_s(const struct maglev_loop *lp)
 {
 	return lp->period_s;

@@ -35,7 +35,7 @@ int main(int argc, char **argv)
 	std::printf("maglev bench: %s: landing before shutdown\n",
 		    g_stop ? "SIGINT/SIGTERM" : "ROS shutdown requested (rosnode kill or the master)");
 	std::fflush(stdout);
-	const bool landed = bench.land_and_wait(10.0);
+	const bool landed = bench.land_and_wait();
 	std::printf("maglev bench: %s\n", landed ? "landed, coils off"
 						   : "landing did not finish in time; coils switched off");
 	std::fflush(stdout);

@@ -2,14 +2,12 @@
 // landing and shutdown (the class: ros_bridge.h).
 #include "ros_bridge.h"
 
-#include <cstdlib>
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 
 #include "convert.h"
 
 extern "C" {
-#include "maglev/cansock.h"
 #include "maglev/params.h"
 }
 
@@ -72,15 +70,12 @@ bool Bench::build_core()
 	struct bench_config bc;
 	if (bench_config_load(&bc, urdf.c_str(), cfg_.frame_prefix.c_str(), &src,
 			      cfg_.backend.c_str(), err, sizeof(err))) {
-		// a parameter's reason starts with its key; the URDF's and the rig's say so
-		const bool param = std::strncmp(err, "robot_description", 17) != 0 &&
-				   std::strncmp(err, "rig: ", 5) != 0;
-		error_ = param ? std::string("parameter ") + nh_.getNamespace() + "/" + err : err;
+		char said[400];
+		bench_config_error(err, nh_.getNamespace().c_str(), said, sizeof(said));
+		error_ = said;
 		return false;
 	}
-	// the recorder's ring: allocated now, filled by the loop only while a recording runs
-	if (recorder_create(&rec_, static_cast<uint64_t>(cfg_.record_buffer_s * bc.loop.rate_hz),
-		       err, sizeof(err))) {
+	if (recording_open(&rec_, cfg_.record_buffer_s, bc.loop.rate_hz, err, sizeof(err))) {
 		error_ = err;
 		return false;
 	}
@@ -103,22 +98,11 @@ bool Bench::build_core()
 	}
 	if (note[0])
 		ROS_INFO("maglev bench: %s", note);
-	model_ = ctl_model_kind_name(bench_.model.kind);
 	if (bench_.note[0])
 		ROS_WARN("maglev bench: %s", bench_.note);
-	if (const struct plant *plant = bench_plant(&bench_)) {
-		plant_ = plant_kind_name(plant->kind);
-		if (const struct field_poly *fp = plant->poly)
-			ROS_INFO("maglev bench: field plant forces as degree-%d pose polynomials, "
-				 "fitted to the tables: RMS error %.2g, largest %.3g N/A, %.3g N at "
-				 "the bias currents",
-				 fp->degree, fp->fit.rms_rel, fp->fit.max_force_n_per_a,
-				 fp->fit.max_wrench_n);
-	}
-	if (bench_.can)
-		ROS_INFO("maglev bench: socketcan backend on %s, %s layout, bus load %.1f %%",
-			 bench_.cfg.can.interface, can_layout_name(bench_.cfg.can.layout),
-			 100.0 * hw_socketcan_bus_load(bench_.can));
+	char line[400];
+	for (int i = 0; bench_describe(&bench_, i, line, sizeof(line)); i++)
+		ROS_INFO("maglev bench: %s", line);
 	return true;
 }
 
@@ -145,13 +129,12 @@ bool Bench::start()
 		nh_.createWallTimer(ros::WallDuration(0.01),
 				    [this](const ros::WallTimerEvent &) { deliver_pending(); });
 	if (!cfg_.record_path.empty()) {
-		bool ok = false;
-		std::string msg = start_recording(cfg_.record_path, &ok);
-		if (!ok) {
-			error_ = "~record_path: " + msg;
+		char msg[RECORDING_MESSAGE_MAX];
+		if (begin_recording(cfg_.record_path, msg, sizeof(msg))) {
+			error_ = std::string("~record_path: ") + msg;
 			return false;
 		}
-		ROS_INFO("maglev bench: %s", msg.c_str());
+		ROS_INFO("maglev bench: %s", msg);
 	}
 	heat_timer_ = fast_nh_.createWallTimer(ros::WallDuration(HEAT_MEMORY_PERIOD_S),
 					       [this](const ros::WallTimerEvent &) { save_heat(false); });
@@ -168,11 +151,9 @@ bool Bench::start()
 	}
 	if (warn[0])
 		ROS_WARN("maglev bench: %s", warn);
-	ROS_INFO("maglev bench: %d coils, %d gap sensors, loop %.0f Hz, backend %s%s%s, "
-		 "controller model %s",
-		 bench_.cfg.rig.n_coils, bench_.cfg.rig.n_sensors, bench_.cfg.loop.rate_hz,
-		 cfg_.backend.c_str(), plant_.empty() ? "" : ", plant ", plant_.c_str(),
-		 model_.c_str());
+	char summary[320];
+	bench_summary(&bench_, summary, sizeof(summary));
+	ROS_INFO("maglev bench: %s", summary);
 	tf_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.tf_rate_hz),
 					&Bench::on_tf_timer, this);
 	state_timer_ = fast_nh_.createWallTimer(ros::WallDuration(1.0 / cfg_.state_rate_hz),
@@ -212,22 +193,17 @@ void Bench::save_heat(bool last)
 		ROS_WARN("maglev bench: the coils' temperatures are not kept: %s", err);
 }
 
-bool Bench::land_and_wait(double timeout_s)
+// The landing at shutdown, answering ROS (its services, actionlib) while it lasts
+bool Bench::land_and_wait()
 {
-	if (!bench_.loop)
-		return true;
-	bench_cmd_request(&cmd_, CTL_REQ_LAND);
-	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-	maglev_snapshot s;
-	// give the loop a few cycles to take the request
-	ros::WallDuration(0.05).sleep();
-	while (ros::WallTime::now() < end) {
-		if (snapshot(&s) && s.mode == CTL_IDLE)
-			return true;
-		ros::spinOnce();
-		ros::WallDuration(0.01).sleep();
-	}
-	return false;
+	static const struct req_clock spinning = {
+		req_wall_clock.now_s,
+		[](void *, double s) {
+			ros::spinOnce();
+			ros::WallDuration(s).sleep();
+		},
+		nullptr};
+	return req_shutdown_land(&bench_, &cmd_, &spinning);
 }
 
 void Bench::stop()
@@ -246,18 +222,10 @@ void Bench::stop()
 		bench_close(&bench_); // stops the loop's thread; the backend is stopped safely
 		bench_opened_ = false;
 	}
-	if (rec_) {
-		struct recorder_stats st;
-		recorder_get_stats(rec_, &st);
-		const bool was_recording = st.active;
-		recorder_stop(rec_, &st);
-		if (was_recording)
-			std::printf("maglev bench: recording closed: %s, %llu samples, %llu dropped\n",
-				    st.path, (unsigned long long)st.written,
-				    (unsigned long long)st.dropped);
-		recorder_destroy(rec_);
-		rec_ = nullptr;
-	}
+	char msg[RECORDING_MESSAGE_MAX];
+	if (recording_close(rec_, msg, sizeof(msg)))
+		std::printf("maglev bench: %s\n", msg);
+	rec_ = nullptr;
 }
 
 } // namespace maglev

@@ -107,8 +107,8 @@ public:
 	bool start();
 	const std::string &error() const { return error_; }
 
-	// Ask the loop to land and wait (spinning ROS) until idle or timeout_s.
-	bool land_and_wait(double timeout_s);
+	// Ask the loop to land and wait (spinning ROS) until idle (req_shutdown_land).
+	bool land_and_wait();
 	void stop();
 
 	static constexpr double kClockWaitS = 3.0; // use_sim_time: a /clock expected by then
@@ -140,7 +140,7 @@ private:
 			     maglev_bench::RecordStart::Response &res);
 	bool on_record_stop(maglev_bench::RecordStop::Request &req,
 			    maglev_bench::RecordStop::Response &res);
-	std::string start_recording(const std::string &path, bool *ok);
+	int begin_recording(const std::string &name, char *msg, size_t len);
 	bool on_release(maglev_bench::Release::Request &req, maglev_bench::Release::Response &res);
 	bool on_inject(maglev_bench::InjectFault::Request &req,
 		       maglev_bench::InjectFault::Response &res);
@@ -170,8 +170,6 @@ private:
 	std::recursive_mutex io_mutex_;     // publishers, action server, move_: both threads
 	NodeConfig cfg_;
 	std::string error_;
-	std::string plant_; // the simulated rig's plant ("" on another backend)
-	std::string model_; // the controller's model
 
 	// the core, assembled once at start-up (bench.h): rig, controller model, backend, loop
 	struct bench bench_{}; // zeroed; bench_open() fills it

@@ -23,32 +23,19 @@ bool Bench::run_request(int kind, std_srvs::Trigger::Response &res)
 
 // name: relative to ~record_dir (an absolute path only inside it; the core refuses the
 // rest, ".." and symlinks: recorder_start), "" for maglev-<date>-<time>.rec.
-std::string Bench::start_recording(const std::string &name_in, bool *ok)
+int Bench::begin_recording(const std::string &name, char *msg, size_t len)
 {
-	char name[RECORDING_NAME_MAX + 1], err[320] = "";
-	*ok = false;
-	if (recording_name(name_in.c_str(), name_in.size(), std::time(nullptr), name, sizeof(name),
-			   err, sizeof(err)))
-		return err;
-	struct recorder_header h;
-	recorder_header_init(&h, &bench_.cfg.rig, bench_.cfg.loop.rate_hz);
-	h.start_unix_s = ros::WallTime::now().toSec();
-	const uint64_t max_bytes = static_cast<uint64_t>(cfg_.record_max_mb * 1e6);
-	if (recorder_start(rec_, cfg_.record_dir.c_str(), name, max_bytes, &h, err, sizeof(err)))
-		return std::string("not recording: ") + err;
-	*ok = true;
-	struct recorder_stats st;
-	recorder_get_stats(rec_, &st);
-	char msg[RECORDING_MESSAGE_MAX];
-	recording_started(st.path, bench_.cfg.loop.rate_hz, cfg_.record_max_mb, msg, sizeof(msg));
-	return msg;
+	return recording_begin(rec_, &bench_.cfg.rig, bench_.cfg.loop.rate_hz,
+			       cfg_.record_dir.c_str(), name.c_str(), name.size(), std::time(nullptr),
+			       ros::WallTime::now().toSec(), cfg_.record_max_mb, msg, len);
 }
 
 bool Bench::on_record_start(maglev_bench::RecordStart::Request &req,
 			    maglev_bench::RecordStart::Response &res)
 {
-	bool ok = false;
-	res.message = start_recording(req.path, &ok);
+	char msg[RECORDING_MESSAGE_MAX];
+	const bool ok = begin_recording(req.path, msg, sizeof(msg)) == 0;
+	res.message = msg;
 	res.success = ok;
 	struct recorder_stats st;
 	recorder_get_stats(rec_, &st);
@@ -101,7 +88,7 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 		mask |= 1u << a;
 	}
 	char msg[REQ_MESSAGE_MAX];
-	res.success = req_run_release(mask, model_.c_str(), &bench_, &cmd_, &req_wall_clock, msg);
+	res.success = req_run_release(mask, &bench_, &cmd_, &req_wall_clock, msg);
 	res.message = msg;
 	if (res.success)
 		ROS_INFO("maglev bench: %s", msg);

@@ -331,12 +331,9 @@ int main(int argc, char **argv)
 		fflush(stdout);
 		_exit(0);
 	}
-	bench_cmd_request(&cmd, CTL_REQ_LAND);
-	for (int i = 0; i < 2000; i++) {
-		sleep_s(0.005);
-		if (loop_snapshot(lp, &s) && s.mode == CTL_IDLE && i > 10)
-			break;
-	}
+	if (!req_shutdown_land(&bench, &cmd, &req_wall_clock))
+		fprintf(stderr, "warning: the landing did not finish in %.1f s; the coils are "
+				"switched off\n", req_shutdown_land_timeout_s(&bench));
 	loop_snapshot(lp, &s);
 	{
 		char why[512];

@@ -1,3 +1,4 @@
+#define _DEFAULT_SOURCE /* mkdtemp */
 /* test_app.c - the application layer without ROS: the bench's assembly (bench.h) and the
  * health the diagnostics publish (health.h), on snapshots written by hand so that each
  * level and reason follows from the thresholds stated in health.c's contract (the loop's
@@ -15,6 +16,7 @@
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
 #include "maglev/app/node_params.h"
+#include "maglev/app/recording.h"
 #include "maglev/app/request.h"
 #include "maglev/app/view.h"
 #include "maglev/linalg.h"
@@ -866,6 +868,12 @@ static void stepping_sleep(void *ctx, double s)
 	c->t_s += s;
 }
 
+/* Time passes, the loop does not run. */
+static void frozen_sleep(void *ctx, double s)
+{
+	((struct stepping_clock *)ctx)->t_s += s;
+}
+
 /* req_run() and req_run_release() serve a request from its beginning to its answer on a
  * loop that runs: a lift-off is answered once the loop lifts off (within a few polls, and
  * not later than REQ_TAKE_TIMEOUT_S), a release of z once the loop shows it, a land at
@@ -900,11 +908,11 @@ TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
 	const double g[AX_COUNT] = {1e-4, 0, 0, 0, 0, 0};
 	bench_cmd_goal(&c, g);
 	CHECK(c.cmd.goal_seq == 1 && c.cmd.goal[0] == 1e-4 && c.cmd.request_seq == 1);
-	CHECK(req_run_release(1u << AX_Z, "paper", &tb, &c, &clk, msg) &&
+	CHECK(req_run_release(1u << AX_Z, &tb, &c, &clk, msg) &&
 	      strcmp(msg, "released: z (the other axes held)") == 0);
 	CHECK(c.cmd.release_seq == 1 && c.cmd.release_mask == 1u << AX_Z && c.cmd.goal_seq == 1);
 	CHECK(bench_snapshot(tb.loop, &s) && s.released_mask == 1u << AX_Z);
-	CHECK(req_run_release(0, "paper", &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
+	CHECK(req_run_release(0, &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
 	/* an e-stop: latched and landing; landed, a land is answered at once; a reset clears */
 	CHECK(req_run(REQ_ESTOP, &tb, &c, &clk, msg) &&
 	      strcmp(msg, "e-stop latched; landing") == 0);
@@ -920,6 +928,117 @@ TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
 	CHECK(!req_serve(&w, REQ_RECOVER, false, &tb, &c, &clk, msg) &&
 	      strstr(msg, "the backend cannot be recovered"));
 	bench_cmd_destroy(&c);
+	bench_close(&tb);
+}
+
+/* A shutdown lands and waits until the coils are off: from a hold the wait is at least the
+ * controller's dwell on the pads (the platform comes down first), at most its timeout,
+ * twice the longest landing; a loop that never runs is given up on at the timeout. */
+TEST(a_shutdown_lands_and_waits_until_the_coils_are_off)
+{
+	struct bench_cmd c;
+	struct stepping_clock sc = {50.0, 0};
+	const struct req_clock clk = {stepping_now, stepping_sleep, &sc};
+	struct maglev_snapshot s;
+	char msg[REQ_MESSAGE_MAX];
+
+	open_bench();
+	CHECK(bench_cmd_init(&c, tb.loop) == 0);
+	const double timeout = req_shutdown_land_timeout_s(&tb);
+	CHECK(timeout == 2.0 * loop_landing_time_max_s(tb.loop) + REQ_TAKE_TIMEOUT_S);
+	CHECK(timeout > tb.cfg.ctl.landed_dwell_s && timeout < 60.0);
+	CHECK(req_run(REQ_LEVITATE, &tb, &c, &clk, msg));
+	stepping_sleep(&sc, 3.0);
+	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_HOLD);
+	const double t0 = sc.t_s;
+	CHECK(req_shutdown_land(&tb, &c, &clk));
+	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_IDLE);
+	CHECK(sc.t_s - t0 >= tb.cfg.ctl.landed_dwell_s && sc.t_s - t0 <= timeout);
+	CHECK(c.cmd.request == CTL_REQ_LAND);
+	/* landed already: answered within the two cycles that show the request taken */
+	const double t1 = sc.t_s;
+	CHECK(req_shutdown_land(&tb, &c, &clk) && sc.t_s - t1 < 0.01);
+	/* a loop that does not run: never idle after the request, so the timeout */
+	CHECK(req_run(REQ_LEVITATE, &tb, &c, &clk, msg));
+	stepping_sleep(&sc, 3.0);
+	struct stepping_clock frozen = {0.0, 0};
+	const struct req_clock idle_clk = {stepping_now, frozen_sleep, &frozen};
+	CHECK(!req_shutdown_land(&tb, &c, &idle_clk));
+	CHECK(frozen.t_s >= timeout && frozen.t_s < timeout + 0.01);
+	/* no loop: nothing to land */
+	struct bench none = tb;
+	none.loop = NULL;
+	CHECK(req_shutdown_land(&none, &c, &clk));
+	bench_cmd_destroy(&c);
+	bench_close(&tb);
+}
+
+/* ---- start-up's words, and the recorder's life ---- */
+
+TEST(a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs)
+{
+	char out[200];
+	bench_config_error("controller/bandwidth_hz: 0 Hz is outside [1, 200]", "/bench_a", out,
+			   sizeof(out));
+	CHECK(strcmp(out, "parameter /bench_a/controller/bandwidth_hz: 0 Hz is outside [1, 200]") ==
+	      0);
+	bench_config_error("robot_description: no link maglev_base", "/", out, sizeof(out));
+	CHECK(strcmp(out, "robot_description: no link maglev_base") == 0);
+	bench_config_error("rig: coil c1 has no winding", "/", out, sizeof(out));
+	CHECK(strcmp(out, "rig: coil c1 has no winding") == 0);
+}
+
+TEST(the_start_up_summary_says_what_was_assembled)
+{
+	char buf[400];
+	open_bench();
+	bench_summary(&tb, buf, sizeof(buf));
+	char want[400];
+	snprintf(want, sizeof(want),
+		 "%d coils, %d gap sensors, loop %.0f Hz, backend sim, plant paper, controller "
+		 "model paper",
+		 tb.cfg.rig.n_coils, tb.cfg.rig.n_sensors, tb.cfg.loop.rate_hz);
+	CHECK(strcmp(buf, want) == 0);
+	CHECK(tb.cfg.rig.n_coils == 14 && tb.cfg.rig.n_sensors == 8); /* the paper's rig */
+	/* the paper plant has no field fit, and sim no bus: nothing more to say */
+	CHECK(!bench_describe(&tb, 0, buf, sizeof(buf)));
+	bench_close(&tb);
+}
+
+/* A recording starts in the record directory under the client's name and says where; a
+ * name the recorder refuses writes nothing; closing says what was written, once. */
+TEST(a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote)
+{
+	char dir[] = "/tmp/maglev-rec-XXXXXX", msg[RECORDING_MESSAGE_MAX], path[400];
+	struct recorder *rec = NULL;
+
+	open_bench();
+	CHECK(mkdtemp(dir) != NULL);
+	CHECK(recording_open(&rec, 0.5, 1000.0, msg, sizeof(msg)) == 0 && rec);
+	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "../escape.rec", 13, 0, 1.7e9, 10.0,
+			      msg, sizeof(msg)) < 0);
+	CHECK(strncmp(msg, "not recording: ", 15) == 0);
+	snprintf(path, sizeof(path), "%s/../escape.rec", dir);
+	CHECK(access(path, F_OK) != 0);
+	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "a\0b", 3, 0, 1.7e9, 10.0, msg,
+			      sizeof(msg)) == MAGLEV_EINVAL);
+	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "run1.rec", 8, 0, 1.7e9, 10.0, msg,
+			      sizeof(msg)) == 0);
+	snprintf(path, sizeof(path), "recording every cycle (1000 Hz) to %s/run1.rec (at most 10 MB)",
+		 dir);
+	CHECK(strcmp(msg, path) == 0);
+	snprintf(path, sizeof(path), "%s/run1.rec", dir);
+	CHECK(access(path, F_OK) == 0);
+	CHECK(recording_close(rec, msg, sizeof(msg)));
+	char want[480];
+	snprintf(want, sizeof(want), "recording closed: %s, 0 samples, 0 dropped", path);
+	CHECK(strcmp(msg, want) == 0);
+	CHECK(!recording_close(NULL, msg, sizeof(msg)) && msg[0] == '\0');
+	/* a ring that was never recorded into closes without a word */
+	CHECK(recording_open(&rec, 0.5, 1000.0, msg, sizeof(msg)) == 0);
+	CHECK(!recording_close(rec, msg, sizeof(msg)) && msg[0] == '\0');
+	unlink(path);
+	rmdir(dir);
 	bench_close(&tb);
 }
 
@@ -1232,6 +1351,14 @@ static const struct test_case cases[] = {
 	{"fault_names_list_every_bit", test_fault_names_list_every_bit},
 	{"bench_open_refuses_an_unknown_backend_and_a_bad_rate",
 	 test_bench_open_refuses_an_unknown_backend_and_a_bad_rate},
+	{"a_shutdown_lands_and_waits_until_the_coils_are_off",
+	 test_a_shutdown_lands_and_waits_until_the_coils_are_off},
+	{"a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs",
+	 test_a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs},
+	{"the_start_up_summary_says_what_was_assembled",
+	 test_the_start_up_summary_says_what_was_assembled},
+	{"a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote",
+	 test_a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote},
 	{"move_end_says_what_the_client_is_told", test_move_end_says_what_the_client_is_told},
 	{"move_feedback_is_against_the_goal", test_move_feedback_is_against_the_goal},
 	{"move_outbox_tells_each_end_once_and_nothing_stale",

@@ -103,6 +103,18 @@ void bench_close(struct bench *b);
  * may run on", "loop: could not start its thread". */
 int bench_start(struct bench *b, char *err, size_t errlen, char *warn, size_t warnlen);
 
+/* bench_config_load()'s error err as said to a user whose parameters live under ns (the
+ * node's namespace): a parameter's reason starts with its key, so it gets "parameter
+ * <ns>/" in front; the URDF's ("robot_description...") and the rig's ("rig: ...") stand as
+ * they are. */
+void bench_config_error(const char *err, const char *ns, char *out, size_t outlen);
+
+/* What was assembled, for the start-up log, one line at a time (i = 0, 1, ... until it
+ * returns false): the field plant's fit to its tables, the CAN bus. */
+bool bench_describe(const struct bench *b, int i, char *buf, size_t len);
+/* "14 coils, 8 gap sensors, loop 5000 Hz, backend sim, plant field, controller model field" */
+void bench_summary(const struct bench *b, char *buf, size_t len);
+
 /* The simulated rig and its plant, or NULL on another backend. */
 struct hw_sim *bench_sim(struct bench *b);
 struct plant *bench_plant(struct bench *b);

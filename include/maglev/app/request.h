@@ -107,10 +107,18 @@ bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct ben
  * req_serve). */
 bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_clock *clk,
 	     char msg[REQ_MESSAGE_MAX]);
-/* The release of mask (req_release_begin on b's controller model, named model_name), to
- * its answer. */
-bool req_run_release(uint32_t mask, const char *model_name, struct bench *b,
-		     struct bench_cmd *c, const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
+/* The release of mask (req_release_begin on b's controller model), to its answer. */
+bool req_run_release(uint32_t mask, struct bench *b, struct bench_cmd *c,
+		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
+
+/* The landing a shutdown waits for: twice the longest landing the controller makes from
+ * hold (loop_landing_time_max_s), and REQ_TAKE_TIMEOUT_S for the loop to take it, s. */
+double req_shutdown_land_timeout_s(const struct bench *b);
+/* Shutdown: land and wait, polling every REQ_POLL_S of clk, until a snapshot of a cycle
+ * after the request shows the coils off (idle). False when that took longer than
+ * req_shutdown_land_timeout_s(b) (the caller then stops the loop anyway: bench_close()
+ * switches the coils off). True at once without a loop. */
+bool req_shutdown_land(struct bench *b, struct bench_cmd *c, const struct req_clock *clk);
 
 #ifdef __cplusplus
 }
