@@ -1,6 +1,8 @@
 /* health.c - levels, reasons and figures for diagnostics (see health.h). */
 #include "maglev/app/health.h"
 
+#include "maglev/app/command.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -136,6 +138,87 @@ bool health_names_should_retake(bool by_other, double last_s, double now_s)
 bool health_names_in_error(uint64_t count, double taken_at_s, double now_s)
 {
 	return count > 0 && now_s - taken_at_s < HEALTH_NAMES_HOLD_S;
+}
+
+bool health_names_seen(struct health_names *g, struct health_names_round *r, int id,
+		       const char *name, const char *owner, const char *me, double now_s,
+		       char *log, size_t loglen)
+{
+	char what[HEALTH_MESSAGE_MAX];
+
+	if (loglen)
+		log[0] = '\0';
+	if (strcmp(owner, me) == 0 || id < 0 || id >= HEALTH_NAMES_MAX)
+		return false;
+	if (owner[0])
+		snprintf(what, sizeof(what), "%s (taken by %s)", name, owner);
+	else
+		snprintf(what, sizeof(what), "%s (unregistered)", name);
+	list_add(r->taken, sizeof(r->taken), what);
+	r->n++;
+	if (!health_names_should_retake(owner[0] != '\0', g->retaken_at_s[id], now_s))
+		return false;
+	g->retaken_at_s[id] = now_s;
+	if (owner[0])
+		snprintf(log, loglen, "the service %s is registered by %s: registering it again", name,
+			 owner);
+	else
+		snprintf(log, loglen, "the service %s is no longer registered: registering it again",
+			 name);
+	return true;
+}
+
+void health_names_commit(struct health_names *g, const struct health_names_round *r,
+			 double now_s)
+{
+	if (r->n == 0)
+		return;
+	snprintf(g->taken, sizeof(g->taken), "%s", r->taken);
+	g->taken_at_s = now_s;
+	g->count += (uint64_t)r->n;
+}
+
+void health_names_status(const struct health_names *g, double now_s, struct health_status *out)
+{
+	begin(out);
+	add_u64(out, "services taken and registered again", g->count);
+	if (health_names_in_error(g->count, g->taken_at_s, now_s))
+		summary(out, HEALTH_ERROR,
+			"another node registered the bench's service %s; registered again", g->taken);
+	else
+		summary(out, HEALTH_OK, "every service of the bench is its own");
+}
+
+/* ---- one period's readings ------------------------------------------------------------ */
+
+bool health_period_take(struct health_period *p, const struct bench *b)
+{
+	struct maglev_snapshot s;
+
+	if (!bench_snapshot(b->loop, &s))
+		return false;
+	p->have_prev = p->s.cycle > 0;
+	p->prev = p->s;
+	p->s = s;
+	p->can_prev = p->can;
+	if (b->can)
+		hw_socketcan_stats(b->can, &p->can);
+	return true;
+}
+
+void health_input_of(struct health_input *in, const struct health_period *p,
+		     const struct bench *b, const struct recorder_stats *rec,
+		     const struct sim_faults *injected, uint64_t node_goals_rejected)
+{
+	memset(in, 0, sizeof(*in));
+	in->bench = b;
+	in->s = &p->s;
+	in->prev = p->have_prev ? &p->prev : NULL;
+	in->can = b->can ? &p->can : NULL;
+	in->can_prev = b->can && p->have_prev ? &p->can_prev : NULL;
+	in->rec = rec;
+	in->injected = b->sim_open ? injected : NULL;
+	in->node_goals_rejected = node_goals_rejected;
 }
 
 /* ---- the five parts ------------------------------------------------------------------ */

@@ -9,37 +9,8 @@ namespace maglev {
 void Bench::on_diag_timer(const ros::WallTimerEvent &)
 {
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
-	Diag &d = diag_s_;
-	maglev_snapshot s;
-	if (!snapshot(&s))
-		return;
-	d.have_prev = d.s.cycle > 0;
-	d.prev = d.s;
-	d.s = s;
-	d.can_prev = d.can;
-	if (bench_.can)
-		hw_socketcan_stats(bench_.can, &d.can);
-	if (diag_)
+	if (health_period_take(&period_, &bench_) && diag_)
 		diag_->force_update();
-}
-
-// The five parts' health is the application layer's (health.h); the node copies it.
-struct health_input Bench::health_input_of(struct recorder_stats *rs) const
-{
-	const Diag &d = diag_s_;
-	struct health_input in = {};
-	in.bench = &bench_;
-	in.s = &d.s;
-	in.prev = d.have_prev ? &d.prev : nullptr;
-	in.can = bench_.can ? &d.can : nullptr;
-	in.can_prev = bench_.can && d.have_prev ? &d.can_prev : nullptr;
-	if (rs && rec_) {
-		recorder_get_stats(rec_, rs);
-		in.rec = rs;
-	}
-	in.injected = bench_.can ? nullptr : &sim_faults_;
-	in.node_goals_rejected = node_goals_rejected_;
-	return in;
 }
 
 namespace {
@@ -62,7 +33,12 @@ void Bench::diag_part(void (*fn)(const struct health_input *, struct health_stat
 	// the recorder's counters only for the loop's part, the one that reports them (each
 	// read takes the recorder's lock)
 	struct recorder_stats rs;
-	const struct health_input in = health_input_of(fn == health_loop ? &rs : nullptr);
+	const bool rec = fn == health_loop && rec_;
+	if (rec)
+		recorder_get_stats(rec_, &rs);
+	struct health_input in;
+	health_input_of(&in, &period_, &bench_, rec ? &rs : nullptr, &sim_faults_,
+			node_goals_rejected_);
 	fn(&in, &health_);
 	copy_health(health_, st);
 }
@@ -71,14 +47,8 @@ void Bench::diag_part(void (*fn)(const struct health_input *, struct health_stat
 // node (check_service_owners), with which and by whom; it was registered again.
 void Bench::diag_names(diagnostic_updater::DiagnosticStatusWrapper &st)
 {
-	using diagnostic_msgs::DiagnosticStatus;
-	st.add("services taken and registered again", names_taken_count_);
-	if (health_names_in_error(names_taken_count_, names_taken_at_s_,
-				  ros::WallTime::now().toSec()))
-		st.summary(DiagnosticStatus::ERROR, "another node registered the bench's service " +
-							    names_taken_ + "; registered again");
-	else
-		st.summary(DiagnosticStatus::OK, "every service of the bench is its own");
+	health_names_status(&names_, ros::WallTime::now().toSec(), &health_);
+	copy_health(health_, st);
 }
 
 } // namespace maglev

@@ -150,8 +150,8 @@ void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
 	if (payload.getType() != XmlRpc::XmlRpcValue::TypeArray || payload.size() < 3)
 		return;
 	const std::string me = ros::this_node::getName();
-	std::vector<std::string> taken;
 	const double now_s = ros::WallTime::now().toSec();
+	struct health_names_round round = {};
 	for (int id = 0; id < SRV_COUNT; id++) {
 		const std::string name = srv_[id].getService();
 		if (name.empty())
@@ -163,28 +163,16 @@ void Bench::check_service_owners(XmlRpc::XmlRpcValue &payload)
 			for (int j = 0; j < payload[2][i][1].size(); j++)
 				owner = std::string(payload[2][i][1][j]);
 		}
-		if (owner == me)
-			continue;
-		taken.push_back(name + (owner.empty() ? " (unregistered)" : " (taken by " + owner + ")"));
-		double &last_s = names_retaken_at_[name];
-		if (health_names_should_retake(!owner.empty(), last_s, now_s)) {
-			ROS_ERROR("maglev bench: the service %s is %s: registering it again",
-				  name.c_str(),
-				  owner.empty() ? "no longer registered"
-						: ("registered by " + owner).c_str());
-			last_s = now_s;
+		char log[HEALTH_MESSAGE_MAX + 64];
+		if (health_names_seen(&names_, &round, id, name.c_str(), owner.c_str(), me.c_str(),
+				      now_s, log, sizeof(log))) {
+			ROS_ERROR("maglev bench: %s", log);
 			srv_[id].shutdown();
 			srv_[id] = advertise_service(id);
 		}
 	}
-	if (!taken.empty()) {
-		std::lock_guard<std::recursive_mutex> io(io_mutex_);
-		names_taken_.clear();
-		for (const std::string &t : taken)
-			names_taken_ += (names_taken_.empty() ? "" : ", ") + t;
-		names_taken_at_s_ = ros::WallTime::now().toSec();
-		names_taken_count_ += taken.size();
-	}
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // the diagnostics read it
+	health_names_commit(&names_, &round, now_s);
 }
 
 // The bench's service id, registered: at start-up, after a master restart, and when

@@ -10,7 +10,6 @@
 
 #include <memory>
 #include <atomic>
-#include <map>
 #include <mutex>
 #include <string>
 
@@ -156,7 +155,6 @@ private:
 	void on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t level);
 	void diag_part(void (*fn)(const struct health_input *, struct health_status *),
 		       diagnostic_updater::DiagnosticStatusWrapper &st);
-	struct health_input health_input_of(struct recorder_stats *rs) const;
 
 	ros::NodeHandle nh_, pnh_;
 	ros::NodeHandle fast_nh_;           // nh_ on fast_queue_ (start())
@@ -186,16 +184,14 @@ private:
 	// the bench's services (advertise_service() registers each)
 	enum { SRV_LEVITATE, SRV_LAND, SRV_ESTOP, SRV_RESET, SRV_INJECT, SRV_RELEASE,
 	       SRV_RECORD_START, SRV_RECORD_STOP, SRV_COUNT };
+	static_assert(SRV_COUNT <= HEALTH_NAMES_MAX, "health_names keeps each service's retakes");
 	ros::ServiceServer srv_[SRV_COUNT];
 	ros::Publisher state_pub_;
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
 		marker_timer_, master_timer_, clock_check_timer_, heat_timer_;
 	bool master_up_ = true;
 	int master_registrations_ = 0; // times a restarted master got every registration again
-	std::string names_taken_;        // the last services found taken (check_service_owners)
-	double names_taken_at_s_ = 0; // wall time
-	uint64_t names_taken_count_ = 0;
-	std::map<std::string, double> names_retaken_at_; // wall time, s; 0: never
+	struct health_names names_ = {}; // the service names' checks (health.h)
 	ros::Publisher marker_pub_;
 	struct recorder *rec_ = nullptr;
 	boost::recursive_mutex reconfigure_mutex_;
@@ -205,11 +201,7 @@ private:
 	uint32_t untunable_ = 0; // keys configured outside dynamic_reconfigure's range
 	struct sim_faults sim_faults_ = {}; // what /maglev/sim/inject_fault injected last
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
-	struct Diag {
-		maglev_snapshot s{}, prev{};
-		struct hw_socketcan_stats can{}, can_prev{};
-		bool have_prev = false;
-	} diag_s_;
+	struct health_period period_ = {}; // the diagnostics' snapshots (health.h)
 	struct health_status health_{}; // the part being published (diagnostics' thread)
 	std::unique_ptr<actionlib::SimpleActionServer<maglev_bench::MoveToAction>> move_srv_;
 	struct move_watch move_{}; // MoveTo's supervision (move.h)

@@ -1,4 +1,3 @@
-#define _DEFAULT_SOURCE /* mkdtemp */
 /* test_app.c - the application layer without ROS: the bench's assembly (bench.h) and the
  * health the diagnostics publish (health.h), on snapshots written by hand so that each
  * level and reason follows from the thresholds stated in health.c's contract (the loop's
@@ -16,7 +15,6 @@
 #include "maglev/app/health.h"
 #include "maglev/app/move.h"
 #include "maglev/app/node_params.h"
-#include "maglev/app/recording.h"
 #include "maglev/app/request.h"
 #include "maglev/app/view.h"
 #include "maglev/linalg.h"
@@ -1005,43 +1003,6 @@ TEST(the_start_up_summary_says_what_was_assembled)
 	bench_close(&tb);
 }
 
-/* A recording starts in the record directory under the client's name and says where; a
- * name the recorder refuses writes nothing; closing says what was written, once. */
-TEST(a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote)
-{
-	char dir[] = "/tmp/maglev-rec-XXXXXX", msg[RECORDING_MESSAGE_MAX], path[400];
-	struct recorder *rec = NULL;
-
-	open_bench();
-	CHECK(mkdtemp(dir) != NULL);
-	CHECK(recording_open(&rec, 0.5, 1000.0, msg, sizeof(msg)) == 0 && rec);
-	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "../escape.rec", 13, 0, 1.7e9, 10.0,
-			      msg, sizeof(msg)) < 0);
-	CHECK(strncmp(msg, "not recording: ", 15) == 0);
-	snprintf(path, sizeof(path), "%s/../escape.rec", dir);
-	CHECK(access(path, F_OK) != 0);
-	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "a\0b", 3, 0, 1.7e9, 10.0, msg,
-			      sizeof(msg)) == MAGLEV_EINVAL);
-	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "run1.rec", 8, 0, 1.7e9, 10.0, msg,
-			      sizeof(msg)) == 0);
-	snprintf(path, sizeof(path), "recording every cycle (1000 Hz) to %s/run1.rec (at most 10 MB)",
-		 dir);
-	CHECK(strcmp(msg, path) == 0);
-	snprintf(path, sizeof(path), "%s/run1.rec", dir);
-	CHECK(access(path, F_OK) == 0);
-	CHECK(recording_close(rec, msg, sizeof(msg)));
-	char want[480];
-	snprintf(want, sizeof(want), "recording closed: %s, 0 samples, 0 dropped", path);
-	CHECK(strcmp(msg, want) == 0);
-	CHECK(!recording_close(NULL, msg, sizeof(msg)) && msg[0] == '\0');
-	/* a ring that was never recorded into closes without a word */
-	CHECK(recording_open(&rec, 0.5, 1000.0, msg, sizeof(msg)) == 0);
-	CHECK(!recording_close(rec, msg, sizeof(msg)) && msg[0] == '\0');
-	unlink(path);
-	rmdir(dir);
-	bench_close(&tb);
-}
-
 /* ---- the windings' heat across restarts ---- */
 
 static void write_text(const char *path, const char *text)
@@ -1357,8 +1318,6 @@ static const struct test_case cases[] = {
 	 test_a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs},
 	{"the_start_up_summary_says_what_was_assembled",
 	 test_the_start_up_summary_says_what_was_assembled},
-	{"a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote",
-	 test_a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote},
 	{"move_end_says_what_the_client_is_told", test_move_end_says_what_the_client_is_told},
 	{"move_feedback_is_against_the_goal", test_move_feedback_is_against_the_goal},
 	{"move_outbox_tells_each_end_once_and_nothing_stale",

@@ -1,7 +1,8 @@
 /* test_app_node.c - what the ROS node asks of the application layer besides the bench's
  * supervision (test_app.c): a pose goal's checks around tf2 (pose_goal.h), the recorder's
  * names and answers (recording.h), a fault injection in words (inject.h), the log rate
- * limit (ratelimit.h), the status line and the service names' rules (health.h), the
+ * limit (ratelimit.h), the status line and the service names' rules and bookkeeping
+ * (health.h), the
  * record directory (node_params.h), the axes' ROS names (request.h), the tf stamps
  * (stamp.h), dynamic_reconfigure's untunable values (tuning.h). Each expectation is the
  * contract stated in the header, written out by hand. */
@@ -10,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "maglev/app/bench.h"
 #include "maglev/app/health.h"
@@ -282,6 +284,141 @@ TEST(a_taken_service_name_is_taken_back_and_reported_for_30_s)
 	CHECK(!health_names_in_error(3, 100.0, 130.0));
 }
 
+/* A check of the master's map, name by name: the bench's own is nothing; one another node
+ * took is retaken once and then not for 30 s, one nobody has at once every time; the part
+ * is ERROR from the check that found them, naming each, for 30 s, then OK, and counts them. */
+TEST(the_service_names_checks_retake_log_and_report_what_they_found)
+{
+	struct health_names g = {0};
+	struct health_status h;
+	char log[400];
+
+	struct health_names_round r = {0};
+	CHECK(!health_names_seen(&g, &r, 0, "/maglev/levitate", "/maglev_node", "/maglev_node",
+				 100.0, log, sizeof(log)) && log[0] == '\0');
+	CHECK(health_names_seen(&g, &r, 1, "/maglev/land", "/intruder", "/maglev_node", 100.0, log,
+				sizeof(log)));
+	CHECK(strcmp(log, "the service /maglev/land is registered by /intruder: registering it "
+			  "again") == 0);
+	CHECK(health_names_seen(&g, &r, 2, "/maglev/estop", "", "/maglev_node", 100.0, log,
+				sizeof(log)));
+	CHECK(strcmp(log, "the service /maglev/estop is no longer registered: registering it "
+			  "again") == 0);
+	health_names_status(&g, 100.0, &h); /* not yet committed: nothing seen */
+	CHECK(h.level == HEALTH_OK && strcmp(h.message, "every service of the bench is its own") == 0);
+	health_names_commit(&g, &r, 100.0);
+	health_names_status(&g, 100.0, &h);
+	CHECK(h.level == HEALTH_ERROR);
+	CHECK(strcmp(h.message, "another node registered the bench's service /maglev/land (taken "
+				"by /intruder), /maglev/estop (unregistered); registered again") == 0);
+	CHECK(h.n == 1 && strcmp(h.values[0].key, "services taken and registered again") == 0 &&
+	      strcmp(h.values[0].value, "2") == 0);
+	/* 10 s on the intruder still has it: reported, not retaken; the unregistered one is */
+	struct health_names_round r2 = {0};
+	CHECK(!health_names_seen(&g, &r2, 1, "/maglev/land", "/intruder", "/maglev_node", 110.0, log,
+				 sizeof(log)) && log[0] == '\0');
+	CHECK(health_names_seen(&g, &r2, 2, "/maglev/estop", "", "/maglev_node", 110.0, log,
+				sizeof(log)));
+	health_names_commit(&g, &r2, 110.0);
+	CHECK(g.count == 4);
+	/* a round that finds nothing changes nothing: ERROR until 30 s after the last find */
+	struct health_names_round clean = {0};
+	CHECK(!health_names_seen(&g, &clean, 1, "/maglev/land", "/maglev_node", "/maglev_node",
+				 120.0, log, sizeof(log)));
+	health_names_commit(&g, &clean, 120.0);
+	health_names_status(&g, 139.9, &h);
+	CHECK(h.level == HEALTH_ERROR && strstr(h.message, "/maglev/land (taken by /intruder)"));
+	health_names_status(&g, 140.0, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(h.values[0].value, "4") == 0);
+	/* 30 s after its retake, the intruder's name is retaken again */
+	CHECK(health_names_seen(&g, &clean, 1, "/maglev/land", "/intruder", "/maglev_node", 130.0,
+				log, sizeof(log)));
+	/* a node name of 4 kB: the message stays bounded */
+	char huge[4096];
+	memset(huge, 'n', sizeof(huge) - 1);
+	huge[0] = '/';
+	huge[sizeof(huge) - 1] = '\0';
+	struct health_names_round big = {0};
+	CHECK(health_names_seen(&g, &big, 3, "/maglev/reset", huge, "/maglev_node", 200.0, log,
+				sizeof(log)));
+	CHECK(strlen(log) == sizeof(log) - 1);
+	health_names_commit(&g, &big, 200.0);
+	health_names_status(&g, 200.0, &h);
+	CHECK(strlen(h.message) < HEALTH_MESSAGE_MAX && strlen(g.taken) < HEALTH_MESSAGE_MAX);
+	/* an id beyond the table is not one of the bench's */
+	CHECK(!health_names_seen(&g, &big, HEALTH_NAMES_MAX, "/x", "/y", "/maglev_node", 300.0, log,
+				 sizeof(log)));
+}
+
+/* The period: the first has no before; each next one's before is the last; a bench whose
+ * loop shows nothing leaves it as it was. The inputs take the simulated rig's injected
+ * faults, no CAN counters, on backend sim. */
+TEST(a_diagnostic_period_pairs_each_snapshot_with_the_one_before)
+{
+	struct health_period p = {0};
+	struct health_input in;
+	struct sim_faults f = {.silent_mask = 1};
+
+	open_bench();
+	for (int i = 0; i < 10; i++)
+		loop_cycle(tb.loop);
+	CHECK(health_period_take(&p, &tb) && !p.have_prev && p.s.cycle == 9); /* (0-based) */
+	health_input_of(&in, &p, &tb, NULL, &f, 7);
+	CHECK(in.prev == NULL && in.s == &p.s && in.can == NULL && in.can_prev == NULL);
+	CHECK(in.injected == &f && in.node_goals_rejected == 7 && in.bench == &tb && !in.rec);
+	for (int i = 0; i < 5; i++)
+		loop_cycle(tb.loop);
+	CHECK(health_period_take(&p, &tb) && p.have_prev && p.prev.cycle == 9 && p.s.cycle == 14);
+	health_input_of(&in, &p, &tb, NULL, &f, 7);
+	CHECK(in.prev == &p.prev);
+	struct bench none = tb;
+	none.loop = NULL;
+	none.sim_open = false; /* as on another backend: no injected faults to report */
+	CHECK(!health_period_take(&p, &none) && p.s.cycle == 14 && p.prev.cycle == 9);
+	health_input_of(&in, &p, &none, NULL, &f, 0);
+	CHECK(in.injected == NULL);
+	bench_close(&tb);
+}
+
+/* ---- a recording's life ---- */
+
+/* A recording starts in the record directory under the client's name and says where; a
+ * name the recorder refuses writes nothing; closing says what was written, once. */
+TEST(a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote)
+{
+	char dir[] = "/tmp/maglev-rec-XXXXXX", msg[RECORDING_MESSAGE_MAX], path[400];
+	struct recorder *rec = NULL;
+
+	open_bench();
+	CHECK(mkdtemp(dir) != NULL);
+	CHECK(recording_open(&rec, 0.5, 1000.0, msg, sizeof(msg)) == 0 && rec);
+	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "../escape.rec", 13, 0, 1.7e9, 10.0,
+			      msg, sizeof(msg)) < 0);
+	CHECK(strncmp(msg, "not recording: ", 15) == 0);
+	snprintf(path, sizeof(path), "%s/../escape.rec", dir);
+	CHECK(access(path, F_OK) != 0);
+	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "a\0b", 3, 0, 1.7e9, 10.0, msg,
+			      sizeof(msg)) == MAGLEV_EINVAL);
+	CHECK(recording_begin(rec, &tb.cfg.rig, 1000.0, dir, "run1.rec", 8, 0, 1.7e9, 10.0, msg,
+			      sizeof(msg)) == 0);
+	snprintf(path, sizeof(path), "recording every cycle (1000 Hz) to %s/run1.rec (at most 10 MB)",
+		 dir);
+	CHECK(strcmp(msg, path) == 0);
+	snprintf(path, sizeof(path), "%s/run1.rec", dir);
+	CHECK(access(path, F_OK) == 0);
+	CHECK(recording_close(rec, msg, sizeof(msg)));
+	char want[480];
+	snprintf(want, sizeof(want), "recording closed: %s, 0 samples, 0 dropped", path);
+	CHECK(strcmp(msg, want) == 0);
+	CHECK(!recording_close(NULL, msg, sizeof(msg)) && msg[0] == '\0');
+	/* a ring that was never recorded into closes without a word */
+	CHECK(recording_open(&rec, 0.5, 1000.0, msg, sizeof(msg)) == 0);
+	CHECK(!recording_close(rec, msg, sizeof(msg)) && msg[0] == '\0');
+	unlink(path);
+	rmdir(dir);
+	bench_close(&tb);
+}
+
 /* ---- the record directory, the axes' names ---- */
 
 TEST(the_record_directory_is_absolute_and_defaults_under_ros_home)
@@ -407,6 +544,12 @@ static const struct test_case cases[] = {
 	 test_the_status_line_has_the_errors_height_current_rate_and_faults},
 	{"a_taken_service_name_is_taken_back_and_reported_for_30_s",
 	 test_a_taken_service_name_is_taken_back_and_reported_for_30_s},
+	{"the_service_names_checks_retake_log_and_report_what_they_found",
+	 test_the_service_names_checks_retake_log_and_report_what_they_found},
+	{"a_diagnostic_period_pairs_each_snapshot_with_the_one_before",
+	 test_a_diagnostic_period_pairs_each_snapshot_with_the_one_before},
+	{"a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote",
+	 test_a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote},
 	{"the_record_directory_is_absolute_and_defaults_under_ros_home",
 	 test_the_record_directory_is_absolute_and_defaults_under_ros_home},
 	{"axis_names_are_rep_103s_and_nothing_else", test_axis_names_are_rep_103s_and_nothing_else},

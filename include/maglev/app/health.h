@@ -82,6 +82,49 @@ bool health_names_should_retake(bool by_other, double last_s, double now_s);
  * taken_at_s? */
 bool health_names_in_error(uint64_t count, double taken_at_s, double now_s);
 
+/* What the names' checks found, for the part and the retakes. The checking thread calls
+ * health_names_seen (it alone writes retaken_at_s); health_names_commit and
+ * health_names_status are under one lock of the caller's (another thread reads them). */
+#define HEALTH_NAMES_MAX 16 /* the bench's services */
+struct health_names {
+	uint64_t count;                        /* names found taken, in all */
+	double taken_at_s;                     /* when last, s */
+	char taken[HEALTH_MESSAGE_MAX];        /* which, and by whom: "/maglev/land (taken by /x)" */
+	double retaken_at_s[HEALTH_NAMES_MAX]; /* each service's last registration again; 0: never */
+};
+/* One check's findings (the master's map, once). */
+struct health_names_round {
+	int n;
+	char taken[HEALTH_MESSAGE_MAX];
+};
+/* The bench's service id (< HEALTH_NAMES_MAX), called name, which the master maps to owner
+ * ("": to no node); me: this node. True when the caller is to register it again now
+ * (health_names_should_retake), with the ERROR line for the log in log. */
+bool health_names_seen(struct health_names *g, struct health_names_round *r, int id,
+		       const char *name, const char *owner, const char *me, double now_s,
+		       char *log, size_t loglen);
+/* The round's findings, if any, become the part's at now_s. */
+void health_names_commit(struct health_names *g, const struct health_names_round *r,
+			 double now_s);
+/* The names' part at now_s: ERROR for HEALTH_NAMES_HOLD_S after a name was found taken. */
+void health_names_status(const struct health_names *g, double now_s, struct health_status *out);
+
+/* One diagnostic period: the loop's snapshot and the CAN backend's counters, now and one
+ * period before (the parts compare the two). */
+struct health_period {
+	struct maglev_snapshot s, prev;
+	struct hw_socketcan_stats can, can_prev;
+	bool have_prev;
+};
+/* A new period from b (false, and p unchanged, when the loop shows no state). */
+bool health_period_take(struct health_period *p, const struct bench *b);
+/* The parts' input for period p of bench b: the CAN counters on that backend, the injected
+ * faults (injected) on the simulated rig, the recorder's counters (rec, NULL: none), the
+ * goals the node refused before the core. */
+void health_input_of(struct health_input *in, const struct health_period *p,
+		     const struct bench *b, const struct recorder_stats *rec,
+		     const struct sim_faults *injected, uint64_t node_goals_rejected);
+
 #define HEALTH_STATUS_LINE_MAX 512
 /* The status line the node prints (~print_status): loop time, mode, the translational and
  * rotational tracking errors' lengths (um, urad), the height (mm), the largest current, the
