@@ -41,6 +41,7 @@ enum maglev_err {
 	MAGLEV_ESYS = -6,     /* an operating-system call failed (errno is kept) */
 	MAGLEV_EBUSY = -7,    /* the object is already running */
 	MAGLEV_ENOTSUP = -8,  /* not supported by this backend or build */
+	MAGLEV_ETIMEDOUT = -9, /* what was waited for did not happen in time */
 };
 
 /* A static, human-readable text for an error code. Any thread. */

@@ -25,6 +25,8 @@ const char *maglev_strerror(int err)
 		return "already running";
 	case MAGLEV_ENOTSUP:
 		return "not supported";
+	case MAGLEV_ETIMEDOUT:
+		return "timed out";
 	default:
 		return "unknown error";
 	}

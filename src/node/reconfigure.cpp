@@ -80,50 +80,28 @@ void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
 	maglev_snapshot s;
 	if (!snapshot(&s))
 		return;
-	if (!reconfigure_started_) {
+	struct ctl_tuning t, now;
+	from_config(c, t);
+	if (!tuning_.started) {
 		// the first call: the server's values from controller.yaml, clamped to its own
 		// ranges; the loop keeps what it was configured with, and the server shows it
-		reconfigure_started_ = true;
-		struct ctl_tuning shown;
-		from_config(c, shown);
-		untunable_ = tuning_untunable(&shown, &s.tuning);
+		const uint32_t untunable = tuning_begin(&tuning_, &t, &s.tuning);
+		char note[TUNING_MESSAGE_MAX];
 		for (int k = 0; k < CTL_TUNING_COUNT; k++)
-			if (untunable_ & (1u << k))
-				ROS_WARN("controller/%s = %g is outside what dynamic_reconfigure may set "
-					 "(%g .. %g); it stays as configured and cannot be tuned",
-					 ctl_tuning_bounds[k].name, s.tuning.value[k],
-					 ctl_tuning_bounds[k].min, ctl_tuning_bounds[k].max);
+			if (untunable & (1u << k)) {
+				tuning_untunable_note(&s.tuning, k, note, sizeof(note));
+				ROS_WARN("%s", note);
+			}
 		to_config(s.tuning, c);
 		return;
 	}
-	struct ctl_tuning t;
-	from_config(c, t);
-	t.seq = ++tune_seq_;
-	char err[256] = "";
-	if (tuning_request(&t, &s.tuning, untunable_, 1.0 / bench_.cfg.loop.rate_hz)) {
-		ROS_ERROR("controller tuning refused: %s", "a value configured outside the tunable "
-							   "range cannot be tuned (see the warning at "
-							   "start-up)");
-		to_config(s.tuning, c);
-		return;
-	}
-	if (loop_tune(bench_.loop, &t, err, sizeof(err))) {
-		ROS_ERROR("controller tuning refused, the values before stay: %s", err);
-		to_config(s.tuning, c);
-		return;
-	}
-	ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.5);
-	while (ros::WallTime::now() < end && !(snapshot(&s) && s.tuning_seq == t.seq))
-		ros::WallDuration(0.002).sleep();
-	if (s.tuning_seq != t.seq) {
-		ROS_ERROR("controller tuning: the loop did not take it within 0.5 s");
-		return;
-	}
-	to_config(s.tuning, c);
-	ROS_INFO("controller tuned: bandwidth %.3g / %.3g Hz, speed %.3g m/s %.3g rad/s, "
-		 "tracking limit %.3g m %.3g rad",
-		 c.bandwidth_trans_hz, c.bandwidth_rot_hz, c.speed_trans_m_s, c.speed_rot_rad_s,
-		 c.max_error_trans_m, c.max_error_rot_rad);
+	char msg[TUNING_MESSAGE_MAX];
+	const int rc = tuning_apply(&tuning_, &bench_, &t, &req_wall_clock, &now, msg, sizeof(msg));
+	if (rc)
+		ROS_ERROR("%s", msg);
+	else
+		ROS_INFO("%s", msg);
+	to_config(now, c);
 }
 
 } // namespace maglev

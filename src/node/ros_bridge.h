@@ -196,9 +196,7 @@ private:
 	struct recorder *rec_ = nullptr;
 	boost::recursive_mutex reconfigure_mutex_;
 	std::unique_ptr<ControllerReconfigure> reconfigure_;
-	uint32_t tune_seq_ = 0;
-	bool reconfigure_started_ = false;
-	uint32_t untunable_ = 0; // keys configured outside dynamic_reconfigure's range
+	struct tuning_session tuning_ = {}; // dynamic_reconfigure's (tuning.h)
 	struct sim_faults sim_faults_ = {}; // what /maglev/sim/inject_fault injected last
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
 	struct health_period period_ = {}; // the diagnostics' snapshots (health.h)

@@ -16,6 +16,7 @@
 #include "maglev/app/move.h"
 #include "maglev/app/node_params.h"
 #include "maglev/app/request.h"
+#include "maglev/app/tuning.h"
 #include "maglev/app/view.h"
 #include "maglev/linalg.h"
 #include "testlib.h"
@@ -971,6 +972,58 @@ TEST(a_shutdown_lands_and_waits_until_the_coils_are_off)
 	bench_close(&tb);
 }
 
+/* A client's tuning reaches the loop and the answer is the loop's own values once it shows
+ * them; one the core refuses changes nothing; one the loop does not take in time is said
+ * to be so after REQ_TAKE_TIMEOUT_S. */
+TEST(a_tuning_is_answered_with_the_loops_values_once_it_took_them)
+{
+	struct stepping_clock sc = {10.0, 0};
+	const struct req_clock clk = {stepping_now, stepping_sleep, &sc};
+	struct tuning_session ts = {0};
+	struct maglev_snapshot s;
+	struct ctl_tuning t, now;
+	char msg[TUNING_MESSAGE_MAX];
+
+	open_bench();
+	loop_cycle(tb.loop);
+	CHECK(bench_snapshot(tb.loop, &s));
+	const struct ctl_tuning before = s.tuning;
+	CHECK(tuning_begin(&ts, &before, &before) == 0 && ts.started && ts.untunable == 0);
+	t = before;
+	t.value[CTL_TUNE_BANDWIDTH_TRANS] = 0.8 * before.value[CTL_TUNE_BANDWIDTH_TRANS];
+	CHECK(tuning_apply(&ts, &tb, &t, &clk, &now, msg, sizeof(msg)) == 0);
+	CHECK(bench_snapshot(tb.loop, &s) && s.tuning_seq == ts.seq && ts.seq == 1);
+	CHECK(now.value[CTL_TUNE_BANDWIDTH_TRANS] == t.value[CTL_TUNE_BANDWIDTH_TRANS]);
+	CHECK(s.tuning.value[CTL_TUNE_BANDWIDTH_TRANS] == t.value[CTL_TUNE_BANDWIDTH_TRANS]);
+	char want[TUNING_MESSAGE_MAX];
+	snprintf(want, sizeof(want), "controller tuned: bandwidth %.3g / %.3g Hz",
+		 t.value[CTL_TUNE_BANDWIDTH_TRANS], t.value[CTL_TUNE_BANDWIDTH_ROT]);
+	CHECK(strncmp(msg, want, strlen(want)) == 0);
+	CHECK(sc.t_s - 10.0 < REQ_TAKE_TIMEOUT_S);
+	/* beyond the safe bounds: refused, and the loop keeps its values */
+	struct ctl_tuning bad = now;
+	bad.value[CTL_TUNE_BANDWIDTH_TRANS] = 1e6;
+	CHECK(tuning_apply(&ts, &tb, &bad, &clk, &now, msg, sizeof(msg)) == MAGLEV_ERANGE);
+	CHECK(strncmp(msg, "controller tuning refused, the values before stay: ", 51) == 0);
+	stepping_sleep(&sc, 0.01);
+	CHECK(bench_snapshot(tb.loop, &s) && s.tuning.value[CTL_TUNE_BANDWIDTH_TRANS] ==
+						     t.value[CTL_TUNE_BANDWIDTH_TRANS]);
+	CHECK(now.value[CTL_TUNE_BANDWIDTH_TRANS] == t.value[CTL_TUNE_BANDWIDTH_TRANS]);
+	/* a loop that does not run: the wait ends after REQ_TAKE_TIMEOUT_S */
+	struct stepping_clock frozen = {0.0, 0};
+	const struct req_clock idle_clk = {stepping_now, frozen_sleep, &frozen};
+	struct ctl_tuning late = before;
+	CHECK(tuning_apply(&ts, &tb, &late, &idle_clk, &now, msg, sizeof(msg)) == MAGLEV_ETIMEDOUT);
+	CHECK(frozen.t_s >= REQ_TAKE_TIMEOUT_S && frozen.t_s < REQ_TAKE_TIMEOUT_S + 0.01);
+	CHECK(strcmp(msg, "controller tuning: the loop did not take it within 0.5 s") == 0);
+	CHECK(memcmp(now.value, late.value, sizeof(now.value)) == 0);
+	/* no loop: no state to tune against */
+	struct bench none = tb;
+	none.loop = NULL;
+	CHECK(tuning_apply(&ts, &none, &late, &clk, &now, msg, sizeof(msg)) == MAGLEV_EINVAL);
+	bench_close(&tb);
+}
+
 /* ---- start-up's words, and the recorder's life ---- */
 
 TEST(a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs)
@@ -1314,6 +1367,8 @@ static const struct test_case cases[] = {
 	 test_bench_open_refuses_an_unknown_backend_and_a_bad_rate},
 	{"a_shutdown_lands_and_waits_until_the_coils_are_off",
 	 test_a_shutdown_lands_and_waits_until_the_coils_are_off},
+	{"a_tuning_is_answered_with_the_loops_values_once_it_took_them",
+	 test_a_tuning_is_answered_with_the_loops_values_once_it_took_them},
 	{"a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs",
 	 test_a_configuration_error_names_the_parameter_unless_it_is_the_urdfs_or_the_rigs},
 	{"the_start_up_summary_says_what_was_assembled",
