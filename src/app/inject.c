@@ -60,3 +60,19 @@ bool inject_describe(const struct sim_faults *f, const struct rig *rig, char *bu
 	snprintf(buf, len, "no fault injected: every sensor answers");
 	return false;
 }
+
+int inject_post(struct bench *b, struct sim_faults *f, bool *any, char *msg, size_t len)
+{
+	*any = false;
+	if (!b->sim_open)
+		return maglev_errf(msg, len, MAGLEV_EINVAL,
+				   "fault injection is the simulated rig's (~backend: sim); on the CAN "
+				   "backend, use maglev_rig_emulator's fault options");
+	if (!f->noisy_mask)
+		f->noise_factor = 1.0;
+	const int rc = bench_sim_faults(b, f, msg, len);
+	if (rc)
+		return rc;
+	*any = inject_describe(f, &b->cfg.rig, msg, len);
+	return 0;
+}

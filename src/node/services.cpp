@@ -100,38 +100,30 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 bool Bench::on_inject(maglev_bench::InjectFault::Request &req,
 		      maglev_bench::InjectFault::Response &res)
 {
-	if (cfg_.backend != "sim") {
-		res.message = "fault injection is the simulated rig's (~backend: sim); on the CAN "
-			      "backend, use maglev_rig_emulator's fault options";
-		return true;
-	}
 	struct sim_faults f = {};
 	f.silent_mask = req.silent_sensor_mask;
 	f.stuck_mask = req.stuck_sensor_mask;
 	f.noisy_mask = req.noisy_sensor_mask;
-	f.noise_factor = req.noisy_sensor_mask ? req.noise_factor : 1.0;
+	f.noise_factor = req.noise_factor;
 	f.sample_loss = req.sample_loss;
 	f.offset_mask = req.offset_sensor_mask;
 	f.offset_m = req.offset_m;
 	f.amp_overtemp_mask = req.amp_overtemp_mask;
 	f.amp_overcurrent_mask = req.amp_overcurrent_mask;
-	char err[200];
-	if (bench_sim_faults(&bench_, &f, err, sizeof(err)) != 0) {
-		res.message = err;
+	char msg[INJECT_MESSAGE_MAX];
+	bool any = false;
+	res.success = inject_post(&bench_, &f, &any, msg, sizeof(msg)) == 0;
+	res.message = msg;
+	if (!res.success)
 		return true;
-	}
 	{
-		std::lock_guard<std::recursive_mutex> io(io_mutex_); // diag_backend reads it
+		std::lock_guard<std::recursive_mutex> io(io_mutex_); // the diagnostics read it
 		sim_faults_ = f;
 	}
-	char what[INJECT_MESSAGE_MAX];
-	const bool any = inject_describe(&f, &bench_.cfg.rig, what, sizeof(what));
-	res.success = true;
-	res.message = what;
 	if (any)
-		ROS_WARN("fault injection: %s", what);
+		ROS_WARN("fault injection: %s", msg);
 	else
-		ROS_INFO("fault injection: %s", what);
+		ROS_INFO("fault injection: %s", msg);
 	return true;
 }
 

@@ -214,6 +214,46 @@ TEST(an_injection_names_every_sensor_and_amplifier_it_affects)
 	CHECK(strcmp(msg + strlen(msg) - strlen(big.coil[15].name), big.coil[15].name) == 0);
 }
 
+/* A posted injection reaches the simulated rig's sensors (the loop's next snapshot shows a
+ * silent sensor's reading invalid) and is said as inject_describe says it; a noise factor
+ * without noisy sensors is not one; another backend, or a sensor beyond the rig, is refused
+ * with its reason and nothing is posted. */
+TEST(an_injection_is_posted_to_the_simulated_rig_only_and_said)
+{
+	struct sim_faults f = {0}, described;
+	struct maglev_snapshot s;
+	char msg[INJECT_MESSAGE_MAX], want[INJECT_MESSAGE_MAX];
+	bool any = true;
+
+	open_bench();
+	f.noise_factor = -5.0; /* no sensor noisy: not a factor */
+	CHECK(inject_post(&tb, &f, &any, msg, sizeof(msg)) == 0 && !any && f.noise_factor == 1.0);
+	CHECK(strcmp(msg, "no fault injected: every sensor answers") == 0);
+	f.silent_mask = 1u << 2;
+	CHECK(inject_post(&tb, &f, &any, msg, sizeof(msg)) == 0 && any);
+	described = f;
+	inject_describe(&described, &tb.cfg.rig, want, sizeof(want));
+	CHECK(strcmp(msg, want) == 0);
+	for (int i = 0; i < 20; i++)
+		loop_cycle(tb.loop);
+	CHECK(loop_snapshot(tb.loop, &s) && !(s.gap_valid_mask & (1u << 2)) &&
+	      (s.gap_valid_mask & 1u));
+	/* beyond the rig's sensors: refused, the silent one stays the only one */
+	struct sim_faults beyond = {.silent_mask = 1u << tb.cfg.rig.n_sensors, .noise_factor = 1};
+	CHECK(inject_post(&tb, &beyond, &any, msg, sizeof(msg)) < 0 && !any && msg[0]);
+	for (int i = 0; i < 20; i++)
+		loop_cycle(tb.loop);
+	CHECK(loop_snapshot(tb.loop, &s) && !(s.gap_valid_mask & (1u << 2)) &&
+	      (s.gap_valid_mask & 1u) && (s.gap_valid_mask & 2u));
+	/* another backend */
+	struct bench can = tb;
+	can.sim_open = false;
+	CHECK(inject_post(&can, &f, &any, msg, sizeof(msg)) == MAGLEV_EINVAL && !any);
+	CHECK(strcmp(msg, "fault injection is the simulated rig's (~backend: sim); on the CAN "
+			  "backend, use maglev_rig_emulator's fault options") == 0);
+	bench_close(&tb);
+}
+
 /* ---- the log rate limit ---- */
 
 TEST(at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not)
@@ -538,6 +578,8 @@ static const struct test_case cases[] = {
 	 test_recording_answers_say_where_how_much_and_what_was_lost},
 	{"an_injection_names_every_sensor_and_amplifier_it_affects",
 	 test_an_injection_names_every_sensor_and_amplifier_it_affects},
+	{"an_injection_is_posted_to_the_simulated_rig_only_and_said",
+	 test_an_injection_is_posted_to_the_simulated_rig_only_and_said},
 	{"at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not",
 	 test_at_most_twenty_logs_a_second_and_the_next_says_how_many_were_not},
 	{"the_status_line_has_the_errors_height_current_rate_and_faults",

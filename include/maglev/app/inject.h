@@ -1,6 +1,6 @@
-/* inject.h - what a fault injection into the simulated rig did, in words: the sensors and
- * amplifiers it affects, by name. No ROS: the node converts the service's request into a
- * struct sim_faults, posts it (bench_sim_faults) and answers with this.
+/* inject.h - a fault injection into the simulated rig, and what it did in words: the
+ * sensors and amplifiers it affects, by name. No ROS: the node converts the service's
+ * request into a struct sim_faults, posts it (inject_post) and answers with its text.
  */
 #ifndef MAGLEV_APP_INJECT_H
 #define MAGLEV_APP_INJECT_H
@@ -8,6 +8,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "maglev/app/bench.h"
 #include "maglev/hw_sim.h"
 #include "maglev/rig.h"
 
@@ -25,6 +26,12 @@ extern "C" {
  * anything. */
 bool inject_describe(const struct sim_faults *f, const struct rig *rig, char *buf,
 		     size_t len);
+
+/* Post f to b's simulated rig (bench_sim_faults), a noise factor of 1 where no sensor is
+ * noisy (the request's field is then not a factor). 0: f as posted, msg inject_describe's
+ * text, *any whether it injects anything. Negative, nothing changed, msg why: another
+ * backend (its words name the emulator's options), or f not within the rig. */
+int inject_post(struct bench *b, struct sim_faults *f, bool *any, char *msg, size_t len);
 
 #ifdef __cplusplus
 }
