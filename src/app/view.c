@@ -41,9 +41,17 @@ void view_coils(const struct bench *b, const struct maglev_snapshot *s,
 		v->diameter_m = kp->coil_outer_d_m;
 		v->height_m = h;
 		const bool on = fabs(i) > 1e-6, pos = i > 0;
-		v->rgb[0] = (float)(!on ? 0.5 : pos ? 0.3 + 0.7 * frac : 0.15);
-		v->rgb[1] = (float)(on ? 0.15 : 0.5);
-		v->rgb[2] = (float)(!on ? 0.5 : pos ? 0.15 : 0.3 + 0.7 * frac);
+		v->rgba[0] = (float)(!on ? 0.5 : pos ? 0.3 + 0.7 * frac : 0.15);
+		v->rgba[1] = (float)(on ? 0.15 : 0.5);
+		v->rgba[2] = (float)(!on ? 0.5 : pos ? 0.15 : 0.3 + 0.7 * frac);
+		v->rgba[3] = 0.8f;
+		/* a 0.5 mm shaft and a 1 mm head: visible beside the magnets without hiding them */
+		v->arrow_shaft_d_m = 0.0005;
+		v->arrow_head_d_m = v->arrow_head_len_m = 0.001;
+		v->arrow_rgba[0] = 0.9f; /* amber */
+		v->arrow_rgba[1] = 0.8f;
+		v->arrow_rgba[2] = 0.0f;
+		v->arrow_rgba[3] = 1.0f;
 		la_pose_apply(s->pose, c->magnet_pos_m, v->force_from_m);
 		for (int k = 0; k < 3; k++)
 			v->force_to_m[k] = v->force_from_m[k] +

@@ -51,14 +51,47 @@ geometry_msgs::Pose to_pose(const double q[AX_COUNT])
 	geometry_msgs::Pose p;
 	double quat[4];
 	la_pose_to_quat(q, quat);
-	p.position.x = q[AX_X];
-	p.position.y = q[AX_Y];
-	p.position.z = q[AX_Z];
-	p.orientation.x = quat[0];
-	p.orientation.y = quat[1];
-	p.orientation.z = quat[2];
-	p.orientation.w = quat[3];
+	p.position = to_point(q);
+	p.orientation = to_quat(quat);
 	return p;
+}
+
+geometry_msgs::Point to_point(const double v[3])
+{
+	geometry_msgs::Point p;
+	p.x = v[0];
+	p.y = v[1];
+	p.z = v[2];
+	return p;
+}
+
+geometry_msgs::Vector3 to_vector3(const double v[3])
+{
+	geometry_msgs::Vector3 r;
+	r.x = v[0];
+	r.y = v[1];
+	r.z = v[2];
+	return r;
+}
+
+geometry_msgs::Quaternion to_quat(const double xyzw[4])
+{
+	geometry_msgs::Quaternion q;
+	q.x = xyzw[0];
+	q.y = xyzw[1];
+	q.z = xyzw[2];
+	q.w = xyzw[3];
+	return q;
+}
+
+std_msgs::ColorRGBA to_color(const float rgba[4])
+{
+	std_msgs::ColorRGBA c;
+	c.r = rgba[0];
+	c.g = rgba[1];
+	c.b = rgba[2];
+	c.a = rgba[3];
+	return c;
 }
 
 // A client's string in a reply or a log: at most 64 characters of it, and its length.

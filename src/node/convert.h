@@ -8,6 +8,8 @@
 #include <string>
 
 #include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Vector3.h>
+#include <std_msgs/ColorRGBA.h>
 #include <ros/ros.h>
 
 #include "maglev_bench/ControllerConfig.h"
@@ -25,6 +27,10 @@ int ros_get(void *ctx, const char *key, double *out);
 int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen);
 
 geometry_msgs::Pose to_pose(const double q[AX_COUNT]);
+geometry_msgs::Point to_point(const double p[3]);
+geometry_msgs::Vector3 to_vector3(const double v[3]);
+geometry_msgs::Quaternion to_quat(const double xyzw[4]);
+std_msgs::ColorRGBA to_color(const float rgba[4]);
 std::string client_str(const std::string &s);
 
 // the controller's tuning and dynamic_reconfigure's Config, both ways

@@ -8,6 +8,8 @@
 
 #include <visualization_msgs/MarkerArray.h>
 
+#include "convert.h"
+
 namespace maglev {
 
 void Bench::on_marker_timer(const ros::WallTimerEvent &)
@@ -21,52 +23,31 @@ void Bench::on_marker_timer(const ros::WallTimerEvent &)
 	static struct view_coil v[MAGLEV_MAX_COILS]; // this timer's only
 	view_coils(&bench_, &s, cfg_.marker_force_scale_m_per_n, v);
 	visualization_msgs::MarkerArray arr;
-	const ros::Time stamp = ros::Time::now();
+	visualization_msgs::Marker m;
+	m.header.frame_id = cfg_.base_frame;
+	m.header.stamp = ros::Time::now();
+	m.action = visualization_msgs::Marker::ADD;
 	for (int j = 0; j < bench_.cfg.rig.n_coils; j++) {
-		visualization_msgs::Marker m;
-		m.header.frame_id = cfg_.base_frame;
-		m.header.stamp = stamp;
 		m.ns = "coil_current";
 		m.id = j;
 		m.type = visualization_msgs::Marker::CYLINDER;
-		m.action = visualization_msgs::Marker::ADD;
-		m.pose.position.x = v[j].center_m[0];
-		m.pose.position.y = v[j].center_m[1];
-		m.pose.position.z = v[j].center_m[2];
-		m.pose.orientation.x = v[j].quat_xyzw[0];
-		m.pose.orientation.y = v[j].quat_xyzw[1];
-		m.pose.orientation.z = v[j].quat_xyzw[2];
-		m.pose.orientation.w = v[j].quat_xyzw[3];
+		m.pose.position = to_point(v[j].center_m);
+		m.pose.orientation = to_quat(v[j].quat_xyzw);
 		m.scale.x = m.scale.y = v[j].diameter_m;
 		m.scale.z = v[j].height_m;
-		m.color.a = 0.8f;
-		m.color.r = v[j].rgb[0];
-		m.color.g = v[j].rgb[1];
-		m.color.b = v[j].rgb[2];
+		m.color = to_color(v[j].rgba);
 		arr.markers.push_back(m);
 
-		visualization_msgs::Marker f;
-		f.header = m.header;
+		visualization_msgs::Marker f = m;
 		f.ns = "coil_force";
-		f.id = j;
 		f.type = visualization_msgs::Marker::ARROW;
-		f.action = visualization_msgs::Marker::ADD;
+		f.pose = geometry_msgs::Pose();
 		f.pose.orientation.w = 1.0;
-		geometry_msgs::Point p0, p1;
-		p0.x = v[j].force_from_m[0];
-		p0.y = v[j].force_from_m[1];
-		p0.z = v[j].force_from_m[2];
-		p1.x = v[j].force_to_m[0];
-		p1.y = v[j].force_to_m[1];
-		p1.z = v[j].force_to_m[2];
-		f.points.push_back(p0);
-		f.points.push_back(p1);
-		f.scale.x = 0.0005; // shaft diameter
-		f.scale.y = 0.001;  // head diameter
-		f.scale.z = 0.001;  // head length
-		f.color.a = 1.0f;
-		f.color.g = 0.8f;
-		f.color.r = 0.9f;
+		f.points = {to_point(v[j].force_from_m), to_point(v[j].force_to_m)};
+		f.scale.x = v[j].arrow_shaft_d_m;
+		f.scale.y = v[j].arrow_head_d_m;
+		f.scale.z = v[j].arrow_head_len_m;
+		f.color = to_color(v[j].arrow_rgba);
 		arr.markers.push_back(f);
 	}
 	if (marker_pub_)

@@ -26,13 +26,11 @@ void Bench::on_tf_timer(const ros::WallTimerEvent &)
 		ROS_WARN("the clock jumped back %.3f s (to %.3f s): tf stamps follow it",
 			 1e-9 * static_cast<double>(back_ns), now.toSec());
 	geometry_msgs::TransformStamped t;
-	geometry_msgs::Pose p = to_pose(s.pose);
+	const geometry_msgs::Pose p = to_pose(s.pose);
 	t.header.stamp = stamp;
 	t.header.frame_id = cfg_.base_frame;
 	t.child_frame_id = cfg_.platform_frame;
-	t.transform.translation.x = p.position.x;
-	t.transform.translation.y = p.position.y;
-	t.transform.translation.z = p.position.z;
+	t.transform.translation = to_vector3(s.pose); // (x, y, z first)
 	t.transform.rotation = p.orientation;
 	if (tf_broadcaster_) // (none while advertise() registers again)
 		tf_broadcaster_->sendTransform(t);
@@ -54,12 +52,8 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.faults = s.faults;
 	m.backend_faults = s.hw_faults;
 	m.pose = to_pose(s.pose);
-	m.twist.linear.x = s.vel[AX_X];
-	m.twist.linear.y = s.vel[AX_Y];
-	m.twist.linear.z = s.vel[AX_Z];
-	m.twist.angular.x = s.vel[AX_PSI];
-	m.twist.angular.y = s.vel[AX_PHI];
-	m.twist.angular.z = s.vel[AX_THETA];
+	m.twist.linear = to_vector3(&s.vel[AX_X]);
+	m.twist.angular = to_vector3(&s.vel[AX_PSI]); // psi, phi, theta: about x, y, z
 	m.goal = to_pose(s.goal);
 	for (int a = 0; a < AX_COUNT; a++) {
 		m.reference[a] = s.ref[a];

@@ -1290,9 +1290,15 @@ TEST(coil_markers_stand_on_the_coils_along_their_axes_and_scale_with_the_current
 	CHECK_NEAR(v[0].height_m, len0, 1e-15);        /* at its limit: the whole length */
 	CHECK_NEAR(v[1].height_m, 0.5 * len1, 1e-15);  /* at half of it: half */
 	CHECK_NEAR(v[2].height_m, 0.05 * len2, 1e-15); /* off: a sliver */
-	CHECK(v[0].rgb[0] == 1.0f && v[0].rgb[2] < 0.2f);  /* positive: red */
-	CHECK(v[1].rgb[2] > v[1].rgb[0]);                 /* negative: blue */
-	CHECK(v[2].rgb[0] == 0.5f && v[2].rgb[1] == 0.5f); /* off: grey */
+	CHECK(v[0].rgba[0] == 1.0f && v[0].rgba[2] < 0.2f);  /* positive: red */
+	CHECK(v[1].rgba[2] > v[1].rgba[0]);                 /* negative: blue */
+	CHECK(v[2].rgba[0] == 0.5f && v[2].rgba[1] == 0.5f); /* off: grey */
+	for (int j = 0; j < tb.cfg.rig.n_coils; j++) { /* see-through coils, thin arrows */
+		CHECK(v[j].rgba[3] > 0.0f && v[j].rgba[3] < 1.0f);
+		CHECK(v[j].arrow_shaft_d_m < v[j].arrow_head_d_m &&
+		      v[j].arrow_head_d_m < 0.2 * v[j].diameter_m);
+		CHECK(memcmp(v[j].arrow_rgba, v[0].arrow_rgba, sizeof(v[0].arrow_rgba)) == 0);
+	}
 	bench_close(&tb);
 }
 

@@ -16,9 +16,11 @@ struct view_coil {
 	double center_m[3];        /* the cylinder's centre, base frame */
 	double quat_xyzw[4];       /* its z axis along the coil's axis */
 	double diameter_m, height_m;
-	float rgb[3];
+	float rgba[4];             /* its colour, a little transparent (the magnet shows through) */
 	double force_from_m[3];    /* the arrow: from the magnet (at the estimated pose) */
 	double force_to_m[3];      /* to the magnet + force x force_scale_m_per_n */
+	double arrow_shaft_d_m, arrow_head_d_m, arrow_head_len_m; /* sized for mm-scale magnets */
+	float arrow_rgba[4];       /* one colour for every arrow: the force, not the current */
 };
 
 /* The coils of b at snapshot s; out holds b->cfg.rig.n_coils. */
