@@ -2,9 +2,6 @@
 // class: ros_bridge.h).
 #include "ros_bridge.h"
 
-#include <cmath>
-#include <cstring>
-
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 
@@ -27,20 +24,16 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 	const double pm[3] = {p.x, p.y, p.z}, quat[4] = {o.x, o.y, o.z, o.w};
 	if (note)
 		note->clear();
-	if (pose_goal_check(pm, quat, cfg_.quaternion_tolerance, msg.header.frame_id.size(), why,
-			    sizeof(why)))
-		return why;
-
-	const double qn = std::sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w);
 	geometry_msgs::PoseStamped in = msg, goal;
-	in.pose.orientation.x /= qn;
-	in.pose.orientation.y /= qn;
-	in.pose.orientation.z /= qn;
-	in.pose.orientation.w /= qn;
-	std::string frame = in.header.frame_id;
-	if (!frame.empty() && frame[0] == '/')
-		frame = frame.substr(1);
-	if (frame == cfg_.base_frame) {
+	double unit[4];
+	if (pose_goal_check(pm, quat, cfg_.quaternion_tolerance, msg.header.frame_id.data(),
+			    msg.header.frame_id.size(), unit, why, sizeof(why)))
+		return why;
+	in.pose.orientation = to_quat(unit);
+	const char *name;
+	const bool base = pose_goal_frame(msg.header.frame_id.c_str(), cfg_.base_frame.c_str(), &name);
+	const std::string frame = name;
+	if (base) {
 		goal = in;
 	} else {
 		// tf2's convention: at the goal's stamp (waiting up to wait_s of wall time for it:

@@ -42,6 +42,9 @@ BAD = [
          -math.sin(math.radians(0.475)) ** 2, math.cos(math.radians(0.475)) ** 2)),
      "closer than pad_clearance_m"),
     ("a 300-character frame", dict(frame="f" * 300), "longer than 256"),
+    # C would read it as the base frame, where the goal is valid
+    ("the base frame with a NUL and more after it", dict(frame="maglev_base\0/world"),
+     "frame_id holds a NUL character"),
 ]
 
 

@@ -42,15 +42,36 @@ TEST(pose_goal_checks_the_frame_before_and_the_pads_after_the_transform)
 	char why[POSE_GOAL_WHY_MAX];
 	double q[AX_COUNT];
 
-	CHECK(pose_goal_check(p, unit, 0.01, 11, why, sizeof(why)) == 0);
-	CHECK(pose_goal_check(p, unit, 0.01, POSE_GOAL_FRAME_MAX, why, sizeof(why)) == 0);
-	CHECK(pose_goal_check(p, unit, 0.01, 0, why, sizeof(why)) == MAGLEV_EINVAL);
+	double u[4];
+	const char *big = "maglev_base";
+	char longest[POSE_GOAL_FRAME_MAX + 50];
+	memset(longest, 'f', sizeof(longest));
+	CHECK(pose_goal_check(p, unit, 0.01, big, 11, u, why, sizeof(why)) == 0);
+	CHECK(pose_goal_check(p, unit, 0.01, longest, POSE_GOAL_FRAME_MAX, u, why, sizeof(why)) == 0);
+	CHECK(pose_goal_check(p, unit, 0.01, "", 0, u, why, sizeof(why)) == MAGLEV_EINVAL);
 	CHECK(strcmp(why, "the goal has no frame_id") == 0);
-	CHECK(pose_goal_check(p, unit, 0.01, 300, why, sizeof(why)) == MAGLEV_ERANGE);
+	CHECK(pose_goal_check(p, unit, 0.01, longest, 300, u, why, sizeof(why)) == MAGLEV_ERANGE);
 	CHECK(strcmp(why, "frame_id of 300 characters: longer than 256") == 0);
+	/* a NUL inside: C would read "maglev_base", the base frame */
+	CHECK(pose_goal_check(p, unit, 0.01, "maglev_base\0evil", 16, u, why, sizeof(why)) ==
+	      MAGLEV_EINVAL);
+	CHECK(strcmp(why, "frame_id holds a NUL character") == 0);
 	/* the pose's own checks come first: a quaternion of length 2, whatever the frame */
-	CHECK(pose_goal_check(p, twice, 0.01, 0, why, sizeof(why)) != 0);
+	CHECK(pose_goal_check(p, twice, 0.01, "", 0, u, why, sizeof(why)) != 0);
 	CHECK(strstr(why, "frame_id") == NULL);
+	/* a quaternion within the tolerance, normalised: (0.6, 0, 0, 0.8) scaled by 1.005 */
+	const double near1[4] = {0.603, 0, 0, 0.804};
+	CHECK(pose_goal_check(p, near1, 0.01, big, 11, u, why, sizeof(why)) == 0);
+	CHECK_NEAR(u[0], 0.6, 1e-15);
+	CHECK_NEAR(u[3], 0.8, 1e-15);
+	CHECK(u[1] == 0.0 && u[2] == 0.0);
+	/* the frame: a leading '/' is not part of a tf2 name; the base frame needs no lookup */
+	const char *name;
+	CHECK(pose_goal_frame("/maglev_base", "maglev_base", &name) && strcmp(name, "maglev_base") == 0);
+	CHECK(pose_goal_frame("maglev_base", "maglev_base", &name));
+	CHECK(!pose_goal_frame("/world", "maglev_base", &name) && strcmp(name, "world") == 0);
+	CHECK(!pose_goal_frame("//maglev_base", "maglev_base", &name) &&
+	      strcmp(name, "/maglev_base") == 0);
 
 	open_bench();
 	/* the nominal pose: the goal q is the pose */

@@ -6,6 +6,7 @@
 #ifndef MAGLEV_APP_POSE_GOAL_H
 #define MAGLEV_APP_POSE_GOAL_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "maglev/app/bench.h"
@@ -21,10 +22,17 @@ extern "C" {
 
 /* Before the transform: position p_m and quaternion (x y z w) finite, the quaternion's
  * length within quat_tolerance of 1 (ctl_goal_pose_check), and a frame name of frame_len
- * characters (a ROS string's length) that is neither empty nor longer than
- * POSE_GOAL_FRAME_MAX. 0, or a negative code with why. */
+ * characters (a ROS string's length) that is neither empty, nor longer than
+ * POSE_GOAL_FRAME_MAX, nor holding a NUL (C would read a shorter name: "maglev_base\0x"
+ * as the base frame). 0 and the quaternion normalised in unit_xyzw, or a negative code
+ * with why. */
 int pose_goal_check(const double p_m[3], const double quat_xyzw[4], double quat_tolerance,
-		    size_t frame_len, char *why, size_t whylen);
+		    const char *frame, size_t frame_len, double unit_xyzw[4], char *why,
+		    size_t whylen);
+
+/* The frame a checked goal is looked up in: frame without a leading '/' (tf2's names
+ * have none). True when that is base (the goal needs no transform). */
+bool pose_goal_frame(const char *frame, const char *base, const char **name);
 
 /* After the transform into the base frame: the core's goal q from the pose
  * (ctl_goal_from_pose: inside the workspace), whose landing feet are all at least the
