@@ -25,10 +25,10 @@ const char *req_ros_axis_name(int axis)
 	return axis >= 0 && axis < AX_COUNT ? ros_axis_name[axis] : "?";
 }
 
-int req_ros_axis_of(const char *name)
+int req_ros_axis_of(const char *name, size_t len)
 {
 	for (int k = 0; k < AX_COUNT; k++)
-		if (strcmp(name, ros_axis_name[k]) == 0)
+		if (len == strlen(ros_axis_name[k]) && memcmp(name, ros_axis_name[k], len) == 0)
 			return k;
 	return -1;
 }

@@ -124,9 +124,10 @@ bool Bench::start()
 	fast_nh_.setCallbackQueue(&fast_queue_);
 	fast_spinner_.reset(new ros::AsyncSpinner(1, &fast_queue_));
 	fast_spinner_->start();
-	move_timer_ = fast_nh_.createWallTimer(ros::WallDuration(0.01), &Bench::on_move_timer, this);
+	move_timer_ = fast_nh_.createWallTimer(ros::WallDuration(MOVE_STEP_PERIOD_S),
+					       &Bench::on_move_timer, this);
 	move_deliver_timer_ =
-		nh_.createWallTimer(ros::WallDuration(0.01),
+		nh_.createWallTimer(ros::WallDuration(MOVE_STEP_PERIOD_S),
 				    [this](const ros::WallTimerEvent &) { deliver_pending(); });
 	if (!cfg_.record_path.empty()) {
 		char msg[RECORDING_MESSAGE_MAX];

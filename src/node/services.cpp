@@ -80,8 +80,8 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 {
 	uint32_t mask = 0;
 	for (const std::string &n : req.axes) {
-		const int a = req_ros_axis_of(n.c_str());
-		if (a < 0 || n != req_ros_axis_name(a)) { // (not cut short by a NUL)
+		const int a = req_ros_axis_of(n.data(), n.size());
+		if (a < 0) {
 			res.message = client_str(n) + " is not an axis (x y z roll pitch yaw)";
 			return true;
 		}

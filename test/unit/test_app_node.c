@@ -519,11 +519,13 @@ TEST(the_record_directory_is_absolute_and_defaults_under_ros_home)
 TEST(axis_names_are_rep_103s_and_nothing_else)
 {
 	for (int a = 0; a < AX_COUNT; a++)
-		CHECK(req_ros_axis_of(req_ros_axis_name(a)) == a);
-	CHECK(req_ros_axis_of("roll") == AX_PSI && req_ros_axis_of("yaw") == AX_THETA);
-	CHECK(req_ros_axis_of("X") == -1);
-	CHECK(req_ros_axis_of("psi") == -1);
-	CHECK(req_ros_axis_of("") == -1);
+		CHECK(req_ros_axis_of(req_ros_axis_name(a), strlen(req_ros_axis_name(a))) == a);
+	CHECK(req_ros_axis_of("roll", 4) == AX_PSI && req_ros_axis_of("yaw", 3) == AX_THETA);
+	CHECK(req_ros_axis_of("X", 1) == -1);
+	CHECK(req_ros_axis_of("x\0y", 3) == -1 && req_ros_axis_of("x\0", 2) == -1); /* a NUL */
+	CHECK(req_ros_axis_of("xy", 1) == AX_X); /* its length, not the terminator */
+	CHECK(req_ros_axis_of("psi", 3) == -1);
+	CHECK(req_ros_axis_of("", 0) == -1);
 }
 
 /* ---- tf stamps, dynamic_reconfigure ---- */

@@ -54,6 +54,9 @@ struct move_watch {
 	unsigned ticks;
 };
 
+/* How often move_step() is to be called, s: its feedback every fifth step is 20 Hz. */
+#define MOVE_STEP_PERIOD_S 0.01
+
 /* The time the loop may take to show a posted goal before the move is a FAULT, s. */
 #define MOVE_TAKE_TIMEOUT_S 0.5
 

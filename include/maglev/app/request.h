@@ -54,8 +54,9 @@ struct req_wait {
 /* The axes' names as ROS users know them (REP 103, the action's and services' order):
  * x y z roll pitch yaw; the core's own names (maglev_axis_name) stay in its messages. */
 const char *req_ros_axis_name(int axis);
-/* The axis of such a name (AX_*), or -1 for none. */
-int req_ros_axis_of(const char *name);
+/* The axis of such a name of len characters (a ROS string's length: one holding a NUL is
+ * none), AX_*, or -1 for none. */
+int req_ros_axis_of(const char *name, size_t len);
 
 /* The loop's request (enum ctl_request) of a service's. */
 int req_loop_request(int kind);
