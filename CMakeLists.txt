@@ -406,10 +406,9 @@ if(MAGLEV_CORE_ONLY)
 endif()
 
 # ---- the ROS 1 node (catkin; the package's messages and catkin_package() came first) ----
-add_executable(maglev_node src/node/maglev_node.cpp src/node/ros_bridge.cpp
-  src/node/convert.cpp src/node/master.cpp src/node/goals.cpp src/node/publish.cpp
-  src/node/services.cpp src/node/move_to.cpp src/node/reconfigure.cpp src/node/markers.cpp
-  src/node/diagnostics.cpp)
+add_executable(maglev_node src/node/main.cpp src/node/convert.cpp src/node/master.cpp
+  src/node/services.cpp src/node/publish.cpp src/node/markers.cpp
+  src/node/names.cpp src/node/reconfigure_server.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
 target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-copy)
 target_link_libraries(maglev_node maglev_app maglev_urdf maglev_core ${catkin_LIBRARIES})

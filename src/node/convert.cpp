@@ -136,4 +136,15 @@ void from_config(const Config &c, struct ctl_tuning &t)
 		t.value[f.key] = c.*f.field;
 }
 
+void to_diagnostic(const struct health_status &h, diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	using D = diagnostic_msgs::DiagnosticStatus;
+	static_assert(int(HEALTH_OK) == int(D::OK) && int(HEALTH_WARN) == int(D::WARN) &&
+			      int(HEALTH_ERROR) == int(D::ERROR),
+		      "health levels are diagnostic_msgs' levels");
+	st.summary(static_cast<unsigned char>(h.level), h.message);
+	for (int k = 0; k < h.n; k++)
+		st.add(h.values[k].key, h.values[k].value);
+}
+
 } // namespace maglev

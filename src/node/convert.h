@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include <diagnostic_updater/DiagnosticStatusWrapper.h>
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Vector3.h>
 #include <std_msgs/ColorRGBA.h>
@@ -16,6 +17,7 @@
 
 extern "C" {
 #include "maglev/common.h"
+#include "maglev/app/health.h"
 #include "maglev/controller.h"
 }
 
@@ -32,6 +34,9 @@ geometry_msgs::Vector3 to_vector3(const double v[3]);
 geometry_msgs::Quaternion to_quat(const double xyzw[4]);
 std_msgs::ColorRGBA to_color(const float rgba[4]);
 std::string client_str(const std::string &s);
+
+// a part's health (health.h) as diagnostic_updater's status
+void to_diagnostic(const struct health_status &h, diagnostic_updater::DiagnosticStatusWrapper &st);
 
 // the controller's tuning and dynamic_reconfigure's Config, both ways
 void to_config(const struct ctl_tuning &t, maglev_bench::ControllerConfig &c);

@@ -1,10 +1,10 @@
-// markers.cpp - the coils' markers for rviz (the class: ros_bridge.h), copied from view.h's
+// markers.cpp - the coils' markers for rviz (the class: node.h), copied from view.h's
 // geometry. coil_current: each coil as a cylinder on its axis, its height |I| / limit of
 // the coil's length (at least a sliver), red for positive and blue for negative current,
 // brighter with |I| / limit, grey when off. coil_force: an arrow at each magnet, the force its
 // coil exerts on the platform (the linear model's B column times the setpoint; the other
 // coils' share on that magnet is 1e-2 .. 1e-4 of it), marker_force_scale_m_per_n long.
-#include "ros_bridge.h"
+#include "node.h"
 
 #include <visualization_msgs/MarkerArray.h>
 

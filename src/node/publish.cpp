@@ -1,6 +1,8 @@
 // publish.cpp - what the node publishes from the loop's snapshots: the platform's tf frame,
-// the state topic, the status line (the class: ros_bridge.h).
-#include "ros_bridge.h"
+// the state topic, the status line, and /diagnostics, whose levels are health.h's: ERROR
+// when the bench cannot do its job (a latched fault, a backend fault, the loop far off its
+// rate), WARN when it does it with less margin, OK otherwise.
+#include "node.h"
 
 #include <cstdio>
 
@@ -99,6 +101,33 @@ void Bench::on_status_timer(const ros::WallTimerEvent &)
 	health_status_line(&s, line, sizeof(line));
 	std::printf("%s\n", line);
 	std::fflush(stdout);
+}
+
+// ---- /diagnostics ----------------------------------------------------------------------
+
+void Bench::on_diag_timer(const ros::WallTimerEvent &)
+{
+	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
+	if (health_period_take(&period_, &bench_) && diag_)
+		diag_->force_update();
+}
+
+
+// One of the five parts (health_loop, ...), from the period's snapshots.
+void Bench::diag_part(void (*fn)(const struct health_input *, struct health_status *),
+		      diagnostic_updater::DiagnosticStatusWrapper &st)
+{
+	// the recorder's counters only for the loop's part, the one that reports them (each
+	// read takes the recorder's lock)
+	struct recorder_stats rs;
+	const bool rec = fn == health_loop && rec_;
+	if (rec)
+		recorder_get_stats(rec_, &rs);
+	struct health_input in;
+	health_input_of(&in, &period_, &bench_, rec ? &rs : nullptr, &sim_faults_,
+			node_goals_rejected_);
+	fn(&in, &health_);
+	to_diagnostic(health_, st);
 }
 
 } // namespace maglev

@@ -1,24 +1,18 @@
-// ros_bridge.h - the roscpp side of the bench: configures the C core from ROS parameters
-// and the URDF, starts the real-time loop, and converts between ROS messages and the core's
-// structs. It never runs inside the cycle: it reads the loop's snapshots and posts commands.
-// One class; its methods live in the file of their concern: ros_bridge.cpp (start-up and
-// shutdown), master.cpp (registrations), goals.cpp, publish.cpp (tf, state, status line),
-// services.cpp, move_to.cpp, reconfigure.cpp, diagnostics.cpp, markers.cpp; convert.h holds
-// the conversions they share.
-#ifndef MAGLEV_ROS_BRIDGE_H
-#define MAGLEV_ROS_BRIDGE_H
+// node.h - the roscpp side of the bench: configures the C core from ROS parameters and the
+// URDF, starts the real-time loop, and converts between ROS messages and the application
+// layer's structs (src/app/, which decides). It never runs inside the cycle: it reads the
+// loop's snapshots and posts commands. One class; docs/architecture.md maps its files.
+#ifndef MAGLEV_NODE_H
+#define MAGLEV_NODE_H
 
-#include <memory>
 #include <atomic>
+#include <memory>
 #include <mutex>
 #include <string>
 
 #include <actionlib/server/simple_action_server.h>
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
-#include <dynamic_reconfigure/Reconfigure.h>
-#include <dynamic_reconfigure/server.h>
-#include <functional>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
@@ -27,12 +21,12 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
-#include "maglev_bench/ControllerConfig.h"
 #include "maglev_bench/InjectFault.h"
 #include "maglev_bench/MoveToAction.h"
 #include "maglev_bench/RecordStart.h"
 #include "maglev_bench/RecordStop.h"
 #include "maglev_bench/Release.h"
+#include "reconfigure_server.h"
 
 extern "C" {
 #include "maglev/app/bench.h"
@@ -49,38 +43,9 @@ extern "C" {
 #include "maglev/app/stamp.h"
 #include "maglev/app/tuning.h"
 #include "maglev/app/view.h"
-#include "maglev/hw_sim.h"
-#include "maglev/hw_socketcan.h"
-#include "maglev/loop.h"
-#include "maglev/model.h"
-#include "maglev/recorder.h"
-#include "maglev/rig.h"
 }
 
 namespace maglev {
-
-// dynamic_reconfigure's Server for the controller's tuning, but for one thing: a value sent
-// as an infinity keeps the value it had (dynamic_reconfigure::Server clamps it to the
-// range's end before any callback could tell it from a wish for the maximum, and so
-// retunes the loop). Otherwise the same services, topics and callback contract.
-class ControllerReconfigure {
-public:
-	using Config = maglev_bench::ControllerConfig;
-	using Callback = std::function<void(Config &, uint32_t)>;
-	ControllerReconfigure(boost::recursive_mutex &mutex, const ros::NodeHandle &nh);
-	void setCallback(const Callback &cb);
-
-private:
-	bool on_set(dynamic_reconfigure::Reconfigure::Request &req,
-		    dynamic_reconfigure::Reconfigure::Response &res);
-	void update(const Config &c);
-	ros::NodeHandle nh_;
-	boost::recursive_mutex &mutex_;
-	ros::ServiceServer set_srv_;
-	ros::Publisher update_pub_, descr_pub_;
-	Callback cb_;
-	Config config_;
-};
 
 // Node-level settings (private parameters ~name): the numbers and flags from the node's
 // parameter table (node_params.h), the strings here.

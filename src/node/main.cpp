@@ -1,15 +1,12 @@
-// ros_bridge.cpp - the node's life: its settings, the core's assembly, start-up, the loop's
-// landing and shutdown (the class: ros_bridge.h).
-#include "ros_bridge.h"
+// main.cpp - the bench server's ROS 1 node: its settings, the core's assembly (bench.h),
+// start-up, then publishing until SIGINT/SIGTERM, the landing and shutdown.
+#include "node.h"
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 
 #include "convert.h"
-
-extern "C" {
-#include "maglev/params.h"
-}
 
 namespace maglev {
 
@@ -230,3 +227,42 @@ void Bench::stop()
 }
 
 } // namespace maglev
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+} // namespace
+
+int main(int argc, char **argv)
+{
+	// Our own SIGINT handler: Ctrl-C must land the platform before the node goes away.
+	ros::init(argc, argv, "maglev_node", ros::init_options::NoSigintHandler);
+	std::signal(SIGINT, on_signal);
+	std::signal(SIGTERM, on_signal);
+	ros::NodeHandle nh, pnh("~");
+
+	maglev::Bench bench(nh, pnh);
+	if (!bench.start()) {
+		ROS_FATAL("maglev bench not started, nothing energised: %s", bench.error().c_str());
+		return 1;
+	}
+	ros::WallRate rate(500.0);
+	while (ros::ok() && !g_stop) {
+		ros::spinOnce();
+		rate.sleep();
+	}
+	// (ROS_INFO goes to rosout too, which a shutdown through the master's API, rosnode
+	// kill, has closed already: the console line is the one that stays)
+	std::printf("maglev bench: %s: landing before shutdown\n",
+		    g_stop ? "SIGINT/SIGTERM" : "ROS shutdown requested (rosnode kill or the master)");
+	std::fflush(stdout);
+	const bool landed = bench.land_and_wait();
+	std::printf("maglev bench: %s\n", landed ? "landed, coils off"
+						   : "landing did not finish in time; coils switched off");
+	std::fflush(stdout);
+	if (!landed)
+		ROS_ERROR("maglev bench: landing did not finish in time; coils switched off");
+	bench.stop();
+	ros::shutdown();
+	return 0;
+}

@@ -1,11 +1,8 @@
-// reconfigure.cpp - dynamic_reconfigure of the controller's tuning (the class: ros_bridge.h).
-// The node only converts: the core checks the safe bounds (loop_tune) and the loop applies
-// the values at a cycle's start; the reply shows the loop's own values afterwards.
-#include "ros_bridge.h"
+// reconfigure_server.cpp - dynamic_reconfigure's server for the controller's tuning, but
+// for an infinity, which keeps the value it had (reconfigure_server.h). Issue 13's.
+#include "reconfigure_server.h"
 
 #include <cmath>
-
-#include "convert.h"
 
 namespace maglev {
 
@@ -73,35 +70,6 @@ void ControllerReconfigure::update(const Config &c)
 	dynamic_reconfigure::Config msg;
 	config_.__toMessage__(msg);
 	update_pub_.publish(msg);
-}
-
-void Bench::on_reconfigure(maglev_bench::ControllerConfig &c, uint32_t)
-{
-	maglev_snapshot s;
-	if (!snapshot(&s))
-		return;
-	struct ctl_tuning t, now;
-	from_config(c, t);
-	if (!tuning_.started) {
-		// the first call: the server's values from controller.yaml, clamped to its own
-		// ranges; the loop keeps what it was configured with, and the server shows it
-		const uint32_t untunable = tuning_begin(&tuning_, &t, &s.tuning);
-		char note[TUNING_MESSAGE_MAX];
-		for (int k = 0; k < CTL_TUNING_COUNT; k++)
-			if (untunable & (1u << k)) {
-				tuning_untunable_note(&s.tuning, k, note, sizeof(note));
-				ROS_WARN("%s", note);
-			}
-		to_config(s.tuning, c);
-		return;
-	}
-	char msg[TUNING_MESSAGE_MAX];
-	const int rc = tuning_apply(&tuning_, &bench_, &t, &req_wall_clock, &now, msg, sizeof(msg));
-	if (rc)
-		ROS_ERROR("%s", msg);
-	else
-		ROS_INFO("%s", msg);
-	to_config(now, c);
 }
 
 } // namespace maglev
