@@ -81,6 +81,7 @@ add_library(maglev_core STATIC
   src/core/traj.c
   src/core/alloc.c
   src/core/controller.c
+  src/core/ctl_plugin.c
   src/core/ctl_model.c
   src/core/plant.c
   src/core/ctl_goal.c
@@ -167,7 +168,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app app_node)
+  foreach(t model integrator estimator traj controller mailbox loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app app_node plugin)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
@@ -177,6 +178,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       # its rec2csv case runs the tool
       add_dependencies(test_${t} maglev_rec2csv)
       target_compile_definitions(test_${t} PRIVATE MAGLEV_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+    endif()
+    if(t STREQUAL "plugin")
+      # the example plug-in, built in (and as a shared object for loading)
+      target_sources(test_${t} PRIVATE plugins/example_pid/example_pid.c)
     endif()
     if(t STREQUAL "loop")
       # count every allocation the core makes (test_loop.c: the cycle never allocates)

@@ -19,6 +19,7 @@
 #define MAGLEV_CONTROLLER_H
 
 #include "maglev/alloc.h"
+#include "maglev/ctl_plugin.h"
 #include "maglev/estimator.h"
 #include "maglev/hw_io.h"
 #include "maglev/model.h"
@@ -56,6 +57,11 @@ struct ctl_config {
 	 * workspace box's low, tilted corners: model_pad_gap_min_m) */
 	double pad_clearance_m;
 	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2;
+	/* a plug-in's authority (ctl_plugin.h): its acceleration beyond what the bench's own
+	 * law asks, at most this on each axis; held to it for longer than the persistence,
+	 * the bench takes over */
+	double plugin_authority_trans_m_s2, plugin_authority_rot_rad_s2;
+	double plugin_limited_persist_s;
 	/* per axis, overriding the derived gains when > 0 */
 	double kp_override[AX_COUNT], kd_override[AX_COUNT], ki_override[AX_COUNT];
 };
@@ -146,7 +152,31 @@ struct controller {
 	int32_t coil_temp_coil;     /* which coil the prediction is */
 	int32_t overtemp_coil;      /* the coil when CTL_FAULT_OVERTEMP latched */
 	double envelope_out_s;      /* how long the estimate has been outside the envelope */
+	/* a plug-in's feedback in hold (ctl_plugin.h); NULL: the bench's own alone */
+	const struct ctl_plugin_ops *plugin;
+	void *plugin_state;
+	bool plugin_running;        /* it has the coils this cycle (started, in hold) */
+	int plugin_stopped;         /* enum ctl_plugin_stop: why the bench took it over */
+	uint64_t plugin_cycles;     /* cycles it had the coils */
+	uint64_t plugin_clamped;    /* cycles a current it asked for was clamped to its limit */
+	uint64_t plugin_takeovers;  /* times the bench took over from it */
+	uint64_t plugin_limited;    /* cycles its output was held to its authority */
+	double plugin_limited_s;    /* how long it has been, without a break */
+	struct ctl_plugin_inputs plugin_in; /* this cycle's (the raw part: ctl_plugin_sense) */
+	bool plugin_currents;       /* this cycle's currents are the plug-in's (below) */
+	double plugin_current_a[MAGLEV_MAX_COILS];
 };
+
+/* Why the bench's own controller took over from a plug-in. */
+enum ctl_plugin_stop {
+	CTL_PLUGIN_OK = 0,          /* not stopped */
+	CTL_PLUGIN_NONFINITE,       /* a NaN or an infinity in its output */
+	CTL_PLUGIN_GAVE_UP,         /* its step returned nonzero */
+	CTL_PLUGIN_DIVERGED,        /* the pose error past half the tracking limit */
+	CTL_PLUGIN_LATE,            /* no output within its deadline (a runner's report) */
+	CTL_PLUGIN_LIMITED,         /* held to its authority for longer than the persistence */
+};
+const char *ctl_plugin_stop_name(int why);
 
 /* Gains from the model and the configured bandwidths. Start-up only. */
 int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct rig *rig,
@@ -173,6 +203,16 @@ void ctl_coil_temps(struct controller *c, double hottest_now_c, double predicted
  * be for a lift-off (C). */
 double ctl_coil_temp_land_c(const struct controller *c);
 double ctl_coil_temp_liftoff_c(const struct controller *c);
+
+/* Hand the feedback in hold to a plug-in: ops (ctl_plugin_check()ed) with its state,
+ * init()ed, from the next cycle in hold on (start() then); NULL: the bench's own. A
+ * plug-in the bench took over from stays stopped until handed over again. Between
+ * cycles, from the thread that runs them. */
+void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void *state);
+/* This cycle's raw readings for a plug-in's inputs: the gaps, the coil currents and their
+ * temperatures (the estimate and the reference are the controller's own). RT. */
+void ctl_plugin_sense(struct controller *c, const struct hw_sample *sample,
+		      const double coil_temp_c[]);
 
 /* One cycle at time t_s: take the command, update mode and reference, compute the coil
  * currents into out. backend_ok: the last read and write succeeded. RT: every cycle. */

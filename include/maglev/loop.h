@@ -76,6 +76,11 @@ struct maglev_snapshot {
 	uint32_t tuning_seq;          /* the last loop_tune() applied */
 	uint32_t released_mask;       /* axes released (free vibration), bit AX_* */
 	struct ctl_tuning tuning;     /* the controller's tunable values now */
+	/* a plug-in controller (ctl_plugin.h): its name ("" none), whether it has the coils,
+	 * why the bench took over (enum ctl_plugin_stop), and its counters */
+	char plugin_name[32];
+	int32_t plugin_running, plugin_stopped;
+	uint64_t plugin_cycles, plugin_clamped, plugin_takeovers, plugin_limited;
 };
 
 struct maglev_loop;
@@ -98,6 +103,11 @@ void loop_stop(struct maglev_loop *lp);
  * (MAGLEV_ERANGE and why in err), then applied by the next cycle; the snapshot's
  * tuning_seq says when. t->seq must differ from the last one posted. */
 int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, size_t errlen);
+
+/* Hand the controller's feedback in hold to a plug-in (ctl_plugin_use: ops checked, its
+ * state init()ed; NULL: the bench's own). Before loop_start() only, or between
+ * loop_cycle() calls: MAGLEV_EBUSY while the thread runs. */
+int loop_use_plugin(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state);
 
 /* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */
 int loop_latency_bin(int64_t latency_ns);

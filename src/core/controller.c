@@ -599,6 +599,10 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 	return release_req; /* (in hold: the early returns are other modes) */
 }
 
+static void step_plugin(struct controller *c, double t_s, const struct est_state *est,
+			const double wbias[AX_COUNT], const double B[AX_COUNT][MAGLEV_MAX_COILS],
+			uint32_t released);
+
 /* The feedback of one step: the reference, the bias currents' wrench and the
  * current-to-wrench map at the present pose, each axis's PID acceleration as the wrench
  * that gives it (c->wrench), and the envelope's and the tracking's checks. released: the
@@ -665,6 +669,8 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 			c->integ[a] = 0.0;
 		}
 	}
+	step_plugin(c, t_s, est, wbias, at_pose ? (const double(*)[MAGLEV_MAX_COILS])W : m->B,
+		    released);
 	check_envelope(c, est);
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {
@@ -678,11 +684,174 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 	}
 }
 
+/* ---- a plug-in's feedback in hold (ctl_plugin.h) ---- */
+
+static const char *const plugin_stop_names[] = {"running", "non-finite output", "gave up",
+						"diverged", "late", "held to its authority"};
+
+const char *ctl_plugin_stop_name(int why)
+{
+	return (why >= 0 && why < (int)MAGLEV_ARRAY_SIZE(plugin_stop_names))
+		       ? plugin_stop_names[why]
+		       : "unknown";
+}
+
+void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void *state)
+{
+	if (c->plugin_running)
+		c->plugin->stop(c->plugin_state);
+	c->plugin = ops;
+	c->plugin_state = state;
+	c->plugin_running = false;
+	c->plugin_stopped = CTL_PLUGIN_OK;
+}
+
+void ctl_plugin_sense(struct controller *c, const struct hw_sample *sample,
+		      const double coil_temp_c[])
+{
+	struct ctl_plugin_inputs *in = &c->plugin_in;
+
+	if (!c->plugin)
+		return;
+	in->n_sensors = sample->n_sensors;
+	memcpy(in->gap_m, sample->gap_m, sizeof(in->gap_m));
+	in->gap_valid_mask = sample->gap_valid_mask;
+	memcpy(in->current_a, sample->current_a, sizeof(in->current_a));
+	memcpy(in->coil_temp_c, coil_temp_c, sizeof(double) * (size_t)c->lin->n_coils);
+}
+
+static void plugin_stop(struct controller *c, int why)
+{
+	if (c->plugin_running)
+		c->plugin->stop(c->plugin_state);
+	c->plugin_running = false;
+	c->plugin_stopped = why;
+	c->plugin_takeovers++;
+}
+
+static bool all_finite(const double *x, int n)
+{
+	for (int k = 0; k < n; k++)
+		if (!isfinite(x[k]))
+			return false;
+	return true;
+}
+
+/* In hold with a plug-in that runs: its output replaces the bench's own this cycle
+ * (c->wrench, or the currents), unless the bench takes over. The bench's own was computed
+ * first (step_feedback), so a take-over in this very cycle is bumpless. RT-safe. */
+static void step_plugin(struct controller *c, double t_s, const struct est_state *est,
+			const double wbias[AX_COUNT], const double B[AX_COUNT][MAGLEV_MAX_COILS],
+			uint32_t released)
+{
+	const struct lin_model *m = c->lin;
+	struct ctl_plugin_inputs *in = &c->plugin_in;
+
+	c->plugin_currents = false;
+	if (!c->plugin || c->plugin_stopped || c->mode != CTL_HOLD) {
+		if (c->plugin_running) { /* leaving hold: it is started again in the next */
+			c->plugin->stop(c->plugin_state);
+			c->plugin_running = false;
+		}
+		return;
+	}
+	/* diverging: the bench takes over before the tracking fault would land it */
+	for (int a = 0; a < AX_COUNT; a++) {
+		const double lim = a < 3 ? c->cfg.max_error_trans_m : c->cfg.max_error_rot_rad;
+		if (!(released & (1u << a)) && !(fabs(c->err[a]) <= 0.5 * lim)) {
+			plugin_stop(c, CTL_PLUGIN_DIVERGED);
+			return;
+		}
+	}
+	in->t_s = t_s;
+	in->dt_s = c->dt_s;
+	memcpy(in->q, est->q, sizeof(in->q));
+	memcpy(in->v, est->v, sizeof(in->v));
+	memcpy(in->ref, c->ref, sizeof(in->ref));
+	memcpy(in->ref_v, c->ref_v, sizeof(in->ref_v));
+	memcpy(in->ref_a, c->ref_a, sizeof(in->ref_a));
+	memcpy(in->bias_wrench, wbias, sizeof(in->bias_wrench));
+	in->released_mask = released;
+	in->n_coils = m->n_coils;
+	memcpy(in->current_limit_a, m->limit_a, sizeof(in->current_limit_a));
+	if (!c->plugin_running) {
+		c->plugin->start(c->plugin_state, in);
+		c->plugin_running = true;
+	}
+	struct ctl_plugin_output o;
+	memset(&o, 0, sizeof(o));
+	if (c->plugin->step(c->plugin_state, in, &o) != 0 ||
+	    (o.kind != CTL_PLUGIN_WRENCH && o.kind != CTL_PLUGIN_CURRENTS)) {
+		plugin_stop(c, CTL_PLUGIN_GAVE_UP);
+		return;
+	}
+	if (o.kind == CTL_PLUGIN_WRENCH ? !all_finite(o.wrench, AX_COUNT)
+					: !all_finite(o.current_a, m->n_coils)) {
+		plugin_stop(c, CTL_PLUGIN_NONFINITE);
+		return;
+	}
+	c->plugin_cycles++;
+	/* its difference from the bench's own law this cycle, as a wrench */
+	double dw[AX_COUNT], ib[MAGLEV_MAX_COILS], di[MAGLEV_MAX_COILS];
+	if (o.kind == CTL_PLUGIN_WRENCH) {
+		for (int a = 0; a < AX_COUNT; a++)
+			dw[a] = (released & (1u << a)) ? 0.0 : o.wrench[a] - c->wrench[a];
+	} else {
+		bool clamped = false;
+		for (int j = 0; j < m->n_coils; j++) {
+			const double lim = m->limit_a[j];
+			if (o.current_a[j] > lim || o.current_a[j] < -lim) {
+				o.current_a[j] = o.current_a[j] > lim ? lim : -lim;
+				clamped = true;
+			}
+		}
+		c->plugin_clamped += clamped;
+		c->saturated = alloc_currents(&c->alloc, c->wrench, c->gain, ib); /* the bench's */
+		for (int j = 0; j < m->n_coils; j++)
+			di[j] = o.current_a[j] - ib[j];
+		for (int a = 0; a < AX_COUNT; a++) {
+			dw[a] = 0.0;
+			for (int j = 0; j < m->n_coils; j++)
+				dw[a] += B[a][j] * di[j];
+		}
+	}
+	/* its authority: the difference scaled down until every axis's acceleration fits */
+	double scale = 1.0;
+	for (int a = 0; a < AX_COUNT; a++) {
+		const double lim = m->inertia[a] * (a < 3 ? c->cfg.plugin_authority_trans_m_s2
+						       : c->cfg.plugin_authority_rot_rad_s2);
+		if (fabs(dw[a]) > lim)
+			scale = fmin(scale, lim / fabs(dw[a]));
+	}
+	if (scale < 1.0) {
+		c->plugin_limited++;
+		c->plugin_limited_s += c->dt_s;
+	} else {
+		c->plugin_limited_s = 0.0;
+	}
+	if (o.kind == CTL_PLUGIN_WRENCH) {
+		for (int a = 0; a < AX_COUNT; a++)
+			c->wrench[a] += scale * dw[a];
+	} else { /* between the bench's and its own, each within its limit */
+		for (int j = 0; j < m->n_coils; j++)
+			c->plugin_current_a[j] = ib[j] + scale * di[j];
+		c->plugin_currents = true;
+	}
+	if (c->plugin_limited_s > c->cfg.plugin_limited_persist_s + 1e-12)
+		plugin_stop(c, CTL_PLUGIN_LIMITED); /* (from the next cycle: this one is bounded) */
+}
+
 /* The allocation of one step: c->wrench as coil currents within their limits, scaled by
- * the lift-off's and landing's gain (alloc.c, on the map step_feedback() set). RT-safe. */
+ * the lift-off's and landing's gain (alloc.c, on the map step_feedback() set); or a
+ * plug-in's currents, clamped to their limits already. RT-safe. */
 static void step_allocate(struct controller *c, struct hw_command *out)
 {
-	c->saturated = alloc_currents(&c->alloc, c->wrench, c->gain, out->current_a);
+	if (c->plugin_currents) { /* (c->saturated: the bench's own allocation's) */
+		for (int j = 0; j < c->lin->n_coils; j++)
+			out->current_a[j] = c->plugin_current_a[j];
+	} else {
+		c->saturated = alloc_currents(&c->alloc, c->wrench, c->gain, out->current_a);
+	}
 	memcpy(c->current_a, out->current_a, sizeof(c->current_a));
 	out->enable = true;
 }
@@ -734,6 +903,9 @@ static const struct param_desc ctl_desc[] = {
 	CTL("coil_temp_horizon_s", coil_temp_horizon_s, 3, 0, 30, "s"),
 	CTL("integral_limit_trans_m_s2", integral_limit_trans_m_s2, 3, 0, 100, "m/s^2"),
 	CTL("integral_limit_rot_rad_s2", integral_limit_rot_rad_s2, 100, 0, 1e4, "rad/s^2"),
+	CTL("plugin_authority_trans_m_s2", plugin_authority_trans_m_s2, 2, 0, 100, "m/s^2"),
+	CTL("plugin_authority_rot_rad_s2", plugin_authority_rot_rad_s2, 40, 0, 1e4, "rad/s^2"),
+	CTL("plugin_limited_persist_s", plugin_limited_persist_s, 0.05, 0, 1, "s"),
 	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */
 #define GAINS(ax, i)                                                                     \
 	CTL("gains/kp_" ax, kp_override[i], 0, 0, 1e9, "1/s^2 (acceleration per error)"),  \

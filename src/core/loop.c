@@ -230,6 +230,16 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->mlocked = lp->mlocked;
 	s->tuning_seq = lp->tune_seq;
 	s->released_mask = c->released;
+	if (c->plugin) /* (its name: checked to be under 32 characters) */
+		memcpy(s->plugin_name, c->plugin->name, strlen(c->plugin->name) + 1);
+	else
+		s->plugin_name[0] = '\0';
+	s->plugin_running = c->plugin_running;
+	s->plugin_stopped = c->plugin_stopped;
+	s->plugin_cycles = c->plugin_cycles;
+	s->plugin_clamped = c->plugin_clamped;
+	s->plugin_takeovers = c->plugin_takeovers;
+	s->plugin_limited = c->plugin_limited;
 	ctl_tuning_from_config(&c->cfg, &s->tuning);
 }
 
@@ -268,6 +278,7 @@ void loop_cycle(struct maglev_loop *lp)
 		ctl_tune(&lp->ctl, &tune); /* ignored when out of bounds: the seq says applied */
 		lp->tune_seq = tune.seq;
 	}
+	ctl_plugin_sense(&lp->ctl, &lp->sample, lp->thermal.temp_c);
 	ctl_step(&lp->ctl, t_s, &lp->est.out, &lp->cmd, lp->backend_ok, &lp->hwcmd);
 	predict(lp);
 	/* the snapshot describes time t_s: taken before the write advances a simulated rig */
@@ -437,6 +448,16 @@ void loop_post(struct maglev_loop *lp, const struct ctl_command *cmd)
 bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
 {
 	return mbox_try_read(&lp->state_box, out);
+}
+
+int loop_use_plugin(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state)
+{
+	if (lp->thread_started)
+		return MAGLEV_EBUSY;
+	if (ops && ctl_plugin_check(ops, NULL, 0))
+		return MAGLEV_EINVAL;
+	ctl_plugin_use(&lp->ctl, ops, state);
+	return 0;
 }
 
 double loop_landing_time_max_s(const struct maglev_loop *lp)

@@ -1,0 +1,344 @@
+/* test_plugin.c - controllers of one's own under the bench's safety (ctl_plugin.h): the
+ * example PID holds and moves the simulated rig as the bench's own does; bad plug-ins
+ * (unstable, NaN, giving up, ten times the current limit) are taken over by the bench,
+ * which holds on. Asserted every cycle on the simulated truth: within the workspace plus
+ * the envelope's margin, every current within its limit. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/app/bench.h"
+#include "maglev/ctl_plugin.h"
+#include "testlib.h"
+
+const struct ctl_plugin_ops *maglev_controller_plugin(void); /* example_pid.c */
+
+static struct bench tb;
+static _Alignas(16) unsigned char state[CTL_PLUGIN_STATE_MAX];
+
+/* The paper bench, lifted off and holding at the nominal pose; a plug-in's authority
+ * authority_trans m/s^2 (0: the configured one, 20x that on the rotations). */
+static void hold_paper_with(double authority_trans)
+{
+	static struct bench_config cfg;
+	char err[256];
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+
+	test_bench_config(&cfg, "paper");
+	if (authority_trans > 0.0) {
+		cfg.ctl.plugin_authority_trans_m_s2 = authority_trans;
+		cfg.ctl.plugin_authority_rot_rad_s2 = 20.0 * authority_trans;
+	}
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(tb.loop, &cmd);
+	for (long n = 0; n < lround(3.0 * tb.cfg.loop.rate_hz); n++)
+		loop_cycle(tb.loop);
+	CHECK(loop_snapshot(tb.loop, &s) && s.mode == CTL_HOLD);
+}
+
+static void hold_paper(void)
+{
+	hold_paper_with(0.0);
+}
+
+static struct ctl_plugin_model model_of(const struct bench *b)
+{
+	struct ctl_plugin_model m = {&b->cfg.rig, &b->model.lin, 1.0 / b->cfg.loop.rate_hz,
+				     b->cfg.ctl.bandwidth_trans_hz, b->cfg.ctl.bandwidth_rot_hz};
+	return m;
+}
+
+static void use(const struct ctl_plugin_ops *ops)
+{
+	char err[200] = "";
+	const struct ctl_plugin_model m = model_of(&tb);
+	CHECK(ctl_plugin_check(ops, err, sizeof(err)) == 0);
+	memset(state, 0, sizeof(state));
+	CHECK(ops->init(state, &m, NULL, err, sizeof(err)) == 0);
+	CHECK(loop_use_plugin(tb.loop, ops, state) == 0);
+}
+
+/* What every cycle keeps, whatever the plug-in does. */
+struct watch {
+	double worst_trans_m, worst_rot_rad; /* of the truth, beyond nothing */
+	double worst_current_ratio;          /* |i| / limit */
+};
+
+static void watch_cycle(struct watch *w, const struct maglev_snapshot *s)
+{
+	for (int a = 0; a < AX_COUNT; a++) {
+		if (a == AX_Z && s->mode != CTL_HOLD)
+			continue; /* lifting off from the pads, landing onto them */
+		if (a < 3)
+			w->worst_trans_m = fmax(w->worst_trans_m, fabs(s->truth_pose[a]));
+		else
+			w->worst_rot_rad = fmax(w->worst_rot_rad, fabs(s->truth_pose[a]));
+	}
+	for (int j = 0; j < s->n_coils; j++)
+		w->worst_current_ratio = fmax(w->worst_current_ratio,
+					      fabs(s->current_a[j]) / tb.model.lin.limit_a[j]);
+}
+
+static void check_watch(const struct watch *w)
+{
+	const struct ctl_config *c = &tb.cfg.ctl;
+	CHECK(w->worst_trans_m <= c->workspace_trans_m + c->envelope_margin_trans_m);
+	CHECK(w->worst_rot_rad <= c->workspace_rot_rad + c->envelope_margin_rot_rad);
+	CHECK(w->worst_current_ratio <= 1.0 + 1e-12);
+}
+
+/* Run for t_s, watching; returns the last snapshot. */
+static struct maglev_snapshot run(double t_s, struct watch *w)
+{
+	struct maglev_snapshot s;
+	for (long n = 0; n < lround(t_s * tb.cfg.loop.rate_hz); n++) {
+		loop_cycle(tb.loop);
+		CHECK(loop_snapshot(tb.loop, &s));
+		watch_cycle(w, &s);
+	}
+	return s;
+}
+
+/* ---- the interface's checks ---- */
+
+static int noop_init(void *st, const struct ctl_plugin_model *m, const struct param_source *p,
+		     char *err, size_t errlen)
+{
+	(void)st, (void)m, (void)p, (void)err, (void)errlen;
+	return 0;
+}
+static void noop_start(void *st, const struct ctl_plugin_inputs *in) { (void)st, (void)in; }
+static void noop_stop(void *st) { (void)st; }
+
+TEST(a_plugin_of_another_interface_or_incomplete_is_refused_with_why)
+{
+	struct ctl_plugin_ops ops = *maglev_controller_plugin();
+	char err[200];
+
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == 0);
+	ops.abi = CTL_PLUGIN_ABI + 1;
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "interface version 2, the bench has 1") != NULL);
+	ops = *maglev_controller_plugin();
+	ops.step = NULL;
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL && strstr(err, "lacks"));
+	ops = *maglev_controller_plugin();
+	ops.name = "Bad Name";
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL);
+	char longname[40];
+	memset(longname, 'a', sizeof(longname) - 1);
+	longname[sizeof(longname) - 1] = '\0';
+	ops.name = longname;
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL);
+	ops.name = NULL;
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL);
+	ops = *maglev_controller_plugin();
+	ops.state_size = CTL_PLUGIN_STATE_MAX + 1;
+	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(ctl_plugin_check(NULL, err, sizeof(err)) == MAGLEV_EINVAL);
+	(void)noop_init, (void)noop_start, (void)noop_stop;
+}
+
+/* ---- the example: it holds and moves as the bench's own would ---- */
+
+TEST(the_example_pid_holds_and_moves_half_a_millimetre)
+{
+	struct watch w = {0};
+	struct ctl_command cmd = {0};
+
+	hold_paper();
+	use(maglev_controller_plugin());
+	struct maglev_snapshot s = run(1.0, &w);
+	CHECK(s.plugin_running && s.plugin_stopped == CTL_PLUGIN_OK && s.mode == CTL_HOLD);
+	CHECK(strcmp(s.plugin_name, "example_pid") == 0);
+	CHECK(s.plugin_cycles > (uint64_t)(0.99 * tb.cfg.loop.rate_hz));
+	/* 0.5 mm in x: there within 2 um after the move (the bench's own reference) */
+	cmd.request_seq = 1; /* (the same request as hold_paper's: not taken again) */
+	cmd.request = CTL_REQ_LEVITATE;
+	cmd.goal_seq = 1;
+	cmd.goal[AX_X] = 5e-4;
+	loop_post(tb.loop, &cmd);
+	s = run(2.0, &w);
+	CHECK(s.mode == CTL_HOLD && s.plugin_running && s.plugin_takeovers == 0);
+	CHECK_NEAR(s.truth_pose[AX_X], 5e-4, 2e-6);
+	for (int a = 1; a < AX_COUNT; a++)
+		CHECK(fabs(s.truth_pose[a] - (a == AX_Z ? 0.0 : 0.0)) < (a < 3 ? 5e-6 : 5e-5));
+	check_watch(&w);
+	bench_close(&tb);
+}
+
+/* ---- bad plug-ins ---- */
+
+/* Positive feedback on x: unstable by construction. */
+static int unstable_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	(void)st;
+	out->kind = CTL_PLUGIN_WRENCH;
+	for (int a = 0; a < AX_COUNT; a++)
+		out->wrench[a] = -in->bias_wrench[a];
+	out->wrench[AX_X] += 2000.0 * (in->q[AX_X] - in->ref[AX_X]) + 0.01;
+	return 0;
+}
+
+static int nan_cycles;
+static int nan_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	const int r = maglev_controller_plugin()->step(st, in, out);
+	if (++nan_cycles > 500)
+		out->wrench[AX_PHI] = NAN;
+	return r;
+}
+
+static int giveup_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	const int r = maglev_controller_plugin()->step(st, in, out);
+	return ++nan_cycles > 200 ? -1 : r;
+}
+
+/* Every coil at ten times its limit, positive. */
+static int tenfold_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	(void)st;
+	out->kind = CTL_PLUGIN_CURRENTS;
+	for (int j = 0; j < in->n_coils; j++)
+		out->current_a[j] = 10.0 * in->current_limit_a[j];
+	return 0;
+}
+
+/* A plug-in whose step is step, the example's state. */
+static struct ctl_plugin_ops bad_ops(const char *name,
+				     int (*step)(void *, const struct ctl_plugin_inputs *,
+						 struct ctl_plugin_output *))
+{
+	struct ctl_plugin_ops o = *maglev_controller_plugin();
+	o.name = name;
+	o.step = step;
+	return o;
+}
+
+/* The bench takes over with why, holds on at its goal, and never let the truth or the
+ * currents out. */
+static void bad_plugin_is_taken_over(const char *name,
+				     int (*step)(void *, const struct ctl_plugin_inputs *,
+						 struct ctl_plugin_output *),
+				     int why, double authority_trans)
+{
+	struct watch w = {0};
+	hold_paper_with(authority_trans);
+	nan_cycles = 0;
+	const struct ctl_plugin_ops ops = bad_ops(name, step);
+	use(&ops);
+	struct maglev_snapshot s = run(3.0, &w);
+	printf("%s: %s after %llu cycles; truth within %.1f um %.1f urad, currents at %.3f of "
+	       "their limits\n",
+	       name, ctl_plugin_stop_name(s.plugin_stopped), (unsigned long long)s.plugin_cycles,
+	       1e6 * w.worst_trans_m, 1e6 * w.worst_rot_rad, w.worst_current_ratio);
+	CHECK(s.plugin_stopped == why && !s.plugin_running && s.plugin_takeovers == 1);
+	CHECK(strcmp(s.plugin_name, name) == 0);
+	CHECK(s.mode == CTL_HOLD && s.faults == 0); /* the bench's own holds on */
+	if (step == tenfold_step)
+		CHECK(s.plugin_clamped > 0);
+	if (why == CTL_PLUGIN_LIMITED) /* held to it for the persistence, then taken over */
+		CHECK(s.plugin_limited == (uint64_t)lround(tb.cfg.ctl.plugin_limited_persist_s *
+							   tb.cfg.loop.rate_hz) + 1);
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(fabs(s.truth_pose[a]) < (a < 3 ? 5e-6 : 5e-5));
+	check_watch(&w);
+	/* it stays stopped: another lift-off does not start it again */
+	s = run(0.5, &w);
+	CHECK(!s.plugin_running && s.plugin_takeovers == 1);
+	bench_close(&tb);
+}
+
+/* Positive feedback: held to its authority (the bench's own law then dominates), and
+ * taken over after the persistence. */
+TEST(an_unstable_plugin_is_held_to_its_authority_and_taken_over)
+{
+	bad_plugin_is_taken_over("unstable", unstable_step, CTL_PLUGIN_LIMITED, 0.0);
+}
+
+/* With fifty times the authority, the same plug-in drives the pose error to half the
+ * tracking limit first: taken over as diverging, before the tracking fault would land it. */
+TEST(an_unstable_plugin_with_a_large_authority_is_taken_over_as_diverging)
+{
+	bad_plugin_is_taken_over("unstable", unstable_step, CTL_PLUGIN_DIVERGED, 100.0);
+}
+
+TEST(a_plugin_that_returns_nan_is_taken_over_in_that_cycle)
+{
+	bad_plugin_is_taken_over("nan", nan_step, CTL_PLUGIN_NONFINITE, 0.0);
+}
+
+TEST(a_plugin_that_gives_up_is_taken_over)
+{
+	bad_plugin_is_taken_over("gives_up", giveup_step, CTL_PLUGIN_GAVE_UP, 0.0);
+}
+
+TEST(ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over)
+{
+	bad_plugin_is_taken_over("tenfold", tenfold_step, CTL_PLUGIN_LIMITED, 0.0);
+}
+
+/* Leaving hold stops a plug-in and the next hold starts it again (it was not taken over):
+ * the lift-off and the landing are the bench's own. */
+static int starts;
+static void counting_start(void *st, const struct ctl_plugin_inputs *in)
+{
+	starts++;
+	maglev_controller_plugin()->start(st, in);
+}
+
+TEST(lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again)
+{
+	struct watch w = {0};
+	struct ctl_command cmd = {0};
+	struct ctl_plugin_ops ops = *maglev_controller_plugin();
+	ops.start = counting_start;
+
+	hold_paper();
+	starts = 0;
+	use(&ops);
+	struct maglev_snapshot s = run(0.2, &w);
+	CHECK(starts == 1 && s.plugin_running);
+	cmd.request_seq = 2;
+	cmd.request = CTL_REQ_LAND;
+	loop_post(tb.loop, &cmd);
+	s = run(0.01, &w);
+	CHECK(s.mode == CTL_LANDING && !s.plugin_running && s.plugin_stopped == CTL_PLUGIN_OK);
+	s = run(5.0, &w);
+	CHECK(s.mode == CTL_IDLE);
+	const uint64_t cycles = s.plugin_cycles;
+	cmd.request_seq = 3;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(tb.loop, &cmd);
+	s = run(1.0, &w);
+	CHECK(s.mode == CTL_LIFTOFF || s.mode == CTL_HOLD);
+	CHECK(s.mode != CTL_LIFTOFF || s.plugin_cycles == cycles); /* not during the lift-off */
+	s = run(3.0, &w);
+	CHECK(s.mode == CTL_HOLD && s.plugin_running && starts == 2 && s.plugin_takeovers == 0);
+	check_watch(&w);
+	bench_close(&tb);
+}
+
+static const struct test_case cases[] = {
+	{"a_plugin_of_another_interface_or_incomplete_is_refused_with_why",
+	 test_a_plugin_of_another_interface_or_incomplete_is_refused_with_why},
+	{"the_example_pid_holds_and_moves_half_a_millimetre",
+	 test_the_example_pid_holds_and_moves_half_a_millimetre},
+	{"an_unstable_plugin_is_held_to_its_authority_and_taken_over",
+	 test_an_unstable_plugin_is_held_to_its_authority_and_taken_over},
+	{"an_unstable_plugin_with_a_large_authority_is_taken_over_as_diverging",
+	 test_an_unstable_plugin_with_a_large_authority_is_taken_over_as_diverging},
+	{"a_plugin_that_returns_nan_is_taken_over_in_that_cycle",
+	 test_a_plugin_that_returns_nan_is_taken_over_in_that_cycle},
+	{"a_plugin_that_gives_up_is_taken_over", test_a_plugin_that_gives_up_is_taken_over},
+	{"ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over",
+	 test_ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over},
+	{"lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again",
+	 test_lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again},
+};
+
+TEST_MAIN(cases)
