@@ -144,16 +144,17 @@ bool health_names_seen(struct health_names *g, struct health_names_round *r, int
 		       const char *name, const char *owner, const char *me, double now_s,
 		       char *log, size_t loglen)
 {
-	char what[HEALTH_MESSAGE_MAX];
+	char what[2 * 67 + 16];
 
 	if (loglen)
 		log[0] = '\0';
 	if (strcmp(owner, me) == 0 || id < 0 || id >= HEALTH_NAMES_MAX)
 		return false;
+	const char *more_n = strlen(name) > 64 ? "..." : "", *more_o = strlen(owner) > 64 ? "..." : "";
 	if (owner[0])
-		snprintf(what, sizeof(what), "%s (taken by %s)", name, owner);
+		snprintf(what, sizeof(what), "%.64s%s (taken by %.64s%s)", name, more_n, owner, more_o);
 	else
-		snprintf(what, sizeof(what), "%s (unregistered)", name);
+		snprintf(what, sizeof(what), "%.64s%s (unregistered)", name, more_n);
 	list_add(r->taken, sizeof(r->taken), what);
 	r->n++;
 	if (!health_names_should_retake(owner[0] != '\0', g->retaken_at_s[id], now_s))
@@ -182,9 +183,14 @@ void health_names_status(const struct health_names *g, double now_s, struct heal
 {
 	begin(out);
 	add_u64(out, "services taken and registered again", g->count);
-	if (health_names_in_error(g->count, g->taken_at_s, now_s))
-		summary(out, HEALTH_ERROR,
-			"another node registered the bench's service %s; registered again", g->taken);
+	if (health_names_in_error(g->count, g->taken_at_s, now_s)) {
+		static const char pre[] = "another node registered the bench's service ",
+				  post[] = "; registered again";
+		const int room = (int)(sizeof(out->message) - sizeof(pre) - sizeof(post) + 1);
+		const int n = (int)strlen(g->taken);
+		summary(out, HEALTH_ERROR, "%s%.*s%s%s", pre, n > room ? room - 3 : n, g->taken,
+			n > room ? "..." : "", post);
+	}
 	else
 		summary(out, HEALTH_OK, "every service of the bench is its own");
 }

@@ -330,14 +330,24 @@ bool req_shutdown_land(struct bench *b, struct bench_cmd *c, const struct req_cl
 
 	if (!b->loop)
 		return true;
-	/* a snapshot two cycles on is of a cycle that began after the post: it took it */
-	const uint64_t taken = (bench_snapshot(b->loop, &s) ? s.cycle : 0) + 2;
 	bench_cmd_request(c, CTL_REQ_LAND);
-	const double end_s = clk->now_s(clk->ctx) + req_shutdown_land_timeout_s(b);
+	/* a snapshot two cycles after the one now is of a cycle that began after the post: it
+	 * took the request */
+	const bool have = bench_snapshot(b->loop, &s);
+	const uint64_t taken = (have ? s.cycle : 0) + 2;
+	double loop_from_s = have ? s.t_s : NAN; /* the loop's time at the request */
+	const double timeout_s = req_shutdown_land_timeout_s(b);
+	const double wall_end_s = clk->now_s(clk->ctx) + REQ_SHUTDOWN_STALL_FACTOR * timeout_s;
 	for (;;) {
-		if (bench_snapshot(b->loop, &s) && s.cycle >= taken && s.mode == CTL_IDLE)
-			return true;
-		if (clk->now_s(clk->ctx) >= end_s)
+		if (bench_snapshot(b->loop, &s)) {
+			if (s.cycle >= taken && s.mode == CTL_IDLE)
+				return true;
+			if (isnan(loop_from_s))
+				loop_from_s = s.t_s;
+			if (s.t_s - loop_from_s > timeout_s)
+				return false;
+		}
+		if (clk->now_s(clk->ctx) >= wall_end_s)
 			return false;
 		clk->sleep_s(clk->ctx, REQ_POLL_S);
 	}

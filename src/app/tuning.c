@@ -52,6 +52,7 @@ int tuning_apply(struct tuning_session *ts, struct bench *b, struct ctl_tuning *
 	struct maglev_snapshot s;
 	char err[256] = "";
 
+	*now = *t; /* (without a state from the loop: what the client asked, shown back) */
 	if (!bench_snapshot(b->loop, &s))
 		return maglev_errf(msg, len, MAGLEV_EINVAL, "controller tuning: no state from the loop");
 	*now = s.tuning;

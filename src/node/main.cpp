@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "convert.h"
 
@@ -67,9 +68,10 @@ bool Bench::build_core()
 	struct bench_config bc;
 	if (bench_config_load(&bc, urdf.c_str(), cfg_.frame_prefix.c_str(), &src,
 			      cfg_.backend.c_str(), err, sizeof(err))) {
-		char said[400];
-		bench_config_error(err, nh_.getNamespace().c_str(), said, sizeof(said));
-		error_ = said;
+		// (room for the whole of a namespace however long: the reason comes after it)
+		std::vector<char> said(sizeof(err) + nh_.getNamespace().size() + 32);
+		bench_config_error(err, nh_.getNamespace().c_str(), said.data(), said.size());
+		error_ = said.data();
 		return false;
 	}
 	if (recording_open(&rec_, cfg_.record_buffer_s, bc.loop.rate_hz, err, sizeof(err))) {

@@ -51,6 +51,15 @@ class BadParamsTest(unittest.TestCase):
         self.assertNotIn(ns + "/state", topics)
         return out
 
+    def test_a_long_namespace_keeps_the_reason(self):
+        # the reason comes after the namespace: a long one must not cut it off
+        ns = "/" + "n" * 390
+        configure(ns, {"loop/rate_hz": 1.0})
+        rc, out = start(ns)
+        self.assertEqual(rc, 1, out)
+        self.assertIn("parameter %s/loop/rate_hz: 1" % ns, out)
+        self.assertIn("is outside", out)
+
     def test_a_limit_out_of_range(self):
         self.case({"rig/levitating/current_limit_a": -1.0}, "rig/levitating/current_limit_a")
 

@@ -867,6 +867,16 @@ static void stepping_sleep(void *ctx, double s)
 	c->t_s += s;
 }
 
+/* Time passes, the loop runs a fifth of it. */
+static void fifth_speed_sleep(void *ctx, double s)
+{
+	struct stepping_clock *c = ctx;
+	const double period = loop_period_s(tb.loop);
+	for (double t = 0.0; t < s / 5.0 - 1e-12; t += period)
+		loop_cycle(tb.loop);
+	c->t_s += s;
+}
+
 /* Time passes, the loop does not run. */
 static void frozen_sleep(void *ctx, double s)
 {
@@ -957,13 +967,29 @@ TEST(a_shutdown_lands_and_waits_until_the_coils_are_off)
 	/* landed already: answered within the two cycles that show the request taken */
 	const double t1 = sc.t_s;
 	CHECK(req_shutdown_land(&tb, &c, &clk) && sc.t_s - t1 < 0.01);
-	/* a loop that does not run: never idle after the request, so the timeout */
+	/* a loop at a fifth of its rate (a slow plant, missed deadlines), landing from the
+	 * workspace's top corner: longer in wall time than the timeout, which is the loop's */
+	CHECK(req_run(REQ_LEVITATE, &tb, &c, &clk, msg));
+	stepping_sleep(&sc, 3.0);
+	const double corner[AX_COUNT] = {9e-4, 9e-4, 9e-4, 0, 0, 0};
+	bench_cmd_goal(&c, corner);
+	stepping_sleep(&sc, 1.0);
+	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_HOLD && s.ref[AX_Z] == 9e-4);
+	struct stepping_clock slow = {0.0, 0};
+	const struct req_clock slow_clk = {stepping_now, fifth_speed_sleep, &slow};
+	CHECK(req_shutdown_land(&tb, &c, &slow_clk));
+	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_IDLE);
+	printf("a landing from the top corner at a fifth of the loop's rate: %.2f s wall, "
+	       "timeout %.2f s of loop time\n", slow.t_s, timeout);
+	CHECK(slow.t_s > timeout);
+	/* a loop that does not run: never idle after the request, so the wall clock's limit */
 	CHECK(req_run(REQ_LEVITATE, &tb, &c, &clk, msg));
 	stepping_sleep(&sc, 3.0);
 	struct stepping_clock frozen = {0.0, 0};
 	const struct req_clock idle_clk = {stepping_now, frozen_sleep, &frozen};
 	CHECK(!req_shutdown_land(&tb, &c, &idle_clk));
-	CHECK(frozen.t_s >= timeout && frozen.t_s < timeout + 0.01);
+	CHECK(frozen.t_s >= REQ_SHUTDOWN_STALL_FACTOR * timeout &&
+	      frozen.t_s < REQ_SHUTDOWN_STALL_FACTOR * timeout + 0.01);
 	/* no loop: nothing to land */
 	struct bench none = tb;
 	none.loop = NULL;
@@ -1020,7 +1046,9 @@ TEST(a_tuning_is_answered_with_the_loops_values_once_it_took_them)
 	/* no loop: no state to tune against */
 	struct bench none = tb;
 	none.loop = NULL;
+	memset(&now, 0xff, sizeof(now)); /* (NaNs: not left so) */
 	CHECK(tuning_apply(&ts, &none, &late, &clk, &now, msg, sizeof(msg)) == MAGLEV_EINVAL);
+	CHECK(memcmp(now.value, late.value, sizeof(now.value)) == 0);
 	bench_close(&tb);
 }
 

@@ -403,9 +403,28 @@ TEST(the_service_names_checks_retake_log_and_report_what_they_found)
 	CHECK(health_names_seen(&g, &big, 3, "/maglev/reset", huge, "/maglev_node", 200.0, log,
 				sizeof(log)));
 	CHECK(strlen(log) == sizeof(log) - 1);
+	/* every service taken by a node of 66 characters: each named (the owner quoted to 64
+	 * characters), the message cut with "..." if it must be, its end kept */
+	char thief[67];
+	memset(thief, 't', sizeof(thief) - 1);
+	thief[0] = '/';
+	thief[sizeof(thief) - 1] = '\0';
+	const char *names[8] = {"/maglev/levitate", "/maglev/land", "/maglev/estop",
+				"/maglev/reset", "/maglev/release", "/maglev/sim/inject_fault",
+				"/maglev/record/start", "/maglev/record/stop"};
+	for (int id = 0; id < 8; id++)
+		health_names_seen(&g, &big, id, names[id], id == 0 ? huge : thief, "/maglev_node",
+				  200.0, log, sizeof(log));
 	health_names_commit(&g, &big, 200.0);
 	health_names_status(&g, 200.0, &h);
-	CHECK(strlen(h.message) < HEALTH_MESSAGE_MAX && strlen(g.taken) < HEALTH_MESSAGE_MAX);
+	CHECK(strlen(h.message) < HEALTH_MESSAGE_MAX);
+	const char *post = "; registered again";
+	CHECK(strcmp(h.message + strlen(h.message) - strlen(post), post) == 0);
+	CHECK(strstr(h.message, "/maglev/reset (taken by /ttt") != NULL);
+	CHECK(strstr(h.message, "(taken by /nnnn") && strstr(h.message, "nnn...)"));
+	char last[120];
+	snprintf(last, sizeof(last), "/maglev/record/stop (taken by %.64s...)", thief);
+	CHECK(strstr(h.message, last) != NULL);
 	/* an id beyond the table is not one of the bench's */
 	CHECK(!health_names_seen(&g, &big, HEALTH_NAMES_MAX, "/x", "/y", "/maglev_node", 300.0, log,
 				 sizeof(log)));

@@ -23,7 +23,7 @@ enum health_level {
 #define HEALTH_MAX_VALUES 96
 #define HEALTH_KEY_MAX 64
 #define HEALTH_VALUE_MAX 256 /* a recording's path: up to 200 + its name */
-#define HEALTH_MESSAGE_MAX 320
+#define HEALTH_MESSAGE_MAX 1024 /* (14 coils' names in a list) */
 
 struct health_value {
 	char key[HEALTH_KEY_MAX];
@@ -86,16 +86,18 @@ bool health_names_in_error(uint64_t count, double taken_at_s, double now_s);
  * health_names_seen (it alone writes retaken_at_s); health_names_commit and
  * health_names_status are under one lock of the caller's (another thread reads them). */
 #define HEALTH_NAMES_MAX 16 /* the bench's services */
+/* each name and owner quoted to 64 characters (then "..."), every service taken */
+#define HEALTH_NAMES_TAKEN_MAX (HEALTH_NAMES_MAX * (2 * 67 + 16))
 struct health_names {
 	uint64_t count;                        /* names found taken, in all */
 	double taken_at_s;                     /* when last, s */
-	char taken[HEALTH_MESSAGE_MAX];        /* which, and by whom: "/maglev/land (taken by /x)" */
+	char taken[HEALTH_NAMES_TAKEN_MAX];    /* which, and by whom: "/maglev/land (taken by /x)" */
 	double retaken_at_s[HEALTH_NAMES_MAX]; /* each service's last registration again; 0: never */
 };
 /* One check's findings (the master's map, once). */
 struct health_names_round {
 	int n;
-	char taken[HEALTH_MESSAGE_MAX];
+	char taken[HEALTH_NAMES_TAKEN_MAX];
 };
 /* The bench's service id (< HEALTH_NAMES_MAX), called name, which the master maps to owner
  * ("": to no node); me: this node. True when the caller is to register it again now
@@ -106,7 +108,8 @@ bool health_names_seen(struct health_names *g, struct health_names_round *r, int
 /* The round's findings, if any, become the part's at now_s. */
 void health_names_commit(struct health_names *g, const struct health_names_round *r,
 			 double now_s);
-/* The names' part at now_s: ERROR for HEALTH_NAMES_HOLD_S after a name was found taken. */
+/* The names' part at now_s: ERROR for HEALTH_NAMES_HOLD_S after a name was found taken,
+ * naming them (a list too long for the message is cut with "...", the end kept). */
 void health_names_status(const struct health_names *g, double now_s, struct health_status *out);
 
 /* One diagnostic period: the loop's snapshot and the CAN backend's counters, now and one

@@ -112,13 +112,19 @@ bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_cl
 bool req_run_release(uint32_t mask, struct bench *b, struct bench_cmd *c,
 		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
 
-/* The landing a shutdown waits for: twice the longest landing the controller makes from
- * hold (loop_landing_time_max_s), and REQ_TAKE_TIMEOUT_S for the loop to take it, s. */
+/* The landing a shutdown waits for, in the loop's own time (its cycles: a loop that runs
+ * slower than its rate lands slower in wall time, as far): twice the longest landing the
+ * controller makes from hold (loop_landing_time_max_s), and REQ_TAKE_TIMEOUT_S for the
+ * loop to take it, s. */
 double req_shutdown_land_timeout_s(const struct bench *b);
+/* And in wall time, for a loop that hardly runs at all: REQ_SHUTDOWN_STALL_FACTOR times
+ * that, s. */
+#define REQ_SHUTDOWN_STALL_FACTOR 4.0
 /* Shutdown: land and wait, polling every REQ_POLL_S of clk, until a snapshot of a cycle
- * after the request shows the coils off (idle). False when that took longer than
- * req_shutdown_land_timeout_s(b) (the caller then stops the loop anyway: bench_close()
- * switches the coils off). True at once without a loop. */
+ * after the request shows the coils off (idle). False when the loop's time since the
+ * request passed req_shutdown_land_timeout_s(b), or the clock's passed
+ * REQ_SHUTDOWN_STALL_FACTOR times that (the caller then stops the loop anyway:
+ * bench_close() switches the coils off). True at once without a loop. */
 bool req_shutdown_land(struct bench *b, struct bench_cmd *c, const struct req_clock *clk);
 
 #ifdef __cplusplus

@@ -46,7 +46,7 @@ void tuning_untunable_note(const struct ctl_tuning *configured, int k, char *buf
  * REQ_TAKE_TIMEOUT_S) until a snapshot shows it. *now: what the server is to show.
  * 0: taken, now the loop's values, msg "controller tuned: ...". MAGLEV_ERANGE: refused,
  * nothing changed, now the loop's values, msg why. MAGLEV_ETIMEDOUT: posted, not shown in
- * time (it may still be taken), now t. MAGLEV_EINVAL: no state from the loop. */
+ * time (it may still be taken), now t. MAGLEV_EINVAL: no state from the loop, now t. */
 int tuning_apply(struct tuning_session *ts, struct bench *b, struct ctl_tuning *t,
 		 const struct req_clock *clk, struct ctl_tuning *now, char *msg, size_t len);
 
