@@ -123,10 +123,17 @@ target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 add_library(maglev_app STATIC src/app/bench.c src/app/health.c src/app/move.c
   src/app/request.c src/app/view.c src/app/node_params.c src/app/pose_goal.c
   src/app/recording.c src/app/inject.c src/app/ratelimit.c src/app/stamp.c src/app/tuning.c
-  src/app/command.c src/app/heat_memory.c)
+  src/app/command.c src/app/heat_memory.c src/app/plugin_load.c)
 target_include_directories(maglev_app PUBLIC include)
 target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
-target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core)
+target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core ${CMAKE_DL_LIBS})
+
+# ---- controller plug-ins (ctl_plugin.h): the example to copy, as a shared object --------
+add_library(maglev_example_pid MODULE plugins/example_pid/example_pid.c)
+target_include_directories(maglev_example_pid PRIVATE include)
+target_compile_options(maglev_example_pid PRIVATE ${MAGLEV_WARNINGS})
+target_link_libraries(maglev_example_pid PRIVATE m)
+set_target_properties(maglev_example_pid PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
 
 # ---- tools and benchmarks (benchmarks are not tests: rerun them and compare with
 # docs/benchmarks.md); each links the core and the URDF reader, C++ because of urdfdom
@@ -180,8 +187,20 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       target_compile_definitions(test_${t} PRIVATE MAGLEV_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
     endif()
     if(t STREQUAL "plugin")
-      # the example plug-in, built in (and as a shared object for loading)
+      # the example plug-in, built in (and as a shared object for loading); the shared
+      # objects the loader must refuse
       target_sources(test_${t} PRIVATE plugins/example_pid/example_pid.c)
+      foreach(bad MALLOC SLEEP ABI NO_ENTRY NO_STEP)
+        string(TOLOWER ${bad} lower)
+        add_library(test_plugin_bad_${lower} MODULE test/plugins/bad_plugins.c)
+        target_include_directories(test_plugin_bad_${lower} PRIVATE include)
+        target_compile_definitions(test_plugin_bad_${lower} PRIVATE BAD_${bad})
+        target_compile_options(test_plugin_bad_${lower} PRIVATE ${MAGLEV_WARNINGS})
+        set_target_properties(test_plugin_bad_${lower} PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
+        add_dependencies(test_${t} test_plugin_bad_${lower})
+      endforeach()
+      add_dependencies(test_${t} maglev_example_pid)
+      target_compile_definitions(test_${t} PRIVATE MAGLEV_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
     endif()
     if(t STREQUAL "loop")
       # count every allocation the core makes (test_loop.c: the cycle never allocates)

@@ -98,8 +98,11 @@ struct ctl_plugin_ops {
 	void (*stop)(void *state);
 };
 
-/* A shared object's one entry point, by this name: it returns its ops (static storage). */
+/* A shared object's one entry point, by this name: it returns its ops (static storage).
+ * Define it with CTL_PLUGIN_EXPORT, which keeps it visible when the rest is hidden:
+ *   CTL_PLUGIN_EXPORT const struct ctl_plugin_ops *maglev_controller_plugin(void) { ... } */
 #define CTL_PLUGIN_ENTRY "maglev_controller_plugin"
+#define CTL_PLUGIN_EXPORT __attribute__((visibility("default")))
 typedef const struct ctl_plugin_ops *(*ctl_plugin_entry_fn)(void);
 
 /* The most state a plug-in may ask for, bytes. */

@@ -91,8 +91,8 @@ static const struct ctl_plugin_ops pid_ops = {
 	.stop = pid_stop,
 };
 
-const struct ctl_plugin_ops *maglev_controller_plugin(void);
-const struct ctl_plugin_ops *maglev_controller_plugin(void)
+CTL_PLUGIN_EXPORT const struct ctl_plugin_ops *maglev_controller_plugin(void);
+CTL_PLUGIN_EXPORT const struct ctl_plugin_ops *maglev_controller_plugin(void)
 {
 	return &pid_ops;
 }

@@ -7,15 +7,21 @@
 # build passes all of libmaglev_core's); the allocation-counting test covers the calls.
 set -eu
 cycle_modules="estimator controller ctl_goal alloc traj mbox linalg body loop field_poly plant field_rig field_table field model hw hw_sim can_proto cansock hw_socketcan rec_ring winding thermal"
-# (with the _FORTIFY_SOURCE names: __printf_chk, __read_chk, ...)
-forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|pthread_mutex_.*|pthread_cond_.*|pthread_rwlock_.*|sem_wait|sem_timedwait|fopen|fclose|fread|fwrite|fflush|printf|fprintf|puts|fputs|putchar|perror|syslog|usleep|sleep|nanosleep|read|write|poll|select|open|openat|open64|close|mmap|munmap|__.*printf_chk|__read_chk|__open.*)$'
+# the list: include/maglev/rt_forbidden.h (the plug-in loader refuses the same), its shell
+# patterns as one anchored regex
+here=$(dirname "$0")
+list=$(sed -n '/#define MAGLEV_RT_FORBIDDEN/,/^$/p' "$here/../../include/maglev/rt_forbidden.h" |
+	grep -o '"[^"]*"' | tr -d '"' | tr -s ' \n' ' ')
+[ -n "$list" ] || { echo "FAIL no list in rt_forbidden.h"; exit 1; }
+forbidden="^($(printf '%s' "$list" | sed 's/^ *//; s/ *$//; s/\*/.*/g; s/ /|/g'))\$"
 # start-up code in these objects that is allowed to allocate: listed per object, with why
 allowed_field_poly='^(malloc|calloc|free)$'   # field_poly_build/free, start-up only
 allowed_plant='^(calloc|free)$'                # plant_open/close: the field model
 allowed_field_table='^(malloc|free)$'          # field_table_build/free, start-up only
 allowed_hw_sim=''
 allowed_hw=''
-allowed_loop='^(calloc|free)$'              # loop_create/destroy, start-up only
+allowed_loop='^(calloc|free|clock_nanosleep)$' # loop_create/destroy, start-up only; the wait
+                                             # for the next cycle, its own
 allowed_cansock='^(close)$'                  # cansock_close, start-up/shutdown only; the
                                              # cycle's send/recv are MSG_DONTWAIT
 allowed_hw_socketcan='^(nanosleep|calloc|free)$' # hw_socketcan_open (allocates, waits for

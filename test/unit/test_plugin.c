@@ -1,3 +1,4 @@
+#define _DEFAULT_SOURCE /* mkstemp */
 /* test_plugin.c - controllers of one's own under the bench's safety (ctl_plugin.h): the
  * example PID holds and moves the simulated rig as the bench's own does; bad plug-ins
  * (unstable, NaN, giving up, ten times the current limit) are taken over by the bench,
@@ -5,9 +6,12 @@
  * the envelope's margin, every current within its limit. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "maglev/app/bench.h"
+#include "maglev/app/plugin_load.h"
 #include "maglev/ctl_plugin.h"
 #include "testlib.h"
 
@@ -323,6 +327,116 @@ TEST(lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again)
 	bench_close(&tb);
 }
 
+/* ---- loading from a shared object ---- */
+
+static const char *so(const char *name)
+{
+	static char path[512];
+	snprintf(path, sizeof(path), "%s/%s.so", MAGLEV_BINARY_DIR, name);
+	return path;
+}
+
+/* The example, built as a shared object, loads (it imports nothing the cycle forbids) and
+ * holds the bench as the one built in. */
+TEST(the_example_loads_from_its_shared_object_and_holds)
+{
+	struct plugin_lib lib;
+	char err[600], bad[200];
+	struct watch w = {0};
+
+	CHECK(plugin_forbidden_imports(so("maglev_example_pid"), bad, sizeof(bad), err,
+				       sizeof(err)) == 0);
+	CHECK(bad[0] == '\0');
+	CHECK(plugin_load(&lib, so("maglev_example_pid"), err, sizeof(err)) == 0);
+	CHECK(lib.ops && strcmp(lib.ops->name, "example_pid") == 0 && lib.handle);
+	CHECK(lib.ops != maglev_controller_plugin()); /* the shared object's, not the test's */
+	hold_paper();
+	use(lib.ops);
+	const struct maglev_snapshot s = run(1.0, &w);
+	CHECK(s.plugin_running && s.plugin_takeovers == 0 && s.mode == CTL_HOLD);
+	CHECK(fabs(s.truth_pose[AX_Z]) < 5e-6);
+	check_watch(&w);
+	CHECK(loop_use_plugin(tb.loop, NULL, NULL) == 0); /* (before its code goes away) */
+	bench_close(&tb);
+	plugin_unload(&lib);
+	CHECK(lib.handle == NULL && lib.ops == NULL);
+}
+
+/* Refused before any of its code runs, each with its reason. */
+static void refused(const char *path, const char *words)
+{
+	struct plugin_lib lib;
+	char err[600] = "";
+	const int rc = plugin_load(&lib, path, err, sizeof(err));
+	if (rc == 0 || !strstr(err, words))
+		fprintf(stderr, "%s: rc %d, \"%s\"; wanted \"%s\"\n", path, rc, err, words);
+	CHECK(rc < 0 && strstr(err, words) != NULL);
+	CHECK(lib.handle == NULL && lib.ops == NULL);
+}
+
+TEST(a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names)
+{
+	refused(so("test_plugin_bad_malloc"), "forbids (allocation, locks, blocking or I/O): ");
+	refused(so("test_plugin_bad_malloc"), "malloc");
+	refused(so("test_plugin_bad_malloc"), "free");
+	refused(so("test_plugin_bad_sleep"), ": usleep");
+}
+
+TEST(a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused)
+{
+	refused(so("test_plugin_bad_abi"), "interface version 99, the bench has 1");
+	refused(so("test_plugin_bad_no_entry"), "has no maglev_controller_plugin()");
+	refused(so("test_plugin_bad_no_step"), "lacks one of init, start, step, stop");
+}
+
+/* Files that are not one, or are one cut short or corrupted: refused, never a crash. */
+TEST(a_file_that_is_not_a_shared_object_is_refused)
+{
+	char path[] = "/tmp/maglev-plugin-XXXXXX";
+	refused("/nonexistent/plugin.so", "cannot read the plug-in");
+	refused(MAGLEV_SOURCE_DIR "/CMakeLists.txt", "is not a shared object");
+	/* the example, cut short at several lengths and with its header fields changed */
+	FILE *f = fopen(so("maglev_example_pid"), "rb");
+	CHECK(f != NULL);
+	static unsigned char elf[1 << 20];
+	const size_t n = f ? fread(elf, 1, sizeof(elf), f) : 0;
+	if (f)
+		fclose(f);
+	CHECK(n > 1000 && n < sizeof(elf));
+	const size_t cuts[] = {0, 16, 63, 64, 200, n / 2, n - 1};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(cuts); k++) {
+		const int fd = mkstemp(path);
+		CHECK(fd >= 0);
+		CHECK(write(fd, elf, cuts[k]) == (ssize_t)cuts[k]);
+		close(fd);
+		struct plugin_lib lib;
+		char err[600] = "";
+		/* a cut beyond the section table still loads nothing of it wrong: either refused,
+		 * or (the tail of an ELF holds its section headers) refused by the table check */
+		CHECK(plugin_load(&lib, path, err, sizeof(err)) < 0 && err[0]);
+		unlink(path);
+		strcpy(path, "/tmp/maglev-plugin-XXXXXX");
+	}
+	/* every single byte of the ELF header set to 0xff in turn */
+	for (size_t b = 0; b < 64; b++) {
+		static unsigned char bad[1 << 20];
+		memcpy(bad, elf, n);
+		bad[b] = 0xff;
+		const int fd = mkstemp(path);
+		CHECK(write(fd, bad, n) == (ssize_t)n);
+		close(fd);
+		char names[200], err[600] = "";
+		/* (some bytes do not matter to the checks: then the table is read as it is) */
+		(void)plugin_forbidden_imports(path, names, sizeof(names), err, sizeof(err));
+		unlink(path);
+		strcpy(path, "/tmp/maglev-plugin-XXXXXX");
+	}
+	char longpath[400];
+	memset(longpath, 'p', sizeof(longpath) - 1);
+	longpath[sizeof(longpath) - 1] = '\0';
+	refused(longpath, "a plug-in path of 399 characters");
+}
+
 static const struct test_case cases[] = {
 	{"a_plugin_of_another_interface_or_incomplete_is_refused_with_why",
 	 test_a_plugin_of_another_interface_or_incomplete_is_refused_with_why},
@@ -337,6 +451,14 @@ static const struct test_case cases[] = {
 	{"a_plugin_that_gives_up_is_taken_over", test_a_plugin_that_gives_up_is_taken_over},
 	{"ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over",
 	 test_ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over},
+	{"the_example_loads_from_its_shared_object_and_holds",
+	 test_the_example_loads_from_its_shared_object_and_holds},
+	{"a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names",
+	 test_a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names},
+	{"a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused",
+	 test_a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused},
+	{"a_file_that_is_not_a_shared_object_is_refused",
+	 test_a_file_that_is_not_a_shared_object_is_refused},
 	{"lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again",
 	 test_lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again},
 };
