@@ -443,6 +443,10 @@ add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAM
 set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
   maglev_freevib PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+# the package's plug-ins beside the node, where a bare ~controller_plugin name is looked up
+set_target_properties(maglev_example_pid PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS maglev_example_pid LIBRARY DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
   maglev_freevib maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -465,6 +469,7 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_services.test)
   add_rostest(test/ros/bench_paper_goal.test)
   add_rostest(test/ros/bench_move_to.test)
+  add_rostest(test/ros/bench_plugin.test)
   add_rostest(test/ros/bench_diagnostics.test)
   add_rostest(test/ros/bench_record.test)
   add_rostest(test/ros/bench_markers.test)

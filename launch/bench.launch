@@ -21,6 +21,10 @@
     frame_prefix   put before every frame of this bench (default "": maglev_base, ...); with
                    ns, two benches run side by side in one ROS graph, e.g. ns:=bench_a
                    frame_prefix:=bench_a/
+    controller_plugin  hold with a controller of one's own (docs/controllers.md): a plug-in's
+                   name (example_pid: the package's maglev_example_pid.so) or a shared
+                   object's path; its parameters in the node's namespace (default "": the
+                   bench's own controller)
     coil_temp_file where the coils' estimated temperatures are kept across restarts (default
                    auto: none on the simulated rig, which starts afresh with the server; an
                    absolute path keeps them there, as rig.launch does for a real rig)
@@ -42,6 +46,7 @@
   <arg name="frame_prefix" default=""/>
   <arg name="windings" default="derived"/>
   <arg name="coil_temp_file" default="auto"/>
+  <arg name="controller_plugin" default=""/>
   <!-- a windings value other than these two is refused here (roslaunch names it), not
        silently taken for the default -->
   <arg name="_windings_checked"
@@ -80,6 +85,7 @@
       <param name="record_path" value="$(arg record)"/>
       <param name="record_dir" value="$(arg record_dir)" if="$(eval arg('record_dir') != '')"/>
       <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
+      <param name="controller_plugin" value="$(arg controller_plugin)" type="str"/>
       <param name="frame_prefix" value="$(arg frame_prefix)"/>
     </node>
 

@@ -20,6 +20,8 @@
     sensor_timeout_exchanges, amp_timeout_s   the backend's timeouts (config/can.yaml)
     rt_priority       the loop's SCHED_FIFO priority (default 80; 0: normal scheduling)
     loop_cpu          the CPU the loop thread is pinned to, e.g. an isolcpus one (default -1: none)
+    controller_plugin hold with a controller of one's own (docs/controllers.md): a plug-in's
+                      name or a shared object's path (default "": the bench's own)
     coil_temp_file    where the coils' estimated temperatures are kept across restarts, so
                       that a restart after a hot run starts from them, cooled since (default
                       auto: $ROS_HOME/maglev/coil-temperatures-NS.txt; "": not kept)
@@ -44,6 +46,7 @@
   <arg name="record_dir" default=""/>
   <arg name="frame_prefix" default=""/>
   <arg name="coil_temp_file" default="auto"/>
+  <arg name="controller_plugin" default=""/>
 
   <group ns="$(arg ns)">
     <!-- with a frame prefix, every link of the URDF carries it (two benches, one graph) -->
@@ -79,6 +82,7 @@
       <param name="frame_prefix" value="$(arg frame_prefix)"/>
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
       <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
+      <param name="controller_plugin" value="$(arg controller_plugin)" type="str"/>
     </node>
 
     <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

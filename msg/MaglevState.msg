@@ -56,3 +56,12 @@ uint64[17] loop_wake_latency_histogram
 float64 loop_cycle_time_max_s
 bool realtime_scheduling       # SCHED_FIFO was granted
 bool memory_locked             # mlockall succeeded
+
+# A controller plug-in (docs/controllers.md): "" for the bench's own controller alone
+string controller_plugin
+bool controller_plugin_running    # it has the coils now (in hold, not taken over)
+string controller_plugin_stopped  # why the bench took over from it ("" when it did not)
+uint64 controller_plugin_cycles     # cycles it had the coils
+uint64 controller_plugin_limited    # cycles its output was held to its authority
+uint64 controller_plugin_clamped    # cycles a current it asked for was clamped to its limit
+uint64 controller_plugin_takeovers  # times the bench took over from it

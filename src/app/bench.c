@@ -2,6 +2,7 @@
 #include "maglev/app/bench.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "maglev/rig_urdf.h"
@@ -153,6 +154,31 @@ int bench_config_load_file(struct bench_config *cfg, const char *urdf_path,
 
 /* ---- the assembly ------------------------------------------------------------------- */
 
+/* The configured plug-in, loaded (plugin_load) and designed (its init, on the controller's
+ * model and its own parameters); the loop gets it when it is created. */
+static int open_plugin(struct bench *b, const struct param_source *params, char *err,
+		       size_t errlen)
+{
+	char why[600];
+	int rc = plugin_load(&b->plugin, b->cfg.plugin_path, why, sizeof(why));
+	if (rc)
+		return maglev_errf(err, errlen, rc, "controller plug-in: %s", why);
+	const struct ctl_plugin_ops *ops = b->plugin.ops;
+	const size_t size = (ops->state_size + 63) / 64 * 64;
+	if (!(b->plugin_state = aligned_alloc(64, size ? size : 64)))
+		return maglev_errf(err, errlen, MAGLEV_ESYS, "controller plug-in %s: no memory",
+				   ops->name);
+	memset(b->plugin_state, 0, size ? size : 64);
+	const struct ctl_plugin_model m = {&b->cfg.rig, &b->model.lin, 1.0 / b->cfg.loop.rate_hz,
+					   b->cfg.ctl.bandwidth_trans_hz,
+					   b->cfg.ctl.bandwidth_rot_hz};
+	why[0] = '\0';
+	if (ops->init(b->plugin_state, &m, params, why, sizeof(why)))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "controller plug-in %s: %s", ops->name,
+				   why[0] ? why : "its init refused, without a reason");
+	return 0;
+}
+
 int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_t errlen)
 {
 	const struct bench_backend *be = backend_of(cfg->backend);
@@ -233,6 +259,10 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "bench: wrap_hw gave no backend");
 	}
+	if (cfg->plugin_path[0] && (rc = open_plugin(b, cfg->plugin_params, err, errlen))) {
+		bench_close(b);
+		return rc;
+	}
 	if ((rc = bench_restart_loop(b, err, errlen))) {
 		bench_close(b);
 		return rc;
@@ -268,7 +298,10 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 		.wmap = ctl_model_wmap(&b->model),
 		.rec = b->cfg.rec,
 	};
-	return loop_create(&b->loop, &parts, &b->cfg.loop, err, errlen);
+	int rc = loop_create(&b->loop, &parts, &b->cfg.loop, err, errlen);
+	if (rc == 0 && b->plugin.ops)
+		rc = loop_use_plugin(b->loop, b->plugin.ops, b->plugin_state);
+	return rc;
 }
 
 void bench_close(struct bench *b)
@@ -291,6 +324,9 @@ void bench_close(struct bench *b)
 	}
 	b->hw = NULL;
 	ctl_model_free(&b->model);
+	plugin_unload(&b->plugin); /* (after the loop: nothing calls its code any more) */
+	free(b->plugin_state);
+	b->plugin_state = NULL;
 }
 
 struct hw_sim *bench_sim(struct bench *b)
@@ -371,4 +407,8 @@ void bench_summary(const struct bench *b, char *buf, size_t len)
 		 b->cfg.rig.n_coils, b->cfg.rig.n_sensors, b->cfg.loop.rate_hz, b->cfg.backend,
 		 b->plant_open ? ", plant " : "", b->plant_open ? plant_kind_name(b->plant.kind) : "",
 		 ctl_model_kind_name(b->model.kind));
+	const size_t at = strlen(buf);
+	if (b->plugin.ops && at < len)
+		snprintf(buf + at, len - at, ", the hold the plug-in %s's (%s)", b->plugin.ops->name,
+			 b->plugin.path);
 }

@@ -474,10 +474,23 @@ void health_controller(const struct health_input *in, struct health_status *out)
 		snprintf(key, sizeof(key), "error %s (%s)", maglev_axis_name(a), a < 3 ? "um" : "urad");
 		add_num(out, key, 1e6 * s->err[a]);
 	}
+	if (s->plugin_name[0]) { /* a plug-in's: who holds, and what the bench had to do */
+		add(out, "controller plug-in", "%s", s->plugin_name);
+		add(out, "plug-in state", "%s", s->plugin_running ? "holding"
+					       : s->plugin_stopped ? ctl_plugin_stop_name(s->plugin_stopped)
+								 : "waiting for hold");
+		add_u64(out, "plug-in cycles", s->plugin_cycles);
+		add_u64(out, "plug-in cycles held to its authority", s->plugin_limited);
+		add_u64(out, "plug-in cycles clamped", s->plugin_clamped);
+		add_u64(out, "plug-in take-overs", s->plugin_takeovers);
+	}
 	if (s->faults)
 		summary(out, HEALTH_ERROR, "latched fault: %s%s; call /maglev/reset", faults, hw);
 	else if (s->est_degraded)
 		summary(out, HEALTH_WARN, "landing on a degraded pose estimate");
+	else if (s->plugin_stopped)
+		summary(out, HEALTH_WARN, "the bench took over from the plug-in %s (%s) and holds",
+			s->plugin_name, ctl_plugin_stop_name(s->plugin_stopped));
 	else
 		summary(out, HEALTH_OK, "%s", s->mode == CTL_IDLE ? "landed, coils off"
 								: ctl_mode_name(s->mode));

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "maglev/rt_forbidden.h"
 
@@ -120,6 +121,33 @@ int plugin_forbidden_imports(const char *path, char *names, size_t len, char *er
 out:
 	free(f);
 	return rc;
+}
+
+int plugin_resolve(const char *name, char *out, size_t outlen, char *err, size_t errlen)
+{
+	const size_t n = strlen(name);
+
+	if (n == 0 || n >= PLUGIN_PATH_MAX)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "a plug-in name of %zu characters (1 to %d)", n, PLUGIN_PATH_MAX - 1);
+	if (strchr(name, '/')) {
+		snprintf(out, outlen, "%s", name);
+		return 0;
+	}
+	if (strspn(name, "abcdefghijklmnopqrstuvwxyz0123456789_") != n)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "'%.64s' is neither a path nor a plug-in's name ([a-z0-9_])", name);
+	char exe[PLUGIN_PATH_MAX];
+	const ssize_t k = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+	if (k <= 0)
+		return maglev_errf(err, errlen, MAGLEV_ESYS, "cannot find the running program");
+	exe[k] = '\0';
+	char *slash = strrchr(exe, '/');
+	if (slash)
+		*slash = '\0';
+	if ((size_t)snprintf(out, outlen, "%s/maglev_%s.so", exe, name) >= outlen)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE, "the plug-in's path is too long");
+	return 0;
 }
 
 int plugin_load(struct plugin_lib *lib, const char *path, char *err, size_t errlen)

@@ -686,7 +686,7 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 
 /* ---- a plug-in's feedback in hold (ctl_plugin.h) ---- */
 
-static const char *const plugin_stop_names[] = {"running", "non-finite output", "gave up",
+static const char *const plugin_stop_names[] = {"not taken over", "non-finite output", "gave up",
 						"diverged", "late", "held to its authority"};
 
 const char *ctl_plugin_stop_name(int why)

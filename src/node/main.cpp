@@ -29,6 +29,7 @@ bool Bench::load_node_config()
 	pnh_.param("platform_frame", cfg_.platform_frame, cfg_.frame_prefix + cfg_.platform_frame);
 	pnh_.param("backend", cfg_.backend, cfg_.backend);
 	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
+	pnh_.param("controller_plugin", cfg_.controller_plugin, cfg_.controller_plugin);
 	char err[256];
 	struct param_source src = {&pnh_, ros_get, ros_get_str};
 	struct node_params &p = cfg_;
@@ -79,6 +80,16 @@ bool Bench::build_core()
 		return false;
 	}
 	bc.rec = recorder_ring(rec_);
+	// a controller plug-in holds instead of the bench's own feedback: its parameters are
+	// the node's namespace's (e.g. example_pid/bandwidth_trans_hz)
+	if (!cfg_.controller_plugin.empty()) {
+		if (plugin_resolve(cfg_.controller_plugin.c_str(), bc.plugin_path,
+				   sizeof(bc.plugin_path), err, sizeof(err))) {
+			error_ = std::string("~controller_plugin: ") + err;
+			return false;
+		}
+		bc.plugin_params = &src;
+	}
 	if (bench_open(&bench_, &bc, err, sizeof(err))) {
 		error_ = err;
 		return false;

@@ -87,6 +87,13 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.loop_cycle_time_max_s = s.cycle_time_max_s;
 	m.realtime_scheduling = s.rt_sched != 0;
 	m.memory_locked = s.mlocked != 0;
+	m.controller_plugin = s.plugin_name;
+	m.controller_plugin_running = s.plugin_running != 0;
+	m.controller_plugin_stopped = s.plugin_stopped ? ctl_plugin_stop_name(s.plugin_stopped) : "";
+	m.controller_plugin_cycles = s.plugin_cycles;
+	m.controller_plugin_limited = s.plugin_limited;
+	m.controller_plugin_clamped = s.plugin_clamped;
+	m.controller_plugin_takeovers = s.plugin_takeovers;
 	if (state_pub_)
 		state_pub_.publish(m);
 }

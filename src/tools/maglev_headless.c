@@ -71,6 +71,11 @@ static void usage(FILE *f)
 		"                        (default: loop/rt_priority of config/controller.yaml)\n"
 		"  --status-period S     a status line every S seconds, s (default: 1)\n"
 		"  --plant field|paper   the simulated plant and the controller's model (default: field)\n"
+		"  --plugin NAME|PATH    hold with a controller plug-in (docs/controllers.md): a bare\n"
+		"                        name is the package's maglev_NAME.so beside this program,\n"
+		"                        e.g. example_pid (default: the bench's own controller)\n"
+		"  --plugin-set KEY=NUMBER  one of the plug-in's parameters, e.g.\n"
+		"                        example_pid/bandwidth_trans_hz=10 (default: its own)\n"
 		"  --set KEY=VALUE       any parameter of the controller/, ctl_model/, sim/, loop/ or\n"
 		"                        can/ tables in its units, within its range, e.g.\n"
 		"                        --set can/startup_timeout_s=30; repeatable, up to 32\n"
@@ -117,14 +122,15 @@ int main(int argc, char **argv)
 	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
 	double levitate_after = 0;
 	int levitate = 1, land = 1, n_set = 0;
-	const char *plant = "field", *heat_file = NULL;
-	const char *sets[32];
+	const char *plant = "field", *heat_file = NULL, *plugin = NULL;
+	const char *sets[32], *plugin_sets[32];
+	int n_plugin_set = 0;
 	char err[512];
 
 	enum {
 		OPT_DIR = CLI_OPT, OPT_BACKEND, OPT_INTERFACE, OPT_LAYOUT, OPT_RATE_HZ, OPT_DURATION,
 		OPT_HOLD_FROM, OPT_LEVITATE_AFTER, OPT_STATUS_PERIOD, OPT_RT_PRIORITY, OPT_PLANT,
-		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND, OPT_COIL_TEMP_FILE,
+		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND, OPT_COIL_TEMP_FILE, OPT_PLUGIN, OPT_PLUGIN_SET,
 	};
 	static const struct option options[] = {
 		{"dir", required_argument, NULL, OPT_DIR},
@@ -142,6 +148,8 @@ int main(int argc, char **argv)
 		{"no-levitate", no_argument, NULL, OPT_NO_LEVITATE},
 		{"no-land", no_argument, NULL, OPT_NO_LAND},
 		{"coil-temp-file", required_argument, NULL, OPT_COIL_TEMP_FILE},
+		{"plugin", required_argument, NULL, OPT_PLUGIN},
+		{"plugin-set", required_argument, NULL, OPT_PLUGIN_SET},
 		CLI_STD_OPTIONS,
 		{0},
 	};
@@ -174,6 +182,12 @@ int main(int argc, char **argv)
 		case OPT_NO_LEVITATE: levitate = 0; break;
 		case OPT_NO_LAND: land = 0; break;
 		case OPT_COIL_TEMP_FILE: heat_file = v; break;
+		case OPT_PLUGIN: plugin = v; break;
+		case OPT_PLUGIN_SET:
+			if (n_plugin_set == 32)
+				cli_usage_error(&cli, "--plugin-set: at most 32");
+			plugin_sets[n_plugin_set++] = v;
+			break;
 		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
 		}
 	}
@@ -194,6 +208,29 @@ int main(int argc, char **argv)
 		bench_set_double(&b, "loop/rate_hz", rate);
 	if (rt_prio >= 0) /* (a whole number: the table's type refuses a fraction) */
 		bench_set_double(&b, "loop/rt_priority", rt_prio);
+	/* the hold is the plug-in's; its parameters its own (--plugin-set: the plug-in reads
+	 * them, and refuses what it does not take) */
+	static struct params_store plugin_store;
+	params_store_init(&plugin_store);
+	struct param_source plugin_src = params_store_source(&plugin_store);
+	for (int k = 0; k < n_plugin_set; k++) {
+		const char *eq = strchr(plugin_sets[k], '=');
+		char key[96];
+		if (!eq || eq == plugin_sets[k] || (size_t)(eq - plugin_sets[k]) >= sizeof(key) ||
+		    !cli_is_decimal(eq + 1))
+			cli_usage_error(&cli, "--plugin-set: '%.64s' is not KEY=NUMBER", plugin_sets[k]);
+		snprintf(key, sizeof(key), "%.*s", (int)(eq - plugin_sets[k]), plugin_sets[k]);
+		if (params_store_set(&plugin_store, key, eq + 1))
+			cli_usage_error(&cli, "--plugin-set: the parameter store is full");
+	}
+	if (n_plugin_set && !plugin)
+		cli_usage_error(&cli, "--plugin-set without --plugin");
+	if (plugin) {
+		char why[512];
+		if (plugin_resolve(plugin, b.plugin_path, sizeof(b.plugin_path), why, sizeof(why)))
+			cli_usage_error(&cli, "--plugin: %s", why);
+		b.plugin_params = &plugin_src;
+	}
 	if (strcmp(backend, "sim")) {
 		char why[512];
 		struct param_source src = params_store_source(st);
@@ -213,6 +250,9 @@ int main(int argc, char **argv)
 		       100 * hw_socketcan_bus_load(bench.can));
 	else
 		printf("headless: simulated rig, loop %.0f Hz\n", b.loop.rate_hz);
+	if (bench.plugin.ops)
+		printf("headless: the hold is the plug-in %s's (%s)\n", bench.plugin.ops->name,
+		       bench.plugin.path);
 	fflush(stdout);
 	struct maglev_loop *lp = bench.loop;
 	struct hw_socketcan *can = bench.can;
@@ -354,6 +394,11 @@ int main(int argc, char **argv)
 	       ctl_mode_name(s.mode), (unsigned long long)s.overruns);
 	if (can)
 		print_stats(&cs);
+	if (s.plugin_name[0])
+		printf(", plug-in %s %s, %llu cycles, %llu limited, %llu clamped, %llu take-overs",
+		       s.plugin_name, s.plugin_running ? "running" : ctl_plugin_stop_name(s.plugin_stopped),
+		       (unsigned long long)s.plugin_cycles, (unsigned long long)s.plugin_limited,
+		       (unsigned long long)s.plugin_clamped, (unsigned long long)s.plugin_takeovers);
 	printf("\n");
 	/* the same, for scripts (test/vm/hil_test.py) */
 	/* start_mono_s, hold_*_mono_s: CLOCK_MONOTONIC, the emulator's log clock (mono_s) */
@@ -375,6 +420,13 @@ int main(int argc, char **argv)
 	       (unsigned long long)overrun_burst, (unsigned long long)overrun_period_max,
 	       s.est_excluded_mask,
 	       (unsigned long long)s.est_rejected_solutions);
+	if (s.plugin_name[0])
+		printf(", \"plugin\": {\"name\": \"%s\", \"running\": %s, \"stopped\": \"%s\", "
+		       "\"cycles\": %llu, \"limited\": %llu, \"clamped\": %llu, \"takeovers\": %llu}",
+		       s.plugin_name, s.plugin_running ? "true" : "false",
+		       ctl_plugin_stop_name(s.plugin_stopped), (unsigned long long)s.plugin_cycles,
+		       (unsigned long long)s.plugin_limited, (unsigned long long)s.plugin_clamped,
+		       (unsigned long long)s.plugin_takeovers);
 	if (can) {
 		printf(", \"can\": {\"exchanges\": %llu, \"frames_rx\": %llu, \"frames_tx\": %llu, "
 		       "\"tx_dropped\": %llu, \"gap_groups\": %llu, \"gap_missed\": %llu, "

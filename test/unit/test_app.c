@@ -262,6 +262,29 @@ TEST(sensors_and_controller_say_what_is_missing_and_what_latched)
 	health_controller(&in, &h);
 	CHECK(h.level == HEALTH_OK && strcmp(h.message, "landed, coils off") == 0);
 	CHECK(strcmp(value_of(&h, "goals rejected"), "7") == 0);
+	CHECK(value_of(&h, "controller plug-in") == NULL); /* none: not mentioned */
+	/* a plug-in: named with its counters; WARN once the bench took over from it */
+	s.mode = CTL_HOLD;
+	snprintf(s.plugin_name, sizeof(s.plugin_name), "example_pid");
+	s.plugin_running = 1;
+	s.plugin_cycles = 1234;
+	s.plugin_limited = 5;
+	health_controller(&in, &h);
+	CHECK(h.level == HEALTH_OK && strcmp(value_of(&h, "controller plug-in"), "example_pid") == 0);
+	CHECK(strcmp(value_of(&h, "plug-in state"), "holding") == 0);
+	CHECK(strcmp(value_of(&h, "plug-in cycles"), "1234") == 0);
+	CHECK(strcmp(value_of(&h, "plug-in cycles held to its authority"), "5") == 0);
+	s.plugin_running = 0;
+	s.plugin_stopped = CTL_PLUGIN_NONFINITE;
+	s.plugin_takeovers = 1;
+	health_controller(&in, &h);
+	CHECK(h.level == HEALTH_WARN &&
+	      strcmp(h.message, "the bench took over from the plug-in example_pid (non-finite "
+				"output) and holds") == 0);
+	CHECK(strcmp(value_of(&h, "plug-in state"), "non-finite output") == 0);
+	s.faults = CTL_FAULT_TRACKING; /* a fault still says the fault */
+	health_controller(&in, &h);
+	CHECK(h.level == HEALTH_ERROR && strstr(h.message, "latched fault: tracking"));
 	bench_close(&tb);
 }
 

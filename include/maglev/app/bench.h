@@ -13,6 +13,7 @@
 #ifndef MAGLEV_APP_BENCH_H
 #define MAGLEV_APP_BENCH_H
 
+#include "maglev/app/plugin_load.h"
 #include "maglev/ctl_model.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
@@ -41,6 +42,11 @@ struct bench_config {
 	 * in between: maglev_faults' late answers). NULL: the backend itself. */
 	struct hw *(*wrap_hw)(struct hw *backend, void *ctx);
 	void *wrap_ctx;
+	/* Optional: a controller plug-in (ctl_plugin.h) that holds instead of the bench's own
+	 * feedback, loaded from this shared object ("": none), its parameters read from
+	 * plugin_params (not owned; at bench_open only; NULL: none). */
+	char plugin_path[PLUGIN_PATH_MAX];
+	const struct param_source *plugin_params;
 };
 
 struct bench {
@@ -53,6 +59,8 @@ struct bench {
 	struct hw_socketcan *can;       /* backend socketcan only */
 	struct hw *hw;                  /* the backend the loop drives */
 	struct maglev_loop *loop;
+	struct plugin_lib plugin;       /* cfg.plugin_path's, loaded (plugin.ops NULL: none) */
+	void *plugin_state;             /* its state (plugin.ops->state_size bytes) */
 	char note[640];                 /* a warning for the user, "" for none: the simulated
 					 * plant and the controller's model of different kinds */
 };

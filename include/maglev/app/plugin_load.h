@@ -30,6 +30,12 @@ struct plugin_lib {
 int plugin_forbidden_imports(const char *path, char *names, size_t len, char *err,
 			     size_t errlen);
 
+/* The shared object a user's name means: a path (with a '/') as it is; a bare name
+ * ("example_pid") is the package's plug-in maglev_<name>.so beside the running program
+ * (where the build puts the node, the tools and the plug-ins). 0 and the path in out, or
+ * MAGLEV_ERANGE / MAGLEV_EINVAL and why. */
+int plugin_resolve(const char *name, char *out, size_t outlen, char *err, size_t errlen);
+
 /* Check path (plugin_forbidden_imports: refused with the names), load it (RTLD_NOW: every
  * symbol resolved now), take its entry point CTL_PLUGIN_ENTRY and check its ops. 0 and lib
  * filled; or a negative code, why in err, and nothing left loaded. */
