@@ -398,6 +398,10 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   add_test(NAME tools.reconfigure_ranges_are_the_cores_safe_bounds
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_reconfigure_bounds.py
       ${CMAKE_CURRENT_SOURCE_DIR})
+  # a plug-in builds outside the tree, against the headers alone
+  add_test(NAME tools.the_example_plugin_builds_out_of_tree
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_plugin_out_of_tree.sh
+      ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
   # the cycle's objects call no allocator, lock or blocking I/O (by their symbols)
   add_test(NAME rt.cycle_objects_call_no_allocator_lock_or_io
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_cycle_symbols.sh
@@ -451,6 +455,8 @@ install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless mag
   maglev_freevib maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# the C headers: what a controller plug-in builds against (docs/controllers.md)
+install(DIRECTORY include/maglev DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/freevib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # (catkin_lint) the developer's scripts (./maglev, tools/*) run from the source tree and the
 # fuzz target is a test (catkin_lint's one warning): none belongs in an installed package
