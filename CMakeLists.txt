@@ -82,6 +82,7 @@ add_library(maglev_core STATIC
   src/core/alloc.c
   src/core/controller.c
   src/core/ctl_plugin.c
+  src/core/ctl_runner.c
   src/core/ctl_model.c
   src/core/plant.c
   src/core/ctl_goal.c

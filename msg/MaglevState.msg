@@ -65,3 +65,4 @@ uint64 controller_plugin_cycles     # cycles it had the coils
 uint64 controller_plugin_limited    # cycles its output was held to its authority
 uint64 controller_plugin_clamped    # cycles a current it asked for was clamped to its limit
 uint64 controller_plugin_takeovers  # times the bench took over from it
+uint64 controller_plugin_late       # cycles its output (in its own thread) was not in time

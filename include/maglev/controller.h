@@ -62,6 +62,9 @@ struct ctl_config {
 	 * the bench takes over */
 	double plugin_authority_trans_m_s2, plugin_authority_rot_rad_s2;
 	double plugin_limited_persist_s;
+	/* in its own thread (ctl_runner.h): its output due within this fraction of the
+	 * period; late for longer than the persistence (or never back), the bench takes over */
+	double plugin_deadline_fraction, plugin_late_persist_s;
 	/* per axis, overriding the derived gains when > 0 */
 	double kp_override[AX_COUNT], kd_override[AX_COUNT], ki_override[AX_COUNT];
 };
@@ -163,6 +166,10 @@ struct controller {
 	uint64_t plugin_limited;    /* cycles its output was held to its authority */
 	double plugin_limited_s;    /* how long it has been, without a break */
 	struct ctl_plugin_inputs plugin_in; /* this cycle's (the raw part: ctl_plugin_sense) */
+	struct ctl_runner *plugin_runner; /* its thread with a deadline (ctl_runner.h), or NULL:
+					   * it runs in the cycle's */
+	uint64_t plugin_late;       /* cycles its output did not come in time */
+	double plugin_late_s;       /* how long it has been late, without a break */
 	bool plugin_currents;       /* this cycle's currents are the plug-in's (below) */
 	double plugin_current_a[MAGLEV_MAX_COILS];
 };
@@ -209,6 +216,10 @@ double ctl_coil_temp_liftoff_c(const struct controller *c);
  * plug-in the bench took over from stays stopped until handed over again. Between
  * cycles, from the thread that runs them. */
 void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void *state);
+/* Run the plug-in's code in runner's thread (NULL: in the cycle's own) from the next
+ * cycle. Between cycles, from the thread that runs them. */
+struct ctl_runner;
+void ctl_plugin_use_runner(struct controller *c, struct ctl_runner *runner);
 /* This cycle's raw readings for a plug-in's inputs: the gaps, the coil currents and their
  * temperatures (the estimate and the reference are the controller's own). RT. */
 void ctl_plugin_sense(struct controller *c, const struct hw_sample *sample,

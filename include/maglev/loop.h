@@ -80,7 +80,7 @@ struct maglev_snapshot {
 	 * why the bench took over (enum ctl_plugin_stop), and its counters */
 	char plugin_name[32];
 	int32_t plugin_running, plugin_stopped;
-	uint64_t plugin_cycles, plugin_clamped, plugin_takeovers, plugin_limited;
+	uint64_t plugin_cycles, plugin_clamped, plugin_takeovers, plugin_limited, plugin_late;
 };
 
 struct maglev_loop;
@@ -89,7 +89,9 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 		const struct loop_config *cfg, char *err, size_t errlen);
 void loop_destroy(struct maglev_loop *lp);
 
-/* Start the loop thread / stop it (the backend is stopped safely). Start-up/shutdown. */
+/* Start the loop thread / stop it (the backend is stopped safely). With a plug-in, its
+ * code runs in a thread of its own (ctl_runner.h), one priority below the loop's.
+ * Start-up/shutdown. */
 int loop_start(struct maglev_loop *lp);
 
 /* Start the core's coil temperature estimate (thermal.h) at temp_c[] (one per coil, each
@@ -108,6 +110,10 @@ int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, siz
  * state init()ed; NULL: the bench's own). Before loop_start() only, or between
  * loop_cycle() calls: MAGLEV_EBUSY while the thread runs. */
 int loop_use_plugin(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state);
+
+/* After loop_stop(): a plug-in in its own thread never came back from a call (it blocks
+ * or spins for good), so its thread still runs its code: the caller must not unload it. */
+bool loop_plugin_abandoned(const struct maglev_loop *lp);
 
 /* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */
 int loop_latency_bin(int64_t latency_ns);

@@ -306,8 +306,11 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 
 void bench_close(struct bench *b)
 {
+	bool abandoned = false;
 	if (b->loop) {
-		loop_destroy(b->loop); /* stops the thread; the backend is stopped safely */
+		loop_stop(b->loop); /* stops the thread; the backend is stopped safely */
+		abandoned = loop_plugin_abandoned(b->loop);
+		loop_destroy(b->loop);
 		b->loop = NULL;
 	}
 	if (b->can) {
@@ -324,8 +327,12 @@ void bench_close(struct bench *b)
 	}
 	b->hw = NULL;
 	ctl_model_free(&b->model);
-	plugin_unload(&b->plugin); /* (after the loop: nothing calls its code any more) */
-	free(b->plugin_state);
+	if (abandoned) { /* its thread is still inside its code: left loaded, with its state */
+		memset(&b->plugin, 0, sizeof(b->plugin));
+	} else {
+		plugin_unload(&b->plugin); /* (after the loop: nothing calls its code any more) */
+		free(b->plugin_state);
+	}
 	b->plugin_state = NULL;
 }
 

@@ -482,6 +482,7 @@ void health_controller(const struct health_input *in, struct health_status *out)
 		add_u64(out, "plug-in cycles", s->plugin_cycles);
 		add_u64(out, "plug-in cycles held to its authority", s->plugin_limited);
 		add_u64(out, "plug-in cycles clamped", s->plugin_clamped);
+		add_u64(out, "plug-in cycles late", s->plugin_late);
 		add_u64(out, "plug-in take-overs", s->plugin_takeovers);
 	}
 	if (s->faults)

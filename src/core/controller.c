@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "maglev/ctl_runner.h"
 #include "maglev/field_poly.h"
 #include "maglev/linalg.h"
 
@@ -720,10 +721,24 @@ void ctl_plugin_sense(struct controller *c, const struct hw_sample *sample,
 	memcpy(in->coil_temp_c, coil_temp_c, sizeof(double) * (size_t)c->lin->n_coils);
 }
 
+void ctl_plugin_use_runner(struct controller *c, struct ctl_runner *runner)
+{
+	c->plugin_runner = runner;
+}
+
+/* The plug-in's stop(), where its code runs. */
+static void plugin_call_stop(struct controller *c)
+{
+	if (c->plugin_runner)
+		ctl_runner_stop(c->plugin_runner);
+	else
+		c->plugin->stop(c->plugin_state);
+}
+
 static void plugin_stop(struct controller *c, int why)
 {
 	if (c->plugin_running)
-		c->plugin->stop(c->plugin_state);
+		plugin_call_stop(c);
 	c->plugin_running = false;
 	c->plugin_stopped = why;
 	c->plugin_takeovers++;
@@ -750,7 +765,7 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 	c->plugin_currents = false;
 	if (!c->plugin || c->plugin_stopped || c->mode != CTL_HOLD) {
 		if (c->plugin_running) { /* leaving hold: it is started again in the next */
-			c->plugin->stop(c->plugin_state);
+			plugin_call_stop(c);
 			c->plugin_running = false;
 		}
 		return;
@@ -774,13 +789,28 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 	in->released_mask = released;
 	in->n_coils = m->n_coils;
 	memcpy(in->current_limit_a, m->limit_a, sizeof(in->current_limit_a));
-	if (!c->plugin_running) {
-		c->plugin->start(c->plugin_state, in);
-		c->plugin_running = true;
-	}
 	struct ctl_plugin_output o;
+	int rc = 0;
 	memset(&o, 0, sizeof(o));
-	if (c->plugin->step(c->plugin_state, in, &o) != 0 ||
+	if (c->plugin_runner) { /* in its thread, waited for until the deadline */
+		const bool in_time = ctl_runner_step(c->plugin_runner, !c->plugin_running, in, &o, &rc,
+						     c->cfg.plugin_deadline_fraction * c->dt_s);
+		c->plugin_running = true; /* (its start was posted, in time or not) */
+		if (!in_time) { /* this cycle is the bench's own */
+			c->plugin_late++;
+			c->plugin_late_s += c->dt_s;
+			if (c->plugin_late_s > c->cfg.plugin_late_persist_s + 1e-12)
+				plugin_stop(c, CTL_PLUGIN_LATE);
+			return;
+		}
+		c->plugin_late_s = 0.0;
+	} else {
+		if (!c->plugin_running)
+			c->plugin->start(c->plugin_state, in);
+		c->plugin_running = true;
+		rc = c->plugin->step(c->plugin_state, in, &o);
+	}
+	if (rc != 0 ||
 	    (o.kind != CTL_PLUGIN_WRENCH && o.kind != CTL_PLUGIN_CURRENTS)) {
 		plugin_stop(c, CTL_PLUGIN_GAVE_UP);
 		return;
@@ -906,6 +936,8 @@ static const struct param_desc ctl_desc[] = {
 	CTL("plugin_authority_trans_m_s2", plugin_authority_trans_m_s2, 2, 0, 100, "m/s^2"),
 	CTL("plugin_authority_rot_rad_s2", plugin_authority_rot_rad_s2, 40, 0, 1e4, "rad/s^2"),
 	CTL("plugin_limited_persist_s", plugin_limited_persist_s, 0.05, 0, 1, "s"),
+	CTL("plugin_deadline_fraction", plugin_deadline_fraction, 0.4, 0.05, 0.9, "1"),
+	CTL("plugin_late_persist_s", plugin_late_persist_s, 0.01, 0, 1, "s"),
 	/* gains overriding the derived ones, per axis (0: derived from the bandwidth) */
 #define GAINS(ax, i)                                                                     \
 	CTL("gains/kp_" ax, kp_override[i], 0, 0, 1e9, "1/s^2 (acceleration per error)"),  \

@@ -1,6 +1,7 @@
 /* loop.c - the real-time loop (see loop.h). */
 #define _GNU_SOURCE
 #include "maglev/loop.h"
+#include "maglev/ctl_runner.h"
 #include "maglev/thermal.h"
 #include "maglev/rec_ring.h"
 
@@ -51,6 +52,8 @@ struct maglev_loop {
 	pthread_t thread;
 	atomic_bool running;
 	bool thread_started;
+	struct ctl_runner *plugin_runner; /* while the thread runs, with a plug-in */
+	bool plugin_abandoned;
 };
 
 _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
@@ -240,6 +243,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->plugin_clamped = c->plugin_clamped;
 	s->plugin_takeovers = c->plugin_takeovers;
 	s->plugin_limited = c->plugin_limited;
+	s->plugin_late = c->plugin_late;
 	ctl_tuning_from_config(&c->cfg, &s->tuning);
 }
 
@@ -371,6 +375,9 @@ int loop_seed_coil_temps(struct maglev_loop *lp, const double temp_c[])
 	return 0;
 }
 
+static int start_plugin_runner(struct maglev_loop *lp);
+static void stop_plugin_runner(struct maglev_loop *lp);
+
 int loop_start(struct maglev_loop *lp)
 {
 	pthread_attr_t attr;
@@ -379,6 +386,8 @@ int loop_start(struct maglev_loop *lp)
 
 	if (lp->thread_started)
 		return MAGLEV_EBUSY;
+	if ((rc = start_plugin_runner(lp)))
+		return rc;
 	if (lp->cfg.lock_memory)
 		lp->mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
 	/* pinned: to a CPU of the machine, which may be outside the process's own mask (an
@@ -388,8 +397,10 @@ int loop_start(struct maglev_loop *lp)
 	const bool pin = lp->cfg.cpu >= 0;
 	if (pin) {
 		const long cpu = (long)lp->cfg.cpu;
-		if (cpu >= CPU_SETSIZE || cpu >= sysconf(_SC_NPROCESSORS_CONF))
+		if (cpu >= CPU_SETSIZE || cpu >= sysconf(_SC_NPROCESSORS_CONF)) {
+			stop_plugin_runner(lp);
 			return MAGLEV_EINVAL;
+		}
 		CPU_ZERO(&cpus);
 		CPU_SET((int)cpu, &cpus);
 	}
@@ -412,6 +423,7 @@ int loop_start(struct maglev_loop *lp)
 	if (rc == EINVAL && pin) {
 		lp->rt_sched = false;
 		atomic_store(&lp->running, false);
+		stop_plugin_runner(lp);
 		return MAGLEV_EINVAL;
 	}
 	if (rc != 0) {
@@ -424,11 +436,40 @@ int loop_start(struct maglev_loop *lp)
 	}
 	if (rc != 0) {
 		atomic_store(&lp->running, false);
+		stop_plugin_runner(lp);
 		return rc == EINVAL && pin ? MAGLEV_EINVAL : MAGLEV_ESYS;
 	}
 	pthread_setname_np(lp->thread, "maglev_loop");
 	lp->thread_started = true;
 	return 0;
+}
+
+/* A plug-in's thread, one priority below the loop's (normal scheduling when the loop has
+ * none), handed to the controller before the loop's thread starts. */
+static int start_plugin_runner(struct maglev_loop *lp)
+{
+	if (!lp->ctl.plugin)
+		return 0;
+	const int prio = lp->cfg.rt_priority > 1 ? lp->cfg.rt_priority - 1 : 0;
+	if (ctl_runner_create(&lp->plugin_runner, lp->ctl.plugin, lp->ctl.plugin_state, prio, NULL,
+			      0))
+		return MAGLEV_ESYS;
+	ctl_plugin_use_runner(&lp->ctl, lp->plugin_runner);
+	return 0;
+}
+
+static void stop_plugin_runner(struct maglev_loop *lp)
+{
+	if (!lp->plugin_runner)
+		return;
+	ctl_plugin_use_runner(&lp->ctl, NULL);
+	lp->plugin_abandoned = ctl_runner_destroy(lp->plugin_runner) || lp->plugin_abandoned;
+	lp->plugin_runner = NULL;
+}
+
+bool loop_plugin_abandoned(const struct maglev_loop *lp)
+{
+	return lp->plugin_abandoned;
 }
 
 void loop_stop(struct maglev_loop *lp)
@@ -438,6 +479,7 @@ void loop_stop(struct maglev_loop *lp)
 	atomic_store(&lp->running, false);
 	pthread_join(lp->thread, NULL);
 	lp->thread_started = false;
+	stop_plugin_runner(lp); /* (after the loop's last cycle) */
 }
 
 void loop_post(struct maglev_loop *lp, const struct ctl_command *cmd)

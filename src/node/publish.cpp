@@ -94,6 +94,7 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.controller_plugin_limited = s.plugin_limited;
 	m.controller_plugin_clamped = s.plugin_clamped;
 	m.controller_plugin_takeovers = s.plugin_takeovers;
+	m.controller_plugin_late = s.plugin_late;
 	if (state_pub_)
 		state_pub_.publish(m);
 }

@@ -395,10 +395,12 @@ int main(int argc, char **argv)
 	if (can)
 		print_stats(&cs);
 	if (s.plugin_name[0])
-		printf(", plug-in %s %s, %llu cycles, %llu limited, %llu clamped, %llu take-overs",
+		printf(", plug-in %s %s, %llu cycles, %llu limited, %llu clamped, %llu late, %llu "
+		       "take-overs",
 		       s.plugin_name, s.plugin_running ? "running" : ctl_plugin_stop_name(s.plugin_stopped),
 		       (unsigned long long)s.plugin_cycles, (unsigned long long)s.plugin_limited,
-		       (unsigned long long)s.plugin_clamped, (unsigned long long)s.plugin_takeovers);
+		       (unsigned long long)s.plugin_clamped, (unsigned long long)s.plugin_late,
+		       (unsigned long long)s.plugin_takeovers);
 	printf("\n");
 	/* the same, for scripts (test/vm/hil_test.py) */
 	/* start_mono_s, hold_*_mono_s: CLOCK_MONOTONIC, the emulator's log clock (mono_s) */
@@ -422,11 +424,12 @@ int main(int argc, char **argv)
 	       (unsigned long long)s.est_rejected_solutions);
 	if (s.plugin_name[0])
 		printf(", \"plugin\": {\"name\": \"%s\", \"running\": %s, \"stopped\": \"%s\", "
-		       "\"cycles\": %llu, \"limited\": %llu, \"clamped\": %llu, \"takeovers\": %llu}",
+		       "\"cycles\": %llu, \"limited\": %llu, \"clamped\": %llu, \"late\": %llu, "
+		       "\"takeovers\": %llu}",
 		       s.plugin_name, s.plugin_running ? "true" : "false",
 		       ctl_plugin_stop_name(s.plugin_stopped), (unsigned long long)s.plugin_cycles,
 		       (unsigned long long)s.plugin_limited, (unsigned long long)s.plugin_clamped,
-		       (unsigned long long)s.plugin_takeovers);
+		       (unsigned long long)s.plugin_late, (unsigned long long)s.plugin_takeovers);
 	if (can) {
 		printf(", \"can\": {\"exchanges\": %llu, \"frames_rx\": %llu, \"frames_tx\": %llu, "
 		       "\"tx_dropped\": %llu, \"gap_groups\": %llu, \"gap_missed\": %llu, "

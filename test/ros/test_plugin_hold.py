@@ -41,6 +41,9 @@ class PluginHoldTest(unittest.TestCase):
         self.assertEqual(m.controller_plugin_stopped, "")
         self.assertEqual(m.controller_plugin_takeovers, 0)
         self.assertEqual(m.controller_plugin_limited, 0)
+        # (in its own thread: a few cycles may be late on a loaded machine, each one the
+        # bench's own; never 10 ms of them in a row, which would have taken it over)
+        print("plug-in: %d cycles, %d late" % (m.controller_plugin_cycles, m.controller_plugin_late))
         self.assertEqual(m.mode_name, "hold")
         # /diagnostics' controller part names it
         got = {}

@@ -6,7 +6,7 @@
 # else on the list. Which objects: those of the cycle's modules among the arguments (the
 # build passes all of libmaglev_core's); the allocation-counting test covers the calls.
 set -eu
-cycle_modules="estimator controller ctl_goal alloc traj mbox linalg body loop field_poly plant field_rig field_table field model hw hw_sim can_proto cansock hw_socketcan rec_ring winding thermal"
+cycle_modules="estimator controller ctl_runner ctl_goal alloc traj mbox linalg body loop field_poly plant field_rig field_table field model hw hw_sim can_proto cansock hw_socketcan rec_ring winding thermal"
 # the list: include/maglev/rt_forbidden.h (the plug-in loader refuses the same), its shell
 # patterns as one anchored regex
 here=$(dirname "$0")
@@ -18,6 +18,8 @@ forbidden="^($(printf '%s' "$list" | sed 's/^ *//; s/ *$//; s/\*/.*/g; s/ /|/g')
 allowed_field_poly='^(malloc|calloc|free)$'   # field_poly_build/free, start-up only
 allowed_plant='^(calloc|free)$'                # plant_open/close: the field model
 allowed_field_table='^(malloc|free)$'          # field_table_build/free, start-up only
+allowed_ctl_runner='^(calloc|free|nanosleep)$' # ctl_runner_create/destroy, start-up and
+                                             # shutdown; the cycle's wait is a futex
 allowed_hw_sim=''
 allowed_hw=''
 allowed_loop='^(calloc|free|clock_nanosleep)$' # loop_create/destroy, start-up only; the wait

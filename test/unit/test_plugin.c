@@ -5,6 +5,8 @@
  * which holds on. Asserted every cycle on the simulated truth: within the workspace plus
  * the envelope's margin, every current within its limit. */
 #include <math.h>
+#include <stdatomic.h>
+#include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -327,6 +329,74 @@ TEST(lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again)
 	bench_close(&tb);
 }
 
+/* ---- a plug-in that blocks: in its own thread with a deadline ---- */
+
+static atomic_int spin_release;
+static atomic_long spin_steps;
+/* The example's law, until it spins inside step from its 400th call until released. */
+static int spinning_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	if (atomic_fetch_add(&spin_steps, 1) == 400)
+		while (!atomic_load(&spin_release))
+			; /* (no sleep: it imports nothing the loader refuses, and blocks the same) */
+	return maglev_controller_plugin()->step(st, in, out);
+}
+
+static double wall_s(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The loop's thread runs; the plug-in, in a thread of its own, stops returning: its
+ * cycles are the bench's own from the first late one, and after plugin_late_persist_s the
+ * bench takes over for good. The truth never leaves the workspace, and the loop never
+ * misses its rate because of it. */
+TEST(a_plugin_that_blocks_is_late_and_taken_over_while_the_loop_runs_on)
+{
+	struct watch w = {0};
+	struct maglev_snapshot s;
+	struct ctl_plugin_ops ops = *maglev_controller_plugin();
+	ops.name = "spinner";
+	ops.step = spinning_step;
+
+	hold_paper();
+	atomic_store(&spin_release, 0);
+	atomic_store(&spin_steps, 0);
+	use(&ops);
+	CHECK(loop_start(tb.loop) == 0);
+	const double t0 = wall_s();
+	uint64_t first_cycle = 0;
+	while (wall_s() - t0 < 1.5) {
+		if (loop_snapshot(tb.loop, &s)) {
+			if (!first_cycle)
+				first_cycle = s.cycle;
+			watch_cycle(&w, &s);
+		}
+		const struct timespec ms = {0, 1000000};
+		nanosleep(&ms, NULL);
+	}
+	while (!loop_snapshot(tb.loop, &s))
+		;
+	printf("spinner: %s after %llu cycles in time, %llu late; truth within %.2f um %.1f urad; "
+	       "%llu cycles in %.2f s\n",
+	       ctl_plugin_stop_name(s.plugin_stopped), (unsigned long long)s.plugin_cycles,
+	       (unsigned long long)s.plugin_late, 1e6 * w.worst_trans_m, 1e6 * w.worst_rot_rad,
+	       (unsigned long long)(s.cycle - first_cycle), wall_s() - t0);
+	CHECK(s.plugin_stopped == CTL_PLUGIN_LATE && !s.plugin_running && s.plugin_takeovers == 1);
+	CHECK(s.plugin_late >= (uint64_t)lround(tb.cfg.ctl.plugin_late_persist_s *
+						  tb.cfg.loop.rate_hz));
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(fabs(s.truth_pose[a]) < (a < 3 ? 5e-6 : 5e-5));
+	check_watch(&w);
+	/* the loop kept its rate meanwhile (its thread never waited beyond the deadline) */
+	CHECK(s.loop_rate_hz > 0.9 * tb.cfg.loop.rate_hz);
+	atomic_store(&spin_release, 1); /* (so that the runner's thread can end) */
+	bench_close(&tb);
+}
+
 /* ---- loading from a shared object ---- */
 
 static const char *so(const char *name)
@@ -451,6 +521,8 @@ static const struct test_case cases[] = {
 	{"a_plugin_that_gives_up_is_taken_over", test_a_plugin_that_gives_up_is_taken_over},
 	{"ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over",
 	 test_ten_times_the_current_limit_is_clamped_held_to_its_authority_and_taken_over},
+	{"a_plugin_that_blocks_is_late_and_taken_over_while_the_loop_runs_on",
+	 test_a_plugin_that_blocks_is_late_and_taken_over_while_the_loop_runs_on},
 	{"the_example_loads_from_its_shared_object_and_holds",
 	 test_the_example_loads_from_its_shared_object_and_holds},
 	{"a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names",
