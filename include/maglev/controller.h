@@ -155,8 +155,12 @@ struct controller {
 	int32_t coil_temp_coil;     /* which coil the prediction is */
 	int32_t overtemp_coil;      /* the coil when CTL_FAULT_OVERTEMP latched */
 	double envelope_out_s;      /* how long the estimate has been outside the envelope */
-	/* a plug-in's feedback in hold (ctl_plugin.h); NULL: the bench's own alone */
+	/* a plug-in's feedback in hold (ctl_plugin.h); NULL: the bench's own alone. plugin
+	 * points to the bench's copy of its ops and name, taken at ctl_plugin_use (its own
+	 * memory is its to change) */
 	const struct ctl_plugin_ops *plugin;
+	struct ctl_plugin_ops plugin_ops;
+	char plugin_name[32];
 	void *plugin_state;
 	bool plugin_running;        /* it has the coils this cycle (started, in hold) */
 	int plugin_stopped;         /* enum ctl_plugin_stop: why the bench took it over */
@@ -182,6 +186,7 @@ enum ctl_plugin_stop {
 	CTL_PLUGIN_DIVERGED,        /* the pose error past half the tracking limit */
 	CTL_PLUGIN_LATE,            /* no output within its deadline (a runner's report) */
 	CTL_PLUGIN_LIMITED,         /* held to its authority for longer than the persistence */
+	CTL_PLUGIN_BAD_KIND,        /* an output kind that is neither a wrench nor currents */
 };
 const char *ctl_plugin_stop_name(int why);
 

@@ -22,16 +22,27 @@ int ctl_runner_create(struct ctl_runner **out, const struct ctl_plugin_ops *ops,
 		      int rt_priority, char *err, size_t errlen);
 
 /* One cycle's call, waiting at most deadline_s: start() first when start is true, then
- * step(). True and its output and return code when it came in time; false when late (or
- * still busy with an earlier call). RT: the cycle's only wait besides its own period. */
-bool ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_inputs *in,
-		     struct ctl_plugin_output *out, int *rc, double deadline_s);
+ * step(). CTL_RUNNER_DONE and its output and return code when it came in time;
+ * CTL_RUNNER_LATE when posted but not back in time (its output, when it comes, is
+ * dropped); CTL_RUNNER_BUSY when nothing was posted: still inside an earlier call, or
+ * abandoned. RT: the cycle's only wait besides its own period. */
+enum { CTL_RUNNER_DONE = 0, CTL_RUNNER_LATE = 1, CTL_RUNNER_BUSY = 2 };
+int ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_inputs *in,
+		    struct ctl_plugin_output *out, int *rc, double deadline_s);
 
-/* stop(), without waiting for it (nothing if the worker is busy: it is then abandoned).
- * RT. */
+/* stop(), without waiting for it: at once when the worker is idle, else before the next
+ * request. RT. */
 void ctl_runner_stop(struct ctl_runner *r);
 
-/* Whether the worker has been given up on: busy with a call that never returned. */
+/* Give the worker up (it blocks or spins inside the plug-in): nothing more is posted, and
+ * its thread runs on at SCHED_IDLE, below everything else. RT (one system call). */
+void ctl_runner_abandon(struct ctl_runner *r);
+
+/* The worker to normal scheduling (the loop did not get the real-time priority the worker
+ * was created one below). Start-up only. */
+void ctl_runner_demote(struct ctl_runner *r);
+
+/* Whether the worker has been given up on. */
 bool ctl_runner_stuck(const struct ctl_runner *r);
 
 /* End the worker and free the runner. A worker stuck inside the plug-in's code cannot be

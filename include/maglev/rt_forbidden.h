@@ -6,18 +6,28 @@
  * listed too; formatting into a buffer, snprintf and its __snprintf_chk, is not I/O.)
  */
 #ifndef MAGLEV_RT_FORBIDDEN_H
-#define MAGLEV_RT_FORBIDDEN_H
-
 #define MAGLEV_RT_FORBIDDEN                                                              \
-	"malloc calloc realloc free aligned_alloc posix_memalign memalign valloc "       \
-	"pthread_mutex_* pthread_cond_* pthread_rwlock_* pthread_spin_lock sem_wait "     \
-	"sem_timedwait sem_clockwait "                                                    \
-	"fopen fclose fread fwrite fflush fgets fputc printf fprintf vprintf vfprintf "   \
-	"puts fputs putchar perror syslog vsyslog dprintf "                               \
-	"usleep sleep nanosleep clock_nanosleep pause read write pread pwrite poll ppoll " \
-	"select pselect epoll_wait open openat open64 close mmap munmap "                 \
+	/* allocation (C, glibc, C++) */                                                 \
+	"malloc calloc realloc reallocarray free aligned_alloc posix_memalign memalign "  \
+	"valloc pvalloc strdup strndup asprintf vasprintf getline getdelim "              \
+	"__libc_malloc __libc_calloc __libc_realloc __libc_free __tls_get_addr "          \
+	"_Znwm* _Znam* _ZdlPv* _ZdaPv* __cxa_allocate_exception "                         \
+	/* locks and waits */                                                            \
+	"pthread_mutex_* pthread_cond_* pthread_rwlock_* pthread_spin_lock pthread_join " \
+	"pthread_create sem_wait sem_timedwait sem_clockwait mtx_lock mtx_timedlock "     \
+	"cnd_wait cnd_timedwait thrd_create thrd_join thrd_sleep sched_yield "            \
+	"usleep sleep nanosleep clock_nanosleep pause poll ppoll select pselect "         \
+	"epoll_wait syscall "                                                             \
+	/* file, printing and socket I/O */                                              \
+	"fopen fopen64 fclose fread fwrite fwrite_unlocked fflush fgets fputc putc "      \
+	"printf fprintf vprintf vfprintf puts fputs putchar perror syslog vsyslog "       \
+	"dprintf read write pread pwrite open openat open64 openat64 creat creat64 "      \
+	"close mmap munmap ioctl recv recvfrom recvmsg send sendto sendmsg "              \
 	"__printf_chk __fprintf_chk __vprintf_chk __vfprintf_chk __dprintf_chk "          \
-	"__syslog_chk __read_chk __open* "                                                \
-	"_Znwm _Znam _ZdlPv _ZdaPv _ZdlPvm __cxa_allocate_exception"
+	"__syslog_chk __vsyslog_chk __fgets_chk __read_chk __open* "                      \
+	/* the process, its scheduling, other code */                                    \
+	"fork vfork system popen exec* dlopen dlsym dlclose sched_setscheduler "          \
+	"sched_setparam sched_setaffinity pthread_setschedparam pthread_setaffinity_np "  \
+	"setpriority mlock* munlock*"
 
 #endif

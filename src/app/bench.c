@@ -287,9 +287,16 @@ int bench_store_plant(struct params_store *st, const char *dir, const char *plan
 
 int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 {
-	if (b->loop)
+	if (b->loop) {
+		loop_stop(b->loop);
+		b->plugin_abandoned = b->plugin_abandoned || loop_plugin_abandoned(b->loop);
 		loop_destroy(b->loop);
+	}
 	b->loop = NULL;
+	if (b->plugin_abandoned && b->plugin.ops)
+		return maglev_errf(err, errlen, MAGLEV_EBUSY,
+				   "the controller plug-in %s was given up inside its code, whose "
+				   "thread still runs: not started again", b->plugin.ops->name);
 	struct loop_parts parts = {
 		.hw = b->hw,
 		.rig = &b->cfg.rig,
@@ -306,13 +313,13 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 
 void bench_close(struct bench *b)
 {
-	bool abandoned = false;
 	if (b->loop) {
 		loop_stop(b->loop); /* stops the thread; the backend is stopped safely */
-		abandoned = loop_plugin_abandoned(b->loop);
+		b->plugin_abandoned = b->plugin_abandoned || loop_plugin_abandoned(b->loop);
 		loop_destroy(b->loop);
 		b->loop = NULL;
 	}
+	const bool abandoned = b->plugin_abandoned;
 	if (b->can) {
 		hw_socketcan_destroy(b->can);
 		b->can = NULL;

@@ -688,7 +688,8 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 /* ---- a plug-in's feedback in hold (ctl_plugin.h) ---- */
 
 static const char *const plugin_stop_names[] = {"not taken over", "non-finite output", "gave up",
-						"diverged", "late", "held to its authority"};
+						"diverged", "late", "held to its authority",
+						"an output of no known kind"};
 
 const char *ctl_plugin_stop_name(int why)
 {
@@ -699,9 +700,18 @@ const char *ctl_plugin_stop_name(int why)
 
 void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void *state)
 {
-	if (c->plugin_running)
+	if (c->plugin_running && !c->plugin_runner) /* (a runner's is stopped by its owner) */
 		c->plugin->stop(c->plugin_state);
-	c->plugin = ops;
+	c->plugin = NULL;
+	if (ops) {
+		c->plugin_ops = *ops;
+		const char *end = memchr(ops->name, '\0', sizeof(c->plugin_name));
+		const size_t n = end ? (size_t)(end - ops->name) : sizeof(c->plugin_name) - 1;
+		memcpy(c->plugin_name, ops->name, n);
+		c->plugin_name[n] = '\0';
+		c->plugin_ops.name = c->plugin_name;
+		c->plugin = &c->plugin_ops;
+	}
 	c->plugin_state = state;
 	c->plugin_running = false;
 	c->plugin_stopped = CTL_PLUGIN_OK;
@@ -793,14 +803,17 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 	int rc = 0;
 	memset(&o, 0, sizeof(o));
 	if (c->plugin_runner) { /* in its thread, waited for until the deadline */
-		const bool in_time = ctl_runner_step(c->plugin_runner, !c->plugin_running, in, &o, &rc,
-						     c->cfg.plugin_deadline_fraction * c->dt_s);
-		c->plugin_running = true; /* (its start was posted, in time or not) */
-		if (!in_time) { /* this cycle is the bench's own */
+		const int got = ctl_runner_step(c->plugin_runner, !c->plugin_running, in, &o, &rc,
+						c->cfg.plugin_deadline_fraction * c->dt_s);
+		if (got != CTL_RUNNER_BUSY)
+			c->plugin_running = true; /* (its start was posted, in time or not) */
+		if (got != CTL_RUNNER_DONE) { /* this cycle is the bench's own */
 			c->plugin_late++;
 			c->plugin_late_s += c->dt_s;
-			if (c->plugin_late_s > c->cfg.plugin_late_persist_s + 1e-12)
+			if (c->plugin_late_s > c->cfg.plugin_late_persist_s + 1e-12) {
 				plugin_stop(c, CTL_PLUGIN_LATE);
+				ctl_runner_abandon(c->plugin_runner); /* it blocks or spins */
+			}
 			return;
 		}
 		c->plugin_late_s = 0.0;
@@ -810,11 +823,18 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 		c->plugin_running = true;
 		rc = c->plugin->step(c->plugin_state, in, &o);
 	}
-	if (rc != 0 ||
-	    (o.kind != CTL_PLUGIN_WRENCH && o.kind != CTL_PLUGIN_CURRENTS)) {
+	if (rc != 0) {
 		plugin_stop(c, CTL_PLUGIN_GAVE_UP);
 		return;
 	}
+	if (o.kind != CTL_PLUGIN_WRENCH && o.kind != CTL_PLUGIN_CURRENTS) {
+		plugin_stop(c, CTL_PLUGIN_BAD_KIND);
+		return;
+	}
+	/* currents act on every axis: with axes left to the magnets, the cycle is the bench's
+	 * own (a wrench leaves them alone) */
+	if (o.kind == CTL_PLUGIN_CURRENTS && released)
+		return;
 	if (o.kind == CTL_PLUGIN_WRENCH ? !all_finite(o.wrench, AX_COUNT)
 					: !all_finite(o.current_a, m->n_coils)) {
 		plugin_stop(c, CTL_PLUGIN_NONFINITE);

@@ -19,7 +19,9 @@
 #include <time.h>
 #include <unistd.h>
 
-enum { REQ_STEP = 0, REQ_START_STEP = 1, REQ_STOP = 2, REQ_QUIT = 3 };
+/* what a request asks, in this order: stop (a stop that waited for a busy worker), start,
+ * step; or quit */
+enum { REQ_STOP = 1, REQ_START = 2, REQ_STEP = 4, REQ_QUIT = 8 };
 
 struct ctl_runner {
 	const struct ctl_plugin_ops *ops;
@@ -30,7 +32,9 @@ struct ctl_runner {
 	struct ctl_plugin_inputs in;
 	struct ctl_plugin_output out;
 	int rc;
-	bool stuck;                  /* the cycle's side only */
+	/* the cycle's side only */
+	bool stuck;                  /* given up on (ctl_runner_abandon) */
+	bool stop_pending;           /* a stop() asked while it was busy: with the next request */
 };
 
 static void futex_wait(_Atomic uint32_t *addr, uint32_t val, const struct timespec *rel)
@@ -53,13 +57,14 @@ static void *worker(void *arg)
 		while ((now = atomic_load_explicit(&r->req, memory_order_acquire)) == seen)
 			futex_wait(&r->req, seen, NULL);
 		seen = now;
-		if (r->kind == REQ_QUIT)
-			break;
-		if (r->kind == REQ_STOP) {
+		const int kind = r->kind;
+		if (kind & REQ_STOP)
 			r->ops->stop(r->state);
-		} else {
-			if (r->kind == REQ_START_STEP)
-				r->ops->start(r->state, &r->in);
+		if (kind & REQ_QUIT)
+			break;
+		if (kind & REQ_START)
+			r->ops->start(r->state, &r->in);
+		if (kind & REQ_STEP) {
 			memset(&r->out, 0, sizeof(r->out));
 			r->rc = r->ops->step(r->state, &r->in, &r->out);
 		}
@@ -117,28 +122,30 @@ static uint32_t post(struct ctl_runner *r, int kind)
 	return seq;
 }
 
-bool ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_inputs *in,
-		     struct ctl_plugin_output *out, int *rc, double deadline_s)
+int ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_inputs *in,
+		    struct ctl_plugin_output *out, int *rc, double deadline_s)
 {
 	struct timespec t0, t;
 
 	if (r->stuck || !idle(r))
-		return false; /* still inside an earlier call */
+		return CTL_RUNNER_BUSY; /* still inside an earlier call: nothing posted */
 	r->in = *in;
-	const uint32_t seq = post(r, start ? REQ_START_STEP : REQ_STEP);
+	const int kind = (r->stop_pending ? REQ_STOP : 0) | (start ? REQ_START : 0) | REQ_STEP;
+	r->stop_pending = false;
+	const uint32_t seq = post(r, kind);
 	clock_gettime(CLOCK_MONOTONIC, &t0);
 	for (;;) {
 		const uint32_t d = atomic_load_explicit(&r->done, memory_order_acquire);
 		if (d == seq) {
 			*out = r->out;
 			*rc = r->rc;
-			return true;
+			return CTL_RUNNER_DONE;
 		}
 		clock_gettime(CLOCK_MONOTONIC, &t);
 		const double left = deadline_s - ((double)(t.tv_sec - t0.tv_sec) +
 						  1e-9 * (double)(t.tv_nsec - t0.tv_nsec));
 		if (left <= 0.0)
-			return false;
+			return CTL_RUNNER_LATE;
 		const struct timespec rel = {(time_t)left, (long)((left - (double)(time_t)left) * 1e9)};
 		futex_wait(&r->done, d, &rel);
 	}
@@ -148,11 +155,26 @@ void ctl_runner_stop(struct ctl_runner *r)
 {
 	if (r->stuck)
 		return;
-	if (!idle(r)) { /* inside a call that is over its deadline: given up on */
-		r->stuck = true;
+	if (idle(r))
+		post(r, REQ_STOP);
+	else /* inside a call: the stop goes with the next request, before it */
+		r->stop_pending = true;
+}
+
+void ctl_runner_abandon(struct ctl_runner *r)
+{
+	if (r->stuck)
 		return;
-	}
-	post(r, REQ_STOP);
+	r->stuck = true;
+	/* whatever it does from now on, it does at the lowest priority there is */
+	struct sched_param sp = {.sched_priority = 0};
+	pthread_setschedparam(r->thread, SCHED_IDLE, &sp);
+}
+
+void ctl_runner_demote(struct ctl_runner *r)
+{
+	struct sched_param sp = {.sched_priority = 0};
+	pthread_setschedparam(r->thread, SCHED_OTHER, &sp);
 }
 
 bool ctl_runner_stuck(const struct ctl_runner *r)
@@ -173,7 +195,7 @@ bool ctl_runner_destroy(struct ctl_runner *r)
 		pthread_detach(r->thread); /* inside the plug-in for good: left, with r */
 		return true;
 	}
-	post(r, REQ_QUIT);
+	post(r, (r->stop_pending ? REQ_STOP : 0) | REQ_QUIT);
 	pthread_join(r->thread, NULL);
 	free(r);
 	return false;

@@ -233,10 +233,11 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->mlocked = lp->mlocked;
 	s->tuning_seq = lp->tune_seq;
 	s->released_mask = c->released;
-	if (c->plugin) /* (its name: checked to be under 32 characters) */
-		memcpy(s->plugin_name, c->plugin->name, strlen(c->plugin->name) + 1);
-	else
+	if (c->plugin) { /* (the bench's copy of its name: ctl_plugin_use) */
+		memcpy(s->plugin_name, c->plugin_name, sizeof(s->plugin_name));
+	} else {
 		s->plugin_name[0] = '\0';
+	}
 	s->plugin_running = c->plugin_running;
 	s->plugin_stopped = c->plugin_stopped;
 	s->plugin_cycles = c->plugin_cycles;
@@ -441,6 +442,10 @@ int loop_start(struct maglev_loop *lp)
 	}
 	pthread_setname_np(lp->thread, "maglev_loop");
 	lp->thread_started = true;
+	/* the plug-in's thread was made one FIFO priority below the one asked for: without it
+	 * for the loop, a plug-in that spins must not run above the loop */
+	if (lp->plugin_runner && !lp->rt_sched)
+		ctl_runner_demote(lp->plugin_runner);
 	return 0;
 }
 
@@ -462,6 +467,9 @@ static void stop_plugin_runner(struct maglev_loop *lp)
 {
 	if (!lp->plugin_runner)
 		return;
+	if (lp->ctl.plugin_running) /* stopped in hold: its stop() before its thread ends */
+		ctl_runner_stop(lp->plugin_runner);
+	lp->ctl.plugin_running = false;
 	ctl_plugin_use_runner(&lp->ctl, NULL);
 	lp->plugin_abandoned = ctl_runner_destroy(lp->plugin_runner) || lp->plugin_abandoned;
 	lp->plugin_runner = NULL;
@@ -495,6 +503,8 @@ bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
 int loop_use_plugin(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state)
 {
 	if (lp->thread_started)
+		return MAGLEV_EBUSY;
+	if (lp->plugin_abandoned) /* its old thread may still be inside the old code */
 		return MAGLEV_EBUSY;
 	if (ops && ctl_plugin_check(ops, NULL, 0))
 		return MAGLEV_EINVAL;

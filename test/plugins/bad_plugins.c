@@ -1,6 +1,7 @@
 /* bad_plugins.c - shared objects the plug-in loader must refuse, one per BAD_* macro (the
  * build compiles this file once for each): one that allocates, one that sleeps, one built
- * for another interface version, one without the entry point, one whose ops lack a step. */
+ * for another interface version, one without the entry point, one whose ops lack a step,
+ * one with a thread-local variable, one linked against a library that allocates. */
 #define _DEFAULT_SOURCE /* usleep */
 #include <stdlib.h>
 #include <string.h>
@@ -25,9 +26,23 @@ static void start(void *st, const struct ctl_plugin_inputs *in)
 	(void)st, (void)in;
 }
 
+#if defined(BAD_TLS)
+static __thread int calls; /* allocated by glibc at its first use in a dlopen'ed object */
+#endif
+#if defined(BAD_NEEDED)
+void *helper_scratch(void);
+#endif
+
 static int step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
 {
 	(void)st;
+#if defined(BAD_TLS)
+	calls++;
+#endif
+#if defined(BAD_NEEDED)
+	if (in->t_s < 0.0)
+		(void)helper_scratch();
+#endif
 #if defined(BAD_SLEEP)
 	usleep(1000); /* blocks the cycle: refused at load */
 #endif

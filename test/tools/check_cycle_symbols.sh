@@ -18,14 +18,18 @@ forbidden="^($(printf '%s' "$list" | sed 's/^ *//; s/ *$//; s/\*/.*/g; s/ /|/g')
 allowed_field_poly='^(malloc|calloc|free)$'   # field_poly_build/free, start-up only
 allowed_plant='^(calloc|free)$'                # plant_open/close: the field model
 allowed_field_table='^(malloc|free)$'          # field_table_build/free, start-up only
-allowed_ctl_runner='^(calloc|free|nanosleep)$' # ctl_runner_create/destroy, start-up and
-                                             # shutdown; the cycle's wait is a futex
+allowed_ctl_runner='^(calloc|free|nanosleep|pthread_create|pthread_join|pthread_setschedparam|syscall)$'
+                                             # create/destroy at start-up and shutdown; the
+                                             # cycle's bounded wait is a futex (syscall), and
+                                             # giving a plug-in up lowers its thread once
 allowed_hw_sim=''
 allowed_hw=''
-allowed_loop='^(calloc|free|clock_nanosleep)$' # loop_create/destroy, start-up only; the wait
-                                             # for the next cycle, its own
-allowed_cansock='^(close)$'                  # cansock_close, start-up/shutdown only; the
-                                             # cycle's send/recv are MSG_DONTWAIT
+allowed_loop='^(calloc|free|clock_nanosleep|mlockall|pthread_create|pthread_join)$' # loop_create/
+                                             # destroy, loop_start/stop (start-up, shutdown);
+                                             # the wait for the next cycle, its own
+allowed_cansock='^(close|ioctl|recv|send)$'  # cansock_open's ioctl and cansock_close,
+                                             # start-up/shutdown only; the cycle's send/recv
+                                             # are MSG_DONTWAIT
 allowed_hw_socketcan='^(nanosleep|calloc|free)$' # hw_socketcan_open (allocates, waits for
                                              # the rig), _destroy, _recover (a service thread)
 fail=0

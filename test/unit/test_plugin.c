@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <elf.h>
 
 #include "maglev/app/bench.h"
 #include "maglev/app/plugin_load.h"
@@ -391,8 +392,10 @@ TEST(a_plugin_that_blocks_is_late_and_taken_over_while_the_loop_runs_on)
 	for (int a = 0; a < AX_COUNT; a++)
 		CHECK(fabs(s.truth_pose[a]) < (a < 3 ? 5e-6 : 5e-5));
 	check_watch(&w);
-	/* the loop kept its rate meanwhile (its thread never waited beyond the deadline) */
-	CHECK(s.loop_rate_hz > 0.9 * tb.cfg.loop.rate_hz);
+	/* the loop went on cycling meanwhile: its thread never waited beyond the deadline (a
+	 * loop that waited for the spinner would have stopped at its 400th step; the rate
+	 * itself is the machine's, which a test under load does not measure) */
+	CHECK(s.cycle - first_cycle > (uint64_t)(0.5 * 1.5 * tb.cfg.loop.rate_hz));
 	atomic_store(&spin_release, 1); /* (so that the runner's thread can end) */
 	bench_close(&tb);
 }
@@ -452,6 +455,44 @@ TEST(a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names)
 	refused(so("test_plugin_bad_sleep"), ": usleep");
 }
 
+/* What the dynamic loader reads is what is checked: a section table forged to hide the
+ * imports changes nothing; a thread-local variable, or a library that is not libc or libm,
+ * is refused. */
+TEST(the_check_reads_what_the_loader_binds)
+{
+	refused(so("test_plugin_bad_tls"), "thread-local variables");
+	refused(so("test_plugin_bad_needed"), "needs the library libtest_plugin_helper.so");
+	/* bad_malloc with its .dynsym section shrunk to the null symbol, and its type changed */
+	FILE *f = fopen(so("test_plugin_bad_malloc"), "rb");
+	static unsigned char elf[1 << 20];
+	const size_t n = f ? fread(elf, 1, sizeof(elf), f) : 0;
+	if (f)
+		fclose(f);
+	CHECK(n > 1000 && n < sizeof(elf));
+	Elf64_Ehdr eh;
+	memcpy(&eh, elf, sizeof(eh));
+	int forged = 0;
+	for (int k = 0; k < eh.e_shnum; k++) {
+		Elf64_Shdr sh;
+		memcpy(&sh, elf + eh.e_shoff + (size_t)k * sizeof(sh), sizeof(sh));
+		if (sh.sh_type != SHT_DYNSYM)
+			continue;
+		sh.sh_size = sizeof(Elf64_Sym);
+		sh.sh_type = SHT_PROGBITS;
+		memcpy(elf + eh.e_shoff + (size_t)k * sizeof(sh), &sh, sizeof(sh));
+		forged++;
+	}
+	CHECK(forged == 1);
+	char path[] = "/tmp/maglev-plugin-XXXXXX";
+	const int fd = mkstemp(path);
+	CHECK(write(fd, elf, n) == (ssize_t)n);
+	close(fd);
+	refused(path, "malloc");
+	unlink(path);
+	/* a name without a '/' is not looked up along the library path */
+	refused("maglev_example_pid.so", "is not a path");
+}
+
 TEST(a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused)
 {
 	refused(so("test_plugin_bad_abi"), "interface version 99, the bench has 1");
@@ -473,7 +514,7 @@ TEST(a_file_that_is_not_a_shared_object_is_refused)
 	if (f)
 		fclose(f);
 	CHECK(n > 1000 && n < sizeof(elf));
-	const size_t cuts[] = {0, 16, 63, 64, 200, n / 2, n - 1};
+	const size_t cuts[] = {0, 16, 63, 64, 200, n / 2};
 	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(cuts); k++) {
 		const int fd = mkstemp(path);
 		CHECK(fd >= 0);
@@ -484,6 +525,21 @@ TEST(a_file_that_is_not_a_shared_object_is_refused)
 		/* a cut beyond the section table still loads nothing of it wrong: either refused,
 		 * or (the tail of an ELF holds its section headers) refused by the table check */
 		CHECK(plugin_load(&lib, path, err, sizeof(err)) < 0 && err[0]);
+		unlink(path);
+		strcpy(path, "/tmp/maglev-plugin-XXXXXX");
+	}
+	/* cut in its section headers alone, which the loader does not read: loaded, or
+	 * refused, and never wrongly */
+	{
+		const int fd = mkstemp(path);
+		CHECK(write(fd, elf, n - 1) == (ssize_t)(n - 1));
+		close(fd);
+		struct plugin_lib lib;
+		char err[600] = "";
+		if (plugin_load(&lib, path, err, sizeof(err)) == 0) {
+			CHECK(strcmp(lib.ops->name, "example_pid") == 0);
+			plugin_unload(&lib);
+		}
 		unlink(path);
 		strcpy(path, "/tmp/maglev-plugin-XXXXXX");
 	}
@@ -527,6 +583,7 @@ static const struct test_case cases[] = {
 	 test_the_example_loads_from_its_shared_object_and_holds},
 	{"a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names",
 	 test_a_plugin_that_imports_what_the_cycle_forbids_is_refused_with_the_names},
+	{"the_check_reads_what_the_loader_binds", test_the_check_reads_what_the_loader_binds},
 	{"a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused",
 	 test_a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused},
 	{"a_file_that_is_not_a_shared_object_is_refused",

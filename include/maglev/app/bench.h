@@ -61,6 +61,8 @@ struct bench {
 	struct maglev_loop *loop;
 	struct plugin_lib plugin;       /* cfg.plugin_path's, loaded (plugin.ops NULL: none) */
 	void *plugin_state;             /* its state (plugin.ops->state_size bytes) */
+	bool plugin_abandoned;          /* a loop gave its thread up inside its code: it stays
+					 * loaded, and no new loop may run it */
 	char note[640];                 /* a warning for the user, "" for none: the simulated
 					 * plant and the controller's model of different kinds */
 };
