@@ -42,9 +42,6 @@ void ctl_runner_abandon(struct ctl_runner *r);
  * was created one below). Start-up only. */
 void ctl_runner_demote(struct ctl_runner *r);
 
-/* Whether the worker has been given up on. */
-bool ctl_runner_stuck(const struct ctl_runner *r);
-
 /* End the worker and free the runner. A worker stuck inside the plug-in's code cannot be
  * ended: it is left running (detached) with the runner's memory, which is not freed, and
  * true is returned. Shutdown only. */

@@ -221,19 +221,34 @@ static int check_elf(const unsigned char *f, size_t n, const char *path, char *n
 	return 0;
 }
 
-int plugin_forbidden_imports(const char *path, char *names, size_t len, char *err,
-			     size_t errlen)
+/* path opened (its descriptor in *fd, the caller's to close) and checked: 0, the
+ * forbidden imports in names; or a negative code, why, and *fd -1. */
+static int open_checked(const char *path, int *fd, char *names, size_t len, char *err,
+			size_t errlen)
 {
 	if (len)
 		names[0] = '\0';
-	const int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-	if (fd < 0)
+	*fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+	if (*fd < 0)
 		return maglev_errf(err, errlen, MAGLEV_ENOENT, "cannot read the plug-in %s", path);
 	size_t n = 0;
-	unsigned char *f = slurp(fd, path, &n, err, errlen);
-	int rc = f ? check_elf(f, n, path, names, len, err, errlen) : MAGLEV_EINVAL;
+	unsigned char *f = slurp(*fd, path, &n, err, errlen);
+	const int rc = f ? check_elf(f, n, path, names, len, err, errlen) : MAGLEV_EINVAL;
 	free(f);
-	close(fd);
+	if (rc) {
+		close(*fd);
+		*fd = -1;
+	}
+	return rc;
+}
+
+int plugin_forbidden_imports(const char *path, char *names, size_t len, char *err,
+			     size_t errlen)
+{
+	int fd;
+	const int rc = open_checked(path, &fd, names, len, err, errlen);
+	if (fd >= 0)
+		close(fd);
 	return rc;
 }
 
@@ -277,14 +292,11 @@ int plugin_load(struct plugin_lib *lib, const char *path, char *err, size_t errl
 				   "the plug-in '%.64s' is not a path (plugin_resolve() makes one)", path);
 	/* one open file, checked and then loaded: what is loaded is what was checked, even if
 	 * the path is replaced in between */
-	const int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-	if (fd < 0)
-		return maglev_errf(err, errlen, MAGLEV_ENOENT, "cannot read the plug-in %s", path);
-	size_t n = 0;
-	unsigned char *f = slurp(fd, path, &n, err, errlen);
-	int rc = f ? check_elf(f, n, path, bad, sizeof(bad), err, errlen) : MAGLEV_EINVAL;
-	free(f);
-	if (!rc && bad[0])
+	int fd;
+	int rc = open_checked(path, &fd, bad, sizeof(bad), err, errlen);
+	if (rc)
+		return rc;
+	if (bad[0])
 		rc = maglev_errf(err, errlen, MAGLEV_EINVAL,
 				 "the plug-in %s imports what the real-time cycle forbids (allocation, "
 				 "locks, blocking or I/O): %s", path, bad);

@@ -711,6 +711,10 @@ void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void
 		c->plugin_name[n] = '\0';
 		c->plugin_ops.name = c->plugin_name;
 		c->plugin = &c->plugin_ops;
+		/* the inputs that do not change: the coils and their limits */
+		c->plugin_in.n_coils = c->lin->n_coils;
+		memcpy(c->plugin_in.current_limit_a, c->lin->limit_a,
+		       sizeof(c->plugin_in.current_limit_a));
 	}
 	c->plugin_state = state;
 	c->plugin_running = false;
@@ -797,8 +801,6 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 	memcpy(in->ref_a, c->ref_a, sizeof(in->ref_a));
 	memcpy(in->bias_wrench, wbias, sizeof(in->bias_wrench));
 	in->released_mask = released;
-	in->n_coils = m->n_coils;
-	memcpy(in->current_limit_a, m->limit_a, sizeof(in->current_limit_a));
 	struct ctl_plugin_output o;
 	int rc = 0;
 	memset(&o, 0, sizeof(o));

@@ -177,11 +177,6 @@ void ctl_runner_demote(struct ctl_runner *r)
 	pthread_setschedparam(r->thread, SCHED_OTHER, &sp);
 }
 
-bool ctl_runner_stuck(const struct ctl_runner *r)
-{
-	return r->stuck;
-}
-
 bool ctl_runner_destroy(struct ctl_runner *r)
 {
 	if (!r)
