@@ -83,6 +83,7 @@ add_library(maglev_core STATIC
   src/core/controller.c
   src/core/ctl_plugin.c
   src/core/ctl_runner.c
+  src/core/lat_hist.c
   src/core/ctl_model.c
   src/core/plant.c
   src/core/ctl_goal.c
@@ -176,7 +177,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app app_node plugin)
+  foreach(t model integrator estimator traj controller mailbox lat_hist loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant body alloc can_proto recorder app app_node plugin)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")

@@ -174,6 +174,7 @@ struct controller {
 					   * it runs in the cycle's */
 	uint64_t plugin_late;       /* cycles its output did not come in time */
 	double plugin_late_s;       /* how long it has been late, without a break */
+	int64_t plugin_took_ns;     /* this cycle's call in its thread (ctl_runner_step), or -1 */
 	bool plugin_currents;       /* this cycle's currents are the plug-in's (below) */
 	double plugin_current_a[MAGLEV_MAX_COILS];
 };
@@ -187,6 +188,7 @@ enum ctl_plugin_stop {
 	CTL_PLUGIN_LATE,            /* no output within its deadline (a runner's report) */
 	CTL_PLUGIN_LIMITED,         /* held to its authority for longer than the persistence */
 	CTL_PLUGIN_BAD_KIND,        /* an output kind that is neither a wrench nor currents */
+	CTL_PLUGIN_STALE,           /* its step returned CTL_PLUGIN_RC_STALE */
 };
 const char *ctl_plugin_stop_name(int why);
 

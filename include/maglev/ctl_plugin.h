@@ -40,7 +40,7 @@ extern "C" {
 #endif
 
 /* The interface's version: a plug-in built against another is refused at load. */
-#define CTL_PLUGIN_ABI 1
+#define CTL_PLUGIN_ABI 2
 
 /* What a plug-in is given each cycle (SI units, the core's axis order X Y Z psi phi
  * theta: common.h). */
@@ -53,6 +53,11 @@ struct ctl_plugin_inputs {
 						* command on top */
 	uint32_t released_mask;                /* axes left to the magnets (free vibration):
 						* a wrench on them is not applied */
+	int32_t mode;                          /* enum ctl_mode (controller.h): CTL_HOLD
+						* whenever a plug-in steps */
+	double wrench_bench[AX_COUNT];         /* what the bench's own law asks this cycle,
+						* on top of the bias: a start() that sets its
+						* state to give the same is bumpless */
 	int n_sensors;
 	double gap_m[MAGLEV_MAX_SENSORS];      /* the raw gap readings */
 	uint32_t gap_valid_mask;
@@ -92,11 +97,16 @@ struct ctl_plugin_ops {
 		    const struct param_source *params, char *err, size_t errlen);
 	/* It takes over in the cycle of in, from the state there (bumpless). RT. */
 	void (*start)(void *state, const struct ctl_plugin_inputs *in);
-	/* One cycle: out from in. 0, or nonzero to give up (the bench takes over). RT. */
+	/* One cycle: out from in. 0, or nonzero to give up (the bench takes over);
+	 * CTL_PLUGIN_RC_STALE to give up because what it steps from is stale (an external
+	 * controller's commands stopped coming). RT. */
 	int (*step)(void *state, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out);
 	/* The bench took over or switched away. RT. */
 	void (*stop)(void *state);
 };
+
+/* step()'s return: its inputs from elsewhere stopped coming in time (reported so). */
+#define CTL_PLUGIN_RC_STALE 2
 
 /* A shared object's one entry point, by this name: it returns its ops (static storage).
  * Define it with CTL_PLUGIN_EXPORT, which keeps it visible when the rest is hidden:

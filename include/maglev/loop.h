@@ -81,6 +81,9 @@ struct maglev_snapshot {
 	char plugin_name[32];
 	int32_t plugin_running, plugin_stopped;
 	uint64_t plugin_cycles, plugin_clamped, plugin_takeovers, plugin_limited, plugin_late;
+	int32_t plugin_slot;          /* the one selected (loop_plugin_select), -1 none */
+	uint32_t plugin_select_seq;   /* the last selection applied */
+	double plugin_time_max_s;     /* its longest call in its thread since it was selected */
 };
 
 struct maglev_loop;
@@ -106,13 +109,46 @@ void loop_stop(struct maglev_loop *lp);
  * tuning_seq says when. t->seq must differ from the last one posted. */
 int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, size_t errlen);
 
-/* Hand the controller's feedback in hold to a plug-in (ctl_plugin_use: ops checked, its
- * state init()ed; NULL: the bench's own). Before loop_start() only, or between
- * loop_cycle() calls: MAGLEV_EBUSY while the thread runs. */
+/* Plug-ins to switch between while the loop runs, in the spirit of controller_manager: up
+ * to LOOP_PLUGINS_MAX are added (each with its thread while the loop's runs), one at a
+ * time is selected for the controller's feedback in hold. The ops and the state
+ * (init()ed) stay the caller's, and must stay until loop_plugin_remove() says they are
+ * free. One thread adds, selects and removes.
+ *
+ * Add ops (ctl_plugin_check, MAGLEV_EINVAL and why) with state: its slot (>= 0), or
+ * MAGLEV_ERANGE when LOOP_PLUGINS_MAX are added already, MAGLEV_ESYS no thread. Any time. */
+#define LOOP_PLUGINS_MAX 4
+int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
+		    char *err, size_t errlen);
+/* Select slot (-1: the bench's own controller) from the next cycle on: the one before is
+ * stopped, the new one start()ed from that cycle's state (bumpless: ctl_plugin.h) when in
+ * hold, else at the next hold. Selecting the one selected starts it again after a
+ * take-over. seq: the selection's number (loop_plugin_selected). MAGLEV_EINVAL for a
+ * slot not added, MAGLEV_EBUSY for one whose thread was given up (it blocks in its code).
+ * Without the thread running, at once. Any time. */
+int loop_plugin_select(struct maglev_loop *lp, int slot, uint32_t *seq);
+/* Whether the cycle has applied selection seq, and the slot it selected then (-1: the
+ * bench's own, also for a slot given up meanwhile). */
+bool loop_plugin_selected(struct maglev_loop *lp, uint32_t seq, int *active);
+/* Remove a slot that is not selected (nor was the last selection not yet applied):
+ * MAGLEV_EBUSY otherwise, MAGLEV_EINVAL when not added. Its thread is ended; abandoned:
+ * it could not be (inside its code for good), so the caller must not unload that code. */
+int loop_plugin_remove(struct maglev_loop *lp, int slot, bool *abandoned);
+
+/* Add ops (NULL: none) and select it at once: before loop_start() only, or between
+ * loop_cycle() calls; MAGLEV_EBUSY while the thread runs. */
 int loop_use_plugin(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state);
 
+/* The window since the last take (lat_hist.h) of the loop thread's wake-up latency
+ * (LOOP_LATENCY_WAKE), or of the time the selected plug-in's call took in its thread
+ * (LOOP_LATENCY_PLUGIN). One reader thread for each. */
+enum { LOOP_LATENCY_WAKE = 0, LOOP_LATENCY_PLUGIN = 1 };
+struct lat_window;
+int loop_latency_take(struct maglev_loop *lp, int which, struct lat_window *w);
+
 /* After loop_stop(): a plug-in in its own thread never came back from a call (it blocks
- * or spins for good), so its thread still runs its code: the caller must not unload it. */
+ * or spins for good), so its thread still runs its code: the caller must not unload it
+ * (any slot's; loop_plugin_remove says which). */
 bool loop_plugin_abandoned(const struct maglev_loop *lp);
 
 /* The histogram bin of a wake-up latency (see maglev_snapshot). RT-safe. */

@@ -57,9 +57,18 @@ static int pid_init(void *state, const struct ctl_plugin_model *m,
 static void pid_start(void *state, const struct ctl_plugin_inputs *in)
 {
 	struct pid *p = state;
-	(void)in;
-	for (int a = 0; a < AX_COUNT; a++) /* from rest: the reference is where the bench held */
-		p->integ[a] = 0.0;
+	/* bumpless: the integral that makes its first output the wrench the bench's own law
+	 * asks this cycle (in->wrench_bench), whatever offset the bench's integral carried;
+	 * the step adds this cycle's error to it first */
+	for (int a = 0; a < AX_COUNT; a++) {
+		const double e = in->q[a] - in->ref[a], ev = in->v[a] - in->ref_v[a];
+		const double acc = (in->wrench_bench[a] + in->bias_wrench[a] -
+				    p->damping[a] * in->v[a]) / p->inertia[a];
+		const double integ = (in->ref_a[a] - p->kd[a] * ev - p->kp[a] * e - acc) / p->ki[a];
+		p->integ[a] = fmax(-p->integ_max[a], fmin(p->integ_max[a], integ)) - e * in->dt_s;
+		if (in->released_mask & (1u << a))
+			p->integ[a] = 0.0;
+	}
 }
 
 static int pid_step(void *state, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)

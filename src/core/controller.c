@@ -689,7 +689,8 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 
 static const char *const plugin_stop_names[] = {"not taken over", "non-finite output", "gave up",
 						"diverged", "late", "held to its authority",
-						"an output of no known kind"};
+						"an output of no known kind",
+						"its commands stopped coming in time"};
 
 const char *ctl_plugin_stop_name(int why)
 {
@@ -698,10 +699,12 @@ const char *ctl_plugin_stop_name(int why)
 		       : "unknown";
 }
 
+static void plugin_call_stop(struct controller *c);
+
 void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void *state)
 {
-	if (c->plugin_running && !c->plugin_runner) /* (a runner's is stopped by its owner) */
-		c->plugin->stop(c->plugin_state);
+	if (c->plugin_running) /* (where its code runs: its runner's thread, or here) */
+		plugin_call_stop(c);
 	c->plugin = NULL;
 	if (ops) {
 		c->plugin_ops = *ops;
@@ -801,12 +804,15 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 	memcpy(in->ref_a, c->ref_a, sizeof(in->ref_a));
 	memcpy(in->bias_wrench, wbias, sizeof(in->bias_wrench));
 	in->released_mask = released;
+	in->mode = (int32_t)c->mode;
+	memcpy(in->wrench_bench, c->wrench, sizeof(in->wrench_bench));
 	struct ctl_plugin_output o;
 	int rc = 0;
 	memset(&o, 0, sizeof(o));
 	if (c->plugin_runner) { /* in its thread, waited for until the deadline */
 		const int got = ctl_runner_step(c->plugin_runner, !c->plugin_running, in, &o, &rc,
-						c->cfg.plugin_deadline_fraction * c->dt_s);
+						c->cfg.plugin_deadline_fraction * c->dt_s,
+						&c->plugin_took_ns);
 		if (got != CTL_RUNNER_BUSY)
 			c->plugin_running = true; /* (its start was posted, in time or not) */
 		if (got != CTL_RUNNER_DONE) { /* this cycle is the bench's own */
@@ -826,7 +832,7 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 		rc = c->plugin->step(c->plugin_state, in, &o);
 	}
 	if (rc != 0) {
-		plugin_stop(c, CTL_PLUGIN_GAVE_UP);
+		plugin_stop(c, rc == CTL_PLUGIN_RC_STALE ? CTL_PLUGIN_STALE : CTL_PLUGIN_GAVE_UP);
 		return;
 	}
 	if (o.kind != CTL_PLUGIN_WRENCH && o.kind != CTL_PLUGIN_CURRENTS) {
@@ -911,6 +917,7 @@ static void step_allocate(struct controller *c, struct hw_command *out)
 void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out)
 {
+	c->plugin_took_ns = -1; /* (set when a runner's call is made this cycle) */
 	const int64_t released = step_mode(c, t_s, est, cmd, backend_ok, out);
 	if (released < 0)
 		return; /* idle or dropping: the output is the mode's */

@@ -9,6 +9,7 @@
 #include "maglev/ctl_runner.h"
 
 #include <errno.h>
+#include <math.h>
 #include <linux/futex.h>
 #include <pthread.h>
 #include <sched.h>
@@ -33,7 +34,7 @@ struct ctl_runner {
 	struct ctl_plugin_output out;
 	int rc;
 	/* the cycle's side only */
-	bool stuck;                  /* given up on (ctl_runner_abandon) */
+	atomic_bool stuck;           /* given up on (ctl_runner_abandon); read by others */
 	bool stop_pending;           /* a stop() asked while it was busy: with the next request */
 };
 
@@ -87,6 +88,7 @@ int ctl_runner_create(struct ctl_runner **out, const struct ctl_plugin_ops *ops,
 		return maglev_errf(err, errlen, MAGLEV_ESYS, "plug-in runner: no memory");
 	r->ops = ops;
 	r->state = state;
+	atomic_init(&r->stuck, false);
 	if (rt_priority > 0) {
 		struct sched_param sp = {.sched_priority = rt_priority};
 		pthread_attr_init(&attr);
@@ -123,11 +125,11 @@ static uint32_t post(struct ctl_runner *r, int kind)
 }
 
 int ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_inputs *in,
-		    struct ctl_plugin_output *out, int *rc, double deadline_s)
+		    struct ctl_plugin_output *out, int *rc, double deadline_s, int64_t *took_ns)
 {
 	struct timespec t0, t;
 
-	if (r->stuck || !idle(r))
+	if (atomic_load_explicit(&r->stuck, memory_order_relaxed) || !idle(r))
 		return CTL_RUNNER_BUSY; /* still inside an earlier call: nothing posted */
 	r->in = *in;
 	const int kind = (r->stop_pending ? REQ_STOP : 0) | (start ? REQ_START : 0) | REQ_STEP;
@@ -139,13 +141,18 @@ int ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_in
 		if (d == seq) {
 			*out = r->out;
 			*rc = r->rc;
+			clock_gettime(CLOCK_MONOTONIC, &t);
+			*took_ns = (int64_t)(t.tv_sec - t0.tv_sec) * 1000000000LL +
+				   (t.tv_nsec - t0.tv_nsec);
 			return CTL_RUNNER_DONE;
 		}
 		clock_gettime(CLOCK_MONOTONIC, &t);
 		const double left = deadline_s - ((double)(t.tv_sec - t0.tv_sec) +
 						  1e-9 * (double)(t.tv_nsec - t0.tv_nsec));
-		if (left <= 0.0)
+		if (left <= 0.0) {
+			*took_ns = (int64_t)llround(deadline_s * 1e9);
 			return CTL_RUNNER_LATE;
+		}
 		const struct timespec rel = {(time_t)left, (long)((left - (double)(time_t)left) * 1e9)};
 		futex_wait(&r->done, d, &rel);
 	}
@@ -153,7 +160,7 @@ int ctl_runner_step(struct ctl_runner *r, bool start, const struct ctl_plugin_in
 
 void ctl_runner_stop(struct ctl_runner *r)
 {
-	if (r->stuck)
+	if (atomic_load_explicit(&r->stuck, memory_order_relaxed))
 		return;
 	if (idle(r))
 		post(r, REQ_STOP);
@@ -163,12 +170,17 @@ void ctl_runner_stop(struct ctl_runner *r)
 
 void ctl_runner_abandon(struct ctl_runner *r)
 {
-	if (r->stuck)
+	if (atomic_load_explicit(&r->stuck, memory_order_relaxed))
 		return;
-	r->stuck = true;
+	atomic_store_explicit(&r->stuck, true, memory_order_relaxed);
 	/* whatever it does from now on, it does at the lowest priority there is */
 	struct sched_param sp = {.sched_priority = 0};
 	pthread_setschedparam(r->thread, SCHED_IDLE, &sp);
+}
+
+bool ctl_runner_abandoned(const struct ctl_runner *r)
+{
+	return atomic_load_explicit(&((struct ctl_runner *)r)->stuck, memory_order_relaxed);
 }
 
 void ctl_runner_demote(struct ctl_runner *r)

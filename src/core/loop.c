@@ -2,6 +2,7 @@
 #define _GNU_SOURCE
 #include "maglev/loop.h"
 #include "maglev/ctl_runner.h"
+#include "maglev/lat_hist.h"
 #include "maglev/thermal.h"
 #include "maglev/rec_ring.h"
 
@@ -52,14 +53,38 @@ struct maglev_loop {
 	pthread_t thread;
 	atomic_bool running;
 	bool thread_started;
-	struct ctl_runner *plugin_runner; /* while the thread runs, with a plug-in */
+	/* the plug-ins the controller may be switched to (loop_plugin_add), each with its
+	 * thread while the loop's runs; the cycle switches on a selection's mailbox */
+	struct plugin_slot {
+		const struct ctl_plugin_ops *ops; /* NULL: a free slot */
+		void *state;
+		struct ctl_runner *runner;
+		bool abandoned;                   /* its thread was left inside its code */
+	} slot[LOOP_PLUGINS_MAX];
+	struct mbox select_box;        /* struct plugin_select, from loop_plugin_select() */
+	uint32_t select_seen;          /* the cycle's: the last selection applied */
+	int active;                    /* the cycle's: the slot selected, -1 the bench's own */
+	_Atomic uint32_t select_applied; /* for the poster: select_seen ... */
+	_Atomic int active_pub;          /* ... and active, once applied */
+	uint32_t select_posted;        /* the poster's: its last selection, and the slot */
+	int posted_slot;
 	bool plugin_abandoned;
+	/* durations in 1 us bins (lat_hist.h): the thread's wake-up latency, and the time a
+	 * plug-in's call took in its thread; the largest since the last switch */
+	struct lat_hist *wake_hist, *plugin_hist;
+	double plugin_time_max_s;
+};
+
+struct plugin_select {
+	uint32_t seq;
+	int32_t slot;
 };
 
 _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too large");
 _Static_assert(sizeof(struct ctl_command) <= MBOX_MAX_BYTES, "command too large");
 
 static void fill_snapshot(struct maglev_loop *lp, double t_s);
+static void apply_select(struct maglev_loop *lp, int slot);
 
 static int64_t now_ns(void)
 {
@@ -103,7 +128,19 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 	mbox_init(&lp->state_box, sizeof(struct maglev_snapshot));
 	mbox_init(&lp->cmd_box, sizeof(struct ctl_command));
 	mbox_init(&lp->tune_box, sizeof(struct ctl_tuning));
+	mbox_init(&lp->select_box, sizeof(struct plugin_select));
 	atomic_init(&lp->running, false);
+	atomic_init(&lp->select_applied, 0);
+	atomic_init(&lp->active_pub, -1);
+	lp->active = -1;
+	lp->posted_slot = -1;
+	lp->wake_hist = lat_hist_create();
+	lp->plugin_hist = lat_hist_create();
+	if (!lp->wake_hist || !lp->plugin_hist) {
+		snprintf(err, errlen, "loop: out of memory");
+		rc = MAGLEV_ESYS;
+		goto out_free;
+	}
 	lp->backend_ok = true;
 	lp->write_ok = true;
 	lp->hwcmd.n_coils = parts->lin->n_coils;
@@ -117,6 +154,8 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 	return 0;
 
 out_free:
+	lat_hist_destroy(lp->wake_hist);
+	lat_hist_destroy(lp->plugin_hist);
 	free(lp);
 	return rc;
 }
@@ -126,6 +165,8 @@ void loop_destroy(struct maglev_loop *lp)
 	if (!lp)
 		return;
 	loop_stop(lp);
+	lat_hist_destroy(lp->wake_hist);
+	lat_hist_destroy(lp->plugin_hist);
 	free(lp);
 }
 
@@ -245,6 +286,9 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->plugin_takeovers = c->plugin_takeovers;
 	s->plugin_limited = c->plugin_limited;
 	s->plugin_late = c->plugin_late;
+	s->plugin_slot = lp->active;
+	s->plugin_select_seq = lp->select_seen;
+	s->plugin_time_max_s = lp->plugin_time_max_s;
 	ctl_tuning_from_config(&c->cfg, &s->tuning);
 }
 
@@ -283,8 +327,21 @@ void loop_cycle(struct maglev_loop *lp)
 		ctl_tune(&lp->ctl, &tune); /* ignored when out of bounds: the seq says applied */
 		lp->tune_seq = tune.seq;
 	}
+	struct plugin_select sel;
+	if (mbox_try_read(&lp->select_box, &sel) && sel.seq != lp->select_seen) {
+		apply_select(lp, sel.slot);
+		lp->select_seen = sel.seq;
+		atomic_store_explicit(&lp->active_pub, lp->active, memory_order_relaxed);
+		atomic_store_explicit(&lp->select_applied, sel.seq, memory_order_release);
+	}
 	ctl_plugin_sense(&lp->ctl, &lp->sample, lp->thermal.temp_c);
 	ctl_step(&lp->ctl, t_s, &lp->est.out, &lp->cmd, lp->backend_ok, &lp->hwcmd);
+	if (lp->ctl.plugin_took_ns >= 0) {
+		lat_hist_add(lp->plugin_hist, lp->ctl.plugin_took_ns);
+		const double took_s = 1e-9 * (double)lp->ctl.plugin_took_ns;
+		if (took_s > lp->plugin_time_max_s)
+			lp->plugin_time_max_s = took_s;
+	}
 	predict(lp);
 	/* the snapshot describes time t_s: taken before the write advances a simulated rig */
 	fill_snapshot(lp, t_s);
@@ -337,6 +394,7 @@ static void *loop_thread(void *arg)
 		if (lat > lp->wake_latency_max_s)
 			lp->wake_latency_max_s = lat;
 		lp->latency_hist[loop_latency_bin(woke - next_ns)]++;
+		lat_hist_add(lp->wake_hist, woke - next_ns);
 		lp->wake_latency_s = lat;
 		loop_cycle(lp);
 		int64_t done = now_ns();
@@ -378,6 +436,7 @@ int loop_seed_coil_temps(struct maglev_loop *lp, const double temp_c[])
 
 static int start_plugin_runner(struct maglev_loop *lp);
 static void stop_plugin_runner(struct maglev_loop *lp);
+static int plugin_priority(const struct maglev_loop *lp);
 
 int loop_start(struct maglev_loop *lp)
 {
@@ -442,37 +501,56 @@ int loop_start(struct maglev_loop *lp)
 	}
 	pthread_setname_np(lp->thread, "maglev_loop");
 	lp->thread_started = true;
-	/* the plug-in's thread was made one FIFO priority below the one asked for: without it
-	 * for the loop, a plug-in that spins must not run above the loop */
-	if (lp->plugin_runner && !lp->rt_sched)
-		ctl_runner_demote(lp->plugin_runner);
+	/* the plug-ins' threads were made one FIFO priority below the one asked for: without
+	 * it for the loop, a plug-in that spins must not run above the loop */
+	for (int k = 0; k < LOOP_PLUGINS_MAX && !lp->rt_sched; k++)
+		if (lp->slot[k].runner)
+			ctl_runner_demote(lp->slot[k].runner);
 	return 0;
 }
 
-/* A plug-in's thread, one priority below the loop's (normal scheduling when the loop has
- * none), handed to the controller before the loop's thread starts. */
+/* A plug-in's thread runs one priority below the loop's (normal scheduling when the loop
+ * has none). */
+static int plugin_priority(const struct maglev_loop *lp)
+{
+	return lp->cfg.rt_priority > 1 ? lp->cfg.rt_priority - 1 : 0;
+}
+
+/* Every plug-in's thread, before the loop's starts; the selected one's to the controller. */
 static int start_plugin_runner(struct maglev_loop *lp)
 {
-	if (!lp->ctl.plugin)
-		return 0;
-	const int prio = lp->cfg.rt_priority > 1 ? lp->cfg.rt_priority - 1 : 0;
-	if (ctl_runner_create(&lp->plugin_runner, lp->ctl.plugin, lp->ctl.plugin_state, prio, NULL,
-			      0))
-		return MAGLEV_ESYS;
-	ctl_plugin_use_runner(&lp->ctl, lp->plugin_runner);
+	for (int k = 0; k < LOOP_PLUGINS_MAX; k++) {
+		struct plugin_slot *sl = &lp->slot[k];
+		if (!sl->ops || sl->runner || sl->abandoned)
+			continue;
+		if (ctl_runner_create(&sl->runner, sl->ops, sl->state, plugin_priority(lp), NULL,
+				      0)) {
+			stop_plugin_runner(lp);
+			return MAGLEV_ESYS;
+		}
+	}
+	if (lp->active >= 0)
+		ctl_plugin_use_runner(&lp->ctl, lp->slot[lp->active].runner);
 	return 0;
 }
 
+/* After the loop's last cycle: the selected plug-in's stop() in its thread, then every
+ * thread ended (one that never came back from its code is left, and marked). */
 static void stop_plugin_runner(struct maglev_loop *lp)
 {
-	if (!lp->plugin_runner)
-		return;
-	if (lp->ctl.plugin_running) /* stopped in hold: its stop() before its thread ends */
-		ctl_runner_stop(lp->plugin_runner);
+	if (lp->ctl.plugin_runner && lp->ctl.plugin_running) /* stopped in hold */
+		ctl_runner_stop(lp->ctl.plugin_runner);
 	lp->ctl.plugin_running = false;
 	ctl_plugin_use_runner(&lp->ctl, NULL);
-	lp->plugin_abandoned = ctl_runner_destroy(lp->plugin_runner) || lp->plugin_abandoned;
-	lp->plugin_runner = NULL;
+	for (int k = 0; k < LOOP_PLUGINS_MAX; k++) {
+		struct plugin_slot *sl = &lp->slot[k];
+		if (!sl->runner)
+			continue;
+		if (ctl_runner_destroy(sl->runner))
+			sl->abandoned = true;
+		sl->runner = NULL;
+		lp->plugin_abandoned = lp->plugin_abandoned || sl->abandoned;
+	}
 }
 
 bool loop_plugin_abandoned(const struct maglev_loop *lp)
@@ -500,15 +578,124 @@ bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
 	return mbox_try_read(&lp->state_box, out);
 }
 
+/* The cycle's side of a selection: the controller's plug-in is slot's (-1: none), from
+ * this cycle on; the one it had is stopped. A slot given up is not taken. RT. */
+static void apply_select(struct maglev_loop *lp, int slot)
+{
+	struct plugin_slot *sl = slot >= 0 && slot < LOOP_PLUGINS_MAX ? &lp->slot[slot] : NULL;
+	if (sl && (!sl->ops || sl->abandoned || (sl->runner && ctl_runner_abandoned(sl->runner))))
+		sl = NULL;
+	ctl_plugin_use(&lp->ctl, sl ? sl->ops : NULL, sl ? sl->state : NULL);
+	ctl_plugin_use_runner(&lp->ctl, sl ? sl->runner : NULL);
+	lp->active = sl ? slot : -1;
+	lp->plugin_time_max_s = 0.0;
+}
+
+int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
+		    char *err, size_t errlen)
+{
+	char why[160];
+	if (ctl_plugin_check(ops, why, sizeof(why)))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s", why);
+	int k = 0;
+	while (k < LOOP_PLUGINS_MAX && lp->slot[k].ops)
+		k++;
+	if (k == LOOP_PLUGINS_MAX)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "%d plug-ins are loaded already, the most there may be: unload one",
+				   LOOP_PLUGINS_MAX);
+	struct plugin_slot *sl = &lp->slot[k];
+	struct ctl_runner *runner = NULL;
+	if (lp->thread_started) { /* (else at loop_start) */
+		if (ctl_runner_create(&runner, ops, state, plugin_priority(lp), why, sizeof(why)))
+			return maglev_errf(err, errlen, MAGLEV_ESYS, "%s", why);
+		if (!lp->rt_sched)
+			ctl_runner_demote(runner);
+	}
+	sl->state = state;
+	sl->runner = runner;
+	sl->abandoned = false;
+	sl->ops = ops; /* (the cycle reads a slot only once selected, after the mailbox) */
+	return k;
+}
+
+static bool slot_given_up(const struct plugin_slot *sl)
+{
+	return sl->abandoned || (sl->runner && ctl_runner_abandoned(sl->runner));
+}
+
+int loop_plugin_select(struct maglev_loop *lp, int slot, uint32_t *seq)
+{
+	if (slot < -1 || slot >= LOOP_PLUGINS_MAX || (slot >= 0 && !lp->slot[slot].ops))
+		return MAGLEV_EINVAL;
+	if (slot >= 0 && slot_given_up(&lp->slot[slot]))
+		return MAGLEV_EBUSY;
+	const uint32_t next = lp->select_posted + 1 ? lp->select_posted + 1 : 1;
+	lp->select_posted = next;
+	lp->posted_slot = slot;
+	*seq = next;
+	if (!lp->thread_started) { /* between cycles: at once */
+		apply_select(lp, slot);
+		lp->select_seen = next;
+		atomic_store_explicit(&lp->active_pub, lp->active, memory_order_relaxed);
+		atomic_store_explicit(&lp->select_applied, next, memory_order_release);
+		fill_snapshot(lp, (double)lp->cycle * lp->period_s);
+		mbox_write(&lp->state_box, &lp->snap);
+		return 0;
+	}
+	const struct plugin_select sel = {next, slot};
+	mbox_write(&lp->select_box, &sel);
+	return 0;
+}
+
+bool loop_plugin_selected(struct maglev_loop *lp, uint32_t seq, int *active)
+{
+	if (atomic_load_explicit(&lp->select_applied, memory_order_acquire) != seq)
+		return false;
+	*active = atomic_load_explicit(&lp->active_pub, memory_order_relaxed);
+	return true;
+}
+
+int loop_plugin_remove(struct maglev_loop *lp, int slot, bool *abandoned)
+{
+	*abandoned = false;
+	if (slot < 0 || slot >= LOOP_PLUGINS_MAX || !lp->slot[slot].ops)
+		return MAGLEV_EINVAL;
+	/* neither selected nor perhaps still in use: the last selection applied, elsewhere */
+	if (lp->posted_slot == slot ||
+	    atomic_load_explicit(&lp->select_applied, memory_order_acquire) != lp->select_posted ||
+	    atomic_load_explicit(&lp->active_pub, memory_order_relaxed) == slot)
+		return MAGLEV_EBUSY;
+	struct plugin_slot *sl = &lp->slot[slot];
+	if (sl->runner && ctl_runner_destroy(sl->runner))
+		sl->abandoned = true;
+	*abandoned = sl->abandoned;
+	lp->plugin_abandoned = lp->plugin_abandoned || sl->abandoned;
+	memset(sl, 0, sizeof(*sl));
+	return 0;
+}
+
 int loop_use_plugin(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state)
 {
+	uint32_t seq;
 	if (lp->thread_started)
 		return MAGLEV_EBUSY;
 	if (lp->plugin_abandoned) /* its old thread may still be inside the old code */
 		return MAGLEV_EBUSY;
-	if (ops && ctl_plugin_check(ops, NULL, 0))
+	if (!ops)
+		return loop_plugin_select(lp, -1, &seq);
+	const int k = loop_plugin_add(lp, ops, state, NULL, 0);
+	return k < 0 ? k : loop_plugin_select(lp, k, &seq);
+}
+
+int loop_latency_take(struct maglev_loop *lp, int which, struct lat_window *w)
+{
+	if (which == LOOP_LATENCY_WAKE)
+		lat_hist_take(lp->wake_hist, w);
+	else if (which == LOOP_LATENCY_PLUGIN)
+		lat_hist_take(lp->plugin_hist, w);
+	else
 		return MAGLEV_EINVAL;
-	ctl_plugin_use(&lp->ctl, ops, state);
 	return 0;
 }
 

@@ -218,9 +218,10 @@ TEST(the_cycle_never_allocates)
 	CHECK(s.mode == CTL_IDLE && s.faults == CTL_FAULT_ESTOP);
 	/* the counter works: allocations outside the cycle are seen */
 	counting = true;
-	bench_close(&tb); /* the loop's one block; the paper plant and model have none */
+	bench_close(&tb); /* the loop's block and its two latency histograms (lat_hist.h); the
+			   * paper plant and model have none */
 	counting = false;
-	CHECK(allocations == 1);
+	CHECK(allocations == 3);
 }
 
 /* The same on the field plant, with the controller's W(q) at every cycle, and through the

@@ -128,7 +128,7 @@ TEST(a_plugin_of_another_interface_or_incomplete_is_refused_with_why)
 	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == 0);
 	ops.abi = CTL_PLUGIN_ABI + 1;
 	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL);
-	CHECK(strstr(err, "interface version 2, the bench has 1") != NULL);
+	CHECK(strstr(err, "interface version 3, the bench has 2") != NULL);
 	ops = *maglev_controller_plugin();
 	ops.step = NULL;
 	CHECK(ctl_plugin_check(&ops, err, sizeof(err)) == MAGLEV_EINVAL && strstr(err, "lacks"));
@@ -174,6 +174,145 @@ TEST(the_example_pid_holds_and_moves_half_a_millimetre)
 	for (int a = 1; a < AX_COUNT; a++)
 		CHECK(fabs(s.truth_pose[a] - (a == AX_Z ? 0.0 : 0.0)) < (a < 3 ? 5e-6 : 5e-5));
 	check_watch(&w);
+	bench_close(&tb);
+}
+
+/* ---- switching while holding (loop_plugin_select) ---- */
+
+/* The example with the integral a start from rest would have: not bumpless. */
+static void naive_start(void *st, const struct ctl_plugin_inputs *in)
+{
+	(void)in;
+	/* (example_pid.c's struct pid: kp, kd, ki, then the integral) */
+	double *integ = (double *)((char *)st + 3 * AX_COUNT * sizeof(double));
+	for (int a = 0; a < AX_COUNT; a++)
+		integ[a] = 0.0;
+}
+
+/* What a switch does to the platform: the largest excursion of the simulated truth from
+ * where it held (its mean over the 0.1 s before), over the 0.3 s after selecting slot, on
+ * any translation, m. In hold before and after. */
+static double switch_excursion(int slot, struct watch *w)
+{
+	double mean[3] = {0}, worst = 0.0;
+	uint32_t seq;
+	int active = -2;
+	struct maglev_snapshot s;
+	const long n_before = lround(0.1 * tb.cfg.loop.rate_hz);
+	for (long n = 0; n < n_before; n++) {
+		loop_cycle(tb.loop);
+		CHECK(loop_snapshot(tb.loop, &s));
+		watch_cycle(w, &s);
+		for (int a = 0; a < 3; a++)
+			mean[a] += s.truth_pose[a] / (double)n_before;
+	}
+	CHECK(s.mode == CTL_HOLD);
+	CHECK(loop_plugin_select(tb.loop, slot, &seq) == 0);
+	for (long n = 0; n < lround(0.3 * tb.cfg.loop.rate_hz); n++) {
+		loop_cycle(tb.loop);
+		CHECK(loop_snapshot(tb.loop, &s));
+		watch_cycle(w, &s);
+		for (int a = 0; a < 3; a++)
+			worst = fmax(worst, fabs(s.truth_pose[a] - mean[a]));
+	}
+	CHECK(loop_plugin_selected(tb.loop, seq, &active) && active == slot);
+	CHECK(s.mode == CTL_HOLD && s.plugin_slot == slot);
+	return worst;
+}
+
+static _Alignas(16) unsigned char state_b[CTL_PLUGIN_STATE_MAX];
+
+/* The bench holding the paper plant with forces 10 % weaker than its model says (so the
+ * integrals carry an offset a start from rest would drop); slot 0 the example, slot 1 the
+ * example with a naive start. */
+static void hold_offset_with_two(struct ctl_plugin_ops *naive)
+{
+	static struct bench_config cfg;
+	char err[256];
+	struct ctl_command cmd = {0};
+	test_bench_config(&cfg, "paper");
+	cfg.plant.force_scale = 0.9;
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	loop_post(tb.loop, &cmd);
+	for (long n = 0; n < lround(4.0 * tb.cfg.loop.rate_hz); n++)
+		loop_cycle(tb.loop);
+	const struct ctl_plugin_model m = model_of(&tb);
+	*naive = *maglev_controller_plugin();
+	naive->name = "naive_pid";
+	naive->start = naive_start;
+	memset(state, 0, sizeof(state));
+	memset(state_b, 0, sizeof(state_b));
+	CHECK(maglev_controller_plugin()->init(state, &m, NULL, err, sizeof(err)) == 0);
+	CHECK(naive->init(state_b, &m, NULL, err, sizeof(err)) == 0);
+	CHECK(loop_plugin_add(tb.loop, maglev_controller_plugin(), state, err, sizeof(err)) == 0);
+	CHECK(loop_plugin_add(tb.loop, naive, state_b, err, sizeof(err)) == 1);
+}
+
+/* A switch starts the new controller from the present state: the platform moves across
+ * it no more than it wanders in a hold with no switch (sensor noise), from the bench's own
+ * to the example, back, and from one plug-in to another. The same switch to the example
+ * with a start from rest (a zero integral: the 10 % the bench's integral carried is
+ * dropped) sags the platform by far more: the test sees a bump when there is one. */
+TEST(a_switch_while_holding_is_bumpless)
+{
+	struct watch w = {0};
+	struct ctl_plugin_ops naive;
+	struct maglev_snapshot s;
+
+	hold_offset_with_two(&naive);
+	CHECK(loop_snapshot(tb.loop, &s) && s.mode == CTL_HOLD && s.plugin_slot == -1);
+	const double none = switch_excursion(-1, &w);      /* no switch: the hold's wander */
+	const double to_example = switch_excursion(0, &w);
+	const double stay = switch_excursion(0, &w);       /* the example holding on */
+	const double to_own = switch_excursion(-1, &w);
+	switch_excursion(0, &w);
+	const double to_naive = switch_excursion(1, &w);   /* plug-in to plug-in, from rest */
+	s = run(0.5, &w);
+	const double wander = fmax(none, stay);
+	printf("excursion of the truth in 0.3 s: holding %.2f um (the example %.2f um); "
+	       "switching to the example %.2f um, back to the bench's own %.2f um, to a start "
+	       "from rest %.2f um\n",
+	       1e6 * none, 1e6 * stay, 1e6 * to_example, 1e6 * to_own, 1e6 * to_naive);
+	CHECK(to_example <= 1.5 * wander);
+	CHECK(to_own <= 1.5 * wander);
+	CHECK(to_naive > 5.0 * wander); /* a bump, and seen */
+	CHECK(s.plugin_takeovers == 0 && s.mode == CTL_HOLD && s.faults == 0);
+	check_watch(&w);
+	bench_close(&tb);
+}
+
+/* What a switch refuses changes nothing: an unknown slot, removing the one selected (or
+ * one whose selection is not yet applied), more plug-ins than there is room for. */
+TEST(switching_refuses_what_it_cannot_do_and_changes_nothing)
+{
+	struct ctl_plugin_ops naive;
+	char err[200];
+	uint32_t seq;
+	bool abandoned = true;
+	struct maglev_snapshot s;
+
+	hold_offset_with_two(&naive);
+	CHECK(loop_plugin_select(tb.loop, 2, &seq) == MAGLEV_EINVAL); /* not added */
+	CHECK(loop_plugin_select(tb.loop, LOOP_PLUGINS_MAX, &seq) == MAGLEV_EINVAL);
+	CHECK(loop_plugin_select(tb.loop, -2, &seq) == MAGLEV_EINVAL);
+	CHECK(loop_plugin_remove(tb.loop, 3, &abandoned) == MAGLEV_EINVAL);
+	CHECK(loop_snapshot(tb.loop, &s) && s.plugin_slot == -1);
+	CHECK(loop_plugin_select(tb.loop, 0, &seq) == 0);
+	CHECK(loop_plugin_remove(tb.loop, 0, &abandoned) == MAGLEV_EBUSY);
+	CHECK(loop_plugin_remove(tb.loop, 1, &abandoned) == 0 && !abandoned);
+	for (int k = 1; k < LOOP_PLUGINS_MAX; k++)
+		CHECK(loop_plugin_add(tb.loop, &naive, state_b, err, sizeof(err)) == k);
+	CHECK(loop_plugin_add(tb.loop, &naive, state_b, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strstr(err, "unload one") != NULL);
+	struct ctl_plugin_ops bad = naive;
+	bad.step = NULL;
+	CHECK(loop_plugin_remove(tb.loop, 3, &abandoned) == 0);
+	CHECK(loop_plugin_add(tb.loop, &bad, state_b, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "step") != NULL);
+	s = run(0.2, &(struct watch){0});
+	CHECK(s.plugin_slot == 0 && s.plugin_running && strcmp(s.plugin_name, "example_pid") == 0);
 	bench_close(&tb);
 }
 
@@ -409,6 +548,81 @@ static const char *so(const char *name)
 	return path;
 }
 
+/* Wait (wall time, at most 2 s) until the loop thread has applied selection seq. */
+static bool selected_within(uint32_t seq, int *active)
+{
+	const double t0 = wall_s();
+	while (wall_s() - t0 < 2.0) {
+		if (loop_plugin_selected(tb.loop, seq, active))
+			return true;
+		const struct timespec ms = {0, 1000000};
+		nanosleep(&ms, NULL);
+	}
+	return false;
+}
+
+/* Switching while the loop's thread runs (also under ThreadSanitizer): back and forth
+ * between two plug-ins and the bench's own, one added and one removed meanwhile, each
+ * switch applied by the cycle within its period's reach; a plug-in that blocked and was
+ * given up is refused when selected again, the others are not. */
+TEST(switching_while_the_loop_thread_runs)
+{
+	struct watch w = {0};
+	struct ctl_plugin_ops naive, spinner = *maglev_controller_plugin();
+	struct maglev_snapshot s;
+	char err[200];
+	uint32_t seq;
+	int active = -2;
+	static _Alignas(16) unsigned char state_c[CTL_PLUGIN_STATE_MAX];
+
+	hold_offset_with_two(&naive);
+	CHECK(loop_start(tb.loop) == 0);
+	const int order[] = {0, 1, -1, 1, 0, -1, 0};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(order); k++) {
+		CHECK(loop_plugin_select(tb.loop, order[k], &seq) == 0);
+		CHECK(selected_within(seq, &active) && active == order[k]);
+		const double t0 = wall_s();
+		while (wall_s() - t0 < 0.1)
+			if (loop_snapshot(tb.loop, &s))
+				watch_cycle(&w, &s);
+		if (k == 4) { /* the naive one, not selected, goes while running; the one
+			       * selected does not; another comes, its thread made now */
+			bool abandoned = true;
+			CHECK(loop_plugin_remove(tb.loop, 0, &abandoned) == MAGLEV_EBUSY);
+			CHECK(loop_plugin_remove(tb.loop, 1, &abandoned) == 0 && !abandoned);
+			CHECK(loop_plugin_add(tb.loop, &naive, state_b, err, sizeof(err)) == 1);
+		}
+	}
+	/* a spinner, given up once it blocked: not selected again */
+	atomic_store(&spin_release, 0);
+	atomic_store(&spin_steps, 0);
+	spinner.name = "spinner";
+	spinner.step = spinning_step;
+	memset(state_c, 0, sizeof(state_c));
+	const struct ctl_plugin_model m = model_of(&tb);
+	CHECK(spinner.init(state_c, &m, NULL, err, sizeof(err)) == 0);
+	CHECK(loop_plugin_add(tb.loop, &spinner, state_c, err, sizeof(err)) == 2);
+	CHECK(loop_plugin_select(tb.loop, 2, &seq) == 0 && selected_within(seq, &active));
+	const double t0 = wall_s();
+	do {
+		if (loop_snapshot(tb.loop, &s))
+			watch_cycle(&w, &s);
+	} while (wall_s() - t0 < 2.0 && !(s.plugin_slot == 2 && s.plugin_stopped));
+	CHECK(s.plugin_stopped == CTL_PLUGIN_LATE && s.mode == CTL_HOLD);
+	CHECK(loop_plugin_select(tb.loop, 2, &seq) == MAGLEV_EBUSY);
+	CHECK(loop_plugin_select(tb.loop, 0, &seq) == 0 && selected_within(seq, &active) &&
+	      active == 0);
+	while (!loop_snapshot(tb.loop, &s))
+		;
+	CHECK(s.mode == CTL_HOLD && s.faults == 0 && s.plugin_slot == 0);
+	check_watch(&w);
+	loop_stop(tb.loop);
+	CHECK(loop_plugin_abandoned(tb.loop)); /* the spinner's thread is still inside */
+	atomic_store(&spin_release, 1);
+	bench_close(&tb);
+}
+
+
 /* The example, built as a shared object, loads (it imports nothing the cycle forbids) and
  * holds the bench as the one built in. */
 TEST(the_example_loads_from_its_shared_object_and_holds)
@@ -495,7 +709,7 @@ TEST(the_check_reads_what_the_loader_binds)
 
 TEST(a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused)
 {
-	refused(so("test_plugin_bad_abi"), "interface version 99, the bench has 1");
+	refused(so("test_plugin_bad_abi"), "interface version 100, the bench has 2");
 	refused(so("test_plugin_bad_no_entry"), "has no maglev_controller_plugin()");
 	refused(so("test_plugin_bad_no_step"), "lacks one of init, start, step, stop");
 }
@@ -588,6 +802,10 @@ static const struct test_case cases[] = {
 	 test_a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused},
 	{"a_file_that_is_not_a_shared_object_is_refused",
 	 test_a_file_that_is_not_a_shared_object_is_refused},
+	{"a_switch_while_holding_is_bumpless", test_a_switch_while_holding_is_bumpless},
+	{"switching_while_the_loop_thread_runs", test_switching_while_the_loop_thread_runs},
+	{"switching_refuses_what_it_cannot_do_and_changes_nothing",
+	 test_switching_refuses_what_it_cannot_do_and_changes_nothing},
 	{"lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again",
 	 test_lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again},
 };
