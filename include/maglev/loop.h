@@ -130,6 +130,8 @@ int loop_plugin_select(struct maglev_loop *lp, int slot, uint32_t *seq);
 /* Whether the cycle has applied selection seq, and the slot it selected then (-1: the
  * bench's own, also for a slot given up meanwhile). */
 bool loop_plugin_selected(struct maglev_loop *lp, uint32_t seq, int *active);
+/* The slot of the last selection posted (-1: the bench's own). The selecting thread. */
+int loop_plugin_posted(const struct maglev_loop *lp);
 /* Remove a slot that is not selected (nor was the last selection not yet applied):
  * MAGLEV_EBUSY otherwise, MAGLEV_EINVAL when not added. Its thread is ended; abandoned:
  * it could not be (inside its code for good), so the caller must not unload that code. */

@@ -1,9 +1,11 @@
 /* bench.c - one assembly of the bench (see bench.h). */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, nanosleep */
 #include "maglev/app/bench.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "maglev/rig_urdf.h"
 
@@ -154,29 +156,174 @@ int bench_config_load_file(struct bench_config *cfg, const char *urdf_path,
 
 /* ---- the assembly ------------------------------------------------------------------- */
 
-/* The configured plug-in, loaded (plugin_load) and designed (its init, on the controller's
- * model and its own parameters); the loop gets it when it is created. */
-static int open_plugin(struct bench *b, const struct param_source *params, char *err,
-		       size_t errlen)
+/* ---- plug-ins (see bench.h) ---- */
+
+static void plugin_free(struct bench_plugin *p)
 {
-	char why[600];
-	int rc = plugin_load(&b->plugin, b->cfg.plugin_path, why, sizeof(why));
-	if (rc)
+	if (!p->ops)
+		return;
+	if (p->abandoned) { /* its thread is still inside its code: left loaded, with its state */
+		memset(p, 0, sizeof(*p));
+		return;
+	}
+	plugin_unload(&p->lib); /* (nothing calls its code any more) */
+	free(p->state);
+	memset(p, 0, sizeof(*p));
+}
+
+int bench_plugin_find(const struct bench *b, const char *name)
+{
+	for (int k = 0; k < LOOP_PLUGINS_MAX; k++)
+		if (b->plugins[k].ops && strcmp(b->plugins[k].ops->name, name) == 0)
+			return k;
+	return -1;
+}
+
+int bench_plugin_load(struct bench *b, const char *name, const struct param_source *params,
+		      bool allow_path, char *err, size_t errlen)
+{
+	char why[600], path[PLUGIN_PATH_MAX];
+	int k = 0, rc;
+
+	if (!allow_path && strchr(name, '/'))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "'%.64s': a plug-in is loaded here by its name only (the "
+				   "package's, or external); one of your own by path is named in "
+				   "the launch (controller_plugin:=PATH)", name);
+	if ((rc = plugin_resolve(name, path, sizeof(path), why, sizeof(why))))
 		return maglev_errf(err, errlen, rc, "controller plug-in: %s", why);
-	const struct ctl_plugin_ops *ops = b->plugin.ops;
+	while (k < LOOP_PLUGINS_MAX && b->plugins[k].ops)
+		k++;
+	if (k == LOOP_PLUGINS_MAX)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "%d plug-ins are loaded, the most there may be: unload one",
+				   LOOP_PLUGINS_MAX);
+	struct bench_plugin *p = &b->plugins[k];
+	const struct ctl_plugin_ops *ops;
+	if (strcmp(path, CTL_EXTERNAL_NAME) == 0) {
+		ops = ctl_external_ops();
+	} else {
+		if ((rc = plugin_load(&p->lib, path, why, sizeof(why))))
+			return maglev_errf(err, errlen, rc, "controller plug-in: %s", why);
+		ops = p->lib.ops;
+	}
+	if (bench_plugin_find(b, ops->name) >= 0) {
+		plugin_unload(&p->lib);
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "a controller plug-in named %s is loaded already", ops->name);
+	}
 	const size_t size = (ops->state_size + 63) / 64 * 64;
-	if (!(b->plugin_state = aligned_alloc(64, size ? size : 64)))
+	if (!(p->state = aligned_alloc(64, size ? size : 64))) {
+		plugin_unload(&p->lib);
 		return maglev_errf(err, errlen, MAGLEV_ESYS, "controller plug-in %s: no memory",
 				   ops->name);
-	memset(b->plugin_state, 0, size ? size : 64);
+	}
+	memset(p->state, 0, size ? size : 64);
 	const struct ctl_plugin_model m = {&b->cfg.rig, &b->model.lin, 1.0 / b->cfg.loop.rate_hz,
 					   b->cfg.ctl.bandwidth_trans_hz,
 					   b->cfg.ctl.bandwidth_rot_hz};
 	why[0] = '\0';
-	if (ops->init(b->plugin_state, &m, params, why, sizeof(why)))
+	if (ops->init(p->state, &m, params, why, sizeof(why))) {
+		free(p->state);
+		plugin_unload(&p->lib);
+		memset(p, 0, sizeof(*p));
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "controller plug-in %s: %s", ops->name,
 				   why[0] ? why : "its init refused, without a reason");
+	}
+	p->slot = -1;
+	if (b->loop && (p->slot = loop_plugin_add(b->loop, ops, p->state, why, sizeof(why))) < 0) {
+		rc = p->slot;
+		free(p->state);
+		plugin_unload(&p->lib);
+		memset(p, 0, sizeof(*p));
+		return maglev_errf(err, errlen, rc, "controller plug-in %s: %s", ops->name, why);
+	}
+	p->ops = ops;
+	return k;
+}
+
+/* After a loop stopped: the plug-ins whose threads it had to leave inside their code. */
+static void plugins_note_abandoned(struct bench *b)
+{
+	uint32_t seq;
+	loop_plugin_select(b->loop, -1, &seq); /* (its thread stopped: at once) */
+	for (int k = 0; k < LOOP_PLUGINS_MAX; k++) {
+		struct bench_plugin *p = &b->plugins[k];
+		bool abandoned = false;
+		if (!p->ops || p->slot < 0)
+			continue;
+		loop_plugin_remove(b->loop, p->slot, &abandoned);
+		p->abandoned = p->abandoned || abandoned;
+		p->slot = -1;
+	}
+}
+
+int bench_plugin_switch(struct bench *b, const char *name, double timeout_s, char *err,
+			size_t errlen)
+{
+	const bool own = name[0] == '\0' || strcmp(name, BENCH_PLUGIN_BUILTIN) == 0;
+	const int k = own ? -1 : bench_plugin_find(b, name);
+	if (!own && k < 0)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "no controller plug-in '%.64s' is loaded (load it first)", name);
+	if (!b->loop)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "the bench has no loop");
+	uint32_t seq;
+	int rc = loop_plugin_select(b->loop, own ? -1 : b->plugins[k].slot, &seq);
+	if (rc == MAGLEV_EBUSY)
+		return maglev_errf(err, errlen, rc,
+				   "the controller plug-in %s was given up inside its code (it "
+				   "blocked), whose thread still runs: it is not started again",
+				   name);
+	if (rc)
+		return maglev_errf(err, errlen, rc, "controller plug-in %s: not in the loop", name);
+	struct timespec t0, t;
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	for (;;) {
+		int active;
+		if (loop_plugin_selected(b->loop, seq, &active))
+			return 0;
+		clock_gettime(CLOCK_MONOTONIC, &t);
+		if ((double)(t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) >
+		    timeout_s)
+			return maglev_errf(err, errlen, MAGLEV_ETIMEDOUT,
+					   "the loop did not take the switch to %s within %.1f s "
+					   "(it may still)", own ? BENCH_PLUGIN_BUILTIN : name,
+					   timeout_s);
+		const struct timespec ms = {0, 1000000};
+		nanosleep(&ms, NULL);
+	}
+}
+
+int bench_plugin_unload(struct bench *b, const char *name, char *err, size_t errlen)
+{
+	const int k = bench_plugin_find(b, name);
+	if (k < 0)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "no controller plug-in '%.64s' is loaded", name);
+	struct bench_plugin *p = &b->plugins[k];
+	if (p->slot >= 0 && b->loop) {
+		bool abandoned = false;
+		const int rc = loop_plugin_posted(b->loop) == p->slot
+				       ? MAGLEV_EBUSY
+				       : loop_plugin_remove(b->loop, p->slot, &abandoned);
+		if (rc == MAGLEV_EBUSY)
+			return maglev_errf(err, errlen, rc,
+					   "the controller plug-in %s holds the platform (or a switch "
+					   "to it is under way): switch to another first", name);
+		p->abandoned = p->abandoned || abandoned;
+		p->slot = -1;
+	}
+	if (b->plugin_first == k)
+		b->plugin_first = -1;
+	plugin_free(p);
 	return 0;
+}
+
+struct ctl_external *bench_external(struct bench *b)
+{
+	const int k = bench_plugin_find(b, CTL_EXTERNAL_NAME);
+	return k >= 0 && b->plugins[k].ops == ctl_external_ops() ? b->plugins[k].state : NULL;
 }
 
 int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_t errlen)
@@ -187,6 +334,7 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 
 	memset(b, 0, sizeof(*b));
 	b->cfg = *cfg;
+	b->plugin_first = -1;
 	if (!be)
 		return bench_backend_check(cfg->backend, err, errlen);
 	if (!(cfg->loop.rate_hz > 0.0))
@@ -259,9 +407,13 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 		bench_close(b);
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "bench: wrap_hw gave no backend");
 	}
-	if (cfg->plugin_path[0] && (rc = open_plugin(b, cfg->plugin_params, err, errlen))) {
-		bench_close(b);
-		return rc;
+	if (cfg->plugin_path[0]) {
+		if ((rc = bench_plugin_load(b, cfg->plugin_path, cfg->plugin_params, true, err,
+					    errlen)) < 0) {
+			bench_close(b);
+			return rc;
+		}
+		b->plugin_first = rc;
 	}
 	if ((rc = bench_restart_loop(b, err, errlen))) {
 		bench_close(b);
@@ -289,14 +441,15 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 {
 	if (b->loop) {
 		loop_stop(b->loop);
-		b->plugin_abandoned = b->plugin_abandoned || loop_plugin_abandoned(b->loop);
+		plugins_note_abandoned(b);
 		loop_destroy(b->loop);
 	}
 	b->loop = NULL;
-	if (b->plugin_abandoned && b->plugin.ops)
+	const struct bench_plugin *first = b->plugin_first >= 0 ? &b->plugins[b->plugin_first] : NULL;
+	if (first && first->abandoned)
 		return maglev_errf(err, errlen, MAGLEV_EBUSY,
 				   "the controller plug-in %s was given up inside its code, whose "
-				   "thread still runs: not started again", b->plugin.ops->name);
+				   "thread still runs: not started again", first->ops->name);
 	struct loop_parts parts = {
 		.hw = b->hw,
 		.rig = &b->cfg.rig,
@@ -306,8 +459,18 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 		.rec = b->cfg.rec,
 	};
 	int rc = loop_create(&b->loop, &parts, &b->cfg.loop, err, errlen);
-	if (rc == 0 && b->plugin.ops)
-		rc = loop_use_plugin(b->loop, b->plugin.ops, b->plugin_state);
+	for (int k = 0; rc == 0 && k < LOOP_PLUGINS_MAX; k++) {
+		struct bench_plugin *p = &b->plugins[k];
+		if (!p->ops || p->abandoned)
+			continue;
+		char why[160];
+		if ((p->slot = loop_plugin_add(b->loop, p->ops, p->state, why, sizeof(why))) < 0)
+			rc = maglev_errf(err, errlen, p->slot, "controller plug-in %s: %s",
+					 p->ops->name, why);
+	}
+	uint32_t seq;
+	if (rc == 0 && first)
+		rc = loop_plugin_select(b->loop, first->slot, &seq);
 	return rc;
 }
 
@@ -315,11 +478,10 @@ void bench_close(struct bench *b)
 {
 	if (b->loop) {
 		loop_stop(b->loop); /* stops the thread; the backend is stopped safely */
-		b->plugin_abandoned = b->plugin_abandoned || loop_plugin_abandoned(b->loop);
+		plugins_note_abandoned(b);
 		loop_destroy(b->loop);
 		b->loop = NULL;
 	}
-	const bool abandoned = b->plugin_abandoned;
 	if (b->can) {
 		hw_socketcan_destroy(b->can);
 		b->can = NULL;
@@ -334,13 +496,8 @@ void bench_close(struct bench *b)
 	}
 	b->hw = NULL;
 	ctl_model_free(&b->model);
-	if (abandoned) { /* its thread is still inside its code: left loaded, with its state */
-		memset(&b->plugin, 0, sizeof(b->plugin));
-	} else {
-		plugin_unload(&b->plugin); /* (after the loop: nothing calls its code any more) */
-		free(b->plugin_state);
-	}
-	b->plugin_state = NULL;
+	for (int k = 0; k < LOOP_PLUGINS_MAX; k++)
+		plugin_free(&b->plugins[k]); /* (after the loop: nothing calls their code) */
 }
 
 struct hw_sim *bench_sim(struct bench *b)
@@ -422,7 +579,8 @@ void bench_summary(const struct bench *b, char *buf, size_t len)
 		 b->plant_open ? ", plant " : "", b->plant_open ? plant_kind_name(b->plant.kind) : "",
 		 ctl_model_kind_name(b->model.kind));
 	const size_t at = strlen(buf);
-	if (b->plugin.ops && at < len)
-		snprintf(buf + at, len - at, ", the hold the plug-in %s's (%s)", b->plugin.ops->name,
-			 b->plugin.path);
+	const struct bench_plugin *p = b->plugin_first >= 0 ? &b->plugins[b->plugin_first] : NULL;
+	if (p && at < len)
+		snprintf(buf + at, len - at, ", the hold the plug-in %s's (%s)", p->ops->name,
+			 p->lib.path[0] ? p->lib.path : "the bench's topic-driven one");
 }

@@ -1,6 +1,7 @@
 /* plugin_load.c - a plug-in checked, then loaded (see plugin_load.h). */
 #define _GNU_SOURCE /* (fnmatch, dlopen flags) */
 #include "maglev/app/plugin_load.h"
+#include "maglev/ctl_external.h"
 
 #include <dlfcn.h>
 #include <elf.h>
@@ -259,8 +260,8 @@ int plugin_resolve(const char *name, char *out, size_t outlen, char *err, size_t
 	if (n == 0 || n >= PLUGIN_PATH_MAX)
 		return maglev_errf(err, errlen, MAGLEV_ERANGE,
 				   "a plug-in name of %zu characters (1 to %d)", n, PLUGIN_PATH_MAX - 1);
-	if (strchr(name, '/')) {
-		snprintf(out, outlen, "%s", name);
+	if (strchr(name, '/') || strcmp(name, CTL_EXTERNAL_NAME) == 0) {
+		snprintf(out, outlen, "%s", name); /* (the external one is the bench's own) */
 		return 0;
 	}
 	if (strspn(name, "abcdefghijklmnopqrstuvwxyz0123456789_") != n)

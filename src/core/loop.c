@@ -656,6 +656,11 @@ bool loop_plugin_selected(struct maglev_loop *lp, uint32_t seq, int *active)
 	return true;
 }
 
+int loop_plugin_posted(const struct maglev_loop *lp)
+{
+	return lp->posted_slot;
+}
+
 int loop_plugin_remove(struct maglev_loop *lp, int slot, bool *abandoned)
 {
 	*abandoned = false;

@@ -250,9 +250,10 @@ int main(int argc, char **argv)
 		       100 * hw_socketcan_bus_load(bench.can));
 	else
 		printf("headless: simulated rig, loop %.0f Hz\n", b.loop.rate_hz);
-	if (bench.plugin.ops)
-		printf("headless: the hold is the plug-in %s's (%s)\n", bench.plugin.ops->name,
-		       bench.plugin.path);
+	if (bench.plugin_first >= 0)
+		printf("headless: the hold is the plug-in %s's (%s)\n",
+		       bench.plugins[bench.plugin_first].ops->name,
+		       bench.plugins[bench.plugin_first].lib.path);
 	fflush(stdout);
 	struct maglev_loop *lp = bench.loop;
 	struct hw_socketcan *can = bench.can;

@@ -15,6 +15,7 @@
 
 #include "maglev/app/bench.h"
 #include "maglev/app/plugin_load.h"
+#include "maglev/ctl_external.h"
 #include "maglev/ctl_plugin.h"
 #include "testlib.h"
 
@@ -777,6 +778,128 @@ TEST(a_file_that_is_not_a_shared_object_is_refused)
 	refused(longpath, "a plug-in path of 399 characters");
 }
 
+/* ---- the external controller (ctl_external.h) and the bench's plug-ins by name ---- */
+
+/* A controller outside the loop, as a ROS client would be: every `every` cycles it reads
+ * the state (pose, rate) and posts a PD wrench of its own design (bandwidth bw_hz on every
+ * axis, from the model's masses; it knows nothing of the bias nor the magnets' negative
+ * stiffness, which its stiffness overcomes). Returns the last snapshot. */
+static struct maglev_snapshot run_external(struct ctl_external *x, double t_s, int every,
+					   double bw_hz, struct watch *w, bool post)
+{
+	struct maglev_snapshot s;
+	char err[200];
+	CHECK(loop_snapshot(tb.loop, &s));
+	for (long n = 0; n < lround(t_s * tb.cfg.loop.rate_hz); n++) {
+		if (post && n % every == 0) {
+			struct ctl_external_cmd c = {.kind = CTL_PLUGIN_WRENCH};
+			const double wn = 2.0 * MAGLEV_PI * bw_hz;
+			for (int a = 0; a < AX_COUNT; a++)
+				c.wrench[a] = tb.model.lin.inertia[a] *
+					      (-2.0 * wn * s.vel[a] - wn * wn * (s.pose[a] - s.goal[a]));
+			CHECK(ctl_external_post(x, &c, err, sizeof(err)) == 0);
+		}
+		loop_cycle(tb.loop);
+		CHECK(loop_snapshot(tb.loop, &s));
+		watch_cycle(w, &s);
+	}
+	return s;
+}
+
+/* The external controller holds the platform for 10 s on commands that come at 200 Hz
+ * (every 10th cycle); commands with a NaN or for another number of coils are refused at
+ * the door; when they stop, it gives up as stale after its deadline and the bench holds;
+ * switched to again, it holds again. */
+TEST(the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop)
+{
+	struct watch w = {0};
+	char err[300];
+	struct maglev_snapshot s;
+
+	hold_paper();
+	const int k = bench_plugin_load(&tb, "external", NULL, false, err, sizeof(err));
+	CHECK(k >= 0);
+	struct ctl_external *x = bench_external(&tb);
+	CHECK(x != NULL && x->deadline_s == 0.05);
+	CHECK(bench_plugin_switch(&tb, "external", 1.0, err, sizeof(err)) == 0);
+	s = run_external(x, 10.0, 10, 8.0, &w, true);
+	printf("external at 200 Hz: %llu cycles, %llu limited, truth within %.2f um %.1f urad\n",
+	       (unsigned long long)s.plugin_cycles, (unsigned long long)s.plugin_limited,
+	       1e6 * w.worst_trans_m, 1e6 * w.worst_rot_rad);
+	CHECK(s.plugin_running && s.plugin_takeovers == 0 && s.mode == CTL_HOLD);
+	CHECK(strcmp(s.plugin_name, "external") == 0);
+	CHECK(s.plugin_cycles >= (uint64_t)(9.99 * tb.cfg.loop.rate_hz));
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(fabs(s.truth_pose[a]) < (a < 3 ? 20e-6 : 2e-4));
+	/* bad commands: refused, nothing posted */
+	const uint32_t posted = x->posted;
+	struct ctl_external_cmd bad = {.kind = CTL_PLUGIN_WRENCH};
+	bad.wrench[AX_Y] = NAN;
+	CHECK(ctl_external_post(x, &bad, err, sizeof(err)) == MAGLEV_EINVAL && strstr(err, "NaN"));
+	bad = (struct ctl_external_cmd){.kind = CTL_PLUGIN_CURRENTS, .n_coils = 3};
+	CHECK(ctl_external_post(x, &bad, err, sizeof(err)) == MAGLEV_EINVAL && strstr(err, "3 currents"));
+	bad.kind = 7;
+	CHECK(ctl_external_post(x, &bad, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(x->posted == posted);
+	/* the commands stop: stale after 50 ms (the cycle past it), the bench holds */
+	const uint64_t cycles0 = s.plugin_cycles;
+	s = run_external(x, 0.5, 10, 8.0, &w, false);
+	CHECK(s.plugin_stopped == CTL_PLUGIN_STALE && !s.plugin_running && s.plugin_takeovers == 1);
+	const uint64_t deadline_cycles = (uint64_t)lround(0.05 * tb.cfg.loop.rate_hz);
+	/* (the last command came 0 to 9 cycles before: good for 100 cycles from then) */
+	CHECK(s.plugin_cycles - cycles0 <= deadline_cycles + 1 &&
+	      s.plugin_cycles - cycles0 >= deadline_cycles + 1 - 10);
+	CHECK(strcmp(ctl_plugin_stop_name(s.plugin_stopped), "its commands stopped coming in time") == 0);
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	/* started again: it holds again */
+	CHECK(bench_plugin_switch(&tb, "external", 1.0, err, sizeof(err)) == 0);
+	s = run_external(x, 1.0, 10, 8.0, &w, true);
+	CHECK(s.plugin_running && s.plugin_stopped == CTL_PLUGIN_OK && s.plugin_takeovers == 1);
+	check_watch(&w);
+	bench_close(&tb);
+}
+
+/* The bench's plug-ins by name, as the switching service uses them: load (the package's
+ * by name; a path only where allowed), switch, unload; each refusal says why and changes
+ * nothing. */
+TEST(plugins_load_switch_and_unload_by_name_and_refuse_with_why)
+{
+	char err[600];
+	struct watch w = {0};
+	struct maglev_snapshot s;
+
+	hold_paper();
+	CHECK(bench_plugin_load(&tb, so("maglev_example_pid"), NULL, false, err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+	CHECK(strstr(err, "by its name only") != NULL);
+	CHECK(bench_plugin_load(&tb, "../../etc/passwd", NULL, false, err, sizeof(err)) < 0);
+	CHECK(bench_plugin_load(&tb, "Example PID", NULL, false, err, sizeof(err)) < 0);
+	CHECK(strstr(err, "[a-z0-9_]") != NULL);
+	CHECK(bench_plugin_load(&tb, "no_such_plugin", NULL, false, err, sizeof(err)) < 0);
+	const int k = bench_plugin_load(&tb, so("maglev_example_pid"), NULL, true, err, sizeof(err));
+	CHECK(k >= 0 && bench_plugin_find(&tb, "example_pid") == k);
+	CHECK(bench_plugin_load(&tb, so("maglev_example_pid"), NULL, true, err, sizeof(err)) ==
+	      MAGLEV_EINVAL);
+	CHECK(strstr(err, "loaded already") != NULL);
+	CHECK(bench_plugin_switch(&tb, "nothing", 1.0, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strstr(err, "load it first") != NULL);
+	CHECK(loop_snapshot(tb.loop, &s) && s.plugin_slot == -1);
+	CHECK(bench_plugin_switch(&tb, "example_pid", 1.0, err, sizeof(err)) == 0);
+	s = run(0.5, &w);
+	CHECK(s.plugin_running && strcmp(s.plugin_name, "example_pid") == 0);
+	CHECK(bench_plugin_unload(&tb, "example_pid", err, sizeof(err)) == MAGLEV_EBUSY);
+	CHECK(strstr(err, "switch to another first") != NULL);
+	CHECK(bench_plugin_switch(&tb, "builtin", 1.0, err, sizeof(err)) == 0);
+	s = run(0.5, &w);
+	CHECK(!s.plugin_running && s.plugin_slot == -1 && s.mode == CTL_HOLD);
+	CHECK(bench_plugin_unload(&tb, "example_pid", err, sizeof(err)) == 0);
+	CHECK(bench_plugin_find(&tb, "example_pid") < 0);
+	CHECK(bench_plugin_unload(&tb, "example_pid", err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(bench_external(&tb) == NULL);
+	check_watch(&w);
+	bench_close(&tb);
+}
+
 static const struct test_case cases[] = {
 	{"a_plugin_of_another_interface_or_incomplete_is_refused_with_why",
 	 test_a_plugin_of_another_interface_or_incomplete_is_refused_with_why},
@@ -804,6 +927,10 @@ static const struct test_case cases[] = {
 	 test_a_file_that_is_not_a_shared_object_is_refused},
 	{"a_switch_while_holding_is_bumpless", test_a_switch_while_holding_is_bumpless},
 	{"switching_while_the_loop_thread_runs", test_switching_while_the_loop_thread_runs},
+	{"the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop",
+	 test_the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop},
+	{"plugins_load_switch_and_unload_by_name_and_refuse_with_why",
+	 test_plugins_load_switch_and_unload_by_name_and_refuse_with_why},
 	{"switching_refuses_what_it_cannot_do_and_changes_nothing",
 	 test_switching_refuses_what_it_cannot_do_and_changes_nothing},
 	{"lift_off_and_landing_are_the_benchs_own_and_hold_starts_the_plugin_again",

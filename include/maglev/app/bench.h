@@ -14,6 +14,7 @@
 #define MAGLEV_APP_BENCH_H
 
 #include "maglev/app/plugin_load.h"
+#include "maglev/ctl_external.h"
 #include "maglev/ctl_model.h"
 #include "maglev/hw_sim.h"
 #include "maglev/hw_socketcan.h"
@@ -59,10 +60,17 @@ struct bench {
 	struct hw_socketcan *can;       /* backend socketcan only */
 	struct hw *hw;                  /* the backend the loop drives */
 	struct maglev_loop *loop;
-	struct plugin_lib plugin;       /* cfg.plugin_path's, loaded (plugin.ops NULL: none) */
-	void *plugin_state;             /* its state (plugin.ops->state_size bytes) */
-	bool plugin_abandoned;          /* a loop gave its thread up inside its code: it stays
-					 * loaded, and no new loop may run it */
+	/* the plug-ins loaded (bench_plugin_load; the first: cfg.plugin_path's), each added
+	 * to the loop; the one the hold is started with (-1: the bench's own) */
+	struct bench_plugin {
+		const struct ctl_plugin_ops *ops; /* NULL: a free entry */
+		struct plugin_lib lib;          /* its shared object (none for "external") */
+		void *state;                    /* its state (ops->state_size bytes) */
+		int slot;                       /* in the loop (loop_plugin_add) */
+		bool abandoned;                 /* a loop gave its thread up inside its code: it
+						 * stays loaded, and no loop runs it again */
+	} plugins[LOOP_PLUGINS_MAX];
+	int plugin_first;               /* the one selected at each (re)start, -1 none */
 	char note[640];                 /* a warning for the user, "" for none: the simulated
 					 * plant and the controller's model of different kinds */
 };
@@ -124,6 +132,33 @@ void bench_config_error(const char *err, const char *ns, char *out, size_t outle
 bool bench_describe(const struct bench *b, int i, char *buf, size_t len);
 /* "14 coils, 8 gap sensors, loop 5000 Hz, backend sim, plant field, controller model field" */
 void bench_summary(const struct bench *b, char *buf, size_t len);
+
+/* ---- plug-in controllers, switched while the loop runs (controller_manager's spirit).
+ * One thread (a service's) calls these; docs/controllers.md explains. */
+
+/* Load a plug-in: name (plugin_resolve: a package plug-in's bare name, a path when
+ * allow_path, or "external") with its parameters from params (its init(); NULL: none),
+ * and add it to the loop. Its index (>= 0), or a negative code and why: refused at load
+ * (plugin_load's checks), its init's refusal, a plug-in of that name loaded already, no
+ * room (LOOP_PLUGINS_MAX), a path when !allow_path (a ROS client's request: only the
+ * package's own plug-ins, or one the launch named). Nothing changes on error. */
+int bench_plugin_load(struct bench *b, const char *name, const struct param_source *params,
+		      bool allow_path, char *err, size_t errlen);
+/* The index of the plug-in loaded as name (ops->name), or -1. */
+int bench_plugin_find(const struct bench *b, const char *name);
+/* The hold from the next cycle on is name's ("builtin" or "": the bench's own), started
+ * from the state then (bumpless), and waited for (at most timeout_s of wall time) until
+ * the cycle took it: 0, or MAGLEV_EINVAL (not loaded), MAGLEV_EBUSY (given up: it blocked
+ * in its code), MAGLEV_ETIMEDOUT (the loop did not take it in time: it may still), and why.
+ * The one selected may be selected again: a start after the bench took over from it. */
+#define BENCH_PLUGIN_BUILTIN "builtin"
+int bench_plugin_switch(struct bench *b, const char *name, double timeout_s, char *err,
+			size_t errlen);
+/* Unload name: not while it holds (switch away first) or while its thread is stuck in its
+ * code. 0, or MAGLEV_EINVAL / MAGLEV_EBUSY and why. */
+int bench_plugin_unload(struct bench *b, const char *name, char *err, size_t errlen);
+/* The external controller's state (ctl_external.h) when loaded, else NULL. */
+struct ctl_external *bench_external(struct bench *b);
 
 /* The simulated rig and its plant, or NULL on another backend. */
 struct hw_sim *bench_sim(struct bench *b);

@@ -32,7 +32,8 @@ int plugin_forbidden_imports(const char *path, char *names, size_t len, char *er
 
 /* The shared object a user's name means: a path (with a '/') as it is; a bare name
  * ("example_pid") is the package's plug-in maglev_<name>.so beside the running program
- * (where the build puts the node, the tools and the plug-ins). 0 and the path in out, or
+ * (where the build puts the node, the tools and the plug-ins); "external" stays itself
+ * (the bench's own topic-driven plug-in, ctl_external.h). 0 and the path in out, or
  * MAGLEV_ERANGE / MAGLEV_EINVAL and why. */
 int plugin_resolve(const char *name, char *out, size_t outlen, char *err, size_t errlen);
 
