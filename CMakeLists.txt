@@ -60,8 +60,9 @@ if(NOT MAGLEV_CORE_ONLY)
     actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure
     geometry_msgs message_generation roscpp std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros
     visualization_msgs)
-  add_message_files(FILES MaglevState.msg)
-  add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv Release.srv)
+  add_message_files(FILES MaglevState.msg CoilCurrents.msg LatencyHistogram.msg)
+  add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv Release.srv
+    ListControllers.srv LoadController.srv SwitchController.srv UnloadController.srv)
   add_action_files(FILES MoveTo.action)
   generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
   generate_dynamic_reconfigure_options(cfg/Controller.cfg)
@@ -441,7 +442,7 @@ endif()
 # ---- the ROS 1 node (catkin; the package's messages and catkin_package() came first) ----
 add_executable(maglev_node src/node/main.cpp src/node/convert.cpp src/node/master.cpp
   src/node/services.cpp src/node/publish.cpp src/node/markers.cpp
-  src/node/names.cpp src/node/reconfigure_server.cpp)
+  src/node/names.cpp src/node/reconfigure_server.cpp src/node/controllers.cpp)
 target_include_directories(maglev_node PRIVATE include src/node ${catkin_INCLUDE_DIRS})
 target_compile_options(maglev_node PRIVATE ${MAGLEV_WARNINGS} -Wno-deprecated-copy)
 target_link_libraries(maglev_node maglev_app maglev_urdf maglev_core ${catkin_LIBRARIES})
@@ -481,6 +482,8 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_paper_goal.test)
   add_rostest(test/ros/bench_move_to.test)
   add_rostest(test/ros/bench_plugin.test)
+  add_rostest(test/ros/bench_switch.test)
+  add_rostest(test/ros/bench_external.test)
   add_rostest(test/ros/bench_diagnostics.test)
   add_rostest(test/ros/bench_record.test)
   add_rostest(test/ros/bench_markers.test)

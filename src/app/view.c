@@ -58,3 +58,13 @@ void view_coils(const struct bench *b, const struct maglev_snapshot *s,
 					   force_scale_m_per_n * b->model.lin.B[AX_X + k][j] * i;
 	}
 }
+
+void view_angular_velocity(const double q[AX_COUNT], const double v[AX_COUNT], double w[3])
+{
+	const double cf = cos(q[AX_PHI]), sf = sin(q[AX_PHI]);
+	const double ct = cos(q[AX_THETA]), st = sin(q[AX_THETA]);
+	const double dpsi = v[AX_PSI], dphi = v[AX_PHI], dtheta = v[AX_THETA];
+	w[0] = ct * cf * dpsi - st * dphi;
+	w[1] = st * cf * dpsi + ct * dphi;
+	w[2] = -sf * dpsi + dtheta;
+}

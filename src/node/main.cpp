@@ -134,6 +134,12 @@ bool Bench::start()
 	fast_nh_.setCallbackQueue(&fast_queue_);
 	fast_spinner_.reset(new ros::AsyncSpinner(1, &fast_queue_));
 	fast_spinner_->start();
+	ext_nh_ = ros::NodeHandle(nh_);
+	ext_nh_.setCallbackQueue(&ext_queue_);
+	ext_spinner_.reset(new ros::AsyncSpinner(1, &ext_queue_));
+	ext_spinner_->start();
+	advertise_controllers(false);
+	latency_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &Bench::on_latency_timer, this);
 	move_timer_ = fast_nh_.createWallTimer(ros::WallDuration(MOVE_STEP_PERIOD_S),
 					       &Bench::on_move_timer, this);
 	move_deliver_timer_ =
@@ -226,6 +232,10 @@ void Bench::stop()
 	if (fast_spinner_) {
 		fast_spinner_->stop(); // no timer of the fast queue runs from here on
 		fast_spinner_.reset();
+	}
+	if (ext_spinner_) { // no external command is posted from here on
+		ext_spinner_->stop();
+		ext_spinner_.reset();
 	}
 	if (bench_opened_) {
 		save_heat(true); // after the landing: what the next start cools from

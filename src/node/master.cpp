@@ -85,6 +85,8 @@ void Bench::advertise()
 	reconfigure_->setCallback(
 		[this](maglev_bench::ControllerConfig &c, uint32_t level) { on_reconfigure(c, level); });
 	ros::Publisher marker_pub = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+	if (again)
+		advertise_controllers(true);
 	std::lock_guard<std::recursive_mutex> io(io_mutex_);
 	tf_broadcaster_ = std::move(tfb);
 	state_pub_ = state_pub;

@@ -14,6 +14,8 @@
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -21,7 +23,13 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "maglev_bench/CoilCurrents.h"
 #include "maglev_bench/InjectFault.h"
+#include "maglev_bench/LatencyHistogram.h"
+#include "maglev_bench/ListControllers.h"
+#include "maglev_bench/LoadController.h"
+#include "maglev_bench/SwitchController.h"
+#include "maglev_bench/UnloadController.h"
 #include "maglev_bench/MoveToAction.h"
 #include "maglev_bench/RecordStart.h"
 #include "maglev_bench/RecordStop.h"
@@ -43,6 +51,8 @@ extern "C" {
 #include "maglev/app/stamp.h"
 #include "maglev/app/tuning.h"
 #include "maglev/app/view.h"
+#include "maglev/ctl_external.h"
+#include "maglev/lat_hist.h"
 }
 
 namespace maglev {
@@ -174,6 +184,33 @@ private:
 	struct move_outbox outbox_{}; // decided on the fast thread, told on the main thread
 	ros::WallTimer move_deliver_timer_;
 	struct stamp_guard tf_stamp_ = {}; // the last tf stamp (stamp.h)
+	// controllers.cpp: switching, the external controller, pose/twist, latency
+	void advertise_controllers(bool again);
+	bool on_ctl_list(maglev_bench::ListControllers::Request &req,
+			 maglev_bench::ListControllers::Response &res);
+	bool on_ctl_load(maglev_bench::LoadController::Request &req,
+			 maglev_bench::LoadController::Response &res);
+	bool on_ctl_switch(maglev_bench::SwitchController::Request &req,
+			   maglev_bench::SwitchController::Response &res);
+	bool on_ctl_unload(maglev_bench::UnloadController::Request &req,
+			   maglev_bench::UnloadController::Response &res);
+	void post_external(struct ctl_external_cmd &c);
+	void on_ext_wrench(const geometry_msgs::WrenchStamped::ConstPtr &m);
+	void on_ext_currents(const maglev_bench::CoilCurrents::ConstPtr &m);
+	void publish_pose_twist(const maglev_snapshot &s, const ros::Time &stamp);
+	void on_latency_timer(const ros::WallTimerEvent &);
+	ros::ServiceServer ctl_srv_[4];
+	ros::NodeHandle ext_nh_;            // nh_ on ext_queue_: the external commands
+	ros::CallbackQueue ext_queue_;
+	std::unique_ptr<ros::AsyncSpinner> ext_spinner_;
+	ros::Subscriber ext_wrench_sub_, ext_currents_sub_;
+	ros::Publisher pose_pub_, twist_pub_, latency_pub_, plugin_latency_pub_;
+	std::mutex plugin_mutex_;           // the bench's plug-ins: services and the commands
+	uint64_t ext_refused_ = 0;          // external commands dropped (under plugin_mutex_)
+	ros::WallTimer latency_timer_;
+	ros::WallTime latency_t0_;
+	struct lat_window lat_window_ = {};
+	std::atomic<double> plugin_p99_s_{NAN};
 	std::atomic<uint64_t> node_goals_rejected_{0};
 };
 

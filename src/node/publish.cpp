@@ -95,8 +95,11 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.controller_plugin_clamped = s.plugin_clamped;
 	m.controller_plugin_takeovers = s.plugin_takeovers;
 	m.controller_plugin_late = s.plugin_late;
+	m.controller_plugin_time_max_s = s.plugin_time_max_s;
+	m.controller_plugin_time_p99_s = plugin_p99_s_;
 	if (state_pub_)
 		state_pub_.publish(m);
+	publish_pose_twist(s, m.header.stamp);
 }
 
 void Bench::on_status_timer(const ros::WallTimerEvent &)
@@ -134,6 +137,7 @@ void Bench::diag_part(void (*fn)(const struct health_input *, struct health_stat
 	struct health_input in;
 	health_input_of(&in, &period_, &bench_, rec ? &rs : nullptr, &sim_faults_,
 			node_goals_rejected_);
+	in.plugin_time_p99_s = plugin_p99_s_;
 	fn(&in, &health_);
 	to_diagnostic(health_, st);
 }

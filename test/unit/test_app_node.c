@@ -18,6 +18,7 @@
 #include "maglev/app/inject.h"
 #include "maglev/app/node_params.h"
 #include "maglev/app/pose_goal.h"
+#include "maglev/app/view.h"
 #include "maglev/app/ratelimit.h"
 #include "maglev/app/recording.h"
 #include "maglev/app/request.h"
@@ -611,7 +612,66 @@ TEST(values_configured_outside_the_tunable_ranges_stay_as_configured)
 	CHECK(t.value[CTL_TUNE_SPEED_ROT] == 1e6);
 }
 
+/* R = Rz(theta) Ry(phi) Rx(psi), as common.h says, multiplied out here. */
+static void rot_of(const double q[AX_COUNT], double R[3][3])
+{
+	const double a = q[AX_PSI], b = q[AX_PHI], c = q[AX_THETA];
+	const double Rx[3][3] = {{1, 0, 0}, {0, cos(a), -sin(a)}, {0, sin(a), cos(a)}};
+	const double Ry[3][3] = {{cos(b), 0, sin(b)}, {0, 1, 0}, {-sin(b), 0, cos(b)}};
+	const double Rz[3][3] = {{cos(c), -sin(c), 0}, {sin(c), cos(c), 0}, {0, 0, 1}};
+	double T[3][3] = {{0}};
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++)
+			for (int k = 0; k < 3; k++)
+				T[i][j] += Ry[i][k] * Rx[k][j];
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++) {
+			R[i][j] = 0.0;
+			for (int k = 0; k < 3; k++)
+				R[i][j] += Rz[i][k] * T[k][j];
+		}
+}
+
+/* The twist's angular part is the angular velocity: against dR/dt R^T (a skew matrix
+ * whose entries are omega), by central differences, at random poses and rates (angles up
+ * to 0.5 rad, far beyond the rig's, where Euler rates and omega differ plainly). */
+TEST(the_angular_velocity_is_dR_dt_R_transposed)
+{
+	srand(3);
+	double worst = 0.0, euler_off = 0.0;
+	for (int n = 0; n < 200; n++) {
+		double q[AX_COUNT] = {0}, v[AX_COUNT] = {0}, qp[AX_COUNT], qm[AX_COUNT], w[3];
+		for (int a = AX_PSI; a < AX_COUNT; a++) {
+			q[a] = 0.5 * (2.0 * rand() / RAND_MAX - 1.0);
+			v[a] = 2.0 * rand() / RAND_MAX - 1.0;
+		}
+		const double h = 1e-6;
+		for (int a = 0; a < AX_COUNT; a++) {
+			qp[a] = q[a] + h * v[a];
+			qm[a] = q[a] - h * v[a];
+		}
+		double R[3][3], Rp[3][3], Rm[3][3], S[3][3];
+		rot_of(q, R), rot_of(qp, Rp), rot_of(qm, Rm);
+		for (int i = 0; i < 3; i++)
+			for (int j = 0; j < 3; j++) {
+				S[i][j] = 0.0;
+				for (int k = 0; k < 3; k++)
+					S[i][j] += (Rp[i][k] - Rm[i][k]) / (2.0 * h) * R[j][k];
+			}
+		const double truth[3] = {S[2][1], S[0][2], S[1][0]};
+		view_angular_velocity(q, v, w);
+		for (int i = 0; i < 3; i++) {
+			worst = fmax(worst, fabs(w[i] - truth[i]));
+			euler_off = fmax(euler_off, fabs(v[AX_PSI + i] - truth[i]));
+		}
+		CHECK(fabs(S[0][1] + S[1][0]) < 1e-8); /* (skew, as it must be) */
+	}
+	CHECK(worst < 1e-8);
+	CHECK(euler_off > 0.1); /* the Euler rates are not it */
+}
+
 static const struct test_case cases[] = {
+	{"the_angular_velocity_is_dR_dt_R_transposed", test_the_angular_velocity_is_dR_dt_R_transposed},
 	{"pose_goal_checks_the_frame_before_and_the_pads_after_the_transform",
 	 test_pose_goal_checks_the_frame_before_and_the_pads_after_the_transform},
 	{"recording_names_are_bounded_and_default_to_the_date_and_time",

@@ -48,6 +48,8 @@ struct health_input {
 	const struct recorder_stats *rec;               /* the recorder's; NULL: none */
 	const struct sim_faults *injected;         /* into the simulated rig; NULL: none */
 	uint64_t node_goals_rejected;              /* goals the node refused before the core */
+	double plugin_time_p99_s;                  /* the plug-in's calls' p99 over the last
+						    * window (loop_latency_take); NAN: none */
 };
 
 /* The loop: its rate against the configured one, overruns in the period, real-time

@@ -27,6 +27,11 @@ struct view_coil {
 void view_coils(const struct bench *b, const struct maglev_snapshot *s,
 		double force_scale_m_per_n, struct view_coil out[]);
 
+/* The platform's angular velocity in the base frame (REP 103: what a Twist's angular part
+ * is), rad/s, from its pose q and the rates v of its angles (common.h: R = Rz(theta)
+ * Ry(phi) Rx(psi), so omega = z theta' + Rz y phi' + Rz Ry x psi'). */
+void view_angular_velocity(const double q[AX_COUNT], const double v[AX_COUNT], double w[3]);
+
 #ifdef __cplusplus
 }
 #endif
