@@ -17,6 +17,9 @@
 
 #include "../src/tools/cli.h"
 #include "bench_common.h"
+#include "maglev/alloc.h"
+#include "maglev/estimator.h"
+#include "maglev/field_poly.h"
 
 static struct bench bench;
 
@@ -144,6 +147,36 @@ int main(int argc, char **argv)
 		bench_die("loop", err);
 	loop_post(lp, &cmd);
 	measure(lp, 1000, t, n, "cycle without plant (replay)");
+
+	/* its parts, timed alone on the same sample (the counts per part: callgrind,
+	 * docs/benchmarks.md): the pose solve from the last pose, as every cycle makes it;
+	 * W(q) and its allocation, as a cycle makes them when the pose has moved more than
+	 * CTL_WMAP_REUSE_* since their last evaluation (a move; not in hold) */
+	{
+		double q0[AX_COUNT] = {0}, q[AX_COUNT], W[AX_COUNT][MAGLEV_MAX_COILS];
+		const uint32_t all = (1u << b.rig.n_sensors) - 1;
+		est_solve_pose(&bench.cfg.rig, rep.sample.gap_m, all, q0, q0, NULL);
+		for (long k = 0; k < n; k++) {
+			double t0 = bench_now_s();
+			est_solve_pose(&bench.cfg.rig, rep.sample.gap_m, all, q0, q, NULL);
+			t[k] = bench_now_s() - t0;
+		}
+		report("  pose solve (from the last pose)", t, n);
+		struct field_poly *wm = ctl_model_wmap(&bench.model);
+		static struct alloc al;
+		if (wm && alloc_init(&al, &bench.model.lin, 0) == 0) {
+			for (long k = 0; k < n; k++) {
+				double qk[AX_COUNT];
+				memcpy(qk, q, sizeof(qk));
+				qk[AX_X] += 1e-9 * (double)(k % 100); /* (a new pose each time) */
+				double t0 = bench_now_s();
+				if (field_poly_matrix(wm, qk, W))
+					alloc_update(&al, W);
+				t[k] = bench_now_s() - t0;
+			}
+			report("  W(q) and its allocation (moving)", t, n);
+		}
+	}
 	printf("loop period at %.0f Hz: %.1f us\n", lc.rate_hz, 1e6 / lc.rate_hz);
 	loop_destroy(lp);
 	bench_close(&bench);

@@ -120,6 +120,12 @@ struct controller {
 	double weight_n;
 	uint64_t wmap_misses;      /* cycles outside wmap's box (the linear model used) */
 	bool alloc_linear;         /* the allocator holds the linear model's P */
+	/* W(q) of the last evaluation, at wmap_q, and the allocator's P for it: used again
+	 * while the pose stays within CTL_WMAP_REUSE_* of wmap_q (step_feedback) */
+	bool wmap_valid;
+	double wmap_q[AX_COUNT];
+	double wmap_W[AX_COUNT][MAGLEV_MAX_COILS];
+	uint64_t wmap_evals;       /* evaluations of W(q) (the rest reused it) */
 	struct alloc alloc;
 	double dt_s;
 	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];
@@ -178,6 +184,14 @@ struct controller {
 	bool plugin_currents;       /* this cycle's currents are the plug-in's (below) */
 	double plugin_current_a[MAGLEV_MAX_COILS];
 };
+
+/* How far the pose may move from where W(q) was evaluated before it is evaluated again:
+ * W changes by at most 0.02 % (relative) over such a step on the package's rig, under a
+ * tenth of the polynomial fit's own RMS error (test_controller.c), and the estimate's
+ * noise in hold mostly stays inside it (docs/benchmarks.md: W evaluated in 200 of 9000
+ * cycles of maglev_bench_cycle, lift-off included). */
+#define CTL_WMAP_REUSE_TRANS_M 1e-6
+#define CTL_WMAP_REUSE_ROT_RAD 2e-5
 
 /* Why the bench's own controller took over from a plug-in. */
 enum ctl_plugin_stop {

@@ -147,7 +147,18 @@ double rig_sensor_gap_m(const struct rig_sensor *s, const double pose[AX_COUNT])
 double rig_sensor_gap_rot_m(const struct rig_sensor *s, const double pose[AX_COUNT],
 			    const double R[3][3]);
 
-/* d gap / d pose of sensor s at pose (forward differences). RT-safe. */
+/* The angular velocity (base frame) a unit rate of each angle gives at pose: w[k] for
+ * psi, phi, theta (R = Rz(theta) Ry(phi) Rx(psi): d(R v)/d angle_k = w[k] x (R v)).
+ * RT-safe. */
+void rig_angle_axes(const double pose[AX_COUNT], double w[3][3]);
+/* The gap of sensor s and its row d gap / d pose, exactly (analytic), with R and w of
+ * pose already computed (la_pose_rotation, rig_angle_axes: once for every sensor). NAN
+ * where the beam runs along the target's plane. RT-safe. */
+double rig_sensor_gap_jac(const struct rig_sensor *s, const double pose[AX_COUNT],
+			  const double R[3][3], const double w[3][3], double row[AX_COUNT]);
+
+/* d gap / d pose of sensor s at pose (forward differences: the reference the analytic
+ * row is tested against). RT-safe. */
 void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT],
 			 double row[AX_COUNT]);
 

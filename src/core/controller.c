@@ -286,6 +286,34 @@ double ctl_landing_time_max_s(const struct controller *c)
 void ctl_set_wrench_map(struct controller *c, struct field_poly *wmap)
 {
 	c->wmap = wmap;
+	c->wmap_valid = false;
+}
+
+/* W(q) at the estimated pose into W, and the allocator's P for it: evaluated again only
+ * when the pose has left the reuse box around the last evaluation (in hold: hardly ever;
+ * in a move: every few cycles). False outside the map's box (or no map, or a singular
+ * W). RT-safe. */
+static bool wmap_at(struct controller *c, const double q[AX_COUNT],
+		    double W[AX_COUNT][MAGLEV_MAX_COILS])
+{
+	if (!c->wmap)
+		return false;
+	bool near = c->wmap_valid;
+	for (int a = 0; near && a < AX_COUNT; a++)
+		near = fabs(q[a] - c->wmap_q[a]) <=
+		       (a < 3 ? CTL_WMAP_REUSE_TRANS_M : CTL_WMAP_REUSE_ROT_RAD);
+	if (near) {
+		memcpy(W, c->wmap_W, sizeof(c->wmap_W));
+		return true;
+	}
+	c->wmap_valid = false;
+	c->wmap_evals++;
+	if (!field_poly_matrix(c->wmap, q, W) || alloc_update(&c->alloc, W) != 0)
+		return false;
+	memcpy(c->wmap_W, W, sizeof(c->wmap_W));
+	memcpy(c->wmap_q, q, sizeof(c->wmap_q));
+	c->wmap_valid = true;
+	return true;
 }
 
 static void enter(struct controller *c, enum ctl_mode mode, int phase, double t_s)
@@ -629,8 +657,7 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 	c->released = released;
 	traj_sample(&c->traj, t_s, c->ref, c->ref_v, c->ref_a);
 	double W[AX_COUNT][MAGLEV_MAX_COILS], wbias[AX_COUNT];
-	bool at_pose = c->wmap && field_poly_matrix(c->wmap, est->q, W) &&
-		       alloc_update(&c->alloc, W) == 0;
+	const bool at_pose = wmap_at(c, est->q, W);
 	if (at_pose) {
 		c->alloc_linear = false;
 		for (int a = 0; a < AX_COUNT; a++) {
@@ -644,6 +671,7 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 			/* back to the linear model's P, once (it does not change) */
 			if (!c->alloc_linear)
 				c->alloc_linear = alloc_update(&c->alloc, m->B) == 0;
+			c->wmap_valid = false; /* (the allocator's P is the linear model's now) */
 		}
 		for (int a = 0; a < AX_COUNT; a++) {
 			wbias[a] = m->bias_residual_w[a];

@@ -6,7 +6,12 @@
 
 #include "maglev/linalg.h"
 
-#define EST_ITERATIONS 3
+/* Gauss-Newton from the last pose: until a step is below EST_STEP_* on every axis (one
+ * iteration per cycle while the platform moves less than that in a period), at most
+ * EST_ITERATIONS_MAX (from far: a start, a reading back after a dropout) */
+#define EST_ITERATIONS_MAX 6
+#define EST_STEP_TRANS_M 1e-6
+#define EST_STEP_ROT_RAD 2e-5
 
 int est_init(struct estimator *e, const struct rig *rig, double dt_s, double bw_hz)
 {
@@ -80,20 +85,47 @@ int est_solve_pose(const struct rig *rig, const double gap_m[], uint32_t mask,
 	if (m < AX_COUNT)
 		return MAGLEV_ERANGE;
 	memcpy(q, q_start, sizeof(q));
-	for (int it = 0; it < EST_ITERATIONS; it++) {
+	for (int it = 0; it < EST_ITERATIONS_MAX; it++) {
+		/* the rotation and its axes once per iteration, the rows exact (analytic) */
+		double R[3][3], w[3][3], N[AX_COUNT * AX_COUNT] = {0}, g[AX_COUNT] = {0};
+		la_pose_rotation(q, R);
+		rig_angle_axes(q, w);
 		for (int i = 0; i < m; i++) {
 			const struct rig_sensor *s = &rig->sensor[idx[i]];
-			r[i] = gap_m[idx[i]] - rig_sensor_gap_m(s, q);
-			rig_sensor_jacobian(s, q, &H[i * AX_COUNT]);
+			double *h = &H[i * AX_COUNT];
+			r[i] = gap_m[idx[i]] - rig_sensor_gap_jac(s, q, R, w, h);
+			/* the normal equations H'H dq = H'r (upper triangle; 6 unknowns from 6 to
+			 * 8 rows: the squared condition stays far within double's) */
+			for (int u = 0; u < AX_COUNT; u++) {
+				g[u] += h[u] * r[i];
+				for (int v = u; v < AX_COUNT; v++)
+					N[u * AX_COUNT + v] += h[u] * h[v];
+			}
 		}
-		int rc = la_lstsq(m, AX_COUNT, H, r, NULL, dq);
-		if (rc)
-			return rc;
-		for (int a = 0; a < AX_COUNT; a++)
+		for (int u = 0; u < AX_COUNT; u++)
+			for (int v = 0; v < u; v++)
+				N[u * AX_COUNT + v] = N[v * AX_COUNT + u];
+		if (la_solve_spd(AX_COUNT, N, g, dq))
+			return MAGLEV_ERANGE;
+		double step = 0.0;
+		for (int a = 0; a < AX_COUNT; a++) {
 			q[a] += dq[a];
+			step = fmax(step, fabs(dq[a]) / (a < 3 ? EST_STEP_TRANS_M : EST_STEP_ROT_RAD));
+		}
+		/* converged: Gauss-Newton's next step would be of the order of this one squared
+		 * over the geometry's scale (below 1e-11 m from a step under 1 um: what the
+		 * platform moves in one cycle) */
+		if (!isfinite(step))
+			return MAGLEV_ERANGE;
+		if (step <= 1.0)
+			break;
 	}
+	/* the residuals at the solution, to first order in the last step (exact to the
+	 * step's square) */
 	for (int i = 0; i < m; i++) {
-		double res = gap_m[idx[i]] - rig_sensor_gap_m(&rig->sensor[idx[i]], q);
+		double res = r[i];
+		for (int a = 0; a < AX_COUNT; a++)
+			res -= H[i * AX_COUNT + a] * dq[a];
 		ss += res * res;
 	}
 	for (int a = 0; a < AX_COUNT; a++)
@@ -117,16 +149,19 @@ int est_degraded_update(const struct rig *rig, const double gap_m[], uint32_t ma
 {
 	double N[AX_COUNT * AX_COUNT] = {0}, g[AX_COUNT] = {0};
 	double sigma = rig->params.sensor_noise_m > 0.0 ? rig->params.sensor_noise_m : 1e-7;
+	double R[3][3], w[3][3];
 	int m = 0;
 
 	memset(dq, 0, sizeof(double) * AX_COUNT);
+	la_pose_rotation(q_pred, R);
+	rig_angle_axes(q_pred, w);
 	for (int k = 0; k < rig->n_sensors; k++) {
 		if (!(mask & (1u << k)) || !isfinite(gap_m[k]))
 			continue;
-		double row[AX_COUNT], r = gap_m[k] - rig_sensor_gap_m(&rig->sensor[k], q_pred);
+		double row[AX_COUNT];
+		const double r = gap_m[k] - rig_sensor_gap_jac(&rig->sensor[k], q_pred, R, w, row);
 		if (!isfinite(r))
 			continue;
-		rig_sensor_jacobian(&rig->sensor[k], q_pred, row);
 		for (int i = 0; i < AX_COUNT; i++) {
 			g[i] += row[i] * r;
 			for (int j = 0; j < AX_COUNT; j++)

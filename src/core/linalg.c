@@ -78,13 +78,9 @@ void la_quat_to_angles(const double q_in[4], double *psi, double *phi, double *t
 	*theta = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
-int la_solve_spd(int n, const double *A, const double *b, double *x)
+/* The Cholesky factor L (lower, row-major n x n) of SPD A: MAGLEV_ESINGULAR when not. */
+static int chol(int n, const double *A, double *L)
 {
-	double L[LA_MAX_N * LA_MAX_N];
-	double y[LA_MAX_N];
-
-	if (n <= 0 || n > LA_MAX_N)
-		return MAGLEV_EINVAL;
 	for (int i = 0; i < n; i++) {
 		for (int j = 0; j <= i; j++) {
 			double s = A[i * n + j];
@@ -99,6 +95,14 @@ int la_solve_spd(int n, const double *A, const double *b, double *x)
 			}
 		}
 	}
+	return 0;
+}
+
+/* x from L L^T x = b. */
+static void chol_solve(int n, const double *L, const double *b, double *x)
+{
+	double y[LA_MAX_N];
+
 	for (int i = 0; i < n; i++) {
 		double s = b[i];
 		for (int k = 0; k < i; k++)
@@ -111,30 +115,43 @@ int la_solve_spd(int n, const double *A, const double *b, double *x)
 			s -= L[k * n + i] * x[k];
 		x[i] = s / L[i * n + i];
 	}
+}
+
+int la_solve_spd(int n, const double *A, const double *b, double *x)
+{
+	double L[LA_MAX_N * LA_MAX_N];
+
+	if (n <= 0 || n > LA_MAX_N)
+		return MAGLEV_EINVAL;
+	int rc = chol(n, A, L);
+	if (rc)
+		return rc;
+	chol_solve(n, L, b, x);
 	return 0;
 }
 
 int la_pinv_right(int m, int n, const double *B, double *P)
 {
-	double G[LA_MAX_N * LA_MAX_N];
+	double G[LA_MAX_N * LA_MAX_N], L[LA_MAX_N * LA_MAX_N];
 	double e[LA_MAX_N], col[LA_MAX_N];
 
 	if (m <= 0 || n < m || n > LA_MAX_N)
 		return MAGLEV_EINVAL;
-	for (int i = 0; i < m; i++)
-		for (int j = 0; j < m; j++) {
+	for (int i = 0; i < m; i++) /* (symmetric: each product once) */
+		for (int j = i; j < m; j++) {
 			double s = 0.0;
 			for (int k = 0; k < n; k++)
 				s += B[i * n + k] * B[j * n + k];
-			G[i * m + j] = s;
+			G[i * m + j] = G[j * m + i] = s;
 		}
-	/* Column j of (B B^T)^-1, then P = B^T * that inverse. */
+	/* B B^T factored once; column j of its inverse, then P = B^T * that inverse */
+	int rc = chol(m, G, L);
+	if (rc)
+		return rc;
 	for (int j = 0; j < m; j++) {
 		for (int i = 0; i < m; i++)
 			e[i] = (i == j) ? 1.0 : 0.0;
-		int rc = la_solve_spd(m, G, e, col);
-		if (rc)
-			return rc;
+		chol_solve(m, L, e, col);
 		for (int k = 0; k < n; k++) {
 			double s = 0.0;
 			for (int i = 0; i < m; i++)

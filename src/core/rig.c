@@ -431,6 +431,55 @@ double rig_sensor_gap_rot_m(const struct rig_sensor *s, const double pose[AX_COU
 	return la_dot3(d, n_w) / denom;
 }
 
+void rig_angle_axes(const double pose[AX_COUNT], double w[3][3])
+{
+	const double cf = cos(pose[AX_PHI]), sf = sin(pose[AX_PHI]);
+	const double ct = cos(pose[AX_THETA]), st = sin(pose[AX_THETA]);
+	/* psi turns about Rz Ry x, phi about Rz y, theta about z */
+	w[0][0] = ct * cf, w[0][1] = st * cf, w[0][2] = -sf;
+	w[1][0] = -st, w[1][1] = ct, w[1][2] = 0.0;
+	w[2][0] = 0.0, w[2][1] = 0.0, w[2][2] = 1.0;
+}
+
+static void cross3(const double a[3], const double b[3], double out[3])
+{
+	out[0] = a[1] * b[2] - a[2] * b[1];
+	out[1] = a[2] * b[0] - a[0] * b[2];
+	out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+double rig_sensor_gap_jac(const struct rig_sensor *s, const double pose[AX_COUNT],
+			  const double R[3][3], const double w[3][3], double row[AX_COUNT])
+{
+	double r[3], n[3], d[3];
+
+	for (int i = 0; i < 3; i++) {
+		r[i] = R[i][0] * s->target_m[0] + R[i][1] * s->target_m[1] +
+		       R[i][2] * s->target_m[2];
+		n[i] = R[i][0] * s->target_normal[0] + R[i][1] * s->target_normal[1] +
+		       R[i][2] * s->target_normal[2];
+		d[i] = pose[i] + r[i] - s->pos_m[i];
+	}
+	/* g = (d . n) / (a . n): the beam p + g a meets the plane (x - t) . n = 0 */
+	const double num = la_dot3(d, n), den = la_dot3(s->axis, n);
+	if (fabs(den) < 1e-9) {
+		for (int a = 0; a < AX_COUNT; a++)
+			row[a] = NAN;
+		return NAN;
+	}
+	const double g = num / den;
+	for (int i = 0; i < 3; i++) /* a translation moves d alone */
+		row[i] = n[i] / den;
+	for (int k = 0; k < 3; k++) { /* an angle turns r and n about w[k] */
+		double dr[3], dn[3];
+		cross3(w[k], r, dr);
+		cross3(w[k], n, dn);
+		const double dnum = la_dot3(dr, n) + la_dot3(d, dn);
+		row[3 + k] = (dnum - g * la_dot3(s->axis, dn)) / den;
+	}
+	return g;
+}
+
 void rig_sensor_jacobian(const struct rig_sensor *s, const double pose[AX_COUNT],
 			 double row[AX_COUNT])
 {

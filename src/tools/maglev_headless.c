@@ -27,6 +27,7 @@
 #include "maglev/app/heat_memory.h"
 #include "maglev/app/request.h"
 #include "maglev/hw_socketcan.h"
+#include "maglev/lat_hist.h"
 
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig)
@@ -76,6 +77,9 @@ static void usage(FILE *f)
 		"                        e.g. example_pid (default: the bench's own controller)\n"
 		"  --plugin-set KEY=NUMBER  one of the plug-in's parameters, e.g.\n"
 		"                        example_pid/bandwidth_trans_hz=10 (default: its own)\n"
+		"  --latency-file FILE   write the loop thread's wake-up latencies from --hold-from\n"
+		"                        to the end as a histogram, one \"us count\" line per 1 us\n"
+		"                        bin (the summary gives p50, p99, max) (default: none)\n"
 		"  --set KEY=VALUE       any parameter of the controller/, ctl_model/, sim/, loop/ or\n"
 		"                        can/ tables in its units, within its range, e.g.\n"
 		"                        --set can/startup_timeout_s=30; repeatable, up to 32\n"
@@ -120,6 +124,9 @@ int main(int argc, char **argv)
 	static struct bench bench;
 	const char *dir = MAGLEV_SOURCE_DIR, *backend = "sim", *iface = NULL, *layout = NULL;
 	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
+	const char *latency_file = NULL;
+	static struct lat_window lat;
+	bool lat_started = false;
 	double levitate_after = 0;
 	int levitate = 1, land = 1, n_set = 0;
 	const char *plant = "field", *heat_file = NULL, *plugin = NULL;
@@ -131,6 +138,7 @@ int main(int argc, char **argv)
 		OPT_DIR = CLI_OPT, OPT_BACKEND, OPT_INTERFACE, OPT_LAYOUT, OPT_RATE_HZ, OPT_DURATION,
 		OPT_HOLD_FROM, OPT_LEVITATE_AFTER, OPT_STATUS_PERIOD, OPT_RT_PRIORITY, OPT_PLANT,
 		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND, OPT_COIL_TEMP_FILE, OPT_PLUGIN, OPT_PLUGIN_SET,
+		OPT_LATENCY_FILE,
 	};
 	static const struct option options[] = {
 		{"dir", required_argument, NULL, OPT_DIR},
@@ -150,6 +158,7 @@ int main(int argc, char **argv)
 		{"coil-temp-file", required_argument, NULL, OPT_COIL_TEMP_FILE},
 		{"plugin", required_argument, NULL, OPT_PLUGIN},
 		{"plugin-set", required_argument, NULL, OPT_PLUGIN_SET},
+		{"latency-file", required_argument, NULL, OPT_LATENCY_FILE},
 		CLI_STD_OPTIONS,
 		{0},
 	};
@@ -166,6 +175,7 @@ int main(int argc, char **argv)
 		case OPT_RATE_HZ: rate = bench_number("--rate-hz", v); break;
 		case OPT_DURATION: duration = bench_number("--duration", v); break;
 		case OPT_HOLD_FROM: hold_from = bench_number("--hold-from", v); break;
+		case OPT_LATENCY_FILE: latency_file = v; break;
 		case OPT_LEVITATE_AFTER: levitate_after = bench_number("--levitate-after", v); break;
 		case OPT_STATUS_PERIOD: status_period = bench_number("--status-period", v); break;
 		case OPT_RT_PRIORITY: rt_prio = bench_number("--rt-priority", v); break;
@@ -337,6 +347,10 @@ int main(int argc, char **argv)
 			overrun_burst = s.overruns - overruns_prev;
 		overruns_prev = s.overruns;
 		have_prev = levitate_sent;
+		if (bench_now_s() - t0 >= hold_from && !lat_started) {
+			loop_latency_take(lp, LOOP_LATENCY_WAKE, &lat); /* (the start-up's: dropped) */
+			lat_started = true;
+		}
 		if (bench_now_s() - t0 >= hold_from && s.mode == CTL_HOLD) {
 			if (hold_first_s < 0)
 				hold_first_s = bench_now_s() - t0;
@@ -372,6 +386,22 @@ int main(int argc, char **argv)
 		fflush(stdout);
 		_exit(0);
 	}
+	/* the wake-up latency from --hold-from on, before the landing */
+	loop_latency_take(lp, LOOP_LATENCY_WAKE, &lat);
+	if (!lat_started)
+		lat.samples = 0;
+	if (latency_file) {
+		FILE *f = fopen(latency_file, "w");
+		if (!f) {
+			fprintf(stderr, "warning: --latency-file %s: cannot write it\n", latency_file);
+		} else {
+			fprintf(f, "# maglev_headless: the loop thread's wake-up latency, %.0f Hz, "
+				   "1 us bins: us count\n", b.loop.rate_hz);
+			for (uint32_t k = 0; k < lat.n_bins; k++)
+				fprintf(f, "%u %u\n", k, lat.counts[k]);
+			fclose(f);
+		}
+	}
 	if (!req_shutdown_land(&bench, &cmd, &req_wall_clock))
 		fprintf(stderr, "warning: the landing did not finish in %.1f s; the coils are "
 				"switched off\n", req_shutdown_land_timeout_s(&bench));
@@ -395,6 +425,10 @@ int main(int argc, char **argv)
 	       ctl_mode_name(s.mode), (unsigned long long)s.overruns);
 	if (can)
 		print_stats(&cs);
+	if (lat.samples)
+		printf(", wake-up latency over %llu cycles p50 %.0f us p99 %.0f us max %.1f us",
+		       (unsigned long long)lat.samples, 1e6 * lat.p50_s, 1e6 * lat.p99_s,
+		       1e6 * lat.max_s);
 	if (s.plugin_name[0])
 		printf(", plug-in %s %s, %llu cycles, %llu limited, %llu clamped, %llu late, %llu "
 		       "take-overs",

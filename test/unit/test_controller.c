@@ -1,8 +1,10 @@
 /* test_controller.c - closed loop on the simulated rig (paper model, sensor noise), stepped
  * cycle by cycle without the real-time thread: lift-off, hold, the unstable theta mode,
  * a goal step, current limits, landing, bad goals and plant errors. */
+#include <stdlib.h>
 #include <string.h>
 
+#include "maglev/field_poly.h"
 #include "maglev/hw_sim.h"
 #include "maglev/loop.h"
 #include "maglev/params.h"
@@ -467,6 +469,41 @@ TEST(holds_and_moves_the_field_plant)
 	tb_close();
 }
 
+/* W(q) is evaluated again only when the pose has moved more than CTL_WMAP_REUSE_* from
+ * where it was last (controller.c, wmap_at): over such a step, on the field model's own
+ * polynomial at random poses of its box, W changes by less than a tenth of the fit's RMS
+ * error against the field tables (so the reuse costs less accuracy than the polynomial
+ * itself). */
+TEST(reusing_w_over_a_micrometre_costs_less_than_the_fit_itself)
+{
+	tb_open_plant("field", 1.0, 1.0);
+	struct field_poly *fp = ctl_model_wmap(&B.b.model);
+	CHECK(fp != NULL);
+	double worst = 0.0, scale = 0.0;
+	srand(5);
+	for (int n = 0; n < 2000; n++) {
+		double q[AX_COUNT], q2[AX_COUNT], W[AX_COUNT][MAGLEV_MAX_COILS], W2[AX_COUNT][MAGLEV_MAX_COILS];
+		for (int a = 0; a < AX_COUNT; a++) {
+			const double u = 2.0 * rand() / RAND_MAX - 1.0, v = 2.0 * rand() / RAND_MAX - 1.0;
+			q[a] = 0.5 * (fp->lo[a] + fp->hi[a]) + 0.45 * (fp->hi[a] - fp->lo[a]) * u;
+			q2[a] = q[a] + v * (a < 3 ? CTL_WMAP_REUSE_TRANS_M : CTL_WMAP_REUSE_ROT_RAD);
+		}
+		CHECK(field_poly_matrix(fp, q, W) && field_poly_matrix(fp, q2, W2));
+		double d2 = 0.0, w2 = 0.0;
+		for (int a = 0; a < AX_COUNT; a++)
+			for (int j = 0; j < B.b.cfg.rig.n_coils; j++) {
+				d2 += (W2[a][j] - W[a][j]) * (W2[a][j] - W[a][j]);
+				w2 += W[a][j] * W[a][j];
+			}
+		worst = fmax(worst, sqrt(d2 / w2));
+		scale = fmax(scale, sqrt(w2));
+	}
+	printf("W over a reuse step: at most %.2e relative (the fit's RMS error %.2e)\n", worst,
+	       fp->fit.rms_rel);
+	CHECK(worst < 0.1 * fp->fit.rms_rel);
+	tb_close();
+}
+
 /* The package's rig, its paper model and controller configuration, for ctl_init() alone. */
 static void load_for_init(struct ctl_config *ctl, double *rate)
 {
@@ -758,6 +795,8 @@ TEST(envelope_faults_on_the_estimate_and_goals_near_the_pads)
 }
 
 static const struct test_case cases[] = {
+	{"reusing_w_over_a_micrometre_costs_less_than_the_fit_itself",
+	 test_reusing_w_over_a_micrometre_costs_less_than_the_fit_itself},
 	{"envelope_faults_on_the_estimate_and_goals_near_the_pads",
 	 test_envelope_faults_on_the_estimate_and_goals_near_the_pads},
 	{"tuning_keeps_the_integral_action", test_tuning_keeps_the_integral_action},

@@ -1,8 +1,12 @@
 /* test_estimator.c - pose from the gap sensors: exact geometry, redundancy, lost sensors,
  * and the observer's velocity. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "maglev/estimator.h"
+#include "maglev/linalg.h"
 #include "testlib.h"
 
 static struct rig rig;
@@ -55,8 +59,10 @@ TEST(works_without_one_redundant_sensor_and_refuses_with_five)
 	gap[0] = 1.0; /* garbage in a reading marked invalid must not matter */
 	uint32_t mask = 0xFE;
 	CHECK(est_solve_pose(&rig, gap, mask, zero, q, NULL) == 7);
+	/* Gauss-Newton stops once its step is below 1 um (20 urad): the error left is about
+	 * 30/m x the step squared, under 1e-10 m (1/2000 of a reading's noise) */
 	for (int a = 0; a < AX_COUNT; a++)
-		CHECK_NEAR(q[a], q0[a], 1e-12);
+		CHECK_NEAR(q[a], q0[a], 1e-10);
 	CHECK(est_solve_pose(&rig, gap, 0xF8, zero, q, NULL) < 0);
 }
 
@@ -119,7 +125,47 @@ TEST(degraded_update_follows_what_is_seen_and_keeps_the_rest)
 	CHECK(est_degraded_update(&rig, gap, 0xF8, pred, dq) == 4);
 }
 
+/* The analytic row of every sensor against central differences of the exact gap (a
+ * different computation: the gap function alone, evaluated twice per axis), at random
+ * poses across the platform's whole range (2 mm, 2 degrees, and up to 0.1 rad where the
+ * angles couple strongly). */
+TEST(the_analytic_jacobian_matches_central_differences)
+{
+	test_load_rig(&rig);
+	srand(11);
+	double worst = 0.0;
+	for (int n = 0; n < 300; n++) {
+		double q[AX_COUNT];
+		for (int a = 0; a < AX_COUNT; a++)
+			q[a] = (a < 3 ? 2e-3 : (n < 150 ? 0.035 : 0.1)) * (2.0 * rand() / RAND_MAX - 1.0);
+		double R[3][3], w[3][3];
+		la_pose_rotation(q, R);
+		rig_angle_axes(q, w);
+		for (int k = 0; k < rig.n_sensors; k++) {
+			double row[AX_COUNT];
+			const double g = rig_sensor_gap_jac(&rig.sensor[k], q, R, w, row);
+			CHECK_NEAR(g, rig_sensor_gap_m(&rig.sensor[k], q), 1e-15);
+			for (int a = 0; a < AX_COUNT; a++) {
+				const double h = 1e-6;
+				double qp[AX_COUNT], qm[AX_COUNT];
+				memcpy(qp, q, sizeof(qp));
+				memcpy(qm, q, sizeof(qm));
+				qp[a] += h;
+				qm[a] -= h;
+				const double num = (rig_sensor_gap_m(&rig.sensor[k], qp) -
+						    rig_sensor_gap_m(&rig.sensor[k], qm)) / (2.0 * h);
+				/* (rows are O(1) on translations, O(50 mm) on angles) */
+				worst = fmax(worst, fabs(row[a] - num) / (a < 3 ? 1.0 : 0.05));
+			}
+		}
+	}
+	printf("largest difference from central differences: %.2e (relative)\n", worst);
+	CHECK(worst < 1e-7);
+}
+
 static const struct test_case cases[] = {
+	{"the_analytic_jacobian_matches_central_differences",
+	 test_the_analytic_jacobian_matches_central_differences},
 	{"degraded_update_follows_what_is_seen_and_keeps_the_rest",
 	 test_degraded_update_follows_what_is_seen_and_keeps_the_rest},
 	{"recovers_large_poses_exactly", test_recovers_large_poses_exactly},
