@@ -86,6 +86,7 @@ add_library(maglev_core STATIC
   src/core/ctl_runner.c
   src/core/lat_hist.c
   src/core/ctl_external.c
+  src/core/ctl_builtin.c
   src/core/ctl_model.c
   src/core/plant.c
   src/core/ctl_goal.c

@@ -19,6 +19,7 @@
 #define MAGLEV_CONTROLLER_H
 
 #include "maglev/alloc.h"
+#include "maglev/ctl_builtin.h"
 #include "maglev/ctl_plugin.h"
 #include "maglev/estimator.h"
 #include "maglev/hw_io.h"
@@ -128,7 +129,9 @@ struct controller {
 	uint64_t wmap_evals;       /* evaluations of W(q) (the rest reused it) */
 	struct alloc alloc;
 	double dt_s;
-	double kp[AX_COUNT], kd[AX_COUNT], ki[AX_COUNT], int_limit[AX_COUNT];
+	/* the bench's own feedback law (ctl_builtin.h: gains, integral limits, the integral),
+	 * stepped through its plug-in ops every cycle */
+	struct ctl_builtin pid;
 	struct traj_limits lim, landing_lim, lost_landing_lim;
 	struct traj_limits liftoff_lim; /* lim in a box that takes in the landed pose */
 	/* state */
@@ -139,7 +142,6 @@ struct controller {
 	double gain;               /* scales every current: ramps at lift-off and landing */
 	double invalid_s;          /* how long the pose has been invalid, in a mode not idle */
 	double gain_ramp_from;
-	double integ[AX_COUNT];
 	struct traj traj;
 	double goal[AX_COUNT];
 	double ref[AX_COUNT], ref_v[AX_COUNT], ref_a[AX_COUNT];

@@ -4,7 +4,7 @@
  * a wrench on top of the bias, or every coil's current. A command is good for deadline_s
  * of loop time from the cycle that first saw it; when none is newer by then (none came
  * since it took over, or they stopped), it gives up as stale (CTL_PLUGIN_RC_STALE) and the
- * bench takes over and holds. Until its first command it asks what the bench's own law
+ * bench takes over and holds. A command posted before it took over is never applied. Until its first command it asks what the bench's own law
  * asks (so the take-over is bumpless both ways). Everything the bench enforces on a
  * plug-in (current limits, authority, envelope) applies to it the same.
  */

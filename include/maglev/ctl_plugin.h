@@ -55,6 +55,9 @@ struct ctl_plugin_inputs {
 						* a wrench on them is not applied */
 	int32_t mode;                          /* enum ctl_mode (controller.h): CTL_HOLD
 						* whenever a plug-in steps */
+	int32_t integrate;                     /* 1 when an integral may grow this cycle:
+						* the bench's allocation did not saturate in
+						* the last (anti-windup), in hold or rising */
 	double wrench_bench[AX_COUNT];         /* what the bench's own law asks this cycle,
 						* on top of the bias: a start() that sets its
 						* state to give the same is bumpless */
@@ -85,6 +88,8 @@ struct ctl_plugin_model {
 						* operating point (model.h): M, D, K, B, bias */
 	double dt_s;                           /* the loop's period */
 	double bandwidth_trans_hz, bandwidth_rot_hz; /* the bench's own, as a starting point */
+	double integral_limit_trans_m_s2, integral_limit_rot_rad_s2; /* the bench's own: the
+						* most acceleration its integrals give */
 };
 
 struct ctl_plugin_ops {

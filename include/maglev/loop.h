@@ -130,6 +130,9 @@ int loop_plugin_select(struct maglev_loop *lp, int slot, uint32_t *seq);
 /* Whether the cycle has applied selection seq, and the slot it selected then (-1: the
  * bench's own, also for a slot given up meanwhile). */
 bool loop_plugin_selected(struct maglev_loop *lp, uint32_t seq, int *active);
+/* Whether slot's thread was given up inside its code (it blocked): never selected again.
+ * The selecting thread. */
+bool loop_plugin_given_up(const struct maglev_loop *lp, int slot);
 /* The slot of the last selection posted (-1: the bench's own). The selecting thread. */
 int loop_plugin_posted(const struct maglev_loop *lp);
 /* Remove a slot that is not selected (nor was the last selection not yet applied):

@@ -221,7 +221,9 @@ int bench_plugin_load(struct bench *b, const char *name, const struct param_sour
 	memset(p->state, 0, size ? size : 64);
 	const struct ctl_plugin_model m = {&b->cfg.rig, &b->model.lin, 1.0 / b->cfg.loop.rate_hz,
 					   b->cfg.ctl.bandwidth_trans_hz,
-					   b->cfg.ctl.bandwidth_rot_hz};
+					   b->cfg.ctl.bandwidth_rot_hz,
+					   b->cfg.ctl.integral_limit_trans_m_s2,
+					   b->cfg.ctl.integral_limit_rot_rad_s2};
 	why[0] = '\0';
 	if (ops->init(p->state, &m, params, why, sizeof(why))) {
 		free(p->state);
@@ -287,9 +289,9 @@ int bench_plugin_switch(struct bench *b, const char *name, double timeout_s, cha
 		if ((double)(t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) >
 		    timeout_s)
 			return maglev_errf(err, errlen, MAGLEV_ETIMEDOUT,
-					   "the loop did not take the switch to %s within %.1f s "
-					   "(it may still)", own ? BENCH_PLUGIN_BUILTIN : name,
-					   timeout_s);
+					   "the loop did not take the switch to %s within %.1f s: it "
+					   "is posted and may still be taken (controller/list says)",
+					   own ? BENCH_PLUGIN_BUILTIN : name, timeout_s);
 		const struct timespec ms = {0, 1000000};
 		nanosleep(&ms, NULL);
 	}
@@ -309,8 +311,8 @@ int bench_plugin_unload(struct bench *b, const char *name, char *err, size_t err
 				       : loop_plugin_remove(b->loop, p->slot, &abandoned);
 		if (rc == MAGLEV_EBUSY)
 			return maglev_errf(err, errlen, rc,
-					   "the controller plug-in %s holds the platform (or a switch "
-					   "to it is under way): switch to another first", name);
+					   "the controller plug-in %s is the one selected: switch to "
+					   "another first", name);
 		p->abandoned = p->abandoned || abandoned;
 		p->slot = -1;
 	}
@@ -318,6 +320,13 @@ int bench_plugin_unload(struct bench *b, const char *name, char *err, size_t err
 		b->plugin_first = -1;
 	plugin_free(p);
 	return 0;
+}
+
+bool bench_plugin_given_up(const struct bench *b, int k)
+{
+	const struct bench_plugin *p = &b->plugins[k];
+	return p->ops && (p->abandoned || (b->loop && p->slot >= 0 &&
+					    loop_plugin_given_up(b->loop, p->slot)));
 }
 
 struct ctl_external *bench_external(struct bench *b)

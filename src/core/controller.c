@@ -34,12 +34,12 @@ static void set_gains(struct controller *c)
 	for (int a = 0; a < AX_COUNT; a++) {
 		bool trans = a < 3;
 		double w = 2.0 * MAGLEV_PI * (trans ? cfg->bandwidth_trans_hz : cfg->bandwidth_rot_hz);
-		c->kp[a] = cfg->kp_override[a] > 0.0 ? cfg->kp_override[a] : 3.0 * w * w;
-		c->kd[a] = cfg->kd_override[a] > 0.0 ? cfg->kd_override[a] : 3.0 * w;
-		c->ki[a] = cfg->ki_override[a] > 0.0 ? cfg->ki_override[a] : w * w * w;
-		c->int_limit[a] =
+		c->pid.kp[a] = cfg->kp_override[a] > 0.0 ? cfg->kp_override[a] : 3.0 * w * w;
+		c->pid.kd[a] = cfg->kd_override[a] > 0.0 ? cfg->kd_override[a] : 3.0 * w;
+		c->pid.ki[a] = cfg->ki_override[a] > 0.0 ? cfg->ki_override[a] : w * w * w;
+		c->pid.int_limit[a] =
 			(trans ? cfg->integral_limit_trans_m_s2 : cfg->integral_limit_rot_rad_s2) /
-			c->ki[a];
+			c->pid.ki[a];
 		c->lim.speed[a] = trans ? cfg->speed_trans_m_s : cfg->speed_rot_rad_s;
 		c->lim.accel[a] = trans ? cfg->accel_trans_m_s2 : cfg->accel_rot_rad_s2;
 		c->lim.jerk[a] = trans ? cfg->jerk_trans_m_s3 : cfg->jerk_rot_rad_s3;
@@ -122,7 +122,7 @@ void ctl_tune(struct controller *c, const struct ctl_tuning *t)
 
 	if (ctl_tuning_check(t, c->dt_s, NULL, 0))
 		return; /* the caller checked; never apply what is out of bounds */
-	memcpy(ki_old, c->ki, sizeof(ki_old));
+	memcpy(ki_old, c->pid.ki, sizeof(ki_old));
 	cfg->bandwidth_trans_hz = t->value[CTL_TUNE_BANDWIDTH_TRANS];
 	cfg->bandwidth_rot_hz = t->value[CTL_TUNE_BANDWIDTH_ROT];
 	cfg->speed_trans_m_s = t->value[CTL_TUNE_SPEED_TRANS];
@@ -136,7 +136,7 @@ void ctl_tune(struct controller *c, const struct ctl_tuning *t)
 	set_gains(c);
 	/* bumpless: the integral action ki * int(e) is what it was */
 	for (int a = 0; a < AX_COUNT; a++)
-		c->integ[a] *= ki_old[a] / c->ki[a];
+		c->pid.integ[a] *= ki_old[a] / c->pid.ki[a];
 }
 
 
@@ -175,10 +175,15 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	set_box(&c->lim, cfg);
 	c->liftoff_lim = c->lim;
 	set_gains(c);
+	for (int a = 0; a < AX_COUNT; a++) { /* the law's model: decoupled axes */
+		c->pid.inertia[a] = lin->inertia[a];
+		c->pid.damping[a] = lin->damping[a];
+	}
 	for (int a = 0; a < AX_COUNT; a++) {
 		/* overridden gains obey the same bound as the bandwidths: the triple pole's
 		 * bandwidth each gain would stand for */
-		double w_eq = fmax(c->kd[a] / 3.0, fmax(sqrt(c->kp[a] / 3.0), cbrt(c->ki[a])));
+		double w_eq = fmax(c->pid.kd[a] / 3.0,
+				   fmax(sqrt(c->pid.kp[a] / 3.0), cbrt(c->pid.ki[a])));
 		if (w_eq / (2.0 * MAGLEV_PI) * dt_s > 0.05)
 			return maglev_errf(err, errlen, MAGLEV_ERANGE,
 					   "controller/gains/*_%s: gains of a %.0f Hz loop, above 1/20 "
@@ -353,7 +358,7 @@ static void start_landing_with(struct controller *c, double t_s,
 	/* from anywhere a lift-off or a hold can be */
 	widen_box(&l, &c->liftoff_lim, target[AX_Z]);
 	move_to(c, t_s, target, &l);
-	memset(c->integ, 0, sizeof(c->integ));
+	memset(c->pid.integ, 0, sizeof(c->pid.integ));
 	enter(c, CTL_LANDING, PHASE_MOVE, t_s);
 }
 
@@ -383,7 +388,7 @@ static void take_request(struct controller *c, double t_s, const struct est_stat
 			c->liftoff_lim.pos_min[a] = fmin(c->lim.pos_min[a], est->q[a]);
 			c->liftoff_lim.pos_max[a] = fmax(c->lim.pos_max[a], est->q[a]);
 		}
-		memset(c->integ, 0, sizeof(c->integ));
+		memset(c->pid.integ, 0, sizeof(c->pid.integ));
 		c->gain = 0.0;
 		enter(c, CTL_LIFTOFF, PHASE_RAMP, t_s);
 		break;
@@ -399,7 +404,7 @@ static void take_request(struct controller *c, double t_s, const struct est_stat
 	case CTL_REQ_RESET:
 		/* Clearing a fault resets integrators and holds the reference where it is. */
 		c->faults = 0;
-		memset(c->integ, 0, sizeof(c->integ));
+		memset(c->pid.integ, 0, sizeof(c->pid.integ));
 		break;
 	default:
 		c->requests_refused++;
@@ -628,8 +633,7 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 	return release_req; /* (in hold: the early returns are other modes) */
 }
 
-static void step_plugin(struct controller *c, double t_s, const struct est_state *est,
-			const double wbias[AX_COUNT], const double B[AX_COUNT][MAGLEV_MAX_COILS],
+static void step_plugin(struct controller *c, const double B[AX_COUNT][MAGLEV_MAX_COILS],
 			uint32_t released);
 
 /* The feedback of one step: the reference, the bias currents' wrench and the
@@ -679,27 +683,26 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 				wbias[a] -= m->K[a][b] * est->q[b];
 		}
 	}
-	bool integ_on = integrating(c);
-	for (int a = 0; a < AX_COUNT; a++) {
-		double e = est->q[a] - c->ref[a];
-		double ev = est->v[a] - c->ref_v[a];
-		c->err[a] = e;
-		if (integ_on) {
-			c->integ[a] += e * c->dt_s;
-			if (c->integ[a] > c->int_limit[a])
-				c->integ[a] = c->int_limit[a];
-			if (c->integ[a] < -c->int_limit[a])
-				c->integ[a] = -c->int_limit[a];
-		}
-		double acc = c->ref_a[a] - c->kd[a] * ev - c->kp[a] * e - c->ki[a] * c->integ[a];
-		c->wrench[a] = m->inertia[a] * acc + m->damping[a] * est->v[a] - wbias[a];
-		if (released & (1u << a)) { /* the magnets alone: the bias currents' wrench */
-			c->wrench[a] = 0.0;
-			c->integ[a] = 0.0;
-		}
-	}
-	step_plugin(c, t_s, est, wbias, at_pose ? (const double(*)[MAGLEV_MAX_COILS])W : m->B,
-		    released);
+	/* the bench's own law, through the plug-in interface (ctl_builtin.h): this cycle's
+	 * inputs, which a plug-in's step then shares */
+	struct ctl_plugin_inputs *in = &c->plugin_in;
+	in->t_s = t_s;
+	in->dt_s = c->dt_s;
+	memcpy(in->q, est->q, sizeof(in->q));
+	memcpy(in->v, est->v, sizeof(in->v));
+	memcpy(in->ref, c->ref, sizeof(in->ref));
+	memcpy(in->ref_v, c->ref_v, sizeof(in->ref_v));
+	memcpy(in->ref_a, c->ref_a, sizeof(in->ref_a));
+	memcpy(in->bias_wrench, wbias, sizeof(in->bias_wrench));
+	in->released_mask = released;
+	in->mode = (int32_t)c->mode;
+	in->integrate = integrating(c);
+	for (int a = 0; a < AX_COUNT; a++)
+		c->err[a] = est->q[a] - c->ref[a];
+	struct ctl_plugin_output own;
+	ctl_builtin_ops()->step(&c->pid, in, &own); /* (it never gives up) */
+	memcpy(c->wrench, own.wrench, sizeof(c->wrench));
+	step_plugin(c, at_pose ? (const double(*)[MAGLEV_MAX_COILS])W : m->B, released);
 	check_envelope(c, est);
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {
@@ -750,6 +753,9 @@ void ctl_plugin_use(struct controller *c, const struct ctl_plugin_ops *ops, void
 	c->plugin_state = state;
 	c->plugin_running = false;
 	c->plugin_stopped = CTL_PLUGIN_OK;
+	/* (a new one, or the same started again, owes nothing to the one before) */
+	c->plugin_limited_s = 0.0;
+	c->plugin_late_s = 0.0;
 }
 
 void ctl_plugin_sense(struct controller *c, const struct hw_sample *sample,
@@ -800,8 +806,7 @@ static bool all_finite(const double *x, int n)
 /* In hold with a plug-in that runs: its output replaces the bench's own this cycle
  * (c->wrench, or the currents), unless the bench takes over. The bench's own was computed
  * first (step_feedback), so a take-over in this very cycle is bumpless. RT-safe. */
-static void step_plugin(struct controller *c, double t_s, const struct est_state *est,
-			const double wbias[AX_COUNT], const double B[AX_COUNT][MAGLEV_MAX_COILS],
+static void step_plugin(struct controller *c, const double B[AX_COUNT][MAGLEV_MAX_COILS],
 			uint32_t released)
 {
 	const struct lin_model *m = c->lin;
@@ -823,16 +828,7 @@ static void step_plugin(struct controller *c, double t_s, const struct est_state
 			return;
 		}
 	}
-	in->t_s = t_s;
-	in->dt_s = c->dt_s;
-	memcpy(in->q, est->q, sizeof(in->q));
-	memcpy(in->v, est->v, sizeof(in->v));
-	memcpy(in->ref, c->ref, sizeof(in->ref));
-	memcpy(in->ref_v, c->ref_v, sizeof(in->ref_v));
-	memcpy(in->ref_a, c->ref_a, sizeof(in->ref_a));
-	memcpy(in->bias_wrench, wbias, sizeof(in->bias_wrench));
-	in->released_mask = released;
-	in->mode = (int32_t)c->mode;
+	/* (the cycle's part of in: step_feedback's, for the bench's own law) */
 	memcpy(in->wrench_bench, c->wrench, sizeof(in->wrench_bench));
 	struct ctl_plugin_output o;
 	int rc = 0;

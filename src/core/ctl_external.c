@@ -28,9 +28,13 @@ static int ext_init(void *state, const struct ctl_plugin_model *m,
 static void ext_start(void *state, const struct ctl_plugin_inputs *in)
 {
 	struct ctl_external *x = state;
+	struct ctl_external_cmd c;
 	x->have = false;
 	x->start_t_s = in->t_s;
-	/* (a command posted before the start counts from now: its first cycle) */
+	/* what was posted before the start is old, however long it waited: only commands
+	 * posted from now on are applied (one being posted right now is taken next cycle) */
+	if (mbox_try_read(&x->box, &c))
+		x->seen = c.seq;
 }
 
 static int ext_step(void *state, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)

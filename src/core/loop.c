@@ -656,6 +656,12 @@ bool loop_plugin_selected(struct maglev_loop *lp, uint32_t seq, int *active)
 	return true;
 }
 
+bool loop_plugin_given_up(const struct maglev_loop *lp, int slot)
+{
+	return slot >= 0 && slot < LOOP_PLUGINS_MAX && lp->slot[slot].ops &&
+	       slot_given_up(&lp->slot[slot]);
+}
+
 int loop_plugin_posted(const struct maglev_loop *lp)
 {
 	return lp->posted_slot;

@@ -16,6 +16,17 @@ static std::string said(const std::string &name)
 	return client_str(name);
 }
 
+// A name with a NUL (C would read another name), a control character or a byte outside
+// ASCII is refused before anything reads it, and never echoed: "" when fine, else why.
+static std::string bad_name(const std::string &name)
+{
+	for (unsigned char ch : name)
+		if (ch < 0x20 || ch > 0x7e)
+			return "a name with a NUL, a control character or a byte outside ASCII: the "
+			       "controllers' names are [a-z0-9_]";
+	return "";
+}
+
 void Bench::advertise_controllers(bool again)
 {
 	if (again) {
@@ -65,8 +76,9 @@ bool Bench::on_ctl_list(maglev_bench::ListControllers::Request &,
 		res.names.push_back(p.ops->name);
 		res.paths.push_back(p.lib.path);
 		std::string state = "loaded";
-		if (p.abandoned)
-			state = "given up (its thread is stuck in its code)";
+		if (bench_plugin_given_up(&bench_, k))
+			state = "given up (its thread is stuck in its code: never run again; "
+				"unload it)";
 		else if (have && p.slot == active) {
 			res.active = p.ops->name;
 			state = s.plugin_running ? "holding"
@@ -85,10 +97,8 @@ bool Bench::on_ctl_load(maglev_bench::LoadController::Request &req,
 	std::lock_guard<std::mutex> lock(plugin_mutex_);
 	char err[700];
 	struct param_source src = {&nh_, ros_get, ros_get_str};
-	// (a client's string: a C string ends at its first NUL, which would make another name)
-	if (req.name.find('\0') != std::string::npos) {
+	if (!(res.message = bad_name(req.name)).empty()) {
 		res.success = false;
-		res.message = "a plug-in name with a NUL character";
 		return true;
 	}
 	const int k = bench_plugin_load(&bench_, req.name.c_str(), &src, false, err, sizeof(err));
@@ -108,9 +118,8 @@ bool Bench::on_ctl_switch(maglev_bench::SwitchController::Request &req,
 {
 	std::lock_guard<std::mutex> lock(plugin_mutex_);
 	char err[400];
-	if (req.name.find('\0') != std::string::npos) {
+	if (!(res.message = bad_name(req.name)).empty()) {
 		res.success = false;
-		res.message = "a controller name with a NUL character";
 		return true;
 	}
 	const int rc = bench_plugin_switch(&bench_, req.name.c_str(), REQ_TAKE_TIMEOUT_S, err,
@@ -121,11 +130,14 @@ bool Bench::on_ctl_switch(maglev_bench::SwitchController::Request &req,
 		return true;
 	}
 	maglev_snapshot s;
-	const bool hold = snapshot(&s) && s.mode == CTL_HOLD;
+	const int mode = snapshot(&s) ? s.mode : -1;
 	const std::string name = req.name.empty() ? BENCH_PLUGIN_BUILTIN : req.name;
 	res.message = "the hold is " + name + "'s" + // (a name loaded, or builtin)
-		      (hold ? " from now on" : ", from the next lift-off on");
-	ROS_INFO("maglev bench: %s", res.message.c_str());
+		      (mode == CTL_HOLD	     ? " from now on"
+		       : mode == CTL_LIFTOFF ? ", once this lift-off holds"
+					     : ", from the next lift-off's hold on");
+	// (a client switching in a loop must not flood the log)
+	ROS_INFO_THROTTLE(1.0, "maglev bench: %s", res.message.c_str());
 	return true;
 }
 
@@ -134,9 +146,8 @@ bool Bench::on_ctl_unload(maglev_bench::UnloadController::Request &req,
 {
 	std::lock_guard<std::mutex> lock(plugin_mutex_);
 	char err[400];
-	if (req.name.find('\0') != std::string::npos) {
+	if (!(res.message = bad_name(req.name)).empty()) {
 		res.success = false;
-		res.message = "a plug-in name with a NUL character";
 		return true;
 	}
 	const int rc = bench_plugin_unload(&bench_, req.name.c_str(), err, sizeof(err));
@@ -174,7 +185,7 @@ void Bench::on_ext_wrench(const geometry_msgs::WrenchStamped::ConstPtr &m)
 	// x, y, z)
 	if (!m->header.frame_id.empty() && m->header.frame_id != cfg_.base_frame) {
 		ext_refused_++;
-		ROS_WARN_THROTTLE(5.0, "maglev bench: controller/external/wrench in frame '%s': "
+		ROS_WARN_THROTTLE(5.0, "maglev bench: controller/external/wrench in frame %s: "
 				  "only %s is taken; dropped",
 				  said(m->header.frame_id).c_str(), cfg_.base_frame.c_str());
 		return;

@@ -528,13 +528,13 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	ctl.ki_override[AX_PSI] = 9.0e5;
 	CHECK(ctl_init(&c, &ctl, &B.b.cfg.rig, &B.b.model.lin, 1.0 / rate, err, sizeof(err)) == 0);
 	double w = 2.0 * MAGLEV_PI * ctl.bandwidth_trans_hz;
-	CHECK_NEAR(c.kp[AX_X], 3.0 * w * w, 1e-9);
-	CHECK_NEAR(c.kd[AX_X], 3.0 * w, 1e-12);
-	CHECK_NEAR(c.ki[AX_X], w * w * w, 1e-6);
-	CHECK_NEAR(c.kp[AX_Z], 12345.0, 0.0);
-	CHECK_NEAR(c.kd[AX_Z], 3.0 * w, 1e-12); /* the others of that axis stay derived */
-	CHECK_NEAR(c.kd[AX_THETA], 77.0, 0.0);
-	CHECK_NEAR(c.ki[AX_PSI], 9.0e5, 0.0);
+	CHECK_NEAR(c.pid.kp[AX_X], 3.0 * w * w, 1e-9);
+	CHECK_NEAR(c.pid.kd[AX_X], 3.0 * w, 1e-12);
+	CHECK_NEAR(c.pid.ki[AX_X], w * w * w, 1e-6);
+	CHECK_NEAR(c.pid.kp[AX_Z], 12345.0, 0.0);
+	CHECK_NEAR(c.pid.kd[AX_Z], 3.0 * w, 1e-12); /* the others of that axis stay derived */
+	CHECK_NEAR(c.pid.kd[AX_THETA], 77.0, 0.0);
+	CHECK_NEAR(c.pid.ki[AX_PSI], 9.0e5, 0.0);
 	/* an override that stands for a loop too fast for the loop rate is refused */
 	ctl.kd_override[AX_Y] = 3.0 * 2.0 * MAGLEV_PI * 0.075 * rate; /* a rate/13 triple pole */
 	CHECK(ctl_init(&c, &ctl, &B.b.cfg.rig, &B.b.model.lin, 1.0 / rate, err, sizeof(err)) == MAGLEV_ERANGE);
@@ -675,10 +675,10 @@ TEST(tuning_keeps_the_integral_action)
 	CHECK(ctl_init(&c, &cfg, &rig, &lin, 1.0 / rate, err, sizeof(err)) == 0);
 	double action[AX_COUNT], kp0[AX_COUNT], kd0[AX_COUNT];
 	for (int a = 0; a < AX_COUNT; a++) {
-		c.integ[a] = 0.1 * c.int_limit[a] * (a % 2 ? -1 : 1);
-		action[a] = c.ki[a] * c.integ[a];
-		kp0[a] = c.kp[a];
-		kd0[a] = c.kd[a];
+		c.pid.integ[a] = 0.1 * c.pid.int_limit[a] * (a % 2 ? -1 : 1);
+		action[a] = c.pid.ki[a] * c.pid.integ[a];
+		kp0[a] = c.pid.kp[a];
+		kd0[a] = c.pid.kd[a];
 	}
 	ctl_tuning_from_config(&cfg, &t);
 	t.value[CTL_TUNE_BANDWIDTH_TRANS] *= 2.0;
@@ -686,16 +686,16 @@ TEST(tuning_keeps_the_integral_action)
 	ctl_tune(&c, &t);
 	for (int a = 0; a < AX_COUNT; a++) {
 		const double f = a < 3 ? 2.0 : 1.5;
-		CHECK_NEAR(c.ki[a] * c.integ[a], action[a], 1e-12 * fabs(action[a]));
-		CHECK_NEAR(c.kp[a], kp0[a] * f * f, 1e-9 * kp0[a]);
-		CHECK_NEAR(c.kd[a], kd0[a] * f, 1e-9 * kd0[a]);
-		CHECK(fabs(c.integ[a]) <= c.int_limit[a]);
+		CHECK_NEAR(c.pid.ki[a] * c.pid.integ[a], action[a], 1e-12 * fabs(action[a]));
+		CHECK_NEAR(c.pid.kp[a], kp0[a] * f * f, 1e-9 * kp0[a]);
+		CHECK_NEAR(c.pid.kd[a], kd0[a] * f, 1e-9 * kd0[a]);
+		CHECK(fabs(c.pid.integ[a]) <= c.pid.int_limit[a]);
 	}
 	/* out of bounds: ignored, nothing changes */
-	double kp1 = c.kp[0];
+	double kp1 = c.pid.kp[0];
 	t.value[CTL_TUNE_BANDWIDTH_TRANS] = 1000.0;
 	ctl_tune(&c, &t);
-	CHECK(c.kp[0] == kp1);
+	CHECK(c.pid.kp[0] == kp1);
 }
 
 /* The envelope on the estimated state, with estimates made up for the purpose (the

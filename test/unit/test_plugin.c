@@ -15,6 +15,7 @@
 
 #include "maglev/app/bench.h"
 #include "maglev/app/plugin_load.h"
+#include "maglev/ctl_builtin.h"
 #include "maglev/ctl_external.h"
 #include "maglev/ctl_plugin.h"
 #include "testlib.h"
@@ -55,7 +56,9 @@ static void hold_paper(void)
 static struct ctl_plugin_model model_of(const struct bench *b)
 {
 	struct ctl_plugin_model m = {&b->cfg.rig, &b->model.lin, 1.0 / b->cfg.loop.rate_hz,
-				     b->cfg.ctl.bandwidth_trans_hz, b->cfg.ctl.bandwidth_rot_hz};
+				     b->cfg.ctl.bandwidth_trans_hz, b->cfg.ctl.bandwidth_rot_hz,
+				     b->cfg.ctl.integral_limit_trans_m_s2,
+				     b->cfg.ctl.integral_limit_rot_rad_s2};
 	return m;
 }
 
@@ -175,6 +178,76 @@ TEST(the_example_pid_holds_and_moves_half_a_millimetre)
 	for (int a = 1; a < AX_COUNT; a++)
 		CHECK(fabs(s.truth_pose[a] - (a == AX_Z ? 0.0 : 0.0)) < (a < 3 ? 5e-6 : 5e-5));
 	check_watch(&w);
+	bench_close(&tb);
+}
+
+/* ---- the bench's own law as a plug-in (ctl_builtin.h) ---- */
+
+/* The built-in law's step, watching how far its output is from the wrench the bench's
+ * own law asks in the same cycle (in->wrench_bench: the shadow that steps the same law on
+ * its own state). */
+static double builtin_worst_rel;
+static int watched_builtin_step(void *st, const struct ctl_plugin_inputs *in,
+				struct ctl_plugin_output *out)
+{
+	const int rc = ctl_builtin_ops()->step(st, in, out);
+	for (int a = 0; a < AX_COUNT; a++)
+		builtin_worst_rel = fmax(builtin_worst_rel, fabs(out->wrench[a] - in->wrench_bench[a]) /
+							    (fabs(in->wrench_bench[a]) + 1e-3));
+	return rc;
+}
+
+/* The interface carries everything the bench's own law needs: the built-in law loaded as
+ * a plug-in through the same ops (its own state, started bumpless) asks, every cycle of a
+ * hold and a 0.5 mm move, the wrench the bench's own law asks on its state, to within
+ * rounding; and its platform stays within the hold's noise of a second bench holding
+ * with its own controller on the same simulated rig (the same noise: the two would be
+ * one but for rounding, which the gap sensors' quantisation turns into a reading one step
+ * of their resolution apart now and then). */
+TEST(the_builtin_law_as_a_plugin_does_what_the_bench_does)
+{
+	static struct bench_config cfg;
+	static struct bench own;
+	char err[256];
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s, so;
+	double worst = 0.0;
+
+	test_bench_config(&cfg, "paper");
+	CHECK(bench_open(&own, &cfg, err, sizeof(err)) == 0);
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
+	struct ctl_plugin_ops watched = *ctl_builtin_ops();
+	watched.step = watched_builtin_step;
+	builtin_worst_rel = 0.0;
+	use(&watched);
+	cmd.request_seq = 1;
+	cmd.request = CTL_REQ_LEVITATE;
+	for (long n = 0; n < lround(5.0 * tb.cfg.loop.rate_hz); n++) {
+		if (n == lround(3.0 * tb.cfg.loop.rate_hz)) { /* in hold: 0.5 mm in x */
+			cmd.goal_seq = 1;
+			cmd.goal[AX_X] = 5e-4;
+		}
+		loop_post(tb.loop, &cmd);
+		loop_post(own.loop, &cmd);
+		loop_cycle(tb.loop);
+		loop_cycle(own.loop);
+		CHECK(loop_snapshot(tb.loop, &s) && loop_snapshot(own.loop, &so));
+		for (int a = 0; a < 3; a++)
+			worst = fmax(worst, fabs(s.truth_pose[a] - so.truth_pose[a]));
+	}
+	printf("builtin_pid as a plug-in: %llu cycles, %llu limited; its output within %.1e "
+	       "(relative) of the bench's own law, its platform within %.3f um of the other "
+	       "bench's\n",
+	       (unsigned long long)s.plugin_cycles, (unsigned long long)s.plugin_limited,
+	       builtin_worst_rel, 1e6 * worst);
+	CHECK(s.mode == CTL_HOLD && so.mode == CTL_HOLD);
+	CHECK(s.plugin_running && strcmp(s.plugin_name, "builtin_pid") == 0);
+	CHECK(s.plugin_cycles > (uint64_t)(1.5 * tb.cfg.loop.rate_hz));
+	CHECK(s.plugin_limited == 0 && s.plugin_takeovers == 0);
+	CHECK_NEAR(s.truth_pose[AX_X], 5e-4, 2e-6);
+	CHECK(builtin_worst_rel < 1e-9);
+	CHECK(worst < 0.5e-6); /* (the hold's noise band: 0.1-0.3 um) */
+	bench_close(&own);
 	bench_close(&tb);
 }
 
@@ -859,6 +932,54 @@ TEST(the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_s
 	bench_close(&tb);
 }
 
+/* A command posted while the external controller was not selected (5 s before, ten times
+ * the current limit) is never applied: switched to, it asks what the bench's own law asks
+ * until a command comes, and without one it is stale after its deadline. */
+TEST(the_external_controller_never_applies_a_command_from_before_its_start)
+{
+	struct watch w = {0};
+	char err[300];
+	hold_paper();
+	CHECK(bench_plugin_load(&tb, "external", NULL, false, err, sizeof(err)) >= 0);
+	struct ctl_external *x = bench_external(&tb);
+	struct ctl_external_cmd old = {.kind = CTL_PLUGIN_CURRENTS, .n_coils = tb.cfg.rig.n_coils};
+	for (int j = 0; j < old.n_coils; j++)
+		old.current_a[j] = 10.0 * tb.model.lin.limit_a[j];
+	CHECK(ctl_external_post(x, &old, err, sizeof(err)) == 0);
+	run(5.0, &w);
+	CHECK(bench_plugin_switch(&tb, "external", 1.0, err, sizeof(err)) == 0);
+	const struct maglev_snapshot s = run_external(x, 0.2, 10, 8.0, &w, false);
+	CHECK(s.plugin_stopped == CTL_PLUGIN_STALE && s.plugin_takeovers == 1);
+	CHECK(s.plugin_clamped == 0 && s.plugin_limited == 0);
+	for (int a = 0; a < 3; a++)
+		CHECK(fabs(s.truth_pose[a]) < 2e-6);
+	check_watch(&w);
+	bench_close(&tb);
+}
+
+/* A plug-in started again after a take-over owes nothing to its last stint: held to its
+ * authority from its first cycle (ten times the current limit), it gets the whole
+ * persistence again before the next take-over. */
+TEST(a_plugin_started_again_gets_the_whole_persistence_again)
+{
+	struct watch w = {0};
+	uint32_t seq;
+	hold_paper();
+	nan_cycles = 0;
+	const struct ctl_plugin_ops ops = bad_ops("tenfold", tenfold_step);
+	use(&ops);
+	struct maglev_snapshot s = run(1.0, &w);
+	const uint64_t persist = (uint64_t)lround(tb.cfg.ctl.plugin_limited_persist_s *
+						  tb.cfg.loop.rate_hz) + 1;
+	CHECK(s.plugin_stopped == CTL_PLUGIN_LIMITED && s.plugin_limited == persist);
+	CHECK(loop_plugin_select(tb.loop, s.plugin_slot, &seq) == 0); /* start it again */
+	s = run(1.0, &w);
+	CHECK(s.plugin_stopped == CTL_PLUGIN_LIMITED && s.plugin_takeovers == 2);
+	CHECK(s.plugin_limited == 2 * persist);
+	check_watch(&w);
+	bench_close(&tb);
+}
+
 /* The bench's plug-ins by name, as the switching service uses them: load (the package's
  * by name; a path only where allowed), switch, unload; each refusal says why and changes
  * nothing. */
@@ -925,10 +1046,16 @@ static const struct test_case cases[] = {
 	 test_a_plugin_of_another_version_without_its_entry_or_incomplete_is_refused},
 	{"a_file_that_is_not_a_shared_object_is_refused",
 	 test_a_file_that_is_not_a_shared_object_is_refused},
+	{"the_builtin_law_as_a_plugin_does_what_the_bench_does",
+	 test_the_builtin_law_as_a_plugin_does_what_the_bench_does},
 	{"a_switch_while_holding_is_bumpless", test_a_switch_while_holding_is_bumpless},
 	{"switching_while_the_loop_thread_runs", test_switching_while_the_loop_thread_runs},
 	{"the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop",
 	 test_the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop},
+	{"the_external_controller_never_applies_a_command_from_before_its_start",
+	 test_the_external_controller_never_applies_a_command_from_before_its_start},
+	{"a_plugin_started_again_gets_the_whole_persistence_again",
+	 test_a_plugin_started_again_gets_the_whole_persistence_again},
 	{"plugins_load_switch_and_unload_by_name_and_refuse_with_why",
 	 test_plugins_load_switch_and_unload_by_name_and_refuse_with_why},
 	{"switching_refuses_what_it_cannot_do_and_changes_nothing",

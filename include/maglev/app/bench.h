@@ -157,6 +157,9 @@ int bench_plugin_switch(struct bench *b, const char *name, double timeout_s, cha
 /* Unload name: not while it holds (switch away first) or while its thread is stuck in its
  * code. 0, or MAGLEV_EINVAL / MAGLEV_EBUSY and why. */
 int bench_plugin_unload(struct bench *b, const char *name, char *err, size_t errlen);
+/* Whether plug-in k was given up inside its code (its thread blocked): it is never run
+ * again, and stays loaded until the process ends. */
+bool bench_plugin_given_up(const struct bench *b, int k);
 /* The external controller's state (ctl_external.h) when loaded, else NULL. */
 struct ctl_external *bench_external(struct bench *b);
 
