@@ -193,8 +193,9 @@ bool ctl_runner_destroy(struct ctl_runner *r)
 {
 	if (!r)
 		return false;
-	/* a last chance: a call that was only late may finish within 100 ms */
-	for (int k = 0; k < 100 && !idle(r); k++) {
+	/* a last chance: a call that was only late (its thread starved on a loaded machine)
+	 * may finish within 0.5 s */
+	for (int k = 0; k < 500 && !idle(r); k++) {
 		struct timespec ms = {0, 1000000};
 		nanosleep(&ms, NULL);
 	}

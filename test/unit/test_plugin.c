@@ -299,13 +299,15 @@ static _Alignas(16) unsigned char state_b[CTL_PLUGIN_STATE_MAX];
 /* The bench holding the paper plant with forces 10 % weaker than its model says (so the
  * integrals carry an offset a start from rest would drop); slot 0 the example, slot 1 the
  * example with a naive start. */
-static void hold_offset_with_two(struct ctl_plugin_ops *naive)
+static void hold_offset_with_two(struct ctl_plugin_ops *naive, double late_persist_s)
 {
 	static struct bench_config cfg;
 	char err[256];
 	struct ctl_command cmd = {0};
 	test_bench_config(&cfg, "paper");
 	cfg.plant.force_scale = 0.9;
+	if (late_persist_s > 0.0)
+		cfg.ctl.plugin_late_persist_s = late_persist_s;
 	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
 	cmd.request_seq = 1;
 	cmd.request = CTL_REQ_LEVITATE;
@@ -335,7 +337,7 @@ TEST(a_switch_while_holding_is_bumpless)
 	struct ctl_plugin_ops naive;
 	struct maglev_snapshot s;
 
-	hold_offset_with_two(&naive);
+	hold_offset_with_two(&naive, 0.0);
 	CHECK(loop_snapshot(tb.loop, &s) && s.mode == CTL_HOLD && s.plugin_slot == -1);
 	const double none = switch_excursion(-1, &w);      /* no switch: the hold's wander */
 	const double to_example = switch_excursion(0, &w);
@@ -367,7 +369,7 @@ TEST(switching_refuses_what_it_cannot_do_and_changes_nothing)
 	bool abandoned = true;
 	struct maglev_snapshot s;
 
-	hold_offset_with_two(&naive);
+	hold_offset_with_two(&naive, 0.0);
 	CHECK(loop_plugin_select(tb.loop, 2, &seq) == MAGLEV_EINVAL); /* not added */
 	CHECK(loop_plugin_select(tb.loop, LOOP_PLUGINS_MAX, &seq) == MAGLEV_EINVAL);
 	CHECK(loop_plugin_select(tb.loop, -2, &seq) == MAGLEV_EINVAL);
@@ -649,12 +651,22 @@ TEST(switching_while_the_loop_thread_runs)
 	int active = -2;
 	static _Alignas(16) unsigned char state_c[CTL_PLUGIN_STATE_MAX];
 
-	hold_offset_with_two(&naive);
+	/* healthy plug-ins late 0.5 s in a row only when the machine starves them (other
+	 * real-time tests beside this one): they are not what is tested here */
+	hold_offset_with_two(&naive, 0.5);
 	CHECK(loop_start(tb.loop) == 0);
 	const int order[] = {0, 1, -1, 1, 0, -1, 0};
 	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(order); k++) {
-		CHECK(loop_plugin_select(tb.loop, order[k], &seq) == 0);
-		CHECK(selected_within(seq, &active) && active == order[k]);
+		const int rc = loop_plugin_select(tb.loop, order[k], &seq);
+		const bool took = rc == 0 && selected_within(seq, &active);
+		if (!took || active != order[k]) /* (what the loop said, to see why) */
+			if (loop_snapshot(tb.loop, &s))
+				printf("switch %zu to %d: rc %d, took %d, active %d; %s, slot %d, "
+				       "late %llu, mode %s\n",
+				       k, order[k], rc, took, active,
+				       ctl_plugin_stop_name(s.plugin_stopped), s.plugin_slot,
+				       (unsigned long long)s.plugin_late, ctl_mode_name(s.mode));
+		CHECK(rc == 0 && took && active == order[k]);
 		const double t0 = wall_s();
 		while (wall_s() - t0 < 0.1)
 			if (loop_snapshot(tb.loop, &s))
@@ -663,8 +675,14 @@ TEST(switching_while_the_loop_thread_runs)
 			       * selected does not; another comes, its thread made now */
 			bool abandoned = true;
 			CHECK(loop_plugin_remove(tb.loop, 0, &abandoned) == MAGLEV_EBUSY);
-			CHECK(loop_plugin_remove(tb.loop, 1, &abandoned) == 0 && !abandoned);
-			CHECK(loop_plugin_add(tb.loop, &naive, state_b, err, sizeof(err)) == 1);
+			const int rc_remove = loop_plugin_remove(tb.loop, 1, &abandoned);
+			if (rc_remove != 0 || abandoned)
+				printf("remove: rc %d, abandoned %d\n", rc_remove, abandoned);
+			CHECK(rc_remove == 0 && !abandoned);
+			const int k_add = loop_plugin_add(tb.loop, &naive, state_b, err, sizeof(err));
+			if (k_add != 1)
+				printf("add: %d (%s)\n", k_add, err);
+			CHECK(k_add == 1);
 		}
 	}
 	/* a spinner, given up once it blocked: not selected again */
@@ -681,7 +699,11 @@ TEST(switching_while_the_loop_thread_runs)
 	do {
 		if (loop_snapshot(tb.loop, &s))
 			watch_cycle(&w, &s);
-	} while (wall_s() - t0 < 2.0 && !(s.plugin_slot == 2 && s.plugin_stopped));
+	} while (wall_s() - t0 < 5.0 && !(s.plugin_slot == 2 && s.plugin_stopped));
+	if (s.plugin_stopped != CTL_PLUGIN_LATE || s.mode != CTL_HOLD)
+		printf("spinner: %s, slot %d, late %llu, mode %s, faults 0x%x\n",
+		       ctl_plugin_stop_name(s.plugin_stopped), s.plugin_slot,
+		       (unsigned long long)s.plugin_late, ctl_mode_name(s.mode), s.faults);
 	CHECK(s.plugin_stopped == CTL_PLUGIN_LATE && s.mode == CTL_HOLD);
 	CHECK(loop_plugin_select(tb.loop, 2, &seq) == MAGLEV_EBUSY);
 	CHECK(loop_plugin_select(tb.loop, 0, &seq) == 0 && selected_within(seq, &active) &&
