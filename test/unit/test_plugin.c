@@ -1002,6 +1002,156 @@ TEST(a_plugin_started_again_gets_the_whole_persistence_again)
 	bench_close(&tb);
 }
 
+/* ---- the campaign: random bad plug-ins, switches and goals (property) ---- */
+
+static uint64_t chaos_rng = 1;
+static double chaos_u(void) /* uniform in [0, 1) */
+{
+	chaos_rng ^= chaos_rng << 13;
+	chaos_rng ^= chaos_rng >> 7;
+	chaos_rng ^= chaos_rng << 17;
+	return (double)(chaos_rng >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* Anything a plug-in can return: a wrench or currents of any size (1 mN to 10 kN, 1 mA to
+ * 10 kA, log-uniform), now and then a NaN, an infinity, an unknown kind, or giving up. */
+static int chaos_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	(void)st;
+	const double r = chaos_u();
+	out->kind = r < 0.002 ? 7 : r < 0.5 ? CTL_PLUGIN_WRENCH : CTL_PLUGIN_CURRENTS;
+	for (int a = 0; a < AX_COUNT; a++)
+		out->wrench[a] = (chaos_u() < 0.5 ? -1 : 1) * pow(10.0, -3.0 + 7.0 * chaos_u());
+	for (int j = 0; j < in->n_coils; j++)
+		out->current_a[j] = (chaos_u() < 0.5 ? -1 : 1) * pow(10.0, -3.0 + 7.0 * chaos_u());
+	const double bad = chaos_u();
+	if (bad < 0.001)
+		out->wrench[(int)(chaos_u() * AX_COUNT)] = NAN;
+	else if (bad < 0.002)
+		out->current_a[0] = INFINITY;
+	return chaos_u() < 0.0005 ? -1 : 0;
+}
+
+/* The example's law a little wrong: its wrench 1.3 x on one axis (a plausible bug). */
+static int skewed_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	const int rc = maglev_controller_plugin()->step(st, in, out);
+	out->wrench[AX_Y] *= 1.3;
+	return rc;
+}
+
+struct campaign {
+	long episodes, cycles, switches, goals, takeovers, landings;
+	double worst_trans_m, worst_rot_rad, worst_current_ratio;
+};
+
+/* One episode: the paper bench in hold with five plug-ins (the example, a skewed one, an
+ * unstable one, ten times the current limit, chaos), then 3 s of switches between them
+ * and the bench's own and goals anywhere in the workspace, at random cycles. */
+static void one_campaign_episode(struct campaign *c)
+{
+	static _Alignas(64) unsigned char st[5][4096];
+	static struct ctl_plugin_ops ops[5];
+	hold_paper();
+	const struct ctl_plugin_model m = model_of(&tb);
+	char err[200];
+	struct watch w = {0};
+	struct ctl_command cmd = {.request_seq = 1, .request = CTL_REQ_LEVITATE};
+	int (*steps[5])(void *, const struct ctl_plugin_inputs *, struct ctl_plugin_output *) = {
+		NULL, skewed_step, unstable_step, tenfold_step, chaos_step};
+	const char *names[5] = {"example_pid", "skewed", "unstable", "tenfold", "chaos"};
+	for (int k = 0; k < 5; k++) {
+		ops[k] = *maglev_controller_plugin();
+		ops[k].name = names[k];
+		if (steps[k])
+			ops[k].step = steps[k];
+		memset(st[k], 0, sizeof(st[k]));
+		CHECK(ops[k].init(st[k], &m, NULL, err, sizeof(err)) == 0);
+		if (k < 4)
+			CHECK(loop_plugin_add(tb.loop, &ops[k], st[k], err, sizeof(err)) == k);
+	}
+	/* (four slots: chaos takes the slot of whichever is removed first) */
+	int slots[5] = {0, 1, 2, 3, -1};
+	struct maglev_snapshot s;
+	uint64_t takeovers0 = 0;
+	long next = 1 + (long)(chaos_u() * 400);
+	for (long n = 0; n < lround(3.0 * tb.cfg.loop.rate_hz); n++) {
+		if (n == next) {
+			next = n + 1 + (long)(chaos_u() * 400);
+			const double r = chaos_u();
+			uint32_t seq;
+			if (r < 0.6) {
+				int k = (int)(chaos_u() * 6) - 1; /* -1: the bench's own */
+				if (k == 4 && slots[4] < 0) { /* chaos in for another */
+					const int out = (int)(chaos_u() * 4);
+					bool abandoned;
+					if (loop_plugin_remove(tb.loop, slots[out], &abandoned) == 0) {
+						slots[4] = loop_plugin_add(tb.loop, &ops[4], st[4], err,
+									   sizeof(err));
+						slots[out] = -1;
+					}
+				}
+				const int slot = k < 0 ? -1 : slots[k];
+				if (k < 0 || slot >= 0) {
+					CHECK(loop_plugin_select(tb.loop, slot, &seq) == 0);
+					c->switches++;
+				}
+			} else if (r < 0.95) {
+				cmd.goal_seq++;
+				for (int a = 0; a < AX_COUNT; a++)
+					cmd.goal[a] = (2.0 * chaos_u() - 1.0) *
+						      (a < 3 ? 0.8 * tb.cfg.ctl.workspace_trans_m
+							     : 0.8 * tb.cfg.ctl.workspace_rot_rad);
+				loop_post(tb.loop, &cmd);
+				c->goals++;
+			} else { /* (a landing's fault or an estop: lift off again) */
+				cmd.request_seq++;
+				cmd.request = CTL_REQ_RESET;
+				loop_post(tb.loop, &cmd);
+			}
+		}
+		loop_cycle(tb.loop);
+		CHECK(loop_snapshot(tb.loop, &s));
+		watch_cycle(&w, &s);
+		if (s.plugin_takeovers != takeovers0) {
+			c->takeovers += (long)(s.plugin_takeovers - takeovers0);
+			takeovers0 = s.plugin_takeovers;
+		}
+		if (s.faults && s.mode == CTL_LANDING)
+			c->landings++;
+		c->cycles++;
+	}
+	check_watch(&w);
+	c->worst_trans_m = fmax(c->worst_trans_m, w.worst_trans_m);
+	c->worst_rot_rad = fmax(c->worst_rot_rad, w.worst_rot_rad);
+	c->worst_current_ratio = fmax(c->worst_current_ratio, w.worst_current_ratio);
+	c->episodes++;
+	CHECK(loop_use_plugin(tb.loop, NULL, NULL) == 0);
+	bench_close(&tb);
+}
+
+/* The bad-plug-in campaign: in every cycle of random episodes (MAGLEV_PROPERTY_EPISODES
+ * sets how many: the long form; 20 by default), the simulated truth within the workspace
+ * plus the envelope's margin and every current within its limit, whatever the plug-ins
+ * return and whenever the switches come. */
+TEST(property_random_bad_plugins_and_switches_keep_the_envelope)
+{
+	const char *n_env = getenv("MAGLEV_PROPERTY_EPISODES");
+	const long n = n_env ? strtol(n_env, NULL, 10) : 20;
+	struct campaign c = {0};
+	const int failures_before = test_failures;
+	chaos_rng = 0x2545F4914F6CDD1DULL;
+	for (long i = 0; i < n && test_failures - failures_before < 20; i++)
+		one_campaign_episode(&c);
+	printf("%ld episodes, %ld cycles: %ld switches, %ld goals, %ld take-overs, %ld cycles "
+	       "landing on a fault; truth within %.1f um %.1f urad, currents at %.3f of their "
+	       "limits\n",
+	       c.episodes, c.cycles, c.switches, c.goals, c.takeovers, c.landings,
+	       1e6 * c.worst_trans_m, 1e6 * c.worst_rot_rad, c.worst_current_ratio);
+	CHECK(c.episodes == n);
+	CHECK(c.takeovers > n); /* the bad ones did get the coils */
+}
+
 /* The bench's plug-ins by name, as the switching service uses them: load (the package's
  * by name; a path only where allowed), switch, unload; each refusal says why and changes
  * nothing. */
@@ -1078,6 +1228,8 @@ static const struct test_case cases[] = {
 	 test_the_external_controller_never_applies_a_command_from_before_its_start},
 	{"a_plugin_started_again_gets_the_whole_persistence_again",
 	 test_a_plugin_started_again_gets_the_whole_persistence_again},
+	{"property_random_bad_plugins_and_switches_keep_the_envelope",
+	 test_property_random_bad_plugins_and_switches_keep_the_envelope},
 	{"plugins_load_switch_and_unload_by_name_and_refuse_with_why",
 	 test_plugins_load_switch_and_unload_by_name_and_refuse_with_why},
 	{"switching_refuses_what_it_cannot_do_and_changes_nothing",
