@@ -139,6 +139,13 @@ static int check_elf(const unsigned char *f, size_t n, const char *path, char *n
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
 					   "%s has thread-local variables, which allocate in the "
 					   "cycle's thread on their first use", path);
+		/* the loader maps what its segments name whatever the file's length: a file cut
+		 * short loads, and its missing bytes read as zeros, or fault when touched */
+		if (ph[k].p_type == PT_LOAD && !inside(n, ph[k].p_offset, ph[k].p_filesz))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "%s is cut short: its segments need %llu bytes, the file "
+					   "has %zu", path,
+					   (unsigned long long)(ph[k].p_offset + ph[k].p_filesz), n);
 		if (ph[k].p_type == PT_DYNAMIC) {
 			if (!inside(n, ph[k].p_offset, ph[k].p_filesz) || ph[k].p_offset % 8)
 				break;

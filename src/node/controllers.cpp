@@ -1,5 +1,6 @@
-// controllers.cpp - switching the controller while levitating (controller/list, load,
-// switch, unload: the bench's plug-ins, bench.h), the external controller's command
+// controllers.cpp - switching the controller while levitating (the services
+// controller/list, load, switch, unload, registered with the bench's others: the bench's
+// plug-ins, bench.h), the external controller's command
 // topics, the standard pose and twist topics it reads, and the latency histograms.
 // The decisions are the application layer's; this converts and answers.
 #include "node.h"
@@ -29,17 +30,22 @@ static std::string bad_name(const std::string &name)
 
 void Bench::advertise_controllers(bool again)
 {
-	if (again) {
-		for (ros::ServiceServer &srv : ctl_srv_)
-			srv.shutdown();
+	// (the services are the bench's others', advertise_service(): their names are kept
+	// the bench's like the others', names.cpp)
+	if (again) { // (roscpp registers a topic it already has only once: shut down first)
 		ext_wrench_sub_.shutdown();
 		ext_currents_sub_.shutdown();
+		ros::Publisher old[4];
+		{
+			std::lock_guard<std::recursive_mutex> io(io_mutex_);
+			old[0] = pose_pub_, old[1] = twist_pub_, old[2] = latency_pub_,
+			old[3] = plugin_latency_pub_;
+			pose_pub_ = twist_pub_ = latency_pub_ = plugin_latency_pub_ = ros::Publisher();
+		}
+		for (ros::Publisher &p : old)
+			p.shutdown();
 	}
 	ros::NodeHandle c(nh_, "controller");
-	ctl_srv_[0] = c.advertiseService("list", &Bench::on_ctl_list, this);
-	ctl_srv_[1] = c.advertiseService("load", &Bench::on_ctl_load, this);
-	ctl_srv_[2] = c.advertiseService("switch", &Bench::on_ctl_switch, this);
-	ctl_srv_[3] = c.advertiseService("unload", &Bench::on_ctl_unload, this);
 	// the external controller's commands on a queue and thread of their own: a service
 	// that waits on the main queue must not make them late
 	ros::NodeHandle e(ext_nh_, "controller/external");

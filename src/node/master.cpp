@@ -166,6 +166,14 @@ ros::ServiceServer Bench::advertise_service(int id)
 		return nh_.advertiseService("sim/inject_fault", &Bench::on_inject, this);
 	case SRV_RELEASE:
 		return nh_.advertiseService("release", &Bench::on_release, this);
+	case SRV_CTL_LIST:
+		return nh_.advertiseService("controller/list", &Bench::on_ctl_list, this);
+	case SRV_CTL_LOAD:
+		return nh_.advertiseService("controller/load", &Bench::on_ctl_load, this);
+	case SRV_CTL_SWITCH:
+		return nh_.advertiseService("controller/switch", &Bench::on_ctl_switch, this);
+	case SRV_CTL_UNLOAD:
+		return nh_.advertiseService("controller/unload", &Bench::on_ctl_unload, this);
 	case SRV_RECORD_START:
 		return nh_.advertiseService("record/start", &Bench::on_record_start, this);
 	default:

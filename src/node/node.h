@@ -159,6 +159,7 @@ private:
 	ros::Subscriber goal_sub_;
 	// the bench's services (advertise_service() registers each)
 	enum { SRV_LEVITATE, SRV_LAND, SRV_ESTOP, SRV_RESET, SRV_INJECT, SRV_RELEASE,
+	       SRV_CTL_LIST, SRV_CTL_LOAD, SRV_CTL_SWITCH, SRV_CTL_UNLOAD, // (controllers.cpp)
 	       SRV_RECORD_START, SRV_RECORD_STOP, SRV_COUNT };
 	static_assert(SRV_COUNT <= HEALTH_NAMES_MAX, "health_names keeps each service's retakes");
 	ros::ServiceServer srv_[SRV_COUNT];
@@ -199,7 +200,6 @@ private:
 	void on_ext_currents(const maglev_bench::CoilCurrents::ConstPtr &m);
 	void publish_pose_twist(const maglev_snapshot &s, const ros::Time &stamp);
 	void on_latency_timer(const ros::WallTimerEvent &);
-	ros::ServiceServer ctl_srv_[4];
 	ros::NodeHandle ext_nh_;            // nh_ on ext_queue_: the external commands
 	ros::CallbackQueue ext_queue_;
 	std::unique_ptr<ros::AsyncSpinner> ext_spinner_;

@@ -824,7 +824,17 @@ TEST(a_file_that_is_not_a_shared_object_is_refused)
 	if (f)
 		fclose(f);
 	CHECK(n > 1000 && n < sizeof(elf));
-	const size_t cuts[] = {0, 16, 63, 64, 200, n / 2};
+	/* where its loadable segments end (what dlopen maps): every cut before that is short
+	 * of code or data the loader needs (a cut beyond it, in debug sections, is not) */
+	const Elf64_Ehdr *eh = (const Elf64_Ehdr *)elf;
+	size_t load_end = 0;
+	for (int k = 0; k < eh->e_phnum; k++) {
+		const Elf64_Phdr *ph = (const Elf64_Phdr *)(elf + eh->e_phoff + (size_t)k * eh->e_phentsize);
+		if (ph->p_type == PT_LOAD && ph->p_offset + ph->p_filesz > load_end)
+			load_end = ph->p_offset + ph->p_filesz;
+	}
+	CHECK(load_end > 200 && load_end <= n);
+	const size_t cuts[] = {0, 16, 63, 64, 200, load_end / 2, load_end - 1};
 	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(cuts); k++) {
 		const int fd = mkstemp(path);
 		CHECK(fd >= 0);
@@ -832,9 +842,11 @@ TEST(a_file_that_is_not_a_shared_object_is_refused)
 		close(fd);
 		struct plugin_lib lib;
 		char err[600] = "";
-		/* a cut beyond the section table still loads nothing of it wrong: either refused,
-		 * or (the tail of an ELF holds its section headers) refused by the table check */
-		CHECK(plugin_load(&lib, path, err, sizeof(err)) < 0 && err[0]);
+		const int rc = plugin_load(&lib, path, err, sizeof(err));
+		if (rc == 0)
+			printf("a cut at %zu of %zu bytes (loadable to %zu) was loaded\n", cuts[k], n,
+			       load_end);
+		CHECK(rc < 0 && err[0]);
 		unlink(path);
 		strcpy(path, "/tmp/maglev-plugin-XXXXXX");
 	}
