@@ -84,7 +84,7 @@ _Static_assert(sizeof(struct maglev_snapshot) <= MBOX_MAX_BYTES, "snapshot too l
 _Static_assert(sizeof(struct ctl_command) <= MBOX_MAX_BYTES, "command too large");
 
 static void fill_snapshot(struct maglev_loop *lp, double t_s);
-static void apply_select(struct maglev_loop *lp, int slot);
+static void apply_select(struct maglev_loop *lp, int slot, uint32_t seq);
 
 static int64_t now_ns(void)
 {
@@ -328,12 +328,8 @@ void loop_cycle(struct maglev_loop *lp)
 		lp->tune_seq = tune.seq;
 	}
 	struct plugin_select sel;
-	if (mbox_try_read(&lp->select_box, &sel) && sel.seq != lp->select_seen) {
-		apply_select(lp, sel.slot);
-		lp->select_seen = sel.seq;
-		atomic_store_explicit(&lp->active_pub, lp->active, memory_order_relaxed);
-		atomic_store_explicit(&lp->select_applied, sel.seq, memory_order_release);
-	}
+	if (mbox_try_read(&lp->select_box, &sel) && sel.seq != lp->select_seen)
+		apply_select(lp, sel.slot, sel.seq);
 	ctl_plugin_sense(&lp->ctl, &lp->sample, lp->thermal.temp_c);
 	ctl_step(&lp->ctl, t_s, &lp->est.out, &lp->cmd, lp->backend_ok, &lp->hwcmd);
 	if (lp->ctl.plugin_took_ns >= 0) {
@@ -578,9 +574,10 @@ bool loop_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
 	return mbox_try_read(&lp->state_box, out);
 }
 
-/* The cycle's side of a selection: the controller's plug-in is slot's (-1: none), from
- * this cycle on; the one it had is stopped. A slot given up is not taken. RT. */
-static void apply_select(struct maglev_loop *lp, int slot)
+/* The cycle's side of selection seq: the controller's plug-in is slot's (-1: none), from
+ * this cycle on; the one it had is stopped. A slot given up is not taken. Published for
+ * the poster (loop_plugin_selected) once applied. RT. */
+static void apply_select(struct maglev_loop *lp, int slot, uint32_t seq)
 {
 	struct plugin_slot *sl = slot >= 0 && slot < LOOP_PLUGINS_MAX ? &lp->slot[slot] : NULL;
 	if (sl && (!sl->ops || sl->abandoned || (sl->runner && ctl_runner_abandoned(sl->runner))))
@@ -589,6 +586,9 @@ static void apply_select(struct maglev_loop *lp, int slot)
 	ctl_plugin_use_runner(&lp->ctl, sl ? sl->runner : NULL);
 	lp->active = sl ? slot : -1;
 	lp->plugin_time_max_s = 0.0;
+	lp->select_seen = seq;
+	atomic_store_explicit(&lp->active_pub, lp->active, memory_order_relaxed);
+	atomic_store_explicit(&lp->select_applied, seq, memory_order_release);
 }
 
 int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
@@ -635,10 +635,7 @@ int loop_plugin_select(struct maglev_loop *lp, int slot, uint32_t *seq)
 	lp->posted_slot = slot;
 	*seq = next;
 	if (!lp->thread_started) { /* between cycles: at once */
-		apply_select(lp, slot);
-		lp->select_seen = next;
-		atomic_store_explicit(&lp->active_pub, lp->active, memory_order_relaxed);
-		atomic_store_explicit(&lp->select_applied, next, memory_order_release);
+		apply_select(lp, slot, next);
 		fill_snapshot(lp, (double)lp->cycle * lp->period_s);
 		mbox_write(&lp->state_box, &lp->snap);
 		return 0;
