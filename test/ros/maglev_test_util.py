@@ -54,9 +54,15 @@ class StateWatch:
 def summary(m):
     if m is None:
         return "none"
-    return "mode=%s faults=%d t=%.3f x=%.3g y=%.3g z=%.3g rejected=%d accepted=%d" % (
+    out = "mode=%s faults=%d t=%.3f x=%.3g y=%.3g z=%.3g rejected=%d accepted=%d" % (
         m.mode_name, m.faults, m.loop_time_s, m.pose.position.x, m.pose.position.y,
         m.pose.position.z, m.goals_rejected, m.goals_accepted)
+    if m.controller_plugin:
+        out += " plugin=%s running=%d stopped=%r cycles=%d late=%d takeovers=%d" % (
+            m.controller_plugin, m.controller_plugin_running, m.controller_plugin_stopped,
+            m.controller_plugin_cycles, m.controller_plugin_late,
+            m.controller_plugin_takeovers)
+    return out
 
 
 def wait_for_hold(watch, settle_s=0.3, timeout_s=30.0):

@@ -708,8 +708,18 @@ TEST(switching_while_the_loop_thread_runs)
 	CHECK(loop_plugin_select(tb.loop, 2, &seq) == MAGLEV_EBUSY);
 	CHECK(loop_plugin_select(tb.loop, 0, &seq) == 0 && selected_within(seq, &active) &&
 	      active == 0);
-	while (!loop_snapshot(tb.loop, &s))
-		;
+	/* (the selection is published as applied before that cycle's snapshot is: the one
+	 * read must be of a cycle that had it) */
+	const double t1 = wall_s();
+	do {
+		while (!loop_snapshot(tb.loop, &s))
+			;
+	} while (s.plugin_select_seq != seq && wall_s() - t1 < 2.0);
+	if (!(s.mode == CTL_HOLD && s.faults == 0 && s.plugin_slot == 0))
+		printf("back to 0: seq %u of %u, slot %d, %s, mode %s, faults 0x%x\n",
+		       s.plugin_select_seq, seq, s.plugin_slot,
+		       ctl_plugin_stop_name(s.plugin_stopped), ctl_mode_name(s.mode), s.faults);
+	CHECK(s.plugin_select_seq == seq);
 	CHECK(s.mode == CTL_HOLD && s.faults == 0 && s.plugin_slot == 0);
 	check_watch(&w);
 	loop_stop(tb.loop);
