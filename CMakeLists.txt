@@ -60,6 +60,7 @@ if(NOT MAGLEV_CORE_ONLY)
     actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure
     geometry_msgs message_generation roscpp std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros
     visualization_msgs)
+  catkin_python_setup() # the Python client (setup.py, src/maglev_bench), before the messages
   add_message_files(FILES MaglevState.msg CoilCurrents.msg LatencyHistogram.msg)
   add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv Release.srv
     ListControllers.srv LoadController.srv SwitchController.srv UnloadController.srv)

@@ -2,7 +2,7 @@
 # in limits.yaml.
 controller:
   bandwidth_trans_hz: 15         # closed-loop triple pole of X, Y, Z
-  bandwidth_rot_hz: 15           # and of psi, phi, theta
+  bandwidth_rot_hz: 15           # and of roll, pitch, yaw
   observer_bandwidth_hz: 120
   speed_trans_m_s: 0.025         # trajectory limits: a 1 mm move takes 84 ms (jerk-
   speed_rot_rad_s: 0.5           # limited), 1 degree 81 ms

@@ -1,5 +1,6 @@
 # State of a maglev bench, from the real-time loop's latest snapshot.
-# Units are SI (REP 103); poses are of maglev_platform in maglev_base.
+# Units are SI (REP 103); poses are of maglev_platform in maglev_base (with the bench's
+# frame_prefix), rotations roll, pitch, yaw about the base's X, Y, Z.
 
 uint8 MODE_IDLE = 0        # coils off, platform resting on its landing pads
 uint8 MODE_LIFTOFF = 1     # currents ramping in, then rising to the goal
@@ -27,10 +28,23 @@ uint32 BACKEND_LINK = 16           # the interface went away or down
 uint32 backend_faults          # the backend's latched BACKEND_* bits (reset recovers it)
 
 geometry_msgs/Pose pose        # estimated platform pose
-geometry_msgs/Twist twist      # estimated velocity (m/s; rad/s as small-angle rates)
+geometry_msgs/Twist twist      # estimated velocity, both parts in the base frame
+                               # (header.frame_id): linear, of the platform frame's origin
+                               # (m/s); angular, the angular velocity vector (rad/s)
+float64[3] euler_rates         # d/dt of roll, pitch, yaw (rad/s): not a vector
+geometry_msgs/Wrench wrench_commanded  # what the commanded currents ask of the magnets on
+                               # the controller's model at the estimated pose, gravity
+                               # excluded: N and N m, base frame, about the platform's
+                               # origin (0 with the coils off)
 geometry_msgs/Pose goal        # the goal being tracked
-float64[6] reference           # x y z (m), psi phi theta (rad): trajectory now
+float64[6] reference           # x y z (m), roll pitch yaw (rad): the trajectory now
 float64[6] pose_error          # estimate minus reference, same units
+
+# The free-vibration release (/maglev/release): axes left to the magnets alone, and how
+# long until the bench holds them again by itself (the lease)
+string[] released_axes         # of x y z roll pitch yaw; empty: every axis held
+float64 release_left_s         # of the lease (s); 0 with none released
+uint64 releases_expired        # leases that ran out (the bench held the axes again)
 
 string[] coil_names
 float64[] coil_current_a       # setpoints sent to the backend (always within limits)

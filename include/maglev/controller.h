@@ -106,10 +106,20 @@ struct ctl_command {
 	 * experiment: no feedback on them, the bias currents' own stiffness and the rig's
 	 * damping act; a released axis outside the workspace latches a tracking fault.
 	 * Taken when release_seq changes, in hold only; leaving hold (a landing, a fault)
-	 * forgets it, so a new lift-off never starts with an axis released. Clearing a bit re-engages the axis on a smooth move back. */
+	 * forgets it, so a new lift-off never starts with an axis released. Clearing a bit
+	 * re-engages the axis on a smooth move back.
+	 * A release is a lease: it lasts release_for_s of loop time (0 < it <= CTL_RELEASE_MAX_S)
+	 * from the cycle that takes it, then every axis is held again by the controller
+	 * itself, whatever the client does. The same mask posted again renews it from that
+	 * cycle. A release with a lease out of range is ignored (what was released stays so
+	 * until its own lease ends); an empty mask needs none. */
 	uint32_t release_seq;
 	uint32_t release_mask;
+	double release_for_s;
 };
+
+/* The longest lease of a release (ctl_command.release_for_s), s */
+#define CTL_RELEASE_MAX_S 60.0
 
 struct field_poly;
 
@@ -147,6 +157,12 @@ struct controller {
 	double ref[AX_COUNT], ref_v[AX_COUNT], ref_a[AX_COUNT];
 	double err[AX_COUNT];
 	double wrench[AX_COUNT];
+	/* the magnets' wrench the currents commanded this cycle ask for, on the controller's
+	 * model at the estimated pose (step_allocate), gravity excluded: N, N m in the base
+	 * frame about the platform's origin; 0 when the coils are off or ramping out blind */
+	double wrench_cmd[AX_COUNT];
+	double wrench_bias[AX_COUNT]; /* the bias currents' net wrench this cycle (with gravity) */
+	bool wrench_at_pose;          /* step_feedback used W(q) (wmap_W), else the linear B */
 	double current_a[MAGLEV_MAX_COILS];
 	bool saturated;
 	double landed_z_m;
@@ -154,6 +170,9 @@ struct controller {
 	uint32_t released;          /* the axes released now (ctl_command.release_mask) */
 	const struct est_state *est_now; /* this step's estimate (valid during ctl_step only) */
 	uint32_t last_release_seq;
+	double release_until_s;     /* the lease of the axes released ends at this loop time */
+	uint64_t releases_expired;  /* leases that ran out (the axes held again by the bench) */
+	uint64_t releases_refused;  /* releases ignored: a lease out of range */
 	uint64_t goals_accepted, goals_rejected, requests_refused;
 	uint64_t goals_repeated;
 	uint64_t goals_near_pads;   /* rejected: a foot within pad_clearance_m of its pad */    /* accepted, the active goal already: no new move */

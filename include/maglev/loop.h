@@ -74,7 +74,12 @@ struct maglev_snapshot {
 	double cycle_time_max_s;      /* compute time of one cycle, since start */
 	int32_t rt_sched, mlocked;
 	uint32_t tuning_seq;          /* the last loop_tune() applied */
+	double wrench_cmd[AX_COUNT];  /* the magnets' wrench commanded (controller.h), N, N m */
 	uint32_t released_mask;       /* axes released (free vibration), bit AX_* */
+	uint32_t release_seq;         /* the last release the controller took (ctl_command's) */
+	double release_left_s;        /* of their lease (0 with none released), loop time */
+	uint64_t releases_expired;    /* leases that ran out: the bench held the axes again */
+	uint64_t releases_refused;    /* releases the loop ignored (a lease out of range) */
 	struct ctl_tuning tuning;     /* the controller's tunable values now */
 	/* a plug-in controller (ctl_plugin.h): its name ("" none), whether it has the coils,
 	 * why the bench took over (enum ctl_plugin_stop), and its counters */

@@ -47,13 +47,15 @@ void bench_cmd_goal(struct bench_cmd *c, const double goal[AX_COUNT])
 	pthread_mutex_unlock(&c->mu);
 }
 
-void bench_cmd_release(struct bench_cmd *c, uint32_t mask)
+uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s)
 {
 	pthread_mutex_lock(&c->mu);
-	c->cmd.release_seq++;
+	const uint32_t seq = ++c->cmd.release_seq;
 	c->cmd.release_mask = mask;
+	c->cmd.release_for_s = lease_s;
 	post_locked(c);
 	pthread_mutex_unlock(&c->mu);
+	return seq;
 }
 
 bool bench_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)

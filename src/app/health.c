@@ -475,6 +475,16 @@ void health_controller(const struct health_input *in, struct health_status *out)
 		snprintf(key, sizeof(key), "error %s (%s)", maglev_axis_name(a), a < 3 ? "um" : "urad");
 		add_num(out, key, 1e6 * s->err[a]);
 	}
+	char released[64] = "";
+	for (int a = 0; a < AX_COUNT; a++)
+		if (s->released_mask & (1u << a)) {
+			const size_t n = strlen(released);
+			snprintf(released + n, sizeof(released) - n, "%s%s", n ? " " : "",
+				 maglev_axis_name(a));
+		}
+	add(out, "released axes", "%s", released[0] ? released : "none");
+	add_num(out, "release lease left (s)", s->release_left_s);
+	add_u64(out, "release leases run out", s->releases_expired);
 	if (s->plugin_name[0]) { /* a plug-in's: who holds, and what the bench had to do */
 		add(out, "controller plug-in", "%s", s->plugin_name);
 		add(out, "plug-in state", "%s", s->plugin_running ? "holding"
@@ -493,6 +503,11 @@ void health_controller(const struct health_input *in, struct health_status *out)
 		summary(out, HEALTH_ERROR, "latched fault: %s%s; call /maglev/reset", faults, hw);
 	else if (s->est_degraded)
 		summary(out, HEALTH_WARN, "landing on a degraded pose estimate");
+	else if (s->released_mask)
+		summary(out, HEALTH_WARN,
+			"released to the magnets alone (free vibration): %s, for %.1f s more of "
+			"its lease; the other axes held",
+			released, s->release_left_s);
 	else if (s->plugin_stopped)
 		summary(out, HEALTH_WARN, "the bench took over from the plug-in %s (%s) and holds",
 			s->plugin_name, ctl_plugin_stop_name(s->plugin_stopped));

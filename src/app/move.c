@@ -127,10 +127,13 @@ int move_step(struct move_watch *w, const struct maglev_snapshot *s, double now_
 				worst = a;
 			}
 		}
+		const bool trans = worst < 3;
 		snprintf(msg, msglen,
-			 "not within the tolerance after %.2f s (%s off by %.3g times its tolerance); "
-			 "the goal stays set",
-			 elapsed, maglev_axis_name(worst), worst_ratio);
+			 "not within the tolerance after %.2f s (%s off by %.3g %s, %.3g times its "
+			 "tolerance of %.3g %s); the goal stays set",
+			 elapsed, maglev_axis_name(worst),
+			 1e6 * fabs(s->pose[worst] - w->goal[worst]), trans ? "um" : "urad",
+			 worst_ratio, 1e6 * w->tol[worst], trans ? "um" : "urad");
 		return end(w, MOVE_TIMED_OUT);
 	}
 	*feedback = w->ticks++ % 5 == 0;

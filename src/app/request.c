@@ -88,9 +88,11 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 			return done(false, success, msg, msglen,
 				    "not lifting off: the platform is landing; call levitate once "
 				    "it is down");
-		if (s->mode != CTL_IDLE)
-			return done(false, success, msg, msglen, "already up (mode %s)",
-				    ctl_mode_name(s->mode));
+		/* (answered as land answers a landed bench: done already, nothing posted) */
+		if (s->mode == CTL_HOLD)
+			return done(true, success, msg, msglen, "already levitating");
+		if (s->mode == CTL_LIFTOFF)
+			return done(true, success, msg, msglen, "already lifting off");
 		{
 			/* the hottest coil (one whose estimate is not a number first) */
 			int hot = 0;
@@ -107,7 +109,7 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 		return post(w, now_s);
 	case REQ_LAND:
 		if (s->mode == CTL_IDLE)
-			return done(true, success, msg, msglen, "already landed, coils off");
+			return done(true, success, msg, msglen, "already landed");
 		if (s->mode == CTL_LANDING)
 			return done(true, success, msg, msglen, "already landing");
 		return post(w, now_s);
@@ -124,15 +126,23 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 	}
 }
 
-int req_release_begin(struct req_wait *w, uint32_t mask, const struct lin_model *lin,
-		      const char *model_name, const struct maglev_snapshot *s, double now_s,
-		      bool *success, char *msg, size_t msglen)
+int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s,
+		      const struct lin_model *lin, const char *model_name,
+		      const struct maglev_snapshot *s, double now_s, bool *success, char *msg,
+		      size_t msglen)
 {
 	char names[120];
 
 	memset(w, 0, sizeof(*w));
 	w->kind = REQ_RELEASE;
 	w->release_mask = mask;
+	w->release_lease_s = mask ? lease_s : 0.0;
+	if (mask && !(lease_s > 0.0 && lease_s <= CTL_RELEASE_MAX_S))
+		return done(false, success, msg, msglen,
+			    "a release needs its lease: duration_s within (0, %g] s, renewed by "
+			    "releasing the same axes again before it runs out (got %g); every axis "
+			    "stays as it was",
+			    CTL_RELEASE_MAX_S, lease_s);
 	for (int a = 0; a < AX_COUNT; a++) {
 		/* restoring stiffness of the bias currents, the model's diagonal */
 		const double k = lin->K[a][a];
@@ -170,7 +180,8 @@ static bool taken(const struct req_wait *w, const struct maglev_snapshot *s)
 	case REQ_LEVITATE: return s->mode != CTL_IDLE;
 	case REQ_LAND: return s->mode == CTL_LANDING || s->mode == CTL_IDLE;
 	case REQ_ESTOP: return (s->faults & CTL_FAULT_ESTOP) != 0;
-	case REQ_RELEASE: return s->released_mask == w->release_mask;
+	case REQ_RELEASE:
+		return s->release_seq == w->release_seq && s->released_mask == w->release_mask;
 	default: return s->faults == 0;
 	}
 }
@@ -211,7 +222,9 @@ int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 				return done(false, success, msg, msglen, "the loop did not take it");
 			return w->release_mask
 				       ? done(true, success, msg, msglen,
-					      "released: %s (the other axes held)", list)
+					      "released: %s for %.3g s, renewed by releasing them "
+					      "again (the other axes held)",
+					      list, w->release_lease_s)
 				       : done(true, success, msg, msglen, "every axis held again");
 		}
 		default:
@@ -276,7 +289,7 @@ bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct ben
 			continue;
 		}
 		if (act == REQ_POST && w->kind == REQ_RELEASE)
-			bench_cmd_release(c, w->release_mask);
+			w->release_seq = bench_cmd_release(c, w->release_mask, w->release_lease_s);
 		else if (act == REQ_POST)
 			bench_cmd_request(c, req_loop_request(w->kind));
 		else
@@ -306,7 +319,7 @@ bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_cl
 	return req_serve(&w, act, ok, b, c, clk, msg);
 }
 
-bool req_run_release(uint32_t mask, struct bench *b, struct bench_cmd *c,
+bool req_run_release(uint32_t mask, double lease_s, struct bench *b, struct bench_cmd *c,
 		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX])
 {
 	const char *model_name = ctl_model_kind_name(b->model.kind);
@@ -314,7 +327,8 @@ bool req_run_release(uint32_t mask, struct bench *b, struct bench_cmd *c,
 	struct req_wait w;
 	bool ok = false;
 	const bool have = bench_snapshot(b->loop, &s);
-	const int act = req_release_begin(&w, mask, &b->model.lin, model_name, have ? &s : NULL,
+	const int act = req_release_begin(&w, mask, lease_s, &b->model.lin, model_name,
+					  have ? &s : NULL,
 					  clk->now_s(clk->ctx), &ok, msg, REQ_MESSAGE_MAX);
 	return req_serve(&w, act, ok, b, c, clk, msg);
 }

@@ -34,7 +34,7 @@ const char *maglev_strerror(int err)
 
 const char *maglev_axis_name(int axis)
 {
-	static const char *const names[AX_COUNT] = {"x", "y", "z", "psi", "phi", "theta"};
+	static const char *const names[AX_COUNT] = {"x", "y", "z", "roll", "pitch", "yaw"};
 
 	return (axis >= 0 && axis < AX_COUNT) ? names[axis] : "?";
 }

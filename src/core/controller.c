@@ -592,7 +592,22 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 	uint32_t release_req = c->released;
 	if (cmd->release_seq != c->last_release_seq) {
 		c->last_release_seq = cmd->release_seq;
-		release_req = cmd->release_mask & ((1u << AX_COUNT) - 1);
+		const uint32_t mask = cmd->release_mask & ((1u << AX_COUNT) - 1);
+		const double lease_s = cmd->release_for_s;
+		if (!mask) {
+			release_req = 0;
+		} else if (lease_s > 0.0 && lease_s <= CTL_RELEASE_MAX_S) { /* (a NaN fails) */
+			release_req = mask;
+			c->release_until_s = t_s + lease_s;
+		} else {
+			c->releases_refused++;
+		}
+	}
+	/* the lease ran out: held again, by the bench (a client that died frees nothing for
+	 * longer than its lease) */
+	if (release_req && !(t_s < c->release_until_s)) {
+		release_req = 0;
+		c->releases_expired++;
 	}
 	if (c->mode != CTL_HOLD) {
 		c->released = 0;
@@ -600,6 +615,8 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 	}
 
 	out->n_coils = m->n_coils;
+	if (c->mode == CTL_IDLE || c->mode == CTL_LANDING) /* (a landing's feedback sets it) */
+		memset(c->wrench_cmd, 0, sizeof(c->wrench_cmd));
 	if (c->mode == CTL_IDLE) {
 		out->enable = false;
 		memset(out->current_a, 0, sizeof(out->current_a));
@@ -703,6 +720,8 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 	ctl_builtin_ops()->step(&c->pid, in, &own); /* (it never gives up) */
 	memcpy(c->wrench, own.wrench, sizeof(c->wrench));
 	step_plugin(c, at_pose ? (const double(*)[MAGLEV_MAX_COILS])W : m->B, released);
+	c->wrench_at_pose = at_pose;
+	memcpy(c->wrench_bias, wbias, sizeof(c->wrench_bias));
 	check_envelope(c, est);
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {
@@ -936,6 +955,19 @@ static void step_allocate(struct controller *c, struct hw_command *out)
 	}
 	memcpy(c->current_a, out->current_a, sizeof(c->current_a));
 	out->enable = true;
+	/* what these currents ask of the magnets, on the model step_feedback used: the bias
+	 * currents' wrench (gravity taken out) and the map applied to the rest; on W(q) that
+	 * is W(q) i, the air-core coils' wrench being linear in their currents */
+	const struct lin_model *m = c->lin;
+	const double(*M)[MAGLEV_MAX_COILS] = c->wrench_at_pose
+						     ? (const double(*)[MAGLEV_MAX_COILS])c->wmap_W
+						     : m->B;
+	for (int a = 0; a < AX_COUNT; a++) {
+		double w = c->wrench_bias[a] + (a == AX_Z ? c->weight_n : 0.0);
+		for (int j = 0; j < m->n_coils; j++)
+			w += M[a][j] * (out->current_a[j] - m->bias_a[j]);
+		c->wrench_cmd[a] = w;
+	}
 }
 
 void ctl_step(struct controller *c, double t_s, const struct est_state *est,
@@ -996,8 +1028,8 @@ static const struct param_desc ctl_desc[] = {
 	CTL("gains/kp_" ax, kp_override[i], 0, 0, 1e9, "1/s^2 (acceleration per error)"),  \
 	CTL("gains/kd_" ax, kd_override[i], 0, 0, 1e6, "1/s"),                              \
 	CTL("gains/ki_" ax, ki_override[i], 0, 0, 1e12, "1/s^3")
-	GAINS("x", 0), GAINS("y", 1), GAINS("z", 2), GAINS("psi", 3), GAINS("phi", 4),
-	GAINS("theta", 5),
+	GAINS("x", 0), GAINS("y", 1), GAINS("z", 2), GAINS("roll", 3), GAINS("pitch", 4),
+	GAINS("yaw", 5),
 #undef GAINS
 };
 

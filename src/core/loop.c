@@ -274,6 +274,11 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->mlocked = lp->mlocked;
 	s->tuning_seq = lp->tune_seq;
 	s->released_mask = c->released;
+	memcpy(s->wrench_cmd, c->wrench_cmd, sizeof(s->wrench_cmd));
+	s->release_seq = c->last_release_seq;
+	s->release_left_s = c->released ? c->release_until_s - t_s : 0.0;
+	s->releases_expired = c->releases_expired;
+	s->releases_refused = c->releases_refused;
 	if (c->plugin) { /* (the bench's copy of its name: ctl_plugin_use) */
 		memcpy(s->plugin_name, c->plugin_name, sizeof(s->plugin_name));
 	} else {

@@ -35,12 +35,13 @@ void Bench::advertise_controllers(bool again)
 	if (again) { // (roscpp registers a topic it already has only once: shut down first)
 		ext_wrench_sub_.shutdown();
 		ext_currents_sub_.shutdown();
-		ros::Publisher old[4];
+		ros::Publisher old[5];
 		{
 			std::lock_guard<std::recursive_mutex> io(io_mutex_);
 			old[0] = pose_pub_, old[1] = twist_pub_, old[2] = latency_pub_,
-			old[3] = plugin_latency_pub_;
-			pose_pub_ = twist_pub_ = latency_pub_ = plugin_latency_pub_ = ros::Publisher();
+			old[3] = plugin_latency_pub_, old[4] = wrench_pub_;
+			pose_pub_ = twist_pub_ = latency_pub_ = plugin_latency_pub_ = wrench_pub_ =
+				ros::Publisher();
 		}
 		for (ros::Publisher &p : old)
 			p.shutdown();
@@ -54,11 +55,13 @@ void Bench::advertise_controllers(bool again)
 	ext_currents_sub_ = e.subscribe("currents", 10, &Bench::on_ext_currents, this, hints);
 	ros::Publisher pose = nh_.advertise<geometry_msgs::PoseStamped>("pose", 10);
 	ros::Publisher twist = nh_.advertise<geometry_msgs::TwistStamped>("twist", 10);
+	ros::Publisher wrench = nh_.advertise<geometry_msgs::WrenchStamped>("wrench_commanded", 10);
 	ros::Publisher lat = nh_.advertise<maglev_bench::LatencyHistogram>("latency", 2);
 	ros::Publisher plat = c.advertise<maglev_bench::LatencyHistogram>("latency", 2);
 	std::lock_guard<std::recursive_mutex> io(io_mutex_);
 	pose_pub_ = pose;
 	twist_pub_ = twist;
+	wrench_pub_ = wrench;
 	latency_pub_ = lat;
 	plugin_latency_pub_ = plat;
 }
@@ -228,6 +231,11 @@ void Bench::publish_pose_twist(const maglev_snapshot &s, const ros::Time &stamp)
 	double w[3];
 	view_angular_velocity(s.pose, s.vel, w);
 	t.twist.angular = to_vector3(w);
+	geometry_msgs::WrenchStamped w;
+	w.header = p.header;
+	w.wrench = to_wrench(s.wrench_cmd);
+	if (wrench_pub_)
+		wrench_pub_.publish(w);
 	if (pose_pub_)
 		pose_pub_.publish(p);
 	if (twist_pub_)

@@ -74,6 +74,14 @@ geometry_msgs::Vector3 to_vector3(const double v[3])
 	return r;
 }
 
+geometry_msgs::Wrench to_wrench(const double w[AX_COUNT])
+{
+	geometry_msgs::Wrench m;
+	m.force = to_vector3(&w[AX_X]);
+	m.torque = to_vector3(&w[AX_PSI]);
+	return m;
+}
+
 geometry_msgs::Quaternion to_quat(const double xyzw[4])
 {
 	geometry_msgs::Quaternion q;

@@ -10,6 +10,7 @@
 #include <diagnostic_updater/DiagnosticStatusWrapper.h>
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Vector3.h>
+#include <geometry_msgs/Wrench.h>
 #include <std_msgs/ColorRGBA.h>
 #include <ros/ros.h>
 
@@ -31,6 +32,8 @@ int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen);
 geometry_msgs::Pose to_pose(const double q[AX_COUNT]);
 geometry_msgs::Point to_point(const double p[3]);
 geometry_msgs::Vector3 to_vector3(const double v[3]);
+// force (N) then torque (N m), as the core's AX_* order has them
+geometry_msgs::Wrench to_wrench(const double w[AX_COUNT]);
 geometry_msgs::Quaternion to_quat(const double xyzw[4]);
 std_msgs::ColorRGBA to_color(const float rgba[4]);
 std::string client_str(const std::string &s);

@@ -204,7 +204,7 @@ private:
 	ros::CallbackQueue ext_queue_;
 	std::unique_ptr<ros::AsyncSpinner> ext_spinner_;
 	ros::Subscriber ext_wrench_sub_, ext_currents_sub_;
-	ros::Publisher pose_pub_, twist_pub_, latency_pub_, plugin_latency_pub_;
+	ros::Publisher pose_pub_, twist_pub_, wrench_pub_, latency_pub_, plugin_latency_pub_;
 	std::mutex plugin_mutex_;           // the bench's plug-ins: services and the commands
 	uint64_t ext_refused_ = 0;          // external commands dropped (under plugin_mutex_)
 	ros::WallTimer latency_timer_;

@@ -55,7 +55,17 @@ void Bench::on_state_timer(const ros::WallTimerEvent &)
 	m.backend_faults = s.hw_faults;
 	m.pose = to_pose(s.pose);
 	m.twist.linear = to_vector3(&s.vel[AX_X]);
-	m.twist.angular = to_vector3(&s.vel[AX_PSI]); // psi, phi, theta: about x, y, z
+	double w[3];
+	view_angular_velocity(s.pose, s.vel, w); // (the base frame's, REP 103)
+	m.twist.angular = to_vector3(w);
+	for (int k = 0; k < 3; k++)
+		m.euler_rates[k] = s.vel[AX_PSI + k]; // roll, pitch, yaw rates
+	m.wrench_commanded = to_wrench(s.wrench_cmd);
+	for (int a = 0; a < AX_COUNT; a++)
+		if (s.released_mask & (1u << a))
+			m.released_axes.push_back(req_ros_axis_name(a));
+	m.release_left_s = s.release_left_s;
+	m.releases_expired = s.releases_expired;
 	m.goal = to_pose(s.goal);
 	for (int a = 0; a < AX_COUNT; a++) {
 		m.reference[a] = s.ref[a];

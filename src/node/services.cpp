@@ -354,7 +354,7 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 		mask |= 1u << a;
 	}
 	char msg[REQ_MESSAGE_MAX];
-	res.success = req_run_release(mask, &bench_, &cmd_, &req_wall_clock, msg);
+	res.success = req_run_release(mask, req.duration_s, &bench_, &cmd_, &req_wall_clock, msg);
 	res.message = msg;
 	if (res.success)
 		ROS_INFO("maglev bench: %s", msg);

@@ -78,7 +78,7 @@ static void report(long seq, const char *what)
 {
 	fprintf(stderr,
 		"sequence %ld, t = %.4f s: %s: mode %s, faults %u, truth x %.4f y %.4f z %.4f mm "
-		"psi %.3f phi %.3f theta %.3f mrad\n",
+		"roll %.3f pitch %.3f yaw %.3f mrad\n",
 		seq, snap.t_s, what, ctl_mode_name(snap.mode), snap.faults, snap.truth_pose[0] * 1e3,
 		snap.truth_pose[1] * 1e3, snap.truth_pose[2] * 1e3, snap.truth_pose[3] * 1e3,
 		snap.truth_pose[4] * 1e3, snap.truth_pose[5] * 1e3);
@@ -379,7 +379,7 @@ int main(int argc, char **argv)
 	       plant_kind_name(b.plant.kind), b.loop.rate_hz,
 	       tuning_max ? "at the tuning's maximum" : "as configured", st.sequences, n_seq,
 	       st.goals, st.cycles / b.loop.rate_hz, wall);
-	printf("largest |true pose|: x %.4f y %.4f z %.4f mm, psi %.3f phi %.3f theta %.3f mrad\n",
+	printf("largest |true pose|: x %.4f y %.4f z %.4f mm, roll %.3f pitch %.3f yaw %.3f mrad\n",
 	       st.worst_abs[0] * 1e3, st.worst_abs[1] * 1e3, st.worst_abs[2] * 1e3,
 	       st.worst_abs[3] * 1e3, st.worst_abs[4] * 1e3, st.worst_abs[5] * 1e3);
 	double wt = fmax(st.worst_out[0], fmax(st.worst_out[1], st.worst_out[2]));

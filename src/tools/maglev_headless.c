@@ -415,7 +415,7 @@ int main(int argc, char **argv)
 	if (can)
 		hw_socketcan_stats(can, &cs);
 	printf("headless: hold samples %ld (outside hold %llu), estimated error RMS x %.3f y %.3f "
-	       "z %.3f um phi %.3f theta %.3f psi %.3f urad, max x %.3f y %.3f z %.3f um, "
+	       "z %.3f um roll %.3f pitch %.3f yaw %.3f urad, max x %.3f y %.3f z %.3f um, "
 	       "faults 0x%x hw 0x%x, final mode %s, overruns %llu",
 	       n_hold, (unsigned long long)hold_cycles_outside,
 	       1e6 * sqrt(sum2[0] / (n_hold ? n_hold : 1)), 1e6 * sqrt(sum2[1] / (n_hold ? n_hold : 1)),

@@ -150,7 +150,7 @@ int main(int argc, char **argv)
 		   "enabled,gap_valid_mask,estimate_used_mask,wake_latency_s,prev_cycle_time_s,"
 		   "overruns");
 	for (uint32_t k = 0; k < h.n_sensors; k++)
-		fprintf(o, ",gap_%s_m", h.sensor_names[k]);
+		fprintf(o, ",%s_m", h.sensor_names[k]); /* gap_sensor_<n>_m (rig.c) */
 	const char *const groups[] = {"pose", "vel", "ref", "goal", "truth"};
 	for (int g = 0; g < 5; g++)
 		for (int a = 0; a < AX_COUNT; a++) {

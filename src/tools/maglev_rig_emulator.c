@@ -524,7 +524,7 @@ int main(int argc, char **argv)
 		e.log = fopen(log_path, "w");
 		if (!e.log)
 			bench_die(log_path, strerror(errno));
-		fprintf(e.log, "t_s,mono_s,x_m,y_m,z_m,phi_rad,theta_rad,psi_rad,vz_m_s,current_max_a,"
+		fprintf(e.log, "t_s,mono_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,vz_m_s,current_max_a,"
 			       "enable,tripped,setpoints,syncs,descent_near_pads_m_s\n");
 	}
 	signal(SIGINT, on_signal);

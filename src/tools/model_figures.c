@@ -307,7 +307,7 @@ int model_free_vibration(const char *dir, const char *name, struct hw_sim *sim,
 		free(x);
 		return -1;
 	}
-	fprintf(f, "t_s,x_m,y_m,z_m,psi_rad,phi_rad,theta_rad\n");
+	fprintf(f, "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad\n");
 	/* modal PD on the unstable modes only: each one placed at 8 Hz, damping ratio 0.7 */
 	const double wc = 2 * MAGLEV_PI * 8.0, zc = 0.7;
 	for (int k = 0; k < n; k++) {

@@ -31,9 +31,9 @@ BAD = [
      "outside the workspace: x"),
     ("outside the workspace in z", dict(frame="maglev_base", z=-2e-3),
      "outside the workspace: z"),
-    ("outside the workspace in theta",
+    ("outside the workspace in yaw",
      dict(frame="maglev_base", q=u.quat_about_z(math.radians(1.5))),
-     "outside the workspace: theta"),
+     "outside the workspace: yaw"),
     # inside the workspace box, but low and tilted about x and y a corner reaches its pad
     ("a corner on the pads",
      dict(frame="maglev_base", z=-1e-3, q=(

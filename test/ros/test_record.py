@@ -107,7 +107,7 @@ class RecordTest(unittest.TestCase):
         self.assertEqual(len(rows), r.samples)
         cols = rows[0].keys()
         for want in ["cycle", "t_s", "mode", "pose_z_m", "ref_yaw_rad", "truth_x_m",
-                     "vel_z_m_s", "wake_latency_s", "gap_%s_m" % names[0],
+                     "vel_z_m_s", "wake_latency_s", "%s_m" % names[0],
                      "current_%s_a" % coils[0], "measured_%s_a" % coils[-1],
                      "temperature_%s_c" % coils[0], "truth_temperature_%s_c" % coils[-1]]:
             self.assertIn(want, cols)

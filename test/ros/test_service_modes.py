@@ -38,7 +38,7 @@ class ServiceModesTest(unittest.TestCase):
         watch.wait(lambda m: m.mode == S.MODE_IDLE, 30.0, "landed at start")
 
         # idle
-        self.expect(call("land"), True, "already landed, coils off")
+        self.expect(call("land"), True, "already landed")
         self.expect(call("reset"), True, "no latched fault")
         self.expect(call("estop"), True, "e-stop latched; coils are off")
         self.expect(call("levitate"), False, "latched fault (estop); call reset first")
@@ -47,7 +47,7 @@ class ServiceModesTest(unittest.TestCase):
 
         # lift-off
         self.expect(call("levitate"), True, "lifting off")
-        self.expect(call("levitate"), False, "already up (mode liftoff)")
+        self.expect(call("levitate"), True, "already lifting off")
         self.expect(call("reset"), True, "no latched fault")
         self.expect(call("land"), True, "landing")  # a lift-off can be called off
 
@@ -65,7 +65,7 @@ class ServiceModesTest(unittest.TestCase):
         # hold
         self.expect(call("levitate"), True, "lifting off")
         u.wait_for_hold(watch)
-        self.expect(call("levitate"), False, "already up (mode hold)")
+        self.expect(call("levitate"), True, "already levitating")
         self.expect(call("reset"), True, "no latched fault")
         self.expect(call("estop"), True, "e-stop latched; landing")
         m = watch.wait(lambda m: m.mode == S.MODE_IDLE, 20.0, "landed after the e-stop")

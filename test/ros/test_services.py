@@ -29,14 +29,14 @@ class ServicesTest(unittest.TestCase):
         self.assertLess(watch.get().pose.position.z, -1.4e-3)
         r = call("land")
         self.assertTrue(r.success)
-        self.assertIn("already landed", r.message)
+        self.assertEqual(r.message, "already landed")
 
         r = call("levitate")
         self.assertTrue(r.success, r.message)
         u.wait_for_hold(watch)
-        r = call("levitate")
-        self.assertFalse(r.success)
-        self.assertIn("already up", r.message)
+        r = call("levitate")  # (as land answers a landed bench)
+        self.assertTrue(r.success)
+        self.assertEqual(r.message, "already levitating")
 
         r = call("estop")
         self.assertTrue(r.success, r.message)

@@ -2,7 +2,7 @@
 """maglev_model --out: every figure of the paper is written as CSV and PNG, the paper
 plant's free vibration gives Table 3's frequencies and the configured damping by
 logarithmic decrement, and the field plant at the bench's operating point (the least
-dissipation: the levitating pairs alone) rings in Z, psi and phi at their modes'
+dissipation: the levitating pairs alone) rings in Z, roll (psi) and pitch (phi) at their modes'
 frequencies while X and Y are reported unstable.
 
     check_model_figures.py MAGLEV_MODEL SOURCE_DIR
@@ -34,8 +34,8 @@ def main():
     names = ["fig5_axial_force_vs_solenoid", "fig6_centering_force_a_lengths",
              "fig6_centering_force_b_currents", "fig7_levitating_force_a_lengths",
              "fig7_levitating_force_b_currents", "fig8_radial_force_a_z",
-             "fig8_radial_force_b_currents", "fig10_paper_z", "fig10_paper_psi",
-             "fig10_field_z", "fig10_field_psi", "fig10_field_phi"]
+             "fig8_radial_force_b_currents", "fig10_paper_z", "fig10_paper_roll",
+             "fig10_field_z", "fig10_field_roll", "fig10_field_pitch"]
     for n in names:
         png = os.path.join(out, n + ".png")
         ok = os.path.exists(png) and os.path.getsize(png) > 10000
@@ -51,7 +51,7 @@ def main():
         return rows[0], [[float(v) for v in r] for r in rows[1:]]
 
     head, rows = table("fig10_paper_z")
-    check(head == ["t_s", "x_m", "y_m", "z_m", "psi_rad", "phi_rad", "theta_rad"],
+    check(head == ["t_s", "x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad"],
           "Fig. 10 CSV has the issue's columns")
     check(abs(rows[0][3] - 0.5e-3) < 1e-9 and len(rows) >= 4000, "Z released from 0.5 mm, 4 s")
 
@@ -91,26 +91,26 @@ def main():
           "and falls back (%.3f N)" % (max(f), 1e3 * rows[k][0], 100 * (max(f) / f[0] - 1), f[-1]))
 
     # the paper plant's free vibration: Table 3's frequencies and the configured damping
-    for axis in ("z", "psi"):
+    for axis in ("z", "roll"):
         m = re.search(r"^  %s +from .*? by log decrement .*?: f ([0-9.]+) Hz.*damping "
                       r"([0-9.e+-]+) " % axis, run.stdout, re.M)
         check(m is not None, "paper %s: an estimate is printed" % axis)
         if not m:
             continue
         f_est, c_est = float(m.group(1)), float(m.group(2))
-        f_model = {"z": 4.1112, "psi": 3.2295}[axis]   # sqrt(K/I) from Table 3
-        c_cfg = {"z": 0.66, "psi": 0.00065}[axis]
+        f_model = {"z": 4.1112, "roll": 3.2295}[axis]   # sqrt(K/I) from Table 3
+        c_cfg = {"z": 0.66, "roll": 0.00065}[axis]
         check(abs(f_est / f_model - 1) < 0.01, "paper %s: %.4f Hz vs Table 3's %.4f Hz"
               % (axis, f_est, f_model))
         check(abs(c_est / c_cfg - 1) < 0.02, "paper %s: damping %.4g vs configured %.4g"
               % (axis, c_est, c_cfg))
     # the field plant (solid magnets, the bench's operating point: least dissipation, the
-    # centering coils at about 0 A): Z, psi and phi ring on the levitating pairs' axial
+    # centering coils at about 0 A): Z, roll and pitch ring on the levitating pairs' axial
     # springs, each at its linear mode's frequency within 5 % (measured -0.01 %), with the
     # configured damping within 2 % (measured +0.0 and +0.6 %); Z near the paper's measured
     # "about 5 Hz" (5.18 Hz); X and Y are unstable there (Earnshaw: the pairs' radial push)
     field = run.stdout[run.stdout.find("field plant: the unstable modes"):]
-    for axis, c_cfg in (("z", 0.66), ("psi", 0.00065), ("phi", 0.00065)):
+    for axis, c_cfg in (("z", 0.66), ("roll", 0.00065), ("pitch", 0.00065)):
         m = re.search(r"^  %s +from .*? by log decrement .*?: f ([0-9.]+) Hz.*damping "
                       r"([0-9.e+-]+) .*\n +model: mode ([0-9.]+) Hz" % axis, field, re.M)
         check(m is not None, "field plant: %s vibrates freely, an estimate is printed" % axis)

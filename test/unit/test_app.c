@@ -530,8 +530,16 @@ TEST(move_step_succeeds_after_settling_and_times_out_naming_the_worst_axis)
 	s.pose[AX_Y] += 8e-6;
 	CHECK(move_step(&w, &s, 4.99, &fb, msg, sizeof(msg)) == MOVE_GOING);
 	CHECK(move_step(&w, &s, 5.01, &fb, msg, sizeof(msg)) == MOVE_TIMED_OUT);
-	CHECK(strcmp(msg, "not within the tolerance after 5.01 s (y off by 4 times its tolerance); "
-			  "the goal stays set") == 0);
+	CHECK(strcmp(msg, "not within the tolerance after 5.01 s (y off by 8 um, 4 times its "
+			  "tolerance of 2 um); the goal stays set") == 0);
+	/* a rotation, in urad */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s = moving(r.goal, 0.0);
+	s.pose[AX_PSI] += 3.0 * defaults.tolerance_rot_rad;
+	CHECK(move_step(&w, &s, 5.01, &fb, msg, sizeof(msg)) == MOVE_TIMED_OUT);
+	if (!strstr(msg, "(roll off by ") || !strstr(msg, " urad, 3 times its tolerance of "))
+		printf("%s\n", msg);
+	CHECK(strstr(msg, "(roll off by ") && strstr(msg, " urad, 3 times its tolerance of "));
 	bench_close(&tb);
 }
 
@@ -739,7 +747,7 @@ TEST(requests_are_refused_or_answered_at_once_when_the_state_says_so)
 	CHECK(req_begin(&w, REQ_LEVITATE, NULL, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "no state from the loop") == 0);
 	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
-	CHECK(!ok && strcmp(msg, "already up (mode hold)") == 0);
+	CHECK(ok && strcmp(msg, "already levitating") == 0);
 	s.mode = CTL_IDLE;
 	s.faults = CTL_FAULT_ESTOP;
 	CHECK(req_begin(&w, REQ_LEVITATE, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
@@ -752,7 +760,7 @@ TEST(requests_are_refused_or_answered_at_once_when_the_state_says_so)
 	CHECK(ok && strcmp(msg, "already landing") == 0);
 	s.mode = CTL_IDLE;
 	CHECK(req_begin(&w, REQ_LAND, &s, RIG, false, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
-	CHECK(ok && strcmp(msg, "already landed, coils off") == 0);
+	CHECK(ok && strcmp(msg, "already landed") == 0);
 	CHECK(req_begin(&w, REQ_RESET, &s, RIG, true, 0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(ok && strcmp(msg, "no latched fault") == 0);
 	/* an e-stop is posted whatever the state, even without one */
@@ -840,27 +848,40 @@ TEST(release_refuses_an_axis_the_model_cannot_hold_passively)
 	bool ok;
 
 	CHECK(tb.model.lin.K[AX_Z][AX_Z] > 0 && tb.model.lin.K[AX_THETA][AX_THETA] < 0);
-	CHECK(req_release_begin(&w, 1u << AX_THETA | 1u << AX_Z, &tb.model.lin, "paper", &s, 0.0,
+	CHECK(req_release_begin(&w, 1u << AX_THETA | 1u << AX_Z, 5.0, &tb.model.lin, "paper", &s, 0.0,
 				&ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strstr(msg, "yaw is not passively stable on the paper model (stiffness -") &&
 	      strstr(msg, "N m/rad): released, it would fall away; it stays held"));
 	/* not holding: refused, with the mode and the fault */
 	s.mode = CTL_LANDING;
 	s.faults = CTL_FAULT_TRACKING;
-	CHECK(req_release_begin(&w, 1u << AX_Z, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+	CHECK(req_release_begin(&w, 1u << AX_Z, 5.0, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
 				sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "not holding (mode landing, latched fault tracking)") == 0);
 	/* z while holding: posted, done when the loop shows it released */
 	s = holding(1000);
-	CHECK(req_release_begin(&w, 1u << AX_Z | 1u << AX_X, &tb.model.lin, "paper", &s, 0.0, &ok,
+	CHECK(req_release_begin(&w, 1u << AX_Z | 1u << AX_X, 5.0, &tb.model.lin, "paper", &s, 0.0, &ok,
 				msg, sizeof(msg)) == REQ_POST);
+	w.release_seq = 7; /* (what req_serve posted) */
 	CHECK(req_step(&w, &s, 0.01, &ok, msg, sizeof(msg)) == REQ_WAIT);
 	s.released_mask = 1u << AX_Z | 1u << AX_X;
+	CHECK(req_step(&w, &s, 0.015, &ok, msg, sizeof(msg)) == REQ_WAIT); /* (an older one's) */
+	s.release_seq = 7;
 	CHECK(req_step(&w, &s, 0.02, &ok, msg, sizeof(msg)) == REQ_DONE);
-	CHECK(ok && strcmp(msg, "released: x, z (the other axes held)") == 0);
+	CHECK(ok && strcmp(msg, "released: x, z for 5 s, renewed by releasing them again (the "
+				 "other axes held)") == 0);
+	/* the lease is required, at most CTL_RELEASE_MAX_S; nothing is posted without it */
+	const double bad_lease[] = {0.0, -1.0, 60.001, NAN, INFINITY};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(bad_lease); k++) {
+		CHECK(req_release_begin(&w, 1u << AX_Z, bad_lease[k], &tb.model.lin, "paper", &s,
+					0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
+		CHECK(!ok && strstr(msg, "a release needs its lease: duration_s within (0, 60] s"));
+	}
+	CHECK(req_release_begin(&w, 1u << AX_Z, 60.0, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+				sizeof(msg)) == REQ_POST);
 	/* every axis held again: allowed in any mode */
 	s.mode = CTL_IDLE;
-	CHECK(req_release_begin(&w, 0, &tb.model.lin, "paper", &s, 0.0, &ok, msg, sizeof(msg)) ==
+	CHECK(req_release_begin(&w, 0, 0.0, &tb.model.lin, "paper", &s, 0.0, &ok, msg, sizeof(msg)) ==
 	      REQ_POST);
 	CHECK(req_step(&w, &s, REQ_TAKE_TIMEOUT_S, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "the loop did not take it") == 0);
@@ -933,18 +954,23 @@ TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
 	CHECK(sc.cycles > 0 && sc.t_s - 100.0 < REQ_TAKE_TIMEOUT_S);
 	stepping_sleep(&sc, 3.0); /* lifted off and holding */
 	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_HOLD);
-	CHECK(!req_run(REQ_LEVITATE, &tb, &c, &clk, msg) &&
-	      strcmp(msg, "already up (mode hold)") == 0);
+	CHECK(req_run(REQ_LEVITATE, &tb, &c, &clk, msg) &&
+	      strcmp(msg, "already levitating") == 0);
 	CHECK(c.cmd.request_seq == 1); /* refused at once: nothing posted */
 	/* a goal, then a release of z (stable on the paper model): each its own sequence */
 	const double g[AX_COUNT] = {1e-4, 0, 0, 0, 0, 0};
 	bench_cmd_goal(&c, g);
 	CHECK(c.cmd.goal_seq == 1 && c.cmd.goal[0] == 1e-4 && c.cmd.request_seq == 1);
-	CHECK(req_run_release(1u << AX_Z, &tb, &c, &clk, msg) &&
-	      strcmp(msg, "released: z (the other axes held)") == 0);
+	CHECK(req_run_release(1u << AX_Z, 2.0, &tb, &c, &clk, msg) &&
+	      strcmp(msg, "released: z for 2 s, renewed by releasing them again (the other "
+			  "axes held)") == 0);
 	CHECK(c.cmd.release_seq == 1 && c.cmd.release_mask == 1u << AX_Z && c.cmd.goal_seq == 1);
-	CHECK(bench_snapshot(tb.loop, &s) && s.released_mask == 1u << AX_Z);
-	CHECK(req_run_release(0, &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
+	CHECK(c.cmd.release_for_s == 2.0);
+	CHECK(bench_snapshot(tb.loop, &s) && s.released_mask == 1u << AX_Z && s.release_seq == 1);
+	/* renewed: answered once the loop took the renewal, not at once on the old mask */
+	CHECK(req_run_release(1u << AX_Z, 2.0, &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
+	CHECK(bench_snapshot(tb.loop, &s) && s.release_seq == 2 && s.release_left_s > 1.99);
+	CHECK(req_run_release(0, 0.0, &tb, &c, &clk, msg) && c.cmd.release_seq == 3);
 	/* an e-stop: latched and landing; landed, a land is answered at once; a reset clears */
 	CHECK(req_run(REQ_ESTOP, &tb, &c, &clk, msg) &&
 	      strcmp(msg, "e-stop latched; landing") == 0);
@@ -952,7 +978,7 @@ TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
 	CHECK(bench_snapshot(tb.loop, &s) && s.mode == CTL_IDLE && (s.faults & CTL_FAULT_ESTOP));
 	const uint32_t before = c.cmd.request_seq;
 	CHECK(req_run(REQ_LAND, &tb, &c, &clk, msg) &&
-	      strcmp(msg, "already landed, coils off") == 0 && c.cmd.request_seq == before);
+	      strcmp(msg, "already landed") == 0 && c.cmd.request_seq == before);
 	CHECK(req_run(REQ_RESET, &tb, &c, &clk, msg));
 	CHECK(bench_snapshot(tb.loop, &s) && s.faults == 0);
 	/* a reset that asks for a recovery on a backend that cannot: the reason */

@@ -543,7 +543,7 @@ TEST(gains_are_derived_or_overridden_per_axis)
 	CHECK(strcmp(ctl_param_table.desc[0].key, "controller/bandwidth_trans_hz") == 0);
 	bool found = false;
 	for (size_t k = 0; k < ctl_param_table.n; k++)
-		found = found || strcmp(ctl_param_table.desc[k].key, "controller/gains/kp_theta") == 0;
+		found = found || strcmp(ctl_param_table.desc[k].key, "controller/gains/kp_yaw") == 0;
 	CHECK(found);
 }
 

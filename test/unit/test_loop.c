@@ -345,6 +345,121 @@ TEST(tuning_while_holding_is_bumpless_and_bounded)
 	bench_close(&tb);
 }
 
+
+/* The cycle of the loop time t at which a release posted before cycle k0 with lease L ends:
+ * the controller holds the axis again in the first cycle whose time is not before
+ * t(k0) + L, counted here from the loop's period alone. */
+static long lease_end_cycle(long k0, double lease_s, double period_s)
+{
+	return (long)ceil((double)k0 + lease_s / period_s - 1e-9);
+}
+
+/* A release is a lease (issue 17): the axis is held again by the loop itself when its lease
+ * runs out, to the cycle, whatever the client does; the same release posted again renews
+ * it from the cycle that takes it; a lease out of range (0, 60] s is ignored and counted,
+ * and changes nothing; the platform returns to its goal once held. */
+TEST(a_release_is_a_lease_the_loop_ends_by_itself)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	const double dt = loop_period_s(lp);
+	levitate_and_hold(lp, &cmd, 3e-4, 3.0);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.released_mask == 0);
+	/* bad leases first: nothing released, each counted */
+	const double bad[] = {0.0, -0.5, 60.5, NAN, INFINITY};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(bad); k++) {
+		cmd.release_seq++;
+		cmd.release_mask = 1u << AX_Z;
+		cmd.release_for_s = bad[k];
+		loop_post(lp, &cmd);
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s) && s.released_mask == 0);
+		CHECK(s.releases_refused == k + 1 && s.release_seq == cmd.release_seq);
+	}
+	/* released for 0.2502 s at cycle k0 (not a whole number of periods: the end is one
+	 * cycle, not a rounding's choice between two) */
+	const double lease_s = 0.2502;
+	const long k0 = (long)s.cycle + 1; /* the next cycle takes it */
+	cmd.release_seq++;
+	cmd.release_for_s = lease_s;
+	loop_post(lp, &cmd);
+	/* renewed after 0.2 s: the end moves to a lease after the renewal */
+	const long k_renew = k0 + lround(0.2 / dt);
+	const long k_end = lease_end_cycle(k_renew, lease_s, dt);
+	long k_held = -1;
+	for (long k = k0; k <= k_end + 2000; k++) {
+		if (k == k_renew) {
+			cmd.release_seq++;
+			loop_post(lp, &cmd);
+		}
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s) && (long)s.cycle == k);
+		if (k < k_end) {
+			if (s.released_mask != 1u << AX_Z)
+				fprintf(stderr, "cycle %ld (end %ld): held early\n", k, k_end);
+			CHECK(s.released_mask == 1u << AX_Z);
+			const long from = k < k_renew ? k0 : k_renew;
+			CHECK(fabs(s.release_left_s - (lease_s - (double)(k - from) * dt)) < 1e-9);
+		} else if (k_held < 0 && s.released_mask == 0) {
+			k_held = k;
+		}
+	}
+	fprintf(stderr, "lease: released at cycle %ld, renewed at %ld, held again at %ld "
+		"(expected %ld)\n", k0, k_renew, k_held, k_end);
+	CHECK(k_held == k_end);
+	CHECK(s.releases_expired == 1 && s.releases_refused == 5 && s.release_left_s == 0.0);
+	/* held: back at its goal, no fault */
+	CHECK(s.mode == CTL_HOLD && s.faults == 0 && fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
+	/* the command still carries the mask: it is not taken again (no new seq) */
+	for (int k = 0; k < 100; k++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.released_mask == 0 && s.releases_expired == 1);
+	bench_close(&tb);
+}
+
+/* The commanded wrench (what the currents ask of the magnets, on the controller's model)
+ * against Newton: holding still, the coils carry the platform's weight m g and nothing
+ * else, on the mean over a second (each cycle's currents carry the sensors' noise).
+ * Zero once landed. */
+TEST(the_commanded_wrench_carries_the_weight)
+{
+	struct maglev_loop *lp;
+	struct ctl_command cmd = {0};
+	struct maglev_snapshot s;
+	char err[256];
+	double mean[AX_COUNT] = {0};
+
+	CHECK(make_loop(0.0, &lp, err, sizeof(err)) == 0);
+	levitate_and_hold(lp, &cmd, 2e-4, 4.0);
+	const long n = lround(1.0 / loop_period_s(lp));
+	for (long c = 0; c < n; c++) {
+		loop_cycle(lp);
+		CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && s.faults == 0);
+		for (int a = 0; a < AX_COUNT; a++)
+			mean[a] += s.wrench_cmd[a] / (double)n;
+	}
+	const double mg = tb.cfg.rig.body.mass_kg * 9.80665;
+	fprintf(stderr, "mean wrench %.2e %.2e %.6f N, %.2e %.2e %.2e N m; m g %.6f N\n",
+		mean[0], mean[1], mean[2], mean[3], mean[4], mean[5], mg);
+	CHECK(fabs(mean[AX_Z] - mg) < 1e-3 * mg);
+	for (int a = 0; a < AX_COUNT; a++)
+		if (a != AX_Z)
+			CHECK(fabs(mean[a]) < (a < 3 ? 1e-4 * mg : 1e-6));
+	cmd.request_seq++;
+	cmd.request = CTL_REQ_LAND;
+	loop_post(lp, &cmd);
+	for (long c = 0; c < lround(3.0 / loop_period_s(lp)); c++)
+		loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_IDLE);
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(s.wrench_cmd[a] == 0.0);
+	bench_close(&tb);
+}
+
 /* The free-vibration experiment on the loop (paper plant): z released at 0.3 mm rings down
  * about the magnets' own equilibrium at the model's natural frequency and damping (4.11 Hz,
  * zeta = c / (2 m w) = 0.058), the other axes held; re-engaged, it moves back smoothly. */
@@ -363,6 +478,7 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 	CHECK(loop_snapshot(lp, &s) && s.mode == CTL_HOLD && fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
 	cmd.release_seq++;
 	cmd.release_mask = 1u << AX_Z;
+	cmd.release_for_s = 30.0;
 	loop_post(lp, &cmd);
 	double xmax = 0.0;
 	for (long k = 0; k < lround(3.0 * rate) && n < 20000; k++) {
@@ -396,6 +512,7 @@ TEST(a_released_axis_rings_at_the_models_frequency_and_is_taken_back)
 	 * take the reference back up), and the next lift-off holds every axis */
 	cmd.release_seq++;
 	cmd.release_mask = 1u << AX_Z;
+	cmd.release_for_s = 30.0;
 	loop_post(lp, &cmd);
 	for (long k = 0; k < lround(0.5 * rate); k++)
 		loop_cycle(lp);
@@ -653,6 +770,7 @@ TEST(a_landing_with_an_axis_released_starts_where_the_axis_is)
 	levitate_and_hold(lp, &cmd, 3e-4, 3.0);
 	cmd.release_seq++;
 	cmd.release_mask = 1u << AX_Z;
+	cmd.release_for_s = 30.0;
 	loop_post(lp, &cmd);
 	/* a quarter period of the paper plant's 4.1 Hz ring: Z well away from 0.3 mm */
 	double z_away = 0.0;
@@ -693,6 +811,9 @@ static const struct test_case cases[] = {
 	{"latency_histogram_bins_are_powers_of_two", test_latency_histogram_bins_are_powers_of_two},
 	{"sim_silence_from_another_thread_is_applied_by_the_cycle",
 	 test_sim_silence_from_another_thread_is_applied_by_the_cycle},
+	{"the_commanded_wrench_carries_the_weight", test_the_commanded_wrench_carries_the_weight},
+	{"a_release_is_a_lease_the_loop_ends_by_itself",
+	 test_a_release_is_a_lease_the_loop_ends_by_itself},
 	{"a_released_axis_rings_at_the_models_frequency_and_is_taken_back",
 	 test_a_released_axis_rings_at_the_models_frequency_and_is_taken_back},
 	{"tuning_while_holding_is_bumpless_and_bounded",

@@ -179,7 +179,7 @@ def summary(text):
 def hold_error(rows, t0, t1):
     """Largest and RMS true-pose error over the emulator's log rows within [t0, t1]."""
     sel = [r for r in rows if t0 <= r["mono_s"] <= t1]
-    keys = ["x_m", "y_m", "z_m", "phi_rad", "theta_rad", "psi_rad"]
+    keys = ["x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad"]
     mx = [max(abs(r[k]) for r in sel) for k in keys] if sel else [math.inf] * 6
     rms = [math.sqrt(sum(r[k] ** 2 for r in sel) / len(sel)) for k in keys] if sel else [math.inf] * 6
     return len(sel), mx, rms

@@ -49,6 +49,8 @@ struct req_wait {
 	uint32_t faults_before;   /* reset: what was latched */
 	bool backend_recovered;   /* reset: the backend was recovered first */
 	uint32_t release_mask;    /* release: the axes (bit AX_*) to release, 0: hold all */
+	double release_lease_s;   /* release: for how long (loop time) */
+	uint32_t release_seq;     /* release: the command's, once posted */
 };
 
 /* The axes' names as ROS users know them (REP 103, the action's and services' order):
@@ -67,12 +69,16 @@ int req_loop_request(int kind);
 int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 	      const struct rig *rig, bool can_recover, double now_s, bool *success, char *msg,
 	      size_t msglen);
-/* Release the axes in mask (0: hold every axis again) at now_s on snapshot s: refused with
- * why when an axis is not passively stable on the controller's model lin (its restoring
- * stiffness K[a][a] at the bias currents is not positive: released, it would fall away)
- * or the bench is not holding; else REQ_POST (post the command with release_mask = mask),
- * then req_step() until the loop shows it. model_name: "paper" or "field", for messages. */
-int req_release_begin(struct req_wait *w, uint32_t mask, const struct lin_model *lin,
+/* Release the axes in mask (0: hold every axis again) for lease_s of loop time (renewed
+ * by the same release again before it runs out) at now_s on snapshot s: refused with why
+ * when lease_s is not within (0, CTL_RELEASE_MAX_S] (a release without a lease: the
+ * lease is required; an empty mask needs none), an axis is not passively stable on the
+ * controller's model lin (its restoring stiffness K[a][a] at the bias currents is not
+ * positive: released, it would fall away) or the bench is not holding; else REQ_POST
+ * (post the command with release_mask = mask), then req_step() until the loop shows it.
+ * model_name: "paper" or "field", for messages. */
+int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s,
+		      const struct lin_model *lin,
 		      const char *model_name, const struct maglev_snapshot *s, double now_s,
 		      bool *success, char *msg, size_t msglen);
 /* The caller's recovery ended: rc 0, or its error in why. */
@@ -108,8 +114,9 @@ bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct ben
  * req_serve). */
 bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_clock *clk,
 	     char msg[REQ_MESSAGE_MAX]);
-/* The release of mask (req_release_begin on b's controller model), to its answer. */
-bool req_run_release(uint32_t mask, struct bench *b, struct bench_cmd *c,
+/* The release of mask for lease_s (req_release_begin on b's controller model), to its
+ * answer. */
+bool req_run_release(uint32_t mask, double lease_s, struct bench *b, struct bench_cmd *c,
 		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
 
 /* The landing a shutdown waits for, in the loop's own time (its cycles: a loop that runs
