@@ -58,9 +58,9 @@ find_package(Threads REQUIRED)
 if(NOT MAGLEV_CORE_ONLY)
   find_package(catkin REQUIRED COMPONENTS
     actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure
-    geometry_msgs message_generation roscpp std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros
-    visualization_msgs)
-  catkin_python_setup() # the Python client (setup.py, src/maglev_bench), before the messages
+    geometry_msgs message_generation roscpp sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs
+    tf2_ros visualization_msgs)
+  catkin_python_setup() # the Python client (setup.py, python/maglev_bench), before the messages
   add_message_files(FILES MaglevState.msg CoilCurrents.msg LatencyHistogram.msg)
   add_service_files(FILES InjectFault.srv RecordStart.srv RecordStop.srv Release.srv
     ListControllers.srv LoadController.srv SwitchController.srv UnloadController.srv)
@@ -69,7 +69,7 @@ if(NOT MAGLEV_CORE_ONLY)
   generate_dynamic_reconfigure_options(cfg/Controller.cfg)
   catkin_package(
     CATKIN_DEPENDS actionlib actionlib_msgs diagnostic_msgs diagnostic_updater
-    dynamic_reconfigure geometry_msgs message_runtime roscpp std_msgs std_srvs tf2
+    dynamic_reconfigure geometry_msgs message_runtime roscpp sensor_msgs std_msgs std_srvs tf2
     tf2_geometry_msgs tf2_ros visualization_msgs)
 endif()
 
@@ -465,7 +465,7 @@ install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless mag
 install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # the C headers: what a controller plug-in builds against (docs/controllers.md)
 install(DIRECTORY include/maglev DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/freevib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/freevib scripts/maglev_rviz DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # (catkin_lint) the developer's scripts (./maglev, tools/*) run from the source tree and the
 # fuzz target is a test (catkin_lint's one warning): none belongs in an installed package
 #catkin_lint: ignore uninstalled_script
@@ -493,10 +493,12 @@ if(CATKIN_ENABLE_TESTING AND rostest_FOUND)
   add_rostest(test/ros/bench_bad_params.test)
   add_rostest(test/ros/bench_heat_memory.test)
   add_rostest(test/ros/bench_rosbag.test)
+  add_rostest(test/ros/bench_replay.test)
   add_rostest(test/ros/bench_rviz.test)
   add_rostest(test/ros/bench_two_benches.test)
   add_rostest(test/ros/bench_remote_client.test)
   add_rostest(test/ros/bench_freevib.test)
+  add_rostest(test/ros/bench_python_client.test)
   add_rostest(test/ros/bench_freevib_field.test)
   add_rostest(test/ros/bench_service_modes.test)
   add_rostest(test/ros/bench_bad_input.test)

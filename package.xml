@@ -29,6 +29,7 @@
   <depend>diagnostic_updater</depend>
   <depend>diagnostic_msgs</depend>
   <depend>visualization_msgs</depend>
+  <depend>sensor_msgs</depend>
   <depend>dynamic_reconfigure</depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>

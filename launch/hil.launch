@@ -3,43 +3,28 @@
      roslaunch maglev_bench hil.launch [interface:=vcan0] [layout:=fd] [rviz:=true]
   Needs a CAN interface that is up (on a Linux with vcan:
   sudo modprobe vcan; sudo ip link add dev vcan0 type vcan; sudo ip link set vcan0 mtu 72 up).
-  Arguments:
-    interface      CAN interface (default vcan0)
-    layout         fd (CAN FD, the default) or classic (then loop_rate_hz 1000 with
-                   exchange_divider 2: a 500 Hz exchange)
-    loop_rate_hz   the server's loop (default 2000)
-    exchange_divider  one CAN exchange every N loop cycles (default 1)
-    plant          the emulator's physics and the controller's model: field or paper
-    watchdog_s     the emulator's amplifier watchdog (default 0.020)
-    emulator_args  more emulator options, e.g. its fault injection (maglev_rig_emulator -h
-                   lists them with their units and defaults)
-    emulator_prefix   a command the emulator runs under, e.g. "chrt -f 85" for real-time
-                   priority above the loop's rt_priority, as the rig's electronics answer
-                   whatever the PC does (needs the rtprio limit; see README.md, Real-time)
-    sensor_timeout_exchanges, amp_timeout_s, rt_priority, loop_cpu, coil_temp_file: as in
-                   rig.launch
-    rviz, print_status, auto_levitate, ns, record, record_dir, frame_prefix: as in bench.launch -->
+  roslaunch's ros-args option (two dashes) lists the arguments with their meaning and defaults. -->
 <launch>
-  <arg name="interface" default="vcan0"/>
-  <arg name="layout" default="fd"/>
-  <arg name="loop_rate_hz" default="2000"/>
-  <arg name="exchange_divider" default="1"/>
-  <arg name="plant" default="field"/>
-  <arg name="watchdog_s" default="0.020"/>
-  <arg name="emulator_args" default=""/>
-  <arg name="emulator_prefix" default=""/>
-  <arg name="sensor_timeout_exchanges" default="20"/>
-  <arg name="amp_timeout_s" default="0.05"/>
-  <arg name="rt_priority" default="80"/>
-  <arg name="loop_cpu" default="-1"/>
-  <arg name="rviz" default="false"/>
-  <arg name="print_status" default="false"/>
-  <arg name="auto_levitate" default="true"/>
-  <arg name="ns" default="maglev"/>
-  <arg name="record" default=""/>
-  <arg name="record_dir" default=""/>
-  <arg name="frame_prefix" default=""/>
-  <arg name="coil_temp_file" default="auto"/>
+  <arg name="interface" default="vcan0" doc="the (virtual) CAN interface the server and the emulator meet on"/>
+  <arg name="layout" default="fd" doc="fd (CAN FD) or classic (then loop_rate_hz 1000 with exchange_divider 2)"/>
+  <arg name="loop_rate_hz" default="2000" doc="the loop's rate, Hz"/>
+  <arg name="exchange_divider" default="1" doc="one CAN exchange every N loop cycles"/>
+  <arg name="plant" default="field" doc="the emulator's physics and the controller's model: field or paper"/>
+  <arg name="watchdog_s" default="0.020" doc="the emulator's amplifier watchdog, s"/>
+  <arg name="emulator_args" default=" " doc="more emulator options, e.g. its fault injection (maglev_rig_emulator -h)"/>
+  <arg name="emulator_prefix" default=" " doc="a command the emulator runs under, e.g. chrt -f 85"/>
+  <arg name="sensor_timeout_exchanges" default="20" doc="exchanges without gap readings before the backend faults (config/can.yaml)"/>
+  <arg name="amp_timeout_s" default="0.05" doc="the amplifiers' heartbeat timeout, s (config/can.yaml)"/>
+  <arg name="rt_priority" default="80" doc="the loop's SCHED_FIFO priority; 0: normal scheduling"/>
+  <arg name="loop_cpu" default="-1" doc="the CPU the loop thread is pinned to, e.g. an isolcpus one; -1: none"/>
+  <arg name="rviz" default="false" doc="start rviz on this bench (its namespace and frame prefix; scripts/maglev_rviz)"/>
+  <arg name="print_status" default="false" doc="print a one-line status every second on the console"/>
+  <arg name="auto_levitate" default="true" doc="lift off as soon as the bench is up"/>
+  <arg name="ns" default="maglev" doc="the namespace of the bench's topics, services and parameters"/>
+  <arg name="record" default="off" doc="record every cycle from the start into this file, a new name in record_dir; off: no"/>
+  <arg name="record_dir" default="auto" doc="where recordings go, an absolute directory; auto: $ROS_HOME/maglev/records"/>
+  <arg name="frame_prefix" default="none" doc="put before every frame of this bench, e.g. bench_a/; none: no prefix"/>
+  <arg name="coil_temp_file" default="auto" doc="where the coils' estimated temperatures are kept across restarts, so that a restart after a hot run starts from them, cooled since; auto: $ROS_HOME/maglev/coil-temperatures-NS.txt; an empty value: not kept"/>
 
   <node pkg="maglev_bench" type="maglev_rig_emulator" name="maglev_rig_emulator"
         output="screen" required="true" launch-prefix="$(arg emulator_prefix)"

@@ -111,7 +111,7 @@ void health_backend_fault_names(uint32_t f, char *buf, size_t len)
 		buf[0] = '\0';
 }
 
-void health_status_line(const struct maglev_snapshot *s, char *buf, size_t len)
+void health_status_line(const struct maglev_snapshot *s, const char *ns, char *buf, size_t len)
 {
 	double et2 = 0.0, er2 = 0.0; /* the translational and rotational errors, squared */
 	char faults[120], backend[240];
@@ -123,9 +123,9 @@ void health_status_line(const struct maglev_snapshot *s, char *buf, size_t len)
 	health_fault_names(s->faults, faults, sizeof(faults));
 	health_backend_fault_names(s->hw_faults, backend, sizeof(backend));
 	snprintf(buf, len,
-		 "maglev t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
+		 "%.64s t=%7.1fs mode=%-8s err=%7.2f um %7.2f urad  z=%+8.4f mm  "
 		 "imax=%.3f A  loop=%6.1f Hz overruns=%llu faults=%s%s",
-		 s->t_s, ctl_mode_name(s->mode), sqrt(et2) * 1e6, sqrt(er2) * 1e6,
+		 ns && ns[0] ? ns : "maglev", s->t_s, ctl_mode_name(s->mode), sqrt(et2) * 1e6, sqrt(er2) * 1e6,
 		 s->pose[AX_Z] * 1e3, s->current_max_abs_a, s->loop_rate_hz,
 		 (unsigned long long)s->overruns, faults, backend);
 }

@@ -158,17 +158,6 @@ int move_cancel(struct move_watch *w, const struct maglev_snapshot *s,
 	return end(w, MOVE_PREEMPTED);
 }
 
-bool move_stop_preempted(const struct maglev_snapshot *s, const struct ctl_config *ctl,
-			 char *msg, size_t msglen)
-{
-	if (ctl_goal_check(ctl, s->ref, NULL) != 0)
-		return false;
-	const size_t n = strlen(msg);
-	if (n + 1 < msglen) /* (else no room: the message stays as it is) */
-		snprintf(msg + n, msglen - n, "; the move it preempted stops where its reference was");
-	return true;
-}
-
 void move_end(struct move_watch *w, int status, const char *msg, const char *tf_note,
 	      const struct maglev_snapshot *s, double now_s, struct move_outcome *out)
 {

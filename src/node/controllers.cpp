@@ -231,11 +231,11 @@ void Bench::publish_pose_twist(const maglev_snapshot &s, const ros::Time &stamp)
 	double w[3];
 	view_angular_velocity(s.pose, s.vel, w);
 	t.twist.angular = to_vector3(w);
-	geometry_msgs::WrenchStamped w;
-	w.header = p.header;
-	w.wrench = to_wrench(s.wrench_cmd);
+	geometry_msgs::WrenchStamped wr;
+	wr.header = p.header;
+	wr.wrench = to_wrench(s.wrench_cmd);
 	if (wrench_pub_)
-		wrench_pub_.publish(w);
+		wrench_pub_.publish(wr);
 	if (pose_pub_)
 		pose_pub_.publish(p);
 	if (twist_pub_)

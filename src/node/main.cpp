@@ -35,7 +35,7 @@ bool Bench::load_node_config()
 	struct node_params &p = cfg_;
 	if (params_load(&node_param_table, &p, &src, err, sizeof(err)) ||
 	    node_params_check(&p, err, sizeof(err))) {
-		error_ = std::string("~") + err;
+		error_ = private_param_error(err);
 		return false;
 	}
 	// the record directory: ~record_dir, or $ROS_HOME/maglev/records (ROS_HOME: ~/.ros)
@@ -44,14 +44,14 @@ bool Bench::load_node_config()
 	char dir_buf[NODE_RECORD_DIR_MAX + 2];
 	if (node_params_record_dir(dir_set ? dir.c_str() : nullptr, std::getenv("ROS_HOME"),
 				   std::getenv("HOME"), dir_buf, sizeof(dir_buf), err, sizeof(err))) {
-		error_ = std::string("~") + err;
+		error_ = private_param_error(err);
 		return false;
 	}
 	cfg_.record_dir = dir_buf;
 	cfg_.coil_temp_file_set = pnh_.getParam("coil_temp_file", cfg_.coil_temp_file);
 	char why[128];
 	if (bench_backend_check(cfg_.backend.c_str(), why, sizeof(why))) {
-		error_ = std::string("~backend: ") + why;
+		error_ = private_param_error("backend: " + std::string(why));
 		return false;
 	}
 	return true;
@@ -62,12 +62,17 @@ bool Bench::build_core()
 	char err[320] = "";
 	std::string urdf;
 	if (!nh_.getParam("robot_description", urdf)) {
-		error_ = "robot_description: missing (load urdf/maglev.urdf)";
+		error_ = "parameter " + nh_.resolveName("robot_description") +
+			 ": missing (load urdf/maglev.urdf)";
 		return false;
 	}
 	struct param_source src = {&nh_, ros_get, ros_get_str};
 	struct bench_config bc;
-	if (bench_config_load(&bc, urdf.c_str(), cfg_.frame_prefix.c_str(), &src,
+	// the description as robot_state_publisher takes it: its links without the frame
+	// prefix (its tf_prefix adds that), or a description whose links all carry it
+	const bool prefixed = !cfg_.frame_prefix.empty() &&
+			      urdf.find("\"" + cfg_.frame_prefix + "maglev_base\"") != std::string::npos;
+	if (bench_config_load(&bc, urdf.c_str(), prefixed ? cfg_.frame_prefix.c_str() : "", &src,
 			      cfg_.backend.c_str(), err, sizeof(err))) {
 		// (room for the whole of a namespace however long: the reason comes after it)
 		std::vector<char> said(sizeof(err) + nh_.getNamespace().size() + 32);
@@ -85,7 +90,7 @@ bool Bench::build_core()
 	if (!cfg_.controller_plugin.empty()) {
 		if (plugin_resolve(cfg_.controller_plugin.c_str(), bc.plugin_path,
 				   sizeof(bc.plugin_path), err, sizeof(err))) {
-			error_ = std::string("~controller_plugin: ") + err;
+			error_ = private_param_error("controller_plugin: " + std::string(err));
 			return false;
 		}
 		bc.plugin_params = &src;
@@ -103,7 +108,7 @@ bool Bench::build_core()
 				  std::getenv("HOME"), heat_path, sizeof(heat_path), err, sizeof(err)) ||
 	    heat_keeper_open(&heat_, heat_path, &bench_, ros::WallTime::now().toSec(), note,
 			     sizeof(note), err, sizeof(err))) {
-		error_ = std::string("~") + err;
+		error_ = private_param_error(err);
 		return false;
 	}
 	if (note[0])
@@ -148,7 +153,7 @@ bool Bench::start()
 	if (!cfg_.record_path.empty()) {
 		char msg[RECORDING_MESSAGE_MAX];
 		if (begin_recording(cfg_.record_path, msg, sizeof(msg))) {
-			error_ = std::string("~record_path: ") + msg;
+			error_ = private_param_error("record_path: " + std::string(msg));
 			return false;
 		}
 		ROS_INFO("maglev bench: %s", msg);

@@ -40,6 +40,7 @@ void Bench::advertise()
 		goal_sub_.shutdown();
 		for (ros::ServiceServer &srv : srv_)
 			srv.shutdown();
+		move_gh_ = MoveServer::GoalHandle(); // (its server's: ended above, or none)
 		move_srv_.reset();
 		old_diag.reset();
 		old_tfb.reset();
@@ -57,15 +58,24 @@ void Bench::advertise()
 	tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
 	std::unique_ptr<tf2_ros::TransformBroadcaster> tfb(new tf2_ros::TransformBroadcaster());
 	ros::Publisher state_pub = nh_.advertise<maglev_bench::MaglevState>("state", 10);
+	// robot_state_publisher listens on joint_states; the platform's joint is floating, which
+	// it does not publish (the node's tf does): one empty message, latched, so that its
+	// subscription has a publisher (roswtf) and nothing is waited for
+	joint_states_pub_.shutdown();
+	joint_states_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 1, true);
+	{
+		sensor_msgs::JointState js;
+		js.header.stamp = ros::Time::now();
+		joint_states_pub_.publish(js);
+	}
 	goal_sub_ = nh_.subscribe("pose_goal", 100, &Bench::on_goal, this);
 	// the order of registration as before the node's split: the four Trigger services, the
 	// MoveTo action, then the others (a client may wait for the last as the node's "up")
 	for (int id = 0; id <= SRV_RESET; id++)
 		srv_[id] = advertise_service(id);
-	move_srv_.reset(new actionlib::SimpleActionServer<maglev_bench::MoveToAction>(
-		nh_, "move_to", false));
-	move_srv_->registerGoalCallback([this] { on_move_goal(); });
-	move_srv_->registerPreemptCallback([this] { on_move_preempt(); });
+	move_srv_.reset(new MoveServer(
+		nh_, "move_to", [this](MoveServer::GoalHandle gh) { on_move_goal(gh); },
+		[this](MoveServer::GoalHandle gh) { on_move_cancel(gh); }, false));
 	move_srv_->start();
 	for (int id = SRV_RESET + 1; id < SRV_COUNT; id++)
 		srv_[id] = advertise_service(id);

@@ -10,12 +10,13 @@
 #include <mutex>
 #include <string>
 
-#include <actionlib/server/simple_action_server.h>
+#include <actionlib/server/action_server.h>
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
+#include <sensor_msgs/JointState.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -60,7 +61,8 @@ namespace maglev {
 // Node-level settings (private parameters ~name): the numbers and flags from the node's
 // parameter table (node_params.h), the strings here.
 struct NodeConfig : node_params {
-	std::string frame_prefix;         // "bench_a/": the URDF's links carry it (prefix_urdf.py)
+	std::string frame_prefix;         // "bench_a/": before each frame (robot_state_publisher's
+	                                  // tf_prefix puts it before the URDF's)
 	std::string base_frame = "maglev_base";
 	std::string platform_frame = "maglev_platform";
 	std::string backend = "sim";
@@ -96,6 +98,12 @@ private:
 	std::string resolve_goal(const geometry_msgs::PoseStamped &msg, double q[AX_COUNT],
 				 std::string *note = nullptr, double wait_s = 0.0);
 	bool load_node_config();
+	// "parameter /maglev/maglev_node/KEY: why" of "KEY: why": errors name a parameter by
+	// its full resolved name, as the bench's own (bench_config_error) do
+	std::string private_param_error(const std::string &key_and_why) const
+	{
+		return "parameter " + pnh_.getNamespace() + "/" + key_and_why;
+	}
 	bool build_core();
 	void on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg);
 	void on_tf_timer(const ros::WallTimerEvent &);
@@ -104,9 +112,12 @@ private:
 	bool snapshot(maglev_snapshot *out) { return bench_snapshot(bench_.loop, out); }
 	// A service's request, posted and waited for (bounded) until it is answered (request.h)
 	bool run_request(int kind, std_srvs::Trigger::Response &res);
-	// MoveTo (actionlib): goal and preempt callbacks, and a wall timer that watches the move
-	void on_move_goal();
-	void on_move_preempt();
+	// MoveTo (actionlib's full ActionServer, which can reject): goal and cancel callbacks,
+	// and a wall timer that watches the move
+	using MoveServer = actionlib::ActionServer<maglev_bench::MoveToAction>;
+	void on_move_goal(MoveServer::GoalHandle gh);
+	void on_move_cancel(MoveServer::GoalHandle gh);
+	bool move_goal_active(); // move_gh_ is the goal being moved to, not ended yet
 	void on_move_timer(const ros::WallTimerEvent &);
 	void end_move(int status, const char *message, const maglev_snapshot *s);
 	void deliver_end(const maglev_bench::MoveToResult &r);
@@ -164,6 +175,7 @@ private:
 	static_assert(SRV_COUNT <= HEALTH_NAMES_MAX, "health_names keeps each service's retakes");
 	ros::ServiceServer srv_[SRV_COUNT];
 	ros::Publisher state_pub_;
+	ros::Publisher joint_states_pub_; // latched, empty: the rig has no joint robot_state_publisher moves
 	ros::WallTimer tf_timer_, state_timer_, status_timer_, move_timer_, diag_timer_,
 		marker_timer_, master_timer_, clock_check_timer_, heat_timer_;
 	bool master_up_ = true;
@@ -178,10 +190,10 @@ private:
 	std::unique_ptr<diagnostic_updater::Updater> diag_;
 	struct health_period period_ = {}; // the diagnostics' snapshots (health.h)
 	struct health_status health_{}; // the part being published (diagnostics' thread)
-	std::unique_ptr<actionlib::SimpleActionServer<maglev_bench::MoveToAction>> move_srv_;
+	std::unique_ptr<MoveServer> move_srv_;
+	MoveServer::GoalHandle move_gh_; // the goal moved to (accepted), until it ends
 	struct move_watch move_{}; // MoveTo's supervision (move.h)
 	std::string move_note_;    // the goal's transform: the latest used instead of the stamp's
-	bool move_preempted_moving_ = false; // a MoveTo was preempted by the goal now arriving
 	struct move_outbox outbox_{}; // decided on the fast thread, told on the main thread
 	ros::WallTimer move_deliver_timer_;
 	struct stamp_guard tf_stamp_ = {}; // the last tf stamp (stamp.h)

@@ -119,7 +119,9 @@ void Bench::on_status_timer(const ros::WallTimerEvent &)
 	if (!snapshot(&s))
 		return;
 	char line[HEALTH_STATUS_LINE_MAX];
-	health_status_line(&s, line, sizeof(line));
+	const std::string &ns = nh_.getNamespace(); // (the bench's, e.g. /bench_a)
+	health_status_line(&s, ns.c_str() + (ns.size() > 1 && ns[0] == '/' ? 1 : 0), line,
+			   sizeof(line));
 	std::printf("%s\n", line);
 	std::fflush(stdout);
 }

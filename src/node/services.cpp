@@ -129,6 +129,15 @@ void Bench::end_move(int status, const char *message, const maglev_snapshot *s)
 	deliver_end(to_result(o));
 }
 
+bool Bench::move_goal_active()
+{
+	if (!move_gh_.getGoal()) // (no goal yet, or the handle was dropped)
+		return false;
+	const uint8_t st = move_gh_.getGoalStatus().status;
+	return st == actionlib_msgs::GoalStatus::ACTIVE ||
+	       st == actionlib_msgs::GoalStatus::PREEMPTING;
+}
+
 // The main thread (move_deliver_timer_): what the fast thread's supervision decided
 void Bench::deliver_pending()
 {
@@ -137,7 +146,7 @@ void Bench::deliver_pending()
 	move_feedback fb;
 	const int took = move_outbox_take(&outbox_, &end, &fb);
 	io.unlock();
-	if (!took || !move_srv_ || !move_srv_->isActive())
+	if (!took || !move_srv_ || !move_goal_active())
 		return;
 	if (took == MOVE_TAKE_END) {
 		deliver_end(to_result(end));
@@ -150,14 +159,18 @@ void Bench::deliver_pending()
 	}
 	f.pose = to_pose(fb.pose);
 	f.elapsed_s = fb.elapsed_s;
-	move_srv_->publishFeedback(f);
+	move_gh_.publishFeedback(f);
 }
 
+// The goal being moved to ends: SUCCEEDED, PREEMPTED (a new goal or a cancel), or ABORTED
+// with its reason (it began, then something else happened).
 void Bench::deliver_end(const maglev_bench::MoveToResult &r)
 {
 	using R = maglev_bench::MoveToResult;
 	const uint8_t status = r.status;
 	const std::string &message = r.message;
+	if (!move_goal_active())
+		return;
 	// a flood of bad goals must not flood the log
 	static struct ratelimit limiter;
 	uint64_t more = 0;
@@ -165,17 +178,18 @@ void Bench::deliver_end(const maglev_bench::MoveToResult &r)
 	if (status == R::SUCCEEDED) {
 		if (log)
 			ROS_INFO("move_to: %s", message.c_str());
-		move_srv_->setSucceeded(r, message);
+		move_gh_.setSucceeded(r, message);
 	} else if (status == R::PREEMPTED) {
 		if (log)
 			ROS_INFO("move_to: %s", message.c_str());
-		move_srv_->setPreempted(r, message);
+		move_gh_.setCanceled(r, message); // (PREEMPTED: it was active)
 	} else {
 		if (log)
 			ROS_WARN("move_to aborted: %s%s", message.substr(0, 400).c_str(),
 				 more ? (" (" + std::to_string(more) + " more not logged)").c_str() : "");
-		move_srv_->setAborted(r, message);
+		move_gh_.setAborted(r, message);
 	}
+	move_gh_ = MoveServer::GoalHandle();
 }
 
 // move.h's statuses are MoveTo.action's result codes
@@ -190,62 +204,86 @@ static_assert(int(MOVE_SUCCEEDED) == maglev_bench::MoveToResult::SUCCEEDED &&
 		      int(MOVE_AXES_RELEASED) == maglev_bench::MoveToResult::AXES_RELEASED,
 	      "move_status and MoveTo.action's result codes");
 
-void Bench::on_move_goal()
+// A new goal: checked before anything changes. One the bench cannot begin (invalid, not
+// levitating, axes released, a latched fault) is REJECTED with its reason and the move
+// under way, if any, goes on; one it can preempts that move and is accepted.
+void Bench::on_move_goal(MoveServer::GoalHandle gh)
 {
-	deliver_pending(); // an ending the supervision decided for the goal this one replaces
-	std::unique_lock<std::recursive_mutex> io(io_mutex_); // see start()
-	const auto g = move_srv_->acceptNewGoal();
-	move_ = move_watch(); // not active: the supervision leaves it alone
-	move_outbox_new_goal(&outbox_);
-	io.unlock();
+	deliver_pending(); // an ending the supervision decided for the goal moved to now
+	const auto g = gh.getGoal();
 	// (the transform may wait for the goal's stamp: not while holding the publishers)
 	struct move_request req = {};
 	std::string note;
 	const std::string why = resolve_goal(g->target, req.goal, &note, cfg_.goal_tf_timeout_s);
-	io.lock();
+	std::unique_lock<std::recursive_mutex> io(io_mutex_); // see start()
 	for (int a = 0; a < AX_COUNT; a++)
 		req.tolerance[a] = g->tolerance[a];
 	req.time_limit_s = g->time_limit_s;
 	req.settle_s = g->settle_s;
-	move_note_ = note;
 	maglev_snapshot s;
 	const maglev_snapshot *have = snapshot(&s) ? &s : nullptr;
-	if (have && !move_note_.empty())
-		ROS_WARN("MoveTo: %s", move_note_.c_str());
 	const struct move_defaults d = {cfg_.move_tolerance_trans_m, cfg_.move_tolerance_rot_rad,
 					cfg_.move_time_limit_s, cfg_.move_settle_s};
 	char msg[MOVE_MESSAGE_MAX + MOVE_NOTE_MAX];
+	struct move_watch w;
 	// (the transform's wait does not count in the move's time)
-	const int st = move_begin(&move_, &req, why.c_str(), &d, have,
-				  ros::WallTime::now().toSec(), msg, MOVE_MESSAGE_MAX);
-	// a MoveTo it preempted was still moving: that one stops where its reference is
-	if (st == MOVE_INVALID_GOAL && move_preempted_moving_ &&
-	    move_stop_preempted(&s, &bench_.cfg.ctl, msg, sizeof(msg)))
-		bench_cmd_goal(&cmd_, s.ref);
-	move_preempted_moving_ = false;
-	if (st != MOVE_GOING)
-		end_move(st, msg, have);
-	else
-		bench_cmd_goal(&cmd_, move_.goal);
+	const double now = ros::WallTime::now().toSec();
+	const int st = move_begin(&w, &req, why.c_str(), &d, have, now, msg, MOVE_MESSAGE_MAX);
+	if (st != MOVE_GOING) {
+		move_outcome o;
+		move_end(&w, st, msg, note.c_str(), have, now, &o);
+		static struct ratelimit limiter; // (a flood of bad goals, one line a while)
+		uint64_t more = 0;
+		if (ratelimit_allow(&limiter, now, &more))
+			ROS_WARN("move_to rejected: %s%s", o.message,
+				 more ? (" (" + std::to_string(more) + " more not logged)").c_str() : "");
+		gh.setRejected(to_result(o), o.message);
+		return;
+	}
+	if (!note.empty())
+		ROS_WARN("MoveTo: %s", note.c_str());
+	if (move_goal_active()) { // the move under way ends preempted; this one goes on from
+				  // where the reference is
+		bool stop = false;
+		char pmsg[MOVE_MESSAGE_MAX];
+		const int pst = move_cancel(&move_, have, &bench_.cfg.ctl, true, &stop, pmsg,
+					    sizeof(pmsg));
+		end_move(pst, pmsg, have);
+	}
+	move_ = w;
+	move_note_ = note;
+	move_outbox_new_goal(&outbox_);
+	move_gh_ = gh;
+	gh.setAccepted("moving");
+	bench_cmd_goal(&cmd_, move_.goal);
 }
 
-void Bench::on_move_preempt()
+// A cancel: the goal moved to stops where its reference is (PREEMPTED); one not moved to
+// (pending, or ended) has nothing to stop.
+void Bench::on_move_cancel(MoveServer::GoalHandle gh)
 {
 	deliver_pending(); // an ending already decided goes first
 	std::lock_guard<std::recursive_mutex> io(io_mutex_); // see start()
 	maglev_snapshot s;
-	if (!move_.active || !snapshot(&s)) {
-		if (move_srv_->isActive())
-			move_srv_->setPreempted();
-		move_.active = false;
+	if (!move_goal_active() || !(gh == move_gh_) || !move_.active || !snapshot(&s)) {
+		const uint8_t st = gh.getGoalStatus().status;
+		using GS = actionlib_msgs::GoalStatus;
+		if (st == GS::PENDING || st == GS::RECALLING || st == GS::ACTIVE ||
+		    st == GS::PREEMPTING) {
+			maglev_bench::MoveToResult r;
+			r.status = maglev_bench::MoveToResult::PREEMPTED;
+			r.message = "cancelled";
+			gh.setCanceled(r, r.message);
+		}
+		if (gh == move_gh_) {
+			move_.active = false;
+			move_gh_ = MoveServer::GoalHandle();
+		}
 		return;
 	}
-	const bool new_goal = move_srv_->isNewGoalAvailable();
 	bool stop = false;
 	char msg[MOVE_MESSAGE_MAX];
-	const int st = move_cancel(&move_, &s, &bench_.cfg.ctl, new_goal, &stop, msg, sizeof(msg));
-	if (new_goal)
-		move_preempted_moving_ = true; // the new goal's callback comes next
+	const int st = move_cancel(&move_, &s, &bench_.cfg.ctl, false, &stop, msg, sizeof(msg));
 	if (stop) // the reference brakes to rest and returns to where it was now
 		bench_cmd_goal(&cmd_, s.ref);
 	end_move(st, msg, &s);

@@ -62,7 +62,7 @@ class BadInputTest(unittest.TestCase):
             mv.send_goal(g)
             self.assertTrue(mv.wait_for_result(rospy.Duration(10)), field)
             r = mv.get_result()
-            self.assertEqual(mv.get_state(), GoalStatus.ABORTED, field)
+            self.assertEqual(mv.get_state(), GoalStatus.REJECTED, field)
             self.assertIn(why, r.message)
             print("MoveTo %s = %s: %s" % (field, value, r.message), flush=True)
         self.assert_nothing_changed("MoveTo")

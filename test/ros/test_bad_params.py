@@ -46,6 +46,8 @@ class BadParamsTest(unittest.TestCase):
         self.assertEqual(rc, 1, out)
         self.assertIn("not started, nothing energised", out)
         self.assertIn(want, out)
+        if want.startswith("/maglev_node/"):  # (the full resolved name, as the bench's)
+            self.assertIn("parameter %s%s" % (ns, want), out)
         # the loop never ran: nothing was ever published under the namespace
         topics = [t for t, _ in rosgraph.Master("/test").getPublishedTopics(ns)]
         self.assertNotIn(ns + "/state", topics)
@@ -74,13 +76,13 @@ class BadParamsTest(unittest.TestCase):
         self.case({"sim/plant": "wooden"}, "'wooden' is not a plant")
 
     def test_an_unknown_backend(self):
-        self.case({}, "~backend: 'ethercat'", private=["_backend:=ethercat"])
+        self.case({}, "/maglev_node/backend: 'ethercat'", private=["_backend:=ethercat"])
 
     def test_a_node_setting_out_of_range_or_of_the_wrong_kind(self):
         # the node's own settings come through its parameter table (node_params.c)
-        self.case({}, "~tf_rate_hz: 0 is outside 0.01 .. 1000 Hz", private=["_tf_rate_hz:=0"])
-        self.case({}, "~print_status: must be true or false", private=["_print_status:=2"])
-        self.case({}, "~move_settle_s: 6 s must be below move_time_limit_s (5 s)",
+        self.case({}, "/maglev_node/tf_rate_hz: 0 is outside 0.01 .. 1000 Hz", private=["_tf_rate_hz:=0"])
+        self.case({}, "/maglev_node/print_status: must be true or false", private=["_print_status:=2"])
+        self.case({}, "/maglev_node/move_settle_s: 6 s must be below move_time_limit_s (5 s)",
                   private=["_move_settle_s:=6.0"])
 
     def test_the_papers_printed_windings(self):

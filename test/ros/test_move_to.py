@@ -87,7 +87,7 @@ class MoveToTest(unittest.TestCase):
         self.assertAlmostEqual(r.final_pose.position.z, 2e-4, delta=1e-6)
         self.back_home()
 
-    def test_3_invalid_and_unreachable_goals_abort_and_nothing_moves(self):
+    def test_3_invalid_and_unreachable_goals_are_rejected_and_nothing_moves(self):
         before = self.watch.get().goal
         cases = [
             (goal(x=float("nan")), "NaN"),
@@ -99,7 +99,7 @@ class MoveToTest(unittest.TestCase):
         ]
         for g, why in cases:
             state, r, _ = self.run_goal(g)
-            self.assertEqual(state, GoalStatus.ABORTED, why)
+            self.assertEqual(state, GoalStatus.REJECTED, why)  # (actionlib's convention)
             self.assertEqual(r.status, MoveToResult.INVALID_GOAL, r.message)
             self.assertIn(why, r.message)
             self.assertTrue(all(math.isnan(e) for e in r.final_error))
@@ -123,6 +123,18 @@ class MoveToTest(unittest.TestCase):
         # the preempted move braked short of its goal and the second one ended at its own
         self.assertAlmostEqual(r2.final_pose.position.x, 0.0, delta=2e-6)
         self.assertAlmostEqual(r2.final_pose.position.y, 5e-4, delta=2e-6)
+        self.back_home()
+
+    def test_4b_an_invalid_goal_leaves_the_move_under_way_alone(self):
+        other = client()
+        self.c.send_goal(goal(x=4e-4, settle_s=0.3))
+        time.sleep(0.03)  # the move is under way
+        state2, r2, _ = self.run_goal(goal(x=float("nan")), c=other)
+        self.assertEqual(state2, GoalStatus.REJECTED, r2.message)
+        self.assertIn("NaN", r2.message)
+        self.assertTrue(self.c.wait_for_result(rospy.Duration(10.0)))
+        self.assertEqual(self.c.get_state(), GoalStatus.SUCCEEDED, self.c.get_result().message)
+        self.assertAlmostEqual(self.c.get_result().final_pose.position.x, 4e-4, delta=2e-6)
         self.back_home()
 
     def test_5_cancel_stops_the_move(self):
@@ -166,7 +178,7 @@ class MoveToTest(unittest.TestCase):
         self.assertTrue(call("land").success)
         self.watch.wait(lambda m: m.mode == MaglevState.MODE_IDLE, 20.0, "landed")
         state, r, _ = self.run_goal(goal(x=1e-4))
-        self.assertEqual(state, GoalStatus.ABORTED)
+        self.assertEqual(state, GoalStatus.REJECTED)
         self.assertEqual(r.status, MoveToResult.NOT_LEVITATING, r.message)
         self.assertIn("/maglev/levitate", r.message)
         self.assertTrue(call("levitate").success)

@@ -87,7 +87,7 @@ class RosbagTest(unittest.TestCase):
         try:
             c = tr.screenshot(["/tf:=/replay/tf", "/tf_static:=/replay/tf_static",
                                "/maglev/markers:=/replay/maglev/markers"],
-                              tr.OUT.replace(".png", "_from_bag.png"))
+                              tr.OUT.replace(".png", "_from_bag.png"), ns="maglev", prefix="")
         finally:
             play.terminate()
             play.wait(20)

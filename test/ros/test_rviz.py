@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""rostest: rviz with the package's config (rviz/maglev.rviz), rendered headless under Xvfb
+"""rostest: rviz with the package's config (rviz/maglev.rviz, as scripts/maglev_rviz gives it
+to a bench in any namespace with any frame prefix: here ns bench_a, prefix bench_a/),
+rendered headless under Xvfb
 (Mesa's software renderer) while the simulated bench levitates; the screenshot must show
 the rig in rviz's 3D view: the coils' copper, the grey platform, base and brackets, the
 sensors' blue, and the coil-current markers (the force arrows are inside the platform). The screenshot is kept as
 $ROS_HOME/maglev_rviz_screenshot.png."""
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -22,6 +25,7 @@ import rospkg
 
 PKG = rospkg.RosPack().get_path("maglev_bench")
 DISPLAY = ":%d" % (90 + os.getpid() % 9)
+NS, PREFIX = "bench_a", "bench_a/"  # (bench_rviz.test's)
 OUT = os.path.join(os.environ.get("ROS_HOME", "/tmp"), "maglev_rviz_screenshot.png")
 
 
@@ -66,10 +70,13 @@ def classify(img):
     }
 
 
-def screenshot(remaps, out):
-    """rviz with the package's config in the bench's namespace (topic remaps added) under a
-    fresh Xvfb; the screenshot, once the picture has stopped changing, saved as out and
-    classified."""
+def screenshot(remaps, out, ns=None, prefix=None, command=None):
+    """rviz with the package's config in the bench's namespace ns with its frame prefix
+    (topic remaps added; default bench_rviz.test's), or the command given (run with the
+    display in its environment), under a fresh Xvfb; the screenshot, once the picture has
+    stopped changing, saved as out and classified."""
+    ns = NS if ns is None else ns
+    prefix = PREFIX if prefix is None else prefix
     xvfb = subprocess.Popen(["Xvfb", DISPLAY, "-screen", "0", "1280x800x24", "-nolisten",
                              "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     env = dict(os.environ, DISPLAY=DISPLAY, LIBGL_ALWAYS_SOFTWARE="1")
@@ -79,11 +86,11 @@ def screenshot(remaps, out):
         time.sleep(2.0)
         if xvfb.poll() is not None:
             raise AssertionError("Xvfb did not start")
-        # in the bench's namespace, as bench.launch starts it (robot_description)
-        rviz = subprocess.Popen(["rosrun", "rviz", "rviz", "-d",
-                                 os.path.join(PKG, "rviz/maglev.rviz"), "__ns:=/maglev"] +
-                                list(remaps), env=env, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
+        # in the bench's namespace with its frame prefix, as bench.launch starts it
+        cmd = command or (["rosrun", "maglev_bench", "maglev_rviz", prefix, "__ns:=/" + ns] +
+                          list(remaps))
+        rviz = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
         # rviz loads its plugins and the robot model, then renders: give it time, and take
         # the shot once the picture has stopped changing
         last = None
@@ -105,11 +112,13 @@ def screenshot(remaps, out):
             last = c
     finally:
         if rviz:
-            rviz.terminate()
+            # (the whole session: a launch's nodes with it)
+            os.killpg(rviz.pid, signal.SIGINT)
             try:
                 rviz.wait(20)
             except subprocess.TimeoutExpired:
-                rviz.kill()
+                os.killpg(rviz.pid, signal.SIGKILL)
+                rviz.wait(5)
         xvfb.terminate()
         xvfb.wait(20)
     img = Image.open(out)
@@ -128,7 +137,7 @@ def check_rig(test, c):
 
 class RvizTest(unittest.TestCase):
     def test_screenshot_shows_the_rig(self):
-        watch = u.StateWatch()
+        watch = u.StateWatch("/%s/state" % NS)
         u.wait_for_hold(watch)
         c = screenshot([], OUT)
         rospy.loginfo("final screenshot %s: %s", OUT, c)

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: land, levitate, e-stop and reset through the services, without restarting the
-node; each answers with success and a message that says what happened or why not."""
+node; each answers with success and a message that says what happened or why not. And the
+bench's interfaces on the master against the user guide's tables (test_interfaces.py)."""
 import os
 import sys
 import unittest
@@ -20,6 +21,11 @@ def call(name):
 
 
 class ServicesTest(unittest.TestCase):
+    def test_every_interface_is_in_the_user_guide(self):
+        import test_interfaces
+        u.wait_for_hold(u.StateWatch())
+        test_interfaces.check(self)
+
     def test_land_levitate_estop_reset(self):
         watch = u.StateWatch()
         u.wait_for_hold(watch)

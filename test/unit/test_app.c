@@ -607,40 +607,6 @@ TEST(move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace)
 	bench_close(&tb);
 }
 
-/* A goal that preempted a move and turned out invalid: the preempted move stops where
- * its reference is, and the answer says so, unless the reference is below the workspace. */
-TEST(an_invalid_goal_that_preempted_a_move_stops_it_at_its_reference)
-{
-	open_bench();
-	struct move_watch w;
-	struct move_request r = {.goal = {2e-3}}; /* outside the +-1 mm workspace */
-	struct maglev_snapshot s = holding(1000);
-	char msg[MOVE_MESSAGE_MAX + MOVE_NOTE_MAX];
-
-	CHECK(move_begin(&w, &r, "outside the workspace: x", &defaults, &s, 0.0, msg,
-			 MOVE_MESSAGE_MAX) == MOVE_INVALID_GOAL);
-	s.ref[AX_X] = 2e-4;
-	CHECK(move_stop_preempted(&s, &tb.cfg.ctl, msg, sizeof(msg)));
-	CHECK(strstr(msg, "outside the workspace: x") != NULL);
-	const char *note = "; the move it preempted stops where its reference was";
-	CHECK(strcmp(msg + strlen(msg) - strlen(note), note) == 0);
-	/* during the lift-off: nothing to stop at, and the message stays as it was */
-	CHECK(move_begin(&w, &r, "outside the workspace: x", &defaults, &s, 0.0, msg,
-			 MOVE_MESSAGE_MAX) == MOVE_INVALID_GOAL);
-	char before[sizeof(msg)];
-	memcpy(before, msg, sizeof(msg));
-	s.ref[AX_Z] = -1.5e-3;
-	CHECK(!move_stop_preempted(&s, &tb.cfg.ctl, msg, sizeof(msg)));
-	CHECK(strcmp(msg, before) == 0);
-	/* a message at its longest still gets the whole note */
-	memset(msg, 'm', MOVE_MESSAGE_MAX - 1);
-	msg[MOVE_MESSAGE_MAX - 1] = '\0';
-	s.ref[AX_Z] = 0.0;
-	CHECK(move_stop_preempted(&s, &tb.cfg.ctl, msg, sizeof(msg)));
-	CHECK(strlen(msg) == MOVE_MESSAGE_MAX - 1 + strlen(note));
-	bench_close(&tb);
-}
-
 /* The end a client is told: the error against the goal (NaN when the goal was invalid:
  * there was no target), the elapsed time from the start, and the tf note only where the
  * goal was transformed. */
@@ -1468,8 +1434,6 @@ static const struct test_case cases[] = {
 	 test_move_step_ends_on_what_else_happens_to_the_bench},
 	{"move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace",
 	 test_move_cancel_stops_at_the_reference_unless_it_is_below_the_workspace},
-	{"an_invalid_goal_that_preempted_a_move_stops_it_at_its_reference",
-	 test_an_invalid_goal_that_preempted_a_move_stops_it_at_its_reference},
 	{"requests_are_refused_or_answered_at_once_when_the_state_says_so",
 	 test_requests_are_refused_or_answered_at_once_when_the_state_says_so},
 	{"a_posted_request_waits_for_its_effect_for_half_a_second",

@@ -321,13 +321,14 @@ TEST(the_status_line_has_the_errors_height_current_rate_and_faults)
 	s.current_max_abs_a = 0.5;
 	s.loop_rate_hz = 5000.0;
 	s.overruns = 2;
-	health_status_line(&s, line, sizeof(line));
+	health_status_line(&s, "maglev", line, sizeof(line));
 	CHECK(strcmp(line, "maglev t=   12.3s mode=hold     err=   5.00 um    1.00 urad  "
 			   "z= +1.0000 mm  imax=0.500 A  loop=5000.0 Hz overruns=2 faults=none") == 0);
 	s.faults = CTL_FAULT_SENSOR;
 	s.hw_faults = 1u << 3;
-	health_status_line(&s, line, sizeof(line));
+	health_status_line(&s, "bench_a", line, sizeof(line));
 	CHECK(strstr(line, " faults=sensor (backend: bus fault)") != NULL);
+	CHECK(strncmp(line, "bench_a t=   12.3s mode=", 24) == 0);
 }
 
 TEST(a_taken_service_name_is_taken_back_and_reported_for_30_s)

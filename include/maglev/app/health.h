@@ -133,8 +133,9 @@ void health_input_of(struct health_input *in, const struct health_period *p,
 #define HEALTH_STATUS_LINE_MAX 512
 /* The status line the node prints (~print_status): loop time, mode, the translational and
  * rotational tracking errors' lengths (um, urad), the height (mm), the largest current, the
- * loop's rate and overruns, the latched faults. No newline. */
-void health_status_line(const struct maglev_snapshot *s, char *buf, size_t len);
+ * loop's rate and overruns, the latched faults, after the bench's namespace ns (its ROS
+ * namespace without the leading /, "maglev" for "" or NULL). No newline. */
+void health_status_line(const struct maglev_snapshot *s, const char *ns, char *buf, size_t len);
 
 #ifdef __cplusplus
 }

@@ -83,15 +83,8 @@ int move_cancel(struct move_watch *w, const struct maglev_snapshot *s,
 		const struct ctl_config *ctl, bool new_goal, bool *stop_at_ref, char *msg,
 		size_t msglen);
 
-/* A goal that arrived while a move was under way (move_cancel with new_goal) turned out
- * invalid (move_begin: MOVE_INVALID_GOAL): the move it preempted stops where its
- * reference is (s->ref), unless that cannot be a goal (during the lift-off it is below the
- * workspace: the platform rises to the goal it has). True when the caller is to post
- * s->ref as the goal; then why is appended to msg (msglen: room for MOVE_NOTE_MAX more than
- * move_begin's message). */
+/* Room for a note appended to move_begin's message (MOVE_MESSAGE_MAX + MOVE_NOTE_MAX) */
 #define MOVE_NOTE_MAX 64
-bool move_stop_preempted(const struct maglev_snapshot *s, const struct ctl_config *ctl,
-			 char *msg, size_t msglen);
 
 /* ---- how a move ends and what its client is told on the way ---- */
 
