@@ -18,14 +18,6 @@
   <arg name="windings" default="derived" doc="derived (the wire that fills each coil's window, a 72 V supply) or paper (the paper's printed 0.5 mm wire, 24 V and 1 A centering bias, which start-up refuses with the reasons)"/>
   <arg name="coil_temp_file" default="auto" doc="where the coils' estimated temperatures are kept across restarts; auto: none on the simulated rig; an absolute path keeps them there"/>
   <arg name="controller_plugin" default="builtin" doc="hold with a controller of one's own (docs/controllers.md): a plug-in's name (example_pid) or a shared object's path; builtin: the bench's own controller"/>
-  <!-- a windings value other than these two is refused here (roslaunch names it), not
-       silently taken for the default -->
-  <arg name="_windings_checked"
-       value="$(eval windings if windings in ('derived', 'paper') else arg('windings must be derived or paper, not ' + windings))"/>
-  <!-- the words above for "none" (an empty value means the same) -->
-  <arg name="_prefix" value="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)"/>
-  <arg name="_record" value="$(eval '' if record in ('', 'off') else record)"/>
-  <arg name="_plugin" value="$(eval '' if controller_plugin in ('', 'builtin') else controller_plugin)"/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
@@ -47,7 +39,7 @@
     <!-- the rig's fixed frames; with a frame prefix, robot_state_publisher's own tf_prefix
          puts it before each (it takes the prefix without its last /) -->
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
-      <param name="tf_prefix" value="$(eval arg('_prefix').rstrip('/'))"/>
+      <param name="tf_prefix" value="$(eval ('' if frame_prefix in ('', 'none') else frame_prefix).rstrip('/'))"/>
     </node>
 
     <node pkg="maglev_bench" type="maglev_node" name="maglev_node" output="screen"
@@ -57,15 +49,20 @@
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
       <param name="tf_rate_hz" value="$(arg tf_rate_hz)" type="double"/>
       <param name="state_rate_hz" value="$(arg state_rate_hz)" type="double"/>
-      <param name="record_path" value="$(arg _record)" type="str"/>
-      <param name="record_dir" value="$(arg record_dir)" unless="$(eval record_dir in ('', 'auto'))"/>
+      <param name="record_path" value="$(eval '' if record in ('', 'off') else record)" type="str"/>
+      <!-- (always set: a master kept from an earlier launch must not keep its value) -->
+      <param name="record_dir" value="$(arg record_dir)" type="str"/>
       <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
-      <param name="controller_plugin" value="$(arg _plugin)" type="str"/>
-      <param name="frame_prefix" value="$(arg _prefix)" type="str"/>
+      <param name="controller_plugin" value="$(eval '' if controller_plugin in ('', 'builtin') else controller_plugin)" type="str"/>
+      <!-- which windings were loaded; a value other than the two is refused here
+           (roslaunch names it), not silently taken for the default -->
+      <param name="windings" type="str"
+             value="$(eval windings if windings in ('derived', 'paper') else arg('windings must be derived or paper, not ' + windings))"/>
+      <param name="frame_prefix" value="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)" type="str"/>
     </node>
 
     <!-- rviz/maglev.rviz with this bench's frames, in its namespace (scripts/maglev_rviz) -->
     <node if="$(arg rviz)" pkg="maglev_bench" type="maglev_rviz" name="rviz"
-          args="$(arg _prefix)"/>
+          args="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)"/>
   </group>
 </launch>

@@ -15,18 +15,16 @@
   <arg name="rate" default="1" doc="the playback speed, a factor"/>
   <arg name="loop" default="false" doc="play the bag again and again"/>
   <arg name="rviz" default="true" doc="start rviz on the played bench"/>
-  <arg name="_prefix" value="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)"/>
-  <arg name="_loop" value="$(eval '--loop' if str(loop).lower() in ('true', '1') else '')"/>
 
   <param name="use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="rosbag_play" required="true"
-        args="--clock --rate $(arg rate) $(arg _loop) $(arg bag)"/>
+        args="$(eval '--clock --rate %s%s %s' % (rate, ' --loop' if str(loop).lower() in ('true', '1') else '', bag))"/>
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
-      <param name="tf_prefix" value="$(eval arg('_prefix').rstrip('/'))"/>
+      <param name="tf_prefix" value="$(eval ('' if frame_prefix in ('', 'none') else frame_prefix).rstrip('/'))"/>
     </node>
     <node if="$(arg rviz)" pkg="maglev_bench" type="maglev_rviz" name="rviz"
-          args="$(arg _prefix)"/>
+          args="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)"/>
   </group>
 </launch>

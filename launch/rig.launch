@@ -30,10 +30,6 @@
   <arg name="frame_prefix" default="none" doc="put before every frame of this bench, e.g. bench_a/; none: no prefix"/>
   <arg name="coil_temp_file" default="auto" doc="where the coils' estimated temperatures are kept across restarts, so that a restart after a hot run starts from them, cooled since; auto: $ROS_HOME/maglev/coil-temperatures-NS.txt; an empty value: not kept"/>
   <arg name="controller_plugin" default="builtin" doc="hold with a controller of one's own (docs/controllers.md): a plug-in's name or a shared object's path; builtin: the bench's own"/>
-  <!-- the words above for "none" (an empty value means the same) -->
-  <arg name="_prefix" value="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)"/>
-  <arg name="_record" value="$(eval '' if record in ('', 'off') else record)"/>
-  <arg name="_plugin" value="$(eval '' if controller_plugin in ('', 'builtin') else controller_plugin)"/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find maglev_bench)/urdf/maglev.urdf"/>
@@ -57,23 +53,24 @@
     <!-- the rig's fixed frames; with a frame prefix, robot_state_publisher's own tf_prefix
          puts it before each (it takes the prefix without its last /) -->
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
-      <param name="tf_prefix" value="$(eval arg('_prefix').rstrip('/'))"/>
+      <param name="tf_prefix" value="$(eval ('' if frame_prefix in ('', 'none') else frame_prefix).rstrip('/'))"/>
     </node>
 
     <node pkg="maglev_bench" type="maglev_node" name="maglev_node" output="screen"
           required="true">
       <param name="backend" value="socketcan"/>
       <param name="print_status" value="$(arg print_status)"/>
-      <param name="record_path" value="$(arg _record)" type="str"/>
-      <param name="record_dir" value="$(arg record_dir)" unless="$(eval record_dir in ('', 'auto'))"/>
-      <param name="frame_prefix" value="$(arg _prefix)" type="str"/>
+      <param name="record_path" value="$(eval '' if record in ('', 'off') else record)" type="str"/>
+      <!-- (always set: a master kept from an earlier launch must not keep its value) -->
+      <param name="record_dir" value="$(arg record_dir)" type="str"/>
+      <param name="frame_prefix" value="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)" type="str"/>
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
       <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
-      <param name="controller_plugin" value="$(arg _plugin)" type="str"/>
+      <param name="controller_plugin" value="$(eval '' if controller_plugin in ('', 'builtin') else controller_plugin)" type="str"/>
     </node>
 
     <!-- rviz/maglev.rviz with this bench's frames, in its namespace (scripts/maglev_rviz) -->
     <node if="$(arg rviz)" pkg="maglev_bench" type="maglev_rviz" name="rviz"
-          args="$(arg _prefix)"/>
+          args="$(eval '' if frame_prefix in ('', 'none') else frame_prefix)"/>
   </group>
 </launch>

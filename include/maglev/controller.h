@@ -104,7 +104,8 @@ struct ctl_command {
 	double goal[AX_COUNT];  /* platform pose in maglev_base */
 	/* axes (bit AX_*) left to the magnets alone while holding, for the free-vibration
 	 * experiment: no feedback on them, the bias currents' own stiffness and the rig's
-	 * damping act; a released axis outside the workspace latches a tracking fault.
+	 * damping act; a released axis is watched by the envelope (the workspace plus its
+	 * margin), not by the tracking limit.
 	 * Taken when release_seq changes, in hold only; leaving hold (a landing, a fault)
 	 * forgets it, so a new lift-off never starts with an axis released. Clearing a bit
 	 * re-engages the axis on a smooth move back.
@@ -116,6 +117,9 @@ struct ctl_command {
 	uint32_t release_seq;
 	uint32_t release_mask;
 	double release_for_s;
+	/* a renewal only: taken when exactly release_mask is released now, else ignored
+	 * (counted): a renewal that arrives after its lease ran out frees nothing again */
+	bool release_renew;
 };
 
 /* The longest lease of a release (ctl_command.release_for_s), s */

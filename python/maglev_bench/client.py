@@ -49,7 +49,8 @@ class MoveToError(BenchError):
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised in the main thread like Ctrl-C's KeyboardInterrupt."""
+    """SIGTERM or SIGHUP (a closed terminal), raised in the main thread like Ctrl-C's
+    KeyboardInterrupt."""
 
 
 def quaternion_from_rpy(roll, pitch, yaw):
@@ -85,8 +86,8 @@ class Bench(object):
         if not rospy.core.is_initialized():
             rospy.init_node(node_name, anonymous=True, disable_signals=True)
         if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, _on_sigint)
-            signal.signal(signal.SIGTERM, _on_sigterm)
+            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+                signal.signal(sig, _on_signal)
         ns = rospy.resolve_name(ns)
         self.ns = ns.rstrip("/") or ""
         self.timeout_s = float(timeout_s)
@@ -97,6 +98,7 @@ class Bench(object):
         self._sub = rospy.Subscriber(self.ns + "/state", MaglevState, self._on_state,
                                      queue_size=100)
         self._move = None
+        self._releasing = False
 
     # ---- the state ------------------------------------------------------------------
 
@@ -266,13 +268,23 @@ class Bench(object):
         the bench's record directory: name is a new file's name there, "" for a dated
         one). The recording is stopped however the block ends; its figures (samples,
         dropped) are then in last_recording."""
-        r = self._call("record/start", RecordStart, name)
-        if not r.success:
-            raise BenchError("record/start: %s" % r.message)
+        d = _Deferral()
+        d.begin()  # (a Ctrl-C now comes after the answer: a started recording is stopped)
+        started = False
         try:
+            r = self._call("record/start", RecordStart, name)
+            if not r.success:
+                raise BenchError("record/start: %s" % r.message)
+            started = True
+            d.end()
             yield r.path
         finally:
-            self.last_recording = self._call("record/stop", RecordStop)
+            d.begin()
+            try:
+                if started:
+                    self.last_recording = self._call("record/stop", RecordStop)
+            finally:
+                d.end()
 
     # ---- the free-vibration release -------------------------------------------------
 
@@ -286,44 +298,63 @@ class Bench(object):
         for a in axes:
             if a not in AXES:
                 raise BenchError("release: %r is not an axis (%s)" % (a, " ".join(AXES)))
-        r = self._call("release", Release, axes, float(lease_s))
-        if not r.success:
-            raise BenchError("release: %s" % r.message)
+        if self._releasing:
+            raise BenchError("release: a release block of this Bench is running; one block "
+                             "releases all the axes it needs (release(['z', 'roll']))")
         stop = threading.Event()
         renewal = {"error": None}
 
         def renew():
             proxy = rospy.ServiceProxy(self.ns + "/release", Release)
             while not stop.wait(lease_s / 3.0):
-                try:
-                    rr = proxy(axes, float(lease_s))
+                try:  # (renew only: after a lease that ran out, nothing is freed again)
+                    rr = proxy(axes, float(lease_s), True)
                     if not rr.success:
                         renewal["error"] = rr.message
                         return
                 except (rospy.ROSException, rospy.ServiceException) as e:
                     renewal["error"] = str(e)  # (tried again: the lease outlasts a miss)
 
-        t = threading.Thread(target=renew, name="maglev-release-lease", daemon=True)
-        t.start()
+        d = _Deferral()
+        d.begin()  # (a Ctrl-C now comes after the answer: what was released is held again)
+        started = False
+        t = None
         try:
+            r = self._call("release", Release, axes, float(lease_s), False)
+            if not r.success:
+                raise BenchError("release: %s" % r.message)
+            started = self._releasing = True
+            t = threading.Thread(target=renew, name="maglev-release-lease", daemon=True)
+            t.start()
+            d.end()
             yield r.message
         finally:
-            stop.set()
-            t.join()
-            last = None
-            for _ in range(3):  # (a call cut by a signal is tried again)
-                try:
-                    rr = self._call("release", Release, [], 0.0)
-                    if rr.success:
-                        break
-                    last = rr.message
-                except BenchError as e:
-                    last = str(e)
-            else:
-                raise BenchError("release: could not hold every axis again (%s); the lease "
-                                 "ends in at most %.0f s" % (last, lease_s))
+            d.begin()
+            try:
+                if started:
+                    self._hold_again(stop, t, lease_s)
+            finally:
+                self._releasing = False
+                d.end()
         if renewal["error"]:
-            raise BenchError("release: the lease could not be renewed: %s" % renewal["error"])
+            raise BenchError("release: the lease was not renewed (%s): the axes were held "
+                             "again before the block ended" % renewal["error"])
+
+    def _hold_again(self, stop, t, lease_s):
+        stop.set()
+        if t is not None:
+            t.join()
+        last = None
+        for _ in range(3):
+            try:
+                rr = self._call("release", Release, [], 0.0, False)
+                if rr.success:
+                    return
+                last = rr.message
+            except BenchError as e:
+                last = str(e)
+        raise BenchError("release: could not hold every axis again (%s); the lease ends in "
+                         "at most %.0f s" % (last, lease_s))
 
 
 def _summary(m):
@@ -333,9 +364,36 @@ def _summary(m):
         m.mode_name, m.faults, " ".join("%.3g" % v for v in pose6(m.pose)))
 
 
-def _on_sigint(sig, frame):
-    raise KeyboardInterrupt()
+class _Deferral(object):
+    """Ctrl-C, SIGTERM and SIGHUP held back while a call that must finish runs (the release
+    asked and its cleanup, a recording's start and stop): the handlers below note the
+    signal, and end() raises it once the section is over. Our handlers run in the main
+    thread, whatever thread the kernel delivered the signal to, so a flag is enough.
+    begin() and end() of one Deferral pair up however often each is called."""
+    depth = 0
+    pending = None
+
+    def __init__(self):
+        self.held = False
+
+    def begin(self):
+        if not self.held:
+            self.held = True
+            _Deferral.depth += 1
+
+    def end(self):
+        if not self.held:
+            return
+        self.held = False
+        _Deferral.depth -= 1
+        if _Deferral.depth == 0 and _Deferral.pending is not None:
+            exc, _Deferral.pending = _Deferral.pending, None
+            raise exc()
 
 
-def _on_sigterm(sig, frame):
-    raise Terminated()
+def _on_signal(sig, frame):
+    exc = KeyboardInterrupt if sig == signal.SIGINT else Terminated
+    if _Deferral.depth:
+        _Deferral.pending = _Deferral.pending or exc
+        return
+    raise exc()

@@ -47,12 +47,13 @@ void bench_cmd_goal(struct bench_cmd *c, const double goal[AX_COUNT])
 	pthread_mutex_unlock(&c->mu);
 }
 
-uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s)
+uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s, bool renew)
 {
 	pthread_mutex_lock(&c->mu);
 	const uint32_t seq = ++c->cmd.release_seq;
 	c->cmd.release_mask = mask;
 	c->cmd.release_for_s = lease_s;
+	c->cmd.release_renew = renew;
 	post_locked(c);
 	pthread_mutex_unlock(&c->mu);
 	return seq;

@@ -44,7 +44,10 @@ int move_begin(struct move_watch *w, const struct move_request *r, const char *g
 	w->time_limit_s = r->time_limit_s > 0.0 ? r->time_limit_s : d->time_limit_s;
 	w->settle_s = r->settle_s > 0.0 ? r->settle_s : d->settle_s;
 	if (!why[0] && w->settle_s >= w->time_limit_s)
-		snprintf(why, sizeof(why), "settle_s must be shorter than the time limit");
+		snprintf(why, sizeof(why),
+			 "settle_s must be shorter than the time limit: %g s%s against %g s%s",
+			 w->settle_s, r->settle_s > 0.0 ? "" : " (the default)", w->time_limit_s,
+			 r->time_limit_s > 0.0 ? "" : " (the default)");
 	if (why[0]) {
 		snprintf(msg, msglen, "invalid goal, the platform does not go there: %s", why);
 		return end(w, MOVE_INVALID_GOAL);
@@ -109,6 +112,11 @@ int move_step(struct move_watch *w, const struct maglev_snapshot *s, double now_
 	if (s->mode == CTL_LANDING || s->mode == CTL_IDLE) {
 		snprintf(msg, msglen, "the platform is landing (a land or e-stop request)");
 		return end(w, MOVE_LANDED);
+	}
+	if (s->released_mask) { /* (as at its beginning: a released axis is not moved to) */
+		snprintf(msg, msglen, "axes were released during the move (free vibration); the "
+				      "other axes go on to the goal");
+		return end(w, MOVE_AXES_RELEASED);
 	}
 	if (within && !w->within)
 		w->within_since_s = now_s;

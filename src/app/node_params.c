@@ -37,6 +37,28 @@ int node_params_check(const struct node_params *p, char *err, size_t errlen)
 	return 0;
 }
 
+int node_params_frame_prefix_check(const char *prefix, size_t len, char *err, size_t errlen)
+{
+	static const char *const rule = "letters, digits, _ and /, ending in / and not beginning "
+					"with one (e.g. bench_a/)";
+	bool doubled = false;
+	for (size_t k = 0; k < len; k++) {
+		const unsigned char ch = (unsigned char)prefix[k];
+		if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+		      ch == '_' || ch == '/'))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "frame_prefix: a character that is none of %s", rule);
+		doubled = doubled || (ch == '/' && k > 0 && prefix[k - 1] == '/');
+	}
+	if (len > 0 && (prefix[0] == '/' || prefix[len - 1] != '/' || doubled))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "frame_prefix: '%.*s' is not %s",
+				   (int)(len > 64 ? 64 : len), prefix, rule);
+	if (len > 64)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "frame_prefix: %zu characters, 64 at most", len);
+	return 0;
+}
+
 int node_params_heat_file(const char *set, bool real_rig, const char *ns, const char *ros_home,
 			  const char *home, char *out, size_t outlen, char *err, size_t errlen)
 {

@@ -126,7 +126,7 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 	}
 }
 
-int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s,
+int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s, bool renew,
 		      const struct lin_model *lin, const char *model_name,
 		      const struct maglev_snapshot *s, double now_s, bool *success, char *msg,
 		      size_t msglen)
@@ -137,12 +137,13 @@ int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s,
 	w->kind = REQ_RELEASE;
 	w->release_mask = mask;
 	w->release_lease_s = mask ? lease_s : 0.0;
-	if (mask && !(lease_s > 0.0 && lease_s <= CTL_RELEASE_MAX_S))
+	w->release_renew = mask && renew;
+	if (mask && !(lease_s >= REQ_RELEASE_MIN_S && lease_s <= CTL_RELEASE_MAX_S))
 		return done(false, success, msg, msglen,
-			    "a release needs its lease: duration_s within (0, %g] s, renewed by "
-			    "releasing the same axes again before it runs out (got %g); every axis "
-			    "stays as it was",
-			    CTL_RELEASE_MAX_S, lease_s);
+			    "a release needs its lease: duration_s within [%g, %g] s, renewed by "
+			    "releasing the same axes again before it runs out (got %.9g); every "
+			    "axis stays as it was",
+			    REQ_RELEASE_MIN_S, CTL_RELEASE_MAX_S, lease_s);
 	for (int a = 0; a < AX_COUNT; a++) {
 		/* restoring stiffness of the bias currents, the model's diagonal */
 		const double k = lin->K[a][a];
@@ -154,6 +155,11 @@ int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s,
 	}
 	if (!s)
 		return done(false, success, msg, msglen, "no state from the loop");
+	if (w->release_renew && s && s->released_mask != mask)
+		return done(false, success, msg, msglen,
+			    "not renewed: %s (the lease ran out, or another release replaced it)",
+			    s->released_mask ? "other axes are released now"
+					     : "every axis is held again");
 	if (mask && (s->mode != CTL_HOLD || s->faults)) {
 		health_fault_names(s->faults, names, sizeof(names));
 		return done(false, success, msg, msglen, "not holding (mode %s%s%s)",
@@ -180,8 +186,8 @@ static bool taken(const struct req_wait *w, const struct maglev_snapshot *s)
 	case REQ_LEVITATE: return s->mode != CTL_IDLE;
 	case REQ_LAND: return s->mode == CTL_LANDING || s->mode == CTL_IDLE;
 	case REQ_ESTOP: return (s->faults & CTL_FAULT_ESTOP) != 0;
-	case REQ_RELEASE:
-		return s->release_seq == w->release_seq && s->released_mask == w->release_mask;
+	case REQ_RELEASE: /* taken, and what it did: (req_step) */
+		return s->release_seq == w->release_seq;
 	default: return s->faults == 0;
 	}
 }
@@ -220,6 +226,17 @@ int req_step(struct req_wait *w, const struct maglev_snapshot *s, double now_s,
 				}
 			if (!ok)
 				return done(false, success, msg, msglen, "the loop did not take it");
+			if (s->released_mask != w->release_mask) { /* taken, and then? */
+				char names[120];
+				health_fault_names(s->faults, names, sizeof(names));
+				return done(false, success, msg, msglen,
+					    "%s: mode %s%s%s",
+					    w->release_renew ? "not renewed: the lease had run out"
+					    : w->release_mask ? "taken, but the axes are not released now"
+							      : "taken, but axes are released now",
+					    ctl_mode_name(s->mode), s->faults ? ", latched fault " : "",
+					    s->faults ? names : "");
+			}
 			return w->release_mask
 				       ? done(true, success, msg, msglen,
 					      "released: %s for %.3g s, renewed by releasing them "
@@ -289,7 +306,8 @@ bool req_serve(struct req_wait *w, int act, bool ok, struct bench *b, struct ben
 			continue;
 		}
 		if (act == REQ_POST && w->kind == REQ_RELEASE)
-			w->release_seq = bench_cmd_release(c, w->release_mask, w->release_lease_s);
+			w->release_seq = bench_cmd_release(c, w->release_mask, w->release_lease_s,
+							   w->release_renew);
 		else if (act == REQ_POST)
 			bench_cmd_request(c, req_loop_request(w->kind));
 		else
@@ -319,7 +337,8 @@ bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_cl
 	return req_serve(&w, act, ok, b, c, clk, msg);
 }
 
-bool req_run_release(uint32_t mask, double lease_s, struct bench *b, struct bench_cmd *c,
+bool req_run_release(uint32_t mask, double lease_s, bool renew, struct bench *b,
+		     struct bench_cmd *c,
 		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX])
 {
 	const char *model_name = ctl_model_kind_name(b->model.kind);
@@ -327,7 +346,7 @@ bool req_run_release(uint32_t mask, double lease_s, struct bench *b, struct benc
 	struct req_wait w;
 	bool ok = false;
 	const bool have = bench_snapshot(b->loop, &s);
-	const int act = req_release_begin(&w, mask, lease_s, &b->model.lin, model_name,
+	const int act = req_release_begin(&w, mask, lease_s, renew, &b->model.lin, model_name,
 					  have ? &s : NULL,
 					  clk->now_s(clk->ctx), &ok, msg, REQ_MESSAGE_MAX);
 	return req_serve(&w, act, ok, b, c, clk, msg);

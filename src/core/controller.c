@@ -421,6 +421,11 @@ static void take_goal(struct controller *c, double t_s, const struct ctl_command
 		c->goals_rejected++;
 		return;
 	}
+	if (c->released) { /* free vibration: no goal moves the held axes meanwhile, nor sets
+			    * where a released axis is taken back to (MoveTo refuses it too) */
+		c->goals_rejected++;
+		return;
+	}
 	if (!(model_pad_gap_min_m(c->rig, cmd->goal, NULL) >= c->cfg.pad_clearance_m)) {
 		c->goals_rejected++; /* (the node says why: Bench::resolve_goal) */
 		c->goals_near_pads++;
@@ -596,6 +601,8 @@ static int64_t step_mode(struct controller *c, double t_s, const struct est_stat
 		const double lease_s = cmd->release_for_s;
 		if (!mask) {
 			release_req = 0;
+		} else if (cmd->release_renew && mask != c->released) {
+			c->releases_refused++; /* (the lease ran out, or another release came) */
 		} else if (lease_s > 0.0 && lease_s <= CTL_RELEASE_MAX_S) { /* (a NaN fails) */
 			release_req = mask;
 			c->release_until_s = t_s + lease_s;
@@ -723,13 +730,13 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 	c->wrench_at_pose = at_pose;
 	memcpy(c->wrench_bias, wbias, sizeof(c->wrench_bias));
 	check_envelope(c, est);
+	/* the tracking limit on the held axes; a released one is the envelope's alone (the
+	 * workspace plus its margin, for its persistence: check_envelope), so that a ring
+	 * started near the workspace's edge does not latch at once on the sensors' noise */
 	if (c->mode == CTL_HOLD) {
 		for (int a = 0; a < AX_COUNT; a++) {
-			bool rel = released & (1u << a), trans = a < 3;
-			double lim = rel ? (trans ? c->cfg.workspace_trans_m : c->cfg.workspace_rot_rad)
-					 : (trans ? c->cfg.max_error_trans_m : c->cfg.max_error_rot_rad);
-			double off = rel ? est->q[a] : c->err[a]; /* released: the workspace */
-			if (fabs(off) > lim)
+			const double lim = a < 3 ? c->cfg.max_error_trans_m : c->cfg.max_error_rot_rad;
+			if (!(released & (1u << a)) && fabs(c->err[a]) > lim)
 				c->faults |= CTL_FAULT_TRACKING;
 		}
 	}

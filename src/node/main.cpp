@@ -40,7 +40,8 @@ bool Bench::load_node_config()
 	}
 	// the record directory: ~record_dir, or $ROS_HOME/maglev/records (ROS_HOME: ~/.ros)
 	std::string dir;
-	const bool dir_set = pnh_.getParam("record_dir", dir);
+	// ("auto", or empty: the default)
+	const bool dir_set = pnh_.getParam("record_dir", dir) && !dir.empty() && dir != "auto";
 	char dir_buf[NODE_RECORD_DIR_MAX + 2];
 	if (node_params_record_dir(dir_set ? dir.c_str() : nullptr, std::getenv("ROS_HOME"),
 				   std::getenv("HOME"), dir_buf, sizeof(dir_buf), err, sizeof(err))) {
@@ -49,7 +50,12 @@ bool Bench::load_node_config()
 	}
 	cfg_.record_dir = dir_buf;
 	cfg_.coil_temp_file_set = pnh_.getParam("coil_temp_file", cfg_.coil_temp_file);
-	char why[128];
+	char why[160];
+	if (node_params_frame_prefix_check(cfg_.frame_prefix.data(), cfg_.frame_prefix.size(), err,
+					   sizeof(err))) {
+		error_ = private_param_error(err);
+		return false;
+	}
 	if (bench_backend_check(cfg_.backend.c_str(), why, sizeof(why))) {
 		error_ = private_param_error("backend: " + std::string(why));
 		return false;

@@ -50,6 +50,11 @@ std::string Bench::resolve_goal(const geometry_msgs::PoseStamped &msg, double q[
 		ros::Time at = msg.header.stamp;
 		std::string tf_why;
 		bool at_stamp = at.isZero() || tf_buffer_.canTransform(cfg_.base_frame, frame, at);
+		// a frame tf has never heard of will not come in the next 50 ms either: no wait
+		// (a flood of such goals would hold the main thread, its services and the lease
+		// renewals, 50 ms each)
+		if (!at_stamp && !tf_buffer_._frameExists(frame))
+			wait_s = 0.0;
 		const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(wait_s);
 		while (!at_stamp && ros::WallTime::now() < until) {
 			ros::WallDuration(0.002).sleep();
@@ -87,7 +92,10 @@ void Bench::on_goal(const geometry_msgs::PoseStamped::ConstPtr &msg)
 {
 	double q[AX_COUNT];
 	std::string note;
-	const std::string why = resolve_goal(*msg, q, &note, 0.0); // a stream: no waiting
+	std::string why = resolve_goal(*msg, q, &note, 0.0); // a stream: no waiting
+	maglev_snapshot s;
+	if (why.empty() && snapshot(&s) && s.released_mask) // (the loop refuses it too)
+		why = "axes are released (free vibration): call /maglev/release with no axes first";
 	if (why.empty()) {
 		if (!note.empty())
 			ROS_WARN_THROTTLE(5.0, "pose goal: %s", note.c_str());
@@ -392,7 +400,8 @@ bool Bench::on_release(maglev_bench::Release::Request &req, maglev_bench::Releas
 		mask |= 1u << a;
 	}
 	char msg[REQ_MESSAGE_MAX];
-	res.success = req_run_release(mask, req.duration_s, &bench_, &cmd_, &req_wall_clock, msg);
+	res.success = req_run_release(mask, req.duration_s, req.renew, &bench_, &cmd_, &req_wall_clock,
+				      msg);
 	res.message = msg;
 	if (res.success)
 		ROS_INFO("maglev bench: %s", msg);

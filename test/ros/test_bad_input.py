@@ -100,13 +100,22 @@ class BadInputTest(unittest.TestCase):
         rospy.wait_for_service("/maglev/release", 30)
         release = rospy.ServiceProxy("/maglev/release", Release)
         for axes, name in ((["nan"], "nan"), (["x", ""], ""), (["z" * 300], "z" * 300)):
-            r = release(axes)
+            r = release(axes=axes, duration_s=5.0)
             print("release %r: %s" % ([a[:12] for a in axes], r.message[:120]), flush=True)
             self.assertFalse(r.success)
             # a client's string comes back bounded (64 characters and its length)
             self.assertIn("'%s" % name[:64], r.message)
             self.assertIn("is not an axis", r.message)
             self.assertLess(len(r.message), 200)
+        # the lease: required, within [0.05, 60] s; a renewal of what is not released
+        for d in (0.0, float("nan"), float("inf"), -1.0, 0.01, 60.0000001, 1e308):
+            r = release(axes=["z"], duration_s=d)
+            print("release z for %r s: %s" % (d, r.message[:120]), flush=True)
+            self.assertFalse(r.success, d)
+            self.assertIn("a release needs its lease: duration_s within [0.05, 60] s", r.message)
+        r = release(axes=["z"], duration_s=5.0, renew=True)
+        self.assertFalse(r.success)
+        self.assertIn("not renewed: every axis is held again", r.message)
         start = rospy.ServiceProxy("/maglev/record/start", RecordStart)
         for path in ("/no/such/dir/x.rec", "/proc/version"):
             r = start(path)

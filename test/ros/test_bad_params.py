@@ -80,6 +80,7 @@ class BadParamsTest(unittest.TestCase):
 
     def test_a_node_setting_out_of_range_or_of_the_wrong_kind(self):
         # the node's own settings come through its parameter table (node_params.c)
+        self.case({}, "/maglev_node/frame_prefix: 'bench_b' is not letters", private=["_frame_prefix:=bench_b"])
         self.case({}, "/maglev_node/tf_rate_hz: 0 is outside 0.01 .. 1000 Hz", private=["_tf_rate_hz:=0"])
         self.case({}, "/maglev_node/print_status: must be true or false", private=["_print_status:=2"])
         self.case({}, "/maglev_node/move_settle_s: 6 s must be below move_time_limit_s (5 s)",

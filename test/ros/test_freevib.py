@@ -43,7 +43,7 @@ class FreevibTest(unittest.TestCase):
         watch = u.StateWatch()
         u.wait_for_hold(watch)
         rospy.wait_for_service("/maglev/release", 20)
-        r = rospy.ServiceProxy("/maglev/release", Release)(["yaw"], 5.0)
+        r = rospy.ServiceProxy("/maglev/release", Release)(axes=["yaw"], duration_s=5.0)
         self.assertFalse(r.success)
         self.assertIn("yaw is not passively stable on the %s model" % plant, r.message)
         self.assertEqual(watch.get().mode, MaglevState.MODE_HOLD)

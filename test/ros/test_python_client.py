@@ -95,6 +95,38 @@ class PythonClientTest(unittest.TestCase):
                 pass
         b.move_to([0, 0, 0, 0, 0, 0])
 
+    def test_2b_a_ctrl_c_at_any_moment_of_a_release_holds_again(self):
+        # a script in a release block of a 30 s lease, interrupted at delays that sweep
+        # through the release's call, its start and its block (and twice, 3 ms apart):
+        # every axis held again by the script itself, well before the lease could
+        script = (
+            "import signal, sys, threading, time\n"
+            "from maglev_bench import Bench\n"
+            "b = Bench(); b.state()\n"
+            "d, twice = float(sys.argv[1]), sys.argv[2] == '2'\n"
+            "def poke():\n"
+            "    time.sleep(d); signal.pthread_kill(threading.main_thread().ident, 2)\n"
+            "    if twice:\n"
+            "        time.sleep(0.003); signal.pthread_kill(threading.main_thread().ident, 2)\n"
+            "threading.Thread(target=poke, daemon=True).start()\n"
+            "try:\n"
+            "    with b.release('z', lease_s=30.0):\n"
+            "        time.sleep(2.0)\n"
+            "except KeyboardInterrupt:\n"
+            "    print('interrupted')\n")
+        for d, twice in ((0.0, 1), (0.002, 1), (0.005, 1), (0.008, 1), (0.012, 1), (0.02, 1),
+                         (0.05, 1), (0.3, 1), (0.005, 2), (0.3, 2)):
+            p = subprocess.run([sys.executable, "-c", script, str(d), str(twice)],
+                               capture_output=True, text=True, timeout=60)
+            m = self.watch.wait(lambda m: True, 1.0, "a state")
+            time.sleep(0.1)  # (a state period)
+            m = self.watch.get()
+            self.assertEqual(list(m.released_axes), [],
+                             "interrupted after %g s (%d): %s" % (d, twice, p.stdout + p.stderr))
+            self.assertEqual((m.mode, m.faults), (MaglevState.MODE_HOLD, 0))
+        self.assertEqual(self.watch.get().releases_expired, 0)
+        self.bench.move_to([0, 0, 0, 0, 0, 0])
+
     def test_3_recording_always_stops(self):
         b = self.bench
         with self.assertRaises(ZeroDivisionError):

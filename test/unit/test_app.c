@@ -475,8 +475,13 @@ TEST(move_begin_checks_the_request_and_the_benchs_state)
 	r.tolerance[AX_PSI] = 0;
 	r.settle_s = 6.0; /* not shorter than the default limit */
 	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_INVALID_GOAL);
-	CHECK(strstr(msg, "settle_s must be shorter than the time limit"));
+	CHECK(strstr(msg, "settle_s must be shorter than the time limit: 6 s against 5 s (the "
+			  "default)"));
 	r.settle_s = 0;
+	r.time_limit_s = 0.01; /* the default settling time is not shorter */
+	CHECK(move_begin(&w, &r, "", &defaults, &s, 10.0, msg, sizeof(msg)) == MOVE_INVALID_GOAL);
+	CHECK(strstr(msg, "0.05 s (the default) against 0.01 s"));
+	r.time_limit_s = 0;
 	CHECK(move_begin(&w, &r, "outside the workspace", &defaults, &s, 10.0, msg, sizeof(msg)) ==
 	      MOVE_INVALID_GOAL);
 	CHECK(strstr(msg, ": outside the workspace"));
@@ -579,6 +584,13 @@ TEST(move_step_ends_on_what_else_happens_to_the_bench)
 	CHECK(move_step(&w, &s, 0.01, &fb, msg, sizeof(msg)) == MOVE_GOING);
 	s.mode = CTL_LANDING;
 	CHECK(move_step(&w, &s, 0.02, &fb, msg, sizeof(msg)) == MOVE_LANDED);
+	/* an axis released while it moves */
+	CHECK(move_begin(&w, &r, "", &defaults, &s0, 0.0, msg, sizeof(msg)) == MOVE_GOING);
+	s = moving(r.goal, 1e-4);
+	CHECK(move_step(&w, &s, 0.01, &fb, msg, sizeof(msg)) == MOVE_GOING);
+	s.released_mask = 1u << AX_Z;
+	CHECK(move_step(&w, &s, 0.02, &fb, msg, sizeof(msg)) == MOVE_AXES_RELEASED);
+	CHECK(strstr(msg, "axes were released during the move") != NULL);
 	/* a step on an ended watch changes nothing */
 	CHECK(move_step(&w, &s, 0.03, &fb, msg, sizeof(msg)) == MOVE_GOING && !w.active);
 	bench_close(&tb);
@@ -814,19 +826,19 @@ TEST(release_refuses_an_axis_the_model_cannot_hold_passively)
 	bool ok;
 
 	CHECK(tb.model.lin.K[AX_Z][AX_Z] > 0 && tb.model.lin.K[AX_THETA][AX_THETA] < 0);
-	CHECK(req_release_begin(&w, 1u << AX_THETA | 1u << AX_Z, 5.0, &tb.model.lin, "paper", &s, 0.0,
+	CHECK(req_release_begin(&w, 1u << AX_THETA | 1u << AX_Z, 5.0, false, &tb.model.lin, "paper", &s, 0.0,
 				&ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strstr(msg, "yaw is not passively stable on the paper model (stiffness -") &&
 	      strstr(msg, "N m/rad): released, it would fall away; it stays held"));
 	/* not holding: refused, with the mode and the fault */
 	s.mode = CTL_LANDING;
 	s.faults = CTL_FAULT_TRACKING;
-	CHECK(req_release_begin(&w, 1u << AX_Z, 5.0, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+	CHECK(req_release_begin(&w, 1u << AX_Z, 5.0, false, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
 				sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "not holding (mode landing, latched fault tracking)") == 0);
 	/* z while holding: posted, done when the loop shows it released */
 	s = holding(1000);
-	CHECK(req_release_begin(&w, 1u << AX_Z | 1u << AX_X, 5.0, &tb.model.lin, "paper", &s, 0.0, &ok,
+	CHECK(req_release_begin(&w, 1u << AX_Z | 1u << AX_X, 5.0, false, &tb.model.lin, "paper", &s, 0.0, &ok,
 				msg, sizeof(msg)) == REQ_POST);
 	w.release_seq = 7; /* (what req_serve posted) */
 	CHECK(req_step(&w, &s, 0.01, &ok, msg, sizeof(msg)) == REQ_WAIT);
@@ -837,17 +849,31 @@ TEST(release_refuses_an_axis_the_model_cannot_hold_passively)
 	CHECK(ok && strcmp(msg, "released: x, z for 5 s, renewed by releasing them again (the "
 				 "other axes held)") == 0);
 	/* the lease is required, at most CTL_RELEASE_MAX_S; nothing is posted without it */
-	const double bad_lease[] = {0.0, -1.0, 60.001, NAN, INFINITY};
+	const double bad_lease[] = {0.0, 0.01, -1.0, 60.001, NAN, INFINITY};
 	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(bad_lease); k++) {
-		CHECK(req_release_begin(&w, 1u << AX_Z, bad_lease[k], &tb.model.lin, "paper", &s,
+		CHECK(req_release_begin(&w, 1u << AX_Z, bad_lease[k], false, &tb.model.lin, "paper", &s,
 					0.0, &ok, msg, sizeof(msg)) == REQ_DONE);
-		CHECK(!ok && strstr(msg, "a release needs its lease: duration_s within (0, 60] s"));
+		CHECK(!ok && strstr(msg, "a release needs its lease: duration_s within [0.05, 60] s"));
 	}
-	CHECK(req_release_begin(&w, 1u << AX_Z, 60.0, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+	CHECK(req_release_begin(&w, 1u << AX_Z, 60.0, false, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
 				sizeof(msg)) == REQ_POST);
+	/* a renewal: only of exactly the axes released now */
+	s.released_mask = 1u << AX_Z | 1u << AX_X;
+	CHECK(req_release_begin(&w, 1u << AX_Z, 5.0, true, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+				sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strcmp(msg, "not renewed: other axes are released now (the lease ran out, "
+				 "or another release replaced it)") == 0);
+	s.released_mask = 0;
+	CHECK(req_release_begin(&w, 1u << AX_Z, 5.0, true, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+				sizeof(msg)) == REQ_DONE);
+	CHECK(!ok && strstr(msg, "not renewed: every axis is held again"));
+	s.released_mask = 1u << AX_Z;
+	CHECK(req_release_begin(&w, 1u << AX_Z, 5.0, true, &tb.model.lin, "paper", &s, 0.0, &ok, msg,
+				sizeof(msg)) == REQ_POST && w.release_renew);
+	s.released_mask = 0;
 	/* every axis held again: allowed in any mode */
 	s.mode = CTL_IDLE;
-	CHECK(req_release_begin(&w, 0, 0.0, &tb.model.lin, "paper", &s, 0.0, &ok, msg, sizeof(msg)) ==
+	CHECK(req_release_begin(&w, 0, 0.0, false, &tb.model.lin, "paper", &s, 0.0, &ok, msg, sizeof(msg)) ==
 	      REQ_POST);
 	CHECK(req_step(&w, &s, REQ_TAKE_TIMEOUT_S, &ok, msg, sizeof(msg)) == REQ_DONE);
 	CHECK(!ok && strcmp(msg, "the loop did not take it") == 0);
@@ -927,16 +953,16 @@ TEST(the_runners_serve_requests_to_their_answers_on_a_running_loop)
 	const double g[AX_COUNT] = {1e-4, 0, 0, 0, 0, 0};
 	bench_cmd_goal(&c, g);
 	CHECK(c.cmd.goal_seq == 1 && c.cmd.goal[0] == 1e-4 && c.cmd.request_seq == 1);
-	CHECK(req_run_release(1u << AX_Z, 2.0, &tb, &c, &clk, msg) &&
+	CHECK(req_run_release(1u << AX_Z, 2.0, false, &tb, &c, &clk, msg) &&
 	      strcmp(msg, "released: z for 2 s, renewed by releasing them again (the other "
 			  "axes held)") == 0);
 	CHECK(c.cmd.release_seq == 1 && c.cmd.release_mask == 1u << AX_Z && c.cmd.goal_seq == 1);
 	CHECK(c.cmd.release_for_s == 2.0);
 	CHECK(bench_snapshot(tb.loop, &s) && s.released_mask == 1u << AX_Z && s.release_seq == 1);
 	/* renewed: answered once the loop took the renewal, not at once on the old mask */
-	CHECK(req_run_release(1u << AX_Z, 2.0, &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
+	CHECK(req_run_release(1u << AX_Z, 2.0, false, &tb, &c, &clk, msg) && c.cmd.release_seq == 2);
 	CHECK(bench_snapshot(tb.loop, &s) && s.release_seq == 2 && s.release_left_s > 1.99);
-	CHECK(req_run_release(0, 0.0, &tb, &c, &clk, msg) && c.cmd.release_seq == 3);
+	CHECK(req_run_release(0, 0.0, false, &tb, &c, &clk, msg) && c.cmd.release_seq == 3);
 	/* an e-stop: latched and landing; landed, a land is answered at once; a reset clears */
 	CHECK(req_run(REQ_ESTOP, &tb, &c, &clk, msg) &&
 	      strcmp(msg, "e-stop latched; landing") == 0);

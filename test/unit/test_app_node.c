@@ -503,6 +503,26 @@ TEST(a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote)
 
 /* ---- the record directory, the axes' names ---- */
 
+TEST(a_frame_prefix_is_a_tf_name_ending_in_a_slash)
+{
+	char err[200];
+	const char *good[] = {"", "bench_a/", "lab/bench_A9/"};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(good); k++)
+		CHECK(node_params_frame_prefix_check(good[k], strlen(good[k]), err, sizeof(err)) == 0);
+	const char *bad[] = {"bench_b", "/bench_c/", "a//b/", "bench a/", "b\xc3\xa9/", "/"};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(bad); k++) {
+		CHECK(node_params_frame_prefix_check(bad[k], strlen(bad[k]), err, sizeof(err)) ==
+		      MAGLEV_EINVAL);
+		CHECK(strncmp(err, "frame_prefix: ", 14) == 0);
+	}
+	CHECK(node_params_frame_prefix_check("a\0b/", 4, err, sizeof(err)) == MAGLEV_EINVAL);
+	char long_one[80];
+	memset(long_one, 'a', sizeof(long_one));
+	long_one[79] = '/';
+	CHECK(node_params_frame_prefix_check(long_one, sizeof(long_one), err, sizeof(err)) ==
+	      MAGLEV_EINVAL && strstr(err, "64 at most"));
+}
+
 TEST(the_record_directory_is_absolute_and_defaults_under_ros_home)
 {
 	char dir[NODE_RECORD_DIR_MAX + 2], err[128], path[260];
@@ -695,6 +715,7 @@ static const struct test_case cases[] = {
 	 test_a_diagnostic_period_pairs_each_snapshot_with_the_one_before},
 	{"a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote",
 	 test_a_recording_begins_in_the_record_directory_and_closes_saying_what_it_wrote},
+	{"a_frame_prefix_is_a_tf_name_ending_in_a_slash", test_a_frame_prefix_is_a_tf_name_ending_in_a_slash},
 	{"the_record_directory_is_absolute_and_defaults_under_ros_home",
 	 test_the_record_directory_is_absolute_and_defaults_under_ros_home},
 	{"axis_names_are_rep_103s_and_nothing_else", test_axis_names_are_rep_103s_and_nothing_else},

@@ -391,9 +391,16 @@ TEST(a_release_is_a_lease_the_loop_ends_by_itself)
 	const long k_renew = k0 + lround(0.2 / dt);
 	const long k_end = lease_end_cycle(k_renew, lease_s, dt);
 	long k_held = -1;
+	uint64_t rejected0 = 0;
 	for (long k = k0; k <= k_end + 2000; k++) {
 		if (k == k_renew) {
 			cmd.release_seq++;
+			loop_post(lp, &cmd);
+		}
+		if (k == k0 + 10) { /* a goal while released: refused, the goal stays */
+			rejected0 = s.goals_rejected;
+			cmd.goal_seq++;
+			cmd.goal[AX_X] = 1e-4;
 			loop_post(lp, &cmd);
 		}
 		loop_cycle(lp);
@@ -411,6 +418,7 @@ TEST(a_release_is_a_lease_the_loop_ends_by_itself)
 	fprintf(stderr, "lease: released at cycle %ld, renewed at %ld, held again at %ld "
 		"(expected %ld)\n", k0, k_renew, k_held, k_end);
 	CHECK(k_held == k_end);
+	CHECK(s.goals_rejected == rejected0 + 1 && s.goal[AX_X] == 0.0);
 	CHECK(s.releases_expired == 1 && s.releases_refused == 5 && s.release_left_s == 0.0);
 	/* held: back at its goal, no fault */
 	CHECK(s.mode == CTL_HOLD && s.faults == 0 && fabs(s.truth_pose[AX_Z] - 3e-4) < 2e-6);
@@ -418,6 +426,17 @@ TEST(a_release_is_a_lease_the_loop_ends_by_itself)
 	for (int k = 0; k < 100; k++)
 		loop_cycle(lp);
 	CHECK(loop_snapshot(lp, &s) && s.released_mask == 0 && s.releases_expired == 1);
+	/* a renewal that comes after its lease ran out frees nothing again; a release does */
+	cmd.release_seq++;
+	cmd.release_renew = true;
+	loop_post(lp, &cmd);
+	loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.released_mask == 0 && s.releases_refused == 6);
+	cmd.release_seq++;
+	cmd.release_renew = false;
+	loop_post(lp, &cmd);
+	loop_cycle(lp);
+	CHECK(loop_snapshot(lp, &s) && s.released_mask == 1u << AX_Z);
 	bench_close(&tb);
 }
 

@@ -2,6 +2,7 @@
  * record directory's confinement, the size limit and a full disk. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <ftw.h>
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>
@@ -23,12 +24,35 @@
 static struct rig rig;
 static struct bench tb; /* the_loop_records_every_cycle's */
 
-/* The test's record directory, /tmp/maglev_test_rec_<pid> (created by recorder_start). */
+static int remove_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+	(void)sb;
+	(void)flag;
+	(void)ftw;
+	return remove(path);
+}
+
+static char rec_dir_name[64];
+
+static void remove_rec_dir(void)
+{
+	nftw(rec_dir_name, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* The test's record directory, new for each test process (mkdtemp) and removed with all
+ * it holds when the process exits: a name made of the pid alone met directories left by
+ * earlier runs once pids wrapped (32768 on these machines), with their subdirectories. */
 static const char *rec_dir(void)
 {
-	static char dir[64];
-	snprintf(dir, sizeof(dir), "/tmp/maglev_test_rec_%d", (int)getpid());
-	return dir;
+	if (!rec_dir_name[0]) {
+		snprintf(rec_dir_name, sizeof(rec_dir_name), "/tmp/maglev_test_rec_XXXXXX");
+		if (!mkdtemp(rec_dir_name)) {
+			perror("mkdtemp");
+			abort();
+		}
+		atexit(remove_rec_dir);
+	}
+	return rec_dir_name;
 }
 
 static void tmp_path(char *buf, size_t n, const char *what)

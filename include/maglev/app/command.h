@@ -33,7 +33,7 @@ void bench_cmd_goal(struct bench_cmd *c, const double goal[AX_COUNT]);
 /* The axes (bit AX_*) left to the magnets in hold for lease_s of loop time (the same mask
  * again renews the lease; ctl_command.release_for_s), 0: every axis held. Returns the
  * release's seq (maglev_snapshot.release_seq once the loop took it). */
-uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s);
+uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s, bool renew);
 
 /* The loop's latest snapshot. A read that meets the loop writing it is retried: the loop
  * writes for well under a microsecond, so a thousand tries always succeed on a running

@@ -37,6 +37,12 @@ extern const struct param_table node_param_table;
  * and why in err. */
 int node_params_check(const struct node_params *p, char *err, size_t errlen);
 
+/* A frame prefix (~frame_prefix) of len bytes: "" or ASCII letters, digits, _ and / that
+ * end in / and neither begin with / nor hold "//" (bench_a/, lab/bench_a/): a tf frame id
+ * with it is a tf2 name, and robot_state_publisher's tf_prefix (the prefix without its
+ * last /) gives the same frames. MAGLEV_EINVAL and why in err. */
+int node_params_frame_prefix_check(const char *prefix, size_t len, char *err, size_t errlen);
+
 /* The only directory recordings are written to: set (~record_dir; NULL when not set), or
  * else $ROS_HOME/maglev/records (ros_home NULL or "": home/.ros, home NULL or "": /tmp).
  * It must be an absolute path of at most NODE_RECORD_DIR_MAX characters: 0 and the

@@ -40,6 +40,9 @@ enum req_action {
 /* The wait's poll, and how long a reset may take to recover the CAN backend (a new
  * socket, the amplifiers answering again: hw_socketcan_recover). */
 #define REQ_POLL_S 0.002
+/* The shortest lease a release may have: a few of the loop's cycles at the slowest rate, and
+ * longer than the answer's wait for the loop to show it */
+#define REQ_RELEASE_MIN_S 0.05
 #define REQ_RECOVER_TIMEOUT_S 2.0
 
 struct req_wait {
@@ -50,6 +53,7 @@ struct req_wait {
 	bool backend_recovered;   /* reset: the backend was recovered first */
 	uint32_t release_mask;    /* release: the axes (bit AX_*) to release, 0: hold all */
 	double release_lease_s;   /* release: for how long (loop time) */
+	bool release_renew;       /* release: a renewal of exactly these axes, released now */
 	uint32_t release_seq;     /* release: the command's, once posted */
 };
 
@@ -70,14 +74,15 @@ int req_begin(struct req_wait *w, int kind, const struct maglev_snapshot *s,
 	      const struct rig *rig, bool can_recover, double now_s, bool *success, char *msg,
 	      size_t msglen);
 /* Release the axes in mask (0: hold every axis again) for lease_s of loop time (renewed
- * by the same release again before it runs out) at now_s on snapshot s: refused with why
- * when lease_s is not within (0, CTL_RELEASE_MAX_S] (a release without a lease: the
+ * by the same release again before it runs out; with renew, only that: refused when
+ * exactly these axes are not released now) at now_s on snapshot s: refused with why
+ * when lease_s is not within [REQ_RELEASE_MIN_S, CTL_RELEASE_MAX_S] (a release without a lease: the
  * lease is required; an empty mask needs none), an axis is not passively stable on the
  * controller's model lin (its restoring stiffness K[a][a] at the bias currents is not
  * positive: released, it would fall away) or the bench is not holding; else REQ_POST
  * (post the command with release_mask = mask), then req_step() until the loop shows it.
  * model_name: "paper" or "field", for messages. */
-int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s,
+int req_release_begin(struct req_wait *w, uint32_t mask, double lease_s, bool renew,
 		      const struct lin_model *lin,
 		      const char *model_name, const struct maglev_snapshot *s, double now_s,
 		      bool *success, char *msg, size_t msglen);
@@ -116,7 +121,8 @@ bool req_run(int kind, struct bench *b, struct bench_cmd *c, const struct req_cl
 	     char msg[REQ_MESSAGE_MAX]);
 /* The release of mask for lease_s (req_release_begin on b's controller model), to its
  * answer. */
-bool req_run_release(uint32_t mask, double lease_s, struct bench *b, struct bench_cmd *c,
+bool req_run_release(uint32_t mask, double lease_s, bool renew, struct bench *b,
+		     struct bench_cmd *c,
 		     const struct req_clock *clk, char msg[REQ_MESSAGE_MAX]);
 
 /* The landing a shutdown waits for, in the loop's own time (its cycles: a loop that runs
