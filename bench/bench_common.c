@@ -121,6 +121,47 @@ static bool is_enum(const char *key)
 	return false;
 }
 
+/* Whether key is a list parameter of a table bench_set() applies. */
+static bool is_list(const char *key)
+{
+	const struct param_table *const tables[] = {&plant_param_table, &hw_sim_param_table,
+						    &ctl_param_table, &ctl_model_param_table,
+						    &loop_param_table};
+	for (size_t k = 0; k < MAGLEV_ARRAY_SIZE(tables); k++) {
+		const struct param_desc *d = desc_of(tables[k], key);
+		if (d && d->count > 0)
+			return true;
+	}
+	return false;
+}
+
+/* Whether text is a flow list of finite decimal numbers, "[a, b, ...]" or "[]". */
+static bool is_decimal_list(const char *text)
+{
+	char buf[2048];
+	size_t len = strlen(text);
+	if (len < 2 || text[0] != '[' || text[len - 1] != ']' || len >= sizeof(buf))
+		return false;
+	memcpy(buf, text + 1, len - 2);
+	buf[len - 2] = '\0';
+	char *p = buf;
+	while (*p == ' ')
+		p++;
+	if (!*p)
+		return true;
+	for (char *tok = strtok(p, ","); tok; tok = strtok(NULL, ",")) {
+		while (*tok == ' ')
+			tok++;
+		char *end = tok + strlen(tok);
+		while (end > tok && end[-1] == ' ')
+			*--end = '\0';
+		if (!cli_is_decimal(tok))
+			return false;
+	}
+	/* (strtok skips empty fields: ",," and a trailing comma are refused here) */
+	return !strstr(text, ",,") && !strstr(text, ",]") && !strstr(text, "[,");
+}
+
 static bool table_has(const struct param_table *t, const char *key)
 {
 	return desc_of(t, key) != NULL;
@@ -161,9 +202,15 @@ void bench_set(struct bench_config *b, const char *key, const char *value)
 					 "the loop's thread)");
 	/* can/interface and the names (sim/plant, ctl_model/model, can/layout) are strings;
 	 * every other one a number */
-	if (strcmp(key, "can/interface") && !is_enum(key) && !cli_is_decimal(value))
-		set_refused(key, "the value is not a finite decimal number");
-	if (params_store_set(&st, key, value))
+	if (is_list(key)) {
+		if (!is_decimal_list(value))
+			set_refused(key, "the value is not a list of finite decimal numbers, "
+					 "e.g. [0,2e-5,0]");
+	} else if (strcmp(key, "can/interface") && !is_enum(key) && !cli_is_decimal(value)) {
+		set_refused(key, value[0] == '[' ? "the parameter is a number, not a list"
+						 : "the value is not a finite decimal number");
+	}
+	if (is_list(key) ? params_store_set_text(&st, key, value) : params_store_set(&st, key, value))
 		set_refused(key, "the parameter store is full or the value too long");
 	reload(b, key);
 	if (bench_set_applies_can) {

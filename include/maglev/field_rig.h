@@ -33,7 +33,19 @@ struct field_rig {
 	struct field_table table[RIG_KIND_COUNT];
 	struct field_magnet dipole[RIG_KIND_COUNT];
 	uint64_t table_misses; /* points outside the tables, evaluated directly */
+	/* a simulated rig's deliberate deviations (plant.h, sim/deviation/): the wrench of
+	 * coil c on magnet j scaled by coil_scale[c] * magnet_scale[j] (a coil's field, a
+	 * magnet's remanence: the force is linear in both); all 1 and deviated false unless
+	 * field_rig_set_scales() was called. A deviated field_rig is the rig's hidden truth:
+	 * the controller's model never shares it (ctl_model.c). */
+	bool deviated;
+	double coil_scale[MAGLEV_MAX_COILS], magnet_scale[MAGLEV_MAX_COILS];
 };
+
+/* Scale each coil's field and each magnet's remanence (n_coils factors each; NULL: all
+ * 1), before field_rig_build_tables() and anything fitted to it. Start-up only. */
+void field_rig_set_scales(struct field_rig *fr, const double *coil_scale,
+			  const double *magnet_scale);
 
 #define FIELD_SOLID_FAR_NODES 3
 

@@ -25,6 +25,13 @@ struct sim_config {
 	double rate_hz;          /* integration rate (substeps of the loop period) */
 	int seed;                /* sensor-noise generator seed */
 	double noise_scale;      /* multiplies rig/sensor/noise_m */
+	/* the gap sensors' hidden truth (sim/deviation/, one value per sensor or none): each
+	 * reads nominal + gain (gap - nominal) + offset, nominal its gap at the nominal pose
+	 * (the offset is its error there, the gain its slope's) */
+	double sensor_offset_m[MAGLEV_MAX_SENSORS];
+	int n_sensor_offset_m;
+	double sensor_gain[MAGLEV_MAX_SENSORS];
+	int n_sensor_gain;
 };
 
 /* Faults the simulated rig can be given: in process, what maglev_rig_emulator's options
@@ -56,6 +63,7 @@ struct hw_sim {
 						 * and L: rig->winding[kind]) */
 	double amp_alpha;                       /* 1 - exp(-w dt) of a substep */
 	double noise_m;
+	double sensor_offset_m[MAGLEV_MAX_SENSORS], sensor_gain[MAGLEV_MAX_SENSORS];
 	/* sensor samples in flight: a ring, newest at head */
 #define HW_SIM_RING 64
 	struct {

@@ -11,7 +11,9 @@
  * one between its amplifiers and its gap sensors; tools and tests read and place its state
  * (plant_state, plant_set_state) and its model (lin, field, poly) directly. The
  * plant may differ from the model the controller is designed on (ctl_model.h) on purpose:
- * sim/stiffness_scale and sim/force_scale are deliberate model errors.
+ * sim/deviation/ is the rig's hidden truth (struct plant_deviation; the controller, the
+ * estimator and the calibration never read it), and sim/stiffness_scale and
+ * sim/force_scale are two older, coarser model errors on top of it.
  */
 #ifndef MAGLEV_PLANT_H
 #define MAGLEV_PLANT_H
@@ -30,6 +32,21 @@ enum plant_kind {
 	PLANT_FIELD = 1, /* first principles: fields of all 14 x 14 pairs, rigid body */
 };
 
+/* How the simulated rig differs from its description (sim/deviation/, all zero deviation
+ * by default): the rig's hidden truth. A list given must have one value per coil (coil
+ * and magnet scales, n_coils of each) or three (the centre of mass). */
+struct plant_deviation {
+	double coil_force_scale[MAGLEV_MAX_COILS]; /* each coil's field on every magnet */
+	int n_coil_force_scale;                    /* how many were given (0: all 1) */
+	double magnet_br_scale[MAGLEV_MAX_COILS];  /* each magnet's remanence (magnet j is
+						    * coil j's pair) */
+	int n_magnet_br_scale;
+	double mass_scale;                         /* the mass; the inertia with it */
+	double com_offset_m[3];                    /* the centre of mass in maglev_platform
+						    * (the description puts it at the origin) */
+	int n_com_offset_m;
+};
+
 /* The sim/ parameters that choose and shape the plant (plant_param_table). */
 struct plant_config {
 	int kind;                /* enum plant_kind: sim/plant, "paper" or "field" */
@@ -46,10 +63,23 @@ struct plant_config {
 	int field_magnet_face_nodes; /* solid: radial nodes of each face (field.h) */
 	double field_box_trans_m;
 	double field_box_rot_rad;
+	struct plant_deviation dev;  /* sim/deviation/ */
 };
 
+/* How the deviations and the two older model errors combine: every magnetic force of the
+ * pair (coil c, magnet j) is force_scale * coil_force_scale[c] * magnet_br_scale[j] times
+ * the description's; stiffness_scale adds (scale - 1) of the (deviated) rig's stiffness at
+ * its bias. The paper plant, whose pairs are each coil's own, scales coil c's force and
+ * stiffness by force_scale * coil_force_scale[c] * magnet_br_scale[c] (its stiffness also
+ * by stiffness_scale); it takes no centre-of-mass offset (its model has no such term). */
+
 struct plant {
-	const struct rig *rig;
+	const struct rig *rig;      /* the description (what plant_open() was given) */
+	struct rig truth;           /* the simulated rig: the description with sim/deviation/'s
+				     * mass, inertia (the field tables' rig when deviated: a
+				     * plant is not moved once open) */
+	bool deviated;              /* any sim/deviation/ */
+	double com_offset_m[3];     /* the centre of mass in maglev_platform */
 	int kind;                   /* enum plant_kind */
 	struct lin_model lin;       /* paper plant: the simulated rig (possibly perturbed);
 				     * field plant: its linearisation at the nominal pose */
@@ -73,8 +103,14 @@ extern const struct param_table plant_param_table;
 const char *plant_kind_name(int kind);
 
 /* The platform's height resting on its pads, compressed by its weight, m (negative: below
- * the nominal pose). */
+ * the nominal pose). (A deviated plant rests at plant_rest_z_m(&plant->truth).) */
 double plant_rest_z_m(const struct rig *rig);
+
+/* Whether d deviates from the description at all; 0 when its lists suit rig (one value
+ * per coil, three for the centre of mass), else MAGLEV_EINVAL and why in err. */
+bool plant_deviation_any(const struct plant_deviation *d);
+int plant_deviation_check(const struct plant_deviation *d, const struct rig *rig, int kind,
+			  char *err, size_t errlen);
 
 /* Build the plant of rig (which it keeps a pointer to), the platform resting on its pads,
  * compressed by its weight, at rest. On error nothing is left allocated. Start-up only. */

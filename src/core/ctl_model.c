@@ -42,7 +42,7 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "ctl_model: unknown model %d",
 				   cfg->kind);
 	/* the same rig and layering, or tables of its own */
-	if (!tables || tables->rig != rig || !tables->tables ||
+	if (!tables || tables->rig != rig || !tables->tables || tables->deviated ||
 	    !same_magnets(tables, cfg)) {
 		m->own_field = calloc(1, sizeof(*m->own_field));
 		if (!m->own_field)

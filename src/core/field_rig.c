@@ -19,6 +19,8 @@ int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
 {
 	memset(fr, 0, sizeof(*fr));
 	fr->rig = rig;
+	for (int j = 0; j < MAGLEV_MAX_COILS; j++)
+		fr->coil_scale[j] = fr->magnet_scale[j] = 1.0;
 	for (int k = 0; k < RIG_KIND_COUNT; k++) {
 		const struct rig_kind_params *kp = &rig->params.kind[k];
 		if (field_coil_init(&fr->coil[k], kp->coil_inner_d_m, kp->coil_outer_d_m,
@@ -59,6 +61,17 @@ int field_rig_init(struct field_rig *fr, const struct rig *rig, int nr, int nz,
 	return 0;
 }
 
+void field_rig_set_scales(struct field_rig *fr, const double *coil_scale,
+			  const double *magnet_scale)
+{
+	fr->deviated = false;
+	for (int j = 0; j < fr->rig->n_coils; j++) {
+		fr->coil_scale[j] = coil_scale ? coil_scale[j] : 1.0;
+		fr->magnet_scale[j] = magnet_scale ? magnet_scale[j] : 1.0;
+		fr->deviated = fr->deviated || fr->coil_scale[j] != 1.0 || fr->magnet_scale[j] != 1.0;
+	}
+}
+
 void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_COUNT],
 			     double W[AX_COUNT][MAGLEV_MAX_COILS])
 {
@@ -87,6 +100,11 @@ void field_rig_wrench_matrix(const struct field_rig *fr, const double pose[AX_CO
 			const struct field_magnet *mg =
 				c == j ? &fr->magnet[mj->kind] : &fr->far[mj->kind];
 			field_magnet_wrench(&fr->coil[cc->kind], 1.0, mg, pl, ul, fl, tl);
+			const double scale = fr->coil_scale[c] * fr->magnet_scale[j];
+			for (int i = 0; i < 3; i++) {
+				fl[i] *= scale;
+				tl[i] *= scale;
+			}
 			for (int i = 0; i < 3; i++) {
 				F[i] = Rc[i][0] * fl[0] + Rc[i][1] * fl[1] + Rc[i][2] * fl[2];
 				T[i] = Rc[i][0] * tl[0] + Rc[i][1] * tl[1] + Rc[i][2] * tl[2];
@@ -289,8 +307,9 @@ static void pair_wrench_solid_fast(struct field_rig *fr, int c, const struct fie
 }
 
 /* Force and torque about the platform origin p (maglev_base, per ampere) of coil c on
- * magnet j, whose centre is P and axis u, from the tables; added to F and T. RT-safe. */
-static void pair_wrench_fast(struct field_rig *fr, int c, int j, const double p[3],
+ * magnet j, whose centre is P and axis u, from the tables, both undeviated; added to F and
+ * T. RT-safe. */
+static void pair_wrench_unit(struct field_rig *fr, int c, int j, const double p[3],
 			     const double P[3], const double u[3], double F[3], double T[3])
 {
 	const struct rig *rig = fr->rig;
@@ -333,6 +352,23 @@ static void pair_wrench_fast(struct field_rig *fr, int c, int j, const double p[
 			F[i] += fw[i];
 			T[i] += tw[i] + tf[i];
 		}
+	}
+}
+
+/* As pair_wrench_unit(), with the pair's deviation (field_rig_set_scales()). RT-safe. */
+static void pair_wrench_fast(struct field_rig *fr, int c, int j, const double p[3],
+			     const double P[3], const double u[3], double F[3], double T[3])
+{
+	if (!fr->deviated) {
+		pair_wrench_unit(fr, c, j, p, P, u, F, T);
+		return;
+	}
+	double f[3] = {0}, t[3] = {0};
+	const double scale = fr->coil_scale[c] * fr->magnet_scale[j];
+	pair_wrench_unit(fr, c, j, p, P, u, f, t);
+	for (int i = 0; i < 3; i++) {
+		F[i] += scale * f[i];
+		T[i] += scale * t[i];
 	}
 }
 

@@ -61,11 +61,72 @@ static int load_enum(const struct param_desc *d, void *obj, const struct param_s
 	return 0;
 }
 
+/* A list entry: every element its default when absent, else the source's list, each
+ * element finite and within the range. */
+static int load_list(const struct param_desc *d, void *obj, const struct param_source *src,
+		     char *err, size_t errlen)
+{
+	double v[PARAMS_LIST_MAX];
+	int n = 0, rc;
+
+	if (d->count <= 0 || d->count > PARAMS_LIST_MAX) /* (a table's own error) */
+		return maglev_errf(err, errlen, MAGLEV_ERANGE, "%s: a list of %d", d->key,
+				   d->count);
+	rc = src->get_list ? src->get_list(src->ctx, d->key, v, d->count, &n) : MAGLEV_ENOENT;
+	if (rc == MAGLEV_ENOENT && !src->get_list) {
+		/* a source without lists: a scalar there is a mistake, not an absence */
+		double one;
+		if (src->get(src->ctx, d->key, &one) != MAGLEV_ENOENT)
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "%s: must be a list of at most %d numbers", d->key,
+					   d->count);
+	}
+	if (rc == MAGLEV_ENOENT) {
+		if (isnan(d->def))
+			return maglev_errf(err, errlen, MAGLEV_ENOENT, "%s: missing (a list, %s)",
+					   d->key, d->unit);
+		n = 0;
+		for (int k = 0; k < d->count; k++)
+			v[k] = d->def;
+	} else if (rc == MAGLEV_ERANGE) {
+		return maglev_errf(err, errlen, MAGLEV_ERANGE, "%s: more than %d values", d->key,
+				   d->count);
+	} else if (rc != 0) {
+		if (n < 0)
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "%s: must be a list of at most %d numbers, e.g. [1, 2]",
+					   d->key, d->count);
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s[%d]: not a number", d->key, n);
+	} else {
+		for (int k = n; k < d->count; k++)
+			v[k] = d->def;
+	}
+	for (int k = 0; k < n; k++) {
+		if (!isfinite(v[k]))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL, "%s[%d]: must be finite",
+					   d->key, k);
+		if (v[k] < d->min || v[k] > d->max)
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "%s[%d]: %g is outside %g .. %g%s%s", d->key, k, v[k],
+					   d->min, d->max, strcmp(d->unit, "1") ? " " : "",
+					   strcmp(d->unit, "1") ? d->unit : "");
+	}
+	memcpy((char *)obj + d->offset, v, (size_t)d->count * sizeof(double));
+	memcpy((char *)obj + d->count_offset, &n, sizeof(n));
+	return 0;
+}
+
 int params_load(const struct param_table *table, void *obj, const struct param_source *src,
 		char *err, size_t errlen)
 {
 	for (size_t i = 0; i < table->n; i++) {
 		const struct param_desc *d = &table->desc[i];
+		if (d->count > 0) {
+			int rc = load_list(d, obj, src, err, errlen);
+			if (rc)
+				return rc;
+			continue;
+		}
 		if (d->type == PARAM_ENUM) {
 			int rc = load_enum(d, obj, src, err, errlen);
 			if (rc)
@@ -82,7 +143,11 @@ int params_load(const struct param_table *table, void *obj, const struct param_s
 			}
 			v = d->def;
 		} else if (rc != 0) {
-			snprintf(err, errlen, "%s: not a number", d->key);
+			int n;
+			double one;
+			const bool list = src->get_list &&
+					  src->get_list(src->ctx, d->key, &one, 1, &n) != MAGLEV_EINVAL;
+			snprintf(err, errlen, "%s: not a number%s", d->key, list ? " (a list)" : "");
 			return MAGLEV_EINVAL;
 		}
 		if (!isfinite(v)) {

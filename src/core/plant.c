@@ -23,7 +23,7 @@ static void paper_deriv(const struct plant *p, const double q[AX_COUNT],
 	double w[AX_COUNT], wc[AX_COUNT];
 
 	model_wrench(&p->lin, q, v, p->current_a, w);
-	model_contact_wrench(p->rig, q, v, wc);
+	model_contact_wrench(&p->truth, q, v, wc);
 	for (int a = 0; a < AX_COUNT; a++) {
 		dq[a] = v[a];
 		dv[a] = (w[a] + wc[a]) / p->lin.inertia[a];
@@ -32,20 +32,39 @@ static void paper_deriv(const struct plant *p, const double q[AX_COUNT],
 
 /* The field plant's wrench on the rigid body: coils (polynomial or tables), weight,
  * damping, pads. */
+/* The platform frame's pose and rates from the body's state, which is its centre of mass's:
+ * the origin is R r behind it (r: sim/deviation/com_offset_m), and moves at v - w x R r
+ * (rate's angular part is the world angular velocity, body_to_pose()). */
+static void pose_of(const struct plant *p, const struct body_state *st, double pose[AX_COUNT],
+		    double rate[AX_COUNT])
+{
+	double rc[3], wxr[3];
+
+	body_to_pose(st, pose, rate);
+	if (p->com_offset_m[0] == 0.0 && p->com_offset_m[1] == 0.0 && p->com_offset_m[2] == 0.0)
+		return;
+	body_rotate(st, p->com_offset_m, rc);
+	la_cross(&rate[3], rc, wxr);
+	for (int i = 0; i < 3; i++) {
+		pose[i] -= rc[i];
+		rate[i] -= wxr[i];
+	}
+}
+
 static void field_wrench(void *ctx, const struct body_state *st, double f[3], double t[3])
 {
 	struct plant *p = ctx;
-	const struct rig_params *rp = &p->rig->params;
+	const struct rig_params *rp = &p->truth.params;
 	double pose[AX_COUNT], rate[AX_COUNT], R[3][3], wc[AX_COUNT];
 
-	body_to_pose(st, pose, rate);
+	pose_of(p, st, pose, rate);
 	if (!p->poly || !field_poly_wrench(p->poly, pose, p->current_a, f, t)) {
 		if (p->poly)
 			p->poly_misses++;
 		la_pose_rotation(pose, R);
-		field_rig_wrench_fast(p->field, st->p_m, R, p->current_a, f, t);
+		field_rig_wrench_fast(p->field, pose, R, p->current_a, f, t);
 	}
-	model_contact_wrench(p->rig, pose, rate, wc);
+	model_contact_wrench(&p->truth, pose, rate, wc);
 	/* a deliberate stiffness error: (scale - 1) of the nominal stiffness at the bias, on
 	 * top of the field's own (which force_scale scales with everything magnetic) */
 	double ws[AX_COUNT] = {0};
@@ -58,7 +77,16 @@ static void field_wrench(void *ctx, const struct body_state *st, double f[3], do
 		t[i] = p->field_scale * (t[i] + ws[3 + i]) - rp->damping_rot_n_m_s * rate[3 + i] +
 		       wc[3 + i];
 	}
-	f[2] -= p->rig->body.mass_kg * rp->gravity_m_s2;
+	/* every torque so far is about the platform origin; the body's is about its centre of
+	 * mass C: t_C = t_O - (C - O) x F, C - O = R r. The weight acts at C. */
+	if (p->com_offset_m[0] != 0.0 || p->com_offset_m[1] != 0.0 || p->com_offset_m[2] != 0.0) {
+		double rc[3], x[3];
+		body_rotate(st, p->com_offset_m, rc);
+		la_cross(rc, f, x);
+		for (int i = 0; i < 3; i++)
+			t[i] -= x[i];
+	}
+	f[2] -= p->truth.body.mass_kg * rp->gravity_m_s2;
 }
 
 static void field_step(struct plant *p, double dt)
@@ -77,7 +105,7 @@ static void field_step(struct plant *p, double dt)
 		}
 	}
 	body_step(&p->body, &p->bs, dt, field_wrench, p);
-	body_to_pose(&p->bs, p->q, p->v);
+	pose_of(p, &p->bs, p->q, p->v);
 }
 
 static void paper_step(struct plant *p, double dt)
@@ -147,20 +175,26 @@ static int open_field(struct plant *p, const struct rig *rig, const struct plant
 	const double q0[AX_COUNT] = {0};
 	int rc;
 
+	const struct plant_deviation *d = &cfg->dev;
 	p->field = calloc(1, sizeof(*p->field));
 	if (!p->field)
 		return maglev_errf(err, errlen, MAGLEV_ESYS, "plant: out of memory");
+	/* deviated: the tables are the truth's (the controller's model then builds its own) */
+	if (p->deviated)
+		rig = &p->truth;
 	rc = field_rig_init(p->field, rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
 			    (enum field_magnet_model)cfg->field_magnet,
 			    field_magnet_nodes((enum field_magnet_model)cfg->field_magnet,
 					       cfg->field_magnet_layers, cfg->field_magnet_face_nodes),
 			    err, errlen);
 	if (!rc)
+		field_rig_set_scales(p->field, d->coil_force_scale, d->magnet_br_scale);
+	if (!rc)
 		rc = field_rig_build_tables(p->field, err, errlen);
 	if (!rc)
 		rc = field_rig_linearise(p->field, q0, 1e-6, &p->lin, err, errlen);
 	if (!rc)
-		rc = body_init(&p->body, rig->body.mass_kg, rig->body.inertia_kg_m2);
+		rc = body_init(&p->body, p->truth.body.mass_kg, p->truth.body.inertia_kg_m2);
 	if (rc || cfg->field_degree <= 0)
 		return rc;
 	p->poly = calloc(1, sizeof(*p->poly));
@@ -194,6 +228,18 @@ int plant_open(struct plant *p, const struct rig *rig, const struct plant_config
 	memset(p, 0, sizeof(*p));
 	p->rig = rig;
 	p->kind = cfg->kind;
+	if ((rc = plant_deviation_check(&cfg->dev, rig, cfg->kind, err, errlen)))
+		return rc;
+	/* the truth: the description with the deviations' mass and inertia (and, in the
+	 * field plant, the scales of its tables and the centre of mass in the body) */
+	p->truth = *rig;
+	p->deviated = plant_deviation_any(&cfg->dev);
+	p->truth.body.mass_kg *= cfg->dev.mass_scale;
+	for (int i = 0; i < 3; i++) {
+		for (int j = 0; j < 3; j++)
+			p->truth.body.inertia_kg_m2[i][j] *= cfg->dev.mass_scale;
+		p->com_offset_m[i] = cfg->dev.com_offset_m[i];
+	}
 	if (p->kind == PLANT_FIELD) {
 		if ((rc = open_field(p, rig, cfg, err, errlen))) {
 			plant_close(p);
@@ -202,25 +248,64 @@ int plant_open(struct plant *p, const struct rig *rig, const struct plant_config
 		p->field_scale = cfg->force_scale;
 		p->field_stiffness_extra = cfg->stiffness_scale - 1.0;
 	} else if (p->kind == PLANT_PAPER) {
-		if ((rc = model_paper_build(rig, &p->lin, err, errlen)))
+		/* the truth's mass, inertia and weight (model_rigid_build of p->truth) */
+		if ((rc = model_paper_build(&p->truth, &p->lin, err, errlen)))
 			return rc;
-		/* its deliberate model errors (the field plant's are applied in field_wrench()) */
-		for (int a = 0; a < AX_COUNT; a++) {
-			for (int j = 0; j < rig->n_coils; j++) {
-				p->lin.B[a][j] *= cfg->force_scale;
-				for (int b = 0; b < AX_COUNT; b++)
-					p->lin.K_coil[j][a][b] *= cfg->stiffness_scale;
-			}
+		/* its deliberate model errors (the field plant's are applied in field_wrench()):
+		 * each coil's pair scaled, force and stiffness, then the stiffness once more */
+		for (int a = 0; a < AX_COUNT; a++)
 			for (int b = 0; b < AX_COUNT; b++)
-				p->lin.K[a][b] *= cfg->stiffness_scale;
+				p->lin.K[a][b] = 0.0;
+		for (int j = 0; j < rig->n_coils; j++) {
+			const double pair = cfg->dev.coil_force_scale[j] * cfg->dev.magnet_br_scale[j];
+			for (int a = 0; a < AX_COUNT; a++) {
+				p->lin.B[a][j] *= cfg->force_scale * pair;
+				for (int b = 0; b < AX_COUNT; b++) {
+					p->lin.K_coil[j][a][b] *= cfg->stiffness_scale * pair;
+					p->lin.K[a][b] += p->lin.K_coil[j][a][b];
+				}
+			}
 		}
 	} else {
 		return maglev_errf(err, errlen, MAGLEV_ENOTSUP, "sim/plant: unknown plant %d",
 				   p->kind);
 	}
 	double q[AX_COUNT] = {0}, v[AX_COUNT] = {0};
-	q[AX_Z] = plant_rest_z_m(rig);
+	q[AX_Z] = plant_rest_z_m(&p->truth);
 	plant_set_state(p, q, v);
+	return 0;
+}
+
+bool plant_deviation_any(const struct plant_deviation *d)
+{
+	bool any = d->mass_scale != 1.0;
+	for (int j = 0; j < MAGLEV_MAX_COILS; j++)
+		any = any || d->coil_force_scale[j] != 1.0 || d->magnet_br_scale[j] != 1.0;
+	for (int i = 0; i < 3; i++)
+		any = any || d->com_offset_m[i] != 0.0;
+	return any;
+}
+
+int plant_deviation_check(const struct plant_deviation *d, const struct rig *rig, int kind,
+			  char *err, size_t errlen)
+{
+	if (d->n_coil_force_scale && d->n_coil_force_scale != rig->n_coils)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "sim/deviation/coil_force_scale: %d values for the rig's %d coils",
+				   d->n_coil_force_scale, rig->n_coils);
+	if (d->n_magnet_br_scale && d->n_magnet_br_scale != rig->n_coils)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "sim/deviation/magnet_br_scale: %d values for the rig's %d magnets",
+				   d->n_magnet_br_scale, rig->n_coils);
+	if (d->n_com_offset_m && d->n_com_offset_m != 3)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "sim/deviation/com_offset_m: %d values, not [x, y, z]",
+				   d->n_com_offset_m);
+	if (kind == PLANT_PAPER &&
+	    (d->com_offset_m[0] != 0.0 || d->com_offset_m[1] != 0.0 || d->com_offset_m[2] != 0.0))
+		return maglev_errf(err, errlen, MAGLEV_ENOTSUP,
+				   "sim/deviation/com_offset_m: the paper plant's linear model has "
+				   "no centre-of-mass offset (use sim/plant: field)");
 	return 0;
 }
 
@@ -241,6 +326,17 @@ void plant_set_state(struct plant *p, const double q[AX_COUNT], const double v[A
 	memcpy(p->q, q, sizeof(p->q));
 	memcpy(p->v, v, sizeof(p->v));
 	body_from_pose(&p->bs, q, v);
+	/* the body's state is its centre of mass's, R r ahead of the origin, moving at
+	 * v + w x R r (pose_of()'s inverse) */
+	if (p->com_offset_m[0] != 0.0 || p->com_offset_m[1] != 0.0 || p->com_offset_m[2] != 0.0) {
+		double rc[3], wxr[3];
+		body_rotate(&p->bs, p->com_offset_m, rc);
+		la_cross(&v[3], rc, wxr);
+		for (int i = 0; i < 3; i++) {
+			p->bs.p_m[i] += rc[i];
+			p->bs.v_m_s[i] += wxr[i];
+		}
+	}
 	p->poly_step = 0; /* bind again at the new pose, on the next step */
 }
 
@@ -270,6 +366,14 @@ static const struct param_desc plant_desc[] = {
 	      FIELD_MAX_FACE_ANGLES / FIELD_SOLID_ANGLES_PER_R, "1"),
 	PLANT("field_box_trans_m", field_box_trans_m, 0.0012, 1e-4, 0.005, "m"),
 	PLANT("field_box_rot_rad", field_box_rot_rad, 0.022, 1e-3, 0.1, "rad"),
+	/* the hidden truth (struct plant_deviation) */
+	PARAM_LIST_ENTRY("sim/deviation/coil_force_scale", struct plant_config,
+			 dev.coil_force_scale, dev.n_coil_force_scale, 1, 0.5, 1.5, "1"),
+	PARAM_LIST_ENTRY("sim/deviation/magnet_br_scale", struct plant_config,
+			 dev.magnet_br_scale, dev.n_magnet_br_scale, 1, 0.5, 1.5, "1"),
+	PLANT("deviation/mass_scale", dev.mass_scale, 1, 0.5, 2, "1"),
+	PARAM_LIST_ENTRY("sim/deviation/com_offset_m", struct plant_config, dev.com_offset_m,
+			 dev.n_com_offset_m, 0, -2e-3, 2e-3, "m"),
 };
 
 const struct param_table plant_param_table = {"sim", plant_desc, MAGLEV_ARRAY_SIZE(plant_desc)};

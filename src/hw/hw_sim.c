@@ -65,7 +65,10 @@ static void sim_sample(struct hw_sim *s, double t_s)
 			s->ring[i].valid_mask |= 1u << k;
 			continue;
 		}
-		double g = rig_sensor_gap_rot_m(&s->rig->sensor[k], s->plant->q, R);
+		const struct rig_sensor *rs = &s->rig->sensor[k];
+		double g = rig_sensor_gap_rot_m(rs, s->plant->q, R);
+		g = rs->nominal_gap_m + s->sensor_gain[k] * (g - rs->nominal_gap_m) +
+		    s->sensor_offset_m[k];
 		if (s->noise_m > 0.0)
 			g += s->noise_m * sim_gauss(s) *
 			     ((s->faults.noisy_mask & (1u << k)) ? s->faults.noise_factor : 1.0);
@@ -214,6 +217,20 @@ int hw_sim_open(struct hw_sim *sim, struct plant *plant, const struct sim_config
 	n_sub = ceil(cfg->rate_hz * loop_period_s - 1e-9);
 	sim->substeps = n_sub < 1.0 ? 1 : (int)n_sub;
 	sim->noise_m = rig->params.sensor_noise_m * cfg->noise_scale;
+	if ((cfg->n_sensor_offset_m && cfg->n_sensor_offset_m != rig->n_sensors) ||
+	    (cfg->n_sensor_gain && cfg->n_sensor_gain != rig->n_sensors)) {
+		snprintf(err, errlen, "sim/deviation/sensor_%s: %d values for the rig's %d sensors",
+			 cfg->n_sensor_offset_m && cfg->n_sensor_offset_m != rig->n_sensors
+				 ? "offset_m" : "gain",
+			 cfg->n_sensor_offset_m && cfg->n_sensor_offset_m != rig->n_sensors
+				 ? cfg->n_sensor_offset_m : cfg->n_sensor_gain,
+			 rig->n_sensors);
+		return MAGLEV_EINVAL;
+	}
+	for (int k = 0; k < MAGLEV_MAX_SENSORS; k++) {
+		sim->sensor_offset_m[k] = cfg->sensor_offset_m[k];
+		sim->sensor_gain[k] = cfg->sensor_gain[k];
+	}
 	sim->rng = 0x9E3779B97F4A7C15ULL ^ (uint64_t)cfg->seed;
 	if (sim->rng == 0)
 		sim->rng = 1;
@@ -317,6 +334,10 @@ static const struct param_desc sim_desc[] = {
 	SIM("rate_hz", rate_hz, 10000, 100, 1e6, "Hz"),
 	SIM("seed", seed, 1, 0, 2147483647, "1"),
 	SIM("noise_scale", noise_scale, 1, 0, 1000, "1"),
+	PARAM_LIST_ENTRY("sim/deviation/sensor_offset_m", struct sim_config, sensor_offset_m,
+			 n_sensor_offset_m, 0, -1e-3, 1e-3, "m"),
+	PARAM_LIST_ENTRY("sim/deviation/sensor_gain", struct sim_config, sensor_gain,
+			 n_sensor_gain, 1, 0.8, 1.2, "1"),
 };
 
 const struct param_table hw_sim_param_table = {"sim", sim_desc, MAGLEV_ARRAY_SIZE(sim_desc)};

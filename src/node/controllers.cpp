@@ -105,7 +105,7 @@ bool Bench::on_ctl_load(maglev_bench::LoadController::Request &req,
 {
 	std::lock_guard<std::mutex> lock(plugin_mutex_);
 	char err[700];
-	struct param_source src = {&nh_, ros_get, ros_get_str};
+	struct param_source src = {&nh_, ros_get, ros_get_str, ros_get_list};
 	if (!(res.message = bad_name(req.name)).empty()) {
 		res.success = false;
 		return true;

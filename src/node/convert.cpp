@@ -34,6 +34,34 @@ int ros_get(void *ctx, const char *key, double *out)
 	}
 }
 
+// A ROS parameter's array of numbers (a YAML list loaded by rosparam, or a launch file's
+// <rosparam>).
+int ros_get_list(void *ctx, const char *key, double *out, int max, int *n)
+{
+	auto *nh = static_cast<ros::NodeHandle *>(ctx);
+	XmlRpc::XmlRpcValue v;
+	*n = -1;
+	if (!nh->getParam(key, v))
+		return MAGLEV_ENOENT;
+	if (v.getType() != XmlRpc::XmlRpcValue::TypeArray)
+		return MAGLEV_EINVAL;
+	if (v.size() > max)
+		return MAGLEV_ERANGE;
+	for (int k = 0; k < v.size(); k++) {
+		XmlRpc::XmlRpcValue &e = v[k];
+		if (e.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
+			out[k] = static_cast<double>(e);
+		} else if (e.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+			out[k] = static_cast<int>(e);
+		} else {
+			*n = k;
+			return MAGLEV_EINVAL;
+		}
+	}
+	*n = v.size();
+	return 0;
+}
+
 int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen)
 {
 	auto *nh = static_cast<ros::NodeHandle *>(ctx);

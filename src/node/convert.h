@@ -28,6 +28,7 @@ namespace maglev {
 // ros::NodeHandle)
 int ros_get(void *ctx, const char *key, double *out);
 int ros_get_str(void *ctx, const char *key, char *buf, size_t buflen);
+int ros_get_list(void *ctx, const char *key, double *out, int max, int *n);
 
 geometry_msgs::Pose to_pose(const double q[AX_COUNT]);
 geometry_msgs::Point to_point(const double p[3]);

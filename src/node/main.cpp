@@ -31,7 +31,7 @@ bool Bench::load_node_config()
 	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
 	pnh_.param("controller_plugin", cfg_.controller_plugin, cfg_.controller_plugin);
 	char err[256];
-	struct param_source src = {&pnh_, ros_get, ros_get_str};
+	struct param_source src = {&pnh_, ros_get, ros_get_str, ros_get_list};
 	struct node_params &p = cfg_;
 	if (params_load(&node_param_table, &p, &src, err, sizeof(err)) ||
 	    node_params_check(&p, err, sizeof(err))) {
@@ -72,7 +72,7 @@ bool Bench::build_core()
 			 ": missing (load urdf/maglev.urdf)";
 		return false;
 	}
-	struct param_source src = {&nh_, ros_get, ros_get_str};
+	struct param_source src = {&nh_, ros_get, ros_get_str, ros_get_list};
 	struct bench_config bc;
 	// the description as robot_state_publisher takes it: its links without the frame
 	// prefix (its tf_prefix adds that), or a description whose links all carry it

@@ -33,7 +33,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	char why[200];
 
 	if (!have_cfg) { /* the parameter table's defaults: +-1 mm, +-1 degree */
-		struct param_source src = {NULL, no_value, NULL};
+		struct param_source src = {NULL, no_value, NULL, NULL};
 		REQUIRE(params_load(&ctl_param_table, &cfg, &src, why, sizeof(why)) == 0);
 		have_cfg = 1;
 	}

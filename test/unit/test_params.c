@@ -186,7 +186,11 @@ TEST(a_missing_required_value_is_named)
 TEST(malformed_yaml_is_refused)
 {
 	const char *bad[] = {
-		"rig: [1, 2, 3]\n",             /* sequence */
+		"rig: [1, [2], 3]\n",           /* a list in a list */
+		"rig: [1, {a: 2}]\n",           /* a mapping in a list */
+		"[1, 2]\n",                     /* a list, not a mapping */
+		"? [1]\n: 2\n",                /* a list as a key */
+		"a[0]: 1\n",                    /* a list element's key written by hand */
 		"rig:\n  a: 1\n b: :\n",        /* syntax */
 		"- 1\n- 2\n",                   /* not a mapping */
 		"a: &x 1\nb: *x\n",             /* alias */
@@ -217,6 +221,76 @@ TEST(nested_keys_become_paths)
 	CHECK(src.get(src.ctx, "a/b", &v) == MAGLEV_ENOENT);
 }
 
+/* Lists: in YAML (block or flow), from a tool's --set text, and through a table entry that
+ * checks each element and says which one is wrong. */
+TEST(lists_load_and_each_element_is_checked)
+{
+	struct gains {
+		double k[4];
+		int n_k;
+		double x;
+	} g;
+	const struct param_desc d[] = {
+		PARAM_LIST_ENTRY("a/k", struct gains, k, n_k, 2.0, 0, 10, "1/s"),
+		PARAM_ENTRY("a/x", struct gains, x, 1.0, 0, 10, "m"),
+	};
+	const struct param_table t = {"a", d, 2};
+	const char *y = "a:\n  k: [1, 2.5, 3]\n  m:\n    - 4\n    - 5\n  e: []\n";
+	double v[8];
+	int n;
+
+	CHECK(d[0].count == 4 && d[1].count == 0);
+	params_store_init(&st);
+	CHECK(params_store_load_yaml_text(&st, y, strlen(y), "", err, sizeof(err)) == 0);
+	struct param_source src = params_store_source(&st);
+	CHECK(src.get_list(src.ctx, "a/k", v, 8, &n) == 0 && n == 3 && v[0] == 1 && v[1] == 2.5 &&
+	      v[2] == 3);
+	CHECK(src.get_list(src.ctx, "a/m", v, 8, &n) == 0 && n == 2 && v[1] == 5);
+	CHECK(src.get_list(src.ctx, "a/e", v, 8, &n) == 0 && n == 0);
+	CHECK(src.get_list(src.ctx, "a/k", v, 2, &n) == MAGLEV_ERANGE);
+	CHECK(src.get_list(src.ctx, "a/none", v, 8, &n) == MAGLEV_ENOENT);
+	CHECK(params_store_list_len(&st, "a/k") == 3);
+	/* a list is not a number, and a number not a list */
+	CHECK(src.get(src.ctx, "a/k", v) == MAGLEV_EINVAL);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == 0);
+	CHECK(g.n_k == 3 && g.k[0] == 1 && g.k[2] == 3 && g.k[3] == 2.0 && g.x == 1.0);
+	CHECK(params_store_set(&st, "a/x", "[1]") == 0); /* (set: a scalar whatever its text) */
+	CHECK(params_store_set_text(&st, "a/x", "[1, 2]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "a/x: not a number (a list)") == 0);
+	CHECK(params_store_set(&st, "a/x", "3") == 0);
+	CHECK(params_store_set(&st, "a/k", "3") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "a/k: must be a list of at most 4 numbers, e.g. [1, 2]") == 0);
+	/* --set's flow lists */
+	CHECK(params_store_set_text(&st, "a/k", "[0,2e-5, 7 ,1]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == 0);
+	CHECK(g.n_k == 4 && g.k[1] == 2e-5 && g.k[2] == 7);
+	CHECK(params_store_set_text(&st, "a/k", "[]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == 0);
+	CHECK(g.n_k == 0 && g.k[0] == 2.0 && g.k[3] == 2.0); /* all their default */
+	const char *malformed[] = {"[1,,2]", "[1", "[[1]]", "[1,]", "[,1]", "[ ]x", "[1, {2}]"};
+	for (size_t i = 0; i < MAGLEV_ARRAY_SIZE(malformed); i++)
+		CHECK(params_store_set_text(&st, "a/k", malformed[i]) == MAGLEV_EINVAL);
+	/* each element: its index in the message */
+	CHECK(params_store_set_text(&st, "a/k", "[1, 11, 2]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strcmp(err, "a/k[1]: 11 is outside 0 .. 10 1/s") == 0);
+	CHECK(params_store_set_text(&st, "a/k", "[1, 2, x]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "a/k[2]: not a number") == 0);
+	CHECK(params_store_set_text(&st, "a/k", "[1, nan]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == MAGLEV_EINVAL);
+	CHECK(strcmp(err, "a/k[1]: must be finite") == 0);
+	CHECK(params_store_set_text(&st, "a/k", "[1, 2, 3, 4, 5]") == 0);
+	CHECK(params_load(&t, &g, &src, err, sizeof(err)) == MAGLEV_ERANGE);
+	CHECK(strcmp(err, "a/k: more than 4 values") == 0);
+	/* a source without lists (the plug-ins' own): a value there is not taken for absent */
+	struct param_source scalar_only = {&st, src.get, src.get_str, NULL};
+	CHECK(params_store_set(&st, "a/k", "3") == 0);
+	CHECK(params_load(&t, &g, &scalar_only, err, sizeof(err)) == MAGLEV_EINVAL);
+}
+
 static const struct test_case cases[] = {
 	{"a_parameter_in_two_files_is_refused_naming_both",
 	 test_a_parameter_in_two_files_is_refused_naming_both},
@@ -226,5 +300,6 @@ static const struct test_case cases[] = {
 	{"a_missing_required_value_is_named", test_a_missing_required_value_is_named},
 	{"malformed_yaml_is_refused", test_malformed_yaml_is_refused},
 	{"nested_keys_become_paths", test_nested_keys_become_paths},
+	{"lists_load_and_each_element_is_checked", test_lists_load_and_each_element_is_checked},
 };
 TEST_MAIN(cases)
