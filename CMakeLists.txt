@@ -103,6 +103,7 @@ add_library(maglev_core STATIC
   src/core/field_table.c
   src/core/field_poly.c
   src/core/freevib.c
+  src/core/calib.c
   src/proto/can_proto.c
   src/core/rec_ring.c
   src/core/recorder.c
@@ -129,7 +130,7 @@ target_link_libraries(maglev_urdf PUBLIC maglev_core ${urdfdom_LIBRARIES})
 add_library(maglev_app STATIC src/app/bench.c src/app/health.c src/app/move.c
   src/app/request.c src/app/view.c src/app/node_params.c src/app/pose_goal.c
   src/app/recording.c src/app/inject.c src/app/ratelimit.c src/app/stamp.c src/app/tuning.c
-  src/app/command.c src/app/heat_memory.c src/app/plugin_load.c)
+  src/app/command.c src/app/heat_memory.c src/app/plugin_load.c src/app/calibrate.c)
 target_include_directories(maglev_app PUBLIC include)
 target_compile_options(maglev_app PRIVATE ${MAGLEV_WARNINGS})
 target_link_libraries(maglev_app PUBLIC maglev_urdf maglev_core ${CMAKE_DL_LIBS})
@@ -153,6 +154,10 @@ add_executable(maglev_bench_soak bench/bench_common.c bench/bench_soak.c)
 # the rig on a CAN interface, and the server's core without ROS (hardware in the loop)
 add_executable(maglev_rig_emulator bench/bench_common.c src/tools/maglev_rig_emulator.c)
 add_executable(maglev_headless bench/bench_common.c src/tools/maglev_headless.c)
+# the calibration against the description (docs/calibration.md), and its campaign on
+# random simulated rigs
+add_executable(maglev_calibrate bench/bench_common.c src/tools/maglev_calibrate.c)
+add_executable(maglev_bench_calib_campaign bench/bench_common.c bench/bench_calib_campaign.c)
 # a recording of the full-rate recorder as CSV
 add_executable(maglev_rec2csv src/tools/maglev_rec2csv.c)
 # the free-vibration experiment's analysis of a recording
@@ -163,13 +168,17 @@ add_executable(maglev_faults bench/bench_common.c src/tools/maglev_faults.c)
 add_executable(maglev_goal_streams bench/bench_common.c src/tools/maglev_goal_streams.c)
 foreach(t maglev_model maglev_can_dbc maglev_bench_cycle maglev_bench_plant
     maglev_bench_control maglev_rig_emulator maglev_headless maglev_rec2csv maglev_freevib
-    maglev_faults maglev_bench_soak maglev_goal_streams)
+    maglev_faults maglev_bench_soak maglev_goal_streams maglev_calibrate
+    maglev_bench_calib_campaign)
   target_compile_options(${t} PRIVATE ${MAGLEV_WARNINGS})
   target_link_libraries(${t} PRIVATE maglev_app maglev_urdf maglev_core)
   set_target_properties(${t} PROPERTIES LINKER_LANGUAGE CXX)
 endforeach()
 target_compile_definitions(maglev_rig_emulator PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_headless PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(maglev_calibrate PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(maglev_bench_calib_campaign PRIVATE
+  MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_faults PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(maglev_goal_streams PRIVATE MAGLEV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(maglev_bench_field bench/bench_field.c)
@@ -181,7 +190,7 @@ target_link_libraries(maglev_bench_field PRIVATE maglev_core)
 include(CTest)
 if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   set(MAGLEV_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(t model integrator estimator traj controller mailbox lat_hist loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant deviation body alloc can_proto recorder app app_node plugin)
+  foreach(t model integrator estimator traj controller mailbox lat_hist loop rig params field magnet winding thermal field_rig field_table field_poly freevib sim plant deviation calib body alloc can_proto recorder app app_node plugin)
     add_executable(test_${t} test/unit/test_${t}.c test/unit/testlib.c)
     target_compile_options(test_${t} PRIVATE ${MAGLEV_WARNINGS})
     target_compile_definitions(test_${t} PRIVATE MAGLEV_SOURCE_DIR="${MAGLEV_TEST_DATA}")
@@ -225,6 +234,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       # property tests (1e5 random sequences and more) run in the gcc suite only; their
       # long forms are documented commands (docs/reliability.md)
       if(name MATCHES "^property_")
+        set_tests_properties(${t}.${name} PROPERTIES LABELS slow)
+      endif()
+      # the calibration of whole deviated rigs: in the gcc suite only (issue 18; the
+      # 20-rig campaign is a documented command, docs/calibration.md)
+      if(t STREQUAL "calib" AND name MATCHES "^a_deviated_rig")
         set_tests_properties(${t}.${name} PROPERTIES LABELS slow)
       endif()
     endforeach()
@@ -430,6 +444,11 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_model_figures.py
       $<TARGET_FILE:maglev_model> ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(tools.maglev_model_writes_the_figures PROPERTIES TIMEOUT 600)
+  # the calibration tool from outside: a deviated rig's file, bad usage, a Ctrl-C's landing
+  add_test(NAME tools.calibrate_a_deviated_rig
+    COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_calibrate.py
+      $<TARGET_FILE:maglev_calibrate> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(tools.calibrate_a_deviated_rig PROPERTIES TIMEOUT 300 LABELS slow)
   # a restart remembers the coils' heat (app/heat_memory.h)
   add_test(NAME tools.headless_remembers_the_coils_heat
     COMMAND ${PYTHON3_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/check_heat_memory.py
@@ -453,14 +472,14 @@ add_dependencies(maglev_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAM
 
 # the tools: where rosrun looks too
 set_target_properties(maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
-  maglev_freevib PROPERTIES
+  maglev_freevib maglev_calibrate PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 # the package's plug-ins beside the node, where a bare ~controller_plugin name is looked up
 set_target_properties(maglev_example_pid PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS maglev_example_pid LIBRARY DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS maglev_node maglev_model maglev_rig_emulator maglev_headless maglev_rec2csv
-  maglev_freevib maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
+  maglev_freevib maglev_calibrate maglev_can_dbc maglev_bench_cycle maglev_bench_plant maglev_bench_control maglev_bench_field
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # the C headers: what a controller plug-in builds against (docs/controllers.md)

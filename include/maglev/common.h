@@ -42,6 +42,7 @@ enum maglev_err {
 	MAGLEV_EBUSY = -7,    /* the object is already running */
 	MAGLEV_ENOTSUP = -8,  /* not supported by this backend or build */
 	MAGLEV_ETIMEDOUT = -9, /* what was waited for did not happen in time */
+	MAGLEV_ECANCELED = -10, /* the caller ended it (an abort) */
 };
 
 /* A static, human-readable text for an error code. Any thread. */

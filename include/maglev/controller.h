@@ -120,10 +120,26 @@ struct ctl_command {
 	/* a renewal only: taken when exactly release_mask is released now, else ignored
 	 * (counted): a renewal that arrives after its lease ran out frees nothing again */
 	bool release_renew;
+	/* identification (the calibration, calib.h): a multisine added to the currents the
+	 * hold commands, coil j's excite_amp_a[j] sin(2 pi excite_freq_hz[j] (t - t0)), t0 the
+	 * cycle that takes it, for excite_for_s of loop time (a lease, at most
+	 * CTL_EXCITE_MAX_S), in hold only (leaving hold ends it); each coil's sum clamped to
+	 * its limit. Taken when excite_seq changes; excite_for_s 0 ends it. Refused (counted,
+	 * nothing changes) with an amplitude out of 0 .. CTL_EXCITE_MAX_FRACTION of the coil's
+	 * limit, a frequency out of 0 .. a quarter of the loop rate, a lease out of range, or
+	 * with axes released or a plug-in holding. */
+	uint32_t excite_seq;
+	double excite_for_s;
+	double excite_amp_a[MAGLEV_MAX_COILS];
+	double excite_freq_hz[MAGLEV_MAX_COILS];
 };
 
 /* The longest lease of a release (ctl_command.release_for_s), s */
 #define CTL_RELEASE_MAX_S 60.0
+/* The longest excitation (ctl_command.excite_for_s), s, and its largest amplitude, of
+ * each coil's limit */
+#define CTL_EXCITE_MAX_S 60.0
+#define CTL_EXCITE_MAX_FRACTION 0.25
 
 struct field_poly;
 
@@ -177,6 +193,13 @@ struct controller {
 	double release_until_s;     /* the lease of the axes released ends at this loop time */
 	uint64_t releases_expired;  /* leases that ran out (the axes held again by the bench) */
 	uint64_t releases_refused;  /* releases ignored: a lease out of range */
+	/* the excitation (ctl_command.excite_*) under way: until excite_until_s, from t0 */
+	uint32_t last_excite_seq;
+	bool exciting;
+	double excite_t0_s, excite_until_s;
+	double excite_amp_a[MAGLEV_MAX_COILS], excite_w_rad_s[MAGLEV_MAX_COILS];
+	uint64_t excites_refused;   /* excitations ignored: out of range, or not in hold */
+	uint64_t excite_clamped;    /* cycles in which an excited coil's sum was clamped */
 	uint64_t goals_accepted, goals_rejected, requests_refused;
 	uint64_t goals_repeated;
 	uint64_t goals_near_pads;   /* rejected: a foot within pad_clearance_m of its pad */    /* accepted, the active goal already: no new move */

@@ -80,6 +80,9 @@ struct maglev_snapshot {
 	double release_left_s;        /* of their lease (0 with none released), loop time */
 	uint64_t releases_expired;    /* leases that ran out: the bench held the axes again */
 	uint64_t releases_refused;    /* releases the loop ignored (a lease out of range) */
+	bool exciting;                /* the calibration's excitation is under way */
+	uint32_t excite_seq;          /* the last excitation the loop took (ctl_command) */
+	uint64_t excites_refused;     /* excitations ignored (controller.h) */
 	struct ctl_tuning tuning;     /* the controller's tunable values now */
 	/* a plug-in controller (ctl_plugin.h): its name ("" none), whether it has the coils,
 	 * why the bench took over (enum ctl_plugin_stop), and its counters */

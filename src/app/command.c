@@ -59,6 +59,21 @@ uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s, b
 	return seq;
 }
 
+uint32_t bench_cmd_excite(struct bench_cmd *c, const double amp_a[], const double freq_hz[],
+			  int n_coils, double lease_s)
+{
+	pthread_mutex_lock(&c->mu);
+	const uint32_t seq = ++c->cmd.excite_seq;
+	c->cmd.excite_for_s = lease_s;
+	for (int j = 0; j < MAGLEV_MAX_COILS; j++) {
+		c->cmd.excite_amp_a[j] = j < n_coils ? amp_a[j] : 0.0;
+		c->cmd.excite_freq_hz[j] = j < n_coils ? freq_hz[j] : 0.0;
+	}
+	post_locked(c);
+	pthread_mutex_unlock(&c->mu);
+	return seq;
+}
+
 bool bench_snapshot(struct maglev_loop *lp, struct maglev_snapshot *out)
 {
 	for (int i = 0; lp && i < 1000; i++)

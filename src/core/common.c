@@ -27,6 +27,8 @@ const char *maglev_strerror(int err)
 		return "not supported";
 	case MAGLEV_ETIMEDOUT:
 		return "timed out";
+	case MAGLEV_ECANCELED:
+		return "canceled";
 	default:
 		return "unknown error";
 	}

@@ -977,15 +977,71 @@ static void step_allocate(struct controller *c, struct hw_command *out)
 	}
 }
 
+/* The excitation: taken in hold with every axis held by the bench's own law, checked
+ * whole (one bad value refuses it all), ended by its lease or by leaving hold. */
+static void take_excite(struct controller *c, double t_s, const struct ctl_command *cmd,
+			uint32_t released)
+{
+	if (cmd->excite_seq != c->last_excite_seq) {
+		c->last_excite_seq = cmd->excite_seq;
+		const double lease_s = cmd->excite_for_s;
+		bool ok = c->mode == CTL_HOLD && !released && !c->plugin_running &&
+			  lease_s >= 0.0 && lease_s <= CTL_EXCITE_MAX_S; /* (a NaN fails) */
+		for (int j = 0; ok && j < c->lin->n_coils; j++) {
+			const double a = cmd->excite_amp_a[j], f = cmd->excite_freq_hz[j];
+			ok = a >= 0.0 && a <= CTL_EXCITE_MAX_FRACTION * c->lin->limit_a[j] &&
+			     f >= 0.0 && f <= 0.25 / c->dt_s;
+		}
+		if (lease_s == 0.0) {
+			c->exciting = false; /* (an end is always taken) */
+		} else if (!ok) {
+			c->excites_refused++;
+		} else {
+			c->exciting = true;
+			c->excite_t0_s = t_s;
+			c->excite_until_s = t_s + lease_s;
+			for (int j = 0; j < c->lin->n_coils; j++) {
+				c->excite_amp_a[j] = cmd->excite_amp_a[j];
+				c->excite_w_rad_s[j] = 2.0 * MAGLEV_PI * cmd->excite_freq_hz[j];
+			}
+		}
+	}
+	if (c->mode != CTL_HOLD || released || c->plugin_running || !(t_s < c->excite_until_s))
+		c->exciting = false;
+}
+
+/* The excitation added to this cycle's currents, each sum within its coil's limit. */
+static void add_excite(struct controller *c, double t_s, struct hw_command *out)
+{
+	bool clamped = false;
+	const double tau = t_s - c->excite_t0_s;
+	for (int j = 0; j < c->lin->n_coils; j++) {
+		if (c->excite_amp_a[j] == 0.0)
+			continue;
+		const double L = c->lin->limit_a[j];
+		double i = out->current_a[j] + c->excite_amp_a[j] * sin(c->excite_w_rad_s[j] * tau);
+		if (i > L || i < -L) {
+			i = i > L ? L : -L;
+			clamped = true;
+		}
+		out->current_a[j] = i;
+	}
+	c->excite_clamped += clamped;
+	memcpy(c->current_a, out->current_a, sizeof(c->current_a));
+}
+
 void ctl_step(struct controller *c, double t_s, const struct est_state *est,
 	      const struct ctl_command *cmd, bool backend_ok, struct hw_command *out)
 {
 	c->plugin_took_ns = -1; /* (set when a runner's call is made this cycle) */
 	const int64_t released = step_mode(c, t_s, est, cmd, backend_ok, out);
+	take_excite(c, t_s, cmd, released < 0 ? 0 : (uint32_t)released);
 	if (released < 0)
 		return; /* idle or dropping: the output is the mode's */
 	step_feedback(c, t_s, est, (uint32_t)released);
 	step_allocate(c, out);
+	if (c->exciting)
+		add_excite(c, t_s, out);
 }
 
 /* ---- the configuration table (params.h): every key once, with its default (NAN: must

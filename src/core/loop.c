@@ -279,6 +279,9 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->release_left_s = c->released ? c->release_until_s - t_s : 0.0;
 	s->releases_expired = c->releases_expired;
 	s->releases_refused = c->releases_refused;
+	s->exciting = c->exciting;
+	s->excite_seq = c->last_excite_seq;
+	s->excites_refused = c->excites_refused;
 	if (c->plugin) { /* (the bench's copy of its name: ctl_plugin_use) */
 		memcpy(s->plugin_name, c->plugin_name, sizeof(s->plugin_name));
 	} else {

@@ -75,6 +75,18 @@ class BadParamsTest(unittest.TestCase):
     def test_an_unknown_plant(self):
         self.case({"sim/plant": "wooden"}, "'wooden' is not a plant")
 
+    def test_lists_of_the_hidden_truth(self):
+        # ROS arrays reach the list parameters: an element out of range is named by its
+        # index, a list of the wrong length by its count, a scalar for a list refused
+        self.case({"sim/deviation/sensor_gain": [1.0, 1.0, 1.5, 1.0, 1.0, 1.0, 1.0, 1.0]},
+                  "sim/deviation/sensor_gain[2]: 1.5 is outside 0.8 .. 1.2")
+        self.case({"sim/deviation/coil_force_scale": [1.0] * 13},
+                  "sim/deviation/coil_force_scale: 13 values for the rig's 14 coils")
+        self.case({"sim/deviation/com_offset_m": 1e-4},
+                  "sim/deviation/com_offset_m: must be a list")
+        self.case({"sim/deviation/sensor_offset_m": [0.0, "x"] + [0.0] * 6},
+                  "sim/deviation/sensor_offset_m[1]: not a number")
+
     def test_an_unknown_backend(self):
         self.case({}, "/maglev_node/backend: 'ethercat'", private=["_backend:=ethercat"])
 

@@ -34,6 +34,11 @@ void bench_cmd_goal(struct bench_cmd *c, const double goal[AX_COUNT]);
  * again renews the lease; ctl_command.release_for_s), 0: every axis held. Returns the
  * release's seq (maglev_snapshot.release_seq once the loop took it). */
 uint32_t bench_cmd_release(struct bench_cmd *c, uint32_t mask, double lease_s, bool renew);
+/* The calibration's multisine on the hold's currents for lease_s of loop time (0: end it;
+ * ctl_command.excite_*): amp_a[j] at freq_hz[j] on coil j (n_coils of each). Returns its
+ * seq (maglev_snapshot.excite_seq once the loop took it). */
+uint32_t bench_cmd_excite(struct bench_cmd *c, const double amp_a[], const double freq_hz[],
+			  int n_coils, double lease_s);
 
 /* The loop's latest snapshot. A read that meets the loop writing it is retried: the loop
  * writes for well under a microsecond, so a thousand tries always succeed on a running

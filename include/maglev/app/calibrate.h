@@ -1,0 +1,80 @@
+/* calibrate.h - the calibration's experiments on a running bench (issue 18): the landed
+ * readings, a lift-off, a multisine on the hold's currents, a landing; then the estimators
+ * of calib.h. The bench's own controller holds throughout, within every limit the cycle
+ * keeps (the excitation is clamped to each coil's limit and ends with its lease); an abort
+ * or a fault ends in the bench's controlled landing.
+ */
+#ifndef MAGLEV_APP_CALIBRATE_H
+#define MAGLEV_APP_CALIBRATE_H
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "maglev/app/bench.h"
+#include "maglev/app/command.h"
+#include "maglev/calib.h"
+#include "maglev/loop.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What the experiments do and for how long (loop time). */
+struct calib_plan {
+	double landed_s;         /* readings on the pads, coils off */
+	double hold_settle_s;    /* after the lift-off reached hold */
+	double excite_settle_s;  /* after the excitation started, before the window */
+	double window_s;         /* the lock-in's window: each frequency a whole number of
+				  * periods in it (f0_hz and df_hz multiples of 1 / window_s) */
+	double f0_hz, df_hz;     /* coil j excited at f0_hz + j df_hz */
+	double amp_fraction;     /* each coil's amplitude, of its current limit */
+};
+
+/* The defaults: 0.5 s landed, 1 s of hold, 0.5 s of settling, a 4 s window, 40 Hz up in
+ * 1 Hz steps, 10 % of each limit: about 10 s of rig time with the lift-off and landing. */
+void calib_plan_default(struct calib_plan *p);
+
+/* How the experiments see the loop: next() advances to a later cycle and gives its
+ * snapshot (stepping: loop_cycle() then loop_snapshot(); a running loop: the next one
+ * published), 0 or an error code; progress (optional) says what is under way, and how
+ * far (0 .. 1) the whole run is. */
+struct calib_io {
+	void *ctx;
+	int (*next)(void *ctx, struct maglev_snapshot *s);
+	void (*progress)(void *ctx, const char *phase, double fraction);
+	volatile const sig_atomic_t *abort; /* optional: nonzero ends the run in a landing */
+};
+
+/* The run's figures beside the fit. */
+struct calib_report {
+	double rig_time_s;       /* loop time from the first reading to landed */
+	long window_samples;
+	double current_max_abs_a; /* the largest current in any cycle of the run */
+	uint64_t clamped;        /* cycles a current was clamped (the backend's count) */
+};
+
+/* Run the plan on bench b (its loop stepped or running through io, posting through cmd),
+ * starting landed and idle; then fit. 0, or an error code with why in err (the platform
+ * landed, or landing, whatever went wrong). */
+int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_plan *plan,
+		  const struct calib_io *io, struct calib_fit *fit, struct calib_report *rep,
+		  char *err, size_t errlen);
+
+/* What a calibration was made against, as a 64-bit hash (FNV-1a): the rig the URDF
+ * describes (every coil, magnet, sensor and pad, the platform's mass and inertia) and the
+ * rig/, controller/ and ctl_model/ parameters (the rig's electrics, sensors and limits; the
+ * controller and its model). Never sim/ (the simulated rig's hidden truth), can/ or loop/. */
+uint64_t calib_description_hash(const struct bench_config *cfg);
+
+/* The calibration file (YAML, docs/calibration.md): the fit's values and sigmas under
+ * calibration/ (a value not identified is null), the description's hash, the date (UTC,
+ * ISO 8601), the backend and the run's figures. 0, or MAGLEV_EIO. */
+int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_report *rep,
+		     uint64_t description_hash, const char *backend, const char *date_utc);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,151 @@
+/* calib.h - identifying the rig against its description (issue 18): the estimators of the
+ * calibration, from what its experiments measured. Pure functions on the data, no
+ * allocation; app/calibrate.h runs the experiments and writes the file.
+ *
+ * What is identified, and from what:
+ *
+ *   coil_accel_scale[c]  each coil's current-to-acceleration scale relative to the
+ *                        description's, a_c: the rig's column c of M^-1 W at the nominal pose
+ *                        is a_c times the description's (coil_force_scale / mass_scale with
+ *                        the magnets as described). From a multisine added to the hold's
+ *                        currents, one frequency per coil: at each frequency the pose's and
+ *                        every coil's current's phasors (a lock-in), and the rigid body's
+ *                        equation -w^2 Q = sum_j a_j (b_j(r) I_j - k_j(r) Q) - d(r) jw Q
+ *                        (b_j: the description's wrench per ampere, k_j: its stiffness at
+ *                        the bias, d: the damping, each moved to the centre of mass r),
+ *                        fitted for a and r by least squares (a linear given r; r and the
+ *                        readings' delay against the currents by Gauss-Newton).
+ *   com_offset_m         the centre of mass in maglev_platform, from the same fit: an offset
+ *                        centre turns a coil's force into a rotation about it.
+ *   sensor_gain[k]       each gap sensor's slope: relative gains from the rigid platform's
+ *                        geometry (8 sensors, 6 axes: their readings must agree), each
+ *                        group's common gain from the dynamics and the weight.
+ *   sensor_offset_m[k]   each one's error at its nominal gap, from its reading landed on the
+ *                        pads (the mechanical reference): reading - nominal - gain x the
+ *                        travel from the nominal gap to the landed one, so it is as good as
+ *                        the gain times that travel (the vertical sensors travel the lift).
+ *
+ * Each value carries its standard deviation (_sigma), from the fit's residual; a value
+ * whose sigma exceeds its limit (CALIB_*_SIGMA_MAX) is not identified and not reported:
+ * docs/calibration.md says which combinations closed-loop data cannot separate.
+ */
+#ifndef MAGLEV_CALIB_H
+#define MAGLEV_CALIB_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "maglev/common.h"
+#include "maglev/model.h"
+#include "maglev/rig.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A lock-in over a window of uniformly spaced samples: each signal's complex amplitude at
+ * each frequency, x(t) ~ mean + Re{X e^(j w (t - t0))}. Over a whole number of every
+ * frequency's periods the others and the mean do not leak into it. */
+#define CALIB_MAX_SIG (MAGLEV_MAX_SENSORS + MAGLEV_MAX_COILS)
+struct calib_lockin {
+	int n_freq, n_sig;
+	double t0_s;
+	double w_rad_s[MAGLEV_MAX_COILS];
+	long n;
+	double sum_x[CALIB_MAX_SIG];
+	double sum_c[MAGLEV_MAX_COILS], sum_s[MAGLEV_MAX_COILS];
+	double xc[MAGLEV_MAX_COILS][CALIB_MAX_SIG], xs[MAGLEV_MAX_COILS][CALIB_MAX_SIG];
+};
+
+void calib_lockin_init(struct calib_lockin *l, int n_freq, const double f_hz[], int n_sig,
+		       double t0_s);
+void calib_lockin_add(struct calib_lockin *l, double t_s, const double x[]);
+/* Signal sig's phasor at frequency k (the mean taken out). */
+void calib_lockin_phasor(const struct calib_lockin *l, int k, int sig, double *re,
+			 double *im);
+
+/* One excitation frequency's measurement: coil `coil` excited at f_hz; the raw gap
+ * readings' phasors and every coil's measured current's. */
+struct calib_tone {
+	int coil;
+	double f_hz;
+	double gap_re[MAGLEV_MAX_SENSORS], gap_im[MAGLEV_MAX_SENSORS];
+	double i_re[MAGLEV_MAX_COILS], i_im[MAGLEV_MAX_COILS];
+};
+
+/* Everything the experiments measured. */
+struct calib_data {
+	int n_tones;
+	struct calib_tone tone[MAGLEV_MAX_COILS];
+	double hold_current_a[MAGLEV_MAX_COILS]; /* the mean currents in the hold, excitation off */
+	double hold_gap_m[MAGLEV_MAX_SENSORS];   /* and the mean raw readings there */
+	double landed_gap_m[MAGLEV_MAX_SENSORS]; /* the mean raw readings landed, coils off */
+	long landed_samples;
+	double landed_pose[AX_COUNT];            /* where the description rests the platform */
+	double noise_m;                          /* one reading's noise (the description's) */
+	double delay0_s;                         /* the readings' delay to start the fit from */
+};
+
+/* What the fit found. A value not identified is NAN (its sigma too). Each sigma is the
+ * fit's statistical one combined with a floor for what the description cannot model (the
+ * magnets' own deviations, which reshape each coil's column: the floors are what the
+ * simulated rigs of test_calib and the campaign showed, docs/calibration.md). */
+#define CALIB_ACCEL_SIGMA_MAX 0.02      /* of 1 */
+#define CALIB_ACCEL_FLOOR 0.008
+#define CALIB_COM_SIGMA_MAX_M 50e-6
+#define CALIB_COM_FLOOR_M 20e-6
+#define CALIB_GAIN_SIGMA_MAX 0.005      /* of 1 */
+#define CALIB_GAIN_FLOOR 0.003          /* a group's common gain, from the weight */
+#define CALIB_OFFSET_SIGMA_MAX_M 1e-6
+#define CALIB_LANDED_FLOOR_M 0.3e-6     /* the description's landed pose: the pads' give
+					 * under the true mass and its centre */
+#define CALIB_GAIN_PRIOR 0.03           /* a gain not identified: 1, within 3 % */
+struct calib_fit {
+	int n_coils, n_sensors;
+	double coil_accel_scale[MAGLEV_MAX_COILS], coil_accel_scale_sigma[MAGLEV_MAX_COILS];
+	double com_offset_m[3], com_offset_m_sigma[3];
+	double sensor_gain[MAGLEV_MAX_SENSORS], sensor_gain_sigma[MAGLEV_MAX_SENSORS];
+	double sensor_offset_m[MAGLEV_MAX_SENSORS], sensor_offset_m_sigma[MAGLEV_MAX_SENSORS];
+	double delay_s;                 /* the readings' delay after the currents, fitted */
+	double group_scale[2];          /* the vertical and the across sensors' common gains */
+	double residual_rms_m_s2;       /* the dynamic fit's, in the metric below */
+	double redundancy_rms_m;        /* the readings' disagreement with a rigid platform */
+	int iterations;
+};
+
+/* The rigid body's acceleration (m/s^2 and rad/s^2: the pose's second derivative, at
+ * small angles) from a wrench about the platform origin (N, N m, in maglev_base) with the
+ * centre of mass at r (maglev_platform, at the nominal pose) and the description's mass and
+ * principal inertia (m: lin's). */
+void calib_accel_of_wrench(const struct lin_model *m, const double r_m[3],
+			   const double wrench[AX_COUNT], double acc[AX_COUNT]);
+
+/* The metric the fit and the scales use: an acceleration's rotational parts times the
+ * radius of gyration about that axis (sqrt(I / m)), so that every part is in m/s^2. */
+void calib_metric(const struct lin_model *m, double w[AX_COUNT]);
+
+/* The fit, in two stages.
+ *  1. The sensors' relative gains from geometry alone: a rigid platform moves 6 axes, its
+ *     8 sensors read 2 combinations more, which their gains must make agree at every tone
+ *     (within each group of sensors that share axes: docs/calibration.md).
+ *  2. coil_accel_scale, com_offset_m, the delay and each group's common gain from the
+ *     tones' dynamics and the hold's statics (the weight: the only absolute force), on the
+ *     description's linear model m (B, K_coil at the bias, damping, inertia: the
+ *     controller's). Then the offsets from the landed readings and the gains.
+ * 0, or MAGLEV_EINVAL (a coil never excited, sensors not in two groups of 4) /
+ * MAGLEV_ESINGULAR with why in err. */
+int calib_fit(const struct rig *rig, const struct lin_model *m, const struct calib_data *d,
+	      struct calib_fit *out, char *err, size_t errlen);
+
+/* The truth the issue defines for coil_accel_scale (tests, the campaign): the
+ * least-squares scale, in calib_metric, that maps the description's acceleration column of
+ * each coil (nominal's B, centre of mass at the origin) onto a rig's (truth's B with its
+ * mass, inertia and centre of mass r_m). */
+void calib_accel_scale_truth(const struct lin_model *nominal, const struct lin_model *truth,
+			     const double r_m[3], double scale[MAGLEV_MAX_COILS]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,369 @@
+/* calibrate.c - the calibration's experiments on a running bench (see calibrate.h). */
+#include "maglev/app/calibrate.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "maglev/controller.h"
+#include "maglev/ctl_model.h"
+#include "maglev/plant.h"
+#include "maglev/rig.h"
+
+void calib_plan_default(struct calib_plan *p)
+{
+	p->landed_s = 0.5;
+	p->hold_settle_s = 1.0;
+	p->excite_settle_s = 0.5;
+	p->window_s = 4.0;
+	p->f0_hz = 40.0;
+	p->df_hz = 1.0;
+	p->amp_fraction = 0.1;
+}
+
+struct run {
+	struct bench *b;
+	struct bench_cmd *cmd;
+	const struct calib_io *io;
+	const struct calib_plan *plan;
+	struct calib_report *rep;
+	struct maglev_snapshot s;
+	double t_first_s;
+	double total_s; /* the plan's rig time, for the progress */
+};
+
+static int step(struct run *r)
+{
+	int rc = r->io->next(r->io->ctx, &r->s);
+	if (rc)
+		return rc;
+	if (isnan(r->t_first_s))
+		r->t_first_s = r->s.t_s;
+	if (r->s.current_max_abs_a > r->rep->current_max_abs_a)
+		r->rep->current_max_abs_a = r->s.current_max_abs_a;
+	r->rep->clamped = r->s.clamped;
+	r->rep->rig_time_s = r->s.t_s - r->t_first_s;
+	return 0;
+}
+
+static void progress(struct run *r, const char *phase)
+{
+	if (r->io->progress)
+		r->io->progress(r->io->ctx, phase,
+				!strcmp(phase, "done") ? 1.0
+						       : fmin(0.99, r->rep->rig_time_s / r->total_s));
+}
+
+static bool aborted(const struct run *r)
+{
+	return r->io->abort && *r->io->abort;
+}
+
+/* End wherever it is: the excitation off, a landing, waited for in loop time. */
+static void land(struct run *r)
+{
+	const double wait_s = 2.0 * loop_landing_time_max_s(r->b->loop) + 1.0;
+	const double t0 = r->s.t_s;
+	bench_cmd_excite(r->cmd, NULL, NULL, 0, 0.0);
+	if (r->s.mode == CTL_IDLE)
+		return;
+	bench_cmd_request(r->cmd, CTL_REQ_LAND);
+	while (r->s.mode != CTL_IDLE && r->s.t_s - t0 < wait_s)
+		if (step(r))
+			return;
+}
+
+static int fail(struct run *r, int rc, char *err, size_t errlen, const char *fmt, const char *what)
+{
+	char why[256];
+	snprintf(why, sizeof(why), fmt, what);
+	land(r);
+	return maglev_errf(err, errlen, rc, "calibration: %s (%s)", why,
+			   r->s.mode == CTL_IDLE ? "landed" : "landing");
+}
+
+/* Why the hold ended, for the messages. */
+static const char *hold_lost(const struct maglev_snapshot *s)
+{
+	static char buf[96];
+	snprintf(buf, sizeof(buf), "mode %s, faults 0x%x", ctl_mode_name(s->mode),
+		 (unsigned)s->faults);
+	return buf;
+}
+
+int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_plan *plan,
+		  const struct calib_io *io, struct calib_fit *fit, struct calib_report *rep,
+		  char *err, size_t errlen)
+{
+	static struct calib_lockin lk;
+	const struct rig *rig = &b->cfg.rig;
+	const struct lin_model *m = &b->model.lin;
+	const int nc = rig->n_coils, ns = rig->n_sensors;
+	struct run r = {.b = b, .cmd = cmd, .io = io, .plan = plan, .rep = rep, .t_first_s = NAN};
+	double f_hz[MAGLEV_MAX_COILS], amp_a[MAGLEV_MAX_COILS];
+	int rc;
+
+	memset(rep, 0, sizeof(*rep));
+	memset(fit, 0, sizeof(*fit));
+	/* (the lift-off and the landing: about 1.3 s each on the package's rig) */
+	r.total_s = plan->landed_s + 1.3 + plan->hold_settle_s + plan->excite_settle_s +
+		    plan->window_s + 1.3;
+	for (int j = 0; j < nc; j++) {
+		f_hz[j] = plan->f0_hz + j * plan->df_hz;
+		amp_a[j] = plan->amp_fraction * m->limit_a[j];
+		/* whole periods in the window, below a quarter of the loop rate */
+		const double periods = f_hz[j] * plan->window_s;
+		if (!(fabs(periods - nearbyint(periods)) < 1e-9) || !(f_hz[j] > 0.0) ||
+		    !(f_hz[j] <= 0.25 * b->cfg.loop.rate_hz))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "calibration: coil %d's %g Hz is not a whole number of "
+					   "periods in the %g s window below a quarter of the loop rate",
+					   j, f_hz[j], plan->window_s);
+	}
+	if ((rc = step(&r)))
+		return maglev_errf(err, errlen, rc, "calibration: no state from the loop");
+	if (r.s.mode != CTL_IDLE)
+		return maglev_errf(err, errlen, MAGLEV_EBUSY,
+				   "calibration: the bench must start landed and idle (%s)",
+				   hold_lost(&r.s));
+
+	/* 1. landed: the readings on the pads, the sensors' mechanical reference */
+	progress(&r, "landed readings");
+	double gap_sum[MAGLEV_MAX_SENSORS] = {0};
+	long n_landed = 0;
+	const double t_landed = r.s.t_s;
+	while (r.s.t_s - t_landed < plan->landed_s) {
+		if ((rc = step(&r)))
+			return maglev_errf(err, errlen, rc, "calibration: the loop stopped");
+		if (r.s.gap_valid_mask != (1u << ns) - 1)
+			return maglev_errf(err, errlen, MAGLEV_EIO,
+					   "calibration: a gap sensor is not valid landed (mask 0x%x)",
+					   (unsigned)r.s.gap_valid_mask);
+		for (int k = 0; k < ns; k++)
+			gap_sum[k] += r.s.gap_m[k];
+		n_landed++;
+	}
+	if (aborted(&r))
+		return maglev_errf(err, errlen, MAGLEV_ECANCELED, "calibration: aborted (landed)");
+
+	/* 2. lift-off, and the hold settles */
+	progress(&r, "lift-off");
+	bench_cmd_request(cmd, CTL_REQ_LEVITATE);
+	const double t_lift = r.s.t_s;
+	while (r.s.mode != CTL_HOLD) {
+		if ((rc = step(&r)) || aborted(&r) || r.s.t_s - t_lift > 10.0 || r.s.faults)
+			return fail(&r, rc ? rc : MAGLEV_ETIMEDOUT, err, errlen,
+				    "the lift-off did not reach hold (%s)", hold_lost(&r.s));
+	}
+	/* the hold's statics: the mean currents and readings over its second half */
+	progress(&r, "hold");
+	static struct calib_data data;
+	memset(&data, 0, sizeof(data));
+	long n_hold = 0;
+	const double t_hold = r.s.t_s;
+	while (r.s.t_s - t_hold < plan->hold_settle_s) {
+		if ((rc = step(&r)) || aborted(&r) || r.s.mode != CTL_HOLD)
+			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO, err,
+				    errlen, "the hold ended (%s)",
+				    aborted(&r) ? "aborted" : hold_lost(&r.s));
+		if (r.s.t_s - t_hold < 0.5 * plan->hold_settle_s)
+			continue;
+		for (int k = 0; k < ns; k++)
+			data.hold_gap_m[k] += r.s.gap_m[k];
+		for (int j = 0; j < nc; j++)
+			data.hold_current_a[j] += r.s.current_meas_a[j];
+		n_hold++;
+	}
+
+	/* 3. the multisine, one frequency per coil, and its lock-in */
+	progress(&r, "excitation");
+	const uint32_t seq = bench_cmd_excite(cmd, amp_a, f_hz, nc,
+					      plan->excite_settle_s + plan->window_s + 0.25);
+	const double t_ex = r.s.t_s;
+	while (!(r.s.excite_seq == seq && r.s.exciting)) {
+		if ((rc = step(&r)) || r.s.t_s - t_ex > 0.1 || r.s.mode != CTL_HOLD)
+			return fail(&r, rc ? rc : MAGLEV_EINVAL, err, errlen,
+				    "the loop did not take the excitation (%s)", hold_lost(&r.s));
+	}
+	while (r.s.t_s - t_ex < plan->excite_settle_s)
+		if ((rc = step(&r)) || aborted(&r) || r.s.mode != CTL_HOLD || !r.s.exciting)
+			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO, err, errlen,
+				    "the excitation ended (%s)",
+				    aborted(&r) ? "aborted" : hold_lost(&r.s));
+	calib_lockin_init(&lk, nc, f_hz, ns + nc, r.s.t_s);
+	/* (the window's samples: t_win + k dt for k < window / dt) */
+	const long n_win = lround(plan->window_s * b->cfg.loop.rate_hz);
+	while (rep->window_samples < n_win) {
+		double x[CALIB_MAX_SIG];
+		for (int k = 0; k < ns; k++)
+			x[k] = r.s.gap_m[k];
+		for (int j = 0; j < nc; j++)
+			x[ns + j] = r.s.current_meas_a[j];
+		calib_lockin_add(&lk, r.s.t_s, x);
+		rep->window_samples++;
+		if (rep->window_samples % 2000 == 0)
+			progress(&r, "excitation");
+		if ((rc = step(&r)) || aborted(&r) || r.s.mode != CTL_HOLD || !r.s.exciting ||
+		    r.s.gap_valid_mask != (1u << ns) - 1)
+			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO, err, errlen,
+				    "the excitation ended (%s)",
+				    aborted(&r) ? "aborted" : hold_lost(&r.s));
+	}
+
+	/* 4. land */
+	progress(&r, "landing");
+	land(&r);
+	if (r.s.mode != CTL_IDLE)
+		return maglev_errf(err, errlen, MAGLEV_ETIMEDOUT,
+				   "calibration: the landing did not end (%s)", hold_lost(&r.s));
+
+	/* 5. the fit */
+	progress(&r, "fit");
+	data.n_tones = nc;
+	for (int j = 0; j < nc; j++) {
+		struct calib_tone *tn = &data.tone[j];
+		tn->coil = j;
+		tn->f_hz = f_hz[j];
+		for (int k = 0; k < ns; k++)
+			calib_lockin_phasor(&lk, j, k, &tn->gap_re[k], &tn->gap_im[k]);
+		for (int c = 0; c < nc; c++)
+			calib_lockin_phasor(&lk, j, ns + c, &tn->i_re[c], &tn->i_im[c]);
+	}
+	for (int k = 0; k < ns; k++) {
+		data.hold_gap_m[k] /= (double)n_hold;
+		data.landed_gap_m[k] = gap_sum[k] / (double)n_landed;
+	}
+	for (int j = 0; j < nc; j++)
+		data.hold_current_a[j] /= (double)n_hold;
+	data.landed_samples = n_landed;
+	data.landed_pose[AX_Z] = plant_rest_z_m(rig); /* (the description's: pads and mass) */
+	data.noise_m = rig->params.sensor_noise_m;
+	data.delay0_s = rig->params.sensor_latency_s;
+	if ((rc = calib_fit(rig, m, &data, fit, err, errlen)))
+		return rc;
+	progress(&r, "done");
+	return 0;
+}
+
+/* ---- the description's hash and the file */
+struct fnv {
+	uint64_t h;
+};
+
+static void fnv_bytes(struct fnv *f, const void *p, size_t n)
+{
+	const unsigned char *b = p;
+	for (size_t i = 0; i < n; i++) {
+		f->h ^= b[i];
+		f->h *= 0x100000001b3ULL;
+	}
+}
+
+static void fnv_double(struct fnv *f, double v)
+{
+	if (v == 0.0)
+		v = 0.0; /* (-0 and 0 alike) */
+	fnv_bytes(f, &v, sizeof(v));
+}
+
+static void fnv_str(struct fnv *f, const char *s)
+{
+	fnv_bytes(f, s, strlen(s) + 1);
+}
+
+static void fnv_doubles(struct fnv *f, const double *v, int n)
+{
+	for (int i = 0; i < n; i++)
+		fnv_double(f, v[i]);
+}
+
+/* Every entry of table t in obj: its key and value(s). */
+static void fnv_table(struct fnv *f, const struct param_table *t, const void *obj)
+{
+	for (size_t i = 0; i < t->n; i++) {
+		const struct param_desc *d = &t->desc[i];
+		fnv_str(f, d->key);
+		if (d->count > 0)
+			fnv_doubles(f, (const double *)((const char *)obj + d->offset), d->count);
+		else
+			fnv_double(f, params_value(d, obj));
+	}
+}
+
+uint64_t calib_description_hash(const struct bench_config *cfg)
+{
+	const struct rig *rig = &cfg->rig;
+	struct fnv f = {0xcbf29ce484222325ULL};
+
+	fnv_str(&f, "maglev_bench calibration 1");
+	for (int j = 0; j < rig->n_coils; j++) {
+		const struct rig_coil *c = &rig->coil[j];
+		fnv_str(&f, c->name);
+		fnv_doubles(&f, c->pos_m, 3);
+		fnv_doubles(&f, c->axis, 3);
+		fnv_doubles(&f, c->magnet_pos_m, 3);
+		fnv_doubles(&f, c->magnet_axis, 3);
+	}
+	for (int k = 0; k < rig->n_sensors; k++) {
+		const struct rig_sensor *s = &rig->sensor[k];
+		fnv_str(&f, s->name);
+		fnv_doubles(&f, s->pos_m, 3);
+		fnv_doubles(&f, s->axis, 3);
+		fnv_doubles(&f, s->target_m, 3);
+		fnv_doubles(&f, s->target_normal, 3);
+	}
+	for (int p = 0; p < rig->n_pads; p++) {
+		fnv_doubles(&f, rig->pad[p].pad_m, 3);
+		fnv_doubles(&f, rig->pad[p].foot_m, 3);
+	}
+	fnv_double(&f, rig->body.mass_kg);
+	fnv_doubles(&f, rig->body.com_m, 3);
+	fnv_doubles(&f, &rig->body.inertia_kg_m2[0][0], 9);
+	fnv_table(&f, &rig_param_table, &rig->params);
+	fnv_table(&f, &ctl_param_table, &cfg->ctl);
+	fnv_table(&f, &ctl_model_param_table, &cfg->model);
+	return f.h;
+}
+
+/* A list: each value, or null where not identified (NaN). */
+static void yaml_list(FILE *f, const char *key, const double *v, int n, const char *comment)
+{
+	fprintf(f, "  %s: [", key);
+	for (int i = 0; i < n; i++)
+		if (isfinite(v[i]))
+			fprintf(f, "%s%.9g", i ? ", " : "", v[i]);
+		else
+			fprintf(f, "%snull", i ? ", " : "");
+	fprintf(f, "]%s%s\n", comment[0] ? "  # " : "", comment);
+}
+
+int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_report *rep,
+		     uint64_t description_hash, const char *backend, const char *date_utc)
+{
+	fprintf(f, "# maglev_bench calibration, written by maglev_calibrate (docs/calibration.md).\n"
+		   "# null: not identified (the description's value stands). The hash is of the\n"
+		   "# URDF's rig and the rig/, controller/ and ctl_model/ parameters it was made\n"
+		   "# against; bench.launch calibration:=FILE refuses it for another.\n"
+		   "calibration:\n");
+	fprintf(f, "  format: 1\n");
+	fprintf(f, "  date: \"%s\"\n", date_utc);
+	fprintf(f, "  description_hash: \"%016llx\"\n", (unsigned long long)description_hash);
+	fprintf(f, "  backend: %s\n", backend);
+	fprintf(f, "  rig_time_s: %.3f\n", rep->rig_time_s);
+	fprintf(f, "  current_max_abs_a: %.4f\n", rep->current_max_abs_a);
+	yaml_list(f, "coil_accel_scale", fit->coil_accel_scale, fit->n_coils,
+		  "each coil's current-to-acceleration scale, of the description's");
+	yaml_list(f, "coil_accel_scale_sigma", fit->coil_accel_scale_sigma, fit->n_coils, "");
+	yaml_list(f, "com_offset_m", fit->com_offset_m, 3, "the centre of mass in maglev_platform");
+	yaml_list(f, "com_offset_m_sigma", fit->com_offset_m_sigma, 3, "");
+	yaml_list(f, "sensor_gain", fit->sensor_gain, fit->n_sensors,
+		  "each gap sensor's slope");
+	yaml_list(f, "sensor_gain_sigma", fit->sensor_gain_sigma, fit->n_sensors, "");
+	yaml_list(f, "sensor_offset_m", fit->sensor_offset_m, fit->n_sensors,
+		  "each one's error at its nominal gap");
+	yaml_list(f, "sensor_offset_m_sigma", fit->sensor_offset_m_sigma, fit->n_sensors, "");
+	fprintf(f, "  delay_s: %.9g  # the readings after the currents\n", fit->delay_s);
+	fprintf(f, "  residual_rms_m_s2: %.6g\n", fit->residual_rms_m_s2);
+	fprintf(f, "  redundancy_rms_m: %.6g\n", fit->redundancy_rms_m);
+	return ferror(f) ? MAGLEV_EIO : 0;
+}

@@ -1,0 +1,286 @@
+/* maglev_calibrate.c - calibrate the rig against its description (issue 18): the landed
+ * readings, a lift-off, a multisine on the hold's currents (one frequency per coil), a
+ * landing, then the fit (calib.h) and the calibration file (--out, YAML).
+ *
+ *   maglev_calibrate --out FILE [OPTION]...   (--help: every option, unit, default)
+ *
+ * On the simulated rig the loop is stepped (faster than real time) unless --realtime;
+ * on the socketcan backend it runs in its thread, in real time. Ctrl-C (or SIGTERM) ends
+ * the run in a controlled landing. Exit status 0 when the file was written; 1 when the
+ * run or the fit failed (landed); 2 on a usage error.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../../bench/bench_common.h"
+#include "cli.h"
+#include "maglev/app/calibrate.h"
+#include "maglev/app/command.h"
+
+static volatile sig_atomic_t g_abort;
+static void on_signal(int sig)
+{
+	(void)sig;
+	g_abort = 1;
+}
+
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: maglev_calibrate --out FILE [OPTION]...\n"
+		"\n"
+		"Calibrates the rig against its description (docs/calibration.md): reads the gap\n"
+		"sensors landed, lifts off, adds a multisine to the hold's currents (coil j at\n"
+		"F0 + j DF Hz), lands, fits each coil's current-to-acceleration scale, the centre of\n"
+		"mass and the sensors' gains and offsets, with their sigmas, and writes FILE (YAML).\n"
+		"About 10 s of rig time; on the simulated rig the loop is stepped, faster than real\n"
+		"time. Ctrl-C lands.\n"
+		"\n"
+		"  --out FILE            the calibration file to write (required)\n"
+		"  --dir DIR             the package: urdf/ and config/ (default: %s)\n"
+		"  --backend NAME        %s (default: sim)\n"
+		"  --interface IF        CAN interface of the socketcan backend (default: can/interface\n"
+		"                        of config/can.yaml)\n"
+		"  --plant field|paper   the simulated plant and the controller's model (default: field)\n"
+		"  --set KEY=VALUE       a controller/, ctl_model/, sim/ or loop/ parameter, e.g. the\n"
+		"                        simulated rig's hidden truth,\n"
+		"                        --set sim/deviation/sensor_offset_m=[0,2e-5,0,0,0,0,0,0]\n"
+		"  --window S            the lock-in's window, s; F0 and DF whole multiples of 1/S\n"
+		"                        (default: 4)\n"
+		"  --f0 HZ               coil 0's frequency, Hz (default: 40)\n"
+		"  --df HZ               the step between coils' frequencies, Hz (default: 1)\n"
+		"  --amplitude FRACTION  each coil's amplitude, of its current limit, 0 to 0.25\n"
+		"                        (default: 0.1)\n"
+		"  --realtime            on the simulated rig: run the loop in its thread, in real time\n"
+		"                        (default: stepped)\n"
+		"  --quiet               no progress lines (default: a line per phase)\n"
+		"  -h, --help            print this text and exit\n"
+		"  --version             print the version and exit\n"
+		"\n"
+		"Exit status: 0 the file was written; 1 the run or the fit failed (the platform\n"
+		"landed); 2 a usage error.\n",
+		MAGLEV_SOURCE_DIR, bench_backend_names());
+}
+
+struct io_ctx {
+	struct bench *bench;
+	bool stepped;
+	uint64_t last_cycle;
+	bool have_last;
+	bool quiet;
+	char last_phase[32];
+	int last_pct;
+};
+
+/* Stepped: one cycle, then its snapshot. Running: the next snapshot published (polled
+ * every quarter period; a cycle seen twice is skipped, one missed is only missing). */
+static int next(void *ctx, struct maglev_snapshot *s)
+{
+	struct io_ctx *io = ctx;
+	if (io->stepped) {
+		loop_cycle(io->bench->loop);
+		return bench_snapshot(io->bench->loop, s) ? 0 : MAGLEV_EIO;
+	}
+	const double period = loop_period_s(io->bench->loop);
+	const double t0 = bench_now_s();
+	for (;;) {
+		struct timespec ts = {0, (long)(0.25 * period * 1e9)};
+		nanosleep(&ts, NULL);
+		if (bench_snapshot(io->bench->loop, s) && (!io->have_last || s->cycle != io->last_cycle)) {
+			io->last_cycle = s->cycle;
+			io->have_last = true;
+			return 0;
+		}
+		if (bench_now_s() - t0 > 1.0)
+			return MAGLEV_ETIMEDOUT;
+	}
+}
+
+static void progress(void *ctx, const char *phase, double fraction)
+{
+	struct io_ctx *io = ctx;
+	const int pct = (int)(100.0 * fraction);
+	if (io->quiet || (!strcmp(phase, io->last_phase) && pct < io->last_pct + 10))
+		return;
+	snprintf(io->last_phase, sizeof(io->last_phase), "%s", phase);
+	io->last_pct = pct;
+	printf("calibrate: [%3d %%] %s\n", pct, phase);
+	fflush(stdout);
+}
+
+int main(int argc, char **argv)
+{
+	static struct bench_config b;
+	static struct bench bench;
+	const char *dir = MAGLEV_SOURCE_DIR, *backend = "sim", *iface = NULL, *out = NULL;
+	const char *plant = "field", *sets[32];
+	int n_set = 0, realtime = 0, quiet = 0;
+	struct calib_plan plan;
+	char err[512];
+
+	calib_plan_default(&plan);
+	enum {
+		OPT_OUT = CLI_OPT, OPT_DIR, OPT_BACKEND, OPT_INTERFACE, OPT_PLANT, OPT_SET, OPT_WINDOW,
+		OPT_F0, OPT_DF, OPT_AMPLITUDE, OPT_REALTIME, OPT_QUIET,
+	};
+	static const struct option options[] = {
+		{"out", required_argument, NULL, OPT_OUT},
+		{"dir", required_argument, NULL, OPT_DIR},
+		{"backend", required_argument, NULL, OPT_BACKEND},
+		{"interface", required_argument, NULL, OPT_INTERFACE},
+		{"plant", required_argument, NULL, OPT_PLANT},
+		{"set", required_argument, NULL, OPT_SET},
+		{"window", required_argument, NULL, OPT_WINDOW},
+		{"f0", required_argument, NULL, OPT_F0},
+		{"df", required_argument, NULL, OPT_DF},
+		{"amplitude", required_argument, NULL, OPT_AMPLITUDE},
+		{"realtime", no_argument, NULL, OPT_REALTIME},
+		{"quiet", no_argument, NULL, OPT_QUIET},
+		CLI_STD_OPTIONS,
+		{0},
+	};
+	struct cli cli = {.prog = "maglev_calibrate", .usage = usage, .options = options,
+			  .skip_ros_args = true};
+	for (int o; (o = cli_next(&cli, argc, argv)) != -1;) {
+		const char *v = optarg;
+		switch (o) {
+		case OPT_OUT: out = v; break;
+		case OPT_DIR: dir = v; break;
+		case OPT_BACKEND: backend = v; break;
+		case OPT_INTERFACE: iface = v; break;
+		case OPT_PLANT:
+			if (strcmp(v, "field") && strcmp(v, "paper"))
+				cli_usage_error(&cli, "--plant: field or paper, not '%.32s'", v);
+			plant = v;
+			break;
+		case OPT_SET:
+			if (n_set == 32)
+				cli_usage_error(&cli, "--set: at most 32");
+			sets[n_set++] = v;
+			break;
+		case OPT_WINDOW: plan.window_s = bench_number("--window", v); break;
+		case OPT_F0: plan.f0_hz = bench_number("--f0", v); break;
+		case OPT_DF: plan.df_hz = bench_number("--df", v); break;
+		case OPT_AMPLITUDE: plan.amp_fraction = bench_number("--amplitude", v); break;
+		case OPT_REALTIME: realtime = 1; break;
+		case OPT_QUIET: quiet = 1; break;
+		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
+		}
+	}
+	if (!out)
+		cli_usage_error(&cli, "--out FILE is required");
+	if (!(plan.window_s >= 1.0 && plan.window_s <= 20.0))
+		cli_usage_error(&cli, "--window: 1 to 20 s");
+	if (!(plan.amp_fraction > 0.0 && plan.amp_fraction <= CTL_EXCITE_MAX_FRACTION))
+		cli_usage_error(&cli, "--amplitude: above 0, at most %g of each limit",
+				CTL_EXCITE_MAX_FRACTION);
+	if (!(plan.f0_hz > 0.0) || !(plan.df_hz > 0.0))
+		cli_usage_error(&cli, "--f0, --df: above 0 Hz");
+	if (bench_backend_check(backend, err, sizeof(err)))
+		cli_usage_error(&cli, "--backend: %s", err);
+	/* the file first: a run whose result cannot be kept is not made */
+	FILE *f = fopen(out, "w");
+	if (!f)
+		cli_usage_error(&cli, "--out %.200s: %s", out, strerror(errno));
+
+	bench_load(dir, &b);
+	struct params_store *st = bench_store();
+	if (iface && params_store_set(st, "can/interface", iface))
+		cli_usage_error(&cli, "--interface: the name is too long");
+	bench_set_applies_can = true;
+	bench_set_plant(&b, plant);
+	for (int k = 0; k < n_set; k++)
+		bench_set_assignment(&b, sets[k]);
+	const bool stepped = !strcmp(backend, "sim") && !realtime;
+	if (strcmp(backend, "sim")) {
+		struct param_source src = params_store_source(st);
+		if (bench_config_load_params(&b, &src, backend, err, sizeof(err)) ||
+		    bench_open(&bench, &b, err, sizeof(err))) {
+			fprintf(stderr, "calibrate: not started, nothing energised: %s\n", err);
+			fclose(f);
+			remove(out);
+			return 1;
+		}
+	} else {
+		if (stepped) { /* (nobody else steps it: no thread, so no real-time requests) */
+			b.loop.rt_priority = 0;
+			b.loop.lock_memory = 0;
+			b.loop.cpu = -1;
+		}
+		bench_open_or_die(&bench, &b);
+	}
+	signal(SIGINT, on_signal);
+	signal(SIGTERM, on_signal);
+	if (!stepped) {
+		char why[160], warn[200];
+		if (bench_start(&bench, why, sizeof(why), warn, sizeof(warn))) {
+			fprintf(stderr, "calibrate: not started, nothing energised: %s\n", why);
+			bench_close(&bench);
+			fclose(f);
+			remove(out);
+			return 1;
+		}
+		if (warn[0])
+			fprintf(stderr, "calibrate: warning: %s\n", warn);
+	}
+	struct bench_cmd cmd;
+	if (bench_cmd_init(&cmd, bench.loop))
+		bench_die("loop", "could not make its command's lock");
+	struct io_ctx ioc = {.bench = &bench, .stepped = stepped, .quiet = quiet, .last_pct = -100};
+	struct calib_io io = {.ctx = &ioc, .next = next, .progress = progress, .abort = &g_abort};
+	struct calib_fit fit;
+	struct calib_report rep;
+	const double wall0 = bench_now_s();
+	int rc = calibrate_run(&bench, &cmd, &plan, &io, &fit, &rep, err, sizeof(err));
+	const double wall_s = bench_now_s() - wall0;
+	bench_cmd_destroy(&cmd);
+	const uint64_t hash = calib_description_hash(&b);
+	bench_close(&bench);
+	if (rc) {
+		fprintf(stderr, "calibrate: %s\n", err);
+		fclose(f);
+		remove(out);
+		return 1;
+	}
+	char date[32];
+	const time_t now = time(NULL);
+	struct tm tm;
+	gmtime_r(&now, &tm);
+	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
+	if (calib_write_yaml(f, &fit, &rep, hash, backend, date) || fclose(f)) {
+		fprintf(stderr, "calibrate: --out %s: could not be written\n", out);
+		remove(out);
+		return 1;
+	}
+	int n_acc = 0, n_off = 0, n_gain = 0, n_com = 0;
+	double worst = 0.0;
+	for (int j = 0; j < fit.n_coils; j++)
+		if (isfinite(fit.coil_accel_scale[j])) {
+			n_acc++;
+			worst = fmax(worst, fabs(fit.coil_accel_scale[j] - 1.0));
+		}
+	for (int k = 0; k < fit.n_sensors; k++) {
+		n_gain += isfinite(fit.sensor_gain[k]);
+		n_off += isfinite(fit.sensor_offset_m[k]);
+	}
+	for (int i = 0; i < 3; i++)
+		n_com += isfinite(fit.com_offset_m[i]);
+	printf("calibrate: %.1f s of rig time (%.1f s of wall time); identified %d of %d coil "
+	       "scales (largest correction %.1f %%), %d of 3 centre-of-mass axes, %d of %d "
+	       "sensor gains, %d of %d offsets; wrote %s\n",
+	       rep.rig_time_s, wall_s, n_acc, fit.n_coils, 100.0 * worst, n_com, n_gain,
+	       fit.n_sensors, n_off, fit.n_sensors, out);
+	printf("calibrate-json: {\"rig_time_s\": %.3f, \"wall_s\": %.3f, \"coil_scales\": %d, "
+	       "\"com_axes\": %d, \"sensor_gains\": %d, \"sensor_offsets\": %d, "
+	       "\"largest_correction\": %.6f, \"current_max_abs_a\": %.4f, "
+	       "\"description_hash\": \"%016llx\"}\n",
+	       rep.rig_time_s, wall_s, n_acc, n_com, n_gain, n_off, worst, rep.current_max_abs_a,
+	       (unsigned long long)hash);
+	return 0;
+}

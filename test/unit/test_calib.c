@@ -1,0 +1,283 @@
+/* test_calib.c - the calibration (calib.h, app/calibrate.h): its lock-in against signals of
+ * known amplitude and phase, and the whole run on a simulated rig whose hidden truth
+ * (sim/deviation/) differs from the description, every recovered value compared with that
+ * truth (the issue's definition of each, computed from the deviated plant itself).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "maglev/app/calibrate.h"
+#include "maglev/calib.h"
+#include "maglev/linalg.h"
+#include "testlib.h"
+
+TEST(the_lockin_finds_amplitude_and_phase_and_ignores_the_others)
+{
+	static struct calib_lockin l;
+	const double f[3] = {40.0, 41.0, 43.5}, dt = 5e-4;
+	calib_lockin_init(&l, 3, f, 2, 0.25);
+	/* two whole seconds: every frequency a whole number of periods */
+	for (int k = 0; k < 4000; k++) {
+		const double t = 0.25 + k * dt, w0 = 2 * MAGLEV_PI * f[0], w2 = 2 * MAGLEV_PI * f[2];
+		double x[2];
+		x[0] = 3.0 + 0.5 * cos(w0 * (t - 0.25) + 0.3) + 0.2 * sin(w2 * (t - 0.25));
+		x[1] = -1e-6 + 2e-6 * cos(w2 * (t - 0.25) - 1.1);
+		calib_lockin_add(&l, t, x);
+	}
+	double re, im;
+	calib_lockin_phasor(&l, 0, 0, &re, &im);
+	CHECK_NEAR(re, 0.5 * cos(0.3), 1e-12);
+	CHECK_NEAR(im, 0.5 * sin(0.3), 1e-12);
+	calib_lockin_phasor(&l, 1, 0, &re, &im); /* nothing at 41 Hz */
+	CHECK_NEAR(hypot(re, im), 0.0, 1e-12);
+	calib_lockin_phasor(&l, 2, 0, &re, &im); /* 0.2 sin = Re{-0.2 j e^(jwt)} */
+	CHECK_NEAR(re, 0.0, 1e-12);
+	CHECK_NEAR(im, -0.2, 1e-12);
+	calib_lockin_phasor(&l, 2, 1, &re, &im);
+	CHECK_NEAR(re, 2e-6 * cos(-1.1), 1e-17);
+	CHECK_NEAR(im, 2e-6 * sin(-1.1), 1e-17);
+	calib_lockin_phasor(&l, 3, 0, &re, &im);
+	CHECK(isnan(re) && isnan(im));
+}
+
+/* A rigid body's acceleration from a wrench about a point off its centre of mass: the
+ * textbook case of a force through the centre (no rotation, whatever the offset) and a
+ * pure couple (the same rotation about any point, and the origin swept round C). */
+TEST(the_rigid_body_transfer_of_a_wrench)
+{
+	struct lin_model m = {0};
+	for (int k = 0; k < 3; k++) {
+		m.inertia[k] = 0.22;
+		m.inertia[3 + k] = 1e-4 * (k + 1);
+	}
+	const double r[3] = {1e-3, -2e-3, 5e-4};
+	double acc[AX_COUNT];
+	/* F through C = O + r: about O its torque is r x F */
+	double w[AX_COUNT] = {0.1, 0.2, -0.3, 0, 0, 0};
+	la_cross(r, w, &w[3]);
+	calib_accel_of_wrench(&m, r, w, acc);
+	for (int k = 0; k < 3; k++) {
+		CHECK_NEAR(acc[k], w[k] / 0.22, 1e-15);
+		CHECK_NEAR(acc[3 + k], 0.0, 1e-15);
+	}
+	/* a couple: alpha = I^-1 t, and the origin, r from C, accelerates at -alpha x r */
+	const double t[AX_COUNT] = {0, 0, 0, 1e-3, 0, 0};
+	calib_accel_of_wrench(&m, r, t, acc);
+	CHECK_NEAR(acc[3], 1e-3 / 1e-4, 1e-12);
+	double alpha[3] = {10.0, 0, 0}, axr[3];
+	la_cross(alpha, r, axr);
+	for (int k = 0; k < 3; k++)
+		CHECK_NEAR(acc[k], -axr[k], 1e-15);
+}
+
+/* One deterministic deviated rig: x in [-1, 1] from a seed (a 64-bit LCG). */
+static double uniform(uint64_t *s)
+{
+	*s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+	return (double)(*s >> 11) / (double)(1ULL << 53) * 2.0 - 1.0;
+}
+
+static int step_cycle(void *ctx, struct maglev_snapshot *s)
+{
+	struct bench *b = ctx;
+	loop_cycle(b->loop);
+	return bench_snapshot(b->loop, s) ? 0 : MAGLEV_EIO;
+}
+
+/* The rig: coils +-15 %, magnets +-5 %, mass +-10 %, centre of mass +-0.5 mm, sensor
+ * offsets +-20 um (and gains +-3 % when gains is set): the issue's ranges. */
+static void deviate(struct bench_config *cfg, uint64_t seed, bool gains)
+{
+	uint64_t s = seed;
+	struct plant_deviation *d = &cfg->plant.dev;
+	for (int j = 0; j < cfg->rig.n_coils; j++) {
+		d->coil_force_scale[j] = 1.0 + 0.15 * uniform(&s);
+		d->magnet_br_scale[j] = 1.0 + 0.05 * uniform(&s);
+	}
+	d->n_coil_force_scale = d->n_magnet_br_scale = cfg->rig.n_coils;
+	d->mass_scale = 1.0 + 0.1 * uniform(&s);
+	for (int i = 0; i < 3; i++)
+		d->com_offset_m[i] = 0.5e-3 * uniform(&s);
+	d->n_com_offset_m = 3;
+	for (int k = 0; k < cfg->rig.n_sensors; k++) {
+		cfg->sim.sensor_offset_m[k] = 20e-6 * uniform(&s);
+		cfg->sim.sensor_gain[k] = gains ? 1.0 + 0.03 * uniform(&s) : 1.0;
+	}
+	cfg->sim.n_sensor_offset_m = cfg->sim.n_sensor_gain = cfg->rig.n_sensors;
+}
+
+static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
+{
+	static struct bench_config cfg;
+	static struct bench b;
+	static struct bench_cmd cmd;
+	struct calib_plan plan;
+	struct calib_fit fit;
+	struct calib_report rep;
+	char err[512];
+
+	test_bench_config(&cfg, "field");
+	deviate(&cfg, seed, gains);
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
+	calib_plan_default(&plan);
+	struct calib_io io = {.ctx = &b, .next = step_cycle};
+	int rc = calibrate_run(&b, &cmd, &plan, &io, &fit, &rep, err, sizeof(err));
+	if (rc)
+		printf("calibrate_run: %s\n", err);
+	CHECK(rc == 0);
+	const struct plant_deviation *d = &cfg.plant.dev;
+	double truth[MAGLEV_MAX_COILS];
+	calib_accel_scale_truth(&b.model.lin, &b.plant.lin, d->com_offset_m, truth);
+	double worst = 0.0;
+	printf("rig %llu: %.1f s of rig time, %ld samples in the window, fit residual %.3g m/s^2, "
+	       "delay %.1f us, %d iterations\n",
+	       (unsigned long long)seed, rep.rig_time_s, rep.window_samples, fit.residual_rms_m_s2,
+	       fit.delay_s * 1e6, fit.iterations);
+	for (int j = 0; j < cfg.rig.n_coils; j++) {
+		const double e = fit.coil_accel_scale[j] / truth[j] - 1.0;
+		printf("  coil %2d: accel scale %.4f +- %.4f, truth %.4f (force %.3f / mass %.3f), "
+		       "error %+.2f %%\n",
+		       j, fit.coil_accel_scale[j], fit.coil_accel_scale_sigma[j], truth[j],
+		       d->coil_force_scale[j], d->mass_scale, 100 * e);
+		CHECK(isfinite(fit.coil_accel_scale[j]));
+		CHECK(fabs(e) < 0.02); /* the 2 % */
+		CHECK(fabs(e) < 2.5 * fit.coil_accel_scale_sigma[j]); /* and its sigma says so */
+		worst = fmax(worst, fabs(e));
+	}
+	for (int i = 0; i < 3; i++) {
+		printf("  com %c: %+.1f +- %.1f um, truth %+.1f um\n", "xyz"[i],
+		       fit.com_offset_m[i] * 1e6, fit.com_offset_m_sigma[i] * 1e6,
+		       d->com_offset_m[i] * 1e6);
+		CHECK(isfinite(fit.com_offset_m[i]));
+		CHECK(fabs(fit.com_offset_m[i] - d->com_offset_m[i]) < 50e-6); /* the issue's */
+		CHECK(fabs(fit.com_offset_m[i] - d->com_offset_m[i]) < 2.5 * fit.com_offset_m_sigma[i]);
+	}
+	int reported = 0;
+	printf("  groups' common gains %.4f %.4f, readings' disagreement %.2g m\n",
+	       fit.group_scale[0], fit.group_scale[1], fit.redundancy_rms_m);
+	for (int k = 0; k < cfg.rig.n_sensors; k++) {
+		printf("  sensor %d: offset %+.2f +- %.2f um, truth %+.2f um; gain %.4f +- %.4f, truth "
+		       "%.4f\n",
+		       k, fit.sensor_offset_m[k] * 1e6, fit.sensor_offset_m_sigma[k] * 1e6,
+		       cfg.sim.sensor_offset_m[k] * 1e6, fit.sensor_gain[k], fit.sensor_gain_sigma[k],
+		       cfg.sim.sensor_gain[k]);
+		if (isfinite(fit.sensor_gain[k]))
+			CHECK(fabs(fit.sensor_gain[k] / cfg.sim.sensor_gain[k] - 1.0) <
+			      2.0 * fit.sensor_gain_sigma[k] / fit.sensor_gain[k]);
+		if (isfinite(fit.sensor_offset_m[k])) {
+			CHECK(fabs(fit.sensor_offset_m[k] - cfg.sim.sensor_offset_m[k]) < 2e-6);
+			reported++;
+		}
+	}
+	CHECK(reported >= 4); /* the sensors across the platform */
+	printf("  worst accel-scale error %.2f %%, largest current %.3f A, %llu cycles clamped\n",
+	       100 * worst, rep.current_max_abs_a, (unsigned long long)rep.clamped);
+	/* the run kept every limit: no current past its coil's limit, landed at the end */
+	for (int j = 0; j < cfg.rig.n_coils; j++)
+		CHECK(rep.current_max_abs_a <= b.model.lin.limit_a[j] + 1e-12);
+	struct maglev_snapshot s;
+	CHECK(bench_snapshot(b.loop, &s) && s.mode == CTL_IDLE && s.faults == 0);
+	CHECK(rep.rig_time_s < 60.0);
+	bench_cmd_destroy(&cmd);
+	bench_close(&b);
+}
+
+TEST(a_deviated_rig_is_calibrated_to_its_truth)
+{
+	calibrate_a_deviated_rig(1, false);
+}
+
+TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
+{
+	calibrate_a_deviated_rig(2, true);
+}
+
+/* The excitation is the cycle's: taken in hold only, whole or not at all, clamped to each
+ * coil's limit every cycle, and ended by its lease, by leaving hold or by a zero lease. */
+TEST(the_excitation_keeps_the_limits_and_ends_by_itself)
+{
+	static struct bench b;
+	static struct bench_cmd cmd;
+	struct maglev_snapshot s;
+	char err[512];
+	double amp[MAGLEV_MAX_COILS], f[MAGLEV_MAX_COILS];
+
+	CHECK(test_paper_bench(&b, 0, 1.0, NULL, -1, err, sizeof(err)) == 0);
+	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
+	const struct lin_model *m = &b.model.lin;
+	const int nc = m->n_coils;
+	for (int j = 0; j < nc; j++) {
+		amp[j] = CTL_EXCITE_MAX_FRACTION * m->limit_a[j];
+		f[j] = 40.0 + j;
+	}
+	/* landed: refused, counted */
+	bench_cmd_excite(&cmd, amp, f, nc, 1.0);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && !s.exciting && s.excites_refused == 1);
+	bench_cmd_request(&cmd, CTL_REQ_LEVITATE);
+	for (int k = 0; k < 8000 && !(s.mode == CTL_HOLD); k++) {
+		loop_cycle(b.loop);
+		CHECK(bench_snapshot(b.loop, &s));
+	}
+	CHECK(s.mode == CTL_HOLD);
+	/* too large on one coil, a frequency past a quarter of the loop rate, NaN: refused */
+	amp[3] *= 1.01;
+	bench_cmd_excite(&cmd, amp, f, nc, 1.0);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && !s.exciting && s.excites_refused == 2);
+	amp[3] /= 1.01;
+	f[5] = 0.26 * b.cfg.loop.rate_hz;
+	bench_cmd_excite(&cmd, amp, f, nc, 1.0);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && !s.exciting && s.excites_refused == 3);
+	f[5] = 45.0;
+	bench_cmd_excite(&cmd, amp, f, nc, NAN);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && !s.exciting && s.excites_refused == 4);
+	/* taken: the currents carry it, within their limits, for its lease of 0.5 s */
+	bench_cmd_excite(&cmd, amp, f, nc, 0.5);
+	double swing_max = 0.0;
+	int excited = 0;
+	for (int k = 0; k < 2000; k++) {
+		loop_cycle(b.loop);
+		CHECK(bench_snapshot(b.loop, &s));
+		excited += s.exciting;
+		for (int j = 0; j < nc; j++)
+			CHECK(fabs(s.current_a[j]) <= m->limit_a[j]);
+		if (s.exciting)
+			swing_max = fmax(swing_max, fabs(s.current_a[0] - m->bias_a[0]));
+	}
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	CHECK_NEAR(excited * loop_period_s(b.loop), 0.5, 2.0 * loop_period_s(b.loop));
+	CHECK(swing_max > 0.8 * amp[0]);
+	/* a zero lease ends one under way */
+	bench_cmd_excite(&cmd, amp, f, nc, 10.0);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && s.exciting);
+	bench_cmd_excite(&cmd, NULL, NULL, 0, 0.0);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && !s.exciting);
+	/* leaving hold ends it: a landing */
+	bench_cmd_excite(&cmd, amp, f, nc, 10.0);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && s.exciting);
+	bench_cmd_request(&cmd, CTL_REQ_LAND);
+	loop_cycle(b.loop);
+	loop_cycle(b.loop);
+	CHECK(bench_snapshot(b.loop, &s) && s.mode == CTL_LANDING && !s.exciting);
+	bench_cmd_destroy(&cmd);
+	bench_close(&b);
+}
+
+static const struct test_case cases[] = {
+	{"the_lockin_finds_amplitude_and_phase_and_ignores_the_others",
+	 test_the_lockin_finds_amplitude_and_phase_and_ignores_the_others},
+	{"the_rigid_body_transfer_of_a_wrench", test_the_rigid_body_transfer_of_a_wrench},
+	{"a_deviated_rig_is_calibrated_to_its_truth", test_a_deviated_rig_is_calibrated_to_its_truth},
+	{"a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth",
+	 test_a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth},
+	{"the_excitation_keeps_the_limits_and_ends_by_itself",
+	 test_the_excitation_keeps_the_limits_and_ends_by_itself},
+};
+TEST_MAIN(cases)
