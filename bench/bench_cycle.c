@@ -142,7 +142,7 @@ int main(int argc, char **argv)
 		bench_die("sample", "read failed");
 	/* the bench's controller on the replaying backend, no simulated rig: the loop alone */
 	const struct loop_parts parts = {&rep.hw, &bench.cfg.rig, &bench.model.lin, bench.cfg.ctl,
-					 ctl_model_wmap(&bench.model), NULL};
+					 ctl_model_wmap(&bench.model), NULL, NULL, NULL};
 	if (loop_create(&lp, &parts, &lc, err, sizeof(err)))
 		bench_die("loop", err);
 	loop_post(lp, &cmd);

@@ -17,6 +17,7 @@
   <arg name="frame_prefix" default="none" doc="put before every frame of this bench, e.g. bench_a/ (with ns:=bench_a two benches run side by side in one ROS graph); none: maglev_base, maglev_platform, ..."/>
   <arg name="windings" default="derived" doc="derived (the wire that fills each coil's window, a 72 V supply) or paper (the paper's printed 0.5 mm wire, 24 V and 1 A centering bias, which start-up refuses with the reasons)"/>
   <arg name="coil_temp_file" default="auto" doc="where the coils' estimated temperatures are kept across restarts; auto: none on the simulated rig; an absolute path keeps them there"/>
+  <arg name="calibration" default="none" doc="a calibration file of this rig (maglev_calibrate --out FILE; docs/calibration.md): its coil scales into the controller's model, its sensors' gains and offsets into the estimator; start-up refuses one made for another description; none: the description's model"/>
   <arg name="controller_plugin" default="builtin" doc="hold with a controller of one's own (docs/controllers.md): a plug-in's name (example_pid) or a shared object's path; builtin: the bench's own controller"/>
 
   <group ns="$(arg ns)">
@@ -54,6 +55,7 @@
       <param name="record_dir" value="$(arg record_dir)" type="str"/>
       <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
       <param name="controller_plugin" value="$(eval '' if controller_plugin in ('', 'builtin') else controller_plugin)" type="str"/>
+      <param name="calibration" value="$(eval '' if calibration in ('', 'none') else calibration)" type="str"/>
       <!-- which windings were loaded; a value other than the two is refused here
            (roslaunch names it), not silently taken for the default -->
       <param name="windings" type="str"

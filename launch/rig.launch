@@ -29,6 +29,7 @@
   <arg name="record_dir" default="auto" doc="where recordings go, an absolute directory; auto: $ROS_HOME/maglev/records"/>
   <arg name="frame_prefix" default="none" doc="put before every frame of this bench, e.g. bench_a/; none: no prefix"/>
   <arg name="coil_temp_file" default="auto" doc="where the coils' estimated temperatures are kept across restarts, so that a restart after a hot run starts from them, cooled since; auto: $ROS_HOME/maglev/coil-temperatures-NS.txt; an empty value: not kept"/>
+  <arg name="calibration" default="none" doc="a calibration file of this rig (maglev_calibrate --backend socketcan --out FILE; docs/calibration.md); start-up refuses one made for another description; none: the description's model"/>
   <arg name="controller_plugin" default="builtin" doc="hold with a controller of one's own (docs/controllers.md): a plug-in's name or a shared object's path; builtin: the bench's own"/>
 
   <group ns="$(arg ns)">
@@ -67,6 +68,7 @@
       <param name="auto_levitate" value="$(arg auto_levitate)"/>
       <param name="coil_temp_file" value="$(arg coil_temp_file)" type="str"/>
       <param name="controller_plugin" value="$(eval '' if controller_plugin in ('', 'builtin') else controller_plugin)" type="str"/>
+      <param name="calibration" value="$(eval '' if calibration in ('', 'none') else calibration)" type="str"/>
     </node>
 
     <!-- rviz/maglev.rviz with this bench's frames, in its namespace (scripts/maglev_rviz) -->

@@ -34,6 +34,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "maglev/common.h"
 #include "maglev/model.h"
@@ -136,6 +137,21 @@ void calib_metric(const struct lin_model *m, double w[AX_COUNT]);
  * MAGLEV_ESINGULAR with why in err. */
 int calib_fit(const struct rig *rig, const struct lin_model *m, const struct calib_data *d,
 	      struct calib_fit *out, char *err, size_t errlen);
+
+/* A calibration as the bench uses it (app/calibrate.h reads it from its file): what was
+ * not identified is the description's (scale and gain 1, offset 0). */
+struct calib_correction {
+	bool loaded;
+	char path[256];
+	char date[32];
+	uint64_t description_hash;
+	double coil_accel_scale[MAGLEV_MAX_COILS];
+	double com_offset_m[3];
+	double sensor_gain[MAGLEV_MAX_SENSORS];
+	double sensor_offset_m[MAGLEV_MAX_SENSORS];
+	double largest_scale_correction;   /* max |scale - 1| */
+	double largest_offset_m;           /* max |offset| */
+};
 
 /* The truth the issue defines for coil_accel_scale (tests, the campaign): the
  * least-squares scale, in calib_metric, that maps the description's acceleration column of

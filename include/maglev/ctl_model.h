@@ -34,6 +34,11 @@ struct ctl_model_config {
 	int field_magnet_face_nodes; /* solid: radial nodes of each face (field.h) */
 	double field_box_trans_m;   /* W(q)'s box: +-trans in X, Y, Z (from below the pads) */
 	double field_box_rot_rad;   /* +-rot on the angles */
+	/* a calibration's coil scales (app/calibrate.h; not a table's): coil j's field times
+	 * coil_scale[j] in the tables, the linearisation and W(q) (the paper model: its B and
+	 * stiffness, the biases solved again); calibrated false: the description's */
+	bool calibrated;
+	double coil_scale[MAGLEV_MAX_COILS];
 };
 
 struct ctl_model {

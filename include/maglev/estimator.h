@@ -49,6 +49,10 @@ struct estimator {
 	 * the platform's physical range (EST_MAX_TRANS_M, EST_MAX_ROT_RAD) is never taken: the
 	 * cycle counts as one without a pose. */
 	bool frozen_check;
+	/* a calibration's gap sensors (est_set_sensor_correction): each reading taken as
+	 * nominal + (reading - nominal - offset) / gain before the solve */
+	bool corrected;
+	double gap_gain[MAGLEV_MAX_SENSORS], gap_offset_m[MAGLEV_MAX_SENSORS];
 	uint64_t last_seq;
 	double last_gap_m[MAGLEV_MAX_SENSORS];
 	int same_count[MAGLEV_MAX_SENSORS];
@@ -60,6 +64,11 @@ struct estimator {
 
 /* dt_s: loop period; bw_hz: observer bandwidth. Start-up only. */
 int est_init(struct estimator *e, const struct rig *rig, double dt_s, double bw_hz);
+
+/* Correct each gap reading by a calibration's gain and offset (a sensor reads nominal +
+ * gain (gap - nominal) + offset); NULL: none. Start-up only. */
+void est_set_sensor_correction(struct estimator *e, const double gain[],
+			       const double offset_m[]);
 
 /* Forget the filter state; the next valid sample restarts it. RT-safe. */
 void est_reset(struct estimator *e);

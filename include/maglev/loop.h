@@ -33,6 +33,8 @@ struct loop_parts {
 	struct ctl_config ctl;
 	struct field_poly *wmap;    /* the controller's W(q) (ctl_set_wrench_map), or NULL */
 	struct rec_ring *rec;       /* the full-rate recorder's ring (recorder.h), or NULL */
+	/* a calibration's gap sensors (est_set_sensor_correction), or NULL both: none */
+	const double *gap_gain, *gap_offset_m;
 };
 
 /* The loop's state as it hands it over, once per cycle. */

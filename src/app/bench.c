@@ -358,6 +358,10 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 	 * linearise(tables, 0, 1e-6), the call the model would make), serve the model when its
 	 * magnets are modelled alike */
 	const bool field_plant = b->plant_open && b->plant.kind == PLANT_FIELD;
+	/* a calibration's coil scales: the model's own tables, scaled */
+	b->cfg.model.calibrated = b->cfg.calib.loaded;
+	for (int j = 0; j < MAGLEV_MAX_COILS; j++)
+		b->cfg.model.coil_scale[j] = b->cfg.calib.loaded ? b->cfg.calib.coil_accel_scale[j] : 1.0;
 	if ((rc = ctl_model_build(&b->model, &b->cfg.rig, &b->cfg.model,
 				  b->plant_open ? b->plant.field : NULL,
 				  field_plant ? &b->plant.lin : NULL, why, sizeof(why)))) {
@@ -466,6 +470,8 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 		.ctl = b->cfg.ctl,
 		.wmap = ctl_model_wmap(&b->model),
 		.rec = b->cfg.rec,
+		.gap_gain = b->cfg.calib.loaded ? b->cfg.calib.sensor_gain : NULL,
+		.gap_offset_m = b->cfg.calib.loaded ? b->cfg.calib.sensor_offset_m : NULL,
 	};
 	int rc = loop_create(&b->loop, &parts, &b->cfg.loop, err, errlen);
 	for (int k = 0; rc == 0 && k < LOOP_PLUGINS_MAX; k++) {

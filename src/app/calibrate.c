@@ -1,9 +1,12 @@
 /* calibrate.c - the calibration's experiments on a running bench (see calibrate.h). */
 #include "maglev/app/calibrate.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "maglev/controller.h"
 #include "maglev/ctl_model.h"
@@ -152,8 +155,9 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	const double t_lift = r.s.t_s;
 	while (r.s.mode != CTL_HOLD) {
 		if ((rc = step(&r)) || aborted(&r) || r.s.t_s - t_lift > 10.0 || r.s.faults)
-			return fail(&r, rc ? rc : MAGLEV_ETIMEDOUT, err, errlen,
-				    "the lift-off did not reach hold (%s)", hold_lost(&r.s));
+			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_ETIMEDOUT, err,
+				    errlen, "the lift-off did not reach hold (%s)",
+				    aborted(&r) ? "aborted" : hold_lost(&r.s));
 	}
 	/* the hold's statics: the mean currents and readings over its second half */
 	progress(&r, "hold");
@@ -366,4 +370,119 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 	fprintf(f, "  residual_rms_m_s2: %.6g\n", fit->residual_rms_m_s2);
 	fprintf(f, "  redundancy_rms_m: %.6g\n", fit->redundancy_rms_m);
 	return ferror(f) ? MAGLEV_EIO : 0;
+}
+
+/* ---- reading a calibration file */
+static int read_list(struct params_store *st, const char *path, const char *name, int n,
+		     double def, double lo, double hi, double *out, char *err, size_t errlen)
+{
+	char key[96], ek[112], text[64];
+	struct param_source src = params_store_source(st);
+	snprintf(key, sizeof(key), "calibration/%s", name);
+	const int len = params_store_list_len(st, key);
+	if (len == MAGLEV_ENOENT)
+		return maglev_errf(err, errlen, MAGLEV_ENOENT, "calibration %.200s: %s: missing",
+				   path, key);
+	if (len < 0)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: %s: must be a list", path, key);
+	if (len != n)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: %s: %d values for the rig's %d", path, key,
+				   len, n);
+	for (int i = 0; i < n; i++) {
+		snprintf(ek, sizeof(ek), "%s[%d]", key, i);
+		if (src.get_str(src.ctx, ek, text, sizeof(text)))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "calibration %.200s: %s: not a value", path, ek);
+		if (!strcmp(text, "null") || !strcmp(text, "~")) {
+			out[i] = def; /* not identified: the description's */
+			continue;
+		}
+		/* YAML's own NaN and infinities (.nan, .inf, -.inf) are numbers, not finite ones */
+		const char *t = text + (text[0] == '-' || text[0] == '+');
+		if (!strcasecmp(t, ".nan") || !strcasecmp(t, ".inf"))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "calibration %.200s: %s: must be finite (null: not identified)",
+					   path, ek);
+		char *end;
+		errno = 0;
+		const double v = strtod(text, &end);
+		if (end == text || *end || errno == ERANGE)
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "calibration %.200s: %s: '%.32s' is not a number or null",
+					   path, ek, text);
+		if (!isfinite(v))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "calibration %.200s: %s: must be finite (null: not identified)",
+					   path, ek);
+		if (v < lo || v > hi)
+			return maglev_errf(err, errlen, MAGLEV_ERANGE,
+					   "calibration %.200s: %s: %g is outside %g .. %g", path, ek, v,
+					   lo, hi);
+		out[i] = v;
+	}
+	return 0;
+}
+
+int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_sensors,
+		    struct calib_correction *c, char *err, size_t errlen)
+{
+	static struct params_store st; /* start-up only: not reentrant */
+	struct calib_correction x;
+	char why[256], text[64];
+	int rc;
+
+	memset(c, 0, sizeof(*c));
+	memset(&x, 0, sizeof(x));
+	params_store_init(&st);
+	if ((rc = params_store_load_yaml(&st, path, "", why, sizeof(why))))
+		return maglev_errf(err, errlen, rc, "calibration: %s", why);
+	struct param_source src = params_store_source(&st);
+	if (src.get_str(src.ctx, "calibration/format", text, sizeof(text)) || strcmp(text, "1"))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: not a calibration of format 1 "
+				   "(calibration/format)", path);
+	if (src.get_str(src.ctx, "calibration/description_hash", text, sizeof(text)) ||
+	    strlen(text) != 16 || strspn(text, "0123456789abcdef") != 16)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: calibration/description_hash: missing or not "
+				   "16 hexadecimal digits", path);
+	x.description_hash = strtoull(text, NULL, 16);
+	if (x.description_hash != expect_hash)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: made for another rig description (hash %s; "
+				   "this one's %016llx: the URDF's rig or the rig/, controller/ or "
+				   "ctl_model/ parameters differ): calibrate again",
+				   path, text, (unsigned long long)expect_hash);
+	if (src.get_str(src.ctx, "calibration/date", x.date, sizeof(x.date)))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: calibration/date: missing", path);
+	for (const char *p = x.date; *p; p++)
+		if (!(*p >= '0' && *p <= '9') && !strchr("-:TZ", *p))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "calibration %.200s: calibration/date: not an ISO 8601 UTC "
+					   "date", path);
+	if ((rc = read_list(&st, path, "coil_accel_scale", n_coils, 1.0, 0.5, 2.0,
+			    x.coil_accel_scale, err, errlen)) ||
+	    (rc = read_list(&st, path, "com_offset_m", 3, 0.0, -2e-3, 2e-3, x.com_offset_m, err,
+			    errlen)) ||
+	    (rc = read_list(&st, path, "sensor_gain", n_sensors, 1.0, 0.8, 1.2, x.sensor_gain,
+			    err, errlen)) ||
+	    (rc = read_list(&st, path, "sensor_offset_m", n_sensors, 0.0, -1e-3, 1e-3,
+			    x.sensor_offset_m, err, errlen)))
+		return rc;
+	for (int j = 0; j < n_coils; j++)
+		x.largest_scale_correction = fmax(x.largest_scale_correction,
+						  fabs(x.coil_accel_scale[j] - 1.0));
+	for (int k = 0; k < n_sensors; k++)
+		x.largest_offset_m = fmax(x.largest_offset_m, fabs(x.sensor_offset_m[k]));
+	for (int j = n_coils; j < MAGLEV_MAX_COILS; j++)
+		x.coil_accel_scale[j] = 1.0;
+	for (int k = n_sensors; k < MAGLEV_MAX_SENSORS; k++)
+		x.sensor_gain[k] = 1.0;
+	snprintf(x.path, sizeof(x.path), "%s", path);
+	x.loaded = true;
+	*c = x;
+	return 0;
 }

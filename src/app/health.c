@@ -515,3 +515,36 @@ void health_controller(const struct health_input *in, struct health_status *out)
 		summary(out, HEALTH_OK, "%s", s->mode == CTL_IDLE ? "landed, coils off"
 								: ctl_mode_name(s->mode));
 }
+
+void health_calibration(const struct health_input *in, struct health_status *out)
+{
+	const struct calib_correction *c = &in->bench->cfg.calib;
+
+	begin(out);
+	if (!c->loaded) {
+		summary(out, HEALTH_OK, "none: the description's model (maglev_calibrate makes one)");
+		add(out, "file", "none");
+		return;
+	}
+	double com = 0.0;
+	for (int i = 0; i < 3; i++)
+		com = fmax(com, fabs(c->com_offset_m[i]));
+	summary(out, HEALTH_OK, "%.160s of %s: coil scales corrected by up to %.1f %%, sensor "
+			       "offsets by up to %.1f um",
+		c->path, c->date, 100.0 * c->largest_scale_correction, 1e6 * c->largest_offset_m);
+	add(out, "file", "%.200s", c->path);
+	add(out, "date", "%s", c->date);
+	add(out, "description hash", "%016llx", (unsigned long long)c->description_hash);
+	add_num(out, "largest coil scale correction (%)", 100.0 * c->largest_scale_correction);
+	add_num(out, "largest sensor offset (um)", 1e6 * c->largest_offset_m);
+	add(out, "centre of mass (um)", "%.1f %.1f %.1f (reported; not yet in the controller's "
+					 "model)", 1e6 * c->com_offset_m[0], 1e6 * c->com_offset_m[1],
+	    1e6 * c->com_offset_m[2]);
+	const struct rig *rig = &in->bench->cfg.rig;
+	for (int j = 0; j < rig->n_coils; j++)
+		addn(out, rig->coil[j].name, " scale", "%.4f", c->coil_accel_scale[j]);
+	for (int k = 0; k < rig->n_sensors; k++) {
+		addn(out, rig->sensor[k].name, " gain", "%.4f", c->sensor_gain[k]);
+		addn(out, rig->sensor[k].name, " offset (um)", "%.2f", 1e6 * c->sensor_offset_m[k]);
+	}
+}

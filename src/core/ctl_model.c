@@ -36,20 +36,46 @@ int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 
 	memset(m, 0, sizeof(*m));
 	m->kind = cfg->kind;
-	if (cfg->kind == CTL_MODEL_PAPER)
-		return model_paper_build(rig, &m->lin, err, errlen);
+	if (cfg->kind == CTL_MODEL_PAPER) {
+		if ((rc = model_paper_build(rig, &m->lin, err, errlen)) || !cfg->calibrated)
+			return rc;
+		/* each coil's force and stiffness (a pair's stiffness is linear in its field),
+		 * then the biases that carry the weight with those */
+		for (int j = 0; j < rig->n_coils; j++)
+			for (int a = 0; a < AX_COUNT; a++) {
+				m->lin.B[a][j] *= cfg->coil_scale[j];
+				for (int b = 0; b < AX_COUNT; b++)
+					m->lin.K_coil[j][a][b] *= cfg->coil_scale[j];
+			}
+		double old_bias[MAGLEV_MAX_COILS];
+		memcpy(old_bias, m->lin.bias_a, sizeof(old_bias));
+		if ((rc = model_solve_bias(rig, &m->lin, err, errlen)))
+			return rc;
+		memset(m->lin.K, 0, sizeof(m->lin.K));
+		for (int j = 0; j < rig->n_coils; j++) {
+			const double f = old_bias[j] != 0.0 ? m->lin.bias_a[j] / old_bias[j] : 1.0;
+			for (int a = 0; a < AX_COUNT; a++)
+				for (int b = 0; b < AX_COUNT; b++) {
+					m->lin.K_coil[j][a][b] *= f;
+					m->lin.K[a][b] += m->lin.K_coil[j][a][b];
+				}
+		}
+		return 0;
+	}
 	if (cfg->kind != CTL_MODEL_FIELD)
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "ctl_model: unknown model %d",
 				   cfg->kind);
 	/* the same rig and layering, or tables of its own */
 	if (!tables || tables->rig != rig || !tables->tables || tables->deviated ||
-	    !same_magnets(tables, cfg)) {
+	    cfg->calibrated || !same_magnets(tables, cfg)) {
 		m->own_field = calloc(1, sizeof(*m->own_field));
 		if (!m->own_field)
 			return maglev_errf(err, errlen, MAGLEV_ESYS, "ctl_model: out of memory");
 		rc = field_rig_init(m->own_field, rig, FIELD_RIG_COIL_NR, FIELD_RIG_COIL_NZ,
 				    (enum field_magnet_model)cfg->field_magnet,
 				    magnet_nodes(cfg), err, errlen);
+		if (!rc && cfg->calibrated)
+			field_rig_set_scales(m->own_field, cfg->coil_scale, NULL);
 		if (!rc)
 			rc = field_rig_build_tables(m->own_field, err, errlen);
 		if (rc) {

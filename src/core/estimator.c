@@ -182,16 +182,34 @@ int est_degraded_update(const struct rig *rig, const double gap_m[], uint32_t ma
 	return m;
 }
 
+void est_set_sensor_correction(struct estimator *e, const double gain[],
+			       const double offset_m[])
+{
+	e->corrected = gain && offset_m;
+	for (int k = 0; k < MAGLEV_MAX_SENSORS; k++) {
+		e->gap_gain[k] = e->corrected && k < e->rig->n_sensors ? gain[k] : 1.0;
+		e->gap_offset_m[k] = e->corrected && k < e->rig->n_sensors ? offset_m[k] : 0.0;
+	}
+}
+
 void est_step(struct estimator *e, const struct hw_sample *s, const double accel_pred[AX_COUNT])
 {
 	struct est_state *o = &e->out;
-	double qm[AX_COUNT];
+	double qm[AX_COUNT], corr[MAGLEV_MAX_SENSORS];
 	double dt = e->dt_s;
 	int n;
 
 	est_check_frozen(e, s);
+	const double *gap = s->gap_m;
+	if (e->corrected) {
+		for (int k = 0; k < e->rig->n_sensors; k++) {
+			const double nom = e->rig->sensor[k].nominal_gap_m;
+			corr[k] = nom + (s->gap_m[k] - nom - e->gap_offset_m[k]) / e->gap_gain[k];
+		}
+		gap = corr;
+	}
 	const uint32_t mask = s->gap_valid_mask & ~o->excluded_mask;
-	n = est_solve_pose(e->rig, s->gap_m, mask, o->q_meas, qm, &o->residual_rms_m);
+	n = est_solve_pose(e->rig, gap, mask, o->q_meas, qm, &o->residual_rms_m);
 	if (n >= 0 && !est_in_range(qm)) {
 		o->rejected_solutions++;
 		n = MAGLEV_ERANGE;
@@ -213,7 +231,7 @@ void est_step(struct estimator *e, const struct hw_sample *s, const double accel
 				qp[a] = o->q[a] + o->v[a] * dt + 0.5 * acc * dt * dt;
 				vp[a] = o->v[a] + acc * dt;
 			}
-			int m = est_degraded_update(e->rig, s->gap_m, used, qp, dq);
+			int m = est_degraded_update(e->rig, gap, used, qp, dq);
 			double qn[AX_COUNT];
 			for (int a = 0; a < AX_COUNT; a++)
 				qn[a] = qp[a] + e->alpha * dq[a];

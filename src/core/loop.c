@@ -115,6 +115,8 @@ int loop_create(struct maglev_loop **out, const struct loop_parts *parts,
 	lp->period_s = 1.0 / cfg->rate_hz;
 	lp->period_ns = (int64_t)llround(1e9 / cfg->rate_hz);
 	rc = est_init(&lp->est, parts->rig, lp->period_s, parts->ctl.observer_bandwidth_hz);
+	if (!rc)
+		est_set_sensor_correction(&lp->est, parts->gap_gain, parts->gap_offset_m);
 	if (rc) {
 		snprintf(err, errlen, "controller/observer_bandwidth_hz: invalid");
 		goto out_free;

@@ -30,6 +30,7 @@ bool Bench::load_node_config()
 	pnh_.param("backend", cfg_.backend, cfg_.backend);
 	pnh_.param("record_path", cfg_.record_path, cfg_.record_path);
 	pnh_.param("controller_plugin", cfg_.controller_plugin, cfg_.controller_plugin);
+	pnh_.param("calibration", cfg_.calibration, cfg_.calibration);
 	char err[256];
 	struct param_source src = {&pnh_, ros_get, ros_get_str, ros_get_list};
 	struct node_params &p = cfg_;
@@ -84,6 +85,14 @@ bool Bench::build_core()
 		std::vector<char> said(sizeof(err) + nh_.getNamespace().size() + 32);
 		bench_config_error(err, nh_.getNamespace().c_str(), said.data(), said.size());
 		error_ = said.data();
+		return false;
+	}
+	// a calibration of this description (docs/calibration.md): refused, with the reason,
+	// when made for another or not a calibration at all
+	if (!cfg_.calibration.empty() &&
+	    calib_file_load(cfg_.calibration.c_str(), calib_description_hash(&bc), bc.rig.n_coils,
+			    bc.rig.n_sensors, &bc.calib, err, sizeof(err))) {
+		error_ = private_param_error("calibration: " + std::string(err));
 		return false;
 	}
 	if (recording_open(&rec_, cfg_.record_buffer_s, bc.loop.rate_hz, err, sizeof(err))) {

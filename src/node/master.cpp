@@ -88,6 +88,7 @@ void Bench::advertise()
 	diag->add("coils", part(health_coils));
 	diag->add("sensors", part(health_sensors));
 	diag->add("controller", part(health_controller));
+	diag->add("calibration", part(health_calibration));
 	diag->add("ros names", this, &Bench::diag_names);
 	// dynamic_reconfigure in controller/: it starts from config/controller.yaml's values
 	reconfigure_.reset(

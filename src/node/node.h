@@ -39,6 +39,7 @@
 
 extern "C" {
 #include "maglev/app/bench.h"
+#include "maglev/app/calibrate.h"
 #include "maglev/app/command.h"
 #include "maglev/app/heat_memory.h"
 #include "maglev/app/health.h"
@@ -68,6 +69,7 @@ struct NodeConfig : node_params {
 	std::string backend = "sim";
 	std::string record_path;        // "": not at start-up; else a name in record_dir
 	std::string controller_plugin;  // "": the bench's own; a plug-in's name or path
+	std::string calibration;        // "": none; a calibration file (docs/calibration.md)
 	std::string record_dir;         // the only place files are written: $ROS_HOME/maglev/records
 	std::string coil_temp_file;     // ~coil_temp_file (node_params_heat_file())
 	bool coil_temp_file_set = false;

@@ -189,6 +189,9 @@ int main(int argc, char **argv)
 	if (!f)
 		cli_usage_error(&cli, "--out %.200s: %s", out, strerror(errno));
 
+	/* a Ctrl-C from here on ends the run (before the lift-off: nothing is energised) */
+	signal(SIGINT, on_signal);
+	signal(SIGTERM, on_signal);
 	bench_load(dir, &b);
 	struct params_store *st = bench_store();
 	if (iface && params_store_set(st, "can/interface", iface))
@@ -215,8 +218,13 @@ int main(int argc, char **argv)
 		}
 		bench_open_or_die(&bench, &b);
 	}
-	signal(SIGINT, on_signal);
-	signal(SIGTERM, on_signal);
+	if (g_abort) {
+		fprintf(stderr, "calibrate: aborted before the lift-off, nothing energised\n");
+		bench_close(&bench);
+		fclose(f);
+		remove(out);
+		return 1;
+	}
 	if (!stepped) {
 		char why[160], warn[200];
 		if (bench_start(&bench, why, sizeof(why), warn, sizeof(warn))) {

@@ -23,6 +23,7 @@
 
 #include "../../bench/bench_common.h"
 #include "cli.h"
+#include "maglev/app/calibrate.h"
 #include "maglev/app/command.h"
 #include "maglev/app/heat_memory.h"
 #include "maglev/app/request.h"
@@ -77,6 +78,8 @@ static void usage(FILE *f)
 		"                        e.g. example_pid (default: the bench's own controller)\n"
 		"  --plugin-set KEY=NUMBER  one of the plug-in's parameters, e.g.\n"
 		"                        example_pid/bandwidth_trans_hz=10 (default: its own)\n"
+		"  --calibration FILE    a calibration of this rig (maglev_calibrate; refused when made\n"
+		"                        for another description) (default: none)\n"
 		"  --latency-file FILE   write the loop thread's wake-up latencies from --hold-from\n"
 		"                        to the end as a histogram, one \"us count\" line per 1 us\n"
 		"                        bin (the summary gives p50, p99, max) (default: none)\n"
@@ -124,7 +127,7 @@ int main(int argc, char **argv)
 	static struct bench bench;
 	const char *dir = MAGLEV_SOURCE_DIR, *backend = "sim", *iface = NULL, *layout = NULL;
 	double duration = 10, hold_from = 3, rate = 0, status_period = 1, rt_prio = -1;
-	const char *latency_file = NULL;
+	const char *latency_file = NULL, *calibration = NULL;
 	static struct lat_window lat;
 	bool lat_started = false;
 	double levitate_after = 0;
@@ -138,7 +141,7 @@ int main(int argc, char **argv)
 		OPT_DIR = CLI_OPT, OPT_BACKEND, OPT_INTERFACE, OPT_LAYOUT, OPT_RATE_HZ, OPT_DURATION,
 		OPT_HOLD_FROM, OPT_LEVITATE_AFTER, OPT_STATUS_PERIOD, OPT_RT_PRIORITY, OPT_PLANT,
 		OPT_SET, OPT_NO_LEVITATE, OPT_NO_LAND, OPT_COIL_TEMP_FILE, OPT_PLUGIN, OPT_PLUGIN_SET,
-		OPT_LATENCY_FILE,
+		OPT_LATENCY_FILE, OPT_CALIBRATION,
 	};
 	static const struct option options[] = {
 		{"dir", required_argument, NULL, OPT_DIR},
@@ -159,6 +162,7 @@ int main(int argc, char **argv)
 		{"plugin", required_argument, NULL, OPT_PLUGIN},
 		{"plugin-set", required_argument, NULL, OPT_PLUGIN_SET},
 		{"latency-file", required_argument, NULL, OPT_LATENCY_FILE},
+		{"calibration", required_argument, NULL, OPT_CALIBRATION},
 		CLI_STD_OPTIONS,
 		{0},
 	};
@@ -176,6 +180,7 @@ int main(int argc, char **argv)
 		case OPT_DURATION: duration = bench_number("--duration", v); break;
 		case OPT_HOLD_FROM: hold_from = bench_number("--hold-from", v); break;
 		case OPT_LATENCY_FILE: latency_file = v; break;
+		case OPT_CALIBRATION: calibration = v; break;
 		case OPT_LEVITATE_AFTER: levitate_after = bench_number("--levitate-after", v); break;
 		case OPT_STATUS_PERIOD: status_period = bench_number("--status-period", v); break;
 		case OPT_RT_PRIORITY: rt_prio = bench_number("--rt-priority", v); break;
@@ -232,6 +237,13 @@ int main(int argc, char **argv)
 		snprintf(key, sizeof(key), "%.*s", (int)(eq - plugin_sets[k]), plugin_sets[k]);
 		if (params_store_set(&plugin_store, key, eq + 1))
 			cli_usage_error(&cli, "--plugin-set: the parameter store is full");
+	}
+	/* a calibration of this description (docs/calibration.md): refused with the reason,
+	 * nothing energised, when made for another */
+	if (calibration && calib_file_load(calibration, calib_description_hash(&b), b.rig.n_coils,
+					   b.rig.n_sensors, &b.calib, err, sizeof(err))) {
+		fprintf(stderr, "headless: not started, nothing energised: %s\n", err);
+		return 1;
 	}
 	if (n_plugin_set && !plugin)
 		cli_usage_error(&cli, "--plugin-set without --plugin");

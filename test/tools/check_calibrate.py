@@ -98,7 +98,12 @@ check(r.returncode == 1 and not os.path.exists(bad) and "whole number" in r.stde
 out4 = os.path.join(tmp, "cal4.yaml")
 p = subprocess.Popen([TOOL, "--dir", SRC, "--out", out4, "--realtime"], stdout=subprocess.PIPE,
                      stderr=subprocess.PIPE, text=True)
-time.sleep(5.0)
+# once it is levitating (its progress says so; the start-up may take long on a busy box)
+t0 = time.monotonic()
+for line in p.stdout:
+    if "excitation" in line or time.monotonic() - t0 > 120:
+        break
+time.sleep(0.5)
 p.send_signal(signal.SIGINT)
 so, se = p.communicate(timeout=60)
 check(p.returncode == 1 and "aborted" in se and "landed" in se and not os.path.exists(out4),

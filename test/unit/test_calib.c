@@ -1,9 +1,12 @@
+#define _POSIX_C_SOURCE 200809L
 /* test_calib.c - the calibration (calib.h, app/calibrate.h): its lock-in against signals of
  * known amplitude and phase, and the whole run on a simulated rig whose hidden truth
  * (sim/deviation/) differs from the description, every recovered value compared with that
  * truth (the issue's definition of each, computed from the deviated plant itself).
  */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "maglev/app/calibrate.h"
@@ -193,6 +196,147 @@ TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
 	calibrate_a_deviated_rig(2, true);
 }
 
+/* The hold's true pose (the simulated truth), averaged over its second second. */
+static void true_hold(struct bench *b, double mean[AX_COUNT])
+{
+	static struct bench_cmd cmd;
+	struct maglev_snapshot s;
+	CHECK(bench_cmd_init(&cmd, b->loop) == 0);
+	bench_cmd_request(&cmd, CTL_REQ_LEVITATE);
+	memset(mean, 0, sizeof(double) * AX_COUNT);
+	long n = 0;
+	double t_hold = -1.0;
+	for (int k = 0; k < 20000; k++) {
+		loop_cycle(b->loop);
+		CHECK(bench_snapshot(b->loop, &s));
+		if (s.mode == CTL_HOLD && t_hold < 0.0)
+			t_hold = s.t_s;
+		if (t_hold >= 0.0 && s.t_s - t_hold > 2.0) {
+			for (int a = 0; a < AX_COUNT; a++)
+				mean[a] += s.truth_pose[a];
+			n++;
+		}
+		if (t_hold >= 0.0 && s.t_s - t_hold > 3.0)
+			break;
+	}
+	CHECK(n > 1000 && s.mode == CTL_HOLD && s.faults == 0);
+	for (int a = 0; a < AX_COUNT; a++)
+		mean[a] /= (double)(n ? n : 1);
+	bench_cmd_destroy(&cmd);
+}
+
+/* The bench uses a calibration: its file, written by a run on a deviated rig, read back
+ * into a bench of the same rig; the hold's true pose against the commanded one (the
+ * nominal pose), before and after. The sensors across the platform are corrected (their
+ * offsets are identified); the vertical ones' offsets are not reported, so z, roll and
+ * pitch keep theirs. And the files a bench must refuse: another description's, one cut
+ * short, one with a NaN, one with a list too short. */
+TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
+{
+	static struct bench_config cfg;
+	static struct bench b;
+	static struct bench_cmd cmd;
+	struct calib_plan plan;
+	struct calib_fit fit;
+	struct calib_report rep;
+	char err[512], path[] = "/tmp/maglev_calib_test_XXXXXX";
+	double before[AX_COUNT], after[AX_COUNT];
+	int rc;
+
+	test_bench_config(&cfg, "field");
+	deviate(&cfg, 2, true);
+	/* levitating coils that carry this platform's weight within their insulation class
+	 * (4 % off: seed 2's are 22 % weak, whose calibrated bias a bench refuses as too hot
+	 * to hold for good, rightly) */
+	for (int j = 0; j < cfg.rig.n_coils; j++)
+		if (cfg.rig.coil[j].kind == RIG_LEVITATING)
+			cfg.plant.dev.coil_force_scale[j] = cfg.plant.dev.mass_scale * (j % 2 ? 1.04 : 0.96);
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	true_hold(&b, before);
+	bench_close(&b);
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
+	calib_plan_default(&plan);
+	struct calib_io io = {.ctx = &b, .next = step_cycle};
+	CHECK(calibrate_run(&b, &cmd, &plan, &io, &fit, &rep, err, sizeof(err)) == 0);
+	bench_cmd_destroy(&cmd);
+	bench_close(&b);
+	const int fd = mkstemp(path);
+	CHECK(fd >= 0);
+	FILE *f = fdopen(fd, "w");
+	const uint64_t hash = calib_description_hash(&cfg);
+	CHECK(f && calib_write_yaml(f, &fit, &rep, hash, "sim", "2026-12-23T00:00:00Z") == 0);
+	fclose(f);
+	CHECK(calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib, err,
+			      sizeof(err)) == 0);
+	CHECK(cfg.calib.loaded && cfg.calib.largest_scale_correction > 0.05);
+	rc = bench_open(&b, &cfg, err, sizeof(err));
+	if (rc) {
+		printf("bench_open with the calibration: %s\n", err);
+		CHECK(rc == 0);
+		remove(path);
+		return;
+	}
+	true_hold(&b, after);
+	bench_close(&b);
+	printf("the hold's true pose against the nominal, before / after the calibration:\n");
+	for (int a = 0; a < AX_COUNT; a++)
+		printf("  %-5s %+9.2f %+9.2f %s\n", maglev_axis_name(a), before[a] * 1e6,
+		       after[a] * 1e6, a < 3 ? "um" : "urad");
+	/* x, y and yaw: the sensors across the platform, whose offsets (up to 20 um) the
+	 * file corrects to its 2 um; z, roll, pitch keep the vertical sensors' */
+	CHECK(fabs(before[AX_X]) > 2e-6 || fabs(before[AX_Y]) > 2e-6);
+	CHECK(fabs(after[AX_X]) < 2e-6 && fabs(after[AX_Y]) < 2e-6);
+	CHECK(fabs(after[AX_THETA]) < fabs(before[AX_THETA]) + 5e-6);
+	/* the refusals, each naming why */
+	struct calib_correction c;
+	CHECK(calib_file_load(path, hash ^ 1, cfg.rig.n_coils, cfg.rig.n_sensors, &c, err,
+			      sizeof(err)) == MAGLEV_EINVAL && !c.loaded);
+	CHECK(strstr(err, "made for another rig description") != NULL);
+	FILE *in = fopen(path, "r");
+	char text[8192];
+	const size_t len = fread(text, 1, sizeof(text) - 1, in);
+	fclose(in);
+	text[len] = '\0';
+	struct {
+		const char *what, *find, *replace, *why;
+	} bad[] = {
+		{"cut short", "  sensor_gain:", NULL, "sensor_gain: missing"},
+		{"a NaN", "  com_offset_m: [", "  com_offset_m: [.nan, ", "must be finite"},
+		{"a list too short", "  sensor_gain: [", "  sensor_gain: [", "7 values"},
+		{"not YAML", "\ncalibration:\n", "\ncalibration: [\n", "YAML"},
+		{"another format", "format: 1", "format: 2", "format 1"},
+	};
+	for (size_t i = 0; i < MAGLEV_ARRAY_SIZE(bad); i++) {
+		char mod[8192];
+		const char *at = strstr(text, bad[i].find);
+		CHECK(at != NULL);
+		if (!at)
+			continue;
+		size_t head = (size_t)(at - text);
+		if (!bad[i].replace) { /* cut there */
+			snprintf(mod, sizeof(mod), "%.*s", (int)head, text);
+		} else if (bad[i].find[0] == ' ') {
+			/* the list's first element dropped, or replaced by what replace adds */
+			const char *comma = strchr(at, ',');
+			snprintf(mod, sizeof(mod), "%.*s%s%s", (int)head, text, bad[i].replace, comma + 2);
+		} else {
+			snprintf(mod, sizeof(mod), "%.*s%s%s", (int)head, text, bad[i].replace,
+				 at + strlen(bad[i].find));
+		}
+		f = fopen(path, "w");
+		fputs(mod, f);
+		fclose(f);
+		const int rc = calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &c, err,
+					       sizeof(err));
+		printf("  %s: %s\n", bad[i].what, err);
+		CHECK(rc != 0 && !c.loaded && strstr(err, bad[i].why) != NULL);
+	}
+	CHECK(calib_file_load("/nonexistent/cal.yaml", hash, cfg.rig.n_coils, cfg.rig.n_sensors,
+			      &c, err, sizeof(err)) != 0);
+	remove(path);
+}
+
 /* The excitation is the cycle's: taken in hold only, whole or not at all, clamped to each
  * coil's limit every cycle, and ended by its lease, by leaving hold or by a zero lease. */
 TEST(the_excitation_keeps_the_limits_and_ends_by_itself)
@@ -277,6 +421,8 @@ static const struct test_case cases[] = {
 	{"a_deviated_rig_is_calibrated_to_its_truth", test_a_deviated_rig_is_calibrated_to_its_truth},
 	{"a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth",
 	 test_a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth},
+	{"a_calibration_corrects_the_hold_and_bad_files_are_refused",
+	 test_a_calibration_corrects_the_hold_and_bad_files_are_refused},
 	{"the_excitation_keeps_the_limits_and_ends_by_itself",
 	 test_the_excitation_keeps_the_limits_and_ends_by_itself},
 };

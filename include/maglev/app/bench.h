@@ -14,6 +14,7 @@
 #define MAGLEV_APP_BENCH_H
 
 #include "maglev/app/plugin_load.h"
+#include "maglev/calib.h"
 #include "maglev/ctl_external.h"
 #include "maglev/ctl_model.h"
 #include "maglev/hw_sim.h"
@@ -48,6 +49,10 @@ struct bench_config {
 	 * plugin_params (not owned; at bench_open only; NULL: none). */
 	char plugin_path[PLUGIN_PATH_MAX];
 	const struct param_source *plugin_params;
+	/* Optional: a calibration (calib_file_load, app/calibrate.h; loaded false: none):
+	 * its coil scales into the controller's model, its sensors' gains and offsets into the
+	 * estimator. Its centre of mass is reported, not yet used. */
+	struct calib_correction calib;
 };
 
 struct bench {

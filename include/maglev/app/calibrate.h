@@ -73,6 +73,15 @@ uint64_t calib_description_hash(const struct bench_config *cfg);
 int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_report *rep,
 		     uint64_t description_hash, const char *backend, const char *date_utc);
 
+/* Read a calibration file into c for a bench of description hash expect_hash with
+ * n_coils coils and n_sensors sensors. Refused, with the reason naming the key, and c
+ * left not loaded: another description's file, a file that is not a calibration (a
+ * missing key, another format), a list of the wrong length, a value that is not a number
+ * or null, NaN or infinite, or out of its range (scales 0.5 .. 2, centre of mass within
+ * 2 mm, gains 0.8 .. 1.2, offsets within 1 mm). Start-up only. */
+int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_sensors,
+		    struct calib_correction *c, char *err, size_t errlen);
+
 #ifdef __cplusplus
 }
 #endif

@@ -66,6 +66,10 @@ void health_sensors(const struct health_input *in, struct health_status *out);
 /* The controller: mode, latched faults, goal counters, tracking errors. */
 void health_controller(const struct health_input *in, struct health_status *out);
 
+/* The calibration (app/calibrate.h): which file is loaded, its date, its description's
+ * hash, its largest corrections; OK either way (none: the description's model). */
+void health_calibration(const struct health_input *in, struct health_status *out);
+
 /* "sensor backend" for controller faults (enum ctl_fault_bits), "none" for none. */
 void health_fault_names(uint32_t faults, char *buf, size_t len);
 /* " (backend: sensor timeout, bus fault)" for a backend's latched faults, "" for none. */
