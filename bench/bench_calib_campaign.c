@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L
 /* bench_calib_campaign.c - the calibration on many random simulated rigs (issue 18,
  * docs/calibration.md): each rig's hidden truth drawn within the issue's ranges (coils
  * +-15 %, magnets +-5 %, mass +-10 %, centre of mass +-0.5 mm, sensor offsets +-20 um,
@@ -5,7 +6,13 @@
  * identified value compared with that truth. One line per rig and a summary; exit 1 when a
  * rig misses a bound (accel scales 2 %, centre of mass 50 um, offsets 2 um).
  *
- *   build/core/maglev_bench_calib_campaign [RIGS [FIRST_SEED]]     (default 20 1)
+ *   build/core/maglev_bench_calib_campaign [RIGS [FIRST_SEED [--closed-loop]]]  (20 1)
+ *
+ * --closed-loop: each rig's closed loop too, without and with its calibration (the file
+ * written and read back as the bench reads it): the hold's true pose against the commanded
+ * one, a 1 mm step in x (settling to 2 % and overshoot, on the truth), the largest current,
+ * and z's free vibration (released at 0.3 mm, as Fig. 10) against the frequency the
+ * controller's model predicts (sqrt(K_zz / m)); the nominal rig's figures first.
  */
 #include <math.h>
 #include <stdio.h>
@@ -14,34 +21,8 @@
 
 #include "bench_common.h"
 #include "maglev/app/calibrate.h"
-
-/* x in [-1, 1) from a 64-bit LCG */
-static double uniform(uint64_t *s)
-{
-	*s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
-	return (double)(*s >> 11) / (double)(1ULL << 53) * 2.0 - 1.0;
-}
-
-static void deviate(struct bench_config *cfg, uint64_t seed)
-{
-	uint64_t s = seed * 0x9E3779B97F4A7C15ULL + 1;
-	struct plant_deviation *d = &cfg->plant.dev;
-	for (int j = 0; j < cfg->rig.n_coils; j++) {
-		d->coil_force_scale[j] = 1.0 + 0.15 * uniform(&s);
-		d->magnet_br_scale[j] = 1.0 + 0.05 * uniform(&s);
-	}
-	d->n_coil_force_scale = d->n_magnet_br_scale = cfg->rig.n_coils;
-	d->mass_scale = 1.0 + 0.1 * uniform(&s);
-	for (int i = 0; i < 3; i++)
-		d->com_offset_m[i] = 0.5e-3 * uniform(&s);
-	d->n_com_offset_m = 3;
-	for (int k = 0; k < cfg->rig.n_sensors; k++) {
-		cfg->sim.sensor_offset_m[k] = 20e-6 * uniform(&s);
-		cfg->sim.sensor_gain[k] = 1.0 + 0.03 * uniform(&s);
-	}
-	cfg->sim.n_sensor_offset_m = cfg->sim.n_sensor_gain = cfg->rig.n_sensors;
-	cfg->sim.seed = (int)(seed % 2147483647);
-}
+#include "maglev/app/health.h"
+#include "maglev/freevib.h"
 
 static int step_cycle(void *ctx, struct maglev_snapshot *s)
 {
@@ -50,10 +31,132 @@ static int step_cycle(void *ctx, struct maglev_snapshot *s)
 	return bench_snapshot(b->loop, s) ? 0 : MAGLEV_EIO;
 }
 
+/* The closed loop's figures on an open bench (stepped). */
+struct loop_figures {
+	bool ok;
+	double hold_trans_m, hold_rot_rad;   /* the largest |true - commanded| over the hold */
+	double settle_s, overshoot;          /* the 1 mm step in x: to within 2 %, peak beyond */
+	double current_max_a;
+	double f_meas_hz, f_model_hz;        /* z released at 0.3 mm; the model's sqrt(K/m) */
+	char why[200];                       /* !ok: where and how it ended */
+};
+
+static bool run_until(struct bench *b, struct maglev_snapshot *s, double t_end,
+		      struct loop_figures *f)
+{
+	while (s->t_s < t_end) {
+		loop_cycle(b->loop);
+		if (!bench_snapshot(b->loop, s) || s->faults || s->mode != CTL_HOLD) {
+			char names[96];
+			health_fault_names(s->faults, names, sizeof(names));
+			snprintf(f->why, sizeof(f->why), "at %.2f s: %s, faults %.96s", s->t_s,
+				 ctl_mode_name(s->mode), names);
+			return false;
+		}
+		f->current_max_a = fmax(f->current_max_a, s->current_max_abs_a);
+	}
+	return true;
+}
+
+static void closed_loop(struct bench *b, struct loop_figures *f)
+{
+	static double t[20000], z[20000];
+	struct bench_cmd cmd;
+	struct maglev_snapshot s;
+	memset(f, 0, sizeof(*f));
+	if (bench_cmd_init(&cmd, b->loop))
+		return;
+	bench_cmd_request(&cmd, CTL_REQ_LEVITATE);
+	for (int k = 0; k < 20000; k++) {
+		loop_cycle(b->loop);
+		if (!bench_snapshot(b->loop, &s))
+			goto out;
+		if (s.mode == CTL_HOLD)
+			break;
+	}
+	if (s.mode != CTL_HOLD || !run_until(b, &s, s.t_s + 2.0, f))
+		goto out;
+	/* the hold, a second: true against commanded (the nominal pose) */
+	const double t_hold = s.t_s + 1.0;
+	double sum[AX_COUNT] = {0};
+	long n = 0;
+	while (s.t_s < t_hold) {
+		if (!run_until(b, &s, s.t_s + 1e-9, f))
+			goto out;
+		for (int a = 0; a < AX_COUNT; a++)
+			sum[a] += s.truth_pose[a] - s.goal[a];
+		n++;
+	}
+	for (int a = 0; a < AX_COUNT; a++) {
+		const double e = fabs(sum[a] / (double)n);
+		if (a < 3)
+			f->hold_trans_m = fmax(f->hold_trans_m, e);
+		else
+			f->hold_rot_rad = fmax(f->hold_rot_rad, e);
+	}
+	/* the 1 mm step in x */
+	const double x0 = s.truth_pose[AX_X];
+	double goal[AX_COUNT] = {1e-3, 0, 0, 0, 0, 0};
+	bench_cmd_goal(&cmd, goal);
+	const double t_step = s.t_s;
+	double last_out = t_step, peak = 0.0;
+	while (s.t_s < t_step + 3.0) {
+		if (!run_until(b, &s, s.t_s + 1e-9, f))
+			goto out;
+		const double x = s.truth_pose[AX_X] - x0;
+		peak = fmax(peak, x);
+		if (fabs(x - 1e-3) > 0.02e-3)
+			last_out = s.t_s;
+	}
+	f->settle_s = last_out - t_step;
+	f->overshoot = (peak - 1e-3) / 1e-3;
+	/* back, then z at 0.3 mm released: its free vibration */
+	double up[AX_COUNT] = {0, 0, 3e-4, 0, 0, 0};
+	bench_cmd_goal(&cmd, up);
+	if (!run_until(b, &s, s.t_s + 3.0, f))
+		goto out;
+	bench_cmd_release(&cmd, 1u << AX_Z, 3.0, false);
+	size_t m = 0;
+	const double t_rel = s.t_s;
+	while (s.t_s < t_rel + 2.5 && m < 20000) {
+		loop_cycle(b->loop);
+		if (!bench_snapshot(b->loop, &s) || s.faults)
+			goto out;
+		if (s.released_mask & (1u << AX_Z)) {
+			t[m] = s.t_s;
+			z[m++] = s.truth_pose[AX_Z];
+		}
+	}
+	struct freevib_result r;
+	const struct lin_model *lin = &b->model.lin;
+	if (freevib_estimate(t, z, m, lin->inertia[AX_Z], 0.0, &r))
+		goto out;
+	f->f_meas_hz = r.f_natural_hz;
+	f->f_model_hz = sqrt(lin->K[AX_Z][AX_Z] / lin->inertia[AX_Z]) / (2.0 * MAGLEV_PI);
+	f->ok = true;
+out:
+	bench_cmd_destroy(&cmd);
+}
+
+static void print_figures(const char *what, const struct loop_figures *f)
+{
+	if (!f->ok) {
+		printf("    %-22s the closed loop did not complete (%s)\n", what, f->why);
+		return;
+	}
+	printf("    %-22s hold %6.2f um %7.2f urad | step settles %.3f s, overshoot %5.1f %% | "
+	       "imax %.3f A | free z %.3f Hz, model %.3f Hz (%+.1f %%)\n",
+	       what, 1e6 * f->hold_trans_m, 1e6 * f->hold_rot_rad, f->settle_s, 100 * f->overshoot,
+	       f->current_max_a, f->f_meas_hz, f->f_model_hz,
+	       100 * (f->f_model_hz / f->f_meas_hz - 1.0));
+}
+
 int main(int argc, char **argv)
 {
 	const int rigs = argc > 1 ? atoi(argv[1]) : 20;
 	const uint64_t first = argc > 2 ? strtoull(argv[2], NULL, 10) : 1;
+	const bool loop_too = argc > 3 && !strcmp(argv[3], "--closed-loop");
+	struct loop_figures nominal_f;
 	static struct bench_config base, cfg;
 	static struct bench b;
 	int missed = 0;
@@ -65,6 +168,16 @@ int main(int argc, char **argv)
 	base.loop.rt_priority = 0;
 	base.loop.lock_memory = 0;
 	base.loop.cpu = -1;
+	if (loop_too) {
+		char err[512];
+		cfg = base;
+		if (bench_open(&b, &cfg, err, sizeof(err)))
+			bench_die("bench_open", err);
+		closed_loop(&b, &nominal_f);
+		bench_close(&b);
+		printf("the nominal rig (no deviation):\n");
+		print_figures("", &nominal_f);
+	}
 	printf("| rig | accel scale: worst error, rms | centre of mass: worst error | gains: worst "
 	       "error (identified) | offsets: worst error (identified) | rig time |\n");
 	printf("|---|---|---|---|---|---|\n");
@@ -72,7 +185,7 @@ int main(int argc, char **argv)
 		const uint64_t seed = first + (uint64_t)n;
 		char err[512];
 		cfg = base;
-		deviate(&cfg, seed);
+		calib_random_deviation(&cfg, seed, true);
 		if (bench_open(&b, &cfg, err, sizeof(err)))
 			bench_die("bench_open", err);
 		struct bench_cmd cmd;
@@ -130,6 +243,33 @@ int main(int argc, char **argv)
 		fflush(stdout);
 		bench_cmd_destroy(&cmd);
 		bench_close(&b);
+		if (!loop_too)
+			continue;
+		/* without, then with the calibration (its file, as the bench reads it) */
+		struct loop_figures before, after;
+		if (bench_open(&b, &cfg, err, sizeof(err)))
+			bench_die("bench_open", err);
+		closed_loop(&b, &before);
+		bench_close(&b);
+		char path[] = "/tmp/maglev_campaign_XXXXXX";
+		const int fd = mkstemp(path);
+		FILE *fp = fd >= 0 ? fdopen(fd, "w") : NULL;
+		const uint64_t hash = calib_description_hash(&cfg);
+		if (!fp || calib_write_yaml(fp, &fit, &rep, hash, "sim", "2026-01-01T00:00:00Z") ||
+		    fclose(fp) ||
+		    calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib, err,
+				    sizeof(err)))
+			bench_die("the calibration file", err);
+		remove(path);
+		if (bench_open(&b, &cfg, err, sizeof(err))) {
+			printf("    with the calibration: not started: %s\n", err);
+		} else {
+			closed_loop(&b, &after);
+			bench_close(&b);
+			print_figures("without calibration", &before);
+			print_figures("with it", &after);
+		}
+		fflush(stdout);
 	}
 	printf("\n%d rigs: accel scales worst %.2f %% (rms %.2f %%), centre of mass worst %.1f um, "
 	       "gains worst %.2f %%, offsets worst %.2f um; %d missed a bound\n",

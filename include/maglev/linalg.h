@@ -27,6 +27,13 @@ void la_pose_to_quat(const double pose[AX_COUNT], double q_xyzw[4]);
 void la_quat_to_angles(const double q_xyzw[4], double *psi_rad, double *phi_rad,
 		       double *theta_rad);
 
+/* The Cholesky factor L (lower, row-major n x n, n <= LA_CHOL_MAX_N) of symmetric
+ * positive-definite A, MAGLEV_ESINGULAR when it is not; and x from L L^T x = b (x may not be
+ * b). RT-safe: the caller gives the storage. */
+#define LA_CHOL_MAX_N 32
+int la_cholesky(int n, const double *A, double *L);
+void la_chol_solve(int n, const double *L, const double *b, double *x);
+
 /* Solve A x = b for symmetric positive-definite A (n x n, stride n) by Cholesky.
  * Returns MAGLEV_ESINGULAR when A is not positive definite. RT-safe (n <= LA_MAX_N). */
 int la_solve_spd(int n, const double *A, const double *b, double *x);

@@ -249,6 +249,37 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	return 0;
 }
 
+/* ---- random rigs */
+
+/* x in [-1, 1) from a 64-bit LCG */
+static double uniform(uint64_t *s)
+{
+	*s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+	return (double)(*s >> 11) / (double)(1ULL << 53) * 2.0 - 1.0;
+}
+
+void calib_random_deviation(struct bench_config *cfg, uint64_t seed, bool gains)
+{
+	uint64_t s = seed * 0x9E3779B97F4A7C15ULL + 1;
+	struct plant_deviation *d = &cfg->plant.dev;
+	for (int j = 0; j < cfg->rig.n_coils; j++) {
+		d->coil_force_scale[j] = 1.0 + 0.15 * uniform(&s);
+		d->magnet_br_scale[j] = 1.0 + 0.05 * uniform(&s);
+	}
+	d->n_coil_force_scale = d->n_magnet_br_scale = cfg->rig.n_coils;
+	d->mass_scale = 1.0 + 0.1 * uniform(&s);
+	for (int i = 0; i < 3; i++)
+		d->com_offset_m[i] = 0.5e-3 * uniform(&s);
+	d->n_com_offset_m = 3;
+	for (int k = 0; k < cfg->rig.n_sensors; k++) {
+		cfg->sim.sensor_offset_m[k] = 20e-6 * uniform(&s);
+		const double g = 1.0 + 0.03 * uniform(&s);
+		cfg->sim.sensor_gain[k] = gains ? g : 1.0;
+	}
+	cfg->sim.n_sensor_offset_m = cfg->sim.n_sensor_gain = cfg->rig.n_sensors;
+	cfg->sim.seed = (int)(seed % 2147483647);
+}
+
 /* ---- the description's hash and the file */
 struct fnv {
 	uint64_t h;

@@ -72,46 +72,10 @@ void calib_metric(const struct lin_model *m, double w[AX_COUNT])
 	}
 }
 
-/* ---- small dense helpers (n <= FIT_MAX_P) */
+/* ---- small dense helpers */
 #define FIT_MAX_P (MAGLEV_MAX_COILS + 6) /* a, r, the delay, two groups' inverse gains */
+_Static_assert(FIT_MAX_P <= LA_CHOL_MAX_N, "the fit's normal equations fit la_cholesky");
 #define FIT_MAX_ROWS (MAGLEV_MAX_COILS * 2 * AX_COUNT + AX_COUNT)
-
-/* Cholesky of the n x n symmetric positive-definite A into L. */
-static int cholesky(int n, const double *A, double *L)
-{
-	memset(L, 0, sizeof(double) * (size_t)(n * n));
-	for (int i = 0; i < n; i++)
-		for (int j = 0; j <= i; j++) {
-			double s = A[i * n + j];
-			for (int k = 0; k < j; k++)
-				s -= L[i * n + k] * L[j * n + k];
-			if (i == j) {
-				if (!(s > 0.0))
-					return MAGLEV_ESINGULAR;
-				L[i * n + i] = sqrt(s);
-			} else {
-				L[i * n + j] = s / L[j * n + j];
-			}
-		}
-	return 0;
-}
-
-static void chol_solve(int n, const double *L, const double *b, double *x)
-{
-	double y[FIT_MAX_P];
-	for (int i = 0; i < n; i++) {
-		double s = b[i];
-		for (int k = 0; k < i; k++)
-			s -= L[i * n + k] * y[k];
-		y[i] = s / L[i * n + i];
-	}
-	for (int i = n - 1; i >= 0; i--) {
-		double s = y[i];
-		for (int k = i + 1; k < n; k++)
-			s -= L[k * n + i] * x[k];
-		x[i] = s / L[i * n + i];
-	}
-}
 
 /* Eigen-decomposition of the symmetric n x n A (n <= MAGLEV_MAX_SENSORS) by Jacobi
  * rotations: eigenvalues in lam, eigenvectors in the columns of V. */
@@ -523,11 +487,11 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 			memcpy(Nd, N, sizeof(double) * (size_t)(f.n_p * f.n_p));
 			for (int p = 0; p < f.n_p; p++)
 				Nd[p * f.n_p + p] *= 1.0 + lambda;
-			if (cholesky(f.n_p, Nd, L)) {
+			if (la_cholesky(f.n_p, Nd, L)) {
 				lambda *= 10.0;
 				continue;
 			}
-			chol_solve(f.n_p, L, grad, step);
+			la_chol_solve(f.n_p, L, grad, step);
 			for (int p = 0; p < f.n_p; p++)
 				th[p] = theta[p] + step[p];
 			residuals(&f, th, trial);
@@ -552,7 +516,7 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 	/* the covariance, from the residual's variance: sigma^2 (J^T J)^-1 */
 	jacobian(&f, theta, Jr);
 	normal(&f, Jr, res, N, grad);
-	if (cholesky(f.n_p, N, L))
+	if (la_cholesky(f.n_p, N, L))
 		return maglev_errf(err, errlen, MAGLEV_ESINGULAR,
 				   "calibration: the excitation does not determine every unknown");
 	const double var = cost / (double)(f.n_rows - f.n_p);
@@ -560,7 +524,7 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 	for (int p = 0; p < f.n_p; p++) {
 		double e[FIT_MAX_P] = {0}, x[FIT_MAX_P];
 		e[p] = 1.0;
-		chol_solve(f.n_p, L, e, x);
+		la_chol_solve(f.n_p, L, e, x);
 		sigma[p] = sqrt(var * x[p]);
 	}
 	const int nc = f.n_coils;

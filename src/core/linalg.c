@@ -78,8 +78,7 @@ void la_quat_to_angles(const double q_in[4], double *psi, double *phi, double *t
 	*theta = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
-/* The Cholesky factor L (lower, row-major n x n) of SPD A: MAGLEV_ESINGULAR when not. */
-static int chol(int n, const double *A, double *L)
+int la_cholesky(int n, const double *A, double *L)
 {
 	for (int i = 0; i < n; i++) {
 		for (int j = 0; j <= i; j++) {
@@ -98,10 +97,9 @@ static int chol(int n, const double *A, double *L)
 	return 0;
 }
 
-/* x from L L^T x = b. */
-static void chol_solve(int n, const double *L, const double *b, double *x)
+void la_chol_solve(int n, const double *L, const double *b, double *x)
 {
-	double y[LA_MAX_N];
+	double y[LA_CHOL_MAX_N];
 
 	for (int i = 0; i < n; i++) {
 		double s = b[i];
@@ -123,10 +121,10 @@ int la_solve_spd(int n, const double *A, const double *b, double *x)
 
 	if (n <= 0 || n > LA_MAX_N)
 		return MAGLEV_EINVAL;
-	int rc = chol(n, A, L);
+	int rc = la_cholesky(n, A, L);
 	if (rc)
 		return rc;
-	chol_solve(n, L, b, x);
+	la_chol_solve(n, L, b, x);
 	return 0;
 }
 
@@ -145,13 +143,13 @@ int la_pinv_right(int m, int n, const double *B, double *P)
 			G[i * m + j] = G[j * m + i] = s;
 		}
 	/* B B^T factored once; column j of its inverse, then P = B^T * that inverse */
-	int rc = chol(m, G, L);
+	int rc = la_cholesky(m, G, L);
 	if (rc)
 		return rc;
 	for (int j = 0; j < m; j++) {
 		for (int i = 0; i < m; i++)
 			e[i] = (i == j) ? 1.0 : 0.0;
-		chol_solve(m, L, e, col);
+		la_chol_solve(m, L, e, col);
 		for (int k = 0; k < n; k++) {
 			double s = 0.0;
 			for (int i = 0; i < m; i++)

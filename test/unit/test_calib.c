@@ -73,40 +73,11 @@ TEST(the_rigid_body_transfer_of_a_wrench)
 		CHECK_NEAR(acc[k], -axr[k], 1e-15);
 }
 
-/* One deterministic deviated rig: x in [-1, 1] from a seed (a 64-bit LCG). */
-static double uniform(uint64_t *s)
-{
-	*s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
-	return (double)(*s >> 11) / (double)(1ULL << 53) * 2.0 - 1.0;
-}
-
 static int step_cycle(void *ctx, struct maglev_snapshot *s)
 {
 	struct bench *b = ctx;
 	loop_cycle(b->loop);
 	return bench_snapshot(b->loop, s) ? 0 : MAGLEV_EIO;
-}
-
-/* The rig: coils +-15 %, magnets +-5 %, mass +-10 %, centre of mass +-0.5 mm, sensor
- * offsets +-20 um (and gains +-3 % when gains is set): the issue's ranges. */
-static void deviate(struct bench_config *cfg, uint64_t seed, bool gains)
-{
-	uint64_t s = seed;
-	struct plant_deviation *d = &cfg->plant.dev;
-	for (int j = 0; j < cfg->rig.n_coils; j++) {
-		d->coil_force_scale[j] = 1.0 + 0.15 * uniform(&s);
-		d->magnet_br_scale[j] = 1.0 + 0.05 * uniform(&s);
-	}
-	d->n_coil_force_scale = d->n_magnet_br_scale = cfg->rig.n_coils;
-	d->mass_scale = 1.0 + 0.1 * uniform(&s);
-	for (int i = 0; i < 3; i++)
-		d->com_offset_m[i] = 0.5e-3 * uniform(&s);
-	d->n_com_offset_m = 3;
-	for (int k = 0; k < cfg->rig.n_sensors; k++) {
-		cfg->sim.sensor_offset_m[k] = 20e-6 * uniform(&s);
-		cfg->sim.sensor_gain[k] = gains ? 1.0 + 0.03 * uniform(&s) : 1.0;
-	}
-	cfg->sim.n_sensor_offset_m = cfg->sim.n_sensor_gain = cfg->rig.n_sensors;
 }
 
 static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
@@ -120,7 +91,7 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
 	char err[512];
 
 	test_bench_config(&cfg, "field");
-	deviate(&cfg, seed, gains);
+	calib_random_deviation(&cfg, seed, gains);
 	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
 	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
 	calib_plan_default(&plan);
@@ -244,7 +215,7 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 	int rc;
 
 	test_bench_config(&cfg, "field");
-	deviate(&cfg, 2, true);
+	calib_random_deviation(&cfg, 2, true);
 	/* levitating coils that carry this platform's weight within their insulation class
 	 * (4 % off: seed 2's are 22 % weak, whose calibrated bias a bench refuses as too hot
 	 * to hold for good, rightly) */

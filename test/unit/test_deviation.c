@@ -155,11 +155,6 @@ TEST(a_magnets_remanence_scales_the_forces_on_it_alone)
 	plant_close(&deviated);
 }
 
-/* z(t) of m z'' = -m g - c z' from rest at 0. */
-static double fallen_z(double g, double beta, double t)
-{
-	return -g / beta * t + g / (beta * beta) * (1.0 - exp(-beta * t));
-}
 
 static void mass_scale_case(int kind)
 {
@@ -180,9 +175,9 @@ static void mass_scale_case(int kind)
 		   1e-15);
 	run(&p, zero, 120, 1e-4, q);
 	const double beta = rig.params.damping_trans_n_s_per_m / m;
-	CHECK_NEAR(q[AX_Z], fallen_z(g, beta, 0.012), 1e-9);
+	CHECK_NEAR(q[AX_Z], test_fallen_z(g, beta, 0.012), 1e-9);
 	/* (the nominal mass falls measurably differently: beta is 30 % larger) */
-	CHECK(fabs(fallen_z(g, beta * 1.3, 0.012) - q[AX_Z]) > 1e-8);
+	CHECK(fabs(test_fallen_z(g, beta * 1.3, 0.012) - q[AX_Z]) > 1e-8);
 	plant_close(&p);
 }
 

@@ -11,11 +11,6 @@
 
 static struct rig rig;
 
-/* z(t) of m z'' = -m g - c z' from rest at 0. */
-static double fallen_z(double g, double beta, double t)
-{
-	return -g / beta * t + g / (beta * beta) * (1.0 - exp(-beta * t));
-}
 
 static void falls_like_a_damped_mass(int kind)
 {
@@ -37,9 +32,9 @@ static void falls_like_a_damped_mass(int kind)
 	const double g = rig.params.gravity_m_s2;
 	const double beta = rig.params.damping_trans_n_s_per_m / rig.body.mass_kg;
 	printf("%s plant, unpowered for %.0f ms: z %.6f mm (closed form %.6f mm)\n",
-	       plant_kind_name(kind), t_end * 1e3, q[AX_Z] * 1e3, fallen_z(g, beta, t_end) * 1e3);
+	       plant_kind_name(kind), t_end * 1e3, q[AX_Z] * 1e3, test_fallen_z(g, beta, t_end) * 1e3);
 	CHECK(q[AX_Z] < -0.5e-3 && q[AX_Z] > model_landed_z_m(&rig));
-	CHECK_NEAR(q[AX_Z], fallen_z(g, beta, t_end), 1e-9);
+	CHECK_NEAR(q[AX_Z], test_fallen_z(g, beta, t_end), 1e-9);
 	CHECK_NEAR(v[AX_Z], -g / beta * (1.0 - exp(-beta * t_end)), 1e-8);
 	for (int a = 0; a < AX_COUNT; a++)
 		if (a != AX_Z)

@@ -177,3 +177,8 @@ int test_paper_bench(struct bench *b, double rate_hz, double force_scale, struct
 	cfg.rec = rec;
 	return bench_open(b, &cfg, err, errlen);
 }
+
+double test_fallen_z(double g, double beta, double t)
+{
+	return -g / beta * t + g / (beta * beta) * (1.0 - exp(-beta * t));
+}

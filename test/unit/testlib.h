@@ -87,4 +87,7 @@ void test_bench_config(struct bench_config *cfg, const char *plant);
 int test_paper_bench(struct bench *b, double rate_hz, double force_scale, struct rec_ring *rec,
 		     int cpu, char *err, size_t errlen);
 
+/* z(t) of m z'' = -m g - c z' from rest at 0, beta = c / m (a damped mass's fall). */
+double test_fallen_z(double g, double beta, double t);
+
 #endif

@@ -61,6 +61,12 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		  const struct calib_io *io, struct calib_fit *fit, struct calib_report *rep,
 		  char *err, size_t errlen);
 
+/* A simulated rig's hidden truth drawn at random within issue 18's ranges (coils +-15 %,
+ * magnets +-5 %, mass +-10 %, centre of mass +-0.5 mm, sensor offsets +-20 um, and gains
+ * +-3 % when gains is set), the same for the same seed: the tests' and the campaign's rigs
+ * (sim/deviation/ of cfg, and its noise seed). */
+void calib_random_deviation(struct bench_config *cfg, uint64_t seed, bool gains);
+
 /* What a calibration was made against, as a 64-bit hash (FNV-1a): the rig the URDF
  * describes (every coil, magnet, sensor and pad, the platform's mass and inertia) and the
  * rig/, controller/ and ctl_model/ parameters (the rig's electrics, sensors and limits; the
