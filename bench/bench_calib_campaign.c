@@ -74,7 +74,11 @@ static void closed_loop(struct bench *b, struct loop_figures *f)
 		if (s.mode == CTL_HOLD)
 			break;
 	}
-	if (s.mode != CTL_HOLD || !run_until(b, &s, s.t_s + 2.0, f))
+	if (s.mode != CTL_HOLD) {
+		snprintf(f->why, sizeof(f->why), "the lift-off did not reach hold");
+		goto out;
+	}
+	if (!run_until(b, &s, s.t_s + 2.0, f))
 		goto out;
 	/* the hold, a second: true against commanded (the nominal pose) */
 	const double t_hold = s.t_s + 1.0;
@@ -120,8 +124,12 @@ static void closed_loop(struct bench *b, struct loop_figures *f)
 	const double t_rel = s.t_s;
 	while (s.t_s < t_rel + 2.5 && m < 20000) {
 		loop_cycle(b->loop);
-		if (!bench_snapshot(b->loop, &s) || s.faults)
+		if (!bench_snapshot(b->loop, &s) || s.faults) {
+			char names[96];
+			health_fault_names(s.faults, names, sizeof(names));
+			snprintf(f->why, sizeof(f->why), "z released: faults %.96s", names);
 			goto out;
+		}
 		if (s.released_mask & (1u << AX_Z)) {
 			t[m] = s.t_s;
 			z[m++] = s.truth_pose[AX_Z];
@@ -129,8 +137,11 @@ static void closed_loop(struct bench *b, struct loop_figures *f)
 	}
 	struct freevib_result r;
 	const struct lin_model *lin = &b->model.lin;
-	if (freevib_estimate(t, z, m, lin->inertia[AX_Z], 0.0, &r))
+	if (freevib_estimate(t, z, m, lin->inertia[AX_Z], 0.0, &r)) {
+		snprintf(f->why, sizeof(f->why), "z released: fewer than 4 turning points in %zu "
+						 "samples", m);
 		goto out;
+	}
 	f->f_meas_hz = r.f_natural_hz;
 	f->f_model_hz = sqrt(lin->K[AX_Z][AX_Z] / lin->inertia[AX_Z]) / (2.0 * MAGLEV_PI);
 	f->ok = true;

@@ -92,7 +92,7 @@ struct calib_data {
  * magnets' own deviations, which reshape each coil's column: the floors are what the
  * simulated rigs of test_calib and the campaign showed, docs/calibration.md). */
 #define CALIB_ACCEL_SIGMA_MAX 0.02      /* of 1 */
-#define CALIB_ACCEL_FLOOR 0.008
+#define CALIB_ACCEL_FLOOR 0.005
 #define CALIB_COM_SIGMA_MAX_M 50e-6
 #define CALIB_COM_FLOOR_M 20e-6
 #define CALIB_GAIN_SIGMA_MAX 0.005      /* of 1 */
@@ -112,7 +112,16 @@ struct calib_fit {
 	double residual_rms_m_s2;       /* the dynamic fit's, in the metric below */
 	double redundancy_rms_m;        /* the readings' disagreement with a rigid platform */
 	int iterations;
+	bool beyond_validated;          /* a scale outside CALIB_VALIDATED_SCALE_*: the rig
+					 * differs from its description more than the simulated
+					 * rigs the floors were measured on (values may be biased
+					 * beyond their sigmas) */
+	uint64_t excite_clamped;        /* cycles the excitation was clamped at a limit */
 };
+
+/* The scales the floors were measured on: issue 18's ranges (coils +-15 %, mass +-10 %) */
+#define CALIB_VALIDATED_SCALE_MIN 0.75
+#define CALIB_VALIDATED_SCALE_MAX 1.33
 
 /* The rigid body's acceleration (m/s^2 and rad/s^2: the pose's second derivative, at
  * small angles) from a wrench about the platform origin (N, N m, in maglev_base) with the
@@ -153,10 +162,12 @@ struct calib_correction {
 	double largest_offset_m;           /* max |offset| */
 };
 
-/* The truth the issue defines for coil_accel_scale (tests, the campaign): the
- * least-squares scale, in calib_metric, that maps the description's acceleration column of
- * each coil (nominal's B, centre of mass at the origin) onto a rig's (truth's B with its
- * mass, inertia and centre of mass r_m). */
+/* The truth of coil_accel_scale (tests, the campaign): the least-squares scale, in
+ * calib_metric, that maps the description's acceleration column of each coil at the
+ * nominal pose (nominal's B, mass and inertia) onto the rig's (truth's B, mass and
+ * inertia), both with the rig's centre of mass r_m: with the magnets as described exactly
+ * coil_force_scale / mass_scale, as the issue says. (The centre of mass is identified and
+ * reported on its own; docs/calibration.md.) */
 void calib_accel_scale_truth(const struct lin_model *nominal, const struct lin_model *truth,
 			     const double r_m[3], double scale[MAGLEV_MAX_COILS]);
 

@@ -179,7 +179,8 @@ struct controller {
 	double wrench[AX_COUNT];
 	/* the magnets' wrench the currents commanded this cycle ask for, on the controller's
 	 * model at the estimated pose (step_allocate), gravity excluded: N, N m in the base
-	 * frame about the platform's origin; 0 when the coils are off or ramping out blind */
+	 * frame about the platform's origin; 0 when the coils are off or ramping out blind
+	 * (a calibration's excitation, added after, is not in it) */
 	double wrench_cmd[AX_COUNT];
 	double wrench_bias[AX_COUNT]; /* the bias currents' net wrench this cycle (with gravity) */
 	bool wrench_at_pose;          /* step_feedback used W(q) (wmap_W), else the linear B */

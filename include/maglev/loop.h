@@ -85,6 +85,7 @@ struct maglev_snapshot {
 	bool exciting;                /* the calibration's excitation is under way */
 	uint32_t excite_seq;          /* the last excitation the loop took (ctl_command) */
 	uint64_t excites_refused;     /* excitations ignored (controller.h) */
+	uint64_t excite_clamped;      /* cycles an excited coil's sum was clamped at its limit */
 	struct ctl_tuning tuning;     /* the controller's tunable values now */
 	/* a plug-in controller (ctl_plugin.h): its name ("" none), whether it has the coils,
 	 * why the bench took over (enum ctl_plugin_stop), and its counters */

@@ -69,9 +69,10 @@ struct plant_config {
 /* How the deviations and the two older model errors combine: every magnetic force of the
  * pair (coil c, magnet j) is force_scale * coil_force_scale[c] * magnet_br_scale[j] times
  * the description's; stiffness_scale adds (scale - 1) of the (deviated) rig's stiffness at
- * its bias. The paper plant, whose pairs are each coil's own, scales coil c's force and
- * stiffness by force_scale * coil_force_scale[c] * magnet_br_scale[c] (its stiffness also
- * by stiffness_scale); it takes no centre-of-mass offset (its model has no such term). */
+ * its bias. The paper plant, whose pairs are each coil's own, scales coil c's force by
+ * force_scale * coil_force_scale[c] * magnet_br_scale[c] and its stiffness by
+ * stiffness_scale * coil_force_scale[c] * magnet_br_scale[c]; it takes no centre-of-mass
+ * offset (its model has no such term). */
 
 struct plant {
 	const struct rig *rig;      /* the description (what plant_open() was given) */

@@ -24,6 +24,34 @@ void calib_plan_default(struct calib_plan *p)
 	p->amp_fraction = 0.1;
 }
 
+int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
+		     size_t errlen)
+{
+	if (!(p->window_s >= 1.0 && p->window_s <= 20.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "the window: 1 to 20 s, not %g s",
+				   p->window_s);
+	if (!(p->amp_fraction > 0.0 && p->amp_fraction <= CTL_EXCITE_MAX_FRACTION))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "the amplitude: above 0, at most %g of each limit",
+				   CTL_EXCITE_MAX_FRACTION);
+	for (int j = 0; j < n_coils; j++) {
+		const double f = p->f0_hz + j * p->df_hz, periods = f * p->window_s;
+		if (!(periods >= 1.0 - 1e-9) || !(fabs(periods - nearbyint(periods)) < 1e-6))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "coil %d's %g Hz is not a whole number (at least 1) of periods "
+					   "in the %g s window (f0 and df: multiples of 1 / window)",
+					   j, f, p->window_s);
+		if (!(f <= 0.25 * loop_rate_hz))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "coil %d's %g Hz is above a quarter of the %g Hz loop rate", j,
+					   f, loop_rate_hz);
+	}
+	if (!(p->df_hz > 0.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "the coils' frequencies must differ (df above 0)");
+	return 0;
+}
+
 struct run {
 	struct bench *b;
 	struct bench_cmd *cmd;
@@ -111,17 +139,11 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	/* (the lift-off and the landing: about 1.3 s each on the package's rig) */
 	r.total_s = plan->landed_s + 1.3 + plan->hold_settle_s + plan->excite_settle_s +
 		    plan->window_s + 1.3;
+	if ((rc = calib_plan_check(plan, nc, b->cfg.loop.rate_hz, err, errlen)))
+		return rc;
 	for (int j = 0; j < nc; j++) {
 		f_hz[j] = plan->f0_hz + j * plan->df_hz;
 		amp_a[j] = plan->amp_fraction * m->limit_a[j];
-		/* whole periods in the window, below a quarter of the loop rate */
-		const double periods = f_hz[j] * plan->window_s;
-		if (!(fabs(periods - nearbyint(periods)) < 1e-9) || !(f_hz[j] > 0.0) ||
-		    !(f_hz[j] <= 0.25 * b->cfg.loop.rate_hz))
-			return maglev_errf(err, errlen, MAGLEV_EINVAL,
-					   "calibration: coil %d's %g Hz is not a whole number of "
-					   "periods in the %g s window below a quarter of the loop rate",
-					   j, f_hz[j], plan->window_s);
 	}
 	if ((rc = step(&r)))
 		return maglev_errf(err, errlen, rc, "calibration: no state from the loop");
@@ -132,7 +154,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 
 	/* 1. landed: the readings on the pads, the sensors' mechanical reference */
 	progress(&r, "landed readings");
-	double gap_sum[MAGLEV_MAX_SENSORS] = {0};
+	double gap_sum[MAGLEV_MAX_SENSORS] = {0}, gap_sq[MAGLEV_MAX_SENSORS] = {0};
 	long n_landed = 0;
 	const double t_landed = r.s.t_s;
 	while (r.s.t_s - t_landed < plan->landed_s) {
@@ -142,8 +164,10 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 			return maglev_errf(err, errlen, MAGLEV_EIO,
 					   "calibration: a gap sensor is not valid landed (mask 0x%x)",
 					   (unsigned)r.s.gap_valid_mask);
-		for (int k = 0; k < ns; k++)
+		for (int k = 0; k < ns; k++) {
 			gap_sum[k] += r.s.gap_m[k];
+			gap_sq[k] += r.s.gap_m[k] * r.s.gap_m[k];
+		}
 		n_landed++;
 	}
 	if (aborted(&r))
@@ -241,10 +265,17 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		data.hold_current_a[j] /= (double)n_hold;
 	data.landed_samples = n_landed;
 	data.landed_pose[AX_Z] = plant_rest_z_m(rig); /* (the description's: pads and mass) */
+	/* the readings' noise as measured landed (the description's may be optimistic) */
 	data.noise_m = rig->params.sensor_noise_m;
+	for (int k = 0; k < ns; k++) {
+		const double mean = gap_sum[k] / (double)n_landed; /* (gap_sum: the sums) */
+		const double var = gap_sq[k] / (double)n_landed - mean * mean;
+		data.noise_m = fmax(data.noise_m, sqrt(fmax(var, 0.0)));
+	}
 	data.delay0_s = rig->params.sensor_latency_s;
 	if ((rc = calib_fit(rig, m, &data, fit, err, errlen)))
 		return rc;
+	fit->excite_clamped = r.s.excite_clamped;
 	progress(&r, "done");
 	return 0;
 }
@@ -386,6 +417,11 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 	fprintf(f, "  backend: %s\n", backend);
 	fprintf(f, "  rig_time_s: %.3f\n", rep->rig_time_s);
 	fprintf(f, "  current_max_abs_a: %.4f\n", rep->current_max_abs_a);
+	fprintf(f, "  excitation_clamped_cycles: %llu\n", (unsigned long long)fit->excite_clamped);
+	fprintf(f, "  within_validated_range: %s  # false: scales beyond %.2f .. %.2f, where the "
+		   "sigmas were not measured\n",
+		fit->beyond_validated ? "false" : "true", CALIB_VALIDATED_SCALE_MIN,
+		CALIB_VALIDATED_SCALE_MAX);
 	yaml_list(f, "coil_accel_scale", fit->coil_accel_scale, fit->n_coils,
 		  "each coil's current-to-acceleration scale, of the description's");
 	yaml_list(f, "coil_accel_scale_sigma", fit->coil_accel_scale_sigma, fit->n_coils, "");
@@ -494,7 +530,7 @@ int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_s
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
 					   "calibration %.200s: calibration/date: not an ISO 8601 UTC "
 					   "date", path);
-	if ((rc = read_list(&st, path, "coil_accel_scale", n_coils, 1.0, 0.5, 2.0,
+	if ((rc = read_list(&st, path, "coil_accel_scale", n_coils, 1.0, 0.25, 4.0,
 			    x.coil_accel_scale, err, errlen)) ||
 	    (rc = read_list(&st, path, "com_offset_m", 3, 0.0, -2e-3, 2e-3, x.com_offset_m, err,
 			    errlen)) ||

@@ -504,7 +504,7 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 				cost = c;
 				lambda = fmax(lambda * 0.1, 1e-12);
 				if (drop <= 1e-12 * cost)
-					it = 1000; /* converged */
+					it = 1000 + it; /* converged (after it + 1 iterations) */
 			} else {
 				lambda *= 10.0;
 			}
@@ -512,7 +512,7 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 		if (!improved)
 			break;
 	}
-	out->iterations = it >= 1000 ? it - 1000 : it;
+	out->iterations = it >= 1000 ? it - 1000 : it; /* (the loop's it++ counts the last) */
 	/* the covariance, from the residual's variance: sigma^2 (J^T J)^-1 */
 	jacobian(&f, theta, Jr);
 	normal(&f, Jr, res, N, grad);
@@ -540,6 +540,10 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 		out->com_offset_m[k] = ok ? theta[nc + k] : NAN;
 		out->com_offset_m_sigma[k] = ok ? sg : NAN;
 	}
+	for (int j = 0; j < nc; j++)
+		out->beyond_validated = out->beyond_validated ||
+					!(theta[j] >= CALIB_VALIDATED_SCALE_MIN &&
+					  theta[j] <= CALIB_VALIDATED_SCALE_MAX);
 	out->delay_s = theta[nc + 3];
 	out->residual_rms_m_s2 = sqrt(cost / (double)f.n_rows);
 	/* the gains (1 / (gamma u)) and the offsets: landed reading - nominal - gain x travel */
@@ -569,7 +573,6 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 void calib_accel_scale_truth(const struct lin_model *nominal, const struct lin_model *truth,
 			     const double r_m[3], double scale[MAGLEV_MAX_COILS])
 {
-	const double zero[3] = {0};
 	double w[AX_COUNT];
 	calib_metric(nominal, w);
 	for (int j = 0; j < nominal->n_coils; j++) {
@@ -578,7 +581,10 @@ void calib_accel_scale_truth(const struct lin_model *nominal, const struct lin_m
 			wn[k] = nominal->B[k][j];
 			wt[k] = truth->B[k][j];
 		}
-		calib_accel_of_wrench(nominal, zero, wn, an);
+		/* both columns with the true centre of mass: the description's mass and inertia,
+		 * the rig's own (so that with the magnets as described the scale is exactly
+		 * coil_force_scale / mass_scale) */
+		calib_accel_of_wrench(nominal, r_m, wn, an);
 		calib_accel_of_wrench(truth, r_m, wt, at);
 		double num = 0.0, den = 0.0;
 		for (int k = 0; k < AX_COUNT; k++) {

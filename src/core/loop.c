@@ -284,6 +284,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->exciting = c->exciting;
 	s->excite_seq = c->last_excite_seq;
 	s->excites_refused = c->excites_refused;
+	s->excite_clamped = c->excite_clamped;
 	if (c->plugin) { /* (the bench's copy of its name: ctl_plugin_use) */
 		memcpy(s->plugin_name, c->plugin_name, sizeof(s->plugin_name));
 	} else {

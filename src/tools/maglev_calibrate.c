@@ -11,12 +11,15 @@
  */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "../../bench/bench_common.h"
 #include "cli.h"
@@ -175,23 +178,15 @@ int main(int argc, char **argv)
 	}
 	if (!out)
 		cli_usage_error(&cli, "--out FILE is required");
-	if (!(plan.window_s >= 1.0 && plan.window_s <= 20.0))
-		cli_usage_error(&cli, "--window: 1 to 20 s");
-	if (!(plan.amp_fraction > 0.0 && plan.amp_fraction <= CTL_EXCITE_MAX_FRACTION))
-		cli_usage_error(&cli, "--amplitude: above 0, at most %g of each limit",
-				CTL_EXCITE_MAX_FRACTION);
-	if (!(plan.f0_hz > 0.0) || !(plan.df_hz > 0.0))
-		cli_usage_error(&cli, "--f0, --df: above 0 Hz");
 	if (bench_backend_check(backend, err, sizeof(err)))
 		cli_usage_error(&cli, "--backend: %s", err);
-	/* the file first: a run whose result cannot be kept is not made */
-	FILE *f = fopen(out, "w");
-	if (!f)
-		cli_usage_error(&cli, "--out %.200s: %s", out, strerror(errno));
-
-	/* a Ctrl-C from here on ends the run (before the lift-off: nothing is energised) */
+	/* a Ctrl-C, a closed terminal or pipe from here on ends the run in a landing (before
+	 * the lift-off: nothing is energised); a broken pipe is only a lost progress line */
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
+	signal(SIGHUP, on_signal);
+	signal(SIGQUIT, on_signal);
+	signal(SIGPIPE, SIG_IGN);
 	bench_load(dir, &b);
 	struct params_store *st = bench_store();
 	if (iface && params_store_set(st, "can/interface", iface))
@@ -200,14 +195,23 @@ int main(int argc, char **argv)
 	bench_set_plant(&b, plant);
 	for (int k = 0; k < n_set; k++)
 		bench_set_assignment(&b, sets[k]);
+	if (calib_plan_check(&plan, b.rig.n_coils, b.loop.rate_hz, err, sizeof(err)))
+		cli_usage_error(&cli, "the plan (--window, --f0, --df, --amplitude): %s", err);
+	/* the file: written beside FILE and renamed onto it once complete, so that a run that
+	 * fails leaves whatever was there; FILE itself must be a regular file or new (not a
+	 * device, a directory, a link's target's stand-in) */
+	struct stat sb;
+	if (!lstat(out, &sb) && !S_ISREG(sb.st_mode))
+		cli_usage_error(&cli, "--out %.200s: exists and is not a regular file", out);
+	char tmp[1100];
+	if (snprintf(tmp, sizeof(tmp), "%s.tmp-%ld", out, (long)getpid()) >= (int)sizeof(tmp))
+		cli_usage_error(&cli, "--out: too long a path");
 	const bool stepped = !strcmp(backend, "sim") && !realtime;
 	if (strcmp(backend, "sim")) {
 		struct param_source src = params_store_source(st);
 		if (bench_config_load_params(&b, &src, backend, err, sizeof(err)) ||
 		    bench_open(&bench, &b, err, sizeof(err))) {
 			fprintf(stderr, "calibrate: not started, nothing energised: %s\n", err);
-			fclose(f);
-			remove(out);
 			return 1;
 		}
 	} else {
@@ -218,11 +222,20 @@ int main(int argc, char **argv)
 		}
 		bench_open_or_die(&bench, &b);
 	}
+	/* (made once the bench is open: a start-up that exits leaves nothing behind) */
+	const int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+	FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+	if (!f) {
+		fprintf(stderr, "maglev_calibrate: --out %.200s: cannot write beside it: %s\n", out,
+			strerror(errno));
+		bench_close(&bench);
+		return 2;
+	}
 	if (g_abort) {
 		fprintf(stderr, "calibrate: aborted before the lift-off, nothing energised\n");
 		bench_close(&bench);
 		fclose(f);
-		remove(out);
+		remove(tmp);
 		return 1;
 	}
 	if (!stepped) {
@@ -231,7 +244,7 @@ int main(int argc, char **argv)
 			fprintf(stderr, "calibrate: not started, nothing energised: %s\n", why);
 			bench_close(&bench);
 			fclose(f);
-			remove(out);
+			remove(tmp);
 			return 1;
 		}
 		if (warn[0])
@@ -253,7 +266,7 @@ int main(int argc, char **argv)
 	if (rc) {
 		fprintf(stderr, "calibrate: %s\n", err);
 		fclose(f);
-		remove(out);
+		remove(tmp);
 		return 1;
 	}
 	char date[32];
@@ -261,11 +274,22 @@ int main(int argc, char **argv)
 	struct tm tm;
 	gmtime_r(&now, &tm);
 	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
-	if (calib_write_yaml(f, &fit, &rep, hash, backend, date) || fclose(f)) {
-		fprintf(stderr, "calibrate: --out %s: could not be written\n", out);
-		remove(out);
+	if (calib_write_yaml(f, &fit, &rep, hash, backend, date) || fflush(f) || fsync(fd) ||
+	    fclose(f) || rename(tmp, out)) {
+		fprintf(stderr, "calibrate: --out %s: could not be written: %s\n", out,
+			strerror(errno));
+		remove(tmp);
 		return 1;
 	}
+	if (fit.beyond_validated)
+		fprintf(stderr, "calibrate: warning: a coil's scale is beyond %.2f .. %.2f: the rig "
+				"differs from its description more than the simulated rigs the sigmas "
+				"were measured on (docs/calibration.md); the values may be biased beyond "
+				"them\n", CALIB_VALIDATED_SCALE_MIN, CALIB_VALIDATED_SCALE_MAX);
+	if (fit.excite_clamped)
+		fprintf(stderr, "calibrate: warning: the excitation was clamped at a coil's limit in "
+				"%llu cycles: a smaller --amplitude\n",
+			(unsigned long long)fit.excite_clamped);
 	int n_acc = 0, n_off = 0, n_gain = 0, n_com = 0;
 	double worst = 0.0;
 	for (int j = 0; j < fit.n_coils; j++)

@@ -91,8 +91,20 @@ bad = os.path.join(tmp, "bad.yaml")
 r = calibrate(["--out", bad, "--amplitude", "0.5"])
 check(r.returncode == 2 and not os.path.exists(bad), "--amplitude past a quarter of the limit")
 r = calibrate(["--out", bad, "--f0", "40.3"])
-check(r.returncode == 1 and not os.path.exists(bad) and "whole number" in r.stderr,
-      "a frequency that is not whole periods in the window: refused, no file")
+check(r.returncode == 2 and not os.path.exists(bad) and "whole number" in r.stderr,
+      "a frequency that is not whole periods in the window: refused before the run, no file")
+r = calibrate(["--out", bad, "--f0", "1e-300"])
+check(r.returncode == 2 and "at least 1" in r.stderr, "a frequency of no whole period: refused")
+r = calibrate(["--out", "/dev/null"])
+check(r.returncode == 2 and "not a regular file" in r.stderr, "a device as --out is refused")
+# a run that fails keeps the calibration that was there
+keep = os.path.join(tmp, "keep.yaml")
+with open(keep, "w") as f:
+    f.write("calibration: {format: 1}\n")
+r = calibrate(["--out", keep, "--set", "sim/deviation/coil_force_scale=[1,1]"])
+check(r.returncode == 1 and open(keep).read() == "calibration: {format: 1}\n" and
+      not [n for n in os.listdir(tmp) if ".tmp-" in n],
+      "a failed run leaves the existing file and no temporary one")
 
 # Ctrl-C while levitating in real time: a landing, exit 1, no file
 out4 = os.path.join(tmp, "cal4.yaml")
@@ -108,6 +120,20 @@ p.send_signal(signal.SIGINT)
 so, se = p.communicate(timeout=60)
 check(p.returncode == 1 and "aborted" in se and "landed" in se and not os.path.exists(out4),
       "Ctrl-C lands and keeps no file (%s)" % se.strip().splitlines()[-1:])
+# a closed terminal (SIGHUP) lands too, and a closed pipe on the progress is no harm
+p = subprocess.Popen([TOOL, "--dir", SRC, "--out", out4, "--realtime"], stdout=subprocess.PIPE,
+                     stderr=subprocess.PIPE, text=True)
+t0 = time.monotonic()
+for line in p.stdout:
+    if "excitation" in line or time.monotonic() - t0 > 120:
+        break
+p.stdout.close()  # (the next progress line meets a closed pipe)
+time.sleep(1.5)
+p.send_signal(signal.SIGHUP)
+p.wait(timeout=60)
+se = p.stderr.read()
+check(p.returncode == 1 and "aborted" in se and "landed" in se and not os.path.exists(out4),
+      "a closed pipe does not kill it; SIGHUP lands (%s)" % se.strip().splitlines()[-1:])
 
 print("%d checks failed" % len(failures))
 sys.exit(1 if failures else 0)

@@ -34,6 +34,11 @@ struct calib_plan {
 /* The defaults: 0.5 s landed, 1 s of hold, 0.5 s of settling, a 4 s window, 40 Hz up in
  * 1 Hz steps, 10 % of each limit: about 10 s of rig time with the lift-off and landing. */
 void calib_plan_default(struct calib_plan *p);
+/* 0 when the plan suits a rig of n_coils on a loop of loop_rate_hz (each frequency a whole
+ * number of periods, at least one, in the window and below a quarter of the loop rate;
+ * window 1 to 20 s; amplitude within CTL_EXCITE_MAX_FRACTION); else MAGLEV_EINVAL and why. */
+int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
+		     size_t errlen);
 
 /* How the experiments see the loop: next() advances to a later cycle and gives its
  * snapshot (stepping: loop_cycle() then loop_snapshot(); a running loop: the next one
@@ -83,7 +88,7 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
  * n_coils coils and n_sensors sensors. Refused, with the reason naming the key, and c
  * left not loaded: another description's file, a file that is not a calibration (a
  * missing key, another format), a list of the wrong length, a value that is not a number
- * or null, NaN or infinite, or out of its range (scales 0.5 .. 2, centre of mass within
+ * or null, NaN or infinite, or out of its range (scales 0.25 .. 4, centre of mass within
  * 2 mm, gains 0.8 .. 1.2, offsets within 1 mm). Start-up only. */
 int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_sensors,
 		    struct calib_correction *c, char *err, size_t errlen);
