@@ -106,27 +106,28 @@ check(r.returncode == 1 and open(keep).read() == "calibration: {format: 1}\n" an
       not [n for n in os.listdir(tmp) if ".tmp-" in n],
       "a failed run leaves the existing file and no temporary one")
 
+def exciting_in_real_time(out):
+    """The tool started in real time, once its progress says the excitation is under way
+    (the start-up may take long on a busy box)."""
+    p = subprocess.Popen([TOOL, "--dir", SRC, "--out", out, "--realtime"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    for line in p.stdout:
+        if "excitation" in line or time.monotonic() - t0 > 120:
+            break
+    return p
+
+
 # Ctrl-C while levitating in real time: a landing, exit 1, no file
 out4 = os.path.join(tmp, "cal4.yaml")
-p = subprocess.Popen([TOOL, "--dir", SRC, "--out", out4, "--realtime"], stdout=subprocess.PIPE,
-                     stderr=subprocess.PIPE, text=True)
-# once it is levitating (its progress says so; the start-up may take long on a busy box)
-t0 = time.monotonic()
-for line in p.stdout:
-    if "excitation" in line or time.monotonic() - t0 > 120:
-        break
+p = exciting_in_real_time(out4)
 time.sleep(0.5)
 p.send_signal(signal.SIGINT)
 so, se = p.communicate(timeout=60)
 check(p.returncode == 1 and "aborted" in se and "landed" in se and not os.path.exists(out4),
       "Ctrl-C lands and keeps no file (%s)" % se.strip().splitlines()[-1:])
 # a closed terminal (SIGHUP) lands too, and a closed pipe on the progress is no harm
-p = subprocess.Popen([TOOL, "--dir", SRC, "--out", out4, "--realtime"], stdout=subprocess.PIPE,
-                     stderr=subprocess.PIPE, text=True)
-t0 = time.monotonic()
-for line in p.stdout:
-    if "excitation" in line or time.monotonic() - t0 > 120:
-        break
+p = exciting_in_real_time(out4)
 p.stdout.close()  # (the next progress line meets a closed pipe)
 time.sleep(1.5)
 p.send_signal(signal.SIGHUP)
