@@ -43,6 +43,8 @@ class Pd:
         self.lock = threading.Lock()
         self.sent = 0
         self.on = True
+        self.last_s = None  # the longest time between two of its commands (this process
+        self.longest_gap_s = 0.0  # starved by the machine, not the bench)
         self.pub = rospy.Publisher("/maglev/controller/external/wrench", WrenchStamped,
                                    queue_size=1, tcp_nodelay=True)
         rospy.Subscriber("/maglev/pose", PoseStamped, self.on_pose, queue_size=1,
@@ -73,6 +75,10 @@ class Pd:
         w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = f[3:6]
         self.pub.publish(w)
         self.sent += 1
+        now = time.monotonic()
+        if self.last_s is not None:
+            self.longest_gap_s = max(self.longest_gap_s, now - self.last_s)
+        self.last_s = now
 
 
 class ExternalTest(unittest.TestCase):
@@ -91,21 +97,34 @@ class ExternalTest(unittest.TestCase):
         m = watch.wait(lambda s: s.controller_plugin == "external" and s.controller_plugin_running,
                        5.0, "the external controller holding")
         c0, s0 = m.controller_plugin_cycles, pd.sent
+        pd.longest_gap_s = 0.0
         t0 = time.monotonic()
         states = watch.record(10.0)
         dt = time.monotonic() - t0
         m = watch.get()
         rate = (pd.sent - s0) / dt
-        worst = max(max(abs(s.pose.position.x), abs(s.pose.position.y), abs(s.pose.position.z))
-                    for _, s in states)
-        print("external: %.0f commands/s for %.1f s, %d cycles, %d limited; |pose| <= %.2f um" % (
-            rate, dt, m.controller_plugin_cycles - c0, m.controller_plugin_limited, 1e6 * worst))
+        size = sorted(max(abs(s.pose.position.x), abs(s.pose.position.y),
+                          abs(s.pose.position.z)) for _, s in states)
+        worst, p95 = size[-1], size[int(0.95 * (len(size) - 1))]
+        print("external: %.0f commands/s for %.1f s (longest gap %.0f ms), %d cycles, "
+              "%d limited; |pose| p95 %.2f um, worst %.2f um" % (
+                  rate, dt, 1e3 * pd.longest_gap_s, m.controller_plugin_cycles - c0,
+                  m.controller_plugin_limited, 1e6 * p95, 1e6 * worst))
         self.assertTrue(m.controller_plugin_running, u.summary(m))
         self.assertEqual(m.controller_plugin_takeovers, 0, m.controller_plugin_stopped)
         self.assertEqual(m.mode_name, "hold")
         self.assertGreater(rate, 100.0)
         self.assertTrue(all(s.controller_plugin_running for _, s in states))
-        self.assertLess(worst, 20e-6)
+        # An 8 Hz PD on noise of a few tenths of a um holds to about a um: p95 1.4-1.7 um
+        # measured, idle, with both cores busy, and with a 0.12 s stall put in its callback.
+        # The worst is not the bench's: while this Python process is late (starved on a
+        # loaded 2-core box; its pose and its command both cross ROS) its last wrench stays
+        # on an unstable rig, and the platform drifts some um to some tens of um (5-27 um
+        # seen: 27 once in CI). So the typical hold is bounded tightly, and the worst only
+        # against leaving the hold: a platform not held is at its stops, 1 mm and more away
+        # (a 0.2 s stall put in took it to 92 um, and the bench took over).
+        self.assertLess(p95, 5e-6)
+        self.assertLess(worst, 100e-6)
         # it stops: the bench takes over within the deadline and holds
         pd.on = False
         m = watch.wait(lambda s: not s.controller_plugin_running, 2.0, "the take-over")
