@@ -75,15 +75,18 @@ struct calib_tone {
 };
 
 /* Everything the experiments measured. */
+#define CALIB_MAX_TONES MAGLEV_MAX_COILS
 struct calib_data {
 	int n_tones;
-	struct calib_tone tone[MAGLEV_MAX_COILS];
+	struct calib_tone tone[CALIB_MAX_TONES];
 	double hold_current_a[MAGLEV_MAX_COILS]; /* the mean currents in the hold, excitation off */
 	double hold_gap_m[MAGLEV_MAX_SENSORS];   /* and the mean raw readings there */
 	double landed_gap_m[MAGLEV_MAX_SENSORS]; /* the mean raw readings landed, coils off */
 	long landed_samples;
 	double landed_pose[AX_COUNT];            /* where the description rests the platform */
 	double noise_m;                          /* one reading's noise (the description's) */
+	double period_s;                         /* the loop's: each setpoint held over it (0: the
+						  * currents' phasors taken as they act) */
 	double delay0_s;                         /* the readings' delay to start the fit from */
 };
 
@@ -161,6 +164,17 @@ struct calib_correction {
 	double largest_scale_correction;   /* max |scale - 1| */
 	double largest_offset_m;           /* max |offset| */
 };
+
+/* What a measured current's phasor at f_hz becomes as the current that acts: the
+ * setpoint is held over each period_s, the amplifier follows it first-order at its
+ * bandwidth, and the reading is the current at the end of the period, stamped with the next
+ * cycle's time; the force follows the current between the readings. The ratio of the
+ * acting current's fundamental, H(jw) ZOH(jw), to the readings' sequence's, H_d(e^(jwT)):
+ * about sinc(w T / 2) e^(jwT/2) for a fast amplifier: 0.08 % less at 40 Hz with the
+ * package's 2 kHz loop and 2 kHz amplifier, which a current-to-acceleration fit would
+ * otherwise read as the vertical sensors' gain (0.1 % too low on the nominal rig). */
+void calib_current_response(double f_hz, double period_s, double amp_bandwidth_hz, double *re,
+			    double *im);
 
 /* The truth of coil_accel_scale (tests, the campaign): the least-squares scale, in
  * calib_metric, that maps the description's acceleration column of each coil at the

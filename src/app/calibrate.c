@@ -273,6 +273,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		data.noise_m = fmax(data.noise_m, sqrt(fmax(var, 0.0)));
 	}
 	data.delay0_s = rig->params.sensor_latency_s;
+	data.period_s = loop_period_s(b->loop);
 	if ((rc = calib_fit(rig, m, &data, fit, err, errlen)))
 		return rc;
 	fit->excite_clamped = r.s.excite_clamped;

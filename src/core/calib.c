@@ -64,6 +64,34 @@ void calib_accel_of_wrench(const struct lin_model *m, const double r_m[3],
 	}
 }
 
+/* (a + jb) / (c + jd) */
+static void cdiv(double a, double b, double c, double d, double *re, double *im)
+{
+	const double den = c * c + d * d;
+	*re = (a * c + b * d) / den;
+	*im = (b * c - a * d) / den;
+}
+
+void calib_current_response(double f_hz, double period_s, double amp_bandwidth_hz, double *re,
+			    double *im)
+{
+	*re = 1.0;
+	*im = 0.0;
+	if (!(period_s > 0.0) || !(f_hz > 0.0) || !(amp_bandwidth_hz > 0.0))
+		return;
+	const double w = 2.0 * MAGLEV_PI * f_hz, wa = 2.0 * MAGLEV_PI * amp_bandwidth_hz;
+	const double x = w * period_s, a = exp(-wa * period_s);
+	/* H(jw) = 1 / (1 + jw / wa); ZOH = (1 - e^(-jx)) / (jx) */
+	double hr, hi, zr, zi;
+	cdiv(1.0, 0.0, 1.0, w / wa, &hr, &hi);
+	cdiv(1.0 - cos(x), sin(x), 0.0, x, &zr, &zi);
+	const double cr = hr * zr - hi * zi, ci = hr * zi + hi * zr;
+	/* H_d = (1 - a) e^(-jx) / (1 - a e^(-jx)): the reading at the period's end */
+	double dr, di;
+	cdiv((1.0 - a) * cos(x), -(1.0 - a) * sin(x), 1.0 - a * cos(x), a * sin(x), &dr, &di);
+	cdiv(cr, ci, dr, di, re, im);
+}
+
 void calib_metric(const struct lin_model *m, double w[AX_COUNT])
 {
 	for (int k = 0; k < 3; k++) {
@@ -420,9 +448,29 @@ static void normal(const struct fit_ctx *f, const double *J, const double *res, 
 	}
 }
 
-int calib_fit(const struct rig *rig, const struct lin_model *m, const struct calib_data *d,
+int calib_fit(const struct rig *rig, const struct lin_model *m, const struct calib_data *raw,
 	      struct calib_fit *out, char *err, size_t errlen)
 {
+	/* the currents' phasors as the currents that act (calib_current_response): read as
+	 * they are, the fit would take the hold's 0.08 % between them at 40 Hz for the
+	 * vertical sensors' common gain, 0.1 % too low on the nominal rig */
+	static struct calib_data acting;
+	const struct calib_data *d = &acting;
+	if (raw->n_tones < 0 || raw->n_tones > CALIB_MAX_TONES)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "calibration: %d tones (at most %d)",
+				   raw->n_tones, CALIB_MAX_TONES);
+	acting = *raw;
+	for (int t = 0; t < acting.n_tones; t++) {
+		struct calib_tone *tn = &acting.tone[t];
+		double cr, ci;
+		calib_current_response(tn->f_hz, raw->period_s, rig->params.amp_bandwidth_hz, &cr,
+				       &ci);
+		for (int j = 0; j < m->n_coils; j++) {
+			const double ir = tn->i_re[j], ii = tn->i_im[j];
+			tn->i_re[j] = ir * cr - ii * ci;
+			tn->i_im[j] = ir * ci + ii * cr;
+		}
+	}
 	static double Jr[FIT_MAX_ROWS * FIT_MAX_P], res[FIT_MAX_ROWS], trial[FIT_MAX_ROWS];
 	double Js[MAGLEV_MAX_SENSORS * AX_COUNT], gamma[MAGLEV_MAX_SENSORS];
 	double gamma_sigma[MAGLEV_MAX_SENSORS];

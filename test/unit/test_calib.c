@@ -46,6 +46,61 @@ TEST(the_lockin_finds_amplitude_and_phase_and_ignores_the_others)
 /* A rigid body's acceleration from a wrench about a point off its centre of mass: the
  * textbook case of a force through the centre (no rotation, whatever the offset) and a
  * pure couple (the same rotation about any point, and the origin swept round C). */
+/* The currents' phasors as the currents that act (calib_current_response), against a
+ * brute-force simulation: a cosine setpoint held over each period, an amplifier that
+ * follows it first-order (exactly, in 2000 substeps a period), the reading at each period's
+ * end stamped with the next cycle's time; the acting current's fundamental integrated over
+ * the same window, and the readings' by the same sums. */
+TEST(the_current_that_acts_against_the_readings_brute_force)
+{
+	const double T = 5e-4, f_hz[3] = {40.0, 53.0, 250.0}, bw_hz[2] = {2000.0, 300.0};
+	const int sub = 2000;
+	for (int b = 0; b < 2; b++)
+		for (int n = 0; n < 3; n++) {
+			const double w = 2 * MAGLEV_PI * f_hz[n], wa = 2 * MAGLEV_PI * bw_hz[b];
+			const double h = T / sub, a = exp(-wa * h);
+			const long settle = 400, periods = 4000; /* 0.2 s, then a 2 s window */
+			double i = 0.0, rr = 0.0, ri = 0.0, cr = 0.0, ci = 0.0;
+			for (long k = 0; k < settle + periods; k++) {
+				const double t0 = k * T, sp = cos(w * t0);
+				for (int m = 0; m < sub; m++) {
+					/* exact over the substep; its mean by the midpoint's exact value */
+					const double tm = t0 + (m + 0.5) * h;
+					const double imid = sp + (i - sp) * sqrt(a);
+					if (k >= settle) {
+						cr += imid * cos(w * tm) * h;
+						ci -= imid * sin(w * tm) * h;
+					}
+					i = sp + (i - sp) * a;
+				}
+				if (k >= settle) { /* the reading at (k + 1) T */
+					const double tr = (k + 1) * T;
+					rr += i * cos(w * tr);
+					ri -= i * sin(w * tr);
+				}
+			}
+			const double tw = periods * T;
+			cr *= 2.0 / tw;
+			ci *= 2.0 / tw;
+			rr *= 2.0 / (double)periods;
+			ri *= 2.0 / (double)periods;
+			double er, ei, gr, gi;
+			calib_current_response(f_hz[n], T, bw_hz[b], &gr, &gi);
+			/* acting = ratio x reading */
+			er = gr * rr - gi * ri;
+			ei = gr * ri + gi * rr;
+			printf("  %5.0f Hz, amplifier %4.0f Hz: |acting / reading| %.6f (sinc %.6f), "
+			       "error %.1e\n",
+			       f_hz[n], bw_hz[b], hypot(cr, ci) / hypot(rr, ri),
+			       sin(w * T / 2) / (w * T / 2), hypot(er - cr, ei - ci) / hypot(cr, ci));
+			CHECK(hypot(er - cr, ei - ci) < 2e-6 * hypot(cr, ci));
+		}
+	/* no period, no correction */
+	double gr, gi;
+	calib_current_response(40.0, 0.0, 2000.0, &gr, &gi);
+	CHECK(gr == 1.0 && gi == 0.0);
+}
+
 TEST(the_rigid_body_transfer_of_a_wrench)
 {
 	struct lin_model m = {0};
@@ -388,6 +443,8 @@ TEST(the_excitation_keeps_the_limits_and_ends_by_itself)
 static const struct test_case cases[] = {
 	{"the_lockin_finds_amplitude_and_phase_and_ignores_the_others",
 	 test_the_lockin_finds_amplitude_and_phase_and_ignores_the_others},
+	{"the_current_that_acts_against_the_readings_brute_force",
+	 test_the_current_that_acts_against_the_readings_brute_force},
 	{"the_rigid_body_transfer_of_a_wrench", test_the_rigid_body_transfer_of_a_wrench},
 	{"a_deviated_rig_is_calibrated_to_its_truth", test_a_deviated_rig_is_calibrated_to_its_truth},
 	{"a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth",
