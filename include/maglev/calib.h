@@ -11,8 +11,10 @@
  *                        currents, one frequency per coil: at each frequency the pose's and
  *                        every coil's current's phasors (a lock-in), and the rigid body's
  *                        equation -w^2 Q = sum_j a_j (b_j(r) I_j - k_j(r) Q) - d(r) jw Q
- *                        (b_j: the description's wrench per ampere, k_j: its stiffness at
- *                        the bias, d: the damping, each moved to the centre of mass r),
+ *                        (b_j: the description's wrench per ampere at the pose the hold
+ *                        is at, k_j: its stiffness at the bias, d: the damping, each moved
+ *                        to the centre of mass r; the currents as they act,
+ *                        calib_current_response),
  *                        fitted for a and r by least squares (a linear given r; r and the
  *                        readings' delay against the currents by Gauss-Newton).
  *   com_offset_m         the centre of mass in maglev_platform, from the same fit: an offset
@@ -99,8 +101,11 @@ struct calib_data {
 #define CALIB_COM_SIGMA_MAX_M 50e-6
 #define CALIB_COM_FLOOR_M 20e-6
 #define CALIB_GAIN_SIGMA_MAX 0.005      /* of 1 */
-#define CALIB_GAIN_FLOOR 0.003          /* a group's common gain, from the weight */
-#define CALIB_OFFSET_SIGMA_MAX_M 1e-6
+#define CALIB_GAIN_FLOOR 0.003          /* the across group's common gain (from the columns
+					 * that mix the groups) */
+#define CALIB_GAIN_FLOOR_VERTICAL 0.001 /* the vertical group's (from the weight) */
+#define CALIB_OFFSET_SIGMA_MAX_M 2e-6   /* (the issue's bound: a vertical sensor's offset is
+					 * its gain's sigma times the 1.5 mm lift, 1.5 um) */
 #define CALIB_LANDED_FLOOR_M 0.3e-6     /* the description's landed pose: the pads' give
 					 * under the true mass and its centre */
 #define CALIB_GAIN_PRIOR 0.03           /* a gain not identified: 1, within 3 % */

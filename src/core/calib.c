@@ -323,6 +323,26 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 
 	for (int k = 0; k < ns; k++)
 		ig[k] = f->gamma[k] * u[f->g->of[k]];
+	/* the hold's pose, as the corrected readings say (gap - nominal = (hold - landed) /
+	 * gain + travel): the tones and the statics are both taken there, up to 20 um and
+	 * 400 urad off the nominal pose when the sensors have offsets. Each coil's wrench per
+	 * ampere there, b_j(q) = B_j - (K_coil_j / bias_j) q (K_coil_j is bias_j times its
+	 * column's slope): both the dynamics and the weight are read through the same columns.
+	 * (With the description's B_j at the nominal pose in the dynamics, the scales take the
+	 * columns' change over the 11 um to the hold, and the statics' stiffness term counted
+	 * it twice: 0.13 % on the vertical sensors' gain.) */
+	double x[MAGLEV_MAX_SENSORS], qh[AX_COUNT], Bh[AX_COUNT][MAGLEV_MAX_COILS];
+	for (int k = 0; k < ns; k++)
+		x[k] = (d->hold_gap_m[k] - d->landed_gap_m[k]) * ig[k] + f->travel[k];
+	pose_of_gaps(f, x, qh);
+	for (int j = 0; j < nc; j++)
+		for (int k = 0; k < AX_COUNT; k++) {
+			double slope_q = 0.0;
+			if (m->bias_a[j] != 0.0)
+				for (int b = 0; b < AX_COUNT; b++)
+					slope_q += m->K_coil[j][k][b] * qh[b];
+			Bh[k][j] = m->B[k][j] - (m->bias_a[j] != 0.0 ? slope_q / m->bias_a[j] : 0.0);
+		}
 	for (int t = 0; t < d->n_tones; t++) {
 		const struct calib_tone *tn = &d->tone[t];
 		const double w = 2.0 * MAGLEV_PI * tn->f_hz;
@@ -352,8 +372,8 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 					kr += m->K_coil[j][k][b] * qr[b];
 					ki += m->K_coil[j][k][b] * qi[b];
 				}
-				wr[k] = m->B[k][j] * tn->i_re[j] - ks * kr;
-				wi[k] = m->B[k][j] * tn->i_im[j] - ks * ki;
+				wr[k] = Bh[k][j] * tn->i_re[j] - ks * kr;
+				wi[k] = Bh[k][j] * tn->i_im[j] - ks * ki;
 			}
 			calib_accel_of_wrench(m, r, wr, ar);
 			calib_accel_of_wrench(m, r, wi, ai);
@@ -376,22 +396,12 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 			res[row++] = f->metric[k] * (model_i[k] + adi[k] + w * w * qi[k]);
 		}
 	}
-	/* the hold's statics: the coils carry the weight (the only absolute force) at the pose
-	 * the corrected readings say, gap - nominal = (hold - landed) / gain + travel */
-	double x[MAGLEV_MAX_SENSORS], qh[AX_COUNT], wsum[AX_COUNT] = {0}, acc[AX_COUNT];
-	for (int k = 0; k < ns; k++)
-		x[k] = (d->hold_gap_m[k] - d->landed_gap_m[k]) * ig[k] + f->travel[k];
-	pose_of_gaps(f, x, qh);
-	for (int j = 0; j < nc; j++) {
-		const double i = d->hold_current_a[j];
-		const double scale = m->bias_a[j] != 0.0 ? i / m->bias_a[j] : 0.0;
-		for (int k = 0; k < AX_COUNT; k++) {
-			double kq = 0.0;
-			for (int b = 0; b < AX_COUNT; b++)
-				kq += m->K_coil[j][k][b] * qh[b];
-			wsum[k] += a[j] * (m->B[k][j] * i - scale * kq);
-		}
-	}
+	/* the hold's statics: the coils carry the weight (the only absolute force), each
+	 * through its column at the hold's pose (the force is linear in the current) */
+	double wsum[AX_COUNT] = {0}, acc[AX_COUNT];
+	for (int j = 0; j < nc; j++)
+		for (int k = 0; k < AX_COUNT; k++)
+			wsum[k] += a[j] * Bh[k][j] * d->hold_current_a[j];
 	for (int k = 0; k < AX_COUNT; k++)
 		wsum[k] += m->gravity_w[k]; /* the weight, about the origin; r moves it below */
 	{
@@ -599,7 +609,9 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 		const int gi = g.of[k];
 		const double u = theta[nc + 4 + gi], su = sigma[nc + 4 + gi];
 		const double gain = 1.0 / (gamma[k] * u);
-		const double rel = hypot(hypot(gamma_sigma[k] / gamma[k], su / u), CALIB_GAIN_FLOOR);
+		const double floor = (g.axes[gi] & (1u << AX_Z)) ? CALIB_GAIN_FLOOR_VERTICAL
+							       : CALIB_GAIN_FLOOR;
+		const double rel = hypot(hypot(gamma_sigma[k] / gamma[k], su / u), floor);
 		const bool ok = rel <= CALIB_GAIN_SIGMA_MAX;
 		out->sensor_gain[k] = ok ? gain : NAN;
 		out->sensor_gain_sigma[k] = ok ? rel * gain : NAN;

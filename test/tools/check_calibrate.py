@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The calibration tool from outside (docs/calibration.md): on a simulated rig with a
 hidden truth given by --set sim/deviation/..., the file it writes holds that truth within
-the issue's bounds, marks what it cannot identify null, and carries a hash of the
+the issue's bounds (what it cannot identify would be null), and carries a hash of the
 description that the hidden truth does not change and the controller's configuration
 does. Bad usage exits 2 and writes nothing; a Ctrl-C in a real-time run lands and keeps no
 file.
@@ -59,9 +59,8 @@ if cal:
           max(abs(c - t) for c, t in zip(com, [2e-4, -1e-4, 3e-4])) < 50e-6,
           "the centre of mass within 50 um: %s" % com)
     o = cal["sensor_offset_m"]
-    check(o[:4] == [None] * 4, "the vertical sensors' offsets are not reported (null)")
-    check(all(x is not None and abs(x - t) < 2e-6 for x, t in zip(o[4:], offsets[4:])),
-          "the sensors across the platform: offsets within 2 um: %s" % o[4:])
+    check(all(x is not None and abs(x - t) < 2e-6 for x, t in zip(o, offsets)),
+          "every sensor's offset within 2 um, the vertical ones' too: %s" % o)
     g = cal["sensor_gain"]
     check(all(x is not None and abs(x / t - 1) < 0.006 for x, t in zip(g, gains)),
           "every sensor's gain within 0.6 %%: %s" % g)

@@ -253,10 +253,11 @@ static void true_hold(struct bench *b, double mean[AX_COUNT])
 
 /* The bench uses a calibration: its file, written by a run on a deviated rig, read back
  * into a bench of the same rig; the hold's true pose against the commanded one (the
- * nominal pose), before and after. The sensors across the platform are corrected (their
- * offsets are identified); the vertical ones' offsets are not reported, so z, roll and
- * pitch keep theirs. And the files a bench must refuse: another description's, one cut
- * short, one with a NaN, one with a list too short. */
+ * nominal pose), before and after: every sensor's offset (up to 20 um) corrected, the
+ * hold's absolute error within the issue's 2 um on every axis (and its rotations within
+ * 2 um at the vertical sensors, 40 mm off the axes: 50 urad). And the files a bench must
+ * refuse: another description's, one cut short, one with a NaN, one with a list too
+ * short. */
 TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 {
 	static struct bench_config cfg;
@@ -309,11 +310,12 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 	for (int a = 0; a < AX_COUNT; a++)
 		printf("  %-5s %+9.2f %+9.2f %s\n", maglev_axis_name(a), before[a] * 1e6,
 		       after[a] * 1e6, a < 3 ? "um" : "urad");
-	/* x, y and yaw: the sensors across the platform, whose offsets (up to 20 um) the
-	 * file corrects to its 2 um; z, roll, pitch keep the vertical sensors' */
-	CHECK(fabs(before[AX_X]) > 2e-6 || fabs(before[AX_Y]) > 2e-6);
-	CHECK(fabs(after[AX_X]) < 2e-6 && fabs(after[AX_Y]) < 2e-6);
-	CHECK(fabs(after[AX_THETA]) < fabs(before[AX_THETA]) + 5e-6);
+	double worst_before = 0.0;
+	for (int a = 0; a < 3; a++)
+		worst_before = fmax(worst_before, fabs(before[a]));
+	CHECK(worst_before > 5e-6); /* (the offsets showed before) */
+	for (int a = 0; a < AX_COUNT; a++)
+		CHECK(fabs(after[a]) < (a < 3 ? 2e-6 : 50e-6));
 	/* the refusals, each naming why */
 	struct calib_correction c;
 	CHECK(calib_file_load(path, hash ^ 1, cfg.rig.n_coils, cfg.rig.n_sensors, &c, err,
