@@ -6,12 +6,16 @@
  * ("rig/levitating/turns"); a sequence inside a sequence or holding a mapping, aliases and
  * anchors are refused. Start-up only.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "maglev/params.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml.h>
 
 void params_store_init(struct params_store *st)
@@ -217,6 +221,10 @@ static int parse(struct params_store *st, yaml_parser_t *p, const char *prefix, 
 	static char list_val[PARAMS_LIST_MAX][64]; /* start-up only: not reentrant */
 	const char *list_ptr[PARAMS_LIST_MAX];
 
+	/* a key given twice in this document is refused (the second would win unseen); one
+	 * that was in the store before it (an overlay of another file) is not a repeat */
+	const int n_before = st->n;
+
 	memset(have_key, 0, sizeof(have_key));
 	while (!done && rc == 0) {
 		yaml_event_t ev;
@@ -294,6 +302,12 @@ static int parse(struct params_store *st, yaml_parser_t *p, const char *prefix, 
 					rc = MAGLEV_ERANGE;
 					break;
 				}
+				if (store_index(st, path[depth]) >= n_before) {
+					snprintf(err, errlen, "YAML: %.96s: given twice (line %zu)",
+						 path[depth], ev.start_mark.line + 1);
+					rc = MAGLEV_EINVAL;
+					break;
+				}
 				have_key[depth] = true;
 			} else {
 				if (params_store_set(st, path[depth], text) != 0) {
@@ -361,10 +375,24 @@ int params_store_load_yaml(struct params_store *st, const char *path, const char
 	FILE *f;
 	int rc;
 
-	f = fopen(path, "rb");
-	if (!f) {
+	/* a regular file only: a FIFO would block the start-up until someone writes it, a
+	 * device would be read for ever (O_NONBLOCK lets the open of a FIFO return) */
+	const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	struct stat sb;
+	if (fd < 0) {
 		snprintf(err, errlen, "%s: %s", path, strerror(errno));
 		return MAGLEV_ENOENT;
+	}
+	if (fstat(fd, &sb) || !S_ISREG(sb.st_mode)) {
+		close(fd);
+		snprintf(err, errlen, "%s: not a regular file", path);
+		return MAGLEV_EINVAL;
+	}
+	f = fdopen(fd, "rb");
+	if (!f) {
+		close(fd);
+		snprintf(err, errlen, "%s: %s", path, strerror(errno));
+		return MAGLEV_ESYS;
 	}
 	if (!yaml_parser_initialize(&p)) {
 		fclose(f);

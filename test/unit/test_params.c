@@ -195,6 +195,8 @@ TEST(malformed_yaml_is_refused)
 		"- 1\n- 2\n",                   /* not a mapping */
 		"a: &x 1\nb: *x\n",             /* alias */
 		"a/b: 1\n",                     /* '/' in a key */
+		"rig:\n  a: 1\n  a: 2\n",       /* a key twice: the second would win unseen */
+		"rig:\n  a: [1, 2]\nrig:\n  a: 3\n", /* the same, across two mappings */
 	};
 	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		params_store_init(&st);
