@@ -300,7 +300,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
   # two processes over vcan0 (test/vm/hil_test.py)
   foreach(name closed_loop_levitation_for_10_s watchdog_lands_when_the_server_is_killed
       malformed_frames_from_cansend_change_nothing candump_capture_decodes_with_the_dbc
-      faults_on_the_can_path_end_safely)
+      faults_on_the_can_path_end_safely calibrate_a_deviated_rig_over_can)
     add_test(NAME vcan.hil.${name} COMMAND ${PYTHON3_EXE}
       ${CMAKE_CURRENT_SOURCE_DIR}/test/vm/hil_test.py ${name}
       $<TARGET_FILE:maglev_headless> $<TARGET_FILE:maglev_rig_emulator> ${CMAKE_CURRENT_SOURCE_DIR})

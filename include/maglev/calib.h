@@ -89,6 +89,8 @@ struct calib_data {
 	double noise_m;                          /* one reading's noise (the description's) */
 	double period_s;                         /* the loop's: each setpoint held over it (0: the
 						  * currents' phasors taken as they act) */
+	bool currents_commanded;                 /* the tones' current phasors are the setpoints',
+						  * not the measured currents' (calib_current_response) */
 	double delay0_s;                         /* the readings' delay to start the fit from */
 };
 
@@ -127,9 +129,13 @@ struct calib_fit {
 	uint64_t excite_clamped;        /* cycles the excitation was clamped at a limit */
 };
 
-/* The scales the floors were measured on: issue 18's ranges (coils +-15 %, mass +-10 %) */
+/* The scales the floors were measured on: issue 18's ranges (coils +-15 %, mass +-10 %),
+ * each coil's, and their mean (the campaign's rigs: 0.875 to 1.077; a rig whose coils are
+ * all 23 % weak put the centre of mass's z 70 um off against a sigma of 21 um) */
 #define CALIB_VALIDATED_SCALE_MIN 0.75
 #define CALIB_VALIDATED_SCALE_MAX 1.33
+#define CALIB_VALIDATED_MEAN_MIN 0.85
+#define CALIB_VALIDATED_MEAN_MAX 1.18
 
 /* The rigid body's acceleration (m/s^2 and rad/s^2: the pose's second derivative, at
  * small angles) from a wrench about the platform origin (N, N m, in maglev_base) with the
@@ -168,18 +174,23 @@ struct calib_correction {
 	double sensor_offset_m[MAGLEV_MAX_SENSORS];
 	double largest_scale_correction;   /* max |scale - 1| */
 	double largest_offset_m;           /* max |offset| */
+	bool beyond_validated;             /* the file says within_validated_range: false */
+	uint64_t excite_clamped;           /* its excitation_clamped_cycles */
 };
 
-/* What a measured current's phasor at f_hz becomes as the current that acts: the
- * setpoint is held over each period_s, the amplifier follows it first-order at its
- * bandwidth, and the reading is the current at the end of the period, stamped with the next
- * cycle's time; the force follows the current between the readings. The ratio of the
- * acting current's fundamental, H(jw) ZOH(jw), to the readings' sequence's, H_d(e^(jwT)):
- * about sinc(w T / 2) e^(jwT/2) for a fast amplifier: 0.08 % less at 40 Hz with the
- * package's 2 kHz loop and 2 kHz amplifier, which a current-to-acceleration fit would
- * otherwise read as the vertical sensors' gain (0.1 % too low on the nominal rig). */
-void calib_current_response(double f_hz, double period_s, double amp_bandwidth_hz, double *re,
-			    double *im);
+/* What a current's phasor at f_hz becomes as the current that acts: the setpoint is held
+ * over each period_s, the amplifier follows it first-order at its bandwidth, and the force
+ * follows the current between the loop's samples. Of a measured current (commanded false:
+ * the reading at the end of the period, stamped with the next cycle's time) the ratio of
+ * the acting current's fundamental, H(jw) ZOH(jw), to the readings' sequence's,
+ * H_d(e^(jwT)): about sinc(w T / 2) e^(jwT/2) for a fast amplifier, 0.08 % less at 40 Hz
+ * with the package's 2 kHz loop and 2 kHz amplifier, which a current-to-acceleration fit
+ * would otherwise read as the vertical sensors' gain (0.1 % too low on the nominal rig).
+ * Of a setpoint (commanded true: the loop's command, stamped with its cycle's time; for a
+ * backend whose measured currents come less often than every cycle, as the CAN rig's
+ * AMP_STATUS, every tenth exchange) H(jw) ZOH(jw). */
+void calib_current_response(double f_hz, double period_s, double amp_bandwidth_hz,
+			    bool commanded, double *re, double *im);
 
 /* The truth of coil_accel_scale (tests, the campaign): the least-squares scale, in
  * calib_metric, that maps the description's acceleration column of each coil at the

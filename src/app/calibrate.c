@@ -22,6 +22,7 @@ void calib_plan_default(struct calib_plan *p)
 	p->f0_hz = 40.0;
 	p->df_hz = 1.0;
 	p->amp_fraction = 0.1;
+	p->currents_commanded = false;
 }
 
 int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
@@ -226,7 +227,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		for (int k = 0; k < ns; k++)
 			x[k] = r.s.gap_m[k];
 		for (int j = 0; j < nc; j++)
-			x[ns + j] = r.s.current_meas_a[j];
+			x[ns + j] = plan->currents_commanded ? r.s.current_a[j] : r.s.current_meas_a[j];
 		calib_lockin_add(&lk, r.s.t_s, x);
 		rep->window_samples++;
 		if (rep->window_samples % 2000 == 0)
@@ -274,6 +275,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	}
 	data.delay0_s = rig->params.sensor_latency_s;
 	data.period_s = loop_period_s(b->loop);
+	data.currents_commanded = plan->currents_commanded;
 	if ((rc = calib_fit(rig, m, &data, fit, err, errlen)))
 		return rc;
 	fit->excite_clamped = r.s.excite_clamped;
@@ -419,10 +421,10 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 	fprintf(f, "  rig_time_s: %.3f\n", rep->rig_time_s);
 	fprintf(f, "  current_max_abs_a: %.4f\n", rep->current_max_abs_a);
 	fprintf(f, "  excitation_clamped_cycles: %llu\n", (unsigned long long)fit->excite_clamped);
-	fprintf(f, "  within_validated_range: %s  # false: scales beyond %.2f .. %.2f, where the "
-		   "sigmas were not measured\n",
+	fprintf(f, "  within_validated_range: %s  # false: a scale beyond %.2f .. %.2f or their "
+		   "mean beyond %.2f .. %.2f, where the sigmas were not measured\n",
 		fit->beyond_validated ? "false" : "true", CALIB_VALIDATED_SCALE_MIN,
-		CALIB_VALIDATED_SCALE_MAX);
+		CALIB_VALIDATED_SCALE_MAX, CALIB_VALIDATED_MEAN_MIN, CALIB_VALIDATED_MEAN_MAX);
 	yaml_list(f, "coil_accel_scale", fit->coil_accel_scale, fit->n_coils,
 		  "each coil's current-to-acceleration scale, of the description's");
 	yaml_list(f, "coil_accel_scale_sigma", fit->coil_accel_scale_sigma, fit->n_coils, "");
@@ -540,6 +542,11 @@ int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_s
 	    (rc = read_list(&st, path, "sensor_offset_m", n_sensors, 0.0, -1e-3, 1e-3,
 			    x.sensor_offset_m, err, errlen)))
 		return rc;
+	/* what the tool flagged (optional: reported, not refused) */
+	if (!src.get_str(src.ctx, "calibration/within_validated_range", text, sizeof(text)))
+		x.beyond_validated = !strcmp(text, "false");
+	if (!src.get_str(src.ctx, "calibration/excitation_clamped_cycles", text, sizeof(text)))
+		x.excite_clamped = strtoull(text, NULL, 10);
 	for (int j = 0; j < n_coils; j++)
 		x.largest_scale_correction = fmax(x.largest_scale_correction,
 						  fabs(x.coil_accel_scale[j] - 1.0));

@@ -529,12 +529,18 @@ void health_calibration(const struct health_input *in, struct health_status *out
 	double com = 0.0;
 	for (int i = 0; i < 3; i++)
 		com = fmax(com, fabs(c->com_offset_m[i]));
-	summary(out, HEALTH_OK, "%.160s of %s: coil scales corrected by up to %.1f %%, sensor "
-			       "offsets by up to %.1f um",
-		c->path, c->date, 100.0 * c->largest_scale_correction, 1e6 * c->largest_offset_m);
+	summary(out, c->beyond_validated || c->excite_clamped ? HEALTH_WARN : HEALTH_OK,
+		"%.160s of %s: coil scales corrected by up to %.1f %%, sensor offsets by up to "
+		"%.1f um%s%s",
+		c->path, c->date, 100.0 * c->largest_scale_correction, 1e6 * c->largest_offset_m,
+		c->beyond_validated ? "; made beyond the validated range (its values may be "
+				      "biased beyond their sigmas)" : "",
+		c->excite_clamped ? "; its excitation was clamped at a limit" : "");
 	add(out, "file", "%.200s", c->path);
 	add(out, "date", "%s", c->date);
 	add(out, "description hash", "%016llx", (unsigned long long)c->description_hash);
+	add(out, "within the validated range", "%s", c->beyond_validated ? "no" : "yes");
+	add(out, "excitation clamped (cycles)", "%llu", (unsigned long long)c->excite_clamped);
 	add_num(out, "largest coil scale correction (%)", 100.0 * c->largest_scale_correction);
 	add_num(out, "largest sensor offset (um)", 1e6 * c->largest_offset_m);
 	add(out, "centre of mass (um)", "%.1f %.1f %.1f (reported; not yet in the controller's "

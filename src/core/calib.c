@@ -72,8 +72,8 @@ static void cdiv(double a, double b, double c, double d, double *re, double *im)
 	*im = (b * c - a * d) / den;
 }
 
-void calib_current_response(double f_hz, double period_s, double amp_bandwidth_hz, double *re,
-			    double *im)
+void calib_current_response(double f_hz, double period_s, double amp_bandwidth_hz,
+			    bool commanded, double *re, double *im)
 {
 	*re = 1.0;
 	*im = 0.0;
@@ -86,6 +86,11 @@ void calib_current_response(double f_hz, double period_s, double amp_bandwidth_h
 	cdiv(1.0, 0.0, 1.0, w / wa, &hr, &hi);
 	cdiv(1.0 - cos(x), sin(x), 0.0, x, &zr, &zi);
 	const double cr = hr * zr - hi * zi, ci = hr * zi + hi * zr;
+	if (commanded) {
+		*re = cr;
+		*im = ci;
+		return;
+	}
 	/* H_d = (1 - a) e^(-jx) / (1 - a e^(-jx)): the reading at the period's end */
 	double dr, di;
 	cdiv((1.0 - a) * cos(x), -(1.0 - a) * sin(x), 1.0 - a * cos(x), a * sin(x), &dr, &di);
@@ -473,8 +478,8 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 	for (int t = 0; t < acting.n_tones; t++) {
 		struct calib_tone *tn = &acting.tone[t];
 		double cr, ci;
-		calib_current_response(tn->f_hz, raw->period_s, rig->params.amp_bandwidth_hz, &cr,
-				       &ci);
+		calib_current_response(tn->f_hz, raw->period_s, rig->params.amp_bandwidth_hz,
+				       raw->currents_commanded, &cr, &ci);
 		for (int j = 0; j < m->n_coils; j++) {
 			const double ir = tn->i_re[j], ii = tn->i_im[j];
 			tn->i_re[j] = ir * cr - ii * ci;
@@ -598,10 +603,15 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 		out->com_offset_m[k] = ok ? theta[nc + k] : NAN;
 		out->com_offset_m_sigma[k] = ok ? sg : NAN;
 	}
-	for (int j = 0; j < nc; j++)
+	double mean = 0.0;
+	for (int j = 0; j < nc; j++) {
 		out->beyond_validated = out->beyond_validated ||
 					!(theta[j] >= CALIB_VALIDATED_SCALE_MIN &&
 					  theta[j] <= CALIB_VALIDATED_SCALE_MAX);
+		mean += theta[j] / nc;
+	}
+	out->beyond_validated = out->beyond_validated ||
+				!(mean >= CALIB_VALIDATED_MEAN_MIN && mean <= CALIB_VALIDATED_MEAN_MAX);
 	out->delay_s = theta[nc + 3];
 	out->residual_rms_m_s2 = sqrt(cost / (double)f.n_rows);
 	/* the gains (1 / (gamma u)) and the offsets: landed reading - nominal - gain x travel */

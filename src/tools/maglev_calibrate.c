@@ -25,6 +25,7 @@
 #include "cli.h"
 #include "maglev/app/calibrate.h"
 #include "maglev/app/command.h"
+#include "maglev/rec_ring.h"
 
 static volatile sig_atomic_t g_abort;
 static void on_signal(int sig)
@@ -71,18 +72,28 @@ static void usage(FILE *f)
 		MAGLEV_SOURCE_DIR, bench_backend_names());
 }
 
+/* A running loop's every cycle, through the recorder's ring (rec_ring.h): the lock-in
+ * needs each cycle's readings and currents, and polling the published snapshot misses
+ * cycles whenever the tool is scheduled late (in the CAN guest it missed enough for the
+ * window to outlast its excitation). 8192 cycles: 4 s at 2 kHz, drained every quarter
+ * period. */
+#define RING_CYCLES 8192
+static struct rec_sample ring_slots[RING_CYCLES];
+static struct rec_ring ring;
+
 struct io_ctx {
 	struct bench *bench;
 	bool stepped;
-	uint64_t last_cycle;
-	bool have_last;
+	uint64_t dropped;
 	bool quiet;
 	char last_phase[32];
 	int last_pct;
 };
 
-/* Stepped: one cycle, then its snapshot. Running: the next snapshot published (polled
- * every quarter period; a cycle seen twice is skipped, one missed is only missing). */
+/* Stepped: one cycle, then its snapshot. Running: the oldest cycle in the ring, its
+ * readings, currents, mode and faults; the rest (the excitation's state, the counters)
+ * from the newest snapshot. A cycle the ring dropped (the tool fell 4 s behind) ends the
+ * run: the lock-in needs every one. */
 static int next(void *ctx, struct maglev_snapshot *s)
 {
 	struct io_ctx *io = ctx;
@@ -93,13 +104,28 @@ static int next(void *ctx, struct maglev_snapshot *s)
 	const double period = loop_period_s(io->bench->loop);
 	const double t0 = bench_now_s();
 	for (;;) {
-		struct timespec ts = {0, (long)(0.25 * period * 1e9)};
-		nanosleep(&ts, NULL);
-		if (bench_snapshot(io->bench->loop, s) && (!io->have_last || s->cycle != io->last_cycle)) {
-			io->last_cycle = s->cycle;
-			io->have_last = true;
+		const struct rec_sample *r;
+		if (atomic_load(&ring.dropped) != io->dropped) {
+			fprintf(stderr, "calibrate: the tool fell behind the loop by more than %d "
+					"cycles\n", RING_CYCLES);
+			return MAGLEV_EIO;
+		}
+		/* (a snapshot read that kept meeting the loop's write: again, after a pause) */
+		if (rec_ring_peek(&ring, &r) > 0 && bench_snapshot(io->bench->loop, s)) {
+			s->cycle = r->cycle;
+			s->t_s = r->t_s;
+			s->mode = r->mode;
+			s->faults = r->faults;
+			s->gap_valid_mask = r->gap_valid_mask;
+			memcpy(s->gap_m, r->gap_m, sizeof(s->gap_m));
+			memcpy(s->current_a, r->current_a, sizeof(s->current_a));
+			memcpy(s->current_meas_a, r->current_meas_a, sizeof(s->current_meas_a));
+			memcpy(s->truth_pose, r->truth_pose, sizeof(s->truth_pose));
+			rec_ring_release(&ring, 1);
 			return 0;
 		}
+		struct timespec ts = {0, (long)(0.25 * period * 1e9)};
+		nanosleep(&ts, NULL);
 		if (bench_now_s() - t0 > 1.0)
 			return MAGLEV_ETIMEDOUT;
 	}
@@ -195,6 +221,9 @@ int main(int argc, char **argv)
 	bench_set_plant(&b, plant);
 	for (int k = 0; k < n_set; k++)
 		bench_set_assignment(&b, sets[k]);
+	/* the simulated rig measures its currents every cycle; the CAN rig every tenth exchange
+	 * (AMP_STATUS), too seldom for a lock-in at 40-53 Hz: there the setpoints */
+	plan.currents_commanded = strcmp(backend, "sim") != 0;
 	if (calib_plan_check(&plan, b.rig.n_coils, b.loop.rate_hz, err, sizeof(err)))
 		cli_usage_error(&cli, "the plan (--window, --f0, --df, --amplitude): %s", err);
 	/* the file: written beside FILE and renamed onto it once complete, so that a run that
@@ -207,6 +236,11 @@ int main(int argc, char **argv)
 	if (snprintf(tmp, sizeof(tmp), "%s.tmp-%ld", out, (long)getpid()) >= (int)sizeof(tmp))
 		cli_usage_error(&cli, "--out: too long a path");
 	const bool stepped = !strcmp(backend, "sim") && !realtime;
+	if (!stepped) { /* every cycle through the ring (next()) */
+		rec_ring_init(&ring, ring_slots, RING_CYCLES);
+		atomic_store(&ring.enabled, true);
+		b.rec = &ring;
+	}
 	if (strcmp(backend, "sim")) {
 		struct param_source src = params_store_source(st);
 		if (bench_config_load_params(&b, &src, backend, err, sizeof(err)) ||
@@ -282,10 +316,12 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	if (fit.beyond_validated)
-		fprintf(stderr, "calibrate: warning: a coil's scale is beyond %.2f .. %.2f: the rig "
-				"differs from its description more than the simulated rigs the sigmas "
-				"were measured on (docs/calibration.md); the values may be biased beyond "
-				"them\n", CALIB_VALIDATED_SCALE_MIN, CALIB_VALIDATED_SCALE_MAX);
+		fprintf(stderr, "calibrate: warning: a coil's scale is beyond %.2f .. %.2f or their "
+				"mean beyond %.2f .. %.2f: the rig differs from its description more "
+				"than the simulated rigs the sigmas were measured on "
+				"(docs/calibration.md); the values may be biased beyond them\n",
+			CALIB_VALIDATED_SCALE_MIN, CALIB_VALIDATED_SCALE_MAX, CALIB_VALIDATED_MEAN_MIN,
+			CALIB_VALIDATED_MEAN_MAX);
 	if (fit.excite_clamped)
 		fprintf(stderr, "calibrate: warning: the excitation was clamped at a coil's limit in "
 				"%llu cycles: a smaller --amplitude\n",

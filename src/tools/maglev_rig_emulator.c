@@ -313,6 +313,10 @@ static void usage(FILE *f)
 		"  --log FILE            CSV at 100 Hz: the true pose, currents, state, and the fastest\n"
 		"                        descent within 50 um of the pads since the row before\n"
 		"                        (default: none)\n"
+		"  --set KEY=VALUE       a sim/ parameter of the rig's hidden truth, e.g.\n"
+		"                        sim/deviation/coil_force_scale=[1.1,1,...] (docs/calibration.md;\n"
+		"                        lists as flow lists); up to 32 (default: none, the\n"
+		"                        description's rig)\n"
 		"\n"
 		"Fault injection, from --fault-at on (rates: fractions of the rig's outgoing frames,\n"
 		"0 to 1; sensors K 0 to %d, coils J 0 to %d):\n"
@@ -352,7 +356,8 @@ int main(int argc, char **argv)
 	static struct bench_config b;
 	const char *dir = MAGLEV_SOURCE_DIR, *iface = "vcan0", *log_path = NULL;
 	double duration = 0, tick_hz = 5000, seed = 1, sim_rate = 0, max_catchup_s = 0.010;
-	int plant = PLANT_FIELD;
+	int plant = PLANT_FIELD, n_set = 0;
+	const char *sets[32];
 	char err[512];
 
 	e.layout = CAN_LAYOUT_FD;
@@ -366,7 +371,7 @@ int main(int argc, char **argv)
 		OPT_SIM_RATE_HZ, OPT_WATCHDOG_S, OPT_MAX_CATCHUP_S, OPT_LOCKSTEP_S, OPT_PLANT,
 		OPT_SEED, OPT_LOG, OPT_DROP, OPT_DUPLICATE, OPT_CORRUPT, OPT_DELAY, OPT_DELAY_S,
 		OPT_FAULT_AT, OPT_STUCK_SENSOR, OPT_NOISY_SENSOR, OPT_NOISE_FACTOR,
-		OPT_SILENT_SENSOR, OPT_AMP_FAULT, OPT_ERROR_FRAME,
+		OPT_SILENT_SENSOR, OPT_AMP_FAULT, OPT_ERROR_FRAME, OPT_SET,
 	};
 	static const struct option options[] = {
 		{"dir", required_argument, NULL, OPT_DIR},
@@ -393,6 +398,7 @@ int main(int argc, char **argv)
 		{"silent-sensor", required_argument, NULL, OPT_SILENT_SENSOR},
 		{"amp-fault", required_argument, NULL, OPT_AMP_FAULT},
 		{"error-frame", required_argument, NULL, OPT_ERROR_FRAME},
+		{"set", required_argument, NULL, OPT_SET},
 		CLI_STD_OPTIONS,
 		{0},
 	};
@@ -429,6 +435,14 @@ int main(int argc, char **argv)
 			break;
 		case OPT_SEED: seed = bench_number("--seed", v); break;
 		case OPT_LOG: log_path = v; break;
+		case OPT_SET:
+			if (n_set == 32)
+				cli_usage_error(&cli, "--set: at most 32");
+			if (strncmp(v, "sim/", 4))
+				cli_usage_error(&cli, "--set: the emulator takes sim/ keys (the rig's truth), "
+						      "not '%.64s'", v);
+			sets[n_set++] = v;
+			break;
 		case OPT_DROP: e.drop = bench_number("--drop", v); break;
 		case OPT_DUPLICATE: e.duplicate = bench_number("--duplicate", v); break;
 		case OPT_CORRUPT: e.corrupt = bench_number("--corrupt", v); break;
@@ -488,6 +502,8 @@ int main(int argc, char **argv)
 
 	bench_load(dir, &b);
 	bench_set_plant(&b, plant == PLANT_PAPER ? "paper" : "field"); /* with what it needs */
+	for (int k = 0; k < n_set; k++)
+		bench_set_assignment(&b, sets[k]);
 	b.sim.seed = (int)seed;
 	if (sim_rate > 0)
 		b.sim.rate_hz = sim_rate;

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "maglev/app/calibrate.h"
 #include "maglev/calib.h"
@@ -50,7 +51,7 @@ TEST(the_lockin_finds_amplitude_and_phase_and_ignores_the_others)
  * brute-force simulation: a cosine setpoint held over each period, an amplifier that
  * follows it first-order (exactly, in 2000 substeps a period), the reading at each period's
  * end stamped with the next cycle's time; the acting current's fundamental integrated over
- * the same window, and the readings' by the same sums. */
+ * the same window, and the readings' and the setpoints' by the same sums. */
 TEST(the_current_that_acts_against_the_readings_brute_force)
 {
 	const double T = 5e-4, f_hz[3] = {40.0, 53.0, 250.0}, bw_hz[2] = {2000.0, 300.0};
@@ -60,9 +61,13 @@ TEST(the_current_that_acts_against_the_readings_brute_force)
 			const double w = 2 * MAGLEV_PI * f_hz[n], wa = 2 * MAGLEV_PI * bw_hz[b];
 			const double h = T / sub, a = exp(-wa * h);
 			const long settle = 400, periods = 4000; /* 0.2 s, then a 2 s window */
-			double i = 0.0, rr = 0.0, ri = 0.0, cr = 0.0, ci = 0.0;
+			double i = 0.0, rr = 0.0, ri = 0.0, cr = 0.0, ci = 0.0, sr = 0.0, si = 0.0;
 			for (long k = 0; k < settle + periods; k++) {
 				const double t0 = k * T, sp = cos(w * t0);
+				if (k >= settle) { /* the setpoint, stamped with its cycle */
+					sr += sp * cos(w * t0);
+					si -= sp * sin(w * t0);
+				}
 				for (int m = 0; m < sub; m++) {
 					/* exact over the substep; its mean by the midpoint's exact value */
 					const double tm = t0 + (m + 0.5) * h;
@@ -84,8 +89,14 @@ TEST(the_current_that_acts_against_the_readings_brute_force)
 			ci *= 2.0 / tw;
 			rr *= 2.0 / (double)periods;
 			ri *= 2.0 / (double)periods;
+			sr *= 2.0 / (double)periods;
+			si *= 2.0 / (double)periods;
 			double er, ei, gr, gi;
-			calib_current_response(f_hz[n], T, bw_hz[b], &gr, &gi);
+			calib_current_response(f_hz[n], T, bw_hz[b], true, &gr, &gi);
+			er = gr * sr - gi * si;
+			ei = gr * si + gi * sr;
+			CHECK(hypot(er - cr, ei - ci) < 2e-6 * hypot(cr, ci));
+			calib_current_response(f_hz[n], T, bw_hz[b], false, &gr, &gi);
 			/* acting = ratio x reading */
 			er = gr * rr - gi * ri;
 			ei = gr * ri + gi * rr;
@@ -97,7 +108,7 @@ TEST(the_current_that_acts_against_the_readings_brute_force)
 		}
 	/* no period, no correction */
 	double gr, gi;
-	calib_current_response(40.0, 0.0, 2000.0, &gr, &gi);
+	calib_current_response(40.0, 0.0, 2000.0, false, &gr, &gi);
 	CHECK(gr == 1.0 && gi == 0.0);
 }
 
@@ -334,6 +345,8 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 		{"a list too short", "  sensor_gain: [", "  sensor_gain: [", "7 values"},
 		{"not YAML", "\ncalibration:\n", "\ncalibration: [\n", "YAML"},
 		{"another format", "format: 1", "format: 2", "format 1"},
+		{"a key given twice", "date:", "sensor_gain: [2, 2, 2, 2, 2, 2, 2, 2]\n  date:",
+		 "given twice"},
 	};
 	for (size_t i = 0; i < MAGLEV_ARRAY_SIZE(bad); i++) {
 		char mod[8192];
@@ -362,6 +375,13 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 	}
 	CHECK(calib_file_load("/nonexistent/cal.yaml", hash, cfg.rig.n_coils, cfg.rig.n_sensors,
 			      &c, err, sizeof(err)) != 0);
+	/* a FIFO (nobody writing it) is refused at once, not waited on */
+	remove(path);
+	CHECK(mkfifo(path, 0600) == 0);
+	CHECK(calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &c, err,
+			      sizeof(err)) != 0 && !c.loaded);
+	printf("  a FIFO: %s\n", err);
+	CHECK(strstr(err, "not a regular file") != NULL);
 	remove(path);
 }
 

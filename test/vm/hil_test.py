@@ -8,7 +8,9 @@ Cases: closed_loop_levitation_for_10_s, watchdog_lands_when_the_server_is_killed
 malformed_frames_from_cansend_change_nothing, candump_capture_decodes_with_the_dbc,
 faults_on_the_can_path_end_safely (frames lost, corrupted, duplicated, delayed at 0.1-50 %,
 a stuck, noisy or silent sensor, amplifier faults: each holds or lands within the limits;
-a Markdown table of the figures for docs/reliability.md).
+a Markdown table of the figures for docs/reliability.md), calibrate_a_deviated_rig_over_can
+(maglev_calibrate, beside HEADLESS, on the socketcan backend against an emulator whose rig
+carries a hidden deviation: docs/calibration.md).
 Run as root on a Linux with vcan0 up (CAN FD MTU): ./maglev test runs them in a qemu guest
 (tools/can-vm.sh). The guest is emulated in software (about ten times slower than the
 host, and translates code the first time it runs: the first second is slow), so the loop
@@ -526,12 +528,69 @@ def case_can_faults(hl, emu_exe, src, tmp):
 # cases that run their parts again themselves (a whole run again would take too long)
 OWN_RETRIES = {"faults_on_the_can_path_end_safely"}
 
+# the emulator's hidden truth for the calibration case: coils, mass, sensors' offsets (the
+# paper plant takes no centre-of-mass offset)
+CAL_COILS = [1.08, 1, 1, 1, 1, 1, 1, 1, 0.95, 1, 1, 1.04, 1, 0.92]
+CAL_MASS = 1.04
+CAL_OFFSETS = [0, 1.5e-5, 0, 0, 0, 0, 1e-5, -8e-6]
+
+
+def case_calibrate(hl, emu_exe, src, tmp):
+    import yaml
+    truth = ["--set", "sim/deviation/coil_force_scale=[%s]" % ",".join(map(str, CAL_COILS)),
+             "--set", "sim/deviation/mass_scale=%g" % CAL_MASS,
+             "--set", "sim/deviation/sensor_offset_m=[%s]" % ",".join(map(str, CAL_OFFSETS))]
+    emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP + truth)
+    out = os.path.join(tmp, "cal.yaml")
+    exe = os.path.join(os.path.dirname(hl), "maglev_calibrate")
+    cmd = [exe, "--dir", src, "--backend", "socketcan", "--interface", "vcan0",
+           "--plant", "paper", "--out", out,
+           "--set", "loop/rate_hz=" + os.environ.get("HIL_RATE_HZ", "500"),
+           "--set", "loop/rt_priority=" + os.environ.get("HIL_RT_PRIORITY", "60"),
+           "--set", "can/startup_timeout_s=60", "--set", "can/sensor_timeout_exchanges=50",
+           "--set", "can/amp_timeout_s=0.2"] + os.environ.get("CAL_EXTRA", "").split()
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                       timeout=900)
+    wall = time.monotonic() - t0
+    js = emu.stop()
+    print(r.stdout, end="")
+    note_stall(r.stdout)
+    check(r.returncode == 0 and os.path.exists(out),
+          "maglev_calibrate over vcan0 exited 0 and wrote its file (rc %d, %.0f s)" % (
+              r.returncode, wall))
+    rows = emu.rows()
+    if rows:
+        last = rows[-1]
+        check(last["z_m"] < -1e-3, "the rig is landed at the end (z %.3f mm)" % (1e3 * last["z_m"]))
+    check(js is not None and js["watchdog_trips"] == 0,
+          "the amplifiers' watchdog did not trip (the tool landed and switched off itself)")
+    if r.returncode != 0 or not os.path.exists(out):
+        return
+    text = open(out).read()
+    print(text, end="")
+    cal = yaml.safe_load(text)["calibration"]
+    check(cal.get("backend") == "socketcan", "the file names its backend (%r)" % cal.get("backend"))
+    check(cal["rig_time_s"] < 60, "within 60 s of rig time (%.1f s)" % cal["rig_time_s"])
+    a = cal["coil_accel_scale"]
+    worst = max(abs(a[j] / (CAL_COILS[j] / CAL_MASS) - 1) if a[j] is not None else math.inf
+                for j in range(14))
+    check(worst < 0.02,
+          "every coil's scale within 2 %% of force / mass over CAN (worst %.2f %%)" % (100 * worst))
+    o = cal["sensor_offset_m"]
+    errs = [abs(x - t) if x is not None else math.inf for x, t in zip(o, CAL_OFFSETS)]
+    print("  offsets' errors: %s um" % " ".join("%.2f" % (1e6 * e) for e in errs))
+    check(max(errs[4:]) < 2e-6, "the sensors across the platform: offsets within 2 um")
+    check(max(errs[:4]) < 3e-6, "the vertical sensors: offsets within 3 um at 500 Hz over CAN")
+
+
 CASES = {
     "closed_loop_levitation_for_10_s": case_closed_loop,
     "watchdog_lands_when_the_server_is_killed": case_watchdog,
     "malformed_frames_from_cansend_change_nothing": case_malformed,
     "candump_capture_decodes_with_the_dbc": case_candump,
     "faults_on_the_can_path_end_safely": case_can_faults,
+    "calibrate_a_deviated_rig_over_can": case_calibrate,
 }
 
 

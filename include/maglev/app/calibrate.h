@@ -29,6 +29,9 @@ struct calib_plan {
 				  * periods in it (f0_hz and df_hz multiples of 1 / window_s) */
 	double f0_hz, df_hz;     /* coil j excited at f0_hz + j df_hz */
 	double amp_fraction;     /* each coil's amplitude, of its current limit */
+	bool currents_commanded; /* the lock-in takes the setpoints, not the measured currents:
+				  * for a backend that measures them less often than every cycle
+				  * (the CAN rig: AMP_STATUS every tenth exchange); default false */
 };
 
 /* The defaults: 0.5 s landed, 1 s of hold, 0.5 s of settling, a 4 s window, 40 Hz up in
