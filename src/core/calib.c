@@ -342,11 +342,10 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 	pose_of_gaps(f, x, qh);
 	for (int j = 0; j < nc; j++)
 		for (int k = 0; k < AX_COUNT; k++) {
-			double slope_q = 0.0;
-			if (m->bias_a[j] != 0.0)
-				for (int b = 0; b < AX_COUNT; b++)
-					slope_q += m->K_coil[j][k][b] * qh[b];
-			Bh[k][j] = m->B[k][j] - (m->bias_a[j] != 0.0 ? slope_q / m->bias_a[j] : 0.0);
+			double slope_q = 0.0; /* (a coil without bias has no K_coil to take it from) */
+			for (int b = 0; b < AX_COUNT && m->bias_a[j] != 0.0; b++)
+				slope_q += m->K_coil[j][k][b] * qh[b] / m->bias_a[j];
+			Bh[k][j] = m->B[k][j] - slope_q;
 		}
 	for (int t = 0; t < d->n_tones; t++) {
 		const struct calib_tone *tn = &d->tone[t];
