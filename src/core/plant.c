@@ -251,6 +251,21 @@ int plant_open(struct plant *p, const struct rig *rig, const struct plant_config
 		/* the truth's mass, inertia and weight (model_rigid_build of p->truth) */
 		if ((rc = model_paper_build(&p->truth, &p->lin, err, errlen)))
 			return rc;
+		/* a pair's stiffness is its current times its column's slope: at the truth's
+		 * biases (a heavier platform's are larger) each K_coil is the description's
+		 * times its bias's ratio. (Table 3's constants, which model_paper_build takes
+		 * whatever the bias, would otherwise make a heavier rig's stiffness per ampere
+		 * smaller, a stiffness error that the mass alone does not make.) */
+		static struct lin_model described; /* (start-up only) */
+		if ((rc = model_paper_build(rig, &described, err, errlen)))
+			return rc;
+		for (int j = 0; j < rig->n_coils; j++) {
+			const double f = described.bias_a[j] != 0.0
+						 ? p->lin.bias_a[j] / described.bias_a[j] : 1.0;
+			for (int a = 0; a < AX_COUNT; a++)
+				for (int b = 0; b < AX_COUNT; b++)
+					p->lin.K_coil[j][a][b] = described.K_coil[j][a][b] * f;
+		}
 		/* its deliberate model errors (the field plant's are applied in field_wrench()):
 		 * each coil's pair scaled, force and stiffness, then the stiffness once more */
 		for (int a = 0; a < AX_COUNT; a++)
