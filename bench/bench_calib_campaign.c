@@ -6,7 +6,12 @@
  * identified value compared with that truth. One line per rig and a summary; exit 1 when a
  * rig misses a bound (accel scales 2 %, centre of mass 50 um, offsets 2 um).
  *
- *   build/core/maglev_bench_calib_campaign [RIGS [FIRST_SEED [--closed-loop]]]  (20 1)
+ *   build/core/maglev_bench_calib_campaign [RIGS [FIRST_SEED [--closed-loop]
+ *                                           [--stiffness-scale S]]]   (20 1, S 1)
+ *
+ * --stiffness-scale S: every rig's stiffness S times its field's too (sim/stiffness_scale:
+ * the paper's kind of model error, 5 Hz measured against 4.2 Hz), identified from the pose
+ * holds (bound: 2 %).
  *
  * --closed-loop: each rig's closed loop too, without and with its calibration (the file
  * written and read back as the bench reads it): the hold's true pose against the commanded
@@ -156,22 +161,35 @@ static void print_figures(const char *what, const struct loop_figures *f)
 		return;
 	}
 	printf("    %-22s hold %6.2f um %7.2f urad | step settles %.3f s, overshoot %5.1f %% | "
-	       "imax %.3f A | free z %.3f Hz, model %.3f Hz (%+.1f %%)\n",
+	       "imax %.3f A | free z %.3f Hz, model %.3f Hz (measured %+.1f %%)\n",
 	       what, 1e6 * f->hold_trans_m, 1e6 * f->hold_rot_rad, f->settle_s, 100 * f->overshoot,
 	       f->current_max_a, f->f_meas_hz, f->f_model_hz,
-	       100 * (f->f_model_hz / f->f_meas_hz - 1.0));
+	       100 * (f->f_meas_hz / f->f_model_hz - 1.0));
 }
 
 int main(int argc, char **argv)
 {
 	const int rigs = argc > 1 ? atoi(argv[1]) : 20;
 	const uint64_t first = argc > 2 ? strtoull(argv[2], NULL, 10) : 1;
-	const bool loop_too = argc > 3 && !strcmp(argv[3], "--closed-loop");
+	bool loop_too = false;
+	double stiffness = 1.0;
+	for (int i = 3; i < argc; i++) {
+		if (!strcmp(argv[i], "--closed-loop")) {
+			loop_too = true;
+		} else if (!strcmp(argv[i], "--stiffness-scale") && i + 1 < argc) {
+			char *end;
+			stiffness = strtod(argv[++i], &end);
+			if (*end || !(stiffness >= 0.5 && stiffness <= 2.0))
+				bench_die("--stiffness-scale", "0.5 to 2");
+		} else {
+			bench_die(argv[i], "an unknown option (--closed-loop, --stiffness-scale S)");
+		}
+	}
 	struct loop_figures nominal_f;
 	static struct bench_config base, cfg;
 	static struct bench b;
 	int missed = 0;
-	double worst_acc = 0, worst_com = 0, worst_off = 0, worst_gain = 0, sum2 = 0;
+	double worst_acc = 0, worst_com = 0, worst_off = 0, worst_gain = 0, worst_k = 0, sum2 = 0;
 	long n_acc = 0;
 
 	bench_load(MAGLEV_SOURCE_DIR, &base);
@@ -190,13 +208,15 @@ int main(int argc, char **argv)
 		print_figures("", &nominal_f);
 	}
 	printf("| rig | accel scale: worst error, rms | centre of mass: worst error | gains: worst "
-	       "error (identified) | offsets: worst error (identified) | rig time |\n");
-	printf("|---|---|---|---|---|---|\n");
+	       "error (identified) | offsets: worst error (identified) | stiffness: error | rig "
+	       "time |\n");
+	printf("|---|---|---|---|---|---|---|\n");
 	for (int n = 0; n < rigs; n++) {
 		const uint64_t seed = first + (uint64_t)n;
 		char err[512];
 		cfg = base;
 		calib_random_deviation(&cfg, seed, true);
+		cfg.plant.stiffness_scale = stiffness;
 		if (bench_open(&b, &cfg, err, sizeof(err)))
 			bench_die("bench_open", err);
 		struct bench_cmd cmd;
@@ -239,7 +259,10 @@ int main(int argc, char **argv)
 				no++;
 			}
 		}
-		const bool ok = na == cfg.rig.n_coils && wa < 0.02 && wc < 50e-6 && wo < 2e-6;
+		const double ek = fabs(fit.stiffness_scale / stiffness - 1.0); /* (NaN: missed) */
+		const bool ok = na == cfg.rig.n_coils && wa < 0.02 && wc < 50e-6 && wo < 2e-6 &&
+				ek < 0.02;
+		worst_k = fmax(worst_k, isfinite(ek) ? ek : 1.0);
 		missed += !ok;
 		worst_acc = fmax(worst_acc, wa);
 		worst_com = fmax(worst_com, wc);
@@ -248,9 +271,9 @@ int main(int argc, char **argv)
 		sum2 += s2;
 		n_acc += na;
 		printf("| %llu | %.2f %%, %.2f %% (%d) | %.1f um (%d axes) | %.2f %% (%d) | %.2f um (%d) | "
-		       "%.1f s |%s\n",
+		       "%.2f %% | %.1f s |%s\n",
 		       (unsigned long long)seed, 100 * wa, 100 * sqrt(s2 / (na ? na : 1)), na, 1e6 * wc,
-		       nc, 100 * wg, ng, 1e6 * wo, no, rep.rig_time_s, ok ? "" : " MISSED");
+		       nc, 100 * wg, ng, 1e6 * wo, no, 100 * ek, rep.rig_time_s, ok ? "" : " MISSED");
 		fflush(stdout);
 		bench_cmd_destroy(&cmd);
 		bench_close(&b);
@@ -282,9 +305,10 @@ int main(int argc, char **argv)
 		}
 		fflush(stdout);
 	}
-	printf("\n%d rigs: accel scales worst %.2f %% (rms %.2f %%), centre of mass worst %.1f um, "
-	       "gains worst %.2f %%, offsets worst %.2f um; %d missed a bound\n",
-	       rigs, 100 * worst_acc, 100 * sqrt(sum2 / (n_acc ? n_acc : 1)), 1e6 * worst_com,
-	       100 * worst_gain, 1e6 * worst_off, missed);
+	printf("\n%d rigs (stiffness scale %.3f): accel scales worst %.2f %% (rms %.2f %%), centre "
+	       "of mass worst %.1f um, gains worst %.2f %%, offsets worst %.2f um, stiffness worst "
+	       "%.2f %%; %d missed a bound\n",
+	       rigs, stiffness, 100 * worst_acc, 100 * sqrt(sum2 / (n_acc ? n_acc : 1)),
+	       1e6 * worst_com, 100 * worst_gain, 1e6 * worst_off, 100 * worst_k, missed);
 	return missed ? 1 : 0;
 }

@@ -22,6 +22,13 @@
  *   sensor_gain[k]       each gap sensor's slope: relative gains from the rigid platform's
  *                        geometry (8 sensors, 6 axes: their readings must agree), each
  *                        group's common gain from the dynamics and the weight.
+ *   stiffness_scale      the rig's stiffness at the bias against the calibrated model's (K at
+ *                        the hold's currents, each coil's part scaled with it): the paper
+ *                        measured 5 Hz where its model said 4.2 Hz, a stiffness 42 % off.
+ *                        From static holds at poses displaced both ways along each axis
+ *                        (the currents that hold each pose: sum_j a_j (b_j dI_j - k_j dQ)
+ *                        balances the extra spring (s - 1) K dQ), the pairs' differences so
+ *                        that the columns' curvature cancels; and in the tones' dynamics.
  *   sensor_offset_m[k]   each one's error at its nominal gap, from its reading landed on the
  *                        pads (the mechanical reference): reading - nominal - gain x the
  *                        travel from the nominal gap to the landed one, so it is as good as
@@ -76,11 +83,24 @@ struct calib_tone {
 	double i_re[MAGLEV_MAX_COILS], i_im[MAGLEV_MAX_COILS];
 };
 
+/* A static hold at a pose displaced from the hold's: the goal's displacement along one
+ * axis (the holds come in pairs, +delta then -delta, on the same axis), and the mean
+ * currents and raw readings once it has settled. */
+struct calib_pose_hold {
+	int axis;
+	double delta;                            /* m or rad, from the hold's pose */
+	double current_a[MAGLEV_MAX_COILS];
+	double gap_m[MAGLEV_MAX_SENSORS];
+};
+
 /* Everything the experiments measured. */
 #define CALIB_MAX_TONES MAGLEV_MAX_COILS
+#define CALIB_MAX_POSE_HOLDS (2 * AX_COUNT)
 struct calib_data {
 	int n_tones;
 	struct calib_tone tone[CALIB_MAX_TONES];
+	int n_pose_holds;                        /* even: pairs (0: the stiffness not fitted) */
+	struct calib_pose_hold pose_hold[CALIB_MAX_POSE_HOLDS];
 	double hold_current_a[MAGLEV_MAX_COILS]; /* the mean currents in the hold, excitation off */
 	double hold_gap_m[MAGLEV_MAX_SENSORS];   /* and the mean raw readings there */
 	double landed_gap_m[MAGLEV_MAX_SENSORS]; /* the mean raw readings landed, coils off */
@@ -111,12 +131,15 @@ struct calib_data {
 #define CALIB_LANDED_FLOOR_M 0.3e-6     /* the description's landed pose: the pads' give
 					 * under the true mass and its centre */
 #define CALIB_GAIN_PRIOR 0.03           /* a gain not identified: 1, within 3 % */
+#define CALIB_STIFFNESS_SIGMA_MAX 0.05  /* of 1 */
+#define CALIB_STIFFNESS_FLOOR 0.01
 struct calib_fit {
 	int n_coils, n_sensors;
 	double coil_accel_scale[MAGLEV_MAX_COILS], coil_accel_scale_sigma[MAGLEV_MAX_COILS];
 	double com_offset_m[3], com_offset_m_sigma[3];
 	double sensor_gain[MAGLEV_MAX_SENSORS], sensor_gain_sigma[MAGLEV_MAX_SENSORS];
 	double sensor_offset_m[MAGLEV_MAX_SENSORS], sensor_offset_m_sigma[MAGLEV_MAX_SENSORS];
+	double stiffness_scale, stiffness_scale_sigma;
 	double delay_s;                 /* the readings' delay after the currents, fitted */
 	double group_scale[2];          /* the vertical and the across sensors' common gains */
 	double residual_rms_m_s2;       /* the dynamic fit's, in the metric below */
@@ -152,10 +175,11 @@ void calib_metric(const struct lin_model *m, double w[AX_COUNT]);
  *  1. The sensors' relative gains from geometry alone: a rigid platform moves 6 axes, its
  *     8 sensors read 2 combinations more, which their gains must make agree at every tone
  *     (within each group of sensors that share axes: docs/calibration.md).
- *  2. coil_accel_scale, com_offset_m, the delay and each group's common gain from the
- *     tones' dynamics and the hold's statics (the weight: the only absolute force), on the
- *     description's linear model m (B, K_coil at the bias, damping, inertia: the
- *     controller's). Then the offsets from the landed readings and the gains.
+ *  2. coil_accel_scale, com_offset_m, the delay, each group's common gain and (with pose
+ *     holds) the stiffness scale from the tones' dynamics, the hold's statics (the weight:
+ *     the only absolute force) and the pose holds' statics, on the description's linear
+ *     model m (B, K_coil at the bias, damping, inertia: the controller's). Then the
+ *     offsets from the landed readings and the gains.
  * 0, or MAGLEV_EINVAL (a coil never excited, sensors not in two groups of 4) /
  * MAGLEV_ESINGULAR with why in err. */
 int calib_fit(const struct rig *rig, const struct lin_model *m, const struct calib_data *d,
@@ -172,6 +196,7 @@ struct calib_correction {
 	double com_offset_m[3];
 	double sensor_gain[MAGLEV_MAX_SENSORS];
 	double sensor_offset_m[MAGLEV_MAX_SENSORS];
+	double stiffness_scale;            /* the model's stiffness at the bias times this */
 	double largest_scale_correction;   /* max |scale - 1| */
 	double largest_offset_m;           /* max |offset| */
 	bool beyond_validated;             /* the file says within_validated_range: false */

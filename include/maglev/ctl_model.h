@@ -39,6 +39,15 @@ struct ctl_model_config {
 	 * stiffness, the biases solved again); calibrated false: the description's */
 	bool calibrated;
 	double coil_scale[MAGLEV_MAX_COILS];
+	/* and its stiffness scale s: the stiffness at the bias, the linearisation's K, times
+	 * s; the (s - 1) K beyond the field's as lin.K_extra (about the nominal pose), which
+	 * the controller adds to W(q)'s bias wrench (calibrated false or s 1: none) */
+	double stiffness_scale;
+	/* and its centre of mass (maglev_platform, m): the weight's torque about the origin,
+	 * r x m g at the nominal pose, in lin.gravity_w (and bias_residual_w), which the
+	 * controller's bias wrench carries (the biases are not solved again: the allocation
+	 * adds the torque's currents every cycle) */
+	double com_offset_m[3];
 };
 
 struct ctl_model {

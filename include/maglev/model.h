@@ -21,7 +21,12 @@ struct lin_model {
 	double inertia[AX_COUNT];                     /* kg (X, Y, Z); kg m^2 (psi, phi, theta) */
 	double damping[AX_COUNT];                     /* N s/m; N m s */
 	double K_coil[MAGLEV_MAX_COILS][AX_COUNT][AX_COUNT]; /* stiffness of coil j at its bias */
-	double K[AX_COUNT][AX_COUNT];                 /* sum of K_coil: wrench = -K q */
+	double K[AX_COUNT][AX_COUNT];                 /* sum of K_coil (and K_extra): wrench =
+						       * -K q */
+	double K_extra[AX_COUNT][AX_COUNT];           /* the stiffness beyond the coils' pairs
+						       * (a calibration's stiffness_scale - 1 of
+						       * theirs, ctl_model.h; zero otherwise): in
+						       * K, not in K_coil or a W(q) */
 	double B[AX_COUNT][MAGLEV_MAX_COILS];         /* wrench per ampere of coil j */
 	double bias_a[MAGLEV_MAX_COILS];              /* operating-point currents */
 	double limit_a[MAGLEV_MAX_COILS];             /* |current| never exceeds this */

@@ -362,6 +362,9 @@ int bench_open(struct bench *b, const struct bench_config *cfg, char *err, size_
 	b->cfg.model.calibrated = b->cfg.calib.loaded;
 	for (int j = 0; j < MAGLEV_MAX_COILS; j++)
 		b->cfg.model.coil_scale[j] = b->cfg.calib.loaded ? b->cfg.calib.coil_accel_scale[j] : 1.0;
+	b->cfg.model.stiffness_scale = b->cfg.calib.loaded ? b->cfg.calib.stiffness_scale : 1.0;
+	for (int i = 0; i < 3; i++)
+		b->cfg.model.com_offset_m[i] = b->cfg.calib.loaded ? b->cfg.calib.com_offset_m[i] : 0.0;
 	if ((rc = ctl_model_build(&b->model, &b->cfg.rig, &b->cfg.model,
 				  b->plant_open ? b->plant.field : NULL,
 				  field_plant ? &b->plant.lin : NULL, why, sizeof(why)))) {

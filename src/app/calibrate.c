@@ -23,6 +23,16 @@ void calib_plan_default(struct calib_plan *p)
 	p->df_hz = 1.0;
 	p->amp_fraction = 0.1;
 	p->currents_commanded = false;
+	p->pose_step_trans_m = 0.3e-3;
+	p->pose_step_rot_rad = 6e-3;
+	p->pose_settle_s = 0.3;
+	p->pose_average_s = 0.4;
+}
+
+/* The pose holds the plan makes (0 or 2 per axis). */
+static int pose_holds(const struct calib_plan *p)
+{
+	return p->pose_step_trans_m > 0.0 ? 2 * AX_COUNT : 0;
 }
 
 int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
@@ -50,6 +60,18 @@ int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_h
 	if (!(p->df_hz > 0.0))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
 				   "the coils' frequencies must differ (df above 0)");
+	if (!(p->pose_step_trans_m >= 0.0 && p->pose_step_trans_m <= 0.5e-3) ||
+	    !(p->pose_step_rot_rad >= 0.0 && p->pose_step_rot_rad <= 10e-3) ||
+	    (p->pose_step_trans_m > 0.0) != (p->pose_step_rot_rad > 0.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "the pose steps: 0 to 0.5 mm and 0 to 10 mrad, both 0 (no pose "
+				   "holds) or both above 0, not %g m and %g rad",
+				   p->pose_step_trans_m, p->pose_step_rot_rad);
+	if (pose_holds(p) && (!(p->pose_settle_s >= 0.1 && p->pose_settle_s <= 5.0) ||
+			      !(p->pose_average_s >= 0.1 && p->pose_average_s <= 5.0)))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "each pose hold's settling and averaging: 0.1 to 5 s, not %g s "
+				   "and %g s", p->pose_settle_s, p->pose_average_s);
 	return 0;
 }
 
@@ -139,7 +161,8 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	memset(fit, 0, sizeof(*fit));
 	/* (the lift-off and the landing: about 1.3 s each on the package's rig) */
 	r.total_s = plan->landed_s + 1.3 + plan->hold_settle_s + plan->excite_settle_s +
-		    plan->window_s + 1.3;
+		    plan->window_s + 0.25 +
+		    pose_holds(plan) * (plan->pose_settle_s + plan->pose_average_s + 0.05) + 1.3;
 	if ((rc = calib_plan_check(plan, nc, b->cfg.loop.rate_hz, err, errlen)))
 		return rc;
 	for (int j = 0; j < nc; j++) {
@@ -200,7 +223,8 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		for (int k = 0; k < ns; k++)
 			data.hold_gap_m[k] += r.s.gap_m[k];
 		for (int j = 0; j < nc; j++)
-			data.hold_current_a[j] += r.s.current_meas_a[j];
+			data.hold_current_a[j] += plan->currents_commanded ? r.s.current_a[j]
+									   : r.s.current_meas_a[j];
 		n_hold++;
 	}
 
@@ -239,14 +263,90 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 				    aborted(&r) ? "aborted" : hold_lost(&r.s));
 	}
 
-	/* 4. land */
+	/* 4. the static holds at displaced poses: +step then -step on each axis, each settled
+	 * (the integral action takes the new statics) and averaged; the excitation has ended
+	 * by its lease (it is taken in a still hold only) */
+	data.n_pose_holds = 0;
+	if (pose_holds(plan)) {
+		progress(&r, "pose holds");
+		bench_cmd_excite(cmd, NULL, NULL, 0, 0.0);
+		const double t_off = r.s.t_s;
+		while (r.s.exciting)
+			if ((rc = step(&r)) || aborted(&r) || r.s.mode != CTL_HOLD ||
+			    r.s.t_s - t_off > 1.0)
+				return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO,
+					    err, errlen, "the excitation did not end (%s)",
+					    aborted(&r) ? "aborted" : hold_lost(&r.s));
+		double hold_pose[AX_COUNT];
+		memcpy(hold_pose, r.s.goal, sizeof(hold_pose));
+		for (int p = 0; p < pose_holds(plan); p++) {
+			struct calib_pose_hold *ph = &data.pose_hold[p];
+			const int axis = p / 2;
+			const double step_size = axis < 3 ? plan->pose_step_trans_m
+							  : plan->pose_step_rot_rad;
+			double goal[AX_COUNT];
+			memcpy(goal, hold_pose, sizeof(goal));
+			ph->axis = axis;
+			ph->delta = p % 2 ? -step_size : step_size;
+			goal[axis] += ph->delta;
+			bench_cmd_goal(cmd, goal);
+			/* the move, then the settling: the reference at the goal for pose_settle_s */
+			const double t_goal = r.s.t_s;
+			double t_there = NAN;
+			long n = 0;
+			while (n < lround(plan->pose_average_s * b->cfg.loop.rate_hz)) {
+				if ((rc = step(&r)) || aborted(&r) || r.s.mode != CTL_HOLD ||
+				    r.s.faults || r.s.gap_valid_mask != (1u << ns) - 1)
+					return fail(&r,
+						    rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO,
+						    err, errlen, "a pose hold ended (%s)",
+						    aborted(&r) ? "aborted" : hold_lost(&r.s));
+				if (r.s.t_s - t_goal > 5.0 + plan->pose_settle_s + plan->pose_average_s) {
+					char why[96];
+					snprintf(why, sizeof(why), "%s, %llu goals refused",
+						 maglev_axis_name(axis),
+						 (unsigned long long)r.s.goals_rejected);
+					return fail(&r, MAGLEV_ETIMEDOUT, err, errlen,
+						    "the pose hold on %s was not reached in 5 s", why);
+				}
+				if (memcmp(r.s.goal, goal, sizeof(goal)))
+					continue; /* (the loop has not taken it yet) */
+				bool at_goal = true;
+				for (int a = 0; a < AX_COUNT; a++)
+					at_goal = at_goal && r.s.ref[a] == goal[a];
+				if (!at_goal) {
+					t_there = NAN;
+					continue;
+				}
+				if (isnan(t_there))
+					t_there = r.s.t_s;
+				if (r.s.t_s - t_there < plan->pose_settle_s)
+					continue;
+				for (int k = 0; k < ns; k++)
+					ph->gap_m[k] += r.s.gap_m[k];
+				for (int j = 0; j < nc; j++)
+					ph->current_a[j] += plan->currents_commanded
+								    ? r.s.current_a[j]
+								    : r.s.current_meas_a[j];
+				n++;
+			}
+			for (int k = 0; k < ns; k++)
+				ph->gap_m[k] /= (double)n;
+			for (int j = 0; j < nc; j++)
+				ph->current_a[j] /= (double)n;
+			data.n_pose_holds++;
+		}
+		bench_cmd_goal(cmd, hold_pose);
+	}
+
+	/* 5. land */
 	progress(&r, "landing");
 	land(&r);
 	if (r.s.mode != CTL_IDLE)
 		return maglev_errf(err, errlen, MAGLEV_ETIMEDOUT,
 				   "calibration: the landing did not end (%s)", hold_lost(&r.s));
 
-	/* 5. the fit */
+	/* 6. the fit */
 	progress(&r, "fit");
 	data.n_tones = nc;
 	for (int j = 0; j < nc; j++) {
@@ -414,7 +514,7 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 		   "# URDF's rig and the rig/, controller/ and ctl_model/ parameters it was made\n"
 		   "# against; bench.launch calibration:=FILE refuses it for another.\n"
 		   "calibration:\n");
-	fprintf(f, "  format: 1\n");
+	fprintf(f, "  format: 2\n");
 	fprintf(f, "  date: \"%s\"\n", date_utc);
 	fprintf(f, "  description_hash: \"%016llx\"\n", (unsigned long long)description_hash);
 	fprintf(f, "  backend: %s\n", backend);
@@ -436,6 +536,13 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 	yaml_list(f, "sensor_offset_m", fit->sensor_offset_m, fit->n_sensors,
 		  "each one's error at its nominal gap");
 	yaml_list(f, "sensor_offset_m_sigma", fit->sensor_offset_m_sigma, fit->n_sensors, "");
+	if (isfinite(fit->stiffness_scale))
+		fprintf(f, "  stiffness_scale: %.9g  # the stiffness at the bias, of the calibrated "
+			   "model's\n  stiffness_scale_sigma: %.9g\n",
+			fit->stiffness_scale, fit->stiffness_scale_sigma);
+	else
+		fprintf(f, "  stiffness_scale: null  # not identified (no pose holds, or its sigma "
+			   "above %g)\n  stiffness_scale_sigma: null\n", CALIB_STIFFNESS_SIGMA_MAX);
 	fprintf(f, "  delay_s: %.9g  # the readings after the currents\n", fit->delay_s);
 	fprintf(f, "  residual_rms_m_s2: %.6g\n", fit->residual_rms_m_s2);
 	fprintf(f, "  redundancy_rms_m: %.6g\n", fit->redundancy_rms_m);
@@ -443,6 +550,55 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 }
 
 /* ---- reading a calibration file */
+/* One value's text (an element of a list, or a scalar) into *out: null or ~ for the
+ * description's def; refused unless a finite number within lo .. hi. */
+static int read_value(const char *path, const char *key, const char *text, double def,
+		      double lo, double hi, double *out, char *err, size_t errlen)
+{
+	if (!strcmp(text, "null") || !strcmp(text, "~")) {
+		*out = def; /* not identified: the description's */
+		return 0;
+	}
+	/* YAML's own NaN and infinities (.nan, .inf, -.inf) are numbers, not finite ones */
+	const char *t = text + (text[0] == '-' || text[0] == '+');
+	if (!strcasecmp(t, ".nan") || !strcasecmp(t, ".inf"))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: %s: must be finite (null: not identified)",
+				   path, key);
+	char *end;
+	errno = 0;
+	const double v = strtod(text, &end);
+	if (end == text || *end || errno == ERANGE)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: %s: '%.32s' is not a number or null", path,
+				   key, text);
+	if (!isfinite(v))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: %s: must be finite (null: not identified)",
+				   path, key);
+	if (v < lo || v > hi)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "calibration %.200s: %s: %g is outside %g .. %g", path, key, v, lo,
+				   hi);
+	*out = v;
+	return 0;
+}
+
+static int read_scalar(struct params_store *st, const char *path, const char *name,
+		       double def, double lo, double hi, double *out, char *err, size_t errlen)
+{
+	char key[96], text[64];
+	struct param_source src = params_store_source(st);
+	snprintf(key, sizeof(key), "calibration/%s", name);
+	if (params_store_list_len(st, key) >= 0)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration %.200s: %s: must be one value, not a list", path, key);
+	if (src.get_str(src.ctx, key, text, sizeof(text)))
+		return maglev_errf(err, errlen, MAGLEV_ENOENT, "calibration %.200s: %s: missing",
+				   path, key);
+	return read_value(path, key, text, def, lo, hi, out, err, errlen);
+}
+
 static int read_list(struct params_store *st, const char *path, const char *name, int n,
 		     double def, double lo, double hi, double *out, char *err, size_t errlen)
 {
@@ -465,32 +621,9 @@ static int read_list(struct params_store *st, const char *path, const char *name
 		if (src.get_str(src.ctx, ek, text, sizeof(text)))
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
 					   "calibration %.200s: %s: not a value", path, ek);
-		if (!strcmp(text, "null") || !strcmp(text, "~")) {
-			out[i] = def; /* not identified: the description's */
-			continue;
-		}
-		/* YAML's own NaN and infinities (.nan, .inf, -.inf) are numbers, not finite ones */
-		const char *t = text + (text[0] == '-' || text[0] == '+');
-		if (!strcasecmp(t, ".nan") || !strcasecmp(t, ".inf"))
-			return maglev_errf(err, errlen, MAGLEV_EINVAL,
-					   "calibration %.200s: %s: must be finite (null: not identified)",
-					   path, ek);
-		char *end;
-		errno = 0;
-		const double v = strtod(text, &end);
-		if (end == text || *end || errno == ERANGE)
-			return maglev_errf(err, errlen, MAGLEV_EINVAL,
-					   "calibration %.200s: %s: '%.32s' is not a number or null",
-					   path, ek, text);
-		if (!isfinite(v))
-			return maglev_errf(err, errlen, MAGLEV_EINVAL,
-					   "calibration %.200s: %s: must be finite (null: not identified)",
-					   path, ek);
-		if (v < lo || v > hi)
-			return maglev_errf(err, errlen, MAGLEV_ERANGE,
-					   "calibration %.200s: %s: %g is outside %g .. %g", path, ek, v,
-					   lo, hi);
-		out[i] = v;
+		int rc = read_value(path, ek, text, def, lo, hi, &out[i], err, errlen);
+		if (rc)
+			return rc;
 	}
 	return 0;
 }
@@ -509,10 +642,12 @@ int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_s
 	if ((rc = params_store_load_yaml(&st, path, "", why, sizeof(why))))
 		return maglev_errf(err, errlen, rc, "calibration: %s", why);
 	struct param_source src = params_store_source(&st);
-	if (src.get_str(src.ctx, "calibration/format", text, sizeof(text)) || strcmp(text, "1"))
+	if (src.get_str(src.ctx, "calibration/format", text, sizeof(text)) || strcmp(text, "2"))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "calibration %.200s: not a calibration of format 1 "
-				   "(calibration/format)", path);
+				   "calibration %.200s: not a calibration of format 2 "
+				   "(calibration/format%s)", path,
+				   !strcmp(text, "1") ? " 1: made before the stiffness was identified; "
+							"calibrate again" : "");
 	if (src.get_str(src.ctx, "calibration/description_hash", text, sizeof(text)) ||
 	    strlen(text) != 16 || strspn(text, "0123456789abcdef") != 16)
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
@@ -540,7 +675,9 @@ int calib_file_load(const char *path, uint64_t expect_hash, int n_coils, int n_s
 	    (rc = read_list(&st, path, "sensor_gain", n_sensors, 1.0, 0.8, 1.2, x.sensor_gain,
 			    err, errlen)) ||
 	    (rc = read_list(&st, path, "sensor_offset_m", n_sensors, 0.0, -1e-3, 1e-3,
-			    x.sensor_offset_m, err, errlen)))
+			    x.sensor_offset_m, err, errlen)) ||
+	    (rc = read_scalar(&st, path, "stiffness_scale", 1.0, 0.25, 4.0, &x.stiffness_scale,
+			      err, errlen)))
 		return rc;
 	/* what the tool flagged (optional: reported, not refused) */
 	if (!src.get_str(src.ctx, "calibration/within_validated_range", text, sizeof(text)))

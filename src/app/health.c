@@ -531,8 +531,9 @@ void health_calibration(const struct health_input *in, struct health_status *out
 		com = fmax(com, fabs(c->com_offset_m[i]));
 	summary(out, c->beyond_validated || c->excite_clamped ? HEALTH_WARN : HEALTH_OK,
 		"%.160s of %s: coil scales corrected by up to %.1f %%, sensor offsets by up to "
-		"%.1f um%s%s",
+		"%.1f um, the stiffness by %+.1f %%%s%s",
 		c->path, c->date, 100.0 * c->largest_scale_correction, 1e6 * c->largest_offset_m,
+		100.0 * (c->stiffness_scale - 1.0),
 		c->beyond_validated ? "; made beyond the validated range (its values may be "
 				      "biased beyond their sigmas)" : "",
 		c->excite_clamped ? "; its excitation was clamped at a limit" : "");
@@ -543,7 +544,8 @@ void health_calibration(const struct health_input *in, struct health_status *out
 	add(out, "excitation clamped (cycles)", "%llu", (unsigned long long)c->excite_clamped);
 	add_num(out, "largest coil scale correction (%)", 100.0 * c->largest_scale_correction);
 	add_num(out, "largest sensor offset (um)", 1e6 * c->largest_offset_m);
-	add(out, "centre of mass (um)", "%.1f %.1f %.1f (reported; not yet in the controller's "
+	add(out, "stiffness scale", "%.4f", c->stiffness_scale);
+	add(out, "centre of mass (um)", "%.1f %.1f %.1f (the weight's torque in the controller's "
 					 "model)", 1e6 * c->com_offset_m[0], 1e6 * c->com_offset_m[1],
 	    1e6 * c->com_offset_m[2]);
 	const struct rig *rig = &in->bench->cfg.rig;

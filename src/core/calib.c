@@ -106,9 +106,11 @@ void calib_metric(const struct lin_model *m, double w[AX_COUNT])
 }
 
 /* ---- small dense helpers */
-#define FIT_MAX_P (MAGLEV_MAX_COILS + 6) /* a, r, the delay, two groups' inverse gains */
+#define FIT_MAX_P (MAGLEV_MAX_COILS + 7) /* a, r, the delay, two groups' inverse gains, the
+						* stiffness scale */
 _Static_assert(FIT_MAX_P <= LA_CHOL_MAX_N, "the fit's normal equations fit la_cholesky");
-#define FIT_MAX_ROWS (MAGLEV_MAX_COILS * 2 * AX_COUNT + AX_COUNT)
+#define FIT_MAX_ROWS \
+	(MAGLEV_MAX_COILS * 2 * AX_COUNT + AX_COUNT + CALIB_MAX_POSE_HOLDS / 2 * AX_COUNT)
 
 /* Eigen-decomposition of the symmetric n x n A (n <= MAGLEV_MAX_SENSORS) by Jacobi
  * rotations: eigenvalues in lam, eigenvectors in the columns of V. */
@@ -297,7 +299,8 @@ static int relative_gains(const double *J, int ns, const struct groups *g, int g
 	return 0;
 }
 
-/* ---- stage 2: theta = a[n_coils], r[3], delay, u[n_groups] (each group's inverse gain) */
+/* ---- stage 2: theta = a[n_coils], r[3], delay, u[n_groups] (each group's inverse gain),
+ * and with pose holds s (the stiffness scale) */
 struct fit_ctx {
 	const struct lin_model *m;
 	const struct calib_data *d;
@@ -306,6 +309,7 @@ struct fit_ctx {
 	const double *gamma;            /* stage 1's relative inverse gains */
 	double travel[MAGLEV_MAX_SENSORS]; /* landed gap - nominal gap, described */
 	int n_coils, n_sensors, n_p, n_rows;
+	bool has_s;                     /* the stiffness scale is fitted (pose holds) */
 	double metric[AX_COUNT];
 };
 
@@ -317,12 +321,63 @@ static void pose_of_gaps(const struct fit_ctx *f, const double *x, double q[AX_C
 			q[a] = NAN;
 }
 
+/* The pose raw readings (gap_m) say, each sensor's inverse gain ig applied: gap - nominal =
+ * (reading - landed) / gain + travel (the offsets cancel against the landed readings). */
+static void pose_of_readings(const struct fit_ctx *f, const double *gap_m, const double *ig,
+			     double q[AX_COUNT])
+{
+	double x[MAGLEV_MAX_SENSORS];
+	for (int k = 0; k < f->n_sensors; k++)
+		x[k] = (gap_m[k] - f->d->landed_gap_m[k]) * ig[k] + f->travel[k];
+	pose_of_gaps(f, x, q);
+}
+
+/* Each coil's wrench per ampere at pose q, b_j(q) = B_j - (K_coil_j / bias_j) q (K_coil_j
+ * is bias_j times its column's slope; a coil without bias has no K_coil to take it from). */
+static void columns_at(const struct lin_model *m, const double q[AX_COUNT],
+		       double Bq[AX_COUNT][MAGLEV_MAX_COILS])
+{
+	for (int j = 0; j < m->n_coils; j++)
+		for (int k = 0; k < AX_COUNT; k++) {
+			double slope_q = 0.0;
+			for (int b = 0; b < AX_COUNT && m->bias_a[j] != 0.0; b++)
+				slope_q += m->K_coil[j][k][b] * q[b] / m->bias_a[j];
+			Bq[k][j] = m->B[k][j] - slope_q;
+		}
+}
+
+/* The wrench that the coils at currents i_a, through the scaled columns at pose q, the
+ * stiffness beyond the field's ((s - 1) of the field's at the hold's currents, kh_j of coil
+ * j's bias each; about the nominal pose, as the controller's model takes it: ctl_model.h)
+ * and the weight at the centre r leave unbalanced: zero in a static hold. */
+static void static_wrench(const struct lin_model *m, const double *a, double s,
+			  const double *kh, const double r[3], const double q[AX_COUNT],
+			  const double *i_a, double w[AX_COUNT])
+{
+	double Bq[AX_COUNT][MAGLEV_MAX_COILS];
+	columns_at(m, q, Bq);
+	for (int k = 0; k < AX_COUNT; k++) {
+		w[k] = m->gravity_w[k]; /* the weight, about the origin; r moves it below */
+		for (int j = 0; j < m->n_coils; j++) {
+			double kq = 0.0;
+			for (int b = 0; b < AX_COUNT && s != 1.0; b++)
+				kq += m->K_coil[j][k][b] * q[b];
+			w[k] += a[j] * (Bq[k][j] * i_a[j] - (s - 1.0) * kh[j] * kq);
+		}
+	}
+	double fg[3] = {0.0, 0.0, m->gravity_w[AX_Z]}, rxf[3];
+	la_cross(r, fg, rxf);
+	for (int k = 0; k < 3; k++)
+		w[3 + k] += rxf[k];
+}
+
 static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 {
 	const struct lin_model *m = f->m;
 	const struct calib_data *d = f->d;
 	const int nc = f->n_coils, ns = f->n_sensors;
 	const double *a = theta, *r = theta + nc, delay = theta[nc + 3], *u = theta + nc + 4;
+	const double s_k = f->has_s ? theta[nc + 4 + f->g->n] : 1.0;
 	double ig[MAGLEV_MAX_SENSORS]; /* each sensor's inverse gain */
 	int row = 0;
 
@@ -331,22 +386,17 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 	/* the hold's pose, as the corrected readings say (gap - nominal = (hold - landed) /
 	 * gain + travel): the tones and the statics are both taken there, up to 20 um and
 	 * 400 urad off the nominal pose when the sensors have offsets. Each coil's wrench per
-	 * ampere there, b_j(q) = B_j - (K_coil_j / bias_j) q (K_coil_j is bias_j times its
-	 * column's slope): both the dynamics and the weight are read through the same columns.
-	 * (With the description's B_j at the nominal pose in the dynamics, the scales take the
-	 * columns' change over the 11 um to the hold, and the statics' stiffness term counted
-	 * it twice: 0.13 % on the vertical sensors' gain.) */
-	double x[MAGLEV_MAX_SENSORS], qh[AX_COUNT], Bh[AX_COUNT][MAGLEV_MAX_COILS];
-	for (int k = 0; k < ns; k++)
-		x[k] = (d->hold_gap_m[k] - d->landed_gap_m[k]) * ig[k] + f->travel[k];
-	pose_of_gaps(f, x, qh);
+	 * ampere there (columns_at): both the dynamics and the weight are read through the
+	 * same columns. (With the description's B_j at the nominal pose in the dynamics, the
+	 * scales take the columns' change over the 11 um to the hold, and the statics'
+	 * stiffness term counted it twice: 0.13 % on the vertical sensors' gain.) */
+	double qh[AX_COUNT], Bh[AX_COUNT][MAGLEV_MAX_COILS], kh[MAGLEV_MAX_COILS];
+	pose_of_readings(f, d->hold_gap_m, ig, qh);
+	columns_at(m, qh, Bh);
+	/* each coil's stiffness at the hold's current, of its K_coil (a pair's stiffness is
+	 * linear in its current: K_coil is at the model's bias) */
 	for (int j = 0; j < nc; j++)
-		for (int k = 0; k < AX_COUNT; k++) {
-			double slope_q = 0.0; /* (a coil without bias has no K_coil to take it from) */
-			for (int b = 0; b < AX_COUNT && m->bias_a[j] != 0.0; b++)
-				slope_q += m->K_coil[j][k][b] * qh[b] / m->bias_a[j];
-			Bh[k][j] = m->B[k][j] - slope_q;
-		}
+		kh[j] = m->bias_a[j] != 0.0 ? d->hold_current_a[j] / m->bias_a[j] : 0.0;
 	for (int t = 0; t < d->n_tones; t++) {
 		const struct calib_tone *tn = &d->tone[t];
 		const double w = 2.0 * MAGLEV_PI * tn->f_hz;
@@ -367,9 +417,9 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 		double model_r[AX_COUNT] = {0}, model_i[AX_COUNT] = {0};
 		for (int j = 0; j < nc; j++) {
 			/* coil j's wrench: B_j I_j - K_j Q, its stiffness that of the hold's current
-			 * (a pair's stiffness is linear in it: K_coil is at the model's bias) */
+			 * times the stiffness scale */
 			double wr[AX_COUNT], wi[AX_COUNT], ar[AX_COUNT], ai[AX_COUNT];
-			const double ks = m->bias_a[j] != 0.0 ? d->hold_current_a[j] / m->bias_a[j] : 0.0;
+			const double ks = kh[j] * s_k;
 			for (int k = 0; k < AX_COUNT; k++) {
 				double kr = 0.0, ki = 0.0;
 				for (int b = 0; b < AX_COUNT; b++) {
@@ -384,6 +434,31 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 			for (int k = 0; k < AX_COUNT; k++) {
 				model_r[k] += a[j] * ar[k];
 				model_i[k] += a[j] * ai[k];
+			}
+		}
+		/* the lift about the centre as it turns: the coils' forces act about r rotated
+		 * with the platform, R r = r + dtheta x r, so the lift (the weight's, -gravity_w
+		 * in the description's mass, as the scales are) adds -(dtheta x r) x F_lift to
+		 * the torque about the centre: a pendulum's stiffness, m g r_z on roll and
+		 * pitch, that no coil's scale makes (without it the centre of mass's z came out
+		 * 65 um off on a rig whose every coil is 23 % weak) */
+		{
+			const double lift[3] = {0.0, 0.0, -m->gravity_w[AX_Z]};
+			double tr[AX_COUNT] = {0}, ti[AX_COUNT] = {0}, gr[AX_COUNT], gi[AX_COUNT];
+			double dr3[3], di3[3], x[3];
+			la_cross(&qr[3], r, dr3);
+			la_cross(&qi[3], r, di3);
+			la_cross(dr3, lift, x);
+			for (int k = 0; k < 3; k++)
+				tr[3 + k] = -x[k];
+			la_cross(di3, lift, x);
+			for (int k = 0; k < 3; k++)
+				ti[3 + k] = -x[k];
+			calib_accel_of_wrench(m, r, tr, gr);
+			calib_accel_of_wrench(m, r, ti, gi);
+			for (int k = 0; k < AX_COUNT; k++) {
+				model_r[k] += gr[k];
+				model_i[k] += gi[k];
 			}
 		}
 		/* the damping's wrench, -D jw Q, unscaled (the rig's damping is not the coils') */
@@ -402,21 +477,26 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 	}
 	/* the hold's statics: the coils carry the weight (the only absolute force), each
 	 * through its column at the hold's pose (the force is linear in the current) */
-	double wsum[AX_COUNT] = {0}, acc[AX_COUNT];
-	for (int j = 0; j < nc; j++)
-		for (int k = 0; k < AX_COUNT; k++)
-			wsum[k] += a[j] * Bh[k][j] * d->hold_current_a[j];
-	for (int k = 0; k < AX_COUNT; k++)
-		wsum[k] += m->gravity_w[k]; /* the weight, about the origin; r moves it below */
-	{
-		double fg[3] = {0.0, 0.0, m->gravity_w[AX_Z]}, rxf[3];
-		la_cross(r, fg, rxf);
-		for (int k = 0; k < 3; k++)
-			wsum[3 + k] += rxf[k];
-	}
+	double wsum[AX_COUNT], acc[AX_COUNT];
+	static_wrench(m, a, s_k, kh, r, qh, d->hold_current_a, wsum);
 	calib_accel_of_wrench(m, r, wsum, acc);
 	for (int k = 0; k < AX_COUNT; k++)
 		res[row++] = f->metric[k] * acc[k];
+	/* the pose holds' statics, a pair's difference: each pose's through its own columns,
+	 * so that what the columns' linear change leaves (their curvature, even in the
+	 * displacement) cancels between +delta and -delta, and the weight with it */
+	for (int p = 0; p + 1 < d->n_pose_holds; p += 2) {
+		double qp[AX_COUNT], qm[AX_COUNT], wp[AX_COUNT], wm[AX_COUNT], dw[AX_COUNT];
+		pose_of_readings(f, d->pose_hold[p].gap_m, ig, qp);
+		pose_of_readings(f, d->pose_hold[p + 1].gap_m, ig, qm);
+		static_wrench(m, a, s_k, kh, r, qp, d->pose_hold[p].current_a, wp);
+		static_wrench(m, a, s_k, kh, r, qm, d->pose_hold[p + 1].current_a, wm);
+		for (int k = 0; k < AX_COUNT; k++)
+			dw[k] = wp[k] - wm[k];
+		calib_accel_of_wrench(m, r, dw, acc);
+		for (int k = 0; k < AX_COUNT; k++)
+			res[row++] = f->metric[k] * acc[k];
+	}
 }
 
 static double sumsq(const double *x, int n)
@@ -523,8 +603,13 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 	}
 	out->redundancy_rms_m = rms;
 	/* 2. the dynamics and the statics */
-	f.n_p = f.n_coils + 4 + g.n;
-	f.n_rows = 2 * AX_COUNT * d->n_tones + AX_COUNT;
+	if (d->n_pose_holds < 0 || d->n_pose_holds > CALIB_MAX_POSE_HOLDS || d->n_pose_holds % 2)
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "calibration: %d pose holds (pairs, at most %d)", d->n_pose_holds,
+				   CALIB_MAX_POSE_HOLDS);
+	f.has_s = d->n_pose_holds > 0;
+	f.n_p = f.n_coils + 4 + g.n + (f.has_s ? 1 : 0);
+	f.n_rows = 2 * AX_COUNT * d->n_tones + AX_COUNT + AX_COUNT * (d->n_pose_holds / 2);
 	if (f.n_rows > FIT_MAX_ROWS || f.n_rows < 2 * f.n_p)
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
 				   "calibration: %d tones for %d unknowns", d->n_tones, f.n_p);
@@ -536,6 +621,8 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 	theta[f.n_coils + 3] = d->delay0_s;
 	for (int gi = 0; gi < g.n; gi++)
 		theta[f.n_coils + 4 + gi] = 1.0;
+	if (f.has_s)
+		theta[f.n_coils + 4 + g.n] = 1.0;
 	double lambda = 1e-6, cost;
 	residuals(&f, theta, res);
 	cost = sumsq(res, f.n_rows);
@@ -612,6 +699,14 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 	out->beyond_validated = out->beyond_validated ||
 				!(mean >= CALIB_VALIDATED_MEAN_MIN && mean <= CALIB_VALIDATED_MEAN_MAX);
 	out->delay_s = theta[nc + 3];
+	out->stiffness_scale = out->stiffness_scale_sigma = NAN;
+	if (f.has_s) {
+		const double sg = hypot(sigma[nc + 4 + g.n], CALIB_STIFFNESS_FLOOR);
+		if (sg <= CALIB_STIFFNESS_SIGMA_MAX) {
+			out->stiffness_scale = theta[nc + 4 + g.n];
+			out->stiffness_scale_sigma = sg;
+		}
+	}
 	out->residual_rms_m_s2 = sqrt(cost / (double)f.n_rows);
 	/* the gains (1 / (gamma u)) and the offsets: landed reading - nominal - gain x travel */
 	for (int k = 0; k < f.n_sensors; k++) {

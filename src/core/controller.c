@@ -689,9 +689,13 @@ static void step_feedback(struct controller *c, double t_s, const struct est_sta
 	if (at_pose) {
 		c->alloc_linear = false;
 		for (int a = 0; a < AX_COUNT; a++) {
-			wbias[a] = a == AX_Z ? -c->weight_n : 0.0;
+			wbias[a] = m->gravity_w[a]; /* (the weight; with a calibrated centre of
+						     * mass its torque too: ctl_model.h) */
 			for (int j = 0; j < m->n_coils; j++)
 				wbias[a] += W[a][j] * m->bias_a[j];
+			/* a calibrated stiffness beyond the field's (ctl_model.h) */
+			for (int b = 0; b < AX_COUNT; b++)
+				wbias[a] -= m->K_extra[a][b] * est->q[b];
 		}
 	} else {
 		if (c->wmap) {
@@ -970,7 +974,7 @@ static void step_allocate(struct controller *c, struct hw_command *out)
 						     ? (const double(*)[MAGLEV_MAX_COILS])c->wmap_W
 						     : m->B;
 	for (int a = 0; a < AX_COUNT; a++) {
-		double w = c->wrench_bias[a] + (a == AX_Z ? c->weight_n : 0.0);
+		double w = c->wrench_bias[a] - m->gravity_w[a];
 		for (int j = 0; j < m->n_coils; j++)
 			w += M[a][j] * (out->current_a[j] - m->bias_a[j]);
 		c->wrench_cmd[a] = w;

@@ -27,9 +27,51 @@ const char *ctl_model_kind_name(int kind)
 	return kind >= 0 && kind < (int)MAGLEV_ARRAY_SIZE(kind_names) - 1 ? kind_names[kind] : "?";
 }
 
+/* A calibration's stiffness scale: (s - 1) of the model's stiffness at the bias beyond
+ * the field's (K_extra), in K. */
+static void scale_stiffness(struct lin_model *lin, const struct ctl_model_config *cfg)
+{
+	const double s = cfg->calibrated ? cfg->stiffness_scale : 1.0;
+	for (int a = 0; a < AX_COUNT; a++)
+		for (int b = 0; b < AX_COUNT; b++) {
+			lin->K_extra[a][b] = s != 1.0 ? (s - 1.0) * lin->K[a][b] : 0.0;
+			lin->K[a][b] += lin->K_extra[a][b];
+		}
+}
+
+static int build(struct ctl_model *m, const struct rig *rig, const struct ctl_model_config *cfg,
+		 struct field_rig *tables, const struct lin_model *tables_lin, char *err,
+		 size_t errlen);
+
 int ctl_model_build(struct ctl_model *m, const struct rig *rig,
 		    const struct ctl_model_config *cfg, struct field_rig *tables,
 		    const struct lin_model *tables_lin, char *err, size_t errlen)
+{
+	if (cfg->calibrated && !(cfg->stiffness_scale > 0.0 && isfinite(cfg->stiffness_scale)))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "ctl_model: a stiffness scale of %g", cfg->stiffness_scale);
+	for (int i = 0; i < 3 && cfg->calibrated; i++)
+		if (!(fabs(cfg->com_offset_m[i]) <= 0.01))
+			return maglev_errf(err, errlen, MAGLEV_EINVAL,
+					   "ctl_model: a centre of mass %g m off", cfg->com_offset_m[i]);
+	int rc = build(m, rig, cfg, tables, tables_lin, err, errlen);
+	if (rc)
+		return rc;
+	scale_stiffness(&m->lin, cfg);
+	if (cfg->calibrated) {
+		/* the weight at the centre of mass: its torque about the origin, r x (0, 0, -m g) */
+		const double *r = cfg->com_offset_m, fz = m->lin.gravity_w[AX_Z];
+		m->lin.gravity_w[AX_PSI] = r[1] * fz;
+		m->lin.gravity_w[AX_PHI] = -r[0] * fz;
+		m->lin.gravity_w[AX_THETA] = 0.0;
+		model_bias_residual(rig, &m->lin);
+	}
+	return 0;
+}
+
+static int build(struct ctl_model *m, const struct rig *rig, const struct ctl_model_config *cfg,
+		 struct field_rig *tables, const struct lin_model *tables_lin, char *err,
+		 size_t errlen)
 {
 	const double q0[AX_COUNT] = {0};
 	int rc;

@@ -41,9 +41,10 @@ static void usage(FILE *f)
 		"\n"
 		"Calibrates the rig against its description (docs/calibration.md): reads the gap\n"
 		"sensors landed, lifts off, adds a multisine to the hold's currents (coil j at\n"
-		"F0 + j DF Hz), lands, fits each coil's current-to-acceleration scale, the centre of\n"
-		"mass and the sensors' gains and offsets, with their sigmas, and writes FILE (YAML).\n"
-		"About 10 s of rig time; on the simulated rig the loop is stepped, faster than real\n"
+		"F0 + j DF Hz), holds at poses displaced either way along each axis, lands, fits\n"
+		"each coil's current-to-acceleration scale, the centre of mass, the stiffness and\n"
+		"the sensors' gains and offsets, with their sigmas, and writes FILE (YAML).\n"
+		"About 19 s of rig time; on the simulated rig the loop is stepped, faster than real\n"
 		"time. Ctrl-C lands.\n"
 		"\n"
 		"  --out FILE            the calibration file to write (required)\n"
@@ -61,6 +62,9 @@ static void usage(FILE *f)
 		"  --df HZ               the step between coils' frequencies, Hz (default: 1)\n"
 		"  --amplitude FRACTION  each coil's amplitude, of its current limit, 0 to 0.25\n"
 		"                        (default: 0.1)\n"
+		"  --pose-step M,RAD     the pose holds' displacement along x, y, z and about roll,\n"
+		"                        pitch, yaw; 0,0: none, the stiffness not identified\n"
+		"                        (default: 0.0003,0.006)\n"
 		"  --realtime            on the simulated rig: run the loop in its thread, in real time\n"
 		"                        (default: stepped)\n"
 		"  --quiet               no progress lines (default: a line per phase)\n"
@@ -91,7 +95,7 @@ struct io_ctx {
 };
 
 /* Stepped: one cycle, then its snapshot. Running: the oldest cycle in the ring, its
- * readings, currents, mode and faults; the rest (the excitation's state, the counters)
+ * readings, currents, pose, reference, goal, mode and faults; the rest (the excitation's state, the counters)
  * from the newest snapshot. A cycle the ring dropped (the tool fell 4 s behind) ends the
  * run: the lock-in needs every one. */
 static int next(void *ctx, struct maglev_snapshot *s)
@@ -118,6 +122,12 @@ static int next(void *ctx, struct maglev_snapshot *s)
 			s->faults = r->faults;
 			s->gap_valid_mask = r->gap_valid_mask;
 			memcpy(s->gap_m, r->gap_m, sizeof(s->gap_m));
+			/* (the pose holds wait for the reference to reach the goal: the same
+			 * cycle's, or the averaging starts while the platform still moves) */
+			memcpy(s->pose, r->pose, sizeof(s->pose));
+			memcpy(s->vel, r->vel, sizeof(s->vel));
+			memcpy(s->ref, r->ref, sizeof(s->ref));
+			memcpy(s->goal, r->goal, sizeof(s->goal));
 			memcpy(s->current_a, r->current_a, sizeof(s->current_a));
 			memcpy(s->current_meas_a, r->current_meas_a, sizeof(s->current_meas_a));
 			memcpy(s->truth_pose, r->truth_pose, sizeof(s->truth_pose));
@@ -156,7 +166,7 @@ int main(int argc, char **argv)
 	calib_plan_default(&plan);
 	enum {
 		OPT_OUT = CLI_OPT, OPT_DIR, OPT_BACKEND, OPT_INTERFACE, OPT_PLANT, OPT_SET, OPT_WINDOW,
-		OPT_F0, OPT_DF, OPT_AMPLITUDE, OPT_REALTIME, OPT_QUIET,
+		OPT_F0, OPT_DF, OPT_AMPLITUDE, OPT_POSE_STEP, OPT_REALTIME, OPT_QUIET,
 	};
 	static const struct option options[] = {
 		{"out", required_argument, NULL, OPT_OUT},
@@ -169,6 +179,7 @@ int main(int argc, char **argv)
 		{"f0", required_argument, NULL, OPT_F0},
 		{"df", required_argument, NULL, OPT_DF},
 		{"amplitude", required_argument, NULL, OPT_AMPLITUDE},
+		{"pose-step", required_argument, NULL, OPT_POSE_STEP},
 		{"realtime", no_argument, NULL, OPT_REALTIME},
 		{"quiet", no_argument, NULL, OPT_QUIET},
 		CLI_STD_OPTIONS,
@@ -197,6 +208,18 @@ int main(int argc, char **argv)
 		case OPT_F0: plan.f0_hz = bench_number("--f0", v); break;
 		case OPT_DF: plan.df_hz = bench_number("--df", v); break;
 		case OPT_AMPLITUDE: plan.amp_fraction = bench_number("--amplitude", v); break;
+		case OPT_POSE_STEP: {
+			char m[64];
+			const char *comma = strchr(v, ',');
+			if (!comma || (size_t)(comma - v) >= sizeof(m))
+				cli_usage_error(&cli, "--pose-step: M,RAD (e.g. 0.0003,0.006), not "
+						      "'%.32s'", v);
+			memcpy(m, v, (size_t)(comma - v));
+			m[comma - v] = '\0';
+			plan.pose_step_trans_m = bench_number("--pose-step", m);
+			plan.pose_step_rot_rad = bench_number("--pose-step", comma + 1);
+			break;
+		}
 		case OPT_REALTIME: realtime = 1; break;
 		case OPT_QUIET: quiet = 1; break;
 		default: cli_usage_error(&cli, "no positional arguments ('%s' is one)", v);
@@ -225,7 +248,8 @@ int main(int argc, char **argv)
 	 * (AMP_STATUS), too seldom for a lock-in at 40-53 Hz: there the setpoints */
 	plan.currents_commanded = strcmp(backend, "sim") != 0;
 	if (calib_plan_check(&plan, b.rig.n_coils, b.loop.rate_hz, err, sizeof(err)))
-		cli_usage_error(&cli, "the plan (--window, --f0, --df, --amplitude): %s", err);
+		cli_usage_error(&cli, "the plan (--window, --f0, --df, --amplitude, --pose-step): %s",
+				err);
 	/* the file: written beside FILE and renamed onto it once complete, so that a run that
 	 * fails leaves whatever was there; FILE itself must be a regular file or new (not a
 	 * device, a directory, a link's target's stand-in) */
@@ -339,16 +363,23 @@ int main(int argc, char **argv)
 	}
 	for (int i = 0; i < 3; i++)
 		n_com += isfinite(fit.com_offset_m[i]);
+	char stiff[64] = "the stiffness not identified", stiff_json[32] = "null";
+	if (isfinite(fit.stiffness_scale)) {
+		snprintf(stiff, sizeof(stiff), "the stiffness %.3f +- %.3f of the model's",
+			 fit.stiffness_scale, fit.stiffness_scale_sigma);
+		snprintf(stiff_json, sizeof(stiff_json), "%.6f", fit.stiffness_scale);
+	}
 	printf("calibrate: %.1f s of rig time (%.1f s of wall time); identified %d of %d coil "
 	       "scales (largest correction %.1f %%), %d of 3 centre-of-mass axes, %d of %d "
-	       "sensor gains, %d of %d offsets; wrote %s\n",
+	       "sensor gains, %d of %d offsets, %s; wrote %s\n",
 	       rep.rig_time_s, wall_s, n_acc, fit.n_coils, 100.0 * worst, n_com, n_gain,
-	       fit.n_sensors, n_off, fit.n_sensors, out);
+	       fit.n_sensors, n_off, fit.n_sensors, stiff, out);
 	printf("calibrate-json: {\"rig_time_s\": %.3f, \"wall_s\": %.3f, \"coil_scales\": %d, "
 	       "\"com_axes\": %d, \"sensor_gains\": %d, \"sensor_offsets\": %d, "
-	       "\"largest_correction\": %.6f, \"current_max_abs_a\": %.4f, "
-	       "\"description_hash\": \"%016llx\"}\n",
-	       rep.rig_time_s, wall_s, n_acc, n_com, n_gain, n_off, worst, rep.current_max_abs_a,
+	       "\"largest_correction\": %.6f, \"stiffness_scale\": %s, "
+	       "\"current_max_abs_a\": %.4f, \"description_hash\": \"%016llx\"}\n",
+	       rep.rig_time_s, wall_s, n_acc, n_com, n_gain, n_off, worst,
+	       stiff_json, rep.current_max_abs_a,
 	       (unsigned long long)hash);
 	return 0;
 }

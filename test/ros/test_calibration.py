@@ -104,6 +104,10 @@ class CalibrationTest(unittest.TestCase):
             # the sensors across the platform carried the offsets the file corrects
             self.assertAlmostEqual(float(values["gap_sensor_5 offset (um)"]), 15.0, delta=2.0)
             self.assertGreater(float(values["largest sensor offset (um)"]), 13.0)
+            # the stiffness, identified from the pose holds: the simulated rig's own (sim/
+            # stiffness_scale 1 here), and the centre of mass, both in the model now
+            self.assertAlmostEqual(float(values["stiffness scale"]), 1.0, delta=0.03)
+            self.assertIn("in the controller's model", values["centre of mass (um)"])
             # and the bench holds with it
             from maglev_bench.msg import MaglevState
             m = rospy.wait_for_message(ns + "/state", MaglevState, 30.0)

@@ -12,6 +12,7 @@
 
 #include "maglev/app/calibrate.h"
 #include "maglev/calib.h"
+#include "maglev/freevib.h"
 #include "maglev/linalg.h"
 #include "testlib.h"
 
@@ -146,7 +147,12 @@ static int step_cycle(void *ctx, struct maglev_snapshot *s)
 	return bench_snapshot(b->loop, s) ? 0 : MAGLEV_EIO;
 }
 
-static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
+/* Calibrate the rig of calib_random_deviation(seed, gains) with sim/stiffness_scale, and
+ * check every value against its truth; its configuration, fit and report into the
+ * pointers given (NULL: not wanted). */
+static void calibrate_a_deviated_rig(uint64_t seed, bool gains, double stiffness_scale,
+				     struct bench_config *cfg_out, struct calib_fit *fit_out,
+				     struct calib_report *rep_out)
 {
 	static struct bench_config cfg;
 	static struct bench b;
@@ -158,6 +164,7 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
 
 	test_bench_config(&cfg, "field");
 	calib_random_deviation(&cfg, seed, gains);
+	cfg.plant.stiffness_scale = stiffness_scale;
 	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
 	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
 	calib_plan_default(&plan);
@@ -211,6 +218,13 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
 		}
 	}
 	CHECK(reported >= 4); /* the sensors across the platform */
+	/* the stiffness: the plant's own beyond the field's, sim/stiffness_scale */
+	printf("  stiffness scale %.4f +- %.4f, truth %.4f\n", fit.stiffness_scale,
+	       fit.stiffness_scale_sigma, cfg.plant.stiffness_scale);
+	CHECK(isfinite(fit.stiffness_scale));
+	CHECK(fabs(fit.stiffness_scale / cfg.plant.stiffness_scale - 1.0) < 0.02);
+	CHECK(fabs(fit.stiffness_scale - cfg.plant.stiffness_scale) <
+	      2.5 * fit.stiffness_scale_sigma);
 	printf("  worst accel-scale error %.2f %%, largest current %.3f A, %llu cycles clamped\n",
 	       100 * worst, rep.current_max_abs_a, (unsigned long long)rep.clamped);
 	/* the run kept every limit: no current past its coil's limit, landed at the end */
@@ -221,21 +235,116 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains)
 	CHECK(rep.rig_time_s < 60.0);
 	bench_cmd_destroy(&cmd);
 	bench_close(&b);
+	if (cfg_out)
+		*cfg_out = cfg;
+	if (fit_out)
+		*fit_out = fit;
+	if (rep_out)
+		*rep_out = rep;
 }
 
 TEST(a_deviated_rig_is_calibrated_to_its_truth)
 {
-	calibrate_a_deviated_rig(1, false);
+	calibrate_a_deviated_rig(1, false, 1.0, NULL, NULL, NULL);
 }
 
 TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
 {
-	calibrate_a_deviated_rig(2, true);
+	calibrate_a_deviated_rig(2, true, 1.0, NULL, NULL, NULL);
 }
 
-/* The hold's true pose (the simulated truth), averaged over its second second. */
-static void true_hold(struct bench *b, double mean[AX_COUNT])
+/* z released at 0.3 mm, as Fig. 10: the true z's ring-down frequency (the logarithmic
+ * decrement's estimate, freevib.h) and what the controller's model predicts for it,
+ * sqrt(K_zz / m). */
+static void free_z(struct bench *b, double *measured_hz, double *model_hz)
 {
+	static double t[8000], z[8000];
+	static struct bench_cmd cmd;
+	struct maglev_snapshot s;
+	CHECK(bench_cmd_init(&cmd, b->loop) == 0);
+	bench_cmd_request(&cmd, CTL_REQ_LEVITATE);
+	const double up[AX_COUNT] = {0, 0, 3e-4, 0, 0, 0};
+	double t_hold = -1.0;
+	for (int k = 0; k < 20000; k++) {
+		loop_cycle(b->loop);
+		CHECK(bench_snapshot(b->loop, &s));
+		if (s.mode == CTL_HOLD && t_hold < 0.0) {
+			t_hold = s.t_s;
+			bench_cmd_goal(&cmd, up);
+		}
+		if (t_hold >= 0.0 && s.t_s - t_hold > 2.0)
+			break;
+	}
+	CHECK(s.mode == CTL_HOLD && s.faults == 0 && fabs(s.pose[AX_Z] - 3e-4) < 5e-6);
+	bench_cmd_release(&cmd, 1u << AX_Z, 3.0, false);
+	size_t n = 0;
+	const double t_rel = s.t_s;
+	while (s.t_s < t_rel + 2.5 && n < 8000) {
+		loop_cycle(b->loop);
+		CHECK(bench_snapshot(b->loop, &s));
+		if (s.released_mask & (1u << AX_Z)) {
+			t[n] = s.t_s;
+			z[n++] = s.truth_pose[AX_Z];
+		}
+	}
+	CHECK(s.faults == 0 && n > 4000);
+	struct freevib_result r;
+	const struct lin_model *lin = &b->model.lin;
+	CHECK(freevib_estimate(t, z, n, lin->inertia[AX_Z], 0.0, &r) == 0);
+	*measured_hz = r.f_natural_hz;
+	*model_hz = sqrt(lin->K[AX_Z][AX_Z] / lin->inertia[AX_Z]) / (2.0 * MAGLEV_PI);
+	bench_cmd_destroy(&cmd);
+}
+
+/* The paper's own comparison (Fig. 10: 5 Hz measured where its model said 4.2 Hz, 19 %
+ * above it): a rig with a stiffness error of its own, 50 % (seed 3's weaker coils take
+ * some of it back: its z rings 19 % above the description's model), on top of issue 18's
+ * deviations. Its stiffness is identified from the pose holds, and z's free vibration,
+ * measured on the simulated truth, agrees with the calibrated model's prediction to 1 %. */
+TEST(a_rig_with_the_papers_stiffness_error_is_calibrated_to_its_truth)
+{
+	static struct bench_config cfg;
+	static struct bench b;
+	struct calib_fit fit;
+	struct calib_report rep;
+	char err[512], path[] = "/tmp/maglev_calib_test_XXXXXX";
+	double before_hz, before_model_hz, after_hz, after_model_hz;
+
+	calibrate_a_deviated_rig(3, true, 1.5, &cfg, &fit, &rep);
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	free_z(&b, &before_hz, &before_model_hz);
+	bench_close(&b);
+	const int fd = mkstemp(path);
+	CHECK(fd >= 0);
+	FILE *f = fdopen(fd, "w");
+	const uint64_t hash = calib_description_hash(&cfg);
+	CHECK(f && calib_write_yaml(f, &fit, &rep, hash, "sim", "2026-12-24T00:00:00Z") == 0);
+	fclose(f);
+	const int rc = calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib,
+				       err, sizeof(err));
+	remove(path);
+	CHECK(rc == 0 && fabs(cfg.calib.stiffness_scale - fit.stiffness_scale) < 1e-8);
+	if (bench_open(&b, &cfg, err, sizeof(err))) {
+		printf("bench_open with the calibration: %s\n", err);
+		CHECK(false);
+		return;
+	}
+	free_z(&b, &after_hz, &after_model_hz);
+	bench_close(&b);
+	printf("z's free vibration: without the calibration %.3f Hz, %+.1f %% above the model's "
+	       "%.3f Hz; with it %.3f Hz, %+.2f %% above the model's %.3f Hz\n",
+	       before_hz, 100 * (before_hz / before_model_hz - 1.0), before_model_hz, after_hz,
+	       100 * (after_hz / after_model_hz - 1.0), after_model_hz);
+	CHECK(before_hz / before_model_hz - 1.0 > 0.17);    /* the paper's 19 % */
+	CHECK(fabs(after_hz / after_model_hz - 1.0) < 0.01); /* the issue's 1 % */
+}
+
+/* The hold's true pose (the simulated truth), averaged over its second second; and the
+ * worst tracking error of roll and pitch from the lift-off on (rot_err_rad, NULL: not
+ * wanted). */
+static void true_hold(struct bench *b, double mean[AX_COUNT], double *rot_err_rad)
+{
+	double worst_rot = 0.0;
 	static struct bench_cmd cmd;
 	struct maglev_snapshot s;
 	CHECK(bench_cmd_init(&cmd, b->loop) == 0);
@@ -248,6 +357,8 @@ static void true_hold(struct bench *b, double mean[AX_COUNT])
 		CHECK(bench_snapshot(b->loop, &s));
 		if (s.mode == CTL_HOLD && t_hold < 0.0)
 			t_hold = s.t_s;
+		if (s.mode != CTL_IDLE)
+			worst_rot = fmax(worst_rot, fmax(fabs(s.err[AX_PSI]), fabs(s.err[AX_PHI])));
 		if (t_hold >= 0.0 && s.t_s - t_hold > 2.0) {
 			for (int a = 0; a < AX_COUNT; a++)
 				mean[a] += s.truth_pose[a];
@@ -259,6 +370,8 @@ static void true_hold(struct bench *b, double mean[AX_COUNT])
 	CHECK(n > 1000 && s.mode == CTL_HOLD && s.faults == 0);
 	for (int a = 0; a < AX_COUNT; a++)
 		mean[a] /= (double)(n ? n : 1);
+	if (rot_err_rad)
+		*rot_err_rad = worst_rot;
 	bench_cmd_destroy(&cmd);
 }
 
@@ -278,7 +391,7 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 	struct calib_fit fit;
 	struct calib_report rep;
 	char err[512], path[] = "/tmp/maglev_calib_test_XXXXXX";
-	double before[AX_COUNT], after[AX_COUNT];
+	double before[AX_COUNT], after[AX_COUNT], rot_before, rot_after;
 	int rc;
 
 	test_bench_config(&cfg, "field");
@@ -290,7 +403,7 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 		if (cfg.rig.coil[j].kind == RIG_LEVITATING)
 			cfg.plant.dev.coil_force_scale[j] = cfg.plant.dev.mass_scale * (j % 2 ? 1.04 : 0.96);
 	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
-	true_hold(&b, before);
+	true_hold(&b, before, &rot_before);
 	bench_close(&b);
 	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
 	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
@@ -315,12 +428,28 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 		remove(path);
 		return;
 	}
-	true_hold(&b, after);
+	true_hold(&b, after, &rot_after);
 	bench_close(&b);
+	/* the same file without its centre of mass: the weight's torque left to the integral */
+	double after_nocom[AX_COUNT], rot_nocom;
+	for (int i = 0; i < 3; i++)
+		cfg.calib.com_offset_m[i] = 0.0;
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	true_hold(&b, after_nocom, &rot_nocom);
+	bench_close(&b);
+	printf("without its centre of mass: %.1f urad (the rig's: %+.0f %+.0f %+.0f um)\n",
+	       1e6 * rot_nocom, 1e6 * cfg.plant.dev.com_offset_m[0],
+	       1e6 * cfg.plant.dev.com_offset_m[1], 1e6 * cfg.plant.dev.com_offset_m[2]);
+	/* the weight's torque about the origin, r x m g (rig 2's centre of mass 0.48 mm off in
+	 * x, 0.18 mm in y: 1.1 mN m), carried by the model from the start instead of by the
+	 * integral once the error has built it up */
+	CHECK(rot_after < 0.25 * rot_nocom);
 	printf("the hold's true pose against the nominal, before / after the calibration:\n");
 	for (int a = 0; a < AX_COUNT; a++)
 		printf("  %-5s %+9.2f %+9.2f %s\n", maglev_axis_name(a), before[a] * 1e6,
 		       after[a] * 1e6, a < 3 ? "um" : "urad");
+	printf("the worst roll and pitch tracking error from the lift-off on: %.1f urad, %.1f urad "
+	       "with the calibration\n", 1e6 * rot_before, 1e6 * rot_after);
 	double worst_before = 0.0;
 	for (int a = 0; a < 3; a++)
 		worst_before = fmax(worst_before, fabs(before[a]));
@@ -344,7 +473,7 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 		{"a NaN", "  com_offset_m: [", "  com_offset_m: [.nan, ", "must be finite"},
 		{"a list too short", "  sensor_gain: [", "  sensor_gain: [", "7 values"},
 		{"not YAML", "\ncalibration:\n", "\ncalibration: [\n", "YAML"},
-		{"another format", "format: 1", "format: 2", "format 1"},
+		{"another format", "format: 2", "format: 3", "format 2"},
 		{"a key given twice", "date:", "sensor_gain: [2, 2, 2, 2, 2, 2, 2, 2]\n  date:",
 		 "given twice"},
 	};
@@ -471,6 +600,8 @@ static const struct test_case cases[] = {
 	{"a_deviated_rig_is_calibrated_to_its_truth", test_a_deviated_rig_is_calibrated_to_its_truth},
 	{"a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth",
 	 test_a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth},
+	{"a_rig_with_the_papers_stiffness_error_is_calibrated_to_its_truth",
+	 test_a_rig_with_the_papers_stiffness_error_is_calibrated_to_its_truth},
 	{"a_calibration_corrects_the_hold_and_bad_files_are_refused",
 	 test_a_calibration_corrects_the_hold_and_bad_files_are_refused},
 	{"the_excitation_keeps_the_limits_and_ends_by_itself",

@@ -528,19 +528,21 @@ def case_can_faults(hl, emu_exe, src, tmp):
 # cases that run their parts again themselves (a whole run again would take too long)
 OWN_RETRIES = {"faults_on_the_can_path_end_safely"}
 
-# the emulator's hidden truth for the calibration case: coils, mass, sensors' offsets (the
-# paper plant takes no centre-of-mass offset). Uncalibrated, the scales are up to 20 % off
-# force / mass and the offsets up to 15 um.
+# the emulator's hidden truth for the calibration case: coils, mass, sensors' offsets, a
+# stiffness of its own (the paper plant takes no centre-of-mass offset). Uncalibrated, the
+# scales are up to 20 % off force / mass, the offsets up to 15 um and the stiffness 30 %.
 CAL_COILS = [1.15, 1, 1, 1, 1, 1, 1, 1, 0.88, 1, 1, 1.1, 1, 0.85]
 CAL_MASS = 1.06
 CAL_OFFSETS = [0, 1.5e-5, 0, 0, 0, 0, 1e-5, -8e-6]
+CAL_STIFFNESS = float(os.environ.get("CAL_STIFFNESS", "1.3"))  # (another: an experiment)
 
 
 def case_calibrate(hl, emu_exe, src, tmp):
     import yaml
     truth = ["--set", "sim/deviation/coil_force_scale=[%s]" % ",".join(map(str, CAL_COILS)),
              "--set", "sim/deviation/mass_scale=%g" % CAL_MASS,
-             "--set", "sim/deviation/sensor_offset_m=[%s]" % ",".join(map(str, CAL_OFFSETS))]
+             "--set", "sim/deviation/sensor_offset_m=[%s]" % ",".join(map(str, CAL_OFFSETS)),
+             "--set", "sim/stiffness_scale=%g" % CAL_STIFFNESS]
     emu = Emulator(emu_exe, src, tmp, GUEST_WATCHDOG + LOCKSTEP + truth)
     out = os.path.join(tmp, "cal.yaml")
     exe = os.path.join(os.path.dirname(hl), "maglev_calibrate")
@@ -573,22 +575,33 @@ def case_calibrate(hl, emu_exe, src, tmp):
     cal = yaml.safe_load(text)["calibration"]
     check(cal.get("backend") == "socketcan", "the file names its backend (%r)" % cal.get("backend"))
     check(cal["rig_time_s"] < 60, "within 60 s of rig time (%.1f s)" % cal["rig_time_s"])
-    # In the emulated guest the fit's residual varies from run to run (0.0008-0.0028 m/s^2
-    # in six runs, 2-8 times the simulated rig's at 500 Hz; why is not found yet), and with
-    # it the scales' worst error (0.8-2.5 %) and the vertical offsets (1.3-7 um):
-    # docs/calibration.md, "Not yet". So the bound here is 5 % (uncalibrated: up to 20 %),
-    # and the vertical offsets are printed, not checked; the offsets across need no gain.
+    # Over CAN the lock-in takes the setpoints (AMP_STATUS comes every tenth exchange), and
+    # so do the statics (the hold and the pose holds): with the measured currents in the
+    # statics the fit's residual was 2-4 times the in-process one and varied from run to
+    # run (0.0008-0.0059 m/s^2), the scales' worst error up to 5 % and the vertical
+    # offsets up to 7 um. Setpoints throughout (eight runs): 0.0007-0.0012 m/s^2, the
+    # scales within 0.8 %, the vertical offsets within 0.5-3.0 um, all four together (the
+    # vertical sensors' common gain, 0.03-0.2 % off, times the 1.5 mm lift; their sigma
+    # is 1.6 um). Bounds: the issue's 2 % for the scales and 2 um for the offsets across;
+    # the vertical ones within 2.5 of their own sigmas.
     a = cal["coil_accel_scale"]
     worst = max(abs(a[j] / (CAL_COILS[j] / CAL_MASS) - 1) if a[j] is not None else math.inf
                 for j in range(14))
-    check(worst < 0.05,
-          "every coil's scale within 5 %% of force / mass over CAN (worst %.2f %%)" % (100 * worst))
+    check(worst < 0.02,
+          "every coil's scale within 2 %% of force / mass over CAN (worst %.2f %%)" % (100 * worst))
     o = cal["sensor_offset_m"]
     errs = [abs(x - t) if x is not None else math.inf for x, t in zip(o, CAL_OFFSETS)]
     print("  offsets' errors: %s um; residual %.2g m/s^2, delay %.0f us" % (
         " ".join("%.2f" % (1e6 * e) for e in errs), cal["residual_rms_m_s2"],
         1e6 * cal["delay_s"]))
+    sg = cal["sensor_offset_m_sigma"]
+    check(all(sg[k] is not None and errs[k] < 2.5 * sg[k] for k in range(4)),
+          "the vertical sensors: offsets within 2.5 sigma (%s um)" % " ".join(
+              "%.1f" % (2.5e6 * x) if x is not None else "-" for x in sg[:4]))
     check(max(errs[4:]) < 2e-6, "the sensors across the platform: offsets within 2 um")
+    k = cal["stiffness_scale"]
+    check(k is not None and abs(k / CAL_STIFFNESS - 1) < 0.03,
+          "the stiffness within 3 %% of the rig's over CAN (%s against %g)" % (k, CAL_STIFFNESS))
 
 
 CASES = {

@@ -32,14 +32,24 @@ struct calib_plan {
 	bool currents_commanded; /* the lock-in takes the setpoints, not the measured currents:
 				  * for a backend that measures them less often than every cycle
 				  * (the CAN rig: AMP_STATUS every tenth exchange); default false */
+	/* the static holds at displaced poses (the stiffness): +step then -step on each axis
+	 * in turn, from the hold's pose; each settles, then its currents and readings are
+	 * averaged. Both steps 0: none (the stiffness is not identified). */
+	double pose_step_trans_m;  /* along x, y, z */
+	double pose_step_rot_rad;  /* about roll, pitch, yaw */
+	double pose_settle_s, pose_average_s;
 };
 
 /* The defaults: 0.5 s landed, 1 s of hold, 0.5 s of settling, a 4 s window, 40 Hz up in
- * 1 Hz steps, 10 % of each limit: about 10 s of rig time with the lift-off and landing. */
+ * 1 Hz steps, 10 % of each limit; then twelve holds at 0.3 mm and 6 mrad either way of the
+ * hold, each 0.3 s of settling and 0.4 s averaged: about 19 s of rig time with the
+ * lift-off and landing. */
 void calib_plan_default(struct calib_plan *p);
 /* 0 when the plan suits a rig of n_coils on a loop of loop_rate_hz (each frequency a whole
  * number of periods, at least one, in the window and below a quarter of the loop rate;
- * window 1 to 20 s; amplitude within CTL_EXCITE_MAX_FRACTION); else MAGLEV_EINVAL and why. */
+ * window 1 to 20 s; amplitude within CTL_EXCITE_MAX_FRACTION; the pose steps within 0 ..
+ * 0.5 mm and 0 .. 10 mrad, both 0 or both above 0, each hold's settling and averaging 0.1
+ * to 5 s); else MAGLEV_EINVAL and why. */
 int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
 		     size_t errlen);
 
