@@ -579,7 +579,7 @@ def case_calibrate(hl, emu_exe, src, tmp):
     # so do the statics (the hold and the pose holds): with the measured currents in the
     # statics the fit's residual was 2-4 times the in-process one and varied from run to
     # run (0.0008-0.0059 m/s^2), the scales' worst error up to 5 % and the vertical
-    # offsets up to 7 um. Setpoints throughout (eight runs): 0.0007-0.0012 m/s^2, the
+    # offsets up to 7 um. Setpoints throughout (five runs): 0.0007-0.0012 m/s^2, the
     # scales within 0.8 %, the vertical offsets within 0.5-3.0 um, all four together (the
     # vertical sensors' common gain, 0.03-0.2 % off, times the 1.5 mm lift; their sigma
     # is 1.6 um). Bounds: the issue's 2 % for the scales and 2 um for the offsets across;
