@@ -145,7 +145,8 @@ struct calib_fit {
 	double residual_rms_m_s2;       /* the dynamic fit's, in the metric below */
 	double redundancy_rms_m;        /* the readings' disagreement with a rigid platform */
 	int iterations;
-	bool beyond_validated;          /* a scale outside CALIB_VALIDATED_SCALE_*: the rig
+	bool beyond_validated;          /* a scale outside CALIB_VALIDATED_SCALE_* (or their
+					 * mean, or the stiffness, outside theirs): the rig
 					 * differs from its description more than the simulated
 					 * rigs the floors were measured on (values may be biased
 					 * beyond their sigmas) */
@@ -159,6 +160,9 @@ struct calib_fit {
 #define CALIB_VALIDATED_SCALE_MAX 1.33
 #define CALIB_VALIDATED_MEAN_MIN 0.85
 #define CALIB_VALIDATED_MEAN_MAX 1.18
+/* and the stiffness scale: the campaigns at 1 and 1.5, single rigs from 0.3 to 4.5 */
+#define CALIB_VALIDATED_STIFFNESS_MIN 0.5
+#define CALIB_VALIDATED_STIFFNESS_MAX 2.0
 
 /* The rigid body's acceleration (m/s^2 and rad/s^2: the pose's second derivative, at
  * small angles) from a wrench about the platform origin (N, N m, in maglev_base) with the

@@ -32,7 +32,7 @@ void calib_plan_default(struct calib_plan *p)
 /* The pose holds the plan makes (0 or 2 per axis). */
 static int pose_holds(const struct calib_plan *p)
 {
-	return p->pose_step_trans_m > 0.0 ? 2 * AX_COUNT : 0;
+	return p->pose_step_trans_m > 0.0 || p->pose_step_rot_rad > 0.0 ? 2 * AX_COUNT : 0;
 }
 
 int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
@@ -60,12 +60,13 @@ int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_h
 	if (!(p->df_hz > 0.0))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
 				   "the coils' frequencies must differ (df above 0)");
-	if (!(p->pose_step_trans_m >= 0.0 && p->pose_step_trans_m <= 0.5e-3) ||
-	    !(p->pose_step_rot_rad >= 0.0 && p->pose_step_rot_rad <= 10e-3) ||
-	    (p->pose_step_trans_m > 0.0) != (p->pose_step_rot_rad > 0.0))
+	const bool no_holds = p->pose_step_trans_m == 0.0 && p->pose_step_rot_rad == 0.0;
+	if (!no_holds && (!(p->pose_step_trans_m >= 20e-6 && p->pose_step_trans_m <= 0.5e-3) ||
+			  !(p->pose_step_rot_rad >= 0.5e-3 && p->pose_step_rot_rad <= 10e-3)))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
-				   "the pose steps: 0 to 0.5 mm and 0 to 10 mrad, both 0 (no pose "
-				   "holds) or both above 0, not %g m and %g rad",
+				   "the pose steps: 20 um to 0.5 mm and 0.5 to 10 mrad (smaller ones "
+				   "carry too little of the stiffness), or both 0 (no pose holds), not "
+				   "%g m and %g rad",
 				   p->pose_step_trans_m, p->pose_step_rot_rad);
 	if (pose_holds(p) && (!(p->pose_settle_s >= 0.1 && p->pose_settle_s <= 5.0) ||
 			      !(p->pose_average_s >= 0.1 && p->pose_average_s <= 5.0)))
@@ -165,6 +166,15 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		    pose_holds(plan) * (plan->pose_settle_s + plan->pose_average_s + 0.05) + 1.3;
 	if ((rc = calib_plan_check(plan, nc, b->cfg.loop.rate_hz, err, errlen)))
 		return rc;
+	/* the pose holds' goals inside the workspace (before anything is energised) */
+	if (pose_holds(plan) && (plan->pose_step_trans_m > b->cfg.ctl.workspace_trans_m ||
+				 plan->pose_step_rot_rad > b->cfg.ctl.workspace_rot_rad))
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "calibration: the pose steps (%g m, %g rad) reach beyond the "
+				   "workspace (controller/workspace_trans_m %g m, _rot_rad %g rad): "
+				   "smaller --pose-step", plan->pose_step_trans_m,
+				   plan->pose_step_rot_rad, b->cfg.ctl.workspace_trans_m,
+				   b->cfg.ctl.workspace_rot_rad);
 	for (int j = 0; j < nc; j++) {
 		f_hz[j] = plan->f0_hz + j * plan->df_hz;
 		amp_a[j] = plan->amp_fraction * m->limit_a[j];
@@ -289,6 +299,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 			ph->axis = axis;
 			ph->delta = p % 2 ? -step_size : step_size;
 			goal[axis] += ph->delta;
+			const uint64_t refused0 = r.s.goals_rejected;
 			bench_cmd_goal(cmd, goal);
 			/* the move, then the settling: the reference at the goal for pose_settle_s */
 			const double t_goal = r.s.t_s;
@@ -301,6 +312,14 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 						    rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO,
 						    err, errlen, "a pose hold ended (%s)",
 						    aborted(&r) ? "aborted" : hold_lost(&r.s));
+				if (r.s.goals_rejected != refused0) {
+					char why[96];
+					snprintf(why, sizeof(why), "%s, %+g %s", maglev_axis_name(axis),
+						 ph->delta, axis < 3 ? "m" : "rad");
+					return fail(&r, MAGLEV_ERANGE, err, errlen,
+						    "the bench refused the pose hold's goal (%s): "
+						    "its workspace or move limits", why);
+				}
 				if (r.s.t_s - t_goal > 5.0 + plan->pose_settle_s + plan->pose_average_s) {
 					char why[96];
 					snprintf(why, sizeof(why), "%s, %llu goals refused",
@@ -521,10 +540,12 @@ int calib_write_yaml(FILE *f, const struct calib_fit *fit, const struct calib_re
 	fprintf(f, "  rig_time_s: %.3f\n", rep->rig_time_s);
 	fprintf(f, "  current_max_abs_a: %.4f\n", rep->current_max_abs_a);
 	fprintf(f, "  excitation_clamped_cycles: %llu\n", (unsigned long long)fit->excite_clamped);
-	fprintf(f, "  within_validated_range: %s  # false: a scale beyond %.2f .. %.2f or their "
-		   "mean beyond %.2f .. %.2f, where the sigmas were not measured\n",
+	fprintf(f, "  within_validated_range: %s  # false: a scale beyond %.2f .. %.2f, their "
+		   "mean beyond %.2f .. %.2f or the stiffness beyond %.2f .. %.2f, where the sigmas "
+		   "were not measured\n",
 		fit->beyond_validated ? "false" : "true", CALIB_VALIDATED_SCALE_MIN,
-		CALIB_VALIDATED_SCALE_MAX, CALIB_VALIDATED_MEAN_MIN, CALIB_VALIDATED_MEAN_MAX);
+		CALIB_VALIDATED_SCALE_MAX, CALIB_VALIDATED_MEAN_MIN, CALIB_VALIDATED_MEAN_MAX,
+		CALIB_VALIDATED_STIFFNESS_MIN, CALIB_VALIDATED_STIFFNESS_MAX);
 	yaml_list(f, "coil_accel_scale", fit->coil_accel_scale, fit->n_coils,
 		  "each coil's current-to-acceleration scale, of the description's");
 	yaml_list(f, "coil_accel_scale_sigma", fit->coil_accel_scale_sigma, fit->n_coils, "");
@@ -568,9 +589,13 @@ static int read_value(const char *path, const char *key, const char *text, doubl
 	char *end;
 	errno = 0;
 	const double v = strtod(text, &end);
-	if (end == text || *end || errno == ERANGE)
+	if (end == text || *end)
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
 				   "calibration %.200s: %s: '%.32s' is not a number or null", path,
+				   key, text);
+	if (errno == ERANGE)
+		return maglev_errf(err, errlen, MAGLEV_ERANGE,
+				   "calibration %.200s: %s: '%.32s' is beyond a double's range", path,
 				   key, text);
 	if (!isfinite(v))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
@@ -578,8 +603,8 @@ static int read_value(const char *path, const char *key, const char *text, doubl
 				   path, key);
 	if (v < lo || v > hi)
 		return maglev_errf(err, errlen, MAGLEV_ERANGE,
-				   "calibration %.200s: %s: %g is outside %g .. %g", path, key, v, lo,
-				   hi);
+				   "calibration %.200s: %s: %.9g is outside %g .. %g", path, key, v,
+				   lo, hi);
 	*out = v;
 	return 0;
 }

@@ -706,6 +706,9 @@ int calib_fit(const struct rig *rig, const struct lin_model *m, const struct cal
 			out->stiffness_scale = theta[nc + 4 + g.n];
 			out->stiffness_scale_sigma = sg;
 		}
+		out->beyond_validated = out->beyond_validated ||
+					!(theta[nc + 4 + g.n] >= CALIB_VALIDATED_STIFFNESS_MIN &&
+					  theta[nc + 4 + g.n] <= CALIB_VALIDATED_STIFFNESS_MAX);
 	}
 	out->residual_rms_m_s2 = sqrt(cost / (double)f.n_rows);
 	/* the gains (1 / (gamma u)) and the offsets: landed reading - nominal - gain x travel */

@@ -62,9 +62,9 @@ static void usage(FILE *f)
 		"  --df HZ               the step between coils' frequencies, Hz (default: 1)\n"
 		"  --amplitude FRACTION  each coil's amplitude, of its current limit, 0 to 0.25\n"
 		"                        (default: 0.1)\n"
-		"  --pose-step M,RAD     the pose holds' displacement along x, y, z and about roll,\n"
-		"                        pitch, yaw; 0,0: none, the stiffness not identified\n"
-		"                        (default: 0.0003,0.006)\n"
+		"  --pose-step M,RAD     the pose holds' displacement along x, y, z (20 um to 0.5 mm)\n"
+		"                        and about roll, pitch, yaw (0.5 to 10 mrad); 0,0: none,\n"
+		"                        the stiffness not identified (default: 0.0003,0.006)\n"
 		"  --realtime            on the simulated rig: run the loop in its thread, in real time\n"
 		"                        (default: stepped)\n"
 		"  --quiet               no progress lines (default: a line per phase)\n"
@@ -333,19 +333,37 @@ int main(int argc, char **argv)
 	gmtime_r(&now, &tm);
 	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
 	if (calib_write_yaml(f, &fit, &rep, hash, backend, date) || fflush(f) || fsync(fd) ||
-	    fclose(f) || rename(tmp, out)) {
+	    fclose(f)) {
+		fprintf(stderr, "calibrate: --out %s: could not be written: %s\n", out,
+			strerror(errno));
+		remove(tmp);
+		return 1;
+	}
+	/* read back as a bench reads it: a value beyond what a bench loads (a stiffness 4.5
+	 * times the model's) ends here, not at the bench's start-up */
+	static struct calib_correction check;
+	if (calib_file_load(tmp, hash, fit.n_coils, fit.n_sensors, &check, err, sizeof(err))) {
+		fprintf(stderr, "calibrate: the fit found the rig beyond what a bench loads, so no "
+				"file is written (the rig differs too much from its description: check "
+				"it, or describe it anew): %s\n", err);
+		remove(tmp);
+		return 1;
+	}
+	if (rename(tmp, out)) {
 		fprintf(stderr, "calibrate: --out %s: could not be written: %s\n", out,
 			strerror(errno));
 		remove(tmp);
 		return 1;
 	}
 	if (fit.beyond_validated)
-		fprintf(stderr, "calibrate: warning: a coil's scale is beyond %.2f .. %.2f or their "
-				"mean beyond %.2f .. %.2f: the rig differs from its description more "
-				"than the simulated rigs the sigmas were measured on "
-				"(docs/calibration.md); the values may be biased beyond them\n",
+		fprintf(stderr, "calibrate: warning: a coil's scale is beyond %.2f .. %.2f, their "
+				"mean beyond %.2f .. %.2f or the stiffness beyond %.2f .. %.2f: the rig "
+				"differs from its description more than the simulated rigs the sigmas "
+				"were measured on (docs/calibration.md); the values may be biased "
+				"beyond them\n",
 			CALIB_VALIDATED_SCALE_MIN, CALIB_VALIDATED_SCALE_MAX, CALIB_VALIDATED_MEAN_MIN,
-			CALIB_VALIDATED_MEAN_MAX);
+			CALIB_VALIDATED_MEAN_MAX, CALIB_VALIDATED_STIFFNESS_MIN,
+			CALIB_VALIDATED_STIFFNESS_MAX);
 	if (fit.excite_clamped)
 		fprintf(stderr, "calibrate: warning: the excitation was clamped at a coil's limit in "
 				"%llu cycles: a smaller --amplitude\n",

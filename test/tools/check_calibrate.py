@@ -94,6 +94,25 @@ check(r.returncode == 2 and not os.path.exists(bad) and "whole number" in r.stde
       "a frequency that is not whole periods in the window: refused before the run, no file")
 r = calibrate(["--out", bad, "--f0", "1e-300"])
 check(r.returncode == 2 and "at least 1" in r.stderr, "a frequency of no whole period: refused")
+r = calibrate(["--out", bad, "--pose-step", "1e-9,1e-8"])
+check(r.returncode == 2 and not os.path.exists(bad) and "20 um" in r.stderr,
+      "pose steps too small to carry the stiffness: refused before the run (exit 2)")
+r = calibrate(["--out", bad, "--set", "controller/workspace_trans_m=0.2e-3"])
+check(r.returncode == 1 and not os.path.exists(bad) and "beyond the workspace" in r.stderr,
+      "pose steps beyond the workspace: refused before the lift-off (%s)" % r.stderr.strip())
+# a stiffness 3 times the model's: found, written, and flagged beyond the validated range
+out3 = os.path.join(tmp, "stiff3.yaml")
+r = calibrate(["--out", out3, "--set", "sim/stiffness_scale=3"])
+cal3 = yaml.safe_load(open(out3))["calibration"] if r.returncode == 0 else {}
+check(r.returncode == 0 and cal3.get("within_validated_range") is False and
+      "the stiffness beyond" in r.stderr and abs(cal3["stiffness_scale"] / 3 - 1) < 0.02,
+      "a stiffness 3 times the model's: found (%s) and flagged beyond the validated range"
+      % cal3.get("stiffness_scale"))
+# a stiffness 4.5 times the model's: the fit finds it, but a bench would refuse the file
+r = calibrate(["--out", bad, "--set", "sim/stiffness_scale=4.5"])
+check(r.returncode == 1 and not os.path.exists(bad) and "beyond what a bench loads" in r.stderr
+      and "stiffness_scale" in r.stderr,
+      "a rig beyond what a bench loads: no file, and why (%s)" % r.stderr.strip()[-160:])
 r = calibrate(["--out", "/dev/null"])
 check(r.returncode == 2 and "not a regular file" in r.stderr, "a device as --out is refused")
 # a run that fails keeps the calibration that was there
