@@ -238,7 +238,7 @@ if(BUILD_TESTING AND MAGLEV_CORE_ONLY)
       endif()
       # the calibration of whole deviated rigs: in the gcc suite only (issue 18; the
       # 20-rig campaign is a documented command, docs/calibration.md)
-      if(t STREQUAL "calib" AND name MATCHES "^a_(deviated_rig|calibration_corrects)")
+      if(t STREQUAL "calib" AND name MATCHES "^a_(deviated_rig|calibration_corrects|rig_with)")
         set_tests_properties(${t}.${name} PROPERTIES LABELS slow)
       endif()
     endforeach()
