@@ -148,7 +148,6 @@ struct controller {
 	const struct lin_model *lin;
 	const struct rig *rig;     /* the pads, for the goals' clearance */
 	struct field_poly *wmap;   /* the model's W(q), or NULL: the linear model */
-	double weight_n;
 	uint64_t wmap_misses;      /* cycles outside wmap's box (the linear model used) */
 	bool alloc_linear;         /* the allocator holds the linear model's P */
 	/* W(q) of the last evaluation, at wmap_q, and the allocator's P for it: used again

@@ -137,6 +137,14 @@ static int fail(struct run *r, int rc, char *err, size_t errlen, const char *fmt
 			   r->s.mode == CTL_IDLE ? "landed" : "landing");
 }
 
+/* Coil j's current as the experiments take it: the setpoint when the plan says so (a
+ * backend that measures its currents less often than every cycle), else the measured one;
+ * the tones, the hold and the pose holds alike. */
+static double current_of(const struct run *r, int j)
+{
+	return r->plan->currents_commanded ? r->s.current_a[j] : r->s.current_meas_a[j];
+}
+
 /* Why the hold ended, for the messages. */
 static const char *hold_lost(const struct maglev_snapshot *s)
 {
@@ -233,8 +241,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		for (int k = 0; k < ns; k++)
 			data.hold_gap_m[k] += r.s.gap_m[k];
 		for (int j = 0; j < nc; j++)
-			data.hold_current_a[j] += plan->currents_commanded ? r.s.current_a[j]
-									   : r.s.current_meas_a[j];
+			data.hold_current_a[j] += current_of(&r, j);
 		n_hold++;
 	}
 
@@ -261,7 +268,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		for (int k = 0; k < ns; k++)
 			x[k] = r.s.gap_m[k];
 		for (int j = 0; j < nc; j++)
-			x[ns + j] = plan->currents_commanded ? r.s.current_a[j] : r.s.current_meas_a[j];
+			x[ns + j] = current_of(&r, j);
 		calib_lockin_add(&lk, r.s.t_s, x);
 		rep->window_samples++;
 		if (rep->window_samples % 2000 == 0)
@@ -276,7 +283,6 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	/* 4. the static holds at displaced poses: +step then -step on each axis, each settled
 	 * (the integral action takes the new statics) and averaged; the excitation has ended
 	 * by its lease (it is taken in a still hold only) */
-	data.n_pose_holds = 0;
 	if (pose_holds(plan)) {
 		progress(&r, "pose holds");
 		bench_cmd_excite(cmd, NULL, NULL, 0, 0.0);
@@ -344,9 +350,7 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 				for (int k = 0; k < ns; k++)
 					ph->gap_m[k] += r.s.gap_m[k];
 				for (int j = 0; j < nc; j++)
-					ph->current_a[j] += plan->currents_commanded
-								    ? r.s.current_a[j]
-								    : r.s.current_meas_a[j];
+					ph->current_a[j] += current_of(&r, j);
 				n++;
 			}
 			for (int k = 0; k < ns; k++)

@@ -440,8 +440,9 @@ static void residuals(const struct fit_ctx *f, const double *theta, double *res)
 		 * with the platform, R r = r + dtheta x r, so the lift (the weight's, -gravity_w
 		 * in the description's mass, as the scales are) adds -(dtheta x r) x F_lift to
 		 * the torque about the centre: a pendulum's stiffness, m g r_z on roll and
-		 * pitch, that no coil's scale makes (without it the centre of mass's z came out
-		 * 65 um off on a rig whose every coil is 23 % weak) */
+		 * pitch, that no coil's scale makes (0.5 % of the field's rotational stiffness
+		 * with the centre 0.5 mm off; it does not explain the centre's z bias on rigs
+		 * whose every scale is 0.77: docs/calibration.md) */
 		{
 			const double lift[3] = {0.0, 0.0, -m->gravity_w[AX_Z]};
 			double tr[AX_COUNT] = {0}, ti[AX_COUNT] = {0}, gr[AX_COUNT], gi[AX_COUNT];

@@ -163,7 +163,6 @@ int ctl_init(struct controller *c, const struct ctl_config *cfg, const struct ri
 	c->lin = lin;
 	c->rig = rig;
 	c->dt_s = dt_s;
-	c->weight_n = rig->body.mass_kg * rig->params.gravity_m_s2;
 	rc = alloc_init(&c->alloc, lin, 0);
 	c->alloc_linear = true;
 	if (rc) {

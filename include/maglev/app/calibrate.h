@@ -47,9 +47,9 @@ struct calib_plan {
 void calib_plan_default(struct calib_plan *p);
 /* 0 when the plan suits a rig of n_coils on a loop of loop_rate_hz (each frequency a whole
  * number of periods, at least one, in the window and below a quarter of the loop rate;
- * window 1 to 20 s; amplitude within CTL_EXCITE_MAX_FRACTION; the pose steps within 0 ..
- * 0.5 mm and 0 .. 10 mrad, both 0 or both above 0, each hold's settling and averaging 0.1
- * to 5 s); else MAGLEV_EINVAL and why. */
+ * window 1 to 20 s; amplitude within CTL_EXCITE_MAX_FRACTION; the pose steps 20 um to
+ * 0.5 mm and 0.5 to 10 mrad, or both 0, each hold's settling and averaging 0.1 to 5 s);
+ * else MAGLEV_EINVAL and why. (calibrate_run also refuses steps beyond the workspace.) */
 int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
 		     size_t errlen);
 
