@@ -253,6 +253,122 @@ TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
 	calibrate_a_deviated_rig(2, true, 1.0, NULL, NULL, NULL);
 }
 
+/* A calibration a bench loads but that is wrong for its rig, at the edges of what it
+ * accepts (the stiffness 4 times the model's, the centre of mass 2 mm off on every axis,
+ * every coil's scale 20-30 % off), on the nominal simulated rig, under a random sequence of
+ * goals anywhere in the workspace at random intervals, then a landing. Asserted every
+ * cycle on the simulated truth against the configuration's limits, not on the bench's own
+ * report: no coil's current past its limit; while in hold the true pose within the
+ * workspace and the envelope's margin; at the end landed on the pads. The model's errors
+ * are the bench's to absorb; the limits stay. */
+TEST(a_rig_with_a_hostile_but_loadable_calibration_keeps_its_limits)
+{
+	static struct bench_config cfg;
+	static struct bench b;
+	static struct bench_cmd cmd;
+	struct calib_fit fit;
+	struct calib_report rep;
+	char err[512], path[] = "/tmp/maglev_calib_test_XXXXXX";
+
+	test_bench_config(&cfg, "field");
+	memset(&fit, 0, sizeof(fit));
+	memset(&rep, 0, sizeof(rep));
+	fit.n_coils = cfg.rig.n_coils;
+	fit.n_sensors = cfg.rig.n_sensors;
+	for (int j = 0; j < fit.n_coils; j++) {
+		fit.coil_accel_scale[j] = cfg.rig.coil[j].kind == RIG_LEVITATING ? 1.3 : 0.8;
+		fit.coil_accel_scale_sigma[j] = 0.01;
+	}
+	for (int i = 0; i < 3; i++) {
+		fit.com_offset_m[i] = i == 1 ? -2e-3 : 2e-3;
+		fit.com_offset_m_sigma[i] = 20e-6;
+	}
+	for (int k = 0; k < fit.n_sensors; k++) {
+		fit.sensor_gain[k] = 1.0;
+		fit.sensor_offset_m[k] = 0.0;
+		fit.sensor_gain_sigma[k] = fit.sensor_offset_m_sigma[k] = NAN;
+	}
+	fit.stiffness_scale = 4.0;
+	fit.stiffness_scale_sigma = 0.01;
+	const int fd = mkstemp(path);
+	CHECK(fd >= 0);
+	FILE *f = fdopen(fd, "w");
+	const uint64_t hash = calib_description_hash(&cfg);
+	CHECK(f && calib_write_yaml(f, &fit, &rep, hash, "sim", "2026-12-24T00:00:00Z") == 0);
+	fclose(f);
+	const int rc = calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib,
+				       err, sizeof(err));
+	remove(path);
+	if (rc)
+		printf("calib_file_load: %s\n", err);
+	CHECK(rc == 0 && cfg.calib.stiffness_scale == 4.0);
+	if (bench_open(&b, &cfg, err, sizeof(err))) {
+		printf("bench_open: %s\n", err);
+		CHECK(false);
+		return;
+	}
+	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
+	const struct lin_model *lin = &b.model.lin;
+	const struct ctl_config *cc = &cfg.ctl;
+	/* (the model took the file: its extra stiffness and the weight's torque) */
+	CHECK(lin->K_extra[AX_Z][AX_Z] != 0.0 && lin->gravity_w[AX_PSI] != 0.0);
+	uint64_t lcg = 0x5eed18;
+	double next_goal_s = -1.0, worst_frac = 0.0, worst_out = 0.0;
+	int goals = 0, cycles_in_hold = 0;
+	struct maglev_snapshot s;
+	bench_cmd_request(&cmd, CTL_REQ_LEVITATE);
+	for (int k = 0; k < 40000; k++) {
+		loop_cycle(b.loop);
+		CHECK(bench_snapshot(b.loop, &s));
+		for (int j = 0; j < cfg.rig.n_coils; j++) {
+			CHECK(fabs(s.current_meas_a[j]) <= lin->limit_a[j] + 1e-9);
+			worst_frac = fmax(worst_frac, fabs(s.current_meas_a[j]) / lin->limit_a[j]);
+		}
+		if (s.mode == CTL_HOLD) {
+			cycles_in_hold++;
+			for (int a = 0; a < AX_COUNT; a++) {
+				const double lim = a < 3 ? cc->workspace_trans_m + cc->envelope_margin_trans_m
+							 : cc->workspace_rot_rad + cc->envelope_margin_rot_rad;
+				const double out = fabs(s.truth_pose[a]) / lim;
+				worst_out = fmax(worst_out, out);
+				CHECK(out <= 1.0);
+			}
+			if (next_goal_s < 0.0 || s.t_s >= next_goal_s) {
+				double goal[AX_COUNT];
+				for (int a = 0; a < AX_COUNT; a++) {
+					lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+					const double u = (double)(lcg >> 11) / (double)(1ULL << 53) * 2.0 - 1.0;
+					goal[a] = 0.9 * u * (a < 3 ? cc->workspace_trans_m : cc->workspace_rot_rad);
+				}
+				bench_cmd_goal(&cmd, goal);
+				goals++;
+				lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+				next_goal_s = s.t_s + 0.02 + 0.4 * (double)(lcg >> 11) / (double)(1ULL << 53);
+			}
+		}
+		if (goals >= 30 || (s.mode == CTL_IDLE && cycles_in_hold > 0))
+			break;
+	}
+	/* then a landing, from wherever it is */
+	bench_cmd_request(&cmd, CTL_REQ_LAND);
+	for (int k = 0; k < 20000 && s.mode != CTL_IDLE; k++) {
+		loop_cycle(b.loop);
+		CHECK(bench_snapshot(b.loop, &s));
+		for (int j = 0; j < cfg.rig.n_coils; j++)
+			CHECK(fabs(s.current_meas_a[j]) <= lin->limit_a[j] + 1e-9);
+	}
+	printf("%d goals, %d cycles in hold, faults 0x%x; the largest current %.0f %% of its "
+	       "limit, the true pose at most %.0f %% of the workspace and margin; landed at z "
+	       "%.3f mm (the pads: %.3f mm)\n",
+	       goals, cycles_in_hold, (unsigned)s.faults, 100 * worst_frac, 100 * worst_out,
+	       1e3 * s.truth_pose[AX_Z], 1e3 * plant_rest_z_m(&cfg.rig));
+	CHECK(cycles_in_hold > 1000);
+	CHECK(s.mode == CTL_IDLE);
+	CHECK(fabs(s.truth_pose[AX_Z] - plant_rest_z_m(&cfg.rig)) < 0.1e-3);
+	bench_cmd_destroy(&cmd);
+	bench_close(&b);
+}
+
 /* z released at 0.3 mm, as Fig. 10: the true z's ring-down frequency (the logarithmic
  * decrement's estimate, freevib.h) and what the controller's model predicts for it,
  * sqrt(K_zz / m). */
@@ -602,6 +718,8 @@ static const struct test_case cases[] = {
 	 test_a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth},
 	{"a_rig_with_the_papers_stiffness_error_is_calibrated_to_its_truth",
 	 test_a_rig_with_the_papers_stiffness_error_is_calibrated_to_its_truth},
+	{"a_rig_with_a_hostile_but_loadable_calibration_keeps_its_limits",
+	 test_a_rig_with_a_hostile_but_loadable_calibration_keeps_its_limits},
 	{"a_calibration_corrects_the_hold_and_bad_files_are_refused",
 	 test_a_calibration_corrects_the_hold_and_bad_files_are_refused},
 	{"the_excitation_keeps_the_limits_and_ends_by_itself",
