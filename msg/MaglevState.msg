@@ -80,6 +80,6 @@ uint64 controller_plugin_limited    # cycles its output was held to its authorit
 uint64 controller_plugin_clamped    # cycles a current it asked for was clamped to its limit
 uint64 controller_plugin_takeovers  # times the bench took over from it
 uint64 controller_plugin_late       # cycles its output (in its own thread) was not in time
-float64 controller_plugin_time_max_s  # its longest call in its thread since selected, s
+float64 controller_plugin_time_max_s  # its longest call in its thread since selected, s (0: external, called in the cycle, not timed)
 float64 controller_plugin_time_p99_s  # the 99th percentile of its calls over the last
                                       # second (controller/latency), s; NaN: none

@@ -94,7 +94,9 @@ struct maglev_snapshot {
 	uint64_t plugin_cycles, plugin_clamped, plugin_takeovers, plugin_limited, plugin_late;
 	int32_t plugin_slot;          /* the one selected (loop_plugin_select), -1 none */
 	uint32_t plugin_select_seq;   /* the last selection applied */
-	double plugin_time_max_s;     /* its longest call in its thread since it was selected */
+	int32_t plugin_in_cycle;      /* 1: called in the cycle (loop_plugin_add_in_cycle) */
+	double plugin_time_max_s;     /* its longest call in its thread since it was selected
+				       * (0 for one called in the cycle: not timed) */
 };
 
 struct maglev_loop;
@@ -131,6 +133,12 @@ int loop_tune(struct maglev_loop *lp, const struct ctl_tuning *t, char *err, siz
 #define LOOP_PLUGINS_MAX 4
 int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
 		    char *err, size_t errlen);
+/* The same for the bench's own code whose calls are bounded and take no lock (the external
+ * controller's, which reads a mailbox): called in the cycle itself, with no thread of its
+ * own, so that it cannot be late when its thread would be starved on a loaded machine
+ * without real-time scheduling. Its call time is not measured (loop_latency_take). */
+int loop_plugin_add_in_cycle(struct maglev_loop *lp, const struct ctl_plugin_ops *ops,
+			     void *state, char *err, size_t errlen);
 /* Select slot (-1: the bench's own controller) from the next cycle on: the one before is
  * stopped, the new one start()ed from that cycle's state (bumpless: ctl_plugin.h) when in
  * hold, else at the next hold. Selecting the one selected starts it again after a

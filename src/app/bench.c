@@ -171,6 +171,15 @@ static void plugin_free(struct bench_plugin *p)
 	memset(p, 0, sizeof(*p));
 }
 
+/* Into the loop: the external controller's in the cycle (its calls read a mailbox, and
+ * cannot block or spin), every other in a thread of its own (ctl_runner.h). */
+static int add_to_loop(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
+		       char *err, size_t errlen)
+{
+	return ops == ctl_external_ops() ? loop_plugin_add_in_cycle(lp, ops, state, err, errlen)
+					 : loop_plugin_add(lp, ops, state, err, errlen);
+}
+
 int bench_plugin_find(const struct bench *b, const char *name)
 {
 	for (int k = 0; k < LOOP_PLUGINS_MAX; k++)
@@ -233,7 +242,7 @@ int bench_plugin_load(struct bench *b, const char *name, const struct param_sour
 				   why[0] ? why : "its init refused, without a reason");
 	}
 	p->slot = -1;
-	if (b->loop && (p->slot = loop_plugin_add(b->loop, ops, p->state, why, sizeof(why))) < 0) {
+	if (b->loop && (p->slot = add_to_loop(b->loop, ops, p->state, why, sizeof(why))) < 0) {
 		rc = p->slot;
 		free(p->state);
 		plugin_unload(&p->lib);
@@ -482,7 +491,7 @@ int bench_restart_loop(struct bench *b, char *err, size_t errlen)
 		if (!p->ops || p->abandoned)
 			continue;
 		char why[160];
-		if ((p->slot = loop_plugin_add(b->loop, p->ops, p->state, why, sizeof(why))) < 0)
+		if ((p->slot = add_to_loop(b->loop, p->ops, p->state, why, sizeof(why))) < 0)
 			rc = maglev_errf(err, errlen, p->slot, "controller plug-in %s: %s",
 					 p->ops->name, why);
 	}

@@ -495,9 +495,16 @@ void health_controller(const struct health_input *in, struct health_status *out)
 		add_u64(out, "plug-in cycles clamped", s->plugin_clamped);
 		add_u64(out, "plug-in cycles late", s->plugin_late);
 		add_u64(out, "plug-in take-overs", s->plugin_takeovers);
-		/* its cost: the part of each cycle its call took in its thread */
-		add_num(out, "plug-in call time worst (us)", 1e6 * s->plugin_time_max_s);
-		add_num(out, "plug-in call time p99, last second (us)", 1e6 * in->plugin_time_p99_s);
+		/* its cost: the part of each cycle its call took in its thread (one called in
+		 * the cycle, the external controller's mailbox read, has none and is not
+		 * timed) */
+		if (s->plugin_in_cycle) {
+			add(out, "plug-in call time", "not timed: called in the loop's cycle");
+		} else {
+			add_num(out, "plug-in call time worst (us)", 1e6 * s->plugin_time_max_s);
+			add_num(out, "plug-in call time p99, last second (us)",
+				1e6 * in->plugin_time_p99_s);
+		}
 	}
 	if (s->faults)
 		summary(out, HEALTH_ERROR, "latched fault: %s%s; call /maglev/reset", faults, hw);

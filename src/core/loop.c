@@ -58,7 +58,8 @@ struct maglev_loop {
 	struct plugin_slot {
 		const struct ctl_plugin_ops *ops; /* NULL: a free slot */
 		void *state;
-		struct ctl_runner *runner;
+		struct ctl_runner *runner;        /* NULL: none yet, or called in the cycle */
+		bool in_cycle;                    /* the bench's own, called in the cycle */
 		bool abandoned;                   /* its thread was left inside its code */
 	} slot[LOOP_PLUGINS_MAX];
 	struct mbox select_box;        /* struct plugin_select, from loop_plugin_select() */
@@ -299,6 +300,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->plugin_late = c->plugin_late;
 	s->plugin_slot = lp->active;
 	s->plugin_select_seq = lp->select_seen;
+	s->plugin_in_cycle = lp->active >= 0 && lp->slot[lp->active].in_cycle;
 	s->plugin_time_max_s = lp->plugin_time_max_s;
 	ctl_tuning_from_config(&c->cfg, &s->tuning);
 }
@@ -528,7 +530,7 @@ static int start_plugin_runner(struct maglev_loop *lp)
 {
 	for (int k = 0; k < LOOP_PLUGINS_MAX; k++) {
 		struct plugin_slot *sl = &lp->slot[k];
-		if (!sl->ops || sl->runner || sl->abandoned)
+		if (!sl->ops || sl->runner || sl->abandoned || sl->in_cycle)
 			continue;
 		if (ctl_runner_create(&sl->runner, sl->ops, sl->state, plugin_priority(lp), NULL,
 				      0)) {
@@ -602,8 +604,8 @@ static void apply_select(struct maglev_loop *lp, int slot, uint32_t seq)
 	atomic_store_explicit(&lp->select_applied, seq, memory_order_release);
 }
 
-int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
-		    char *err, size_t errlen)
+static int plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
+		      bool in_cycle, char *err, size_t errlen)
 {
 	char why[160];
 	if (ctl_plugin_check(ops, why, sizeof(why)))
@@ -617,7 +619,7 @@ int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, vo
 				   LOOP_PLUGINS_MAX);
 	struct plugin_slot *sl = &lp->slot[k];
 	struct ctl_runner *runner = NULL;
-	if (lp->thread_started) { /* (else at loop_start) */
+	if (lp->thread_started && !in_cycle) { /* (else at loop_start) */
 		if (ctl_runner_create(&runner, ops, state, plugin_priority(lp), why, sizeof(why)))
 			return maglev_errf(err, errlen, MAGLEV_ESYS, "%s", why);
 		if (!lp->rt_sched)
@@ -625,9 +627,22 @@ int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, vo
 	}
 	sl->state = state;
 	sl->runner = runner;
+	sl->in_cycle = in_cycle;
 	sl->abandoned = false;
 	sl->ops = ops; /* (the cycle reads a slot only once selected, after the mailbox) */
 	return k;
+}
+
+int loop_plugin_add(struct maglev_loop *lp, const struct ctl_plugin_ops *ops, void *state,
+		    char *err, size_t errlen)
+{
+	return plugin_add(lp, ops, state, false, err, errlen);
+}
+
+int loop_plugin_add_in_cycle(struct maglev_loop *lp, const struct ctl_plugin_ops *ops,
+			     void *state, char *err, size_t errlen)
+{
+	return plugin_add(lp, ops, state, true, err, errlen);
 }
 
 static bool slot_given_up(const struct plugin_slot *sl)

@@ -125,10 +125,22 @@ class ExternalTest(unittest.TestCase):
         # (a 0.2 s stall put in took it to 92 um, and the bench took over).
         self.assertLess(p95, 5e-6)
         self.assertLess(worst, 100e-6)
-        # it stops: the bench takes over within the deadline and holds
+        # it stops: the bench takes over and holds. Its last wrench stays on for the
+        # deadline (0.25 s here) while the unstable rig drifts away from the pose it was
+        # computed at, so the bench's own law and it part: when the drift at the stop was
+        # already some um (a starved process: seen with all cores busy, once in three
+        # runs), the bench takes over for the authority (0.05 s beyond it) before the
+        # deadline. Both are the take-over this asks for; the stale path's name and timing
+        # are asserted cycle by cycle in test_plugin.c.
         pd.on = False
+        t_stop = time.monotonic()
         m = watch.wait(lambda s: not s.controller_plugin_running, 2.0, "the take-over")
-        self.assertEqual(m.controller_plugin_stopped, "its commands stopped coming in time")
+        took_s = time.monotonic() - t_stop
+        print("external: taken over %.0f ms after its last command: %s" % (
+            1e3 * took_s, m.controller_plugin_stopped))
+        self.assertIn(m.controller_plugin_stopped, ("its commands stopped coming in time",
+                                                    "held to its authority"))
+        self.assertLess(took_s, 0.25 + 0.5)  # (its deadline, and the state's way here)
         self.assertEqual(m.controller_plugin_takeovers, 1)
         time.sleep(0.5)
         m = watch.get()

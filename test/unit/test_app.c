@@ -274,6 +274,12 @@ TEST(sensors_and_controller_say_what_is_missing_and_what_latched)
 	CHECK(strcmp(value_of(&h, "plug-in state"), "holding") == 0);
 	CHECK(strcmp(value_of(&h, "plug-in cycles"), "1234") == 0);
 	CHECK(strcmp(value_of(&h, "plug-in cycles held to its authority"), "5") == 0);
+	CHECK(value_of(&h, "plug-in call time worst (us)") && !value_of(&h, "plug-in call time"));
+	s.plugin_in_cycle = 1; /* (the external controller's): its calls are not timed */
+	health_controller(&in, &h);
+	CHECK(strcmp(value_of(&h, "plug-in call time"), "not timed: called in the loop's cycle") == 0);
+	CHECK(value_of(&h, "plug-in call time worst (us)") == NULL);
+	s.plugin_in_cycle = 0;
 	s.plugin_running = 0;
 	s.plugin_stopped = CTL_PLUGIN_NONFINITE;
 	s.plugin_takeovers = 1;

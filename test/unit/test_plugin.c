@@ -1,10 +1,11 @@
-#define _DEFAULT_SOURCE /* mkstemp */
+#define _GNU_SOURCE /* mkstemp, pthread_getname_np */
 /* test_plugin.c - controllers of one's own under the bench's safety (ctl_plugin.h): the
  * example PID holds and moves the simulated rig as the bench's own does; bad plug-ins
  * (unstable, NaN, giving up, ten times the current limit) are taken over by the bench,
  * which holds on. Asserted every cycle on the simulated truth: within the workspace plus
  * the envelope's margin, every current within its limit. */
 #include <math.h>
+#include <pthread.h>
 #include <stdatomic.h>
 #include <time.h>
 #include <stdio.h>
@@ -18,6 +19,7 @@
 #include "maglev/ctl_builtin.h"
 #include "maglev/ctl_external.h"
 #include "maglev/ctl_plugin.h"
+#include "maglev/lat_hist.h"
 #include "testlib.h"
 
 const struct ctl_plugin_ops *maglev_controller_plugin(void); /* example_pid.c */
@@ -1001,6 +1003,136 @@ TEST(the_external_controller_never_applies_a_command_from_before_its_start)
 	bench_close(&tb);
 }
 
+/* Which thread a plug-in's step runs in, by its name (the loop's is "maglev_loop", a
+ * runner's "maglev_plugin"): the last step's, set by thread_step. */
+static _Atomic int step_thread; /* 0 none yet, 1 the loop's, 2 a runner's, 3 another */
+static int (*inner_step)(void *, const struct ctl_plugin_inputs *, struct ctl_plugin_output *);
+
+static int thread_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_plugin_output *out)
+{
+	char name[16] = "";
+	pthread_getname_np(pthread_self(), name, sizeof(name));
+	atomic_store(&step_thread, strcmp(name, "maglev_loop") == 0	? 1
+				   : strcmp(name, "maglev_plugin") == 0 ? 2
+									: 3);
+	return inner_step(st, in, out);
+}
+
+/* Wait (wall time, at most 2 s) until a step has run in a thread since step_thread was
+ * zeroed, and say which. */
+static int step_thread_within(void)
+{
+	const double t0 = wall_s();
+	while (wall_s() - t0 < 2.0 && !atomic_load(&step_thread)) {
+		const struct timespec ms = {0, 1000000};
+		nanosleep(&ms, NULL);
+	}
+	return atomic_load(&step_thread);
+}
+
+/* The external controller's calls only read a mailbox: added in the cycle, it runs in the
+ * loop's own thread, so that a starved thread of its own (CI once took it over as late,
+ * after 21 cycles on a loaded machine) cannot stop it; every other plug-in runs in a
+ * thread of its own. The bench puts "external" in the cycle: with the loop's thread
+ * running it holds on commands posted meanwhile, and no call of it is timed (a runner's
+ * calls are, every one). */
+TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_thread)
+{
+	struct watch w = {0};
+	char err[300];
+	uint32_t seq;
+	int active = -2;
+	struct maglev_snapshot s;
+	static _Alignas(16) unsigned char state_b2[CTL_PLUGIN_STATE_MAX];
+	struct ctl_plugin_ops probe = *maglev_controller_plugin();
+	inner_step = probe.step;
+	probe.name = "probe";
+	probe.step = thread_step;
+
+	/* (the probe in its thread late 0.5 s in a row only when the machine starves it: ctest
+	 * -j2 did for 10 ms, and so took it over; not what is tested here) */
+	static struct bench_config cfg;
+	struct ctl_command cmd = {.request_seq = 1, .request = CTL_REQ_LEVITATE};
+	test_bench_config(&cfg, "paper");
+	cfg.ctl.plugin_late_persist_s = 0.5;
+	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
+	loop_post(tb.loop, &cmd);
+	for (long n = 0; n < lround(3.0 * tb.cfg.loop.rate_hz); n++)
+		loop_cycle(tb.loop);
+	const struct ctl_plugin_model m = model_of(&tb);
+	memset(state_b2, 0, sizeof(state_b2));
+	CHECK(probe.init(state_b2, &m, NULL, err, sizeof(err)) == 0);
+	const int k_cycle = loop_plugin_add_in_cycle(tb.loop, &probe, state_b2, err, sizeof(err));
+	CHECK(k_cycle >= 0);
+	CHECK(loop_start(tb.loop) == 0);
+	atomic_store(&step_thread, 0);
+	CHECK(loop_plugin_select(tb.loop, k_cycle, &seq) == 0 && selected_within(seq, &active) &&
+	      active == k_cycle);
+	CHECK(step_thread_within() == 1);
+	/* the same added as any other, after the loop's thread started: in a thread of its own */
+	CHECK(loop_plugin_select(tb.loop, -1, &seq) == 0 && selected_within(seq, &active));
+	bool abandoned = true;
+	CHECK(loop_plugin_remove(tb.loop, k_cycle, &abandoned) == 0 && !abandoned);
+	const int k_thread = loop_plugin_add(tb.loop, &probe, state_b2, err, sizeof(err));
+	CHECK(k_thread >= 0);
+	atomic_store(&step_thread, 0);
+	CHECK(loop_plugin_select(tb.loop, k_thread, &seq) == 0 && selected_within(seq, &active) &&
+	      active == k_thread);
+	CHECK(step_thread_within() == 2);
+	struct lat_window lw;
+	CHECK(loop_latency_take(tb.loop, LOOP_LATENCY_PLUGIN, &lw) == 0 && lw.samples > 0);
+	while (!loop_snapshot(tb.loop, &s))
+		;
+	CHECK(s.plugin_in_cycle == 0 && s.plugin_time_max_s > 0.0);
+	CHECK(loop_plugin_select(tb.loop, -1, &seq) == 0 && selected_within(seq, &active));
+	CHECK(loop_plugin_remove(tb.loop, k_thread, &abandoned) == 0 && !abandoned);
+	/* the bench's external, with the loop's thread running: a PD posted at about 500 Hz
+	 * from here for 1 s holds, no call is timed, none is late */
+	CHECK(bench_plugin_load(&tb, "external", NULL, false, err, sizeof(err)) >= 0);
+	struct ctl_external *x = bench_external(&tb);
+	CHECK(x != NULL);
+	CHECK(loop_latency_take(tb.loop, LOOP_LATENCY_PLUGIN, &lw) == 0); /* (emptied) */
+	while (!loop_snapshot(tb.loop, &s))
+		;
+	const uint64_t late0 = s.plugin_late, takeovers0 = s.plugin_takeovers,
+		       cycles0 = s.plugin_cycles;
+	CHECK(bench_plugin_switch(&tb, "external", 1.0, err, sizeof(err)) == 0);
+	uint64_t c0 = 0;
+	const double t0 = wall_s();
+	while (wall_s() - t0 < 1.0) {
+		if (loop_snapshot(tb.loop, &s)) {
+			watch_cycle(&w, &s);
+			if (!c0)
+				c0 = s.cycle;
+			struct ctl_external_cmd c = {.kind = CTL_PLUGIN_WRENCH};
+			const double wn = 2.0 * MAGLEV_PI * 8.0;
+			for (int a = 0; a < AX_COUNT; a++)
+				c.wrench[a] = tb.model.lin.inertia[a] *
+					      (-2.0 * wn * s.vel[a] - wn * wn * (s.pose[a] - s.goal[a]));
+			CHECK(ctl_external_post(x, &c, err, sizeof(err)) == 0);
+		}
+		const struct timespec ms = {0, 2000000};
+		nanosleep(&ms, NULL);
+	}
+	while (!loop_snapshot(tb.loop, &s))
+		;
+	CHECK(loop_latency_take(tb.loop, LOOP_LATENCY_PLUGIN, &lw) == 0);
+	printf("external in the cycle: %llu cycles of it in %llu, %llu late, %llu calls timed, "
+	       "%s; truth within %.2f um\n",
+	       (unsigned long long)(s.plugin_cycles - cycles0), (unsigned long long)(s.cycle - c0),
+	       (unsigned long long)(s.plugin_late - late0), (unsigned long long)lw.samples,
+	       s.plugin_running ? "running" : ctl_plugin_stop_name(s.plugin_stopped),
+	       1e6 * w.worst_trans_m);
+	CHECK(strcmp(s.plugin_name, "external") == 0);
+	CHECK(s.plugin_running && s.plugin_takeovers == takeovers0 && s.plugin_late == late0);
+	CHECK(s.plugin_cycles - cycles0 > (uint64_t)(0.5 * tb.cfg.loop.rate_hz));
+	CHECK(lw.samples == 0 && s.plugin_in_cycle == 1 && s.plugin_time_max_s == 0.0);
+	CHECK(s.mode == CTL_HOLD && s.faults == 0);
+	check_watch(&w);
+	loop_stop(tb.loop);
+	bench_close(&tb);
+}
+
 /* A plug-in started again after a take-over owes nothing to its last stint: held to its
  * authority from its first cycle (ten times the current limit), it gets the whole
  * persistence again before the next take-over. */
@@ -1244,6 +1376,8 @@ static const struct test_case cases[] = {
 	 test_the_builtin_law_as_a_plugin_does_what_the_bench_does},
 	{"a_switch_while_holding_is_bumpless", test_a_switch_while_holding_is_bumpless},
 	{"switching_while_the_loop_thread_runs", test_switching_while_the_loop_thread_runs},
+	{"the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_thread",
+	 test_the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_thread},
 	{"the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop",
 	 test_the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop},
 	{"the_external_controller_never_applies_a_command_from_before_its_start",
