@@ -549,6 +549,9 @@ static void stop_plugin_runner(struct maglev_loop *lp)
 {
 	if (lp->ctl.plugin_runner && lp->ctl.plugin_running) /* stopped in hold */
 		ctl_runner_stop(lp->ctl.plugin_runner);
+	else if (lp->ctl.plugin && lp->ctl.plugin_running) /* one called in the cycle: here,
+							      * the loop's thread joined */
+		lp->ctl.plugin->stop(lp->ctl.plugin_state);
 	lp->ctl.plugin_running = false;
 	ctl_plugin_use_runner(&lp->ctl, NULL);
 	for (int k = 0; k < LOOP_PLUGINS_MAX; k++) {

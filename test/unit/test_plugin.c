@@ -1018,6 +1018,15 @@ static int thread_step(void *st, const struct ctl_plugin_inputs *in, struct ctl_
 	return inner_step(st, in, out);
 }
 
+static _Atomic int probe_stops; /* its stop()s */
+static void (*inner_stop)(void *);
+
+static void counting_stop(void *st)
+{
+	atomic_fetch_add(&probe_stops, 1);
+	inner_stop(st);
+}
+
 /* Wait (wall time, at most 2 s) until a step has run in a thread since step_thread was
  * zeroed, and say which. */
 static int step_thread_within(void)
@@ -1028,6 +1037,16 @@ static int step_thread_within(void)
 		nanosleep(&ms, NULL);
 	}
 	return atomic_load(&step_thread);
+}
+
+/* external/deadline_s 1 s: this test's poster is a normal thread of a loaded machine */
+static int deadline_1_s(void *ctx, const char *key, double *out)
+{
+	(void)ctx;
+	if (strcmp(key, "external/deadline_s") != 0)
+		return MAGLEV_ENOENT;
+	*out = 1.0;
+	return 0;
 }
 
 /* The external controller's calls only read a mailbox: added in the cycle, it runs in the
@@ -1043,11 +1062,14 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	uint32_t seq;
 	int active = -2;
 	struct maglev_snapshot s;
-	static _Alignas(16) unsigned char state_b2[CTL_PLUGIN_STATE_MAX];
+	static _Alignas(64) unsigned char state_b2[CTL_PLUGIN_STATE_MAX];
 	struct ctl_plugin_ops probe = *maglev_controller_plugin();
 	inner_step = probe.step;
+	inner_stop = probe.stop;
 	probe.name = "probe";
 	probe.step = thread_step;
+	probe.stop = counting_stop;
+	atomic_store(&probe_stops, 0);
 
 	/* (the probe in its thread late 0.5 s in a row only when the machine starves it: ctest
 	 * -j2 did for 10 ms, and so took it over; not what is tested here) */
@@ -1069,6 +1091,7 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	CHECK(loop_plugin_select(tb.loop, k_cycle, &seq) == 0 && selected_within(seq, &active) &&
 	      active == k_cycle);
 	CHECK(step_thread_within() == 1);
+	CHECK(atomic_load(&probe_stops) == 0);
 	/* the same added as any other, after the loop's thread started: in a thread of its own */
 	CHECK(loop_plugin_select(tb.loop, -1, &seq) == 0 && selected_within(seq, &active));
 	bool abandoned = true;
@@ -1087,10 +1110,12 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	CHECK(loop_plugin_select(tb.loop, -1, &seq) == 0 && selected_within(seq, &active));
 	CHECK(loop_plugin_remove(tb.loop, k_thread, &abandoned) == 0 && !abandoned);
 	/* the bench's external, with the loop's thread running: a PD posted at about 500 Hz
-	 * from here for 1 s holds, no call is timed, none is late */
-	CHECK(bench_plugin_load(&tb, "external", NULL, false, err, sizeof(err)) >= 0);
+	 * from here for 1 s holds, and no call is timed (its deadline 1 s: a poster starved
+	 * for 50 ms would make it stale, which is not what is tested here) */
+	const struct param_source deadline = {.get = deadline_1_s};
+	CHECK(bench_plugin_load(&tb, "external", &deadline, false, err, sizeof(err)) >= 0);
 	struct ctl_external *x = bench_external(&tb);
-	CHECK(x != NULL);
+	CHECK(x != NULL && x->deadline_s == 1.0);
 	CHECK(loop_latency_take(tb.loop, LOOP_LATENCY_PLUGIN, &lw) == 0); /* (emptied) */
 	while (!loop_snapshot(tb.loop, &s))
 		;
@@ -1129,7 +1154,18 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	CHECK(lw.samples == 0 && s.plugin_in_cycle == 1 && s.plugin_time_max_s == 0.0);
 	CHECK(s.mode == CTL_HOLD && s.faults == 0);
 	check_watch(&w);
+	/* each start() of one in the cycle gets its stop(): switched away (twice above, once
+	 * in its thread), and holding when the loop's thread stops */
+	CHECK(atomic_load(&probe_stops) == 2);
+	CHECK(bench_plugin_switch(&tb, "builtin", 1.0, err, sizeof(err)) == 0);
+	const int k_again = loop_plugin_add_in_cycle(tb.loop, &probe, state_b2, err, sizeof(err));
+	CHECK(k_again >= 0);
+	atomic_store(&step_thread, 0);
+	CHECK(loop_plugin_select(tb.loop, k_again, &seq) == 0 && selected_within(seq, &active) &&
+	      active == k_again);
+	CHECK(step_thread_within() == 1);
 	loop_stop(tb.loop);
+	CHECK(atomic_load(&probe_stops) == 3);
 	bench_close(&tb);
 }
 
