@@ -45,6 +45,7 @@ class Pd:
         self.on = True
         self.last_s = None  # the longest time between two of its commands (this process
         self.longest_gap_s = 0.0  # starved by the machine, not the bench)
+        self.last_wall_s = None  # when its last command went out (the stamps' clock)
         self.pub = rospy.Publisher("/maglev/controller/external/wrench", WrenchStamped,
                                    queue_size=1, tcp_nodelay=True)
         rospy.Subscriber("/maglev/pose", PoseStamped, self.on_pose, queue_size=1,
@@ -75,6 +76,7 @@ class Pd:
         w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = f[3:6]
         self.pub.publish(w)
         self.sent += 1
+        self.last_wall_s = time.time()
         now = time.monotonic()
         if self.last_s is not None:
             self.longest_gap_s = max(self.longest_gap_s, now - self.last_s)
@@ -130,16 +132,19 @@ class ExternalTest(unittest.TestCase):
         # computed at, so the bench's own law and it part: when the drift at the stop was
         # already some um (a starved process: seen with all cores busy, once in three
         # runs), the bench takes over for the authority (0.05 s beyond it) before the
-        # deadline. Both are the take-over this asks for; the stale path's name and timing
-        # are asserted cycle by cycle in test_plugin.c.
+        # deadline. Both are the take-over this asks for. Timed from its last command to
+        # the stamp of the first state seen without it (published at or after the
+        # take-over): stale, it is the deadline given here, not the default 50 ms, that was
+        # kept; the stale path's timing to the cycle is asserted in test_plugin.c.
         pd.on = False
-        t_stop = time.monotonic()
         m = watch.wait(lambda s: not s.controller_plugin_running, 2.0, "the take-over")
-        took_s = time.monotonic() - t_stop
+        took_s = m.header.stamp.to_sec() - pd.last_wall_s
         print("external: taken over %.0f ms after its last command: %s" % (
             1e3 * took_s, m.controller_plugin_stopped))
         self.assertIn(m.controller_plugin_stopped, ("its commands stopped coming in time",
                                                     "held to its authority"))
+        if m.controller_plugin_stopped == "its commands stopped coming in time":
+            self.assertGreater(took_s, 0.24)
         self.assertLess(took_s, 0.25 + 0.5)  # (its deadline, and the state's way here)
         self.assertEqual(m.controller_plugin_takeovers, 1)
         time.sleep(0.5)
