@@ -51,7 +51,11 @@ static void futex_wake(_Atomic uint32_t *addr)
 static void *worker(void *arg)
 {
 	struct ctl_runner *r = arg;
-	uint32_t seen = atomic_load_explicit(&r->req, memory_order_acquire);
+	/* req's value at creation, not when this thread first runs: a request posted before
+	 * then (a plug-in selected at once after it was added while the loop ran, on a slow
+	 * machine) would otherwise be taken as seen, never answered, and the plug-in given up
+	 * as late without one call */
+	uint32_t seen = 0;
 
 	for (;;) {
 		uint32_t now;

@@ -19,6 +19,7 @@
 #include "maglev/ctl_builtin.h"
 #include "maglev/ctl_external.h"
 #include "maglev/ctl_plugin.h"
+#include "maglev/ctl_runner.h"
 #include "maglev/lat_hist.h"
 #include "testlib.h"
 
@@ -1003,6 +1004,41 @@ TEST(the_external_controller_never_applies_a_command_from_before_its_start)
 	bench_close(&tb);
 }
 
+/* A plug-in's thread answers the first request even when it was posted before the thread
+ * first ran: each of 50 threads is asked at once after its creation (posted within a
+ * microsecond, before a new thread usually runs). Its first version took the request
+ * then pending as seen and never answered it (199 of 200 here): under ASan a plug-in added while the loop
+ * ran and selected at once was given up as late without one call. */
+TEST(a_plugins_thread_answers_a_request_posted_before_it_first_ran)
+{
+	struct ctl_plugin_ops ops = *maglev_controller_plugin();
+	char err[200];
+	int late = 0;
+
+	hold_paper();
+	const struct ctl_plugin_model m = model_of(&tb);
+	memset(state, 0, sizeof(state));
+	CHECK(ops.init(state, &m, NULL, err, sizeof(err)) == 0);
+	struct ctl_plugin_inputs in;
+	memset(&in, 0, sizeof(in));
+	in.n_coils = tb.model.lin.n_coils;
+	for (int k = 0; k < 50; k++) {
+		struct ctl_runner *r = NULL;
+		struct ctl_plugin_output out;
+		int rc = -1;
+		int64_t took_ns = 0;
+		CHECK(ctl_runner_create(&r, &ops, state, 0, err, sizeof(err)) == 0 && r);
+		if (ctl_runner_step(r, true, &in, &out, &rc, 0.2, &took_ns) != CTL_RUNNER_DONE)
+			late++;
+		ctl_runner_stop(r);
+		CHECK(!ctl_runner_destroy(r) || late); /* (one never answered is left: stuck) */
+	}
+	if (late)
+		printf("%d of 50 first requests not answered within 0.2 s\n", late);
+	CHECK(late == 0);
+	bench_close(&tb);
+}
+
 /* Which thread a plug-in's step runs in, by its name (the loop's is "maglev_loop", a
  * runner's "maglev_plugin"): the last step's, set by thread_step. */
 static _Atomic int step_thread; /* 0 none yet, 1 the loop's, 2 a runner's, 3 another */
@@ -1027,12 +1063,12 @@ static void counting_stop(void *st)
 	inner_stop(st);
 }
 
-/* Wait (wall time, at most 2 s) until a step has run in a thread since step_thread was
+/* Wait (wall time, at most 3 s) until a step has run in a thread since step_thread was
  * zeroed, and say which. */
 static int step_thread_within(void)
 {
 	const double t0 = wall_s();
-	while (wall_s() - t0 < 2.0 && !atomic_load(&step_thread)) {
+	while (wall_s() - t0 < 3.0 && !atomic_load(&step_thread)) {
 		const struct timespec ms = {0, 1000000};
 		nanosleep(&ms, NULL);
 	}
@@ -1071,12 +1107,12 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	probe.stop = counting_stop;
 	atomic_store(&probe_stops, 0);
 
-	/* (the probe in its thread late 0.5 s in a row only when the machine starves it: ctest
+	/* (the probe in its thread late 1 s in a row only when the machine starves it: ctest
 	 * -j2 did for 10 ms, and so took it over; not what is tested here) */
 	static struct bench_config cfg;
 	struct ctl_command cmd = {.request_seq = 1, .request = CTL_REQ_LEVITATE};
 	test_bench_config(&cfg, "paper");
-	cfg.ctl.plugin_late_persist_s = 0.5;
+	cfg.ctl.plugin_late_persist_s = 1.0;
 	CHECK(bench_open(&tb, &cfg, err, sizeof(err)) == 0);
 	loop_post(tb.loop, &cmd);
 	for (long n = 0; n < lround(3.0 * tb.cfg.loop.rate_hz); n++)
@@ -1101,7 +1137,15 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	atomic_store(&step_thread, 0);
 	CHECK(loop_plugin_select(tb.loop, k_thread, &seq) == 0 && selected_within(seq, &active) &&
 	      active == k_thread);
-	CHECK(step_thread_within() == 2);
+	const int in_thread = step_thread_within();
+	if (in_thread != 2) {
+		while (!loop_snapshot(tb.loop, &s))
+			;
+		printf("probe in its thread: stepped in %d; %s, %llu late, running %d\n", in_thread,
+		       ctl_plugin_stop_name(s.plugin_stopped), (unsigned long long)s.plugin_late,
+		       s.plugin_running);
+	}
+	CHECK(in_thread == 2);
 	struct lat_window lw;
 	CHECK(loop_latency_take(tb.loop, LOOP_LATENCY_PLUGIN, &lw) == 0 && lw.samples > 0);
 	while (!loop_snapshot(tb.loop, &s))
@@ -1156,6 +1200,8 @@ TEST(the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_th
 	check_watch(&w);
 	/* each start() of one in the cycle gets its stop(): switched away (twice above, once
 	 * in its thread), and holding when the loop's thread stops */
+	if (atomic_load(&probe_stops) != 2)
+		printf("probe: %d stop()s\n", atomic_load(&probe_stops));
 	CHECK(atomic_load(&probe_stops) == 2);
 	CHECK(bench_plugin_switch(&tb, "builtin", 1.0, err, sizeof(err)) == 0);
 	const int k_again = loop_plugin_add_in_cycle(tb.loop, &probe, state_b2, err, sizeof(err));
@@ -1412,6 +1458,8 @@ static const struct test_case cases[] = {
 	 test_the_builtin_law_as_a_plugin_does_what_the_bench_does},
 	{"a_switch_while_holding_is_bumpless", test_a_switch_while_holding_is_bumpless},
 	{"switching_while_the_loop_thread_runs", test_switching_while_the_loop_thread_runs},
+	{"a_plugins_thread_answers_a_request_posted_before_it_first_ran",
+	 test_a_plugins_thread_answers_a_request_posted_before_it_first_ran},
 	{"the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_thread",
 	 test_the_external_controller_is_called_in_the_loops_cycle_and_others_in_their_thread},
 	{"the_external_controller_holds_on_its_commands_and_is_taken_over_when_they_stop",
