@@ -34,7 +34,8 @@ clock, as on a real machine.
 A case that fails after the guest stalled the server's loop (STALL_OVERRUNS deadlines
 missed between two of the server's 5 ms polls) or starved it (more than STARVED_PER_S
 missed in one second) or the emulator (more than a tenth of its answers reaching the
-server a cycle late) is inconclusive and runs again, up to ATTEMPTS times; the output
+server a cycle late), or a calibration whose fit's residual says its data were disturbed
+(CAL_DISTURBED_RESIDUAL), is inconclusive and runs again, up to ATTEMPTS times; the output
 says "INCONCLUSIVE" with the figures. A failure without either fails at once, and so does
 the last attempt: a loop the code itself makes too slow fails every attempt. The fault
 campaign runs each of its parts again after any failure (up to ATTEMPTS times, printed as
@@ -83,7 +84,7 @@ failures = []
 STALL_OVERRUNS = 10
 STARVED_PER_S = 0.1 * int(os.environ.get("HIL_RATE_HZ", "500"))
 ATTEMPTS = 3
-stall = {"burst": 0, "per_s": 0, "late": 0.0}
+stall = {"burst": 0, "per_s": 0, "late": 0.0, "residual": 0.0}
 
 
 def note_stall(text):
@@ -99,8 +100,9 @@ def note_stall(text):
 
 def stalled():
     # or the emulator starved: more than a tenth of its answers missed the next cycle
+    # or, calibrating, the fit's own residual says the exchange's timing was disturbed
     return (stall["burst"] >= STALL_OVERRUNS or stall["per_s"] >= STARVED_PER_S or
-            stall["late"] > 0.1)
+            stall["late"] > 0.1 or stall["residual"] > CAL_DISTURBED_RESIDUAL)
 
 
 def note_answers(c):
@@ -505,7 +507,7 @@ def case_can_faults(hl, emu_exe, src, tmp):
     rows, retried = [], 0
     for label, opts, expect in CAN_FAULTS:
         for attempt in range(1, ATTEMPTS + 1):
-            stall.update(burst=0, per_s=0, late=0.0)
+            stall.update(burst=0, per_s=0, late=0.0, residual=0.0)
             bad, row = can_fault_run(hl, emu_exe, src, label, opts, expect)
             if not bad or attempt == ATTEMPTS:
                 break
@@ -534,6 +536,11 @@ OWN_RETRIES = {"faults_on_the_can_path_end_safely"}
 CAL_COILS = [1.15, 1, 1, 1, 1, 1, 1, 1, 0.88, 1, 1, 1.1, 1, 0.85]
 CAL_MASS = 1.06
 CAL_OFFSETS = [0, 1.5e-5, 0, 0, 0, 0, 1e-5, -8e-6]
+# The fit's residual, m/s^2: 0.0007-0.0016 on a quiet host. Above this, the setpoints acted
+# an exchange or two late at random (a guest starved by the host, which neither the
+# server's counters nor the emulator's see: 0.0048 once in CI, with no answer late), and
+# the fit leaves the vertical offsets and the centre of mass unidentified, as it should.
+CAL_DISTURBED_RESIDUAL = 0.003
 CAL_STIFFNESS = float(os.environ.get("CAL_STIFFNESS", "1.3"))  # (another: an experiment)
 
 
@@ -573,6 +580,7 @@ def case_calibrate(hl, emu_exe, src, tmp):
     text = open(out).read()
     print(text, end="")
     cal = yaml.safe_load(text)["calibration"]
+    stall["residual"] = cal["residual_rms_m_s2"] or 0.0
     check(cal.get("backend") == "socketcan", "the file names its backend (%r)" % cal.get("backend"))
     check(cal["rig_time_s"] < 60, "within 60 s of rig time (%.1f s)" % cal["rig_time_s"])
     # Over CAN the lock-in takes the setpoints (AMP_STATUS comes every tenth exchange), and
@@ -629,9 +637,11 @@ def main():
             break
         print("INCONCLUSIVE attempt %d: %d check(s) failed after the guest stalled or starved "
               "the server's loop (%d deadlines missed at once, limit %d; %d in one second, "
-              "limit %d) or the emulator (%.0f %% of its answers late, limit 10 %%); again\n" % (
+              "limit %d) or the emulator (%.0f %% of its answers late, limit 10 %%), or the "
+              "calibration's fit says so (residual %.2g m/s^2, limit %g); again\n" % (
                   attempt, len(failures), stall["burst"], STALL_OVERRUNS, stall["per_s"],
-                  STARVED_PER_S, 100 * stall["late"]), flush=True)
+                  STARVED_PER_S, 100 * stall["late"], stall["residual"],
+                  CAL_DISTURBED_RESIDUAL), flush=True)
     print("%d check(s) failed" % len(failures) if failures else "all checks passed")
     sys.exit(1 if failures else 0)
 
