@@ -25,6 +25,9 @@ struct hw_sample {
 	int n_sensors;
 	double gap_m[MAGLEV_MAX_SENSORS];
 	uint32_t gap_valid_mask;              /* bit s: reading s is in range and fresh */
+	uint32_t late_exchanges;              /* the readings answer the exchange this many
+					       * before the last one sent (0: the last); a
+					       * bus's rig that answered late (socketcan) */
 	int n_coils;
 	double current_a[MAGLEV_MAX_COILS];   /* measured (or, without measurement, applied) */
 	/* ground truth, which only a simulated rig has: the platform's true pose and velocity

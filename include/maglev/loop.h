@@ -62,6 +62,9 @@ struct maglev_snapshot {
 	int32_t overtemp_coil;        /* the coil that latched CTL_FAULT_OVERTEMP */
 	double gap_m[MAGLEV_MAX_SENSORS];
 	uint32_t gap_valid_mask;
+	int32_t gap_stale;            /* 1: the readings are not the last exchange's: no new
+				       * sample from the backend this cycle (the cycle
+				       * before's), or one late (hw_sample.late_exchanges) */
 	uint32_t est_used_mask;
 	uint32_t est_excluded_mask;   /* readings the estimator found faulty (frozen, inconsistent) */
 	uint64_t est_rejected_solutions; /* solves outside the platform's physical range */

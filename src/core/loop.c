@@ -32,6 +32,8 @@ struct maglev_loop {
 	struct ctl_command cmd;        /* latest command seen by the cycle */
 	double accel_pred[AX_COUNT];
 	struct hw_sample sample;
+	uint64_t prev_sample_seq;      /* the sample's seq the cycle before */
+	bool gap_stale;                /* this cycle's readings are not new (snapshot's) */
 	struct hw_command hwcmd;
 	struct maglev_snapshot snap;
 	uint64_t cycle;
@@ -203,7 +205,8 @@ static void record(struct maglev_loop *lp)
 	r->est_used_mask = s->est_used_mask;
 	r->flags = (s->saturated ? REC_SATURATED : 0u) | (s->est_valid ? REC_EST_VALID : 0u) |
 		   (s->est_degraded ? REC_EST_DEGRADED : 0u) |
-		   (lp->hwcmd.enable ? REC_ENABLED : 0u);
+		   (lp->hwcmd.enable ? REC_ENABLED : 0u) |
+		   (s->gap_stale ? REC_GAPS_STALE : 0u);
 	r->wake_latency_s = lp->wake_latency_s;
 	r->prev_cycle_time_s = lp->last_cycle_time_s;
 	r->overruns = lp->overruns;
@@ -261,6 +264,7 @@ static void fill_snapshot(struct maglev_loop *lp, double t_s)
 	s->overtemp_coil = c->overtemp_coil;
 	memcpy(s->gap_m, lp->sample.gap_m, sizeof(s->gap_m));
 	s->gap_valid_mask = lp->sample.gap_valid_mask;
+	s->gap_stale = lp->gap_stale;
 	s->est_used_mask = lp->est.out.used_mask;
 	s->est_excluded_mask = lp->est.out.excluded_mask;
 	s->est_rejected_solutions = lp->est.out.rejected_solutions;
@@ -314,6 +318,9 @@ void loop_cycle(struct maglev_loop *lp)
 	/* the backend is healthy this cycle if this read and the last write succeeded and it
 	 * reports no fault; a fault makes the controller land, on what the sensors still say */
 	const bool read_ok = hw_read(lp->parts.hw, &lp->sample) == 0;
+	lp->gap_stale = (lp->cycle > 0 && lp->sample.seq == lp->prev_sample_seq) ||
+			lp->sample.late_exchanges > 0;
+	lp->prev_sample_seq = lp->sample.seq;
 	lp->backend_ok = read_ok && lp->write_ok && lp->sample.faults == 0;
 	if (read_ok)
 		est_step(&lp->est, &lp->sample, lp->accel_pred);

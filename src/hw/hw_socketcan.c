@@ -179,6 +179,8 @@ static int sc_read(struct hw *hw, struct hw_sample *out)
 		b->last.t_s = b->t_s;
 		memcpy(b->last.gap_m, b->rx.gap_complete_m, sizeof(b->last.gap_m));
 		b->last.gap_valid_mask = b->rx.gap_complete_valid_mask;
+		/* (the last SYNC sent is b->sync_counter; the group answers its own) */
+		b->last.late_exchanges = (uint8_t)(b->sync_counter - b->rx.gap_complete_counter);
 	} else if (exchange && b->cycle > 0) {
 		b->st.gap_missed++;
 		b->exchanges_without_gaps++;

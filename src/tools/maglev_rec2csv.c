@@ -147,7 +147,7 @@ int main(int argc, char **argv)
 	}
 
 	fprintf(o, "cycle,t_s,mode,faults,hw_faults,saturated,estimate_valid,estimate_degraded,"
-		   "enabled,gap_valid_mask,estimate_used_mask,wake_latency_s,prev_cycle_time_s,"
+		   "enabled,gaps_stale,gap_valid_mask,estimate_used_mask,wake_latency_s,prev_cycle_time_s,"
 		   "overruns");
 	for (uint32_t k = 0; k < h.n_sensors; k++)
 		fprintf(o, ",%s_m", h.sensor_names[k]); /* gap_sensor_<n>_m (rig.c) */
@@ -178,10 +178,11 @@ int main(int argc, char **argv)
 			gaps += s.cycle > last ? s.cycle - last - 1 : 1;
 		last = s.cycle;
 		n++;
-		fprintf(o, "%llu,%.9g,%s,%u,%u,%d,%d,%d,%d,%u,%u,%.9g,%.9g,%llu",
+		fprintf(o, "%llu,%.9g,%s,%u,%u,%d,%d,%d,%d,%d,%u,%u,%.9g,%.9g,%llu",
 			(unsigned long long)s.cycle, s.t_s, ctl_mode_name(s.mode), s.faults,
 			s.hw_faults, !!(s.flags & REC_SATURATED), !!(s.flags & REC_EST_VALID),
-			!!(s.flags & REC_EST_DEGRADED), !!(s.flags & REC_ENABLED), s.gap_valid_mask,
+			!!(s.flags & REC_EST_DEGRADED), !!(s.flags & REC_ENABLED),
+			!!(s.flags & REC_GAPS_STALE), s.gap_valid_mask,
 			s.est_used_mask, s.wake_latency_s, s.prev_cycle_time_s,
 			(unsigned long long)s.overruns);
 		for (uint32_t k = 0; k < h.n_sensors; k++)

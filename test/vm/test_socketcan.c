@@ -207,6 +207,7 @@ struct mini_rig {
 	pthread_t th;
 	int fd, layout;
 	atomic_int stop, send_gaps, send_hb, amp_fault;
+	atomic_int answer_lag; /* the GAPs answer the SYNC this many before the last */
 	atomic_int syncs, enabled_setpoints;
 	struct can_host_rx rx;
 };
@@ -231,8 +232,9 @@ static void *mini_rig_run(void *arg)
 			if (msg == CANM_SYNC) {
 				atomic_fetch_add(&r->syncs, 1);
 				if (atomic_load(&r->send_gaps)) {
-					int n = can_encode_gaps(r->layout, gap, 0xFF, r->rx.sync_counter,
-								out);
+					const uint8_t c = (uint8_t)(r->rx.sync_counter -
+								    atomic_load(&r->answer_lag));
+					int n = can_encode_gaps(r->layout, gap, 0xFF, c, out);
 					for (int k = 0; k < n; k++)
 						cansock_send(r->fd, &out[k]);
 				}
@@ -344,6 +346,43 @@ TEST(backend_exchanges_with_a_rig_and_latches_timeouts)
 		hw_socketcan_destroy(b);
 		mini_rig_stop(&r);
 	}
+}
+
+/* A group answering an earlier SYNC than the last one sent is marked late by as many
+ * exchanges (the loop takes such readings as not the cycle's own: gap_stale), one
+ * answering the last one not at all. */
+TEST(an_answer_to_an_earlier_sync_is_marked_late)
+{
+	struct mini_rig r;
+	struct hw_socketcan *b = NULL;
+	struct hw_sample s;
+	struct hw_command cmd = {.n_coils = CAN_COILS, .enable = false};
+	mini_rig_start(&r, CAN_LAYOUT_FD);
+	open_backend(&b, CAN_LAYOUT_FD, 500.0);
+	for (int lag = 0; lag <= 2; lag++) {
+		atomic_store(&r.answer_lag, lag);
+		cycles(b, 10, 2.0, &s); /* (the groups of the lag before) */
+		int fresh = 0, as_lagged = 0, other = 0;
+		uint64_t seq = s.seq;
+		for (int k = 0; k < 100; k++) {
+			CHECK(hw_read(hw_socketcan_hw(b), &s) == 0);
+			if (s.seq != seq) { /* a new group */
+				fresh++;
+				if (s.late_exchanges == (uint32_t)lag)
+					as_lagged++;
+				else if (s.late_exchanges < (uint32_t)lag)
+					other++; /* never: it cannot be newer than it was sent */
+			}
+			seq = s.seq;
+			CHECK(hw_write(hw_socketcan_hw(b), &cmd) == 0);
+			sleep_ms(2.0);
+		}
+		printf("  answers %d SYNC(s) late: %d new groups, %d of them marked so, %d newer\n",
+		       lag, fresh, as_lagged, other);
+		CHECK(fresh > 80 && as_lagged > 80 && other == 0);
+	}
+	hw_socketcan_destroy(b);
+	mini_rig_stop(&r);
 }
 
 /* A loop faster than the bus carries exchanges every Nth cycle; the readings hold between. */
@@ -473,6 +512,8 @@ static const struct test_case cases[] = {
 	 test_start_up_checks_name_the_problem_and_send_nothing},
 	{"backend_exchanges_with_a_rig_and_latches_timeouts",
 	 test_backend_exchanges_with_a_rig_and_latches_timeouts},
+	{"an_answer_to_an_earlier_sync_is_marked_late",
+	 test_an_answer_to_an_earlier_sync_is_marked_late},
 	{"backend_exchanges_every_nth_cycle", test_backend_exchanges_every_nth_cycle},
 	{"error_frames_are_classified_and_recovery_clears_the_fault",
 	 test_error_frames_are_classified_and_recovery_clears_the_fault},
