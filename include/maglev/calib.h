@@ -53,24 +53,29 @@
 extern "C" {
 #endif
 
-/* A lock-in over a window of uniformly spaced samples: each signal's complex amplitude at
- * each frequency, x(t) ~ mean + Re{X e^(j w (t - t0))}. Over a whole number of every
- * frequency's periods the others and the mean do not leak into it. */
+/* A lock-in: each signal's complex amplitude at each frequency, x(t) ~ mean +
+ * Re{X e^(j w (t - t0))}, fitted by least squares to the samples added (the mean and every
+ * frequency's cosine and sine together). Over uniformly spaced samples spanning a whole
+ * number of every frequency's periods that is the plain lock-in (the others and the mean
+ * do not leak into a frequency). With samples missing it still is not: a plain lock-in
+ * would take each missing sample's share of the other frequencies and of the mean. */
 #define CALIB_MAX_SIG (MAGLEV_MAX_SENSORS + MAGLEV_MAX_COILS)
+#define CALIB_LOCKIN_BASIS (1 + 2 * MAGLEV_MAX_COILS) /* 1, then cos and sin of each */
 struct calib_lockin {
 	int n_freq, n_sig;
 	double t0_s;
 	double w_rad_s[MAGLEV_MAX_COILS];
 	long n;
 	double sum_x[CALIB_MAX_SIG];
-	double sum_c[MAGLEV_MAX_COILS], sum_s[MAGLEV_MAX_COILS];
 	double xc[MAGLEV_MAX_COILS][CALIB_MAX_SIG], xs[MAGLEV_MAX_COILS][CALIB_MAX_SIG];
+	double gram[CALIB_LOCKIN_BASIS][CALIB_LOCKIN_BASIS]; /* sum of the basis' products */
 };
 
 void calib_lockin_init(struct calib_lockin *l, int n_freq, const double f_hz[], int n_sig,
 		       double t0_s);
 void calib_lockin_add(struct calib_lockin *l, double t_s, const double x[]);
-/* Signal sig's phasor at frequency k (the mean taken out). */
+/* Signal sig's phasor at frequency k (the mean taken out); NaN before the samples determine
+ * every frequency (fewer than 1 + 2 n_freq, or the frequencies not apart). */
 void calib_lockin_phasor(const struct calib_lockin *l, int k, int sig, double *re,
 			 double *im);
 

@@ -45,6 +45,9 @@ struct sim_faults {
 	double offset_m;               /* |offset_m| <= 1 mm */
 	double sample_loss;            /* 0..1: each sensor sample is lost (not delivered: the
 					* previous one stays, ageing) with this probability */
+	double readings_late;          /* 0..1: each cycle's readings are, with this probability,
+					* the cycle before's, not fresh (the sample's seq stays):
+					* a bus's rig that answered after the cycle read */
 	uint32_t amp_overtemp_mask;    /* these coils' amplifiers report over-temperature */
 	uint32_t amp_overcurrent_mask; /* these report over-current and switch their coil off */
 };
@@ -84,6 +87,8 @@ struct hw_sim {
 	} fault_posted;             /* the poster's: the last posted */
 	double stuck_gap_m[MAGLEV_MAX_SENSORS]; /* a stuck sensor's frozen reading */
 	uint64_t samples_lost;      /* sensor samples the injected loss took away */
+	struct hw_sample last_read; /* the last read's readings (readings_late) */
+	bool have_read;
 	int ring_head, ring_count;
 	double next_sample_s, sample_period_s;
 	uint64_t rng;

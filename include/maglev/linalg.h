@@ -30,7 +30,7 @@ void la_quat_to_angles(const double q_xyzw[4], double *psi_rad, double *phi_rad,
 /* The Cholesky factor L (lower, row-major n x n, n <= LA_CHOL_MAX_N) of symmetric
  * positive-definite A, MAGLEV_ESINGULAR when it is not; and x from L L^T x = b (x may not be
  * b). RT-safe: the caller gives the storage. */
-#define LA_CHOL_MAX_N 32
+#define LA_CHOL_MAX_N 40
 int la_cholesky(int n, const double *A, double *L);
 void la_chol_solve(int n, const double *L, const double *b, double *x);
 

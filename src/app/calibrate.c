@@ -158,7 +158,9 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		  const struct calib_io *io, struct calib_fit *fit, struct calib_report *rep,
 		  char *err, size_t errlen)
 {
-	static struct calib_lockin lk;
+	/* the readings' lock-in and the currents': a cycle without fresh readings is in the
+	 * second only */
+	static struct calib_lockin lk_gap, lk_cur;
 	const struct rig *rig = &b->cfg.rig;
 	const struct lin_model *m = &b->model.lin;
 	const int nc = rig->n_coils, ns = rig->n_sensors;
@@ -260,16 +262,28 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO, err, errlen,
 				    "the excitation ended (%s)",
 				    aborted(&r) ? "aborted" : hold_lost(&r.s));
-	calib_lockin_init(&lk, nc, f_hz, ns + nc, r.s.t_s);
+	calib_lockin_init(&lk_gap, nc, f_hz, ns, r.s.t_s);
+	calib_lockin_init(&lk_cur, nc, f_hz, nc, r.s.t_s);
 	/* (the window's samples: t_win + k dt for k < window / dt) */
 	const long n_win = lround(plan->window_s * b->cfg.loop.rate_hz);
+	/* A cycle whose readings are not its own (gap_stale; over CAN: the rig's answer came
+	 * after the cycle read it) is left out of the readings' lock-in, which the least
+	 * squares make no worse (calib_lockin). Taken as they were, or filled in on the line
+	 * between the fresh ones around them, they put each tone in at cos(w T) of itself
+	 * (0.81 at 50 Hz at 500 Hz): in-process, 2 % of the window's cycles so biased the
+	 * vertical gains 0.4 % and the vertical offsets 5-7 um. */
 	while (rep->window_samples < n_win) {
 		double x[CALIB_MAX_SIG];
-		for (int k = 0; k < ns; k++)
-			x[k] = r.s.gap_m[k];
 		for (int j = 0; j < nc; j++)
-			x[ns + j] = current_of(&r, j);
-		calib_lockin_add(&lk, r.s.t_s, x);
+			x[j] = current_of(&r, j);
+		calib_lockin_add(&lk_cur, r.s.t_s, x);
+		if (r.s.gap_stale) {
+			rep->window_stale++;
+		} else {
+			for (int k = 0; k < ns; k++)
+				x[k] = r.s.gap_m[k];
+			calib_lockin_add(&lk_gap, r.s.t_s, x);
+		}
 		rep->window_samples++;
 		if (rep->window_samples % 2000 == 0)
 			progress(&r, "excitation");
@@ -377,9 +391,9 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 		tn->coil = j;
 		tn->f_hz = f_hz[j];
 		for (int k = 0; k < ns; k++)
-			calib_lockin_phasor(&lk, j, k, &tn->gap_re[k], &tn->gap_im[k]);
+			calib_lockin_phasor(&lk_gap, j, k, &tn->gap_re[k], &tn->gap_im[k]);
 		for (int c = 0; c < nc; c++)
-			calib_lockin_phasor(&lk, j, ns + c, &tn->i_re[c], &tn->i_im[c]);
+			calib_lockin_phasor(&lk_cur, j, c, &tn->i_re[c], &tn->i_im[c]);
 	}
 	for (int k = 0; k < ns; k++) {
 		data.hold_gap_m[k] /= (double)n_hold;

@@ -8,6 +8,9 @@
 
 #include "maglev/linalg.h"
 
+_Static_assert(CALIB_LOCKIN_BASIS <= LA_CHOL_MAX_N,
+	       "the lock-in's normal equations fit la_cholesky");
+
 void calib_lockin_init(struct calib_lockin *l, int n_freq, const double f_hz[], int n_sig,
 		       double t0_s)
 {
@@ -22,30 +25,49 @@ void calib_lockin_init(struct calib_lockin *l, int n_freq, const double f_hz[], 
 void calib_lockin_add(struct calib_lockin *l, double t_s, const double x[])
 {
 	const double tau = t_s - l->t0_s;
+	double phi[CALIB_LOCKIN_BASIS];
+	const int nb = 1 + 2 * l->n_freq;
+	phi[0] = 1.0;
 	for (int s = 0; s < l->n_sig; s++)
 		l->sum_x[s] += x[s];
 	for (int k = 0; k < l->n_freq; k++) {
 		const double c = cos(l->w_rad_s[k] * tau), sn = sin(l->w_rad_s[k] * tau);
-		l->sum_c[k] += c;
-		l->sum_s[k] += sn;
+		phi[1 + 2 * k] = c;
+		phi[2 + 2 * k] = sn;
 		for (int s = 0; s < l->n_sig; s++) {
 			l->xc[k][s] += x[s] * c;
 			l->xs[k][s] += x[s] * sn;
 		}
 	}
+	for (int i = 0; i < nb; i++)
+		for (int j = 0; j <= i; j++)
+			l->gram[i][j] += phi[i] * phi[j];
 	l->n++;
 }
 
 void calib_lockin_phasor(const struct calib_lockin *l, int k, int sig, double *re, double *im)
 {
-	if (l->n <= 0 || k < 0 || k >= l->n_freq || sig < 0 || sig >= l->n_sig) {
-		*re = *im = NAN;
+	*re = *im = NAN;
+	const int nb = 1 + 2 * l->n_freq;
+	if (l->n < nb || k < 0 || k >= l->n_freq || sig < 0 || sig >= l->n_sig)
 		return;
+	/* the normal equations: gram c = (sum x, sum x cos_0, sum x sin_0, ...) */
+	double G[CALIB_LOCKIN_BASIS * CALIB_LOCKIN_BASIS], L[CALIB_LOCKIN_BASIS * CALIB_LOCKIN_BASIS];
+	double b[CALIB_LOCKIN_BASIS], c[CALIB_LOCKIN_BASIS];
+	for (int i = 0; i < nb; i++)
+		for (int j = 0; j <= i; j++)
+			G[i * nb + j] = G[j * nb + i] = l->gram[i][j];
+	if (la_cholesky(nb, G, L))
+		return;
+	b[0] = l->sum_x[sig];
+	for (int f = 0; f < l->n_freq; f++) {
+		b[1 + 2 * f] = l->xc[f][sig];
+		b[2 + 2 * f] = l->xs[f][sig];
 	}
-	const double mean = l->sum_x[sig] / (double)l->n;
-	/* x = mean + re cos - im sin (Re{X e^(jwt)}): re = 2/N sum (x - mean) cos, ... */
-	*re = 2.0 / (double)l->n * (l->xc[k][sig] - mean * l->sum_c[k]);
-	*im = -2.0 / (double)l->n * (l->xs[k][sig] - mean * l->sum_s[k]);
+	la_chol_solve(nb, L, b, c);
+	/* x = mean + a cos + b sin = mean + Re{(a - j b) e^(j w t)} */
+	*re = c[1 + 2 * k];
+	*im = -c[2 + 2 * k];
 }
 
 void calib_accel_of_wrench(const struct lin_model *m, const double r_m[3],

@@ -103,6 +103,9 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	/* the newest sample old enough to have arrived (the oldest at start-up) */
 	for (int n = 1; n < s->ring_count && s->ring[i].t_s > due; n++)
 		i = (i - 1 + HW_SIM_RING) % HW_SIM_RING;
+	/* the cycle before's readings again (readings_late): the rest is this cycle's */
+	const bool late = s->faults.readings_late > 0.0 && s->have_read &&
+			  sim_uniform(s) < s->faults.readings_late;
 	out->seq = s->seq;
 	out->faults = (s->faults.amp_overtemp_mask | s->faults.amp_overcurrent_mask) ? HW_FAULT_AMP : 0;
 	out->t_s = s->ring[i].t_s;
@@ -119,6 +122,14 @@ static int sim_read(struct hw *hw, struct hw_sample *out)
 	out->truth_valid = true;
 	plant_state(s->plant, out->truth_q, out->truth_v);
 	memcpy(out->truth_coil_temp_c, s->temp_c, sizeof(double) * (size_t)s->rig->n_coils);
+	if (late) {
+		out->seq = s->last_read.seq;
+		out->t_s = s->last_read.t_s;
+		out->gap_valid_mask = s->last_read.gap_valid_mask;
+		memcpy(out->gap_m, s->last_read.gap_m, sizeof(out->gap_m));
+	}
+	s->last_read = *out;
+	s->have_read = true;
 	return 0;
 }
 
@@ -277,6 +288,8 @@ int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, ch
 				   sim->rig->n_coils);
 	if (!(f->sample_loss >= 0.0 && f->sample_loss <= 1.0))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "sample_loss must be in 0..1");
+	if (!(f->readings_late >= 0.0 && f->readings_late <= 1.0))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL, "readings_late must be in 0..1");
 	if (!(fabs(f->offset_m) <= 1e-3))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "offset_m must be within 1 mm");
 	if (!(f->noise_factor >= 0.0 && f->noise_factor <= 1000.0))

@@ -121,6 +121,7 @@ static int next(void *ctx, struct maglev_snapshot *s)
 			s->mode = r->mode;
 			s->faults = r->faults;
 			s->gap_valid_mask = r->gap_valid_mask;
+			s->gap_stale = !!(r->flags & REC_GAPS_STALE);
 			memcpy(s->gap_m, r->gap_m, sizeof(s->gap_m));
 			/* (the pose holds wait for the reference to reach the goal: the same
 			 * cycle's, or the averaging starts while the platform still moves) */
@@ -320,6 +321,11 @@ int main(int argc, char **argv)
 	const double wall_s = bench_now_s() - wall0;
 	bench_cmd_destroy(&cmd);
 	const uint64_t hash = calib_description_hash(&b);
+	/* the bus's exchanges without a new gap group (the lock-in leaves those cycles out:
+	 * window_stale), for the record */
+	struct hw_socketcan_stats cs = {0};
+	if (bench.can)
+		hw_socketcan_stats(bench.can, &cs);
 	bench_close(&bench);
 	if (rc) {
 		fprintf(stderr, "calibrate: %s\n", err);
@@ -395,9 +401,11 @@ int main(int argc, char **argv)
 	printf("calibrate-json: {\"rig_time_s\": %.3f, \"wall_s\": %.3f, \"coil_scales\": %d, "
 	       "\"com_axes\": %d, \"sensor_gains\": %d, \"sensor_offsets\": %d, "
 	       "\"largest_correction\": %.6f, \"stiffness_scale\": %s, "
-	       "\"current_max_abs_a\": %.4f, \"description_hash\": \"%016llx\"}\n",
+	       "\"current_max_abs_a\": %.4f, \"description_hash\": \"%016llx\", "
+	       "\"window_stale\": %ld, \"can_exchanges\": %llu, \"can_gap_missed\": %llu}\n",
 	       rep.rig_time_s, wall_s, n_acc, n_com, n_gain, n_off, worst,
 	       stiff_json, rep.current_max_abs_a,
-	       (unsigned long long)hash);
+	       (unsigned long long)hash, rep.window_stale, (unsigned long long)cs.exchanges,
+	       (unsigned long long)cs.gap_missed);
 	return 0;
 }

@@ -45,6 +45,56 @@ TEST(the_lockin_finds_amplitude_and_phase_and_ignores_the_others)
 	CHECK(isnan(re) && isnan(im));
 }
 
+/* The same signals with 5 % of the samples missing, at random (a seeded generator), over
+ * the 500 Hz of the CAN bench: each tone still comes out exactly (the least squares), where
+ * a plain lock-in over the samples left takes their share of the 3.0 mean and the other
+ * tones (checked: the leak it would have, by the same sums, is above 1e-3 of the tone). */
+TEST(the_lockin_with_samples_missing_is_still_exact)
+{
+	static struct calib_lockin l;
+	const double f[3] = {40.0, 41.0, 43.5}, dt = 2e-3;
+	double plain_xc = 0.0, n_plain = 0.0, sum_x = 0.0, sum_c = 0.0;
+	uint64_t rng = 0x2545F4914F6CDD1Dull;
+	long missing = 0;
+	calib_lockin_init(&l, 3, f, 2, 0.25);
+	for (int k = 0; k < 1000; k++) {
+		rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+		if ((rng >> 33) % 100 < 5) {
+			missing++;
+			continue;
+		}
+		const double t = 0.25 + k * dt, w0 = 2 * MAGLEV_PI * f[0], w2 = 2 * MAGLEV_PI * f[2];
+		double x[2];
+		x[0] = 3.0 + 0.5 * cos(w0 * (t - 0.25) + 0.3) + 0.2 * sin(w2 * (t - 0.25));
+		x[1] = -1e-6 + 2e-6 * cos(w2 * (t - 0.25) - 1.1);
+		calib_lockin_add(&l, t, x);
+		const double c0 = cos(w0 * (t - 0.25));
+		plain_xc += x[0] * c0;
+		sum_x += x[0];
+		sum_c += c0;
+		n_plain += 1.0;
+	}
+	CHECK(missing > 30 && missing < 80);
+	double re, im, re0;
+	calib_lockin_phasor(&l, 0, 0, &re, &im);
+	re0 = re;
+	CHECK_NEAR(re, 0.5 * cos(0.3), 1e-10);
+	CHECK_NEAR(im, 0.5 * sin(0.3), 1e-10);
+	calib_lockin_phasor(&l, 1, 0, &re, &im);
+	CHECK_NEAR(hypot(re, im), 0.0, 1e-10);
+	calib_lockin_phasor(&l, 2, 0, &re, &im);
+	CHECK_NEAR(re, 0.0, 1e-10);
+	CHECK_NEAR(im, -0.2, 1e-10);
+	calib_lockin_phasor(&l, 2, 1, &re, &im);
+	CHECK_NEAR(re, 2e-6 * cos(-1.1), 1e-15);
+	CHECK_NEAR(im, 2e-6 * sin(-1.1), 1e-15);
+	/* the plain lock-in's real part at 40 Hz over the same samples: off */
+	const double plain_re = 2.0 / n_plain * (plain_xc - sum_x / n_plain * sum_c);
+	printf("40 Hz: least squares %.12f, plain lock-in %.6f, truth %.12f\n",
+	       re0, plain_re, 0.5 * cos(0.3));
+	CHECK(fabs(plain_re - 0.5 * cos(0.3)) > 1e-3 * 0.5);
+}
+
 /* A rigid body's acceleration from a wrench about a point off its centre of mass: the
  * textbook case of a force through the centre (no rotation, whatever the offset) and a
  * pure couple (the same rotation about any point, and the origin swept round C). */
@@ -149,10 +199,12 @@ static int step_cycle(void *ctx, struct maglev_snapshot *s)
 
 /* Calibrate the rig of calib_random_deviation(seed, gains) with sim/stiffness_scale, and
  * check every value against its truth; its configuration, fit and report into the
- * pointers given (NULL: not wanted). */
-static void calibrate_a_deviated_rig(uint64_t seed, bool gains, double stiffness_scale,
-				     struct bench_config *cfg_out, struct calib_fit *fit_out,
-				     struct calib_report *rep_out)
+ * pointers given (NULL: not wanted). Optionally the loop at rate_hz (0: the package's) and
+ * each cycle's readings, with probability readings_late, the cycle before's. */
+static void calibrate_a_deviated_rig_at(uint64_t seed, bool gains, double stiffness_scale,
+					double rate_hz, double readings_late,
+					struct bench_config *cfg_out, struct calib_fit *fit_out,
+					struct calib_report *rep_out)
 {
 	static struct bench_config cfg;
 	static struct bench b;
@@ -165,8 +217,13 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains, double stiffness
 	test_bench_config(&cfg, "field");
 	calib_random_deviation(&cfg, seed, gains);
 	cfg.plant.stiffness_scale = stiffness_scale;
+	if (rate_hz > 0.0)
+		cfg.loop.rate_hz = rate_hz;
 	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
 	CHECK(bench_cmd_init(&cmd, b.loop) == 0);
+	const struct sim_faults late = {.noise_factor = 1.0, .readings_late = readings_late};
+	CHECK(hw_sim_faults_check(&b.sim, &late, err, sizeof(err)) == 0);
+	hw_sim_set_faults(&b.sim, &late);
 	calib_plan_default(&plan);
 	struct calib_io io = {.ctx = &b, .next = step_cycle};
 	int rc = calibrate_run(&b, &cmd, &plan, &io, &fit, &rep, err, sizeof(err));
@@ -177,10 +234,10 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains, double stiffness
 	double truth[MAGLEV_MAX_COILS];
 	calib_accel_scale_truth(&b.model.lin, &b.plant.lin, d->com_offset_m, truth);
 	double worst = 0.0;
-	printf("rig %llu: %.1f s of rig time, %ld samples in the window, fit residual %.3g m/s^2, "
-	       "delay %.1f us, %d iterations\n",
-	       (unsigned long long)seed, rep.rig_time_s, rep.window_samples, fit.residual_rms_m_s2,
-	       fit.delay_s * 1e6, fit.iterations);
+	printf("rig %llu: %.1f s of rig time, %ld samples in the window (%ld without their "
+	       "readings), fit residual %.3g m/s^2, delay %.1f us, %d iterations\n",
+	       (unsigned long long)seed, rep.rig_time_s, rep.window_samples, rep.window_stale,
+	       fit.residual_rms_m_s2, fit.delay_s * 1e6, fit.iterations);
 	for (int j = 0; j < cfg.rig.n_coils; j++) {
 		const double e = fit.coil_accel_scale[j] / truth[j] - 1.0;
 		printf("  coil %2d: accel scale %.4f +- %.4f, truth %.4f (force %.3f / mass %.3f), "
@@ -243,6 +300,14 @@ static void calibrate_a_deviated_rig(uint64_t seed, bool gains, double stiffness
 		*rep_out = rep;
 }
 
+static void calibrate_a_deviated_rig(uint64_t seed, bool gains, double stiffness_scale,
+				     struct bench_config *cfg_out, struct calib_fit *fit_out,
+				     struct calib_report *rep_out)
+{
+	calibrate_a_deviated_rig_at(seed, gains, stiffness_scale, 0.0, 0.0, cfg_out, fit_out,
+				    rep_out);
+}
+
 TEST(a_deviated_rig_is_calibrated_to_its_truth)
 {
 	calibrate_a_deviated_rig(1, false, 1.0, NULL, NULL, NULL);
@@ -251,6 +316,19 @@ TEST(a_deviated_rig_is_calibrated_to_its_truth)
 TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
 {
 	calibrate_a_deviated_rig(2, true, 1.0, NULL, NULL, NULL);
+}
+
+/* Over CAN a cycle now and then reads the exchange before's readings (the rig answered
+ * after the cycle read): 0.1-1 % of the cycles in the qemu guest. Here 3 %, at the CAN
+ * bench's 500 Hz, where a tone at 50 Hz turns 0.63 rad in a period. Every value is still
+ * within its bounds of the truth (each vertical offset within the issue's 2 um): taken as
+ * they came, or filled in between the fresh ones, those cycles' readings put the tones in
+ * at cos(w T) of themselves and the vertical offsets came out 5-8 um off. */
+TEST(a_calibration_whose_readings_come_late_now_and_then_is_not_biased)
+{
+	struct calib_report rep;
+	calibrate_a_deviated_rig_at(1, false, 1.0, 500.0, 0.03, NULL, NULL, &rep);
+	CHECK(rep.window_stale > 30); /* (about 3 % of 2000) */
 }
 
 /* A calibration a bench loads but that is wrong for its rig, at the edges of what it
@@ -708,6 +786,10 @@ TEST(the_excitation_keeps_the_limits_and_ends_by_itself)
 }
 
 static const struct test_case cases[] = {
+	{"a_calibration_whose_readings_come_late_now_and_then_is_not_biased",
+	 test_a_calibration_whose_readings_come_late_now_and_then_is_not_biased},
+	{"the_lockin_with_samples_missing_is_still_exact",
+	 test_the_lockin_with_samples_missing_is_still_exact},
 	{"the_lockin_finds_amplitude_and_phase_and_ignores_the_others",
 	 test_the_lockin_finds_amplitude_and_phase_and_ignores_the_others},
 	{"the_current_that_acts_against_the_readings_brute_force",

@@ -536,11 +536,12 @@ OWN_RETRIES = {"faults_on_the_can_path_end_safely"}
 CAL_COILS = [1.15, 1, 1, 1, 1, 1, 1, 1, 0.88, 1, 1, 1.1, 1, 0.85]
 CAL_MASS = 1.06
 CAL_OFFSETS = [0, 1.5e-5, 0, 0, 0, 0, 1e-5, -8e-6]
-# The fit's residual, m/s^2: 0.0007-0.0016 on a quiet host. Above this, the setpoints acted
-# an exchange or two late at random (a guest starved by the host, which neither the
-# server's counters nor the emulator's see: 0.0048 once in CI, with no answer late), and
-# the fit leaves the vertical offsets and the centre of mass unidentified, as it should.
-CAL_DISTURBED_RESIDUAL = 0.003
+# The fit's residual, m/s^2: 0.00036-0.00043 on a quiet host (with the late readings left
+# out of the lock-in). Above this something the fit does not see disturbed the run (0.0048
+# once in CI, 0.0037 once in ten runs in the guest, with no answer late, no SYNC and no
+# setpoint group lost; cause not found), and the fit leaves the vertical offsets and the
+# centre of mass unidentified, as it should.
+CAL_DISTURBED_RESIDUAL = 0.002
 CAL_STIFFNESS = float(os.environ.get("CAL_STIFFNESS", "1.3"))  # (another: an experiment)
 
 
@@ -587,11 +588,12 @@ def case_calibrate(hl, emu_exe, src, tmp):
     # so do the statics (the hold and the pose holds): with the measured currents in the
     # statics the fit's residual was 2-4 times the in-process one and varied from run to
     # run (0.0008-0.0059 m/s^2), the scales' worst error up to 5 % and the vertical
-    # offsets up to 7 um. Setpoints throughout (five runs): 0.0007-0.0012 m/s^2, the
-    # scales within 0.8 %, the vertical offsets within 0.5-3.0 um, all four together (the
-    # vertical sensors' common gain, 0.03-0.2 % off, times the 1.5 mm lift; their sigma
-    # is 1.6 um). Bounds: the issue's 2 % for the scales and 2 um for the offsets across;
-    # the vertical ones within 2.5 of their own sigmas.
+    # offsets up to 7 um. Setpoints throughout: the vertical offsets 0.4-4.7 um off, all
+    # four together, in step with the window's cycles whose readings were the exchange
+    # before's; with those left out of the readings' lock-in (ten runs): 0.00036-0.00043
+    # m/s^2, the vertical offsets within 0.22-1.09 um (their sigma 1.6 um). Bounds: the
+    # issue's 2 % for the scales and 2 um for every offset; the vertical ones within 2.5
+    # of their own sigmas too.
     a = cal["coil_accel_scale"]
     worst = max(abs(a[j] / (CAL_COILS[j] / CAL_MASS) - 1) if a[j] is not None else math.inf
                 for j in range(14))
@@ -606,6 +608,8 @@ def case_calibrate(hl, emu_exe, src, tmp):
     check(all(sg[k] is not None and errs[k] < 2.5 * sg[k] for k in range(4)),
           "the vertical sensors: offsets within 2.5 sigma (%s um)" % " ".join(
               "%.1f" % (2.5e6 * x) if x is not None else "-" for x in sg[:4]))
+    check(max(errs[:4]) < 2e-6, "the vertical sensors: offsets within 2 um (%s um)" % " ".join(
+        "%.2f" % (1e6 * e) for e in errs[:4]))
     check(max(errs[4:]) < 2e-6, "the sensors across the platform: offsets within 2 um")
     k = cal["stiffness_scale"]
     check(k is not None and abs(k / CAL_STIFFNESS - 1) < 0.03,

@@ -67,7 +67,9 @@ struct calib_io {
 /* The run's figures beside the fit. */
 struct calib_report {
 	double rig_time_s;       /* loop time from the first reading to landed */
-	long window_samples;
+	long window_samples;     /* the lock-in window's cycles */
+	long window_stale;       /* of them, with readings not their own (gap_stale): left out
+				  * of the readings' lock-in */
 	double current_max_abs_a; /* the largest current in any cycle of the run */
 	uint64_t clamped;        /* cycles a current was clamped (the backend's count) */
 };
