@@ -20,8 +20,9 @@ enum rec_flags {
 	REC_EST_VALID = 1u << 1,    /* the pose estimate is valid */
 	REC_EST_DEGRADED = 1u << 2, /* landing on a degraded estimate */
 	REC_ENABLED = 1u << 3,      /* the amplifiers were enabled this cycle */
-	REC_GAPS_STALE = 1u << 4, /* no new readings: the cycle before's (snapshot's
-				      * gap_stale) */
+	REC_GAPS_STALE = 1u << 4,   /* the readings not the cycle's own (snapshot's
+				     * gap_stale) */
+	REC_EXCITING = 1u << 5,     /* the calibration's excitation was on (snapshot's) */
 };
 
 /* One cycle, as the loop saw it (SI units; axes x y z psi phi theta, common.h). Written to

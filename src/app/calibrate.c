@@ -251,12 +251,16 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	progress(&r, "excitation");
 	const uint32_t seq = bench_cmd_excite(cmd, amp_a, f_hz, nc,
 					      plan->excite_settle_s + plan->window_s + 0.25);
-	const double t_ex = r.s.t_s;
+	const double t_post = r.s.t_s;
 	while (!(r.s.excite_seq == seq && r.s.exciting)) {
-		if ((rc = step(&r)) || r.s.t_s - t_ex > 0.1 || r.s.mode != CTL_HOLD)
+		if ((rc = step(&r)) || r.s.t_s - t_post > 1.0 || r.s.mode != CTL_HOLD)
 			return fail(&r, rc ? rc : MAGLEV_EINVAL, err, errlen,
 				    "the loop did not take the excitation (%s)", hold_lost(&r.s));
 	}
+	/* settled from the first excited cycle: the tool reads the cycles some behind the
+	 * loop, so from the post the excitation would have been on for less */
+	const double t_ex = r.s.t_s;
+	rep->excite_start_s = t_ex - t_post;
 	while (r.s.t_s - t_ex < plan->excite_settle_s)
 		if ((rc = step(&r)) || aborted(&r) || r.s.mode != CTL_HOLD || !r.s.exciting)
 			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO, err, errlen,

@@ -206,7 +206,7 @@ static void record(struct maglev_loop *lp)
 	r->flags = (s->saturated ? REC_SATURATED : 0u) | (s->est_valid ? REC_EST_VALID : 0u) |
 		   (s->est_degraded ? REC_EST_DEGRADED : 0u) |
 		   (lp->hwcmd.enable ? REC_ENABLED : 0u) |
-		   (s->gap_stale ? REC_GAPS_STALE : 0u);
+		   (s->gap_stale ? REC_GAPS_STALE : 0u) | (s->exciting ? REC_EXCITING : 0u);
 	r->wake_latency_s = lp->wake_latency_s;
 	r->prev_cycle_time_s = lp->last_cycle_time_s;
 	r->overruns = lp->overruns;

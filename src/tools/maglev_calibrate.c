@@ -95,8 +95,8 @@ struct io_ctx {
 };
 
 /* Stepped: one cycle, then its snapshot. Running: the oldest cycle in the ring, its
- * readings, currents, pose, reference, goal, mode and faults; the rest (the excitation's state, the counters)
- * from the newest snapshot. A cycle the ring dropped (the tool fell 4 s behind) ends the
+ * readings, currents, pose, reference, goal, mode, faults and whether it was excited; the
+ * rest (the excitation's number, the counters) from the newest snapshot. A cycle the ring dropped (the tool fell 4 s behind) ends the
  * run: the lock-in needs every one. */
 static int next(void *ctx, struct maglev_snapshot *s)
 {
@@ -122,6 +122,8 @@ static int next(void *ctx, struct maglev_snapshot *s)
 			s->faults = r->faults;
 			s->gap_valid_mask = r->gap_valid_mask;
 			s->gap_stale = !!(r->flags & REC_GAPS_STALE);
+			/* (the window starts its settling time after the first excited cycle) */
+			s->exciting = !!(r->flags & REC_EXCITING);
 			memcpy(s->gap_m, r->gap_m, sizeof(s->gap_m));
 			/* (the pose holds wait for the reference to reach the goal: the same
 			 * cycle's, or the averaging starts while the platform still moves) */
@@ -402,10 +404,10 @@ int main(int argc, char **argv)
 	       "\"com_axes\": %d, \"sensor_gains\": %d, \"sensor_offsets\": %d, "
 	       "\"largest_correction\": %.6f, \"stiffness_scale\": %s, "
 	       "\"current_max_abs_a\": %.4f, \"description_hash\": \"%016llx\", "
-	       "\"window_stale\": %ld, \"can_exchanges\": %llu, \"can_gap_missed\": %llu}\n",
+	       "\"excite_start_s\": %.4f, \"window_stale\": %ld, \"can_exchanges\": %llu, \"can_gap_missed\": %llu}\n",
 	       rep.rig_time_s, wall_s, n_acc, n_com, n_gain, n_off, worst,
 	       stiff_json, rep.current_max_abs_a,
-	       (unsigned long long)hash, rep.window_stale, (unsigned long long)cs.exchanges,
+	       (unsigned long long)hash, rep.excite_start_s, rep.window_stale, (unsigned long long)cs.exchanges,
 	       (unsigned long long)cs.gap_missed);
 	return 0;
 }

@@ -67,6 +67,7 @@ struct calib_io {
 /* The run's figures beside the fit. */
 struct calib_report {
 	double rig_time_s;       /* loop time from the first reading to landed */
+	double excite_start_s;   /* loop time from the excitation's post to its first cycle */
 	long window_samples;     /* the lock-in window's cycles */
 	long window_stale;       /* of them, with readings not their own (gap_stale): left out
 				  * of the readings' lock-in */
