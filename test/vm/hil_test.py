@@ -536,9 +536,9 @@ OWN_RETRIES = {"faults_on_the_can_path_end_safely"}
 CAL_COILS = [1.15, 1, 1, 1, 1, 1, 1, 1, 0.88, 1, 1, 1.1, 1, 0.85]
 CAL_MASS = 1.06
 CAL_OFFSETS = [0, 1.5e-5, 0, 0, 0, 0, 1e-5, -8e-6]
-# The fit's residual, m/s^2: 0.00036-0.00043 on a quiet host (with the late readings left
+# The fit's residual, m/s^2: 0.00036-0.00052 on a quiet host (with the late readings left
 # out of the lock-in). Above this something the fit does not see disturbed the run (0.0048
-# once in CI, 0.0037 once in ten runs in the guest, with no answer late, no SYNC and no
+# once in CI, 0.0037 once in 22 runs in the guest, with no answer late, no SYNC and no
 # setpoint group lost; cause not found), and the fit leaves the vertical offsets and the
 # centre of mass unidentified, as it should.
 CAL_DISTURBED_RESIDUAL = 0.002
@@ -590,8 +590,8 @@ def case_calibrate(hl, emu_exe, src, tmp):
     # run (0.0008-0.0059 m/s^2), the scales' worst error up to 5 % and the vertical
     # offsets up to 7 um. Setpoints throughout: the vertical offsets 0.4-4.7 um off, all
     # four together, in step with the window's cycles whose readings were the exchange
-    # before's; with those left out of the readings' lock-in (ten runs): 0.00036-0.00043
-    # m/s^2, the vertical offsets within 0.22-1.09 um (their sigma 1.6 um). Bounds: the
+    # before's; with those left out of the readings' lock-in (21 runs of 22): 0.00036-0.00052
+    # m/s^2, the vertical offsets within 0.01-1.22 um (their sigma 1.6 um). Bounds: the
     # issue's 2 % for the scales and 2 um for every offset; the vertical ones within 2.5
     # of their own sigmas too.
     a = cal["coil_accel_scale"]
