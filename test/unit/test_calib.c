@@ -190,6 +190,23 @@ TEST(the_rigid_body_transfer_of_a_wrench)
 		CHECK_NEAR(acc[k], -axr[k], 1e-15);
 }
 
+/* fit written as a calibration file at a new temporary path (path: mkstemp's template,
+ * filled in; the file stays, remove(path) when done) and loaded into cfg->calib as a bench
+ * loads it: calib_file_load's code, why in err */
+static int write_and_load(struct bench_config *cfg, const struct calib_fit *fit,
+			  const struct calib_report *rep, char *path, char *err, size_t errlen)
+{
+	const int fd = mkstemp(path);
+	CHECK(fd >= 0);
+	FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+	const uint64_t hash = calib_description_hash(cfg);
+	CHECK(f && calib_write_yaml(f, fit, rep, hash, "sim", "2026-12-24T00:00:00Z") == 0);
+	if (f)
+		fclose(f);
+	return calib_file_load(path, hash, cfg->rig.n_coils, cfg->rig.n_sensors, &cfg->calib, err,
+			       errlen);
+}
+
 static int step_cycle(void *ctx, struct maglev_snapshot *s)
 {
 	struct bench *b = ctx;
@@ -368,14 +385,7 @@ TEST(a_rig_with_a_hostile_but_loadable_calibration_keeps_its_limits)
 	}
 	fit.stiffness_scale = 4.0;
 	fit.stiffness_scale_sigma = 0.01;
-	const int fd = mkstemp(path);
-	CHECK(fd >= 0);
-	FILE *f = fdopen(fd, "w");
-	const uint64_t hash = calib_description_hash(&cfg);
-	CHECK(f && calib_write_yaml(f, &fit, &rep, hash, "sim", "2026-12-24T00:00:00Z") == 0);
-	fclose(f);
-	const int rc = calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib,
-				       err, sizeof(err));
+	const int rc = write_and_load(&cfg, &fit, &rep, path, err, sizeof(err));
 	remove(path);
 	if (rc)
 		printf("calib_file_load: %s\n", err);
@@ -508,14 +518,7 @@ TEST(a_rig_with_the_papers_stiffness_error_is_calibrated_to_its_truth)
 	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
 	free_z(&b, &before_hz, &before_model_hz);
 	bench_close(&b);
-	const int fd = mkstemp(path);
-	CHECK(fd >= 0);
-	FILE *f = fdopen(fd, "w");
-	const uint64_t hash = calib_description_hash(&cfg);
-	CHECK(f && calib_write_yaml(f, &fit, &rep, hash, "sim", "2026-12-24T00:00:00Z") == 0);
-	fclose(f);
-	const int rc = calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib,
-				       err, sizeof(err));
+	const int rc = write_and_load(&cfg, &fit, &rep, path, err, sizeof(err));
 	remove(path);
 	CHECK(rc == 0 && fabs(cfg.calib.stiffness_scale - fit.stiffness_scale) < 1e-8);
 	if (bench_open(&b, &cfg, err, sizeof(err))) {
@@ -606,14 +609,8 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 	CHECK(calibrate_run(&b, &cmd, &plan, &io, &fit, &rep, err, sizeof(err)) == 0);
 	bench_cmd_destroy(&cmd);
 	bench_close(&b);
-	const int fd = mkstemp(path);
-	CHECK(fd >= 0);
-	FILE *f = fdopen(fd, "w");
+	CHECK(write_and_load(&cfg, &fit, &rep, path, err, sizeof(err)) == 0);
 	const uint64_t hash = calib_description_hash(&cfg);
-	CHECK(f && calib_write_yaml(f, &fit, &rep, hash, "sim", "2026-12-23T00:00:00Z") == 0);
-	fclose(f);
-	CHECK(calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &cfg.calib, err,
-			      sizeof(err)) == 0);
 	CHECK(cfg.calib.loaded && cfg.calib.largest_scale_correction > 0.05);
 	rc = bench_open(&b, &cfg, err, sizeof(err));
 	if (rc) {
@@ -688,7 +685,7 @@ TEST(a_calibration_corrects_the_hold_and_bad_files_are_refused)
 			snprintf(mod, sizeof(mod), "%.*s%s%s", (int)head, text, bad[i].replace,
 				 at + strlen(bad[i].find));
 		}
-		f = fopen(path, "w");
+		FILE *f = fopen(path, "w");
 		fputs(mod, f);
 		fclose(f);
 		const int rc = calib_file_load(path, hash, cfg.rig.n_coils, cfg.rig.n_sensors, &c, err,
