@@ -62,9 +62,11 @@ struct maglev_snapshot {
 	int32_t overtemp_coil;        /* the coil that latched CTL_FAULT_OVERTEMP */
 	double gap_m[MAGLEV_MAX_SENSORS];
 	uint32_t gap_valid_mask;
-	int32_t gap_stale;            /* 1: the readings are not the last exchange's: no new
-				       * sample from the backend this cycle (the cycle
-				       * before's), or one late (hw_sample.late_exchanges) */
+	int32_t gap_stale;            /* 1: the readings are not this cycle's own: no new
+				       * sample from the backend this cycle (over CAN: the
+				       * rig's answer came late, or no exchange on this cycle
+				       * with can/exchange_divider > 1), or one answering an
+				       * earlier exchange (hw_sample.late_exchanges) */
 	uint32_t est_used_mask;
 	uint32_t est_excluded_mask;   /* readings the estimator found faulty (frozen, inconsistent) */
 	uint64_t est_rejected_solutions; /* solves outside the platform's physical range */

@@ -13,9 +13,11 @@ void hw_init(struct hw *hw, const struct hw_ops *ops, int n_coils, const double 
 		hw->limit_a[j] = limit_a[j];
 }
 
-/* RT: every cycle. */
+/* RT: every cycle. (late_exchanges 0 unless the backend says otherwise: it is a field
+ * only a bus's backend fills, and out is the caller's sample of the cycle before.) */
 int hw_read(struct hw *hw, struct hw_sample *out)
 {
+	out->late_exchanges = 0;
 	return hw->ops->read(hw, out);
 }
 

@@ -14,6 +14,7 @@
 #include "maglev/calib.h"
 #include "maglev/freevib.h"
 #include "maglev/linalg.h"
+#include "maglev/rec_ring.h"
 #include "testlib.h"
 
 TEST(the_lockin_finds_amplitude_and_phase_and_ignores_the_others)
@@ -43,6 +44,96 @@ TEST(the_lockin_finds_amplitude_and_phase_and_ignores_the_others)
 	CHECK_NEAR(im, 2e-6 * sin(-1.1), 1e-17);
 	calib_lockin_phasor(&l, 3, 0, &re, &im);
 	CHECK(isnan(re) && isnan(im));
+}
+
+/* A backend between the loop and the simulated rig that, by cycle, gives the readings of
+ * the read before with its sample number (c % 5 == 1: no new sample), or new ones marked one
+ * exchange late (c % 5 == 3: a group answering the SYNC before the last). */
+static struct {
+	struct hw hw, *inner;
+	struct hw_sample last;
+	long reads;
+} g_pat;
+
+static int pat_read(struct hw *hw, struct hw_sample *out)
+{
+	(void)hw;
+	const long c = g_pat.reads++;
+	const int rc = hw_read(g_pat.inner, out);
+	if (rc == 0 && c > 0 && c % 5 == 1) {
+		out->seq = g_pat.last.seq;
+		memcpy(out->gap_m, g_pat.last.gap_m, sizeof(out->gap_m));
+	} else if (rc == 0 && c % 5 == 3) {
+		out->late_exchanges = 1;
+	}
+	if (rc == 0)
+		g_pat.last = *out;
+	return rc;
+}
+
+static int pat_write(struct hw *hw, const struct hw_command *cmd)
+{
+	(void)hw;
+	return hw_write(g_pat.inner, cmd);
+}
+
+static void pat_stop(struct hw *hw)
+{
+	(void)hw;
+	hw_safe_stop(g_pat.inner);
+}
+
+static void pat_close(struct hw *hw)
+{
+	(void)hw; /* the simulated rig is closed by the bench */
+}
+
+static const struct hw_ops pat_ops = {"pattern", pat_read, pat_write, pat_stop, pat_close};
+
+static struct hw *wrap_pattern(struct hw *inner, void *ctx)
+{
+	(void)ctx;
+	memset(&g_pat, 0, sizeof(g_pat));
+	g_pat.inner = inner;
+	hw_init(&g_pat.hw, &pat_ops, inner->n_coils, inner->limit_a);
+	return &g_pat.hw;
+}
+
+/* The loop marks a cycle whose readings are not its own (no new sample, or one answering
+ * an earlier exchange) in its snapshot and in the recording, and no other; the
+ * calibration's readings lock-in leaves exactly those out. */
+TEST(a_cycle_whose_readings_are_not_its_own_is_marked_in_the_snapshot_and_the_recording)
+{
+	static struct bench_config cfg;
+	static struct bench b;
+	static struct rec_sample slots[64];
+	static struct rec_ring ring;
+	char err[256];
+
+	test_bench_config(&cfg, "paper");
+	cfg.wrap_hw = wrap_pattern;
+	CHECK(rec_ring_init(&ring, slots, 64) == 0);
+	cfg.rec = &ring;
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	atomic_store(&ring.enabled, true);
+	int marked = 0;
+	for (int k = 0; k < 40; k++) {
+		struct maglev_snapshot s;
+		loop_cycle(b.loop);
+		CHECK(bench_snapshot(b.loop, &s));
+		/* (read 0 was bench_open's first snapshot; cycle k made read k + 1; cycle 0 is
+		 * not compared with that one) */
+		const long c = (long)k + 1;
+		const bool expect = k > 0 && (c % 5 == 1 || c % 5 == 3);
+		CHECK(!!s.gap_stale == expect);
+		marked += s.gap_stale != 0;
+		const struct rec_sample *r;
+		CHECK(rec_ring_peek(&ring, &r) >= 1);
+		CHECK(r->cycle == s.cycle && !!(r->flags & REC_GAPS_STALE) == expect);
+		rec_ring_release(&ring, 1);
+	}
+	CHECK(marked == 15); /* 7 without a new sample, 8 late */
+	bench_close(&b);
 }
 
 /* The same signals with 5 % of the samples missing, at random (a seeded generator), over
@@ -338,14 +429,18 @@ TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
 /* Over CAN a cycle now and then reads the exchange before's readings (the rig answered
  * after the cycle read): 0.1-1 % of the cycles in the qemu guest. Here 3 %, at the CAN
  * bench's 500 Hz, where a tone at 50 Hz turns 0.63 rad in a period. Every value is still
- * within its bounds of the truth (each vertical offset within the issue's 2 um): taken as
- * they came, or filled in between the fresh ones, those cycles' readings put the tones in
- * at cos(w T) of themselves and the vertical offsets came out 5-8 um off. */
+ * within its bounds of the truth, each offset identified and within the issue's 2 um:
+ * taken as they came, those cycles' readings put the tones in at e^(-jwT) of themselves,
+ * and this rig's vertical offsets came out 3.6-5.6 um off (one unidentified), its
+ * vertical gains 0.3 % low. */
 TEST(a_calibration_whose_readings_come_late_now_and_then_is_not_biased)
 {
 	struct calib_report rep;
-	calibrate_a_deviated_rig_at(1, false, 1.0, 500.0, 0.03, NULL, NULL, &rep);
-	CHECK(rep.window_stale > 30); /* (about 3 % of 2000) */
+	struct calib_fit fit;
+	calibrate_a_deviated_rig_at(1, false, 1.0, 500.0, 0.03, NULL, &fit, &rep);
+	CHECK(rep.window_stale > 30); /* (39 of the window's 2000) */
+	for (int k = 0; k < fit.n_sensors; k++) /* each one identified (and checked above) */
+		CHECK(isfinite(fit.sensor_offset_m[k]));
 }
 
 /* A calibration a bench loads but that is wrong for its rig, at the edges of what it
@@ -785,6 +880,8 @@ TEST(the_excitation_keeps_the_limits_and_ends_by_itself)
 static const struct test_case cases[] = {
 	{"a_calibration_whose_readings_come_late_now_and_then_is_not_biased",
 	 test_a_calibration_whose_readings_come_late_now_and_then_is_not_biased},
+	{"a_cycle_whose_readings_are_not_its_own_is_marked_in_the_snapshot_and_the_recording",
+	 test_a_cycle_whose_readings_are_not_its_own_is_marked_in_the_snapshot_and_the_recording},
 	{"the_lockin_with_samples_missing_is_still_exact",
 	 test_the_lockin_with_samples_missing_is_still_exact},
 	{"the_lockin_finds_amplitude_and_phase_and_ignores_the_others",
