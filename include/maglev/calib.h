@@ -57,8 +57,10 @@ extern "C" {
  * Re{X e^(j w (t - t0))}, fitted by least squares to the samples added (the mean and every
  * frequency's cosine and sine together). Over uniformly spaced samples spanning a whole
  * number of every frequency's periods that is the plain lock-in (the others and the mean
- * do not leak into a frequency). With samples missing it still is not: a plain lock-in
- * would take each missing sample's share of the other frequencies and of the mean. */
+ * do not leak into a frequency). With samples missing the least squares still keep the
+ * mean and the other frequencies out (what is neither, the noise, still comes in as
+ * noise); a plain lock-in over the samples left would take each missing sample's share
+ * of them. */
 #define CALIB_MAX_SIG (MAGLEV_MAX_SENSORS + MAGLEV_MAX_COILS)
 #define CALIB_LOCKIN_BASIS (1 + 2 * MAGLEV_MAX_COILS) /* 1, then cos and sin of each */
 struct calib_lockin {

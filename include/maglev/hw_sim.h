@@ -45,9 +45,10 @@ struct sim_faults {
 	double offset_m;               /* |offset_m| <= 1 mm */
 	double sample_loss;            /* 0..1: each sensor sample is lost (not delivered: the
 					* previous one stays, ageing) with this probability */
-	double readings_late;          /* 0..1: each cycle's readings are, with this probability,
-					* the cycle before's, not fresh (the sample's seq stays):
-					* a bus's rig that answered after the cycle read */
+	double readings_late;          /* 0..0.5: each cycle's readings are, with this
+					* probability, the cycle before's, not fresh (the sample's
+					* seq stays): a bus's rig that answered after the cycle
+					* read. In process only (not /maglev/sim/inject_fault) */
 	uint32_t amp_overtemp_mask;    /* these coils' amplifiers report over-temperature */
 	uint32_t amp_overcurrent_mask; /* these report over-current and switch their coil off */
 };

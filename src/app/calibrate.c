@@ -35,7 +35,7 @@ static int pose_holds(const struct calib_plan *p)
 	return p->pose_step_trans_m > 0.0 || p->pose_step_rot_rad > 0.0 ? 2 * AX_COUNT : 0;
 }
 
-int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
+int calib_plan_check(const struct calib_plan *p, int n_coils, double readings_rate_hz, char *err,
 		     size_t errlen)
 {
 	if (!(p->window_s >= 1.0 && p->window_s <= 20.0))
@@ -52,10 +52,11 @@ int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_h
 					   "coil %d's %g Hz is not a whole number (at least 1) of periods "
 					   "in the %g s window (f0 and df: multiples of 1 / window)",
 					   j, f, p->window_s);
-		if (!(f <= 0.25 * loop_rate_hz))
+		if (!(f <= 0.25 * readings_rate_hz))
 			return maglev_errf(err, errlen, MAGLEV_EINVAL,
-					   "coil %d's %g Hz is above a quarter of the %g Hz loop rate", j,
-					   f, loop_rate_hz);
+					   "coil %d's %g Hz is above a quarter of the readings' rate, "
+					   "%g Hz (the loop's, or over CAN its exchanges')", j, f,
+					   readings_rate_hz);
 	}
 	if (!(p->df_hz > 0.0))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL,
@@ -174,7 +175,11 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	r.total_s = plan->landed_s + 1.3 + plan->hold_settle_s + plan->excite_settle_s +
 		    plan->window_s + 0.25 +
 		    pose_holds(plan) * (plan->pose_settle_s + plan->pose_average_s + 0.05) + 1.3;
-	if ((rc = calib_plan_check(plan, nc, b->cfg.loop.rate_hz, err, errlen)))
+	/* the readings come every exchange: over CAN every can/exchange_divider cycles */
+	const int divider = !strcmp(b->cfg.backend, "socketcan") && b->cfg.can.exchange_divider > 1
+				    ? b->cfg.can.exchange_divider
+				    : 1;
+	if ((rc = calib_plan_check(plan, nc, b->cfg.loop.rate_hz / divider, err, errlen)))
 		return rc;
 	/* the pose holds' goals inside the workspace (before anything is energised) */
 	if (pose_holds(plan) && (plan->pose_step_trans_m > b->cfg.ctl.workspace_trans_m ||
@@ -251,14 +256,21 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	progress(&r, "excitation");
 	const uint32_t seq = bench_cmd_excite(cmd, amp_a, f_hz, nc,
 					      plan->excite_settle_s + plan->window_s + 0.25);
+	/* (running, the tool reads the cycles some behind the loop: the bound is in their time,
+	 * well beyond any lag the tool's ring allows; a refusal ends it at once) */
 	const double t_post = r.s.t_s;
+	const uint64_t refused = r.s.excites_refused;
 	while (!(r.s.excite_seq == seq && r.s.exciting)) {
-		if ((rc = step(&r)) || r.s.t_s - t_post > 1.0 || r.s.mode != CTL_HOLD)
+		if ((rc = step(&r)) || r.s.t_s - t_post > 20.0 || r.s.mode != CTL_HOLD ||
+		    r.s.excites_refused != refused)
 			return fail(&r, rc ? rc : MAGLEV_EINVAL, err, errlen,
-				    "the loop did not take the excitation (%s)", hold_lost(&r.s));
+				    r.s.excites_refused != refused
+					    ? "the loop refused the excitation (%s)"
+					    : "the loop did not take the excitation (%s)",
+				    hold_lost(&r.s));
 	}
-	/* settled from the first excited cycle: the tool reads the cycles some behind the
-	 * loop, so from the post the excitation would have been on for less */
+	/* settled from the first excited cycle: from the post, the excitation would have been
+	 * on for less by the tool's lag */
 	const double t_ex = r.s.t_s;
 	rep->excite_start_s = t_ex - t_post;
 	while (r.s.t_s - t_ex < plan->excite_settle_s)
@@ -270,12 +282,13 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 	calib_lockin_init(&lk_cur, nc, f_hz, nc, r.s.t_s);
 	/* (the window's samples: t_win + k dt for k < window / dt) */
 	const long n_win = lround(plan->window_s * b->cfg.loop.rate_hz);
-	/* A cycle whose readings are not its own (gap_stale; over CAN: the rig's answer came
-	 * after the cycle read it) is left out of the readings' lock-in, which the least
-	 * squares make no worse (calib_lockin). Taken as they were, or filled in on the line
-	 * between the fresh ones around them, they put each tone in at cos(w T) of itself
-	 * (0.81 at 50 Hz at 500 Hz): in-process, 2 % of the window's cycles so biased the
-	 * vertical gains 0.4 % and the vertical offsets 5-7 um. */
+	/* A cycle whose readings are not its own (gap_stale: over CAN the rig's answer came
+	 * after the cycle read it, or the cycle has no exchange) is left out of the readings'
+	 * lock-in, which the least squares make no worse (calib_lockin). Taken as they came,
+	 * such readings put each tone in at e^(-jwT) of itself, filled in on the line between
+	 * the fresh ones around them at cos(wT) (0.81 at 50 Hz at 500 Hz): in process, 2 % of
+	 * the excitation's cycles so biased the vertical gains 0.4 % and the vertical offsets
+	 * 5-8 um. */
 	while (rep->window_samples < n_win) {
 		double x[CALIB_MAX_SIG];
 		for (int j = 0; j < nc; j++)
@@ -296,6 +309,14 @@ int calibrate_run(struct bench *b, struct bench_cmd *cmd, const struct calib_pla
 			return fail(&r, rc ? rc : aborted(&r) ? MAGLEV_ECANCELED : MAGLEV_EIO, err, errlen,
 				    "the excitation ended (%s)",
 				    aborted(&r) ? "aborted" : hold_lost(&r.s));
+	}
+	/* too few readings of their own: the rig's answers came late more often than not */
+	if (lk_gap.n < n_win / divider / 2) {
+		char why[160];
+		snprintf(why, sizeof(why), "only %ld of the window's %ld cycles had readings of "
+					   "their own (the rig answered late)", lk_gap.n, n_win);
+		return fail(&r, MAGLEV_EIO, err, errlen,
+			    "%s: the bus or the rig's sensors are too slow for the loop", why);
 	}
 
 	/* 4. the static holds at displaced poses: +step then -step on each axis, each settled

@@ -52,13 +52,18 @@ void calib_lockin_phasor(const struct calib_lockin *l, int k, int sig, double *r
 	if (l->n < nb || k < 0 || k >= l->n_freq || sig < 0 || sig >= l->n_sig)
 		return;
 	/* the normal equations: gram c = (sum x, sum x cos_0, sum x sin_0, ...) */
-	double G[CALIB_LOCKIN_BASIS * CALIB_LOCKIN_BASIS], L[CALIB_LOCKIN_BASIS * CALIB_LOCKIN_BASIS];
+	double G[CALIB_LOCKIN_BASIS * CALIB_LOCKIN_BASIS] = {0};
+	double L[CALIB_LOCKIN_BASIS * CALIB_LOCKIN_BASIS];
 	double b[CALIB_LOCKIN_BASIS], c[CALIB_LOCKIN_BASIS];
 	for (int i = 0; i < nb; i++)
 		for (int j = 0; j <= i; j++)
 			G[i * nb + j] = G[j * nb + i] = l->gram[i][j];
 	if (la_cholesky(nb, G, L))
 		return;
+	/* (a pivot that is only rounding residue: two columns the same, or aliased) */
+	for (int i = 0; i < nb; i++)
+		if (!(L[i * nb + i] * L[i * nb + i] > 1e-9 * l->gram[i][i]))
+			return;
 	b[0] = l->sum_x[sig];
 	for (int f = 0; f < l->n_freq; f++) {
 		b[1 + 2 * f] = l->xc[f][sig];

@@ -288,8 +288,10 @@ int hw_sim_faults_check(const struct hw_sim *sim, const struct sim_faults *f, ch
 				   sim->rig->n_coils);
 	if (!(f->sample_loss >= 0.0 && f->sample_loss <= 1.0))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "sample_loss must be in 0..1");
-	if (!(f->readings_late >= 0.0 && f->readings_late <= 1.0))
-		return maglev_errf(err, errlen, MAGLEV_EINVAL, "readings_late must be in 0..1");
+	if (!(f->readings_late >= 0.0 && f->readings_late <= 0.5))
+		return maglev_errf(err, errlen, MAGLEV_EINVAL,
+				   "readings_late must be in 0..0.5 (sensors that answer late "
+				   "more often than not: silent_mask)");
 	if (!(fabs(f->offset_m) <= 1e-3))
 		return maglev_errf(err, errlen, MAGLEV_EINVAL, "offset_m must be within 1 mm");
 	if (!(f->noise_factor >= 0.0 && f->noise_factor <= 1000.0))

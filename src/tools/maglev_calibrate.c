@@ -96,8 +96,9 @@ struct io_ctx {
 
 /* Stepped: one cycle, then its snapshot. Running: the oldest cycle in the ring, its
  * readings, currents, pose, reference, goal, mode, faults and whether it was excited; the
- * rest (the excitation's number, the counters) from the newest snapshot. A cycle the ring dropped (the tool fell 4 s behind) ends the
- * run: the lock-in needs every one. */
+ * rest (the excitation's number, the counters) from the newest snapshot. A cycle the
+ * ring dropped (the tool fell 4 s behind) ends the run: the lock-ins need every cycle's
+ * currents. */
 static int next(void *ctx, struct maglev_snapshot *s)
 {
 	struct io_ctx *io = ctx;
@@ -323,11 +324,20 @@ int main(int argc, char **argv)
 	const double wall_s = bench_now_s() - wall0;
 	bench_cmd_destroy(&cmd);
 	const uint64_t hash = calib_description_hash(&b);
-	/* the bus's exchanges without a new gap group (the lock-in leaves those cycles out:
-	 * window_stale), for the record */
+	/* the bus's exchanges without a new gap group (the readings' lock-in leaves those
+	 * cycles out: window_stale), for the record (a read that meets the loop's write: again;
+	 * none: null) */
 	struct hw_socketcan_stats cs = {0};
-	if (bench.can)
-		hw_socketcan_stats(bench.can, &cs);
+	bool have_cs = false;
+	for (int k = 0; bench.can && !have_cs && k < 100; k++) {
+		have_cs = hw_socketcan_stats(bench.can, &cs);
+		if (!have_cs)
+			nanosleep(&(struct timespec){0, 1000000}, NULL);
+	}
+	char cs_json[96] = "\"can_exchanges\": null, \"can_gap_missed\": null";
+	if (have_cs)
+		snprintf(cs_json, sizeof(cs_json), "\"can_exchanges\": %llu, \"can_gap_missed\": %llu",
+			 (unsigned long long)cs.exchanges, (unsigned long long)cs.gap_missed);
 	bench_close(&bench);
 	if (rc) {
 		fprintf(stderr, "calibrate: %s\n", err);
@@ -404,10 +414,9 @@ int main(int argc, char **argv)
 	       "\"com_axes\": %d, \"sensor_gains\": %d, \"sensor_offsets\": %d, "
 	       "\"largest_correction\": %.6f, \"stiffness_scale\": %s, "
 	       "\"current_max_abs_a\": %.4f, \"description_hash\": \"%016llx\", "
-	       "\"excite_start_s\": %.4f, \"window_stale\": %ld, \"can_exchanges\": %llu, \"can_gap_missed\": %llu}\n",
+	       "\"excite_start_s\": %.4f, \"window_stale\": %ld, %s}\n",
 	       rep.rig_time_s, wall_s, n_acc, n_com, n_gain, n_off, worst,
 	       stiff_json, rep.current_max_abs_a,
-	       (unsigned long long)hash, rep.excite_start_s, rep.window_stale, (unsigned long long)cs.exchanges,
-	       (unsigned long long)cs.gap_missed);
+	       (unsigned long long)hash, rep.excite_start_s, rep.window_stale, cs_json);
 	return 0;
 }

@@ -631,7 +631,7 @@ def main():
         sys.exit(__doc__)
     for attempt in range(1, ATTEMPTS + 1):
         failures.clear()
-        stall.update(burst=0, per_s=0, late=0.0)
+        stall.update(burst=0, per_s=0, late=0.0, residual=0.0)
         with tempfile.TemporaryDirectory() as tmp:
             CASES[sys.argv[1]](sys.argv[2], sys.argv[3], sys.argv[4], tmp)
         print("attempt %d: the loop missed at most %d deadlines at once, %d in one second; "

@@ -45,13 +45,14 @@ struct calib_plan {
  * hold, each 0.3 s of settling and 0.4 s averaged: about 19 s of rig time with the
  * lift-off and landing. */
 void calib_plan_default(struct calib_plan *p);
-/* 0 when the plan suits a rig of n_coils on a loop of loop_rate_hz (each frequency a whole
- * number of periods, at least one, in the window and below a quarter of the loop rate;
+/* 0 when the plan suits a rig of n_coils whose readings come at readings_rate_hz (the
+ * loop's rate, or over CAN its exchanges'; each frequency a whole number of periods, at
+ * least one, in the window and below a quarter of the readings' rate;
  * window 1 to 20 s; amplitude within CTL_EXCITE_MAX_FRACTION; the pose steps 20 um to
  * 0.5 mm and 0.5 to 10 mrad, or both 0, each hold's settling and averaging 0.1 to 5 s);
  * else MAGLEV_EINVAL and why. (calibrate_run also refuses steps beyond the workspace.) */
-int calib_plan_check(const struct calib_plan *p, int n_coils, double loop_rate_hz, char *err,
-		     size_t errlen);
+int calib_plan_check(const struct calib_plan *p, int n_coils, double readings_rate_hz,
+		     char *err, size_t errlen);
 
 /* How the experiments see the loop: next() advances to a later cycle and gives its
  * snapshot (stepping: loop_cycle() then loop_snapshot(); a running loop: the next one
@@ -67,7 +68,9 @@ struct calib_io {
 /* The run's figures beside the fit. */
 struct calib_report {
 	double rig_time_s;       /* loop time from the first reading to landed */
-	double excite_start_s;   /* loop time from the excitation's post to its first cycle */
+	double excite_start_s;   /* loop time from the cycle the tool read at the excitation's
+				  * post to its first cycle: the tool's lag behind the loop and
+				  * the loop's taking it */
 	long window_samples;     /* the lock-in window's cycles */
 	long window_stale;       /* of them, with readings not their own (gap_stale): left out
 				  * of the readings' lock-in */
