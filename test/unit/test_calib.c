@@ -433,6 +433,36 @@ TEST(a_deviated_rig_with_sensor_gains_is_calibrated_to_its_truth)
  * taken as they came, those cycles' readings put the tones in at e^(-jwT) of themselves,
  * and this rig's vertical offsets came out 3.6-5.6 um off (one unidentified), its
  * vertical gains 0.3 % low. */
+/* The plan's tones against the rate the readings come at: the default 40-53 Hz suit the
+ * CAN bench's 500 Hz (a quarter: 125 Hz) and an exchange every second cycle (62.5 Hz), not
+ * every third (41.7 Hz: coil 2's 42 Hz is the first past it); and the simulated rig's
+ * late readings only within 0..0.5. */
+TEST(the_tones_are_checked_against_the_readings_rate_and_late_readings_are_bounded)
+{
+	struct calib_plan plan;
+	char err[256];
+	calib_plan_default(&plan);
+	CHECK(calib_plan_check(&plan, 14, 500.0, err, sizeof(err)) == 0);
+	CHECK(calib_plan_check(&plan, 14, 500.0 / 2, err, sizeof(err)) == 0);
+	CHECK(calib_plan_check(&plan, 14, 500.0 / 3, err, sizeof(err)) == MAGLEV_EINVAL);
+	printf("  every third cycle: %s\n", err);
+	CHECK(strstr(err, "coil 2's 42 Hz") != NULL && strstr(err, "readings' rate") != NULL);
+
+	static struct bench_config cfg;
+	static struct bench b;
+	test_bench_config(&cfg, "paper");
+	CHECK(bench_open(&b, &cfg, err, sizeof(err)) == 0);
+	const double bad[] = {0.51, 1.0, -0.01, NAN, INFINITY};
+	for (size_t i = 0; i < MAGLEV_ARRAY_SIZE(bad); i++) {
+		const struct sim_faults f = {.noise_factor = 1.0, .readings_late = bad[i]};
+		CHECK(hw_sim_faults_check(&b.sim, &f, err, sizeof(err)) == MAGLEV_EINVAL);
+		CHECK(strstr(err, "readings_late") != NULL);
+	}
+	const struct sim_faults ok = {.noise_factor = 1.0, .readings_late = 0.5};
+	CHECK(hw_sim_faults_check(&b.sim, &ok, err, sizeof(err)) == 0);
+	bench_close(&b);
+}
+
 TEST(a_calibration_whose_readings_come_late_now_and_then_is_not_biased)
 {
 	struct calib_report rep;
@@ -878,6 +908,8 @@ TEST(the_excitation_keeps_the_limits_and_ends_by_itself)
 }
 
 static const struct test_case cases[] = {
+	{"the_tones_are_checked_against_the_readings_rate_and_late_readings_are_bounded",
+	 test_the_tones_are_checked_against_the_readings_rate_and_late_readings_are_bounded},
 	{"a_calibration_whose_readings_come_late_now_and_then_is_not_biased",
 	 test_a_calibration_whose_readings_come_late_now_and_then_is_not_biased},
 	{"a_cycle_whose_readings_are_not_its_own_is_marked_in_the_snapshot_and_the_recording",
